@@ -1,0 +1,2 @@
+//! Generated controllers.
+#![no_std]
