@@ -1,1 +1,29 @@
-//! verify
+//! Closed-loop verification of the generated controllers.
+//!
+//! A plant simulator of the spec's continuous model ([`plant`]) driven by a
+//! road ([`road`]) runs every controller ([`controllers`]: passive, and the
+//! generated `lqr`, `mpc`, `tsfo_mpc` modules through [`adapt!`]); at every step
+//! the MPC move is compared with an independent rebuild of the QP from the spec
+//! ([`qp`], [`reference`]) solved with clarabel ([`solve`]), and the fuzzy
+//! weights with an independent evaluation of the tables ([`fuzzy`]) —
+//! [`crosscheck`]. [`metrics`] and [`report`] turn runs into the paper's tables
+//! and figures. Section numbers (§) refer to `shared/FORMULATION.md`.
+#![deny(missing_docs)]
+
+pub mod controllers;
+pub mod discrete;
+pub mod error;
+pub mod fixture;
+pub mod fractional;
+pub mod fuzzy;
+pub mod lqr;
+pub mod plant;
+pub mod qp;
+pub mod reference;
+pub mod reference_controllers;
+pub mod registry;
+pub mod road;
+pub mod sim;
+pub mod solve;
+
+pub use error::{Result, VerifyError};

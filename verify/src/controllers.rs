@@ -1,0 +1,245 @@
+//! The controllers a closed-loop run can drive: passive, the reference MPC
+//! (clarabel), and the generated modules, adapted by [`adapt!`](crate::adapt)
+//! to one object-safe [`Controller`] trait and called exactly as an embedding
+//! crate calls them (`codegen/API.md`).
+
+use std::fmt;
+
+use serde::Serialize;
+
+/// Which of the spec's controllers this is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+pub enum ControllerKind {
+    /// u = 0.
+    Passive,
+    /// `u = clamp(−K x)`.
+    Lqr,
+    /// Plain MPC, fixed weights.
+    Mpc,
+    /// Fractional-order MPC with T–S fuzzy weights.
+    TsfoMpc,
+}
+
+impl ControllerKind {
+    /// The module / table name: `passive`, `lqr`, `mpc`, `tsfo_mpc`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Passive => "passive",
+            ControllerKind::Lqr => "lqr",
+            ControllerKind::Mpc => "mpc",
+            ControllerKind::TsfoMpc => "tsfo_mpc",
+        }
+    }
+
+    /// Whether it solves a QP every step.
+    pub fn is_mpc(self) -> bool {
+        matches!(self, ControllerKind::Mpc | ControllerKind::TsfoMpc)
+    }
+}
+
+impl fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why a step returned what it returned (mirrors the generated `Status`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+pub enum Status {
+    /// QP solved, every slack ≤ 1e-9.
+    Optimal,
+    /// QP solved, some slack > 1e-9.
+    SoftConstraintsActive,
+    /// Hard constraints cannot hold; the input-constrained optimum was applied.
+    Infeasible,
+    /// Iteration bound hit; the input-constrained optimum was applied.
+    IterationLimit,
+    /// NaN/inf in the measurement or preview; u = 0.
+    InvalidInput,
+}
+
+impl Status {
+    /// All statuses, in declaration order.
+    pub const ALL: [Status; 5] = [
+        Status::Optimal,
+        Status::SoftConstraintsActive,
+        Status::Infeasible,
+        Status::IterationLimit,
+        Status::InvalidInput,
+    ];
+}
+
+/// What a controller sees at a sampling instant.
+#[derive(Debug, Clone, Copy)]
+pub struct Measurement<'a> {
+    /// Measured state x(k).
+    pub x: &'a [f64],
+    /// Force applied over the last sample, u(k−1), N.
+    pub u_prev: f64,
+    /// Road velocity preview `w(k … k+Np−1)` (always filled; used when the spec has preview).
+    pub preview: &'a [f64],
+}
+
+/// What a controller answered.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Decision {
+    /// Force to apply now, N.
+    pub u: f64,
+    /// Why.
+    pub status: Status,
+    /// QP iterations (0 for passive and LQR).
+    pub iterations: u32,
+    /// Weights used, `[q1 … qN, qu, qdu]` (empty for passive and LQR).
+    pub weights: Vec<f64>,
+    /// Whole move sequence, N (empty for passive and LQR).
+    pub moves: Vec<f64>,
+    /// Slacks (empty for passive and LQR).
+    pub slack: Vec<f64>,
+}
+
+impl Decision {
+    /// A plain force with no QP behind it.
+    pub fn force(u: f64, status: Status) -> Self {
+        Decision {
+            u,
+            status,
+            iterations: 0,
+            weights: Vec::new(),
+            moves: Vec::new(),
+            slack: Vec::new(),
+        }
+    }
+}
+
+/// A controller driven by the closed-loop simulator.
+pub trait Controller {
+    /// Which controller this is.
+    fn kind(&self) -> ControllerKind;
+    /// Names of the weights it reports (`q1 …, qu, qdu`; empty without a QP).
+    fn weight_names(&self) -> Vec<String>;
+    /// Forget all history (warm start, previous working set).
+    fn reset(&mut self);
+    /// One sampling instant.
+    fn step(&mut self, m: &Measurement<'_>) -> Decision;
+}
+
+/// The passive suspension: u = 0.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Passive;
+
+impl Controller for Passive {
+    fn kind(&self) -> ControllerKind {
+        ControllerKind::Passive
+    }
+    fn weight_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    fn reset(&mut self) {}
+    fn step(&mut self, _: &Measurement<'_>) -> Decision {
+        Decision::force(0.0, Status::Optimal)
+    }
+}
+
+/// Copy a slice into a fixed array when the length fits (the adapters never panic).
+pub fn to_array<const N: usize>(v: &[f64]) -> Option<[f64; N]> {
+    v.try_into().ok()
+}
+
+/// Adapt one generated spec module to [`Controller`]s.
+///
+/// `adapt!(generated::vehicle { lqr, mpc(preview), tsfo_mpc(preview) })` lists the
+/// controllers the module has; `(preview)` marks an MPC module whose `Input` has
+/// the road preview (a wrong flag does not compile). Evaluates to
+/// `Vec<Box<dyn Controller>>`.
+#[macro_export]
+macro_rules! adapt {
+    ($($m:ident)::+ { $($sub:ident $(($flag:ident))?),* $(,)? }) => {{
+        let mut list: ::std::vec::Vec<::std::boxed::Box<dyn $crate::controllers::Controller>> =
+            ::std::vec::Vec::new();
+        $( list.push($crate::adapt!(@$sub [$($m)::+] $($flag)?)); )*
+        list
+    }};
+    (@status [$($m:ident)::+] $s:expr) => {{
+        use $($m)::+::Status as S;
+        use $crate::controllers::Status as V;
+        match $s {
+            S::Optimal => V::Optimal,
+            S::SoftConstraintsActive => V::SoftConstraintsActive,
+            S::Infeasible => V::Infeasible,
+            S::IterationLimit => V::IterationLimit,
+            S::InvalidInput => V::InvalidInput,
+        }
+    }};
+    (@lqr [$($m:ident)::+]) => {{
+        struct Adapter($($m)::+::lqr::Controller);
+        impl $crate::controllers::Controller for Adapter {
+            fn kind(&self) -> $crate::controllers::ControllerKind {
+                $crate::controllers::ControllerKind::Lqr
+            }
+            fn weight_names(&self) -> ::std::vec::Vec<::std::string::String> {
+                ::std::vec::Vec::new()
+            }
+            fn reset(&mut self) {
+                self.0 = $($m)::+::lqr::Controller::new();
+            }
+            fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
+                use $crate::controllers::{to_array, Decision, Status};
+                let Some(x) = to_array::<{ $($m)::+::lqr::NX }>(m.x) else {
+                    return Decision::force(0.0, Status::InvalidInput);
+                };
+                let out = self.0.step(&$($m)::+::lqr::Input { x });
+                Decision::force(out.u, $crate::adapt!(@status [$($m)::+] out.status))
+            }
+        }
+        ::std::boxed::Box::new(Adapter($($m)::+::lqr::Controller::new()))
+            as ::std::boxed::Box<dyn $crate::controllers::Controller>
+    }};
+    (@mpc [$($m:ident)::+] $($flag:ident)?) => {
+        $crate::adapt!(@qp mpc Mpc [$($m)::+] $($flag)?)
+    };
+    (@tsfo_mpc [$($m:ident)::+] $($flag:ident)?) => {
+        $crate::adapt!(@qp tsfo_mpc TsfoMpc [$($m)::+] $($flag)?)
+    };
+    (@input $sub:ident [$($m:ident)::+] $x:ident $u:expr, $w:ident) => {
+        $($m)::+::$sub::Input { x: $x, u_prev: $u }
+    };
+    (@input $sub:ident [$($m:ident)::+] $x:ident $u:expr, $w:ident preview) => {
+        $($m)::+::$sub::Input { x: $x, u_prev: $u, preview: $w }
+    };
+    (@qp $sub:ident $kind:ident [$($m:ident)::+] $($flag:ident)?) => {{
+        struct Adapter($($m)::+::$sub::Controller);
+        impl $crate::controllers::Controller for Adapter {
+            fn kind(&self) -> $crate::controllers::ControllerKind {
+                $crate::controllers::ControllerKind::$kind
+            }
+            fn weight_names(&self) -> ::std::vec::Vec<::std::string::String> {
+                $($m)::+::$sub::WEIGHT_NAMES.iter().map(|s| s.to_string()).collect()
+            }
+            fn reset(&mut self) {
+                self.0.reset();
+            }
+            #[allow(unused_variables)]
+            fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
+                use $crate::controllers::{to_array, Decision, Status};
+                use $($m)::+::$sub as module;
+                let x = to_array::<{ module::NX }>(m.x);
+                let w = m.preview.get(..module::NP).and_then(to_array::<{ module::NP }>);
+                let (Some(x), Some(w)) = (x, w) else {
+                    return Decision::force(0.0, Status::InvalidInput);
+                };
+                let input = $crate::adapt!(@input $sub [$($m)::+] x m.u_prev, w $($flag)?);
+                let out = self.0.step(&input);
+                Decision {
+                    u: out.u,
+                    status: $crate::adapt!(@status [$($m)::+] out.status),
+                    iterations: out.iterations,
+                    weights: out.weights.to_vec(),
+                    moves: out.moves.to_vec(),
+                    slack: out.slack.to_vec(),
+                }
+            }
+        }
+        ::std::boxed::Box::new(Adapter($($m)::+::$sub::Controller::new()))
+            as ::std::boxed::Box<dyn $crate::controllers::Controller>
+    }};
+}

@@ -1,0 +1,183 @@
+//! LTI models as nalgebra matrices, and their discretization (§2).
+//!
+//! Written from the definitions in `synth/MATH.md`, independently of `synth`:
+//! forward Euler by definition, zero-order hold by nalgebra's matrix exponential
+//! of the augmented matrix `[[A, B, F], [0, 0, 0]]`.
+
+use nalgebra::{DMatrix, DVector};
+use spec::{Discretization, Plant};
+
+use crate::error::{Result, VerifyError};
+
+/// `ẋ = A x + B u + F w` (or `x⁺ = …` once discretized), `y = C x + D u`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lti {
+    /// State matrix (n × n).
+    pub a: DMatrix<f64>,
+    /// Input column (n).
+    pub b: DVector<f64>,
+    /// Disturbance column (n).
+    pub f: DVector<f64>,
+    /// Output matrix (p × n).
+    pub c: DMatrix<f64>,
+    /// Input feedthrough (p).
+    pub d: DVector<f64>,
+}
+
+impl Lti {
+    /// The continuous plant of a spec, with its dimensions checked.
+    pub fn continuous(plant: &Plant) -> Result<Self> {
+        let n = plant.a.len();
+        let p = plant.c.len();
+        let bad = |what: &str| {
+            Err(VerifyError::Spec(format!(
+                "plant {what} has the wrong size"
+            )))
+        };
+        if n == 0 || plant.a.iter().any(|r| r.len() != n) {
+            return bad("A");
+        }
+        if plant.b.len() != n || plant.f.len() != n {
+            return bad("B or F");
+        }
+        if p == 0 || plant.c.iter().any(|r| r.len() != n) || plant.d.len() != p {
+            return bad("C or D");
+        }
+        let all = plant.a.iter().chain(plant.c.iter()).flatten();
+        let columns = plant.b.iter().chain(&plant.f).chain(&plant.d);
+        if all.chain(columns).any(|v| !v.is_finite()) {
+            return Err(VerifyError::Spec("plant matrices must be finite".into()));
+        }
+        Ok(Lti {
+            a: DMatrix::from_fn(n, n, |i, j| plant.a[i][j]),
+            b: DVector::from_column_slice(&plant.b),
+            f: DVector::from_column_slice(&plant.f),
+            c: DMatrix::from_fn(p, n, |i, j| plant.c[i][j]),
+            d: DVector::from_column_slice(&plant.d),
+        })
+    }
+
+    /// Number of states.
+    pub fn n(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// Number of outputs.
+    pub fn p(&self) -> usize {
+        self.c.nrows()
+    }
+
+    /// Forward Euler (eq. 4–5): `Ã = I + T A`, `B̃ = T B`, `F̃ = T F`; C, D unchanged.
+    pub fn euler(&self, t: f64) -> Lti {
+        Lti {
+            a: DMatrix::identity(self.n(), self.n()) + &self.a * t,
+            b: &self.b * t,
+            f: &self.f * t,
+            c: self.c.clone(),
+            d: self.d.clone(),
+        }
+    }
+
+    /// Exact zero-order hold of `u` and `w` over `t`:
+    /// `exp([[A, B, F], [0, 0, 0]]·t) = [[Ã, B̃, F̃], [0, I, 0]]`.
+    pub fn zoh(&self, t: f64) -> Lti {
+        let n = self.n();
+        let mut m = DMatrix::zeros(n + 2, n + 2);
+        m.view_mut((0, 0), (n, n)).copy_from(&self.a);
+        m.view_mut((0, n), (n, 1)).copy_from(&self.b);
+        m.view_mut((0, n + 1), (n, 1)).copy_from(&self.f);
+        let e = (m * t).exp();
+        Lti {
+            a: e.view((0, 0), (n, n)).into_owned(),
+            b: e.view((0, n), (n, 1)).column(0).into_owned(),
+            f: e.view((0, n + 1), (n, 1)).column(0).into_owned(),
+            c: self.c.clone(),
+            d: self.d.clone(),
+        }
+    }
+
+    /// Discretize the way the spec asks for the prediction model.
+    pub fn discretize(&self, t: f64, how: Discretization) -> Lti {
+        match how {
+            Discretization::Euler => self.euler(t),
+            Discretization::Zoh => self.zoh(t),
+        }
+    }
+
+    /// One step of the discrete model: `Ã x + B̃ u + F̃ w`.
+    pub fn next(&self, x: &DVector<f64>, u: f64, w: f64) -> DVector<f64> {
+        &self.a * x + &self.b * u + &self.f * w
+    }
+
+    /// The outputs `C x + D u`.
+    pub fn output(&self, x: &DVector<f64>, u: f64) -> DVector<f64> {
+        &self.c * x + &self.d * u
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spec::QuarterCar;
+
+    fn paper_car() -> Lti {
+        let car = QuarterCar {
+            mb: 390.0,
+            mw: 40.0,
+            ks: 19_500.0,
+            cs: 1900.0,
+            kt: 185_000.0,
+        };
+        Lti::continuous(&car.plant()).unwrap()
+    }
+
+    /// ZOH against a brute-force integration: Euler with a tiny step, many times.
+    #[test]
+    fn zoh_matches_fine_integration() {
+        let lti = paper_car();
+        let t = 0.01;
+        let exact = lti.zoh(t);
+        let fine = 20_000;
+        let h = t / fine as f64;
+        let (u, w) = (800.0, 0.3);
+        let mut x = DVector::from_vec(vec![0.1, -0.2, 0.01, 0.003]);
+        let x0 = x.clone();
+        for _ in 0..fine {
+            // Heun (2nd order) with u, w held.
+            let k1 = &lti.a * &x + &lti.b * u + &lti.f * w;
+            let xp = &x + &k1 * h;
+            let k2 = &lti.a * &xp + &lti.b * u + &lti.f * w;
+            x += (k1 + k2) * (h / 2.0);
+        }
+        let predicted = exact.next(&x0, u, w);
+        assert!((predicted - &x).amax() < 1e-8 * x.amax().max(1.0));
+    }
+
+    /// The fact of §2: the Euler model of Table 6 is unstable (|λ| ≈ 1.0046).
+    #[test]
+    fn euler_wheel_hop_is_unstable() {
+        let d = paper_car().euler(0.01);
+        let rho =
+            d.a.complex_eigenvalues()
+                .iter()
+                .map(|l| l.norm())
+                .fold(0.0, f64::max);
+        assert!((rho - 1.0046).abs() < 5e-4, "spectral radius {rho}");
+    }
+
+    #[test]
+    fn wrong_sizes_are_an_error_not_a_panic() {
+        let mut p = QuarterCar {
+            mb: 1.0,
+            mw: 1.0,
+            ks: 1.0,
+            cs: 1.0,
+            kt: 1.0,
+        }
+        .plant();
+        p.b.pop();
+        assert!(Lti::continuous(&p).is_err());
+        p.b.push(f64::NAN);
+        assert!(Lti::continuous(&p).is_err());
+    }
+}

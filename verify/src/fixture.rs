@@ -1,0 +1,177 @@
+//! The paper's quarter-car setup (§1–§7) as a `Spec` value built in Rust, for
+//! tests that must not depend on a spec file.
+
+use spec::*;
+
+/// Tables 2–5 (rows: suspension deflection VL…VH, columns: body acceleration VL…VH).
+#[rustfmt::skip]
+pub const PAPER_TABLES: [[[f64; 5]; 5]; 4] = [
+    [[0.66, 0.55, 0.28, 0.55, 0.66], [0.85, 0.55, 0.28, 0.55, 0.85], [0.98, 0.66, 0.55, 0.66, 0.98],
+     [0.85, 0.55, 0.28, 0.55, 0.85], [0.66, 0.55, 0.28, 0.55, 0.66]],
+    [[0.75, 0.35, 0.23, 0.35, 0.75], [0.94, 0.75, 0.35, 0.75, 0.94], [0.94, 0.94, 0.35, 0.94, 0.94],
+     [0.94, 0.75, 0.35, 0.75, 0.94], [0.75, 0.35, 0.23, 0.35, 0.75]],
+    [[0.0, 0.25, 0.53, 0.25, 0.0], [0.0, 0.25, 0.53, 0.25, 0.0], [0.25, 0.53, 0.89, 0.53, 0.25],
+     [0.0, 0.25, 0.53, 0.25, 0.0], [0.0, 0.25, 0.53, 0.25, 0.0]],
+    [[0.58, 0.58, 0.4, 0.58, 0.58], [0.4, 0.4, 0.3, 0.4, 0.4], [0.4, 0.3, 0.3, 0.3, 0.4],
+     [0.4, 0.4, 0.3, 0.4, 0.4], [0.58, 0.58, 0.4, 0.58, 0.58]],
+];
+
+/// Table 6 parameters.
+pub const PAPER_CAR: QuarterCar = QuarterCar {
+    mb: 390.0,
+    mw: 40.0,
+    ks: 19_500.0,
+    cs: 1900.0,
+    kt: 185_000.0,
+};
+
+/// The paper's design: Euler at T = 0.01 s, Np = 10, Nc = 2, paper output indexing,
+/// soft deflection and tire-load bounds, fuzzy Tables 2–5, bump and random roads.
+pub fn paper_vehicle() -> Spec {
+    let input = |output, min: f64| FuzzyInput {
+        output,
+        min,
+        max: -min,
+        sets: 5,
+        membership: Membership::Triangular,
+    };
+    let table = |weight, gain, k: usize| FuzzyTable {
+        weight,
+        gain,
+        values: PAPER_TABLES[k].iter().map(|r| r.to_vec()).collect(),
+    };
+    let soft = Softness::Soft {
+        linear: 1e3,
+        quadratic: 1e2,
+    };
+    Spec {
+        name: "fixture".into(),
+        description: "Liu et al. 2024 quarter car (test fixture)".into(),
+        plant: PAPER_CAR.plant(),
+        sampling: Sampling {
+            t: 0.01,
+            discretization: Discretization::Euler,
+        },
+        mpc: MpcSetup {
+            np: 10,
+            nc: 2,
+            output_indexing: OutputIndexing::Next,
+            road_preview: false,
+            cost: Cost {
+                outputs: vec![0, 1, 2],
+                q: vec![50.0, 50.0, 60.0],
+                qu: 0.01,
+                qdu: 1.5,
+                output_scale: vec![1.0, 0.01, 0.001],
+                input_scale: 3000.0,
+            },
+            constraints: Constraints {
+                input_max: 3000.0,
+                outputs: vec![
+                    OutputConstraint {
+                        name: "susp_defl".into(),
+                        output: 1,
+                        gain: 1.0,
+                        max: 0.06,
+                        softness: soft,
+                    },
+                    OutputConstraint {
+                        name: "tire_load".into(),
+                        output: 2,
+                        gain: PAPER_CAR.kt,
+                        max: 4300.0,
+                        softness: soft,
+                    },
+                ],
+            },
+            max_iterations: 100,
+        },
+        controllers: Controllers {
+            passive: true,
+            lqr: Some(Lqr {
+                q: vec![50.0, 5e5, 6e7],
+                r: 1e-4,
+            }),
+            mpc: Some(MpcController {
+                alpha1: 1.0,
+                alpha2: 1.0,
+                scheme: FractionalScheme::Window,
+                fuzzy: false,
+            }),
+            tsfo_mpc: Some(MpcController {
+                alpha1: 0.8,
+                alpha2: 0.9,
+                scheme: FractionalScheme::Window,
+                fuzzy: true,
+            }),
+        },
+        fuzzy: Some(Fuzzy {
+            rows: input(1, -0.085),
+            columns: input(0, -1.2),
+            tables: vec![
+                table(Weight::Q(0), 50.0, 0),
+                table(Weight::Q(1), 50.0, 1),
+                table(Weight::Q(2), 60.0, 2),
+                table(Weight::Qdu, 1.5, 3),
+            ],
+        }),
+        simulation: Simulation {
+            plant_step: 0.001,
+            scenarios: vec![
+                Scenario {
+                    name: "bump".into(),
+                    duration: 3.0,
+                    road: Road::Bump {
+                        height: 0.07,
+                        length: 0.8,
+                        speed: 20.0 / 3.6,
+                        start: 0.5,
+                    },
+                },
+                Scenario {
+                    name: "random".into(),
+                    duration: 10.0,
+                    road: Road::Random {
+                        gq: 6.4e-5,
+                        n0: 0.1,
+                        n00: 0.011,
+                        speed: 20.0,
+                        noise_step: 0.005,
+                        noise_power: 1.0,
+                        seed: 1,
+                    },
+                },
+            ],
+            sweep: Some(Sweep {
+                scenario: 1,
+                controller: SweptController::Mpc,
+                ranges: vec![
+                    SweepRange {
+                        weight: Weight::Q(0),
+                        start: 10.0,
+                        step: 20.0,
+                        end: 190.0,
+                    },
+                    SweepRange {
+                        weight: Weight::Q(1),
+                        start: 50.0,
+                        step: 150.0,
+                        end: 1400.0,
+                    },
+                    SweepRange {
+                        weight: Weight::Q(2),
+                        start: 10.0,
+                        step: 25.0,
+                        end: 235.0,
+                    },
+                    SweepRange {
+                        weight: Weight::Qdu,
+                        start: 0.3,
+                        step: 0.3,
+                        end: 3.0,
+                    },
+                ],
+            }),
+        },
+    }
+}

@@ -1,0 +1,119 @@
+//! The plant simulator: the continuous model of the spec, integrated exactly.
+//!
+//! Independent of the controller's prediction model (which may be Euler):
+//! the plant advances by the exact zero-order-hold map at `simulation.plant_step`
+//! `h`. The force `u` is held over each controller period; the road velocity
+//! over a plant step is the mean velocity `(zr(t+h) − zr(t))/h`, so the
+//! integral of `w` over every plant step equals the road's rise exactly (for
+//! the quarter car this keeps `zw − zr` consistent with the road at the steps).
+
+use nalgebra::DVector;
+use spec::Plant;
+
+use crate::discrete::Lti;
+use crate::error::{Result, VerifyError};
+
+/// Exact discrete map of the continuous plant over one plant step.
+#[derive(Debug, Clone)]
+pub struct PlantSim {
+    /// The continuous model (for the outputs `C x + D u`).
+    continuous: Lti,
+    /// Its ZOH map over `h`.
+    step: Lti,
+    /// Plant step, s.
+    h: f64,
+}
+
+impl PlantSim {
+    /// Simulator of `plant` with plant step `h` (> 0).
+    pub fn new(plant: &Plant, h: f64) -> Result<Self> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(VerifyError::Spec(format!(
+                "plant step must be positive, got {h}"
+            )));
+        }
+        let continuous = Lti::continuous(plant)?;
+        let step = continuous.zoh(h);
+        Ok(PlantSim {
+            continuous,
+            step,
+            h,
+        })
+    }
+
+    /// Plant step, s.
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// Number of states.
+    pub fn n(&self) -> usize {
+        self.continuous.n()
+    }
+
+    /// Number of outputs.
+    pub fn p(&self) -> usize {
+        self.continuous.p()
+    }
+
+    /// The state one plant step later, force `u` held, road going from `zr0` to `zr1`.
+    pub fn advance(&self, x: &DVector<f64>, u: f64, zr0: f64, zr1: f64) -> DVector<f64> {
+        let w = (zr1 - zr0) / self.h;
+        self.step.next(x, u, w)
+    }
+
+    /// The true outputs `C x + D u` of the continuous model (e.g. body acceleration).
+    pub fn outputs(&self, x: &DVector<f64>, u: f64) -> DVector<f64> {
+        self.continuous.output(x, u)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spec::QuarterCar;
+
+    const CAR: QuarterCar = QuarterCar {
+        mb: 390.0,
+        mw: 40.0,
+        ks: 19_500.0,
+        cs: 1900.0,
+        kt: 185_000.0,
+    };
+
+    /// A road step of height z0 held for a long time: the car settles on the road,
+    /// every deflection vanishes (static equilibrium of eq. 1–2 with u = 0).
+    #[test]
+    fn settles_after_a_step_in_the_road() {
+        let sim = PlantSim::new(&CAR.plant(), 1e-3).unwrap();
+        let mut x = DVector::zeros(4);
+        x = sim.advance(&x, 0.0, 0.0, 0.05);
+        // tire deflection jumped by minus the road rise (the wheel had no time to move much)
+        assert!((x[3] + 0.05).abs() < 1e-3);
+        for _ in 0..20_000 {
+            x = sim.advance(&x, 0.0, 0.05, 0.05);
+        }
+        assert!(x.amax() < 1e-9, "{x}");
+    }
+
+    /// A constant force u compresses the springs statically: zb − zw = u/ks,
+    /// zw − zr = 0 (the tire carries no net extra load).
+    #[test]
+    fn static_deflection_under_constant_force() {
+        let sim = PlantSim::new(&CAR.plant(), 1e-3).unwrap();
+        let mut x = DVector::zeros(4);
+        for _ in 0..20_000 {
+            x = sim.advance(&x, 1000.0, 0.0, 0.0);
+        }
+        assert!((x[2] - 1000.0 / CAR.ks).abs() < 1e-9);
+        assert!(x[3].abs() < 1e-9);
+        let y = sim.outputs(&x, 1000.0);
+        assert!(y[0].abs() < 1e-7, "body at rest: {}", y[0]);
+    }
+
+    #[test]
+    fn rejects_a_bad_step() {
+        assert!(PlantSim::new(&CAR.plant(), 0.0).is_err());
+        assert!(PlantSim::new(&CAR.plant(), f64::NAN).is_err());
+    }
+}

@@ -1,0 +1,331 @@
+//! The independent QP rebuild (§5): from the spec alone, never from synth's bases.
+//!
+//! The predicted outputs are built as affine functions of the decision vector
+//! by rolling the discrete model forward — once for the free response and once
+//! per unit move — and the cost's Hessian and gradient are formed from those
+//! rollouts, exactly per `synth/MATH.md`:
+//!
+//! ```text
+//! z = [u_0/σ_u … u_Nc/σ_u, s_1 … s_m]
+//! J = Σ_j γ1_j Σ_l q_l (y_{j,l}/σ_l)² + Σ_i γ2_i (qu u_i² + qΔu (u_i − u_{i−1})²) + Σ_c (ρ1 s_c + ρ2 s_c²)
+//!   = ½ zᵀ H z + fᵀ z + constant
+//! ```
+//! [`QpSetup::cost`] evaluates the same `J` by direct rollout, so tests can compare.
+
+use nalgebra::{DMatrix, DVector};
+use spec::{MpcController, OutputConstraint, Softness, Spec};
+
+use crate::discrete::Lti;
+use crate::error::{Result, VerifyError};
+use crate::fractional;
+
+/// Everything fixed for one MPC controller of one spec.
+#[derive(Debug, Clone)]
+pub struct QpSetup {
+    /// The discrete prediction model (Euler or ZOH, built here).
+    pub model: Lti,
+    /// Prediction horizon Np.
+    pub np: usize,
+    /// Number of moves Nc + 1.
+    pub n_moves: usize,
+    /// Cost steps `(j, γ1_j)`.
+    pub output_steps: Vec<(usize, f64)>,
+    /// Move weights `γ2_i`.
+    pub move_steps: Vec<f64>,
+    /// Cost outputs (indices into the plant outputs), weight `q_k` for entry `k`.
+    pub cost_outputs: Vec<usize>,
+    /// Output scales `σ_l`.
+    pub output_scale: Vec<f64>,
+    /// `u = σ_u · z_i`.
+    pub input_scale: f64,
+    /// Actuator bound, N.
+    pub input_max: f64,
+    /// Output constraints in spec order with their slack index (soft ones).
+    pub constraints: Vec<(OutputConstraint, Option<usize>)>,
+    /// Number of slack variables.
+    pub n_slack: usize,
+    /// Whether the road preview W enters the prediction.
+    pub preview: bool,
+}
+
+/// The run-time data of one QP: measured state, last input, preview, weights.
+#[derive(Debug, Clone, Copy)]
+pub struct Params<'a> {
+    /// Measured state x(k).
+    pub x: &'a [f64],
+    /// Previously applied input u(k−1), N.
+    pub u_prev: f64,
+    /// Road velocity preview `w(k … k+Np−1)` (ignored without preview).
+    pub preview: &'a [f64],
+    /// Weights `[q1 … qN, qu, qdu]`.
+    pub weights: &'a [f64],
+}
+
+/// `min ½ zᵀ H z + fᵀ z  s.t.  A z ≤ b`, and `J(z) − (½zᵀHz + fᵀz)`.
+#[derive(Debug, Clone)]
+pub struct Qp {
+    /// Hessian of J.
+    pub h: DMatrix<f64>,
+    /// Gradient of J at z = 0.
+    pub f: DVector<f64>,
+    /// Constraint rows (MATH.md order: input, output constraints, slacks).
+    pub a: DMatrix<f64>,
+    /// Right-hand sides.
+    pub b: DVector<f64>,
+    /// `J(0)`.
+    pub constant: f64,
+    /// Number of moves (the first variables).
+    pub n_moves: usize,
+    /// Number of input rows (the first `2·n_moves` rows).
+    pub n_input_rows: usize,
+}
+
+impl QpSetup {
+    /// The QP structure of `controller` (`[controllers.mpc]` or `[controllers.tsfo_mpc]`) of `spec`.
+    pub fn new(spec: &Spec, controller: &MpcController) -> Result<Self> {
+        let mpc = &spec.mpc;
+        let t = spec.sampling.t;
+        let model = Lti::continuous(&spec.plant)?.discretize(t, spec.sampling.discretization);
+        let p = model.p();
+        let cost = &mpc.cost;
+        if cost.outputs.len() != cost.q.len()
+            || cost.output_scale.len() != cost.q.len()
+            || cost.outputs.iter().any(|&l| l >= p)
+            || mpc.constraints.outputs.iter().any(|c| c.output >= p)
+            || mpc.np == 0
+            || mpc.nc >= mpc.np
+        {
+            return Err(VerifyError::Spec(
+                "cost, constraints or horizons inconsistent".into(),
+            ));
+        }
+        let mut n_slack = 0;
+        let constraints = mpc
+            .constraints
+            .outputs
+            .iter()
+            .map(|c| {
+                let slack = matches!(c.softness, Softness::Soft { .. }).then(|| {
+                    n_slack += 1;
+                    n_slack - 1
+                });
+                (c.clone(), slack)
+            })
+            .collect();
+        Ok(QpSetup {
+            model,
+            np: mpc.np,
+            n_moves: mpc.nc + 1,
+            output_steps: fractional::output_weights(
+                t,
+                controller.alpha1,
+                controller.scheme,
+                mpc.np,
+                mpc.output_indexing,
+            ),
+            move_steps: fractional::move_weights(t, controller.alpha2, controller.scheme, mpc.nc),
+            cost_outputs: cost.outputs.clone(),
+            output_scale: cost.output_scale.clone(),
+            input_scale: cost.input_scale,
+            input_max: mpc.constraints.input_max,
+            constraints,
+            n_slack,
+            preview: mpc.road_preview,
+        })
+    }
+
+    /// Number of decision variables.
+    pub fn n_var(&self) -> usize {
+        self.n_moves + self.n_slack
+    }
+
+    /// Number of weights `[q1 … qN, qu, qdu]`.
+    pub fn n_weights(&self) -> usize {
+        self.cost_outputs.len() + 2
+    }
+
+    /// `y_0 … y_Np` of the rollout `x_{j+1} = Ã x_j + B̃ u_j + F̃ w_j`, `y_j = C x_j + D u_j`,
+    /// `u_j = moves[min(j, Nc)]`, `w_j = preview[j]` (0 without preview).
+    pub fn rollout(&self, x0: &[f64], moves: &[f64], preview: &[f64]) -> Vec<DVector<f64>> {
+        let mut x = DVector::from_column_slice(x0);
+        let mut ys = Vec::with_capacity(self.np + 1);
+        for j in 0..=self.np {
+            let u = moves[j.min(self.n_moves - 1)];
+            ys.push(self.model.output(&x, u));
+            let w = if self.preview {
+                preview.get(j).copied().unwrap_or(0.0)
+            } else {
+                0.0
+            };
+            x = self.model.next(&x, u, w);
+        }
+        ys
+    }
+
+    /// `J(z)` evaluated by direct rollout (the brute-force definition).
+    pub fn cost(&self, p: &Params, z: &[f64]) -> f64 {
+        let moves: Vec<f64> = z[..self.n_moves]
+            .iter()
+            .map(|v| v * self.input_scale)
+            .collect();
+        let ys = self.rollout(p.x, &moves, p.preview);
+        let mut j = 0.0;
+        for &(step, gamma) in &self.output_steps {
+            for (k, &l) in self.cost_outputs.iter().enumerate() {
+                j += gamma * p.weights[k] * (ys[step][l] / self.output_scale[k]).powi(2);
+            }
+        }
+        let (qu, qdu) = self.input_weights(p.weights);
+        for (i, gamma) in self.move_steps.iter().enumerate() {
+            let prev = if i == 0 { p.u_prev } else { moves[i - 1] };
+            j += gamma * (qu * moves[i].powi(2) + qdu * (moves[i] - prev).powi(2));
+        }
+        for (c, slack) in &self.constraints {
+            if let (Softness::Soft { linear, quadratic }, Some(s)) = (c.softness, slack) {
+                let s = z[self.n_moves + s];
+                j += linear * s + quadratic * s * s;
+            }
+        }
+        j
+    }
+
+    /// `A z − b` evaluated by direct rollout, row for row (feasible when all ≤ 0).
+    pub fn constraint_residuals(&self, p: &Params, z: &[f64]) -> Vec<f64> {
+        let moves: Vec<f64> = z[..self.n_moves]
+            .iter()
+            .map(|v| v * self.input_scale)
+            .collect();
+        let ys = self.rollout(p.x, &moves, p.preview);
+        let mut r = Vec::new();
+        for u in &moves {
+            r.push(u / self.input_max - 1.0);
+            r.push(-u / self.input_max - 1.0);
+        }
+        for (c, slack) in &self.constraints {
+            let s = slack.map_or(0.0, |s| z[self.n_moves + s]);
+            for y in &ys[1..] {
+                let v = c.gain * y[c.output] / c.max;
+                r.push(v - s - 1.0);
+                r.push(-v - s - 1.0);
+            }
+        }
+        r.extend(z[self.n_moves..].iter().map(|s| -s));
+        r
+    }
+
+    /// `(qu, qdu)` from the weight vector.
+    fn input_weights(&self, weights: &[f64]) -> (f64, f64) {
+        let n = self.cost_outputs.len();
+        (weights[n], weights[n + 1])
+    }
+
+    /// The QP at `p`; `p.x` must have `n` entries and `p.weights` `N + 2`.
+    pub fn build(&self, p: &Params) -> Qp {
+        let (nm, nv) = (self.n_moves, self.n_var());
+        let sigma = self.input_scale;
+        // y_j(z) = free_j + Σ_i z_i · phi[i]_j
+        let free = self.rollout(p.x, &vec![0.0; nm], p.preview);
+        let zero_x = vec![0.0; self.model.n()];
+        let phi: Vec<Vec<DVector<f64>>> = (0..nm)
+            .map(|i| {
+                let mut unit = vec![0.0; nm];
+                unit[i] = sigma;
+                self.rollout(&zero_x, &unit, &[])
+            })
+            .collect();
+        let row = |j: usize, l: usize| {
+            DVector::from_fn(nv, |i, _| if i < nm { phi[i][j][l] } else { 0.0 })
+        };
+
+        let mut h = DMatrix::zeros(nv, nv);
+        let mut f = DVector::zeros(nv);
+        let mut constant = 0.0;
+        for &(j, gamma) in &self.output_steps {
+            for (k, &l) in self.cost_outputs.iter().enumerate() {
+                let c = gamma * p.weights[k] / self.output_scale[k].powi(2);
+                let (g, r) = (row(j, l), free[j][l]);
+                h += &g * g.transpose() * (2.0 * c);
+                f += &g * (2.0 * c * r);
+                constant += c * r * r;
+            }
+        }
+        let (qu, qdu) = self.input_weights(p.weights);
+        for (i, &gamma) in self.move_steps.iter().enumerate() {
+            h[(i, i)] += 2.0 * gamma * qu * sigma * sigma;
+            // Δu_i = σ z_i − σ z_{i−1}, or σ z_0 − u(k−1)
+            let mut d = DVector::zeros(nv);
+            d[i] = sigma;
+            let offset = if i == 0 { -p.u_prev } else { 0.0 };
+            if i > 0 {
+                d[i - 1] = -sigma;
+            }
+            h += &d * d.transpose() * (2.0 * gamma * qdu);
+            f += &d * (2.0 * gamma * qdu * offset);
+            constant += gamma * qdu * offset * offset;
+        }
+        for (c, slack) in &self.constraints {
+            if let (Softness::Soft { linear, quadratic }, Some(s)) = (c.softness, slack) {
+                h[(nm + s, nm + s)] += 2.0 * quadratic;
+                f[nm + s] += linear;
+            }
+        }
+        let (a, b) = self.constraint_rows(&free, &phi);
+        Qp {
+            h,
+            f,
+            a,
+            b,
+            constant,
+            n_moves: nm,
+            n_input_rows: 2 * nm,
+        }
+    }
+
+    /// `A`, `b` in MATH.md order from the free response and the unit-move responses.
+    fn constraint_rows(
+        &self,
+        free: &[DVector<f64>],
+        phi: &[Vec<DVector<f64>>],
+    ) -> (DMatrix<f64>, DVector<f64>) {
+        let (nm, nv) = (self.n_moves, self.n_var());
+        let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        let scale = self.input_scale / self.input_max;
+        for i in 0..nm {
+            for sign in [1.0, -1.0] {
+                let mut a = vec![0.0; nv];
+                a[i] = sign * scale;
+                rows.push((a, 1.0));
+            }
+        }
+        for (c, slack) in &self.constraints {
+            let g = c.gain / c.max;
+            for j in 1..=self.np {
+                for sign in [1.0, -1.0] {
+                    let mut a = vec![0.0; nv];
+                    for (i, resp) in phi.iter().enumerate() {
+                        a[i] = sign * g * resp[j][c.output];
+                    }
+                    if let Some(s) = slack {
+                        a[nm + s] = -1.0;
+                    }
+                    rows.push((a, 1.0 - sign * g * free[j][c.output]));
+                }
+            }
+        }
+        for s in 0..self.n_slack {
+            let mut a = vec![0.0; nv];
+            a[nm + s] = -1.0;
+            rows.push((a, 0.0));
+        }
+        let a = DMatrix::from_fn(rows.len(), nv, |r, c| rows[r].0[c]);
+        let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+        (a, b)
+    }
+}
+
+impl Qp {
+    /// `½ zᵀ H z + fᵀ z + J(0)`.
+    pub fn objective(&self, z: &DVector<f64>) -> f64 {
+        0.5 * z.dot(&(&self.h * z)) + self.f.dot(z) + self.constant
+    }
+}

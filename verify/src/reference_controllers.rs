@@ -1,0 +1,143 @@
+//! Controllers built from the spec alone (no generated code): the reference MPC
+//! (clarabel on the rebuilt QP, fuzzy weights from [`crate::fuzzy`]) and the
+//! reference LQR ([`crate::lqr`]). The sweep runs these; `verify report
+//! --reference` runs a spec that has no generated module.
+
+use nalgebra::DVector;
+use spec::Spec;
+
+use crate::controllers::{Controller, ControllerKind, Decision, Measurement, Status};
+use crate::error::Result;
+use crate::fuzzy::Scheduler;
+use crate::qp::Params;
+use crate::reference::Reference;
+
+/// Reference MPC: fixed weights, or the fuzzy scheduler's when it has one.
+#[derive(Debug, Clone)]
+pub struct ReferenceMpc {
+    kind: ControllerKind,
+    reference: Reference,
+    weights: Vec<f64>,
+    scheduler: Option<Scheduler>,
+    names: Vec<String>,
+}
+
+impl ReferenceMpc {
+    /// The spec's `mpc` / `tsfo_mpc` controller (scheduled when it is fuzzy).
+    pub fn new(spec: &Spec, kind: ControllerKind) -> Result<Self> {
+        let reference = Reference::new(spec, kind)?;
+        let fuzzy = crate::reference::mpc_controller(spec, kind)?.fuzzy;
+        Ok(ReferenceMpc {
+            kind,
+            reference,
+            weights: spec.mpc.cost.weight_vector(),
+            scheduler: if fuzzy { Scheduler::new(spec) } else { None },
+            names: weight_names(spec),
+        })
+    }
+
+    /// The same controller with the weights held at `weights` (no scheduling).
+    pub fn fixed(spec: &Spec, kind: ControllerKind, weights: Vec<f64>) -> Result<Self> {
+        let mut c = Self::new(spec, kind)?;
+        c.weights = weights;
+        c.scheduler = None;
+        Ok(c)
+    }
+}
+
+/// `q1 … qN, qu, qdu`.
+pub fn weight_names(spec: &Spec) -> Vec<String> {
+    let mut names: Vec<String> = (1..=spec.mpc.cost.q.len())
+        .map(|k| format!("q{k}"))
+        .collect();
+    names.extend(["qu".to_string(), "qdu".to_string()]);
+    names
+}
+
+impl Controller for ReferenceMpc {
+    fn kind(&self) -> ControllerKind {
+        self.kind
+    }
+    fn weight_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+    fn reset(&mut self) {}
+    /// A solver failure (not infeasibility) is reported as `IterationLimit`, u = 0.
+    fn step(&mut self, m: &Measurement<'_>) -> Decision {
+        let weights = match &self.scheduler {
+            Some(s) if m.x.iter().all(|v| v.is_finite()) => s.weights(m.x, m.u_prev),
+            _ => self.weights.clone(),
+        };
+        let p = Params {
+            x: m.x,
+            u_prev: m.u_prev,
+            preview: m.preview,
+            weights: &weights,
+        };
+        match self.reference.step(&p) {
+            Ok(d) => Decision {
+                u: d.u,
+                status: d.status,
+                iterations: d.iterations,
+                weights,
+                moves: d.moves,
+                slack: d.slack,
+            },
+            Err(_) => Decision {
+                weights,
+                ..Decision::force(0.0, Status::IterationLimit)
+            },
+        }
+    }
+}
+
+/// Reference LQR: `u = clamp(−K x, ±u_max)` with K from [`crate::lqr::gain`].
+#[derive(Debug, Clone)]
+pub struct ReferenceLqr {
+    k: DVector<f64>,
+    u_max: f64,
+}
+
+impl ReferenceLqr {
+    /// The spec's LQR.
+    pub fn new(spec: &Spec) -> Result<Self> {
+        Ok(ReferenceLqr {
+            k: crate::lqr::gain(spec)?,
+            u_max: spec.mpc.constraints.input_max,
+        })
+    }
+}
+
+impl Controller for ReferenceLqr {
+    fn kind(&self) -> ControllerKind {
+        ControllerKind::Lqr
+    }
+    fn weight_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    fn reset(&mut self) {}
+    fn step(&mut self, m: &Measurement<'_>) -> Decision {
+        if m.x.len() != self.k.len() || m.x.iter().any(|v| !v.is_finite()) {
+            return Decision::force(0.0, Status::InvalidInput);
+        }
+        let u = -self.k.iter().zip(m.x).map(|(k, x)| k * x).sum::<f64>();
+        Decision::force(u.clamp(-self.u_max, self.u_max), Status::Optimal)
+    }
+}
+
+/// Every controller of `spec`, built from the spec alone, in table order.
+pub fn reference_controllers(spec: &Spec) -> Result<Vec<Box<dyn Controller>>> {
+    let mut list: Vec<Box<dyn Controller>> = Vec::new();
+    if spec.controllers.lqr.is_some() {
+        list.push(Box::new(ReferenceLqr::new(spec)?));
+    }
+    for (kind, present) in [
+        (ControllerKind::Mpc, spec.controllers.mpc.is_some()),
+        (ControllerKind::TsfoMpc, spec.controllers.tsfo_mpc.is_some()),
+    ] {
+        if present {
+            list.push(Box::new(ReferenceMpc::new(spec, kind)?));
+        }
+    }
+    Ok(list)
+}

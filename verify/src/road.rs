@@ -1,0 +1,219 @@
+//! Road profiles (§7) as `zr(t)` at the plant steps, precomputed for a run.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use spec::Road;
+
+use crate::error::{Result, VerifyError};
+
+/// `zr(i·h)` for `i = 0 … steps` (m).
+pub fn profile(road: &Road, h: f64, steps: usize) -> Result<Vec<f64>> {
+    match road {
+        Road::Bump {
+            height,
+            length,
+            speed,
+            start,
+        } => Ok((0..=steps)
+            .map(|i| bump(i as f64 * h, *height, *length, *speed, *start))
+            .collect()),
+        Road::Random {
+            gq,
+            n0,
+            n00,
+            speed,
+            noise_step,
+            noise_power,
+            seed,
+        } => {
+            let filter = RandomRoad::new(*gq, *n0, *n00, *speed, *noise_step, *noise_power)?;
+            Ok(filter.profile(*seed, h, steps))
+        }
+        Road::Csv { samples, .. } => Ok((0..=steps)
+            .map(|i| interpolate(samples, i as f64 * h))
+            .collect()),
+    }
+}
+
+/// The bump of §7: `zr = (H/2)(1 − cos(2π v (t − t0)/L))` for `0 ≤ t − t0 ≤ L/v`, else 0.
+pub fn bump(t: f64, height: f64, length: f64, speed: f64, start: f64) -> f64 {
+    let s = t - start;
+    if s < 0.0 || s * speed > length {
+        return 0.0;
+    }
+    0.5 * height * (1.0 - (2.0 * std::f64::consts::PI * speed * s / length).cos())
+}
+
+/// Linear interpolation of `(time, zr)` samples sorted by time, held at the ends
+/// (0 for an empty profile).
+pub fn interpolate(samples: &[(f64, f64)], t: f64) -> f64 {
+    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+        return 0.0;
+    };
+    if t <= first.0 {
+        return first.1;
+    }
+    if t >= last.0 {
+        return last.1;
+    }
+    // first index whose time exceeds t; 1 ≤ i < len here
+    let i = samples.partition_point(|s| s.0 <= t);
+    let ((t0, z0), (t1, z1)) = (samples[i - 1], samples[i]);
+    if t1 <= t0 {
+        return z1;
+    }
+    z0 + (z1 - z0) * (t - t0) / (t1 - t0)
+}
+
+/// Filtered white noise `żr = −a zr + b w(t)`, `a = 2π n00 v`, `b = 2π n0 √(Gq v)`,
+/// `w` band-limited white noise: `w ~ N(0, P/Δ)` held over each noise step `Δ`.
+#[derive(Debug, Clone, Copy)]
+pub struct RandomRoad {
+    a: f64,
+    b: f64,
+    noise_step: f64,
+    noise: Normal<f64>,
+}
+
+impl RandomRoad {
+    /// The filter of §7 from the spec's road parameters.
+    pub fn new(
+        gq: f64,
+        n0: f64,
+        n00: f64,
+        speed: f64,
+        noise_step: f64,
+        power: f64,
+    ) -> Result<Self> {
+        let all = [gq, n0, n00, speed, noise_step, power];
+        if all.iter().any(|v| !v.is_finite() || *v < 0.0) || noise_step <= 0.0 {
+            return Err(VerifyError::Spec(format!(
+                "random road parameters out of range: {all:?}"
+            )));
+        }
+        let tau = std::f64::consts::TAU;
+        let noise = Normal::new(0.0, (power / noise_step).sqrt())
+            .map_err(|e| VerifyError::Spec(format!("random road noise: {e}")))?;
+        Ok(RandomRoad {
+            a: tau * n00 * speed,
+            b: tau * n0 * (gq * speed).sqrt(),
+            noise_step,
+            noise,
+        })
+    }
+
+    /// `zr` after holding noise `w` for `dt` from `zr`: the exact solution of the
+    /// first-order filter, `e^{−a dt} zr + b w (1 − e^{−a dt})/a`.
+    pub fn evolve(&self, zr: f64, w: f64, dt: f64) -> f64 {
+        let decay = (-self.a * dt).exp();
+        // (1 − e^{−a dt})/a, with its limit dt as a → 0
+        let gain = if self.a * dt > 1e-12 {
+            -(-self.a * dt).exp_m1() / self.a
+        } else {
+            dt
+        };
+        decay * zr + self.b * w * gain
+    }
+
+    /// `zr(i·h)`, `i = 0 … steps`, from `zr(0) = 0`; the plant steps are split at the
+    /// noise-step boundaries, so any `h` is integrated exactly.
+    pub fn profile(&self, seed: u64, h: f64, steps: usize) -> Vec<f64> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut w = self.noise.sample(&mut rng);
+        let mut sample = 0usize; // index of the noise sample held now
+        let mut zr = 0.0;
+        let mut out = Vec::with_capacity(steps + 1);
+        out.push(zr);
+        // a noise boundary closer than this to a step end is that step end
+        let eps = 1e-9 * h.min(self.noise_step);
+        for i in 0..steps {
+            let mut t = i as f64 * h;
+            let end = (i + 1) as f64 * h;
+            // the noise samples that start inside this plant step
+            while (sample + 1) as f64 * self.noise_step < end - eps {
+                let boundary = (sample + 1) as f64 * self.noise_step;
+                zr = self.evolve(zr, w, boundary - t);
+                t = boundary;
+                sample += 1;
+                w = self.noise.sample(&mut rng);
+            }
+            zr = self.evolve(zr, w, end - t);
+            if ((sample + 1) as f64 * self.noise_step - end).abs() <= eps {
+                sample += 1;
+                w = self.noise.sample(&mut rng);
+            }
+            out.push(zr);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bump_shape() {
+        let (hh, l, v) = (0.07, 0.8, 20.0 / 3.6);
+        assert_eq!(bump(0.0, hh, l, v, 0.5), 0.0);
+        assert!((bump(0.5 + 0.5 * l / v, hh, l, v, 0.5) - hh).abs() < 1e-15);
+        assert!(bump(0.5 + l / v, hh, l, v, 0.5).abs() < 1e-15);
+        assert_eq!(bump(0.5 + l / v + 1e-6, hh, l, v, 0.5), 0.0);
+    }
+
+    #[test]
+    fn csv_interpolation_and_hold() {
+        let s = [(0.0, 0.0), (1.0, 1.0), (3.0, -1.0)];
+        assert_eq!(interpolate(&s, -1.0), 0.0);
+        assert!((interpolate(&s, 0.25) - 0.25).abs() < 1e-15);
+        assert!((interpolate(&s, 2.0) - 0.0).abs() < 1e-15);
+        assert_eq!(interpolate(&s, 9.0), -1.0);
+        assert_eq!(interpolate(&[], 1.0), 0.0);
+    }
+
+    fn paper_road() -> RandomRoad {
+        RandomRoad::new(6.4e-5, 0.1, 0.011, 20.0, 0.005, 1.0).unwrap()
+    }
+
+    /// Plant step 1 ms against noise step 5 ms: the same road as integrating the
+    /// filter over whole noise steps (the split is exact).
+    #[test]
+    fn split_integration_is_exact() {
+        let r = paper_road();
+        let fine = r.profile(7, 0.001, 5000);
+        let coarse = r.profile(7, 0.005, 1000);
+        for (k, z) in coarse.iter().enumerate() {
+            assert!((fine[5 * k] - z).abs() < 1e-12 * (1.0 + z.abs()), "k = {k}");
+        }
+        // a step that is not a divisor of the noise step
+        let odd = r.profile(7, 0.0125, 400);
+        for (k, z) in odd.iter().enumerate().step_by(2) {
+            assert!((coarse[5 * k / 2] - z).abs() < 1e-12, "k = {k}");
+        }
+    }
+
+    /// The stationary variance of the filter driven by white noise of intensity P is
+    /// `b² P / (2a)`; check the simulated road against it (long run, loose bound).
+    #[test]
+    fn stationary_variance() {
+        let r = paper_road();
+        let z = r.profile(42, 0.005, 400_000);
+        let tail = &z[20_000..];
+        let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+        let var = tail.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / tail.len() as f64;
+        // band-limited noise held over Δ: exact discrete variance of the AR(1) recursion
+        let (e, g) = ((-r.a * 0.005).exp(), -(-r.a * 0.005).exp_m1() / r.a);
+        let exact = (r.b * g).powi(2) * (1.0 / 0.005) / (1.0 - e * e);
+        let continuous = r.b * r.b / (2.0 * r.a);
+        assert!((exact / continuous - 1.0).abs() < 0.01);
+        assert!((var / exact - 1.0).abs() < 0.15, "var {var} vs {exact}");
+    }
+
+    #[test]
+    fn same_seed_same_road() {
+        let r = paper_road();
+        assert_eq!(r.profile(3, 0.001, 100), r.profile(3, 0.001, 100));
+        assert_ne!(r.profile(3, 0.001, 100), r.profile(4, 0.001, 100));
+    }
+}

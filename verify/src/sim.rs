@@ -1,0 +1,234 @@
+//! Closed-loop runs: the plant simulator, a road and one controller.
+//!
+//! The controller runs every `T = sampling.t` on the exact state; its force is
+//! held over the `T/h` plant steps of the period. A spec with `road_preview`
+//! gets `w(k+j) = (zr(t_{k+j+1}) − zr(t_{k+j}))/T` from the simulator's road, as
+//! a preview sensor would give it (every controller receives it; only those whose
+//! spec has preview use it).
+
+use nalgebra::DVector;
+use serde::Serialize;
+use spec::{Scenario, Spec};
+
+use crate::controllers::{Controller, ControllerKind, Decision, Measurement};
+use crate::error::{Result, VerifyError};
+use crate::plant::PlantSim;
+use crate::road;
+
+/// The state of the loop at one plant step.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Road height, m.
+    pub zr: f64,
+    /// Plant state.
+    pub x: Vec<f64>,
+    /// True outputs `C x + D u` of the continuous model.
+    pub y: Vec<f64>,
+    /// Force applied from this step on, N.
+    pub u: f64,
+}
+
+/// A whole closed-loop run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Run {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Names of the reported weights.
+    pub weight_names: Vec<String>,
+    /// Plant step h, s.
+    pub plant_step: f64,
+    /// Controller period T, s.
+    pub period: f64,
+    /// One per plant step, `t = i·h`, `i = 0 … N−1`.
+    pub samples: Vec<Sample>,
+    /// One per controller step, `t = k·T`.
+    pub decisions: Vec<Decision>,
+}
+
+/// The sampling grid of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Plant step, s.
+    pub h: f64,
+    /// Controller period, s.
+    pub period: f64,
+    /// Plant steps per controller period.
+    pub per_period: usize,
+    /// Controller steps in the run.
+    pub periods: usize,
+}
+
+impl Timing {
+    /// The grid for `duration` seconds: T must be a whole number of plant steps.
+    pub fn new(spec: &Spec, duration: f64) -> Result<Self> {
+        let (h, period) = (spec.simulation.plant_step, spec.sampling.t);
+        let ratio = period / h;
+        let per_period = ratio.round();
+        if !(h > 0.0
+            && period > 0.0
+            && per_period >= 1.0
+            && (ratio - per_period).abs() < 1e-6 * ratio)
+        {
+            return Err(VerifyError::Spec(format!(
+                "sampling time {period} s is not a whole number of plant steps of {h} s"
+            )));
+        }
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(VerifyError::Spec(format!(
+                "duration must be positive, got {duration}"
+            )));
+        }
+        let periods = (duration / period + 1e-9).floor() as usize;
+        Ok(Timing {
+            h,
+            period,
+            per_period: per_period as usize,
+            periods,
+        })
+    }
+}
+
+/// Run `controller` on `scenario` (at most `cap` seconds when given).
+pub fn simulate(
+    spec: &Spec,
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    cap: Option<f64>,
+) -> Result<Run> {
+    simulate_with(spec, scenario, controller, cap, |_, _, _| Ok(()))
+}
+
+/// [`simulate`], calling `hook(k, measurement, decision)` at every controller step;
+/// an error from the hook stops the run.
+pub fn simulate_with(
+    spec: &Spec,
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    cap: Option<f64>,
+    mut hook: impl FnMut(usize, &Measurement<'_>, &Decision) -> Result<()>,
+) -> Result<Run> {
+    let duration = cap.map_or(scenario.duration, |c| c.min(scenario.duration));
+    let timing = Timing::new(spec, duration)?;
+    let Timing {
+        h,
+        period,
+        per_period: m,
+        periods,
+    } = timing;
+    let plant = PlantSim::new(&spec.plant, h)?;
+    let np = spec.mpc.np;
+    let zr = road::profile(&scenario.road, h, (periods + np + 1) * m)?;
+    controller.reset();
+
+    let mut x = DVector::zeros(plant.n());
+    let mut u_prev = 0.0;
+    let mut samples = Vec::with_capacity(periods * m);
+    let mut decisions = Vec::with_capacity(periods);
+    let mut preview = vec![0.0; np];
+    for k in 0..periods {
+        for (j, w) in preview.iter_mut().enumerate() {
+            *w = (zr[(k + j + 1) * m] - zr[(k + j) * m]) / period;
+        }
+        let measurement = Measurement {
+            x: x.as_slice(),
+            u_prev,
+            preview: &preview,
+        };
+        let decision = controller.step(&measurement);
+        hook(k, &measurement, &decision)?;
+        let u = decision.u;
+        for i in k * m..(k + 1) * m {
+            samples.push(Sample {
+                t: i as f64 * h,
+                zr: zr[i],
+                x: x.iter().copied().collect(),
+                y: plant.outputs(&x, u).iter().copied().collect(),
+                u,
+            });
+            x = plant.advance(&x, u, zr[i], zr[i + 1]);
+        }
+        u_prev = u;
+        decisions.push(decision);
+    }
+    Ok(Run {
+        scenario: scenario.name.clone(),
+        controller: controller.kind(),
+        weight_names: controller.weight_names(),
+        plant_step: h,
+        period,
+        samples,
+        decisions,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::{Passive, Status};
+    use crate::fixture::paper_vehicle;
+
+    /// The preview the controller receives is the road's mean velocity per period.
+    #[test]
+    fn preview_is_the_mean_road_velocity() {
+        let spec = paper_vehicle();
+        let sc = &spec.simulation.scenarios[0];
+        let mut seen = Vec::new();
+        let run = simulate_with(&spec, sc, &mut Passive, Some(1.0), |k, m, _| {
+            seen.push((k, m.preview.to_vec()));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(run.decisions.len(), 100);
+        assert_eq!(run.samples.len(), 1000);
+        let spec::Road::Bump {
+            height,
+            length,
+            speed,
+            start,
+        } = sc.road
+        else {
+            unreachable!()
+        };
+        for (k, w) in seen {
+            for (j, wj) in w.iter().enumerate() {
+                let t0 = (k + j) as f64 * 0.01;
+                let exact = (road::bump(t0 + 0.01, height, length, speed, start)
+                    - road::bump(t0, height, length, speed, start))
+                    / 0.01;
+                assert!((wj - exact).abs() < 1e-12);
+            }
+        }
+    }
+
+    /// Passive on the bump: the wheel follows the road, the tire deflection at the
+    /// plant steps is x₄ = zw − zr, and the car is back at rest at the end.
+    #[test]
+    fn passive_bump_run_is_consistent() {
+        let spec = paper_vehicle();
+        let run = simulate(&spec, &spec.simulation.scenarios[0], &mut Passive, None).unwrap();
+        assert!(
+            run.decisions
+                .iter()
+                .all(|d| d.u == 0.0 && d.status == Status::Optimal)
+        );
+        let peak_load = run.samples.iter().map(|s| s.y[3].abs()).fold(0.0, f64::max);
+        // §5: a passive suspension exceeds 4300 N of tire load on the bump (≈ 5000 N)
+        assert!(
+            peak_load > 4300.0 && peak_load < 6500.0,
+            "peak tire load {peak_load}"
+        );
+        let last = run.samples.last().unwrap();
+        assert!(last.x.iter().all(|v| v.abs() < 1e-3), "{:?}", last.x);
+    }
+
+    #[test]
+    fn rejects_a_period_that_is_not_a_multiple_of_the_plant_step() {
+        let mut spec = paper_vehicle();
+        spec.simulation.plant_step = 0.003;
+        assert!(Timing::new(&spec, 1.0).is_err());
+    }
+}
