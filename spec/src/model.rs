@@ -399,7 +399,9 @@ impl SweepRange {
     /// The sweep points, MATLAB `start:step:end` (end included up to rounding).
     pub fn points(&self) -> Vec<f64> {
         let count = ((self.end - self.start) / self.step + 1e-9).floor() as usize + 1;
-        (0..count).map(|i| self.start + i as f64 * self.step).collect()
+        (0..count)
+            .map(|i| self.start + i as f64 * self.step)
+            .collect()
     }
 }
 

@@ -1,0 +1,141 @@
+//! TOML text → validated [`Spec`]: a hand-written walk over the spanned tree
+//! of `toml::de::DeTable::parse_recoverable` that collects every error.
+
+mod controllers;
+mod cx;
+mod fuzzy;
+mod mpc;
+mod names;
+mod plant;
+mod road_csv;
+mod sampling;
+mod simulation;
+mod suggest;
+mod sweep;
+mod value;
+
+use std::path::Path;
+
+use toml::de::DeTable;
+
+use crate::diag::{Diagnostic, Diagnostics};
+use crate::model::Spec;
+use cx::Cx;
+use names::check_identifier;
+use value::Table;
+
+/// Largest spec accepted, in bytes (1 MiB).
+pub const MAX_SPEC_BYTES: usize = 1024 * 1024;
+
+/// The top-level keys of a spec.
+const TOP_LEVEL_KEYS: &[&str] = &[
+    "name",
+    "description",
+    "plant",
+    "sampling",
+    "mpc",
+    "controllers",
+    "fuzzy",
+    "simulation",
+];
+
+/// Parses and validates a whole spec (see `parse_str` in the crate root).
+pub(crate) fn parse_document(
+    src: &str,
+    file: &str,
+    base_dir: Option<&Path>,
+) -> Result<Spec, Diagnostics> {
+    if src.len() > MAX_SPEC_BYTES {
+        return Err(too_large(file, src.len()).into());
+    }
+    let mut cx = Cx::new(src, file);
+    let (doc, errors) = DeTable::parse_recoverable(src);
+    for e in &errors {
+        let d = cx.at(
+            e.span().unwrap_or(0..0),
+            "",
+            format!("TOML syntax: {}", e.message()),
+        );
+        cx.emit(d);
+    }
+    let spec = validate(&mut cx, &Table::root(&doc), base_dir);
+    finish(cx, spec)
+}
+
+/// Walks every section, each reading what it can and reporting the rest.
+fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> {
+    root.check_keys(cx, TOP_LEVEL_KEYS);
+    let name = root
+        .require(
+            cx,
+            "name",
+            "the module name of the emitted code, e.g. \"vehicle\"",
+        )
+        .and_then(|item| {
+            let s = item.str(cx)?;
+            check_identifier(cx, s, item.span(), &item.key).then(|| s.to_string())
+        });
+    let description = root
+        .get("description")
+        .map_or(Some(""), |item| item.str(cx))
+        .map(str::to_string);
+    let plant = plant::parse(cx, root);
+    let sampling = sampling::parse(cx, root);
+    let mpc = mpc::parse(cx, root, plant.as_ref());
+    let n_cost = mpc.as_ref().map(|m| m.cost.outputs.len());
+    let outputs = plant.as_ref().map(|p| p.outputs.as_slice());
+    let fuzzy = fuzzy::parse(cx, root, outputs, n_cost);
+    let controllers_ctx = controllers::Context {
+        n_cost,
+        has_fuzzy: root.get("fuzzy").is_some(),
+    };
+    let controllers = controllers::parse(cx, root, &controllers_ctx);
+    let simulation_ctx = simulation::Context {
+        period: sampling.map(|s| s.t),
+        n_cost,
+        controllers: controllers.as_ref(),
+        base_dir,
+    };
+    let simulation = simulation::parse(cx, root, &simulation_ctx);
+    Some(Spec {
+        name: name?,
+        description: description?,
+        plant: plant?,
+        sampling: sampling?,
+        mpc: mpc?,
+        controllers: controllers?,
+        fuzzy: fuzzy?,
+        simulation: simulation?,
+    })
+}
+
+/// The spec when nothing was reported, else every diagnostic sorted by position.
+fn finish(mut cx: Cx, spec: Option<Spec>) -> Result<Spec, Diagnostics> {
+    if cx.diags.is_empty() {
+        return spec.ok_or_else(|| {
+            Diagnostic::at_file_start(
+                cx.file,
+                "",
+                "internal error: the spec was rejected without a reason",
+            )
+            .into()
+        });
+    }
+    cx.diags.sort_by_key(|d| (d.span.start, d.line, d.column));
+    if cx.dropped > 0 {
+        let d =
+            Diagnostic::at_file_start(cx.file, "", format!("{} more errors not shown", cx.dropped));
+        cx.diags.push(d);
+    }
+    Err(Diagnostics(cx.diags))
+}
+
+/// The error for a spec over [`MAX_SPEC_BYTES`].
+pub(crate) fn too_large(file: &str, bytes: usize) -> Diagnostic {
+    Diagnostic::at_file_start(
+        file,
+        "",
+        format!("the spec is {bytes} bytes, larger than the 1 MiB limit"),
+    )
+    .hint("a spec is a short hand-written file; large data (road profiles) goes in a CSV")
+}

@@ -1,0 +1,268 @@
+//! `[mpc]`, `[mpc.cost]`, `[mpc.constraints]`: horizons, cost and bounds (§3–5).
+
+use super::cx::Cx;
+use super::names::{check_identifier, reference};
+use super::value::{Item, Rule, Table, join};
+use crate::model::{
+    Constraints, Cost, MpcSetup, OutputConstraint, OutputIndexing, Plant, Softness,
+};
+
+/// Largest accepted prediction horizon (keeps the QP a sane size).
+pub(crate) const MAX_HORIZON: u64 = 1000;
+/// Default bound on the dual active-set iterations.
+pub(crate) const DEFAULT_MAX_ITERATIONS: u64 = 50;
+
+/// Reads `[mpc]`; `plant` is needed to resolve signal names.
+pub(crate) fn parse(cx: &mut Cx, root: &Table, plant: Option<&Plant>) -> Option<MpcSetup> {
+    let table = root.require_sub(cx, "mpc")?;
+    table.check_keys(
+        cx,
+        &[
+            "prediction_horizon",
+            "control_horizon",
+            "output_indexing",
+            "road_preview",
+            "max_iterations",
+            "cost",
+            "constraints",
+        ],
+    );
+    let np = table
+        .require(cx, "prediction_horizon", "an integer Np ≥ 1")
+        .and_then(|item| item.integer(cx, 1, MAX_HORIZON));
+    let nc = control_horizon(cx, &table, np);
+    let output_indexing = match table.get("output_indexing") {
+        None => Some(OutputIndexing::Next),
+        Some(item) => item.choice(
+            cx,
+            &[
+                ("next", OutputIndexing::Next),
+                ("current", OutputIndexing::Current),
+            ],
+        ),
+    };
+    let road_preview = table
+        .get("road_preview")
+        .map_or(Some(false), |i| i.bool(cx));
+    let max_iterations = table
+        .get("max_iterations")
+        .map_or(Some(DEFAULT_MAX_ITERATIONS), |i| {
+            i.integer(cx, 1, u64::from(u32::MAX))
+        });
+    let constraints = table
+        .require_sub(cx, "constraints")
+        .and_then(|t| constraints(cx, &t, plant));
+    let cost = table
+        .require_sub(cx, "cost")
+        .and_then(|t| cost(cx, &t, plant, constraints.as_ref().map(|c| c.input_max)));
+    Some(MpcSetup {
+        np: np? as usize,
+        nc: nc? as usize,
+        output_indexing: output_indexing?,
+        road_preview: road_preview?,
+        cost: cost?,
+        constraints: constraints?,
+        max_iterations: max_iterations? as usize,
+    })
+}
+
+/// Nc with `0 ≤ Nc < Np`.
+fn control_horizon(cx: &mut Cx, table: &Table, np: Option<u64>) -> Option<u64> {
+    let item = table.require(cx, "control_horizon", "an integer Nc with 0 ≤ Nc < Np")?;
+    let nc = item.integer(cx, 0, MAX_HORIZON)?;
+    match np {
+        Some(np) if nc >= np => {
+            let d = cx
+                .at(
+                    item.span(),
+                    &item.key,
+                    format!("control horizon Nc = {nc} must be smaller than the prediction horizon Np = {np}"),
+                )
+                .expected(format!("an integer in 0..={}", np - 1))
+                .hint("Nc + 1 moves are optimized, the last one held until Np");
+            cx.emit(d);
+            None
+        }
+        _ => Some(nc),
+    }
+}
+
+/// `[mpc.cost]`; `input_max` is the default input scale.
+fn cost(cx: &mut Cx, table: &Table, plant: Option<&Plant>, input_max: Option<f64>) -> Option<Cost> {
+    table.check_keys(
+        cx,
+        &["outputs", "q", "qu", "qdu", "output_scale", "input_scale"],
+    );
+    let outputs = table
+        .require(cx, "outputs", "an array of plant output names")
+        .and_then(|item| cost_outputs(cx, &item, plant));
+    let n = outputs.as_ref().map(Vec::len);
+    let q = table
+        .require(cx, "q", "an array of weights ≥ 0, one per cost output")
+        .and_then(|item| item.f64_vec(cx, Rule::NonNegative, n, "one per cost output"));
+    let qu = table
+        .require(cx, "qu", "the input weight (≥ 0)")
+        .and_then(|item| item.non_negative(cx));
+    let qdu = table
+        .require(cx, "qdu", "the input-rate weight (≥ 0)")
+        .and_then(|item| item.non_negative(cx));
+    let output_scale = match table.get("output_scale") {
+        None => n.map(|n| vec![1.0; n]),
+        Some(item) => item.f64_vec(cx, Rule::Positive, n, "one per cost output"),
+    };
+    let input_scale = match table.get("input_scale") {
+        None => input_max,
+        Some(item) => item.positive(cx),
+    };
+    Some(Cost {
+        outputs: outputs?,
+        q: q?,
+        qu: qu?,
+        qdu: qdu?,
+        output_scale: output_scale?,
+        input_scale: input_scale?,
+    })
+}
+
+/// The penalized outputs: existing, unique, at least one.
+fn cost_outputs(cx: &mut Cx, item: &Item, plant: Option<&Plant>) -> Option<Vec<usize>> {
+    let elements = item.array(cx)?;
+    if elements.is_empty() {
+        let d = cx
+            .at(item.span(), &item.key, "the cost needs at least one output")
+            .expected("an array of plant output names");
+        cx.emit(d);
+        return None;
+    }
+    let mut indices = Vec::new();
+    let mut ok = true;
+    for element in &elements {
+        let Some(plant) = plant else {
+            ok &= element.str(cx).is_some();
+            continue;
+        };
+        match reference(cx, element, &plant.outputs, "output") {
+            Some(i) if indices.contains(&i) => {
+                let name = &plant.outputs[i];
+                cx.error(
+                    element.span(),
+                    &element.key,
+                    format!("`{name}` appears twice"),
+                );
+                ok = false;
+            }
+            Some(i) => indices.push(i),
+            None => ok = false,
+        }
+    }
+    (ok && plant.is_some()).then_some(indices)
+}
+
+/// `[mpc.constraints]`.
+fn constraints(cx: &mut Cx, table: &Table, plant: Option<&Plant>) -> Option<Constraints> {
+    table.check_keys(cx, &["input_max", "output"]);
+    let input_max = table
+        .require(cx, "input_max", "the actuator limit in N (> 0)")
+        .and_then(|item| item.positive(cx));
+    let outputs = match table.get("output") {
+        None => Some(Vec::new()),
+        Some(item) => output_constraints(cx, &item, plant),
+    };
+    Some(Constraints {
+        input_max: input_max?,
+        outputs: outputs?,
+    })
+}
+
+/// `[[mpc.constraints.output]]`: names unique.
+fn output_constraints(
+    cx: &mut Cx,
+    item: &Item,
+    plant: Option<&Plant>,
+) -> Option<Vec<OutputConstraint>> {
+    let elements = item.array(cx)?;
+    let mut out = Vec::new();
+    let mut ok = true;
+    for element in &elements {
+        let Some(table) = element.table(cx) else {
+            ok = false;
+            continue;
+        };
+        match output_constraint(cx, &table, plant) {
+            Some(c) if out.iter().any(|o: &OutputConstraint| o.name == c.name) => {
+                let (span, key) = table
+                    .get("name")
+                    .or_else(|| table.get("signal"))
+                    .map_or((table.span.clone(), join(&table.path, "name")), |i| {
+                        (i.span(), i.key)
+                    });
+                let d = cx
+                    .at(
+                        span,
+                        &key,
+                        format!("two output constraints are named `{}`", c.name),
+                    )
+                    .hint("give each constraint its own `name`");
+                cx.emit(d);
+                ok = false;
+            }
+            Some(c) => out.push(c),
+            None => ok = false,
+        }
+    }
+    ok.then_some(out)
+}
+
+/// One `|gain · y_signal| ≤ max` constraint.
+fn output_constraint(
+    cx: &mut Cx,
+    table: &Table,
+    plant: Option<&Plant>,
+) -> Option<OutputConstraint> {
+    table.check_keys(cx, &["name", "signal", "gain", "max", "soft"]);
+    let signal = table
+        .require(cx, "signal", "the name of a plant output")
+        .and_then(|item| match plant {
+            Some(plant) => reference(cx, &item, &plant.outputs, "output"),
+            None => None,
+        });
+    let name = match table.get("name") {
+        Some(item) => item
+            .str(cx)
+            .filter(|n| check_identifier(cx, n, item.span(), &item.key))
+            .map(str::to_string),
+        None => signal.and_then(|i| plant.map(|p| p.outputs[i].clone())),
+    };
+    let gain = table
+        .get("gain")
+        .map_or(Some(1.0), |i| i.f64_where(cx, Rule::NonZero));
+    let max = table
+        .require(cx, "max", "the bound (> 0), in units of gain · signal")
+        .and_then(|item| item.positive(cx));
+    let softness = match table.get("soft") {
+        None => Some(Softness::Hard),
+        Some(item) => item.table(cx).and_then(|t| soft(cx, &t)),
+    };
+    Some(OutputConstraint {
+        name: name?,
+        output: signal?,
+        gain: gain?,
+        max: max?,
+        softness: softness?,
+    })
+}
+
+/// `soft = { linear = ρ1 ≥ 0, quadratic = ρ2 > 0 }`.
+fn soft(cx: &mut Cx, table: &Table) -> Option<Softness> {
+    table.check_keys(cx, &["linear", "quadratic"]);
+    let linear = table
+        .get("linear")
+        .map_or(Some(0.0), |i| i.non_negative(cx));
+    let quadratic = table
+        .require(cx, "quadratic", "the L2 slack weight (> 0)")
+        .and_then(|item| item.positive(cx));
+    Some(Softness::Soft {
+        linear: linear?,
+        quadratic: quadratic?,
+    })
+}

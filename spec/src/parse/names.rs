@@ -1,0 +1,178 @@
+//! Names in a spec: identifiers for the emitted code, unique lists, references.
+
+use std::ops::Range;
+
+use super::cx::Cx;
+use super::suggest::{did_you_mean, one_of};
+use super::value::Item;
+use crate::model::Weight;
+
+/// Rust keywords (strict, reserved and edition-2024 ones): not usable as names.
+const KEYWORDS: &[&str] = &[
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
+    "false", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut",
+    "pub", "ref", "return", "self", "static", "struct", "super", "trait", "true", "type", "unsafe",
+    "use", "where", "while", "abstract", "become", "box", "do", "final", "macro", "override",
+    "priv", "try", "typeof", "unsized", "virtual", "yield",
+];
+
+/// Why `name` is not a snake_case Rust identifier, if it is not one.
+pub(crate) fn identifier_problem(name: &str) -> Option<String> {
+    let mut chars = name.chars();
+    let Some(first) = chars.next() else {
+        return Some("the name is empty".into());
+    };
+    if !(first.is_ascii_lowercase() || first == '_') {
+        return Some(format!(
+            "`{name}` must start with a lowercase letter or `_`"
+        ));
+    }
+    if let Some(bad) = name
+        .chars()
+        .find(|c| !(c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_'))
+    {
+        return Some(format!("`{name}` contains `{bad}`"));
+    }
+    if name == "_" {
+        return Some("`_` alone is not a name".into());
+    }
+    if KEYWORDS.contains(&name) {
+        return Some(format!("`{name}` is a Rust keyword"));
+    }
+    None
+}
+
+/// Checks that `name` (at `span`, key `key`) is a snake_case identifier.
+pub(crate) fn check_identifier(cx: &mut Cx, name: &str, span: Range<usize>, key: &str) -> bool {
+    match identifier_problem(name) {
+        None => true,
+        Some(problem) => {
+            let d = cx
+                .at(span, key, format!("{problem}: not a usable name"))
+                .expected("a snake_case Rust identifier that is not a keyword (e.g. `body_acc`)");
+            cx.emit(d);
+            false
+        }
+    }
+}
+
+/// A list of unique snake_case identifiers (states, outputs).
+pub(crate) fn identifier_list(cx: &mut Cx, item: &Item) -> Option<Vec<String>> {
+    let names = item.str_array(cx)?;
+    let mut ok = true;
+    if names.is_empty() {
+        let d = cx
+            .at(
+                item.span(),
+                &item.key,
+                format!("`{}` is empty", item.short_key()),
+            )
+            .expected("at least one name");
+        cx.emit(d);
+        ok = false;
+    }
+    for (i, (name, span)) in names.iter().enumerate() {
+        let key = format!("{}[{i}]", item.key);
+        ok &= check_identifier(cx, name, span.clone(), &key);
+        if names[..i].iter().any(|(other, _)| other == name) {
+            cx.error(span.clone(), &key, format!("`{name}` appears twice"));
+            ok = false;
+        }
+    }
+    ok.then(|| names.iter().map(|(n, _)| n.to_string()).collect())
+}
+
+/// Resolves a reference to one of `available` (e.g. a plant output), with a
+/// did-you-mean hint and the list of names in the error.
+pub(crate) fn reference(
+    cx: &mut Cx,
+    item: &Item,
+    available: &[String],
+    what: &str,
+) -> Option<usize> {
+    let name = item.str(cx)?;
+    if let Some(i) = available.iter().position(|a| a == name) {
+        return Some(i);
+    }
+    let names: Vec<&str> = available.iter().map(String::as_str).collect();
+    let mut d = cx
+        .at(item.span(), &item.key, format!("unknown {what} `{name}`"))
+        .expected(one_of(&names));
+    if let Some(hint) = did_you_mean(name, &names) {
+        d = d.hint(format!("{hint} (available: {})", names.join(", ")));
+    } else {
+        d = d.hint(format!("available {what}s: {}", names.join(", ")));
+    }
+    cx.emit(d);
+    None
+}
+
+/// The weight names of a cost with `n` outputs: `q1 … qN, qu, qdu` (basis order).
+pub(crate) fn weight_names(n: usize) -> Vec<String> {
+    (0..n)
+        .map(Weight::Q)
+        .chain([Weight::Qu, Weight::Qdu])
+        .map(Weight::name)
+        .collect()
+}
+
+/// The weight called `name` in a cost with `n` outputs.
+pub(crate) fn weight_from_name(name: &str, n: usize) -> Option<Weight> {
+    match name {
+        "qu" => Some(Weight::Qu),
+        "qdu" => Some(Weight::Qdu),
+        _ => (0..n).map(Weight::Q).find(|w| w.name() == name),
+    }
+}
+
+/// Resolves a weight name (`q1 … qN`, `qu`, `qdu`), listing them on error.
+pub(crate) fn weight(cx: &mut Cx, item: &Item, n: usize) -> Option<Weight> {
+    let name = item.str(cx)?;
+    if let Some(w) = weight_from_name(name, n) {
+        return Some(w);
+    }
+    let names = weight_names(n);
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut d = cx
+        .at(item.span(), &item.key, format!("unknown weight `{name}`"))
+        .expected(one_of(&names));
+    let listing = format!(
+        "the cost has {n} outputs, so its weights are {}",
+        names.join(", ")
+    );
+    d = match did_you_mean(name, &names) {
+        Some(hint) => d.hint(format!("{hint} ({listing})")),
+        None => d.hint(listing),
+    };
+    cx.emit(d);
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_round_trip() {
+        let names = weight_names(3);
+        assert_eq!(names, ["q1", "q2", "q3", "qu", "qdu"]);
+        for (i, name) in names.iter().enumerate() {
+            let w = weight_from_name(name, 3).unwrap();
+            assert_eq!(&w.name(), name);
+            assert_eq!(weight_names(3).iter().position(|n| *n == w.name()), Some(i));
+        }
+        assert_eq!(weight_from_name("q4", 3), None);
+        assert_eq!(weight_from_name("q0", 3), None);
+        assert_eq!(weight_from_name("q01", 3), None);
+    }
+
+    #[test]
+    fn identifiers() {
+        for good in ["vehicle", "body_acc", "_x", "q1"] {
+            assert_eq!(identifier_problem(good), None, "{good}");
+        }
+        for bad in ["", "_", "1x", "Vehicle", "body-acc", "fn", "gen", "ä"] {
+            assert!(identifier_problem(bad).is_some(), "{bad}");
+        }
+    }
+}

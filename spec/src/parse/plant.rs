@@ -1,0 +1,147 @@
+//! `[plant]`: the quarter car of Table 6, or a general state-space model (§1).
+
+use super::cx::Cx;
+use super::names::{check_identifier, identifier_list};
+use super::value::{Item, Rule, Table};
+use crate::model::{Plant, PlantKind, QuarterCar};
+
+/// The ways a plant can be written.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    QuarterCar,
+    StateSpace,
+}
+
+const QUARTER_CAR_KEYS: &[&str] = &["kind", "mb", "mw", "ks", "cs", "kt"];
+const STATE_SPACE_KEYS: &[&str] = &[
+    "kind",
+    "states",
+    "input",
+    "disturbance",
+    "outputs",
+    "a",
+    "b",
+    "f",
+    "c",
+    "d",
+];
+
+/// Reads `[plant]`.
+pub(crate) fn parse(cx: &mut Cx, root: &Table) -> Option<Plant> {
+    let table = root.require_sub(cx, "plant")?;
+    let kind = table
+        .require(cx, "kind", "`\"quarter_car\"` or `\"state_space\"`")
+        .and_then(|item| {
+            item.choice(
+                cx,
+                &[
+                    ("quarter_car", Kind::QuarterCar),
+                    ("state_space", Kind::StateSpace),
+                ],
+            )
+        });
+    match kind {
+        Some(Kind::QuarterCar) => {
+            table.check_keys(cx, QUARTER_CAR_KEYS);
+            quarter_car(cx, &table).map(|q| q.plant())
+        }
+        Some(Kind::StateSpace) => {
+            table.check_keys(cx, STATE_SPACE_KEYS);
+            state_space(cx, &table)
+        }
+        None => {
+            let mut all = STATE_SPACE_KEYS.to_vec();
+            all.extend_from_slice(&QUARTER_CAR_KEYS[1..]);
+            table.check_keys(cx, &all);
+            None
+        }
+    }
+}
+
+/// The five Table 6 parameters, each finite and positive.
+fn quarter_car(cx: &mut Cx, table: &Table) -> Option<QuarterCar> {
+    let mut param = |key: &str, unit: &str| {
+        table
+            .require(cx, key, &format!("a positive number ({unit})"))
+            .and_then(|item| item.positive(cx))
+    };
+    let mb = param("mb", "sprung mass, kg");
+    let mw = param("mw", "unsprung mass, kg");
+    let ks = param("ks", "suspension stiffness, N/m");
+    let cs = param("cs", "suspension damping, N·s/m");
+    let kt = param("kt", "tire stiffness, N/m");
+    Some(QuarterCar {
+        mb: mb?,
+        mw: mw?,
+        ks: ks?,
+        cs: cs?,
+        kt: kt?,
+    })
+}
+
+/// `ẋ = A x + B u + F w`, `y = C x + D u` with consistent dimensions.
+fn state_space(cx: &mut Cx, table: &Table) -> Option<Plant> {
+    let states = table
+        .require(cx, "states", "an array of state names")
+        .and_then(|item| identifier_list(cx, &item));
+    let outputs = table
+        .require(cx, "outputs", "an array of output names")
+        .and_then(|item| identifier_list(cx, &item));
+    let input = signal_name(cx, table, "input", "u");
+    let disturbance = signal_name(cx, table, "disturbance", "w");
+    let n = states.as_ref().map(Vec::len);
+    let p = outputs.as_ref().map(Vec::len);
+    let a = table
+        .require(cx, "a", "an n×n matrix (array of rows)")
+        .and_then(|item| item.matrix(cx, n, n, "n × n, n = number of states"));
+    let b = table.require(cx, "b", "an array, one entry per state");
+    let b = column(cx, b, n, "states");
+    let c = table
+        .require(cx, "c", "a p×n matrix (array of rows)")
+        .and_then(|item| item.matrix(cx, p, n, "p × n, p = number of outputs"));
+    let f = optional_column(cx, table.get("f"), n, "states");
+    let d = optional_column(cx, table.get("d"), p, "outputs");
+    let (states, outputs) = (states?, outputs?);
+    let zeros = |len: usize| vec![0.0; len];
+    Some(Plant {
+        kind: PlantKind::StateSpace,
+        f: f?.unwrap_or_else(|| zeros(states.len())),
+        d: d?.unwrap_or_else(|| zeros(outputs.len())),
+        states,
+        input: input?,
+        disturbance: disturbance?,
+        outputs,
+        a: a?,
+        b: b?,
+        c: c?,
+    })
+}
+
+/// The name of the input or the disturbance (default `default`).
+fn signal_name(cx: &mut Cx, table: &Table, key: &str, default: &str) -> Option<String> {
+    let Some(item) = table.get(key) else {
+        return Some(default.to_string());
+    };
+    let name = item.str(cx)?;
+    check_identifier(cx, name, item.span(), &item.key).then(|| name.to_string())
+}
+
+/// A required vector of `len` entries.
+fn column(cx: &mut Cx, item: Option<Item>, len: Option<usize>, what: &str) -> Option<Vec<f64>> {
+    item?.f64_vec(cx, Rule::Any, len, &format!("one per {what}"))
+}
+
+/// An optional vector: `Some(None)` when absent, `None` when invalid.
+fn optional_column(
+    cx: &mut Cx,
+    item: Option<Item>,
+    len: Option<usize>,
+    what: &str,
+) -> Option<Option<Vec<f64>>> {
+    match item {
+        None => Some(None),
+        Some(item) => item
+            .f64_vec(cx, Rule::Any, len, &format!("one per {what}"))
+            .map(Some),
+    }
+}
