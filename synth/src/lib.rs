@@ -1,1 +1,23 @@
-//! synth
+//! Offline synthesis: a validated [`spec::Spec`] in, the controller
+//! [`ir::Ir`] out — discrete model (§2), prediction matrices (§3), fractional
+//! step weights (§4), QP Hessian/gradient bases and constraint maps (§5),
+//! the LQR baseline and the compiled fuzzy tables (§6), plus design
+//! diagnostics. The conventions are those of `synth/MATH.md`; section
+//! numbers (§) refer to `shared/FORMULATION.md`.
+
+pub mod diagnostics;
+pub mod discretize;
+pub mod error;
+pub mod fractional;
+pub mod fuzzy;
+pub mod linalg;
+pub mod lqr;
+pub mod predict;
+pub mod qp;
+mod summary;
+mod synthesize;
+
+pub use codegen::ir;
+pub use error::SynthError;
+pub use summary::summary;
+pub use synthesize::synthesize;

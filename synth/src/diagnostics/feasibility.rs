@@ -1,0 +1,131 @@
+//! Hard-constraint infeasibility risk (§5): the passive quarter car (u = 0)
+//! driven by each scenario's road, integrated with fixed-step RK4 at
+//! `simulation.plant_step`, against the output bounds.
+
+use super::diagnostic;
+use super::road::RoadVelocity;
+use crate::discretize::Continuous;
+use crate::ir::{Diagnostic, Severity};
+use nalgebra::DVector;
+use spec::{OutputConstraint, Scenario, Softness};
+
+/// At most this many RK4 steps per scenario.
+const MAX_STEPS: usize = 2_000_000;
+
+/// Peak of `|gain · y|` of one constraint over a passive run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peak {
+    /// The peak value.
+    pub value: f64,
+    /// When it occurred, s.
+    pub time: f64,
+}
+
+/// Runs the passive plant on `scenario` and returns the peak of each
+/// constraint's `|gain · y|`; `None` if the run is not finite or empty.
+pub fn passive_peaks(
+    plant: &Continuous,
+    step: f64,
+    scenario: &Scenario,
+    constraints: &[OutputConstraint],
+) -> Option<Vec<Peak>> {
+    let steps = (scenario.duration / step).ceil();
+    if !(steps.is_finite() && steps >= 1.0 && step > 0.0) {
+        return None;
+    }
+    let steps = (steps as usize).min(MAX_STEPS);
+    let road = RoadVelocity::new(&scenario.road, scenario.duration);
+    let n = plant.n();
+    // s = [x; zr]: ẋ = A x + F w, żr = w (u = 0).
+    let deriv = |t: f64, hold: f64, s: &DVector<f64>| {
+        let x = s.rows(0, n);
+        let w = road.velocity(t, hold, s[n]);
+        let mut ds = DVector::zeros(n + 1);
+        ds.rows_mut(0, n).copy_from(&(&plant.a * x + &plant.f * w));
+        ds[n] = w;
+        ds
+    };
+    let mut s = DVector::<f64>::zeros(n + 1);
+    let mut peaks = vec![
+        Peak {
+            value: 0.0,
+            time: 0.0
+        };
+        constraints.len()
+    ];
+    for k in 0..steps {
+        let t = k as f64 * step;
+        let k1 = deriv(t, t, &s);
+        let k2 = deriv(t + step / 2.0, t, &(&s + &k1 * (step / 2.0)));
+        let k3 = deriv(t + step / 2.0, t, &(&s + &k2 * (step / 2.0)));
+        let k4 = deriv(t + step, t, &(&s + &k3 * step));
+        s += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (step / 6.0);
+        let y = &plant.c * s.rows(0, n);
+        for (c, p) in constraints.iter().zip(peaks.iter_mut()) {
+            let v = (c.gain * y[c.output]).abs();
+            if v > p.value {
+                *p = Peak {
+                    value: v,
+                    time: t + step,
+                };
+            }
+        }
+    }
+    s.iter().all(|v| v.is_finite()).then_some(peaks)
+}
+
+/// Warns when the passive response already exceeds a hard output bound (the
+/// hard-constrained QP is then likely infeasible at some steps); notes it for
+/// soft bounds.
+pub fn feasibility(
+    plant: &Continuous,
+    step: f64,
+    scenarios: &[Scenario],
+    constraints: &[OutputConstraint],
+) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    if constraints.iter().any(|c| c.output >= plant.c.nrows()) {
+        return out;
+    }
+    for sc in scenarios {
+        let Some(peaks) = passive_peaks(plant, step, sc, constraints) else {
+            out.push(diagnostic(
+                Severity::Warning,
+                "passive-run-failed",
+                format!(
+                    "scenario {}: the passive run could not be simulated",
+                    sc.name
+                ),
+                None,
+            ));
+            continue;
+        };
+        for (c, p) in constraints.iter().zip(peaks) {
+            if p.value <= c.max {
+                continue;
+            }
+            let msg = format!(
+                "passive {} peaks at {:.4} (t = {:.3} s) on scenario {} > bound {}",
+                c.name, p.value, p.time, sc.name, c.max
+            );
+            out.push(match c.softness {
+                Softness::Hard => diagnostic(
+                    Severity::Warning,
+                    "passive-exceeds-hard-bound",
+                    format!("{msg}: the hard-constrained QP will likely be infeasible at some steps"),
+                    Some(format!(
+                        "soften constraint {} (`soft = {{ linear = …, quadratic = … }}`) or raise its bound",
+                        c.name
+                    )),
+                ),
+                Softness::Soft { .. } => diagnostic(
+                    Severity::Info,
+                    "passive-exceeds-soft-bound",
+                    format!("{msg}: the soft constraint will be active"),
+                    None,
+                ),
+            });
+        }
+    }
+    out
+}

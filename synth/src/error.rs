@@ -1,0 +1,71 @@
+//! Why a design is refused.
+
+use thiserror::Error;
+
+/// A design `synthesize` refuses to emit. Everything that is merely worth a
+/// look is an [`crate::ir::Diagnostic`] in the IR instead.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SynthError {
+    /// A matrix or vector of the spec has the wrong size.
+    #[error("{what}: expected {expected}, found {found}")]
+    Dimension {
+        /// Which quantity.
+        what: String,
+        /// Expected size.
+        expected: String,
+        /// Size found.
+        found: String,
+    },
+    /// A number of the spec, or one computed from it, is NaN or infinite.
+    #[error("{what} is not finite")]
+    NotFinite {
+        /// Which quantity.
+        what: String,
+    },
+    /// A controller asks for fuzzy scheduling but the spec has no `[fuzzy]`.
+    #[error("controller `{controller}` is fuzzy-scheduled but the spec defines no [fuzzy] section")]
+    MissingFuzzy {
+        /// Controller name.
+        controller: String,
+    },
+    /// The QP Hessian `H(q)` is not (numerically) positive definite for some
+    /// weight vector the controller can use (§5).
+    #[error(
+        "controller `{controller}`: QP Hessian loses definiteness: min eigenvalue {min_eigenvalue:.4e} \
+         vs max {max_eigenvalue:.4e} at weights [{weights}] (hint: {hint})"
+    )]
+    IndefiniteHessian {
+        /// Controller name.
+        controller: String,
+        /// Smallest eigenvalue of H at the worst weight vector.
+        min_eigenvalue: f64,
+        /// Largest eigenvalue of H at that weight vector.
+        max_eigenvalue: f64,
+        /// The worst weight vector, `name = value` pairs.
+        weights: String,
+        /// What to change.
+        hint: String,
+    },
+    /// The Riccati iteration of the LQR baseline did not converge.
+    #[error(
+        "LQR: the Riccati equation did not converge in {iterations} doubling steps (relative change {change:.3e})"
+    )]
+    LqrNotConverged {
+        /// Iterations run.
+        iterations: usize,
+        /// Last relative change of P.
+        change: f64,
+    },
+    /// The LQR baseline does not stabilize the discrete model.
+    #[error("LQR: closed loop is not stable (spectral radius {spectral_radius:.6})")]
+    LqrUnstable {
+        /// ρ(Ã − B̃K).
+        spectral_radius: f64,
+    },
+    /// A matrix that must be inverted is singular.
+    #[error("{what} is singular")]
+    Singular {
+        /// Which matrix.
+        what: String,
+    },
+}

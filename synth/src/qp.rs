@@ -1,0 +1,281 @@
+//! One MPC controller's QP data (§5, eq. 18–26) assembled into [`ir::MpcIr`].
+
+pub mod constraints;
+pub mod cost;
+
+use crate::discretize::Discrete;
+use crate::error::SynthError;
+use crate::fractional::{move_weights, output_weights};
+use crate::ir;
+use crate::linalg::to_ir;
+use crate::predict::{Horizon, constraint_steps, cost_steps, predict};
+use constraints::{ConstraintSet, slack_indices};
+use cost::{CostBases, CostSetup, cost_bases};
+use spec::{FractionalScheme, MpcController, MpcSetup, OutputIndexing, Softness};
+
+/// A built controller: its IR plus the pieces the diagnostics inspect.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcDesign {
+    /// The IR handed to the emitter.
+    pub ir: ir::MpcIr,
+    /// The cost bases (nalgebra form).
+    pub cost: CostBases,
+    /// Output step weights γ1, in cost-step order.
+    pub gamma1: Vec<f64>,
+    /// Move step weights γ2, i = 0…Nc.
+    pub gamma2: Vec<f64>,
+}
+
+/// Builds controller `name` (`mpc` or `tsfo_mpc`) on the discrete model.
+pub fn build_mpc(
+    name: &str,
+    setup: &MpcSetup,
+    model: &Discrete,
+    ctrl: &MpcController,
+    fuzzy: Option<ir::FuzzyIr>,
+) -> Result<MpcDesign, SynthError> {
+    check_setup(setup, ctrl, model.p())?;
+    let h = Horizon {
+        np: setup.np,
+        nc: setup.nc,
+        preview: setup.road_preview,
+    };
+    let t = model.t;
+    let gamma1 = output_weights(t, ctrl.alpha1, h.np, setup.output_indexing, ctrl.scheme);
+    let gamma2 = move_weights(t, ctrl.alpha2, h.nc, ctrl.scheme);
+    let cost_pred = predict(model, h, &cost_steps(setup.output_indexing, h.np));
+    let con_pred = predict(model, h, &constraint_steps(h.np));
+    let outputs = &setup.constraints.outputs;
+    let slack_penalties = outputs
+        .iter()
+        .filter_map(|c| match c.softness {
+            Softness::Hard => None,
+            Softness::Soft { linear, quadratic } => Some((linear, quadratic)),
+        })
+        .collect();
+    let cost_setup = CostSetup {
+        outputs: setup.cost.outputs.clone(),
+        output_scale: setup.cost.output_scale.clone(),
+        input_scale: setup.cost.input_scale,
+        gamma1: gamma1.clone(),
+        gamma2: gamma2.clone(),
+        slack_penalties,
+    };
+    let cost = cost_bases(&cost_pred, &cost_setup);
+    let cons = constraints::constraints(
+        &con_pred,
+        setup.constraints.input_max,
+        setup.cost.input_scale,
+        outputs,
+    );
+    let names = weight_names(setup.cost.q.len());
+    let n_slack = slack_indices(outputs).iter().flatten().count();
+    let ir = ir::MpcIr {
+        name: name.to_string(),
+        summary: summary_line(setup, ctrl, fuzzy.as_ref(), &names),
+        nx: model.n(),
+        np: h.np,
+        n_moves: h.n_moves(),
+        n_slack,
+        n_var: h.n_moves() + n_slack,
+        n_con: cons.rows.len(),
+        preview: h.preview,
+        input_scale: setup.cost.input_scale,
+        input_max: setup.constraints.input_max,
+        max_iterations: setup.max_iterations,
+        nominal_weights: setup.cost.weight_vector(),
+        h_const: to_ir(
+            "H_CONST",
+            "Weight-independent Hessian: 2ρ2 on the slack diagonal (§5).",
+            &cost.h_const,
+        ),
+        h_basis: basis(&names, "H_BASIS", "Hessian basis H_k of", &cost.h),
+        f_const: to_ir(
+            "F_CONST",
+            "Weight-independent gradient: ρ1 on the slacks (§5).",
+            &cost.f_const,
+        ),
+        fx_basis: basis(
+            &names,
+            "FX_BASIS",
+            "State-to-gradient map Fx_k of",
+            &cost.fx,
+        ),
+        fu_basis: basis(
+            &names,
+            "FU_BASIS",
+            "Previous-input-to-gradient map Fu_k of",
+            &cost.fu,
+        ),
+        fw_basis: basis(
+            &names,
+            "FW_BASIS",
+            "Preview-to-gradient map Fw_k of",
+            &cost.fw,
+        ),
+        constraints: constraint_ir(&cons),
+        fuzzy,
+        weight_names: names,
+    };
+    Ok(MpcDesign {
+        ir,
+        cost,
+        gamma1,
+        gamma2,
+    })
+}
+
+/// Weight names in basis order: `q1 … qN, qu, qdu`.
+pub fn weight_names(n_outputs: usize) -> Vec<String> {
+    let mut names: Vec<String> = (1..=n_outputs).map(|k| format!("q{k}")).collect();
+    names.push("qu".into());
+    names.push("qdu".into());
+    names
+}
+
+fn basis(
+    names: &[String],
+    prefix: &str,
+    what: &str,
+    ms: &[nalgebra::DMatrix<f64>],
+) -> Vec<ir::Matrix> {
+    names
+        .iter()
+        .zip(ms)
+        .map(|(w, m)| {
+            let doc = format!("{what} weight `{w}` (eq. 16–18, MATH.md \"The QP\").");
+            to_ir(&format!("{prefix}_{}", w.to_uppercase()), &doc, m)
+        })
+        .collect()
+}
+
+fn constraint_ir(c: &ConstraintSet) -> ir::ConstraintMap {
+    ir::ConstraintMap {
+        a: to_ir(
+            "CON_A",
+            "Constraint matrix A, rows normalized by their bounds (eq. 19–21).",
+            &c.a,
+        ),
+        b_const: to_ir(
+            "CON_B_CONST",
+            "Constant part of the right-hand side b (eq. 19–21).",
+            &c.b_const,
+        ),
+        bx: to_ir(
+            "CON_BX",
+            "State-to-right-hand-side map bx: free response moved to b (eq. 19–21).",
+            &c.bx,
+        ),
+        bw: to_ir(
+            "CON_BW",
+            "Preview-to-right-hand-side map bw (the F̂·W term, eq. 10, 19–21).",
+            &c.bw,
+        ),
+        rows: c.rows.clone(),
+    }
+}
+
+fn summary_line(
+    setup: &MpcSetup,
+    ctrl: &MpcController,
+    fuzzy: Option<&ir::FuzzyIr>,
+    names: &[String],
+) -> String {
+    let scheme = match ctrl.scheme {
+        FractionalScheme::Window => "window (X_i = ω_i)",
+        FractionalScheme::Paper => "paper eq. 14 (X_i = ω_i − ω_{i−S+1})",
+    };
+    let indexing = match setup.output_indexing {
+        OutputIndexing::Next => "y(k+1…k+Np)",
+        OutputIndexing::Current => "y(k…k+Np−1)",
+    };
+    let scheduling = match fuzzy {
+        Some(f) => {
+            let w: Vec<&str> = f.tables.iter().map(|t| names[t.weight].as_str()).collect();
+            format!("T–S fuzzy scheduling of {}", w.join(", "))
+        }
+        None => "fixed weights".to_string(),
+    };
+    format!(
+        "α1 = {}, α2 = {}, scheme {scheme}, cost on {indexing}, Np = {}, Nc = {}, {}, {scheduling}",
+        ctrl.alpha1,
+        ctrl.alpha2,
+        setup.np,
+        setup.nc,
+        if setup.road_preview {
+            "road preview"
+        } else {
+            "no road preview"
+        },
+    )
+}
+
+/// Sizes and values the QP construction relies on (the spec validator
+/// checks these too; here they turn into errors instead of panics).
+fn check_setup(setup: &MpcSetup, ctrl: &MpcController, p: usize) -> Result<(), SynthError> {
+    let dim = |what: &str, expected: String, found: String| {
+        Err(SynthError::Dimension {
+            what: what.into(),
+            expected,
+            found,
+        })
+    };
+    if setup.np == 0 || setup.nc >= setup.np {
+        return dim(
+            "horizons",
+            "Np ≥ 1 and Nc < Np".into(),
+            format!("Np = {}, Nc = {}", setup.np, setup.nc),
+        );
+    }
+    let cost = &setup.cost;
+    let k = cost.outputs.len();
+    if cost.q.len() != k || cost.output_scale.len() != k {
+        return dim(
+            "cost weights/scales",
+            format!("{k} entries"),
+            format!("{} / {}", cost.q.len(), cost.output_scale.len()),
+        );
+    }
+    if let Some(&o) = cost.outputs.iter().find(|&&o| o >= p) {
+        return dim("cost output index", format!("< {p}"), o.to_string());
+    }
+    if let Some(c) = setup.constraints.outputs.iter().find(|c| c.output >= p) {
+        return dim(
+            "constraint output index",
+            format!("< {p}"),
+            c.output.to_string(),
+        );
+    }
+    let positive = |what: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(SynthError::NotFinite {
+                what: format!("{what} = {v} (must be > 0)"),
+            })
+        }
+    };
+    positive("input_scale", cost.input_scale)?;
+    positive("input_max", setup.constraints.input_max)?;
+    for &s in &cost.output_scale {
+        positive("output_scale", s)?;
+    }
+    for c in &setup.constraints.outputs {
+        positive(&format!("constraint {} max", c.name), c.max)?;
+        if !c.gain.is_finite() {
+            return Err(SynthError::NotFinite {
+                what: format!("constraint {} gain", c.name),
+            });
+        }
+    }
+    for (what, v) in [("alpha1", ctrl.alpha1), ("alpha2", ctrl.alpha2)] {
+        positive(what, v)?;
+    }
+    let finite = cost.weight_vector().into_iter().all(f64::is_finite);
+    if !finite {
+        return Err(SynthError::NotFinite {
+            what: "cost weights".into(),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,115 @@
+//! The constraint map `A z ≤ b_const + bx x + bw W` (§5, eq. 19–21, Table 7).
+//!
+//! Rows, each divided by its bound (MATH.md "The QP"):
+//! 1. inputs, i = 0…Nc: `±(σ_u/u_max) z_i ≤ 1`;
+//! 2. each output constraint in spec order, j = 1…Np:
+//!    `±(g/M) y_{j,l} − s_c ≤ 1` (no slack when hard);
+//! 3. each slack: `−s_c ≤ 0`.
+
+use crate::ir::ConstraintRow;
+use crate::predict::Prediction;
+use nalgebra::{DMatrix, DVector};
+use spec::{OutputConstraint, Softness};
+
+/// The assembled constraints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintSet {
+    /// A (n_con × n_var).
+    pub a: DMatrix<f64>,
+    /// b_const (n_con).
+    pub b_const: DVector<f64>,
+    /// bx (n_con × n).
+    pub bx: DMatrix<f64>,
+    /// bw (n_con × Np).
+    pub bw: DMatrix<f64>,
+    /// Meaning of each row.
+    pub rows: Vec<ConstraintRow>,
+}
+
+/// Slack index of each output constraint (`None` when hard), in spec order.
+pub fn slack_indices(outputs: &[OutputConstraint]) -> Vec<Option<usize>> {
+    let mut next = 0;
+    outputs
+        .iter()
+        .map(|c| match c.softness {
+            Softness::Hard => None,
+            Softness::Soft { .. } => {
+                next += 1;
+                Some(next - 1)
+            }
+        })
+        .collect()
+}
+
+/// Number of rows for `n_moves` moves, the output constraints and Np steps.
+pub fn row_count(n_moves: usize, outputs: &[OutputConstraint], np: usize) -> usize {
+    let n_slack = slack_indices(outputs).iter().flatten().count();
+    2 * n_moves + 2 * np * outputs.len() + n_slack
+}
+
+/// Builds the constraints from the constraint-step prediction `pred`
+/// (steps 1…Np).
+pub fn constraints(
+    pred: &Prediction,
+    input_max: f64,
+    input_scale: f64,
+    outputs: &[OutputConstraint],
+) -> ConstraintSet {
+    let (n, m, np) = (pred.x.ncols(), pred.u.ncols(), pred.w.ncols());
+    let slacks = slack_indices(outputs);
+    let n_slack = slacks.iter().flatten().count();
+    let n_var = m + n_slack;
+    let n_con = row_count(m, outputs, pred.steps.len());
+    let mut set = ConstraintSet {
+        a: DMatrix::zeros(n_con, n_var),
+        b_const: DVector::zeros(n_con),
+        bx: DMatrix::zeros(n_con, n),
+        bw: DMatrix::zeros(n_con, np),
+        rows: Vec::with_capacity(n_con),
+    };
+    let mut r = 0;
+    for i in 0..m {
+        for side in [1i8, -1] {
+            set.a[(r, i)] = f64::from(side) * input_scale / input_max;
+            set.b_const[r] = 1.0;
+            set.rows.push(row("input", i, side, None));
+            r += 1;
+        }
+    }
+    for (c, slack) in outputs.iter().zip(&slacks) {
+        let g = c.gain / c.max;
+        for (k, &step) in pred.steps.iter().enumerate() {
+            let y = pred.row(k, c.output);
+            for side in [1i8, -1] {
+                let s = f64::from(side) * g;
+                let mut a_row = set.a.row_mut(r);
+                a_row
+                    .columns_mut(0, m)
+                    .copy_from(&(pred.u.row(y) * (s * input_scale)));
+                if let Some(sc) = slack {
+                    a_row[m + sc] = -1.0;
+                }
+                set.b_const[r] = 1.0;
+                set.bx.row_mut(r).copy_from(&(pred.x.row(y) * -s));
+                set.bw.row_mut(r).copy_from(&(pred.w.row(y) * -s));
+                set.rows.push(row(&c.name, step, side, *slack));
+                r += 1;
+            }
+        }
+    }
+    for sc in 0..n_slack {
+        set.a[(r, m + sc)] = -1.0;
+        set.rows.push(row("slack", 0, 0, Some(sc)));
+        r += 1;
+    }
+    set
+}
+
+fn row(name: &str, step: usize, side: i8, slack: Option<usize>) -> ConstraintRow {
+    ConstraintRow {
+        name: name.to_string(),
+        step,
+        side,
+        slack,
+    }
+}

@@ -1,0 +1,72 @@
+//! The one-screen design summary shown by `synth check`.
+
+use crate::ir::{Ir, Severity};
+use spec::{PlantKind, Spec};
+use std::fmt::Write;
+
+/// Plant, dimensions, horizons, sampling, the controllers to emit with their
+/// QP sizes, and every diagnostic.
+pub fn summary(spec: &Spec, ir: &Ir) -> String {
+    let mut s = String::new();
+    let plant = match &spec.plant.kind {
+        PlantKind::QuarterCar(q) => format!(
+            "quarter car (mb = {} kg, mw = {} kg, ks = {} N/m, cs = {} N·s/m, kt = {} N/m)",
+            q.mb, q.mw, q.ks, q.cs, q.kt
+        ),
+        PlantKind::StateSpace => "state-space model".to_string(),
+    };
+    let _ = writeln!(s, "spec `{}` ({})", ir.name, ir.spec_path);
+    if !ir.description.is_empty() {
+        let _ = writeln!(s, "  {}", ir.description);
+    }
+    let _ = writeln!(s, "plant: {plant}");
+    let _ = writeln!(
+        s,
+        "  {} states [{}], {} outputs [{}]",
+        ir.model.states.len(),
+        ir.model.states.join(", "),
+        ir.model.outputs.len(),
+        ir.model.outputs.join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "sampling: T = {} s, {} discretization; Np = {}, Nc = {} ({} moves), road preview {}",
+        ir.model.t,
+        ir.model.discretization,
+        spec.mpc.np,
+        spec.mpc.nc,
+        spec.mpc.nc + 1,
+        if spec.mpc.road_preview { "on" } else { "off" }
+    );
+    let _ = writeln!(s, "controllers:");
+    if spec.controllers.passive {
+        let _ = writeln!(s, "  passive  u = 0 (baseline, simulated only)");
+    }
+    if let Some(l) = &ir.lqr {
+        let k: Vec<String> = l.k.data.iter().map(|v| format!("{v:.4e}")).collect();
+        let _ = writeln!(s, "  lqr      K = [{}], |u| ≤ {}", k.join(", "), l.u_max);
+    }
+    for m in &ir.mpc {
+        let _ = writeln!(
+            s,
+            "  {:<8} n_var = {}, n_con = {} ({} slack), {}",
+            m.name, m.n_var, m.n_con, m.n_slack, m.summary
+        );
+    }
+    let _ = writeln!(s, "diagnostics:");
+    if ir.diagnostics.is_empty() {
+        let _ = writeln!(s, "  none");
+    }
+    for d in &ir.diagnostics {
+        let level = match d.severity {
+            Severity::Info => "info",
+            Severity::Warning => "warning",
+            Severity::Error => "error",
+        };
+        let _ = writeln!(s, "  {level}[{}]: {}", d.code, d.message);
+        if let Some(h) = &d.hint {
+            let _ = writeln!(s, "    hint: {h}");
+        }
+    }
+    s
+}

@@ -1,0 +1,180 @@
+//! The pipeline: spec → discrete model → controllers → diagnostics → IR.
+
+use crate::diagnostics::{diagnostic, feasibility, hessian, stability, weights};
+use crate::discretize::{Continuous, discretize};
+use crate::error::SynthError;
+use crate::ir::{self, Diagnostic, Severity};
+use crate::linalg::to_ir;
+use crate::predict::cost_steps;
+use crate::qp::{MpcDesign, build_mpc};
+use crate::{fuzzy, lqr};
+use spec::{MpcController, Spec, SweptController};
+
+/// Computes everything the emitted controllers need (MATH.md, eq. 4–26).
+///
+/// Refuses (`Err`) a design whose QP Hessian can lose definiteness over the
+/// weights the controller can use, an LQR that does not stabilize the model,
+/// and malformed input; everything else is an [`ir::Diagnostic`].
+pub fn synthesize(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
+    let cont = Continuous::from_plant(&spec.plant)?;
+    let disc = discretize(&cont, spec.sampling.t, spec.sampling.discretization)?;
+    let mut diags = stability::stability(&cont, &disc);
+    let lqr = match &spec.controllers.lqr {
+        Some(l) => Some(lqr_ir(spec, &disc, l, &mut diags)?),
+        None => None,
+    };
+    let mut mpc = Vec::new();
+    let controllers = [
+        ("mpc", spec.controllers.mpc),
+        ("tsfo_mpc", spec.controllers.tsfo_mpc),
+    ];
+    for (name, ctrl) in controllers {
+        let Some(ctrl) = ctrl else { continue };
+        let design = mpc_design(spec, &disc, name, &ctrl, &mut diags)?;
+        mpc.push(design.ir);
+    }
+    sweep_check(spec, &disc, &mut diags)?;
+    if !mpc.is_empty() && !spec.mpc.constraints.outputs.is_empty() {
+        diags.extend(feasibility::feasibility(
+            &cont,
+            spec.simulation.plant_step,
+            &spec.simulation.scenarios,
+            &spec.mpc.constraints.outputs,
+        ));
+    }
+    Ok(ir::Ir {
+        name: spec.name.clone(),
+        spec_path: spec_path.to_string(),
+        description: spec.description.clone(),
+        model: disc.to_ir(&spec.plant),
+        lqr,
+        mpc,
+        diagnostics: diags,
+    })
+}
+
+fn lqr_ir(
+    spec: &Spec,
+    disc: &crate::discretize::Discrete,
+    l: &spec::Lqr,
+    diags: &mut Vec<Diagnostic>,
+) -> Result<ir::LqrIr, SynthError> {
+    let d = lqr::lqr(disc, &spec.mpc.cost.outputs, &l.q, l.r)?;
+    diags.push(diagnostic(
+        Severity::Info,
+        "lqr",
+        format!(
+            "LQR: ρ(Ã − B̃K) = {:.6}, DARE relative residual {:.2e}, {} doubling steps",
+            d.spectral_radius, d.residual, d.iterations
+        ),
+        None,
+    ));
+    Ok(ir::LqrIr {
+        k: to_ir(
+            "K",
+            "LQR gain K = (R̄ + B̃ᵀPB̃)⁻¹(B̃ᵀPÃ + Nᵀ), u = −K x (MATH.md \"LQR\").",
+            &d.k,
+        ),
+        p: to_ir(
+            "P",
+            "Stabilizing solution P of the discrete algebraic Riccati equation.",
+            &d.p,
+        ),
+        u_max: spec.mpc.constraints.input_max,
+    })
+}
+
+fn mpc_design(
+    spec: &Spec,
+    disc: &crate::discretize::Discrete,
+    name: &str,
+    ctrl: &MpcController,
+    diags: &mut Vec<Diagnostic>,
+) -> Result<MpcDesign, SynthError> {
+    let scheduled = ctrl.fuzzy && name == "tsfo_mpc";
+    if ctrl.fuzzy && !scheduled {
+        diags.push(diagnostic(
+            Severity::Warning,
+            "fuzzy-ignored",
+            format!(
+                "controller `{name}` uses its fixed nominal weights; `fuzzy = true` is ignored"
+            ),
+            Some("fuzzy scheduling belongs to [controllers.tsfo_mpc]".into()),
+        ));
+    }
+    let fuzzy_ir = if scheduled {
+        let f = spec
+            .fuzzy
+            .as_ref()
+            .ok_or_else(|| SynthError::MissingFuzzy {
+                controller: name.into(),
+            })?;
+        Some(fuzzy::compile(
+            f,
+            disc,
+            &spec.plant.outputs,
+            spec.mpc.cost.q.len(),
+        )?)
+    } else {
+        None
+    };
+    let design = build_mpc(name, &spec.mpc, disc, ctrl, fuzzy_ir)?;
+    let steps = cost_steps(spec.mpc.output_indexing, spec.mpc.np);
+    diags.extend(weights::step_weights(
+        name,
+        &steps,
+        &design.gamma1,
+        &design.gamma2,
+    ));
+    let nominal = &design.ir.nominal_weights;
+    let bounds = match &design.ir.fuzzy {
+        Some(f) => fuzzy::weight_box(f, nominal),
+        None => nominal.iter().map(|&w| (w, w)).collect(),
+    };
+    diags.extend(hessian::check(
+        name,
+        &design.ir.weight_names,
+        &design.cost,
+        &bounds,
+    )?);
+    Ok(design)
+}
+
+/// The Table 1 sweep runs the chosen controller with one weight at a time
+/// over its range (the others nominal): H is affine in the weight, so the two
+/// range ends decide definiteness. A failure is a warning (the sweep is a
+/// verification experiment, not an emitted controller).
+fn sweep_check(
+    spec: &Spec,
+    disc: &crate::discretize::Discrete,
+    diags: &mut Vec<Diagnostic>,
+) -> Result<(), SynthError> {
+    let Some(sweep) = &spec.simulation.sweep else {
+        return Ok(());
+    };
+    let (name, ctrl) = match sweep.controller {
+        SweptController::Mpc => ("mpc", spec.controllers.mpc),
+        SweptController::TsfoMpc => ("tsfo_mpc", spec.controllers.tsfo_mpc),
+    };
+    let Some(ctrl) = ctrl else { return Ok(()) };
+    let design = build_mpc(name, &spec.mpc, disc, &ctrl, None)?;
+    let nominal = &design.ir.nominal_weights;
+    for range in &sweep.ranges {
+        let k = fuzzy::weight_index(range.weight, spec.mpc.cost.q.len())?;
+        let points = range.points();
+        let (Some(&lo), Some(&hi)) = (points.first(), points.last()) else {
+            continue;
+        };
+        let mut bounds: Vec<(f64, f64)> = nominal.iter().map(|&w| (w, w)).collect();
+        bounds[k] = (lo.min(hi), lo.max(hi));
+        if let Err(e) = hessian::check(name, &design.ir.weight_names, &design.cost, &bounds) {
+            diags.push(diagnostic(
+                Severity::Warning,
+                "sweep-hessian-indefinite",
+                format!("sweep of {} over [{lo}, {hi}]: {e}", range.weight.name()),
+                Some("narrow the sweep range".into()),
+            ));
+        }
+    }
+    Ok(())
+}
