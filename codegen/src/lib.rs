@@ -1,7 +1,46 @@
 //! Code generation: the controller [`ir::Ir`] in, standalone `no_std` Rust out.
 //!
-//! Pipeline: IR → `proc_macro2::TokenStream` (built with `quote`) →
-//! `syn::File` → `prettyplease`. Generation is a pure function; the `synth`
-//! CLI and [`build`](crate) helpers do the I/O.
+//! Pipeline: IR → `proc_macro2::TokenStream` (built with `quote`) → `syn::File` →
+//! `prettyplease`. [`generate`] is a pure function; [`write_if_changed`] and
+//! [`register_module`] are the small I/O helpers the `synth build` CLI uses. The emitted
+//! module's API is described in `codegen/API.md`.
+//!
+//! ```no_run
+//! # fn demo(ir: &codegen::ir::Ir) -> Result<(), Box<dyn std::error::Error>> {
+//! let code = codegen::generate(ir)?;
+//! let path = format!("generated/src/{}.rs", ir.name);
+//! codegen::write_if_changed(&path, &code)?;
+//! let lib = std::fs::read_to_string("generated/src/lib.rs")?;
+//! codegen::write_if_changed("generated/src/lib.rs", &codegen::register_module(&lib, &ir.name))?;
+//! # Ok(()) }
+//! ```
 
+mod emit;
+mod error;
 pub mod ir;
+pub mod literal;
+mod module;
+
+#[cfg(test)]
+#[path = "runtime/qp.rs"]
+#[allow(dead_code)]
+mod qp_runtime;
+
+#[cfg(test)]
+#[path = "runtime/tests.rs"]
+mod qp_runtime_tests;
+
+pub use error::CodegenError;
+pub use module::{register_module, write_if_changed};
+
+/// The whole generated file for one spec: the `@generated` header line, then the
+/// prettyplease-formatted module. The same IR always gives the same bytes.
+pub fn generate(ir: &ir::Ir) -> Result<String, CodegenError> {
+    let tokens = emit::file(ir)?;
+    let file: syn::File = syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
+    Ok(format!(
+        "{}\n{}",
+        emit::generated_line(ir),
+        prettyplease::unparse(&file)
+    ))
+}

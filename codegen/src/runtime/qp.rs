@@ -1,0 +1,516 @@
+//! Dense dual active-set QP solver (Goldfarb–Idnani / DAQP style, LDLᵀ, no square roots).
+//!
+//! Solves `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b` for a symmetric positive definite `H`
+//! (only its lower triangle is read) by working on the dual
+//! `min ½ λᵀMλ + dᵀλ, λ ≥ 0` with `M = Â H⁻¹ Âᵀ`, `d = b̂ + Â H⁻¹ f`, where `Â`, `b̂` are
+//! `A`, `b` with every row divided by its largest absolute entry. The primal slack of row `i` is
+//! `b̂ᵢ − âᵢᵀz = (Mλ + d)ᵢ` and the primal solution `z = −H⁻¹(f + Âᵀλ)`.
+//!
+//! With `H = L D Lᵀ` and `vᵢ = L⁻¹ âᵢ`, `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ` is formed on demand. The working
+//! set `W` (at most `NV` constraints, linearly independent) carries its own `LDLᵀ` factor of
+//! `M_WW`: a row is appended when a constraint is added and the trailing rows are refactored
+//! when one is dropped. A constraint that would make `M_WW` singular is handled by a step
+//! along the null-space direction of `M_WW`; when no working constraint blocks that step the
+//! dual is unbounded and the primal infeasible (Arnström, Bemporad, Axehill, "A dual
+//! active-set solver for embedded quadratic programming using recursive LDLᵀ updates",
+//! IEEE TAC 2022).
+//!
+//! The working set of one solve warm-starts the next; it is validated on entry (dependent
+//! constraints are skipped, constraints whose multipliers come out negative are dropped by
+//! zero-length dual steps). No allocation, no recursion, every loop bounded by `NV`, `NC` or
+//! the iteration limit.
+
+/// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
+pub const PRIMAL_TOL: f64 = 1e-9;
+
+/// A working-set pivot below `PIVOT_TOL · Mᵣᵣ` marks a linearly dependent constraint.
+pub const PIVOT_TOL: f64 = 1e-10;
+
+/// Outcome of a QP solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QpStatus {
+    /// Optimal to the tolerances: primal feasible, multipliers non-negative.
+    Optimal,
+    /// The constraints cannot all hold (the dual is unbounded).
+    Infeasible,
+    /// The iteration limit was reached before optimality.
+    IterationLimit,
+    /// A pivot of `H = L D Lᵀ` is not positive: `H` is not positive definite.
+    NotConvex,
+    /// `H`, `f`, `A` or `b` contains NaN or an infinity.
+    NonFinite,
+}
+
+/// Solution of one QP solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QpResult<const NV: usize> {
+    /// The minimizer (the last iterate unless `status` is `Optimal`; zero on `NotConvex`
+    /// and `NonFinite`).
+    pub z: [f64; NV],
+    /// How the solve ended.
+    pub status: QpStatus,
+    /// Dual active-set iterations (working-set changes and the final check).
+    pub iterations: u32,
+}
+
+/// Solver state: factors, the working set and its multipliers. Allocate once (it can live in
+/// a `static`), reuse for every solve; the working set of one solve warm-starts the next.
+#[derive(Clone, Debug)]
+pub struct Workspace<const NV: usize, const NC: usize> {
+    /// Unit lower triangle of `H = L D Lᵀ`.
+    hl: [[f64; NV]; NV],
+    /// Diagonal of `H = L D Lᵀ`.
+    hd: [f64; NV],
+    /// `vᵢ = L⁻¹ âᵢ` for every constraint row.
+    v: [[f64; NV]; NC],
+    /// Largest absolute entry of every row of `A` (0 for a zero row).
+    norm: [f64; NC],
+    /// `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`.
+    d: [f64; NC],
+    /// `L⁻¹ f`.
+    vf: [f64; NV],
+    /// Working-set constraint indices, in factor order.
+    set: [usize; NV],
+    /// Number of working constraints.
+    n_set: usize,
+    /// Unit lower triangle of `M_WW = Lm Dm Lmᵀ`.
+    ml: [[f64; NV]; NV],
+    /// Diagonal of `M_WW = Lm Dm Lmᵀ`.
+    md: [f64; NV],
+    /// Multipliers of the working constraints (normalized rows), by position.
+    lam: [f64; NV],
+    /// Membership of the working set, by constraint.
+    active: [bool; NC],
+    /// Multipliers of the original rows `A z ≤ b` after the last solve.
+    multipliers: [f64; NC],
+}
+
+impl<const NV: usize, const NC: usize> Default for Workspace<NV, NC> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
+    /// An empty workspace (cold start).
+    pub const fn new() -> Self {
+        Self {
+            hl: [[0.0; NV]; NV],
+            hd: [0.0; NV],
+            v: [[0.0; NV]; NC],
+            norm: [0.0; NC],
+            d: [0.0; NC],
+            vf: [0.0; NV],
+            set: [0; NV],
+            n_set: 0,
+            ml: [[0.0; NV]; NV],
+            md: [0.0; NV],
+            lam: [0.0; NV],
+            active: [false; NC],
+            multipliers: [0.0; NC],
+        }
+    }
+
+    /// Forget the working set: the next solve starts cold.
+    pub fn clear(&mut self) {
+        self.n_set = 0;
+        self.active = [false; NC];
+        self.multipliers = [0.0; NC];
+    }
+
+    /// The working set after the last solve (the active constraints at an optimum).
+    pub fn active(&self) -> &[bool; NC] {
+        &self.active
+    }
+
+    /// The multipliers of `A z ≤ b` after the last solve (zero off the working set).
+    pub fn multipliers(&self) -> &[f64; NC] {
+        &self.multipliers
+    }
+
+    /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ`.
+    fn m(&self, i: usize, j: usize) -> f64 {
+        let mut s = 0.0;
+        for k in 0..NV {
+            s += self.v[i][k] * self.v[j][k] / self.hd[k];
+        }
+        s
+    }
+
+    /// Factor `H = L D Lᵀ`; `false` if a pivot is not positive.
+    fn factor_h(&mut self, h: &[[f64; NV]; NV]) -> bool {
+        for i in 0..NV {
+            for j in 0..i {
+                let mut s = h[i][j];
+                for p in 0..j {
+                    s -= self.hl[i][p] * self.hl[j][p] * self.hd[p];
+                }
+                self.hl[i][j] = s / self.hd[j];
+            }
+            let mut s = h[i][i];
+            for p in 0..i {
+                s -= self.hl[i][p] * self.hl[i][p] * self.hd[p];
+            }
+            if !(s > 0.0) {
+                return false;
+            }
+            self.hl[i][i] = 1.0;
+            for j in i + 1..NV {
+                self.hl[i][j] = 0.0;
+            }
+            self.hd[i] = s;
+        }
+        true
+    }
+
+    /// `y = L⁻¹ x` (forward substitution with the unit lower factor of `H`).
+    fn forward_h(&self, x: &[f64; NV]) -> [f64; NV] {
+        let mut y = *x;
+        for i in 0..NV {
+            for p in 0..i {
+                y[i] -= self.hl[i][p] * y[p];
+            }
+        }
+        y
+    }
+
+    /// Normalize the rows and form `vᵢ`, `dᵢ`; `false` if a zero row has `bᵢ < 0`.
+    fn setup_rows(&mut self, f: &[f64; NV], a: &[[f64; NV]; NC], b: &[f64; NC]) -> bool {
+        self.vf = self.forward_h(f);
+        let mut feasible = true;
+        for i in 0..NC {
+            let mut nrm = 0.0;
+            for k in 0..NV {
+                let e = if a[i][k] < 0.0 { -a[i][k] } else { a[i][k] };
+                if e > nrm {
+                    nrm = e;
+                }
+            }
+            self.norm[i] = nrm;
+            if nrm > 0.0 {
+                let mut row = [0.0; NV];
+                for k in 0..NV {
+                    row[k] = a[i][k] / nrm;
+                }
+                self.v[i] = self.forward_h(&row);
+                let mut s = b[i] / nrm;
+                for k in 0..NV {
+                    s += self.v[i][k] * self.vf[k] / self.hd[k];
+                }
+                self.d[i] = s;
+            } else {
+                self.v[i] = [0.0; NV];
+                self.d[i] = b[i];
+                if b[i] < -PRIMAL_TOL {
+                    feasible = false;
+                }
+            }
+        }
+        feasible
+    }
+
+    /// Factor row `pos` of `M_WW` from the rows before it; returns its pivot.
+    fn factor_row(&mut self, pos: usize) -> f64 {
+        let r = self.set[pos];
+        for c in 0..pos {
+            let mut s = self.m(r, self.set[c]);
+            for p in 0..c {
+                s -= self.ml[pos][p] * self.ml[c][p] * self.md[p];
+            }
+            self.ml[pos][c] = s / self.md[c];
+        }
+        let mut s = self.m(r, r);
+        for p in 0..pos {
+            s -= self.ml[pos][p] * self.ml[pos][p] * self.md[p];
+        }
+        self.md[pos] = s;
+        s
+    }
+
+    /// Append constraint `r` with multiplier `lam` if that keeps `M_WW` nonsingular.
+    fn try_append(&mut self, r: usize, lam: f64) -> bool {
+        if self.n_set >= NV {
+            return false;
+        }
+        let pos = self.n_set;
+        self.set[pos] = r;
+        let pivot = self.factor_row(pos);
+        if pivot > PIVOT_TOL * self.m(r, r) {
+            self.lam[pos] = lam;
+            self.active[r] = true;
+            self.n_set += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Drop the working constraint at position `pos`, refactor the trailing rows.
+    fn remove(&mut self, pos: usize) {
+        if pos >= self.n_set {
+            return;
+        }
+        self.active[self.set[pos]] = false;
+        for k in pos..self.n_set - 1 {
+            self.set[k] = self.set[k + 1];
+            self.lam[k] = self.lam[k + 1];
+        }
+        self.n_set -= 1;
+        for k in pos..self.n_set {
+            self.factor_row(k);
+        }
+    }
+
+    /// Solve `M_WW x = rhs` with the working-set factor (first `n_set` entries).
+    fn solve_m(&self, rhs: &[f64; NV]) -> [f64; NV] {
+        let n = self.n_set;
+        let mut x = *rhs;
+        for i in 0..n {
+            for p in 0..i {
+                x[i] -= self.ml[i][p] * x[p];
+            }
+        }
+        for i in 0..n {
+            x[i] /= self.md[i];
+        }
+        for i in (0..n).rev() {
+            for p in i + 1..n {
+                x[i] -= self.ml[p][i] * x[p];
+            }
+        }
+        x
+    }
+
+    /// `D⁻¹ (vf + Σ λₖ v_wₖ)` (the dual-to-primal map before the back substitution).
+    fn weighted_v(&self, with_f: bool) -> [f64; NV] {
+        let mut u = if with_f { self.vf } else { [0.0; NV] };
+        for k in 0..self.n_set {
+            let i = self.set[k];
+            for c in 0..NV {
+                u[c] += self.lam[k] * self.v[i][c];
+            }
+        }
+        for c in 0..NV {
+            u[c] /= self.hd[c];
+        }
+        u
+    }
+
+    /// The most violated constraint off the working set, if any violates `PRIMAL_TOL`.
+    fn most_violated(&self) -> Option<usize> {
+        let u = self.weighted_v(false);
+        let mut worst = -PRIMAL_TOL;
+        let mut pick = None;
+        for i in 0..NC {
+            if self.active[i] || !(self.norm[i] > 0.0) {
+                continue;
+            }
+            let mut mu = self.d[i];
+            for c in 0..NV {
+                mu += self.v[i][c] * u[c];
+            }
+            if mu < worst {
+                worst = mu;
+                pick = Some(i);
+            }
+        }
+        pick
+    }
+
+    /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
+    fn primal(&mut self) -> [f64; NV] {
+        let mut z = self.weighted_v(true);
+        for i in (0..NV).rev() {
+            for p in i + 1..NV {
+                z[i] -= self.hl[p][i] * z[p];
+            }
+        }
+        for c in 0..NV {
+            z[c] = -z[c];
+        }
+        self.multipliers = [0.0; NC];
+        for k in 0..self.n_set {
+            let i = self.set[k];
+            self.multipliers[i] = self.lam[k] / self.norm[i];
+        }
+        z
+    }
+
+    /// Rebuild the factor of the previous working set (warm start), skipping dependent rows.
+    fn warm_start(&mut self) {
+        let previous = self.set;
+        let n_previous = if self.n_set <= NV { self.n_set } else { 0 };
+        self.n_set = 0;
+        self.active = [false; NC];
+        for k in 0..n_previous {
+            let i = previous[k];
+            if i < NC && self.norm[i] > 0.0 && !self.active[i] {
+                self.try_append(i, 0.0);
+            }
+        }
+    }
+}
+
+/// All entries finite?
+fn finite<const NV: usize, const NC: usize>(
+    h: &[[f64; NV]; NV],
+    f: &[f64; NV],
+    a: &[[f64; NV]; NC],
+    b: &[f64; NC],
+) -> bool {
+    let mut ok = true;
+    for i in 0..NV {
+        ok &= f[i].is_finite();
+        for j in 0..NV {
+            ok &= h[i][j].is_finite();
+        }
+    }
+    for i in 0..NC {
+        ok &= b[i].is_finite();
+        for j in 0..NV {
+            ok &= a[i][j].is_finite();
+        }
+    }
+    ok
+}
+
+/// Solve `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, warm-started from `ws`'s working set.
+///
+/// Each iteration either adds the most violated constraint, drops a constraint whose
+/// multiplier would turn negative, or steps along a null-space direction; at most `max_iter`
+/// of them run. `ws` holds the working set afterwards ([`Workspace::active`]).
+pub fn solve<const NV: usize, const NC: usize>(
+    h: &[[f64; NV]; NV],
+    f: &[f64; NV],
+    a: &[[f64; NV]; NC],
+    b: &[f64; NC],
+    max_iter: u32,
+    ws: &mut Workspace<NV, NC>,
+) -> QpResult<NV> {
+    let fail = |status, iterations| QpResult {
+        z: [0.0; NV],
+        status,
+        iterations,
+    };
+    if !finite(h, f, a, b) {
+        ws.clear();
+        return fail(QpStatus::NonFinite, 0);
+    }
+    if !ws.factor_h(h) {
+        ws.clear();
+        return fail(QpStatus::NotConvex, 0);
+    }
+    if !ws.setup_rows(f, a, b) {
+        ws.clear();
+        return fail(QpStatus::Infeasible, 0);
+    }
+    ws.warm_start();
+    let mut iterations = 0;
+    while iterations < max_iter {
+        iterations += 1;
+        match dual_iteration(ws) {
+            Step::Continue => {}
+            Step::Optimal => {
+                return QpResult {
+                    z: ws.primal(),
+                    status: QpStatus::Optimal,
+                    iterations,
+                };
+            }
+            Step::Infeasible => {
+                return QpResult {
+                    z: ws.primal(),
+                    status: QpStatus::Infeasible,
+                    iterations,
+                };
+            }
+        }
+    }
+    QpResult {
+        z: ws.primal(),
+        status: QpStatus::IterationLimit,
+        iterations,
+    }
+}
+
+/// What one dual iteration concluded.
+enum Step {
+    /// The working set changed; iterate again.
+    Continue,
+    /// KKT conditions hold.
+    Optimal,
+    /// The dual is unbounded.
+    Infeasible,
+}
+
+/// One iteration: solve the equality-constrained dual on `W`, then drop, add or finish.
+fn dual_iteration<const NV: usize, const NC: usize>(ws: &mut Workspace<NV, NC>) -> Step {
+    let n = ws.n_set;
+    let mut rhs = [0.0; NV];
+    for k in 0..n {
+        rhs[k] = -ws.d[ws.set[k]];
+    }
+    let target = ws.solve_m(&rhs);
+    // Dual feasibility: step towards the subproblem optimum, drop the first blocking one.
+    let mut t = 1.0;
+    let mut block = None;
+    for k in 0..n {
+        if target[k] < 0.0 {
+            let tk = ws.lam[k] / (ws.lam[k] - target[k]);
+            if tk < t {
+                t = tk;
+                block = Some(k);
+            }
+        }
+    }
+    if let Some(j) = block {
+        for k in 0..n {
+            ws.lam[k] += t * (target[k] - ws.lam[k]);
+        }
+        ws.remove(j);
+        return Step::Continue;
+    }
+    ws.lam = target;
+    match ws.most_violated() {
+        None => Step::Optimal,
+        Some(r) => add_constraint(ws, r),
+    }
+}
+
+/// Add violated constraint `r`; while it is linearly dependent on `W`, step along the
+/// null-space direction `p = [−M_WW⁻¹ M_Wr; 1]` (which keeps the slacks of `W ∪ {r}` and
+/// lowers the dual objective) until a working multiplier reaches zero and is dropped.
+fn add_constraint<const NV: usize, const NC: usize>(ws: &mut Workspace<NV, NC>, r: usize) -> Step {
+    let mut lam_r = 0.0;
+    for _ in 0..=NV {
+        if ws.try_append(r, lam_r) {
+            return Step::Continue;
+        }
+        let n = ws.n_set;
+        let mut m_wr = [0.0; NV];
+        for k in 0..n {
+            m_wr[k] = -ws.m(ws.set[k], r);
+        }
+        let p = ws.solve_m(&m_wr);
+        let mut t = f64::INFINITY;
+        let mut block = None;
+        for k in 0..n {
+            if p[k] < 0.0 {
+                let tk = -ws.lam[k] / p[k];
+                if tk < t {
+                    t = tk;
+                    block = Some(k);
+                }
+            }
+        }
+        let Some(j) = block else {
+            return Step::Infeasible;
+        };
+        for k in 0..n {
+            ws.lam[k] += t * p[k];
+        }
+        lam_r += t;
+        ws.remove(j);
+    }
+    Step::Continue
+}
