@@ -23,7 +23,7 @@ pub enum VerifyError {
     Solver(String),
     /// The generated controller and the independent reference disagree.
     #[error("cross-check failed: {0}")]
-    Disagreement(String),
+    Disagreement(Box<crate::crosscheck::Disagreement>),
     /// Writing a report file failed.
     #[error("i/o error on {path}: {source}")]
     Io {

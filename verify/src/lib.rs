@@ -11,12 +11,14 @@
 #![deny(missing_docs)]
 
 pub mod controllers;
+pub mod crosscheck;
 pub mod discrete;
 pub mod error;
 pub mod fixture;
 pub mod fractional;
 pub mod fuzzy;
 pub mod lqr;
+pub mod metrics;
 pub mod plant;
 pub mod qp;
 pub mod reference;

@@ -1,0 +1,322 @@
+//! The step-by-step cross-check of a generated MPC controller against the
+//! independent reference: at every step of a closed-loop run, the fuzzy weights
+//! the controller reports are compared with an independent evaluation of the
+//! spec's tables (or the nominal weights), the QP is rebuilt from the spec with
+//! the reported weights and solved with clarabel, and the moves and statuses
+//! must agree.
+
+use std::fmt;
+
+use serde::Serialize;
+use spec::{Scenario, Spec};
+
+use crate::controllers::{Controller, ControllerKind, Decision, Measurement, Status};
+use crate::error::{Result, VerifyError};
+use crate::fuzzy::Scheduler;
+use crate::qp::Params;
+use crate::reference::{RefDecision, Reference, SLACK_ACTIVE};
+use crate::sim::{self, Run};
+
+/// Relative tolerance on the applied move: `|u_gen − u_ref| ≤ U_REL · max(1, |u_ref|)`.
+pub const U_REL: f64 = 1e-6;
+/// Relative tolerance on each reported weight.
+pub const WEIGHT_REL: f64 = 1e-9;
+
+/// The first step at which the generated controller and the reference disagree.
+#[derive(Debug, Clone, Serialize)]
+pub struct Disagreement {
+    /// Spec name.
+    pub spec: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Controller step k (t = k·T).
+    pub step: usize,
+    /// What differs.
+    pub what: String,
+    /// Measured state.
+    pub x: Vec<f64>,
+    /// u(k−1).
+    pub u_prev: f64,
+    /// Preview given to the controller.
+    pub preview: Vec<f64>,
+    /// Weights the reference expected (fuzzy tables or nominal).
+    pub expected_weights: Vec<f64>,
+    /// The generated controller's answer.
+    pub generated: Decision,
+    /// The reference's answer: u, status, moves, slacks.
+    pub reference: Option<(f64, Status, Vec<f64>, Vec<f64>)>,
+}
+
+impl fmt::Display for Disagreement {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "{} / {} / {} at step {}: {}",
+            self.spec, self.scenario, self.controller, self.step, self.what
+        )?;
+        writeln!(f, "  x = {:?}, u(k-1) = {}", self.x, self.u_prev)?;
+        writeln!(f, "  preview = {:?}", self.preview)?;
+        writeln!(
+            f,
+            "  weights: generated {:?}, expected {:?}",
+            self.generated.weights, self.expected_weights
+        )?;
+        let g = &self.generated;
+        writeln!(
+            f,
+            "  generated: u = {}, {:?}, moves {:?}, slack {:?}",
+            g.u, g.status, g.moves, g.slack
+        )?;
+        match &self.reference {
+            Some((u, s, m, sl)) => {
+                write!(f, "  reference: u = {u}, {s:?}, moves {m:?}, slack {sl:?}")
+            }
+            None => write!(f, "  reference: not computed"),
+        }
+    }
+}
+
+/// What a cross-checked run found.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Summary {
+    /// Steps compared.
+    pub steps: usize,
+    /// Largest `|u_gen − u_ref| / max(1, |u_ref|)`.
+    pub worst_u_error: f64,
+    /// Largest relative weight error.
+    pub worst_weight_error: f64,
+    /// Steps whose statuses differed only by a slack within a factor 10 of the
+    /// 1e-9 threshold (Optimal vs SoftConstraintsActive), accepted as agreement.
+    pub borderline: usize,
+}
+
+/// The checker for one MPC controller of one spec.
+#[derive(Debug, Clone)]
+pub struct CrossCheck {
+    spec: String,
+    kind: ControllerKind,
+    reference: Reference,
+    scheduler: Option<Scheduler>,
+    nominal: Vec<f64>,
+    /// Running summary.
+    pub summary: Summary,
+}
+
+impl CrossCheck {
+    /// The checker of the `mpc` or `tsfo_mpc` controller of `spec`.
+    pub fn new(spec: &Spec, kind: ControllerKind) -> Result<Self> {
+        let fuzzy = crate::reference::mpc_controller(spec, kind)?.fuzzy;
+        Ok(CrossCheck {
+            spec: spec.name.clone(),
+            kind,
+            reference: Reference::new(spec, kind)?,
+            scheduler: if fuzzy { Scheduler::new(spec) } else { None },
+            nominal: spec.mpc.cost.weight_vector(),
+            summary: Summary::default(),
+        })
+    }
+
+    /// The weights the controller should have used at `m`.
+    pub fn expected_weights(&self, m: &Measurement<'_>) -> Vec<f64> {
+        match &self.scheduler {
+            Some(s) => s.weights(m.x, m.u_prev),
+            None => self.nominal.clone(),
+        }
+    }
+
+    /// Compare one step; `scenario` and `k` only label the report.
+    pub fn check(
+        &mut self,
+        scenario: &str,
+        k: usize,
+        m: &Measurement<'_>,
+        d: &Decision,
+    ) -> Result<()> {
+        let expected = self.expected_weights(m);
+        let fail = |what: String, reference: Option<&RefDecision>| {
+            VerifyError::Disagreement(Box::new(Disagreement {
+                spec: self.spec.clone(),
+                scenario: scenario.to_string(),
+                controller: self.kind,
+                step: k,
+                what,
+                x: m.x.to_vec(),
+                u_prev: m.u_prev,
+                preview: m.preview.to_vec(),
+                expected_weights: expected.clone(),
+                generated: d.clone(),
+                reference: reference.map(|r| (r.u, r.status, r.moves.clone(), r.slack.clone())),
+            }))
+        };
+        let finite_input =
+            m.x.iter().chain(m.preview).all(|v| v.is_finite()) && m.u_prev.is_finite();
+        if finite_input {
+            if d.weights.len() != expected.len() {
+                return Err(fail(
+                    format!(
+                        "{} weights reported, {} expected",
+                        d.weights.len(),
+                        expected.len()
+                    ),
+                    None,
+                ));
+            }
+            let mut worst = 0.0f64;
+            for (g, e) in d.weights.iter().zip(&expected) {
+                let err = (g - e).abs() / e.abs().max(1.0);
+                worst = worst.max(if err.is_nan() { f64::INFINITY } else { err });
+            }
+            if worst > WEIGHT_REL {
+                return Err(fail(
+                    format!("fuzzy weights differ (relative error {worst:.3e})"),
+                    None,
+                ));
+            }
+            self.summary.worst_weight_error = self.summary.worst_weight_error.max(worst);
+        }
+        let u_max = self.reference.setup.input_max;
+        if !(d.u.abs() <= u_max) {
+            return Err(fail(
+                format!("|u| = {} exceeds the bound {u_max}", d.u.abs()),
+                None,
+            ));
+        }
+        let weights = if finite_input {
+            d.weights.as_slice()
+        } else {
+            expected.as_slice()
+        };
+        let p = Params {
+            x: m.x,
+            u_prev: m.u_prev,
+            preview: m.preview,
+            weights,
+        };
+        let r = self.reference.step(&p)?;
+        let err = (d.u - r.u).abs() / r.u.abs().max(1.0);
+        if !(err <= U_REL) {
+            return Err(fail(
+                format!("moves differ (relative error {err:.3e})"),
+                Some(&r),
+            ));
+        }
+        if d.status != r.status {
+            if !borderline(d, &r) {
+                return Err(fail(
+                    format!("status {:?} vs reference {:?}", d.status, r.status),
+                    Some(&r),
+                ));
+            }
+            self.summary.borderline += 1;
+        }
+        self.summary.worst_u_error = self.summary.worst_u_error.max(err);
+        self.summary.steps += 1;
+        Ok(())
+    }
+}
+
+/// Optimal vs SoftConstraintsActive decided by a slack within a factor 10 of the threshold.
+fn borderline(d: &Decision, r: &RefDecision) -> bool {
+    let soft = [Status::Optimal, Status::SoftConstraintsActive];
+    let max = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(*v));
+    soft.contains(&d.status)
+        && soft.contains(&r.status)
+        && max(&d.slack) <= 10.0 * SLACK_ACTIVE
+        && max(&r.slack) <= 10.0 * SLACK_ACTIVE
+}
+
+/// Run `controller` (an MPC) on `scenario`, cross-checking every step; stops at
+/// the first disagreement (returned as [`VerifyError::Disagreement`]).
+pub fn run(
+    spec: &Spec,
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    cap: Option<f64>,
+) -> Result<(Run, Summary)> {
+    let mut check = CrossCheck::new(spec, controller.kind())?;
+    let run = sim::simulate_with(spec, scenario, controller, cap, |k, m, d| {
+        check.check(&scenario.name, k, m, d)
+    })?;
+    Ok((run, check.summary))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixture::paper_vehicle;
+    use crate::reference_controllers::ReferenceMpc;
+
+    /// A controller that adds `bias` N to the reference move, or reports one weight wrong.
+    struct Tampered {
+        inner: ReferenceMpc,
+        bias: f64,
+        weight_bias: f64,
+        from_step: usize,
+        k: usize,
+    }
+
+    impl Controller for Tampered {
+        fn kind(&self) -> ControllerKind {
+            self.inner.kind()
+        }
+        fn weight_names(&self) -> Vec<String> {
+            self.inner.weight_names()
+        }
+        fn reset(&mut self) {
+            self.k = 0;
+        }
+        fn step(&mut self, m: &Measurement<'_>) -> Decision {
+            let mut d = self.inner.step(m);
+            if self.k >= self.from_step {
+                d.u += self.bias;
+                d.weights[0] += self.weight_bias;
+            }
+            self.k += 1;
+            d
+        }
+    }
+
+    fn tampered(kind: ControllerKind, bias: f64, weight_bias: f64) -> Tampered {
+        let inner = ReferenceMpc::new(&paper_vehicle(), kind).unwrap();
+        Tampered {
+            inner,
+            bias,
+            weight_bias,
+            from_step: 60,
+            k: 0,
+        }
+    }
+
+    /// The reference agrees with itself (the plumbing works end to end) …
+    #[test]
+    fn untampered_reference_passes() {
+        let spec = paper_vehicle();
+        for kind in [ControllerKind::Mpc, ControllerKind::TsfoMpc] {
+            let mut c = tampered(kind, 0.0, 0.0);
+            let (run, summary) =
+                run(&spec, &spec.simulation.scenarios[0], &mut c, Some(1.5)).unwrap();
+            assert_eq!(summary.steps, run.decisions.len());
+            assert_eq!(summary.worst_u_error, 0.0);
+        }
+    }
+
+    /// … and a controller that is off by 0.01 N, or uses a wrong weight, is caught
+    /// at the first tampered step.
+    #[test]
+    fn tampered_moves_and_weights_are_caught() {
+        let spec = paper_vehicle();
+        let sc = &spec.simulation.scenarios[0];
+        for (bias, wbias) in [(0.01, 0.0), (0.0, 1e-6)] {
+            let mut c = tampered(ControllerKind::TsfoMpc, bias, wbias);
+            match run(&spec, sc, &mut c, Some(1.5)) {
+                Err(VerifyError::Disagreement(d)) => {
+                    assert_eq!(d.step, 60, "{d}");
+                    assert!(d.to_string().contains("step 60"));
+                }
+                other => panic!("not caught: {:?}", other.map(|r| r.1)),
+            }
+        }
+    }
+}
