@@ -12,6 +12,7 @@ pub mod fractional;
 pub mod fuzzy;
 pub mod linalg;
 pub mod lqr;
+pub mod pipeline;
 pub mod predict;
 pub mod qp;
 mod summary;
