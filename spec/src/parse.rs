@@ -56,7 +56,7 @@ pub(crate) fn parse_document(
             "",
             format!("TOML syntax: {}", e.message()),
         );
-        cx.emit(d);
+        cx.syntax(d);
     }
     let spec = validate(&mut cx, &Table::root(&doc), base_dir);
     finish(cx, spec)

@@ -21,6 +21,8 @@ pub(crate) struct Cx<'s> {
     pub diags: Vec<Diagnostic>,
     /// Errors dropped because of the cap.
     pub dropped: usize,
+    /// Spans of TOML syntax errors: later errors there are consequences, not news.
+    syntax_spans: Vec<Range<usize>>,
 }
 
 impl<'s> Cx<'s> {
@@ -34,6 +36,7 @@ impl<'s> Cx<'s> {
             line_starts,
             diags: Vec::new(),
             dropped: 0,
+            syntax_spans: Vec::new(),
         }
     }
 
@@ -61,8 +64,19 @@ impl<'s> Cx<'s> {
         d
     }
 
-    /// Records an error (beyond the cap it is only counted).
+    /// Records a TOML syntax error.
+    pub fn syntax(&mut self, d: Diagnostic) {
+        let span = d.span.clone();
+        self.emit(d);
+        self.syntax_spans.push(span);
+    }
+
+    /// Records an error (beyond the cap it is only counted); an error inside
+    /// a syntax error's span is dropped, being a consequence of it.
     pub fn emit(&mut self, d: Diagnostic) {
+        if self.syntax_spans.iter().any(|s| overlap(s, &d.span)) {
+            return;
+        }
         if self.diags.len() < MAX_DIAGNOSTICS {
             self.diags.push(d);
         } else {
@@ -75,6 +89,12 @@ impl<'s> Cx<'s> {
         let d = self.at(span, key, message);
         self.emit(d);
     }
+}
+
+/// Whether two spans share a byte (an empty span counts as its position).
+fn overlap(a: &Range<usize>, b: &Range<usize>) -> bool {
+    let (a_end, b_end) = (a.end.max(a.start + 1), b.end.max(b.start + 1));
+    a.start < b_end && b.start < a_end
 }
 
 /// The largest char boundary ≤ `i` (and ≤ the length).
