@@ -428,6 +428,9 @@ impl Plant {
 }
 
 impl QuarterCar {
+    /// Output names of the quarter-car plant, in order (see [`QuarterCar::plant`]).
+    pub const OUTPUT_NAMES: [&'static str; 4] = ["body_acc", "susp_defl", "tire_defl", "tire_load"];
+
     /// The quarter car written as a state-space plant (§1, eq. 1–3).
     ///
     /// States `[żb, żw, zb−zw, zw−zr]`, input u (N, pushes the body up),
@@ -455,9 +458,7 @@ impl QuarterCar {
                 .to_vec(),
             input: "u".into(),
             disturbance: "road_vel".into(),
-            outputs: ["body_acc", "susp_defl", "tire_defl", "tire_load"]
-                .map(String::from)
-                .to_vec(),
+            outputs: Self::OUTPUT_NAMES.map(String::from).to_vec(),
             a,
             b: vec![1.0 / mb, -1.0 / mw, 0.0, 0.0],
             f: vec![0.0, 0.0, 0.0, -1.0],

@@ -79,21 +79,29 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
         .get("description")
         .map_or(Some(""), |item| item.str(cx))
         .map(str::to_string);
-    let plant = plant::parse(cx, root);
+    let (plant, outputs) = plant::parse(cx, root);
+    let outputs = outputs.as_deref();
     let sampling = sampling::parse(cx, root);
-    let mpc = mpc::parse(cx, root, plant.as_ref());
-    let n_cost = mpc.as_ref().map(|m| m.cost.outputs.len());
-    let outputs = plant.as_ref().map(|p| p.outputs.as_slice());
+    let (mpc, n_cost) = mpc::parse(cx, root, outputs);
     let fuzzy = fuzzy::parse(cx, root, outputs, n_cost);
     let controllers_ctx = controllers::Context {
         n_cost,
         has_fuzzy: root.get("fuzzy").is_some(),
     };
     let controllers = controllers::parse(cx, root, &controllers_ctx);
+    let declared = |key: &str| {
+        root.map
+            .get("controllers")
+            .and_then(|c| c.get_ref().get(key))
+            .is_some()
+    };
     let simulation_ctx = simulation::Context {
         period: sampling.map(|s| s.t),
         n_cost,
-        controllers: controllers.as_ref(),
+        declared: simulation::Declared {
+            mpc: declared("mpc"),
+            tsfo_mpc: declared("tsfo_mpc"),
+        },
         base_dir,
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);

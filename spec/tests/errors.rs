@@ -598,6 +598,10 @@ fn many_errors_are_all_reported_in_order() {
                 "sets = 5, membership = \"gauss\" }\ncolumns",
             ),
             ("speed_kmh = 72.0", "speed_kmh = \"fast\""),
+            // References are still checked although what they refer to is broken.
+            ("signal = \"tire_load\"", "signal = \"tire_lod\""),
+            ("scenario = \"random\"", "scenario = \"randon\""),
+            ("weight = \"qdu\"", "weight = \"qdd\""),
         ],
     );
     let diags = errors(&src);
@@ -608,9 +612,12 @@ fn many_errors_are_all_reported_in_order() {
             "name",
             "plant.mw",
             "mpc.control_horizon",
+            "mpc.constraints.output[1].signal",
             "controllers.tsfo_mpc.alpha1",
             "fuzzy.rows.membership",
+            "fuzzy.table[3].weight",
             "simulation.scenario[1].speed_kmh",
+            "simulation.sweep.scenario",
         ]
     );
     let lines: Vec<usize> = diags.iter().map(|d| d.line).collect();

@@ -3,18 +3,24 @@
 use super::cx::Cx;
 use super::names::{check_identifier, reference};
 use super::value::{Item, Rule, Table, join};
-use crate::model::{
-    Constraints, Cost, MpcSetup, OutputConstraint, OutputIndexing, Plant, Softness,
-};
+use crate::model::{Constraints, Cost, MpcSetup, OutputConstraint, OutputIndexing, Softness};
 
 /// Largest accepted prediction horizon (keeps the QP a sane size).
 pub(crate) const MAX_HORIZON: u64 = 1000;
 /// Default bound on the dual active-set iterations.
 pub(crate) const DEFAULT_MAX_ITERATIONS: u64 = 50;
 
-/// Reads `[mpc]`; `plant` is needed to resolve signal names.
-pub(crate) fn parse(cx: &mut Cx, root: &Table, plant: Option<&Plant>) -> Option<MpcSetup> {
-    let table = root.require_sub(cx, "mpc")?;
+/// Reads `[mpc]`; `outputs` (the plant's output names) resolve signal names.
+/// Also returns the number of cost outputs N (it names the weights `q1 … qN`)
+/// whenever the cost's output list is valid, even if the rest is not.
+pub(crate) fn parse(
+    cx: &mut Cx,
+    root: &Table,
+    outputs: Option<&[String]>,
+) -> (Option<MpcSetup>, Option<usize>) {
+    let Some(table) = root.require_sub(cx, "mpc") else {
+        return (None, None);
+    };
     table.check_keys(
         cx,
         &[
@@ -51,19 +57,27 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, plant: Option<&Plant>) -> Option<
         });
     let constraints = table
         .require_sub(cx, "constraints")
-        .and_then(|t| constraints(cx, &t, plant));
-    let cost = table
-        .require_sub(cx, "cost")
-        .and_then(|t| cost(cx, &t, plant, constraints.as_ref().map(|c| c.input_max)));
-    Some(MpcSetup {
-        np: np? as usize,
-        nc: nc? as usize,
-        output_indexing: output_indexing?,
-        road_preview: road_preview?,
-        cost: cost?,
-        constraints: constraints?,
-        max_iterations: max_iterations? as usize,
-    })
+        .and_then(|t| constraints(cx, &t, outputs));
+    let cost_table = table.require_sub(cx, "cost");
+    let cost_outputs = cost_table.as_ref().and_then(|t| {
+        t.require(cx, "outputs", "an array of plant output names")
+            .and_then(|item| cost_outputs(cx, &item, outputs))
+    });
+    let n_cost = cost_outputs.as_ref().map(Vec::len);
+    let input_max = constraints.as_ref().map(|c| c.input_max);
+    let cost = cost_table.and_then(|t| cost(cx, &t, cost_outputs, input_max));
+    let setup = (|| {
+        Some(MpcSetup {
+            np: np? as usize,
+            nc: nc? as usize,
+            output_indexing: output_indexing?,
+            road_preview: road_preview?,
+            cost: cost?,
+            constraints: constraints?,
+            max_iterations: max_iterations? as usize,
+        })
+    })();
+    (setup, n_cost)
 }
 
 /// Nc with `0 ≤ Nc < Np`.
@@ -87,15 +101,17 @@ fn control_horizon(cx: &mut Cx, table: &Table, np: Option<u64>) -> Option<u64> {
     }
 }
 
-/// `[mpc.cost]`; `input_max` is the default input scale.
-fn cost(cx: &mut Cx, table: &Table, plant: Option<&Plant>, input_max: Option<f64>) -> Option<Cost> {
+/// `[mpc.cost]` given its (already read) outputs; `input_max` is the default input scale.
+fn cost(
+    cx: &mut Cx,
+    table: &Table,
+    outputs: Option<Vec<usize>>,
+    input_max: Option<f64>,
+) -> Option<Cost> {
     table.check_keys(
         cx,
         &["outputs", "q", "qu", "qdu", "output_scale", "input_scale"],
     );
-    let outputs = table
-        .require(cx, "outputs", "an array of plant output names")
-        .and_then(|item| cost_outputs(cx, &item, plant));
     let n = outputs.as_ref().map(Vec::len);
     let q = table
         .require(cx, "q", "an array of weights ≥ 0, one per cost output")
@@ -125,7 +141,7 @@ fn cost(cx: &mut Cx, table: &Table, plant: Option<&Plant>, input_max: Option<f64
 }
 
 /// The penalized outputs: existing, unique, at least one.
-fn cost_outputs(cx: &mut Cx, item: &Item, plant: Option<&Plant>) -> Option<Vec<usize>> {
+fn cost_outputs(cx: &mut Cx, item: &Item, outputs: Option<&[String]>) -> Option<Vec<usize>> {
     let elements = item.array(cx)?;
     if elements.is_empty() {
         let d = cx
@@ -137,13 +153,13 @@ fn cost_outputs(cx: &mut Cx, item: &Item, plant: Option<&Plant>) -> Option<Vec<u
     let mut indices = Vec::new();
     let mut ok = true;
     for element in &elements {
-        let Some(plant) = plant else {
+        let Some(names) = outputs else {
             ok &= element.str(cx).is_some();
             continue;
         };
-        match reference(cx, element, &plant.outputs, "output") {
+        match reference(cx, element, names, "output") {
             Some(i) if indices.contains(&i) => {
-                let name = &plant.outputs[i];
+                let name = &names[i];
                 cx.error(
                     element.span(),
                     &element.key,
@@ -155,18 +171,18 @@ fn cost_outputs(cx: &mut Cx, item: &Item, plant: Option<&Plant>) -> Option<Vec<u
             None => ok = false,
         }
     }
-    (ok && plant.is_some()).then_some(indices)
+    (ok && outputs.is_some()).then_some(indices)
 }
 
 /// `[mpc.constraints]`.
-fn constraints(cx: &mut Cx, table: &Table, plant: Option<&Plant>) -> Option<Constraints> {
+fn constraints(cx: &mut Cx, table: &Table, outputs: Option<&[String]>) -> Option<Constraints> {
     table.check_keys(cx, &["input_max", "output"]);
     let input_max = table
         .require(cx, "input_max", "the actuator limit in N (> 0)")
         .and_then(|item| item.positive(cx));
     let outputs = match table.get("output") {
         None => Some(Vec::new()),
-        Some(item) => output_constraints(cx, &item, plant),
+        Some(item) => output_constraints(cx, &item, outputs),
     };
     Some(Constraints {
         input_max: input_max?,
@@ -178,7 +194,7 @@ fn constraints(cx: &mut Cx, table: &Table, plant: Option<&Plant>) -> Option<Cons
 fn output_constraints(
     cx: &mut Cx,
     item: &Item,
-    plant: Option<&Plant>,
+    outputs: Option<&[String]>,
 ) -> Option<Vec<OutputConstraint>> {
     let elements = item.array(cx)?;
     let mut out = Vec::new();
@@ -188,7 +204,7 @@ fn output_constraints(
             ok = false;
             continue;
         };
-        match output_constraint(cx, &table, plant) {
+        match output_constraint(cx, &table, outputs) {
             Some(c) if out.iter().any(|o: &OutputConstraint| o.name == c.name) => {
                 let (span, key) = table
                     .get("name")
@@ -217,13 +233,13 @@ fn output_constraints(
 fn output_constraint(
     cx: &mut Cx,
     table: &Table,
-    plant: Option<&Plant>,
+    outputs: Option<&[String]>,
 ) -> Option<OutputConstraint> {
     table.check_keys(cx, &["name", "signal", "gain", "max", "soft"]);
     let signal = table
         .require(cx, "signal", "the name of a plant output")
-        .and_then(|item| match plant {
-            Some(plant) => reference(cx, &item, &plant.outputs, "output"),
+        .and_then(|item| match outputs {
+            Some(names) => reference(cx, &item, names, "output"),
             None => None,
         });
     let name = match table.get("name") {
@@ -231,7 +247,7 @@ fn output_constraint(
             .str(cx)
             .filter(|n| check_identifier(cx, n, item.span(), &item.key))
             .map(str::to_string),
-        None => signal.and_then(|i| plant.map(|p| p.outputs[i].clone())),
+        None => signal.and_then(|i| outputs.map(|p| p[i].clone())),
     };
     let gain = table
         .get("gain")

@@ -26,9 +26,13 @@ const STATE_SPACE_KEYS: &[&str] = &[
     "d",
 ];
 
-/// Reads `[plant]`.
-pub(crate) fn parse(cx: &mut Cx, root: &Table) -> Option<Plant> {
-    let table = root.require_sub(cx, "plant")?;
+/// Reads `[plant]`: the plant when valid, and its output names whenever
+/// they are known (so references to outputs are checked even when, say, a
+/// mass is negative).
+pub(crate) fn parse(cx: &mut Cx, root: &Table) -> (Option<Plant>, Option<Vec<String>>) {
+    let Some(table) = root.require_sub(cx, "plant") else {
+        return (None, None);
+    };
     let kind = table
         .require(cx, "kind", "`\"quarter_car\"` or `\"state_space\"`")
         .and_then(|item| {
@@ -43,7 +47,8 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> Option<Plant> {
     match kind {
         Some(Kind::QuarterCar) => {
             table.check_keys(cx, QUARTER_CAR_KEYS);
-            quarter_car(cx, &table).map(|q| q.plant())
+            let outputs = QuarterCar::OUTPUT_NAMES.map(String::from).to_vec();
+            (quarter_car(cx, &table).map(|q| q.plant()), Some(outputs))
         }
         Some(Kind::StateSpace) => {
             table.check_keys(cx, STATE_SPACE_KEYS);
@@ -53,7 +58,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> Option<Plant> {
             let mut all = STATE_SPACE_KEYS.to_vec();
             all.extend_from_slice(&QUARTER_CAR_KEYS[1..]);
             table.check_keys(cx, &all);
-            None
+            (None, None)
         }
     }
 }
@@ -79,8 +84,9 @@ fn quarter_car(cx: &mut Cx, table: &Table) -> Option<QuarterCar> {
     })
 }
 
-/// `ẋ = A x + B u + F w`, `y = C x + D u` with consistent dimensions.
-fn state_space(cx: &mut Cx, table: &Table) -> Option<Plant> {
+/// `ẋ = A x + B u + F w`, `y = C x + D u` with consistent dimensions,
+/// and the output names when they are valid.
+fn state_space(cx: &mut Cx, table: &Table) -> (Option<Plant>, Option<Vec<String>>) {
     let states = table
         .require(cx, "states", "an array of state names")
         .and_then(|item| identifier_list(cx, &item));
@@ -101,20 +107,24 @@ fn state_space(cx: &mut Cx, table: &Table) -> Option<Plant> {
         .and_then(|item| item.matrix(cx, p, n, "p × n, p = number of outputs"));
     let f = optional_column(cx, table.get("f"), n, "states");
     let d = optional_column(cx, table.get("d"), p, "outputs");
-    let (states, outputs) = (states?, outputs?);
-    let zeros = |len: usize| vec![0.0; len];
-    Some(Plant {
-        kind: PlantKind::StateSpace,
-        f: f?.unwrap_or_else(|| zeros(states.len())),
-        d: d?.unwrap_or_else(|| zeros(outputs.len())),
-        states,
-        input: input?,
-        disturbance: disturbance?,
-        outputs,
-        a: a?,
-        b: b?,
-        c: c?,
-    })
+    let names = outputs.clone();
+    let plant = (|| {
+        let (states, outputs) = (states?, outputs?);
+        let zeros = |len: usize| vec![0.0; len];
+        Some(Plant {
+            kind: PlantKind::StateSpace,
+            f: f?.unwrap_or_else(|| zeros(states.len())),
+            d: d?.unwrap_or_else(|| zeros(outputs.len())),
+            states,
+            input: input?,
+            disturbance: disturbance?,
+            outputs,
+            a: a?,
+            b: b?,
+            c: c?,
+        })
+    })();
+    (plant, names)
 }
 
 /// The name of the input or the disturbance (default `default`).

@@ -7,7 +7,9 @@ use super::names::check_identifier;
 use super::road_csv;
 use super::sweep;
 use super::value::{Item, Table};
-use crate::model::{Controllers, Road, Scenario, Simulation};
+use crate::model::{Road, Scenario, Simulation};
+
+pub(crate) use super::sweep::Declared;
 
 /// Longest accepted simulation, in plant steps.
 const MAX_PLANT_STEPS: f64 = 1e8;
@@ -20,8 +22,8 @@ pub(crate) struct Context<'a> {
     pub period: Option<f64>,
     /// Number of cost outputs N, when the cost is valid.
     pub n_cost: Option<usize>,
-    /// The controllers, when valid.
-    pub controllers: Option<&'a Controllers>,
+    /// Which MPC controllers the spec declares (`[controllers.mpc]`, `[controllers.tsfo_mpc]`).
+    pub declared: Declared,
     /// Directory relative CSV road paths are resolved against.
     pub base_dir: Option<&'a Path>,
 }
@@ -33,6 +35,9 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Simulati
     let plant_step = table
         .require(cx, "plant_step", "the plant integration step in s (> 0)")
         .and_then(|item| plant_step(cx, &item, ctx.period));
+    let names = table
+        .get("scenario")
+        .map_or_else(Vec::new, |item| scenario_names(&item));
     let scenarios = table
         .require(
             cx,
@@ -41,9 +46,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Simulati
         )
         .and_then(|item| scenarios(cx, &item, plant_step, ctx.base_dir));
     let sweep = match table.sub(cx, "sweep") {
-        Some(t) => {
-            sweep::parse(cx, &t, scenarios.as_deref(), ctx.controllers, ctx.n_cost).map(Some)
-        }
+        Some(t) => sweep::parse(cx, &t, &names, ctx.declared, ctx.n_cost).map(Some),
         None if table.get("sweep").is_some() => None,
         None => Some(None),
     };
@@ -52,6 +55,18 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Simulati
         scenarios: scenarios?,
         sweep: sweep?,
     })
+}
+
+/// The scenario names as written (valid or not), for the sweep's reference.
+fn scenario_names(item: &Item) -> Vec<String> {
+    let Some(elements) = item.v.get_ref().as_array() else {
+        return Vec::new();
+    };
+    elements
+        .iter()
+        .filter_map(|e| e.get_ref().get("name")?.get_ref().as_str())
+        .map(str::to_string)
+        .collect()
 }
 
 /// `plant_step > 0` dividing the sampling period into an integer number of steps.

@@ -4,17 +4,26 @@ use super::cx::Cx;
 use super::names::{weight_from_name, weight_names};
 use super::suggest::{did_you_mean, one_of};
 use super::value::{Item, Rule, Table};
-use crate::model::{Controllers, Scenario, Sweep, SweepRange, SweptController};
+use crate::model::{Sweep, SweepRange, SweptController};
 
 /// Most points in one swept range.
 const MAX_POINTS: f64 = 10_000.0;
+
+/// Which MPC controllers a spec declares, read before they are validated.
+#[derive(Clone, Copy)]
+pub(crate) struct Declared {
+    /// `[controllers.mpc]` is present.
+    pub mpc: bool,
+    /// `[controllers.tsfo_mpc]` is present.
+    pub tsfo_mpc: bool,
+}
 
 /// Reads the sweep: `scenario`, `controller`, then `weight = [start, step, end]`.
 pub(crate) fn parse(
     cx: &mut Cx,
     table: &Table,
-    scenarios: Option<&[Scenario]>,
-    controllers: Option<&Controllers>,
+    scenarios: &[String],
+    declared: Declared,
     n_cost: Option<usize>,
 ) -> Option<Sweep> {
     let scenario = table
@@ -22,7 +31,7 @@ pub(crate) fn parse(
         .and_then(|item| scenario(cx, &item, scenarios));
     let controller = table
         .require(cx, "controller", "`\"mpc\"` or `\"tsfo_mpc\"`")
-        .and_then(|item| controller(cx, &item, controllers));
+        .and_then(|item| controller(cx, &item, declared));
     let ranges = n_cost.and_then(|n| ranges(cx, table, n));
     Some(Sweep {
         scenario: scenario?,
@@ -32,13 +41,12 @@ pub(crate) fn parse(
 }
 
 /// Index of the named scenario.
-fn scenario(cx: &mut Cx, item: &Item, scenarios: Option<&[Scenario]>) -> Option<usize> {
+fn scenario(cx: &mut Cx, item: &Item, scenarios: &[String]) -> Option<usize> {
     let name = item.str(cx)?;
-    let scenarios = scenarios?;
-    if let Some(i) = scenarios.iter().position(|s| s.name == name) {
+    if let Some(i) = scenarios.iter().position(|s| s == name) {
         return Some(i);
     }
-    let names: Vec<&str> = scenarios.iter().map(|s| s.name.as_str()).collect();
+    let names: Vec<&str> = scenarios.iter().map(String::as_str).collect();
     let mut d = cx
         .at(item.span(), &item.key, format!("unknown scenario `{name}`"))
         .expected(one_of(&names));
@@ -51,11 +59,7 @@ fn scenario(cx: &mut Cx, item: &Item, scenarios: Option<&[Scenario]>) -> Option<
 }
 
 /// The swept MPC controller, which the spec must emit.
-fn controller(
-    cx: &mut Cx,
-    item: &Item,
-    controllers: Option<&Controllers>,
-) -> Option<SweptController> {
+fn controller(cx: &mut Cx, item: &Item, declared: Declared) -> Option<SweptController> {
     let which = item.choice(
         cx,
         &[
@@ -63,10 +67,9 @@ fn controller(
             ("tsfo_mpc", SweptController::TsfoMpc),
         ],
     )?;
-    let controllers = controllers?;
     let emitted = match which {
-        SweptController::Mpc => controllers.mpc.is_some(),
-        SweptController::TsfoMpc => controllers.tsfo_mpc.is_some(),
+        SweptController::Mpc => declared.mpc,
+        SweptController::TsfoMpc => declared.tsfo_mpc,
     };
     if emitted {
         return Some(which);
