@@ -19,13 +19,18 @@ pub mod fractional;
 pub mod fuzzy;
 pub mod lqr;
 pub mod metrics;
+pub mod output;
+pub mod paper;
 pub mod plant;
+pub mod plots;
 pub mod qp;
 pub mod reference;
 pub mod reference_controllers;
 pub mod registry;
+pub mod report;
 pub mod road;
 pub mod sim;
 pub mod solve;
+pub mod sweep;
 
 pub use error::{Result, VerifyError};

@@ -52,10 +52,9 @@ pub fn solve(h: &DMatrix<f64>, f: &DVector<f64>, a: &DMatrix<f64>, b: &DVector<f
     let settings = DefaultSettings {
         verbose: false,
         max_iter: 400,
-        tol_gap_abs: 1e-12,
-        tol_gap_rel: 1e-12,
-        tol_feas: 1e-12,
-        tol_ktratio: 1e-10,
+        tol_gap_abs: 1e-10,
+        tol_gap_rel: 1e-10,
+        tol_feas: 1e-10,
         ..DefaultSettings::default()
     };
     let cones = [NonnegativeConeT(m)];
@@ -66,28 +65,38 @@ pub fn solve(h: &DMatrix<f64>, f: &DVector<f64>, a: &DMatrix<f64>, b: &DVector<f
         };
     solver.solve();
     let sol = &solver.solution;
+    let z = DVector::from_column_slice(&sol.x);
+    let duals = DVector::from_column_slice(&sol.z);
+    let iterations = sol.iterations;
     match sol.status {
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            Outcome::Infeasible
+        }
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let z = DVector::from_column_slice(&sol.x);
-            let duals = DVector::from_column_slice(&sol.z);
             let z = polish(h, f, a, b, &z, &duals).unwrap_or(z);
             Outcome::Solved {
                 z,
                 duals,
-                iterations: sol.iterations,
+                iterations,
             }
         }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            Outcome::Infeasible
-        }
-        other => Outcome::Failed(format!("{other:?}")),
+        // stalled close to the answer: accept it only with an optimality certificate
+        other => match polish(h, f, a, b, &z, &duals) {
+            Some(z) => Outcome::Solved {
+                z,
+                duals,
+                iterations,
+            },
+            None => Outcome::Failed(format!("{other:?}")),
+        },
     }
 }
 
 /// Re-solve the KKT system on the active set of an interior-point answer
 /// (rows whose multiplier exceeds their slack): `[H A_Sᵀ; A_S 0][z; λ] = [−f; b_S]`.
-/// Returns the polished point when it is feasible, has non-negative multipliers
-/// and is no worse; `None` keeps the interior-point answer.
+/// The polished point is returned only when it is feasible and its multipliers
+/// are non-negative: then it satisfies the KKT conditions, a certificate of
+/// global optimality for a convex QP. `None` keeps the interior-point answer.
 pub fn polish(
     h: &DMatrix<f64>,
     f: &DVector<f64>,
@@ -120,9 +129,7 @@ pub fn polish(
     let scale = 1.0 + b.amax();
     let feasible = (a * &zp - b).iter().all(|v| *v <= 1e-9 * scale);
     let dual_ok = lambda.iter().all(|l| *l >= -1e-9 * (1.0 + lambda.amax()));
-    let objective = |v: &DVector<f64>| 0.5 * v.dot(&(h * v)) + f.dot(v);
-    let no_worse = objective(&zp) <= objective(z) + 1e-12 * (1.0 + objective(z).abs());
-    (feasible && dual_ok && no_worse).then_some(zp)
+    (feasible && dual_ok).then_some(zp)
 }
 
 #[cfg(test)]

@@ -1,0 +1,130 @@
+//! Report files: CSV time series per run, JSON, the tables as Markdown.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use spec::Spec;
+
+use crate::error::{Result, VerifyError};
+use crate::sim::Run;
+
+/// Write `contents` to `path`, creating its directory.
+pub fn write_file(path: &Path, contents: &str) -> Result<()> {
+    let io = |source| VerifyError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    std::fs::write(path, contents).map_err(io)
+}
+
+/// The time series of a run as CSV: `t, zr, <states>, <outputs>, u, <weights>`,
+/// one row per plant step (the weights of the controller step in force).
+pub fn run_csv(spec: &Spec, run: &Run) -> String {
+    let mut s = String::from("t,zr");
+    for name in spec.plant.states.iter().chain(&spec.plant.outputs) {
+        let _ = write!(s, ",{name}");
+    }
+    s.push_str(",u");
+    for name in &run.weight_names {
+        let _ = write!(s, ",{name}");
+    }
+    s.push('\n');
+    let per_period = (run.period / run.plant_step).round().max(1.0) as usize;
+    for (i, sample) in run.samples.iter().enumerate() {
+        let _ = write!(s, "{},{}", sample.t, sample.zr);
+        for v in sample.x.iter().chain(&sample.y) {
+            let _ = write!(s, ",{v}");
+        }
+        let _ = write!(s, ",{}", sample.u);
+        if let Some(d) = run.decisions.get(i / per_period) {
+            for k in 0..run.weight_names.len() {
+                let _ = write!(s, ",{}", d.weights.get(k).copied().unwrap_or(f64::NAN));
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// File-name stem of a run: `<scenario>_<controller>`.
+pub fn run_stem(run: &Run) -> String {
+    format!("{}_{}", run.scenario, run.controller)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::Passive;
+    use crate::fixture::paper_vehicle;
+
+    #[test]
+    fn csv_has_one_row_per_plant_step_and_the_right_columns() {
+        let spec = paper_vehicle();
+        let run = crate::sim::simulate(
+            &spec,
+            &spec.simulation.scenarios[0],
+            &mut Passive,
+            Some(0.05),
+        )
+        .unwrap();
+        let csv = run_csv(&spec, &run);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 1 + 50);
+        assert_eq!(lines[0].split(',').count(), 2 + 4 + 4 + 1);
+        assert!(lines[1..].iter().all(|l| l.split(',').count() == 11));
+        assert_eq!(run_stem(&run), "bump_passive");
+    }
+}
+
+/// Write everything into `dir`: `tables.md`, `report.json`, one CSV per run and
+/// the figures (`road_*.svg`, `response_*.svg`, `weights_*.svg`, `sweep_*.svg`).
+pub fn write_all(
+    dir: &Path,
+    spec: &Spec,
+    report: &crate::report::Report,
+    runs: &[Run],
+) -> Result<()> {
+    use crate::plots;
+    write_file(&dir.join("tables.md"), &report.tables(spec))?;
+    write_file(&dir.join("report.json"), &to_json(report))?;
+    for run in runs {
+        write_file(
+            &dir.join(format!("{}.csv", run_stem(run))),
+            &run_csv(spec, run),
+        )?;
+    }
+    for sc in &spec.simulation.scenarios {
+        let of_scenario: Vec<&Run> = runs.iter().filter(|r| r.scenario == sc.name).collect();
+        let Some(first) = of_scenario.first() else {
+            continue;
+        };
+        plots::road(&dir.join(format!("road_{}.svg", sc.name)), first)?;
+        plots::responses(
+            &dir.join(format!("response_{}.svg", sc.name)),
+            &of_scenario,
+            &report.columns,
+            &spec.plant.outputs,
+        )?;
+        for run in &of_scenario {
+            plots::weights(&dir.join(format!("weights_{}.svg", run_stem(run))), run)?;
+        }
+    }
+    if let Some(sweep) = &report.sweep {
+        for column in &report.columns {
+            plots::sweep(
+                &dir.join(format!("sweep_{}.svg", column.output)),
+                sweep,
+                column,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The report as pretty JSON (non-finite numbers become `null`).
+pub fn to_json(report: &crate::report::Report) -> String {
+    serde_json::to_string_pretty(report).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}

@@ -1,0 +1,230 @@
+//! SVG figures with plotters: time responses (Figs 8/11), weight curves
+//! (Figs 9/12), road inputs (Figs 7/10) and the Table 1 sweep (Figs 3–5).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::error::{Result, VerifyError};
+use crate::report::Column;
+use crate::sim::Run;
+use crate::sweep::SweepResult;
+
+/// One named curve.
+pub type Curve = (String, Vec<(f64, f64)>);
+
+/// One panel of a figure: a title, axis labels and its curves.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    /// Panel caption.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// The curves.
+    pub curves: Vec<Curve>,
+}
+
+/// Draw `panels` stacked vertically into an SVG at `path`.
+pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
+    let err = |e: String| VerifyError::Plot {
+        path: path.display().to_string(),
+        reason: e,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| VerifyError::Io {
+            path: dir.display().to_string(),
+            source,
+        })?;
+    }
+    let height = 280 * panels.len().max(1) as u32;
+    let root = SVGBackend::new(path, (900, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (panel, area) in panels.iter().zip(&areas) {
+        draw_panel(area, panel).map_err(err)?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    panel: &Panel,
+) -> std::result::Result<(), String> {
+    let points = || {
+        panel
+            .curves
+            .iter()
+            .flat_map(|c| c.1.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+    };
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in points() {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if !(x0 < x1) {
+        (x0, x1) = (x0.min(0.0) - 0.5, x1.max(0.0) + 0.5);
+    }
+    let pad = if y1 > y0 {
+        0.05 * (y1 - y0)
+    } else {
+        0.5 * y0.abs().max(1e-9)
+    };
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let (x0, x1, y0, y1) = if x0.is_finite() && y0.is_finite() {
+        (x0, x1, y0, y1)
+    } else {
+        (0.0, 1.0, 0.0, 1.0)
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (i, (name, data)) in panel.curves.iter().enumerate() {
+        let color = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(data.iter().copied(), color.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label(name.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// Every `stride`-th point so that a curve has at most about 2000 points.
+fn thin<T: Copy>(v: &[T]) -> impl Iterator<Item = T> + '_ {
+    let stride = (v.len() / 2000).max(1);
+    v.iter().step_by(stride).copied()
+}
+
+/// Road input `zr(t)` of a scenario (Figs 7/10).
+pub fn road(path: &Path, run: &Run) -> Result<()> {
+    let data: Vec<(f64, f64)> =
+        thin(&run.samples.iter().map(|s| (s.t, s.zr)).collect::<Vec<_>>()).collect();
+    draw(
+        path,
+        &[Panel {
+            title: format!("Road `{}`", run.scenario),
+            x_label: "t (s)".into(),
+            y_label: "zr (m)".into(),
+            curves: vec![("zr".into(), data)],
+        }],
+    )
+}
+
+/// Time responses of every controller on one scenario, one panel per column (Figs 8/11).
+pub fn responses(path: &Path, runs: &[&Run], columns: &[Column], outputs: &[String]) -> Result<()> {
+    let panels: Vec<Panel> = columns
+        .iter()
+        .filter_map(|c| {
+            let l = outputs.iter().position(|o| *o == c.output)?;
+            let curves = runs
+                .iter()
+                .map(|r| {
+                    let pts: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.t, s.y[l])).collect();
+                    (r.controller.to_string(), thin(&pts).collect())
+                })
+                .collect();
+            Some(Panel {
+                title: format!(
+                    "{} — road `{}`",
+                    c.label,
+                    runs.first().map_or("", |r| r.scenario.as_str())
+                ),
+                x_label: "t (s)".into(),
+                y_label: c.label.clone(),
+                curves,
+            })
+        })
+        .collect();
+    draw(path, &panels)
+}
+
+/// The weights a controller used over a run, one panel per weight that varies (Figs 9/12).
+pub fn weights(path: &Path, run: &Run) -> Result<()> {
+    let panels: Vec<Panel> = run
+        .weight_names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, name)| {
+            let pts: Vec<(f64, f64)> = run
+                .decisions
+                .iter()
+                .enumerate()
+                .filter_map(|(k, d)| Some((k as f64 * run.period, *d.weights.get(i)?)))
+                .collect();
+            let varies = pts.iter().any(|p| p.1 != pts[0].1);
+            varies.then(|| Panel {
+                title: format!("{name} ({}, road `{}`)", run.controller, run.scenario),
+                x_label: "t (s)".into(),
+                y_label: name.clone(),
+                curves: vec![(name.clone(), thin(&pts).collect())],
+            })
+        })
+        .collect();
+    if panels.is_empty() {
+        return Ok(());
+    }
+    draw(path, &panels)
+}
+
+/// Figs 3–5: for one column, the RMS against every swept weight, each weight's
+/// range scaled to [0, 1] on the horizontal axis (as the paper does).
+pub fn sweep(path: &Path, result: &SweepResult, column: &Column) -> Result<()> {
+    let curves = result
+        .series
+        .iter()
+        .map(|s| {
+            let (lo, hi) = (
+                s.points.first().map_or(0.0, |p| p.value),
+                s.points.last().map_or(1.0, |p| p.value),
+            );
+            let span = if hi > lo { hi - lo } else { 1.0 };
+            let pts = s
+                .points
+                .iter()
+                .map(|p| {
+                    (
+                        (p.value - lo) / span,
+                        p.metrics.output(&column.output).map_or(f64::NAN, |o| o.rms),
+                    )
+                })
+                .collect();
+            (format!("{} ({} … {})", s.weight, lo, hi), pts)
+        })
+        .collect();
+    draw(
+        path,
+        &[Panel {
+            title: format!(
+                "RMS {} against each weight — road `{}`",
+                column.label, result.scenario
+            ),
+            x_label: "weight, scaled over its sweep range".into(),
+            y_label: format!("RMS {}", column.label),
+            curves,
+        }],
+    )
+}
