@@ -4,6 +4,8 @@
 //! and [`load`] turn it into a validated [`model::Spec`] or a list of located
 //! [`Diagnostic`]s — all of them, not just the first.
 
+#![warn(missing_docs)]
+
 pub mod diag;
 pub mod model;
 mod parse;

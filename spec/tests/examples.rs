@@ -200,3 +200,21 @@ fn parse_str_and_load_agree() {
     let from_str = spec::parse_str(&text, "vehicle.toml", None).unwrap();
     assert_eq!(from_str, load(&path).unwrap());
 }
+
+#[test]
+fn the_readme_example_parses_and_matches_vehicle_toml() {
+    let readme = include_str!("../README.md");
+    let start = readme.find("```toml\n").expect("a toml block") + "```toml\n".len();
+    let end = start + readme[start..].find("```").unwrap();
+    let from_readme =
+        spec::parse_str(&readme[start..end], "README.md", None).unwrap_or_else(|d| panic!("{d}"));
+    let paper = example("vehicle.toml");
+    // The README shortens the fuzzy section to Table 2 and drops the descriptions.
+    assert_eq!(from_readme.plant, paper.plant);
+    assert_eq!(from_readme.mpc, paper.mpc);
+    assert_eq!(from_readme.simulation, paper.simulation);
+    assert_eq!(
+        from_readme.fuzzy.unwrap().tables[0],
+        paper.fuzzy.unwrap().tables[0]
+    );
+}
