@@ -24,3 +24,12 @@ pub fn diagnostic(
         hint,
     }
 }
+
+/// A number for a message: short decimals, scientific when tiny or huge.
+pub fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && (v.abs() < 1e-3 || v.abs() >= 1e7) {
+        format!("{v:.4e}")
+    } else {
+        format!("{}", (v * 1e9).round() / 1e9)
+    }
+}

@@ -150,7 +150,8 @@ pub fn lqr(
     let residual = res.norm() / p.norm().max(f64::MIN_POSITIVE);
     let closed = &pr.a - &pr.b * &k;
     let rho = spectral_radius(&closed).unwrap_or(f64::INFINITY);
-    if !(rho < 1.0) {
+    let stable = rho < 1.0; // NaN counts as unstable
+    if !stable {
         return Err(SynthError::LqrUnstable {
             spectral_radius: rho,
         });

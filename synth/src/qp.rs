@@ -267,6 +267,13 @@ fn check_setup(setup: &MpcSetup, ctrl: &MpcController, p: usize) -> Result<(), S
                 what: format!("constraint {} gain", c.name),
             });
         }
+        if let Softness::Soft { linear, quadratic } = c.softness
+            && !(linear.is_finite() && quadratic.is_finite())
+        {
+            return Err(SynthError::NotFinite {
+                what: format!("constraint {} soft penalties", c.name),
+            });
+        }
     }
     for (what, v) in [("alpha1", ctrl.alpha1), ("alpha2", ctrl.alpha2)] {
         positive(what, v)?;

@@ -6,7 +6,7 @@
 //! vertex, and its largest (convex) its maximum: checking the 2^k vertices of
 //! the k scheduled weights is exact.
 
-use super::diagnostic;
+use super::{diagnostic, num};
 use crate::error::SynthError;
 use crate::ir::{Diagnostic, Severity};
 use crate::linalg::symmetric_extremes;
@@ -88,7 +88,7 @@ pub fn check(
         names
             .iter()
             .zip(q)
-            .map(|(n, v)| format!("{n} = {v}"))
+            .map(|(n, v)| format!("{n} = {}", num(*v)))
             .collect::<Vec<_>>()
             .join(", ")
     };
@@ -97,7 +97,9 @@ pub fn check(
             what: format!("controller `{controller}` QP Hessian"),
         });
     };
-    if !(r.min_eigenvalue > REL_TOL * r.max_at_min) {
+    // Written so that NaN counts as not definite.
+    let definite = r.min_eigenvalue > REL_TOL * r.max_at_min;
+    if !definite {
         return Err(SynthError::IndefiniteHessian {
             controller: controller.to_string(),
             min_eigenvalue: r.min_eigenvalue,
