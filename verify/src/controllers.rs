@@ -153,10 +153,13 @@ pub fn to_array<const N: usize>(v: &[f64]) -> Option<[f64; N]> {
 /// `Vec<Box<dyn Controller>>`.
 #[macro_export]
 macro_rules! adapt {
-    ($($m:ident)::+ { $($sub:ident $(($flag:ident))?),* $(,)? }) => {{
+    ($($m:ident)::+ { $($rest:tt)* }) => {
+        $crate::adapt!(@each [$($m)::+] $($rest)*)
+    };
+    (@each $path:tt $($sub:ident $(($flag:ident))?),* $(,)?) => {{
         let mut list: ::std::vec::Vec<::std::boxed::Box<dyn $crate::controllers::Controller>> =
             ::std::vec::Vec::new();
-        $( list.push($crate::adapt!(@$sub [$($m)::+] $($flag)?)); )*
+        $( list.push($crate::adapt!(@$sub $path $($flag)?)); )*
         list
     }};
     (@status [$($m:ident)::+] $s:expr) => {{

@@ -90,6 +90,8 @@ pub struct Summary {
     /// Steps whose statuses differed only by a slack within a factor 10 of the
     /// 1e-9 threshold (Optimal vs SoftConstraintsActive), accepted as agreement.
     pub borderline: usize,
+    /// Agreed steps per status, in [`Status::ALL`] order.
+    pub statuses: [usize; 5],
 }
 
 /// The checker for one MPC controller of one spec.
@@ -213,6 +215,9 @@ impl CrossCheck {
         }
         self.summary.worst_u_error = self.summary.worst_u_error.max(err);
         self.summary.steps += 1;
+        if let Some(i) = Status::ALL.iter().position(|s| *s == d.status) {
+            self.summary.statuses[i] += 1;
+        }
         Ok(())
     }
 }

@@ -8,9 +8,15 @@ use crate::error::{Result, VerifyError};
 /// The generated controllers of the spec called `spec_name` (lqr, mpc, tsfo_mpc
 /// as present), or `None` when the `generated` crate has no such module.
 pub fn controllers_for(spec_name: &str) -> Option<Vec<Box<dyn Controller>>> {
-    match spec_name {
-        _ => None,
-    }
+    let list = match spec_name {
+        "vehicle" => crate::adapt!(generated::vehicle { lqr, mpc, tsfo_mpc }),
+        "vehicle_zoh" => {
+            crate::adapt!(generated::vehicle_zoh { lqr, mpc(preview), tsfo_mpc(preview) })
+        }
+        "mass_spring" => crate::adapt!(generated::mass_spring { lqr, mpc }),
+        _ => return None,
+    };
+    Some(list)
 }
 
 /// Passive (when the spec asks for it) followed by the generated controllers of

@@ -1,0 +1,239 @@
+//! Every shipped spec × scenario × MPC controller, in closed loop against the
+//! plant simulator: at every step the generated controller's move and status
+//! equal those of the independent reference (the QP rebuilt from the spec by
+//! rollout and solved with clarabel, using the weights the controller reports),
+//! and its weights equal an independent evaluation of the fuzzy tables.
+//! Also: the generated LQR gain equals an independently solved Riccati equation.
+
+use std::path::Path;
+
+use spec::{Road, Scenario, Spec};
+use verify::controllers::{ControllerKind, Measurement, Status};
+use verify::{crosscheck, registry};
+
+/// The shipped specs (relative to the workspace root).
+const SHIPPED: [&str; 3] = [
+    "spec/vehicle.toml",
+    "spec/vehicle_zoh.toml",
+    "spec/examples/state_space.toml",
+];
+
+/// Runs are capped at this many seconds (the scenarios are 2–10 s; the full
+/// durations are used — every run is short enough for the test profile).
+const CAP: Option<f64> = None;
+
+fn load(rel: &str) -> Spec {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel);
+    spec::load(&path).unwrap_or_else(|d| panic!("{rel}: {d}"))
+}
+
+/// Harsher roads than the shipped ones, to drive the controllers into their
+/// constraints (the generated code does not depend on the road, so any road is a
+/// fair test): the shipped bumps at twice their height and a rougher random road.
+fn stress_scenarios(spec: &Spec) -> Vec<Scenario> {
+    let mut out = Vec::new();
+    for sc in &spec.simulation.scenarios {
+        let road = match &sc.road {
+            Road::Bump {
+                height,
+                length,
+                speed,
+                start,
+            } => Road::Bump {
+                height: 2.0 * height,
+                length: *length,
+                speed: *speed,
+                start: *start,
+            },
+            Road::Random {
+                gq,
+                n0,
+                n00,
+                speed,
+                noise_step,
+                noise_power,
+                seed,
+            } => Road::Random {
+                gq: 16.0 * gq,
+                n0: *n0,
+                n00: *n00,
+                speed: *speed,
+                noise_step: *noise_step,
+                noise_power: *noise_power,
+                seed: seed + 1,
+            },
+            Road::Csv { .. } => continue,
+        };
+        out.push(Scenario {
+            name: format!("{}_stress", sc.name),
+            duration: sc.duration.min(3.0),
+            road,
+        });
+    }
+    out
+}
+
+/// Cross-checks every step of every run; returns the agreed steps per status.
+fn crosscheck_spec(rel: &str) -> [usize; 5] {
+    let spec = load(rel);
+    let mut controllers =
+        registry::generated_controllers(&spec).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let mpcs = controllers.iter().filter(|c| c.kind().is_mpc()).count();
+    assert!(mpcs > 0, "{rel} has no MPC controller to check");
+    let mut statuses = [0; 5];
+    let scenarios: Vec<Scenario> = spec
+        .simulation
+        .scenarios
+        .iter()
+        .cloned()
+        .chain(stress_scenarios(&spec))
+        .collect();
+    for scenario in &scenarios {
+        for c in controllers.iter_mut().filter(|c| c.kind().is_mpc()) {
+            let (run, summary) = match crosscheck::run(&spec, scenario, c.as_mut(), CAP) {
+                Ok(r) => r,
+                Err(e) => panic!("{e}"),
+            };
+            assert_eq!(summary.steps, run.decisions.len());
+            assert!(summary.steps > 0);
+            eprintln!(
+                "{} / {} / {}: {} steps {:?}, worst |Δu| {:.1e} rel., worst weight {:.1e} rel., {} borderline",
+                spec.name,
+                scenario.name,
+                c.kind(),
+                summary.steps,
+                summary.statuses,
+                summary.worst_u_error,
+                summary.worst_weight_error,
+                summary.borderline
+            );
+            for (total, n) in statuses.iter_mut().zip(summary.statuses) {
+                *total += n;
+            }
+        }
+    }
+    statuses
+}
+
+/// The status index of `s` in [`Status::ALL`].
+fn at(s: Status) -> usize {
+    Status::ALL.iter().position(|x| *x == s).unwrap()
+}
+
+/// A NaN in the measurement: both sides answer `InvalidInput`, u = 0, and the
+/// controller recovers at the next (finite) step.
+#[test]
+fn invalid_input_agrees() {
+    for rel in SHIPPED {
+        let spec = load(rel);
+        let mut controllers = registry::generated_controllers(&spec).unwrap();
+        for c in controllers.iter_mut().filter(|c| c.kind().is_mpc()) {
+            let mut check = crosscheck::CrossCheck::new(&spec, c.kind()).unwrap();
+            let n = spec.plant.n();
+            let preview = vec![0.0; spec.mpc.np];
+            let mut x = vec![0.01; n];
+            x[0] = f64::NAN;
+            let m = Measurement {
+                x: &x,
+                u_prev: 0.0,
+                preview: &preview,
+            };
+            let d = c.step(&m);
+            assert_eq!(
+                (d.u, d.status),
+                (0.0, Status::InvalidInput),
+                "{rel} {}",
+                c.kind()
+            );
+            check
+                .check("nan", 0, &m, &d)
+                .unwrap_or_else(|e| panic!("{e}"));
+            x[0] = 0.01;
+            let m = Measurement {
+                x: &x,
+                u_prev: 0.0,
+                preview: &preview,
+            };
+            let d = c.step(&m);
+            check
+                .check("nan", 1, &m, &d)
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert_ne!(d.status, Status::InvalidInput);
+        }
+    }
+}
+
+/// The paper's hard constraints: the stress bump makes the QP infeasible, so
+/// the fallback path is cross-checked too.
+#[test]
+fn vehicle() {
+    let statuses = crosscheck_spec(SHIPPED[0]);
+    assert!(statuses[at(Status::Infeasible)] > 0, "{statuses:?}");
+}
+
+/// Soft constraints: the stress roads activate them.
+#[test]
+fn vehicle_zoh() {
+    let statuses = crosscheck_spec(SHIPPED[1]);
+    assert!(
+        statuses[at(Status::SoftConstraintsActive)] > 0,
+        "{statuses:?}"
+    );
+}
+
+#[test]
+fn state_space_example() {
+    let statuses = crosscheck_spec(SHIPPED[2]);
+    assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
+}
+
+/// `u = −K x` of the generated LQR, probed at unit states, against a Riccati
+/// solution computed here by fixed-point iteration.
+#[test]
+fn generated_lqr_matches_independent_riccati() {
+    for rel in SHIPPED {
+        let spec = load(rel);
+        if spec.controllers.lqr.is_none() {
+            continue;
+        }
+        let k = verify::lqr::gain(&spec).unwrap();
+        let mut controllers = registry::generated_controllers(&spec).unwrap();
+        let lqr = controllers
+            .iter_mut()
+            .find(|c| c.kind() == ControllerKind::Lqr)
+            .expect("lqr adapter");
+        let n = spec.plant.n();
+        for i in 0..n {
+            // small enough that the force stays inside the bound
+            let scale = 0.1 * spec.mpc.constraints.input_max / k.amax();
+            let mut x = vec![0.0; n];
+            x[i] = scale;
+            let d = lqr.step(&Measurement {
+                x: &x,
+                u_prev: 0.0,
+                preview: &[],
+            });
+            let expected = -k[i] * scale;
+            assert!(
+                (d.u - expected).abs() <= 1e-6 * expected.abs() + 1e-9 * k.amax() * scale,
+                "{rel}: state {i}: generated {} vs reference {expected}",
+                d.u
+            );
+        }
+    }
+}
+
+/// Every shipped spec has a registered generated module with the controllers it defines.
+#[test]
+fn every_shipped_spec_is_registered() {
+    for rel in SHIPPED {
+        let spec = load(rel);
+        let list = registry::generated_controllers(&spec).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let kinds: Vec<ControllerKind> = list
+            .iter()
+            .map(|c| c.kind())
+            .filter(|k| *k != ControllerKind::Passive)
+            .collect();
+        assert_eq!(kinds, registry::defined_kinds(&spec), "{rel}");
+    }
+}
