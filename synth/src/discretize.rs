@@ -85,6 +85,9 @@ pub fn discretize(
             what: format!("sample time {t}"),
         });
     }
+    ensure_finite("A·T", &(&plant.a * t))?;
+    ensure_finite("B·T", &(&plant.b * t))?;
+    ensure_finite("F·T", &(&plant.f * t))?;
     let d = match method {
         Discretization::Euler => euler(plant, t),
         Discretization::Zoh => zoh(plant, t),
@@ -116,7 +119,7 @@ pub fn zoh(plant: &Continuous, t: f64) -> Discrete {
     m.view_mut((0, 0), (n, n)).copy_from(&plant.a);
     m.view_mut((0, n), (n, 1)).copy_from(&plant.b);
     m.view_mut((0, n + 1), (n, 1)).copy_from(&plant.f);
-    let e = (m * t).exp();
+    let e = (m * t).exp(); // finite input (checked by the caller)
     Discrete {
         t,
         method: Discretization::Zoh,

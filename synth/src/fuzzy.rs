@@ -100,7 +100,12 @@ fn input(
 /// Memberships of `e` (clamped to the domain) in the triangular sets:
 /// `μ_a = max(0, 1 − |e − p_a|/Δ)`.
 pub fn memberships(peaks: &[f64], e: f64) -> Vec<f64> {
-    let (lo, hi) = (peaks[0], peaks[peaks.len() - 1]);
+    let (Some(&lo), Some(&hi)) = (peaks.first(), peaks.last()) else {
+        return Vec::new();
+    };
+    if peaks.len() == 1 {
+        return vec![1.0];
+    }
     let e = if e.is_nan() { lo } else { e.clamp(lo, hi) };
     let delta = (hi - lo) / (peaks.len() - 1) as f64;
     peaks
@@ -120,13 +125,18 @@ pub fn schedule(f: &ir::FuzzyIr, nominal: &[f64], x: &[f64], u_prev: f64) -> Vec
     for t in &f.tables {
         let (mut num, mut den) = (0.0, 0.0);
         for (r, a) in mr.iter().enumerate() {
-            for (c, b) in mc.iter().enumerate() {
-                num += a * b * t.values.get(r, c);
+            for (c, b) in mc.iter().enumerate().take(t.values.cols) {
+                let Some(&p) = t.values.data.get(r * t.values.cols + c) else {
+                    continue;
+                };
+                num += a * b * p;
                 den += a * b;
             }
         }
         if den > 0.0 {
-            w[t.weight] = t.gain * num / den;
+            if let Some(slot) = w.get_mut(t.weight) {
+                *slot = t.gain * num / den;
+            }
         }
     }
     w
@@ -145,7 +155,9 @@ pub fn weight_box(f: &ir::FuzzyIr, nominal: &[f64]) -> Vec<(f64, f64)> {
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
         let (a, c) = (t.gain * lo, t.gain * hi);
-        b[t.weight] = (a.min(c), a.max(c));
+        if let Some(slot) = b.get_mut(t.weight) {
+            *slot = (a.min(c), a.max(c));
+        }
     }
     b
 }

@@ -161,10 +161,12 @@ fn sweep_check(
     let nominal = &design.ir.nominal_weights;
     for range in &sweep.ranges {
         let k = fuzzy::weight_index(range.weight, spec.mpc.cost.q.len())?;
-        let points = range.points();
-        let (Some(&lo), Some(&hi)) = (points.first(), points.last()) else {
+        // The range ends of MATLAB `start:step:end` (no need to list the points).
+        let count = ((range.end - range.start) / range.step + 1e-9).floor();
+        let (lo, hi) = (range.start, range.start + count.max(0.0) * range.step);
+        if !(lo.is_finite() && hi.is_finite()) {
             continue;
-        };
+        }
         let mut bounds: Vec<(f64, f64)> = nominal.iter().map(|&w| (w, w)).collect();
         bounds[k] = (lo.min(hi), lo.max(hi));
         if let Err(e) = hessian::check(name, &design.ir.weight_names, &design.cost, &bounds) {
