@@ -6,7 +6,7 @@
 //! Prediction model: `zoh` discretization at T = 0.005 s; states [stroke, velocity]; outputs [stroke, velocity].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±50.0)`.
-//! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 20, Nc = 4, no road preview, fixed weights (6 variables, 51 constraints, fixed weights).
+//! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 20, Nc = 4, no road preview, fixed weights (6 QP variables, 51 constraints).
 //! - [`qp`]: the dual active-set QP solver they share.
 //! - [`Status`]: why a step returned what it returned.
 //!
@@ -14,7 +14,7 @@
 //! - info `continuous-eigenvalues`: eigenvalues of A: -1.000-9.950i, -1.000+9.950i (max real part -1.0000)
 //! - info `discrete-spectral-radius`: spectral radius of Ã (Zoh, T = 0.005 s): 0.995012
 //! - info `lqr`: LQR: ρ(Ã − B̃K) = 0.973693, DARE relative residual 1.24e-16, 11 doubling steps
-//! - info `hessian-definite`: mpc: H(q) positive definite over 1 weight vertices; min eigenvalue 7.7358e-3 at [q1 = 1, q2 = 10, qu = 0.0001, qdu = 0.001], max eigenvalue 2.0000e4, condition number ≤ 2.585e6
+//! - info `hessian-definite`: mpc: H(q) positive definite over 1 weight vertices; min eigenvalue 7.7358e-3 at [q1 = 1, q2 = 10, qu = 1.0000e-4, qdu = 0.001], max eigenvalue 2.0000e4, condition number ≤ 2.585e6
 //! - info `passive-exceeds-soft-bound`: passive stroke peaks at 0.0339 (t = 0.424 s) on scenario bump > bound 0.02: the soft constraint will be active
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -433,31 +433,22 @@ pub mod qp {
             return fail(QpStatus::Infeasible, 0);
         }
         ws.warm_start();
-        let mut iterations = 0;
-        while iterations < max_iter {
-            iterations += 1;
-            match dual_iteration(ws) {
-                Step::Continue => {}
-                Step::Optimal => {
-                    return QpResult {
-                        z: ws.primal(),
-                        status: QpStatus::Optimal,
-                        iterations,
-                    };
-                }
-                Step::Infeasible => {
-                    return QpResult {
-                        z: ws.primal(),
-                        status: QpStatus::Infeasible,
-                        iterations,
-                    };
-                }
-            }
+        for iterations in 1..=max_iter {
+            let status = match dual_iteration(ws) {
+                Step::Continue => continue,
+                Step::Optimal => QpStatus::Optimal,
+                Step::Infeasible => QpStatus::Infeasible,
+            };
+            return QpResult {
+                z: ws.primal(),
+                status,
+                iterations,
+            };
         }
         QpResult {
             z: ws.primal(),
             status: QpStatus::IterationLimit,
-            iterations,
+            iterations: max_iter,
         }
     }
     /// What one dual iteration concluded.
@@ -635,6 +626,83 @@ pub mod mpc {
     pub const N_FALLBACK: usize = 11;
     /// Indices of the fallback rows in `A`.
     pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 50];
+    /// What the controller measures at a sampling instant.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Input {
+        /// Measured state.
+        pub x: [f64; NX],
+        /// Force applied over the last sample, `u(k−1)`, N.
+        pub u_prev: f64,
+    }
+    /// What one step returns.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Output {
+        /// Force to apply now, N; always `|u| ≤ U_MAX`.
+        pub u: f64,
+        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
+        pub moves: [f64; N_MOVES],
+        /// Soft-constraint violations, relative to their bounds.
+        pub slack: [f64; N_SLACK],
+        /// Why the step returned this.
+        pub status: Status,
+        /// Dual active-set iterations (both solves when the fallback ran).
+        pub iterations: u32,
+        /// The weights the step used.
+        pub weights: [f64; N_WEIGHTS],
+    }
+    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+    pub type QpData = (
+        [[f64; N_VAR]; N_VAR],
+        [f64; N_VAR],
+        [[f64; N_VAR]; N_CON],
+        [f64; N_CON],
+    );
+    /// Whether every number of the input is finite.
+    fn input_finite(input: &Input) -> bool {
+        super::all_finite(&input.x) && input.u_prev.is_finite()
+    }
+    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+    fn finish(
+        z: &[f64; N_VAR],
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let mut moves = [0.0; N_MOVES];
+        for i in 0..N_MOVES {
+            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
+        }
+        let mut slack = [0.0; N_SLACK];
+        let mut softened = false;
+        for c in 0..N_SLACK {
+            slack[c] = z[N_MOVES + c];
+            softened |= slack[c] > SLACK_TOL;
+        }
+        let status = if status == Status::Optimal && softened {
+            Status::SoftConstraintsActive
+        } else {
+            status
+        };
+        Output {
+            u: moves[0],
+            moves,
+            slack,
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
+    /// The passive output `u = 0`.
+    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
+        Output {
+            u: 0.0,
+            moves: [0.0; N_MOVES],
+            slack: [0.0; N_SLACK],
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1142,93 +1210,6 @@ pub mod mpc {
         }
         (H, f, A, bounds(input))
     }
-    impl Controller {
-        /// One sampling instant: solve the QP at the nominal weights, return the first
-        /// move (see the module docs for the failure behaviour).
-        pub fn step(&mut self, input: &Input) -> Output {
-            if !input_finite(input) {
-                return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
-            }
-            self.solve(&qp_data(input), &NOMINAL_WEIGHTS)
-        }
-    }
-    /// What the controller measures at a sampling instant.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Input {
-        /// Measured state.
-        pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
-        pub u_prev: f64,
-    }
-    /// What one step returns.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
-        pub u: f64,
-        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
-        pub moves: [f64; N_MOVES],
-        /// Soft-constraint violations, relative to their bounds.
-        pub slack: [f64; N_SLACK],
-        /// Why the step returned this.
-        pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
-        pub iterations: u32,
-        /// The weights the step used.
-        pub weights: [f64; N_WEIGHTS],
-    }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
-        super::all_finite(&input.x) && input.u_prev.is_finite()
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
@@ -1291,6 +1272,16 @@ pub mod mpc {
                 self.fallback_ws.clear();
                 passive(flag, iterations, weights)
             }
+        }
+    }
+    impl Controller {
+        /// One sampling instant: solve the QP at the nominal weights, return the first
+        /// move (see the module docs for the failure behaviour).
+        pub fn step(&mut self, input: &Input) -> Output {
+            if !input_finite(input) {
+                return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
+            }
+            self.solve(&qp_data(input), &NOMINAL_WEIGHTS)
         }
     }
 }

@@ -6,8 +6,8 @@
 //! Prediction model: `zoh` discretization at T = 0.01 s; states [body_vel, wheel_vel, susp_defl, tire_defl]; outputs [body_acc, susp_defl, tire_defl, tire_load].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±3000.0)`.
-//! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, fixed weights (5 variables, 48 constraints, fixed weights).
-//! - [`tsfo_mpc`]: α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2 (5 variables, 48 constraints, weights scheduled by the fuzzy layer).
+//! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, fixed weights (5 QP variables, 48 constraints).
+//! - [`tsfo_mpc`]: α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2 (5 QP variables, 48 constraints).
 //! - [`qp`]: the dual active-set QP solver they share.
 //! - [`Status`]: why a step returned what it returned.
 //!
@@ -15,8 +15,8 @@
 //! - info `continuous-eigenvalues`: eigenvalues of A: -24.125-65.838i, -24.125+65.838i, -2.061-6.541i, -2.061+6.541i (max real part -2.0606)
 //! - info `discrete-spectral-radius`: spectral radius of Ã (Zoh, T = 0.01 s): 0.979605
 //! - info `lqr`: LQR: ρ(Ã − B̃K) = 0.975807, DARE relative residual 5.33e-17, 11 doubling steps
-//! - info `hessian-definite`: mpc: H(q) positive definite over 1 weight vertices; min eigenvalue 1.2235e0 at [q1 = 1, q2 = 0.5, q3 = 0.5, qu = 0.0000001, qdu = 0.000001], max eigenvalue 2.0000e3, condition number ≤ 1.635e3
-//! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 4 weight vertices; min eigenvalue 9.7980e-1 at [q1 = 0.5, q2 = 0.15, q3 = 0.5, qu = 0.0000001, qdu = 0.000001], max eigenvalue 2.0000e3, condition number ≤ 2.041e3
+//! - info `hessian-definite`: mpc: H(q) positive definite over 1 weight vertices; min eigenvalue 1.2235e0 at [q1 = 1, q2 = 0.5, q3 = 0.5, qu = 1.0000e-7, qdu = 1.0000e-6], max eigenvalue 2.0000e3, condition number ≤ 1.635e3
+//! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 4 weight vertices; min eigenvalue 9.7980e-1 at [q1 = 0.5, q2 = 0.15, q3 = 0.5, qu = 1.0000e-7, qdu = 1.0000e-6], max eigenvalue 2.0000e3, condition number ≤ 2.041e3
 //! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5918.4027 (t = 0.382 s) on scenario two_bumps > bound 4300: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive deflection peaks at 0.0647 (t = 0.583 s) on scenario bump > bound 0.06: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5035.4950 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
@@ -437,31 +437,22 @@ pub mod qp {
             return fail(QpStatus::Infeasible, 0);
         }
         ws.warm_start();
-        let mut iterations = 0;
-        while iterations < max_iter {
-            iterations += 1;
-            match dual_iteration(ws) {
-                Step::Continue => {}
-                Step::Optimal => {
-                    return QpResult {
-                        z: ws.primal(),
-                        status: QpStatus::Optimal,
-                        iterations,
-                    };
-                }
-                Step::Infeasible => {
-                    return QpResult {
-                        z: ws.primal(),
-                        status: QpStatus::Infeasible,
-                        iterations,
-                    };
-                }
-            }
+        for iterations in 1..=max_iter {
+            let status = match dual_iteration(ws) {
+                Step::Continue => continue,
+                Step::Optimal => QpStatus::Optimal,
+                Step::Infeasible => QpStatus::Infeasible,
+            };
+            return QpResult {
+                z: ws.primal(),
+                status,
+                iterations,
+            };
         }
         QpResult {
             z: ws.primal(),
             status: QpStatus::IterationLimit,
-            iterations,
+            iterations: max_iter,
         }
     }
     /// What one dual iteration concluded.
@@ -650,6 +641,86 @@ pub mod mpc {
     pub const N_FALLBACK: usize = 8;
     /// Indices of the fallback rows in `A`.
     pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5, 46, 47];
+    /// What the controller measures at a sampling instant.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Input {
+        /// Measured state.
+        pub x: [f64; NX],
+        /// Force applied over the last sample, `u(k−1)`, N.
+        pub u_prev: f64,
+        /// Road velocity preview `w(k) … w(k+Np−1)`, m/s.
+        pub preview: [f64; NP],
+    }
+    /// What one step returns.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Output {
+        /// Force to apply now, N; always `|u| ≤ U_MAX`.
+        pub u: f64,
+        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
+        pub moves: [f64; N_MOVES],
+        /// Soft-constraint violations, relative to their bounds.
+        pub slack: [f64; N_SLACK],
+        /// Why the step returned this.
+        pub status: Status,
+        /// Dual active-set iterations (both solves when the fallback ran).
+        pub iterations: u32,
+        /// The weights the step used.
+        pub weights: [f64; N_WEIGHTS],
+    }
+    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+    pub type QpData = (
+        [[f64; N_VAR]; N_VAR],
+        [f64; N_VAR],
+        [[f64; N_VAR]; N_CON],
+        [f64; N_CON],
+    );
+    /// Whether every number of the input is finite.
+    fn input_finite(input: &Input) -> bool {
+        super::all_finite(&input.x) && input.u_prev.is_finite()
+            && super::all_finite(&input.preview)
+    }
+    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+    fn finish(
+        z: &[f64; N_VAR],
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let mut moves = [0.0; N_MOVES];
+        for i in 0..N_MOVES {
+            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
+        }
+        let mut slack = [0.0; N_SLACK];
+        let mut softened = false;
+        for c in 0..N_SLACK {
+            slack[c] = z[N_MOVES + c];
+            softened |= slack[c] > SLACK_TOL;
+        }
+        let status = if status == Status::Optimal && softened {
+            Status::SoftConstraintsActive
+        } else {
+            status
+        };
+        Output {
+            u: moves[0],
+            moves,
+            slack,
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
+    /// The passive output `u = 0`.
+    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
+        Output {
+            u: 0.0,
+            moves: [0.0; N_MOVES],
+            slack: [0.0; N_SLACK],
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1814,6 +1885,70 @@ pub mod mpc {
         }
         (H, f, A, bounds(input))
     }
+    /// The controller: solver workspaces, warm-started step to step.
+    #[derive(Clone, Debug)]
+    pub struct Controller {
+        ws: qp::Workspace<N_VAR, N_CON>,
+        fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
+    }
+    impl Default for Controller {
+        fn default() -> Self {
+            Self::new()
+        }
+    }
+    impl Controller {
+        /// A controller with cold solver workspaces.
+        pub const fn new() -> Self {
+            Self {
+                ws: qp::Workspace::new(),
+                fallback_ws: qp::Workspace::new(),
+            }
+        }
+        /// Forget the warm-start working sets.
+        pub fn reset(&mut self) {
+            self.ws.clear();
+            self.fallback_ws.clear();
+        }
+        /// Solve the QP; when it is infeasible or out of iterations, solve it again with
+        /// the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
+        fn solve(&mut self, data: &QpData, weights: &[f64; N_WEIGHTS]) -> Output {
+            let (h, f, a, b) = data;
+            let main = qp::solve(h, f, a, b, MAX_ITERATIONS, &mut self.ws);
+            let flag = match main.status {
+                qp::QpStatus::Optimal => {
+                    return finish(&main.z, Status::Optimal, main.iterations, weights);
+                }
+                qp::QpStatus::Infeasible => Status::Infeasible,
+                qp::QpStatus::IterationLimit => Status::IterationLimit,
+                qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
+                    self.reset();
+                    return passive(Status::InvalidInput, main.iterations, weights);
+                }
+            };
+            self.ws.clear();
+            let mut fa = [[0.0; N_VAR]; N_FALLBACK];
+            let mut fb = [0.0; N_FALLBACK];
+            for r in 0..N_FALLBACK {
+                fa[r] = a[FALLBACK_ROWS[r]];
+                fb[r] = b[FALLBACK_ROWS[r]];
+            }
+            let backup = qp::solve(
+                h,
+                f,
+                &fa,
+                &fb,
+                MAX_ITERATIONS,
+                &mut self.fallback_ws,
+            );
+            let iterations = main.iterations.saturating_add(backup.iterations);
+            if backup.status == qp::QpStatus::Optimal {
+                finish(&backup.z, flag, iterations, weights)
+            } else {
+                self.fallback_ws.clear();
+                passive(flag, iterations, weights)
+            }
+        }
+    }
     impl Controller {
         /// One sampling instant: solve the QP at the nominal weights, return the first
         /// move (see the module docs for the failure behaviour).
@@ -1824,6 +1959,52 @@ pub mod mpc {
             self.solve(&qp_data(input), &NOMINAL_WEIGHTS)
         }
     }
+}
+pub mod tsfo_mpc {
+    //! α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2
+    //!
+    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`.
+    //!
+    //! Scheduled weights: `step` asks the T–S fuzzy layer ([`schedule`], §6) for the weights, then assembles `H(q) = H_CONST + Σ q_k H_BASIS[k]` and `f` at run time (eq. 18–26); `step_with_weights` takes them from the caller.
+    //!
+    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+    use super::{qp, Status};
+    /// Number of states.
+    pub const NX: usize = 4;
+    /// Prediction horizon Np (length of the road preview).
+    pub const NP: usize = 10;
+    /// Optimized moves, Nc + 1.
+    pub const N_MOVES: usize = 3;
+    /// Slack variables (soft output constraints).
+    pub const N_SLACK: usize = 2;
+    /// QP variables, `N_MOVES + N_SLACK`.
+    pub const N_VAR: usize = 5;
+    /// QP inequality rows.
+    pub const N_CON: usize = 48;
+    /// Weights, in basis order.
+    pub const N_WEIGHTS: usize = 5;
+    /// Dual active-set iteration bound (per solve).
+    pub const MAX_ITERATIONS: u32 = 100;
+    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
+    pub const U_MAX: f64 = 3000.0f64;
+    /// `u = INPUT_SCALE · z[0]`.
+    pub const INPUT_SCALE: f64 = 3000.0f64;
+    /// A slack above this marks `SoftConstraintsActive`.
+    pub const SLACK_TOL: f64 = 1e-9f64;
+    /// Weight names, in basis order (`q1 … qN, qu, qdu`).
+    pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
+    /// Weights used when nothing schedules them.
+    pub const NOMINAL_WEIGHTS: [f64; N_WEIGHTS] = [
+        1.0f64,
+        0.5f64,
+        0.5f64,
+        1e-7f64,
+        1e-6f64,
+    ];
+    /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
+    pub const N_FALLBACK: usize = 8;
+    /// Indices of the fallback rows in `A`.
+    pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5, 46, 47];
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
@@ -1904,116 +2085,6 @@ pub mod mpc {
             weights: *weights,
         }
     }
-    /// The controller: solver workspaces, warm-started step to step.
-    #[derive(Clone, Debug)]
-    pub struct Controller {
-        ws: qp::Workspace<N_VAR, N_CON>,
-        fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
-    }
-    impl Default for Controller {
-        fn default() -> Self {
-            Self::new()
-        }
-    }
-    impl Controller {
-        /// A controller with cold solver workspaces.
-        pub const fn new() -> Self {
-            Self {
-                ws: qp::Workspace::new(),
-                fallback_ws: qp::Workspace::new(),
-            }
-        }
-        /// Forget the warm-start working sets.
-        pub fn reset(&mut self) {
-            self.ws.clear();
-            self.fallback_ws.clear();
-        }
-        /// Solve the QP; when it is infeasible or out of iterations, solve it again with
-        /// the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, data: &QpData, weights: &[f64; N_WEIGHTS]) -> Output {
-            let (h, f, a, b) = data;
-            let main = qp::solve(h, f, a, b, MAX_ITERATIONS, &mut self.ws);
-            let flag = match main.status {
-                qp::QpStatus::Optimal => {
-                    return finish(&main.z, Status::Optimal, main.iterations, weights);
-                }
-                qp::QpStatus::Infeasible => Status::Infeasible,
-                qp::QpStatus::IterationLimit => Status::IterationLimit,
-                qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
-                    self.reset();
-                    return passive(Status::InvalidInput, main.iterations, weights);
-                }
-            };
-            self.ws.clear();
-            let mut fa = [[0.0; N_VAR]; N_FALLBACK];
-            let mut fb = [0.0; N_FALLBACK];
-            for r in 0..N_FALLBACK {
-                fa[r] = a[FALLBACK_ROWS[r]];
-                fb[r] = b[FALLBACK_ROWS[r]];
-            }
-            let backup = qp::solve(
-                h,
-                f,
-                &fa,
-                &fb,
-                MAX_ITERATIONS,
-                &mut self.fallback_ws,
-            );
-            let iterations = main.iterations.saturating_add(backup.iterations);
-            if backup.status == qp::QpStatus::Optimal {
-                finish(&backup.z, flag, iterations, weights)
-            } else {
-                self.fallback_ws.clear();
-                passive(flag, iterations, weights)
-            }
-        }
-    }
-}
-pub mod tsfo_mpc {
-    //! α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2
-    //!
-    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`.
-    //!
-    //! Scheduled weights: `step` asks the T–S fuzzy layer ([`schedule`], §6) for the weights, then assembles `H(q) = H_CONST + Σ q_k H_BASIS[k]` and `f` at run time (eq. 18–26); `step_with_weights` takes them from the caller.
-    //!
-    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
-    use super::{qp, Status};
-    /// Number of states.
-    pub const NX: usize = 4;
-    /// Prediction horizon Np (length of the road preview).
-    pub const NP: usize = 10;
-    /// Optimized moves, Nc + 1.
-    pub const N_MOVES: usize = 3;
-    /// Slack variables (soft output constraints).
-    pub const N_SLACK: usize = 2;
-    /// QP variables, `N_MOVES + N_SLACK`.
-    pub const N_VAR: usize = 5;
-    /// QP inequality rows.
-    pub const N_CON: usize = 48;
-    /// Weights, in basis order.
-    pub const N_WEIGHTS: usize = 5;
-    /// Dual active-set iteration bound (per solve).
-    pub const MAX_ITERATIONS: u32 = 100;
-    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
-    pub const U_MAX: f64 = 3000.0f64;
-    /// `u = INPUT_SCALE · z[0]`.
-    pub const INPUT_SCALE: f64 = 3000.0f64;
-    /// A slack above this marks `SoftConstraintsActive`.
-    pub const SLACK_TOL: f64 = 1e-9f64;
-    /// Weight names, in basis order (`q1 … qN, qu, qdu`).
-    pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
-    /// Weights used when nothing schedules them.
-    pub const NOMINAL_WEIGHTS: [f64; N_WEIGHTS] = [
-        1.0f64,
-        0.5f64,
-        0.5f64,
-        1e-7f64,
-        1e-6f64,
-    ];
-    /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
-    pub const N_FALLBACK: usize = 8;
-    /// Indices of the fallback rows in `A`.
-    pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5, 46, 47];
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -3703,105 +3774,6 @@ pub mod tsfo_mpc {
         }
         weights
     }
-    impl Controller {
-        /// One sampling instant with the weights of [`schedule`].
-        pub fn step(&mut self, input: &Input) -> Output {
-            let weights = schedule(input);
-            self.step_with_weights(input, &weights)
-        }
-        /// One sampling instant with the caller's weights (NaN or an infinity among
-        /// them, or weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
-        pub fn step_with_weights(
-            &mut self,
-            input: &Input,
-            weights: &[f64; N_WEIGHTS],
-        ) -> Output {
-            if !input_finite(input) || !super::all_finite(weights) {
-                return passive(Status::InvalidInput, 0, weights);
-            }
-            self.solve(&qp_data(input, weights), weights)
-        }
-    }
-    /// What the controller measures at a sampling instant.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Input {
-        /// Measured state.
-        pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
-        pub u_prev: f64,
-        /// Road velocity preview `w(k) … w(k+Np−1)`, m/s.
-        pub preview: [f64; NP],
-    }
-    /// What one step returns.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
-        pub u: f64,
-        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
-        pub moves: [f64; N_MOVES],
-        /// Soft-constraint violations, relative to their bounds.
-        pub slack: [f64; N_SLACK],
-        /// Why the step returned this.
-        pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
-        pub iterations: u32,
-        /// The weights the step used.
-        pub weights: [f64; N_WEIGHTS],
-    }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
-        super::all_finite(&input.x) && input.u_prev.is_finite()
-            && super::all_finite(&input.preview)
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
@@ -3864,6 +3836,25 @@ pub mod tsfo_mpc {
                 self.fallback_ws.clear();
                 passive(flag, iterations, weights)
             }
+        }
+    }
+    impl Controller {
+        /// One sampling instant with the weights of [`schedule`].
+        pub fn step(&mut self, input: &Input) -> Output {
+            let weights = schedule(input);
+            self.step_with_weights(input, &weights)
+        }
+        /// One sampling instant with the caller's weights (NaN or an infinity among
+        /// them, or weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
+        pub fn step_with_weights(
+            &mut self,
+            input: &Input,
+            weights: &[f64; N_WEIGHTS],
+        ) -> Output {
+            if !input_finite(input) || !super::all_finite(weights) {
+                return passive(Status::InvalidInput, 0, weights);
+            }
+            self.solve(&qp_data(input, weights), weights)
         }
     }
 }

@@ -49,18 +49,11 @@ pub fn file_docs(ir: &Ir) -> TokenStream {
     for c in &ir.mpc {
         let _ = writeln!(
             text,
-            "- [`{}`]: {} ({} variables, {} constraints, {}).",
+            "- [`{}`]: {} ({} QP variables, {} constraints).",
             c.name,
             c.summary.trim().replace('\n', " "),
             c.n_var,
             c.n_con,
-            if c.name == "mpc" {
-                "fixed weights"
-            } else if c.fuzzy.is_some() {
-                "weights scheduled by the fuzzy layer"
-            } else {
-                "weights given per step"
-            }
         );
     }
     if !ir.mpc.is_empty() {

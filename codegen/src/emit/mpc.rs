@@ -29,7 +29,7 @@ pub fn module(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let constraints = constraint_consts(m)?;
     let io = io_types(m);
     let controller = controller();
-    let qp_part = if fixed {
+    let (data, steps) = if fixed {
         fixed_qp(m)?
     } else {
         scheduled_qp(m)?
@@ -40,10 +40,11 @@ pub fn module(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             use super::{qp, Status};
 
             #consts
-            #constraints
-            #qp_part
             #io
+            #constraints
+            #data
             #controller
+            #steps
         }
     })
 }
@@ -429,9 +430,9 @@ fn add_scaled(out: &mut [f64], q: f64, m: &Matrix) {
     }
 }
 
-/// Fixed weights: `H`, `F_CONST`, `FX`, `FU` (`FW`) combined at the nominal weights;
-/// `qp_data(input)` and `step`.
-fn fixed_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+/// Fixed weights: `H`, `F_CONST`, `FX`, `FU` (`FW`) combined at the nominal weights and
+/// `qp_data(input)`; then `step`.
+fn fixed_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
     let nv = m.n_var;
     let what = |s: &str| format!("{}::{s}", m.name);
     check_shape(&m.h_const, nv, nv, &what("H_CONST"))?;
@@ -497,7 +498,7 @@ fn fixed_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     } else {
         (TokenStream::new(), TokenStream::new())
     };
-    Ok(quote! {
+    let data = quote! {
         /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
         pub const H: [[f64; N_VAR]; N_VAR] = #h;
         /// Weight-independent gradient part (slack L1 penalties).
@@ -521,7 +522,8 @@ fn fixed_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             }
             (H, f, A, bounds(input))
         }
-
+    };
+    let steps = quote! {
         impl Controller {
             /// One sampling instant: solve the QP at the nominal weights, return the first
             /// move (see the module docs for the failure behaviour).
@@ -532,12 +534,13 @@ fn fixed_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
                 self.solve(&qp_data(input), &NOMINAL_WEIGHTS)
             }
         }
-    })
+    };
+    Ok((data, steps))
 }
 
-/// Scheduled weights: the bases, `qp_data(input, weights)`, `step_with_weights`, `step`,
-/// and the fuzzy layer's `schedule`.
-fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+/// Scheduled weights: the bases, `qp_data(input, weights)` and the fuzzy layer's
+/// `schedule`; then `step_with_weights`, `step`.
+fn scheduled_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
     let nv = m.n_var;
     let what = |s: &str| format!("{}::{s}", m.name);
     let h_const = matrix(&m.h_const, nv, nv, &what("H_CONST"))?;
@@ -593,7 +596,7 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         (TokenStream::new(), TokenStream::new())
     };
     let schedule = fuzzy::layer(m)?;
-    Ok(quote! {
+    let data = quote! {
         /// Weight-independent Hessian part (slack quadratic penalties).
         pub const H_CONST: [[f64; N_VAR]; N_VAR] = #h_const;
         #h_doc
@@ -630,7 +633,8 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         }
 
         #schedule
-
+    };
+    let steps = quote! {
         impl Controller {
             /// One sampling instant with the weights of [`schedule`].
             pub fn step(&mut self, input: &Input) -> Output {
@@ -647,5 +651,6 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
                 self.solve(&qp_data(input, weights), weights)
             }
         }
-    })
+    };
+    Ok((data, steps))
 }

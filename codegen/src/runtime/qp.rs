@@ -405,31 +405,22 @@ pub fn solve<const NV: usize, const NC: usize>(
         return fail(QpStatus::Infeasible, 0);
     }
     ws.warm_start();
-    let mut iterations = 0;
-    while iterations < max_iter {
-        iterations += 1;
-        match dual_iteration(ws) {
-            Step::Continue => {}
-            Step::Optimal => {
-                return QpResult {
-                    z: ws.primal(),
-                    status: QpStatus::Optimal,
-                    iterations,
-                };
-            }
-            Step::Infeasible => {
-                return QpResult {
-                    z: ws.primal(),
-                    status: QpStatus::Infeasible,
-                    iterations,
-                };
-            }
-        }
+    for iterations in 1..=max_iter {
+        let status = match dual_iteration(ws) {
+            Step::Continue => continue,
+            Step::Optimal => QpStatus::Optimal,
+            Step::Infeasible => QpStatus::Infeasible,
+        };
+        return QpResult {
+            z: ws.primal(),
+            status,
+            iterations,
+        };
     }
     QpResult {
         z: ws.primal(),
         status: QpStatus::IterationLimit,
-        iterations,
+        iterations: max_iter,
     }
 }
 

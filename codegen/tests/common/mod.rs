@@ -1,0 +1,370 @@
+//! Hand-built IRs for the emitter's own tests (codegen cannot depend on synth): plausible
+//! shapes and values, random positive semidefinite Hessian bases, the constraint layout of
+//! synth/MATH.md. They also cover the branch combinations the shipped specs do not: an MPC
+//! module without a fuzzy layer, a spec without LQR, a spec without MPC.
+
+#![allow(dead_code)]
+
+use codegen::ir::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// What a fixture contains.
+#[derive(Clone, Copy)]
+pub struct Shape {
+    pub nx: usize,
+    pub np: usize,
+    pub n_moves: usize,
+    /// Soft output constraint groups (each has a slack); the others are hard.
+    pub soft: usize,
+    pub hard: usize,
+    pub preview: bool,
+    pub lqr: bool,
+    pub mpc: bool,
+    pub tsfo: bool,
+    pub fuzzy: bool,
+}
+
+pub fn matrix(name: &str, rows: usize, cols: usize, data: Vec<f64>) -> Matrix {
+    assert_eq!(data.len(), rows * cols);
+    Matrix {
+        name: name.to_string(),
+        doc: format!("{name} ({rows} × {cols})."),
+        rows,
+        cols,
+        data,
+    }
+}
+
+fn random(rng: &mut ChaCha8Rng, rows: usize, cols: usize, scale: f64) -> Vec<f64> {
+    (0..rows * cols)
+        .map(|_| scale * rng.random_range(-1.0..1.0))
+        .collect()
+}
+
+/// `GᵀG` on the move block of an `n_var × n_var` matrix (slack rows and columns zero).
+fn psd_on_moves(rng: &mut ChaCha8Rng, n_moves: usize, n_var: usize, scale: f64) -> Vec<f64> {
+    let g = random(rng, n_moves, n_moves, 1.0);
+    let mut h = vec![0.0; n_var * n_var];
+    for i in 0..n_moves {
+        for j in 0..n_moves {
+            h[i * n_var + j] = scale
+                * (0..n_moves)
+                    .map(|k| g[k * n_moves + i] * g[k * n_moves + j])
+                    .sum::<f64>();
+        }
+    }
+    h
+}
+
+fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
+    let n_slack = s.soft;
+    let n_var = s.n_moves + n_slack;
+    let groups = s.soft + s.hard;
+    let n_con = 2 * s.n_moves + 2 * groups * s.np + n_slack;
+    let weight_names: Vec<String> = ["q1", "q2", "qu", "qdu"]
+        .iter()
+        .map(|w| w.to_string())
+        .collect();
+    let nominal_weights = vec![50.0, 20.0, 0.01, 1.5];
+    let nw = weight_names.len();
+    let h_basis: Vec<Matrix> = (0..nw)
+        .map(|k| {
+            let mut h = psd_on_moves(rng, s.n_moves, n_var, 1e3);
+            if weight_names[k] == "qu" {
+                for i in 0..s.n_moves {
+                    h[i * n_var + i] += 1e4;
+                }
+            }
+            matrix(
+                &format!("H_BASIS_{}", weight_names[k].to_uppercase()),
+                n_var,
+                n_var,
+                h,
+            )
+        })
+        .collect();
+    let on_moves = |rng: &mut ChaCha8Rng, cols: usize, scale: f64| {
+        let mut m = random(rng, n_var, cols, scale);
+        for v in m[s.n_moves * cols..].iter_mut() {
+            *v = 0.0;
+        }
+        m
+    };
+    let fx_basis = (0..nw)
+        .map(|k| matrix(&format!("FX_{k}"), n_var, s.nx, on_moves(rng, s.nx, 100.0)))
+        .collect();
+    let fu_basis = (0..nw)
+        .map(|k| matrix(&format!("FU_{k}"), n_var, 1, on_moves(rng, 1, 0.1)))
+        .collect();
+    let fw_basis = (0..nw)
+        .map(|k| {
+            let data = if s.preview {
+                on_moves(rng, s.np, 10.0)
+            } else {
+                vec![0.0; n_var * s.np]
+            };
+            matrix(&format!("FW_{k}"), n_var, s.np, data)
+        })
+        .collect();
+    let mut h_const = vec![0.0; n_var * n_var];
+    let mut f_const = vec![0.0; n_var];
+    for c in 0..n_slack {
+        let i = s.n_moves + c;
+        h_const[i * n_var + i] = 2.0 * 1e3;
+        f_const[i] = 1e4;
+    }
+    // Constraint rows in MATH.md order: inputs, output groups, slacks.
+    let mut a = Vec::new();
+    let mut b_const = Vec::new();
+    let mut bx = Vec::new();
+    let mut bw = Vec::new();
+    let mut rows = Vec::new();
+    for i in 0..s.n_moves {
+        for side in [1i8, -1] {
+            let mut r = vec![0.0; n_var];
+            r[i] = f64::from(side);
+            a.extend(r);
+            b_const.push(1.0);
+            bx.extend(vec![0.0; s.nx]);
+            bw.extend(vec![0.0; s.np]);
+            rows.push(ConstraintRow {
+                name: "input".into(),
+                step: i,
+                side,
+                slack: None,
+            });
+        }
+    }
+    for g in 0..groups {
+        let slack = (g < s.soft).then_some(g);
+        for j in 1..=s.np {
+            let gain: Vec<f64> = (0..s.n_moves)
+                .map(|i| {
+                    if i < j {
+                        rng.random_range(-0.5..0.5)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let free_x = random(rng, 1, s.nx, 20.0);
+            let free_w = random(rng, 1, s.np, 0.5);
+            for side in [1i8, -1] {
+                let sign = f64::from(side);
+                let mut r: Vec<f64> = gain.iter().map(|v| sign * v).collect();
+                r.resize(n_var, 0.0);
+                if let Some(c) = slack {
+                    r[s.n_moves + c] = -1.0;
+                }
+                a.extend(r);
+                b_const.push(1.0);
+                bx.extend(free_x.iter().map(|v| -sign * v));
+                bw.extend(
+                    free_w
+                        .iter()
+                        .map(|v| if s.preview { -sign * v } else { 0.0 }),
+                );
+                rows.push(ConstraintRow {
+                    name: format!("out{g}"),
+                    step: j,
+                    side,
+                    slack,
+                });
+            }
+        }
+    }
+    for c in 0..n_slack {
+        let mut r = vec![0.0; n_var];
+        r[s.n_moves + c] = -1.0;
+        a.extend(r);
+        b_const.push(0.0);
+        bx.extend(vec![0.0; s.nx]);
+        bw.extend(vec![0.0; s.np]);
+        rows.push(ConstraintRow {
+            name: "slack".into(),
+            step: 0,
+            side: 0,
+            slack: Some(c),
+        });
+    }
+    let peaks = |lo: f64, hi: f64, n: usize| {
+        (0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let fuzzy = fuzzy.then(|| FuzzyIr {
+        rows: FuzzyInputIr {
+            signal: "y0".into(),
+            c: (0..s.nx).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect(),
+            d: 0.0,
+            peaks: peaks(-0.1, 0.1, 3),
+        },
+        columns: FuzzyInputIr {
+            signal: "y1".into(),
+            c: random(rng, 1, s.nx, 1.0),
+            d: 1e-3,
+            peaks: peaks(-1.0, 1.0, 4),
+        },
+        tables: vec![
+            FuzzyTableIr {
+                weight: 0,
+                gain: 50.0,
+                values: matrix(
+                    "T0",
+                    3,
+                    4,
+                    (0..12).map(|_| rng.random_range(0.0..1.0)).collect(),
+                ),
+            },
+            FuzzyTableIr {
+                weight: 3,
+                gain: 1.5,
+                values: matrix(
+                    "T3",
+                    3,
+                    4,
+                    (0..12).map(|_| rng.random_range(0.0..1.0)).collect(),
+                ),
+            },
+        ],
+    });
+    MpcIr {
+        name: name.to_string(),
+        summary: format!("fixture controller `{name}`"),
+        nx: s.nx,
+        np: s.np,
+        n_moves: s.n_moves,
+        n_slack,
+        n_var,
+        n_con,
+        preview: s.preview,
+        input_scale: 1000.0,
+        input_max: 1000.0,
+        max_iterations: 40,
+        weight_names,
+        nominal_weights,
+        h_const: matrix("H_CONST", n_var, n_var, h_const),
+        h_basis,
+        f_const: matrix("F_CONST", n_var, 1, f_const),
+        fx_basis,
+        fu_basis,
+        fw_basis,
+        constraints: ConstraintMap {
+            a: matrix("A", n_con, n_var, a),
+            b_const: matrix("B_CONST", n_con, 1, b_const),
+            bx: matrix("BX", n_con, s.nx, bx),
+            bw: matrix("BW", n_con, s.np, bw),
+            rows,
+        },
+        fuzzy,
+    }
+}
+
+/// A complete IR named `name` from `spec/fixtures/<name>.toml` (the path only appears in
+/// the header), deterministic for a given seed.
+pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let nx = s.nx;
+    let a = {
+        let mut m = random(&mut rng, nx, nx, 0.05);
+        for i in 0..nx {
+            m[i * nx + i] += 0.9;
+        }
+        m
+    };
+    let model = DiscreteModel {
+        t: 0.01,
+        discretization: "euler".into(),
+        states: (0..nx).map(|i| format!("x{i}")).collect(),
+        outputs: vec!["y0".into(), "y1".into()],
+        a: matrix("A", nx, nx, a),
+        b: matrix("B", nx, 1, random(&mut rng, nx, 1, 0.01)),
+        f: matrix("F", nx, 1, random(&mut rng, nx, 1, 0.01)),
+        c: matrix("C", 2, nx, random(&mut rng, 2, nx, 1.0)),
+        d: matrix("D", 2, 1, vec![0.0, 1e-3]),
+    };
+    let lqr = s.lqr.then(|| LqrIr {
+        k: matrix("K", 1, nx, random(&mut rng, 1, nx, 500.0)),
+        p: matrix(
+            "P",
+            nx,
+            nx,
+            (0..nx * nx)
+                .map(|i| if i % (nx + 1) == 0 { 1.0 } else { 0.0 })
+                .collect(),
+        ),
+        u_max: 1000.0,
+    });
+    let mut mpc = Vec::new();
+    if s.mpc {
+        mpc.push(mpc_ir(&mut rng, s, "mpc", false));
+    }
+    if s.tsfo {
+        mpc.push(mpc_ir(&mut rng, s, "tsfo_mpc", s.fuzzy));
+    }
+    Ir {
+        name: name.to_string(),
+        spec_path: format!("spec/fixtures/{name}.toml"),
+        description: format!("Hand-built fixture `{name}` for the emitter's tests."),
+        model,
+        lqr,
+        mpc,
+        diagnostics: vec![Diagnostic {
+            severity: Severity::Warning,
+            code: "fixture".into(),
+            message: "values are random, not a design".into(),
+            hint: None,
+        }],
+    }
+}
+
+/// The fixtures written to `generated/src/` so that their code is compiled and tested.
+pub fn shipped() -> Vec<Ir> {
+    let base = Shape {
+        nx: 3,
+        np: 4,
+        n_moves: 2,
+        soft: 0,
+        hard: 1,
+        preview: true,
+        lqr: false,
+        mpc: false,
+        tsfo: true,
+        fuzzy: false,
+    };
+    vec![
+        // An MPC with hard constraints and preview, scheduled module without a fuzzy layer, no LQR.
+        ir("fixture_plain", 11, base),
+        // LQR only: no QP solver module.
+        ir(
+            "fixture_lqr",
+            12,
+            Shape {
+                lqr: true,
+                tsfo: false,
+                ..base
+            },
+        ),
+    ]
+}
+
+/// Everything at once (not written out; for determinism and error tests).
+pub fn full() -> Ir {
+    ir(
+        "fixture_full",
+        13,
+        Shape {
+            nx: 4,
+            np: 5,
+            n_moves: 3,
+            soft: 1,
+            hard: 1,
+            preview: true,
+            lqr: true,
+            mpc: true,
+            tsfo: true,
+            fuzzy: true,
+        },
+    )
+}
