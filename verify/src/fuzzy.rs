@@ -105,6 +105,44 @@ mod tests {
         }
     }
 
+    /// At a pair of peaks exactly one rule fires: the weight is gain · P_rc of
+    /// Tables 2–5. Halfway between two column peaks it is the mean of the two
+    /// entries (bilinear interpolation of the table), and beyond the domain the
+    /// edge value holds.
+    #[test]
+    fn weights_reproduce_the_paper_tables() {
+        let spec = crate::fixture::paper_vehicle();
+        let s = Scheduler::new(&spec).unwrap();
+        let (mb, ks) = (crate::fixture::PAPER_CAR.mb, crate::fixture::PAPER_CAR.ks);
+        let gains = [50.0, 50.0, 60.0, 1.5];
+        let slots = [0, 1, 2, 4];
+        // susp_defl = x₂ (no feedthrough); body_acc = C₀ x + u/mb = −(ks/mb)·x₂ + u/mb,
+        // so u(k−1) = mb·acc + ks·x₂ puts the body acceleration at acc.
+        let state = |defl: f64| vec![0.0, 0.0, defl, 0.0];
+        let force = |acc: f64, defl: f64| mb * acc + ks * defl;
+        for r in 0..5 {
+            for c in 0..5 {
+                let defl = -0.085 + r as f64 * 0.0425;
+                let acc = -1.2 + c as f64 * 0.6;
+                let w = s.weights(&state(defl), force(acc, defl));
+                for t in 0..4 {
+                    let exact = gains[t] * crate::fixture::PAPER_TABLES[t][r][c];
+                    assert!(
+                        (w[slots[t]] - exact).abs() < 1e-12,
+                        "table {t} ({r},{c}): {} vs {exact}",
+                        w[slots[t]]
+                    );
+                }
+                assert_eq!(w[3], 0.01, "qu is not scheduled");
+            }
+        }
+        let w = s.weights(&state(0.0), force(-0.9, 0.0)); // between VL and L columns, row M
+        let mean = 0.5 * 50.0 * (0.98 + 0.66);
+        assert!((w[0] - mean).abs() < 1e-12);
+        let far = s.weights(&state(0.5), force(10.0, 0.5)); // clamped to (VH, VH)
+        assert!((far[1] - 50.0 * 0.75).abs() < 1e-12);
+    }
+
     #[test]
     fn memberships_partition_unity_and_clamp() {
         let i = input(-1.2, 1.2);

@@ -90,6 +90,8 @@ pub struct RunMetrics {
     pub qp: Option<QpStats>,
     /// MPC controllers only: the weights used (scheduled ones vary).
     pub weights: Vec<WeightStats>,
+    /// The trajectories of the weights that vary (tsfo_mpc), one value per controller step.
+    pub weight_trajectories: Vec<(String, Vec<f64>)>,
 }
 
 impl RunMetrics {
@@ -135,6 +137,7 @@ impl RunMetrics {
             } else {
                 Vec::new()
             },
+            weight_trajectories: weight_trajectories(run),
         }
     }
 
@@ -184,6 +187,22 @@ fn weight_stats(run: &Run) -> Vec<WeightStats> {
                 mean: values.iter().sum::<f64>() / n,
                 max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             }
+        })
+        .collect()
+}
+
+fn weight_trajectories(run: &Run) -> Vec<(String, Vec<f64>)> {
+    run.weight_names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, name)| {
+            let values: Vec<f64> = run
+                .decisions
+                .iter()
+                .map(|d| d.weights.get(i).copied().unwrap_or(f64::NAN))
+                .collect();
+            let varies = values.iter().any(|v| *v != values[0]);
+            varies.then(|| (name.clone(), values))
         })
         .collect()
 }
