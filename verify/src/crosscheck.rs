@@ -179,7 +179,7 @@ impl CrossCheck {
             self.summary.worst_weight_error = self.summary.worst_weight_error.max(worst);
         }
         let u_max = self.reference.setup.input_max;
-        if !(d.u.abs() <= u_max) {
+        if d.u.is_nan() || d.u.abs() > u_max {
             return Err(fail(
                 format!("|u| = {} exceeds the bound {u_max}", d.u.abs()),
                 None,
@@ -198,7 +198,7 @@ impl CrossCheck {
         };
         let r = self.reference.step(&p)?;
         let err = (d.u - r.u).abs() / r.u.abs().max(1.0);
-        if !(err <= U_REL) {
+        if err.is_nan() || err > U_REL {
             return Err(fail(
                 format!("moves differ (relative error {err:.3e})"),
                 Some(&r),

@@ -54,31 +54,6 @@ pub fn run_stem(run: &Run) -> String {
     format!("{}_{}", run.scenario, run.controller)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::controllers::Passive;
-    use crate::fixture::paper_vehicle;
-
-    #[test]
-    fn csv_has_one_row_per_plant_step_and_the_right_columns() {
-        let spec = paper_vehicle();
-        let run = crate::sim::simulate(
-            &spec,
-            &spec.simulation.scenarios[0],
-            &mut Passive,
-            Some(0.05),
-        )
-        .unwrap();
-        let csv = run_csv(&spec, &run);
-        let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines.len(), 1 + 50);
-        assert_eq!(lines[0].split(',').count(), 2 + 4 + 4 + 1);
-        assert!(lines[1..].iter().all(|l| l.split(',').count() == 11));
-        assert_eq!(run_stem(&run), "bump_passive");
-    }
-}
-
 /// Write everything into `dir`: `tables.md`, `report.json`, one CSV per run and
 /// the figures (`road_*.svg`, `response_*.svg`, `weights_*.svg`, `sweep_*.svg`).
 pub fn write_all(
@@ -127,4 +102,29 @@ pub fn write_all(
 /// The report as pretty JSON (non-finite numbers become `null`).
 pub fn to_json(report: &crate::report::Report) -> String {
     serde_json::to_string_pretty(report).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::Passive;
+    use crate::fixture::paper_vehicle;
+
+    #[test]
+    fn csv_has_one_row_per_plant_step_and_the_right_columns() {
+        let spec = paper_vehicle();
+        let run = crate::sim::simulate(
+            &spec,
+            &spec.simulation.scenarios[0],
+            &mut Passive,
+            Some(0.05),
+        )
+        .unwrap();
+        let csv = run_csv(&spec, &run);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 1 + 50);
+        assert_eq!(lines[0].split(',').count(), 2 + 4 + 4 + 1);
+        assert!(lines[1..].iter().all(|l| l.split(',').count() == 11));
+        assert_eq!(run_stem(&run), "bump_passive");
+    }
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::error::{Result, VerifyError};
-use crate::report::Column;
+use crate::report::{Column, sig4};
 use crate::sim::Run;
 use crate::sweep::SweepResult;
 
@@ -68,7 +68,7 @@ fn draw_panel<DB: DrawingBackend>(
     for &(x, y) in points() {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
-    if !(x0 < x1) {
+    if x0.is_nan() || x1.is_nan() || x0 >= x1 {
         (x0, x1) = (x0.min(0.0) - 0.5, x1.max(0.0) + 0.5);
     }
     let pad = if y1 > y0 {
@@ -212,7 +212,7 @@ pub fn sweep(path: &Path, result: &SweepResult, column: &Column) -> Result<()> {
                     )
                 })
                 .collect();
-            (format!("{} ({} … {})", s.weight, lo, hi), pts)
+            (format!("{} ({} … {})", s.weight, sig4(lo), sig4(hi)), pts)
         })
         .collect();
     draw(

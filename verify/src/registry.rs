@@ -25,9 +25,9 @@ pub fn generated_controllers(spec: &Spec) -> Result<Vec<Box<dyn Controller>>> {
     let generated = controllers_for(&spec.name).ok_or_else(|| VerifyError::Mismatch {
         controller: "*".into(),
         spec: spec.name.clone(),
-        reason:
-            "no generated module registered (run `synth build` and add it to verify's registry)"
-                .into(),
+        reason: "no generated module registered: run `synth build`, add the module to \
+                 verify/src/registry.rs, or pass --reference"
+            .into(),
     })?;
     let wanted = defined_kinds(spec);
     let have: Vec<ControllerKind> = generated.iter().map(|c| c.kind()).collect();

@@ -305,21 +305,6 @@ impl Report {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn four_significant_digits() {
-        assert_eq!(sig4(0.27391), "0.2739");
-        assert_eq!(sig4(316.834), "316.8");
-        assert_eq!(sig4(-0.0170004), "-0.01700");
-        assert_eq!(sig4(12345.6), "1.235e4");
-        assert_eq!(sig4(3.0), "3.000");
-        assert_eq!(sig4(0.0), "0");
-    }
-}
-
 /// Which implementation of the spec's controllers a report runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Source {
@@ -376,4 +361,19 @@ pub fn build(
         sweep,
     };
     Ok((report, runs))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn four_significant_digits() {
+        assert_eq!(sig4(0.27391), "0.2739");
+        assert_eq!(sig4(316.834), "316.8");
+        assert_eq!(sig4(-0.0170004), "-0.01700");
+        assert_eq!(sig4(12345.6), "1.235e4");
+        assert_eq!(sig4(3.0), "3.000");
+        assert_eq!(sig4(0.0), "0");
+    }
 }

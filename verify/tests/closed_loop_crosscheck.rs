@@ -237,3 +237,28 @@ fn every_shipped_spec_is_registered() {
         assert_eq!(kinds, registry::defined_kinds(&spec), "{rel}");
     }
 }
+
+/// The adapters never panic on a measurement of the wrong size: `InvalidInput`, u = 0.
+#[test]
+fn adapters_reject_wrong_sizes() {
+    for rel in SHIPPED {
+        let spec = load(rel);
+        for c in registry::generated_controllers(&spec).unwrap().iter_mut() {
+            if c.kind() == ControllerKind::Passive {
+                continue;
+            }
+            let short = vec![0.0; spec.plant.n() - 1];
+            let d = c.step(&Measurement {
+                x: &short,
+                u_prev: 0.0,
+                preview: &[],
+            });
+            assert_eq!(
+                (d.u, d.status),
+                (0.0, Status::InvalidInput),
+                "{rel} {}",
+                c.kind()
+            );
+        }
+    }
+}
