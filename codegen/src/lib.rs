@@ -23,11 +23,12 @@ mod module;
 
 #[cfg(test)]
 #[path = "runtime/qp.rs"]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::needless_range_loop)]
 mod qp_runtime;
 
 #[cfg(test)]
 #[path = "runtime/tests.rs"]
+#[allow(clippy::needless_range_loop)]
 mod qp_runtime_tests;
 
 pub use error::CodegenError;

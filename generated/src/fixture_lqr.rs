@@ -10,6 +10,7 @@
 //!
 //! Design diagnostics:
 //! - warning `fixture`: values are random, not a design
+#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

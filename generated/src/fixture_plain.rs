@@ -11,6 +11,7 @@
 //!
 //! Design diagnostics:
 //! - warning `fixture`: values are random, not a design
+#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
@@ -181,7 +182,7 @@ pub mod qp {
                 for p in 0..i {
                     s -= self.hl[i][p] * self.hl[i][p] * self.hd[p];
                 }
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return false;
                 }
                 self.hl[i][i] = 1.0;
@@ -329,7 +330,7 @@ pub mod qp {
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
-                if self.active[i] || !(self.norm[i] > 0.0) {
+                if self.active[i] || self.norm[i] <= 0.0 {
                     continue;
                 }
                 let mut mu = self.d[i];

@@ -20,6 +20,7 @@
 //! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 16 weight vertices; min eigenvalue 2.5255e4 at [q1 = 14, q2 = 11.5, q3 = 0, qu = 0.01, qdu = 0.45], max eigenvalue 7.5447e5, condition number ≤ 2.987e1
 //! - warning `passive-exceeds-hard-bound`: passive susp_defl peaks at 0.0647 (t = 0.584 s) on scenario bump > bound 0.06: the hard-constrained QP will likely be infeasible at some steps
 //! - warning `passive-exceeds-hard-bound`: passive tire_load peaks at 5035.4960 (t = 0.608 s) on scenario bump > bound 4300: the hard-constrained QP will likely be infeasible at some steps
+#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
@@ -190,7 +191,7 @@ pub mod qp {
                 for p in 0..i {
                     s -= self.hl[i][p] * self.hl[i][p] * self.hd[p];
                 }
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return false;
                 }
                 self.hl[i][i] = 1.0;
@@ -338,7 +339,7 @@ pub mod qp {
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
-                if self.active[i] || !(self.norm[i] > 0.0) {
+                if self.active[i] || self.norm[i] <= 0.0 {
                     continue;
                 }
                 let mut mu = self.d[i];

@@ -20,6 +20,7 @@
 //! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5918.4027 (t = 0.382 s) on scenario two_bumps > bound 4300: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive deflection peaks at 0.0647 (t = 0.583 s) on scenario bump > bound 0.06: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5035.4950 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
+#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
@@ -190,7 +191,7 @@ pub mod qp {
                 for p in 0..i {
                     s -= self.hl[i][p] * self.hl[i][p] * self.hd[p];
                 }
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return false;
                 }
                 self.hl[i][i] = 1.0;
@@ -338,7 +339,7 @@ pub mod qp {
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
-                if self.active[i] || !(self.norm[i] > 0.0) {
+                if self.active[i] || self.norm[i] <= 0.0 {
                     continue;
                 }
                 let mut mu = self.d[i];

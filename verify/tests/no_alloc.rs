@@ -124,7 +124,7 @@ fn counter_sees_heap_allocations() {
 
 #[test]
 fn generated_controllers_do_not_allocate() {
-    use generated::{mass_spring, vehicle, vehicle_zoh};
+    use generated::{fixture_lqr, fixture_plain, mass_spring, vehicle, vehicle_zoh};
     let counts = [
         (
             "vehicle::lqr",
@@ -160,6 +160,17 @@ fn generated_controllers_do_not_allocate() {
         (
             "mass_spring::mpc",
             exercise!(mass_spring::mpc, mpc_input!(mass_spring::mpc)),
+        ),
+        (
+            "fixture_plain::tsfo_mpc",
+            exercise!(
+                fixture_plain::tsfo_mpc,
+                mpc_input!(fixture_plain::tsfo_mpc, preview)
+            ),
+        ),
+        (
+            "fixture_lqr::lqr",
+            exercise!(fixture_lqr::lqr, lqr_input!(fixture_lqr::lqr)),
         ),
     ];
     for (name, count) in counts {

@@ -170,7 +170,7 @@ fn input_consts(
     let width = (input.peaks[n - 1] - input.peaks[0]) / (n - 1) as f64;
     for (a, pair) in input.peaks.windows(2).enumerate() {
         let gap = pair[1] - pair[0];
-        if !(gap > 0.0) || (gap - width).abs() > 1e-9 * width.abs() {
+        if gap.is_nan() || gap <= 0.0 || (gap - width).abs() > 1e-9 * width.abs() {
             return Err(CodegenError::Invalid(format!(
                 "{what}: peaks {a} and {} are not evenly spaced (gap {gap:?}, expected {width:?})",
                 a + 1

@@ -50,6 +50,9 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
     }
     Ok(quote! {
         #docs
+        // Index loops mirror the math (and the sizes are consts, so some slack loops are
+        // empty for a spec without soft constraints).
+        #![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
         #status
         #support
         #qp

@@ -112,7 +112,10 @@ fn check_sizes(m: &MpcIr) -> Result<(), CodegenError> {
             m.n_con
         ));
     }
-    if !(m.input_max > 0.0) || !(m.input_scale > 0.0) {
+    if [m.input_max, m.input_scale]
+        .iter()
+        .any(|v| v.is_nan() || *v <= 0.0)
+    {
         return bad(format!(
             "input bound {:?} and input scale {:?} must be positive",
             m.input_max, m.input_scale

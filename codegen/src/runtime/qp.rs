@@ -151,7 +151,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             for p in 0..i {
                 s -= self.hl[i][p] * self.hl[i][p] * self.hd[p];
             }
-            if !(s > 0.0) {
+            if s.is_nan() || s <= 0.0 {
                 return false;
             }
             self.hl[i][i] = 1.0;
@@ -302,7 +302,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         let mut worst = -PRIMAL_TOL;
         let mut pick = None;
         for i in 0..NC {
-            if self.active[i] || !(self.norm[i] > 0.0) {
+            if self.active[i] || self.norm[i] <= 0.0 {
                 continue;
             }
             let mut mu = self.d[i];
