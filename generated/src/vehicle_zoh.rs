@@ -97,7 +97,8 @@ pub mod qp {
         pub z: [f64; NV],
         /// How the solve ended.
         pub status: QpStatus,
-        /// Dual active-set iterations (working-set changes and the final check).
+        /// Outer dual active-set iterations: each adds or drops a working constraint (a
+        /// dependent addition may drop several) or finishes.
         pub iterations: u32,
     }
     /// Solver state: factors, the working set and its multipliers. Allocate once (it can live in

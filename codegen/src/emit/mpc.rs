@@ -124,9 +124,6 @@ fn check_sizes(m: &MpcIr) -> Result<(), CodegenError> {
     if u32::try_from(m.max_iterations).is_err() {
         return bad(format!("max_iterations {} exceeds u32", m.max_iterations));
     }
-    for name in &m.weight_names {
-        ident(name)?;
-    }
     Ok(())
 }
 

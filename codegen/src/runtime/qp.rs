@@ -49,7 +49,8 @@ pub struct QpResult<const NV: usize> {
     pub z: [f64; NV],
     /// How the solve ended.
     pub status: QpStatus,
-    /// Dual active-set iterations (working-set changes and the final check).
+    /// Outer dual active-set iterations: each adds or drops a working constraint (a
+    /// dependent addition may drop several) or finishes.
     pub iterations: u32,
 }
 
