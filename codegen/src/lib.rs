@@ -37,11 +37,37 @@ pub use module::{register_module, write_if_changed};
 /// The whole generated file for one spec: the `@generated` header line, then the
 /// prettyplease-formatted module. The same IR always gives the same bytes.
 pub fn generate(ir: &ir::Ir) -> Result<String, CodegenError> {
-    let tokens = emit::file(ir)?;
-    let file: syn::File = syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
+    let file = parse_file(ir)?;
     Ok(format!(
         "{}\n{}",
         emit::generated_line(ir),
         prettyplease::unparse(&file)
     ))
+}
+
+/// The same module wrapped as `pub mod <name> { … }`, for `include!` from a
+/// build script's `OUT_DIR` (an included file cannot start with inner `//!`
+/// docs, a module block can).
+pub fn generate_for_include(ir: &ir::Ir) -> Result<String, CodegenError> {
+    let inner = parse_file(ir)?;
+    let name = emit::ident(&ir.name)?;
+    let attrs = &inner.attrs;
+    let items = &inner.items;
+    let wrapped: syn::File = syn::parse2(quote::quote! {
+        pub mod #name {
+            #(#attrs)*
+            #(#items)*
+        }
+    })
+    .map_err(|e| CodegenError::Syntax(e.to_string()))?;
+    Ok(format!(
+        "{}\n{}",
+        emit::generated_line(ir),
+        prettyplease::unparse(&wrapped)
+    ))
+}
+
+fn parse_file(ir: &ir::Ir) -> Result<syn::File, CodegenError> {
+    let tokens = emit::file(ir)?;
+    syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))
 }

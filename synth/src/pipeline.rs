@@ -16,11 +16,9 @@
 //! }
 //! ```
 //! ```ignore
-//! // src/lib.rs — the module is named after the spec's `name` (here `vehicle`)
+//! // src/lib.rs — defines `pub mod vehicle { … }`, named after the spec's `name`
 //! #![no_std]
-//! pub mod vehicle {
-//!     include!(concat!(env!("OUT_DIR"), "/vehicle.rs"));
-//! }
+//! include!(concat!(env!("OUT_DIR"), "/vehicle.rs"));
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -146,15 +144,22 @@ pub fn ir_json(ir: &Ir) -> Result<String, PipelineError> {
     Ok(serde_json::to_string_pretty(ir)?)
 }
 
-/// For `build.rs`: synthesize `spec` and write `$OUT_DIR/<name>.rs`; tells
-/// cargo to rerun when the spec (or a CSV road it reads) changes.
+/// For `build.rs`: synthesize `spec` and write `$OUT_DIR/<name>.rs`, the
+/// module wrapped in `pub mod <name> { … }` for `include!`; tells cargo to
+/// rerun when the spec or a CSV road it reads changes.
 pub fn compile_to_out_dir(spec: impl AsRef<Path>) -> Result<PathBuf, PipelineError> {
     let spec = spec.as_ref();
     println!("cargo:rerun-if-changed={}", spec.display());
     let out_dir = std::env::var_os("OUT_DIR").ok_or(PipelineError::NoOutDir)?;
     let design = synthesize_file(spec)?;
+    let base = spec.parent().unwrap_or(Path::new("."));
+    for scenario in &design.spec.simulation.scenarios {
+        if let spec::Road::Csv { path, .. } = &scenario.road {
+            println!("cargo:rerun-if-changed={}", base.join(path).display());
+        }
+    }
     let path = Path::new(&out_dir).join(format!("{}.rs", design.ir.name));
-    let source = generate_source(&design)?;
+    let source = codegen::generate_for_include(&design.ir)?;
     codegen::write_if_changed(&path, &source).map_err(|source| PipelineError::Io {
         path: path.clone(),
         source,
