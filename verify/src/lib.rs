@@ -10,6 +10,7 @@
 //! and figures. Section numbers (§) refer to `shared/FORMULATION.md`.
 #![deny(missing_docs)]
 
+pub mod bench_support;
 pub mod controllers;
 pub mod crosscheck;
 pub mod discrete;

@@ -1,0 +1,291 @@
+//! The generated controllers against clarabel and OSQP on identical QPs, with
+//! a Markdown summary table on stdout.
+//!
+//! The closed-loop runs of `spec/vehicle.toml` and `spec/vehicle_zoh.toml` are
+//! recorded first; the QPs of every recorded MPC step are taken from the
+//! generated module's `qp_data` and handed, in order, to: clarabel with a new
+//! solver per QP, clarabel with one solver and data updates, and (feature
+//! `osqp`) OSQP warm-started at its default tolerance and at 1e-6 with
+//! polishing. Every answer is checked against the generated solver's before
+//! anything is timed; the run stops at the first disagreement. Then every
+//! step / solve is timed alone (`Instant`), several passes over each run.
+//!
+//! `cargo bench -p verify --bench solvers [--features osqp] -- [--passes N] [--solver-passes M]`
+
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use verify::bench_support::clarabel;
+use verify::bench_support::solvers::{self, Agreement, SequenceSolver};
+use verify::bench_support::stats::{Summary, Table, format_ns, timer_overhead};
+use verify::bench_support::suite::{self, Case};
+use verify::controllers::ControllerKind;
+
+/// Passes over each run: generated code, and the other solvers.
+struct Options {
+    passes: usize,
+    solver_passes: usize,
+}
+
+impl Options {
+    /// `--passes N`, `--solver-passes M`; anything else (cargo's `--bench`) is ignored.
+    fn from_args() -> Self {
+        let mut o = Options {
+            passes: 50,
+            solver_passes: 3,
+        };
+        let args: Vec<String> = std::env::args().collect();
+        for w in args.windows(2) {
+            let value = w[1].parse().ok().filter(|v: &usize| *v > 0);
+            match (w[0].as_str(), value) {
+                ("--passes", Some(v)) => o.passes = v,
+                ("--solver-passes", Some(v)) => o.solver_passes = v,
+                _ => {}
+            }
+        }
+        o
+    }
+}
+
+/// Latencies (ns) and iteration counts of one way of computing a step.
+#[derive(Default)]
+struct Measured {
+    ns: Vec<f64>,
+    iterations: Vec<f64>,
+    agreement: Option<Agreement>,
+}
+
+impl Measured {
+    fn add(&mut self, other: Measured) {
+        self.ns.extend(other.ns);
+        self.iterations.extend(other.iterations);
+        self.agreement = match (self.agreement, other.agreement) {
+            (Some(a), Some(b)) => Some(a.merge(b)),
+            (a, b) => a.or(b),
+        };
+    }
+}
+
+const STEP: &str = "generated step (whole controller)";
+const QP: &str = "generated QP solve alone";
+
+/// The other solvers, built for one run's QPs.
+fn other_solvers(qps: &[solvers::DenseQp]) -> Result<Vec<Box<dyn SequenceSolver>>, String> {
+    let mut list: Vec<Box<dyn SequenceSolver>> = vec![Box::new(clarabel::OneShot::new(qps))];
+    let reused = clarabel::Reused::new(qps).ok_or("clarabel rejected the first QP")?;
+    list.push(Box::new(reused));
+    #[cfg(feature = "osqp")]
+    {
+        use verify::bench_support::osqp::{Accuracy, Osqp};
+        for accuracy in [Accuracy::Default, Accuracy::Tight] {
+            let s = Osqp::new(qps, accuracy).ok_or("OSQP rejected the setup")?;
+            list.push(Box::new(s));
+        }
+    }
+    Ok(list)
+}
+
+/// Check, then time, every way of solving one run's QPs; keyed by method name.
+fn measure_case(case: &mut Case, o: &Options) -> Result<Vec<(String, Measured)>, String> {
+    let label = case.label();
+    let target = &mut case.target;
+    let mut out = Vec::new();
+    let mut step = Measured::default();
+    for _ in 0..o.passes {
+        target.latencies(&mut step.ns);
+    }
+    step.iterations = case
+        .trajectory
+        .decisions
+        .iter()
+        .map(|d| f64::from(d.iterations))
+        .collect();
+    out.push((STEP.to_string(), step));
+    let qp = target.qp().ok_or("not an MPC controller")?;
+    let mut stages: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    for _ in 0..o.passes {
+        let mut pass = Vec::new();
+        qp.stage_latencies(&mut pass);
+        for (name, ns) in pass {
+            stages.entry(name).or_default().extend(ns);
+        }
+    }
+    let problems = qp.problems();
+    let generated = qp.solve_all();
+    for (name, ns) in stages {
+        let iterations = if name == "qp" {
+            generated.iter().map(|a| f64::from(a.iterations)).collect()
+        } else {
+            Vec::new()
+        };
+        let key = if name == "qp" {
+            QP.to_string()
+        } else {
+            format!("generated {name} alone")
+        };
+        out.push((
+            key,
+            Measured {
+                ns,
+                iterations,
+                agreement: None,
+            },
+        ));
+    }
+    for mut solver in other_solvers(&problems)? {
+        let name = solver.name();
+        let answers: Vec<_> = (0..problems.len()).map(|i| solver.solve(i)).collect();
+        let agreement = solvers::compare(&problems, &generated, &answers, solver.tolerance())
+            .map_err(|e| format!("{label}: {name} disagrees with the generated solver: {e}"))?;
+        let mut m = Measured {
+            agreement: Some(agreement),
+            iterations: answers.iter().map(|a| f64::from(a.iterations)).collect(),
+            ..Measured::default()
+        };
+        for _ in 0..o.solver_passes {
+            for i in 0..problems.len() {
+                let start = Instant::now();
+                black_box(solver.solve(black_box(i)));
+                m.ns.push(start.elapsed().as_nanos() as f64);
+            }
+        }
+        out.push((name, m));
+    }
+    Ok(out)
+}
+
+fn iterations_cell(it: &[f64]) -> String {
+    match Summary::of(it) {
+        Some(s) => format!("{:.0} / {:.0}", s.median, s.max),
+        None => "–".into(),
+    }
+}
+
+/// Pooled over the roads of each spec and controller: one row per method.
+fn pooled_table(results: &BTreeMap<(String, ControllerKind), Vec<(String, Measured)>>) -> Table {
+    let mut t = Table::new(&[
+        "spec / controller",
+        "method",
+        "median",
+        "p25–p75",
+        "p99",
+        "max",
+        "iterations median / max",
+        "vs generated: max ‖Δz‖∞, rel. objective, violation",
+        "generated step ÷ method (median)",
+    ]);
+    for ((spec, kind), methods) in results {
+        let step = methods
+            .iter()
+            .find(|(n, _)| n == STEP)
+            .and_then(|(_, m)| Summary::of(&m.ns));
+        for (name, m) in methods {
+            let Some(s) = Summary::of(&m.ns) else {
+                continue;
+            };
+            let ratio = step.map_or("–".into(), |g| {
+                let r = g.median / s.median;
+                if r < 1.0 {
+                    format!("{r:.4} ({:.0}× faster)", 1.0 / r)
+                } else {
+                    format!("{r:.2}")
+                }
+            });
+            let dz = m.agreement.map_or("–".into(), |a| {
+                format!(
+                    "{:.1e}, {:.1e}, {:.1e} ({} solved, {} infeasible)",
+                    a.max_dz, a.max_objective_rel, a.max_violation, a.solved, a.infeasible
+                )
+            });
+            t.push(vec![
+                format!("{spec} / {kind}"),
+                name.clone(),
+                format_ns(s.median),
+                format!("{}–{}", format_ns(s.p25), format_ns(s.p75)),
+                format_ns(s.p99),
+                format_ns(s.max),
+                iterations_cell(&m.iterations),
+                dz,
+                ratio,
+            ]);
+        }
+    }
+    t
+}
+
+fn main() -> ExitCode {
+    let o = Options::from_args();
+    eprintln!("solvers benchmark: recording the closed-loop runs…");
+    let mut cases = match suite::all_cases() {
+        Ok(cases) => cases,
+        Err(e) => {
+            eprintln!("solvers benchmark: recording failed: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let overhead = timer_overhead();
+    let mut pooled: BTreeMap<(String, ControllerKind), Vec<(String, Measured)>> = BTreeMap::new();
+    let mut per_road = Table::new(&[
+        "spec / road / controller",
+        "steps",
+        "method",
+        "median",
+        "p99",
+    ]);
+    let mut lqr = Table::new(&["spec / road", "LQR step median", "p99"]);
+    for case in cases.iter_mut() {
+        let t = &case.trajectory;
+        let key = (t.spec.clone(), t.controller);
+        if !t.controller.is_mpc() {
+            let mut ns = Vec::new();
+            for _ in 0..o.passes {
+                case.target.latencies(&mut ns);
+            }
+            if let Some(s) = Summary::of(&ns) {
+                lqr.push(vec![
+                    format!("{} / {}", t.spec, t.scenario),
+                    format_ns(s.median),
+                    format_ns(s.p99),
+                ]);
+            }
+            continue;
+        }
+        eprintln!("  {} ({} steps)", case.label(), case.target.len());
+        let methods = match measure_case(case, &o) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("solvers benchmark aborted: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        let entry = pooled.entry(key).or_default();
+        for (name, m) in methods {
+            if let Some(s) = Summary::of(&m.ns) {
+                per_road.push(vec![
+                    case.label(),
+                    case.target.len().to_string(),
+                    name.clone(),
+                    format_ns(s.median),
+                    format_ns(s.p99),
+                ]);
+            }
+            match entry.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, acc)) => acc.add(m),
+                None => entry.push((name, m)),
+            }
+        }
+    }
+    println!("## Per-step latency, pooled over the roads\n");
+    println!(
+        "Each step / solve timed alone; {} passes over each recorded run for the generated code, {} for the other solvers; timer overhead {} per sample (included).\n",
+        o.passes,
+        o.solver_passes,
+        format_ns(overhead)
+    );
+    println!("{}", pooled_table(&pooled));
+    println!("## LQR\n\n{lqr}");
+    println!("## Per road\n\n{per_road}");
+    ExitCode::SUCCESS
+}

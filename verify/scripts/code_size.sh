@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Code size of each generated controller on a Cortex-M4F (thumbv7em-none-eabihf), release.
+#
+# For every controller, size-probe/ (a tiny no_std staticlib outside the workspace, fat LTO,
+# opt-level 3, panic = abort) is built with that controller's feature alone: one
+# `extern "C" fn probe_<controller>` that calls `step`. The staticlib is then linked with
+# --gc-sections from that entry point, so the image holds exactly what one `step` needs.
+# Its symbols are split into the controller's own (generated code, its constant tables) and
+# the runtime it pulls in (compiler_builtins: double-precision soft-float — the M4F's FPU is
+# single precision — and memcpy/memclr), and the table is printed as Markdown.
+#
+# Needs the target (rustup target add thumbv7em-none-eabihf) and GNU binutils for ARM
+# (apt-get install -y binutils-arm-none-eabi).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+probe="$here/size-probe"
+target=thumbv7em-none-eabihf
+controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc)
+
+for tool in arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-nm; do
+  command -v "$tool" >/dev/null || { echo "code_size.sh: $tool not found (apt-get install -y binutils-arm-none-eabi)" >&2; exit 1; }
+done
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+
+echo "| controller | .text, controller | .rodata, controller | .text, runtime (soft-float f64, mem*) | linked .text | linked .rodata | largest functions (bytes) |"
+echo "| --- | --- | --- | --- | --- | --- | --- |"
+for c in "${controllers[@]}"; do
+  cargo build -q --release --target "$target" --features "$c" --manifest-path "$probe/Cargo.toml"
+  elf="$work/$c.elf"
+  arm-none-eabi-ld --gc-sections -e "probe_$c" -u "probe_$c" -o "$elf" \
+    "$probe/target/$target/release/libsize_probe.a"
+  read -r text rodata < <(arm-none-eabi-size -A -d "$elf" |
+    awk '$1 == ".text" { t = $2 } $1 == ".rodata" { r = $2 } END { print t + 0, r + 0 }')
+  # nm: address size type name (sizes in decimal); runtime = compiler_builtins and __aeabi_* / __*.
+  arm-none-eabi-nm -S -C -t d --size-sort "$elf" > "$work/$c.nm"
+  read -r own_text own_rodata rt_text < <(awk '
+    NF >= 4 {
+      name = $4; for (i = 5; i <= NF; i++) name = name " " $i
+      runtime = (name ~ /^compiler_builtins::/ || name ~ /^__/)
+      text = ($3 ~ /^[tTwW]$/); ro = ($3 ~ /^[rR]$/)
+      if (runtime && text) rt += $2
+      else if (text) ot += $2
+      else if (ro) orr += $2
+    }
+    END { print ot + 0, orr + 0, rt + 0 }' "$work/$c.nm")
+  largest=$(awk 'NF >= 4 && $3 ~ /^[tT]$/ && $4 !~ /^(compiler_builtins::|__)/ {
+      name = $4; for (i = 5; i <= NF; i++) name = name " " $i
+      sub(/^generated::/, "", name); print ($2 + 0) "\t" name }' "$work/$c.nm" |
+    sort -rn | head -3 | awk -F'\t' '{ printf "%s`%s` %d", (NR > 1 ? ", " : ""), $2, $1 }')
+  echo "| $c | $own_text | $own_rodata | $rt_text | $text | $rodata | $largest |"
+done

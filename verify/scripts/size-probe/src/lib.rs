@@ -1,0 +1,50 @@
+//! One `extern "C"` entry point per generated controller, each calling the
+//! controller's `step` (enabled by the feature of the same name), so that a
+//! release build holds exactly the code and constants that controller needs.
+#![no_std]
+
+/// The probes never panic (the generated code does not); a staticlib still
+/// needs the handler.
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    loop {}
+}
+
+/// `probe_<name>(controller, input, output)`: `*output = controller.step(input)`.
+macro_rules! probe {
+    ($feature:literal, $name:ident, $($m:ident)::+) => {
+        #[cfg(feature = $feature)]
+        #[unsafe(no_mangle)]
+        /// Run one step of the controller.
+        pub extern "C" fn $name(
+            controller: &mut $($m)::+::Controller,
+            input: &$($m)::+::Input,
+            output: &mut $($m)::+::Output,
+        ) {
+            *output = controller.step(input);
+        }
+    };
+}
+
+probe!("vehicle_lqr", probe_vehicle_lqr, generated::vehicle::lqr);
+probe!("vehicle_mpc", probe_vehicle_mpc, generated::vehicle::mpc);
+probe!(
+    "vehicle_tsfo_mpc",
+    probe_vehicle_tsfo_mpc,
+    generated::vehicle::tsfo_mpc
+);
+probe!(
+    "vehicle_zoh_lqr",
+    probe_vehicle_zoh_lqr,
+    generated::vehicle_zoh::lqr
+);
+probe!(
+    "vehicle_zoh_mpc",
+    probe_vehicle_zoh_mpc,
+    generated::vehicle_zoh::mpc
+);
+probe!(
+    "vehicle_zoh_tsfo_mpc",
+    probe_vehicle_zoh_tsfo_mpc,
+    generated::vehicle_zoh::tsfo_mpc
+);

@@ -1,0 +1,20 @@
+//! Shared pieces of the benchmarks in `verify/benches/` (issue 6).
+//!
+//! The generated controllers are timed on the inputs they really see: every
+//! benchmark first runs the closed loop of each shipped spec on its roads
+//! ([`record`]), then replays the recorded inputs in order through one
+//! controller instance, so the QP solver's warm start and active sets are
+//! those of real use ([`targets`]). The same QPs, taken from the generated
+//! module's `qp_data`, go to clarabel and (feature `osqp`) OSQP ([`solvers`]);
+//! every answer is checked against the generated one before anything is
+//! timed. [`stats`] summarizes latencies and prints Markdown tables.
+
+pub mod clarabel;
+#[cfg(feature = "osqp")]
+pub mod osqp;
+pub mod record;
+pub mod region;
+pub mod solvers;
+pub mod stats;
+pub mod suite;
+pub mod targets;

@@ -1,0 +1,157 @@
+//! The benchmark suite: the shipped specs, their generated modules, their
+//! roads, and the recorded closed-loop runs of every controller.
+
+use std::path::{Path, PathBuf};
+
+use spec::{Road, Scenario, Spec};
+
+use super::record::{self, Trajectory};
+use super::targets::StepTarget;
+use crate::controllers::{Controller, ControllerKind};
+use crate::error::{Result, VerifyError};
+use crate::registry;
+
+/// A timing target of a generated module's controller, loaded with inputs.
+pub type Targets = fn(ControllerKind, &[record::Recorded]) -> Option<Box<dyn StepTarget>>;
+
+/// One spec with its generated module.
+pub struct Suite {
+    /// The spec, from `spec/<name>.toml`.
+    pub spec: Spec,
+    /// The roads the benchmark runs: the spec's own scenarios, plus the random
+    /// road of `spec/vehicle.toml` when the spec has no random road.
+    pub scenarios: Vec<Scenario>,
+    /// Its generated controllers, as timing targets.
+    pub targets: Targets,
+}
+
+/// One controller on one road: the recorded run and the controller loaded
+/// with its inputs.
+pub struct Case {
+    /// The recorded closed-loop run.
+    pub trajectory: Trajectory,
+    /// A fresh controller instance loaded with the run's inputs.
+    pub target: Box<dyn StepTarget>,
+}
+
+impl Case {
+    /// `spec/scenario/controller`.
+    pub fn label(&self) -> String {
+        let t = &self.trajectory;
+        format!("{}/{}/{}", t.spec, t.scenario, t.controller)
+    }
+}
+
+/// `spec/<name>.toml` of the workspace.
+pub fn spec_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("spec")
+        .join(format!("{name}.toml"))
+}
+
+/// Load and validate `spec/<name>.toml`.
+pub fn load_spec(name: &str) -> Result<Spec> {
+    let path = spec_path(name);
+    spec::load(&path).map_err(|d| VerifyError::Spec(format!("{}: {d}", path.display())))
+}
+
+fn vehicle_targets(
+    kind: ControllerKind,
+    steps: &[record::Recorded],
+) -> Option<Box<dyn StepTarget>> {
+    match kind {
+        ControllerKind::Passive => None,
+        ControllerKind::Lqr => crate::bench_target!(lqr [generated::vehicle] steps),
+        ControllerKind::Mpc => crate::bench_target!(mpc [generated::vehicle] steps),
+        ControllerKind::TsfoMpc => crate::bench_target!(tsfo_mpc [generated::vehicle] steps),
+    }
+}
+
+fn zoh_targets(kind: ControllerKind, steps: &[record::Recorded]) -> Option<Box<dyn StepTarget>> {
+    match kind {
+        ControllerKind::Passive => None,
+        ControllerKind::Lqr => crate::bench_target!(lqr [generated::vehicle_zoh] steps),
+        ControllerKind::Mpc => crate::bench_target!(mpc [generated::vehicle_zoh] steps, preview),
+        ControllerKind::TsfoMpc => {
+            crate::bench_target!(tsfo_mpc [generated::vehicle_zoh] steps, preview)
+        }
+    }
+}
+
+fn is_random(s: &Scenario) -> bool {
+    matches!(s.road, Road::Random { .. })
+}
+
+/// `spec/vehicle.toml` and `spec/vehicle_zoh.toml` with their modules; the
+/// ZOH spec also runs the paper spec's random road.
+pub fn suites() -> Result<Vec<Suite>> {
+    let vehicle = load_spec("vehicle")?;
+    let zoh = load_spec("vehicle_zoh")?;
+    let random: Vec<Scenario> = vehicle
+        .simulation
+        .scenarios
+        .iter()
+        .filter(|s| is_random(s))
+        .cloned()
+        .collect();
+    let with_random = |spec: &Spec| {
+        let mut s = spec.simulation.scenarios.clone();
+        if !s.iter().any(is_random) {
+            s.extend(random.iter().cloned());
+        }
+        s
+    };
+    Ok(vec![
+        Suite {
+            scenarios: with_random(&vehicle),
+            spec: vehicle,
+            targets: vehicle_targets,
+        },
+        Suite {
+            scenarios: with_random(&zoh),
+            spec: zoh,
+            targets: zoh_targets,
+        },
+    ])
+}
+
+impl Suite {
+    /// The generated controllers (from verify's registry, checked against the
+    /// spec), without passive.
+    pub fn controllers(&self) -> Result<Vec<Box<dyn Controller>>> {
+        let mut list = registry::generated_controllers(&self.spec)?;
+        list.retain(|c| c.kind() != ControllerKind::Passive);
+        Ok(list)
+    }
+
+    /// Record every controller on every road and load a timing target with
+    /// each run's inputs.
+    pub fn cases(&self) -> Result<Vec<Case>> {
+        let mut cases = Vec::new();
+        for mut controller in self.controllers()? {
+            for scenario in &self.scenarios {
+                let trajectory = record::record(&self.spec, scenario, controller.as_mut())?;
+                let target =
+                    (self.targets)(trajectory.controller, &trajectory.steps).ok_or_else(|| {
+                        VerifyError::Mismatch {
+                            controller: trajectory.controller.to_string(),
+                            spec: self.spec.name.clone(),
+                            reason: "the recorded inputs do not fit the generated module".into(),
+                        }
+                    })?;
+                cases.push(Case { trajectory, target });
+            }
+        }
+        Ok(cases)
+    }
+}
+
+/// Every case of every suite.
+pub fn all_cases() -> Result<Vec<Case>> {
+    let mut cases = Vec::new();
+    for suite in suites()? {
+        cases.extend(suite.cases()?);
+    }
+    Ok(cases)
+}
