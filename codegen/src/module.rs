@@ -19,22 +19,33 @@ pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bo
     }
 }
 
-/// `lib_rs` with `pub mod <module>;` added: the `pub mod` lines stay one sorted block after
-/// the header (docs and inner attributes); nothing changes if the module is already listed.
+/// The attribute that keeps rustfmt away from a generated module file: its
+/// bytes are prettyplease's, and `cargo fmt` must not make it stale.
+const SKIP: &str = "#[rustfmt::skip] ";
+
+/// `lib_rs` with `#[rustfmt::skip] pub mod <module>;` added: the `pub mod` lines stay one
+/// sorted block after the header (docs and inner attributes); nothing changes if the module
+/// is already listed.
 pub fn register_module(lib_rs: &str, module: &str) -> String {
-    let line = format!("pub mod {module};");
+    let line = format!("{SKIP}pub mod {module};");
     let lines: Vec<&str> = lib_rs.lines().collect();
     if lines.iter().any(|l| l.trim() == line) {
         return lib_rs.to_string();
     }
+    let bare = |l: &str| {
+        l.trim()
+            .trim_start_matches(SKIP.trim_end())
+            .trim()
+            .to_string()
+    };
     let is_mod = |l: &str| {
-        let t = l.trim();
+        let t = bare(l);
         t.starts_with("pub mod ") && t.ends_with(';')
     };
     let mut mods: Vec<String> = lines
         .iter()
         .filter(|l| is_mod(l))
-        .map(|l| l.trim().to_string())
+        .map(|l| format!("{SKIP}{}", bare(l)))
         .collect();
     mods.push(line);
     mods.sort();
@@ -74,16 +85,22 @@ mod tests {
     fn registers_into_an_empty_list() {
         let out = register_module(HEADER, "vehicle");
         assert!(out.starts_with(HEADER), "{out}");
-        assert!(out.ends_with("\npub mod vehicle;\n"), "{out}");
+        assert!(
+            out.ends_with("\n#[rustfmt::skip] pub mod vehicle;\n"),
+            "{out}"
+        );
     }
 
     #[test]
     fn keeps_the_list_sorted_and_the_header() {
-        let lib = format!("{HEADER}\npub mod alpha;\npub mod zulu;\n");
+        let lib = format!("{HEADER}\npub mod alpha;\n#[rustfmt::skip] pub mod zulu;\n");
         let out = register_module(&lib, "mike");
         assert_eq!(
             out,
-            format!("{HEADER}\npub mod alpha;\npub mod mike;\npub mod zulu;\n")
+            format!(
+                "{HEADER}\n#[rustfmt::skip] pub mod alpha;\n#[rustfmt::skip] pub mod mike;\n\
+                 #[rustfmt::skip] pub mod zulu;\n"
+            )
         );
         // Idempotent.
         assert_eq!(register_module(&out, "mike"), out);

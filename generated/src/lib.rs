@@ -4,8 +4,8 @@
 #![no_std]
 #![deny(missing_docs, warnings)]
 
-pub mod fixture_lqr;
-pub mod fixture_plain;
-pub mod mass_spring;
-pub mod vehicle;
-pub mod vehicle_zoh;
+#[rustfmt::skip] pub mod fixture_lqr;
+#[rustfmt::skip] pub mod fixture_plain;
+#[rustfmt::skip] pub mod mass_spring;
+#[rustfmt::skip] pub mod vehicle;
+#[rustfmt::skip] pub mod vehicle_zoh;
