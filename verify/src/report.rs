@@ -190,6 +190,12 @@ impl Report {
             }
             let _ = writeln!(s, "{line}");
         }
+        if table.is_some() {
+            s.push_str(
+                "\nThe paper's absolute values cannot all follow from its Table 6 model \
+                 (FORMULATION §7): compare the % columns.\n",
+            );
+        }
         s.push('\n');
     }
 
