@@ -18,9 +18,8 @@ use super::solvers::{Answer, DenseQp, Outcome, SequenceSolver, Tolerance};
 /// duality gap and residuals of 1e-8; near a weakly active constraint the
 /// interior-point iterate is then ~1e-5 from the vertex (seen: 2.3e-5).
 pub const TOLERANCE: Tolerance = Tolerance {
-    objective_rel: 1e-7,
-    violation: 1e-7,
     z: 1e-4,
+    violation: 1e-7,
 };
 
 /// The settings both variants use.

@@ -94,17 +94,20 @@ impl SequenceSolver for Osqp {
     }
     fn tolerance(&self) -> Tolerance {
         // OSQP stops when the primal and dual residuals are below
-        // eps_abs + eps_rel · (size of the terms); the rows of A are O(1), the
-        // dual residual scales with ‖H z‖, so the minimizer is good to about
-        // cond(H) · eps (cond(H) ≤ 30 for the shipped specs).
-        let eps = match self.accuracy {
-            Accuracy::Default => 1e-3,
-            Accuracy::Tight => 1e-6,
-        };
-        Tolerance {
-            objective_rel: 10.0 * eps,
-            violation: 10.0 * eps,
-            z: 100.0 * eps,
+        // eps_abs + eps_rel · (size of the terms): the rows of A are O(1), but
+        // the dual residual scales with ‖H z‖ and H is ill-conditioned (cond(H)
+        // up to 2e3 with the slack columns of vehicle_zoh), so at eps 1e-3 the
+        // minimizer is only good to a few percent of the input range (seen:
+        // 6e-2, i.e. 180 N). With polishing the answer is the exact vertex.
+        match self.accuracy {
+            Accuracy::Default => Tolerance {
+                z: 1e-1,
+                violation: 1e-2,
+            },
+            Accuracy::Tight => Tolerance {
+                z: 1e-4,
+                violation: 1e-5,
+            },
         }
     }
     fn solve(&mut self, i: usize) -> Answer {

@@ -101,19 +101,16 @@ pub struct Answer {
 }
 
 /// What "the same answer" means for a solver with a given accuracy: its
-/// point violates no constraint by more than `violation`, its objective is
-/// within `objective_rel` times [`DenseQp::objective_scale`] of the generated
-/// optimum (for a strictly convex QP this bounds the distance to the
-/// minimizer: `½ λmin(H) ‖Δz‖² ≤ ΔJ` when the point is feasible), and it is
-/// within `z` of the generated minimizer in the max norm.
+/// point is within `z` of the generated minimizer in the max norm and
+/// violates no constraint by more than `violation`. (The objective difference
+/// is reported, not checked: a point outside the constraints by a solver's
+/// tolerance can sit below the optimum by that violation times a multiplier.)
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerance {
-    /// Objective difference relative to the objective's scale.
-    pub objective_rel: f64,
-    /// Constraint violation `max (A z − b)` (the rows of `A z ≤ b` are O(1)).
-    pub violation: f64,
     /// `‖z − z_generated‖∞`.
     pub z: f64,
+    /// Constraint violation `max (A z − b)` (the rows of `A z ≤ b` are O(1)).
+    pub violation: f64,
 }
 
 /// A solver that works through the QPs of one recorded run, in order (so a
@@ -188,14 +185,12 @@ pub fn compare(
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0, f64::max);
                 let finite = zg.iter().chain(zo).all(|v| v.is_finite());
-                let close =
-                    objective_rel <= tol.objective_rel && violation <= tol.violation && dz <= tol.z;
-                if !(finite && close) {
+                if !(finite && dz <= tol.z && violation <= tol.violation) {
                     return Err(format!(
-                        "QP {i}: relative objective difference {objective_rel:.3e} (≤ {:.1e} \
-                         accepted), violation {violation:.3e} (≤ {:.1e}), ‖Δz‖∞ {dz:.3e} \
-                         (≤ {:.1e}): generated {zg:?}, solver {zo:?}",
-                        tol.objective_rel, tol.violation, tol.z
+                        "QP {i}: ‖Δz‖∞ {dz:.3e} (≤ {:.1e} accepted), violation {violation:.3e} \
+                         (≤ {:.1e}), relative objective difference {objective_rel:.3e}: \
+                         generated {zg:?}, solver {zo:?}",
+                        tol.z, tol.violation
                     ));
                 }
                 agreement = agreement.merge(Agreement {
@@ -237,9 +232,8 @@ mod tests {
     }
 
     const TOL: Tolerance = Tolerance {
-        objective_rel: 1e-6,
-        violation: 1e-6,
         z: 1e-3,
+        violation: 1e-6,
     };
 
     #[test]
@@ -258,12 +252,6 @@ mod tests {
         assert!((a.max_dz - 1e-4).abs() < 1e-15);
         assert!((a.max_objective_rel - 0.5e-8 / 1.625).abs() < 1e-15);
         assert_eq!(a.max_violation, 0.0);
-        let strict = Tolerance {
-            objective_rel: 1e-9,
-            ..TOL
-        };
-        let err = compare(&qps, &g, &o, strict).unwrap_err();
-        assert!(err.starts_with("QP 0"), "{err}");
         let near = Tolerance { z: 1e-5, ..TOL };
         let err = compare(&qps, &g, &o, near).unwrap_err();
         assert!(err.contains("‖Δz‖∞ 1.000e-4"), "{err}");
