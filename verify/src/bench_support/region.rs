@@ -169,9 +169,9 @@ mod tests {
             assert!(r.contains(&s.x, s.u_prev));
             assert!(s.u_prev.abs() <= 3000.0);
             assert!(s.preview.iter().all(|w| w.abs() <= 0.5));
-            for i in 0..4 {
-                assert!(s.x[i].abs() <= r.half_width[i]);
-                extreme[i] = extreme[i].max(s.x[i].abs() / r.half_width[i]);
+            for ((e, x), h) in extreme.iter_mut().zip(&s.x).zip(&r.half_width) {
+                assert!(x.abs() <= *h);
+                *e = e.max(x.abs() / h);
             }
         }
         assert!(extreme.iter().all(|e| *e > 0.99), "{extreme:?}");

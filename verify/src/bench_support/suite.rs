@@ -155,3 +155,72 @@ pub fn all_cases() -> Result<Vec<Case>> {
     }
     Ok(cases)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench_support::clarabel::{self, OneShot};
+    use crate::bench_support::solvers::{self, Outcome, SequenceSolver};
+
+    /// The timing targets replay exactly what the closed loop computed: the
+    /// generated QP of each recorded step, solved again, gives the move the
+    /// controller applied, and clarabel agrees with it on every QP.
+    #[test]
+    fn targets_replay_the_recorded_runs() {
+        let suites = suites().unwrap();
+        for suite in &suites {
+            let mut scenario = suite.scenarios[0].clone();
+            scenario.duration = scenario.duration.min(1.2);
+            let scale = suite.spec.mpc.cost.input_scale;
+            for mut controller in suite.controllers().unwrap() {
+                let t = record::record(&suite.spec, &scenario, controller.as_mut()).unwrap();
+                let mut target = (suite.targets)(t.controller, &t.steps).unwrap();
+                assert_eq!(target.len(), t.steps.len());
+                let mut ns = Vec::new();
+                target.latencies(&mut ns);
+                assert_eq!(ns.len(), t.steps.len());
+                assert!(target.run(10) > std::time::Duration::ZERO);
+                let Some(qp) = target.qp() else {
+                    assert_eq!(t.controller, ControllerKind::Lqr);
+                    continue;
+                };
+                let problems = qp.problems();
+                let answers = qp.solve_all();
+                let mut solved = 0;
+                for (k, (a, d)) in answers.iter().zip(&t.decisions).enumerate() {
+                    // an infeasible QP is answered by the fallback: another QP
+                    let Outcome::Solved(z) = &a.outcome else {
+                        continue;
+                    };
+                    solved += 1;
+                    let u = (scale * z[0]).clamp(-3000.0, 3000.0);
+                    assert!(
+                        (u - d.u).abs() <= 1e-9 * (1.0 + d.u.abs()),
+                        "step {k}: {u} vs {}",
+                        d.u
+                    );
+                }
+                assert!(
+                    2 * solved > answers.len(),
+                    "{solved} of {} solved",
+                    answers.len()
+                );
+                let mut other = OneShot::new(&problems);
+                let theirs: Vec<_> = (0..problems.len()).map(|i| other.solve(i)).collect();
+                let agreement =
+                    solvers::compare(&problems, &answers, &theirs, clarabel::TOLERANCE).unwrap();
+                assert_eq!(agreement.solved, solved);
+                let mut stages = Vec::new();
+                qp.stage_latencies(&mut stages);
+                let names: Vec<&str> = stages.iter().map(|(n, _)| *n).collect();
+                let expect: &[&str] = if t.controller == ControllerKind::TsfoMpc {
+                    &["fuzzy", "assembly", "qp"]
+                } else {
+                    &["assembly", "qp"]
+                };
+                assert_eq!(names, expect);
+                assert!(stages.iter().all(|(_, v)| v.len() == problems.len()));
+            }
+        }
+    }
+}
