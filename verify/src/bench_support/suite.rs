@@ -223,4 +223,28 @@ mod tests {
             }
         }
     }
+
+    /// Inputs that do not fit the module (state or preview length) give no target.
+    #[test]
+    fn misfit_inputs_give_no_target() {
+        let fits = |x: usize, w: usize| record::Recorded {
+            x: vec![0.0; x],
+            u_prev: 0.0,
+            preview: vec![0.0; w],
+        };
+        for kind in [
+            ControllerKind::Lqr,
+            ControllerKind::Mpc,
+            ControllerKind::TsfoMpc,
+        ] {
+            assert!(vehicle_targets(kind, &[fits(4, 10)]).is_some());
+            assert!(vehicle_targets(kind, &[fits(3, 10)]).is_none());
+            assert!(vehicle_targets(kind, &[]).is_none());
+            assert!(zoh_targets(kind, &[fits(4, 10)]).is_some());
+            assert!(zoh_targets(kind, &[fits(5, 10)]).is_none());
+        }
+        assert!(zoh_targets(ControllerKind::Mpc, &[fits(4, 9)]).is_none());
+        assert!(zoh_targets(ControllerKind::TsfoMpc, &[fits(4, 9)]).is_none());
+        assert!(vehicle_targets(ControllerKind::Passive, &[fits(4, 10)]).is_none());
+    }
 }
