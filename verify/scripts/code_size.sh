@@ -7,7 +7,9 @@
 # --gc-sections from that entry point, so the image holds exactly what one `step` needs.
 # Its symbols are split into the controller's own (generated code, its constant tables) and
 # the runtime it pulls in (compiler_builtins: double-precision soft-float — the M4F's FPU is
-# single precision — and memcpy/memclr), and the table is printed as Markdown.
+# single precision — and memcpy/memclr), and the table is printed as Markdown. The last column
+# counts the call sites of core::panicking::* left in the image (bounds checks the optimizer could
+# not remove: the generated code never takes them, but the panic path is linked).
 #
 # Needs the target (rustup target add thumbv7em-none-eabihf) and GNU binutils for ARM
 # (apt-get install -y binutils-arm-none-eabi).
@@ -17,14 +19,14 @@ probe="$here/size-probe"
 target=thumbv7em-none-eabihf
 controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc)
 
-for tool in arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-nm; do
+for tool in arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-nm arm-none-eabi-objdump; do
   command -v "$tool" >/dev/null || { echo "code_size.sh: $tool not found (apt-get install -y binutils-arm-none-eabi)" >&2; exit 1; }
 done
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-echo "| controller | .text, controller | .rodata, controller | .text, runtime (soft-float f64, mem*) | linked .text | linked .rodata | largest functions (bytes) |"
-echo "| --- | --- | --- | --- | --- | --- | --- |"
+echo "| controller | .text, controller | .rodata, controller | .text, runtime (soft-float f64, mem*) | linked .text | linked .rodata | largest functions (bytes) | panic call sites |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
 for c in "${controllers[@]}"; do
   cargo build -q --release --target "$target" --features "$c" --manifest-path "$probe/Cargo.toml"
   elf="$work/$c.elf"
@@ -48,5 +50,9 @@ for c in "${controllers[@]}"; do
       name = $4; for (i = 5; i <= NF; i++) name = name " " $i
       sub(/^generated::/, "", name); print ($2 + 0) "\t" name }' "$work/$c.nm" |
     sort -rn | head -3 | awk -F'\t' '{ printf "%s`%s` %d", (NR > 1 ? ", " : ""), $2, $1 }')
-  echo "| $c | $own_text | $own_rodata | $rt_text | $text | $rodata | $largest |"
+  panics=$(arm-none-eabi-objdump -d -C "$elf" | awk '
+    /^[0-9a-f]+ <.*>:$/ { inside = ($0 ~ /<core::panicking::/) }
+    /^ +[0-9a-f]+:/ && /<core::panicking::/ && !inside { n++ }
+    END { print n + 0 }')
+  echo "| $c | $own_text | $own_rodata | $rt_text | $text | $rodata | $largest | $panics |"
 done
