@@ -68,7 +68,7 @@ fn generated_code_is_current_and_snapshotted() {
         );
         let lib = std::fs::read_to_string(workspace().join("generated/src/lib.rs")).unwrap();
         assert!(
-            lib.lines().any(|l| l.trim() == format!("pub mod {name};")),
+            codegen::register_module(&lib, &name) == lib,
             "generated/src/lib.rs does not register `{name}`"
         );
         insta::assert_snapshot!(name.clone(), code);
