@@ -2,7 +2,8 @@
 //! controllers: over every recorded closed-loop run, and over 100 000 random
 //! inputs inside the constraint region (see `verify::bench_support::region`),
 //! both warm-started (one controller, inputs in sequence) and cold (reset
-//! before every input). Prints Markdown tables.
+//! before every input); and the latency of the warm-started `step` over those
+//! random inputs (each step timed alone, 3 passes). Prints Markdown tables.
 //!
 //! `cargo bench -p verify --bench iterations -- [--samples N]`
 
@@ -12,7 +13,7 @@ use std::process::ExitCode;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use verify::bench_support::region::Region;
-use verify::bench_support::stats::{Summary, Table};
+use verify::bench_support::stats::{Summary, Table, format_ns};
 use verify::bench_support::suite::{self, Case, Suite};
 use verify::controllers::{Controller, Decision, Measurement, Status};
 
@@ -77,7 +78,13 @@ fn random_decisions(
         .collect()
 }
 
-fn random_rows(suite: &Suite, cases: &[Case], samples: usize, t: &mut Table) -> Result<(), String> {
+fn random_rows(
+    suite: &Suite,
+    cases: &[Case],
+    samples: usize,
+    t: &mut Table,
+    timing: &mut Table,
+) -> Result<(), String> {
     let runs: Vec<_> = cases.iter().map(|c| &c.trajectory).collect();
     let region = Region::new(&suite.spec, &runs);
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
@@ -99,6 +106,20 @@ fn random_rows(suite: &Suite, cases: &[Case], samples: usize, t: &mut Table) -> 
             );
             t.push(row(label, samples, &decisions));
         }
+        let mut target = (suite.targets)(controller.kind(), &inputs)
+            .ok_or("the random inputs do not fit the generated module")?;
+        let mut ns = Vec::new();
+        for _ in 0..3 {
+            target.latencies(&mut ns);
+        }
+        if let Some(s) = Summary::of(&ns) {
+            timing.push(vec![
+                format!("{} / {}", suite.spec.name, controller.kind()),
+                format_ns(s.median),
+                format_ns(s.p99),
+                format_ns(s.max),
+            ]);
+        }
     }
     eprintln!(
         "  {}: box half-widths {:?}, |u(k-1)| <= {}, |w| <= {:.3}",
@@ -118,6 +139,7 @@ fn main() -> ExitCode {
     };
     let mut recorded = Table::new(&HEADER);
     let mut random = Table::new(&HEADER);
+    let mut timing = Table::new(&["controller", "step median", "p99", "max"]);
     for suite in &suites {
         let cases = match suite.cases() {
             Ok(c) => c,
@@ -137,7 +159,7 @@ fn main() -> ExitCode {
             all.len(),
             &all,
         ));
-        if let Err(e) = random_rows(suite, &cases, samples, &mut random) {
+        if let Err(e) = random_rows(suite, &cases, samples, &mut random, &mut timing) {
             eprintln!("iterations benchmark: {e}");
             return ExitCode::FAILURE;
         }
@@ -145,5 +167,6 @@ fn main() -> ExitCode {
     println!("## Dual active-set iterations per step (main solve + fallback)\n");
     println!("### Recorded closed-loop runs\n\n{recorded}");
     println!("### {samples} random inputs in the constraint region (seed {SEED})\n\n{random}");
+    println!("### Warm-started step latency over those random inputs\n\n{timing}");
     ExitCode::SUCCESS
 }

@@ -98,10 +98,11 @@ impl SequenceSolver for Osqp {
         // the dual residual scales with ‖H z‖ and H is ill-conditioned (cond(H)
         // up to 2e3 with the slack columns of vehicle_zoh), so at eps 1e-3 the
         // minimizer is only good to a few percent of the input range (seen:
-        // 6e-2, i.e. 180 N). With polishing the answer is the exact vertex.
+        // 7e-2, i.e. 220 N; OSQP's default rho adaptation is timed, so the
+        // error varies from run to run). With polishing the answer is exact.
         match self.accuracy {
             Accuracy::Default => Tolerance {
-                z: 1e-1,
+                z: 1.5e-1,
                 violation: 1e-2,
             },
             Accuracy::Tight => Tolerance {
