@@ -112,7 +112,11 @@ pub fn feasibility(
                 Softness::Hard => diagnostic(
                     Severity::Warning,
                     "passive-exceeds-hard-bound",
-                    format!("{msg}: the hard-constrained QP will likely be infeasible at some steps"),
+                    format!(
+                        "{msg}: the road alone exceeds the bound, so the hard-constrained QP can \
+                         become infeasible (the controller then falls back to the \
+                         input-constrained optimum, flagged Infeasible)"
+                    ),
                     Some(format!(
                         "soften constraint {} (`soft = {{ linear = …, quadratic = … }}`) or raise its bound",
                         c.name
