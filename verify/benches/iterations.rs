@@ -5,7 +5,7 @@
 //! before every input); and the latency of the warm-started `step` over those
 //! random inputs (each step timed alone, 3 passes). Prints Markdown tables.
 //!
-//! `cargo bench -p verify --bench iterations -- [--samples N]`
+//! `cargo bench -p verify --bench iterations -- [--samples N]` (`--test`: 1000 samples).
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
@@ -24,6 +24,10 @@ const SEED: u64 = 6;
 
 fn samples_from_args() -> usize {
     let args: Vec<String> = std::env::args().collect();
+    // `cargo test --benches` runs this binary with `--test`: a quick smoke run
+    if args.iter().any(|a| a == "--test") {
+        return 1000;
+    }
     args.windows(2)
         .find(|w| w[0] == "--samples")
         .and_then(|w| w[1].parse().ok())

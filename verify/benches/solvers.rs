@@ -11,6 +11,7 @@
 //! step / solve is timed alone (`Instant`), several passes over each run.
 //!
 //! `cargo bench -p verify --bench solvers [--features osqp] -- [--passes N] [--solver-passes M]`
+//! (`--test`, as `cargo test --benches` passes it: one pass of each).
 
 use std::collections::BTreeMap;
 use std::hint::black_box;
@@ -37,6 +38,11 @@ impl Options {
             solver_passes: 3,
         };
         let args: Vec<String> = std::env::args().collect();
+        // `cargo test --benches` runs this binary with `--test`: one quick pass
+        if args.iter().any(|a| a == "--test") {
+            o.passes = 1;
+            o.solver_passes = 1;
+        }
         for w in args.windows(2) {
             let value = w[1].parse().ok().filter(|v: &usize| *v > 0);
             match (w[0].as_str(), value) {
