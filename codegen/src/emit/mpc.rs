@@ -141,12 +141,7 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let input_scale = float(m.input_scale, &format!("{}::INPUT_SCALE", m.name))?;
     let names = &m.weight_names;
     let nominal = vector(&m.nominal_weights, &format!("{}::NOMINAL_WEIGHTS", m.name))?;
-    let fallback: Vec<usize> = (0..m.n_con)
-        .filter(|&i| {
-            let row = &m.constraints.rows[i];
-            row.name == "input" || row.side == 0
-        })
-        .collect();
+    let fallback = fallback_rows(m);
     let n_input_rows = (0..m.n_con)
         .filter(|&i| m.constraints.rows[i].name == "input")
         .count();
@@ -192,11 +187,58 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     })
 }
 
-/// `A`, `B_CONST`, `BX` (and `BW` with preview), plus `bounds(input)`.
+/// Indices of the rows the fallback QP keeps: the input bounds and `s ≥ 0`.
+fn fallback_rows(m: &MpcIr) -> Vec<usize> {
+    (0..m.n_con)
+        .filter(|&i| {
+            let row = &m.constraints.rows[i];
+            row.name == "input" || row.side == 0
+        })
+        .collect()
+}
+
+/// The rows of `a` (row-major, `cols` wide) listed in `rows`, each divided by its largest
+/// absolute entry, and the reciprocals of those entries (0 for a zero row) — the
+/// normalization `qp::solve` would do at every solve.
+fn normalized_rows(a: &Matrix, cols: usize, rows: &[usize]) -> (Vec<f64>, Vec<f64>) {
+    let mut a_hat = Vec::with_capacity(rows.len() * cols);
+    let mut inv = Vec::with_capacity(rows.len());
+    for &i in rows {
+        let row = &a.data[i * cols..(i + 1) * cols];
+        let nrm = row.iter().fold(0.0f64, |n, e| n.max(e.abs()));
+        if nrm > 0.0 {
+            a_hat.extend(row.iter().map(|e| e / nrm));
+            inv.push(1.0 / nrm);
+        } else {
+            a_hat.extend(row.iter().map(|_| 0.0));
+            inv.push(0.0);
+        }
+    }
+    (a_hat, inv)
+}
+
+/// `A`, its normalized rows `A_HAT`, `ROW_SCALE` (and the fallback's), `B_CONST`, `BX` (and
+/// `BW` with preview), plus `bounds(input)`.
 fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let c = &m.constraints;
     let what = |s: &str| format!("{}::{s}", m.name);
     let a = matrix(&c.a, m.n_con, m.n_var, &what("A"))?;
+    let normalized = |rows: &[usize], name: &str| {
+        let (a_hat, inv) = normalized_rows(&c.a, m.n_var, rows);
+        let a_hat = Matrix {
+            name: name.to_string(),
+            doc: String::new(),
+            rows: rows.len(),
+            cols: m.n_var,
+            data: a_hat,
+        };
+        let a_hat = matrix(&a_hat, rows.len(), m.n_var, &what(name))?;
+        let inv = vector(&inv, &what(&format!("{name} row scale")))?;
+        Ok::<_, CodegenError>((a_hat, inv))
+    };
+    let all: Vec<usize> = (0..m.n_con).collect();
+    let (a_hat, row_scale) = normalized(&all, "A_HAT")?;
+    let (fallback_a_hat, fallback_scale) = normalized(&fallback_rows(m), "FALLBACK_A_HAT")?;
     let b_const = column(&c.b_const, m.n_con, &what("B_CONST"))?;
     let bx = matrix(&c.bx, m.n_con, m.nx, &what("BX"))?;
     let a_doc = doc_lines(&or_default(
@@ -225,6 +267,14 @@ fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     Ok(quote! {
         #a_doc
         pub const A: [[f64; N_VAR]; N_CON] = #a;
+        /// `A` with every row divided by its largest absolute entry (what the solver works on).
+        pub const A_HAT: [[f64; N_VAR]; N_CON] = #a_hat;
+        /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
+        pub const ROW_SCALE: [f64; N_CON] = #row_scale;
+        /// `A_HAT` at the rows `FALLBACK_ROWS`.
+        pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = #fallback_a_hat;
+        /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.
+        pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = #fallback_scale;
         #b_doc
         pub const B_CONST: [f64; N_CON] = #b_const;
         #bx_doc
@@ -387,11 +437,20 @@ fn controller() -> TokenStream {
                 self.fallback_ws.clear();
             }
 
-            /// Solve the QP; when it is infeasible or out of iterations, solve it again with
-            /// the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
+            /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
+            /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
+            /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
             fn solve(&mut self, data: &QpData, weights: &[f64; N_WEIGHTS]) -> Output {
-                let (h, f, a, b) = data;
-                let main = qp::solve(h, f, a, b, MAX_ITERATIONS, &mut self.ws);
+                let (h, f, _, b) = data;
+                let main = qp::solve_normalized(
+                    h,
+                    f,
+                    &A_HAT,
+                    &ROW_SCALE,
+                    b,
+                    MAX_ITERATIONS,
+                    &mut self.ws,
+                );
                 let flag = match main.status {
                     qp::QpStatus::Optimal => {
                         return finish(&main.z, Status::Optimal, main.iterations, weights);
@@ -404,13 +463,21 @@ fn controller() -> TokenStream {
                     }
                 };
                 self.ws.clear();
-                let mut fa = [[0.0; N_VAR]; N_FALLBACK];
                 let mut fb = [0.0; N_FALLBACK];
                 for r in 0..N_FALLBACK {
-                    fa[r] = a[FALLBACK_ROWS[r]];
-                    fb[r] = b[FALLBACK_ROWS[r]];
+                    if let Some(x) = b.get(FALLBACK_ROWS[r]) {
+                        fb[r] = *x;
+                    }
                 }
-                let backup = qp::solve(h, f, &fa, &fb, MAX_ITERATIONS, &mut self.fallback_ws);
+                let backup = qp::solve_normalized(
+                    h,
+                    f,
+                    &FALLBACK_A_HAT,
+                    &FALLBACK_ROW_SCALE,
+                    &fb,
+                    MAX_ITERATIONS,
+                    &mut self.fallback_ws,
+                );
                 let iterations = main.iterations.saturating_add(backup.iterations);
                 if backup.status == qp::QpStatus::Optimal {
                     finish(&backup.z, flag, iterations, weights)

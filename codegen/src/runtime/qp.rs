@@ -18,7 +18,12 @@
 //! The working set of one solve warm-starts the next; it is validated on entry (dependent
 //! constraints are skipped, constraints whose multipliers come out negative are dropped by
 //! zero-length dual steps). No allocation, no recursion, every loop bounded by `NV`, `NC` or
-//! the iteration limit.
+//! the iteration limit, and no panic path: run-time indices (working-set entries, the
+//! working-set size) are read through `get` or clamped to the array length, so no bounds
+//! check is left in the code.
+//!
+//! [`solve_normalized`] takes the rows already normalized (`Â` and the reciprocal row norms),
+//! for a caller whose `A` is a constant; [`solve`] normalizes them itself.
 
 /// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
 pub const PRIMAL_TOL: f64 = 1e-9;
@@ -37,7 +42,8 @@ pub enum QpStatus {
     IterationLimit,
     /// A pivot of `H = L D Lᵀ` is not positive: `H` is not positive definite.
     NotConvex,
-    /// `H`, `f`, `A` or `b` contains NaN or an infinity.
+    /// `H`, `f`, `A` or `b` contains NaN or an infinity (or a row scale of
+    /// [`solve_normalized`] is negative).
     NonFinite,
 }
 
@@ -62,10 +68,12 @@ pub struct Workspace<const NV: usize, const NC: usize> {
     hl: [[f64; NV]; NV],
     /// Diagonal of `H = L D Lᵀ`.
     hd: [f64; NV],
-    /// `vᵢ = L⁻¹ âᵢ` for every constraint row.
+    /// `D⁻¹`, entry by entry.
+    hd_inv: [f64; NV],
+    /// `vᵢ = L⁻¹ âᵢ` for every constraint row (`âᵢ` until `setup_rows`).
     v: [[f64; NV]; NC],
-    /// Largest absolute entry of every row of `A` (0 for a zero row).
-    norm: [f64; NC],
+    /// Reciprocal of the largest absolute entry of every row of `A` (0 for a zero row).
+    inv_norm: [f64; NC],
     /// `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`.
     d: [f64; NC],
     /// `L⁻¹ f`.
@@ -98,8 +106,9 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         Self {
             hl: [[0.0; NV]; NV],
             hd: [0.0; NV],
+            hd_inv: [0.0; NV],
             v: [[0.0; NV]; NC],
-            norm: [0.0; NC],
+            inv_norm: [0.0; NC],
             d: [0.0; NC],
             vf: [0.0; NV],
             set: [0; NV],
@@ -129,11 +138,19 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         &self.multipliers
     }
 
-    /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ`.
+    /// The number of working constraints, never more than `NV`.
+    fn len(&self) -> usize {
+        self.n_set.min(NV)
+    }
+
+    /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ` (0 for an index out of range, which no caller passes).
     fn m(&self, i: usize, j: usize) -> f64 {
+        let (Some(vi), Some(vj)) = (self.v.get(i), self.v.get(j)) else {
+            return 0.0;
+        };
         let mut s = 0.0;
         for k in 0..NV {
-            s += self.v[i][k] * self.v[j][k] / self.hd[k];
+            s += vi[k] * vj[k] * self.hd_inv[k];
         }
         s
     }
@@ -146,7 +163,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
                 for p in 0..j {
                     s -= self.hl[i][p] * self.hl[j][p] * self.hd[p];
                 }
-                self.hl[i][j] = s / self.hd[j];
+                self.hl[i][j] = s * self.hd_inv[j];
             }
             let mut s = h[i][i];
             for p in 0..i {
@@ -160,6 +177,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
                 self.hl[i][j] = 0.0;
             }
             self.hd[i] = s;
+            self.hd_inv[i] = 1.0 / s;
         }
         true
     }
@@ -167,36 +185,42 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// `y = L⁻¹ x` (forward substitution with the unit lower factor of `H`).
     fn forward_h(&self, x: &[f64; NV]) -> [f64; NV] {
         let mut y = *x;
-        for i in 0..NV {
-            for p in 0..i {
-                y[i] -= self.hl[i][p] * y[p];
-            }
-        }
+        forward_in_place(&self.hl, &mut y);
         y
     }
 
-    /// Normalize the rows and form `vᵢ`, `dᵢ`; `false` if a zero row has `bᵢ < 0`.
-    fn setup_rows(&mut self, f: &[f64; NV], a: &[[f64; NV]; NC], b: &[f64; NC]) -> bool {
+    /// Store every row of `A` divided by its largest absolute entry in `v`, and the
+    /// reciprocal of that entry in `inv_norm` (a zero row stays zero, with `inv_norm` 0).
+    fn load_rows(&mut self, a: &[[f64; NV]; NC]) {
+        for i in 0..NC {
+            let mut nrm: f64 = 0.0;
+            for k in 0..NV {
+                nrm = nrm.max(a[i][k].abs());
+            }
+            let inv = if nrm > 0.0 { 1.0 / nrm } else { 0.0 };
+            self.inv_norm[i] = inv;
+            for k in 0..NV {
+                self.v[i][k] = a[i][k] * inv;
+            }
+        }
+    }
+
+    /// With `v` holding `Â`: form `vᵢ = L⁻¹ âᵢ`, `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`; `false` if a zero
+    /// row has `bᵢ < 0`.
+    fn setup_rows(&mut self, f: &[f64; NV], b: &[f64; NC]) -> bool {
         self.vf = self.forward_h(f);
+        let mut wf = self.vf;
+        for k in 0..NV {
+            wf[k] *= self.hd_inv[k];
+        }
         let mut feasible = true;
         for i in 0..NC {
-            let mut nrm = 0.0;
-            for k in 0..NV {
-                let e = if a[i][k] < 0.0 { -a[i][k] } else { a[i][k] };
-                if e > nrm {
-                    nrm = e;
-                }
-            }
-            self.norm[i] = nrm;
-            if nrm > 0.0 {
-                let mut row = [0.0; NV];
+            let inv = self.inv_norm[i];
+            if inv > 0.0 {
+                forward_in_place(&self.hl, &mut self.v[i]);
+                let mut s = b[i] * inv;
                 for k in 0..NV {
-                    row[k] = a[i][k] / nrm;
-                }
-                self.v[i] = self.forward_h(&row);
-                let mut s = b[i] / nrm;
-                for k in 0..NV {
-                    s += self.v[i][k] * self.vf[k] / self.hd[k];
+                    s += self.v[i][k] * wf[k];
                 }
                 self.d[i] = s;
             } else {
@@ -212,6 +236,9 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
 
     /// Factor row `pos` of `M_WW` from the rows before it; returns its pivot.
     fn factor_row(&mut self, pos: usize) -> f64 {
+        if pos >= NV {
+            return 0.0;
+        }
         let r = self.set[pos];
         for c in 0..pos {
             let mut s = self.m(r, self.set[c]);
@@ -238,8 +265,10 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         let pivot = self.factor_row(pos);
         if pivot > PIVOT_TOL * self.m(r, r) {
             self.lam[pos] = lam;
-            self.active[r] = true;
-            self.n_set += 1;
+            if let Some(a) = self.active.get_mut(r) {
+                *a = true;
+            }
+            self.n_set = pos + 1;
             true
         } else {
             false
@@ -248,23 +277,26 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
 
     /// Drop the working constraint at position `pos`, refactor the trailing rows.
     fn remove(&mut self, pos: usize) {
-        if pos >= self.n_set {
+        let n = self.len();
+        if pos >= n {
             return;
         }
-        self.active[self.set[pos]] = false;
-        for k in pos..self.n_set - 1 {
+        if let Some(a) = self.active.get_mut(self.set[pos]) {
+            *a = false;
+        }
+        for k in pos..n - 1 {
             self.set[k] = self.set[k + 1];
             self.lam[k] = self.lam[k + 1];
         }
-        self.n_set -= 1;
-        for k in pos..self.n_set {
+        self.n_set = n - 1;
+        for k in pos..n - 1 {
             self.factor_row(k);
         }
     }
 
     /// Solve `M_WW x = rhs` with the working-set factor (first `n_set` entries).
     fn solve_m(&self, rhs: &[f64; NV]) -> [f64; NV] {
-        let n = self.n_set;
+        let n = self.len();
         let mut x = *rhs;
         for i in 0..n {
             for p in 0..i {
@@ -285,14 +317,16 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// `D⁻¹ (vf + Σ λₖ v_wₖ)` (the dual-to-primal map before the back substitution).
     fn weighted_v(&self, with_f: bool) -> [f64; NV] {
         let mut u = if with_f { self.vf } else { [0.0; NV] };
-        for k in 0..self.n_set {
-            let i = self.set[k];
-            for c in 0..NV {
-                u[c] += self.lam[k] * self.v[i][c];
+        let n = self.len();
+        for k in 0..n {
+            if let Some(v) = self.v.get(self.set[k]) {
+                for c in 0..NV {
+                    u[c] += self.lam[k] * v[c];
+                }
             }
         }
         for c in 0..NV {
-            u[c] /= self.hd[c];
+            u[c] *= self.hd_inv[c];
         }
         u
     }
@@ -303,7 +337,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         let mut worst = -PRIMAL_TOL;
         let mut pick = None;
         for i in 0..NC {
-            if self.active[i] || self.norm[i] <= 0.0 {
+            if self.active[i] || self.inv_norm[i] <= 0.0 {
                 continue;
             }
             let mut mu = self.d[i];
@@ -330,9 +364,12 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             z[c] = -z[c];
         }
         self.multipliers = [0.0; NC];
-        for k in 0..self.n_set {
+        let n = self.len();
+        for k in 0..n {
             let i = self.set[k];
-            self.multipliers[i] = self.lam[k] / self.norm[i];
+            if let (Some(m), Some(inv)) = (self.multipliers.get_mut(i), self.inv_norm.get(i)) {
+                *m = self.lam[k] * inv;
+            }
         }
         z
     }
@@ -345,9 +382,18 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         self.active = [false; NC];
         for k in 0..n_previous {
             let i = previous[k];
-            if i < NC && self.norm[i] > 0.0 && !self.active[i] {
+            if i < NC && self.inv_norm[i] > 0.0 && !self.active[i] {
                 self.try_append(i, 0.0);
             }
+        }
+    }
+}
+
+/// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
+fn forward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
+    for i in 0..NV {
+        for p in 0..i {
+            x[i] -= hl[i][p] * x[p];
         }
     }
 }
@@ -388,22 +434,64 @@ pub fn solve<const NV: usize, const NC: usize>(
     max_iter: u32,
     ws: &mut Workspace<NV, NC>,
 ) -> QpResult<NV> {
-    let fail = |status, iterations| QpResult {
+    if !finite(h, f, a, b) {
+        return fail(ws, QpStatus::NonFinite);
+    }
+    ws.load_rows(a);
+    solve_loaded(h, f, b, max_iter, ws)
+}
+
+/// [`solve`] for `A = diag(1/inv_norm) Â` given as `Â` (every row divided by its largest
+/// absolute entry) and `inv_norm` (the reciprocals of those entries, 0 for a zero row of
+/// `Â`): the same QP, without normalizing the rows at every solve. A negative or non-finite
+/// `inv_norm` entry is reported as `NonFinite`.
+pub fn solve_normalized<const NV: usize, const NC: usize>(
+    h: &[[f64; NV]; NV],
+    f: &[f64; NV],
+    a_hat: &[[f64; NV]; NC],
+    inv_norm: &[f64; NC],
+    b: &[f64; NC],
+    max_iter: u32,
+    ws: &mut Workspace<NV, NC>,
+) -> QpResult<NV> {
+    let mut ok = finite(h, f, a_hat, b);
+    for i in 0..NC {
+        ok &= inv_norm[i].is_finite() && inv_norm[i] >= 0.0;
+    }
+    if !ok {
+        return fail(ws, QpStatus::NonFinite);
+    }
+    ws.v = *a_hat;
+    ws.inv_norm = *inv_norm;
+    solve_loaded(h, f, b, max_iter, ws)
+}
+
+/// A failed solve: cold workspace, `z = 0`.
+fn fail<const NV: usize, const NC: usize>(
+    ws: &mut Workspace<NV, NC>,
+    status: QpStatus,
+) -> QpResult<NV> {
+    ws.clear();
+    QpResult {
         z: [0.0; NV],
         status,
-        iterations,
-    };
-    if !finite(h, f, a, b) {
-        ws.clear();
-        return fail(QpStatus::NonFinite, 0);
+        iterations: 0,
     }
+}
+
+/// The solve once `ws` holds the normalized rows.
+fn solve_loaded<const NV: usize, const NC: usize>(
+    h: &[[f64; NV]; NV],
+    f: &[f64; NV],
+    b: &[f64; NC],
+    max_iter: u32,
+    ws: &mut Workspace<NV, NC>,
+) -> QpResult<NV> {
     if !ws.factor_h(h) {
-        ws.clear();
-        return fail(QpStatus::NotConvex, 0);
+        return fail(ws, QpStatus::NotConvex);
     }
-    if !ws.setup_rows(f, a, b) {
-        ws.clear();
-        return fail(QpStatus::Infeasible, 0);
+    if !ws.setup_rows(f, b) {
+        return fail(ws, QpStatus::Infeasible);
     }
     ws.warm_start();
     for iterations in 1..=max_iter {
@@ -437,10 +525,12 @@ enum Step {
 
 /// One iteration: solve the equality-constrained dual on `W`, then drop, add or finish.
 fn dual_iteration<const NV: usize, const NC: usize>(ws: &mut Workspace<NV, NC>) -> Step {
-    let n = ws.n_set;
+    let n = ws.len();
     let mut rhs = [0.0; NV];
     for k in 0..n {
-        rhs[k] = -ws.d[ws.set[k]];
+        if let Some(d) = ws.d.get(ws.set[k]) {
+            rhs[k] = -d;
+        }
     }
     let target = ws.solve_m(&rhs);
     // Dual feasibility: step towards the subproblem optimum, drop the first blocking one.
@@ -478,7 +568,7 @@ fn add_constraint<const NV: usize, const NC: usize>(ws: &mut Workspace<NV, NC>, 
         if ws.try_append(r, lam_r) {
             return Step::Continue;
         }
-        let n = ws.n_set;
+        let n = ws.len();
         let mut m_wr = [0.0; NV];
         for k in 0..n {
             m_wr[k] = -ws.m(ws.set[k], r);

@@ -4,7 +4,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::qp_runtime::{QpStatus, Workspace, solve};
+use crate::qp_runtime::{QpStatus, Workspace, solve, solve_normalized};
 
 const NV: usize = 4;
 const NC: usize = 12;
@@ -216,4 +216,64 @@ fn bad_data_is_reported() {
         res.status,
         QpStatus::IterationLimit | QpStatus::Optimal
     ));
+}
+
+/// `A` with rows scaled by random factors over six decades, then split by hand into
+/// `Â = diag(1/‖aᵢ‖∞) A` and the reciprocal norms (row 3 zeroed, with `bᵢ ≥ 0`).
+fn normalized(p: &mut Problem, rng: &mut ChaCha8Rng) -> ([[f64; NV]; NC], [f64; NC]) {
+    let mut a_hat = [[0.0; NV]; NC];
+    let mut inv = [0.0; NC];
+    for c in 0..NC {
+        let scale = 10f64.powf(rng.random_range(-3.0..3.0));
+        for k in 0..NV {
+            p.a[c][k] *= if c == 3 { 0.0 } else { scale };
+        }
+        p.b[c] = if c == 3 { p.b[c].abs() } else { p.b[c] * scale };
+        let nrm = p.a[c].iter().fold(0.0f64, |n, e| n.max(e.abs()));
+        if nrm > 0.0 {
+            inv[c] = 1.0 / nrm;
+            for k in 0..NV {
+                a_hat[c][k] = p.a[c][k] / nrm;
+            }
+        }
+    }
+    (a_hat, inv)
+}
+
+#[test]
+fn normalized_entry_solves_the_same_qp() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws_plain = Workspace::<NV, NC>::new();
+    for _ in 0..300 {
+        let mut p = random_problem(&mut rng, true);
+        let (a_hat, inv) = normalized(&mut p, &mut rng);
+        let res = solve_normalized(&p.h, &p.f, &a_hat, &inv, &p.b, 200, &mut ws);
+        assert_eq!(res.status, QpStatus::Optimal);
+        let r = kkt_residual(&p, &res.z, ws.multipliers());
+        assert!(r < 1e-7, "KKT residual {r}");
+        let plain = solve(&p.h, &p.f, &p.a, &p.b, 200, &mut ws_plain);
+        let dz = (0..NV)
+            .map(|k| (res.z[k] - plain.z[k]).abs())
+            .fold(0.0, f64::max);
+        assert!(dz < 1e-9, "solve and solve_normalized differ by {dz}");
+    }
+}
+
+#[test]
+fn normalized_entry_refuses_bad_scales() {
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut ws = Workspace::<NV, NC>::new();
+    let mut p = random_problem(&mut rng, true);
+    let (a_hat, inv) = normalized(&mut p, &mut rng);
+    for bad in [f64::NAN, f64::INFINITY, -1.0] {
+        let mut s = inv;
+        s[4] = bad;
+        let res = solve_normalized(&p.h, &p.f, &a_hat, &s, &p.b, 200, &mut ws);
+        assert_eq!(res.status, QpStatus::NonFinite, "scale {bad}");
+    }
+    let mut a = a_hat;
+    a[0][0] = f64::NAN;
+    let res = solve_normalized(&p.h, &p.f, &a, &inv, &p.b, 200, &mut ws);
+    assert_eq!(res.status, QpStatus::NonFinite);
 }
