@@ -11,9 +11,19 @@
 # counts the call sites of core::panicking::* left in the image (bounds checks the optimizer could
 # not remove: the generated code never takes them, but the panic path is linked).
 #
+# With --check-no-panics (used by .ci/run) the script exits 1, after the table, when any
+# controller's image still holds a panic call site: the generated `step` must be panic-free.
+#
 # Needs the target (rustup target add thumbv7em-none-eabihf) and GNU binutils for ARM
 # (apt-get install -y binutils-arm-none-eabi).
 set -euo pipefail
+check_no_panics=0
+for arg in "$@"; do
+  case "$arg" in
+    --check-no-panics) check_no_panics=1 ;;
+    *) echo "usage: code_size.sh [--check-no-panics]" >&2; exit 2 ;;
+  esac
+done
 here="$(cd "$(dirname "$0")" && pwd)"
 probe="$here/size-probe"
 target=thumbv7em-none-eabihf
@@ -25,6 +35,7 @@ done
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
+with_panics=()
 echo "| controller | .text, controller | .rodata, controller | .text, runtime (soft-float f64, mem*) | linked .text | linked .rodata | largest functions (bytes) | panic call sites |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
 for c in "${controllers[@]}"; do
@@ -55,4 +66,10 @@ for c in "${controllers[@]}"; do
     /^ +[0-9a-f]+:/ && /<core::panicking::/ && !inside { n++ }
     END { print n + 0 }')
   echo "| $c | $own_text | $own_rodata | $rt_text | $text | $rodata | $largest | $panics |"
+  [ "$panics" -eq 0 ] || with_panics+=("$c ($panics)")
 done
+
+if [ "$check_no_panics" -eq 1 ] && [ "${#with_panics[@]}" -gt 0 ]; then
+  echo "code_size.sh: core::panicking call sites left in: ${with_panics[*]}" >&2
+  exit 1
+fi
