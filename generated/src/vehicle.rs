@@ -117,7 +117,7 @@ pub mod qp {
         hd: [f64; NV],
         /// `D⁻¹`, entry by entry.
         hd_inv: [f64; NV],
-        /// `vᵢ = L⁻¹ âᵢ` for every constraint row (`âᵢ` until `setup_rows`).
+        /// `vᵢ = L⁻¹ âᵢ` for every constraint row.
         v: [[f64; NV]; NC],
         /// Reciprocal of the largest absolute entry of every row of `A` (0 for a zero row).
         inv_norm: [f64; NC],
@@ -226,24 +226,14 @@ pub mod qp {
             forward_in_place(&self.hl, &mut y);
             y
         }
-        /// Store every row of `A` divided by its largest absolute entry in `v`, and the
-        /// reciprocal of that entry in `inv_norm` (a zero row stays zero, with `inv_norm` 0).
-        fn load_rows(&mut self, a: &[[f64; NV]; NC]) {
-            for i in 0..NC {
-                let mut nrm: f64 = 0.0;
-                for k in 0..NV {
-                    nrm = nrm.max(a[i][k].abs());
-                }
-                let inv = if nrm > 0.0 { 1.0 / nrm } else { 0.0 };
-                self.inv_norm[i] = inv;
-                for k in 0..NV {
-                    self.v[i][k] = a[i][k] * inv;
-                }
-            }
-        }
-        /// With `v` holding `Â`: form `vᵢ = L⁻¹ âᵢ`, `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`; `false` if a zero
+        /// With `inv_norm` set: form `vᵢ = L⁻¹ âᵢ`, `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`; `false` if a zero
         /// row has `bᵢ < 0`.
-        fn setup_rows(&mut self, f: &[f64; NV], b: &[f64; NC]) -> bool {
+        fn setup_rows(
+            &mut self,
+            a_hat: &[[f64; NV]; NC],
+            f: &[f64; NV],
+            b: &[f64; NC],
+        ) -> bool {
             self.vf = self.forward_h(f);
             let mut wf = self.vf;
             for k in 0..NV {
@@ -253,7 +243,9 @@ pub mod qp {
             for i in 0..NC {
                 let inv = self.inv_norm[i];
                 if inv > 0.0 {
-                    forward_in_place(&self.hl, &mut self.v[i]);
+                    let mut row = a_hat[i];
+                    forward_in_place(&self.hl, &mut row);
+                    self.v[i] = row;
                     let mut s = b[i] * inv;
                     for k in 0..NV {
                         s += self.v[i][k] * wf[k];
@@ -465,8 +457,19 @@ pub mod qp {
         if !finite(h, f, a, b) {
             return fail(ws, QpStatus::NonFinite);
         }
-        ws.load_rows(a);
-        solve_loaded(h, f, b, max_iter, ws)
+        let mut a_hat = [[0.0; NV]; NC];
+        for i in 0..NC {
+            let mut nrm: f64 = 0.0;
+            for k in 0..NV {
+                nrm = nrm.max(a[i][k].abs());
+            }
+            let inv = if nrm > 0.0 { 1.0 / nrm } else { 0.0 };
+            ws.inv_norm[i] = inv;
+            for k in 0..NV {
+                a_hat[i][k] = a[i][k] * inv;
+            }
+        }
+        solve_loaded(h, f, &a_hat, b, max_iter, ws)
     }
     /// [`solve`] for `A = diag(1/inv_norm) Â` given as `Â` (every row divided by its largest
     /// absolute entry) and `inv_norm` (the reciprocals of those entries, 0 for a zero row of
@@ -488,9 +491,8 @@ pub mod qp {
         if !ok {
             return fail(ws, QpStatus::NonFinite);
         }
-        ws.v = *a_hat;
         ws.inv_norm = *inv_norm;
-        solve_loaded(h, f, b, max_iter, ws)
+        solve_loaded(h, f, a_hat, b, max_iter, ws)
     }
     /// A failed solve: cold workspace, `z = 0`.
     fn fail<const NV: usize, const NC: usize>(
@@ -504,10 +506,11 @@ pub mod qp {
             iterations: 0,
         }
     }
-    /// The solve once `ws` holds the normalized rows.
+    /// The solve with the normalized rows `a_hat` (their scales already in `ws.inv_norm`).
     fn solve_loaded<const NV: usize, const NC: usize>(
         h: &[[f64; NV]; NV],
         f: &[f64; NV],
+        a_hat: &[[f64; NV]; NC],
         b: &[f64; NC],
         max_iter: u32,
         ws: &mut Workspace<NV, NC>,
@@ -515,7 +518,7 @@ pub mod qp {
         if !ws.factor_h(h) {
             return fail(ws, QpStatus::NotConvex);
         }
-        if !ws.setup_rows(f, b) {
+        if !ws.setup_rows(a_hat, f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
         ws.warm_start();
@@ -756,6 +759,8 @@ pub mod mpc {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
+    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// Whether every number of the input is finite.
     fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
@@ -1294,6 +1299,11 @@ pub mod mpc {
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
+        let (h, f, b) = qp_parts(input);
+        (h, f, A, b)
+    }
+    /// [`qp_data`] without the constant `A`.
+    fn qp_parts(input: &Input) -> QpParts {
         let mut f = F_CONST;
         for i in 0..N_VAR {
             f[i] += FU[i] * input.u_prev;
@@ -1301,7 +1311,7 @@ pub mod mpc {
                 f[i] += FX[i][j] * input.x[j];
             }
         }
-        (H, f, A, bounds(input))
+        (H, f, bounds(input))
     }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
@@ -1330,8 +1340,8 @@ pub mod mpc {
         /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
         /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
         /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, data: &QpData, weights: &[f64; N_WEIGHTS]) -> Output {
-            let (h, f, _, b) = data;
+        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
+            let (h, f, b) = parts;
             let main = qp::solve_normalized(
                 h,
                 f,
@@ -1384,7 +1394,7 @@ pub mod mpc {
             if !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
-            self.solve(&qp_data(input), &NOMINAL_WEIGHTS)
+            self.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
         }
     }
 }
@@ -1464,6 +1474,8 @@ pub mod tsfo_mpc {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
+    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// Whether every number of the input is finite.
     fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
@@ -2109,6 +2121,11 @@ pub mod tsfo_mpc {
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
+        let (h, f, b) = qp_parts(input, weights);
+        (h, f, A, b)
+    }
+    /// [`qp_data`] without the constant `A`.
+    fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
         let mut h = H_CONST;
         let mut f = F_CONST;
         for k in 0..N_WEIGHTS {
@@ -2124,7 +2141,7 @@ pub mod tsfo_mpc {
                 f[i] += q * g;
             }
         }
-        (h, f, A, bounds(input))
+        (h, f, bounds(input))
     }
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
@@ -2295,8 +2312,8 @@ pub mod tsfo_mpc {
         /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
         /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
         /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, data: &QpData, weights: &[f64; N_WEIGHTS]) -> Output {
-            let (h, f, _, b) = data;
+        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
+            let (h, f, b) = parts;
             let main = qp::solve_normalized(
                 h,
                 f,
@@ -2358,7 +2375,7 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            self.solve(&qp_data(input, weights), weights)
+            self.solve(&qp_parts(input, weights), weights)
         }
     }
 }

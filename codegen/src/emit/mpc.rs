@@ -355,6 +355,9 @@ fn io_types(m: &MpcIr) -> TokenStream {
             [f64; N_CON],
         );
 
+        /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+        type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
+
         /// Whether every number of the input is finite.
         fn input_finite(input: &Input) -> bool {
             super::all_finite(&input.x) && input.u_prev.is_finite() #preview_check
@@ -440,8 +443,8 @@ fn controller() -> TokenStream {
             /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
             /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
             /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-            fn solve(&mut self, data: &QpData, weights: &[f64; N_WEIGHTS]) -> Output {
-                let (h, f, _, b) = data;
+            fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
+                let (h, f, b) = parts;
                 let main = qp::solve_normalized(
                     h,
                     f,
@@ -579,6 +582,12 @@ fn fixed_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
         /// The QP of this step: `(H, f, A, b)` with
         /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
         pub fn qp_data(input: &Input) -> QpData {
+            let (h, f, b) = qp_parts(input);
+            (h, f, A, b)
+        }
+
+        /// [`qp_data`] without the constant `A`.
+        fn qp_parts(input: &Input) -> QpParts {
             let mut f = F_CONST;
             for i in 0..N_VAR {
                 f[i] += FU[i] * input.u_prev;
@@ -587,7 +596,7 @@ fn fixed_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
                 }
                 #fw_term
             }
-            (H, f, A, bounds(input))
+            (H, f, bounds(input))
         }
     };
     let steps = quote! {
@@ -598,7 +607,7 @@ fn fixed_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
                 if !input_finite(input) {
                     return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
                 }
-                self.solve(&qp_data(input), &NOMINAL_WEIGHTS)
+                self.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
             }
         }
     };
@@ -680,6 +689,12 @@ fn scheduled_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
         /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
         /// `b = B_CONST + BX·x (+ BW·W)`.
         pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
+            let (h, f, b) = qp_parts(input, weights);
+            (h, f, A, b)
+        }
+
+        /// [`qp_data`] without the constant `A`.
+        fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
             let mut h = H_CONST;
             let mut f = F_CONST;
             for k in 0..N_WEIGHTS {
@@ -696,7 +711,7 @@ fn scheduled_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
                     f[i] += q * g;
                 }
             }
-            (h, f, A, bounds(input))
+            (h, f, bounds(input))
         }
 
         #schedule
@@ -715,7 +730,7 @@ fn scheduled_qp(m: &MpcIr) -> Result<(TokenStream, TokenStream), CodegenError> {
                 if !input_finite(input) || !super::all_finite(weights) {
                     return passive(Status::InvalidInput, 0, weights);
                 }
-                self.solve(&qp_data(input, weights), weights)
+                self.solve(&qp_parts(input, weights), weights)
             }
         }
     };

@@ -70,7 +70,7 @@ pub struct Workspace<const NV: usize, const NC: usize> {
     hd: [f64; NV],
     /// `D⁻¹`, entry by entry.
     hd_inv: [f64; NV],
-    /// `vᵢ = L⁻¹ âᵢ` for every constraint row (`âᵢ` until `setup_rows`).
+    /// `vᵢ = L⁻¹ âᵢ` for every constraint row.
     v: [[f64; NV]; NC],
     /// Reciprocal of the largest absolute entry of every row of `A` (0 for a zero row).
     inv_norm: [f64; NC],
@@ -189,25 +189,9 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         y
     }
 
-    /// Store every row of `A` divided by its largest absolute entry in `v`, and the
-    /// reciprocal of that entry in `inv_norm` (a zero row stays zero, with `inv_norm` 0).
-    fn load_rows(&mut self, a: &[[f64; NV]; NC]) {
-        for i in 0..NC {
-            let mut nrm: f64 = 0.0;
-            for k in 0..NV {
-                nrm = nrm.max(a[i][k].abs());
-            }
-            let inv = if nrm > 0.0 { 1.0 / nrm } else { 0.0 };
-            self.inv_norm[i] = inv;
-            for k in 0..NV {
-                self.v[i][k] = a[i][k] * inv;
-            }
-        }
-    }
-
-    /// With `v` holding `Â`: form `vᵢ = L⁻¹ âᵢ`, `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`; `false` if a zero
+    /// With `inv_norm` set: form `vᵢ = L⁻¹ âᵢ`, `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`; `false` if a zero
     /// row has `bᵢ < 0`.
-    fn setup_rows(&mut self, f: &[f64; NV], b: &[f64; NC]) -> bool {
+    fn setup_rows(&mut self, a_hat: &[[f64; NV]; NC], f: &[f64; NV], b: &[f64; NC]) -> bool {
         self.vf = self.forward_h(f);
         let mut wf = self.vf;
         for k in 0..NV {
@@ -217,7 +201,9 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         for i in 0..NC {
             let inv = self.inv_norm[i];
             if inv > 0.0 {
-                forward_in_place(&self.hl, &mut self.v[i]);
+                let mut row = a_hat[i];
+                forward_in_place(&self.hl, &mut row);
+                self.v[i] = row;
                 let mut s = b[i] * inv;
                 for k in 0..NV {
                     s += self.v[i][k] * wf[k];
@@ -437,8 +423,19 @@ pub fn solve<const NV: usize, const NC: usize>(
     if !finite(h, f, a, b) {
         return fail(ws, QpStatus::NonFinite);
     }
-    ws.load_rows(a);
-    solve_loaded(h, f, b, max_iter, ws)
+    let mut a_hat = [[0.0; NV]; NC];
+    for i in 0..NC {
+        let mut nrm: f64 = 0.0;
+        for k in 0..NV {
+            nrm = nrm.max(a[i][k].abs());
+        }
+        let inv = if nrm > 0.0 { 1.0 / nrm } else { 0.0 };
+        ws.inv_norm[i] = inv;
+        for k in 0..NV {
+            a_hat[i][k] = a[i][k] * inv;
+        }
+    }
+    solve_loaded(h, f, &a_hat, b, max_iter, ws)
 }
 
 /// [`solve`] for `A = diag(1/inv_norm) Â` given as `Â` (every row divided by its largest
@@ -461,9 +458,8 @@ pub fn solve_normalized<const NV: usize, const NC: usize>(
     if !ok {
         return fail(ws, QpStatus::NonFinite);
     }
-    ws.v = *a_hat;
     ws.inv_norm = *inv_norm;
-    solve_loaded(h, f, b, max_iter, ws)
+    solve_loaded(h, f, a_hat, b, max_iter, ws)
 }
 
 /// A failed solve: cold workspace, `z = 0`.
@@ -479,10 +475,11 @@ fn fail<const NV: usize, const NC: usize>(
     }
 }
 
-/// The solve once `ws` holds the normalized rows.
+/// The solve with the normalized rows `a_hat` (their scales already in `ws.inv_norm`).
 fn solve_loaded<const NV: usize, const NC: usize>(
     h: &[[f64; NV]; NV],
     f: &[f64; NV],
+    a_hat: &[[f64; NV]; NC],
     b: &[f64; NC],
     max_iter: u32,
     ws: &mut Workspace<NV, NC>,
@@ -490,7 +487,7 @@ fn solve_loaded<const NV: usize, const NC: usize>(
     if !ws.factor_h(h) {
         return fail(ws, QpStatus::NotConvex);
     }
-    if !ws.setup_rows(f, b) {
+    if !ws.setup_rows(a_hat, f, b) {
         return fail(ws, QpStatus::Infeasible);
     }
     ws.warm_start();
