@@ -6,7 +6,9 @@
 //! `A`, `b` with every row divided by its largest absolute entry. The primal slack of row `i` is
 //! `b̂ᵢ − âᵢᵀz = (Mλ + d)ᵢ` and the primal solution `z = −H⁻¹(f + Âᵀλ)`.
 //!
-//! With `H = L D Lᵀ` and `vᵢ = L⁻¹ âᵢ`, `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ` is formed on demand. The working
+//! With `H = L D Lᵀ` and `vᵢ = L⁻¹ âᵢ`, `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ` is formed on demand, and `vᵢ` only
+//! for the working rows; the other rows enter through `dᵢ = b̂ᵢ + âᵢᵀH⁻¹f` and the slacks
+//! `(Mλ + d)ᵢ = dᵢ + âᵢᵀ L⁻ᵀ D⁻¹ Σ λₖ v_wₖ`. The working
 //! set `W` (at most `NV` constraints, linearly independent) carries its own `LDLᵀ` factor of
 //! `M_WW`: a row is appended when a constraint is added and the trailing rows are refactored
 //! when one is dropped. A constraint that would make `M_WW` singular is handled by a step
@@ -70,11 +72,11 @@ pub struct Workspace<const NV: usize, const NC: usize> {
     hd: [f64; NV],
     /// `D⁻¹`, entry by entry.
     hd_inv: [f64; NV],
-    /// `vᵢ = L⁻¹ âᵢ` for every constraint row.
-    v: [[f64; NV]; NC],
+    /// `v_wₖ = L⁻¹ â_wₖ` of the working constraints, by position.
+    wv: [[f64; NV]; NV],
     /// Reciprocal of the largest absolute entry of every row of `A` (0 for a zero row).
     inv_norm: [f64; NC],
-    /// `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`.
+    /// `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f`.
     d: [f64; NC],
     /// `L⁻¹ f`.
     vf: [f64; NV],
@@ -107,7 +109,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             hl: [[0.0; NV]; NV],
             hd: [0.0; NV],
             hd_inv: [0.0; NV],
-            v: [[0.0; NV]; NC],
+            wv: [[0.0; NV]; NV],
             inv_norm: [0.0; NC],
             d: [0.0; NC],
             vf: [0.0; NV],
@@ -143,11 +145,8 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         self.n_set.min(NV)
     }
 
-    /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ` (0 for an index out of range, which no caller passes).
-    fn m(&self, i: usize, j: usize) -> f64 {
-        let (Some(vi), Some(vj)) = (self.v.get(i), self.v.get(j)) else {
-            return 0.0;
-        };
+    /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ`.
+    fn m(&self, vi: &[f64; NV], vj: &[f64; NV]) -> f64 {
         let mut s = 0.0;
         for k in 0..NV {
             s += vi[k] * vj[k] * self.hd_inv[k];
@@ -189,28 +188,25 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         y
     }
 
-    /// With `inv_norm` set: form `vᵢ = L⁻¹ âᵢ`, `dᵢ = b̂ᵢ + vᵢᵀ D⁻¹ L⁻¹ f`; `false` if a zero
-    /// row has `bᵢ < 0`.
+    /// With `inv_norm` set: form `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f` and `L⁻¹ f`; `false` if a zero row has
+    /// `bᵢ < 0`.
     fn setup_rows(&mut self, a_hat: &[[f64; NV]; NC], f: &[f64; NV], b: &[f64; NC]) -> bool {
         self.vf = self.forward_h(f);
-        let mut wf = self.vf;
+        let mut w = self.vf;
         for k in 0..NV {
-            wf[k] *= self.hd_inv[k];
+            w[k] *= self.hd_inv[k];
         }
+        backward_in_place(&self.hl, &mut w);
         let mut feasible = true;
         for i in 0..NC {
             let inv = self.inv_norm[i];
             if inv > 0.0 {
-                let mut row = a_hat[i];
-                forward_in_place(&self.hl, &mut row);
-                self.v[i] = row;
                 let mut s = b[i] * inv;
                 for k in 0..NV {
-                    s += self.v[i][k] * wf[k];
+                    s += a_hat[i][k] * w[k];
                 }
                 self.d[i] = s;
             } else {
-                self.v[i] = [0.0; NV];
                 self.d[i] = b[i];
                 if b[i] < -PRIMAL_TOL {
                     feasible = false;
@@ -225,15 +221,14 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         if pos >= NV {
             return 0.0;
         }
-        let r = self.set[pos];
         for c in 0..pos {
-            let mut s = self.m(r, self.set[c]);
+            let mut s = self.m(&self.wv[pos], &self.wv[c]);
             for p in 0..c {
                 s -= self.ml[pos][p] * self.ml[c][p] * self.md[p];
             }
             self.ml[pos][c] = s / self.md[c];
         }
-        let mut s = self.m(r, r);
+        let mut s = self.m(&self.wv[pos], &self.wv[pos]);
         for p in 0..pos {
             s -= self.ml[pos][p] * self.ml[pos][p] * self.md[p];
         }
@@ -241,15 +236,17 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         s
     }
 
-    /// Append constraint `r` with multiplier `lam` if that keeps `M_WW` nonsingular.
-    fn try_append(&mut self, r: usize, lam: f64) -> bool {
+    /// Append constraint `r` (`vr = L⁻¹ â_r`) with multiplier `lam` if that keeps `M_WW`
+    /// nonsingular.
+    fn try_append(&mut self, r: usize, vr: &[f64; NV], lam: f64) -> bool {
         if self.n_set >= NV {
             return false;
         }
         let pos = self.n_set;
         self.set[pos] = r;
+        self.wv[pos] = *vr;
         let pivot = self.factor_row(pos);
-        if pivot > PIVOT_TOL * self.m(r, r) {
+        if pivot > PIVOT_TOL * self.m(vr, vr) {
             self.lam[pos] = lam;
             if let Some(a) = self.active.get_mut(r) {
                 *a = true;
@@ -273,6 +270,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         for k in pos..n - 1 {
             self.set[k] = self.set[k + 1];
             self.lam[k] = self.lam[k + 1];
+            self.wv[k] = self.wv[k + 1];
         }
         self.n_set = n - 1;
         for k in pos..n - 1 {
@@ -305,10 +303,8 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         let mut u = if with_f { self.vf } else { [0.0; NV] };
         let n = self.len();
         for k in 0..n {
-            if let Some(v) = self.v.get(self.set[k]) {
-                for c in 0..NV {
-                    u[c] += self.lam[k] * v[c];
-                }
+            for c in 0..NV {
+                u[c] += self.lam[k] * self.wv[k][c];
             }
         }
         for c in 0..NV {
@@ -318,8 +314,9 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// The most violated constraint off the working set, if any violates `PRIMAL_TOL`.
-    fn most_violated(&self) -> Option<usize> {
-        let u = self.weighted_v(false);
+    fn most_violated(&self, a_hat: &[[f64; NV]; NC]) -> Option<usize> {
+        let mut u = self.weighted_v(false);
+        backward_in_place(&self.hl, &mut u);
         let mut worst = -PRIMAL_TOL;
         let mut pick = None;
         for i in 0..NC {
@@ -328,7 +325,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             }
             let mut mu = self.d[i];
             for c in 0..NV {
-                mu += self.v[i][c] * u[c];
+                mu += a_hat[i][c] * u[c];
             }
             if mu < worst {
                 worst = mu;
@@ -341,11 +338,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
     fn primal(&mut self) -> [f64; NV] {
         let mut z = self.weighted_v(true);
-        for i in (0..NV).rev() {
-            for p in i + 1..NV {
-                z[i] -= self.hl[p][i] * z[p];
-            }
-        }
+        backward_in_place(&self.hl, &mut z);
         for c in 0..NV {
             z[c] = -z[c];
         }
@@ -361,7 +354,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// Rebuild the factor of the previous working set (warm start), skipping dependent rows.
-    fn warm_start(&mut self) {
+    fn warm_start(&mut self, a_hat: &[[f64; NV]; NC]) {
         let previous = self.set;
         let n_previous = if self.n_set <= NV { self.n_set } else { 0 };
         self.n_set = 0;
@@ -369,7 +362,8 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         for k in 0..n_previous {
             let i = previous[k];
             if i < NC && self.inv_norm[i] > 0.0 && !self.active[i] {
-                self.try_append(i, 0.0);
+                let vi = self.forward_h(&a_hat[i]);
+                self.try_append(i, &vi, 0.0);
             }
         }
     }
@@ -380,6 +374,15 @@ fn forward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
     for i in 0..NV {
         for p in 0..i {
             x[i] -= hl[i][p] * x[p];
+        }
+    }
+}
+
+/// `x ← L⁻ᵀ x` for the unit lower triangle `L` stored in `hl`.
+fn backward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
+    for i in (0..NV).rev() {
+        for p in i + 1..NV {
+            x[i] -= hl[p][i] * x[p];
         }
     }
 }
@@ -490,9 +493,9 @@ fn solve_loaded<const NV: usize, const NC: usize>(
     if !ws.setup_rows(a_hat, f, b) {
         return fail(ws, QpStatus::Infeasible);
     }
-    ws.warm_start();
+    ws.warm_start(a_hat);
     for iterations in 1..=max_iter {
-        let status = match dual_iteration(ws) {
+        let status = match dual_iteration(ws, a_hat) {
             Step::Continue => continue,
             Step::Optimal => QpStatus::Optimal,
             Step::Infeasible => QpStatus::Infeasible,
@@ -521,7 +524,10 @@ enum Step {
 }
 
 /// One iteration: solve the equality-constrained dual on `W`, then drop, add or finish.
-fn dual_iteration<const NV: usize, const NC: usize>(ws: &mut Workspace<NV, NC>) -> Step {
+fn dual_iteration<const NV: usize, const NC: usize>(
+    ws: &mut Workspace<NV, NC>,
+    a_hat: &[[f64; NV]; NC],
+) -> Step {
     let n = ws.len();
     let mut rhs = [0.0; NV];
     for k in 0..n {
@@ -550,25 +556,34 @@ fn dual_iteration<const NV: usize, const NC: usize>(ws: &mut Workspace<NV, NC>) 
         return Step::Continue;
     }
     ws.lam = target;
-    match ws.most_violated() {
+    match ws.most_violated(a_hat) {
         None => Step::Optimal,
-        Some(r) => add_constraint(ws, r),
+        Some(r) => add_constraint(ws, a_hat, r),
     }
 }
 
 /// Add violated constraint `r`; while it is linearly dependent on `W`, step along the
 /// null-space direction `p = [−M_WW⁻¹ M_Wr; 1]` (which keeps the slacks of `W ∪ {r}` and
 /// lowers the dual objective) until a working multiplier reaches zero and is dropped.
-fn add_constraint<const NV: usize, const NC: usize>(ws: &mut Workspace<NV, NC>, r: usize) -> Step {
+/// (An out-of-range `r`, which `most_violated` never returns, is reported as infeasible.)
+fn add_constraint<const NV: usize, const NC: usize>(
+    ws: &mut Workspace<NV, NC>,
+    a_hat: &[[f64; NV]; NC],
+    r: usize,
+) -> Step {
+    let Some(row) = a_hat.get(r) else {
+        return Step::Infeasible;
+    };
+    let vr = ws.forward_h(row);
     let mut lam_r = 0.0;
     for _ in 0..=NV {
-        if ws.try_append(r, lam_r) {
+        if ws.try_append(r, &vr, lam_r) {
             return Step::Continue;
         }
         let n = ws.len();
         let mut m_wr = [0.0; NV];
         for k in 0..n {
-            m_wr[k] = -ws.m(ws.set[k], r);
+            m_wr[k] = -ws.m(&ws.wv[k], &vr);
         }
         let p = ws.solve_m(&m_wr);
         let mut t = f64::INFINITY;
