@@ -65,17 +65,88 @@ pub struct Ir {
     pub diagnostics: Vec<Diagnostic>,
 }
 
+/// How the continuous plant was turned into the prediction model (§2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Discretization {
+    /// Forward Euler, `Ã = I + T·A` (the paper's eq. 4–5).
+    Euler,
+    /// Exact zero-order hold.
+    Zoh,
+}
+
+impl std::fmt::Display for Discretization {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Discretization {
+    /// The spec spelling: `euler` or `zoh`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Euler => "euler",
+            Self::Zoh => "zoh",
+        }
+    }
+}
+
+/// A named signal of the plant (input, disturbance, state or output).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Signal {
+    /// Name, as in the spec (e.g. `force`, `susp_defl`).
+    pub name: String,
+    /// SI unit (e.g. `N`, `m/s`), `None` when the spec does not say.
+    pub unit: Option<String>,
+}
+
+impl Signal {
+    /// A signal with a unit.
+    pub fn new(name: &str, unit: Option<&str>) -> Self {
+        Self {
+            name: name.to_string(),
+            unit: unit.map(str::to_string),
+        }
+    }
+
+    /// `` `name` `` or `` `name`, unit `` for documentation.
+    pub fn describe(&self) -> String {
+        match &self.unit {
+            Some(unit) => format!("`{}`, {unit}", self.name),
+            None => format!("`{}`", self.name),
+        }
+    }
+
+    /// The names of `signals`, comma-separated.
+    pub fn names(signals: &[Signal]) -> String {
+        let names: Vec<&str> = signals.iter().map(|s| s.name.as_str()).collect();
+        names.join(", ")
+    }
+
+    /// `, unit` or nothing, to follow a quantity in documentation.
+    pub fn unit_suffix(&self) -> String {
+        match &self.unit {
+            Some(unit) => format!(", {unit}"),
+            None => String::new(),
+        }
+    }
+}
+
 /// `x(k+1) = a x + b u + f w`, `y = c x + d u` at sample time `t`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DiscreteModel {
     /// Sample time, s.
     pub t: f64,
-    /// `"euler"` or `"zoh"`.
-    pub discretization: String,
-    /// State names.
-    pub states: Vec<String>,
-    /// Output names.
-    pub outputs: Vec<String>,
+    /// How the model was discretized.
+    pub discretization: Discretization,
+    /// The control input `u`.
+    pub input: Signal,
+    /// The disturbance `w` (the road velocity for the quarter car).
+    pub disturbance: Signal,
+    /// The states, in order.
+    pub states: Vec<Signal>,
+    /// The outputs, in order.
+    pub outputs: Vec<Signal>,
     /// Ã (n × n).
     pub a: Matrix,
     /// B̃ (n × 1).
@@ -95,15 +166,63 @@ pub struct LqrIr {
     pub k: Matrix,
     /// Riccati solution P (n × n), for inspection.
     pub p: Matrix,
-    /// Input bound, N.
+    /// Input bound (in the unit of `DiscreteModel::input`).
     pub u_max: f64,
+}
+
+/// Which MPC module a controller is; decides how its weights are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// `mpc`: fixed weights; the Hessian and gradient maps are combined offline.
+    Mpc,
+    /// `tsfo_mpc`: weights chosen at run time (the T–S fuzzy layer, or the caller).
+    TsfoMpc,
+}
+
+impl ControllerKind {
+    /// The emitted module's name.
+    pub fn module_name(self) -> &'static str {
+        match self {
+            Self::Mpc => "mpc",
+            Self::TsfoMpc => "tsfo_mpc",
+        }
+    }
+}
+
+/// How a controller's weights are chosen, with the data that needs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Weighting {
+    /// Fixed at the nominal weights (module `mpc`): the QP cost, combined offline.
+    Fixed(FixedCost),
+    /// Chosen at every step (module `tsfo_mpc`): by the fuzzy layer when there is one,
+    /// else the nominal weights; `step_with_weights` takes them from the caller.
+    Scheduled {
+        /// The fuzzy scheduler.
+        fuzzy: Option<FuzzyIr>,
+    },
+}
+
+/// The cost of a fixed-weight controller at its nominal weights `q`:
+/// `H = h_const + Σ q_k h_basis[k]`, `f = f_const + fx·x + fu·u(k−1) + fw·W`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FixedCost {
+    /// `H` (n_var × n_var).
+    pub h: Matrix,
+    /// `Σ q_k fx_basis[k]` (n_var × nx).
+    pub fx: Matrix,
+    /// `Σ q_k fu_basis[k]` (n_var × 1).
+    pub fu: Matrix,
+    /// `Σ q_k fw_basis[k]` (n_var × np).
+    pub fw: Matrix,
 }
 
 /// One MPC controller's precomputed QP data (see the module docs).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MpcIr {
-    /// Module name: `mpc` or `tsfo_mpc`.
-    pub name: String,
+    /// Which module this is.
+    pub kind: ControllerKind,
     /// Human-readable summary (orders, scheme, indexing) for the module docs.
     pub summary: String,
     /// Number of states.
@@ -122,7 +241,7 @@ pub struct MpcIr {
     pub preview: bool,
     /// `u = input_scale · z[0]`.
     pub input_scale: f64,
-    /// The actuator bound, N (the returned force always satisfies it).
+    /// The actuator bound (the returned input always satisfies it).
     pub input_max: f64,
     /// Dual active-set iteration bound.
     pub max_iterations: usize,
@@ -144,8 +263,23 @@ pub struct MpcIr {
     pub fw_basis: Vec<Matrix>,
     /// The constraints `A z ≤ b_const + bx x + bw W`.
     pub constraints: ConstraintMap,
-    /// The fuzzy scheduler, for `tsfo_mpc`.
-    pub fuzzy: Option<FuzzyIr>,
+    /// How the weights are chosen (fixed: the combined cost; scheduled: the fuzzy layer).
+    pub weighting: Weighting,
+}
+
+impl MpcIr {
+    /// The emitted module's name (`mpc` or `tsfo_mpc`).
+    pub fn module_name(&self) -> &'static str {
+        self.kind.module_name()
+    }
+
+    /// The fuzzy scheduler, if this controller has one.
+    pub fn fuzzy(&self) -> Option<&FuzzyIr> {
+        match &self.weighting {
+            Weighting::Fixed(_) => None,
+            Weighting::Scheduled { fuzzy } => fuzzy.as_ref(),
+        }
+    }
 }
 
 /// Constant constraint matrix and the affine map of the right-hand side.
@@ -153,6 +287,17 @@ pub struct MpcIr {
 pub struct ConstraintMap {
     /// `A` (n_con × n_var); each row is normalized by its bound.
     pub a: Matrix,
+    /// `A` with every row divided by its largest absolute entry (what the solver works on).
+    pub a_hat: Matrix,
+    /// Reciprocal of each row's largest absolute entry, 0 for a zero row (n_con × 1):
+    /// `a_hat = diag(row_scale) · a`.
+    pub row_scale: Matrix,
+    /// Rows the fallback QP keeps: the input bounds and `s ≥ 0`, increasing.
+    pub fallback_rows: Vec<usize>,
+    /// `a_hat` at `fallback_rows`.
+    pub fallback_a_hat: Matrix,
+    /// `row_scale` at `fallback_rows`.
+    pub fallback_row_scale: Matrix,
     /// `b_const` (n_con × 1).
     pub b_const: Matrix,
     /// `bx` (n_con × nx).
@@ -163,17 +308,53 @@ pub struct ConstraintMap {
     pub rows: Vec<ConstraintRow>,
 }
 
+/// Which side of a bound a row is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Bound {
+    /// `value ≤ max`.
+    Upper,
+    /// `−value ≤ max`.
+    Lower,
+}
+
 /// The meaning of one constraint row.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ConstraintRow {
-    /// Constraint name (`input`, `susp_defl`, …, `slack`).
-    pub name: String,
-    /// Prediction step (move index for input rows).
-    pub step: usize,
-    /// +1 for an upper bound, −1 for a lower bound, 0 for `s ≥ 0`.
-    pub side: i8,
-    /// Slack index when softened.
-    pub slack: Option<usize>,
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintRow {
+    /// The input bound on move `step` (0 … Nc).
+    Input {
+        /// Upper or lower.
+        bound: Bound,
+        /// Move index.
+        step: usize,
+    },
+    /// A bound on a predicted output.
+    Output {
+        /// The constrained output's name.
+        signal: String,
+        /// Upper or lower.
+        bound: Bound,
+        /// Prediction step.
+        step: usize,
+        /// The slack softening it, if any.
+        slack: Option<usize>,
+    },
+    /// `s ≥ 0` for one slack.
+    Slack {
+        /// Slack index.
+        slack: usize,
+    },
+}
+
+impl ConstraintRow {
+    /// Whether the fallback QP keeps this row (input bounds and `s ≥ 0`).
+    pub fn in_fallback(&self) -> bool {
+        match self {
+            Self::Input { .. } | Self::Slack { .. } => true,
+            Self::Output { .. } => false,
+        }
+    }
 }
 
 /// The fuzzy layer compiled to tables (§6).
@@ -196,8 +377,11 @@ pub struct FuzzyInputIr {
     pub c: Vec<f64>,
     /// Output feedthrough D (applied to the previous input).
     pub d: f64,
-    /// Triangle peaks, increasing; neighbours overlap at 0.5.
+    /// Triangle peaks, increasing and evenly spaced; neighbours overlap at 0.5.
     pub peaks: Vec<f64>,
+    /// Spacing of the peaks, `(peaks[last] − peaks[0]) / (sets − 1)`: each triangle's
+    /// half-width.
+    pub width: f64,
 }
 
 /// One rule table: `weights[weight] = gain · Σ wᵢⱼ pᵢⱼ / Σ wᵢⱼ`.

@@ -31,6 +31,11 @@ mod qp_runtime;
 #[allow(clippy::needless_range_loop)]
 mod qp_runtime_tests;
 
+#[cfg(test)]
+#[path = "runtime/harness.rs"]
+#[allow(dead_code, clippy::needless_range_loop)]
+mod runtime_harness;
+
 pub use error::CodegenError;
 pub use module::{register_module, write_if_changed};
 
@@ -41,7 +46,7 @@ pub fn generate(ir: &ir::Ir) -> Result<String, CodegenError> {
     Ok(format!(
         "{}\n{}",
         emit::generated_line(ir),
-        prettyplease::unparse(&file)
+        literal::rows_on_one_line(&prettyplease::unparse(&file))
     ))
 }
 
@@ -63,7 +68,7 @@ pub fn generate_for_include(ir: &ir::Ir) -> Result<String, CodegenError> {
     Ok(format!(
         "{}\n{}",
         emit::generated_line(ir),
-        prettyplease::unparse(&wrapped)
+        literal::rows_on_one_line(&prettyplease::unparse(&wrapped))
     ))
 }
 

@@ -81,6 +81,45 @@ pub fn size(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)
 }
 
+/// `text` (prettyplease output) with every matrix row on one line: a line holding only `[`,
+/// followed by lines holding one float literal each (`-0.5f64,`) and a closing `]` / `],`, is
+/// joined into `[a, b, …],` at the same indentation. Nothing else changes.
+pub fn rows_on_one_line(text: &str) -> String {
+    let lines: Vec<&str> = text.split_inclusive('\n').collect();
+    let is_number = |l: &str| {
+        let t = l.trim();
+        t.strip_suffix("f64,").is_some_and(|n| {
+            !n.is_empty() && n.chars().all(|c| c.is_ascii_digit() || ".-+e".contains(c))
+        })
+    };
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    while i < lines.len() {
+        let line = lines[i];
+        if line.trim() == "[" {
+            let mut j = i + 1;
+            while j < lines.len() && is_number(lines[j]) {
+                j += 1;
+            }
+            let close = lines.get(j).map(|l| l.trim());
+            if j > i + 1 && matches!(close, Some("]") | Some("],")) {
+                let indent = &line[..line.len() - line.trim_start().len()];
+                let items: Vec<&str> = lines[i + 1..j]
+                    .iter()
+                    .map(|l| l.trim().trim_end_matches(','))
+                    .collect();
+                let tail = close.unwrap_or("]").trim_start_matches(']');
+                out.push_str(&format!("{indent}[{}]{tail}\n", items.join(", ")));
+                i = j + 1;
+                continue;
+            }
+        }
+        out.push_str(line);
+        i += 1;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,6 +197,18 @@ mod tests {
         };
         let err = matrix(&m, 1, 2, "M").unwrap_err();
         assert!(err.to_string().contains("M[0][1]"), "{err}");
+    }
+
+    #[test]
+    fn matrix_rows_are_joined_and_nothing_else() {
+        let text = "const M: [[f64; 3]; 2] = [\n    [\n        1.0f64,\n        -2.5e-7f64,\n        3.0f64,\n    ],\n    [\n        4.0f64,\n        5.0f64,\n        6.0f64,\n    ],\n];\nfn f() {\n    [\n        a,\n    ];\n}\n";
+        let out = rows_on_one_line(text);
+        assert_eq!(
+            out,
+            "const M: [[f64; 3]; 2] = [\n    [1.0f64, -2.5e-7f64, 3.0f64],\n    [4.0f64, 5.0f64, 6.0f64],\n];\nfn f() {\n    [\n        a,\n    ];\n}\n"
+        );
+        let parsed: syn::File = syn::parse_str(&out).expect("still Rust");
+        assert_eq!(parsed.items.len(), 2);
     }
 
     #[test]

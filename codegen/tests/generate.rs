@@ -5,6 +5,7 @@
 
 mod common;
 
+use codegen::ir::{Bound, ConstraintRow};
 use codegen::{CodegenError, generate};
 use syn::{Expr, Item, Lit, UnOp};
 
@@ -17,6 +18,7 @@ fn same_ir_same_bytes() {
     // A different seed changes the constants, hence the bytes.
     let mut other = ir.clone();
     other.mpc[0].constraints.b_const.data[0] = 0.5;
+    other.mpc[1].constraints.b_const.data[0] = 0.5;
     assert_ne!(generate(&other).unwrap(), first);
 }
 
@@ -99,6 +101,11 @@ fn flatten(e: &Expr, out: &mut Vec<f64>) {
     }
 }
 
+/// The bit patterns of `v`.
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 /// The flattened value of `pub const <name>` in module `module`.
 fn constant(file: &syn::File, module: &str, name: &str) -> Vec<f64> {
     for item in &file.items {
@@ -124,18 +131,17 @@ fn constants_parse_back_exactly() {
     let ir = common::full();
     let code = generate(&ir).unwrap();
     let file = syn::parse_file(&code).unwrap();
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let tsfo = &ir.mpc[1];
     assert_eq!(
-        bits(&constant(&file, "tsfo_mpc", "A")),
+        bits(&constant(&file, "shared", "A")),
         bits(&tsfo.constraints.a.data)
     );
     assert_eq!(
-        bits(&constant(&file, "tsfo_mpc", "BX")),
+        bits(&constant(&file, "shared", "BX")),
         bits(&tsfo.constraints.bx.data)
     );
     assert_eq!(
-        bits(&constant(&file, "tsfo_mpc", "BW")),
+        bits(&constant(&file, "shared", "BW")),
         bits(&tsfo.constraints.bw.data)
     );
     let h_basis: Vec<f64> = tsfo.h_basis.iter().flat_map(|m| m.data.clone()).collect();
@@ -152,7 +158,7 @@ fn constants_parse_back_exactly() {
         bits(&constant(&file, "lqr", "K")),
         bits(&ir.lqr.as_ref().unwrap().k.data)
     );
-    let fz = tsfo.fuzzy.as_ref().unwrap();
+    let fz = tsfo.fuzzy().unwrap();
     assert_eq!(
         bits(&constant(&file, "tsfo_mpc", "COL_PEAKS")),
         bits(&fz.columns.peaks)
@@ -166,28 +172,25 @@ fn constants_parse_back_exactly() {
 }
 
 #[test]
-fn fixed_mpc_combines_the_bases_at_the_nominal_weights() {
+fn fixed_mpc_prints_the_combined_cost_of_the_ir() {
     let ir = common::full();
     let file = syn::parse_file(&generate(&ir).unwrap()).unwrap();
-    let m = &ir.mpc[0];
-    let n = m.n_var;
-    let h = constant(&file, "mpc", "H");
-    let fx = constant(&file, "mpc", "FX");
-    for i in 0..n {
-        for j in 0..n {
-            let expect = m.h_const.get(i, j)
-                + (0..m.h_basis.len())
-                    .map(|k| m.nominal_weights[k] * m.h_basis[k].get(i, j))
-                    .sum::<f64>();
-            assert!((h[i * n + j] - expect).abs() <= 1e-12 * (1.0 + expect.abs()));
-        }
-        for j in 0..m.nx {
-            let expect: f64 = (0..m.fx_basis.len())
-                .map(|k| m.nominal_weights[k] * m.fx_basis[k].get(i, j))
-                .sum();
-            assert!((fx[i * m.nx + j] - expect).abs() <= 1e-12 * (1.0 + expect.abs()));
-        }
-    }
+    let codegen::ir::Weighting::Fixed(cost) = &ir.mpc[0].weighting else {
+        panic!("mpc[0] is not the fixed-weight controller");
+    };
+    assert_eq!(bits(&constant(&file, "mpc", "H")), bits(&cost.h.data));
+    assert_eq!(bits(&constant(&file, "mpc", "FX")), bits(&cost.fx.data));
+    assert_eq!(bits(&constant(&file, "mpc", "FU")), bits(&cost.fu.data));
+    assert_eq!(bits(&constant(&file, "mpc", "FW")), bits(&cost.fw.data));
+    let c = &ir.mpc[0].constraints;
+    assert_eq!(
+        bits(&constant(&file, "shared", "A_HAT")),
+        bits(&c.a_hat.data)
+    );
+    assert_eq!(
+        bits(&constant(&file, "shared", "ROW_SCALE")),
+        bits(&c.row_scale.data)
+    );
 }
 
 #[test]
@@ -208,7 +211,9 @@ fn bad_irs_are_refused() {
     assert!(matches!(generate(&ir), Err(CodegenError::NonFinite { .. })));
 
     let mut ir = base.clone();
-    ir.mpc[0].constraints.bx.data.pop();
+    for m in &mut ir.mpc {
+        m.constraints.bx.data.pop();
+    }
     assert!(matches!(generate(&ir), Err(CodegenError::Shape { .. })));
 
     let mut ir = base.clone();
@@ -216,11 +221,22 @@ fn bad_irs_are_refused() {
     assert!(matches!(generate(&ir), Err(CodegenError::Ident(_))));
 
     let mut ir = base.clone();
-    ir.mpc[1].fuzzy.as_mut().unwrap().rows.peaks[1] += 0.01;
+    if let codegen::ir::Weighting::Scheduled { fuzzy: Some(f) } = &mut ir.mpc[1].weighting {
+        f.rows.peaks[1] += 0.01;
+    }
     assert!(matches!(generate(&ir), Err(CodegenError::Invalid(_))));
 
     let mut ir = base.clone();
-    ir.mpc[1].name = "mpc".into();
+    ir.mpc[1].kind = codegen::ir::ControllerKind::Mpc;
+    assert!(matches!(generate(&ir), Err(CodegenError::Invalid(_))));
+
+    let mut ir = base.clone();
+    ir.mpc[0].constraints.fallback_rows.pop();
+    assert!(matches!(generate(&ir), Err(CodegenError::Invalid(_))));
+
+    // The controllers of one file must share their constraints.
+    let mut ir = base.clone();
+    ir.mpc[1].constraints.b_const.data[0] = 0.5;
     assert!(matches!(generate(&ir), Err(CodegenError::Invalid(_))));
 
     let mut ir = base.clone();
@@ -229,7 +245,14 @@ fn bad_irs_are_refused() {
 
     let mut ir = base;
     for row in &mut ir.mpc[0].constraints.rows {
-        row.name = "other".into();
+        if let ConstraintRow::Input { step, .. } = *row {
+            *row = ConstraintRow::Output {
+                signal: "other".into(),
+                bound: Bound::Upper,
+                step,
+                slack: None,
+            };
+        }
     }
     assert!(matches!(generate(&ir), Err(CodegenError::Invalid(_))));
 }

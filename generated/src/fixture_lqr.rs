@@ -3,7 +3,7 @@
 //!
 //! Hand-built fixture `fixture_lqr` for the emitter's tests.
 //!
-//! Prediction model: `euler` discretization at T = 0.01 s; states [x0, x1, x2]; outputs [y0, y1].
+//! Prediction model: `euler` discretization at T = 0.01 s; input `u`, V; states [x0, x1, x2]; outputs [y0, y1].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±1000.0)`.
 //! - [`Status`]: why a step returned what it returned.
@@ -18,17 +18,17 @@ pub enum Status {
     Optimal,
     /// The QP was solved with a soft output constraint violated (a slack > 1e-9).
     SoftConstraintsActive,
-    /// The hard constraints cannot hold: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The hard constraints cannot hold: the returned move is the optimum under the input
+    /// bounds alone.
     Infeasible,
-    /// The solver hit its iteration bound: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The solver hit its iteration bound: the returned move is the optimum under the input
+    /// bounds alone.
     IterationLimit,
     /// NaN or an infinity in the input (or in data computed from it): `u = 0`.
     InvalidInput,
 }
-/// Saturate a force to `±max`; NaN becomes 0 (passive).
-fn clamp_force(u: f64, max: f64) -> f64 {
+/// Saturate an input to `±max`; NaN becomes 0 (passive).
+fn clamp_input(u: f64, max: f64) -> f64 {
     if u.is_nan() { 0.0 } else if u > max { max } else if u < -max { -max } else { u }
 }
 /// Whether every entry is finite.
@@ -51,18 +51,18 @@ pub mod lqr {
         197.51175480405104f64,
         -6.34213506081327f64,
     ];
-    /// Actuator bound, N: the returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 1000.0f64;
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `x0`, `x1`, `x2`.
         pub x: [f64; NX],
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, `|u| ≤ U_MAX`.
+        /// Input to apply now (`u`, V), `|u| ≤ U_MAX`.
         pub u: f64,
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
@@ -89,7 +89,7 @@ pub mod lqr {
                 };
             }
             Output {
-                u: super::clamp_force(u, U_MAX),
+                u: super::clamp_input(u, U_MAX),
                 status: Status::Optimal,
             }
         }

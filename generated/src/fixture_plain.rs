@@ -3,10 +3,11 @@
 //!
 //! Hand-built fixture `fixture_plain` for the emitter's tests.
 //!
-//! Prediction model: `euler` discretization at T = 0.01 s; states [x0, x1, x2]; outputs [y0, y1].
+//! Prediction model: `euler` discretization at T = 0.01 s; input `u`, V; states [x0, x1, x2]; outputs [y0, y1].
 //!
 //! - [`tsfo_mpc`]: fixture controller `tsfo_mpc` (2 QP variables, 12 constraints).
-//! - [`qp`]: the dual active-set QP solver they share.
+//! - [`shared`]: what the MPC controllers share (sizes, constraints, `Input`, `Output`, the solve-then-fall-back logic); each re-exports it.
+//! - [`qp`]: the dual active-set QP solver they use.
 //! - [`Status`]: why a step returned what it returned.
 //!
 //! Design diagnostics:
@@ -19,17 +20,17 @@ pub enum Status {
     Optimal,
     /// The QP was solved with a soft output constraint violated (a slack > 1e-9).
     SoftConstraintsActive,
-    /// The hard constraints cannot hold: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The hard constraints cannot hold: the returned move is the optimum under the input
+    /// bounds alone.
     Infeasible,
-    /// The solver hit its iteration bound: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The solver hit its iteration bound: the returned move is the optimum under the input
+    /// bounds alone.
     IterationLimit,
     /// NaN or an infinity in the input (or in data computed from it): `u = 0`.
     InvalidInput,
 }
-/// Saturate a force to `±max`; NaN becomes 0 (passive).
-fn clamp_force(u: f64, max: f64) -> f64 {
+/// Saturate an input to `±max`; NaN becomes 0 (passive).
+fn clamp_input(u: f64, max: f64) -> f64 {
     if u.is_nan() { 0.0 } else if u > max { max } else if u < -max { -max } else { u }
 }
 /// Whether every entry is finite.
@@ -69,6 +70,11 @@ pub mod qp {
     //!
     //! [`solve_normalized`] takes the rows already normalized (`Â` and the reciprocal row norms),
     //! for a caller whose `A` is a constant; [`solve`] normalizes them itself.
+    //!
+    //! [`solve_box`] solves the same QP when every row bounds a single variable (a box) by
+    //! projected coordinate descent: slower to converge than the active-set method, but free of
+    //! the dual's absolute tolerances, so it cannot fail on finite data however large — the
+    //! last resort of a controller whose input-bounds fallback failed numerically.
     /// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
     pub const PRIMAL_TOL: f64 = 1e-9;
     /// A working-set pivot below `PIVOT_TOL · Mᵣᵣ` marks a linearly dependent constraint.
@@ -625,19 +631,165 @@ pub mod qp {
         }
         Step::Continue
     }
+    /// Convergence of [`solve_box`]: a sweep that moves no variable by more than
+    /// `BOX_TOL · (1 + max |zᵢ|)` ends it.
+    pub const BOX_TOL: f64 = 1e-12;
+    /// The box `lo ≤ z ≤ hi` that the rows `Â z ≤ b̂` (normalized as for [`solve_normalized`])
+    /// describe, when each nonzero row has exactly one nonzero entry; `None` otherwise, or when
+    /// a row or its scale is not finite. Zero rows are ignored.
+    pub fn box_of_rows<const NV: usize, const NC: usize>(
+        a_hat: &[[f64; NV]; NC],
+        inv_norm: &[f64; NC],
+        b: &[f64; NC],
+    ) -> Option<([f64; NV], [f64; NV])> {
+        let mut lo = [f64::NEG_INFINITY; NV];
+        let mut hi = [f64::INFINITY; NV];
+        for i in 0..NC {
+            let mut nonzero = 0;
+            let mut col = 0;
+            for j in 0..NV {
+                if a_hat[i][j] != 0.0 {
+                    nonzero += 1;
+                    col = j;
+                }
+            }
+            if nonzero == 0 || inv_norm[i] == 0.0 {
+                continue;
+            }
+            if nonzero > 1 || !(b[i].is_finite() && inv_norm[i].is_finite()) {
+                return None;
+            }
+            let (Some(l), Some(h), Some(row)) = (
+                lo.get_mut(col),
+                hi.get_mut(col),
+                a_hat[i].get(col),
+            ) else {
+                return None;
+            };
+            let bound = b[i] * inv_norm[i] / *row;
+            if *row > 0.0 {
+                *h = h.min(bound);
+            } else {
+                *l = l.max(bound);
+            }
+        }
+        Some((lo, hi))
+    }
+    /// Whether `z` (in the box `lo ≤ z ≤ hi`) satisfies the KKT conditions of
+    /// `min ½ zᵀHz + fᵀz` over the box to `tol`, relative to the size of the gradient's terms:
+    /// each component of `g = Hz + f` vanishes, or has the sign that pushes against the bound
+    /// `zᵢ` sits on. Only the lower triangle of `H` is read.
+    pub fn box_stationary<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        z: &[f64; NV],
+        tol: f64,
+    ) -> bool {
+        let mut ok = true;
+        for i in 0..NV {
+            let mut g = f[i];
+            let mut size = abs(f[i]);
+            for j in 0..NV {
+                let term = if j <= i { h[i][j] } else { h[j][i] } * z[j];
+                g += term;
+                size = size.max(abs(term));
+            }
+            let violation = if z[i] <= lo[i] {
+                (-g).max(0.0)
+            } else if z[i] >= hi[i] {
+                g.max(0.0)
+            } else {
+                abs(g)
+            };
+            ok &= z[i] >= lo[i] && z[i] <= hi[i] && violation <= tol * size;
+        }
+        ok
+    }
+    /// `|x|` without `std`.
+    fn abs(x: f64) -> f64 {
+        if x < 0.0 { -x } else { x }
+    }
+    /// Solve `min ½ zᵀHz + fᵀz  s.t.  lo ≤ z ≤ hi` by cyclic projected coordinate descent
+    /// (Gauss–Seidel) from `start` projected onto the box: each step minimizes the cost exactly
+    /// over one variable, clamped to its bounds, so the cost never rises and every iterate lies
+    /// in the box. At most `max_sweeps` sweeps over the variables; `Optimal` when one moves
+    /// nothing by more than [`BOX_TOL`]` · (1 + max |zᵢ|)`, else `IterationLimit` with the last
+    /// iterate. Only the lower triangle of `H` is read. `NotConvex` for a diagonal entry that is
+    /// not positive, `Infeasible` for `lo > hi`, `NonFinite` for NaN/infinite `H`, `f`, `start`
+    /// or iterate.
+    pub fn solve_box<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        start: &[f64; NV],
+        max_sweeps: u32,
+    ) -> QpResult<NV> {
+        let result = |z: [f64; NV], status: QpStatus, iterations: u32| QpResult {
+            z,
+            status,
+            iterations,
+        };
+        let mut ok = true;
+        for i in 0..NV {
+            ok
+                &= f[i].is_finite() && start[i].is_finite() && !lo[i].is_nan()
+                    && !hi[i].is_nan();
+            for j in 0..=i {
+                ok &= h[i][j].is_finite();
+            }
+        }
+        if !ok {
+            return result([0.0; NV], QpStatus::NonFinite, 0);
+        }
+        let mut z = [0.0; NV];
+        for i in 0..NV {
+            if lo[i] > hi[i] {
+                return result(z, QpStatus::Infeasible, 0);
+            }
+            if h[i][i] <= 0.0 {
+                return result(z, QpStatus::NotConvex, 0);
+            }
+            z[i] = clamp(start[i], lo[i], hi[i]);
+        }
+        for sweep in 1..=max_sweeps {
+            let mut moved: f64 = 0.0;
+            let mut size: f64 = 0.0;
+            for i in 0..NV {
+                let mut g = f[i];
+                for j in 0..NV {
+                    let hij = if j <= i { h[i][j] } else { h[j][i] };
+                    g += hij * z[j];
+                }
+                let next = clamp(z[i] - g / h[i][i], lo[i], hi[i]);
+                if !next.is_finite() {
+                    return result([0.0; NV], QpStatus::NonFinite, sweep);
+                }
+                moved = moved.max(abs(next - z[i]));
+                size = size.max(abs(next));
+                z[i] = next;
+            }
+            if moved <= BOX_TOL * (1.0 + size) {
+                return result(z, QpStatus::Optimal, sweep);
+            }
+        }
+        result(z, QpStatus::IterationLimit, max_sweeps)
+    }
+    /// `x` clamped to `[lo, hi]` (`lo ≤ hi`, either may be infinite).
+    fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+        if x < lo { lo } else if x > hi { hi } else { x }
+    }
 }
-pub mod tsfo_mpc {
-    //! fixture controller `tsfo_mpc`
-    //!
-    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`.
-    //!
-    //! Weights given per step: `step` uses `NOMINAL_WEIGHTS`, `step_with_weights` the caller's; `H(q) = H_CONST + Σ q_k H_BASIS[k]` and `f` are assembled at run time.
-    //!
-    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+pub mod shared {
+    //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
+    //! solve-then-fall-back logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 3;
-    /// Prediction horizon Np (length of the road preview).
+    /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 4;
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 2;
@@ -651,7 +803,7 @@ pub mod tsfo_mpc {
     pub const N_WEIGHTS: usize = 4;
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 40;
-    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 1000.0f64;
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f64 = 1000.0f64;
@@ -668,84 +820,33 @@ pub mod tsfo_mpc {
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `x0`, `x1`, `x2`.
         pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
+        /// Input applied over the last sample, `u(k−1)` (`u`, V).
         pub u_prev: f64,
-        /// Road velocity preview `w(k) … w(k+Np−1)`, m/s.
+        /// Disturbance preview `w(k) … w(k+Np−1)` (`w`).
         pub preview: [f64; NP],
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
+        /// Input to apply now (`u`, V); always `|u| ≤ U_MAX`.
         pub u: f64,
-        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
+        /// The whole move sequence `u(k) … u(k+Nc)`, V (clamped like `u`).
         pub moves: [f64; N_MOVES],
         /// Soft-constraint violations, relative to their bounds.
         pub slack: [f64; N_SLACK],
         /// Why the step returned this.
         pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
+        /// Dual active-set iterations (every solve of the step, fallbacks included).
         pub iterations: u32,
         /// The weights the step used.
         pub weights: [f64; N_WEIGHTS],
     }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
+    pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
             && super::all_finite(&input.preview)
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
     }
     /// A (12 × 2).
     pub const A: [[f64; N_VAR]; N_CON] = [
@@ -837,68 +938,210 @@ pub mod tsfo_mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [
-            -0.29814629461499575f64,
-            0.38083944796395985f64,
-            0.3235332182685693f64,
-            -0.3847495092748576f64,
-        ],
-        [
-            0.29814629461499575f64,
-            -0.38083944796395985f64,
-            -0.3235332182685693f64,
-            0.3847495092748576f64,
-        ],
-        [
-            -0.4770827304491778f64,
-            0.22135260533330614f64,
-            -0.08284568209843801f64,
-            0.0831435265490661f64,
-        ],
-        [
-            0.4770827304491778f64,
-            -0.22135260533330614f64,
-            0.08284568209843801f64,
-            -0.0831435265490661f64,
-        ],
-        [
-            0.09143869945724559f64,
-            -0.4593507419179901f64,
-            0.07271339996593262f64,
-            -0.015651457928259838f64,
-        ],
-        [
-            -0.09143869945724559f64,
-            0.4593507419179901f64,
-            -0.07271339996593262f64,
-            0.015651457928259838f64,
-        ],
-        [
-            -0.03200945383893483f64,
-            0.41119062363572123f64,
-            -0.10391641052832412f64,
-            -0.05869101935812382f64,
-        ],
-        [
-            0.03200945383893483f64,
-            -0.41119062363572123f64,
-            0.10391641052832412f64,
-            0.05869101935812382f64,
-        ],
+        [-0.29814629461499575f64, 0.38083944796395985f64, 0.3235332182685693f64, -0.3847495092748576f64],
+        [0.29814629461499575f64, -0.38083944796395985f64, -0.3235332182685693f64, 0.3847495092748576f64],
+        [-0.4770827304491778f64, 0.22135260533330614f64, -0.08284568209843801f64, 0.0831435265490661f64],
+        [0.4770827304491778f64, -0.22135260533330614f64, 0.08284568209843801f64, -0.0831435265490661f64],
+        [0.09143869945724559f64, -0.4593507419179901f64, 0.07271339996593262f64, -0.015651457928259838f64],
+        [-0.09143869945724559f64, 0.4593507419179901f64, -0.07271339996593262f64, 0.015651457928259838f64],
+        [-0.03200945383893483f64, 0.41119062363572123f64, -0.10391641052832412f64, -0.05869101935812382f64],
+        [0.03200945383893483f64, -0.41119062363572123f64, 0.10391641052832412f64, 0.05869101935812382f64],
     ];
+    /// `b += BW[i]·W` for row `i`.
+    fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
+        if let Some(row) = BW.get(i) {
+            for j in 0..NP {
+                *b += row[j] * input.preview[j];
+            }
+        }
+    }
+    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+    pub type QpData = (
+        [[f64; N_VAR]; N_VAR],
+        [f64; N_VAR],
+        [[f64; N_VAR]; N_CON],
+        [f64; N_CON],
+    );
+    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+    pub(super) type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// `b = B_CONST + BX·x (+ BW·W)`.
-    fn bounds(input: &Input) -> [f64; N_CON] {
+    pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
             for j in 0..NX {
                 b[i] += BX[i][j] * input.x[j];
             }
-            for j in 0..NP {
-                b[i] += BW[i][j] * input.preview[j];
-            }
+            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
+    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+    pub(super) fn finish(
+        z: &[f64; N_VAR],
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let mut moves = [0.0; N_MOVES];
+        for i in 0..N_MOVES {
+            moves[i] = super::clamp_input(INPUT_SCALE * z[i], U_MAX);
+        }
+        let mut slack = [0.0; N_SLACK];
+        let mut softened = false;
+        for c in 0..N_SLACK {
+            slack[c] = z[N_MOVES + c];
+            softened |= slack[c] > SLACK_TOL;
+        }
+        let status = if status == Status::Optimal && softened {
+            Status::SoftConstraintsActive
+        } else {
+            status
+        };
+        Output {
+            u: moves[0],
+            moves,
+            slack,
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
+    /// The passive output `u = 0`.
+    pub(super) fn passive(
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        Output {
+            u: 0.0,
+            moves: [0.0; N_MOVES],
+            slack: [0.0; N_SLACK],
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
+    /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
+    /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
+    const BOX_KKT_TOL: f64 = 1e-6;
+    /// The solver workspaces of one controller and the solve-then-fall-back logic.
+    #[derive(Clone, Debug)]
+    pub(super) struct Solver {
+        ws: qp::Workspace<N_VAR, N_CON>,
+        fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
+    }
+    impl Solver {
+        /// Cold workspaces.
+        pub(super) const fn new() -> Self {
+            Self {
+                ws: qp::Workspace::new(),
+                fallback_ws: qp::Workspace::new(),
+            }
+        }
+        /// Forget the warm-start working sets.
+        pub(super) fn reset(&mut self) {
+            self.ws.clear();
+            self.fallback_ws.clear();
+        }
+        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as `A_HAT`,
+        /// `ROW_SCALE`); when it is infeasible or out of iterations, solve it again with the
+        /// fallback rows only (input bounds, `s ≥ 0`) and flag the answer. Should that solve
+        /// fail, or its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for
+        /// data so large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+        /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`),
+        /// which cannot fail on finite data.
+        pub(super) fn solve(
+            &mut self,
+            parts: &QpParts,
+            weights: &[f64; N_WEIGHTS],
+        ) -> Output {
+            let (h, f, b) = parts;
+            let main = qp::solve_normalized(
+                h,
+                f,
+                &A_HAT,
+                &ROW_SCALE,
+                b,
+                MAX_ITERATIONS,
+                &mut self.ws,
+            );
+            let flag = match main.status {
+                qp::QpStatus::Optimal => {
+                    return finish(&main.z, Status::Optimal, main.iterations, weights);
+                }
+                qp::QpStatus::Infeasible => Status::Infeasible,
+                qp::QpStatus::IterationLimit => Status::IterationLimit,
+                qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
+                    self.reset();
+                    return passive(Status::InvalidInput, main.iterations, weights);
+                }
+            };
+            self.ws.clear();
+            let mut fb = [0.0; N_FALLBACK];
+            for r in 0..N_FALLBACK {
+                if let Some(x) = b.get(FALLBACK_ROWS[r]) {
+                    fb[r] = *x;
+                }
+            }
+            let backup = qp::solve_normalized(
+                h,
+                f,
+                &FALLBACK_A_HAT,
+                &FALLBACK_ROW_SCALE,
+                &fb,
+                MAX_ITERATIONS,
+                &mut self.fallback_ws,
+            );
+            let iterations = main.iterations.saturating_add(backup.iterations);
+            let Some((lo, hi)) = qp::box_of_rows(
+                &FALLBACK_A_HAT,
+                &FALLBACK_ROW_SCALE,
+                &fb,
+            ) else {
+                if backup.status == qp::QpStatus::Optimal {
+                    return finish(&backup.z, flag, iterations, weights);
+                }
+                self.fallback_ws.clear();
+                return passive(flag, iterations, weights);
+            };
+            if backup.status == qp::QpStatus::Optimal
+                && qp::box_stationary(h, f, &lo, &hi, &backup.z, BOX_KKT_TOL)
+            {
+                return finish(&backup.z, flag, iterations, weights);
+            }
+            self.fallback_ws.clear();
+            let start = if backup.status == qp::QpStatus::Optimal {
+                backup.z
+            } else {
+                [0.0; N_VAR]
+            };
+            let last = qp::solve_box(h, f, &lo, &hi, &start, MAX_ITERATIONS);
+            let iterations = iterations.saturating_add(last.iterations);
+            match last.status {
+                qp::QpStatus::Optimal | qp::QpStatus::IterationLimit => {
+                    finish(&last.z, flag, iterations, weights)
+                }
+                _ => passive(flag, iterations, weights),
+            }
+        }
+    }
+}
+pub mod tsfo_mpc {
+    //! fixture controller `tsfo_mpc`
+    //!
+    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`; the sizes, the constraints and `Input`/`Output` are those of [`super::shared`], re-exported here.
+    //!
+    //! Weights given per step: `step` uses `NOMINAL_WEIGHTS`, `step_with_weights` the caller's; `H(q) = H_CONST + Σ q_k H_BASIS[k]` and `f` are assembled at run time.
+    //!
+    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+    use super::Status;
+    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    pub use super::shared::{
+        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
+        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
+        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
+        WEIGHT_NAMES,
+    };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [[0.0f64, 0.0f64], [0.0f64, 0.0f64]];
     /// Hessian bases `H_k` in weight order (q1, q2, qu, qdu): `H(q) = H_CONST + Σ q_k H_k`.
@@ -951,62 +1194,34 @@ pub mod tsfo_mpc {
     /// Preview-to-gradient bases `Fw_k`, in weight order.
     pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_WEIGHTS] = [
         [
-            [
-                0.40888874831483957f64,
-                7.168217003672681f64,
-                -5.884966226189827f64,
-                -4.808022073259024f64,
-            ],
-            [
-                -5.017659867787279f64,
-                7.614106227227637f64,
-                9.747148750152984f64,
-                -4.919787727157363f64,
-            ],
+            [0.40888874831483957f64, 7.168217003672681f64, -5.884966226189827f64, -4.808022073259024f64],
+            [-5.017659867787279f64, 7.614106227227637f64, 9.747148750152984f64, -4.919787727157363f64],
         ],
         [
-            [
-                5.833021540419119f64,
-                8.290030948663944f64,
-                -9.222952489634375f64,
-                -0.20212028924198933f64,
-            ],
-            [
-                -1.8477999377566956f64,
-                -2.9203675636593207f64,
-                -9.469704933496086f64,
-                -7.856180989846435f64,
-            ],
+            [5.833021540419119f64, 8.290030948663944f64, -9.222952489634375f64, -0.20212028924198933f64],
+            [-1.8477999377566956f64, -2.9203675636593207f64, -9.469704933496086f64, -7.856180989846435f64],
         ],
         [
-            [
-                5.857754623290519f64,
-                -3.4530092826248815f64,
-                -5.938364468166788f64,
-                -3.976939499982035f64,
-            ],
-            [
-                3.96286696375979f64,
-                5.4914771678825325f64,
-                -8.81333774920725f64,
-                -9.392511502697293f64,
-            ],
+            [5.857754623290519f64, -3.4530092826248815f64, -5.938364468166788f64, -3.976939499982035f64],
+            [3.96286696375979f64, 5.4914771678825325f64, -8.81333774920725f64, -9.392511502697293f64],
         ],
         [
-            [
-                -5.395792800380477f64,
-                6.246258029120431f64,
-                -3.8889342365275814f64,
-                1.3114592449018891f64,
-            ],
-            [
-                -1.5829129833503774f64,
-                3.538020893265781f64,
-                7.960281506216718f64,
-                9.576329431604155f64,
-            ],
+            [-5.395792800380477f64, 6.246258029120431f64, -3.8889342365275814f64, 1.3114592449018891f64],
+            [-1.5829129833503774f64, 3.538020893265781f64, 7.960281506216718f64, 9.576329431604155f64],
         ],
     ];
+    /// `g += FW_BASIS[k][i]·W` for weight `k`, entry `i`.
+    fn add_preview_to_gradient(g: &mut f64, k: usize, i: usize, input: &Input) {
+        if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
+            for j in 0..NP {
+                *g += row[j] * input.preview[j];
+            }
+        }
+    }
+    /// The weights `step` uses: this controller schedules none, so the nominal ones.
+    pub fn schedule(_input: &Input) -> [f64; N_WEIGHTS] {
+        NOMINAL_WEIGHTS
+    }
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
@@ -1028,23 +1243,16 @@ pub mod tsfo_mpc {
                 for j in 0..NX {
                     g += FX_BASIS[k][i][j] * input.x[j];
                 }
-                for j in 0..NP {
-                    g += FW_BASIS[k][i][j] * input.preview[j];
-                }
+                add_preview_to_gradient(&mut g, k, i, input);
                 f[i] += q * g;
             }
         }
         (h, f, bounds(input))
     }
-    /// The weights `step` uses: this controller schedules none, so the nominal ones.
-    pub fn schedule(_input: &Input) -> [f64; N_WEIGHTS] {
-        NOMINAL_WEIGHTS
-    }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
-        ws: qp::Workspace<N_VAR, N_CON>,
-        fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
+        solver: Solver,
     }
     impl Default for Controller {
         fn default() -> Self {
@@ -1054,74 +1262,19 @@ pub mod tsfo_mpc {
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
-            Self {
-                ws: qp::Workspace::new(),
-                fallback_ws: qp::Workspace::new(),
-            }
+            Self { solver: Solver::new() }
         }
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
-            self.ws.clear();
-            self.fallback_ws.clear();
+            self.solver.reset();
         }
-        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
-        /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
-        /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
-            let (h, f, b) = parts;
-            let main = qp::solve_normalized(
-                h,
-                f,
-                &A_HAT,
-                &ROW_SCALE,
-                b,
-                MAX_ITERATIONS,
-                &mut self.ws,
-            );
-            let flag = match main.status {
-                qp::QpStatus::Optimal => {
-                    return finish(&main.z, Status::Optimal, main.iterations, weights);
-                }
-                qp::QpStatus::Infeasible => Status::Infeasible,
-                qp::QpStatus::IterationLimit => Status::IterationLimit,
-                qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
-                    self.reset();
-                    return passive(Status::InvalidInput, main.iterations, weights);
-                }
-            };
-            self.ws.clear();
-            let mut fb = [0.0; N_FALLBACK];
-            for r in 0..N_FALLBACK {
-                if let Some(x) = b.get(FALLBACK_ROWS[r]) {
-                    fb[r] = *x;
-                }
-            }
-            let backup = qp::solve_normalized(
-                h,
-                f,
-                &FALLBACK_A_HAT,
-                &FALLBACK_ROW_SCALE,
-                &fb,
-                MAX_ITERATIONS,
-                &mut self.fallback_ws,
-            );
-            let iterations = main.iterations.saturating_add(backup.iterations);
-            if backup.status == qp::QpStatus::Optimal {
-                finish(&backup.z, flag, iterations, weights)
-            } else {
-                self.fallback_ws.clear();
-                passive(flag, iterations, weights)
-            }
-        }
-    }
-    impl Controller {
         /// One sampling instant with the weights of [`schedule`].
         pub fn step(&mut self, input: &Input) -> Output {
             let weights = schedule(input);
             self.step_with_weights(input, &weights)
         }
-        /// One sampling instant with the caller's weights (NaN or an infinity among
-        /// them, or weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
+        /// One sampling instant with the caller's weights (NaN or an infinity among them, or
+        /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
         pub fn step_with_weights(
             &mut self,
             input: &Input,
@@ -1130,7 +1283,7 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            self.solve(&qp_parts(input, weights), weights)
+            self.solver.solve(&qp_parts(input, weights), weights)
         }
     }
 }

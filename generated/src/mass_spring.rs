@@ -3,11 +3,12 @@
 //!
 //! Base-excited mass–spring–damper, general state-space plant
 //!
-//! Prediction model: `zoh` discretization at T = 0.005 s; states [stroke, velocity]; outputs [stroke, velocity].
+//! Prediction model: `zoh` discretization at T = 0.005 s; input `force`; states [stroke, velocity]; outputs [stroke, velocity].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±50.0)`.
 //! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 20, Nc = 4, no road preview, fixed weights (6 QP variables, 51 constraints).
-//! - [`qp`]: the dual active-set QP solver they share.
+//! - [`shared`]: what the MPC controllers share (sizes, constraints, `Input`, `Output`, the solve-then-fall-back logic); each re-exports it.
+//! - [`qp`]: the dual active-set QP solver they use.
 //! - [`Status`]: why a step returned what it returned.
 //!
 //! Design diagnostics:
@@ -24,17 +25,17 @@ pub enum Status {
     Optimal,
     /// The QP was solved with a soft output constraint violated (a slack > 1e-9).
     SoftConstraintsActive,
-    /// The hard constraints cannot hold: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The hard constraints cannot hold: the returned move is the optimum under the input
+    /// bounds alone.
     Infeasible,
-    /// The solver hit its iteration bound: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The solver hit its iteration bound: the returned move is the optimum under the input
+    /// bounds alone.
     IterationLimit,
     /// NaN or an infinity in the input (or in data computed from it): `u = 0`.
     InvalidInput,
 }
-/// Saturate a force to `±max`; NaN becomes 0 (passive).
-fn clamp_force(u: f64, max: f64) -> f64 {
+/// Saturate an input to `±max`; NaN becomes 0 (passive).
+fn clamp_input(u: f64, max: f64) -> f64 {
     if u.is_nan() { 0.0 } else if u > max { max } else if u < -max { -max } else { u }
 }
 /// Whether every entry is finite.
@@ -74,6 +75,11 @@ pub mod qp {
     //!
     //! [`solve_normalized`] takes the rows already normalized (`Â` and the reciprocal row norms),
     //! for a caller whose `A` is a constant; [`solve`] normalizes them itself.
+    //!
+    //! [`solve_box`] solves the same QP when every row bounds a single variable (a box) by
+    //! projected coordinate descent: slower to converge than the active-set method, but free of
+    //! the dual's absolute tolerances, so it cannot fail on finite data however large — the
+    //! last resort of a controller whose input-bounds fallback failed numerically.
     /// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
     pub const PRIMAL_TOL: f64 = 1e-9;
     /// A working-set pivot below `PIVOT_TOL · Mᵣᵣ` marks a linearly dependent constraint.
@@ -630,6 +636,156 @@ pub mod qp {
         }
         Step::Continue
     }
+    /// Convergence of [`solve_box`]: a sweep that moves no variable by more than
+    /// `BOX_TOL · (1 + max |zᵢ|)` ends it.
+    pub const BOX_TOL: f64 = 1e-12;
+    /// The box `lo ≤ z ≤ hi` that the rows `Â z ≤ b̂` (normalized as for [`solve_normalized`])
+    /// describe, when each nonzero row has exactly one nonzero entry; `None` otherwise, or when
+    /// a row or its scale is not finite. Zero rows are ignored.
+    pub fn box_of_rows<const NV: usize, const NC: usize>(
+        a_hat: &[[f64; NV]; NC],
+        inv_norm: &[f64; NC],
+        b: &[f64; NC],
+    ) -> Option<([f64; NV], [f64; NV])> {
+        let mut lo = [f64::NEG_INFINITY; NV];
+        let mut hi = [f64::INFINITY; NV];
+        for i in 0..NC {
+            let mut nonzero = 0;
+            let mut col = 0;
+            for j in 0..NV {
+                if a_hat[i][j] != 0.0 {
+                    nonzero += 1;
+                    col = j;
+                }
+            }
+            if nonzero == 0 || inv_norm[i] == 0.0 {
+                continue;
+            }
+            if nonzero > 1 || !(b[i].is_finite() && inv_norm[i].is_finite()) {
+                return None;
+            }
+            let (Some(l), Some(h), Some(row)) = (
+                lo.get_mut(col),
+                hi.get_mut(col),
+                a_hat[i].get(col),
+            ) else {
+                return None;
+            };
+            let bound = b[i] * inv_norm[i] / *row;
+            if *row > 0.0 {
+                *h = h.min(bound);
+            } else {
+                *l = l.max(bound);
+            }
+        }
+        Some((lo, hi))
+    }
+    /// Whether `z` (in the box `lo ≤ z ≤ hi`) satisfies the KKT conditions of
+    /// `min ½ zᵀHz + fᵀz` over the box to `tol`, relative to the size of the gradient's terms:
+    /// each component of `g = Hz + f` vanishes, or has the sign that pushes against the bound
+    /// `zᵢ` sits on. Only the lower triangle of `H` is read.
+    pub fn box_stationary<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        z: &[f64; NV],
+        tol: f64,
+    ) -> bool {
+        let mut ok = true;
+        for i in 0..NV {
+            let mut g = f[i];
+            let mut size = abs(f[i]);
+            for j in 0..NV {
+                let term = if j <= i { h[i][j] } else { h[j][i] } * z[j];
+                g += term;
+                size = size.max(abs(term));
+            }
+            let violation = if z[i] <= lo[i] {
+                (-g).max(0.0)
+            } else if z[i] >= hi[i] {
+                g.max(0.0)
+            } else {
+                abs(g)
+            };
+            ok &= z[i] >= lo[i] && z[i] <= hi[i] && violation <= tol * size;
+        }
+        ok
+    }
+    /// `|x|` without `std`.
+    fn abs(x: f64) -> f64 {
+        if x < 0.0 { -x } else { x }
+    }
+    /// Solve `min ½ zᵀHz + fᵀz  s.t.  lo ≤ z ≤ hi` by cyclic projected coordinate descent
+    /// (Gauss–Seidel) from `start` projected onto the box: each step minimizes the cost exactly
+    /// over one variable, clamped to its bounds, so the cost never rises and every iterate lies
+    /// in the box. At most `max_sweeps` sweeps over the variables; `Optimal` when one moves
+    /// nothing by more than [`BOX_TOL`]` · (1 + max |zᵢ|)`, else `IterationLimit` with the last
+    /// iterate. Only the lower triangle of `H` is read. `NotConvex` for a diagonal entry that is
+    /// not positive, `Infeasible` for `lo > hi`, `NonFinite` for NaN/infinite `H`, `f`, `start`
+    /// or iterate.
+    pub fn solve_box<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        start: &[f64; NV],
+        max_sweeps: u32,
+    ) -> QpResult<NV> {
+        let result = |z: [f64; NV], status: QpStatus, iterations: u32| QpResult {
+            z,
+            status,
+            iterations,
+        };
+        let mut ok = true;
+        for i in 0..NV {
+            ok
+                &= f[i].is_finite() && start[i].is_finite() && !lo[i].is_nan()
+                    && !hi[i].is_nan();
+            for j in 0..=i {
+                ok &= h[i][j].is_finite();
+            }
+        }
+        if !ok {
+            return result([0.0; NV], QpStatus::NonFinite, 0);
+        }
+        let mut z = [0.0; NV];
+        for i in 0..NV {
+            if lo[i] > hi[i] {
+                return result(z, QpStatus::Infeasible, 0);
+            }
+            if h[i][i] <= 0.0 {
+                return result(z, QpStatus::NotConvex, 0);
+            }
+            z[i] = clamp(start[i], lo[i], hi[i]);
+        }
+        for sweep in 1..=max_sweeps {
+            let mut moved: f64 = 0.0;
+            let mut size: f64 = 0.0;
+            for i in 0..NV {
+                let mut g = f[i];
+                for j in 0..NV {
+                    let hij = if j <= i { h[i][j] } else { h[j][i] };
+                    g += hij * z[j];
+                }
+                let next = clamp(z[i] - g / h[i][i], lo[i], hi[i]);
+                if !next.is_finite() {
+                    return result([0.0; NV], QpStatus::NonFinite, sweep);
+                }
+                moved = moved.max(abs(next - z[i]));
+                size = size.max(abs(next));
+                z[i] = next;
+            }
+            if moved <= BOX_TOL * (1.0 + size) {
+                return result(z, QpStatus::Optimal, sweep);
+            }
+        }
+        result(z, QpStatus::IterationLimit, max_sweeps)
+    }
+    /// `x` clamped to `[lo, hi]` (`lo ≤ hi`, either may be infinite).
+    fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+        if x < lo { lo } else if x > hi { hi } else { x }
+    }
 }
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
@@ -639,18 +795,18 @@ pub mod lqr {
     pub const NX: usize = 2;
     /// State feedback gain `K` (1 × NX): `u = −K x`.
     pub const K: [f64; NX] = [26.33647661796248f64, 84.46574042966927f64];
-    /// Actuator bound, N: the returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 50.0f64;
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `stroke`, `velocity`.
         pub x: [f64; NX],
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`), `|u| ≤ U_MAX`.
         pub u: f64,
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
@@ -677,24 +833,20 @@ pub mod lqr {
                 };
             }
             Output {
-                u: super::clamp_force(u, U_MAX),
+                u: super::clamp_input(u, U_MAX),
                 status: Status::Optimal,
             }
         }
     }
 }
-pub mod mpc {
-    //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 20, Nc = 4, no road preview, fixed weights
-    //!
-    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x`.
-    //!
-    //! Fixed weights: `H` and the gradient maps are combined at `NOMINAL_WEIGHTS` at generation time.
-    //!
-    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+pub mod shared {
+    //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
+    //! solve-then-fall-back logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 2;
-    /// Prediction horizon Np (length of the road preview).
+    /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 20;
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 5;
@@ -708,7 +860,7 @@ pub mod mpc {
     pub const N_WEIGHTS: usize = 4;
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 50;
-    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 50.0f64;
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f64 = 50.0f64;
@@ -725,81 +877,30 @@ pub mod mpc {
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `stroke`, `velocity`.
         pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
+        /// Input applied over the last sample, `u(k−1)` (`force`).
         pub u_prev: f64,
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`); always `|u| ≤ U_MAX`.
         pub u: f64,
-        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
+        /// The whole move sequence `u(k) … u(k+Nc)` (clamped like `u`).
         pub moves: [f64; N_MOVES],
         /// Soft-constraint violations, relative to their bounds.
         pub slack: [f64; N_SLACK],
         /// Why the step returned this.
         pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
+        /// Dual active-set iterations (every solve of the step, fallbacks included).
         pub iterations: u32,
         /// The weights the step used.
         pub weights: [f64; N_WEIGHTS],
     }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
+    pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
     }
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
@@ -815,310 +916,44 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.0031139609330244396f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
         [-0.0031139609330244396f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -1.0f64],
-        [
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.01538702816476561f64,
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            0.0f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.01538702816476561f64,
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -0.0f64,
-            -0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.02138235931954309f64,
-            0.01538702816476561f64,
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.02138235931954309f64,
-            -0.01538702816476561f64,
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.027264857505291167f64,
-            0.02138235931954309f64,
-            0.01538702816476561f64,
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            -1.0f64,
-        ],
-        [
-            -0.027264857505291167f64,
-            -0.02138235931954309f64,
-            -0.01538702816476561f64,
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -1.0f64,
-        ],
-        [
-            0.03302101551835461f64,
-            0.027264857505291167f64,
-            0.02138235931954309f64,
-            0.01538702816476561f64,
-            0.012406751365782837f64,
-            -1.0f64,
-        ],
-        [
-            -0.03302101551835461f64,
-            -0.027264857505291167f64,
-            -0.02138235931954309f64,
-            -0.01538702816476561f64,
-            -0.012406751365782837f64,
-            -1.0f64,
-        ],
-        [
-            0.038637774764962045f64,
-            0.03302101551835461f64,
-            0.027264857505291167f64,
-            0.02138235931954309f64,
-            0.027793779530548447f64,
-            -1.0f64,
-        ],
-        [
-            -0.038637774764962045f64,
-            -0.03302101551835461f64,
-            -0.027264857505291167f64,
-            -0.02138235931954309f64,
-            -0.027793779530548447f64,
-            -1.0f64,
-        ],
-        [
-            0.0441025532745109f64,
-            0.038637774764962045f64,
-            0.03302101551835461f64,
-            0.027264857505291167f64,
-            0.04917613885009154f64,
-            -1.0f64,
-        ],
-        [
-            -0.0441025532745109f64,
-            -0.038637774764962045f64,
-            -0.03302101551835461f64,
-            -0.027264857505291167f64,
-            -0.04917613885009154f64,
-            -1.0f64,
-        ],
-        [
-            0.04940327224874256f64,
-            0.0441025532745109f64,
-            0.038637774764962045f64,
-            0.03302101551835461f64,
-            0.0764409963553827f64,
-            -1.0f64,
-        ],
-        [
-            -0.04940327224874256f64,
-            -0.0441025532745109f64,
-            -0.038637774764962045f64,
-            -0.03302101551835461f64,
-            -0.0764409963553827f64,
-            -1.0f64,
-        ],
-        [
-            0.05452838109534741f64,
-            0.04940327224874256f64,
-            0.0441025532745109f64,
-            0.038637774764962045f64,
-            0.10946201187373732f64,
-            -1.0f64,
-        ],
-        [
-            -0.05452838109534741f64,
-            -0.04940327224874256f64,
-            -0.0441025532745109f64,
-            -0.038637774764962045f64,
-            -0.10946201187373732f64,
-            -1.0f64,
-        ],
-        [
-            0.05946688089882085f64,
-            0.05452838109534741f64,
-            0.04940327224874256f64,
-            0.0441025532745109f64,
-            0.14809978663869935f64,
-            -1.0f64,
-        ],
-        [
-            -0.05946688089882085f64,
-            -0.05452838109534741f64,
-            -0.04940327224874256f64,
-            -0.0441025532745109f64,
-            -0.14809978663869935f64,
-            -1.0f64,
-        ],
-        [
-            0.06420834628574724f64,
-            0.05946688089882085f64,
-            0.05452838109534741f64,
-            0.04940327224874256f64,
-            0.19220233991321028f64,
-            -1.0f64,
-        ],
-        [
-            -0.06420834628574724f64,
-            -0.05946688089882085f64,
-            -0.05452838109534741f64,
-            -0.04940327224874256f64,
-            -0.19220233991321028f64,
-            -1.0f64,
-        ],
-        [
-            0.06874294564610813f64,
-            0.06420834628574724f64,
-            0.05946688089882085f64,
-            0.05452838109534741f64,
-            0.24160561216195284f64,
-            -1.0f64,
-        ],
-        [
-            -0.06874294564610813f64,
-            -0.06420834628574724f64,
-            -0.05946688089882085f64,
-            -0.05452838109534741f64,
-            -0.24160561216195284f64,
-            -1.0f64,
-        ],
-        [
-            0.07306145967668148f64,
-            0.06874294564610813f64,
-            0.06420834628574724f64,
-            0.05946688089882085f64,
-            0.2961339932573003f64,
-            -1.0f64,
-        ],
-        [
-            -0.07306145967668148f64,
-            -0.06874294564610813f64,
-            -0.06420834628574724f64,
-            -0.05946688089882085f64,
-            -0.2961339932573003f64,
-            -1.0f64,
-        ],
-        [
-            0.07715529821711001f64,
-            0.07306145967668148f64,
-            0.06874294564610813f64,
-            0.06420834628574724f64,
-            0.3556008741561211f64,
-            -1.0f64,
-        ],
-        [
-            -0.07715529821711001f64,
-            -0.07306145967668148f64,
-            -0.06874294564610813f64,
-            -0.06420834628574724f64,
-            -0.3556008741561211f64,
-            -1.0f64,
-        ],
-        [
-            0.08101651535375445f64,
-            0.07715529821711001f64,
-            0.07306145967668148f64,
-            0.06874294564610813f64,
-            0.4198092204418684f64,
-            -1.0f64,
-        ],
-        [
-            -0.08101651535375445f64,
-            -0.07715529821711001f64,
-            -0.07306145967668148f64,
-            -0.06874294564610813f64,
-            -0.4198092204418684f64,
-            -1.0f64,
-        ],
-        [
-            0.0846378227710046f64,
-            0.08101651535375445f64,
-            0.07715529821711001f64,
-            0.07306145967668148f64,
-            0.48855216608797647f64,
-            -1.0f64,
-        ],
-        [
-            -0.0846378227710046f64,
-            -0.08101651535375445f64,
-            -0.07715529821711001f64,
-            -0.07306145967668148f64,
-            -0.48855216608797647f64,
-            -1.0f64,
-        ],
-        [
-            0.08801260133428085f64,
-            0.0846378227710046f64,
-            0.08101651535375445f64,
-            0.07715529821711001f64,
-            0.561613625764658f64,
-            -1.0f64,
-        ],
-        [
-            -0.08801260133428085f64,
-            -0.0846378227710046f64,
-            -0.08101651535375445f64,
-            -0.07715529821711001f64,
-            -0.561613625764658f64,
-            -1.0f64,
-        ],
-        [
-            0.09113491089351403f64,
-            0.08801260133428085f64,
-            0.0846378227710046f64,
-            0.08101651535375445f64,
-            0.6387689239817681f64,
-            -1.0f64,
-        ],
-        [
-            -0.09113491089351403f64,
-            -0.08801260133428085f64,
-            -0.0846378227710046f64,
-            -0.08101651535375445f64,
-            -0.6387689239817681f64,
-            -1.0f64,
-        ],
-        [
-            0.09399949830042868f64,
-            0.09113491089351403f64,
-            0.08801260133428085f64,
-            0.0846378227710046f64,
-            0.7197854393355226f64,
-            -1.0f64,
-        ],
-        [
-            -0.09399949830042868f64,
-            -0.09113491089351403f64,
-            -0.08801260133428085f64,
-            -0.0846378227710046f64,
-            -0.7197854393355226f64,
-            -1.0f64,
-        ],
+        [0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
+        [-0.009292790432758396f64, -0.0031139609330244396f64, -0.0f64, -0.0f64, -0.0f64, -1.0f64],
+        [0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, 0.0f64, -1.0f64],
+        [-0.01538702816476561f64, -0.009292790432758396f64, -0.0031139609330244396f64, -0.0f64, -0.0f64, -1.0f64],
+        [0.02138235931954309f64, 0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, -1.0f64],
+        [-0.02138235931954309f64, -0.01538702816476561f64, -0.009292790432758396f64, -0.0031139609330244396f64, -0.0f64, -1.0f64],
+        [0.027264857505291167f64, 0.02138235931954309f64, 0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, -1.0f64],
+        [-0.027264857505291167f64, -0.02138235931954309f64, -0.01538702816476561f64, -0.009292790432758396f64, -0.0031139609330244396f64, -1.0f64],
+        [0.03302101551835461f64, 0.027264857505291167f64, 0.02138235931954309f64, 0.01538702816476561f64, 0.012406751365782837f64, -1.0f64],
+        [-0.03302101551835461f64, -0.027264857505291167f64, -0.02138235931954309f64, -0.01538702816476561f64, -0.012406751365782837f64, -1.0f64],
+        [0.038637774764962045f64, 0.03302101551835461f64, 0.027264857505291167f64, 0.02138235931954309f64, 0.027793779530548447f64, -1.0f64],
+        [-0.038637774764962045f64, -0.03302101551835461f64, -0.027264857505291167f64, -0.02138235931954309f64, -0.027793779530548447f64, -1.0f64],
+        [0.0441025532745109f64, 0.038637774764962045f64, 0.03302101551835461f64, 0.027264857505291167f64, 0.04917613885009154f64, -1.0f64],
+        [-0.0441025532745109f64, -0.038637774764962045f64, -0.03302101551835461f64, -0.027264857505291167f64, -0.04917613885009154f64, -1.0f64],
+        [0.04940327224874256f64, 0.0441025532745109f64, 0.038637774764962045f64, 0.03302101551835461f64, 0.0764409963553827f64, -1.0f64],
+        [-0.04940327224874256f64, -0.0441025532745109f64, -0.038637774764962045f64, -0.03302101551835461f64, -0.0764409963553827f64, -1.0f64],
+        [0.05452838109534741f64, 0.04940327224874256f64, 0.0441025532745109f64, 0.038637774764962045f64, 0.10946201187373732f64, -1.0f64],
+        [-0.05452838109534741f64, -0.04940327224874256f64, -0.0441025532745109f64, -0.038637774764962045f64, -0.10946201187373732f64, -1.0f64],
+        [0.05946688089882085f64, 0.05452838109534741f64, 0.04940327224874256f64, 0.0441025532745109f64, 0.14809978663869935f64, -1.0f64],
+        [-0.05946688089882085f64, -0.05452838109534741f64, -0.04940327224874256f64, -0.0441025532745109f64, -0.14809978663869935f64, -1.0f64],
+        [0.06420834628574724f64, 0.05946688089882085f64, 0.05452838109534741f64, 0.04940327224874256f64, 0.19220233991321028f64, -1.0f64],
+        [-0.06420834628574724f64, -0.05946688089882085f64, -0.05452838109534741f64, -0.04940327224874256f64, -0.19220233991321028f64, -1.0f64],
+        [0.06874294564610813f64, 0.06420834628574724f64, 0.05946688089882085f64, 0.05452838109534741f64, 0.24160561216195284f64, -1.0f64],
+        [-0.06874294564610813f64, -0.06420834628574724f64, -0.05946688089882085f64, -0.05452838109534741f64, -0.24160561216195284f64, -1.0f64],
+        [0.07306145967668148f64, 0.06874294564610813f64, 0.06420834628574724f64, 0.05946688089882085f64, 0.2961339932573003f64, -1.0f64],
+        [-0.07306145967668148f64, -0.06874294564610813f64, -0.06420834628574724f64, -0.05946688089882085f64, -0.2961339932573003f64, -1.0f64],
+        [0.07715529821711001f64, 0.07306145967668148f64, 0.06874294564610813f64, 0.06420834628574724f64, 0.3556008741561211f64, -1.0f64],
+        [-0.07715529821711001f64, -0.07306145967668148f64, -0.06874294564610813f64, -0.06420834628574724f64, -0.3556008741561211f64, -1.0f64],
+        [0.08101651535375445f64, 0.07715529821711001f64, 0.07306145967668148f64, 0.06874294564610813f64, 0.4198092204418684f64, -1.0f64],
+        [-0.08101651535375445f64, -0.07715529821711001f64, -0.07306145967668148f64, -0.06874294564610813f64, -0.4198092204418684f64, -1.0f64],
+        [0.0846378227710046f64, 0.08101651535375445f64, 0.07715529821711001f64, 0.07306145967668148f64, 0.48855216608797647f64, -1.0f64],
+        [-0.0846378227710046f64, -0.08101651535375445f64, -0.07715529821711001f64, -0.07306145967668148f64, -0.48855216608797647f64, -1.0f64],
+        [0.08801260133428085f64, 0.0846378227710046f64, 0.08101651535375445f64, 0.07715529821711001f64, 0.561613625764658f64, -1.0f64],
+        [-0.08801260133428085f64, -0.0846378227710046f64, -0.08101651535375445f64, -0.07715529821711001f64, -0.561613625764658f64, -1.0f64],
+        [0.09113491089351403f64, 0.08801260133428085f64, 0.0846378227710046f64, 0.08101651535375445f64, 0.6387689239817681f64, -1.0f64],
+        [-0.09113491089351403f64, -0.08801260133428085f64, -0.0846378227710046f64, -0.08101651535375445f64, -0.6387689239817681f64, -1.0f64],
+        [0.09399949830042868f64, 0.09113491089351403f64, 0.08801260133428085f64, 0.0846378227710046f64, 0.7197854393355226f64, -1.0f64],
+        [-0.09399949830042868f64, -0.09113491089351403f64, -0.08801260133428085f64, -0.0846378227710046f64, -0.7197854393355226f64, -1.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
     ];
     /// `A` with every row divided by its largest absolute entry (what the solver works on).
@@ -1135,310 +970,44 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.0031139609330244396f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
         [-0.0031139609330244396f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -1.0f64],
-        [
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.01538702816476561f64,
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            0.0f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.01538702816476561f64,
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -0.0f64,
-            -0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.02138235931954309f64,
-            0.01538702816476561f64,
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.02138235931954309f64,
-            -0.01538702816476561f64,
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.027264857505291167f64,
-            0.02138235931954309f64,
-            0.01538702816476561f64,
-            0.009292790432758396f64,
-            0.0031139609330244396f64,
-            -1.0f64,
-        ],
-        [
-            -0.027264857505291167f64,
-            -0.02138235931954309f64,
-            -0.01538702816476561f64,
-            -0.009292790432758396f64,
-            -0.0031139609330244396f64,
-            -1.0f64,
-        ],
-        [
-            0.03302101551835461f64,
-            0.027264857505291167f64,
-            0.02138235931954309f64,
-            0.01538702816476561f64,
-            0.012406751365782837f64,
-            -1.0f64,
-        ],
-        [
-            -0.03302101551835461f64,
-            -0.027264857505291167f64,
-            -0.02138235931954309f64,
-            -0.01538702816476561f64,
-            -0.012406751365782837f64,
-            -1.0f64,
-        ],
-        [
-            0.038637774764962045f64,
-            0.03302101551835461f64,
-            0.027264857505291167f64,
-            0.02138235931954309f64,
-            0.027793779530548447f64,
-            -1.0f64,
-        ],
-        [
-            -0.038637774764962045f64,
-            -0.03302101551835461f64,
-            -0.027264857505291167f64,
-            -0.02138235931954309f64,
-            -0.027793779530548447f64,
-            -1.0f64,
-        ],
-        [
-            0.0441025532745109f64,
-            0.038637774764962045f64,
-            0.03302101551835461f64,
-            0.027264857505291167f64,
-            0.04917613885009154f64,
-            -1.0f64,
-        ],
-        [
-            -0.0441025532745109f64,
-            -0.038637774764962045f64,
-            -0.03302101551835461f64,
-            -0.027264857505291167f64,
-            -0.04917613885009154f64,
-            -1.0f64,
-        ],
-        [
-            0.04940327224874256f64,
-            0.0441025532745109f64,
-            0.038637774764962045f64,
-            0.03302101551835461f64,
-            0.0764409963553827f64,
-            -1.0f64,
-        ],
-        [
-            -0.04940327224874256f64,
-            -0.0441025532745109f64,
-            -0.038637774764962045f64,
-            -0.03302101551835461f64,
-            -0.0764409963553827f64,
-            -1.0f64,
-        ],
-        [
-            0.05452838109534741f64,
-            0.04940327224874256f64,
-            0.0441025532745109f64,
-            0.038637774764962045f64,
-            0.10946201187373732f64,
-            -1.0f64,
-        ],
-        [
-            -0.05452838109534741f64,
-            -0.04940327224874256f64,
-            -0.0441025532745109f64,
-            -0.038637774764962045f64,
-            -0.10946201187373732f64,
-            -1.0f64,
-        ],
-        [
-            0.05946688089882085f64,
-            0.05452838109534741f64,
-            0.04940327224874256f64,
-            0.0441025532745109f64,
-            0.14809978663869935f64,
-            -1.0f64,
-        ],
-        [
-            -0.05946688089882085f64,
-            -0.05452838109534741f64,
-            -0.04940327224874256f64,
-            -0.0441025532745109f64,
-            -0.14809978663869935f64,
-            -1.0f64,
-        ],
-        [
-            0.06420834628574724f64,
-            0.05946688089882085f64,
-            0.05452838109534741f64,
-            0.04940327224874256f64,
-            0.19220233991321028f64,
-            -1.0f64,
-        ],
-        [
-            -0.06420834628574724f64,
-            -0.05946688089882085f64,
-            -0.05452838109534741f64,
-            -0.04940327224874256f64,
-            -0.19220233991321028f64,
-            -1.0f64,
-        ],
-        [
-            0.06874294564610813f64,
-            0.06420834628574724f64,
-            0.05946688089882085f64,
-            0.05452838109534741f64,
-            0.24160561216195284f64,
-            -1.0f64,
-        ],
-        [
-            -0.06874294564610813f64,
-            -0.06420834628574724f64,
-            -0.05946688089882085f64,
-            -0.05452838109534741f64,
-            -0.24160561216195284f64,
-            -1.0f64,
-        ],
-        [
-            0.07306145967668148f64,
-            0.06874294564610813f64,
-            0.06420834628574724f64,
-            0.05946688089882085f64,
-            0.2961339932573003f64,
-            -1.0f64,
-        ],
-        [
-            -0.07306145967668148f64,
-            -0.06874294564610813f64,
-            -0.06420834628574724f64,
-            -0.05946688089882085f64,
-            -0.2961339932573003f64,
-            -1.0f64,
-        ],
-        [
-            0.07715529821711001f64,
-            0.07306145967668148f64,
-            0.06874294564610813f64,
-            0.06420834628574724f64,
-            0.3556008741561211f64,
-            -1.0f64,
-        ],
-        [
-            -0.07715529821711001f64,
-            -0.07306145967668148f64,
-            -0.06874294564610813f64,
-            -0.06420834628574724f64,
-            -0.3556008741561211f64,
-            -1.0f64,
-        ],
-        [
-            0.08101651535375445f64,
-            0.07715529821711001f64,
-            0.07306145967668148f64,
-            0.06874294564610813f64,
-            0.4198092204418684f64,
-            -1.0f64,
-        ],
-        [
-            -0.08101651535375445f64,
-            -0.07715529821711001f64,
-            -0.07306145967668148f64,
-            -0.06874294564610813f64,
-            -0.4198092204418684f64,
-            -1.0f64,
-        ],
-        [
-            0.0846378227710046f64,
-            0.08101651535375445f64,
-            0.07715529821711001f64,
-            0.07306145967668148f64,
-            0.48855216608797647f64,
-            -1.0f64,
-        ],
-        [
-            -0.0846378227710046f64,
-            -0.08101651535375445f64,
-            -0.07715529821711001f64,
-            -0.07306145967668148f64,
-            -0.48855216608797647f64,
-            -1.0f64,
-        ],
-        [
-            0.08801260133428085f64,
-            0.0846378227710046f64,
-            0.08101651535375445f64,
-            0.07715529821711001f64,
-            0.561613625764658f64,
-            -1.0f64,
-        ],
-        [
-            -0.08801260133428085f64,
-            -0.0846378227710046f64,
-            -0.08101651535375445f64,
-            -0.07715529821711001f64,
-            -0.561613625764658f64,
-            -1.0f64,
-        ],
-        [
-            0.09113491089351403f64,
-            0.08801260133428085f64,
-            0.0846378227710046f64,
-            0.08101651535375445f64,
-            0.6387689239817681f64,
-            -1.0f64,
-        ],
-        [
-            -0.09113491089351403f64,
-            -0.08801260133428085f64,
-            -0.0846378227710046f64,
-            -0.08101651535375445f64,
-            -0.6387689239817681f64,
-            -1.0f64,
-        ],
-        [
-            0.09399949830042868f64,
-            0.09113491089351403f64,
-            0.08801260133428085f64,
-            0.0846378227710046f64,
-            0.7197854393355226f64,
-            -1.0f64,
-        ],
-        [
-            -0.09399949830042868f64,
-            -0.09113491089351403f64,
-            -0.08801260133428085f64,
-            -0.0846378227710046f64,
-            -0.7197854393355226f64,
-            -1.0f64,
-        ],
+        [0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
+        [-0.009292790432758396f64, -0.0031139609330244396f64, -0.0f64, -0.0f64, -0.0f64, -1.0f64],
+        [0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, 0.0f64, -1.0f64],
+        [-0.01538702816476561f64, -0.009292790432758396f64, -0.0031139609330244396f64, -0.0f64, -0.0f64, -1.0f64],
+        [0.02138235931954309f64, 0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, -1.0f64],
+        [-0.02138235931954309f64, -0.01538702816476561f64, -0.009292790432758396f64, -0.0031139609330244396f64, -0.0f64, -1.0f64],
+        [0.027264857505291167f64, 0.02138235931954309f64, 0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, -1.0f64],
+        [-0.027264857505291167f64, -0.02138235931954309f64, -0.01538702816476561f64, -0.009292790432758396f64, -0.0031139609330244396f64, -1.0f64],
+        [0.03302101551835461f64, 0.027264857505291167f64, 0.02138235931954309f64, 0.01538702816476561f64, 0.012406751365782837f64, -1.0f64],
+        [-0.03302101551835461f64, -0.027264857505291167f64, -0.02138235931954309f64, -0.01538702816476561f64, -0.012406751365782837f64, -1.0f64],
+        [0.038637774764962045f64, 0.03302101551835461f64, 0.027264857505291167f64, 0.02138235931954309f64, 0.027793779530548447f64, -1.0f64],
+        [-0.038637774764962045f64, -0.03302101551835461f64, -0.027264857505291167f64, -0.02138235931954309f64, -0.027793779530548447f64, -1.0f64],
+        [0.0441025532745109f64, 0.038637774764962045f64, 0.03302101551835461f64, 0.027264857505291167f64, 0.04917613885009154f64, -1.0f64],
+        [-0.0441025532745109f64, -0.038637774764962045f64, -0.03302101551835461f64, -0.027264857505291167f64, -0.04917613885009154f64, -1.0f64],
+        [0.04940327224874256f64, 0.0441025532745109f64, 0.038637774764962045f64, 0.03302101551835461f64, 0.0764409963553827f64, -1.0f64],
+        [-0.04940327224874256f64, -0.0441025532745109f64, -0.038637774764962045f64, -0.03302101551835461f64, -0.0764409963553827f64, -1.0f64],
+        [0.05452838109534741f64, 0.04940327224874256f64, 0.0441025532745109f64, 0.038637774764962045f64, 0.10946201187373732f64, -1.0f64],
+        [-0.05452838109534741f64, -0.04940327224874256f64, -0.0441025532745109f64, -0.038637774764962045f64, -0.10946201187373732f64, -1.0f64],
+        [0.05946688089882085f64, 0.05452838109534741f64, 0.04940327224874256f64, 0.0441025532745109f64, 0.14809978663869935f64, -1.0f64],
+        [-0.05946688089882085f64, -0.05452838109534741f64, -0.04940327224874256f64, -0.0441025532745109f64, -0.14809978663869935f64, -1.0f64],
+        [0.06420834628574724f64, 0.05946688089882085f64, 0.05452838109534741f64, 0.04940327224874256f64, 0.19220233991321028f64, -1.0f64],
+        [-0.06420834628574724f64, -0.05946688089882085f64, -0.05452838109534741f64, -0.04940327224874256f64, -0.19220233991321028f64, -1.0f64],
+        [0.06874294564610813f64, 0.06420834628574724f64, 0.05946688089882085f64, 0.05452838109534741f64, 0.24160561216195284f64, -1.0f64],
+        [-0.06874294564610813f64, -0.06420834628574724f64, -0.05946688089882085f64, -0.05452838109534741f64, -0.24160561216195284f64, -1.0f64],
+        [0.07306145967668148f64, 0.06874294564610813f64, 0.06420834628574724f64, 0.05946688089882085f64, 0.2961339932573003f64, -1.0f64],
+        [-0.07306145967668148f64, -0.06874294564610813f64, -0.06420834628574724f64, -0.05946688089882085f64, -0.2961339932573003f64, -1.0f64],
+        [0.07715529821711001f64, 0.07306145967668148f64, 0.06874294564610813f64, 0.06420834628574724f64, 0.3556008741561211f64, -1.0f64],
+        [-0.07715529821711001f64, -0.07306145967668148f64, -0.06874294564610813f64, -0.06420834628574724f64, -0.3556008741561211f64, -1.0f64],
+        [0.08101651535375445f64, 0.07715529821711001f64, 0.07306145967668148f64, 0.06874294564610813f64, 0.4198092204418684f64, -1.0f64],
+        [-0.08101651535375445f64, -0.07715529821711001f64, -0.07306145967668148f64, -0.06874294564610813f64, -0.4198092204418684f64, -1.0f64],
+        [0.0846378227710046f64, 0.08101651535375445f64, 0.07715529821711001f64, 0.07306145967668148f64, 0.48855216608797647f64, -1.0f64],
+        [-0.0846378227710046f64, -0.08101651535375445f64, -0.07715529821711001f64, -0.07306145967668148f64, -0.48855216608797647f64, -1.0f64],
+        [0.08801260133428085f64, 0.0846378227710046f64, 0.08101651535375445f64, 0.07715529821711001f64, 0.561613625764658f64, -1.0f64],
+        [-0.08801260133428085f64, -0.0846378227710046f64, -0.08101651535375445f64, -0.07715529821711001f64, -0.561613625764658f64, -1.0f64],
+        [0.09113491089351403f64, 0.08801260133428085f64, 0.0846378227710046f64, 0.08101651535375445f64, 0.6387689239817681f64, -1.0f64],
+        [-0.09113491089351403f64, -0.08801260133428085f64, -0.0846378227710046f64, -0.08101651535375445f64, -0.6387689239817681f64, -1.0f64],
+        [0.09399949830042868f64, 0.09113491089351403f64, 0.08801260133428085f64, 0.0846378227710046f64, 0.7197854393355226f64, -1.0f64],
+        [-0.09399949830042868f64, -0.09113491089351403f64, -0.08801260133428085f64, -0.0846378227710046f64, -0.7197854393355226f64, -1.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
     ];
     /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
@@ -1631,118 +1200,108 @@ pub mod mpc {
         [28.44859454730491f64, 3.8137883925511864f64],
         [0.0f64, 0.0f64],
     ];
+    /// No road preview: the bounds have no preview term.
+    fn add_preview_to_bound(_b: &mut f64, _i: usize, _input: &Input) {}
+    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+    pub type QpData = (
+        [[f64; N_VAR]; N_VAR],
+        [f64; N_VAR],
+        [[f64; N_VAR]; N_CON],
+        [f64; N_CON],
+    );
+    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+    pub(super) type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// `b = B_CONST + BX·x (+ BW·W)`.
-    fn bounds(input: &Input) -> [f64; N_CON] {
+    pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
             for j in 0..NX {
                 b[i] += BX[i][j] * input.x[j];
             }
+            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
-    /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
-    pub const H: [[f64; N_VAR]; N_VAR] = [
-        [
-            0.05257943920878194f64,
-            -0.024924492132816178f64,
-            7.142656312923108e-5f64,
-            6.722014840825633e-5f64,
-            0.0004965980658949503f64,
-            0.0f64,
-        ],
-        [
-            -0.024924492132816178f64,
-            0.05257788968181399f64,
-            -0.02492614468121918f64,
-            6.96741091404895e-5f64,
-            0.0005230112482955681f64,
-            0.0f64,
-        ],
-        [
-            7.142656312923108e-5f64,
-            -0.02492614468121918f64,
-            0.05257612295791508f64,
-            -0.02492802229005393f64,
-            0.0005483760737294517f64,
-            0.0f64,
-        ],
-        [
-            6.722014840825633e-5f64,
-            6.96741091404895e-5f64,
-            -0.02492802229005393f64,
-            0.05257412365299508f64,
-            -0.024427381710873504f64,
-            0.0f64,
-        ],
-        [
-            0.0004965980658949503f64,
-            0.0005230112482955681f64,
-            0.0005483760737294518f64,
-            -0.024427381710873504f64,
-            0.03481796982533122f64,
-            0.0f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 20000.0f64],
-    ];
-    /// Weight-independent gradient part (slack L1 penalties).
-    pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64];
-    /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
-    pub const FX: [[f64; NX]; N_VAR] = [
-        [-0.013648696522694528f64, 0.003128952783561667f64],
-        [-0.014431622955625207f64, 0.0029704644024879166f64],
-        [-0.015050300743131372f64, 0.0028064150006523194f64],
-        [-0.015503431668114805f64, 0.0026377973406415595f64],
-        [-0.18049033880625817f64, 0.019322438649607167f64],
-        [0.0f64, 0.0f64],
-    ];
-    /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
-    pub const FU: [f64; N_VAR] = [-0.0005f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64];
-    /// The QP of this step: `(H, f, A, b)` with
-    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
-    pub fn qp_data(input: &Input) -> QpData {
-        let (h, f, b) = qp_parts(input);
-        (h, f, A, b)
-    }
-    /// [`qp_data`] without the constant `A`.
-    fn qp_parts(input: &Input) -> QpParts {
-        let mut f = F_CONST;
-        for i in 0..N_VAR {
-            f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
+    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+    pub(super) fn finish(
+        z: &[f64; N_VAR],
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let mut moves = [0.0; N_MOVES];
+        for i in 0..N_MOVES {
+            moves[i] = super::clamp_input(INPUT_SCALE * z[i], U_MAX);
         }
-        (H, f, bounds(input))
+        let mut slack = [0.0; N_SLACK];
+        let mut softened = false;
+        for c in 0..N_SLACK {
+            slack[c] = z[N_MOVES + c];
+            softened |= slack[c] > SLACK_TOL;
+        }
+        let status = if status == Status::Optimal && softened {
+            Status::SoftConstraintsActive
+        } else {
+            status
+        };
+        Output {
+            u: moves[0],
+            moves,
+            slack,
+            status,
+            iterations,
+            weights: *weights,
+        }
     }
-    /// The controller: solver workspaces, warm-started step to step.
+    /// The passive output `u = 0`.
+    pub(super) fn passive(
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        Output {
+            u: 0.0,
+            moves: [0.0; N_MOVES],
+            slack: [0.0; N_SLACK],
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
+    /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
+    /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
+    const BOX_KKT_TOL: f64 = 1e-6;
+    /// The solver workspaces of one controller and the solve-then-fall-back logic.
     #[derive(Clone, Debug)]
-    pub struct Controller {
+    pub(super) struct Solver {
         ws: qp::Workspace<N_VAR, N_CON>,
         fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
     }
-    impl Default for Controller {
-        fn default() -> Self {
-            Self::new()
-        }
-    }
-    impl Controller {
-        /// A controller with cold solver workspaces.
-        pub const fn new() -> Self {
+    impl Solver {
+        /// Cold workspaces.
+        pub(super) const fn new() -> Self {
             Self {
                 ws: qp::Workspace::new(),
                 fallback_ws: qp::Workspace::new(),
             }
         }
         /// Forget the warm-start working sets.
-        pub fn reset(&mut self) {
+        pub(super) fn reset(&mut self) {
             self.ws.clear();
             self.fallback_ws.clear();
         }
-        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
-        /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
-        /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
+        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as `A_HAT`,
+        /// `ROW_SCALE`); when it is infeasible or out of iterations, solve it again with the
+        /// fallback rows only (input bounds, `s ≥ 0`) and flag the answer. Should that solve
+        /// fail, or its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for
+        /// data so large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+        /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`),
+        /// which cannot fail on finite data.
+        pub(super) fn solve(
+            &mut self,
+            parts: &QpParts,
+            weights: &[f64; N_WEIGHTS],
+        ) -> Output {
             let (h, f, b) = parts;
             let main = qp::solve_normalized(
                 h,
@@ -1781,22 +1340,123 @@ pub mod mpc {
                 &mut self.fallback_ws,
             );
             let iterations = main.iterations.saturating_add(backup.iterations);
-            if backup.status == qp::QpStatus::Optimal {
-                finish(&backup.z, flag, iterations, weights)
-            } else {
+            let Some((lo, hi)) = qp::box_of_rows(
+                &FALLBACK_A_HAT,
+                &FALLBACK_ROW_SCALE,
+                &fb,
+            ) else {
+                if backup.status == qp::QpStatus::Optimal {
+                    return finish(&backup.z, flag, iterations, weights);
+                }
                 self.fallback_ws.clear();
-                passive(flag, iterations, weights)
+                return passive(flag, iterations, weights);
+            };
+            if backup.status == qp::QpStatus::Optimal
+                && qp::box_stationary(h, f, &lo, &hi, &backup.z, BOX_KKT_TOL)
+            {
+                return finish(&backup.z, flag, iterations, weights);
+            }
+            self.fallback_ws.clear();
+            let start = if backup.status == qp::QpStatus::Optimal {
+                backup.z
+            } else {
+                [0.0; N_VAR]
+            };
+            let last = qp::solve_box(h, f, &lo, &hi, &start, MAX_ITERATIONS);
+            let iterations = iterations.saturating_add(last.iterations);
+            match last.status {
+                qp::QpStatus::Optimal | qp::QpStatus::IterationLimit => {
+                    finish(&last.z, flag, iterations, weights)
+                }
+                _ => passive(flag, iterations, weights),
             }
         }
     }
+}
+pub mod mpc {
+    //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 20, Nc = 4, no road preview, fixed weights
+    //!
+    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x`; the sizes, the constraints and `Input`/`Output` are those of [`super::shared`], re-exported here.
+    //!
+    //! Fixed weights: `H` and the gradient maps are combined at `NOMINAL_WEIGHTS` at generation time.
+    //!
+    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+    use super::Status;
+    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    pub use super::shared::{
+        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
+        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
+        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
+        WEIGHT_NAMES,
+    };
+    /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
+    pub const H: [[f64; N_VAR]; N_VAR] = [
+        [0.05257943920878194f64, -0.024924492132816178f64, 7.142656312923108e-5f64, 6.722014840825633e-5f64, 0.0004965980658949503f64, 0.0f64],
+        [-0.024924492132816178f64, 0.05257788968181399f64, -0.02492614468121918f64, 6.96741091404895e-5f64, 0.0005230112482955681f64, 0.0f64],
+        [7.142656312923108e-5f64, -0.02492614468121918f64, 0.05257612295791508f64, -0.02492802229005393f64, 0.0005483760737294517f64, 0.0f64],
+        [6.722014840825633e-5f64, 6.96741091404895e-5f64, -0.02492802229005393f64, 0.05257412365299508f64, -0.024427381710873504f64, 0.0f64],
+        [0.0004965980658949503f64, 0.0005230112482955681f64, 0.0005483760737294518f64, -0.024427381710873504f64, 0.03481796982533122f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 20000.0f64],
+    ];
+    /// Weight-independent gradient part (slack L1 penalties).
+    pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64];
+    /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
+    pub const FX: [[f64; NX]; N_VAR] = [
+        [-0.013648696522694528f64, 0.003128952783561667f64],
+        [-0.014431622955625207f64, 0.0029704644024879166f64],
+        [-0.015050300743131372f64, 0.0028064150006523194f64],
+        [-0.015503431668114805f64, 0.0026377973406415595f64],
+        [-0.18049033880625817f64, 0.019322438649607167f64],
+        [0.0f64, 0.0f64],
+    ];
+    /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
+    pub const FU: [f64; N_VAR] = [-0.0005f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64];
+    /// No road preview: the gradient has no preview term.
+    fn add_preview_to_gradient(_f: &mut f64, _i: usize, _input: &Input) {}
+    /// The QP of this step: `(H, f, A, b)` with
+    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
+    pub fn qp_data(input: &Input) -> QpData {
+        let (h, f, b) = qp_parts(input);
+        (h, f, A, b)
+    }
+    /// [`qp_data`] without the constant `A`.
+    fn qp_parts(input: &Input) -> QpParts {
+        let mut f = F_CONST;
+        for i in 0..N_VAR {
+            f[i] += FU[i] * input.u_prev;
+            for j in 0..NX {
+                f[i] += FX[i][j] * input.x[j];
+            }
+            add_preview_to_gradient(&mut f[i], i, input);
+        }
+        (H, f, bounds(input))
+    }
+    /// The controller: solver workspaces, warm-started step to step.
+    #[derive(Clone, Debug)]
+    pub struct Controller {
+        solver: Solver,
+    }
+    impl Default for Controller {
+        fn default() -> Self {
+            Self::new()
+        }
+    }
     impl Controller {
-        /// One sampling instant: solve the QP at the nominal weights, return the first
-        /// move (see the module docs for the failure behaviour).
+        /// A controller with cold solver workspaces.
+        pub const fn new() -> Self {
+            Self { solver: Solver::new() }
+        }
+        /// Forget the warm-start working sets.
+        pub fn reset(&mut self) {
+            self.solver.reset();
+        }
+        /// One sampling instant: solve the QP at the nominal weights, return the first move
+        /// (see the module docs for the failure behaviour).
         pub fn step(&mut self, input: &Input) -> Output {
             if !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
-            self.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
+            self.solver.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
         }
     }
 }

@@ -3,12 +3,13 @@
 //!
 //! Quarter-car active suspension, T–SFO MPC of Liu et al. 2024 (paper settings)
 //!
-//! Prediction model: `euler` discretization at T = 0.01 s; states [body_vel, wheel_vel, susp_defl, tire_defl]; outputs [body_acc, susp_defl, tire_defl, tire_load].
+//! Prediction model: `euler` discretization at T = 0.01 s; input `force`, N; states [body_vel, wheel_vel, susp_defl, tire_defl]; outputs [body_acc, susp_defl, tire_defl, tire_load].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±3000.0)`.
 //! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, fixed weights (3 QP variables, 46 constraints).
 //! - [`tsfo_mpc`]: α1 = 0.9, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, T–S fuzzy scheduling of q1, q2, q3, qdu (3 QP variables, 46 constraints).
-//! - [`qp`]: the dual active-set QP solver they share.
+//! - [`shared`]: what the MPC controllers share (sizes, constraints, `Input`, `Output`, the solve-then-fall-back logic); each re-exports it.
+//! - [`qp`]: the dual active-set QP solver they use.
 //! - [`Status`]: why a step returned what it returned.
 //!
 //! Design diagnostics:
@@ -28,17 +29,17 @@ pub enum Status {
     Optimal,
     /// The QP was solved with a soft output constraint violated (a slack > 1e-9).
     SoftConstraintsActive,
-    /// The hard constraints cannot hold: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The hard constraints cannot hold: the returned move is the optimum under the input
+    /// bounds alone.
     Infeasible,
-    /// The solver hit its iteration bound: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The solver hit its iteration bound: the returned move is the optimum under the input
+    /// bounds alone.
     IterationLimit,
     /// NaN or an infinity in the input (or in data computed from it): `u = 0`.
     InvalidInput,
 }
-/// Saturate a force to `±max`; NaN becomes 0 (passive).
-fn clamp_force(u: f64, max: f64) -> f64 {
+/// Saturate an input to `±max`; NaN becomes 0 (passive).
+fn clamp_input(u: f64, max: f64) -> f64 {
     if u.is_nan() { 0.0 } else if u > max { max } else if u < -max { -max } else { u }
 }
 /// Whether every entry is finite.
@@ -78,6 +79,11 @@ pub mod qp {
     //!
     //! [`solve_normalized`] takes the rows already normalized (`Â` and the reciprocal row norms),
     //! for a caller whose `A` is a constant; [`solve`] normalizes them itself.
+    //!
+    //! [`solve_box`] solves the same QP when every row bounds a single variable (a box) by
+    //! projected coordinate descent: slower to converge than the active-set method, but free of
+    //! the dual's absolute tolerances, so it cannot fail on finite data however large — the
+    //! last resort of a controller whose input-bounds fallback failed numerically.
     /// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
     pub const PRIMAL_TOL: f64 = 1e-9;
     /// A working-set pivot below `PIVOT_TOL · Mᵣᵣ` marks a linearly dependent constraint.
@@ -634,6 +640,156 @@ pub mod qp {
         }
         Step::Continue
     }
+    /// Convergence of [`solve_box`]: a sweep that moves no variable by more than
+    /// `BOX_TOL · (1 + max |zᵢ|)` ends it.
+    pub const BOX_TOL: f64 = 1e-12;
+    /// The box `lo ≤ z ≤ hi` that the rows `Â z ≤ b̂` (normalized as for [`solve_normalized`])
+    /// describe, when each nonzero row has exactly one nonzero entry; `None` otherwise, or when
+    /// a row or its scale is not finite. Zero rows are ignored.
+    pub fn box_of_rows<const NV: usize, const NC: usize>(
+        a_hat: &[[f64; NV]; NC],
+        inv_norm: &[f64; NC],
+        b: &[f64; NC],
+    ) -> Option<([f64; NV], [f64; NV])> {
+        let mut lo = [f64::NEG_INFINITY; NV];
+        let mut hi = [f64::INFINITY; NV];
+        for i in 0..NC {
+            let mut nonzero = 0;
+            let mut col = 0;
+            for j in 0..NV {
+                if a_hat[i][j] != 0.0 {
+                    nonzero += 1;
+                    col = j;
+                }
+            }
+            if nonzero == 0 || inv_norm[i] == 0.0 {
+                continue;
+            }
+            if nonzero > 1 || !(b[i].is_finite() && inv_norm[i].is_finite()) {
+                return None;
+            }
+            let (Some(l), Some(h), Some(row)) = (
+                lo.get_mut(col),
+                hi.get_mut(col),
+                a_hat[i].get(col),
+            ) else {
+                return None;
+            };
+            let bound = b[i] * inv_norm[i] / *row;
+            if *row > 0.0 {
+                *h = h.min(bound);
+            } else {
+                *l = l.max(bound);
+            }
+        }
+        Some((lo, hi))
+    }
+    /// Whether `z` (in the box `lo ≤ z ≤ hi`) satisfies the KKT conditions of
+    /// `min ½ zᵀHz + fᵀz` over the box to `tol`, relative to the size of the gradient's terms:
+    /// each component of `g = Hz + f` vanishes, or has the sign that pushes against the bound
+    /// `zᵢ` sits on. Only the lower triangle of `H` is read.
+    pub fn box_stationary<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        z: &[f64; NV],
+        tol: f64,
+    ) -> bool {
+        let mut ok = true;
+        for i in 0..NV {
+            let mut g = f[i];
+            let mut size = abs(f[i]);
+            for j in 0..NV {
+                let term = if j <= i { h[i][j] } else { h[j][i] } * z[j];
+                g += term;
+                size = size.max(abs(term));
+            }
+            let violation = if z[i] <= lo[i] {
+                (-g).max(0.0)
+            } else if z[i] >= hi[i] {
+                g.max(0.0)
+            } else {
+                abs(g)
+            };
+            ok &= z[i] >= lo[i] && z[i] <= hi[i] && violation <= tol * size;
+        }
+        ok
+    }
+    /// `|x|` without `std`.
+    fn abs(x: f64) -> f64 {
+        if x < 0.0 { -x } else { x }
+    }
+    /// Solve `min ½ zᵀHz + fᵀz  s.t.  lo ≤ z ≤ hi` by cyclic projected coordinate descent
+    /// (Gauss–Seidel) from `start` projected onto the box: each step minimizes the cost exactly
+    /// over one variable, clamped to its bounds, so the cost never rises and every iterate lies
+    /// in the box. At most `max_sweeps` sweeps over the variables; `Optimal` when one moves
+    /// nothing by more than [`BOX_TOL`]` · (1 + max |zᵢ|)`, else `IterationLimit` with the last
+    /// iterate. Only the lower triangle of `H` is read. `NotConvex` for a diagonal entry that is
+    /// not positive, `Infeasible` for `lo > hi`, `NonFinite` for NaN/infinite `H`, `f`, `start`
+    /// or iterate.
+    pub fn solve_box<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        start: &[f64; NV],
+        max_sweeps: u32,
+    ) -> QpResult<NV> {
+        let result = |z: [f64; NV], status: QpStatus, iterations: u32| QpResult {
+            z,
+            status,
+            iterations,
+        };
+        let mut ok = true;
+        for i in 0..NV {
+            ok
+                &= f[i].is_finite() && start[i].is_finite() && !lo[i].is_nan()
+                    && !hi[i].is_nan();
+            for j in 0..=i {
+                ok &= h[i][j].is_finite();
+            }
+        }
+        if !ok {
+            return result([0.0; NV], QpStatus::NonFinite, 0);
+        }
+        let mut z = [0.0; NV];
+        for i in 0..NV {
+            if lo[i] > hi[i] {
+                return result(z, QpStatus::Infeasible, 0);
+            }
+            if h[i][i] <= 0.0 {
+                return result(z, QpStatus::NotConvex, 0);
+            }
+            z[i] = clamp(start[i], lo[i], hi[i]);
+        }
+        for sweep in 1..=max_sweeps {
+            let mut moved: f64 = 0.0;
+            let mut size: f64 = 0.0;
+            for i in 0..NV {
+                let mut g = f[i];
+                for j in 0..NV {
+                    let hij = if j <= i { h[i][j] } else { h[j][i] };
+                    g += hij * z[j];
+                }
+                let next = clamp(z[i] - g / h[i][i], lo[i], hi[i]);
+                if !next.is_finite() {
+                    return result([0.0; NV], QpStatus::NonFinite, sweep);
+                }
+                moved = moved.max(abs(next - z[i]));
+                size = size.max(abs(next));
+                z[i] = next;
+            }
+            if moved <= BOX_TOL * (1.0 + size) {
+                return result(z, QpStatus::Optimal, sweep);
+            }
+        }
+        result(z, QpStatus::IterationLimit, max_sweeps)
+    }
+    /// `x` clamped to `[lo, hi]` (`lo ≤ hi`, either may be infinite).
+    fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+        if x < lo { lo } else if x > hi { hi } else { x }
+    }
 }
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
@@ -648,18 +804,18 @@ pub mod lqr {
         -1417.5738003768097f64,
         8521.419833554255f64,
     ];
-    /// Actuator bound, N: the returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f64; NX],
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`, N), `|u| ≤ U_MAX`.
         pub u: f64,
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
@@ -686,24 +842,20 @@ pub mod lqr {
                 };
             }
             Output {
-                u: super::clamp_force(u, U_MAX),
+                u: super::clamp_input(u, U_MAX),
                 status: Status::Optimal,
             }
         }
     }
 }
-pub mod mpc {
-    //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, fixed weights
-    //!
-    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x`.
-    //!
-    //! Fixed weights: `H` and the gradient maps are combined at `NOMINAL_WEIGHTS` at generation time.
-    //!
-    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+pub mod shared {
+    //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
+    //! solve-then-fall-back logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 4;
-    /// Prediction horizon Np (length of the road preview).
+    /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 10;
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 3;
@@ -717,7 +869,7 @@ pub mod mpc {
     pub const N_WEIGHTS: usize = 5;
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 50;
-    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f64 = 3000.0f64;
@@ -740,15 +892,15 @@ pub mod mpc {
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
+        /// Input applied over the last sample, `u(k−1)` (`force`, N).
         pub u_prev: f64,
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`, N); always `|u| ≤ U_MAX`.
         pub u: f64,
         /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
         pub moves: [f64; N_MOVES],
@@ -756,65 +908,14 @@ pub mod mpc {
         pub slack: [f64; N_SLACK],
         /// Why the step returned this.
         pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
+        /// Dual active-set iterations (every solve of the step, fallbacks included).
         pub iterations: u32,
         /// The weights the step used.
         pub weights: [f64; N_WEIGHTS],
     }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
+    pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
     }
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
@@ -1038,318 +1139,149 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [
-            -0.16666666666666669f64,
-            0.16666666666666669f64,
-            -16.666666666666668f64,
-            -0.0f64,
-        ],
+        [-0.16666666666666669f64, 0.16666666666666669f64, -16.666666666666668f64, -0.0f64],
         [0.16666666666666669f64, -0.16666666666666669f64, 16.666666666666668f64, 0.0f64],
-        [
-            -0.24604700854700853f64,
-            0.24604700854700856f64,
-            -15.770833333333336f64,
-            -7.708333333333334f64,
-        ],
-        [
-            0.24604700854700853f64,
-            -0.24604700854700856f64,
-            15.770833333333336f64,
-            7.708333333333334f64,
-        ],
-        [
-            -0.27489610727591496f64,
-            0.19781277394258165f64,
-            -14.448330662393163f64,
-            -19.08800747863248f64,
-        ],
-        [
-            0.27489610727591496f64,
-            -0.19781277394258165f64,
-            14.448330662393163f64,
-            19.08800747863248f64,
-        ],
-        [
-            -0.3120259718200885f64,
-            0.04406256370043044f64,
-            -13.346545335785121f64,
-            -28.23684827347688f64,
-        ],
-        [
-            0.3120259718200885f64,
-            -0.04406256370043044f64,
-            13.346545335785121f64,
-            28.23684827347688f64,
-        ],
-        [
-            -0.40936044212643613f64,
-            -0.14097144872799078f64,
-            -12.975727351835479f64,
-            -30.274741844621786f64,
-        ],
-        [
-            0.40936044212643613f64,
-            0.14097144872799078f64,
-            12.975727351835479f64,
-            30.274741844621786f64,
-        ],
-        [
-            -0.586135952763914f64,
-            -0.26694335653673074f64,
-            -13.458282943321215f64,
-            -23.754812340952213f64,
-        ],
-        [
-            0.586135952763914f64,
-            0.26694335653673074f64,
-            13.458282943321215f64,
-            23.754812340952213f64,
-        ],
-        [
-            -0.818961535263575f64,
-            -0.271665897446592f64,
-            -14.466563830055822f64,
-            -11.408682101128411f64,
-        ],
-        [
-            0.818961535263575f64,
-            0.271665897446592f64,
-            14.466563830055822f64,
-            11.408682101128411f64,
-        ],
-        [
-            -1.052770348774321f64,
-            -0.15194390494713012f64,
-            -15.381454312476171f64,
-            1.155865655776465f64,
-        ],
-        [
-            1.052770348774321f64,
-            0.15194390494713012f64,
-            15.381454312476171f64,
-            -1.155865655776465f64,
-        ],
-        [
-            -1.227469434885605f64,
-            0.034313837721918684f64,
-            -15.595795674706268f64,
-            8.183271259581229f64,
-        ],
-        [
-            1.227469434885605f64,
-            -0.034313837721918684f64,
-            15.595795674706268f64,
-            -8.183271259581229f64,
-        ],
-        [
-            -1.3073285257331497f64,
-            0.19600564116527588f64,
-            -14.814780998369113f64,
-            6.596256264942487f64,
-        ],
-        [
-            1.3073285257331497f64,
-            -0.19600564116527588f64,
-            14.814780998369113f64,
-            -6.596256264942487f64,
-        ],
+        [-0.24604700854700853f64, 0.24604700854700856f64, -15.770833333333336f64, -7.708333333333334f64],
+        [0.24604700854700853f64, -0.24604700854700856f64, 15.770833333333336f64, 7.708333333333334f64],
+        [-0.27489610727591496f64, 0.19781277394258165f64, -14.448330662393163f64, -19.08800747863248f64],
+        [0.27489610727591496f64, -0.19781277394258165f64, 14.448330662393163f64, 19.08800747863248f64],
+        [-0.3120259718200885f64, 0.04406256370043044f64, -13.346545335785121f64, -28.23684827347688f64],
+        [0.3120259718200885f64, -0.04406256370043044f64, 13.346545335785121f64, 28.23684827347688f64],
+        [-0.40936044212643613f64, -0.14097144872799078f64, -12.975727351835479f64, -30.274741844621786f64],
+        [0.40936044212643613f64, 0.14097144872799078f64, 12.975727351835479f64, 30.274741844621786f64],
+        [-0.586135952763914f64, -0.26694335653673074f64, -13.458282943321215f64, -23.754812340952213f64],
+        [0.586135952763914f64, 0.26694335653673074f64, 13.458282943321215f64, 23.754812340952213f64],
+        [-0.818961535263575f64, -0.271665897446592f64, -14.466563830055822f64, -11.408682101128411f64],
+        [0.818961535263575f64, 0.271665897446592f64, 14.466563830055822f64, 11.408682101128411f64],
+        [-1.052770348774321f64, -0.15194390494713012f64, -15.381454312476171f64, 1.155865655776465f64],
+        [1.052770348774321f64, 0.15194390494713012f64, 15.381454312476171f64, -1.155865655776465f64],
+        [-1.227469434885605f64, 0.034313837721918684f64, -15.595795674706268f64, 8.183271259581229f64],
+        [1.227469434885605f64, -0.034313837721918684f64, 15.595795674706268f64, -8.183271259581229f64],
+        [-1.3073285257331497f64, 0.19600564116527588f64, -14.814780998369113f64, 6.596256264942487f64],
+        [1.3073285257331497f64, -0.19600564116527588f64, 14.814780998369113f64, -6.596256264942487f64],
         [-0.0f64, -0.4302325581395349f64, -0.0f64, -43.02325581395349f64],
         [0.0f64, 0.4302325581395349f64, 0.0f64, 43.02325581395349f64],
-        [
-            -0.20436046511627912f64,
-            -0.6561046511627907f64,
-            -2.0973837209302326f64,
-            -23.125f64,
-        ],
-        [
-            0.20436046511627912f64,
-            0.6561046511627907f64,
-            2.0973837209302326f64,
-            23.125f64,
-        ],
-        [
-            -0.527027988968396f64,
-            -0.5646871273106737f64,
-            -5.193713662790699f64,
-            7.219840116279072f64,
-        ],
-        [
-            0.527027988968396f64,
-            0.5646871273106737f64,
-            5.193713662790699f64,
-            -7.219840116279072f64,
-        ],
-        [
-            -0.821515788529387f64,
-            -0.19800092658689195f64,
-            -7.683049413946034f64,
-            33.33661975439774f64,
-        ],
-        [
-            0.821515788529387f64,
-            0.19800092658689195f64,
-            7.683049413946034f64,
-            -33.33661975439774f64,
-        ],
-        [
-            -0.9523741587410611f64,
-            0.26622364116875946f64,
-            -8.23754603679244f64,
-            42.49416260904149f64,
-        ],
-        [
-            0.9523741587410611f64,
-            -0.26622364116875946f64,
-            8.23754603679244f64,
-            -42.49416260904149f64,
-        ],
-        [
-            -0.8618956741279782f64,
-            0.6006867826460914f64,
-            -6.463518706724206f64,
-            30.181319204986355f64,
-        ],
-        [
-            0.8618956741279782f64,
-            -0.6006867826460914f64,
-            6.463518706724206f64,
-            -30.181319204986355f64,
-        ],
-        [
-            -0.5992148501859379f64,
-            0.6398191507539149f64,
-            -3.104222804260521f64,
-            2.399555507604624f64,
-        ],
-        [
-            0.5992148501859379f64,
-            -0.6398191507539149f64,
-            3.104222804260521f64,
-            -2.399555507604624f64,
-        ],
-        [
-            -0.29715046327804173f64,
-            0.36175031892206494f64,
-            0.3145029807577829f64,
-            -27.192080214763937f64,
-        ],
-        [
-            0.29715046327804173f64,
-            -0.36175031892206494f64,
-            -0.3145029807577829f64,
-            27.192080214763937f64,
-        ],
-        [
-            -0.10769747095098872f64,
-            -0.09962347555262735f64,
-            2.2266110171418703f64,
-            -43.92303246490943f64,
-        ],
-        [
-            0.10769747095098872f64,
-            0.09962347555262735f64,
-            -2.2266110171418703f64,
-            43.92303246490943f64,
-        ],
-        [
-            -0.1275057118002251f64,
-            -0.5190455593524854f64,
-            1.7947953092983053f64,
-            -39.31544672060041f64,
-        ],
-        [
-            0.1275057118002251f64,
-            0.5190455593524854f64,
-            -1.7947953092983053f64,
-            39.31544672060041f64,
-        ],
+        [-0.20436046511627912f64, -0.6561046511627907f64, -2.0973837209302326f64, -23.125f64],
+        [0.20436046511627912f64, 0.6561046511627907f64, 2.0973837209302326f64, 23.125f64],
+        [-0.527027988968396f64, -0.5646871273106737f64, -5.193713662790699f64, 7.219840116279072f64],
+        [0.527027988968396f64, 0.5646871273106737f64, 5.193713662790699f64, -7.219840116279072f64],
+        [-0.821515788529387f64, -0.19800092658689195f64, -7.683049413946034f64, 33.33661975439774f64],
+        [0.821515788529387f64, 0.19800092658689195f64, 7.683049413946034f64, -33.33661975439774f64],
+        [-0.9523741587410611f64, 0.26622364116875946f64, -8.23754603679244f64, 42.49416260904149f64],
+        [0.9523741587410611f64, -0.26622364116875946f64, 8.23754603679244f64, -42.49416260904149f64],
+        [-0.8618956741279782f64, 0.6006867826460914f64, -6.463518706724206f64, 30.181319204986355f64],
+        [0.8618956741279782f64, -0.6006867826460914f64, 6.463518706724206f64, -30.181319204986355f64],
+        [-0.5992148501859379f64, 0.6398191507539149f64, -3.104222804260521f64, 2.399555507604624f64],
+        [0.5992148501859379f64, -0.6398191507539149f64, 3.104222804260521f64, -2.399555507604624f64],
+        [-0.29715046327804173f64, 0.36175031892206494f64, 0.3145029807577829f64, -27.192080214763937f64],
+        [0.29715046327804173f64, -0.36175031892206494f64, -0.3145029807577829f64, 27.192080214763937f64],
+        [-0.10769747095098872f64, -0.09962347555262735f64, 2.2266110171418703f64, -43.92303246490943f64],
+        [0.10769747095098872f64, 0.09962347555262735f64, -2.2266110171418703f64, 43.92303246490943f64],
+        [-0.1275057118002251f64, -0.5190455593524854f64, 1.7947953092983053f64, -39.31544672060041f64],
+        [0.1275057118002251f64, 0.5190455593524854f64, -1.7947953092983053f64, 39.31544672060041f64],
     ];
+    /// No road preview: the bounds have no preview term.
+    fn add_preview_to_bound(_b: &mut f64, _i: usize, _input: &Input) {}
+    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+    pub type QpData = (
+        [[f64; N_VAR]; N_VAR],
+        [f64; N_VAR],
+        [[f64; N_VAR]; N_CON],
+        [f64; N_CON],
+    );
+    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+    pub(super) type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// `b = B_CONST + BX·x (+ BW·W)`.
-    fn bounds(input: &Input) -> [f64; N_CON] {
+    pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
             for j in 0..NX {
                 b[i] += BX[i][j] * input.x[j];
             }
+            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
-    /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
-    pub const H: [[f64; N_VAR]; N_VAR] = [
-        [541892.9634180225f64, -269971.9336053522f64, -104.05412685061748f64],
-        [-269971.9336053522f64, 541935.449247427f64, -270060.9319605458f64],
-        [-104.05412685061746f64, -270060.9319605458f64, 272260.99379327835f64],
-    ];
-    /// Weight-independent gradient part (slack L1 penalties).
-    pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64];
-    /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
-    pub const FX: [[f64; NX]; N_VAR] = [
-        [
-            21.661218335180052f64,
-            -87.30235540808575f64,
-            -110.32486349884522f64,
-            2869.90504260772f64,
-        ],
-        [
-            -53.421919697494516f64,
-            0.7210672203436668f64,
-            -666.7840449757341f64,
-            3745.2080452422433f64,
-        ],
-        [
-            -332.7569110620096f64,
-            108.13932255803171f64,
-            -1923.8948365813624f64,
-            103.05643120595285f64,
-        ],
-    ];
-    /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
-    pub const FU: [f64; N_VAR] = [-90.0f64, 0.0f64, 0.0f64];
-    /// The QP of this step: `(H, f, A, b)` with
-    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
-    pub fn qp_data(input: &Input) -> QpData {
-        let (h, f, b) = qp_parts(input);
-        (h, f, A, b)
-    }
-    /// [`qp_data`] without the constant `A`.
-    fn qp_parts(input: &Input) -> QpParts {
-        let mut f = F_CONST;
-        for i in 0..N_VAR {
-            f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
+    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+    pub(super) fn finish(
+        z: &[f64; N_VAR],
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let mut moves = [0.0; N_MOVES];
+        for i in 0..N_MOVES {
+            moves[i] = super::clamp_input(INPUT_SCALE * z[i], U_MAX);
         }
-        (H, f, bounds(input))
+        let mut slack = [0.0; N_SLACK];
+        let mut softened = false;
+        for c in 0..N_SLACK {
+            slack[c] = z[N_MOVES + c];
+            softened |= slack[c] > SLACK_TOL;
+        }
+        let status = if status == Status::Optimal && softened {
+            Status::SoftConstraintsActive
+        } else {
+            status
+        };
+        Output {
+            u: moves[0],
+            moves,
+            slack,
+            status,
+            iterations,
+            weights: *weights,
+        }
     }
-    /// The controller: solver workspaces, warm-started step to step.
+    /// The passive output `u = 0`.
+    pub(super) fn passive(
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        Output {
+            u: 0.0,
+            moves: [0.0; N_MOVES],
+            slack: [0.0; N_SLACK],
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
+    /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
+    /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
+    const BOX_KKT_TOL: f64 = 1e-6;
+    /// The solver workspaces of one controller and the solve-then-fall-back logic.
     #[derive(Clone, Debug)]
-    pub struct Controller {
+    pub(super) struct Solver {
         ws: qp::Workspace<N_VAR, N_CON>,
         fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
     }
-    impl Default for Controller {
-        fn default() -> Self {
-            Self::new()
-        }
-    }
-    impl Controller {
-        /// A controller with cold solver workspaces.
-        pub const fn new() -> Self {
+    impl Solver {
+        /// Cold workspaces.
+        pub(super) const fn new() -> Self {
             Self {
                 ws: qp::Workspace::new(),
                 fallback_ws: qp::Workspace::new(),
             }
         }
         /// Forget the warm-start working sets.
-        pub fn reset(&mut self) {
+        pub(super) fn reset(&mut self) {
             self.ws.clear();
             self.fallback_ws.clear();
         }
-        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
-        /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
-        /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
+        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as `A_HAT`,
+        /// `ROW_SCALE`); when it is infeasible or out of iterations, solve it again with the
+        /// fallback rows only (input bounds, `s ≥ 0`) and flag the answer. Should that solve
+        /// fail, or its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for
+        /// data so large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+        /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`),
+        /// which cannot fail on finite data.
+        pub(super) fn solve(
+            &mut self,
+            parts: &QpParts,
+            weights: &[f64; N_WEIGHTS],
+        ) -> Output {
             let (h, f, b) = parts;
             let main = qp::solve_normalized(
                 h,
@@ -1388,607 +1320,136 @@ pub mod mpc {
                 &mut self.fallback_ws,
             );
             let iterations = main.iterations.saturating_add(backup.iterations);
-            if backup.status == qp::QpStatus::Optimal {
-                finish(&backup.z, flag, iterations, weights)
-            } else {
+            let Some((lo, hi)) = qp::box_of_rows(
+                &FALLBACK_A_HAT,
+                &FALLBACK_ROW_SCALE,
+                &fb,
+            ) else {
+                if backup.status == qp::QpStatus::Optimal {
+                    return finish(&backup.z, flag, iterations, weights);
+                }
                 self.fallback_ws.clear();
-                passive(flag, iterations, weights)
+                return passive(flag, iterations, weights);
+            };
+            if backup.status == qp::QpStatus::Optimal
+                && qp::box_stationary(h, f, &lo, &hi, &backup.z, BOX_KKT_TOL)
+            {
+                return finish(&backup.z, flag, iterations, weights);
+            }
+            self.fallback_ws.clear();
+            let start = if backup.status == qp::QpStatus::Optimal {
+                backup.z
+            } else {
+                [0.0; N_VAR]
+            };
+            let last = qp::solve_box(h, f, &lo, &hi, &start, MAX_ITERATIONS);
+            let iterations = iterations.saturating_add(last.iterations);
+            match last.status {
+                qp::QpStatus::Optimal | qp::QpStatus::IterationLimit => {
+                    finish(&last.z, flag, iterations, weights)
+                }
+                _ => passive(flag, iterations, weights),
             }
         }
     }
+}
+pub mod mpc {
+    //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, fixed weights
+    //!
+    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x`; the sizes, the constraints and `Input`/`Output` are those of [`super::shared`], re-exported here.
+    //!
+    //! Fixed weights: `H` and the gradient maps are combined at `NOMINAL_WEIGHTS` at generation time.
+    //!
+    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+    use super::Status;
+    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    pub use super::shared::{
+        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
+        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
+        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
+        WEIGHT_NAMES,
+    };
+    /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
+    pub const H: [[f64; N_VAR]; N_VAR] = [
+        [541892.9634180225f64, -269971.9336053522f64, -104.05412685061748f64],
+        [-269971.9336053522f64, 541935.449247427f64, -270060.9319605458f64],
+        [-104.05412685061746f64, -270060.9319605458f64, 272260.99379327835f64],
+    ];
+    /// Weight-independent gradient part (slack L1 penalties).
+    pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64];
+    /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
+    pub const FX: [[f64; NX]; N_VAR] = [
+        [21.661218335180052f64, -87.30235540808575f64, -110.32486349884522f64, 2869.90504260772f64],
+        [-53.421919697494516f64, 0.7210672203436668f64, -666.7840449757341f64, 3745.2080452422433f64],
+        [-332.7569110620096f64, 108.13932255803171f64, -1923.8948365813624f64, 103.05643120595285f64],
+    ];
+    /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
+    pub const FU: [f64; N_VAR] = [-90.0f64, 0.0f64, 0.0f64];
+    /// No road preview: the gradient has no preview term.
+    fn add_preview_to_gradient(_f: &mut f64, _i: usize, _input: &Input) {}
+    /// The QP of this step: `(H, f, A, b)` with
+    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
+    pub fn qp_data(input: &Input) -> QpData {
+        let (h, f, b) = qp_parts(input);
+        (h, f, A, b)
+    }
+    /// [`qp_data`] without the constant `A`.
+    fn qp_parts(input: &Input) -> QpParts {
+        let mut f = F_CONST;
+        for i in 0..N_VAR {
+            f[i] += FU[i] * input.u_prev;
+            for j in 0..NX {
+                f[i] += FX[i][j] * input.x[j];
+            }
+            add_preview_to_gradient(&mut f[i], i, input);
+        }
+        (H, f, bounds(input))
+    }
+    /// The controller: solver workspaces, warm-started step to step.
+    #[derive(Clone, Debug)]
+    pub struct Controller {
+        solver: Solver,
+    }
+    impl Default for Controller {
+        fn default() -> Self {
+            Self::new()
+        }
+    }
     impl Controller {
-        /// One sampling instant: solve the QP at the nominal weights, return the first
-        /// move (see the module docs for the failure behaviour).
+        /// A controller with cold solver workspaces.
+        pub const fn new() -> Self {
+            Self { solver: Solver::new() }
+        }
+        /// Forget the warm-start working sets.
+        pub fn reset(&mut self) {
+            self.solver.reset();
+        }
+        /// One sampling instant: solve the QP at the nominal weights, return the first move
+        /// (see the module docs for the failure behaviour).
         pub fn step(&mut self, input: &Input) -> Output {
             if !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
-            self.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
+            self.solver.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
         }
     }
 }
 pub mod tsfo_mpc {
     //! α1 = 0.9, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, T–S fuzzy scheduling of q1, q2, q3, qdu
     //!
-    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x`.
+    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x`; the sizes, the constraints and `Input`/`Output` are those of [`super::shared`], re-exported here.
     //!
     //! Scheduled weights: `step` asks the T–S fuzzy layer ([`schedule`], §6) for the weights, then assembles `H(q) = H_CONST + Σ q_k H_BASIS[k]` and `f` at run time (eq. 18–26); `step_with_weights` takes them from the caller.
     //!
-    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
-    use super::{qp, Status};
-    /// Number of states.
-    pub const NX: usize = 4;
-    /// Prediction horizon Np (length of the road preview).
-    pub const NP: usize = 10;
-    /// Optimized moves, Nc + 1.
-    pub const N_MOVES: usize = 3;
-    /// Slack variables (soft output constraints).
-    pub const N_SLACK: usize = 0;
-    /// QP variables, `N_MOVES + N_SLACK`.
-    pub const N_VAR: usize = 3;
-    /// QP inequality rows.
-    pub const N_CON: usize = 46;
-    /// Weights, in basis order.
-    pub const N_WEIGHTS: usize = 5;
-    /// Dual active-set iteration bound (per solve).
-    pub const MAX_ITERATIONS: u32 = 50;
-    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
-    pub const U_MAX: f64 = 3000.0f64;
-    /// `u = INPUT_SCALE · z[0]`.
-    pub const INPUT_SCALE: f64 = 3000.0f64;
-    /// A slack above this marks `SoftConstraintsActive`.
-    pub const SLACK_TOL: f64 = 1e-9f64;
-    /// Weight names, in basis order (`q1 … qN, qu, qdu`).
-    pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
-    /// Weights used when nothing schedules them.
-    pub const NOMINAL_WEIGHTS: [f64; N_WEIGHTS] = [
-        50.0f64,
-        50.0f64,
-        60.0f64,
-        0.01f64,
-        1.5f64,
-    ];
-    /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
-    pub const N_FALLBACK: usize = 6;
-    /// Indices of the fallback rows in `A`.
-    pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5];
-    /// What the controller measures at a sampling instant.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Input {
-        /// Measured state.
-        pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
-        pub u_prev: f64,
-    }
-    /// What one step returns.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
-        pub u: f64,
-        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
-        pub moves: [f64; N_MOVES],
-        /// Soft-constraint violations, relative to their bounds.
-        pub slack: [f64; N_SLACK],
-        /// Why the step returned this.
-        pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
-        pub iterations: u32,
-        /// The weights the step used.
-        pub weights: [f64; N_WEIGHTS],
-    }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
-    /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
-        super::all_finite(&input.x) && input.u_prev.is_finite()
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
-    pub const A: [[f64; N_VAR]; N_CON] = [
-        [1.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 1.0f64, 0.0f64],
-        [0.0f64, -1.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 1.0f64],
-        [0.0f64, 0.0f64, -1.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [-0.0f64, -0.0f64, -0.0f64],
-        [0.13782051282051283f64, 0.0f64, 0.0f64],
-        [-0.13782051282051283f64, -0.0f64, -0.0f64],
-        [0.2034619493754109f64, 0.13782051282051283f64, 0.0f64],
-        [-0.2034619493754109f64, -0.13782051282051283f64, -0.0f64],
-        [0.16950543486277583f64, 0.2034619493754109f64, 0.13782051282051283f64],
-        [-0.16950543486277583f64, -0.2034619493754109f64, -0.13782051282051283f64],
-        [0.057048920607637305f64, 0.16950543486277583f64, 0.34128246219592373f64],
-        [-0.057048920607637305f64, -0.16950543486277583f64, -0.34128246219592373f64],
-        [-0.07423932176703649f64, 0.057048920607637305f64, 0.5107878970586996f64],
-        [0.07423932176703649f64, -0.057048920607637305f64, -0.5107878970586996f64],
-        [-0.15512013642070854f64, -0.07423932176703649f64, 0.567836817666337f64],
-        [0.15512013642070854f64, 0.07423932176703649f64, -0.567836817666337f64],
-        [-0.14075238191082284f64, -0.15512013642070854f64, 0.49359749589930046f64],
-        [0.14075238191082284f64, 0.15512013642070854f64, -0.49359749589930046f64],
-        [-0.03297559418924597f64, -0.14075238191082284f64, 0.33847735947859187f64],
-        [0.03297559418924597f64, 0.14075238191082284f64, -0.33847735947859187f64],
-        [0.12015610405187017f64, -0.03297559418924597f64, 0.197724977567769f64],
-        [-0.12015610405187017f64, 0.03297559418924597f64, -0.197724977567769f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [-0.0f64, -0.0f64, -0.0f64],
-        [-0.3226744186046512f64, 0.0f64, 0.0f64],
-        [0.3226744186046512f64, -0.0f64, -0.0f64],
-        [-0.47635845259391774f64, -0.3226744186046512f64, 0.0f64],
-        [0.47635845259391774f64, 0.3226744186046512f64, -0.0f64],
-        [-0.38297473094697493f64, -0.47635845259391774f64, -0.3226744186046512f64],
-        [0.38297473094697493f64, 0.47635845259391774f64, 0.3226744186046512f64],
-        [-0.08530717274560076f64, -0.38297473094697493f64, -0.7990328711985688f64],
-        [0.08530717274560076f64, 0.38297473094697493f64, 0.7990328711985688f64],
-        [0.2729272815489589f64, -0.08530717274560076f64, -1.1820076021455437f64],
-        [-0.2729272815489589f64, 0.08530717274560076f64, 1.1820076021455437f64],
-        [0.5168147542251822f64, 0.2729272815489589f64, -1.2673147748911444f64],
-        [-0.5168147542251822f64, -0.2729272815489589f64, 1.2673147748911444f64],
-        [0.5259578130797391f64, 0.5168147542251822f64, -0.9943874933421856f64],
-        [-0.5259578130797391f64, -0.5168147542251822f64, 0.9943874933421856f64],
-        [0.2941704671360135f64, 0.5259578130797391f64, -0.47757273911700326f64],
-        [-0.2941704671360135f64, -0.5259578130797391f64, 0.47757273911700326f64],
-        [-0.06643318582208682f64, 0.2941704671360135f64, 0.048385073962735996f64],
-        [0.06643318582208682f64, -0.2941704671360135f64, -0.048385073962735996f64],
-    ];
-    /// `A` with every row divided by its largest absolute entry (what the solver works on).
-    pub const A_HAT: [[f64; N_VAR]; N_CON] = [
-        [1.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 1.0f64, 0.0f64],
-        [0.0f64, -1.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 1.0f64],
-        [0.0f64, 0.0f64, -1.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [1.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, -0.0f64, -0.0f64],
-        [1.0f64, 0.6773773339122884f64, 0.0f64],
-        [-1.0f64, -0.6773773339122884f64, -0.0f64],
-        [0.8331063148816029f64, 1.0f64, 0.6773773339122884f64],
-        [-0.8331063148816029f64, -1.0f64, -0.6773773339122884f64],
-        [0.16716042260292477f64, 0.49667197597005736f64, 1.0f64],
-        [-0.16716042260292477f64, -0.49667197597005736f64, -1.0f64],
-        [-0.14534275810866545f64, 0.11168808214945088f64, 1.0f64],
-        [0.14534275810866545f64, -0.11168808214945088f64, -1.0f64],
-        [-0.2731773136131122f64, -0.13074059211613112f64, 1.0f64],
-        [0.2731773136131122f64, 0.13074059211613112f64, -1.0f64],
-        [-0.28515619118849406f64, -0.314264431463718f64, 1.0f64],
-        [0.28515619118849406f64, 0.314264431463718f64, -1.0f64],
-        [-0.09742333797463822f64, -0.4158398722078343f64, 1.0f64],
-        [0.09742333797463822f64, 0.4158398722078343f64, -1.0f64],
-        [0.6076930974018567f64, -0.16677505591292224f64, 1.0f64],
-        [-0.6076930974018567f64, 0.16677505591292224f64, -1.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, 0.0f64, 0.0f64],
-        [1.0f64, -0.0f64, -0.0f64],
-        [-1.0f64, -0.6773773339122883f64, 0.0f64],
-        [1.0f64, 0.6773773339122883f64, -0.0f64],
-        [-0.8039633365621207f64, -1.0f64, -0.6773773339122883f64],
-        [0.8039633365621207f64, 1.0f64, 0.6773773339122883f64],
-        [-0.10676303293710297f64, -0.47929784211818904f64, -1.0f64],
-        [0.10676303293710297f64, 0.47929784211818904f64, 1.0f64],
-        [0.23090146040816467f64, -0.07217142477827877f64, -1.0f64],
-        [-0.23090146040816467f64, 0.07217142477827877f64, 1.0f64],
-        [0.40780298980541263f64, 0.2153587151009124f64, -1.0f64],
-        [-0.40780298980541263f64, -0.2153587151009124f64, 1.0f64],
-        [0.5289264161116597f64, 0.5197317521443701f64, -1.0f64],
-        [-0.5289264161116597f64, -0.5197317521443701f64, 1.0f64],
-        [0.5593043012585025f64, 1.0f64, -0.90800578913465f64],
-        [-0.5593043012585025f64, -1.0f64, 0.90800578913465f64],
-        [-0.22583227496922925f64, 1.0f64, 0.1644797128474645f64],
-        [0.22583227496922925f64, -1.0f64, -0.1644797128474645f64],
-    ];
-    /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
-    pub const ROW_SCALE: [f64; N_CON] = [
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        0.0f64,
-        0.0f64,
-        7.255813953488372f64,
-        7.255813953488372f64,
-        4.914923911177534f64,
-        4.914923911177534f64,
-        4.914923911177534f64,
-        4.914923911177534f64,
-        2.930124195558338f64,
-        2.930124195558338f64,
-        1.9577597780964653f64,
-        1.9577597780964653f64,
-        1.7610693228905838f64,
-        1.7610693228905838f64,
-        2.0259422065706985f64,
-        2.0259422065706985f64,
-        2.954407353982116f64,
-        2.954407353982116f64,
-        5.057529970674829f64,
-        5.057529970674829f64,
-        0.0f64,
-        0.0f64,
-        3.099099099099099f64,
-        3.099099099099099f64,
-        2.0992594852777224f64,
-        2.0992594852777224f64,
-        2.0992594852777224f64,
-        2.0992594852777224f64,
-        1.2515129677956498f64,
-        1.2515129677956498f64,
-        0.846018247416371f64,
-        0.846018247416371f64,
-        0.7890699452201169f64,
-        0.7890699452201169f64,
-        1.0056441846819197f64,
-        1.0056441846819197f64,
-        1.901293174341328f64,
-        1.901293174341328f64,
-        3.3993895095446036f64,
-        3.3993895095446036f64,
-    ];
-    /// `A_HAT` at the rows `FALLBACK_ROWS`.
-    pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
-        [1.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 1.0f64, 0.0f64],
-        [0.0f64, -1.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 1.0f64],
-        [0.0f64, 0.0f64, -1.0f64],
-    ];
-    /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.
-    pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = [
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-    ];
-    /// Constant part of the right-hand side b (eq. 19–21).
-    pub const B_CONST: [f64; N_CON] = [
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-    ];
-    /// State-to-right-hand-side map bx: free response moved to b (eq. 19–21).
-    pub const BX: [[f64; NX]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [
-            -0.16666666666666669f64,
-            0.16666666666666669f64,
-            -16.666666666666668f64,
-            -0.0f64,
-        ],
-        [0.16666666666666669f64, -0.16666666666666669f64, 16.666666666666668f64, 0.0f64],
-        [
-            -0.24604700854700853f64,
-            0.24604700854700856f64,
-            -15.770833333333336f64,
-            -7.708333333333334f64,
-        ],
-        [
-            0.24604700854700853f64,
-            -0.24604700854700856f64,
-            15.770833333333336f64,
-            7.708333333333334f64,
-        ],
-        [
-            -0.27489610727591496f64,
-            0.19781277394258165f64,
-            -14.448330662393163f64,
-            -19.08800747863248f64,
-        ],
-        [
-            0.27489610727591496f64,
-            -0.19781277394258165f64,
-            14.448330662393163f64,
-            19.08800747863248f64,
-        ],
-        [
-            -0.3120259718200885f64,
-            0.04406256370043044f64,
-            -13.346545335785121f64,
-            -28.23684827347688f64,
-        ],
-        [
-            0.3120259718200885f64,
-            -0.04406256370043044f64,
-            13.346545335785121f64,
-            28.23684827347688f64,
-        ],
-        [
-            -0.40936044212643613f64,
-            -0.14097144872799078f64,
-            -12.975727351835479f64,
-            -30.274741844621786f64,
-        ],
-        [
-            0.40936044212643613f64,
-            0.14097144872799078f64,
-            12.975727351835479f64,
-            30.274741844621786f64,
-        ],
-        [
-            -0.586135952763914f64,
-            -0.26694335653673074f64,
-            -13.458282943321215f64,
-            -23.754812340952213f64,
-        ],
-        [
-            0.586135952763914f64,
-            0.26694335653673074f64,
-            13.458282943321215f64,
-            23.754812340952213f64,
-        ],
-        [
-            -0.818961535263575f64,
-            -0.271665897446592f64,
-            -14.466563830055822f64,
-            -11.408682101128411f64,
-        ],
-        [
-            0.818961535263575f64,
-            0.271665897446592f64,
-            14.466563830055822f64,
-            11.408682101128411f64,
-        ],
-        [
-            -1.052770348774321f64,
-            -0.15194390494713012f64,
-            -15.381454312476171f64,
-            1.155865655776465f64,
-        ],
-        [
-            1.052770348774321f64,
-            0.15194390494713012f64,
-            15.381454312476171f64,
-            -1.155865655776465f64,
-        ],
-        [
-            -1.227469434885605f64,
-            0.034313837721918684f64,
-            -15.595795674706268f64,
-            8.183271259581229f64,
-        ],
-        [
-            1.227469434885605f64,
-            -0.034313837721918684f64,
-            15.595795674706268f64,
-            -8.183271259581229f64,
-        ],
-        [
-            -1.3073285257331497f64,
-            0.19600564116527588f64,
-            -14.814780998369113f64,
-            6.596256264942487f64,
-        ],
-        [
-            1.3073285257331497f64,
-            -0.19600564116527588f64,
-            14.814780998369113f64,
-            -6.596256264942487f64,
-        ],
-        [-0.0f64, -0.4302325581395349f64, -0.0f64, -43.02325581395349f64],
-        [0.0f64, 0.4302325581395349f64, 0.0f64, 43.02325581395349f64],
-        [
-            -0.20436046511627912f64,
-            -0.6561046511627907f64,
-            -2.0973837209302326f64,
-            -23.125f64,
-        ],
-        [
-            0.20436046511627912f64,
-            0.6561046511627907f64,
-            2.0973837209302326f64,
-            23.125f64,
-        ],
-        [
-            -0.527027988968396f64,
-            -0.5646871273106737f64,
-            -5.193713662790699f64,
-            7.219840116279072f64,
-        ],
-        [
-            0.527027988968396f64,
-            0.5646871273106737f64,
-            5.193713662790699f64,
-            -7.219840116279072f64,
-        ],
-        [
-            -0.821515788529387f64,
-            -0.19800092658689195f64,
-            -7.683049413946034f64,
-            33.33661975439774f64,
-        ],
-        [
-            0.821515788529387f64,
-            0.19800092658689195f64,
-            7.683049413946034f64,
-            -33.33661975439774f64,
-        ],
-        [
-            -0.9523741587410611f64,
-            0.26622364116875946f64,
-            -8.23754603679244f64,
-            42.49416260904149f64,
-        ],
-        [
-            0.9523741587410611f64,
-            -0.26622364116875946f64,
-            8.23754603679244f64,
-            -42.49416260904149f64,
-        ],
-        [
-            -0.8618956741279782f64,
-            0.6006867826460914f64,
-            -6.463518706724206f64,
-            30.181319204986355f64,
-        ],
-        [
-            0.8618956741279782f64,
-            -0.6006867826460914f64,
-            6.463518706724206f64,
-            -30.181319204986355f64,
-        ],
-        [
-            -0.5992148501859379f64,
-            0.6398191507539149f64,
-            -3.104222804260521f64,
-            2.399555507604624f64,
-        ],
-        [
-            0.5992148501859379f64,
-            -0.6398191507539149f64,
-            3.104222804260521f64,
-            -2.399555507604624f64,
-        ],
-        [
-            -0.29715046327804173f64,
-            0.36175031892206494f64,
-            0.3145029807577829f64,
-            -27.192080214763937f64,
-        ],
-        [
-            0.29715046327804173f64,
-            -0.36175031892206494f64,
-            -0.3145029807577829f64,
-            27.192080214763937f64,
-        ],
-        [
-            -0.10769747095098872f64,
-            -0.09962347555262735f64,
-            2.2266110171418703f64,
-            -43.92303246490943f64,
-        ],
-        [
-            0.10769747095098872f64,
-            0.09962347555262735f64,
-            -2.2266110171418703f64,
-            43.92303246490943f64,
-        ],
-        [
-            -0.1275057118002251f64,
-            -0.5190455593524854f64,
-            1.7947953092983053f64,
-            -39.31544672060041f64,
-        ],
-        [
-            0.1275057118002251f64,
-            0.5190455593524854f64,
-            -1.7947953092983053f64,
-            39.31544672060041f64,
-        ],
-    ];
-    /// `b = B_CONST + BX·x (+ BW·W)`.
-    fn bounds(input: &Input) -> [f64; N_CON] {
-        let mut b = B_CONST;
-        for i in 0..N_CON {
-            for j in 0..NX {
-                b[i] += BX[i][j] * input.x[j];
-            }
-        }
-        b
-    }
+    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+    use super::Status;
+    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    pub use super::shared::{
+        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
+        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
+        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
+        WEIGHT_NAMES,
+    };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
         [0.0f64, 0.0f64, 0.0f64],
@@ -2003,33 +1464,13 @@ pub mod tsfo_mpc {
             [-3.0270217055464017f64, -1.7898083149101782f64, 12.632376704329236f64],
         ],
         [
-            [
-                1.4562051315264352e-5f64,
-                9.228364308310556e-6f64,
-                -1.3183374276518946e-5f64,
-            ],
-            [
-                9.228364308310556e-6f64,
-                1.3242231093234106e-5f64,
-                -6.705412084413949e-6f64,
-            ],
-            [
-                -1.3183374276518946e-5f64,
-                -6.705412084413948e-6f64,
-                0.00010657979646964539f64,
-            ],
+            [1.4562051315264352e-5f64, 9.228364308310556e-6f64, -1.3183374276518946e-5f64],
+            [9.228364308310556e-6f64, 1.3242231093234106e-5f64, -6.705412084413949e-6f64],
+            [-1.3183374276518946e-5f64, -6.705412084413948e-6f64, 0.00010657979646964539f64],
         ],
         [
-            [
-                1.6639119918119943e-5f64,
-                1.2587736479311745e-5f64,
-                -2.103471073596184e-5f64,
-            ],
-            [
-                1.2587736479311748e-5f64,
-                1.717686079505073e-5f64,
-                -8.473658439964703e-6f64,
-            ],
+            [1.6639119918119943e-5f64, 1.2587736479311745e-5f64, -2.103471073596184e-5f64],
+            [1.2587736479311748e-5f64, 1.717686079505073e-5f64, -8.473658439964703e-6f64],
             [-2.103471073596184e-5f64, -8.473658439964703e-6f64, 7.00639589717605e-5f64],
         ],
         [
@@ -2048,64 +1489,19 @@ pub mod tsfo_mpc {
     /// State-to-gradient bases `Fx_k`, in weight order.
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [
         [
-            [
-                0.7548333026784502f64,
-                -2.329347412988067f64,
-                -2.379106822633996f64,
-                76.22918573723574f64,
-            ],
-            [
-                -1.198273043156766f64,
-                -0.1253206966276612f64,
-                -16.693241282382225f64,
-                102.9015185945487f64,
-            ],
-            [
-                -9.02530951570089f64,
-                3.164508145737463f64,
-                -50.801053445172265f64,
-                0.9811069041002511f64,
-            ],
+            [0.7548333026784502f64, -2.329347412988067f64, -2.379106822633996f64, 76.22918573723574f64],
+            [-1.198273043156766f64, -0.1253206966276612f64, -16.693241282382225f64, 102.9015185945487f64],
+            [-9.02530951570089f64, 3.164508145737463f64, -50.801053445172265f64, 0.9811069041002511f64],
         ],
         [
-            [
-                -2.070022272749148e-6f64,
-                -1.6832375876469504e-5f64,
-                0.0003470086018837397f64,
-                0.0006347212412069833f64,
-            ],
-            [
-                -2.6067216695332623e-5f64,
-                -2.590202414335517e-6f64,
-                6.810862352934661e-5f64,
-                0.0014066934555917474f64,
-            ],
-            [
-                0.00021065696204782203f64,
-                3.258694811395325e-5f64,
-                0.003586113569579101f64,
-                0.0025137563721955845f64,
-            ],
+            [-2.070022272749148e-6f64, -1.6832375876469504e-5f64, 0.0003470086018837397f64, 0.0006347212412069833f64],
+            [-2.6067216695332623e-5f64, -2.590202414335517e-6f64, 6.810862352934661e-5f64, 0.0014066934555917474f64],
+            [0.00021065696204782203f64, 3.258694811395325e-5f64, 0.003586113569579101f64, 0.0025137563721955845f64],
         ],
         [
-            [
-                8.336988980783222e-7f64,
-                -1.6834928750872407e-5f64,
-                -5.3248946799554064e-5f64,
-                0.000399888590673697f64,
-            ],
-            [
-                -7.301952734520923e-6f64,
-                -3.3434139530618763e-6f64,
-                -0.00013839110242358548f64,
-                0.001247933264663276f64,
-            ],
-            [
-                -4.363670151011779e-5f64,
-                2.8265349544763158e-5f64,
-                -0.0002636113336729207f64,
-                0.0004509574857429051f64,
-            ],
+            [8.336988980783222e-7f64, -1.6834928750872407e-5f64, -5.3248946799554064e-5f64, 0.000399888590673697f64],
+            [-7.301952734520923e-6f64, -3.3434139530618763e-6f64, -0.00013839110242358548f64, 0.001247933264663276f64],
+            [-4.363670151011779e-5f64, 2.8265349544763158e-5f64, -0.0002636113336729207f64, 0.0004509574857429051f64],
         ],
         [
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -2126,32 +1522,8 @@ pub mod tsfo_mpc {
         [0.0f64, 0.0f64, 0.0f64],
         [-81.30502077325511f64, 0.0f64, 0.0f64],
     ];
-    /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
-    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
-    /// `b = B_CONST + BX·x (+ BW·W)`.
-    pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
-        let (h, f, b) = qp_parts(input, weights);
-        (h, f, A, b)
-    }
-    /// [`qp_data`] without the constant `A`.
-    fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
-        let mut h = H_CONST;
-        let mut f = F_CONST;
-        for k in 0..N_WEIGHTS {
-            let q = weights[k];
-            for i in 0..N_VAR {
-                for j in 0..N_VAR {
-                    h[i][j] += q * H_BASIS[k][i][j];
-                }
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
-                }
-                f[i] += q * g;
-            }
-        }
-        (h, f, bounds(input))
-    }
+    /// No road preview: the gradient has no preview term.
+    fn add_preview_to_gradient(_g: &mut f64, _k: usize, _i: usize, _input: &Input) {}
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
     /// Feedthrough `d` of the signal (applied to the previous input).
@@ -2230,8 +1602,8 @@ pub mod tsfo_mpc {
     fn abs(x: f64) -> f64 {
         if x < 0.0 { -x } else { x }
     }
-    /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to
-    /// `[lo, hi]` (§6): neighbours overlap at 0.5, they sum to 1.
+    /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to `[lo, hi]`
+    /// (§6): neighbours overlap at 0.5, they sum to 1.
     fn memberships<const N: usize>(
         e: f64,
         peaks: &[f64; N],
@@ -2255,9 +1627,9 @@ pub mod tsfo_mpc {
         }
         e
     }
-    /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c`
-    /// with `μ` the memberships of the row and column signals; the other weights stay
-    /// nominal. Non-finite input, or a non-finite result, keeps the nominal weight.
+    /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
+    /// `μ` the memberships of the row and column signals; the other weights stay nominal.
+    /// Non-finite input, or a non-finite result, keeps the nominal weight.
     pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
         if !input_finite(input) {
@@ -2294,11 +1666,37 @@ pub mod tsfo_mpc {
         }
         weights
     }
+    /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
+    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+    /// `b = B_CONST + BX·x (+ BW·W)`.
+    pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
+        let (h, f, b) = qp_parts(input, weights);
+        (h, f, A, b)
+    }
+    /// [`qp_data`] without the constant `A`.
+    fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
+        let mut h = H_CONST;
+        let mut f = F_CONST;
+        for k in 0..N_WEIGHTS {
+            let q = weights[k];
+            for i in 0..N_VAR {
+                for j in 0..N_VAR {
+                    h[i][j] += q * H_BASIS[k][i][j];
+                }
+                let mut g = FU_BASIS[k][i] * input.u_prev;
+                for j in 0..NX {
+                    g += FX_BASIS[k][i][j] * input.x[j];
+                }
+                add_preview_to_gradient(&mut g, k, i, input);
+                f[i] += q * g;
+            }
+        }
+        (h, f, bounds(input))
+    }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
-        ws: qp::Workspace<N_VAR, N_CON>,
-        fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
+        solver: Solver,
     }
     impl Default for Controller {
         fn default() -> Self {
@@ -2308,74 +1706,19 @@ pub mod tsfo_mpc {
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
-            Self {
-                ws: qp::Workspace::new(),
-                fallback_ws: qp::Workspace::new(),
-            }
+            Self { solver: Solver::new() }
         }
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
-            self.ws.clear();
-            self.fallback_ws.clear();
+            self.solver.reset();
         }
-        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
-        /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
-        /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
-            let (h, f, b) = parts;
-            let main = qp::solve_normalized(
-                h,
-                f,
-                &A_HAT,
-                &ROW_SCALE,
-                b,
-                MAX_ITERATIONS,
-                &mut self.ws,
-            );
-            let flag = match main.status {
-                qp::QpStatus::Optimal => {
-                    return finish(&main.z, Status::Optimal, main.iterations, weights);
-                }
-                qp::QpStatus::Infeasible => Status::Infeasible,
-                qp::QpStatus::IterationLimit => Status::IterationLimit,
-                qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
-                    self.reset();
-                    return passive(Status::InvalidInput, main.iterations, weights);
-                }
-            };
-            self.ws.clear();
-            let mut fb = [0.0; N_FALLBACK];
-            for r in 0..N_FALLBACK {
-                if let Some(x) = b.get(FALLBACK_ROWS[r]) {
-                    fb[r] = *x;
-                }
-            }
-            let backup = qp::solve_normalized(
-                h,
-                f,
-                &FALLBACK_A_HAT,
-                &FALLBACK_ROW_SCALE,
-                &fb,
-                MAX_ITERATIONS,
-                &mut self.fallback_ws,
-            );
-            let iterations = main.iterations.saturating_add(backup.iterations);
-            if backup.status == qp::QpStatus::Optimal {
-                finish(&backup.z, flag, iterations, weights)
-            } else {
-                self.fallback_ws.clear();
-                passive(flag, iterations, weights)
-            }
-        }
-    }
-    impl Controller {
         /// One sampling instant with the weights of [`schedule`].
         pub fn step(&mut self, input: &Input) -> Output {
             let weights = schedule(input);
             self.step_with_weights(input, &weights)
         }
-        /// One sampling instant with the caller's weights (NaN or an infinity among
-        /// them, or weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
+        /// One sampling instant with the caller's weights (NaN or an infinity among them, or
+        /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
         pub fn step_with_weights(
             &mut self,
             input: &Input,
@@ -2384,7 +1727,7 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            self.solve(&qp_parts(input, weights), weights)
+            self.solver.solve(&qp_parts(input, weights), weights)
         }
     }
 }

@@ -3,12 +3,13 @@
 //!
 //! Quarter car, ZOH model, normalized cost, soft constraints, road preview
 //!
-//! Prediction model: `zoh` discretization at T = 0.01 s; states [body_vel, wheel_vel, susp_defl, tire_defl]; outputs [body_acc, susp_defl, tire_defl, tire_load].
+//! Prediction model: `zoh` discretization at T = 0.01 s; input `force`, N; states [body_vel, wheel_vel, susp_defl, tire_defl]; outputs [body_acc, susp_defl, tire_defl, tire_load].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±3000.0)`.
 //! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, fixed weights (5 QP variables, 48 constraints).
 //! - [`tsfo_mpc`]: α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2 (5 QP variables, 48 constraints).
-//! - [`qp`]: the dual active-set QP solver they share.
+//! - [`shared`]: what the MPC controllers share (sizes, constraints, `Input`, `Output`, the solve-then-fall-back logic); each re-exports it.
+//! - [`qp`]: the dual active-set QP solver they use.
 //! - [`Status`]: why a step returned what it returned.
 //!
 //! Design diagnostics:
@@ -28,17 +29,17 @@ pub enum Status {
     Optimal,
     /// The QP was solved with a soft output constraint violated (a slack > 1e-9).
     SoftConstraintsActive,
-    /// The hard constraints cannot hold: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The hard constraints cannot hold: the returned move is the optimum under the input
+    /// bounds alone.
     Infeasible,
-    /// The solver hit its iteration bound: the returned move is the optimum under the
-    /// input bounds alone.
+    /// The solver hit its iteration bound: the returned move is the optimum under the input
+    /// bounds alone.
     IterationLimit,
     /// NaN or an infinity in the input (or in data computed from it): `u = 0`.
     InvalidInput,
 }
-/// Saturate a force to `±max`; NaN becomes 0 (passive).
-fn clamp_force(u: f64, max: f64) -> f64 {
+/// Saturate an input to `±max`; NaN becomes 0 (passive).
+fn clamp_input(u: f64, max: f64) -> f64 {
     if u.is_nan() { 0.0 } else if u > max { max } else if u < -max { -max } else { u }
 }
 /// Whether every entry is finite.
@@ -78,6 +79,11 @@ pub mod qp {
     //!
     //! [`solve_normalized`] takes the rows already normalized (`Â` and the reciprocal row norms),
     //! for a caller whose `A` is a constant; [`solve`] normalizes them itself.
+    //!
+    //! [`solve_box`] solves the same QP when every row bounds a single variable (a box) by
+    //! projected coordinate descent: slower to converge than the active-set method, but free of
+    //! the dual's absolute tolerances, so it cannot fail on finite data however large — the
+    //! last resort of a controller whose input-bounds fallback failed numerically.
     /// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
     pub const PRIMAL_TOL: f64 = 1e-9;
     /// A working-set pivot below `PIVOT_TOL · Mᵣᵣ` marks a linearly dependent constraint.
@@ -634,6 +640,156 @@ pub mod qp {
         }
         Step::Continue
     }
+    /// Convergence of [`solve_box`]: a sweep that moves no variable by more than
+    /// `BOX_TOL · (1 + max |zᵢ|)` ends it.
+    pub const BOX_TOL: f64 = 1e-12;
+    /// The box `lo ≤ z ≤ hi` that the rows `Â z ≤ b̂` (normalized as for [`solve_normalized`])
+    /// describe, when each nonzero row has exactly one nonzero entry; `None` otherwise, or when
+    /// a row or its scale is not finite. Zero rows are ignored.
+    pub fn box_of_rows<const NV: usize, const NC: usize>(
+        a_hat: &[[f64; NV]; NC],
+        inv_norm: &[f64; NC],
+        b: &[f64; NC],
+    ) -> Option<([f64; NV], [f64; NV])> {
+        let mut lo = [f64::NEG_INFINITY; NV];
+        let mut hi = [f64::INFINITY; NV];
+        for i in 0..NC {
+            let mut nonzero = 0;
+            let mut col = 0;
+            for j in 0..NV {
+                if a_hat[i][j] != 0.0 {
+                    nonzero += 1;
+                    col = j;
+                }
+            }
+            if nonzero == 0 || inv_norm[i] == 0.0 {
+                continue;
+            }
+            if nonzero > 1 || !(b[i].is_finite() && inv_norm[i].is_finite()) {
+                return None;
+            }
+            let (Some(l), Some(h), Some(row)) = (
+                lo.get_mut(col),
+                hi.get_mut(col),
+                a_hat[i].get(col),
+            ) else {
+                return None;
+            };
+            let bound = b[i] * inv_norm[i] / *row;
+            if *row > 0.0 {
+                *h = h.min(bound);
+            } else {
+                *l = l.max(bound);
+            }
+        }
+        Some((lo, hi))
+    }
+    /// Whether `z` (in the box `lo ≤ z ≤ hi`) satisfies the KKT conditions of
+    /// `min ½ zᵀHz + fᵀz` over the box to `tol`, relative to the size of the gradient's terms:
+    /// each component of `g = Hz + f` vanishes, or has the sign that pushes against the bound
+    /// `zᵢ` sits on. Only the lower triangle of `H` is read.
+    pub fn box_stationary<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        z: &[f64; NV],
+        tol: f64,
+    ) -> bool {
+        let mut ok = true;
+        for i in 0..NV {
+            let mut g = f[i];
+            let mut size = abs(f[i]);
+            for j in 0..NV {
+                let term = if j <= i { h[i][j] } else { h[j][i] } * z[j];
+                g += term;
+                size = size.max(abs(term));
+            }
+            let violation = if z[i] <= lo[i] {
+                (-g).max(0.0)
+            } else if z[i] >= hi[i] {
+                g.max(0.0)
+            } else {
+                abs(g)
+            };
+            ok &= z[i] >= lo[i] && z[i] <= hi[i] && violation <= tol * size;
+        }
+        ok
+    }
+    /// `|x|` without `std`.
+    fn abs(x: f64) -> f64 {
+        if x < 0.0 { -x } else { x }
+    }
+    /// Solve `min ½ zᵀHz + fᵀz  s.t.  lo ≤ z ≤ hi` by cyclic projected coordinate descent
+    /// (Gauss–Seidel) from `start` projected onto the box: each step minimizes the cost exactly
+    /// over one variable, clamped to its bounds, so the cost never rises and every iterate lies
+    /// in the box. At most `max_sweeps` sweeps over the variables; `Optimal` when one moves
+    /// nothing by more than [`BOX_TOL`]` · (1 + max |zᵢ|)`, else `IterationLimit` with the last
+    /// iterate. Only the lower triangle of `H` is read. `NotConvex` for a diagonal entry that is
+    /// not positive, `Infeasible` for `lo > hi`, `NonFinite` for NaN/infinite `H`, `f`, `start`
+    /// or iterate.
+    pub fn solve_box<const NV: usize>(
+        h: &[[f64; NV]; NV],
+        f: &[f64; NV],
+        lo: &[f64; NV],
+        hi: &[f64; NV],
+        start: &[f64; NV],
+        max_sweeps: u32,
+    ) -> QpResult<NV> {
+        let result = |z: [f64; NV], status: QpStatus, iterations: u32| QpResult {
+            z,
+            status,
+            iterations,
+        };
+        let mut ok = true;
+        for i in 0..NV {
+            ok
+                &= f[i].is_finite() && start[i].is_finite() && !lo[i].is_nan()
+                    && !hi[i].is_nan();
+            for j in 0..=i {
+                ok &= h[i][j].is_finite();
+            }
+        }
+        if !ok {
+            return result([0.0; NV], QpStatus::NonFinite, 0);
+        }
+        let mut z = [0.0; NV];
+        for i in 0..NV {
+            if lo[i] > hi[i] {
+                return result(z, QpStatus::Infeasible, 0);
+            }
+            if h[i][i] <= 0.0 {
+                return result(z, QpStatus::NotConvex, 0);
+            }
+            z[i] = clamp(start[i], lo[i], hi[i]);
+        }
+        for sweep in 1..=max_sweeps {
+            let mut moved: f64 = 0.0;
+            let mut size: f64 = 0.0;
+            for i in 0..NV {
+                let mut g = f[i];
+                for j in 0..NV {
+                    let hij = if j <= i { h[i][j] } else { h[j][i] };
+                    g += hij * z[j];
+                }
+                let next = clamp(z[i] - g / h[i][i], lo[i], hi[i]);
+                if !next.is_finite() {
+                    return result([0.0; NV], QpStatus::NonFinite, sweep);
+                }
+                moved = moved.max(abs(next - z[i]));
+                size = size.max(abs(next));
+                z[i] = next;
+            }
+            if moved <= BOX_TOL * (1.0 + size) {
+                return result(z, QpStatus::Optimal, sweep);
+            }
+        }
+        result(z, QpStatus::IterationLimit, max_sweeps)
+    }
+    /// `x` clamped to `[lo, hi]` (`lo ≤ hi`, either may be infinite).
+    fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+        if x < lo { lo } else if x > hi { hi } else { x }
+    }
 }
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
@@ -648,18 +804,18 @@ pub mod lqr {
         -14534.42414396752f64,
         5207.792320944606f64,
     ];
-    /// Actuator bound, N: the returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f64; NX],
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`, N), `|u| ≤ U_MAX`.
         pub u: f64,
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
@@ -686,24 +842,20 @@ pub mod lqr {
                 };
             }
             Output {
-                u: super::clamp_force(u, U_MAX),
+                u: super::clamp_input(u, U_MAX),
                 status: Status::Optimal,
             }
         }
     }
 }
-pub mod mpc {
-    //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, fixed weights
-    //!
-    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`.
-    //!
-    //! Fixed weights: `H` and the gradient maps are combined at `NOMINAL_WEIGHTS` at generation time.
-    //!
-    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+pub mod shared {
+    //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
+    //! solve-then-fall-back logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 4;
-    /// Prediction horizon Np (length of the road preview).
+    /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 10;
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 3;
@@ -717,7 +869,7 @@ pub mod mpc {
     pub const N_WEIGHTS: usize = 5;
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 100;
-    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
+    /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f64 = 3000.0f64;
@@ -740,17 +892,17 @@ pub mod mpc {
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
-        /// Measured state.
+        /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
+        /// Input applied over the last sample, `u(k−1)` (`force`, N).
         pub u_prev: f64,
-        /// Road velocity preview `w(k) … w(k+Np−1)`, m/s.
+        /// Disturbance preview `w(k) … w(k+Np−1)` (`road_vel`, m/s).
         pub preview: [f64; NP],
     }
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`, N); always `|u| ≤ U_MAX`.
         pub u: f64,
         /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
         pub moves: [f64; N_MOVES],
@@ -758,66 +910,15 @@ pub mod mpc {
         pub slack: [f64; N_SLACK],
         /// Why the step returned this.
         pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
+        /// Dual active-set iterations (every solve of the step, fallbacks included).
         pub iterations: u32,
         /// The weights the step used.
         pub weights: [f64; N_WEIGHTS],
     }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
+    pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
             && super::all_finite(&input.preview)
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
     }
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
@@ -831,234 +932,42 @@ pub mod mpc {
         [-0.056125023401745716f64, -0.0f64, -0.0f64, -1.0f64, 0.0f64],
         [0.11665868754855636f64, 0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
         [-0.11665868754855636f64, -0.056125023401745716f64, -0.0f64, -1.0f64, 0.0f64],
-        [
-            0.112284763873131f64,
-            0.11665868754855636f64,
-            0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.112284763873131f64,
-            -0.11665868754855636f64,
-            -0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.07334484692262355f64,
-            0.112284763873131f64,
-            0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.07334484692262355f64,
-            -0.112284763873131f64,
-            -0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.0313246968567939f64,
-            0.07334484692262355f64,
-            0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.0313246968567939f64,
-            -0.07334484692262355f64,
-            -0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.006619467254619385f64,
-            0.0313246968567939f64,
-            0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.006619467254619385f64,
-            -0.0313246968567939f64,
-            -0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.00513521329663843f64,
-            0.006619467254619385f64,
-            0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.00513521329663843f64,
-            -0.006619467254619385f64,
-            -0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.021616734896645298f64,
-            0.00513521329663843f64,
-            0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.021616734896645298f64,
-            -0.00513521329663843f64,
-            -0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.04588129339788988f64,
-            0.021616734896645298f64,
-            0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.04588129339788988f64,
-            -0.021616734896645298f64,
-            -0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.068512208473318f64,
-            0.04588129339788988f64,
-            0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.068512208473318f64,
-            -0.04588129339788988f64,
-            -0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
+        [0.112284763873131f64, 0.11665868754855636f64, 0.056125023401745716f64, -1.0f64, 0.0f64],
+        [-0.112284763873131f64, -0.11665868754855636f64, -0.056125023401745716f64, -1.0f64, 0.0f64],
+        [0.07334484692262355f64, 0.112284763873131f64, 0.17278371095030207f64, -1.0f64, 0.0f64],
+        [-0.07334484692262355f64, -0.112284763873131f64, -0.17278371095030207f64, -1.0f64, 0.0f64],
+        [0.0313246968567939f64, 0.07334484692262355f64, 0.285068474823433f64, -1.0f64, 0.0f64],
+        [-0.0313246968567939f64, -0.07334484692262355f64, -0.285068474823433f64, -1.0f64, 0.0f64],
+        [0.006619467254619385f64, 0.0313246968567939f64, 0.35841332174605656f64, -1.0f64, 0.0f64],
+        [-0.006619467254619385f64, -0.0313246968567939f64, -0.35841332174605656f64, -1.0f64, 0.0f64],
+        [0.00513521329663843f64, 0.006619467254619385f64, 0.38973801860285046f64, -1.0f64, 0.0f64],
+        [-0.00513521329663843f64, -0.006619467254619385f64, -0.38973801860285046f64, -1.0f64, 0.0f64],
+        [0.021616734896645298f64, 0.00513521329663843f64, 0.3963574858574698f64, -1.0f64, 0.0f64],
+        [-0.021616734896645298f64, -0.00513521329663843f64, -0.3963574858574698f64, -1.0f64, 0.0f64],
+        [0.04588129339788988f64, 0.021616734896645298f64, 0.40149269915410823f64, -1.0f64, 0.0f64],
+        [-0.04588129339788988f64, -0.021616734896645298f64, -0.40149269915410823f64, -1.0f64, 0.0f64],
+        [0.068512208473318f64, 0.04588129339788988f64, 0.4231094340507536f64, -1.0f64, 0.0f64],
+        [-0.068512208473318f64, -0.04588129339788988f64, -0.4231094340507536f64, -1.0f64, 0.0f64],
         [-0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
         [0.13088939421511944f64, -0.0f64, -0.0f64, 0.0f64, -1.0f64],
         [-0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
         [0.26650153383314884f64, 0.13088939421511944f64, -0.0f64, 0.0f64, -1.0f64],
-        [
-            -0.23927559389347713f64,
-            -0.26650153383314884f64,
-            -0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.23927559389347713f64,
-            0.26650153383314884f64,
-            0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.12115373601059992f64,
-            -0.23927559389347713f64,
-            -0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.12115373601059992f64,
-            0.23927559389347713f64,
-            0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.009352849027393624f64,
-            -0.12115373601059992f64,
-            -0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.009352849027393624f64,
-            0.12115373601059992f64,
-            0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.09907122180076337f64,
-            0.009352849027393624f64,
-            -0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.09907122180076337f64,
-            -0.009352849027393624f64,
-            0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.13037547772151092f64,
-            0.09907122180076337f64,
-            -0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.13037547772151092f64,
-            -0.09907122180076337f64,
-            0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.11418059895042289f64,
-            0.13037547772151092f64,
-            -0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.11418059895042289f64,
-            -0.13037547772151092f64,
-            0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.07493350558802502f64,
-            0.11418059895042289f64,
-            -0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.07493350558802502f64,
-            -0.11418059895042289f64,
-            0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.03628334716582866f64,
-            0.07493350558802502f64,
-            -0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.03628334716582866f64,
-            -0.07493350558802502f64,
-            0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
+        [-0.23927559389347713f64, -0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, -1.0f64],
+        [0.23927559389347713f64, 0.26650153383314884f64, 0.13088939421511944f64, 0.0f64, -1.0f64],
+        [-0.12115373601059992f64, -0.23927559389347713f64, -0.3973909280482683f64, 0.0f64, -1.0f64],
+        [0.12115373601059992f64, 0.23927559389347713f64, 0.3973909280482683f64, 0.0f64, -1.0f64],
+        [0.009352849027393624f64, -0.12115373601059992f64, -0.6366665219417454f64, 0.0f64, -1.0f64],
+        [-0.009352849027393624f64, 0.12115373601059992f64, 0.6366665219417454f64, 0.0f64, -1.0f64],
+        [0.09907122180076337f64, 0.009352849027393624f64, -0.7578202579523454f64, 0.0f64, -1.0f64],
+        [-0.09907122180076337f64, -0.009352849027393624f64, 0.7578202579523454f64, 0.0f64, -1.0f64],
+        [0.13037547772151092f64, 0.09907122180076337f64, -0.7484674089249519f64, 0.0f64, -1.0f64],
+        [-0.13037547772151092f64, -0.09907122180076337f64, 0.7484674089249519f64, 0.0f64, -1.0f64],
+        [0.11418059895042289f64, 0.13037547772151092f64, -0.6493961871241886f64, 0.0f64, -1.0f64],
+        [-0.11418059895042289f64, -0.13037547772151092f64, 0.6493961871241886f64, 0.0f64, -1.0f64],
+        [0.07493350558802502f64, 0.11418059895042289f64, -0.5190207094026774f64, 0.0f64, -1.0f64],
+        [-0.07493350558802502f64, -0.11418059895042289f64, 0.5190207094026774f64, 0.0f64, -1.0f64],
+        [0.03628334716582866f64, 0.07493350558802502f64, -0.4048401104522545f64, 0.0f64, -1.0f64],
+        [-0.03628334716582866f64, -0.07493350558802502f64, 0.4048401104522545f64, 0.0f64, -1.0f64],
         [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
     ];
@@ -1074,234 +983,42 @@ pub mod mpc {
         [-0.056125023401745716f64, -0.0f64, -0.0f64, -1.0f64, 0.0f64],
         [0.11665868754855636f64, 0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
         [-0.11665868754855636f64, -0.056125023401745716f64, -0.0f64, -1.0f64, 0.0f64],
-        [
-            0.112284763873131f64,
-            0.11665868754855636f64,
-            0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.112284763873131f64,
-            -0.11665868754855636f64,
-            -0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.07334484692262355f64,
-            0.112284763873131f64,
-            0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.07334484692262355f64,
-            -0.112284763873131f64,
-            -0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.0313246968567939f64,
-            0.07334484692262355f64,
-            0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.0313246968567939f64,
-            -0.07334484692262355f64,
-            -0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.006619467254619385f64,
-            0.0313246968567939f64,
-            0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.006619467254619385f64,
-            -0.0313246968567939f64,
-            -0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.00513521329663843f64,
-            0.006619467254619385f64,
-            0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.00513521329663843f64,
-            -0.006619467254619385f64,
-            -0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.021616734896645298f64,
-            0.00513521329663843f64,
-            0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.021616734896645298f64,
-            -0.00513521329663843f64,
-            -0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.04588129339788988f64,
-            0.021616734896645298f64,
-            0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.04588129339788988f64,
-            -0.021616734896645298f64,
-            -0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.068512208473318f64,
-            0.04588129339788988f64,
-            0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.068512208473318f64,
-            -0.04588129339788988f64,
-            -0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
+        [0.112284763873131f64, 0.11665868754855636f64, 0.056125023401745716f64, -1.0f64, 0.0f64],
+        [-0.112284763873131f64, -0.11665868754855636f64, -0.056125023401745716f64, -1.0f64, 0.0f64],
+        [0.07334484692262355f64, 0.112284763873131f64, 0.17278371095030207f64, -1.0f64, 0.0f64],
+        [-0.07334484692262355f64, -0.112284763873131f64, -0.17278371095030207f64, -1.0f64, 0.0f64],
+        [0.0313246968567939f64, 0.07334484692262355f64, 0.285068474823433f64, -1.0f64, 0.0f64],
+        [-0.0313246968567939f64, -0.07334484692262355f64, -0.285068474823433f64, -1.0f64, 0.0f64],
+        [0.006619467254619385f64, 0.0313246968567939f64, 0.35841332174605656f64, -1.0f64, 0.0f64],
+        [-0.006619467254619385f64, -0.0313246968567939f64, -0.35841332174605656f64, -1.0f64, 0.0f64],
+        [0.00513521329663843f64, 0.006619467254619385f64, 0.38973801860285046f64, -1.0f64, 0.0f64],
+        [-0.00513521329663843f64, -0.006619467254619385f64, -0.38973801860285046f64, -1.0f64, 0.0f64],
+        [0.021616734896645298f64, 0.00513521329663843f64, 0.3963574858574698f64, -1.0f64, 0.0f64],
+        [-0.021616734896645298f64, -0.00513521329663843f64, -0.3963574858574698f64, -1.0f64, 0.0f64],
+        [0.04588129339788988f64, 0.021616734896645298f64, 0.40149269915410823f64, -1.0f64, 0.0f64],
+        [-0.04588129339788988f64, -0.021616734896645298f64, -0.40149269915410823f64, -1.0f64, 0.0f64],
+        [0.068512208473318f64, 0.04588129339788988f64, 0.4231094340507536f64, -1.0f64, 0.0f64],
+        [-0.068512208473318f64, -0.04588129339788988f64, -0.4231094340507536f64, -1.0f64, 0.0f64],
         [-0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
         [0.13088939421511944f64, -0.0f64, -0.0f64, 0.0f64, -1.0f64],
         [-0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
         [0.26650153383314884f64, 0.13088939421511944f64, -0.0f64, 0.0f64, -1.0f64],
-        [
-            -0.23927559389347713f64,
-            -0.26650153383314884f64,
-            -0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.23927559389347713f64,
-            0.26650153383314884f64,
-            0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.12115373601059992f64,
-            -0.23927559389347713f64,
-            -0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.12115373601059992f64,
-            0.23927559389347713f64,
-            0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.009352849027393624f64,
-            -0.12115373601059992f64,
-            -0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.009352849027393624f64,
-            0.12115373601059992f64,
-            0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.09907122180076337f64,
-            0.009352849027393624f64,
-            -0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.09907122180076337f64,
-            -0.009352849027393624f64,
-            0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.13037547772151092f64,
-            0.09907122180076337f64,
-            -0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.13037547772151092f64,
-            -0.09907122180076337f64,
-            0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.11418059895042289f64,
-            0.13037547772151092f64,
-            -0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.11418059895042289f64,
-            -0.13037547772151092f64,
-            0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.07493350558802502f64,
-            0.11418059895042289f64,
-            -0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.07493350558802502f64,
-            -0.11418059895042289f64,
-            0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.03628334716582866f64,
-            0.07493350558802502f64,
-            -0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.03628334716582866f64,
-            -0.07493350558802502f64,
-            0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
+        [-0.23927559389347713f64, -0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, -1.0f64],
+        [0.23927559389347713f64, 0.26650153383314884f64, 0.13088939421511944f64, 0.0f64, -1.0f64],
+        [-0.12115373601059992f64, -0.23927559389347713f64, -0.3973909280482683f64, 0.0f64, -1.0f64],
+        [0.12115373601059992f64, 0.23927559389347713f64, 0.3973909280482683f64, 0.0f64, -1.0f64],
+        [0.009352849027393624f64, -0.12115373601059992f64, -0.6366665219417454f64, 0.0f64, -1.0f64],
+        [-0.009352849027393624f64, 0.12115373601059992f64, 0.6366665219417454f64, 0.0f64, -1.0f64],
+        [0.09907122180076337f64, 0.009352849027393624f64, -0.7578202579523454f64, 0.0f64, -1.0f64],
+        [-0.09907122180076337f64, -0.009352849027393624f64, 0.7578202579523454f64, 0.0f64, -1.0f64],
+        [0.13037547772151092f64, 0.09907122180076337f64, -0.7484674089249519f64, 0.0f64, -1.0f64],
+        [-0.13037547772151092f64, -0.09907122180076337f64, 0.7484674089249519f64, 0.0f64, -1.0f64],
+        [0.11418059895042289f64, 0.13037547772151092f64, -0.6493961871241886f64, 0.0f64, -1.0f64],
+        [-0.11418059895042289f64, -0.13037547772151092f64, 0.6493961871241886f64, 0.0f64, -1.0f64],
+        [0.07493350558802502f64, 0.11418059895042289f64, -0.5190207094026774f64, 0.0f64, -1.0f64],
+        [-0.07493350558802502f64, -0.11418059895042289f64, 0.5190207094026774f64, 0.0f64, -1.0f64],
+        [0.03628334716582866f64, 0.07493350558802502f64, -0.4048401104522545f64, 0.0f64, -1.0f64],
+        [-0.03628334716582866f64, -0.07493350558802502f64, 0.4048401104522545f64, 0.0f64, -1.0f64],
         [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
     ];
@@ -1437,246 +1154,46 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [
-            -0.12983387629196552f64,
-            0.1187852824936727f64,
-            -16.301854014555325f64,
-            -3.1268021951389646f64,
-        ],
-        [
-            0.12983387629196552f64,
-            -0.1187852824936727f64,
-            16.301854014555325f64,
-            3.1268021951389646f64,
-        ],
-        [
-            -0.21530487581552052f64,
-            0.14203249824812977f64,
-            -15.543572545489711f64,
-            -9.493227725597523f64,
-        ],
-        [
-            0.21530487581552052f64,
-            -0.14203249824812977f64,
-            15.543572545489711f64,
-            9.493227725597523f64,
-        ],
-        [
-            -0.2958262331390679f64,
-            0.09728806173816806f64,
-            -14.813721580314363f64,
-            -15.209255801941703f64,
-        ],
-        [
-            0.2958262331390679f64,
-            -0.09728806173816806f64,
-            14.813721580314363f64,
-            15.209255801941703f64,
-        ],
-        [
-            -0.39488139896207064f64,
-            0.027048637094307198f64,
-            -14.336980075317312f64,
-            -18.1034839399727f64,
-        ],
-        [
-            0.39488139896207064f64,
-            -0.027048637094307198f64,
-            14.336980075317312f64,
-            18.1034839399727f64,
-        ],
-        [
-            -0.5172005484687631f64,
-            -0.03287101676728733f64,
-            -14.133369545748154f64,
-            -17.880054768762747f64,
-        ],
-        [
-            0.5172005484687631f64,
-            0.03287101676728733f64,
-            14.133369545748154f64,
-            17.880054768762747f64,
-        ],
-        [
-            -0.654056689854857f64,
-            -0.06418884902098779f64,
-            -14.090343008593132f64,
-            -15.513353359077847f64,
-        ],
-        [
-            0.654056689854857f64,
-            0.06418884902098779f64,
-            14.090343008593132f64,
-            15.513353359077847f64,
-        ],
-        [
-            -0.7915905570120088f64,
-            -0.0662894901833188f64,
-            -14.056964122164985f64,
-            -12.398828057952866f64,
-        ],
-        [
-            0.7915905570120088f64,
-            0.0662894901833188f64,
-            14.056964122164985f64,
-            12.398828057952866f64,
-        ],
-        [
-            -0.9178881028887597f64,
-            -0.04969325782915431f64,
-            -13.916455345336793f64,
-            -9.671180416359434f64,
-        ],
-        [
-            0.9178881028887597f64,
-            0.04969325782915431f64,
-            13.916455345336793f64,
-            9.671180416359434f64,
-        ],
-        [
-            -1.0266380999713645f64,
-            -0.02785629558860242f64,
-            -13.618226938250512f64,
-            -7.881102227312172f64,
-        ],
-        [
-            1.0266380999713645f64,
-            0.02785629558860242f64,
-            13.618226938250512f64,
-            7.881102227312172f64,
-        ],
-        [
-            -1.1173091418014665f64,
-            -0.011010383754822514f64,
-            -13.172897583173947f64,
-            -7.014333378350713f64,
-        ],
-        [
-            1.1173091418014665f64,
-            0.011010383754822514f64,
-            13.172897583173947f64,
-            7.014333378350713f64,
-        ],
-        [
-            -0.08590286162554525f64,
-            -0.315442325649793f64,
-            -0.8507810623982763f64,
-            -34.80911071402614f64,
-        ],
-        [
-            0.08590286162554525f64,
-            0.315442325649793f64,
-            0.8507810623982763f64,
-            34.80911071402614f64,
-        ],
-        [
-            -0.2716178238306894f64,
-            -0.3945002687030605f64,
-            -2.5830410323137443f64,
-            -17.54482477708118f64,
-        ],
-        [
-            0.2716178238306894f64,
-            0.3945002687030605f64,
-            2.5830410323137443f64,
-            17.54482477708118f64,
-        ],
-        [
-            -0.45724298185125734f64,
-            -0.2980356661556028f64,
-            -4.138332392621346f64,
-            -1.0449248143632386f64,
-        ],
-        [
-            0.45724298185125734f64,
-            0.2980356661556028f64,
-            4.138332392621346f64,
-            1.0449248143632386f64,
-        ],
-        [
-            -0.5800375582656212f64,
-            -0.12931425760461704f64,
-            -4.925831676690247f64,
-            8.917665717164004f64,
-        ],
-        [
-            0.5800375582656212f64,
-            0.12931425760461704f64,
-            4.925831676690247f64,
-            -8.917665717164004f64,
-        ],
-        [
-            -0.6236999941779378f64,
-            0.02088385962252919f64,
-            -4.865038158012189f64,
-            11.225375126472224f64,
-        ],
-        [
-            0.6236999941779378f64,
-            -0.02088385962252919f64,
-            4.865038158012189f64,
-            -11.225375126472224f64,
-        ],
-        [
-            -0.6067138519580495f64,
-            0.10346973457070455f64,
-            -4.221075216307228f64,
-            8.052022747279558f64,
-        ],
-        [
-            0.6067138519580495f64,
-            -0.10346973457070455f64,
-            4.221075216307228f64,
-            -8.052022747279558f64,
-        ],
-        [
-            -0.5621362915872465f64,
-            0.11346437737065032f64,
-            -3.373634611117408f64,
-            2.7887708869523573f64,
-        ],
-        [
-            0.5621362915872465f64,
-            -0.11346437737065032f64,
-            3.373634611117408f64,
-            -2.7887708869523573f64,
-        ],
-        [
-            -0.5196708743034731f64,
-            0.07497836777710888f64,
-            -2.63146071793966f64,
-            -1.6917561940802774f64,
-        ],
-        [
-            0.5196708743034731f64,
-            -0.07497836777710888f64,
-            2.63146071793966f64,
-            1.6917561940802774f64,
-        ],
-        [
-            -0.4958614178415694f64,
-            0.021050530551168702f64,
-            -2.1443929316174977f64,
-            -3.9127660118384826f64,
-        ],
-        [
-            0.4958614178415694f64,
-            -0.021050530551168702f64,
-            2.1443929316174977f64,
-            3.9127660118384826f64,
-        ],
-        [
-            -0.4929692674494973f64,
-            -0.02213879709402916f64,
-            -1.9085511750396118f64,
-            -3.812210358584322f64,
-        ],
-        [
-            0.4929692674494973f64,
-            0.02213879709402916f64,
-            1.9085511750396118f64,
-            3.812210358584322f64,
-        ],
+        [-0.12983387629196552f64, 0.1187852824936727f64, -16.301854014555325f64, -3.1268021951389646f64],
+        [0.12983387629196552f64, -0.1187852824936727f64, 16.301854014555325f64, 3.1268021951389646f64],
+        [-0.21530487581552052f64, 0.14203249824812977f64, -15.543572545489711f64, -9.493227725597523f64],
+        [0.21530487581552052f64, -0.14203249824812977f64, 15.543572545489711f64, 9.493227725597523f64],
+        [-0.2958262331390679f64, 0.09728806173816806f64, -14.813721580314363f64, -15.209255801941703f64],
+        [0.2958262331390679f64, -0.09728806173816806f64, 14.813721580314363f64, 15.209255801941703f64],
+        [-0.39488139896207064f64, 0.027048637094307198f64, -14.336980075317312f64, -18.1034839399727f64],
+        [0.39488139896207064f64, -0.027048637094307198f64, 14.336980075317312f64, 18.1034839399727f64],
+        [-0.5172005484687631f64, -0.03287101676728733f64, -14.133369545748154f64, -17.880054768762747f64],
+        [0.5172005484687631f64, 0.03287101676728733f64, 14.133369545748154f64, 17.880054768762747f64],
+        [-0.654056689854857f64, -0.06418884902098779f64, -14.090343008593132f64, -15.513353359077847f64],
+        [0.654056689854857f64, 0.06418884902098779f64, 14.090343008593132f64, 15.513353359077847f64],
+        [-0.7915905570120088f64, -0.0662894901833188f64, -14.056964122164985f64, -12.398828057952866f64],
+        [0.7915905570120088f64, 0.0662894901833188f64, 14.056964122164985f64, 12.398828057952866f64],
+        [-0.9178881028887597f64, -0.04969325782915431f64, -13.916455345336793f64, -9.671180416359434f64],
+        [0.9178881028887597f64, 0.04969325782915431f64, 13.916455345336793f64, 9.671180416359434f64],
+        [-1.0266380999713645f64, -0.02785629558860242f64, -13.618226938250512f64, -7.881102227312172f64],
+        [1.0266380999713645f64, 0.02785629558860242f64, 13.618226938250512f64, 7.881102227312172f64],
+        [-1.1173091418014665f64, -0.011010383754822514f64, -13.172897583173947f64, -7.014333378350713f64],
+        [1.1173091418014665f64, 0.011010383754822514f64, 13.172897583173947f64, 7.014333378350713f64],
+        [-0.08590286162554525f64, -0.315442325649793f64, -0.8507810623982763f64, -34.80911071402614f64],
+        [0.08590286162554525f64, 0.315442325649793f64, 0.8507810623982763f64, 34.80911071402614f64],
+        [-0.2716178238306894f64, -0.3945002687030605f64, -2.5830410323137443f64, -17.54482477708118f64],
+        [0.2716178238306894f64, 0.3945002687030605f64, 2.5830410323137443f64, 17.54482477708118f64],
+        [-0.45724298185125734f64, -0.2980356661556028f64, -4.138332392621346f64, -1.0449248143632386f64],
+        [0.45724298185125734f64, 0.2980356661556028f64, 4.138332392621346f64, 1.0449248143632386f64],
+        [-0.5800375582656212f64, -0.12931425760461704f64, -4.925831676690247f64, 8.917665717164004f64],
+        [0.5800375582656212f64, 0.12931425760461704f64, 4.925831676690247f64, -8.917665717164004f64],
+        [-0.6236999941779378f64, 0.02088385962252919f64, -4.865038158012189f64, 11.225375126472224f64],
+        [0.6236999941779378f64, -0.02088385962252919f64, 4.865038158012189f64, -11.225375126472224f64],
+        [-0.6067138519580495f64, 0.10346973457070455f64, -4.221075216307228f64, 8.052022747279558f64],
+        [0.6067138519580495f64, -0.10346973457070455f64, 4.221075216307228f64, -8.052022747279558f64],
+        [-0.5621362915872465f64, 0.11346437737065032f64, -3.373634611117408f64, 2.7887708869523573f64],
+        [0.5621362915872465f64, -0.11346437737065032f64, 3.373634611117408f64, -2.7887708869523573f64],
+        [-0.5196708743034731f64, 0.07497836777710888f64, -2.63146071793966f64, -1.6917561940802774f64],
+        [0.5196708743034731f64, -0.07497836777710888f64, 2.63146071793966f64, 1.6917561940802774f64],
+        [-0.4958614178415694f64, 0.021050530551168702f64, -2.1443929316174977f64, -3.9127660118384826f64],
+        [0.4958614178415694f64, -0.021050530551168702f64, 2.1443929316174977f64, 3.9127660118384826f64],
+        [-0.4929692674494973f64, -0.02213879709402916f64, -1.9085511750396118f64, -3.812210358584322f64],
+        [0.4929692674494973f64, 0.02213879709402916f64, 1.9085511750396118f64, 3.812210358584322f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
@@ -1688,650 +1205,157 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.10970131352258623f64,
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.10970131352258623f64,
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.08691303484205279f64,
-            0.10970131352258623f64,
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-        ],
-        [
-            -0.08691303484205279f64,
-            -0.10970131352258623f64,
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-        ],
-        [
-            0.07382512999632188f64,
-            0.08691303484205279f64,
-            0.10970131352258623f64,
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-        ],
-        [
-            -0.07382512999632188f64,
-            -0.08691303484205279f64,
-            -0.10970131352258623f64,
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-        ],
-        [
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.003979407690231994f64,
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.003979407690231994f64,
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.030118380764036393f64,
-            -0.003979407690231994f64,
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-        ],
-        [
-            -0.030118380764036393f64,
-            0.003979407690231994f64,
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-        ],
-        [
-            0.04029717725312576f64,
-            0.030118380764036393f64,
-            -0.003979407690231994f64,
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-        ],
-        [
-            -0.04029717725312576f64,
-            -0.030118380764036393f64,
-            0.003979407690231994f64,
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-        ],
+        [0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.10970131352258623f64, 0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64],
+        [-0.10970131352258623f64, -0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64],
+        [0.08691303484205279f64, 0.10970131352258623f64, 0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64],
+        [-0.08691303484205279f64, -0.10970131352258623f64, -0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64],
+        [0.07382512999632188f64, 0.08691303484205279f64, 0.10970131352258623f64, 0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64],
+        [-0.07382512999632188f64, -0.08691303484205279f64, -0.10970131352258623f64, -0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64],
+        [0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [-0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
+        [0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64],
+        [0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.003979407690231994f64, -0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64],
+        [0.003979407690231994f64, 0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64],
+        [0.030118380764036393f64, -0.003979407690231994f64, -0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64],
+        [-0.030118380764036393f64, 0.003979407690231994f64, 0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64],
+        [0.04029717725312576f64, 0.030118380764036393f64, -0.003979407690231994f64, -0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64],
+        [-0.04029717725312576f64, -0.030118380764036393f64, 0.003979407690231994f64, 0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
+    /// `b += BW[i]·W` for row `i`.
+    fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
+        if let Some(row) = BW.get(i) {
+            for j in 0..NP {
+                *b += row[j] * input.preview[j];
+            }
+        }
+    }
+    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+    pub type QpData = (
+        [[f64; N_VAR]; N_VAR],
+        [f64; N_VAR],
+        [[f64; N_VAR]; N_CON],
+        [f64; N_CON],
+    );
+    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+    pub(super) type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
     /// `b = B_CONST + BX·x (+ BW·W)`.
-    fn bounds(input: &Input) -> [f64; N_CON] {
+    pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
             for j in 0..NX {
                 b[i] += BX[i][j] * input.x[j];
             }
-            for j in 0..NP {
-                b[i] += BW[i][j] * input.preview[j];
-            }
+            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
-    /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
-    pub const H: [[f64; N_VAR]; N_VAR] = [
-        [
-            1.8491325789430313f64,
-            -0.5428660269370524f64,
-            -0.16059425809909655f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.5428660269370524f64,
-            1.8342322659021315f64,
-            -0.6095380359162965f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.16059425809909653f64,
-            -0.6095380359162965f64,
-            5.278760072564895f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, 2000.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 2000.0f64],
-    ];
-    /// Weight-independent gradient part (slack L1 penalties).
-    pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 100.0f64, 100.0f64];
-    /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
-    pub const FX: [[f64; NX]; N_VAR] = [
-        [
-            -0.531435439430585f64,
-            0.4964397966720207f64,
-            -6.0817047891532905f64,
-            10.423010615927787f64,
-        ],
-        [
-            -0.45895885062915054f64,
-            0.3296540050975655f64,
-            -4.244365080808627f64,
-            -9.15102126530177f64,
-        ],
-        [
-            -4.447190138209584f64,
-            -0.3495096896452224f64,
-            -28.845750771482457f64,
-            -39.98981280640526f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-    ];
-    /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
-    pub const FU: [f64; N_VAR] = [
-        -5.9999999999999995e-5f64,
-        0.0f64,
-        0.0f64,
-        0.0f64,
-        0.0f64,
-    ];
-    /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
-    pub const FW: [[f64; NP]; N_VAR] = [
-        [
-            -0.029712899334460748f64,
-            0.09087791524007864f64,
-            0.11192974518106584f64,
-            0.06344840932491358f64,
-            -0.0068129655606876715f64,
-            -0.05801089979688452f64,
-            -0.07066626492171123f64,
-            -0.04944375067593709f64,
-            -0.016613646697812227f64,
-            0.0f64,
-        ],
-        [
-            -0.0006649169176767625f64,
-            -0.034170448779966354f64,
-            0.08286361605346777f64,
-            0.10349029800394395f64,
-            0.060226300203874164f64,
-            0.0014797073968167134f64,
-            -0.03465627543310425f64,
-            -0.03530283422692047f64,
-            -0.013960600768849857f64,
-            0.0f64,
-        ],
-        [
-            0.4639174263385385f64,
-            0.49210461507846137f64,
-            0.5094352773947147f64,
-            0.6466691514580878f64,
-            0.7716824332085672f64,
-            0.780652087576813f64,
-            0.6355002649564853f64,
-            0.37799033108640284f64,
-            0.11874824075673339f64,
-            0.0f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-    ];
-    /// The QP of this step: `(H, f, A, b)` with
-    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
-    pub fn qp_data(input: &Input) -> QpData {
-        let (h, f, b) = qp_parts(input);
-        (h, f, A, b)
-    }
-    /// [`qp_data`] without the constant `A`.
-    fn qp_parts(input: &Input) -> QpParts {
-        let mut f = F_CONST;
-        for i in 0..N_VAR {
-            f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
-            for j in 0..NP {
-                f[i] += FW[i][j] * input.preview[j];
-            }
+    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+    pub(super) fn finish(
+        z: &[f64; N_VAR],
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let mut moves = [0.0; N_MOVES];
+        for i in 0..N_MOVES {
+            moves[i] = super::clamp_input(INPUT_SCALE * z[i], U_MAX);
         }
-        (H, f, bounds(input))
+        let mut slack = [0.0; N_SLACK];
+        let mut softened = false;
+        for c in 0..N_SLACK {
+            slack[c] = z[N_MOVES + c];
+            softened |= slack[c] > SLACK_TOL;
+        }
+        let status = if status == Status::Optimal && softened {
+            Status::SoftConstraintsActive
+        } else {
+            status
+        };
+        Output {
+            u: moves[0],
+            moves,
+            slack,
+            status,
+            iterations,
+            weights: *weights,
+        }
     }
-    /// The controller: solver workspaces, warm-started step to step.
+    /// The passive output `u = 0`.
+    pub(super) fn passive(
+        status: Status,
+        iterations: u32,
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        Output {
+            u: 0.0,
+            moves: [0.0; N_MOVES],
+            slack: [0.0; N_SLACK],
+            status,
+            iterations,
+            weights: *weights,
+        }
+    }
+    /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
+    /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
+    const BOX_KKT_TOL: f64 = 1e-6;
+    /// The solver workspaces of one controller and the solve-then-fall-back logic.
     #[derive(Clone, Debug)]
-    pub struct Controller {
+    pub(super) struct Solver {
         ws: qp::Workspace<N_VAR, N_CON>,
         fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
     }
-    impl Default for Controller {
-        fn default() -> Self {
-            Self::new()
-        }
-    }
-    impl Controller {
-        /// A controller with cold solver workspaces.
-        pub const fn new() -> Self {
+    impl Solver {
+        /// Cold workspaces.
+        pub(super) const fn new() -> Self {
             Self {
                 ws: qp::Workspace::new(),
                 fallback_ws: qp::Workspace::new(),
             }
         }
         /// Forget the warm-start working sets.
-        pub fn reset(&mut self) {
+        pub(super) fn reset(&mut self) {
             self.ws.clear();
             self.fallback_ws.clear();
         }
-        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
-        /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
-        /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
+        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as `A_HAT`,
+        /// `ROW_SCALE`); when it is infeasible or out of iterations, solve it again with the
+        /// fallback rows only (input bounds, `s ≥ 0`) and flag the answer. Should that solve
+        /// fail, or its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for
+        /// data so large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+        /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`),
+        /// which cannot fail on finite data.
+        pub(super) fn solve(
+            &mut self,
+            parts: &QpParts,
+            weights: &[f64; N_WEIGHTS],
+        ) -> Output {
             let (h, f, b) = parts;
             let main = qp::solve_normalized(
                 h,
@@ -2370,1517 +1394,160 @@ pub mod mpc {
                 &mut self.fallback_ws,
             );
             let iterations = main.iterations.saturating_add(backup.iterations);
-            if backup.status == qp::QpStatus::Optimal {
-                finish(&backup.z, flag, iterations, weights)
-            } else {
+            let Some((lo, hi)) = qp::box_of_rows(
+                &FALLBACK_A_HAT,
+                &FALLBACK_ROW_SCALE,
+                &fb,
+            ) else {
+                if backup.status == qp::QpStatus::Optimal {
+                    return finish(&backup.z, flag, iterations, weights);
+                }
                 self.fallback_ws.clear();
-                passive(flag, iterations, weights)
+                return passive(flag, iterations, weights);
+            };
+            if backup.status == qp::QpStatus::Optimal
+                && qp::box_stationary(h, f, &lo, &hi, &backup.z, BOX_KKT_TOL)
+            {
+                return finish(&backup.z, flag, iterations, weights);
+            }
+            self.fallback_ws.clear();
+            let start = if backup.status == qp::QpStatus::Optimal {
+                backup.z
+            } else {
+                [0.0; N_VAR]
+            };
+            let last = qp::solve_box(h, f, &lo, &hi, &start, MAX_ITERATIONS);
+            let iterations = iterations.saturating_add(last.iterations);
+            match last.status {
+                qp::QpStatus::Optimal | qp::QpStatus::IterationLimit => {
+                    finish(&last.z, flag, iterations, weights)
+                }
+                _ => passive(flag, iterations, weights),
             }
         }
     }
+}
+pub mod mpc {
+    //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, fixed weights
+    //!
+    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`; the sizes, the constraints and `Input`/`Output` are those of [`super::shared`], re-exported here.
+    //!
+    //! Fixed weights: `H` and the gradient maps are combined at `NOMINAL_WEIGHTS` at generation time.
+    //!
+    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+    use super::Status;
+    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    pub use super::shared::{
+        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
+        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
+        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
+        WEIGHT_NAMES,
+    };
+    /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
+    pub const H: [[f64; N_VAR]; N_VAR] = [
+        [1.8491325789430313f64, -0.5428660269370524f64, -0.16059425809909655f64, 0.0f64, 0.0f64],
+        [-0.5428660269370524f64, 1.8342322659021315f64, -0.6095380359162965f64, 0.0f64, 0.0f64],
+        [-0.16059425809909653f64, -0.6095380359162965f64, 5.278760072564895f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 2000.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 2000.0f64],
+    ];
+    /// Weight-independent gradient part (slack L1 penalties).
+    pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 100.0f64, 100.0f64];
+    /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
+    pub const FX: [[f64; NX]; N_VAR] = [
+        [-0.531435439430585f64, 0.4964397966720207f64, -6.0817047891532905f64, 10.423010615927787f64],
+        [-0.45895885062915054f64, 0.3296540050975655f64, -4.244365080808627f64, -9.15102126530177f64],
+        [-4.447190138209584f64, -0.3495096896452224f64, -28.845750771482457f64, -39.98981280640526f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    ];
+    /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
+    pub const FU: [f64; N_VAR] = [
+        -5.9999999999999995e-5f64,
+        0.0f64,
+        0.0f64,
+        0.0f64,
+        0.0f64,
+    ];
+    /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
+    pub const FW: [[f64; NP]; N_VAR] = [
+        [-0.029712899334460748f64, 0.09087791524007864f64, 0.11192974518106584f64, 0.06344840932491358f64, -0.0068129655606876715f64, -0.05801089979688452f64, -0.07066626492171123f64, -0.04944375067593709f64, -0.016613646697812227f64, 0.0f64],
+        [-0.0006649169176767625f64, -0.034170448779966354f64, 0.08286361605346777f64, 0.10349029800394395f64, 0.060226300203874164f64, 0.0014797073968167134f64, -0.03465627543310425f64, -0.03530283422692047f64, -0.013960600768849857f64, 0.0f64],
+        [0.4639174263385385f64, 0.49210461507846137f64, 0.5094352773947147f64, 0.6466691514580878f64, 0.7716824332085672f64, 0.780652087576813f64, 0.6355002649564853f64, 0.37799033108640284f64, 0.11874824075673339f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    ];
+    /// `f += FW[i]·W` for entry `i`.
+    fn add_preview_to_gradient(f: &mut f64, i: usize, input: &Input) {
+        if let Some(row) = FW.get(i) {
+            for j in 0..NP {
+                *f += row[j] * input.preview[j];
+            }
+        }
+    }
+    /// The QP of this step: `(H, f, A, b)` with
+    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
+    pub fn qp_data(input: &Input) -> QpData {
+        let (h, f, b) = qp_parts(input);
+        (h, f, A, b)
+    }
+    /// [`qp_data`] without the constant `A`.
+    fn qp_parts(input: &Input) -> QpParts {
+        let mut f = F_CONST;
+        for i in 0..N_VAR {
+            f[i] += FU[i] * input.u_prev;
+            for j in 0..NX {
+                f[i] += FX[i][j] * input.x[j];
+            }
+            add_preview_to_gradient(&mut f[i], i, input);
+        }
+        (H, f, bounds(input))
+    }
+    /// The controller: solver workspaces, warm-started step to step.
+    #[derive(Clone, Debug)]
+    pub struct Controller {
+        solver: Solver,
+    }
+    impl Default for Controller {
+        fn default() -> Self {
+            Self::new()
+        }
+    }
     impl Controller {
-        /// One sampling instant: solve the QP at the nominal weights, return the first
-        /// move (see the module docs for the failure behaviour).
+        /// A controller with cold solver workspaces.
+        pub const fn new() -> Self {
+            Self { solver: Solver::new() }
+        }
+        /// Forget the warm-start working sets.
+        pub fn reset(&mut self) {
+            self.solver.reset();
+        }
+        /// One sampling instant: solve the QP at the nominal weights, return the first move
+        /// (see the module docs for the failure behaviour).
         pub fn step(&mut self, input: &Input) -> Output {
             if !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
-            self.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
+            self.solver.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
         }
     }
 }
 pub mod tsfo_mpc {
     //! α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2
     //!
-    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`.
+    //! QP (eq. 18–26): `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`, `z = [u_0 … u_Nc] / INPUT_SCALE` followed by the slacks, `b = B_CONST + BX·x + BW·W`; the sizes, the constraints and `Input`/`Output` are those of [`super::shared`], re-exported here.
     //!
     //! Scheduled weights: `step` asks the T–S fuzzy layer ([`schedule`], §6) for the weights, then assembles `H(q) = H_CONST + Σ q_k H_BASIS[k]` and `f` at run time (eq. 18–26); `step_with_weights` takes them from the caller.
     //!
-    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the force is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
-    use super::{qp, Status};
-    /// Number of states.
-    pub const NX: usize = 4;
-    /// Prediction horizon Np (length of the road preview).
-    pub const NP: usize = 10;
-    /// Optimized moves, Nc + 1.
-    pub const N_MOVES: usize = 3;
-    /// Slack variables (soft output constraints).
-    pub const N_SLACK: usize = 2;
-    /// QP variables, `N_MOVES + N_SLACK`.
-    pub const N_VAR: usize = 5;
-    /// QP inequality rows.
-    pub const N_CON: usize = 48;
-    /// Weights, in basis order.
-    pub const N_WEIGHTS: usize = 5;
-    /// Dual active-set iteration bound (per solve).
-    pub const MAX_ITERATIONS: u32 = 100;
-    /// Actuator bound, N: every returned force satisfies `|u| ≤ U_MAX`.
-    pub const U_MAX: f64 = 3000.0f64;
-    /// `u = INPUT_SCALE · z[0]`.
-    pub const INPUT_SCALE: f64 = 3000.0f64;
-    /// A slack above this marks `SoftConstraintsActive`.
-    pub const SLACK_TOL: f64 = 1e-9f64;
-    /// Weight names, in basis order (`q1 … qN, qu, qdu`).
-    pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
-    /// Weights used when nothing schedules them.
-    pub const NOMINAL_WEIGHTS: [f64; N_WEIGHTS] = [
-        1.0f64,
-        0.5f64,
-        0.5f64,
-        1e-7f64,
-        1e-6f64,
-    ];
-    /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
-    pub const N_FALLBACK: usize = 8;
-    /// Indices of the fallback rows in `A`.
-    pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5, 46, 47];
-    /// What the controller measures at a sampling instant.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Input {
-        /// Measured state.
-        pub x: [f64; NX],
-        /// Force applied over the last sample, `u(k−1)`, N.
-        pub u_prev: f64,
-        /// Road velocity preview `w(k) … w(k+Np−1)`, m/s.
-        pub preview: [f64; NP],
-    }
-    /// What one step returns.
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct Output {
-        /// Force to apply now, N; always `|u| ≤ U_MAX`.
-        pub u: f64,
-        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
-        pub moves: [f64; N_MOVES],
-        /// Soft-constraint violations, relative to their bounds.
-        pub slack: [f64; N_SLACK],
-        /// Why the step returned this.
-        pub status: Status,
-        /// Dual active-set iterations (both solves when the fallback ran).
-        pub iterations: u32,
-        /// The weights the step used.
-        pub weights: [f64; N_WEIGHTS],
-    }
-    /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-    pub type QpData = (
-        [[f64; N_VAR]; N_VAR],
-        [f64; N_VAR],
-        [[f64; N_VAR]; N_CON],
-        [f64; N_CON],
-    );
-    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-    type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
-    /// Whether every number of the input is finite.
-    fn input_finite(input: &Input) -> bool {
-        super::all_finite(&input.x) && input.u_prev.is_finite()
-            && super::all_finite(&input.preview)
-    }
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
-    fn finish(
-        z: &[f64; N_VAR],
-        status: Status,
-        iterations: u32,
-        weights: &[f64; N_WEIGHTS],
-    ) -> Output {
-        let mut moves = [0.0; N_MOVES];
-        for i in 0..N_MOVES {
-            moves[i] = super::clamp_force(INPUT_SCALE * z[i], U_MAX);
-        }
-        let mut slack = [0.0; N_SLACK];
-        let mut softened = false;
-        for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
-            softened |= slack[c] > SLACK_TOL;
-        }
-        let status = if status == Status::Optimal && softened {
-            Status::SoftConstraintsActive
-        } else {
-            status
-        };
-        Output {
-            u: moves[0],
-            moves,
-            slack,
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// The passive output `u = 0`.
-    fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
-        Output {
-            u: 0.0,
-            moves: [0.0; N_MOVES],
-            slack: [0.0; N_SLACK],
-            status,
-            iterations,
-            weights: *weights,
-        }
-    }
-    /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
-    pub const A: [[f64; N_VAR]; N_CON] = [
-        [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 1.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, -1.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 1.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, -1.0f64, 0.0f64, 0.0f64],
-        [0.056125023401745716f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.056125023401745716f64, -0.0f64, -0.0f64, -1.0f64, 0.0f64],
-        [0.11665868754855636f64, 0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.11665868754855636f64, -0.056125023401745716f64, -0.0f64, -1.0f64, 0.0f64],
-        [
-            0.112284763873131f64,
-            0.11665868754855636f64,
-            0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.112284763873131f64,
-            -0.11665868754855636f64,
-            -0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.07334484692262355f64,
-            0.112284763873131f64,
-            0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.07334484692262355f64,
-            -0.112284763873131f64,
-            -0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.0313246968567939f64,
-            0.07334484692262355f64,
-            0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.0313246968567939f64,
-            -0.07334484692262355f64,
-            -0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.006619467254619385f64,
-            0.0313246968567939f64,
-            0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.006619467254619385f64,
-            -0.0313246968567939f64,
-            -0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.00513521329663843f64,
-            0.006619467254619385f64,
-            0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.00513521329663843f64,
-            -0.006619467254619385f64,
-            -0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.021616734896645298f64,
-            0.00513521329663843f64,
-            0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.021616734896645298f64,
-            -0.00513521329663843f64,
-            -0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.04588129339788988f64,
-            0.021616734896645298f64,
-            0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.04588129339788988f64,
-            -0.021616734896645298f64,
-            -0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.068512208473318f64,
-            0.04588129339788988f64,
-            0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.068512208473318f64,
-            -0.04588129339788988f64,
-            -0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [-0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.13088939421511944f64, -0.0f64, -0.0f64, 0.0f64, -1.0f64],
-        [-0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.26650153383314884f64, 0.13088939421511944f64, -0.0f64, 0.0f64, -1.0f64],
-        [
-            -0.23927559389347713f64,
-            -0.26650153383314884f64,
-            -0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.23927559389347713f64,
-            0.26650153383314884f64,
-            0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.12115373601059992f64,
-            -0.23927559389347713f64,
-            -0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.12115373601059992f64,
-            0.23927559389347713f64,
-            0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.009352849027393624f64,
-            -0.12115373601059992f64,
-            -0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.009352849027393624f64,
-            0.12115373601059992f64,
-            0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.09907122180076337f64,
-            0.009352849027393624f64,
-            -0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.09907122180076337f64,
-            -0.009352849027393624f64,
-            0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.13037547772151092f64,
-            0.09907122180076337f64,
-            -0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.13037547772151092f64,
-            -0.09907122180076337f64,
-            0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.11418059895042289f64,
-            0.13037547772151092f64,
-            -0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.11418059895042289f64,
-            -0.13037547772151092f64,
-            0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.07493350558802502f64,
-            0.11418059895042289f64,
-            -0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.07493350558802502f64,
-            -0.11418059895042289f64,
-            0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.03628334716582866f64,
-            0.07493350558802502f64,
-            -0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.03628334716582866f64,
-            -0.07493350558802502f64,
-            0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
-    ];
-    /// `A` with every row divided by its largest absolute entry (what the solver works on).
-    pub const A_HAT: [[f64; N_VAR]; N_CON] = [
-        [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 1.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, -1.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 1.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, -1.0f64, 0.0f64, 0.0f64],
-        [0.056125023401745716f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.056125023401745716f64, -0.0f64, -0.0f64, -1.0f64, 0.0f64],
-        [0.11665868754855636f64, 0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.11665868754855636f64, -0.056125023401745716f64, -0.0f64, -1.0f64, 0.0f64],
-        [
-            0.112284763873131f64,
-            0.11665868754855636f64,
-            0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.112284763873131f64,
-            -0.11665868754855636f64,
-            -0.056125023401745716f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.07334484692262355f64,
-            0.112284763873131f64,
-            0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.07334484692262355f64,
-            -0.112284763873131f64,
-            -0.17278371095030207f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.0313246968567939f64,
-            0.07334484692262355f64,
-            0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.0313246968567939f64,
-            -0.07334484692262355f64,
-            -0.285068474823433f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.006619467254619385f64,
-            0.0313246968567939f64,
-            0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.006619467254619385f64,
-            -0.0313246968567939f64,
-            -0.35841332174605656f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.00513521329663843f64,
-            0.006619467254619385f64,
-            0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.00513521329663843f64,
-            -0.006619467254619385f64,
-            -0.38973801860285046f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.021616734896645298f64,
-            0.00513521329663843f64,
-            0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.021616734896645298f64,
-            -0.00513521329663843f64,
-            -0.3963574858574698f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.04588129339788988f64,
-            0.021616734896645298f64,
-            0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.04588129339788988f64,
-            -0.021616734896645298f64,
-            -0.40149269915410823f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            0.068512208473318f64,
-            0.04588129339788988f64,
-            0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [
-            -0.068512208473318f64,
-            -0.04588129339788988f64,
-            -0.4231094340507536f64,
-            -1.0f64,
-            0.0f64,
-        ],
-        [-0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.13088939421511944f64, -0.0f64, -0.0f64, 0.0f64, -1.0f64],
-        [-0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.26650153383314884f64, 0.13088939421511944f64, -0.0f64, 0.0f64, -1.0f64],
-        [
-            -0.23927559389347713f64,
-            -0.26650153383314884f64,
-            -0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.23927559389347713f64,
-            0.26650153383314884f64,
-            0.13088939421511944f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.12115373601059992f64,
-            -0.23927559389347713f64,
-            -0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.12115373601059992f64,
-            0.23927559389347713f64,
-            0.3973909280482683f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.009352849027393624f64,
-            -0.12115373601059992f64,
-            -0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.009352849027393624f64,
-            0.12115373601059992f64,
-            0.6366665219417454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.09907122180076337f64,
-            0.009352849027393624f64,
-            -0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.09907122180076337f64,
-            -0.009352849027393624f64,
-            0.7578202579523454f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.13037547772151092f64,
-            0.09907122180076337f64,
-            -0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.13037547772151092f64,
-            -0.09907122180076337f64,
-            0.7484674089249519f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.11418059895042289f64,
-            0.13037547772151092f64,
-            -0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.11418059895042289f64,
-            -0.13037547772151092f64,
-            0.6493961871241886f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.07493350558802502f64,
-            0.11418059895042289f64,
-            -0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.07493350558802502f64,
-            -0.11418059895042289f64,
-            0.5190207094026774f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            0.03628334716582866f64,
-            0.07493350558802502f64,
-            -0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [
-            -0.03628334716582866f64,
-            -0.07493350558802502f64,
-            0.4048401104522545f64,
-            0.0f64,
-            -1.0f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
-    ];
-    /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
-    pub const ROW_SCALE: [f64; N_CON] = [
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-    ];
-    /// `A_HAT` at the rows `FALLBACK_ROWS`.
-    pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
-        [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 1.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, -1.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 1.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, -1.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
-    ];
-    /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.
-    pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = [
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-    ];
-    /// Constant part of the right-hand side b (eq. 19–21).
-    pub const B_CONST: [f64; N_CON] = [
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        1.0f64,
-        0.0f64,
-        0.0f64,
-    ];
-    /// State-to-right-hand-side map bx: free response moved to b (eq. 19–21).
-    pub const BX: [[f64; NX]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [
-            -0.12983387629196552f64,
-            0.1187852824936727f64,
-            -16.301854014555325f64,
-            -3.1268021951389646f64,
-        ],
-        [
-            0.12983387629196552f64,
-            -0.1187852824936727f64,
-            16.301854014555325f64,
-            3.1268021951389646f64,
-        ],
-        [
-            -0.21530487581552052f64,
-            0.14203249824812977f64,
-            -15.543572545489711f64,
-            -9.493227725597523f64,
-        ],
-        [
-            0.21530487581552052f64,
-            -0.14203249824812977f64,
-            15.543572545489711f64,
-            9.493227725597523f64,
-        ],
-        [
-            -0.2958262331390679f64,
-            0.09728806173816806f64,
-            -14.813721580314363f64,
-            -15.209255801941703f64,
-        ],
-        [
-            0.2958262331390679f64,
-            -0.09728806173816806f64,
-            14.813721580314363f64,
-            15.209255801941703f64,
-        ],
-        [
-            -0.39488139896207064f64,
-            0.027048637094307198f64,
-            -14.336980075317312f64,
-            -18.1034839399727f64,
-        ],
-        [
-            0.39488139896207064f64,
-            -0.027048637094307198f64,
-            14.336980075317312f64,
-            18.1034839399727f64,
-        ],
-        [
-            -0.5172005484687631f64,
-            -0.03287101676728733f64,
-            -14.133369545748154f64,
-            -17.880054768762747f64,
-        ],
-        [
-            0.5172005484687631f64,
-            0.03287101676728733f64,
-            14.133369545748154f64,
-            17.880054768762747f64,
-        ],
-        [
-            -0.654056689854857f64,
-            -0.06418884902098779f64,
-            -14.090343008593132f64,
-            -15.513353359077847f64,
-        ],
-        [
-            0.654056689854857f64,
-            0.06418884902098779f64,
-            14.090343008593132f64,
-            15.513353359077847f64,
-        ],
-        [
-            -0.7915905570120088f64,
-            -0.0662894901833188f64,
-            -14.056964122164985f64,
-            -12.398828057952866f64,
-        ],
-        [
-            0.7915905570120088f64,
-            0.0662894901833188f64,
-            14.056964122164985f64,
-            12.398828057952866f64,
-        ],
-        [
-            -0.9178881028887597f64,
-            -0.04969325782915431f64,
-            -13.916455345336793f64,
-            -9.671180416359434f64,
-        ],
-        [
-            0.9178881028887597f64,
-            0.04969325782915431f64,
-            13.916455345336793f64,
-            9.671180416359434f64,
-        ],
-        [
-            -1.0266380999713645f64,
-            -0.02785629558860242f64,
-            -13.618226938250512f64,
-            -7.881102227312172f64,
-        ],
-        [
-            1.0266380999713645f64,
-            0.02785629558860242f64,
-            13.618226938250512f64,
-            7.881102227312172f64,
-        ],
-        [
-            -1.1173091418014665f64,
-            -0.011010383754822514f64,
-            -13.172897583173947f64,
-            -7.014333378350713f64,
-        ],
-        [
-            1.1173091418014665f64,
-            0.011010383754822514f64,
-            13.172897583173947f64,
-            7.014333378350713f64,
-        ],
-        [
-            -0.08590286162554525f64,
-            -0.315442325649793f64,
-            -0.8507810623982763f64,
-            -34.80911071402614f64,
-        ],
-        [
-            0.08590286162554525f64,
-            0.315442325649793f64,
-            0.8507810623982763f64,
-            34.80911071402614f64,
-        ],
-        [
-            -0.2716178238306894f64,
-            -0.3945002687030605f64,
-            -2.5830410323137443f64,
-            -17.54482477708118f64,
-        ],
-        [
-            0.2716178238306894f64,
-            0.3945002687030605f64,
-            2.5830410323137443f64,
-            17.54482477708118f64,
-        ],
-        [
-            -0.45724298185125734f64,
-            -0.2980356661556028f64,
-            -4.138332392621346f64,
-            -1.0449248143632386f64,
-        ],
-        [
-            0.45724298185125734f64,
-            0.2980356661556028f64,
-            4.138332392621346f64,
-            1.0449248143632386f64,
-        ],
-        [
-            -0.5800375582656212f64,
-            -0.12931425760461704f64,
-            -4.925831676690247f64,
-            8.917665717164004f64,
-        ],
-        [
-            0.5800375582656212f64,
-            0.12931425760461704f64,
-            4.925831676690247f64,
-            -8.917665717164004f64,
-        ],
-        [
-            -0.6236999941779378f64,
-            0.02088385962252919f64,
-            -4.865038158012189f64,
-            11.225375126472224f64,
-        ],
-        [
-            0.6236999941779378f64,
-            -0.02088385962252919f64,
-            4.865038158012189f64,
-            -11.225375126472224f64,
-        ],
-        [
-            -0.6067138519580495f64,
-            0.10346973457070455f64,
-            -4.221075216307228f64,
-            8.052022747279558f64,
-        ],
-        [
-            0.6067138519580495f64,
-            -0.10346973457070455f64,
-            4.221075216307228f64,
-            -8.052022747279558f64,
-        ],
-        [
-            -0.5621362915872465f64,
-            0.11346437737065032f64,
-            -3.373634611117408f64,
-            2.7887708869523573f64,
-        ],
-        [
-            0.5621362915872465f64,
-            -0.11346437737065032f64,
-            3.373634611117408f64,
-            -2.7887708869523573f64,
-        ],
-        [
-            -0.5196708743034731f64,
-            0.07497836777710888f64,
-            -2.63146071793966f64,
-            -1.6917561940802774f64,
-        ],
-        [
-            0.5196708743034731f64,
-            -0.07497836777710888f64,
-            2.63146071793966f64,
-            1.6917561940802774f64,
-        ],
-        [
-            -0.4958614178415694f64,
-            0.021050530551168702f64,
-            -2.1443929316174977f64,
-            -3.9127660118384826f64,
-        ],
-        [
-            0.4958614178415694f64,
-            -0.021050530551168702f64,
-            2.1443929316174977f64,
-            3.9127660118384826f64,
-        ],
-        [
-            -0.4929692674494973f64,
-            -0.02213879709402916f64,
-            -1.9085511750396118f64,
-            -3.812210358584322f64,
-        ],
-        [
-            0.4929692674494973f64,
-            0.02213879709402916f64,
-            1.9085511750396118f64,
-            3.812210358584322f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-    ];
-    /// Preview-to-right-hand-side map bw (the F̂·W term, eq. 10, 19–21).
-    pub const BW: [[f64; NP]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.10970131352258623f64,
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.10970131352258623f64,
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.08691303484205279f64,
-            0.10970131352258623f64,
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-            -0.0f64,
-        ],
-        [
-            -0.08691303484205279f64,
-            -0.10970131352258623f64,
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-            0.0f64,
-        ],
-        [
-            0.07382512999632188f64,
-            0.08691303484205279f64,
-            0.10970131352258623f64,
-            0.1396345083194828f64,
-            0.16817397363979408f64,
-            0.18223880336828693f64,
-            0.16929459046686354f64,
-            0.1252657938335091f64,
-            0.06222378376909787f64,
-            0.011048593798292814f64,
-        ],
-        [
-            -0.07382512999632188f64,
-            -0.08691303484205279f64,
-            -0.10970131352258623f64,
-            -0.1396345083194828f64,
-            -0.16817397363979408f64,
-            -0.18223880336828693f64,
-            -0.16929459046686354f64,
-            -0.1252657938335091f64,
-            -0.06222378376909787f64,
-            -0.011048593798292814f64,
-        ],
-        [
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            -0.003979407690231994f64,
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-            -0.0f64,
-        ],
-        [
-            0.003979407690231994f64,
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-            0.0f64,
-        ],
-        [
-            0.030118380764036393f64,
-            -0.003979407690231994f64,
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-            -0.0f64,
-        ],
-        [
-            -0.030118380764036393f64,
-            0.003979407690231994f64,
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-            0.0f64,
-        ],
-        [
-            0.04029717725312576f64,
-            0.030118380764036393f64,
-            -0.003979407690231994f64,
-            -0.05457220317074888f64,
-            -0.09957201716806371f64,
-            -0.10653568131482988f64,
-            -0.04592683213662196f64,
-            0.08916055547311015f64,
-            0.2647729052584117f64,
-            0.4013451872753383f64,
-        ],
-        [
-            -0.04029717725312576f64,
-            -0.030118380764036393f64,
-            0.003979407690231994f64,
-            0.05457220317074888f64,
-            0.09957201716806371f64,
-            0.10653568131482988f64,
-            0.04592683213662196f64,
-            -0.08916055547311015f64,
-            -0.2647729052584117f64,
-            -0.4013451872753383f64,
-        ],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-    ];
-    /// `b = B_CONST + BX·x (+ BW·W)`.
-    fn bounds(input: &Input) -> [f64; N_CON] {
-        let mut b = B_CONST;
-        for i in 0..N_CON {
-            for j in 0..NX {
-                b[i] += BX[i][j] * input.x[j];
-            }
-            for j in 0..NP {
-                b[i] += BW[i][j] * input.preview[j];
-            }
-        }
-        b
-    }
+    //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
+    use super::Status;
+    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    pub use super::shared::{
+        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
+        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
+        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
+        WEIGHT_NAMES,
+    };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -3892,77 +1559,23 @@ pub mod tsfo_mpc {
     /// Hessian bases `H_k` in weight order (q1, q2, q3, qu, qdu): `H(q) = H_CONST + Σ q_k H_k`.
     pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] = [
         [
-            [
-                2.012760772685515f64,
-                -0.4865874084490104f64,
-                -0.3091232061662304f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                -0.4865874084490104f64,
-                2.027283183313599f64,
-                -0.6315862695147949f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                -0.3091232061662304f64,
-                -0.6315862695147951f64,
-                8.290179861359114f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [2.012760772685515f64, -0.4865874084490104f64, -0.3091232061662304f64, 0.0f64, 0.0f64],
+            [-0.4865874084490104f64, 2.027283183313599f64, -0.6315862695147949f64, 0.0f64, 0.0f64],
+            [-0.3091232061662304f64, -0.6315862695147951f64, 8.290179861359114f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                0.0011291025851561428f64,
-                0.0009308122738971159f64,
-                0.00202822812294266f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0009308122738971161f64,
-                0.001075825154231187f64,
-                0.0022800714165506033f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.00202822812294266f64,
-                0.0022800714165506033f64,
-                0.024890522971810325f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [0.0011291025851561428f64, 0.0009308122738971159f64, 0.00202822812294266f64, 0.0f64, 0.0f64],
+            [0.0009308122738971161f64, 0.001075825154231187f64, 0.0022800714165506033f64, 0.0f64, 0.0f64],
+            [0.00202822812294266f64, 0.0022800714165506033f64, 0.024890522971810325f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                0.00615516979125763f64,
-                0.005003070616485509f64,
-                -0.007792417097967944f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.005003070616485509f64,
-                0.006165383951305721f64,
-                -0.0019614809681802042f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                -0.007792417097967944f64,
-                -0.001961480968180204f64,
-                0.08108856493194494f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [0.00615516979125763f64, 0.005003070616485509f64, -0.007792417097967944f64, 0.0f64, 0.0f64],
+            [0.005003070616485509f64, 0.006165383951305721f64, -0.0019614809681802042f64, 0.0f64, 0.0f64],
+            [-0.007792417097967944f64, -0.001961480968180204f64, 0.08108856493194494f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
@@ -3975,13 +1588,7 @@ pub mod tsfo_mpc {
         ],
         [
             [500667.7594984657f64, -256752.6971787004f64, 0.0f64, 0.0f64, 0.0f64],
-            [
-                -256752.6971787004f64,
-                542033.4718217008f64,
-                -285280.7746430004f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [-256752.6971787004f64, 542033.4718217008f64, -285280.7746430004f64, 0.0f64, 0.0f64],
             [0.0f64, -285280.7746430004f64, 285280.7746430004f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -3992,68 +1599,23 @@ pub mod tsfo_mpc {
     /// State-to-gradient bases `Fx_k`, in weight order.
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [
         [
-            [
-                -0.6371432124194784f64,
-                0.6477659396705712f64,
-                -7.910826027456779f64,
-                13.78899137791729f64,
-            ],
-            [
-                -0.6165637624741238f64,
-                0.4439025824073862f64,
-                -5.909211784773659f64,
-                -12.097345946234768f64,
-            ],
-            [
-                -7.447311267265919f64,
-                -0.4751656713119341f64,
-                -47.77155750690762f64,
-                -52.58189710004737f64,
-            ],
+            [-0.6371432124194784f64, 0.6477659396705712f64, -7.910826027456779f64, 13.78899137791729f64],
+            [-0.6165637624741238f64, 0.4439025824073862f64, -5.909211784773659f64, -12.097345946234768f64],
+            [-7.447311267265919f64, -0.4751656713119341f64, -47.77155750690762f64, -52.58189710004737f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                0.006116960002087905f64,
-                -0.0008786757813152117f64,
-                0.21077453540277982f64,
-                0.16973197037258517f64,
-            ],
-            [
-                0.005722423288647859f64,
-                -0.00045628578627559586f64,
-                0.18609850443343853f64,
-                0.19419437456590677f64,
-            ],
-            [
-                0.05470921657294975f64,
-                0.0027635179921386677f64,
-                0.9879963257606726f64,
-                0.8819944917841538f64,
-            ],
+            [0.006116960002087905f64, -0.0008786757813152117f64, 0.21077453540277982f64, 0.16973197037258517f64],
+            [0.005722423288647859f64, -0.00045628578627559586f64, 0.18609850443343853f64, 0.19419437456590677f64],
+            [0.05470921657294975f64, 0.0027635179921386677f64, 0.9879963257606726f64, 0.8819944917841538f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                0.0006160088177871482f64,
-                -0.007837221349161937f64,
-                -0.02187785151353874f64,
-                -0.25478615603872984f64,
-            ],
-            [
-                -0.00419435706649597f64,
-                -0.005455835584430043f64,
-                -0.05984532839747164f64,
-                0.04678498053935984f64,
-            ],
-            [
-                -0.07231838353780705f64,
-                0.005334297628287885f64,
-                -0.4636753346276795f64,
-                0.4663823219774763f64,
-            ],
+            [0.0006160088177871482f64, -0.007837221349161937f64, -0.02187785151353874f64, -0.25478615603872984f64],
+            [-0.00419435706649597f64, -0.005455835584430043f64, -0.05984532839747164f64, 0.04678498053935984f64],
+            [-0.07231838353780705f64, 0.005334297628287885f64, -0.4636753346276795f64, 0.4663823219774763f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
@@ -4083,344 +1645,48 @@ pub mod tsfo_mpc {
     /// Preview-to-gradient bases `Fw_k`, in weight order.
     pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_WEIGHTS] = [
         [
-            [
-                -0.03148536770242725f64,
-                0.14170754459566215f64,
-                0.17195733050482884f64,
-                0.09537939527662076f64,
-                -0.019685105534217245f64,
-                -0.10795688879149379f64,
-                -0.1325058256884531f64,
-                -0.09526307810214807f64,
-                -0.03277073180946472f64,
-                0.0f64,
-            ],
-            [
-                -0.0027828713364395847f64,
-                -0.03947183719035503f64,
-                0.13136414735968965f64,
-                0.16114366586008627f64,
-                0.09139899487557532f64,
-                -0.005892756502135818f64,
-                -0.06777624557224196f64,
-                -0.0681936555083092f64,
-                -0.027128261919132087f64,
-                0.0f64,
-            ],
-            [
-                0.6160060163233795f64,
-                0.6759805692900325f64,
-                0.7556978113855932f64,
-                1.0362768419175457f64,
-                1.3098016251705975f64,
-                1.3883490089633488f64,
-                1.1781837226796865f64,
-                0.7276525517102084f64,
-                0.23452879113745623f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [-0.03148536770242725f64, 0.14170754459566215f64, 0.17195733050482884f64, 0.09537939527662076f64, -0.019685105534217245f64, -0.10795688879149379f64, -0.1325058256884531f64, -0.09526307810214807f64, -0.03277073180946472f64, 0.0f64],
+            [-0.0027828713364395847f64, -0.03947183719035503f64, 0.13136414735968965f64, 0.16114366586008627f64, 0.09139899487557532f64, -0.005892756502135818f64, -0.06777624557224196f64, -0.0681936555083092f64, -0.027128261919132087f64, 0.0f64],
+            [0.6160060163233795f64, 0.6759805692900325f64, 0.7556978113855932f64, 1.0362768419175457f64, 1.3098016251705975f64, 1.3883490089633488f64, 1.1781837226796865f64, 0.7276525517102084f64, 0.23452879113745623f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                -0.0014796522571655613f64,
-                -0.0010543723120051388f64,
-                -0.0007490245273713092f64,
-                -0.0005926754404130305f64,
-                -0.0005139984793834845f64,
-                -0.0004232539921243388f64,
-                -0.0002815556684644206f64,
-                -0.00012337818466219807f64,
-                -2.037335918320855e-5f64,
-                0.0f64,
-            ],
-            [
-                -0.0017942903060673187f64,
-                -0.0013701881393380316f64,
-                -0.0008914408120570126f64,
-                -0.0005210731880792792f64,
-                -0.00030522718068713033f64,
-                -0.00019535263341653538f64,
-                -0.0001228553885265576f64,
-                -5.611105103243922e-5f64,
-                -9.598803167955327e-6f64,
-                0.0f64,
-            ],
-            [
-                -0.009418941606341031f64,
-                -0.010310653043784397f64,
-                -0.010445410191509455f64,
-                -0.009596733849464982f64,
-                -0.007828156603584643f64,
-                -0.0054733580386545095f64,
-                -0.0030587528777947627f64,
-                -0.001162447526115546f64,
-                -0.00017828082783905854f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [-0.0014796522571655613f64, -0.0010543723120051388f64, -0.0007490245273713092f64, -0.0005926754404130305f64, -0.0005139984793834845f64, -0.0004232539921243388f64, -0.0002815556684644206f64, -0.00012337818466219807f64, -2.037335918320855e-5f64, 0.0f64],
+            [-0.0017942903060673187f64, -0.0013701881393380316f64, -0.0008914408120570126f64, -0.0005210731880792792f64, -0.00030522718068713033f64, -0.00019535263341653538f64, -0.0001228553885265576f64, -5.611105103243922e-5f64, -9.598803167955327e-6f64, 0.0f64],
+            [-0.009418941606341031f64, -0.010310653043784397f64, -0.010445410191509455f64, -0.009596733849464982f64, -0.007828156603584643f64, -0.0054733580386545095f64, -0.0030587528777947627f64, -0.001162447526115546f64, -0.00017828082783905854f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                0.004401332269352795f64,
-                0.006195804254563601f64,
-                0.004896086447192488f64,
-                0.002029702017632793f64,
-                -0.0008387903718537473f64,
-                -0.002670593091975182f64,
-                -0.0031286030817963264f64,
-                -0.0024550129408487074f64,
-                -0.0012087129708929127f64,
-                0.0f64,
-            ],
-            [
-                0.0010324309908467575f64,
-                0.004625295554551508f64,
-                0.006400808822106226f64,
-                0.0049321188831893915f64,
-                0.0018249708098867822f64,
-                -0.0012156895088829547f64,
-                -0.003000187083794294f64,
-                -0.0031077686232156626f64,
-                -0.0018417871937617346f64,
-                0.0f64,
-            ],
-            [
-                -0.005558454427276475f64,
-                -0.005314044735656467f64,
-                -0.0008873118952590377f64,
-                0.006364189826877652f64,
-                0.013254594368021615f64,
-                0.017581534511618726f64,
-                0.018220810736437384f64,
-                0.014950717415874741f64,
-                0.00837205010888097f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [0.004401332269352795f64, 0.006195804254563601f64, 0.004896086447192488f64, 0.002029702017632793f64, -0.0008387903718537473f64, -0.002670593091975182f64, -0.0031286030817963264f64, -0.0024550129408487074f64, -0.0012087129708929127f64, 0.0f64],
+            [0.0010324309908467575f64, 0.004625295554551508f64, 0.006400808822106226f64, 0.0049321188831893915f64, 0.0018249708098867822f64, -0.0012156895088829547f64, -0.003000187083794294f64, -0.0031077686232156626f64, -0.0018417871937617346f64, 0.0f64],
+            [-0.005558454427276475f64, -0.005314044735656467f64, -0.0008873118952590377f64, 0.006364189826877652f64, 0.013254594368021615f64, 0.017581534511618726f64, 0.018220810736437384f64, 0.014950717415874741f64, 0.00837205010888097f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
-            [
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-                0.0f64,
-            ],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
     ];
-    /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
-    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
-    /// `b = B_CONST + BX·x (+ BW·W)`.
-    pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
-        let (h, f, b) = qp_parts(input, weights);
-        (h, f, A, b)
-    }
-    /// [`qp_data`] without the constant `A`.
-    fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
-        let mut h = H_CONST;
-        let mut f = F_CONST;
-        for k in 0..N_WEIGHTS {
-            let q = weights[k];
-            for i in 0..N_VAR {
-                for j in 0..N_VAR {
-                    h[i][j] += q * H_BASIS[k][i][j];
-                }
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
-                }
-                for j in 0..NP {
-                    g += FW_BASIS[k][i][j] * input.preview[j];
-                }
-                f[i] += q * g;
+    /// `g += FW_BASIS[k][i]·W` for weight `k`, entry `i`.
+    fn add_preview_to_gradient(g: &mut f64, k: usize, i: usize, input: &Input) {
+        if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
+            for j in 0..NP {
+                *g += row[j] * input.preview[j];
             }
         }
-        (h, f, bounds(input))
     }
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
@@ -4462,8 +1728,8 @@ pub mod tsfo_mpc {
     fn abs(x: f64) -> f64 {
         if x < 0.0 { -x } else { x }
     }
-    /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to
-    /// `[lo, hi]` (§6): neighbours overlap at 0.5, they sum to 1.
+    /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to `[lo, hi]`
+    /// (§6): neighbours overlap at 0.5, they sum to 1.
     fn memberships<const N: usize>(
         e: f64,
         peaks: &[f64; N],
@@ -4487,9 +1753,9 @@ pub mod tsfo_mpc {
         }
         e
     }
-    /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c`
-    /// with `μ` the memberships of the row and column signals; the other weights stay
-    /// nominal. Non-finite input, or a non-finite result, keeps the nominal weight.
+    /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
+    /// `μ` the memberships of the row and column signals; the other weights stay nominal.
+    /// Non-finite input, or a non-finite result, keeps the nominal weight.
     pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
         if !input_finite(input) {
@@ -4526,11 +1792,37 @@ pub mod tsfo_mpc {
         }
         weights
     }
+    /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
+    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+    /// `b = B_CONST + BX·x (+ BW·W)`.
+    pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
+        let (h, f, b) = qp_parts(input, weights);
+        (h, f, A, b)
+    }
+    /// [`qp_data`] without the constant `A`.
+    fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
+        let mut h = H_CONST;
+        let mut f = F_CONST;
+        for k in 0..N_WEIGHTS {
+            let q = weights[k];
+            for i in 0..N_VAR {
+                for j in 0..N_VAR {
+                    h[i][j] += q * H_BASIS[k][i][j];
+                }
+                let mut g = FU_BASIS[k][i] * input.u_prev;
+                for j in 0..NX {
+                    g += FX_BASIS[k][i][j] * input.x[j];
+                }
+                add_preview_to_gradient(&mut g, k, i, input);
+                f[i] += q * g;
+            }
+        }
+        (h, f, bounds(input))
+    }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
-        ws: qp::Workspace<N_VAR, N_CON>,
-        fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
+        solver: Solver,
     }
     impl Default for Controller {
         fn default() -> Self {
@@ -4540,74 +1832,19 @@ pub mod tsfo_mpc {
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
-            Self {
-                ws: qp::Workspace::new(),
-                fallback_ws: qp::Workspace::new(),
-            }
+            Self { solver: Solver::new() }
         }
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
-            self.ws.clear();
-            self.fallback_ws.clear();
+            self.solver.reset();
         }
-        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as
-        /// `A_HAT`, `ROW_SCALE`); when it is infeasible or out of iterations, solve it again
-        /// with the fallback rows only (input bounds, `s ≥ 0`) and flag the answer.
-        fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
-            let (h, f, b) = parts;
-            let main = qp::solve_normalized(
-                h,
-                f,
-                &A_HAT,
-                &ROW_SCALE,
-                b,
-                MAX_ITERATIONS,
-                &mut self.ws,
-            );
-            let flag = match main.status {
-                qp::QpStatus::Optimal => {
-                    return finish(&main.z, Status::Optimal, main.iterations, weights);
-                }
-                qp::QpStatus::Infeasible => Status::Infeasible,
-                qp::QpStatus::IterationLimit => Status::IterationLimit,
-                qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
-                    self.reset();
-                    return passive(Status::InvalidInput, main.iterations, weights);
-                }
-            };
-            self.ws.clear();
-            let mut fb = [0.0; N_FALLBACK];
-            for r in 0..N_FALLBACK {
-                if let Some(x) = b.get(FALLBACK_ROWS[r]) {
-                    fb[r] = *x;
-                }
-            }
-            let backup = qp::solve_normalized(
-                h,
-                f,
-                &FALLBACK_A_HAT,
-                &FALLBACK_ROW_SCALE,
-                &fb,
-                MAX_ITERATIONS,
-                &mut self.fallback_ws,
-            );
-            let iterations = main.iterations.saturating_add(backup.iterations);
-            if backup.status == qp::QpStatus::Optimal {
-                finish(&backup.z, flag, iterations, weights)
-            } else {
-                self.fallback_ws.clear();
-                passive(flag, iterations, weights)
-            }
-        }
-    }
-    impl Controller {
         /// One sampling instant with the weights of [`schedule`].
         pub fn step(&mut self, input: &Input) -> Output {
             let weights = schedule(input);
             self.step_with_weights(input, &weights)
         }
-        /// One sampling instant with the caller's weights (NaN or an infinity among
-        /// them, or weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
+        /// One sampling instant with the caller's weights (NaN or an infinity among them, or
+        /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
         pub fn step_with_weights(
             &mut self,
             input: &Input,
@@ -4616,7 +1853,7 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            self.solve(&qp_parts(input, weights), weights)
+            self.solver.solve(&qp_parts(input, weights), weights)
         }
     }
 }

@@ -148,14 +148,17 @@ impl Discrete {
             Discretization::Euler => "forward Euler (eq. 4–5)",
             Discretization::Zoh => "exact zero-order hold",
         };
+        let signals = crate::signals::plant_signals(plant);
         ir::DiscreteModel {
             t: self.t,
             discretization: match self.method {
-                Discretization::Euler => "euler".into(),
-                Discretization::Zoh => "zoh".into(),
+                Discretization::Euler => ir::Discretization::Euler,
+                Discretization::Zoh => ir::Discretization::Zoh,
             },
-            states: plant.states.clone(),
-            outputs: plant.outputs.clone(),
+            input: signals.input,
+            disturbance: signals.disturbance,
+            states: signals.states,
+            outputs: signals.outputs,
             a: to_ir("A", &format!("Ã, state transition, {how} (§2)."), &self.a),
             b: to_ir("B", &format!("B̃, input column, {how} (§2)."), &self.b),
             f: to_ir(

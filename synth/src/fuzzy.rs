@@ -94,6 +94,7 @@ fn input(
         c: model.c.row(i.output).iter().copied().collect(),
         d: model.d[i.output],
         peaks,
+        width: step,
     })
 }
 

@@ -15,6 +15,7 @@ pub mod lqr;
 pub mod pipeline;
 pub mod predict;
 pub mod qp;
+pub mod signals;
 mod summary;
 mod synthesize;
 

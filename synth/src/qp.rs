@@ -9,7 +9,7 @@ use crate::fractional::{move_weights, output_weights};
 use crate::ir;
 use crate::linalg::to_ir;
 use crate::predict::{Horizon, constraint_steps, cost_steps, predict};
-use constraints::{ConstraintSet, slack_indices};
+use constraints::{ConstraintSet, fallback_rows, normalized_rows, slack_indices};
 use cost::{CostBases, CostSetup, cost_bases};
 use spec::{FractionalScheme, MpcController, MpcSetup, OutputIndexing, Softness};
 
@@ -26,9 +26,10 @@ pub struct MpcDesign {
     pub gamma2: Vec<f64>,
 }
 
-/// Builds controller `name` (`mpc` or `tsfo_mpc`) on the discrete model.
+/// Builds controller `kind` on the discrete model; `fuzzy` is the scheduler of a
+/// `tsfo_mpc` (ignored for the fixed-weight `mpc`).
 pub fn build_mpc(
-    name: &str,
+    kind: ir::ControllerKind,
     setup: &MpcSetup,
     model: &Discrete,
     ctrl: &MpcController,
@@ -70,9 +71,20 @@ pub fn build_mpc(
     );
     let names = weight_names(setup.cost.q.len());
     let n_slack = slack_indices(outputs).iter().flatten().count();
+    let nominal_weights = setup.cost.weight_vector();
+    let weighting = match kind {
+        ir::ControllerKind::Mpc => {
+            ir::Weighting::Fixed(fixed_cost(&cost, &nominal_weights, model.n(), h.np))
+        }
+        ir::ControllerKind::TsfoMpc => ir::Weighting::Scheduled { fuzzy },
+    };
+    let fuzzy = match &weighting {
+        ir::Weighting::Scheduled { fuzzy } => fuzzy.as_ref(),
+        ir::Weighting::Fixed(_) => None,
+    };
     let ir = ir::MpcIr {
-        name: name.to_string(),
-        summary: summary_line(setup, ctrl, fuzzy.as_ref(), &names),
+        kind,
+        summary: summary_line(setup, ctrl, fuzzy, &names),
         nx: model.n(),
         np: h.np,
         n_moves: h.n_moves(),
@@ -83,7 +95,7 @@ pub fn build_mpc(
         input_scale: setup.cost.input_scale,
         input_max: setup.constraints.input_max,
         max_iterations: setup.max_iterations,
-        nominal_weights: setup.cost.weight_vector(),
+        nominal_weights,
         h_const: to_ir(
             "H_CONST",
             "Weight-independent Hessian: 2ρ2 on the slack diagonal (§5).",
@@ -114,7 +126,7 @@ pub fn build_mpc(
             &cost.fw,
         ),
         constraints: constraint_ir(&cons),
-        fuzzy,
+        weighting,
         weight_names: names,
     };
     Ok(MpcDesign {
@@ -149,12 +161,77 @@ fn basis(
         .collect()
 }
 
+/// The cost at the nominal weights `q`: `H = H_const + Σ q_k H_k`, `Fx = Σ q_k Fx_k`, … in
+/// weight order (eq. 18–26).
+fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, np: usize) -> ir::FixedCost {
+    let combine = |start: nalgebra::DMatrix<f64>, bases: &[nalgebra::DMatrix<f64>]| {
+        let mut sum = start;
+        for (basis, &qk) in bases.iter().zip(q) {
+            for i in 0..sum.nrows() {
+                for j in 0..sum.ncols() {
+                    sum[(i, j)] += qk * basis[(i, j)];
+                }
+            }
+        }
+        sum
+    };
+    let nv = cost.h_const.nrows();
+    let zeros = |cols: usize| nalgebra::DMatrix::zeros(nv, cols);
+    ir::FixedCost {
+        h: to_ir(
+            "H",
+            "Hessian H = H_CONST + Σ q_k H_k at the nominal weights (eq. 18–26).",
+            &combine(cost.h_const.clone(), &cost.h),
+        ),
+        fx: to_ir(
+            "FX",
+            "State-to-gradient map Σ q_k Fx_k at the nominal weights.",
+            &combine(zeros(nx), &cost.fx),
+        ),
+        fu: to_ir(
+            "FU",
+            "Previous-input-to-gradient map Σ q_k Fu_k at the nominal weights.",
+            &combine(zeros(1), &cost.fu),
+        ),
+        fw: to_ir(
+            "FW",
+            "Preview-to-gradient map Σ q_k Fw_k at the nominal weights.",
+            &combine(zeros(np), &cost.fw),
+        ),
+    }
+}
+
 fn constraint_ir(c: &ConstraintSet) -> ir::ConstraintMap {
+    let all: Vec<usize> = (0..c.rows.len()).collect();
+    let (a_hat, row_scale) = normalized_rows(&c.a, &all);
+    let fallback = fallback_rows(&c.rows);
+    let (fallback_a_hat, fallback_row_scale) = normalized_rows(&c.a, &fallback);
     ir::ConstraintMap {
         a: to_ir(
             "CON_A",
             "Constraint matrix A, rows normalized by their bounds (eq. 19–21).",
             &c.a,
+        ),
+        a_hat: to_ir(
+            "A_HAT",
+            "A with every row divided by its largest absolute entry (what the solver works on).",
+            &a_hat,
+        ),
+        row_scale: to_ir(
+            "ROW_SCALE",
+            "Reciprocal of the largest absolute entry of every row of A: A_HAT = diag(ROW_SCALE) A.",
+            &row_scale,
+        ),
+        fallback_rows: fallback,
+        fallback_a_hat: to_ir(
+            "FALLBACK_A_HAT",
+            "A_HAT at the rows FALLBACK_ROWS.",
+            &fallback_a_hat,
+        ),
+        fallback_row_scale: to_ir(
+            "FALLBACK_ROW_SCALE",
+            "ROW_SCALE at the rows FALLBACK_ROWS.",
+            &fallback_row_scale,
         ),
         b_const: to_ir(
             "CON_B_CONST",

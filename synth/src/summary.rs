@@ -1,6 +1,6 @@
 //! The one-screen design summary shown by `synth check`.
 
-use crate::ir::{Ir, Severity};
+use crate::ir::{Ir, Severity, Signal};
 use spec::{PlantKind, Spec};
 use std::fmt::Write;
 
@@ -24,9 +24,9 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
         s,
         "  {} states [{}], {} outputs [{}]",
         ir.model.states.len(),
-        ir.model.states.join(", "),
+        Signal::names(&ir.model.states),
         ir.model.outputs.len(),
-        ir.model.outputs.join(", ")
+        Signal::names(&ir.model.outputs)
     );
     let _ = writeln!(
         s,
@@ -50,7 +50,11 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
         let _ = writeln!(
             s,
             "  {:<8} n_var = {}, n_con = {} ({} slack), {}",
-            m.name, m.n_var, m.n_con, m.n_slack, m.summary
+            m.module_name(),
+            m.n_var,
+            m.n_con,
+            m.n_slack,
+            m.summary
         );
     }
     let _ = writeln!(s, "diagnostics:");

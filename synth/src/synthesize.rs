@@ -3,7 +3,7 @@
 use crate::diagnostics::{diagnostic, feasibility, hessian, stability, weights};
 use crate::discretize::{Continuous, discretize};
 use crate::error::SynthError;
-use crate::ir::{self, Diagnostic, Severity};
+use crate::ir::{self, ControllerKind, Diagnostic, Severity};
 use crate::linalg::to_ir;
 use crate::predict::cost_steps;
 use crate::qp::{MpcDesign, build_mpc};
@@ -25,12 +25,12 @@ pub fn synthesize(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
     };
     let mut mpc = Vec::new();
     let controllers = [
-        ("mpc", spec.controllers.mpc),
-        ("tsfo_mpc", spec.controllers.tsfo_mpc),
+        (ControllerKind::Mpc, spec.controllers.mpc),
+        (ControllerKind::TsfoMpc, spec.controllers.tsfo_mpc),
     ];
-    for (name, ctrl) in controllers {
+    for (kind, ctrl) in controllers {
         let Some(ctrl) = ctrl else { continue };
-        let design = mpc_design(spec, &disc, name, &ctrl, &mut diags)?;
+        let design = mpc_design(spec, &disc, kind, &ctrl, &mut diags)?;
         mpc.push(design.ir);
     }
     sweep_check(spec, &disc, &mut diags)?;
@@ -87,11 +87,15 @@ fn lqr_ir(
 fn mpc_design(
     spec: &Spec,
     disc: &crate::discretize::Discrete,
-    name: &str,
+    kind: ControllerKind,
     ctrl: &MpcController,
     diags: &mut Vec<Diagnostic>,
 ) -> Result<MpcDesign, SynthError> {
-    let scheduled = ctrl.fuzzy && name == "tsfo_mpc";
+    let name = kind.module_name();
+    let scheduled = match kind {
+        ControllerKind::Mpc => false,
+        ControllerKind::TsfoMpc => ctrl.fuzzy,
+    };
     if ctrl.fuzzy && !scheduled {
         diags.push(diagnostic(
             Severity::Warning,
@@ -118,7 +122,7 @@ fn mpc_design(
     } else {
         None
     };
-    let design = build_mpc(name, &spec.mpc, disc, ctrl, fuzzy_ir)?;
+    let design = build_mpc(kind, &spec.mpc, disc, ctrl, fuzzy_ir)?;
     let steps = cost_steps(spec.mpc.output_indexing, spec.mpc.np);
     diags.extend(weights::step_weights(
         name,
@@ -127,7 +131,7 @@ fn mpc_design(
         &design.gamma2,
     ));
     let nominal = &design.ir.nominal_weights;
-    let bounds = match &design.ir.fuzzy {
+    let bounds = match design.ir.fuzzy() {
         Some(f) => fuzzy::weight_box(f, nominal),
         None => nominal.iter().map(|&w| (w, w)).collect(),
     };
@@ -152,12 +156,13 @@ fn sweep_check(
     let Some(sweep) = &spec.simulation.sweep else {
         return Ok(());
     };
-    let (name, ctrl) = match sweep.controller {
-        SweptController::Mpc => ("mpc", spec.controllers.mpc),
-        SweptController::TsfoMpc => ("tsfo_mpc", spec.controllers.tsfo_mpc),
+    let (kind, ctrl) = match sweep.controller {
+        SweptController::Mpc => (ControllerKind::Mpc, spec.controllers.mpc),
+        SweptController::TsfoMpc => (ControllerKind::TsfoMpc, spec.controllers.tsfo_mpc),
     };
     let Some(ctrl) = ctrl else { return Ok(()) };
-    let design = build_mpc(name, &spec.mpc, disc, &ctrl, None)?;
+    let name = kind.module_name();
+    let design = build_mpc(kind, &spec.mpc, disc, &ctrl, None)?;
     let nominal = &design.ir.nominal_weights;
     for range in &sweep.ranges {
         let k = fuzzy::weight_index(range.weight, spec.mpc.cost.q.len())?;

@@ -149,7 +149,8 @@ fn vertex_scan_bounds_every_interior_point() {
         scheme: FractionalScheme::Paper,
         fuzzy: false,
     };
-    let design = synth::qp::build_mpc("x", &s.mpc, &d, &ctrl, None).unwrap();
+    let design =
+        synth::qp::build_mpc(synth::ir::ControllerKind::TsfoMpc, &s.mpc, &d, &ctrl, None).unwrap();
     let bounds = vec![
         (0.0, 100.0),
         (5.0, 50.0),

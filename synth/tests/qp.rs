@@ -11,6 +11,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use spec::*;
 use synth::discretize::{Continuous, discretize};
+use synth::ir::{Bound, ConstraintRow, ControllerKind};
 use synth::ir::{DiscreteModel, MpcIr};
 use synth::linalg::from_ir;
 use synth::qp::build_mpc;
@@ -146,7 +147,9 @@ fn hessian_and_gradient_reproduce_the_cost_exactly() {
                         scheme,
                         fuzzy: false,
                     };
-                    let ir = build_mpc("mpc", &setup, &d, &ctrl, None).unwrap().ir;
+                    let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+                        .unwrap()
+                        .ir;
                     assert_eq!(ir.n_slack, 2);
                     assert_eq!(ir.weight_names, ["q1", "q2", "q3", "qu", "qdu"]);
                     for _ in 0..4 {
@@ -205,7 +208,9 @@ fn constraints_are_the_normalized_rolled_out_bounds() {
                 scheme: FractionalScheme::Window,
                 fuzzy: false,
             };
-            let ir = build_mpc("mpc", &setup, &d, &ctrl, None).unwrap().ir;
+            let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+                .unwrap()
+                .ir;
             let c = &ir.constraints;
             let (np, nm) = (setup.np, setup.nc + 1);
             let n_out = setup.constraints.outputs.len();
@@ -261,19 +266,33 @@ fn constraints_are_the_normalized_rolled_out_bounds() {
                 }
             }
             // Row metadata in order.
-            assert_eq!(c.rows[0].name, "input");
-            assert_eq!((c.rows[1].side, c.rows[1].step), (-1, 0));
-            let first_out = &c.rows[2 * nm];
             assert_eq!(
-                (first_out.name.as_str(), first_out.step, first_out.side),
-                ("susp_defl", 1, 1)
+                c.rows[0],
+                ConstraintRow::Input {
+                    bound: Bound::Upper,
+                    step: 0
+                }
             );
-            assert_eq!(first_out.slack, Some(0));
-            let last = c.rows.last().unwrap();
             assert_eq!(
-                (last.name.as_str(), last.side, last.slack),
-                ("slack", 0, Some(1))
+                c.rows[1],
+                ConstraintRow::Input {
+                    bound: Bound::Lower,
+                    step: 0
+                }
             );
+            assert_eq!(
+                c.rows[2 * nm],
+                ConstraintRow::Output {
+                    signal: "susp_defl".into(),
+                    bound: Bound::Upper,
+                    step: 1,
+                    slack: Some(0)
+                }
+            );
+            assert_eq!(c.rows.last(), Some(&ConstraintRow::Slack { slack: 1 }));
+            // The fallback keeps exactly the input and slack rows.
+            let expect: Vec<usize> = (0..2 * nm).chain(c.rows.len() - 2..c.rows.len()).collect();
+            assert_eq!(c.fallback_rows, expect);
         }
     }
 }
@@ -343,7 +362,9 @@ fn alpha_one_window_is_ordinary_mpc_scaled_by_t() {
             scheme: FractionalScheme::Window,
             fuzzy: false,
         };
-        let ir = build_mpc("mpc", &setup, &d, &ctrl, None).unwrap().ir;
+        let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+            .unwrap()
+            .ir;
         let nominal = setup.cost.weight_vector();
         for _ in 0..3 {
             let x = rand_vec(&mut r, 4, 0.2);
@@ -365,7 +386,7 @@ fn alpha_one_window_is_ordinary_mpc_scaled_by_t() {
             alpha1: 0.7,
             ..ctrl
         };
-        let ir_f = build_mpc("tsfo_mpc", &setup, &d, &fractional, None)
+        let ir_f = build_mpc(ControllerKind::TsfoMpc, &setup, &d, &fractional, None)
             .unwrap()
             .ir;
         assert_eq!(ir.constraints, ir_f.constraints);
@@ -383,13 +404,17 @@ fn no_preview_means_zero_preview_maps() {
         scheme: FractionalScheme::Window,
         fuzzy: false,
     };
-    let ir = build_mpc("mpc", &setup, &d, &ctrl, None).unwrap().ir;
+    let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir;
     assert!(!ir.preview);
     assert!(ir.fw_basis.iter().all(|m| m.data.iter().all(|&v| v == 0.0)));
     assert!(ir.constraints.bw.data.iter().all(|&v| v == 0.0));
     let mut with = setup.clone();
     with.road_preview = true;
-    let ir = build_mpc("mpc", &with, &d, &ctrl, None).unwrap().ir;
+    let ir = build_mpc(ControllerKind::Mpc, &with, &d, &ctrl, None)
+        .unwrap()
+        .ir;
     assert!(ir.fw_basis[0].data.iter().any(|&v| v != 0.0));
     assert!(ir.constraints.bw.data.iter().any(|&v| v != 0.0));
 }
@@ -405,14 +430,102 @@ fn bad_setup_is_an_error_not_a_panic() {
     };
     let mut s = paper_spec().mpc;
     s.nc = s.np;
-    assert!(build_mpc("mpc", &s, &d, &ctrl, None).is_err());
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.outputs[0] = 9;
-    assert!(build_mpc("mpc", &s, &d, &ctrl, None).is_err());
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.q.pop();
-    assert!(build_mpc("mpc", &s, &d, &ctrl, None).is_err());
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.input_scale = 0.0;
-    assert!(build_mpc("mpc", &s, &d, &ctrl, None).is_err());
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
+}
+
+#[test]
+fn fixed_weights_carry_the_cost_combined_at_the_nominal_weights() {
+    let (d, _) = model(Discretization::Zoh);
+    let mut r = rng(31);
+    let setup = random_setup(&mut r, OutputIndexing::Current, true);
+    let ctrl = MpcController {
+        alpha1: 0.8,
+        alpha2: 0.6,
+        scheme: FractionalScheme::Window,
+        fuzzy: false,
+    };
+    let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir;
+    let synth::ir::Weighting::Fixed(cost) = &ir.weighting else {
+        panic!("mpc must have fixed weights");
+    };
+    let q = &ir.nominal_weights;
+    let sum = |start: DMatrix<f64>, bases: &[synth::ir::Matrix]| {
+        bases
+            .iter()
+            .zip(q)
+            .fold(start, |acc, (b, &qk)| acc + from_ir(b) * qk)
+    };
+    let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| {
+        let scale = 1.0 + b.amax();
+        assert!((a - b).amax() <= 1e-12 * scale, "{a} vs {b}");
+    };
+    let nv = ir.n_var;
+    close(&from_ir(&cost.h), &sum(from_ir(&ir.h_const), &ir.h_basis));
+    close(
+        &from_ir(&cost.fx),
+        &sum(DMatrix::zeros(nv, ir.nx), &ir.fx_basis),
+    );
+    close(
+        &from_ir(&cost.fu),
+        &sum(DMatrix::zeros(nv, 1), &ir.fu_basis),
+    );
+    close(
+        &from_ir(&cost.fw),
+        &sum(DMatrix::zeros(nv, ir.np), &ir.fw_basis),
+    );
+    // The scheduled controller keeps the bases only.
+    let scheduled = build_mpc(ControllerKind::TsfoMpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir;
+    assert_eq!(
+        scheduled.weighting,
+        synth::ir::Weighting::Scheduled { fuzzy: None }
+    );
+}
+
+#[test]
+fn normalized_rows_have_unit_max_entry_and_rebuild_a() {
+    let (d, _) = model(Discretization::Euler);
+    let mut r = rng(32);
+    let setup = random_setup(&mut r, OutputIndexing::Next, true);
+    let ctrl = MpcController {
+        alpha1: 1.0,
+        alpha2: 1.0,
+        scheme: FractionalScheme::Window,
+        fuzzy: false,
+    };
+    let c = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir
+        .constraints;
+    let (a, a_hat, scale) = (from_ir(&c.a), from_ir(&c.a_hat), from_ir(&c.row_scale));
+    for i in 0..a.nrows() {
+        if a.row(i).amax() == 0.0 {
+            assert_eq!((a_hat.row(i).amax(), scale[i]), (0.0, 0.0), "zero row {i}");
+            continue;
+        }
+        let max = a_hat.row(i).amax();
+        assert!((max - 1.0).abs() <= 1e-15, "row {i}: max |â| = {max}");
+        for j in 0..a.ncols() {
+            let rebuilt = a_hat[(i, j)] / scale[i];
+            assert!((rebuilt - a[(i, j)]).abs() <= 1e-15 * a.row(i).amax());
+        }
+    }
+    let fa = from_ir(&c.fallback_a_hat);
+    let fs = from_ir(&c.fallback_row_scale);
+    for (r, &i) in c.fallback_rows.iter().enumerate() {
+        assert_eq!(fa.row(r), a_hat.row(i));
+        assert_eq!(fs[r], scale[i]);
+    }
 }

@@ -94,11 +94,8 @@ fn vehicle_toml_is_the_paper_fixture() {
         assert_eq!(a.fx_basis, b.fx_basis);
         assert_eq!(a.constraints.a, b.constraints.a);
         assert_eq!(a.constraints.bx, b.constraints.bx);
-        assert_eq!(a.fuzzy, b.fuzzy);
+        assert_eq!(a.weighting, b.weighting);
     }
-    assert!(parsed.mpc[0].fuzzy.is_none());
-    assert_eq!(
-        parsed.mpc[1].fuzzy.as_ref().map(|f| f.tables.len()),
-        Some(4)
-    );
+    assert!(parsed.mpc[0].fuzzy().is_none());
+    assert_eq!(parsed.mpc[1].fuzzy().map(|f| f.tables.len()), Some(4));
 }

@@ -1,7 +1,8 @@
 //! Every shipped spec (`spec/*.toml`, `spec/examples/*.toml`) regenerates in memory
 //! (`spec::load` → `synth::synthesize` → `codegen::generate`) to exactly the bytes of the
-//! checked-in `generated/src/<name>.rs`, and that text is the insta snapshot: the snapshot is
-//! the very code the `generated` crate compiles and the other tests run.
+//! checked-in `generated/src/<name>.rs`. The checked-in module is the one source of truth
+//! for the code (CI also runs `synth build --check`); insta keeps what only it shows: the
+//! `synth check` summary and diagnostics of every shipped spec.
 //!
 //! `UPDATE_GENERATED=1 cargo test -p verify --test codegen_snapshots` rewrites the generated
 //! files (and registers them in `generated/src/lib.rs`), as `synth build` does.
@@ -34,15 +35,21 @@ fn shipped_specs() -> Vec<String> {
 
 /// The generated file of one spec, regenerated in memory.
 fn regenerate(rel: &str) -> (String, String) {
-    let spec =
-        spec::load(&workspace().join(rel)).unwrap_or_else(|d| panic!("{rel} does not load: {d:?}"));
-    let ir = synth::synthesize(&spec, rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let (_, ir) = synthesize(rel);
     let code = codegen::generate(&ir).unwrap_or_else(|e| panic!("{rel}: {e}"));
     (ir.name, code)
 }
 
+/// The spec at `rel` and its IR.
+fn synthesize(rel: &str) -> (spec::Spec, codegen::ir::Ir) {
+    let spec =
+        spec::load(&workspace().join(rel)).unwrap_or_else(|d| panic!("{rel} does not load: {d:?}"));
+    let ir = synth::synthesize(&spec, rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    (spec, ir)
+}
+
 #[test]
-fn generated_code_is_current_and_snapshotted() {
+fn generated_code_is_current() {
     let specs = shipped_specs();
     assert!(
         specs.iter().any(|s| s == "spec/vehicle.toml"),
@@ -71,7 +78,15 @@ fn generated_code_is_current_and_snapshotted() {
             codegen::register_module(&lib, &name) == lib,
             "generated/src/lib.rs does not register `{name}`"
         );
-        insta::assert_snapshot!(name.clone(), code);
+    }
+}
+
+/// The one-screen design summary `synth check` prints, diagnostics included.
+#[test]
+fn check_summaries_are_snapshotted() {
+    for rel in shipped_specs() {
+        let (spec, ir) = synthesize(&rel);
+        insta::assert_snapshot!(format!("check_{}", ir.name), synth::summary(&spec, &ir));
     }
 }
 

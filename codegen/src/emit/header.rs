@@ -5,7 +5,7 @@ use std::fmt::Write;
 use proc_macro2::TokenStream;
 
 use super::inner_doc_lines;
-use crate::ir::{Ir, Severity};
+use crate::ir::{Ir, Severity, Signal};
 
 /// The first line of every generated file (prettyplease drops comments, so it is prepended
 /// to the formatted text).
@@ -32,11 +32,12 @@ pub fn file_docs(ir: &Ir) -> TokenStream {
     let _ = writeln!(text);
     let _ = writeln!(
         text,
-        "Prediction model: `{}` discretization at T = {:?} s; states [{}]; outputs [{}].",
+        "Prediction model: `{}` discretization at T = {:?} s; input {}; states [{}]; outputs [{}].",
         m.discretization,
         m.t,
-        m.states.join(", "),
-        m.outputs.join(", ")
+        m.input.describe(),
+        Signal::names(&m.states),
+        Signal::names(&m.outputs)
     );
     let _ = writeln!(text);
     if let Some(lqr) = &ir.lqr {
@@ -50,14 +51,19 @@ pub fn file_docs(ir: &Ir) -> TokenStream {
         let _ = writeln!(
             text,
             "- [`{}`]: {} ({} QP variables, {} constraints).",
-            c.name,
+            c.module_name(),
             c.summary.trim().replace('\n', " "),
             c.n_var,
             c.n_con,
         );
     }
     if !ir.mpc.is_empty() {
-        let _ = writeln!(text, "- [`qp`]: the dual active-set QP solver they share.");
+        let _ = writeln!(
+            text,
+            "- [`shared`]: what the MPC controllers share (sizes, constraints, `Input`, \
+             `Output`, the solve-then-fall-back logic); each re-exports it."
+        );
+        let _ = writeln!(text, "- [`qp`]: the dual active-set QP solver they use.");
     }
     let _ = writeln!(text, "- [`Status`]: why a step returned what it returned.");
     if !ir.diagnostics.is_empty() {

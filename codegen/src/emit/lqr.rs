@@ -3,12 +3,19 @@
 use proc_macro2::TokenStream;
 use quote::quote;
 
+use super::signal_list;
 use crate::error::CodegenError;
-use crate::ir::LqrIr;
+use crate::ir::{DiscreteModel, LqrIr};
 use crate::literal::{check_shape, float, size, vector};
 
-/// `pub mod lqr { … }` for an `nx`-state model.
-pub fn module(lqr: &LqrIr, nx: usize) -> Result<TokenStream, CodegenError> {
+/// `pub mod lqr { … }` for `model` (its size and signal names).
+pub fn module(lqr: &LqrIr, model: &DiscreteModel) -> Result<TokenStream, CodegenError> {
+    let nx = model.a.rows;
+    let x_doc = format!(" Measured state: {}.", signal_list(&model.states));
+    let u_doc = format!(
+        " Input to apply now ({}), `|u| ≤ U_MAX`.",
+        model.input.describe()
+    );
     check_shape(&lqr.k, 1, nx, "lqr::K")?;
     let k = vector(&lqr.k.data, "lqr::K")?;
     let nx_lit = size(nx);
@@ -29,20 +36,20 @@ pub fn module(lqr: &LqrIr, nx: usize) -> Result<TokenStream, CodegenError> {
             pub const NX: usize = #nx_lit;
             /// State feedback gain `K` (1 × NX): `u = −K x`.
             pub const K: [f64; NX] = #k;
-            /// Actuator bound, N: the returned force satisfies `|u| ≤ U_MAX`.
+            /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
             pub const U_MAX: f64 = #u_max;
 
             /// What the controller measures at a sampling instant.
             #[derive(Clone, Copy, Debug, PartialEq)]
             pub struct Input {
-                /// Measured state.
+                #[doc = #x_doc]
                 pub x: [f64; NX],
             }
 
             /// What one step returns.
             #[derive(Clone, Copy, Debug, PartialEq)]
             pub struct Output {
-                /// Force to apply now, `|u| ≤ U_MAX`.
+                #[doc = #u_doc]
                 pub u: f64,
                 /// `Optimal`, or `InvalidInput` (then `u = 0`).
                 pub status: Status,
@@ -69,7 +76,7 @@ pub fn module(lqr: &LqrIr, nx: usize) -> Result<TokenStream, CodegenError> {
                         return Output { u: 0.0, status: Status::InvalidInput };
                     }
                     Output {
-                        u: super::clamp_force(u, U_MAX),
+                        u: super::clamp_input(u, U_MAX),
                         status: Status::Optimal,
                     }
                 }

@@ -6,6 +6,8 @@ mod header;
 mod lqr;
 mod mpc;
 mod qp;
+mod shared;
+mod template;
 
 pub use header::generated_line;
 
@@ -13,17 +15,17 @@ use proc_macro2::{Ident, TokenStream};
 use quote::quote;
 
 use crate::error::CodegenError;
-use crate::ir::Ir;
+use crate::ir::{Ir, Signal};
 
 /// The tokens of the whole generated file, in a fixed order: docs, `Status`, private helpers,
-/// `qp`, `lqr`, then the MPC modules in IR order.
+/// `qp`, `lqr`, `shared`, then the MPC modules in IR order.
 pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
     ident(&ir.name)?;
     let docs = header::file_docs(ir);
-    let status = common::status();
+    let status = common::status()?;
     let any_controller = ir.lqr.is_some() || !ir.mpc.is_empty();
     let support = if any_controller {
-        common::support()
+        common::support()?
     } else {
         TokenStream::new()
     };
@@ -33,19 +35,24 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
         qp::module()?
     };
     let lqr = match &ir.lqr {
-        Some(lqr) => lqr::module(lqr, ir.model.a.rows)?,
+        Some(lqr) => lqr::module(lqr, &ir.model)?,
+        None => TokenStream::new(),
+    };
+    shared::check_same_layout(&ir.mpc)?;
+    let shared = match ir.mpc.first() {
+        Some(layout) => shared::module(layout, &ir.model)?,
         None => TokenStream::new(),
     };
     let mut names = Vec::new();
     let mut mpcs = Vec::new();
     for m in &ir.mpc {
-        if names.contains(&m.name) || m.name == "lqr" || m.name == "qp" {
+        if names.contains(&m.kind) {
             return Err(CodegenError::Invalid(format!(
                 "two generated modules are named `{}`",
-                m.name
+                m.module_name()
             )));
         }
-        names.push(m.name.clone());
+        names.push(m.kind);
         mpcs.push(mpc::module(m)?);
     }
     Ok(quote! {
@@ -57,6 +64,7 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
         #support
         #qp
         #lqr
+        #shared
         #(#mpcs)*
     })
 }
@@ -76,4 +84,16 @@ pub fn doc_lines(text: &str) -> TokenStream {
 pub fn inner_doc_lines(text: &str) -> TokenStream {
     let lines = text.lines().map(|l| format!(" {l}").trim_end().to_string());
     quote! { #(#![doc = #lines])* }
+}
+
+/// `` `name` (unit), … `` of a list of signals, for docs.
+pub fn signal_list(signals: &[Signal]) -> String {
+    let items: Vec<String> = signals
+        .iter()
+        .map(|s| match &s.unit {
+            Some(unit) => format!("`{}` ({unit})", s.name),
+            None => format!("`{}`", s.name),
+        })
+        .collect();
+    items.join(", ")
 }

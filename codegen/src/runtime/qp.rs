@@ -26,6 +26,11 @@
 //!
 //! [`solve_normalized`] takes the rows already normalized (`Â` and the reciprocal row norms),
 //! for a caller whose `A` is a constant; [`solve`] normalizes them itself.
+//!
+//! [`solve_box`] solves the same QP when every row bounds a single variable (a box) by
+//! projected coordinate descent: slower to converge than the active-set method, but free of
+//! the dual's absolute tolerances, so it cannot fail on finite data however large — the
+//! last resort of a controller whose input-bounds fallback failed numerically.
 
 /// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
 pub const PRIMAL_TOL: f64 = 1e-9;
@@ -607,4 +612,161 @@ fn add_constraint<const NV: usize, const NC: usize>(
         ws.remove(j);
     }
     Step::Continue
+}
+
+/// Convergence of [`solve_box`]: a sweep that moves no variable by more than
+/// `BOX_TOL · (1 + max |zᵢ|)` ends it.
+pub const BOX_TOL: f64 = 1e-12;
+
+/// The box `lo ≤ z ≤ hi` that the rows `Â z ≤ b̂` (normalized as for [`solve_normalized`])
+/// describe, when each nonzero row has exactly one nonzero entry; `None` otherwise, or when
+/// a row or its scale is not finite. Zero rows are ignored.
+pub fn box_of_rows<const NV: usize, const NC: usize>(
+    a_hat: &[[f64; NV]; NC],
+    inv_norm: &[f64; NC],
+    b: &[f64; NC],
+) -> Option<([f64; NV], [f64; NV])> {
+    let mut lo = [f64::NEG_INFINITY; NV];
+    let mut hi = [f64::INFINITY; NV];
+    for i in 0..NC {
+        let mut nonzero = 0;
+        let mut col = 0;
+        for j in 0..NV {
+            if a_hat[i][j] != 0.0 {
+                nonzero += 1;
+                col = j;
+            }
+        }
+        if nonzero == 0 || inv_norm[i] == 0.0 {
+            continue;
+        }
+        if nonzero > 1 || !(b[i].is_finite() && inv_norm[i].is_finite()) {
+            return None;
+        }
+        let (Some(l), Some(h), Some(row)) = (lo.get_mut(col), hi.get_mut(col), a_hat[i].get(col))
+        else {
+            return None;
+        };
+        let bound = b[i] * inv_norm[i] / *row;
+        if *row > 0.0 {
+            *h = h.min(bound);
+        } else {
+            *l = l.max(bound);
+        }
+    }
+    Some((lo, hi))
+}
+
+/// Whether `z` (in the box `lo ≤ z ≤ hi`) satisfies the KKT conditions of
+/// `min ½ zᵀHz + fᵀz` over the box to `tol`, relative to the size of the gradient's terms:
+/// each component of `g = Hz + f` vanishes, or has the sign that pushes against the bound
+/// `zᵢ` sits on. Only the lower triangle of `H` is read.
+pub fn box_stationary<const NV: usize>(
+    h: &[[f64; NV]; NV],
+    f: &[f64; NV],
+    lo: &[f64; NV],
+    hi: &[f64; NV],
+    z: &[f64; NV],
+    tol: f64,
+) -> bool {
+    let mut ok = true;
+    for i in 0..NV {
+        let mut g = f[i];
+        let mut size = abs(f[i]);
+        for j in 0..NV {
+            let term = if j <= i { h[i][j] } else { h[j][i] } * z[j];
+            g += term;
+            size = size.max(abs(term));
+        }
+        let violation = if z[i] <= lo[i] {
+            (-g).max(0.0)
+        } else if z[i] >= hi[i] {
+            g.max(0.0)
+        } else {
+            abs(g)
+        };
+        ok &= z[i] >= lo[i] && z[i] <= hi[i] && violation <= tol * size;
+    }
+    ok
+}
+
+/// `|x|` without `std`.
+fn abs(x: f64) -> f64 {
+    if x < 0.0 { -x } else { x }
+}
+
+/// Solve `min ½ zᵀHz + fᵀz  s.t.  lo ≤ z ≤ hi` by cyclic projected coordinate descent
+/// (Gauss–Seidel) from `start` projected onto the box: each step minimizes the cost exactly
+/// over one variable, clamped to its bounds, so the cost never rises and every iterate lies
+/// in the box. At most `max_sweeps` sweeps over the variables; `Optimal` when one moves
+/// nothing by more than [`BOX_TOL`]` · (1 + max |zᵢ|)`, else `IterationLimit` with the last
+/// iterate. Only the lower triangle of `H` is read. `NotConvex` for a diagonal entry that is
+/// not positive, `Infeasible` for `lo > hi`, `NonFinite` for NaN/infinite `H`, `f`, `start`
+/// or iterate.
+pub fn solve_box<const NV: usize>(
+    h: &[[f64; NV]; NV],
+    f: &[f64; NV],
+    lo: &[f64; NV],
+    hi: &[f64; NV],
+    start: &[f64; NV],
+    max_sweeps: u32,
+) -> QpResult<NV> {
+    let result = |z: [f64; NV], status: QpStatus, iterations: u32| QpResult {
+        z,
+        status,
+        iterations,
+    };
+    let mut ok = true;
+    for i in 0..NV {
+        ok &= f[i].is_finite() && start[i].is_finite() && !lo[i].is_nan() && !hi[i].is_nan();
+        for j in 0..=i {
+            ok &= h[i][j].is_finite();
+        }
+    }
+    if !ok {
+        return result([0.0; NV], QpStatus::NonFinite, 0);
+    }
+    let mut z = [0.0; NV];
+    for i in 0..NV {
+        if lo[i] > hi[i] {
+            return result(z, QpStatus::Infeasible, 0);
+        }
+        if h[i][i] <= 0.0 {
+            return result(z, QpStatus::NotConvex, 0);
+        }
+        z[i] = clamp(start[i], lo[i], hi[i]);
+    }
+    for sweep in 1..=max_sweeps {
+        let mut moved: f64 = 0.0;
+        let mut size: f64 = 0.0;
+        for i in 0..NV {
+            let mut g = f[i];
+            for j in 0..NV {
+                let hij = if j <= i { h[i][j] } else { h[j][i] };
+                g += hij * z[j];
+            }
+            let next = clamp(z[i] - g / h[i][i], lo[i], hi[i]);
+            if !next.is_finite() {
+                return result([0.0; NV], QpStatus::NonFinite, sweep);
+            }
+            moved = moved.max(abs(next - z[i]));
+            size = size.max(abs(next));
+            z[i] = next;
+        }
+        if moved <= BOX_TOL * (1.0 + size) {
+            return result(z, QpStatus::Optimal, sweep);
+        }
+    }
+    result(z, QpStatus::IterationLimit, max_sweeps)
+}
+
+/// `x` clamped to `[lo, hi]` (`lo ≤ hi`, either may be infinite).
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
 }

@@ -4,7 +4,9 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::qp_runtime::{QpStatus, Workspace, solve, solve_normalized};
+use crate::qp_runtime::{
+    QpStatus, Workspace, box_of_rows, box_stationary, solve, solve_box, solve_normalized,
+};
 
 const NV: usize = 4;
 const NC: usize = 12;
@@ -276,4 +278,163 @@ fn normalized_entry_refuses_bad_scales() {
     a[0][0] = f64::NAN;
     let res = solve_normalized(&p.h, &p.f, &a, &inv, &p.b, 200, &mut ws);
     assert_eq!(res.status, QpStatus::NonFinite);
+}
+
+/// `2·NV` box rows `±σᵢ zᵢ ≤ σᵢ rᵢ` (upper, then lower, per variable), normalized.
+fn box_rows(
+    r: &[f64; NV],
+    sigma: &[f64; NV],
+) -> ([[f64; NV]; 2 * NV], [f64; 2 * NV], [f64; 2 * NV]) {
+    let mut a_hat = [[0.0; NV]; 2 * NV];
+    let mut inv = [0.0; 2 * NV];
+    let mut b = [0.0; 2 * NV];
+    for i in 0..NV {
+        for (k, sign) in [(2 * i, 1.0), (2 * i + 1, -1.0)] {
+            a_hat[k][i] = sign;
+            inv[k] = 1.0 / sigma[i];
+            b[k] = sigma[i] * r[i];
+        }
+    }
+    (a_hat, inv, b)
+}
+
+/// Largest violation of the box KKT conditions, relative to the gradient's size: the
+/// projected gradient vanishes (interior: `gᵢ = 0`; at `lo`: `gᵢ ≥ 0`; at `hi`: `gᵢ ≤ 0`).
+fn box_kkt(
+    h: &[[f64; NV]; NV],
+    f: &[f64; NV],
+    lo: &[f64; NV],
+    hi: &[f64; NV],
+    z: &[f64; NV],
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..NV {
+        assert!(
+            z[i] >= lo[i] && z[i] <= hi[i],
+            "z[{i}] = {} outside the box",
+            z[i]
+        );
+        let terms: Vec<f64> = (0..NV).map(|j| h[i][j] * z[j]).chain([f[i]]).collect();
+        let g: f64 = terms.iter().sum();
+        let size = terms.iter().fold(1e-300f64, |m, t| m.max(t.abs()));
+        let bad = if z[i] <= lo[i] {
+            (-g).max(0.0)
+        } else if z[i] >= hi[i] {
+            g.max(0.0)
+        } else {
+            g.abs()
+        };
+        worst = worst.max(bad / size);
+    }
+    worst
+}
+
+#[test]
+fn box_rows_give_their_box() {
+    let r = [1.0, 2.0, 0.5, 4.0];
+    let sigma = [3.0, 0.25, 1.0, 7.0];
+    let (a_hat, inv, b) = box_rows(&r, &sigma);
+    let (lo, hi) = box_of_rows(&a_hat, &inv, &b).expect("a box");
+    for i in 0..NV {
+        assert!((hi[i] - r[i]).abs() <= 1e-15 * r[i] && (lo[i] + r[i]).abs() <= 1e-15 * r[i]);
+    }
+    // A lone lower bound leaves the variable unbounded above; a general row is no box.
+    let (lo, hi) = box_of_rows(&[[0.0, -1.0, 0.0, 0.0]], &[1.0], &[0.0]).unwrap();
+    assert_eq!(
+        (lo[1], hi[1], lo[0]),
+        (0.0, f64::INFINITY, f64::NEG_INFINITY)
+    );
+    assert!(box_of_rows(&[[1.0, 0.5, 0.0, 0.0]], &[1.0], &[1.0]).is_none());
+    assert!(box_of_rows(&[[1.0, 0.0, 0.0, 0.0]], &[1.0], &[f64::NAN]).is_none());
+}
+
+#[test]
+fn box_solver_agrees_with_the_active_set_solver() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut ws = Workspace::<NV, { 2 * NV }>::new();
+    let mut at_bound = 0;
+    for _ in 0..300 {
+        let p = random_problem(&mut rng, true);
+        let r: [f64; NV] = core::array::from_fn(|_| rng.random_range(0.1..3.0));
+        let sigma: [f64; NV] = core::array::from_fn(|_| rng.random_range(0.5..2.0));
+        let (a_hat, inv, b) = box_rows(&r, &sigma);
+        let (lo, hi) = box_of_rows(&a_hat, &inv, &b).unwrap();
+        let cd = solve_box(&p.h, &p.f, &lo, &hi, &[0.0; NV], 100_000);
+        assert_eq!(cd.status, QpStatus::Optimal);
+        assert!(box_kkt(&p.h, &p.f, &lo, &hi, &cd.z) < 1e-9);
+        assert!(box_stationary(&p.h, &p.f, &lo, &hi, &cd.z, 1e-9));
+        // A start off the optimum is not stationary (the check can fail).
+        let off: [f64; NV] = core::array::from_fn(|i| 0.5 * (lo[i] + hi[i]));
+        if box_kkt(&p.h, &p.f, &lo, &hi, &off) > 1e-3 {
+            assert!(!box_stationary(&p.h, &p.f, &lo, &hi, &off, 1e-6));
+        }
+        ws.clear();
+        let das = solve_normalized(&p.h, &p.f, &a_hat, &inv, &b, 200, &mut ws);
+        assert_eq!(das.status, QpStatus::Optimal);
+        for i in 0..NV {
+            assert!(
+                (cd.z[i] - das.z[i]).abs() <= 1e-7 * (1.0 + das.z[i].abs()),
+                "{:?} vs {:?}",
+                cd.z,
+                das.z
+            );
+            at_bound += usize::from(cd.z[i] == lo[i] || cd.z[i] == hi[i]);
+        }
+    }
+    assert!(at_bound > 100, "only {at_bound} variables at a bound");
+}
+
+#[test]
+fn box_solver_never_fails_on_huge_finite_data() {
+    // With |f| ≫ |H|·r the optimum is the vertex −sign(f)·r; the box solver finds it at every
+    // scale up to where H·z itself would overflow.
+    let mut rng = ChaCha8Rng::seed_from_u64(22);
+    for exp in [8, 12, 16, 20, 50, 100, 200, 300] {
+        let p = random_problem(&mut rng, true);
+        let scale = 10f64.powi(exp);
+        let f: [f64; NV] = core::array::from_fn(|i| p.f[i] * scale);
+        let r = [1.0, 0.5, 2.0, 1.5];
+        let (a_hat, inv, b) = box_rows(&r, &[1.0; NV]);
+        let (lo, hi) = box_of_rows(&a_hat, &inv, &b).unwrap();
+        let cd = solve_box(&p.h, &f, &lo, &hi, &[0.0; NV], 1000);
+        assert_eq!(cd.status, QpStatus::Optimal, "1e{exp}");
+        assert!(box_kkt(&p.h, &f, &lo, &hi, &cd.z) < 1e-9, "1e{exp}");
+        if exp >= 16 {
+            for i in 0..NV {
+                assert_eq!(cd.z[i], -f[i].signum() * r[i], "1e{exp}");
+            }
+        }
+    }
+}
+
+#[test]
+fn box_solver_reports_bad_data() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let p = random_problem(&mut rng, true);
+    let (lo, hi) = ([-1.0; NV], [1.0; NV]);
+    let mut f = p.f;
+    f[1] = f64::NAN;
+    assert_eq!(
+        solve_box(&p.h, &f, &lo, &hi, &[0.0; NV], 10).status,
+        QpStatus::NonFinite
+    );
+    let mut h = p.h;
+    h[2][2] = 0.0;
+    assert_eq!(
+        solve_box(&h, &p.f, &lo, &hi, &[0.0; NV], 10).status,
+        QpStatus::NotConvex
+    );
+    let mut bad_lo = lo;
+    bad_lo[0] = 2.0;
+    assert_eq!(
+        solve_box(&p.h, &p.f, &bad_lo, &hi, &[0.0; NV], 10).status,
+        QpStatus::Infeasible
+    );
+    // A bounded sweep count ends with a box-feasible iterate.
+    let res = solve_box(&p.h, &p.f, &lo, &[f64::INFINITY; NV], &[0.0; NV], 1);
+    assert!(matches!(
+        res.status,
+        QpStatus::IterationLimit | QpStatus::Optimal
+    ));
+    assert!(res.z.iter().all(|z| *z >= -1.0));
 }

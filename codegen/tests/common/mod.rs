@@ -57,7 +57,38 @@ fn psd_on_moves(rng: &mut ChaCha8Rng, n_moves: usize, n_var: usize, scale: f64) 
     h
 }
 
-fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
+/// Rows `rows` of the row-major `a` (`cols` wide) divided by their largest absolute entry,
+/// and the reciprocals (0 for a zero row): what synth puts in `A_HAT`, `ROW_SCALE`.
+fn normalized(a: &[f64], cols: usize, rows: &[usize]) -> (Vec<f64>, Vec<f64>) {
+    let mut a_hat = Vec::new();
+    let mut scale = Vec::new();
+    for &i in rows {
+        let row = &a[i * cols..(i + 1) * cols];
+        let nrm = row.iter().fold(0.0f64, |n, e| n.max(e.abs()));
+        if nrm > 0.0 {
+            a_hat.extend(row.iter().map(|e| e / nrm));
+            scale.push(1.0 / nrm);
+        } else {
+            a_hat.extend(row.iter().map(|_| 0.0));
+            scale.push(0.0);
+        }
+    }
+    (a_hat, scale)
+}
+
+/// `start + Σ q_k bases[k]`, entry by entry in weight order (what synth does for `mpc`).
+pub fn combine(start: &Matrix, q: &[f64], bases: &[Matrix]) -> Matrix {
+    let mut sum = start.clone();
+    for (basis, &qk) in bases.iter().zip(q) {
+        for (o, v) in sum.data.iter_mut().zip(&basis.data) {
+            *o += qk * v;
+        }
+    }
+    sum
+}
+
+fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> MpcIr {
+    let name = kind.module_name();
     let n_slack = s.soft;
     let n_var = s.n_moves + n_slack;
     let groups = s.soft + s.hard;
@@ -91,13 +122,13 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
         }
         m
     };
-    let fx_basis = (0..nw)
+    let fx_basis: Vec<Matrix> = (0..nw)
         .map(|k| matrix(&format!("FX_{k}"), n_var, s.nx, on_moves(rng, s.nx, 100.0)))
         .collect();
-    let fu_basis = (0..nw)
+    let fu_basis: Vec<Matrix> = (0..nw)
         .map(|k| matrix(&format!("FU_{k}"), n_var, 1, on_moves(rng, 1, 0.1)))
         .collect();
-    let fw_basis = (0..nw)
+    let fw_basis: Vec<Matrix> = (0..nw)
         .map(|k| {
             let data = if s.preview {
                 on_moves(rng, s.np, 10.0)
@@ -121,19 +152,14 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
     let mut bw = Vec::new();
     let mut rows = Vec::new();
     for i in 0..s.n_moves {
-        for side in [1i8, -1] {
+        for (bound, sign) in [(Bound::Upper, 1.0), (Bound::Lower, -1.0)] {
             let mut r = vec![0.0; n_var];
-            r[i] = f64::from(side);
+            r[i] = sign;
             a.extend(r);
             b_const.push(1.0);
             bx.extend(vec![0.0; s.nx]);
             bw.extend(vec![0.0; s.np]);
-            rows.push(ConstraintRow {
-                name: "input".into(),
-                step: i,
-                side,
-                slack: None,
-            });
+            rows.push(ConstraintRow::Input { bound, step: i });
         }
     }
     for g in 0..groups {
@@ -150,8 +176,7 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
                 .collect();
             let free_x = random(rng, 1, s.nx, 20.0);
             let free_w = random(rng, 1, s.np, 0.5);
-            for side in [1i8, -1] {
-                let sign = f64::from(side);
+            for (bound, sign) in [(Bound::Upper, 1.0), (Bound::Lower, -1.0)] {
                 let mut r: Vec<f64> = gain.iter().map(|v| sign * v).collect();
                 r.resize(n_var, 0.0);
                 if let Some(c) = slack {
@@ -165,10 +190,10 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
                         .iter()
                         .map(|v| if s.preview { -sign * v } else { 0.0 }),
                 );
-                rows.push(ConstraintRow {
-                    name: format!("out{g}"),
+                rows.push(ConstraintRow::Output {
+                    signal: format!("out{g}"),
+                    bound,
                     step: j,
-                    side,
                     slack,
                 });
             }
@@ -181,12 +206,7 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
         b_const.push(0.0);
         bx.extend(vec![0.0; s.nx]);
         bw.extend(vec![0.0; s.np]);
-        rows.push(ConstraintRow {
-            name: "slack".into(),
-            step: 0,
-            side: 0,
-            slack: Some(c),
-        });
+        rows.push(ConstraintRow::Slack { slack: c });
     }
     let peaks = |lo: f64, hi: f64, n: usize| {
         (0..n)
@@ -199,12 +219,14 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
             c: (0..s.nx).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect(),
             d: 0.0,
             peaks: peaks(-0.1, 0.1, 3),
+            width: 0.1,
         },
         columns: FuzzyInputIr {
             signal: "y1".into(),
             c: random(rng, 1, s.nx, 1.0),
             d: 1e-3,
             peaks: peaks(-1.0, 1.0, 4),
+            width: 2.0 / 3.0,
         },
         tables: vec![
             FuzzyTableIr {
@@ -229,8 +251,35 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
             },
         ],
     });
+    let h_const = matrix("H_CONST", n_var, n_var, h_const);
+    let weighting = match kind {
+        ControllerKind::Mpc => Weighting::Fixed(FixedCost {
+            h: combine(&h_const, &nominal_weights, &h_basis),
+            fx: combine(
+                &matrix("FX", n_var, s.nx, vec![0.0; n_var * s.nx]),
+                &nominal_weights,
+                &fx_basis,
+            ),
+            fu: combine(
+                &matrix("FU", n_var, 1, vec![0.0; n_var]),
+                &nominal_weights,
+                &fu_basis,
+            ),
+            fw: combine(
+                &matrix("FW", n_var, s.np, vec![0.0; n_var * s.np]),
+                &nominal_weights,
+                &fw_basis,
+            ),
+        }),
+        ControllerKind::TsfoMpc => Weighting::Scheduled { fuzzy },
+    };
+    let all: Vec<usize> = (0..n_con).collect();
+    let fallback_rows: Vec<usize> = (0..n_con).filter(|&i| rows[i].in_fallback()).collect();
+    let (a_hat, row_scale) = normalized(&a, n_var, &all);
+    let (fallback_a_hat, fallback_row_scale) = normalized(&a, n_var, &fallback_rows);
+    let n_fallback = fallback_rows.len();
     MpcIr {
-        name: name.to_string(),
+        kind,
         summary: format!("fixture controller `{name}`"),
         nx: s.nx,
         np: s.np,
@@ -244,7 +293,7 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
         max_iterations: 40,
         weight_names,
         nominal_weights,
-        h_const: matrix("H_CONST", n_var, n_var, h_const),
+        h_const,
         h_basis,
         f_const: matrix("F_CONST", n_var, 1, f_const),
         fx_basis,
@@ -252,12 +301,17 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, name: &str, fuzzy: bool) -> MpcIr {
         fw_basis,
         constraints: ConstraintMap {
             a: matrix("A", n_con, n_var, a),
+            a_hat: matrix("A_HAT", n_con, n_var, a_hat),
+            row_scale: matrix("ROW_SCALE", n_con, 1, row_scale),
+            fallback_rows,
+            fallback_a_hat: matrix("FALLBACK_A_HAT", n_fallback, n_var, fallback_a_hat),
+            fallback_row_scale: matrix("FALLBACK_ROW_SCALE", n_fallback, 1, fallback_row_scale),
             b_const: matrix("B_CONST", n_con, 1, b_const),
             bx: matrix("BX", n_con, s.nx, bx),
             bw: matrix("BW", n_con, s.np, bw),
             rows,
         },
-        fuzzy,
+        weighting,
     }
 }
 
@@ -275,9 +329,13 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
     };
     let model = DiscreteModel {
         t: 0.01,
-        discretization: "euler".into(),
-        states: (0..nx).map(|i| format!("x{i}")).collect(),
-        outputs: vec!["y0".into(), "y1".into()],
+        discretization: Discretization::Euler,
+        input: Signal::new("u", Some("V")),
+        disturbance: Signal::new("w", None),
+        states: (0..nx)
+            .map(|i| Signal::new(&format!("x{i}"), None))
+            .collect(),
+        outputs: vec![Signal::new("y0", None), Signal::new("y1", None)],
         a: matrix("A", nx, nx, a),
         b: matrix("B", nx, 1, random(&mut rng, nx, 1, 0.01)),
         f: matrix("F", nx, 1, random(&mut rng, nx, 1, 0.01)),
@@ -298,10 +356,15 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
     });
     let mut mpc = Vec::new();
     if s.mpc {
-        mpc.push(mpc_ir(&mut rng, s, "mpc", false));
+        mpc.push(mpc_ir(&mut rng, s, ControllerKind::Mpc, false));
     }
     if s.tsfo {
-        mpc.push(mpc_ir(&mut rng, s, "tsfo_mpc", s.fuzzy));
+        let mut tsfo = mpc_ir(&mut rng, s, ControllerKind::TsfoMpc, s.fuzzy);
+        // The controllers of one file share one QP layout (synth builds both from `[mpc]`).
+        if let Some(first) = mpc.first() {
+            tsfo.constraints = first.constraints.clone();
+        }
+        mpc.push(tsfo);
     }
     Ir {
         name: name.to_string(),

@@ -6,7 +6,7 @@
 //!    `±(g/M) y_{j,l} − s_c ≤ 1` (no slack when hard);
 //! 3. each slack: `−s_c ≤ 0`.
 
-use crate::ir::ConstraintRow;
+use crate::ir::{Bound, ConstraintRow};
 use crate::predict::Prediction;
 use nalgebra::{DMatrix, DVector};
 use spec::{OutputConstraint, Softness};
@@ -69,10 +69,10 @@ pub fn constraints(
     };
     let mut r = 0;
     for i in 0..m {
-        for side in [1i8, -1] {
-            set.a[(r, i)] = f64::from(side) * input_scale / input_max;
+        for bound in [Bound::Upper, Bound::Lower] {
+            set.a[(r, i)] = sign(bound) * input_scale / input_max;
             set.b_const[r] = 1.0;
-            set.rows.push(row("input", i, side, None));
+            set.rows.push(ConstraintRow::Input { bound, step: i });
             r += 1;
         }
     }
@@ -80,8 +80,8 @@ pub fn constraints(
         let g = c.gain / c.max;
         for (k, &step) in pred.steps.iter().enumerate() {
             let y = pred.row(k, c.output);
-            for side in [1i8, -1] {
-                let s = f64::from(side) * g;
+            for bound in [Bound::Upper, Bound::Lower] {
+                let s = sign(bound) * g;
                 let mut a_row = set.a.row_mut(r);
                 a_row
                     .columns_mut(0, m)
@@ -92,24 +92,51 @@ pub fn constraints(
                 set.b_const[r] = 1.0;
                 set.bx.row_mut(r).copy_from(&(pred.x.row(y) * -s));
                 set.bw.row_mut(r).copy_from(&(pred.w.row(y) * -s));
-                set.rows.push(row(&c.name, step, side, *slack));
+                set.rows.push(ConstraintRow::Output {
+                    signal: c.name.clone(),
+                    bound,
+                    step,
+                    slack: *slack,
+                });
                 r += 1;
             }
         }
     }
     for sc in 0..n_slack {
         set.a[(r, m + sc)] = -1.0;
-        set.rows.push(row("slack", 0, 0, Some(sc)));
+        set.rows.push(ConstraintRow::Slack { slack: sc });
         r += 1;
     }
     set
 }
 
-fn row(name: &str, step: usize, side: i8, slack: Option<usize>) -> ConstraintRow {
-    ConstraintRow {
-        name: name.to_string(),
-        step,
-        side,
-        slack,
+/// `+1` for an upper bound, `−1` for a lower one.
+fn sign(bound: Bound) -> f64 {
+    match bound {
+        Bound::Upper => 1.0,
+        Bound::Lower => -1.0,
     }
+}
+
+/// The rows of the fallback QP: the input bounds and `s ≥ 0`.
+pub fn fallback_rows(rows: &[ConstraintRow]) -> Vec<usize> {
+    (0..rows.len()).filter(|&i| rows[i].in_fallback()).collect()
+}
+
+/// The rows `rows` of `a`, each divided by its largest absolute entry, and the reciprocals
+/// of those entries (0 for a zero row): the normalization the QP solver works on
+/// (`Â = diag(scale) · A`, so its dual active-set tolerances are relative to each row).
+pub fn normalized_rows(a: &DMatrix<f64>, rows: &[usize]) -> (DMatrix<f64>, DVector<f64>) {
+    let mut a_hat = DMatrix::zeros(rows.len(), a.ncols());
+    let mut scale = DVector::zeros(rows.len());
+    for (r, &i) in rows.iter().enumerate() {
+        let nrm = a.row(i).iter().fold(0.0f64, |n, e| n.max(e.abs()));
+        if nrm > 0.0 {
+            for j in 0..a.ncols() {
+                a_hat[(r, j)] = a[(i, j)] / nrm;
+            }
+            scale[r] = 1.0 / nrm;
+        }
+    }
+    (a_hat, scale)
 }

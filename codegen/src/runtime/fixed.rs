@@ -1,0 +1,61 @@
+// Template: the run-time logic of the fixed-weight module (`mpc`). Compiled and tested in
+// this crate (`runtime/harness.rs`), carried into the output through syn (`emit/mpc.rs`).
+// The emitter puts beside these items: the re-exports of `shared` (sizes, constraints,
+// `Input`, `Output`, `QpData`), `use super::shared::{bounds, passive, QpParts, Solver, …}`,
+// the constants `H`, `F_CONST`, `FX`, `FU` (`FW`) and the thin `add_preview_to_gradient`
+// (empty without road preview).
+
+/// The QP of this step: `(H, f, A, b)` with
+/// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
+pub fn qp_data(input: &Input) -> QpData {
+    let (h, f, b) = qp_parts(input);
+    (h, f, A, b)
+}
+
+/// [`qp_data`] without the constant `A`.
+fn qp_parts(input: &Input) -> QpParts {
+    let mut f = F_CONST;
+    for i in 0..N_VAR {
+        f[i] += FU[i] * input.u_prev;
+        for j in 0..NX {
+            f[i] += FX[i][j] * input.x[j];
+        }
+        add_preview_to_gradient(&mut f[i], i, input);
+    }
+    (H, f, bounds(input))
+}
+
+/// The controller: solver workspaces, warm-started step to step.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    solver: Solver,
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Controller {
+    /// A controller with cold solver workspaces.
+    pub const fn new() -> Self {
+        Self {
+            solver: Solver::new(),
+        }
+    }
+
+    /// Forget the warm-start working sets.
+    pub fn reset(&mut self) {
+        self.solver.reset();
+    }
+
+    /// One sampling instant: solve the QP at the nominal weights, return the first move
+    /// (see the module docs for the failure behaviour).
+    pub fn step(&mut self, input: &Input) -> Output {
+        if !input_finite(input) {
+            return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
+        }
+        self.solver.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
+    }
+}

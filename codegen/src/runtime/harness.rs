@@ -1,0 +1,183 @@
+//! The run-time templates (`status.rs`, `support.rs`, `shared.rs`, `fixed.rs`,
+//! `scheduled.rs`, `fuzzy.rs`) compiled the way the emitter lays them out — a file with
+//! `Status`, the helpers, `qp`, `shared`, `mpc` and `tsfo_mpc` — around a small hand-made
+//! design, and unit-tested: every answer is checked against a brute-force grid search of
+//! the same QP, a closed form, or the other controller.
+//!
+//! The design: one state, a 2-move horizon, input box `|u| ≤ 1`, a hard output bound
+//! `|2x + 2z₀ (+ 2z₁)| ≤ 1` (feasible for small `x` only), a road preview of 2.
+
+use crate::qp_runtime as qp;
+
+include!("status.rs");
+include!("support.rs");
+
+pub mod shared {
+    use super::{Status, qp};
+
+    pub const NX: usize = 1;
+    pub const NP: usize = 2;
+    pub const N_MOVES: usize = 2;
+    pub const N_SLACK: usize = 0;
+    pub const N_VAR: usize = 2;
+    pub const N_CON: usize = 8;
+    pub const N_WEIGHTS: usize = 2;
+    pub const MAX_ITERATIONS: u32 = 50;
+    pub const U_MAX: f64 = 1.0;
+    pub const INPUT_SCALE: f64 = 1.0;
+    pub const SLACK_TOL: f64 = 1e-9;
+    pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "qu"];
+    pub const NOMINAL_WEIGHTS: [f64; N_WEIGHTS] = [1.0, 1.0];
+    pub const N_FALLBACK: usize = 4;
+    pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3];
+    pub const A: [[f64; N_VAR]; N_CON] = [
+        [1.0, 0.0],
+        [-1.0, 0.0],
+        [0.0, 1.0],
+        [0.0, -1.0],
+        [2.0, 0.0],
+        [-2.0, 0.0],
+        [2.0, 2.0],
+        [-2.0, -2.0],
+    ];
+    pub const A_HAT: [[f64; N_VAR]; N_CON] = [
+        [1.0, 0.0],
+        [-1.0, 0.0],
+        [0.0, 1.0],
+        [0.0, -1.0],
+        [1.0, 0.0],
+        [-1.0, 0.0],
+        [1.0, 1.0],
+        [-1.0, -1.0],
+    ];
+    pub const ROW_SCALE: [f64; N_CON] = [1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5];
+    pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] =
+        [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]];
+    pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = [1.0; N_FALLBACK];
+    pub const B_CONST: [f64; N_CON] = [1.0; N_CON];
+    pub const BX: [[f64; NX]; N_CON] = [[0.0], [0.0], [0.0], [0.0], [-2.0], [2.0], [-2.0], [2.0]];
+    pub const BW: [[f64; NP]; N_CON] = [
+        [0.0, 0.0],
+        [0.0, 0.0],
+        [0.0, 0.0],
+        [0.0, 0.0],
+        [-0.2, 0.0],
+        [0.2, 0.0],
+        [-0.2, -0.1],
+        [0.2, 0.1],
+    ];
+
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Input {
+        pub x: [f64; NX],
+        pub u_prev: f64,
+        pub preview: [f64; NP],
+    }
+
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Output {
+        pub u: f64,
+        pub moves: [f64; N_MOVES],
+        pub slack: [f64; N_SLACK],
+        pub status: Status,
+        pub iterations: u32,
+        pub weights: [f64; N_WEIGHTS],
+    }
+
+    pub(super) fn input_finite(input: &Input) -> bool {
+        super::all_finite(&input.x) && input.u_prev.is_finite() && super::all_finite(&input.preview)
+    }
+
+    fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
+        if let Some(row) = BW.get(i) {
+            for j in 0..NP {
+                *b += row[j] * input.preview[j];
+            }
+        }
+    }
+
+    include!("shared.rs");
+}
+
+pub mod mpc {
+    use super::Status;
+    pub use super::shared::{A, Input, N_VAR, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
+    use super::shared::{QpParts, Solver, bounds, input_finite, passive};
+
+    pub const H: [[f64; N_VAR]; N_VAR] = [[2.0, 0.5], [0.5, 1.0]];
+    pub const F_CONST: [f64; N_VAR] = [0.0, 0.0];
+    pub const FX: [[f64; NX]; N_VAR] = [[4.0], [1.0]];
+    pub const FU: [f64; N_VAR] = [0.3, 0.1];
+    pub const FW: [[f64; NP]; N_VAR] = [[0.1, 0.0], [0.0, 0.1]];
+
+    fn add_preview_to_gradient(f: &mut f64, i: usize, input: &Input) {
+        if let Some(row) = FW.get(i) {
+            for j in 0..NP {
+                *f += row[j] * input.preview[j];
+            }
+        }
+    }
+
+    include!("fixed.rs");
+}
+
+pub mod tsfo_mpc {
+    use super::Status;
+    pub use super::shared::{A, Input, N_VAR, N_WEIGHTS, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
+    use super::shared::{QpParts, Solver, bounds, input_finite, passive};
+
+    // At the nominal weights [1, 1] these sum to `mpc`'s H, FX, FU, FW.
+    pub const H_CONST: [[f64; N_VAR]; N_VAR] = [[0.0, 0.0], [0.0, 0.0]];
+    pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] =
+        [[[1.0, 0.0], [0.0, 0.5]], [[1.0, 0.5], [0.5, 0.5]]];
+    pub const F_CONST: [f64; N_VAR] = [0.0, 0.0];
+    pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [[[2.0], [0.5]], [[2.0], [0.5]]];
+    pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [[0.15, 0.05], [0.15, 0.05]];
+    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_WEIGHTS] =
+        [[[0.05, 0.0], [0.0, 0.05]], [[0.05, 0.0], [0.0, 0.05]]];
+
+    fn add_preview_to_gradient(g: &mut f64, k: usize, i: usize, input: &Input) {
+        if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
+            for j in 0..NP {
+                *g += row[j] * input.preview[j];
+            }
+        }
+    }
+
+    pub const ROW_C: [f64; NX] = [1.0];
+    pub const ROW_D: f64 = 0.0;
+    pub const ROW_SETS: usize = 3;
+    pub const ROW_PEAKS: [f64; ROW_SETS] = [-1.0, 0.0, 1.0];
+    pub const ROW_WIDTH: f64 = 1.0;
+    pub const COL_C: [f64; NX] = [0.0];
+    pub const COL_D: f64 = 1.0;
+    pub const COL_SETS: usize = 2;
+    pub const COL_PEAKS: [f64; COL_SETS] = [-1.0, 1.0];
+    pub const COL_WIDTH: f64 = 2.0;
+    pub const N_TABLES: usize = 1;
+    pub const TABLE_WEIGHTS: [usize; N_TABLES] = [0];
+    pub const TABLE_GAINS: [f64; N_TABLES] = [2.0];
+    pub const TABLES: [[[f64; COL_SETS]; ROW_SETS]; N_TABLES] =
+        [[[0.5, 1.0], [0.5, 0.5], [1.0, 0.25]]];
+
+    include!("fuzzy.rs");
+    include!("scheduled.rs");
+
+    #[cfg(test)]
+    mod membership_tests {
+        #[test]
+        fn memberships_are_a_partition_of_unity() {
+            for k in 0..=200 {
+                let e = -1.5 + 0.015 * k as f64;
+                let mu = super::memberships(e, &[-1.0, 0.0, 1.0], -1.0, 1.0, 1.0);
+                let sum: f64 = mu.iter().sum();
+                assert!((sum - 1.0).abs() <= 1e-15, "e = {e}: {mu:?}");
+                assert!(mu.iter().all(|m| (0.0..=1.0).contains(m)));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+#[path = "harness_tests.rs"]
+mod tests;

@@ -1,0 +1,243 @@
+//! Unit tests of the run-time templates through the harness design (see `harness.rs`).
+
+use super::shared::{self, N_CON, N_VAR, U_MAX};
+use super::{Status, mpc, tsfo_mpc};
+
+fn input(x: f64, u_prev: f64) -> shared::Input {
+    shared::Input {
+        x: [x],
+        u_prev,
+        preview: [0.3, -0.2],
+    }
+}
+
+fn cost(h: &[[f64; N_VAR]; N_VAR], f: &[f64; N_VAR], z: &[f64; N_VAR]) -> f64 {
+    let mut c = 0.0;
+    for i in 0..N_VAR {
+        c += f[i] * z[i];
+        for j in 0..N_VAR {
+            c += 0.5 * z[i] * h[i][j] * z[j];
+        }
+    }
+    c
+}
+
+fn feasible(rows: &[usize], a: &[[f64; N_VAR]; N_CON], b: &[f64; N_CON], z: &[f64; N_VAR]) -> bool {
+    rows.iter()
+        .all(|&i| a[i][0] * z[0] + a[i][1] * z[1] <= b[i] + 1e-9)
+}
+
+/// The least cost over a 0.002 grid of the box `[−1, 1]²` restricted to `rows`; `None`
+/// when no grid point is feasible.
+fn grid_minimum(data: &shared::QpData, rows: &[usize]) -> Option<f64> {
+    let (h, f, a, b) = data;
+    let mut best: Option<f64> = None;
+    for i in 0..=1000 {
+        for j in 0..=1000 {
+            let z = [-1.0 + 0.002 * i as f64, -1.0 + 0.002 * j as f64];
+            if feasible(rows, a, b, &z) {
+                let c = cost(h, f, &z);
+                best = Some(best.map_or(c, |m: f64| m.min(c)));
+            }
+        }
+    }
+    best
+}
+
+/// `z` is feasible for `rows` and no grid point beats it by more than the grid's resolution.
+fn assert_grid_optimal(data: &shared::QpData, rows: &[usize], z: &[f64; N_VAR]) {
+    let (h, f, a, b) = data;
+    assert!(feasible(rows, a, b, z), "{z:?} infeasible");
+    let best = grid_minimum(data, rows).expect("a feasible grid point");
+    let c = cost(h, f, z);
+    assert!(c <= best + 1e-9, "cost {c} above the grid minimum {best}");
+    assert!(
+        c >= best - 1e-2,
+        "cost {c} far below the grid minimum {best}"
+    );
+}
+
+const ALL: [usize; N_CON] = [0, 1, 2, 3, 4, 5, 6, 7];
+
+#[test]
+fn bounds_are_b_const_plus_bx_x_plus_bw_w() {
+    let inp = input(0.25, 0.0);
+    let (_, _, _, b) = mpc::qp_data(&inp);
+    for i in 0..N_CON {
+        let expect = shared::B_CONST[i]
+            + shared::BX[i][0] * 0.25
+            + shared::BW[i][0] * 0.3
+            + shared::BW[i][1] * -0.2;
+        assert!(
+            (b[i] - expect).abs() <= 1e-15,
+            "row {i}: {} vs {expect}",
+            b[i]
+        );
+    }
+}
+
+#[test]
+fn a_feasible_step_is_the_qp_optimum() {
+    let mut c = mpc::Controller::new();
+    for x in [-0.3, -0.1, 0.0, 0.05, 0.2] {
+        let inp = input(x, 0.4);
+        let out = c.step(&inp);
+        assert_eq!(out.status, Status::Optimal, "x = {x}");
+        assert_grid_optimal(&mpc::qp_data(&inp), &ALL, &out.moves);
+        assert_eq!(out.u, out.moves[0]);
+        assert_eq!(out.weights, mpc::NOMINAL_WEIGHTS);
+    }
+}
+
+#[test]
+fn an_infeasible_step_returns_the_input_box_optimum() {
+    let mut c = mpc::Controller::new();
+    let inp = input(3.0, 0.0);
+    let data = mpc::qp_data(&inp);
+    assert_eq!(
+        grid_minimum(&data, &ALL),
+        None,
+        "the full QP must be infeasible"
+    );
+    let out = c.step(&inp);
+    assert_eq!(out.status, Status::Infeasible);
+    assert_grid_optimal(&data, &shared::FALLBACK_ROWS, &out.moves);
+    // The next, benign step recovers.
+    assert_eq!(c.step(&input(0.0, out.u)).status, Status::Optimal);
+}
+
+#[test]
+fn huge_finite_states_saturate_instead_of_going_passive() {
+    // The optimum under the input bounds is the saturated vertex (the gradient is dominated
+    // by FX·x = [4x, x]). The active-set solve of that QP loses accuracy as |f|·ε grows and,
+    // from ~1e15 on, fails on rounding; the box solver then still finds the vertex exactly.
+    for x in [1e12, 1e16, 1e20, 1e100, 1e300] {
+        let tol = if x < 1e15 { 1e-3 } else { 0.0 };
+        for sign in [1.0, -1.0] {
+            let check = |out: shared::Output| {
+                assert_eq!(out.status, Status::Infeasible, "x = {}", sign * x);
+                for u in out.moves {
+                    assert!(
+                        (u + sign * U_MAX).abs() <= tol,
+                        "x = {}: {:?}",
+                        sign * x,
+                        out.moves
+                    );
+                }
+            };
+            check(mpc::Controller::new().step(&input(sign * x, 0.0)));
+            check(
+                tsfo_mpc::Controller::new()
+                    .step_with_weights(&input(sign * x, 0.0), &tsfo_mpc::NOMINAL_WEIGHTS),
+            );
+        }
+    }
+    // Past f64's range the data itself overflows: flagged, passive.
+    let out = mpc::Controller::new().step(&input(f64::MAX, 0.0));
+    assert_eq!((out.status, out.u), (Status::InvalidInput, 0.0));
+}
+
+#[test]
+fn non_finite_input_is_passive() {
+    let mut c = mpc::Controller::new();
+    let mut t = tsfo_mpc::Controller::new();
+    for bad in [
+        input(f64::NAN, 0.0),
+        input(0.0, f64::INFINITY),
+        shared::Input {
+            preview: [0.0, f64::NAN],
+            ..input(0.0, 0.0)
+        },
+    ] {
+        let out = c.step(&bad);
+        assert_eq!(
+            (out.status, out.u, out.iterations),
+            (Status::InvalidInput, 0.0, 0)
+        );
+        let out = t.step(&bad);
+        assert_eq!((out.status, out.u), (Status::InvalidInput, 0.0));
+        assert_eq!(out.weights, tsfo_mpc::NOMINAL_WEIGHTS);
+    }
+    let out = t.step_with_weights(&input(0.1, 0.0), &[f64::NAN, 1.0]);
+    assert_eq!((out.status, out.u), (Status::InvalidInput, 0.0));
+    // Weights that make H indefinite.
+    let out = t.step_with_weights(&input(0.1, 0.0), &[-5.0, 1.0]);
+    assert_eq!((out.status, out.u), (Status::InvalidInput, 0.0));
+}
+
+#[test]
+fn scheduled_at_the_nominal_weights_is_the_fixed_controller() {
+    let mut c = mpc::Controller::new();
+    let mut t = tsfo_mpc::Controller::new();
+    for x in [-0.4, -0.05, 0.0, 0.1, 0.3, 3.0] {
+        let inp = input(x, -0.2);
+        let (hf, ff, _, bf) = mpc::qp_data(&inp);
+        let (hs, fs, _, bs) = tsfo_mpc::qp_data(&inp, &tsfo_mpc::NOMINAL_WEIGHTS);
+        for i in 0..N_VAR {
+            assert!((ff[i] - fs[i]).abs() <= 1e-12);
+            for j in 0..N_VAR {
+                assert!((hf[i][j] - hs[i][j]).abs() <= 1e-12);
+            }
+        }
+        assert_eq!(bf, bs);
+        let a = c.step(&inp);
+        let b = t.step_with_weights(&inp, &tsfo_mpc::NOMINAL_WEIGHTS);
+        assert_eq!(a.status, b.status, "x = {x}");
+        for k in 0..2 {
+            assert!((a.moves[k] - b.moves[k]).abs() <= 1e-9, "x = {x}");
+        }
+    }
+}
+
+#[test]
+fn fuzzy_layer_is_the_weighted_mean_of_the_table() {
+    // Row signal x, column signal u_prev. At a peak pair one rule fires alone.
+    let w = tsfo_mpc::schedule(&input(0.0, -1.0));
+    assert_eq!(w, [2.0 * 0.5, 1.0]);
+    let w = tsfo_mpc::schedule(&input(1.0, 1.0));
+    assert_eq!(w, [2.0 * 0.25, 1.0]);
+    // Half-way between the row peaks 0 and 1, at the column peak 1: the mean of 0.5 and 0.25.
+    let w = tsfo_mpc::schedule(&input(0.5, 1.0));
+    assert!((w[0] - 2.0 * 0.375).abs() <= 1e-15, "{w:?}");
+    // Outside the domain the signal is clamped to it.
+    assert_eq!(
+        tsfo_mpc::schedule(&input(7.0, 9.0)),
+        tsfo_mpc::schedule(&input(1.0, 1.0))
+    );
+    // Non-finite input keeps the nominal weights.
+    assert_eq!(
+        tsfo_mpc::schedule(&input(f64::NAN, 0.0)),
+        tsfo_mpc::NOMINAL_WEIGHTS
+    );
+    // Anywhere, the scheduled weight lies within gain · [min, max] of the table.
+    for i in 0..=40 {
+        for j in 0..=40 {
+            let w = tsfo_mpc::schedule(&input(-2.0 + 0.1 * i as f64, -2.0 + 0.1 * j as f64));
+            assert!(
+                w[0] >= 2.0 * 0.25 - 1e-15 && w[0] <= 2.0 * 1.0 + 1e-15,
+                "{w:?}"
+            );
+            assert_eq!(w[1], 1.0);
+        }
+    }
+    // `step` uses the schedule.
+    let inp = input(0.2, 0.3);
+    let out = tsfo_mpc::Controller::new().step(&inp);
+    assert_eq!(out.weights, tsfo_mpc::schedule(&inp));
+}
+
+#[test]
+fn reset_forgets_the_warm_start_without_changing_answers() {
+    let mut warm = mpc::Controller::new();
+    let inp = input(0.2, 0.0);
+    let first = warm.step(&inp);
+    let again = warm.step(&inp);
+    warm.reset();
+    let cold = warm.step(&inp);
+    for k in 0..2 {
+        assert!((first.moves[k] - again.moves[k]).abs() <= 1e-12);
+        assert!((first.moves[k] - cold.moves[k]).abs() <= 1e-12);
+    }
+    assert!(again.iterations <= first.iterations);
+    let _ = mpc::Controller::default();
+}

@@ -1,0 +1,77 @@
+// Template: the run-time logic of the scheduled-weight module (`tsfo_mpc`). Compiled and
+// tested in this crate (`runtime/harness.rs`), carried into the output through syn
+// (`emit/mpc.rs`). The emitter puts beside these items: the re-exports of `shared`,
+// `use super::shared::{bounds, passive, QpParts, Solver, …}`, the constants `H_CONST`,
+// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`), the thin
+// `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
+// `runtime/fuzzy.rs`, or the nominal weights).
+
+/// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
+/// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+/// `b = B_CONST + BX·x (+ BW·W)`.
+pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
+    let (h, f, b) = qp_parts(input, weights);
+    (h, f, A, b)
+}
+
+/// [`qp_data`] without the constant `A`.
+fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
+    let mut h = H_CONST;
+    let mut f = F_CONST;
+    for k in 0..N_WEIGHTS {
+        let q = weights[k];
+        for i in 0..N_VAR {
+            for j in 0..N_VAR {
+                h[i][j] += q * H_BASIS[k][i][j];
+            }
+            let mut g = FU_BASIS[k][i] * input.u_prev;
+            for j in 0..NX {
+                g += FX_BASIS[k][i][j] * input.x[j];
+            }
+            add_preview_to_gradient(&mut g, k, i, input);
+            f[i] += q * g;
+        }
+    }
+    (h, f, bounds(input))
+}
+
+/// The controller: solver workspaces, warm-started step to step.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    solver: Solver,
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Controller {
+    /// A controller with cold solver workspaces.
+    pub const fn new() -> Self {
+        Self {
+            solver: Solver::new(),
+        }
+    }
+
+    /// Forget the warm-start working sets.
+    pub fn reset(&mut self) {
+        self.solver.reset();
+    }
+
+    /// One sampling instant with the weights of [`schedule`].
+    pub fn step(&mut self, input: &Input) -> Output {
+        let weights = schedule(input);
+        self.step_with_weights(input, &weights)
+    }
+
+    /// One sampling instant with the caller's weights (NaN or an infinity among them, or
+    /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
+    pub fn step_with_weights(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
+        if !input_finite(input) || !super::all_finite(weights) {
+            return passive(Status::InvalidInput, 0, weights);
+        }
+        self.solver.solve(&qp_parts(input, weights), weights)
+    }
+}

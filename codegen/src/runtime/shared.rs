@@ -1,0 +1,166 @@
+// Template: the run-time logic of the emitted `shared` module, which the MPC controllers of
+// one file share. Compiled and unit-tested in this crate (`runtime/harness.rs`) and carried
+// into the output item by item through syn (`emit/shared.rs`). The emitter puts beside these
+// items: `use super::{qp, Status};`, the sizes and constants (`N_VAR`, `N_CON`, `A_HAT`,
+// `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `BX`, …), `Input`, `Output` and the two thin
+// functions `input_finite` and `add_preview_to_bound` (empty without road preview).
+
+/// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+pub type QpData = (
+    [[f64; N_VAR]; N_VAR],
+    [f64; N_VAR],
+    [[f64; N_VAR]; N_CON],
+    [f64; N_CON],
+);
+
+/// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
+pub(super) type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
+
+/// `b = B_CONST + BX·x (+ BW·W)`.
+pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
+    let mut b = B_CONST;
+    for i in 0..N_CON {
+        for j in 0..NX {
+            b[i] += BX[i][j] * input.x[j];
+        }
+        add_preview_to_bound(&mut b[i], i, input);
+    }
+    b
+}
+
+/// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+pub(super) fn finish(
+    z: &[f64; N_VAR],
+    status: Status,
+    iterations: u32,
+    weights: &[f64; N_WEIGHTS],
+) -> Output {
+    let mut moves = [0.0; N_MOVES];
+    for i in 0..N_MOVES {
+        moves[i] = super::clamp_input(INPUT_SCALE * z[i], U_MAX);
+    }
+    let mut slack = [0.0; N_SLACK];
+    let mut softened = false;
+    for c in 0..N_SLACK {
+        slack[c] = z[N_MOVES + c];
+        softened |= slack[c] > SLACK_TOL;
+    }
+    let status = if status == Status::Optimal && softened {
+        Status::SoftConstraintsActive
+    } else {
+        status
+    };
+    Output {
+        u: moves[0],
+        moves,
+        slack,
+        status,
+        iterations,
+        weights: *weights,
+    }
+}
+
+/// The passive output `u = 0`.
+pub(super) fn passive(status: Status, iterations: u32, weights: &[f64; N_WEIGHTS]) -> Output {
+    Output {
+        u: 0.0,
+        moves: [0.0; N_MOVES],
+        slack: [0.0; N_SLACK],
+        status,
+        iterations,
+        weights: *weights,
+    }
+}
+
+/// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
+/// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
+const BOX_KKT_TOL: f64 = 1e-6;
+
+/// The solver workspaces of one controller and the solve-then-fall-back logic.
+#[derive(Clone, Debug)]
+pub(super) struct Solver {
+    ws: qp::Workspace<N_VAR, N_CON>,
+    fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
+}
+
+impl Solver {
+    /// Cold workspaces.
+    pub(super) const fn new() -> Self {
+        Self {
+            ws: qp::Workspace::new(),
+            fallback_ws: qp::Workspace::new(),
+        }
+    }
+
+    /// Forget the warm-start working sets.
+    pub(super) fn reset(&mut self) {
+        self.ws.clear();
+        self.fallback_ws.clear();
+    }
+
+    /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as `A_HAT`,
+    /// `ROW_SCALE`); when it is infeasible or out of iterations, solve it again with the
+    /// fallback rows only (input bounds, `s ≥ 0`) and flag the answer. Should that solve
+    /// fail, or its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for
+    /// data so large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+    /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`),
+    /// which cannot fail on finite data.
+    pub(super) fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
+        let (h, f, b) = parts;
+        let main = qp::solve_normalized(h, f, &A_HAT, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws);
+        let flag = match main.status {
+            qp::QpStatus::Optimal => {
+                return finish(&main.z, Status::Optimal, main.iterations, weights);
+            }
+            qp::QpStatus::Infeasible => Status::Infeasible,
+            qp::QpStatus::IterationLimit => Status::IterationLimit,
+            qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
+                self.reset();
+                return passive(Status::InvalidInput, main.iterations, weights);
+            }
+        };
+        self.ws.clear();
+        let mut fb = [0.0; N_FALLBACK];
+        for r in 0..N_FALLBACK {
+            if let Some(x) = b.get(FALLBACK_ROWS[r]) {
+                fb[r] = *x;
+            }
+        }
+        let backup = qp::solve_normalized(
+            h,
+            f,
+            &FALLBACK_A_HAT,
+            &FALLBACK_ROW_SCALE,
+            &fb,
+            MAX_ITERATIONS,
+            &mut self.fallback_ws,
+        );
+        let iterations = main.iterations.saturating_add(backup.iterations);
+        let Some((lo, hi)) = qp::box_of_rows(&FALLBACK_A_HAT, &FALLBACK_ROW_SCALE, &fb) else {
+            if backup.status == qp::QpStatus::Optimal {
+                return finish(&backup.z, flag, iterations, weights);
+            }
+            self.fallback_ws.clear();
+            return passive(flag, iterations, weights);
+        };
+        if backup.status == qp::QpStatus::Optimal
+            && qp::box_stationary(h, f, &lo, &hi, &backup.z, BOX_KKT_TOL)
+        {
+            return finish(&backup.z, flag, iterations, weights);
+        }
+        self.fallback_ws.clear();
+        let start = if backup.status == qp::QpStatus::Optimal {
+            backup.z
+        } else {
+            [0.0; N_VAR]
+        };
+        let last = qp::solve_box(h, f, &lo, &hi, &start, MAX_ITERATIONS);
+        let iterations = iterations.saturating_add(last.iterations);
+        match last.status {
+            qp::QpStatus::Optimal | qp::QpStatus::IterationLimit => {
+                finish(&last.z, flag, iterations, weights)
+            }
+            _ => passive(flag, iterations, weights),
+        }
+    }
+}
