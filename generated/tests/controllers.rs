@@ -371,3 +371,68 @@ fn warm_start_and_reset() {
     c.reset();
     assert_eq!(c.step(&input), first);
 }
+
+#[test]
+fn huge_finite_states_saturate_and_are_flagged() {
+    // Far outside any physical range the QP data is still finite; every controller must give
+    // a flagged, saturated, box-feasible answer — never u = 0 as if the input were invalid.
+    use generated::mass_spring;
+    /// (u, largest |move|, InvalidInput?, Optimal?, U_MAX) of one step.
+    macro_rules! probe {
+        ($m:path, $file:path, $input:expr) => {{
+            use $m as m;
+            use $file as file;
+            let out = m::Controller::new().step(&$input);
+            let largest = out.moves.iter().fold(0.0f64, |a, u| a.max(u.abs()));
+            (
+                out.u,
+                largest,
+                out.status == file::Status::InvalidInput,
+                out.status == file::Status::Optimal,
+                m::U_MAX,
+            )
+        }};
+    }
+    for scale in [1e10, 1e16, 1e20, 1e50, 1e100] {
+        for sign in [1.0, -1.0] {
+            let x4 = [sign * scale, 0.0, 0.5 * sign * scale, 0.0];
+            let probes = [
+                probe!(vehicle::mpc, vehicle, vehicle::mpc::Input { x: x4, u_prev: 0.0 }),
+                probe!(
+                    vehicle::tsfo_mpc,
+                    vehicle,
+                    vehicle::tsfo_mpc::Input { x: x4, u_prev: 0.0 }
+                ),
+                probe!(
+                    vehicle_zoh::mpc,
+                    vehicle_zoh,
+                    vehicle_zoh::mpc::Input {
+                        x: x4,
+                        u_prev: 0.0,
+                        preview: [0.0; vehicle_zoh::mpc::NP],
+                    }
+                ),
+                probe!(
+                    mass_spring::mpc,
+                    mass_spring,
+                    mass_spring::mpc::Input {
+                        x: [sign * scale, 0.0],
+                        u_prev: 0.0,
+                    }
+                ),
+            ];
+            for (k, (u, largest, invalid, optimal, u_max)) in probes.into_iter().enumerate() {
+                let at = sign * scale;
+                assert!(!invalid, "controller {k} at {at:e}: InvalidInput");
+                assert!(largest <= u_max && u != 0.0, "controller {k} at {at:e}: u = {u}");
+                // Controller 2 has soft constraints only: its full QP stays feasible and is
+                // answered by the main solve (to that solve's accuracy at this scale). The hard
+                // ones fall back to the input bounds and saturate.
+                if k != 2 {
+                    assert!(!optimal, "controller {k} at {at:e}: hard bounds cannot hold");
+                    assert!(u.abs() == u_max, "controller {k} at {at:e}: u = {u}, not saturated");
+                }
+            }
+        }
+    }
+}
