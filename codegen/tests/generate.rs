@@ -42,9 +42,23 @@ fn header_and_docs() {
         "//! - [`mpc`]: fixture controller `mpc`",
         "//! - [`tsfo_mpc`]: fixture controller `tsfo_mpc`",
         "//! - warning `fixture`: values are random, not a design",
+        // The plant's signal names and units, not a quarter car's.
+        "/// Input to apply now (`u`, V); always `|u| ≤ U_MAX`.",
+        "/// Input applied over the last sample, `u(k−1)` (`u`, V).",
+        "/// Measured state: `x0`, `x1`, `x2`, `x3`.",
+        "input `u`, V; states [x0, x1, x2, x3]",
     ] {
         assert!(code.contains(needle), "missing {needle:?}");
     }
+    assert!(!code.contains("`, N)"), "a unit the plant does not have");
+    // Matrix rows are printed one per line.
+    assert!(code.contains("    pub const A: [[f64; N_VAR]; N_CON] = [\n        ["));
+    let a_row = code
+        .lines()
+        .skip_while(|l| !l.contains("pub const A: [[f64; N_VAR]; N_CON]"))
+        .nth(1)
+        .unwrap();
+    assert_eq!(a_row.matches("f64").count(), 4, "{a_row}");
 }
 
 #[test]

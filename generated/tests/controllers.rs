@@ -380,8 +380,8 @@ fn huge_finite_states_saturate_and_are_flagged() {
     /// (u, largest |move|, InvalidInput?, Optimal?, U_MAX) of one step.
     macro_rules! probe {
         ($m:path, $file:path, $input:expr) => {{
-            use $m as m;
             use $file as file;
+            use $m as m;
             let out = m::Controller::new().step(&$input);
             let largest = out.moves.iter().fold(0.0f64, |a, u| a.max(u.abs()));
             (
@@ -397,7 +397,11 @@ fn huge_finite_states_saturate_and_are_flagged() {
         for sign in [1.0, -1.0] {
             let x4 = [sign * scale, 0.0, 0.5 * sign * scale, 0.0];
             let probes = [
-                probe!(vehicle::mpc, vehicle, vehicle::mpc::Input { x: x4, u_prev: 0.0 }),
+                probe!(
+                    vehicle::mpc,
+                    vehicle,
+                    vehicle::mpc::Input { x: x4, u_prev: 0.0 }
+                ),
                 probe!(
                     vehicle::tsfo_mpc,
                     vehicle,
@@ -424,13 +428,22 @@ fn huge_finite_states_saturate_and_are_flagged() {
             for (k, (u, largest, invalid, optimal, u_max)) in probes.into_iter().enumerate() {
                 let at = sign * scale;
                 assert!(!invalid, "controller {k} at {at:e}: InvalidInput");
-                assert!(largest <= u_max && u != 0.0, "controller {k} at {at:e}: u = {u}");
+                assert!(
+                    largest <= u_max && u != 0.0,
+                    "controller {k} at {at:e}: u = {u}"
+                );
                 // Controller 2 has soft constraints only: its full QP stays feasible and is
                 // answered by the main solve (to that solve's accuracy at this scale). The hard
                 // ones fall back to the input bounds and saturate.
                 if k != 2 {
-                    assert!(!optimal, "controller {k} at {at:e}: hard bounds cannot hold");
-                    assert!(u.abs() == u_max, "controller {k} at {at:e}: u = {u}, not saturated");
+                    assert!(
+                        !optimal,
+                        "controller {k} at {at:e}: hard bounds cannot hold"
+                    );
+                    assert!(
+                        u.abs() == u_max,
+                        "controller {k} at {at:e}: u = {u}, not saturated"
+                    );
                 }
             }
         }

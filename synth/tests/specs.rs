@@ -99,3 +99,29 @@ fn vehicle_toml_is_the_paper_fixture() {
     assert!(parsed.mpc[0].fuzzy().is_none());
     assert_eq!(parsed.mpc[1].fuzzy().map(|f| f.tables.len()), Some(4));
 }
+
+#[test]
+fn signals_carry_names_and_units() {
+    use synth::ir::Signal;
+    let car = synth::synthesize(&load("spec/vehicle.toml"), "spec/vehicle.toml").unwrap();
+    assert_eq!(car.model.input, Signal::new("force", Some("N")));
+    assert_eq!(car.model.disturbance.unit.as_deref(), Some("m/s"));
+    let units: Vec<Option<&str>> = car.model.states.iter().map(|s| s.unit.as_deref()).collect();
+    assert_eq!(units, [Some("m/s"), Some("m/s"), Some("m"), Some("m")]);
+    assert_eq!(car.model.outputs[3], Signal::new("tire_load", Some("N")));
+    // A state-space plant has its spec's names and no units.
+    let rel = "spec/examples/state_space.toml";
+    let ss = synth::synthesize(&load(rel), rel).unwrap();
+    assert_eq!(ss.model.input, Signal::new("force", None));
+    assert_eq!(ss.model.states[0], Signal::new("stroke", None));
+    assert!(ss.model.outputs.iter().all(|s| s.unit.is_none()));
+    let code = codegen::generate(&ss).unwrap();
+    assert!(
+        code.contains("Input to apply now (`force`); always"),
+        "docs lost the signal"
+    );
+    assert!(
+        !code.contains("`force`, N"),
+        "a state-space plant has no known unit"
+    );
+}
