@@ -36,7 +36,7 @@ mod qp_runtime_tests;
 
 #[cfg(test)]
 #[path = "runtime/harness.rs"]
-#[allow(dead_code, clippy::needless_range_loop)]
+#[allow(dead_code, clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 mod runtime_harness;
 
 pub use error::CodegenError;
