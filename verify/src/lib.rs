@@ -33,5 +33,6 @@ pub mod road;
 pub mod sim;
 pub mod solve;
 pub mod sweep;
+pub mod target_inputs;
 
 pub use error::{Result, VerifyError};

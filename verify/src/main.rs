@@ -4,6 +4,7 @@
 //! ```text
 //! verify report SPEC [--out DIR] [--json FILE] [--reference] [--no-sweep] [--cap SECONDS]
 //! verify crosscheck SPEC [--cap SECONDS]
+//! verify record-inputs SPEC... --out FILE [--steps N]
 //! ```
 
 use std::path::PathBuf;
@@ -52,6 +53,19 @@ enum Command {
         /// Cap every run at this many seconds.
         #[arg(long)]
         cap: Option<f64>,
+    },
+    /// Record every generated controller's closed-loop inputs and outputs on every
+    /// scenario, for the on-target replay (verify/scripts/on_target.sh).
+    RecordInputs {
+        /// Spec files.
+        #[arg(required = true)]
+        specs: Vec<PathBuf>,
+        /// The recording (binary; format in verify/src/target_inputs.rs).
+        #[arg(long)]
+        out: PathBuf,
+        /// Controller steps per scenario and controller.
+        #[arg(long, default_value_t = 200)]
+        steps: usize,
     },
 }
 
@@ -111,6 +125,24 @@ fn main() -> Result<()> {
                     );
                 }
             }
+            Ok(())
+        }
+        Command::RecordInputs { specs, out, steps } => {
+            let mut records = Vec::new();
+            for path in &specs {
+                let spec = spec::load(path).map_err(|d| miette!("{d}"))?;
+                records.extend(verify::target_inputs::record(&spec, steps).into_diagnostic()?);
+            }
+            let bytes = verify::target_inputs::encode(&records);
+            std::fs::write(&out, &bytes)
+                .map_err(|e| miette!("cannot write {}: {e}", out.display()))?;
+            let total: usize = records.iter().map(|r| r.steps.len()).sum();
+            eprintln!(
+                "wrote {}: {} records, {total} steps, {} bytes",
+                out.display(),
+                records.len(),
+                bytes.len()
+            );
             Ok(())
         }
     }
