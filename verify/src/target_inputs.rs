@@ -234,3 +234,78 @@ impl<'a> Reader<'a> {
         String::from_utf8(self.take(n)?.to_vec()).map_err(|_| format_error("name not UTF-8"))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::Measurement;
+
+    fn load(rel: &str) -> Spec {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("..")
+            .join(rel);
+        spec::load(&path).unwrap_or_else(|d| panic!("{d}"))
+    }
+
+    /// The recording survives encode/decode, and replaying its inputs through fresh
+    /// controllers (the adapters, not the closed loop) gives back every recorded
+    /// answer bit for bit: the inputs are what the controller saw.
+    #[test]
+    fn recorded_inputs_reproduce_the_recorded_outputs() {
+        let spec = load("spec/vehicle_zoh.toml");
+        let records = record(&spec, 40).unwrap();
+        // lqr, mpc, tsfo_mpc on each of the two scenarios
+        assert_eq!(records.len(), 3 * spec.simulation.scenarios.len());
+        let decoded = decode(&encode(&records)).unwrap();
+        assert_eq!(decoded, records);
+        let mut replayed = 0;
+        for r in &decoded {
+            let mut controller = registry::generated_controllers(&spec)
+                .unwrap()
+                .into_iter()
+                .find(|c| c.kind() == r.controller)
+                .unwrap();
+            assert_eq!(r.steps.len(), 40);
+            let np = if r.controller.is_mpc() { spec.mpc.np } else { 0 };
+            assert_eq!(r.np, np, "{:?}: vehicle_zoh has road preview", r.controller);
+            for (k, s) in r.steps.iter().enumerate() {
+                // the loop is closed: u_prev is the previous answer
+                let previous = if k == 0 { 0.0 } else { r.steps[k - 1].u };
+                assert_eq!(s.u_prev.to_bits(), previous.to_bits());
+                let mut preview = s.preview.clone();
+                preview.resize(spec.mpc.np, 0.0);
+                let d = controller.step(&Measurement {
+                    x: &s.x,
+                    u_prev: s.u_prev,
+                    preview: &preview,
+                });
+                assert_eq!(d.u.to_bits(), s.u.to_bits(), "{:?} step {k}", r.controller);
+                assert_eq!((d.status, d.iterations), (s.status, s.iterations));
+                replayed += 1;
+            }
+        }
+        assert_eq!(replayed, records.len() * 40);
+        // the bump moves the car: not a recording of zeros
+        assert!(records.iter().any(|r| r.steps.iter().any(|s| s.u != 0.0)));
+    }
+
+    /// Every cut of a valid file, and a wrong magic or version, is an error, not a panic.
+    #[test]
+    fn damaged_recordings_are_refused() {
+        let spec = load("spec/examples/state_space.toml");
+        let bytes = encode(&record(&spec, 3).unwrap());
+        assert!(decode(&bytes).is_ok());
+        for n in 0..bytes.len() {
+            assert!(decode(&bytes[..n]).is_err(), "cut at {n}");
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(decode(&longer).unwrap_err().to_string().contains("trailing"));
+        let mut magic = bytes.clone();
+        magic[0] = b'X';
+        assert!(decode(&magic).unwrap_err().to_string().contains("magic"));
+        let mut version = bytes;
+        version[4] = 2;
+        assert!(decode(&version).unwrap_err().to_string().contains("version 2"));
+    }
+}
