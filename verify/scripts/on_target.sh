@@ -56,20 +56,24 @@ cargo build -q --release --manifest-path "$manifest" --target "$target"
 cargo build -q --release --manifest-path "$manifest" --target "$host"
 
 echo "running on qemu-system-arm (mps2-an386, cortex-m4, -icount shift=0)"
-status=0
+target_status=0
+host_status=0
 timeout 600 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -icount shift=0 \
   -semihosting-config enable=on,target=native \
-  -kernel "$firmware_dir/target/$target/release/target-run" > "$work/target.txt" || status=$?
-"$firmware_dir/target/$host/release/target-run" > "$work/host.txt" || status=$?
+  -kernel "$firmware_dir/target/$target/release/target-run" > "$work/target.txt" ||
+  target_status=$?
+"$firmware_dir/target/$host/release/target-run" > "$work/host.txt" || host_status=$?
 
 grep '^calibration' "$work/target.txt" || true
 failed=0
-if [ "$status" -ne 0 ]; then
-  echo "on_target.sh: a replay failed (exit status $status):" >&2
-  grep -hE '^(result .* error|error|calibration FAILED)|MISMATCH' "$work/target.txt" "$work/host.txt" |
-    head -20 >&2 || true
-  failed=1
-fi
+for side in target host; do
+  status_var="${side}_status"
+  if [ "${!status_var}" -ne 0 ]; then
+    echo "on_target.sh: the $side replay failed (exit status ${!status_var}):" >&2
+    grep -E '^(result .* error|error|calibration FAILED)|MISMATCH' "$work/$side.txt" | head -20 >&2 || true
+    failed=1
+  fi
+done
 # The lines both programs print, without the target's tick column.
 comparable() { grep -E '^(record|step|result|done) ' "$1" | sed -E 's/^(step .*) [^ ]+$/\1/'; }
 if ! diff <(comparable "$work/host.txt") <(comparable "$work/target.txt") > "$work/diff.txt"; then

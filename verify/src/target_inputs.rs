@@ -142,7 +142,9 @@ pub fn decode(bytes: &[u8]) -> Result<Vec<Record>> {
     }
     let version = r.u32()?;
     if version != VERSION {
-        return Err(format_error(&format!("version {version}, expected {VERSION}")));
+        return Err(format_error(&format!(
+            "version {version}, expected {VERSION}"
+        )));
     }
     let n = r.u32()?;
     let mut records = Vec::new();
@@ -221,10 +223,14 @@ impl<'a> Reader<'a> {
         Ok(s)
     }
     fn u32(&mut self) -> Result<u32> {
-        Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap_or([0; 4])))
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().unwrap_or([0; 4]),
+        ))
     }
     fn u64(&mut self) -> Result<u64> {
-        Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap_or([0; 8])))
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().unwrap_or([0; 8]),
+        ))
     }
     fn f64(&mut self) -> Result<f64> {
         Ok(f64::from_bits(self.u64()?))
@@ -266,7 +272,11 @@ mod tests {
                 .find(|c| c.kind() == r.controller)
                 .unwrap();
             assert_eq!(r.steps.len(), 40);
-            let np = if r.controller.is_mpc() { spec.mpc.np } else { 0 };
+            let np = if r.controller.is_mpc() {
+                spec.mpc.np
+            } else {
+                0
+            };
             assert_eq!(r.np, np, "{:?}: vehicle_zoh has road preview", r.controller);
             for (k, s) in r.steps.iter().enumerate() {
                 // the loop is closed: u_prev is the previous answer
@@ -300,12 +310,22 @@ mod tests {
         }
         let mut longer = bytes.clone();
         longer.push(0);
-        assert!(decode(&longer).unwrap_err().to_string().contains("trailing"));
+        assert!(
+            decode(&longer)
+                .unwrap_err()
+                .to_string()
+                .contains("trailing")
+        );
         let mut magic = bytes.clone();
         magic[0] = b'X';
         assert!(decode(&magic).unwrap_err().to_string().contains("magic"));
         let mut version = bytes;
         version[4] = 2;
-        assert!(decode(&version).unwrap_err().to_string().contains("version 2"));
+        assert!(
+            decode(&version)
+                .unwrap_err()
+                .to_string()
+                .contains("version 2")
+        );
     }
 }

@@ -51,7 +51,10 @@ fn main() {
         let r = record.unwrap_or_else(|e| fail(format!("{}: {e:?}", inputs.display())));
         for name in [r.module, r.controller] {
             if !is_identifier(name) {
-                fail(format!("{}: {name:?} is not a module name", inputs.display()));
+                fail(format!(
+                    "{}: {name:?} is not a module name",
+                    inputs.display()
+                ));
             }
         }
         controllers.insert((r.module, r.controller, r.qp, r.np > 0));

@@ -2,7 +2,8 @@
 //! recorded inputs; every output is printed (u as exact bits, status, iterations,
 //! instruction count where measured) and compared with what the host's closed loop
 //! answered. Only the controllers' public API is used (`Controller::new`, `step`,
-//! `Input`, `Output { u, status, iterations }`, `NX`, `NP`).
+//! `Input`, `Output { u, status, iterations }`); the array lengths come from the
+//! `Input` fields' types.
 
 use core::fmt::{self, Debug, Write as _};
 
@@ -42,7 +43,7 @@ pub enum Outcome {
     },
     /// No such controller compiled in.
     UnknownController,
-    /// The recording's `nx`/`np` differ from the module's `NX`/`NP`.
+    /// The recording's `nx`/`np` differ from the lengths of the module's `Input` arrays.
     Dimensions,
     /// More than [`MAX_STEPS`] steps.
     TooLong,
@@ -95,26 +96,26 @@ impl fmt::Write for Line {
         let n = s.len().min(room);
         self.bytes[self.len..self.len + n].copy_from_slice(&s.as_bytes()[..n]);
         self.len += n;
-        if n == s.len() { Ok(()) } else { Err(fmt::Error) }
+        if n == s.len() {
+            Ok(())
+        } else {
+            Err(fmt::Error)
+        }
     }
 }
 
 /// Replay `record`: `controller` (fresh) steps through `input(step)` for every
-/// recorded step; only `step` is measured. `dims` = the module's `(NX, NP)`
-/// (`NP` = 0 when its `Input` takes no preview).
-#[allow(clippy::too_many_arguments)]
+/// recorded step; only `step` is measured. `dims(input)` = the lengths of the
+/// input's `x` and `preview` (0 without preview), which must be the recording's.
 pub fn run<C, I, O, S: Debug>(
     record: &Record<'_>,
     context: &mut Context<'_>,
-    dims: (usize, usize),
     mut controller: C,
     input: impl Fn(&Step<'_>) -> I,
+    dims: impl Fn(&I) -> (usize, usize),
     step: impl Fn(&mut C, &I) -> O,
     answer: impl Fn(&O) -> (f64, S, u32),
 ) -> Outcome {
-    if (record.nx, record.np) != dims {
-        return Outcome::Dimensions;
-    }
     if record.steps > MAX_STEPS || record.steps > context.costs.len() {
         return Outcome::TooLong;
     }
@@ -125,6 +126,9 @@ pub fn run<C, I, O, S: Debug>(
             return Outcome::TooLong;
         };
         let input = input(&recorded);
+        if dims(&input) != (record.nx, record.np) {
+            return Outcome::Dimensions;
+        }
         let (out, cost) = context
             .platform
             .measure(|| step(&mut controller, core::hint::black_box(&input)));
@@ -239,11 +243,11 @@ macro_rules! replay {
         $crate::replay::run(
             $record,
             $context,
-            (module::NX, 0),
             module::Controller::new(),
             |s: &$crate::recording::Step<'_>| module::Input {
                 x: ::core::array::from_fn(|i| FromRecorded::from_recorded(s.x(i))),
             },
+            |input: &module::Input| (input.x.len(), 0),
             |c: &mut module::Controller, input: &module::Input| c.step(input),
             |o: &module::Output| (o.u as f64, o.status, 0),
         )
@@ -254,12 +258,12 @@ macro_rules! replay {
         $crate::replay::run(
             $record,
             $context,
-            (module::NX, 0),
             module::Controller::new(),
             |s: &$crate::recording::Step<'_>| module::Input {
                 x: ::core::array::from_fn(|i| FromRecorded::from_recorded(s.x(i))),
                 u_prev: FromRecorded::from_recorded(s.u_prev()),
             },
+            |input: &module::Input| (input.x.len(), 0),
             |c: &mut module::Controller, input: &module::Input| c.step(input),
             |o: &module::Output| (o.u as f64, o.status, o.iterations),
         )
@@ -270,13 +274,13 @@ macro_rules! replay {
         $crate::replay::run(
             $record,
             $context,
-            (module::NX, module::NP),
             module::Controller::new(),
             |s: &$crate::recording::Step<'_>| module::Input {
                 x: ::core::array::from_fn(|i| FromRecorded::from_recorded(s.x(i))),
                 u_prev: FromRecorded::from_recorded(s.u_prev()),
                 preview: ::core::array::from_fn(|j| FromRecorded::from_recorded(s.preview(j))),
             },
+            |input: &module::Input| (input.x.len(), input.preview.len()),
             |c: &mut module::Controller, input: &module::Input| c.step(input),
             |o: &module::Output| (o.u as f64, o.status, o.iterations),
         )

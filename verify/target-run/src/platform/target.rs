@@ -113,7 +113,10 @@ impl Platform {
                     )),
                 )
             }
-            _ => (false, Line::new(format_args!("calibration: counter overflow"))),
+            _ => (
+                false,
+                Line::new(format_args!("calibration: counter overflow")),
+            ),
         };
         self.print(&line);
         if !ok {
@@ -127,7 +130,11 @@ impl Platform {
 
     /// End the program through semihosting: QEMU exits 0 when `ok`, 1 otherwise.
     pub fn exit(self, ok: bool) -> ! {
-        debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+        debug::exit(if ok {
+            debug::EXIT_SUCCESS
+        } else {
+            debug::EXIT_FAILURE
+        });
         loop {
             cortex_m::asm::nop();
         }
