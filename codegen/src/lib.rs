@@ -40,7 +40,7 @@ mod qp_runtime_tests;
 mod runtime_harness;
 
 pub use error::CodegenError;
-pub use module::{register_module, write_if_changed};
+pub use module::{DirLock, LOCK_FILE, generated_from, lock_dir, register_module, write_if_changed};
 
 /// The whole generated file for one spec: the `@generated` header line, then the
 /// prettyplease-formatted module. The same IR always gives the same bytes.

@@ -9,13 +9,14 @@
 pub mod diag;
 pub mod model;
 mod parse;
+pub mod source;
 
-use std::io::Read;
 use std::path::Path;
 
 pub use diag::{Diagnostic, Diagnostics};
 pub use model::*;
-pub use parse::MAX_SPEC_BYTES;
+pub use parse::{MAX_CSV_BYTES, MAX_DESCRIPTION, MAX_MODULE_NAME, MAX_SPEC_BYTES};
+pub use source::source_name;
 
 /// Parses and validates spec text.
 ///
@@ -27,32 +28,71 @@ pub fn parse_str(src: &str, file: &str, base_dir: Option<&Path>) -> Result<Spec,
 }
 
 /// Reads, parses and validates the spec at `path`; CSV roads are resolved
-/// relative to its directory. I/O errors, non-UTF-8 text and files over
-/// 1 MiB ([`MAX_SPEC_BYTES`]) are reported as diagnostics at 1:1.
+/// relative to its directory. I/O errors, a path that is not a regular file
+/// (a FIFO, a device), non-UTF-8 text and files over 1 MiB
+/// ([`MAX_SPEC_BYTES`]) are reported as diagnostics at 1:1. Diagnostics name
+/// the file by [`source_name`].
 pub fn load(path: &Path) -> Result<Spec, Diagnostics> {
-    let file = path.display().to_string();
-    let io_error = |e: std::io::Error| {
-        Diagnostic::at_file_start(&file, "", format!("cannot read the spec: {e}"))
-    };
-    let handle = std::fs::File::open(path).map_err(io_error)?;
-    let mut bytes = Vec::new();
-    handle
-        .take(MAX_SPEC_BYTES as u64 + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io_error)?;
-    if bytes.len() > MAX_SPEC_BYTES {
-        let size = std::fs::metadata(path).map_or(bytes.len(), |m| m.len() as usize);
-        return Err(parse::too_large(&file, size).into());
+    SourceFile::read(path)?.parse()
+}
+
+/// A diagnostic about the dotted `key` (e.g. `controllers.lqr.q`) of the spec text `src`
+/// labelled `file`, for problems found after parsing (synthesis refusals): located at the
+/// key's value when the spec writes it, else at the deepest enclosing table that it writes,
+/// else at 1:1.
+pub fn locate(src: &str, file: &str, key: &str, message: impl Into<String>) -> Diagnostic {
+    parse::locate(src, file, key, message.into())
+}
+
+/// A spec file read into memory: its [`source_name`], text and directory.
+#[derive(Debug, Clone)]
+pub struct SourceFile {
+    /// The normalized name ([`source_name`]) diagnostics use.
+    pub name: String,
+    /// The whole text.
+    pub text: String,
+    /// The directory CSV road paths are relative to.
+    pub base_dir: std::path::PathBuf,
+}
+
+impl SourceFile {
+    /// Reads the spec at `path` with the checks of [`load`].
+    pub fn read(path: &Path) -> Result<SourceFile, Diagnostics> {
+        let name = source_name(path);
+        let bytes = match source::read_regular_file(path, MAX_SPEC_BYTES as u64) {
+            Ok(bytes) => bytes,
+            Err(source::ReadError::TooLarge(size)) => {
+                return Err(parse::too_large(&name, size as usize).into());
+            }
+            Err(e) => {
+                let d = Diagnostic::at_file_start(&name, "", format!("cannot read the spec: {e}"));
+                return Err(d.hint("a spec is a regular TOML file").into());
+            }
+        };
+        let text = match String::from_utf8(bytes) {
+            Ok(text) => text,
+            Err(e) => return Err(not_utf8(&name, e).into()),
+        };
+        let base_dir = match path.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        Ok(SourceFile {
+            name,
+            text,
+            base_dir,
+        })
     }
-    let src = match String::from_utf8(bytes) {
-        Ok(src) => src,
-        Err(e) => return Err(not_utf8(&file, e).into()),
-    };
-    let base_dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    parse_str(&src, &file, Some(base_dir))
+
+    /// Parses and validates the text.
+    pub fn parse(&self) -> Result<Spec, Diagnostics> {
+        parse_str(&self.text, &self.name, Some(&self.base_dir))
+    }
+
+    /// A diagnostic at `key` of this spec (see [`locate`]).
+    pub fn locate(&self, key: &str, message: impl Into<String>) -> Diagnostic {
+        locate(&self.text, &self.name, key, message)
+    }
 }
 
 /// A non-UTF-8 spec, located at the first bad byte.

@@ -4,6 +4,7 @@
 mod controllers;
 mod cx;
 mod fuzzy;
+mod locate;
 mod mpc;
 mod names;
 mod plant;
@@ -21,8 +22,12 @@ use toml::de::DeTable;
 use crate::diag::{Diagnostic, Diagnostics};
 use crate::model::Spec;
 use cx::Cx;
-use names::check_identifier;
+pub(crate) use locate::locate;
+use names::{check_module_name, check_text};
 use value::Table;
+
+pub use names::{MAX_DESCRIPTION, MAX_MODULE_NAME};
+pub use road_csv::MAX_CSV_BYTES;
 
 /// Largest spec accepted, in bytes (1 MiB).
 pub const MAX_SPEC_BYTES: usize = 1024 * 1024;
@@ -73,12 +78,14 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
         )
         .and_then(|item| {
             let s = item.str(cx)?;
-            check_identifier(cx, s, item.span(), &item.key).then(|| s.to_string())
+            check_module_name(cx, s, item.span(), &item.key).then(|| s.to_string())
         });
-    let description = root
-        .get("description")
-        .map_or(Some(""), |item| item.str(cx))
-        .map(str::to_string);
+    let description = match root.get("description") {
+        None => Some(String::new()),
+        Some(item) => item.str(cx).and_then(|s| {
+            check_text(cx, s, item.span(), &item.key, MAX_DESCRIPTION).then(|| s.to_string())
+        }),
+    };
     let (plant, outputs) = plant::parse(cx, root);
     let outputs = outputs.as_deref();
     let sampling = sampling::parse(cx, root);

@@ -36,7 +36,13 @@ fn missing_file_is_an_error_at_1_1() {
     let d = &diags.0[0];
     assert_eq!((d.line, d.column), (1, 1));
     assert!(d.message.contains("cannot read"), "{d}");
-    assert_eq!(d.file, path.display().to_string());
+    // Named relative to the workspace root (the file name alone outside it).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let expected = match path.strip_prefix(root) {
+        Ok(relative) => relative.to_string_lossy().replace('\\', "/"),
+        Err(_) => "nope.toml".to_string(),
+    };
+    assert_eq!(d.file, expected);
 }
 
 #[test]

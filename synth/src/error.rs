@@ -62,6 +62,13 @@ pub enum SynthError {
         /// ρ(Ã − B̃K).
         spectral_radius: f64,
     },
+    /// The input cannot act on a mode of the discrete model that does not decay
+    /// (PBH rank test, `diagnostics::controllability`): no controller can stabilize it.
+    #[error("no control authority: {reason}")]
+    Unstabilizable {
+        /// Which modes, and why.
+        reason: String,
+    },
     /// A matrix that must be inverted is singular.
     #[error("{what} is singular")]
     Singular {

@@ -8,6 +8,7 @@
 pub mod diagnostics;
 pub mod discretize;
 pub mod error;
+pub mod footprint;
 pub mod fractional;
 pub mod fuzzy;
 pub mod linalg;
@@ -16,6 +17,7 @@ pub mod pipeline;
 pub mod predict;
 pub mod qp;
 pub mod signals;
+pub mod refusals;
 mod summary;
 mod synthesize;
 

@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use synth::ir::Severity;
-use synth::pipeline::{self, BuildOutcome, PipelineError};
+use synth::pipeline::{self, BuildOptions, BuildOutcome, PipelineError};
 
 #[derive(Parser)]
 #[command(
@@ -43,6 +43,9 @@ enum Command {
         /// Write nothing; exit non-zero when a checked-in module is stale.
         #[arg(long)]
         check: bool,
+        /// Replace a module that another spec generated (or that has no `@generated` line).
+        #[arg(long)]
+        force: bool,
     },
     /// Write the intermediate representation (every matrix, named) as JSON.
     Ir {
@@ -57,12 +60,20 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Check { specs } => specs.iter().try_for_each(|s| check(s)),
+        Command::Check { specs } => check(&specs),
         Command::Build {
             specs,
             out_dir,
             check,
-        } => build(&specs, &out_dir, check),
+            force,
+        } => build(
+            &specs,
+            &out_dir,
+            BuildOptions {
+                check_only: check,
+                force,
+            },
+        ),
         Command::Ir { spec, output } => ir(&spec, output.as_deref()),
     };
     match result {
@@ -74,24 +85,27 @@ fn main() -> ExitCode {
     }
 }
 
-fn check(spec_path: &Path) -> Result<(), PipelineError> {
-    let design = pipeline::synthesize_file(spec_path)?;
-    // The summary lists the diagnostics too.
-    println!("{}", synth::summary(&design.spec, &design.ir));
+/// Every spec is checked and every error of every spec reported.
+fn check(specs: &[PathBuf]) -> Result<(), PipelineError> {
+    let designs = pipeline::synthesize_all(specs)?;
+    for design in &designs {
+        // The summary lists the diagnostics and the memory of every controller too.
+        println!("{}", synth::summary(&design.spec, &design.ir));
+    }
     Ok(())
 }
 
-fn build(specs: &[PathBuf], out_dir: &Path, check_only: bool) -> Result<(), PipelineError> {
+fn build(specs: &[PathBuf], out_dir: &Path, options: BuildOptions) -> Result<(), PipelineError> {
+    let designs = pipeline::synthesize_all(specs)?;
+    for design in &designs {
+        print_diagnostics(design);
+    }
     let mut stale = Vec::new();
-    for spec_path in specs {
-        let design = pipeline::synthesize_file(spec_path)?;
-        print_diagnostics(&design.ir);
-        for outcome in pipeline::emit(&design, out_dir, check_only)? {
-            match outcome {
-                BuildOutcome::Unchanged(path) => eprintln!("up to date: {}", path.display()),
-                BuildOutcome::Written(path) => eprintln!("wrote: {}", path.display()),
-                BuildOutcome::Stale(path) => stale.push(path),
-            }
+    for outcome in pipeline::emit_all(&designs, out_dir, options)? {
+        match outcome {
+            BuildOutcome::Unchanged(path) => eprintln!("up to date: {}", path.display()),
+            BuildOutcome::Written(path) => eprintln!("wrote: {}", path.display()),
+            BuildOutcome::Stale(path) => stale.push(path),
         }
     }
     if stale.is_empty() {
@@ -105,10 +119,12 @@ fn ir(spec_path: &Path, output: Option<&Path>) -> Result<(), PipelineError> {
     let design = pipeline::synthesize_file(spec_path)?;
     let json = pipeline::ir_json(&design.ir)?;
     match output {
-        Some(path) => std::fs::write(path, json + "\n").map_err(|source| PipelineError::Io {
-            path: path.to_path_buf(),
-            source,
-        }),
+        Some(path) => codegen::write_if_changed(path, &(json + "\n"))
+            .map(|_| ())
+            .map_err(|source| PipelineError::Io {
+                path: path.to_path_buf(),
+                source,
+            }),
         None => {
             println!("{json}");
             Ok(())
@@ -116,7 +132,13 @@ fn ir(spec_path: &Path, output: Option<&Path>) -> Result<(), PipelineError> {
     }
 }
 
-fn print_diagnostics(ir: &synth::ir::Ir) {
+fn print_diagnostics(design: &pipeline::Design) {
+    let ir = &design.ir;
+    for f in &design.footprints {
+        if let Some(message) = synth::footprint::warning(f) {
+            eprintln!("warning[memory]: {}: {message}", ir.name);
+        }
+    }
     for d in &ir.diagnostics {
         let label = match d.severity {
             Severity::Info => "note",

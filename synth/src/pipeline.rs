@@ -23,6 +23,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::footprint::{self, Footprint};
 use crate::ir::Ir;
 
 /// Everything known about one spec after synthesis.
@@ -32,6 +33,8 @@ pub struct Design {
     pub spec: spec::Spec,
     /// The synthesized IR.
     pub ir: Ir,
+    /// What each controller needs in memory ([`crate::footprint`]), LQR first.
+    pub footprints: Vec<Footprint>,
 }
 
 /// What `emit` did with one file.
@@ -45,10 +48,19 @@ pub enum BuildOutcome {
     Stale(PathBuf),
 }
 
+/// How [`build`] treats the files already in the output directory.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BuildOptions {
+    /// Write nothing; report the modules that differ as [`BuildOutcome::Stale`].
+    pub check_only: bool,
+    /// Overwrite a module that another spec (or no spec) generated.
+    pub force: bool,
+}
+
 /// Any failure of the pipeline, printable for a user.
 #[derive(Debug, thiserror::Error)]
 pub enum PipelineError {
-    /// The spec did not parse or validate (every error, located).
+    /// The spec did not parse or validate, or synthesis refused it (every error, located).
     #[error("{0}")]
     Spec(#[from] spec::Diagnostics),
     /// Synthesis refused the design.
@@ -83,13 +95,123 @@ pub enum PipelineError {
     /// `compile_to_out_dir` outside a build script.
     #[error("error: OUT_DIR is not set (compile_to_out_dir is meant for build.rs)")]
     NoOutDir,
+    /// Two specs of one call have the same `name`.
+    #[error(
+        "error: specs `{first}` and `{second}` are both named `{name}`: both would write {name}.rs\n  = hint: give one of them another `name`"
+    )]
+    DuplicateName {
+        /// The module name.
+        name: String,
+        /// The first spec.
+        first: String,
+        /// The second spec.
+        second: String,
+    },
+    /// The module file exists and was generated from another spec (or by hand).
+    #[error(
+        "error: {}: spec `{spec}` would overwrite the module of {owner}\n  = hint: give `{spec}` another `name`, or pass --force to replace the module",
+        .module.display()
+    )]
+    Collision {
+        /// The module file.
+        module: PathBuf,
+        /// The spec being built.
+        spec: String,
+        /// Who made the existing file: `spec `…``, or a hand-written file.
+        owner: String,
+    },
+    /// Several specs (or several problems) failed; nothing was written.
+    #[error("{}", render_all(.0))]
+    All(Vec<PipelineError>),
 }
 
-/// Load, validate and synthesize one spec file.
+fn render_all(errors: &[PipelineError]) -> String {
+    let mut text: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    text.push(match errors.len() {
+        1 => "error: 1 problem; nothing was written".to_string(),
+        n => format!("error: {n} problems; nothing was written"),
+    });
+    text.join("\n\n")
+}
+
+/// Load, validate and synthesize one spec file. Every problem is reported at once and
+/// located in the spec: its parse errors, a controller whose memory would exceed the
+/// [`crate::footprint`] limits (checked before synthesis, so a huge design is refused
+/// quickly), and every synthesis refusal ([`crate::refusals`]).
 pub fn synthesize_file(path: &Path) -> Result<Design, PipelineError> {
-    let spec = spec::load(path)?;
-    let ir = crate::synthesize(&spec, &display_path(path))?;
-    Ok(Design { spec, ir })
+    let source = spec::SourceFile::read(path)?;
+    let spec = source.parse()?;
+    let planned = footprint::planned(&spec);
+    let too_large: Vec<spec::Diagnostic> = planned
+        .iter()
+        .filter_map(|(name, dims)| footprint::over_limit(&dims.footprint(name)))
+        .map(|message| {
+            source
+                .locate("mpc.control_horizon", message)
+                .expected(format!(
+                    "a design within {} of stack per step and {} of constant tables per controller",
+                    footprint::bytes(footprint::MAX_STACK_BYTES),
+                    footprint::bytes(footprint::MAX_TABLE_BYTES)
+                ))
+                .hint("the stack grows with N_VAR² (N_VAR = control_horizon + 1 + soft constraints), the tables with N_CON · N_VAR (N_CON grows with prediction_horizon × output constraints): shorten the horizons")
+        })
+        .collect();
+    if !too_large.is_empty() {
+        return Err(spec::Diagnostics(too_large).into());
+    }
+    let ir = match crate::synthesize(&spec, &source.name) {
+        Ok(ir) => ir,
+        Err(first) => {
+            let located = crate::refusals::refusals(&spec, first)
+                .into_iter()
+                .map(|r| {
+                    source
+                        .locate(&r.key, format!("synthesis refused: {}", r.error))
+                        .hint(r.hint)
+                })
+                .collect();
+            return Err(spec::Diagnostics(located).into());
+        }
+    };
+    let footprints = footprints(&ir);
+    Ok(Design {
+        spec,
+        ir,
+        footprints,
+    })
+}
+
+/// The footprint of every emitted controller, LQR first.
+pub fn footprints(ir: &Ir) -> Vec<Footprint> {
+    let lqr = ir
+        .lqr
+        .as_ref()
+        .map(|_| footprint::lqr_footprint(ir.model.a.rows as u64));
+    lqr.into_iter()
+        .chain(
+            ir.mpc
+                .iter()
+                .map(|m| footprint::Dimensions::of_ir(m).footprint(&m.name)),
+        )
+        .collect()
+}
+
+/// [`synthesize_file`] for every spec: all of them are checked and every error of every
+/// spec is reported ([`PipelineError::All`]), not only the first spec's.
+pub fn synthesize_all(paths: &[PathBuf]) -> Result<Vec<Design>, PipelineError> {
+    let mut designs = Vec::new();
+    let mut errors = Vec::new();
+    for path in paths {
+        match synthesize_file(path) {
+            Ok(design) => designs.push(design),
+            Err(e) => errors.push(e),
+        }
+    }
+    if errors.is_empty() {
+        Ok(designs)
+    } else {
+        Err(PipelineError::All(errors))
+    }
 }
 
 /// The formatted source of the design's module.
@@ -97,26 +219,132 @@ pub fn generate_source(design: &Design) -> Result<String, PipelineError> {
     Ok(codegen::generate(&design.ir)?)
 }
 
-/// Write (or with `check_only`, compare) `<out_dir>/<name>.rs` and register
-/// the module in `<out_dir>/lib.rs`. Files are written only when their bytes
-/// change.
-pub fn emit(
-    design: &Design,
+/// Synthesize every spec, then write (or with `check_only`, compare) each
+/// `<out_dir>/<name>.rs` and register the modules in `<out_dir>/lib.rs`. All or nothing:
+/// every spec is checked first, and nothing is written unless every spec synthesizes,
+/// every module generates, no two specs share a name and no module of another spec would
+/// be overwritten (unless `force`). Files are written only when their bytes change,
+/// atomically, never through a symbolic link, and under the lock of `out_dir` (two
+/// concurrent builds into one directory never lose a `lib.rs` registration).
+pub fn build(
+    specs: &[PathBuf],
     out_dir: &Path,
-    check_only: bool,
+    options: BuildOptions,
 ) -> Result<Vec<BuildOutcome>, PipelineError> {
+    emit_all(&synthesize_all(specs)?, out_dir, options)
+}
+
+/// The writing half of [`build`], for designs already synthesized.
+pub fn emit_all(
+    designs: &[Design],
+    out_dir: &Path,
+    options: BuildOptions,
+) -> Result<Vec<BuildOutcome>, PipelineError> {
+    let mut errors = duplicate_names(designs);
+    let mut sources = Vec::new();
+    for design in designs {
+        match generate_source(design) {
+            Ok(source) => sources.push(source),
+            Err(e) => errors.push(e),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(PipelineError::All(errors));
+    }
     let lib_path = out_dir.join("lib.rs");
-    let lib_rs = std::fs::read_to_string(&lib_path)
-        .map_err(|_| PipelineError::NoLibRs(out_dir.to_path_buf()))?;
-    let module_path = out_dir.join(format!("{}.rs", design.ir.name));
-    let files = [
-        (module_path, generate_source(design)?),
-        (lib_path, codegen::register_module(&lib_rs, &design.ir.name)),
-    ];
+    if !std::fs::symlink_metadata(&lib_path).is_ok_and(|m| m.is_file()) {
+        return Err(PipelineError::NoLibRs(out_dir.to_path_buf()));
+    }
+    let _lock = if options.check_only {
+        None
+    } else {
+        Some(
+            codegen::lock_dir(out_dir).map_err(|source| PipelineError::Io {
+                path: out_dir.join(codegen::LOCK_FILE),
+                source,
+            })?,
+        )
+    };
+    let mut files = Vec::new();
+    for (design, source) in designs.iter().zip(sources) {
+        let path = out_dir.join(format!("{}.rs", design.ir.name));
+        match claim(&path, &design.ir.spec_path, options.force) {
+            Ok(()) => files.push((path, source)),
+            Err(e) => errors.push(e),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(PipelineError::All(errors));
+    }
+    let mut lib_rs = std::fs::read_to_string(&lib_path).map_err(|source| PipelineError::Io {
+        path: lib_path.clone(),
+        source,
+    })?;
+    for design in designs {
+        lib_rs = codegen::register_module(&lib_rs, &design.ir.name);
+    }
+    files.push((lib_path, lib_rs));
     files
         .into_iter()
-        .map(|(path, contents)| emit_file(path, &contents, check_only))
+        .map(|(path, contents)| emit_file(path, &contents, options.check_only))
         .collect()
+}
+
+/// Two specs of one call with the same module name.
+fn duplicate_names(designs: &[Design]) -> Vec<PipelineError> {
+    let mut errors = Vec::new();
+    for (i, design) in designs.iter().enumerate() {
+        if let Some(first) = designs[..i].iter().find(|d| d.ir.name == design.ir.name) {
+            errors.push(PipelineError::DuplicateName {
+                name: design.ir.name.clone(),
+                first: first.ir.spec_path.clone(),
+                second: design.ir.spec_path.clone(),
+            });
+        }
+    }
+    errors
+}
+
+/// Whether the spec `spec_path` may write the module file `path`: it may when the file is
+/// absent or its `@generated` line names the same spec, or with `force`. A symbolic link or
+/// a non-regular file there is always refused.
+fn claim(path: &Path, spec_path: &str, force: bool) -> Result<(), PipelineError> {
+    let io = |source| PipelineError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let metadata = match std::fs::symlink_metadata(path) {
+        Ok(metadata) => metadata,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(io(e)),
+    };
+    if !metadata.is_file() {
+        let what = if metadata.file_type().is_symlink() {
+            "a symbolic link"
+        } else {
+            "not a regular file"
+        };
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "it is {what}; refusing to write an output through it (remove it, then build again)"
+            ),
+        )));
+    }
+    if force {
+        return Ok(());
+    }
+    let existing = std::fs::read_to_string(path).map_err(io)?;
+    let owner = match codegen::generated_from(&existing) {
+        Some(owner) if owner == spec_path => return Ok(()),
+        Some(owner) => format!("spec `{owner}`"),
+        None => "no spec (it has no `@generated` line: written by hand?)".to_string(),
+    };
+    Err(PipelineError::Collision {
+        module: path.to_path_buf(),
+        spec: spec_path.to_string(),
+        owner,
+    })
 }
 
 fn emit_file(
@@ -167,19 +395,10 @@ pub fn compile_to_out_dir(spec: impl AsRef<Path>) -> Result<PathBuf, PipelineErr
     Ok(path)
 }
 
-/// The spec path as named in the `@generated` header: relative to the current
-/// directory when it lies below it, with `/` separators, so the same spec
-/// gives the same bytes whichever way it was named.
+/// The spec path as named in the `@generated` header and in diagnostics:
+/// [`spec::source_name`] (relative to the enclosing Cargo workspace's root, the file name
+/// alone outside one, symbolic links resolved), so the same spec gives the same bytes
+/// whichever way it was named and from whichever directory.
 pub fn display_path(path: &Path) -> String {
-    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-    let relative = std::env::current_dir()
-        .ok()
-        .and_then(|cwd| absolute.strip_prefix(cwd).ok().map(Path::to_path_buf))
-        .unwrap_or(absolute);
-    let parts: Vec<String> = relative
-        .components()
-        .filter(|c| !matches!(c, std::path::Component::CurDir))
-        .map(|c| c.as_os_str().to_string_lossy().into_owned())
-        .collect();
-    parts.join("/")
+    spec::source_name(path)
 }

@@ -1,12 +1,14 @@
 //! The one-screen design summary shown by `synth check`.
 
+use crate::footprint::{self, Footprint, bytes};
 use crate::ir::{Ir, Severity, Signal};
 use spec::{PlantKind, Spec};
 use std::fmt::Write;
 
 /// Plant, dimensions, horizons, sampling, the controllers to emit with their
-/// QP sizes, and every diagnostic.
+/// QP sizes, what each needs in memory, and every diagnostic.
 pub fn summary(spec: &Spec, ir: &Ir) -> String {
+    let footprints: Vec<Footprint> = crate::pipeline::footprints(ir);
     let mut s = String::new();
     let plant = match &spec.plant.kind {
         PlantKind::QuarterCar(q) => format!(
@@ -56,6 +58,25 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
             m.n_slack,
             m.summary
         );
+    }
+    if !footprints.is_empty() {
+        let _ = writeln!(
+            s,
+            "memory (bytes; stack is an estimate of one step, release build, the Controller value not included):"
+        );
+    }
+    for f in &footprints {
+        let _ = writeln!(
+            s,
+            "  {:<8} constant tables {}, Controller value {}, stack ≈ {}",
+            f.controller,
+            bytes(f.tables),
+            bytes(f.state),
+            bytes(f.stack)
+        );
+        if let Some(w) = footprint::warning(f) {
+            let _ = writeln!(s, "    warning[memory]: {w}");
+        }
     }
     let _ = writeln!(s, "diagnostics:");
     if ir.diagnostics.is_empty() {

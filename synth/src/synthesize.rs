@@ -1,6 +1,6 @@
 //! The pipeline: spec → discrete model → controllers → diagnostics → IR.
 
-use crate::diagnostics::{diagnostic, feasibility, hessian, stability, weights};
+use crate::diagnostics::{controllability, diagnostic, feasibility, hessian, stability, weights};
 use crate::discretize::{Continuous, discretize};
 use crate::error::SynthError;
 use crate::ir::{self, ControllerKind, Diagnostic, Severity};
@@ -19,6 +19,12 @@ pub fn synthesize(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
     let cont = Continuous::from_plant(&spec.plant)?;
     let disc = discretize(&cont, spec.sampling.t, spec.sampling.discretization)?;
     let mut diags = stability::stability(&cont, &disc);
+    if spec.controllers.lqr.is_some()
+        || spec.controllers.mpc.is_some()
+        || spec.controllers.tsfo_mpc.is_some()
+    {
+        diags.extend(controllability::check(&disc)?);
+    }
     let lqr = match &spec.controllers.lqr {
         Some(l) => Some(lqr_ir(spec, &disc, l, &mut diags)?),
         None => None,

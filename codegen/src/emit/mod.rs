@@ -76,13 +76,13 @@ pub fn ident(name: &str) -> Result<Ident, CodegenError> {
 
 /// `#[doc = "…"]` attributes, one per line of `text` (prettyplease prints them as `///`).
 pub fn doc_lines(text: &str) -> TokenStream {
-    let lines = text.lines().map(|l| format!(" {l}").trim_end().to_string());
+    let lines = guarded_lines(text);
     quote! { #(#[doc = #lines])* }
 }
 
 /// `#![doc = "…"]` inner attributes, one per line of `text` (printed as `//!`).
 pub fn inner_doc_lines(text: &str) -> TokenStream {
-    let lines = text.lines().map(|l| format!(" {l}").trim_end().to_string());
+    let lines = guarded_lines(text);
     quote! { #(#![doc = #lines])* }
 }
 
@@ -96,4 +96,55 @@ pub fn signal_list(signals: &[Signal]) -> String {
         })
         .collect();
     items.join(", ")
+}
+
+/// The lines of `text` as doc-attribute values that always print as line comments the
+/// compiler accepts: every control character but the tab (a bare CR is a hard error in a
+/// doc comment), and every bidirectional-override character (denied by rustc's
+/// `text_direction_codepoint_in_comment`), becomes a space. Spec text is validated before it
+/// gets here; this is the last line of defence for anything that reaches the docs.
+fn guarded_lines(text: &str) -> Vec<String> {
+    text.lines()
+        .map(|l| format!(" {}", neutralize(l)).trim_end().to_string())
+        .collect()
+}
+
+/// `text` with control, line-separator and bidirectional-control characters replaced by a
+/// space, so that it stays on one comment line and reads as it compiles.
+pub fn neutralize(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            let bidi = matches!(
+                c,
+                '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}'
+            );
+            if (c.is_control() && c != '\t') || bidi || c == '\u{2028}' || c == '\u{2029}' {
+                ' '
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// Untrusted free text (a spec's description) as Markdown that cannot run or break
+/// anything. Plain prose (no `` ` ``, `~`, `<`, `>`, `[`, `]`, `\`, `&`, no indented line)
+/// stays as it is; anything else becomes a fenced `text` block (never compiled or run as a
+/// doctest, no Markdown or HTML inside) whose fence is longer than any run of backticks in
+/// the text, so no line of the text can close it.
+pub fn verbatim_block(text: &str) -> String {
+    let text = neutralize_lines(text);
+    let plain = !text.contains(['`', '~', '<', '>', '[', ']', '\\', '&'])
+        && text.lines().all(|l| !l.starts_with([' ', '\t']));
+    if plain {
+        return format!("{text}\n");
+    }
+    let longest_run = text.split(|c| c != '`').map(str::len).max().unwrap_or(0);
+    let fence = "`".repeat(longest_run.max(2) + 1);
+    format!("{fence}text\n{text}\n{fence}\n")
+}
+
+/// [`neutralize`] on every line of `text`, lines joined by `\n`.
+fn neutralize_lines(text: &str) -> String {
+    text.lines().map(neutralize).collect::<Vec<_>>().join("\n")
 }

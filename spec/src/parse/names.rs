@@ -16,6 +16,154 @@ const KEYWORDS: &[&str] = &[
     "priv", "try", "typeof", "unsized", "virtual", "yield",
 ];
 
+/// Longest module name accepted, in characters: far below every file system's
+/// file-name limit (255 bytes), short enough to read in a `use` line.
+pub const MAX_MODULE_NAME: usize = 64;
+
+/// Module names the `generated` crate cannot hold: files with a role of their
+/// own in a crate (`lib.rs`, `main.rs`, `mod.rs`, `build.rs`), the standard
+/// crates and this workspace's crates (a module of that name shadows the crate
+/// in paths such as `core::…`), and names some file systems refuse.
+const RESERVED_MODULE_NAMES: &[&str] = &[
+    "lib",
+    "main",
+    "mod",
+    "build",
+    "tests",
+    "benches",
+    "examples",
+    "std",
+    "core",
+    "alloc",
+    "proc_macro",
+    "test",
+    "generated",
+    "spec",
+    "synth",
+    "codegen",
+    "verify",
+    "con",
+    "prn",
+    "aux",
+    "nul",
+    "com1",
+    "com2",
+    "com3",
+    "com4",
+    "com5",
+    "com6",
+    "com7",
+    "com8",
+    "com9",
+    "lpt1",
+    "lpt2",
+    "lpt3",
+    "lpt4",
+    "lpt5",
+    "lpt6",
+    "lpt7",
+    "lpt8",
+    "lpt9",
+];
+
+/// Longest description accepted, in characters.
+pub const MAX_DESCRIPTION: usize = 4096;
+
+/// Why `name` cannot be the module (and file) name of the emitted code.
+pub(crate) fn module_name_problem(name: &str) -> Option<(String, &'static str)> {
+    if let Some(problem) = identifier_problem(name) {
+        return Some((problem, "a snake_case Rust identifier, e.g. `vehicle`"));
+    }
+    let length = name.chars().count();
+    if length > MAX_MODULE_NAME {
+        return Some((
+            format!(
+                "the name is {length} characters long, longer than the {MAX_MODULE_NAME}-character limit"
+            ),
+            "a snake_case Rust identifier of at most 64 characters",
+        ));
+    }
+    if RESERVED_MODULE_NAMES.contains(&name) {
+        return Some((
+            format!(
+                "`{name}` is reserved: a module of that name would replace a crate file or shadow a crate"
+            ),
+            "a snake_case Rust identifier other than lib, main, mod, build, std, core, alloc, proc_macro, test and the workspace's crate names",
+        ));
+    }
+    None
+}
+
+/// Checks the spec `name` (see [`module_name_problem`]).
+pub(crate) fn check_module_name(cx: &mut Cx, name: &str, span: Range<usize>, key: &str) -> bool {
+    match module_name_problem(name) {
+        None => true,
+        Some((problem, expected)) => {
+            let d = cx
+                .at(span, key, format!("{problem}: not a usable module name"))
+                .expected(expected)
+                .hint("the name becomes `generated/src/<name>.rs` and `pub mod <name>;`; pick a name that says which controller it is, e.g. `vehicle_zoh`");
+            cx.emit(d);
+            false
+        }
+    }
+}
+
+/// Why free text (a description, a unit) cannot go into the docs of the
+/// emitted code: a control character (a bare carriage return ends a doc
+/// comment line and breaks the build) or a bidirectional-override character
+/// (which makes code read differently from how it compiles).
+pub(crate) fn text_problem(text: &str, max_chars: usize) -> Option<String> {
+    let length = text.chars().count();
+    if length > max_chars {
+        return Some(format!(
+            "the text is {length} characters long, longer than the {max_chars}-character limit"
+        ));
+    }
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == '\r' && chars.peek() == Some(&'\n') {
+            continue;
+        }
+        if c == '\n' || c == '\t' {
+            continue;
+        }
+        if c.is_control() || is_bidi_control(c) || c == '\u{2028}' || c == '\u{2029}' {
+            return Some(format!(
+                "the text contains the control character U+{:04X}",
+                c as u32
+            ));
+        }
+    }
+    None
+}
+
+/// Unicode's bidirectional embedding, override and isolate controls.
+pub(crate) fn is_bidi_control(c: char) -> bool {
+    matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}')
+}
+
+/// Checks free text bound for the emitted docs (see [`text_problem`]).
+pub(crate) fn check_text(
+    cx: &mut Cx,
+    text: &str,
+    span: Range<usize>,
+    key: &str,
+    max_chars: usize,
+) -> bool {
+    match text_problem(text, max_chars) {
+        None => true,
+        Some(problem) => {
+            let d = cx
+                .at(span, key, format!("{problem}: it would reach the generated code's docs"))
+                .expected(format!("plain text of at most {max_chars} characters: no control characters other than newline and tab, no bidirectional overrides"))
+                .hint("write line breaks as newlines in a multi-line string (\"\"\"…\"\"\")");
+            cx.emit(d);
+            false
+        }
+    }
+}
+
 /// Why `name` is not a snake_case Rust identifier, if it is not one.
 pub(crate) fn identifier_problem(name: &str) -> Option<String> {
     let mut chars = name.chars();
@@ -174,5 +322,46 @@ mod tests {
         for bad in ["", "_", "1x", "Vehicle", "body-acc", "fn", "gen", "ä"] {
             assert!(identifier_problem(bad).is_some(), "{bad}");
         }
+    }
+
+    #[test]
+    fn module_names() {
+        assert_eq!(module_name_problem("vehicle"), None);
+        assert_eq!(module_name_problem(&"a".repeat(MAX_MODULE_NAME)), None);
+        for bad in [
+            "lib",
+            "main",
+            "mod",
+            "std",
+            "core",
+            "alloc",
+            "generated",
+            "fn",
+            "Vehicle",
+            "con",
+        ] {
+            assert!(module_name_problem(bad).is_some(), "{bad}");
+        }
+        assert!(module_name_problem(&"a".repeat(MAX_MODULE_NAME + 1)).is_some());
+    }
+
+    #[test]
+    fn texts() {
+        assert_eq!(
+            text_problem("two\nlines\twith a tab, ```fences``` and */", 100),
+            None
+        );
+        assert_eq!(text_problem("windows\r\nline ends", 100), None);
+        for bad in [
+            "bare\rcr",
+            "nul\0",
+            "esc\u{1b}[31m",
+            "bidi\u{202E}",
+            "sep\u{2028}",
+            "del\u{7f}",
+        ] {
+            assert!(text_problem(bad, 100).is_some(), "{bad:?}");
+        }
+        assert!(text_problem("abc", 2).is_some());
     }
 }

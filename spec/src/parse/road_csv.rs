@@ -5,15 +5,14 @@
 //! starting with `#` are skipped. At least two samples, all finite, time
 //! strictly increasing.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::cx::Cx;
 use super::value::{Item, Table};
 use crate::model::Road;
 
-/// Largest CSV accepted, in bytes.
-pub(crate) const MAX_CSV_BYTES: u64 = 16 * 1024 * 1024;
+/// Largest road CSV accepted, in bytes (16 MiB).
+pub const MAX_CSV_BYTES: u64 = 16 * 1024 * 1024;
 /// CSV problems reported per file before the rest are summarized.
 const MAX_REPORTED: usize = 5;
 
@@ -21,6 +20,9 @@ const MAX_REPORTED: usize = 5;
 pub(crate) fn parse(cx: &mut Cx, table: &Table, base_dir: Option<&Path>) -> Option<Road> {
     let item = table.require(cx, "file", "the path of a CSV with columns time, zr")?;
     let written = item.str(cx)?;
+    if !super::names::check_text(cx, written, item.span(), &item.key, 1024) {
+        return None;
+    }
     let path = resolve(cx, &item, written, base_dir)?;
     let text = match read(&path) {
         Ok(text) => text,
@@ -29,7 +31,7 @@ pub(crate) fn parse(cx: &mut Cx, table: &Table, base_dir: Option<&Path>) -> Opti
                 .at(
                     item.span(),
                     &item.key,
-                    format!("cannot read road CSV `{}`: {problem}", path.display()),
+                    format!("cannot read road CSV `{written}`: {problem}"),
                 )
                 .hint("paths are relative to the directory of the spec file");
             cx.emit(d);
@@ -66,16 +68,14 @@ fn resolve(cx: &mut Cx, item: &Item, written: &str, base_dir: Option<&Path>) -> 
     }
 }
 
-/// The file's text, refusing huge or non-UTF-8 files.
+/// The file's text, refusing FIFOs, devices, huge or non-UTF-8 files.
 fn read(path: &Path) -> Result<String, String> {
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mut bytes = Vec::new();
-    file.take(MAX_CSV_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > MAX_CSV_BYTES {
-        return Err(format!("larger than {} MiB", MAX_CSV_BYTES / (1024 * 1024)));
-    }
+    let bytes = crate::source::read_regular_file(path, MAX_CSV_BYTES).map_err(|e| match e {
+        crate::source::ReadError::TooLarge(_) => {
+            format!("larger than {} MiB", MAX_CSV_BYTES / (1024 * 1024))
+        }
+        other => other.to_string(),
+    })?;
     String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text ({e})"))
 }
 

@@ -1,0 +1,213 @@
+//! What an emitted controller will need in memory, known from the spec's dimensions
+//! before anything is synthesized, and the limits a design must stay within.
+//!
+//! For an MPC controller with `NV` QP variables, `NC` constraint rows, `NX` states,
+//! horizon `NP` and `NW` weights (the tables and the solver of `codegen`):
+//!
+//! - constant tables (flash): `A`, `A_HAT` (`NC·NV` each), `ROW_SCALE`, `B_CONST` (`NC`),
+//!   `BX` (`NC·NX`), `BW` (`NC·NP`, with road preview), the fallback rows
+//!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, `F_CONST`, `FX`, `FU`,
+//!   `FW` — one set for a fixed-weight controller, `1 + NW` sets (constant part and one
+//!   basis per weight) for a fuzzy-scheduled one;
+//! - controller state (the `Controller` value): the solver workspace, three `NV × NV`
+//!   factors, `5·NV + 3·NC` numbers, `NV` indices and `NC` flags;
+//! - stack per `step` (an estimate for a release build, the `Controller` itself not
+//!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
+//!   temporaries (`6·NV + 2·NC` numbers).
+//!
+//! All counts are 8-byte `f64`s (indices `usize`, flags `bool`).
+
+use codegen::ir::MpcIr;
+use spec::Spec;
+
+/// Largest stack a controller's `step` may need: above it the module is refused (it would
+/// not fit a thread's stack beside anything else; std threads get 2 MiB by default).
+pub const MAX_STACK_BYTES: u64 = 1024 * 1024;
+/// Stack need above which `synth check` warns: more than a typical embedded task has.
+pub const WARN_STACK_BYTES: u64 = 32 * 1024;
+/// Largest constant tables one module may hold (its source is about three times larger).
+pub const MAX_TABLE_BYTES: u64 = 4 * 1024 * 1024;
+/// Constant tables above which `synth check` warns: more than a typical MCU's flash holds.
+pub const WARN_TABLE_BYTES: u64 = 512 * 1024;
+
+const F64: u64 = 8;
+const USIZE: u64 = 8;
+
+/// The sizes that decide an MPC controller's memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dimensions {
+    /// States `NX`.
+    pub nx: u64,
+    /// Prediction horizon `NP`.
+    pub np: u64,
+    /// Moves `N_MOVES = Nc + 1`.
+    pub n_moves: u64,
+    /// Slack variables `N_SLACK`.
+    pub n_slack: u64,
+    /// QP variables `NV = N_MOVES + N_SLACK`.
+    pub n_var: u64,
+    /// Constraint rows `NC`.
+    pub n_con: u64,
+    /// Weights `NW` (cost outputs + `qu`, `qdu`).
+    pub n_weights: u64,
+    /// Whether the controller takes a road preview.
+    pub preview: bool,
+    /// Whether the weights are scheduled at run time (cost bases emitted).
+    pub scheduled: bool,
+}
+
+/// Memory of one controller, in bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Footprint {
+    /// Controller name (`lqr`, `mpc`, `tsfo_mpc`).
+    pub controller: String,
+    /// Constant tables.
+    pub tables: u64,
+    /// The `Controller` value (solver workspace, warm start).
+    pub state: u64,
+    /// Estimated stack need of one `step`.
+    pub stack: u64,
+    /// The dimensions it was computed from (`None` for the LQR).
+    pub dimensions: Option<Dimensions>,
+}
+
+impl Dimensions {
+    /// The dimensions of the emitted controller `m`.
+    pub fn of_ir(m: &MpcIr) -> Dimensions {
+        Dimensions {
+            nx: m.nx as u64,
+            np: m.np as u64,
+            n_moves: m.n_moves as u64,
+            n_slack: m.n_slack as u64,
+            n_var: m.n_var as u64,
+            n_con: m.n_con as u64,
+            n_weights: m.weight_names.len() as u64,
+            preview: m.preview,
+            scheduled: m.fuzzy.is_some(),
+        }
+    }
+
+    /// Fallback rows kept for the input-box QP.
+    fn n_fallback(&self) -> u64 {
+        2 * self.n_moves + self.n_slack
+    }
+
+    /// The footprint of a controller of these dimensions.
+    pub fn footprint(&self, controller: &str) -> Footprint {
+        let (nv, nc, nx) = (self.n_var, self.n_con, self.nx);
+        let npw = if self.preview { self.np } else { 0 };
+        let constraints = 2 * nc * nv + 2 * nc + nc * nx + nc * npw + self.n_fallback() * (nv + 1);
+        let cost_set = nv * nv + nv + nv * nx + nv + nv * npw;
+        let cost_sets = if self.scheduled {
+            1 + self.n_weights
+        } else {
+            1
+        };
+        let tables = F64 * (constraints + cost_sets * cost_set + self.n_weights);
+        let state = F64 * (3 * nv * nv + 5 * nv + 3 * nc) + USIZE * nv + nc;
+        let stack = F64 * (2 * nv * nv + 6 * nv + 2 * nc + nx + npw);
+        Footprint {
+            controller: controller.to_string(),
+            tables,
+            state,
+            stack,
+            dimensions: Some(*self),
+        }
+    }
+}
+
+/// The dimensions of every MPC controller the spec asks for, from the spec alone.
+pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
+    let outputs = &spec.mpc.constraints.outputs;
+    let n_moves = spec.mpc.nc as u64 + 1;
+    let n_slack = crate::qp::constraints::slack_indices(outputs)
+        .iter()
+        .flatten()
+        .count() as u64;
+    let n_con = crate::qp::constraints::row_count(spec.mpc.nc + 1, outputs, spec.mpc.np) as u64;
+    let base = Dimensions {
+        nx: spec.plant.states.len() as u64,
+        np: spec.mpc.np as u64,
+        n_moves,
+        n_slack,
+        n_var: n_moves + n_slack,
+        n_con,
+        n_weights: spec.mpc.cost.q.len() as u64 + 2,
+        preview: spec.mpc.road_preview,
+        scheduled: false,
+    };
+    let mut out = Vec::new();
+    if spec.controllers.mpc.is_some() {
+        out.push(("mpc", base));
+    }
+    if let Some(t) = &spec.controllers.tsfo_mpc {
+        let scheduled = t.fuzzy && spec.fuzzy.is_some();
+        out.push(("tsfo_mpc", Dimensions { scheduled, ..base }));
+    }
+    out
+}
+
+/// The LQR's footprint: `K` (`NX`) and `P` (`NX²`) are emitted; it needs no state.
+pub fn lqr_footprint(nx: u64) -> Footprint {
+    Footprint {
+        controller: "lqr".into(),
+        tables: F64 * (nx + nx * nx),
+        state: 0,
+        stack: F64 * 2 * nx,
+        dimensions: None,
+    }
+}
+
+/// Why a controller of this footprint cannot be emitted, if it cannot.
+pub fn over_limit(f: &Footprint) -> Option<String> {
+    let dims = f
+        .dimensions
+        .map(|d| format!(" (N_VAR = {}, N_CON = {}, NP = {})", d.n_var, d.n_con, d.np))
+        .unwrap_or_default();
+    if f.stack > MAX_STACK_BYTES {
+        return Some(format!(
+            "controller `{}` would need about {} of stack per step{dims}, over the {} limit",
+            f.controller,
+            bytes(f.stack),
+            bytes(MAX_STACK_BYTES)
+        ));
+    }
+    if f.tables > MAX_TABLE_BYTES {
+        return Some(format!(
+            "controller `{}` would need {} of constant tables{dims}, over the {} limit",
+            f.controller,
+            bytes(f.tables),
+            bytes(MAX_TABLE_BYTES)
+        ));
+    }
+    None
+}
+
+/// A warning for a footprint that fits the limits but not a small target, if it does not.
+pub fn warning(f: &Footprint) -> Option<String> {
+    let mut parts = Vec::new();
+    if f.stack > WARN_STACK_BYTES {
+        parts.push(format!("about {} of stack per step", bytes(f.stack)));
+    }
+    if f.tables > WARN_TABLE_BYTES {
+        parts.push(format!("{} of constant tables", bytes(f.tables)));
+    }
+    (!parts.is_empty()).then(|| {
+        format!(
+            "controller `{}` needs {}: more than a typical microcontroller offers",
+            f.controller,
+            parts.join(" and ")
+        )
+    })
+}
+
+/// `n` bytes for a message: B, KiB or MiB.
+pub fn bytes(n: u64) -> String {
+    if n < 1024 {
+        format!("{n} B")
+    } else if n < 1024 * 1024 {
+        format!("{:.1} KiB", n as f64 / 1024.0)
+    } else {
+        format!("{:.1} MiB", n as f64 / (1024.0 * 1024.0))
+    }
+}
