@@ -7,8 +7,8 @@
 //! - constant tables (flash): `A`, `A_HAT` (`NC·NV` each), `ROW_SCALE`, `B_CONST` (`NC`),
 //!   `BX` (`NC·NX`), `BW` (`NC·NP`, with road preview), the fallback rows
 //!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, `F_CONST`, `FX`, `FU`,
-//!   `FW` — one set for a fixed-weight controller, `1 + NW` sets (constant part and one
-//!   basis per weight) for a fuzzy-scheduled one;
+//!   `FW` — one set for a fixed-weight controller; for a fuzzy-scheduled one `H_CONST`,
+//!   `F_CONST` and one basis of `H`, `FX`, `FU`, `FW` per weight;
 //! - controller state (the `Controller` value): the solver workspace, three `NV × NV`
 //!   factors, `5·NV + 3·NC` numbers, `NV` indices and `NC` flags;
 //! - stack per `step` (an estimate for a release build, the `Controller` itself not
@@ -97,13 +97,15 @@ impl Dimensions {
         let (nv, nc, nx) = (self.n_var, self.n_con, self.nx);
         let npw = if self.preview { self.np } else { 0 };
         let constraints = 2 * nc * nv + 2 * nc + nc * nx + nc * npw + self.n_fallback() * (nv + 1);
-        let cost_set = nv * nv + nv + nv * nx + nv + nv * npw;
-        let cost_sets = if self.scheduled {
-            1 + self.n_weights
+        // Fixed weights: H, F_CONST, FX, FU, FW. Scheduled: H_CONST and one H, FX, FU, FW
+        // basis per weight, one F_CONST.
+        let (h_sets, bases) = if self.scheduled {
+            (1 + self.n_weights, self.n_weights)
         } else {
-            1
+            (1, 1)
         };
-        let tables = F64 * (constraints + cost_sets * cost_set + self.n_weights);
+        let cost = h_sets * nv * nv + nv + bases * (nv * nx + nv + nv * npw);
+        let tables = F64 * (constraints + cost + self.n_weights);
         let state = F64 * (3 * nv * nv + 5 * nv + 3 * nc) + USIZE * nv + nc;
         let stack = F64 * (2 * nv * nv + 6 * nv + 2 * nc + nx + npw);
         Footprint {

@@ -1,0 +1,74 @@
+//! The memory `synth check` reports, against the emitted code itself: the constant tables
+//! a footprint predicts from the spec's dimensions are the `f64` literals of the module's
+//! constant arrays, counted by parsing the generated source.
+
+use proc_macro2::{TokenStream, TokenTree};
+use quote::ToTokens;
+use synth::footprint::{self, Dimensions};
+
+fn numbers(tokens: TokenStream) -> u64 {
+    tokens
+        .into_iter()
+        .map(|t| match t {
+            TokenTree::Group(g) => numbers(g.stream()),
+            TokenTree::Literal(l) => u64::from(l.to_string().contains("f64")),
+            _ => 0,
+        })
+        .sum()
+}
+
+/// `f64` literals in the `const` arrays of module `name` of `file`.
+fn table_numbers(file: &syn::File, name: &str) -> u64 {
+    let module = file
+        .items
+        .iter()
+        .find_map(|item| match item {
+            syn::Item::Mod(m) if m.ident == name => Some(m),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no module {name}"));
+    let mut count = 0;
+    let mut items: Vec<&syn::Item> = module.content.as_ref().unwrap().1.iter().collect();
+    while let Some(item) = items.pop() {
+        match item {
+            syn::Item::Const(c) if c.ty.to_token_stream().to_string().starts_with('[') => {
+                count += numbers(c.expr.to_token_stream());
+            }
+            syn::Item::Mod(m) => items.extend(m.content.iter().flat_map(|c| c.1.iter())),
+            _ => {}
+        }
+    }
+    count
+}
+
+#[test]
+fn predicted_tables_match_the_emitted_constants() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for label in [
+        "spec/vehicle.toml",
+        "spec/vehicle_zoh.toml",
+        "spec/examples/state_space.toml",
+    ] {
+        let spec = spec::load(&root.join(label)).unwrap_or_else(|d| panic!("{d}"));
+        let ir = synth::synthesize(&spec, label).unwrap();
+        let file = syn::parse_file(&codegen::generate(&ir).unwrap()).unwrap();
+        let planned = footprint::planned(&spec);
+        assert_eq!(planned.len(), ir.mpc.len());
+        for ((name, dims), m) in planned.iter().zip(&ir.mpc) {
+            assert_eq!(
+                *dims,
+                Dimensions::of_ir(m),
+                "{label} {name}: spec vs IR dimensions"
+            );
+            let predicted = dims.footprint(name).tables;
+            let emitted = 8 * table_numbers(&file, name);
+            // The fuzzy layer's own small tables (membership peaks, rule tables) are not in
+            // the estimate; everything else is.
+            let slack = if m.fuzzy.is_some() { 8 * 200 } else { 0 };
+            assert!(
+                predicted <= emitted && emitted <= predicted + slack,
+                "{label} {name}: predicted {predicted} B, emitted {emitted} B"
+            );
+        }
+    }
+}
