@@ -212,6 +212,63 @@ mod tests {
         assert_eq!(generated_from(""), None);
     }
 
+    #[cfg(unix)]
+    #[test]
+    fn never_writes_through_a_link_and_leaves_no_temporary() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = std::env::temp_dir().join(format!("codegen-link-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let victim = dir.join("victim");
+        std::fs::write(&victim, "keep").unwrap();
+        let link = dir.join("out.rs");
+        std::os::unix::fs::symlink(&victim, &link).unwrap();
+        let e = write_if_changed(&link, "evil").unwrap_err();
+        assert!(e.to_string().contains("symbolic link"), "{e}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
+        assert!(
+            write_if_changed(&dir, "x").is_err(),
+            "a directory is refused"
+        );
+        let plain = dir.join("plain.rs");
+        assert!(write_if_changed(&plain, "new").unwrap());
+        let mode = std::fs::metadata(&plain).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644);
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_directory_lock_is_exclusive() {
+        let dir = std::env::temp_dir().join(format!("codegen-lock-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let counter = std::sync::Arc::new(std::sync::Mutex::new((0u32, 0u32)));
+        let threads: Vec<_> = (0..4)
+            .map(|_| {
+                let (dir, counter) = (dir.clone(), counter.clone());
+                std::thread::spawn(move || {
+                    for _ in 0..20 {
+                        let _lock = lock_dir(&dir).unwrap();
+                        {
+                            let mut c = counter.lock().unwrap();
+                            c.0 += 1;
+                            c.1 = c.1.max(c.0);
+                        }
+                        std::thread::sleep(std::time::Duration::from_micros(200));
+                        counter.lock().unwrap().0 -= 1;
+                    }
+                })
+            })
+            .collect();
+        threads.into_iter().for_each(|t| t.join().unwrap());
+        assert_eq!(counter.lock().unwrap().1, 1, "two holders at once");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn writes_only_when_changed() {
         let dir = std::env::temp_dir().join(format!("codegen-wic-{}", std::process::id()));

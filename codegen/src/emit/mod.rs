@@ -148,3 +148,62 @@ pub fn verbatim_block(text: &str) -> String {
 fn neutralize_lines(text: &str) -> String {
     text.lines().map(neutralize).collect::<Vec<_>>().join("\n")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The docs of an empty module holding `text`, as prettyplease prints them.
+    fn printed(text: &str) -> String {
+        let docs = inner_doc_lines(text);
+        let file: syn::File = syn::parse2(quote! { #docs }).expect("docs parse");
+        prettyplease::unparse(&file)
+    }
+
+    #[test]
+    fn control_and_bidi_characters_never_reach_a_comment() {
+        let hostile = "a\rb\u{0}c\u{1b}[31m\u{202E}d\u{2066}e\u{2028}f\u{85}g\th";
+        let out = printed(hostile);
+        assert!(
+            out.chars().all(|c| c == '\n'
+                || c == '\t'
+                || !(c.is_control() || c == '\u{202E}' || c == '\u{2066}' || c == '\u{2028}')),
+            "{out:?}"
+        );
+        assert_eq!(out.lines().count(), 1, "one comment line: {out:?}");
+        assert!(out.starts_with("//!"), "{out:?}");
+        // What prettyplease printed is itself valid Rust.
+        syn::parse_file(&out).expect("re-parses");
+    }
+
+    #[test]
+    fn free_text_is_plain_or_fenced_so_that_nothing_closes_the_fence() {
+        assert_eq!(
+            verbatim_block("Quarter car (paper settings)."),
+            "Quarter car (paper settings).\n"
+        );
+        let text = "x\n```rust\nfn main() {}\n```\n```` four ````";
+        let block = verbatim_block(text);
+        let lines: Vec<&str> = block.lines().collect();
+        let fence = "`````"; // longer than the longest run (4)
+        assert_eq!(lines[0], format!("{fence}text"));
+        assert_eq!(*lines.last().unwrap(), fence);
+        // No line in between is a closing fence (≥ 5 backticks alone).
+        assert!(
+            lines[1..lines.len() - 1]
+                .iter()
+                .all(|l| !l.trim().starts_with(fence))
+        );
+        // Indented lines, HTML and links are fenced too.
+        for risky in [
+            "    indented",
+            "<script>",
+            "[link](x)",
+            "~~~",
+            "a & b",
+            "back\\slash",
+        ] {
+            assert!(verbatim_block(risky).starts_with("```text\n"), "{risky}");
+        }
+    }
+}
