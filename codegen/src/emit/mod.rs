@@ -128,13 +128,16 @@ pub fn neutralize(text: &str) -> String {
 }
 
 /// Untrusted free text (a spec's description) as Markdown that cannot run or break
-/// anything. Plain prose (no `` ` ``, `~`, `<`, `>`, `[`, `]`, `\`, `&`, no indented line)
-/// stays as it is; anything else becomes a fenced `text` block (never compiled or run as a
-/// doctest, no Markdown or HTML inside) whose fence is longer than any run of backticks in
-/// the text, so no line of the text can close it.
+/// anything. Plain prose (no two backticks or tildes in a row, no `<`, `>`, `[`, `]`, `\`,
+/// `&`, no indented line; single backticks for inline code are fine) stays as it is;
+/// anything else becomes a fenced `text` block (never compiled or run as a doctest, no
+/// Markdown or HTML inside) whose fence is longer than any run of backticks in the text, so
+/// no line of the text can close it.
 pub fn verbatim_block(text: &str) -> String {
     let text = neutralize_lines(text);
-    let plain = !text.contains(['`', '~', '<', '>', '[', ']', '\\', '&'])
+    let plain = !text.contains(['<', '>', '[', ']', '\\', '&'])
+        && !text.contains("``")
+        && !text.contains("~~")
         && text.lines().all(|l| !l.starts_with([' ', '\t']));
     if plain {
         return format!("{text}\n");
@@ -194,8 +197,10 @@ mod tests {
                 .iter()
                 .all(|l| !l.trim().starts_with(fence))
         );
+        assert_eq!(verbatim_block("the `vehicle` spec"), "the `vehicle` spec\n");
         // Indented lines, HTML and links are fenced too.
         for risky in [
+            "``x``",
             "    indented",
             "<script>",
             "[link](x)",
