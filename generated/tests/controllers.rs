@@ -37,10 +37,14 @@ fn feasible<const NV: usize, const NC: usize>(
     (0..NC).all(|i| (0..NV).map(|k| a[i][k] * z[k]).sum::<f64>() <= b[i] + tol)
 }
 
+/// A QP's `(H, f, A, b)`.
+type QpData<const NV: usize, const NC: usize> =
+    ([[f64; NV]; NV], [f64; NV], [[f64; NV]; NC], [f64; NC]);
+
 /// `z` is feasible and no feasible point nearby (random directions, several step lengths)
 /// has a lower cost: for a convex QP, a local minimum is the global one.
 fn assert_optimal<const NV: usize, const NC: usize>(
-    data: &([[f64; NV]; NV], [f64; NV], [[f64; NV]; NC], [f64; NC]),
+    data: &QpData<NV, NC>,
     z: &[f64; NV],
     rng: &mut Rng,
 ) {

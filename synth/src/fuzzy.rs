@@ -134,10 +134,10 @@ pub fn schedule(f: &ir::FuzzyIr, nominal: &[f64], x: &[f64], u_prev: f64) -> Vec
                 den += a * b;
             }
         }
-        if den > 0.0 {
-            if let Some(slot) = w.get_mut(t.weight) {
-                *slot = t.gain * num / den;
-            }
+        if den > 0.0
+            && let Some(slot) = w.get_mut(t.weight)
+        {
+            *slot = t.gain * num / den;
         }
     }
     w

@@ -21,6 +21,9 @@
 //! include!(concat!(env!("OUT_DIR"), "/vehicle.rs"));
 //! ```
 
+// The build.rs example needs its `fn main`.
+#![allow(clippy::needless_doctest_main)]
+
 use std::path::{Path, PathBuf};
 
 use crate::footprint::{self, Footprint};
