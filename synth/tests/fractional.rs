@@ -1,5 +1,7 @@
 //! GL coefficients vs the closed form Γ(i+α)/(Γ(α)·i!), and the step-weight
 //! maps of both schemes.
+// Index loops mirror the math's sums.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

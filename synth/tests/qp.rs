@@ -2,6 +2,8 @@
 //! constraints by rollout: `J(z) − J(0) = ½ zᵀHz + fᵀz` exactly, and
 //! `A z − b` equals the normalized constraint values of the rolled-out
 //! outputs.
+// Index loops mirror the math's sums.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

@@ -4,7 +4,7 @@
 //! road ([`road`]) runs every controller ([`controllers`]: passive, and the
 //! generated `lqr`, `mpc`, `tsfo_mpc` modules through [`adapt!`]); at every step
 //! the MPC move is compared with an independent rebuild of the QP from the spec
-//! ([`qp`], [`reference`]) solved with clarabel ([`solve`]), and the fuzzy
+//! ([`qp`], [`reference`](mod@reference)) solved with clarabel ([`solve`]), and the fuzzy
 //! weights with an independent evaluation of the tables ([`fuzzy`]) —
 //! [`crosscheck`]. [`metrics`] and [`report`] turn runs into the paper's tables
 //! and figures. Section numbers (§) refer to `shared/FORMULATION.md`.
