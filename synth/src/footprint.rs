@@ -83,7 +83,7 @@ impl Dimensions {
             n_con: m.n_con as u64,
             n_weights: m.weight_names.len() as u64,
             preview: m.preview,
-            scheduled: m.fuzzy.is_some(),
+            scheduled: m.fuzzy().is_some(),
         }
     }
 

@@ -16,8 +16,8 @@ pub mod lqr;
 pub mod pipeline;
 pub mod predict;
 pub mod qp;
-pub mod signals;
 pub mod refusals;
+pub mod signals;
 mod summary;
 mod synthesize;
 

@@ -194,7 +194,7 @@ pub fn footprints(ir: &Ir) -> Vec<Footprint> {
         .chain(
             ir.mpc
                 .iter()
-                .map(|m| footprint::Dimensions::of_ir(m).footprint(&m.name)),
+                .map(|m| footprint::Dimensions::of_ir(m).footprint(m.module_name())),
         )
         .collect()
 }

@@ -64,7 +64,7 @@ fn predicted_tables_match_the_emitted_constants() {
             let emitted = 8 * table_numbers(&file, name);
             // The fuzzy layer's own small tables (membership peaks, rule tables) are not in
             // the estimate; everything else is.
-            let slack = if m.fuzzy.is_some() { 8 * 200 } else { 0 };
+            let slack = if m.fuzzy().is_some() { 8 * 200 } else { 0 };
             assert!(
                 predicted <= emitted && emitted <= predicted + slack,
                 "{label} {name}: predicted {predicted} B, emitted {emitted} B"
