@@ -1,6 +1,7 @@
 //! The memory `synth check` reports, against the emitted code itself: the constant tables
 //! a footprint predicts from the spec's dimensions are the `f64` literals of the module's
-//! constant arrays, counted by parsing the generated source.
+//! constant arrays (its own module's and the shared module's), counted by parsing the
+//! generated source.
 
 use proc_macro2::{TokenStream, TokenTree};
 use quote::ToTokens;
@@ -42,7 +43,6 @@ fn table_numbers(file: &syn::File, name: &str) -> u64 {
 }
 
 #[test]
-#[ignore = "main's new module layout moved the constant tables out of `mod mpc`: the literal counter must follow them (issue #12 item 9 follow-up)"]
 fn predicted_tables_match_the_emitted_constants() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for label in [
@@ -62,7 +62,9 @@ fn predicted_tables_match_the_emitted_constants() {
                 "{label} {name}: spec vs IR dimensions"
             );
             let predicted = dims.footprint(name).tables;
-            let emitted = 8 * table_numbers(&file, name);
+            // a controller's tables are its own module's and those of the file's `shared`
+            // module (the constraint data its controllers have in common)
+            let emitted = 8 * (table_numbers(&file, name) + table_numbers(&file, "shared"));
             // The fuzzy layer's own small tables (membership peaks, rule tables) are not in
             // the estimate; everything else is.
             let slack = if m.fuzzy().is_some() { 8 * 200 } else { 0 };
