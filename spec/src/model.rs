@@ -55,6 +55,53 @@ pub struct Plant {
     pub c: Vec<Vec<f64>>,
     /// `p` entries (input feedthrough).
     pub d: Vec<f64>,
+    /// What the input and the disturbance are called in tables and plots, with units.
+    pub signals: Signals,
+}
+
+/// Labels and units of the plant's input and disturbance (tables, plots).
+/// Quarter car: force u in N, road velocity żr in m/s.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Signals {
+    /// What the input is, e.g. `force`, `voltage`.
+    pub input_label: String,
+    /// Unit of the input, e.g. `N`, `V` (empty when not given).
+    pub input_unit: String,
+    /// What the disturbance is, e.g. `road velocity`, `load torque`.
+    pub disturbance_label: String,
+    /// Unit of the disturbance, e.g. `m/s`, `N·m` (empty when not given).
+    pub disturbance_unit: String,
+}
+
+impl Signals {
+    /// The quarter car's: force in N, road velocity in m/s.
+    pub fn quarter_car() -> Self {
+        Signals {
+            input_label: "force".into(),
+            input_unit: "N".into(),
+            disturbance_label: "road velocity".into(),
+            disturbance_unit: "m/s".into(),
+        }
+    }
+
+    /// `label (unit)`, or the label alone without a unit.
+    pub fn with_unit(label: &str, unit: &str) -> String {
+        if unit.is_empty() {
+            label.to_string()
+        } else {
+            format!("{label} ({unit})")
+        }
+    }
+
+    /// The input's label with its unit, e.g. `force (N)`.
+    pub fn input(&self) -> String {
+        Self::with_unit(&self.input_label, &self.input_unit)
+    }
+
+    /// The disturbance's label with its unit, e.g. `road velocity (m/s)`.
+    pub fn disturbance(&self) -> String {
+        Self::with_unit(&self.disturbance_label, &self.disturbance_unit)
+    }
 }
 
 /// How the plant was given.
@@ -305,8 +352,131 @@ pub struct Scenario {
     pub name: String,
     /// Simulated time, s.
     pub duration: f64,
-    /// The road.
+    /// The disturbance input: a road (quarter car, or any plant whose disturbance
+    /// is a velocity) or a named signal `w(t)`.
     pub road: Road,
+    /// Initial state, seeds, comparison: what the scenario adds to its road.
+    pub options: ScenarioOptions,
+}
+
+/// The optional parts of a scenario.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct ScenarioOptions {
+    /// Initial state `x(0)` (`n` entries); empty means zero.
+    pub x0: Vec<f64>,
+    /// Seeds of the random road's realizations, first = `Road::Random::seed`;
+    /// empty for a deterministic road (one run).
+    pub seeds: Vec<u64>,
+    /// Published results to print beside the quarter car's (`compare = …`).
+    pub compare: Option<PaperTable>,
+}
+
+/// Published results a report can show beside its own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum PaperTable {
+    /// Liu et al. 2024, Table 8 (random road).
+    Liu2024Table8,
+    /// Liu et al. 2024, Table 9 (bump).
+    Liu2024Table9,
+}
+
+impl PaperTable {
+    /// The spelling in specs: `liu2024.table8`, `liu2024.table9`.
+    pub fn key(self) -> &'static str {
+        match self {
+            PaperTable::Liu2024Table8 => "liu2024.table8",
+            PaperTable::Liu2024Table9 => "liu2024.table9",
+        }
+    }
+}
+
+/// A disturbance signal `w(t)` in the plant's disturbance unit (for plants that
+/// are not cars: a load torque, a flow, a heat input).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Signal {
+    /// `w = 0`: with `x0`, an initial-state response.
+    None,
+    /// `w = amplitude` for `t ≥ start`.
+    Step {
+        /// Value after the step.
+        amplitude: f64,
+        /// Step time, s.
+        start: f64,
+    },
+    /// `w = amplitude` for `start ≤ t < start + width`.
+    Pulse {
+        /// Value during the pulse.
+        amplitude: f64,
+        /// Start time, s.
+        start: f64,
+        /// Width, s (> 0).
+        width: f64,
+    },
+    /// A recorded signal: CSV with columns `time, w`, linearly interpolated,
+    /// held at the ends.
+    Csv {
+        /// Path as written in the spec (relative to the spec file).
+        path: String,
+        /// Samples read from the file, sorted by time.
+        samples: Vec<(f64, f64)>,
+    },
+}
+
+impl Signal {
+    /// `∫₀ᵗ w dτ`, exact for every kind (linear pieces of a CSV integrate to
+    /// trapezoids). A road's height plays this role for a road scenario.
+    pub fn integral(&self, t: f64) -> f64 {
+        match self {
+            Signal::None => 0.0,
+            Signal::Step { amplitude, start } => amplitude * (t - start).max(0.0),
+            Signal::Pulse {
+                amplitude,
+                start,
+                width,
+            } => amplitude * (t - start).clamp(0.0, *width),
+            Signal::Csv { samples, .. } => csv_integral(samples, t),
+        }
+    }
+}
+
+impl Signal {
+    /// `(t, ∫₀ᵗ w)` at the times where `w` changes shape, from 0 to `duration`:
+    /// a piecewise-linear integral whose slope is `w` for steps and pulses and
+    /// the mean of `w` between CSV samples (for approximate, diagnostic uses).
+    pub fn integral_knots(&self, duration: f64) -> Vec<(f64, f64)> {
+        let mut times = vec![0.0, duration];
+        match self {
+            Signal::None => {}
+            Signal::Step { start, .. } => times.push(*start),
+            Signal::Pulse { start, width, .. } => times.extend([*start, start + width]),
+            Signal::Csv { samples, .. } => times.extend(samples.iter().map(|s| s.0)),
+        }
+        times.retain(|t| t.is_finite() && (0.0..=duration).contains(t));
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        times.into_iter().map(|t| (t, self.integral(t))).collect()
+    }
+}
+
+/// `∫₀ᵗ` of the linear interpolation of `samples` (held at the ends, 0 when empty).
+fn csv_integral(samples: &[(f64, f64)], t: f64) -> f64 {
+    let (Some(&(t_first, w_first)), Some(&(t_last, w_last))) = (samples.first(), samples.last())
+    else {
+        return 0.0;
+    };
+    let hold = |from: f64, to: f64, w: f64| if to > from { (to - from) * w } else { 0.0 };
+    // before the first sample (from 0, which may itself lie before or after it)
+    let mut total = hold(0.0_f64.min(t), t.min(t_first), w_first);
+    for pair in samples.windows(2) {
+        let ((t0, w0), (t1, w1)) = (pair[0], pair[1]);
+        let (a, b) = (t0.max(0.0), t1.min(t));
+        if b <= a || t1 <= t0 {
+            continue;
+        }
+        let w = |s: f64| w0 + (w1 - w0) * (s - t0) / (t1 - t0);
+        total += 0.5 * (w(a) + w(b)) * (b - a);
+    }
+    total + hold(t_last.max(0.0), t, w_last)
 }
 
 /// Road profiles (§7).
@@ -348,6 +518,19 @@ pub enum Road {
         /// Samples read from the file, sorted by time.
         samples: Vec<(f64, f64)>,
     },
+    /// Not a road: the disturbance input `w(t)` itself.
+    Signal(Signal),
+}
+
+impl Road {
+    /// The same road with another random seed (other kinds are returned unchanged).
+    pub fn with_seed(&self, seed: u64) -> Road {
+        let mut road = self.clone();
+        if let Road::Random { seed: s, .. } = &mut road {
+            *s = seed;
+        }
+        road
+    }
 }
 
 /// Table 1: one weight at a time over `start:step:end`, the others nominal.
@@ -464,6 +647,7 @@ impl QuarterCar {
             f: vec![0.0, 0.0, 0.0, -1.0],
             c,
             d: vec![1.0 / mb, 0.0, 0.0, 0.0],
+            signals: Signals::quarter_car(),
         }
     }
 }

@@ -110,6 +110,10 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             tsfo_mpc: declared("tsfo_mpc"),
         },
         base_dir,
+        n_states: plant.as_ref().map(crate::model::Plant::n),
+        quarter_car: plant
+            .as_ref()
+            .map(|p| matches!(p.kind, crate::model::PlantKind::QuarterCar(_))),
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     Some(Spec {

@@ -134,6 +134,7 @@ fn random_and_csv_roads_run() {
             noise_power: 1.0,
             seed: 1,
         },
+        options: Default::default(),
     };
     let p = passive_peaks(&cont, 0.001, &random, &s.mpc.constraints.outputs).unwrap();
     assert!(p[1].value > 0.0 && p[1].value.is_finite());
@@ -152,6 +153,7 @@ fn random_and_csv_roads_run() {
             path: "x.csv".into(),
             samples: vec![(0.0, 0.0), (0.5, 0.0), (0.6, 0.01), (3.0, 0.01)],
         },
+        options: Default::default(),
     };
     let pc = passive_peaks(&cont, 0.001, &csv, &s.mpc.constraints.outputs).unwrap();
     assert!(

@@ -72,6 +72,7 @@ proptest! {
             f: (0..n).map(|_| next()).collect(),
             c: (0..p).map(|_| (0..n).map(|_| next()).collect()).collect(),
             d: (0..p).map(|_| next()).collect(),
+            signals: spec::Signals::quarter_car(),
         };
         let mut s = paper_spec();
         s.plant = plant;

@@ -18,6 +18,17 @@ pub enum VerifyError {
         /// What differs.
         reason: String,
     },
+    /// The spec's generated module is missing from this build of verify, stale,
+    /// or generated from another spec: nothing was run.
+    #[error("{problem}\n  fix: {}", fix(.spec_file.as_deref()))]
+    Module {
+        /// Spec name.
+        spec: String,
+        /// What is wrong.
+        problem: String,
+        /// The spec file, for the command to run (`SPEC` when unknown).
+        spec_file: Option<String>,
+    },
     /// The reference QP could not be solved (not infeasibility: a solver failure).
     #[error("reference QP solver failed: {0}")]
     Solver(String),
@@ -40,6 +51,30 @@ pub enum VerifyError {
         /// The cause.
         reason: String,
     },
+}
+
+/// The commands that bring a spec's module into verify.
+fn fix(spec_file: Option<&str>) -> String {
+    let file = spec_file.unwrap_or("SPEC");
+    format!(
+        "run `cargo run --release -p synth -- build {file}`, then run verify through cargo \
+         (`cargo run --release -p verify -- report {file}`), which rebuilds it with the \
+         generated module; or pass --reference to run the controllers rebuilt from the spec"
+    )
+}
+
+impl VerifyError {
+    /// Name the spec file in the fix of a [`VerifyError::Module`] error.
+    pub fn with_spec_file(self, path: &std::path::Path) -> Self {
+        match self {
+            VerifyError::Module { spec, problem, .. } => VerifyError::Module {
+                spec,
+                problem,
+                spec_file: Some(path.display().to_string()),
+            },
+            other => other,
+        }
+    }
 }
 
 /// Shorthand for results of this crate.

@@ -127,6 +127,7 @@ pub fn paper_vehicle() -> Spec {
                         speed: 20.0 / 3.6,
                         start: 0.5,
                     },
+                    options: Default::default(),
                 },
                 Scenario {
                     name: "random".into(),
@@ -139,6 +140,10 @@ pub fn paper_vehicle() -> Spec {
                         noise_step: 0.005,
                         noise_power: 1.0,
                         seed: 1,
+                    },
+                    options: spec::ScenarioOptions {
+                        seeds: vec![1],
+                        ..Default::default()
                     },
                 },
             ],
@@ -174,4 +179,178 @@ pub fn paper_vehicle() -> Spec {
             }),
         },
     }
+}
+
+/// A spec no shipped file has: a 600 kg SUV quarter car (other masses and
+/// springs, road preview, soft constraints, fuzzy scheduling, a random road with
+/// 3 seeds), as the text a user would write. Module name `suv`.
+pub const SUV: &str = r#"
+name = "suv"
+description = "600 kg SUV quarter car"
+
+[plant]
+kind = "quarter_car"
+mb = 600.0
+mw = 55.0
+ks = 32000.0
+cs = 2600.0
+kt = 230000.0
+
+[sampling]
+period = 0.01
+discretization = "zoh"
+
+[mpc]
+prediction_horizon = 8
+control_horizon = 2
+output_indexing = "current"
+road_preview = true
+
+[mpc.cost]
+outputs = ["body_acc", "susp_defl", "tire_defl"]
+output_scale = [1.0, 0.08, 0.02]
+q = [1.0, 0.5, 0.5]
+qu = 1e-7
+qdu = 1e-6
+
+[mpc.constraints]
+input_max = 4000.0
+
+[[mpc.constraints.output]]
+name = "deflection"
+signal = "susp_defl"
+max = 0.08
+soft = { linear = 100.0, quadratic = 1000.0 }
+
+[controllers]
+passive = true
+
+[controllers.lqr]
+q = [1.0, 78.0, 1250.0]
+r = 1e-7
+
+[controllers.mpc]
+
+[controllers.tsfo_mpc]
+alpha1 = 0.8
+alpha2 = 0.9
+
+[fuzzy]
+rows = { signal = "susp_defl", min = -0.08, max = 0.08, sets = 3 }
+columns = { signal = "body_acc", min = -1.5, max = 1.5, sets = 3 }
+
+[[fuzzy.table]]
+weight = "q1"
+gain = 1.0
+values = [[0.5, 0.6, 0.5], [0.8, 1.0, 0.8], [0.5, 0.6, 0.5]]
+
+[simulation]
+plant_step = 0.001
+
+[[simulation.scenario]]
+name = "speed_bump"
+road = "bump"
+height = 0.05
+length = 0.6
+speed_kmh = 30.0
+start = 0.2
+duration = 1.5
+
+[[simulation.scenario]]
+name = "gravel"
+road = "random"
+gq = 2.56e-4
+n0 = 0.1
+n00 = 0.011
+speed_kmh = 50.0
+noise_step = 0.005
+noise_power = 1.0
+duration = 1.0
+seeds = 3
+"#;
+
+/// A DC-motor position loop through the state-space plant: states angle (rad)
+/// and speed (rad/s), input voltage (V), disturbance load torque (N·m);
+/// `J θ̈ = (K/R) u − (b + K²/R) θ̇ − τ` with J = 1e-3 kg·m², K = 0.05 N·m/A,
+/// R = 1 Ω, b = 1e-4 N·m·s. Scenarios: an initial-state response, a load step
+/// and a load pulse. Module name `dc_motor`.
+pub const DC_MOTOR: &str = r#"
+name = "dc_motor"
+description = "DC motor position loop"
+
+[plant]
+kind = "state_space"
+states = ["angle", "speed"]
+input = "voltage"
+disturbance = "load_torque"
+input_label = "voltage"
+input_unit = "V"
+disturbance_label = "load torque"
+disturbance_unit = "N·m"
+outputs = ["angle", "speed"]
+a = [[0.0, 1.0], [0.0, -2.6]]
+b = [0.0, 50.0]
+f = [0.0, -1000.0]
+c = [[1.0, 0.0], [0.0, 1.0]]
+
+[sampling]
+period = 0.01
+discretization = "zoh"
+
+[mpc]
+prediction_horizon = 15
+control_horizon = 3
+
+[mpc.cost]
+outputs = ["angle", "speed"]
+q = [100.0, 0.01]
+qu = 1e-3
+qdu = 1e-3
+
+[mpc.constraints]
+input_max = 12.0
+
+[[mpc.constraints.output]]
+signal = "speed"
+max = 40.0
+soft = { quadratic = 1e3 }
+
+[controllers]
+passive = true
+
+[controllers.lqr]
+q = [100.0, 0.01]
+r = 1e-3
+
+[controllers.mpc]
+
+[simulation]
+plant_step = 0.001
+
+[[simulation.scenario]]
+name = "release"
+disturbance = "none"
+x0 = [0.5, 0.0]
+duration = 1.0
+
+[[simulation.scenario]]
+name = "load_step"
+disturbance = "step"
+amplitude = 0.01
+start = 0.2
+duration = 1.0
+
+[[simulation.scenario]]
+name = "load_pulse"
+disturbance = "pulse"
+amplitude = 0.02
+start = 0.1
+width = 0.05
+duration = 0.6
+"#;
+
+/// `text` parsed as a spec (relative paths under `verify/`).
+pub fn parse(text: &str, label: &str) -> Spec {
+    let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    spec::parse_str(text, label, Some(base)).unwrap_or_else(|d| panic!("{d}"))
 }

@@ -14,6 +14,7 @@ pub mod bench_support;
 pub mod controllers;
 pub mod crosscheck;
 pub mod discrete;
+pub mod embedded;
 pub mod error;
 pub mod fixture;
 pub mod fractional;
@@ -28,10 +29,13 @@ pub mod qp;
 pub mod reference;
 pub mod reference_controllers;
 pub mod registry;
+#[cfg(test)]
+mod registry_gen;
 pub mod report;
 pub mod road;
 pub mod sim;
 pub mod solve;
+pub mod statistics;
 pub mod sweep;
 pub mod target_inputs;
 

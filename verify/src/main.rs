@@ -79,7 +79,8 @@ fn main() -> Result<()> {
             no_sweep,
             cap,
         } => {
-            let spec = spec::load(&spec).map_err(|d| miette!("{d}"))?;
+            let spec_file = spec;
+            let spec = spec::load(&spec_file).map_err(|d| miette!("{d}"))?;
             let source = if reference {
                 Source::Reference
             } else {
@@ -93,6 +94,7 @@ fn main() -> Result<()> {
             let (report, runs) = report::build(&spec, options, |done, total, weight, value| {
                 eprintln!("sweep {done}/{total}: {weight} = {value}");
             })
+            .map_err(|e| e.with_spec_file(&spec_file))
             .into_diagnostic()?;
             println!("{}", report.tables(&spec));
             if let Some(path) = json {
@@ -106,9 +108,11 @@ fn main() -> Result<()> {
             Ok(())
         }
         Command::Crosscheck { spec, cap } => {
-            let spec = spec::load(&spec).map_err(|d| miette!("{d}"))?;
-            let mut controllers =
-                verify::registry::generated_controllers(&spec).into_diagnostic()?;
+            let spec_file = spec;
+            let spec = spec::load(&spec_file).map_err(|d| miette!("{d}"))?;
+            let mut controllers = verify::registry::generated_controllers(&spec)
+                .map_err(|e| e.with_spec_file(&spec_file))
+                .into_diagnostic()?;
             for scenario in &spec.simulation.scenarios {
                 for c in controllers.iter_mut().filter(|c| c.kind().is_mpc()) {
                     let (_, summary) = verify::crosscheck::run(&spec, scenario, c.as_mut(), cap)

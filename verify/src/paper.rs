@@ -1,6 +1,26 @@
-//! The paper's own results (Tables 8 and 9, FORMULATION §7), shown beside ours.
+//! The paper's own results (Tables 8 and 9, FORMULATION §7), shown beside ours
+//! when a scenario asks for them (`compare = "liu2024.table8"` / `"liu2024.table9"`).
+
+use spec::PaperTable;
 
 use crate::controllers::ControllerKind;
+
+/// RMS `[z̈b (m/s²), zb − zw (m), kt(zw − zr) (N)]` of `table` for `controller`.
+pub fn rms_of(table: PaperTable, controller: ControllerKind) -> Option<[f64; 3]> {
+    let road = match table {
+        PaperTable::Liu2024Table8 => "random",
+        PaperTable::Liu2024Table9 => "bump",
+    };
+    rms(road, controller)
+}
+
+/// "Table 8" or "Table 9".
+pub fn name_of(table: PaperTable) -> &'static str {
+    match table {
+        PaperTable::Liu2024Table8 => "Table 8",
+        PaperTable::Liu2024Table9 => "Table 9",
+    }
+}
 
 /// RMS `[z̈b (m/s²), zb − zw (m), kt(zw − zr) (N)]` of Table 8 (random road) or
 /// Table 9 (bump) for `controller`; `None` for other roads.

@@ -1,17 +1,20 @@
 //! `verify report`: every scenario × controller, tables in the layout of the
-//! paper's Tables 8/9 with its numbers beside ours, a machine-readable report,
-//! and (see [`crate::output`]) CSV time series and SVG figures.
+//! paper's Tables 8/9 (its numbers beside ours when the scenario asks with
+//! `compare`), the mean and 95 % confidence interval over the seeds of a random
+//! road, a machine-readable report, and (see [`crate::output`]) CSV time series
+//! and SVG figures.
 
 use std::fmt::Write;
 
 use serde::Serialize;
-use spec::{PlantKind, Spec};
+use spec::{PlantKind, Road, Scenario, Signal, Spec};
 
 use crate::controllers::{Controller, ControllerKind, Status};
 use crate::error::Result;
 use crate::metrics::{RunMetrics, percent_change};
 use crate::paper;
 use crate::sim::{self, Run};
+use crate::statistics::{Interval, mean_ci95};
 use crate::sweep::SweepResult;
 
 /// One table column: a plant output and its label.
@@ -28,10 +31,92 @@ pub struct Column {
 pub struct ScenarioResult {
     /// Scenario name.
     pub scenario: String,
+    /// What drives it, e.g. `bump road`, `step of load torque (N·m)`.
+    pub description: String,
     /// Simulated time, s.
     pub duration: f64,
-    /// One per controller, in run order.
+    /// One per controller, in run order (the first seed of a random road).
     pub runs: Vec<RunMetrics>,
+    /// The seeds of a random road (empty for a deterministic scenario).
+    pub seeds: Vec<u64>,
+    /// Over every seed, when there are several: one per controller, run order.
+    pub statistics: Vec<ControllerStatistics>,
+}
+
+/// Mean and 95 % confidence interval over the seeds of one controller's RMS values.
+#[derive(Debug, Clone, Serialize)]
+pub struct ControllerStatistics {
+    /// Controller.
+    pub controller: ControllerKind,
+    /// One per plant output: RMS, and its percent change vs passive per seed.
+    pub outputs: Vec<OutputStatistics>,
+    /// RMS of the input.
+    pub input_rms: Interval,
+}
+
+/// One output's RMS over the seeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct OutputStatistics {
+    /// Output name.
+    pub output: String,
+    /// RMS.
+    pub rms: Interval,
+    /// `100 (rms − rms_passive)/rms_passive` of the same seed (when passive runs).
+    pub vs_passive: Option<Interval>,
+}
+
+impl ScenarioResult {
+    /// The statistics of `output` for `controller`, when several seeds ran.
+    pub fn output_statistics(
+        &self,
+        controller: ControllerKind,
+        output: &str,
+    ) -> Option<&OutputStatistics> {
+        self.statistics
+            .iter()
+            .find(|c| c.controller == controller)?
+            .outputs
+            .iter()
+            .find(|o| o.output == output)
+    }
+}
+
+/// What drives `scenario`, in words, with the spec's labels and units.
+pub fn describe(spec: &Spec, scenario: &Scenario) -> String {
+    let signals = &spec.plant.signals;
+    let drive = match &scenario.road {
+        Road::Bump { .. } => "bump road".to_string(),
+        Road::Random { seed, .. } => match scenario.options.seeds.len() {
+            0 | 1 => format!("random road, seed {seed} (one realization)"),
+            n => format!("random road, {n} seeds"),
+        },
+        Road::Csv { path, .. } => format!("road profile `{path}`"),
+        Road::Signal(Signal::None) => "no disturbance".to_string(),
+        Road::Signal(Signal::Step { amplitude, start }) => format!(
+            "{} step to {} from t = {start} s",
+            signals.disturbance(),
+            sig4(*amplitude)
+        ),
+        Road::Signal(Signal::Pulse {
+            amplitude,
+            start,
+            width,
+        }) => format!(
+            "{} pulse of {} over {start}–{} s",
+            signals.disturbance(),
+            sig4(*amplitude),
+            start + width
+        ),
+        Road::Signal(Signal::Csv { path, .. }) => {
+            format!("{} from `{path}`", signals.disturbance())
+        }
+    };
+    if scenario.options.x0.is_empty() {
+        drive
+    } else {
+        let x0: Vec<String> = scenario.options.x0.iter().map(|v| sig4(*v)).collect();
+        format!("initial state x0 = [{}], {drive}", x0.join(", "))
+    }
 }
 
 /// The whole report of one spec.
@@ -66,7 +151,9 @@ pub fn columns(spec: &Spec) -> Vec<Column> {
     }
 }
 
-/// Run every scenario with every controller (capped at `cap` seconds when given).
+/// Run every scenario with every controller (capped at `cap` seconds when
+/// given); a random road with several seeds runs once per seed (the runs
+/// returned, for CSV and figures, are those of the first seed).
 pub fn run_scenarios(
     spec: &Spec,
     controllers: &mut [Box<dyn Controller>],
@@ -75,20 +162,83 @@ pub fn run_scenarios(
     let mut results = Vec::new();
     let mut all_runs = Vec::new();
     for scenario in &spec.simulation.scenarios {
-        let mut runs = Vec::new();
-        for c in controllers.iter_mut() {
-            let run = sim::simulate(spec, scenario, c.as_mut(), cap)?;
-            runs.push(RunMetrics::of(spec, &run));
-            all_runs.push(run);
+        let mut per_seed: Vec<Vec<RunMetrics>> = Vec::new();
+        for (i, realization) in sim::realizations(scenario).iter().enumerate() {
+            let mut metrics = Vec::new();
+            for c in controllers.iter_mut() {
+                let run = sim::simulate(spec, realization, c.as_mut(), cap)?;
+                metrics.push(RunMetrics::of(spec, &run));
+                if i == 0 {
+                    all_runs.push(run);
+                }
+            }
+            per_seed.push(metrics);
         }
         let duration = cap.map_or(scenario.duration, |c| c.min(scenario.duration));
+        let statistics = if per_seed.len() > 1 {
+            statistics(spec, &per_seed)
+        } else {
+            Vec::new()
+        };
         results.push(ScenarioResult {
             scenario: scenario.name.clone(),
+            description: describe(spec, scenario),
             duration,
-            runs,
+            runs: per_seed.swap_remove(0),
+            seeds: scenario.options.seeds.clone(),
+            statistics,
         });
     }
     Ok((results, all_runs))
+}
+
+/// Mean and 95 % CI over the seeds (`per_seed[seed][controller]`) of every RMS,
+/// and of every percent change vs the passive run of the same seed.
+pub fn statistics(spec: &Spec, per_seed: &[Vec<RunMetrics>]) -> Vec<ControllerStatistics> {
+    let Some(first) = per_seed.first() else {
+        return Vec::new();
+    };
+    let passive = first
+        .iter()
+        .position(|r| r.controller == ControllerKind::Passive);
+    let rms = |seed: &[RunMetrics], c: usize, output: &str| {
+        seed.get(c)
+            .and_then(|r| r.output(output))
+            .map_or(f64::NAN, |o| o.rms)
+    };
+    (0..first.len())
+        .map(|c| {
+            let outputs = spec
+                .plant
+                .outputs
+                .iter()
+                .map(|output| {
+                    let values: Vec<f64> = per_seed.iter().map(|s| rms(s, c, output)).collect();
+                    let vs_passive = passive.map(|p| {
+                        let changes: Vec<f64> = per_seed
+                            .iter()
+                            .map(|s| percent_change(rms(s, c, output), rms(s, p, output)))
+                            .collect();
+                        mean_ci95(&changes)
+                    });
+                    OutputStatistics {
+                        output: output.clone(),
+                        rms: mean_ci95(&values),
+                        vs_passive,
+                    }
+                })
+                .collect();
+            let forces: Vec<f64> = per_seed
+                .iter()
+                .map(|s| s.get(c).map_or(f64::NAN, |r| r.force.rms))
+                .collect();
+            ControllerStatistics {
+                controller: first[c].controller,
+                outputs,
+                input_rms: mean_ci95(&forces),
+            }
+        })
+        .collect()
 }
 
 /// `x` with 4 significant digits (plain notation for 1e-3 ≤ |x| < 1e4).
@@ -101,6 +251,19 @@ pub fn sig4(x: f64) -> String {
         format!("{:.*}", (3 - e).max(0) as usize, x)
     } else {
         format!("{x:.3e}")
+    }
+}
+
+/// `mean ± half-width`, each formatted by `f` (the mean alone without a width).
+fn interval(iv: Interval, f: impl Fn(f64) -> String) -> String {
+    if iv.half_width.is_finite() {
+        format!(
+            "{} ± {}",
+            f(iv.mean),
+            f(iv.half_width).trim_start_matches('+')
+        )
+    } else {
+        f(iv.mean)
     }
 }
 
@@ -134,26 +297,88 @@ impl Report {
     }
 
     fn rms_table(&self, spec: &Spec, sc: &ScenarioResult, s: &mut String) {
+        let scenario = spec
+            .simulation
+            .scenarios
+            .iter()
+            .find(|x| x.name == sc.scenario);
         let quarter_car = matches!(spec.plant.kind, PlantKind::QuarterCar(_));
-        let table = paper::table_name(&sc.scenario).filter(|_| quarter_car);
+        let table = scenario
+            .and_then(|x| x.options.compare)
+            .filter(|_| quarter_car);
+        let title = table.map_or(String::new(), |t| {
+            format!(
+                " — layout of the paper's {}, its values beside ours",
+                paper::name_of(t)
+            )
+        });
+        let what = if matches!(scenario.map(|x| &x.road), Some(Road::Signal(_)) | None) {
+            "Scenario"
+        } else {
+            "Road"
+        };
+        let _ = writeln!(
+            s,
+            "## {what} `{}` ({} s, {}): RMS{title}\n",
+            sc.scenario, sc.duration, sc.description
+        );
+        if !sc.statistics.is_empty() {
+            let seeds: Vec<String> = sc.seeds.iter().map(u64::to_string).collect();
+            let _ = writeln!(
+                s,
+                "Mean ± half-width of the 95 % confidence interval (Student t) over {} seeds ({}):\n",
+                sc.seeds.len(),
+                seeds.join(", ")
+            );
+            self.rms_rows(sc, table, s, |run, output| {
+                let st = sc.output_statistics(run.controller, output);
+                let rms = st.map_or("—".into(), |o| interval(o.rms, sig4));
+                let vs = st
+                    .and_then(|o| o.vs_passive)
+                    .map(|iv| interval(iv, |v| pct(v)));
+                (rms, vs)
+            });
+            let _ = writeln!(s, "Seed {} alone (one realization):\n", sc.seeds[0]);
+        }
         let passive = sc
             .runs
             .iter()
             .find(|r| r.controller == ControllerKind::Passive);
-        let title = table.map_or(String::new(), |t| {
-            format!(" — layout of the paper's {t}, its values beside ours")
+        self.rms_rows(sc, table, s, |run, output| {
+            let v = run.output(output).map_or(f64::NAN, |o| o.rms);
+            let vs = passive.map(|p| {
+                let pv = p.output(output).map_or(f64::NAN, |o| o.rms);
+                pct(percent_change(v, pv))
+            });
+            (sig4(v), vs)
         });
-        let _ = writeln!(
-            s,
-            "## Road `{}` ({} s): RMS{title}\n",
-            sc.scenario, sc.duration
-        );
+        if table.is_some() {
+            s.push_str(
+                "The paper's absolute values cannot all follow from its Table 6 model \
+                 (FORMULATION §7): compare the % columns.\n\n",
+            );
+        }
+    }
+
+    /// One RMS table: `cell(run, output)` gives the value and the "vs passive"
+    /// cell (a column only when passive runs); the paper's columns when `table`.
+    fn rms_rows(
+        &self,
+        sc: &ScenarioResult,
+        table: Option<spec::PaperTable>,
+        s: &mut String,
+        cell: impl Fn(&RunMetrics, &str) -> (String, Option<String>),
+    ) {
+        let has_passive = sc
+            .runs
+            .iter()
+            .any(|r| r.controller == ControllerKind::Passive);
         let mut head = String::from("| controller |");
         let mut rule = String::from("|---|");
         for c in &self.columns {
             let _ = write!(head, " {} |", c.label);
             rule.push_str("---:|");
-            if passive.is_some() {
+            if has_passive {
                 head.push_str(" vs passive |");
                 rule.push_str("---:|");
             }
@@ -165,17 +390,16 @@ impl Report {
         let _ = writeln!(s, "{head}\n{rule}");
         for run in &sc.runs {
             let mut line = format!("| {} |", run.controller);
-            let ours_paper = paper::rms(&sc.scenario, run.controller);
-            let passive_paper = paper::rms(&sc.scenario, ControllerKind::Passive);
+            let theirs = table.and_then(|t| paper::rms_of(t, run.controller));
+            let theirs_passive = table.and_then(|t| paper::rms_of(t, ControllerKind::Passive));
             for (i, c) in self.columns.iter().enumerate() {
-                let v = run.output(&c.output).map_or(f64::NAN, |o| o.rms);
-                let _ = write!(line, " {} |", sig4(v));
-                if let Some(p) = passive {
-                    let pv = p.output(&c.output).map_or(f64::NAN, |o| o.rms);
-                    let _ = write!(line, " {} |", pct(percent_change(v, pv)));
+                let (value, vs) = cell(run, &c.output);
+                let _ = write!(line, " {value} |");
+                if has_passive {
+                    let _ = write!(line, " {} |", vs.unwrap_or_else(|| "—".into()));
                 }
                 if table.is_some() {
-                    match (ours_paper, passive_paper) {
+                    match (theirs, theirs_passive) {
                         (Some(a), Some(b)) => {
                             let _ = write!(
                                 line,
@@ -190,19 +414,13 @@ impl Report {
             }
             let _ = writeln!(s, "{line}");
         }
-        if table.is_some() {
-            s.push_str(
-                "\nThe paper's absolute values cannot all follow from its Table 6 model \
-                 (FORMULATION §7): compare the % columns.\n",
-            );
-        }
         s.push('\n');
     }
 
     fn detail_table(&self, spec: &Spec, sc: &ScenarioResult, s: &mut String) {
         let _ = writeln!(
             s,
-            "Peaks, force, constraint violations (plant steps over the bound, worst |value|), QP statistics:\n"
+            "Peaks, input, constraint violations (plant steps over the bound, worst |value|), QP statistics:\n"
         );
         let mut head = String::from("| controller |");
         let mut rule = String::from("|---|");
@@ -210,7 +428,8 @@ impl Report {
             let _ = write!(head, " peak {} |", c.label);
             rule.push_str("---:|");
         }
-        head.push_str(" RMS u (N) | peak u (N) |");
+        let input = spec.plant.signals.input();
+        let _ = write!(head, " RMS {input} | peak {input} |");
         rule.push_str("---:|---:|");
         for c in &spec.mpc.constraints.outputs {
             let _ = write!(head, " {} > {} |", c.name, sig4(c.max));

@@ -1,4 +1,7 @@
-//! Road profiles (§7) as `zr(t)` at the plant steps, precomputed for a run.
+//! Road profiles (§7) as `zr(t)` at the plant steps, precomputed for a run; a
+//! disturbance signal `w(t)` (a plant that is not a car) as its integral
+//! `∫₀ᵗ w`, which plays the role of `zr` (the simulator drives the plant with the
+//! mean of `w` over each plant step, `(zr(t+h) − zr(t))/h`).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -33,6 +36,7 @@ pub fn profile(road: &Road, h: f64, steps: usize) -> Result<Vec<f64>> {
         Road::Csv { samples, .. } => Ok((0..=steps)
             .map(|i| interpolate(samples, i as f64 * h))
             .collect()),
+        Road::Signal(signal) => Ok((0..=steps).map(|i| signal.integral(i as f64 * h)).collect()),
     }
 }
 

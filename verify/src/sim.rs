@@ -20,8 +20,10 @@ use crate::road;
 pub struct Sample {
     /// Time, s.
     pub t: f64,
-    /// Road height, m.
+    /// Road height, m (for a disturbance signal: `∫₀ᵗ w`).
     pub zr: f64,
+    /// Disturbance over this plant step (mean road velocity, or mean of `w`).
+    pub w: f64,
     /// Plant state.
     pub x: Vec<f64>,
     /// True outputs `C x + D u` of the continuous model.
@@ -124,7 +126,7 @@ pub fn simulate_with(
     let zr = road::profile(&scenario.road, h, (periods + np + 1) * m)?;
     controller.reset();
 
-    let mut x = DVector::zeros(plant.n());
+    let mut x = initial_state(spec, scenario)?;
     let mut u_prev = 0.0;
     let mut samples = Vec::with_capacity(periods * m);
     let mut decisions = Vec::with_capacity(periods);
@@ -145,6 +147,7 @@ pub fn simulate_with(
             samples.push(Sample {
                 t: i as f64 * h,
                 zr: zr[i],
+                w: (zr[i + 1] - zr[i]) / h,
                 x: x.iter().copied().collect(),
                 y: plant.outputs(&x, u).iter().copied().collect(),
                 u,
@@ -163,6 +166,38 @@ pub fn simulate_with(
         samples,
         decisions,
     })
+}
+
+/// `x(0)`: the scenario's `x0`, zero when it gives none.
+pub fn initial_state(spec: &Spec, scenario: &Scenario) -> Result<DVector<f64>> {
+    let n = spec.plant.n();
+    match scenario.options.x0.as_slice() {
+        [] => Ok(DVector::zeros(n)),
+        x0 if x0.len() == n && x0.iter().all(|v| v.is_finite()) => {
+            Ok(DVector::from_column_slice(x0))
+        }
+        x0 => Err(VerifyError::Spec(format!(
+            "scenario `{}`: x0 {x0:?} is not {n} finite numbers",
+            scenario.name
+        ))),
+    }
+}
+
+/// The runs a scenario stands for: one per seed of a random road (the first is
+/// the scenario itself), or the scenario alone.
+pub fn realizations(scenario: &Scenario) -> Vec<Scenario> {
+    if scenario.options.seeds.len() <= 1 {
+        return vec![scenario.clone()];
+    }
+    scenario
+        .options
+        .seeds
+        .iter()
+        .map(|&seed| Scenario {
+            road: scenario.road.with_seed(seed),
+            ..scenario.clone()
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -62,12 +62,13 @@ fn stress_scenarios(spec: &Spec) -> Vec<Scenario> {
                 noise_power: *noise_power,
                 seed: seed + 1,
             },
-            Road::Csv { .. } => continue,
+            Road::Csv { .. } | Road::Signal(_) => continue,
         };
         out.push(Scenario {
             name: format!("{}_stress", sc.name),
             duration: sc.duration.min(3.0),
             road,
+            options: sc.options.clone(),
         });
     }
     out

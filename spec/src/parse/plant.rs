@@ -3,7 +3,7 @@
 use super::cx::Cx;
 use super::names::{check_identifier, identifier_list};
 use super::value::{Item, Rule, Table};
-use crate::model::{Plant, PlantKind, QuarterCar};
+use crate::model::{Plant, PlantKind, QuarterCar, Signals};
 
 /// The ways a plant can be written.
 #[derive(Clone, Copy, PartialEq)]
@@ -12,9 +12,31 @@ enum Kind {
     StateSpace,
 }
 
-const QUARTER_CAR_KEYS: &[&str] = &["kind", "mb", "mw", "ks", "cs", "kt"];
+/// Labels and units of the input and the disturbance, allowed for every plant.
+const SIGNAL_KEYS: [&str; 4] = [
+    "input_label",
+    "input_unit",
+    "disturbance_label",
+    "disturbance_unit",
+];
+const QUARTER_CAR_KEYS: &[&str] = &[
+    "kind",
+    "mb",
+    "mw",
+    "ks",
+    "cs",
+    "kt",
+    SIGNAL_KEYS[0],
+    SIGNAL_KEYS[1],
+    SIGNAL_KEYS[2],
+    SIGNAL_KEYS[3],
+];
 const STATE_SPACE_KEYS: &[&str] = &[
     "kind",
+    SIGNAL_KEYS[0],
+    SIGNAL_KEYS[1],
+    SIGNAL_KEYS[2],
+    SIGNAL_KEYS[3],
     "states",
     "input",
     "disturbance",
@@ -48,7 +70,12 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> (Option<Plant>, Option<Vec<Str
         Some(Kind::QuarterCar) => {
             table.check_keys(cx, QUARTER_CAR_KEYS);
             let outputs = QuarterCar::OUTPUT_NAMES.map(String::from).to_vec();
-            (quarter_car(cx, &table).map(|q| q.plant()), Some(outputs))
+            let signals = signals(cx, &table, Signals::quarter_car());
+            let plant = quarter_car(cx, &table).map(|q| q.plant());
+            let plant = plant
+                .zip(signals)
+                .map(|(plant, signals)| Plant { signals, ..plant });
+            (plant, Some(outputs))
         }
         Some(Kind::StateSpace) => {
             table.check_keys(cx, STATE_SPACE_KEYS);
@@ -56,7 +83,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> (Option<Plant>, Option<Vec<Str
         }
         None => {
             let mut all = STATE_SPACE_KEYS.to_vec();
-            all.extend_from_slice(&QUARTER_CAR_KEYS[1..]);
+            all.extend_from_slice(&QUARTER_CAR_KEYS[1..6]);
             table.check_keys(cx, &all);
             (None, None)
         }
@@ -108,6 +135,13 @@ fn state_space(cx: &mut Cx, table: &Table) -> (Option<Plant>, Option<Vec<String>
     let f = optional_column(cx, table.get("f"), n, "states");
     let d = optional_column(cx, table.get("d"), p, "outputs");
     let names = outputs.clone();
+    let defaults = Signals {
+        input_label: input.clone().unwrap_or_default(),
+        input_unit: String::new(),
+        disturbance_label: disturbance.clone().unwrap_or_default(),
+        disturbance_unit: String::new(),
+    };
+    let signals = signals(cx, table, defaults);
     let plant = (|| {
         let (states, outputs) = (states?, outputs?);
         let zeros = |len: usize| vec![0.0; len];
@@ -122,6 +156,7 @@ fn state_space(cx: &mut Cx, table: &Table) -> (Option<Plant>, Option<Vec<String>
             a: a?,
             b: b?,
             c: c?,
+            signals: signals?,
         })
     })();
     (plant, names)
@@ -134,6 +169,57 @@ fn signal_name(cx: &mut Cx, table: &Table, key: &str, default: &str) -> Option<S
     };
     let name = item.str(cx)?;
     check_identifier(cx, name, item.span(), &item.key).then(|| name.to_string())
+}
+
+/// Longest accepted label or unit, in characters.
+const MAX_LABEL_CHARS: usize = 40;
+
+/// `[plant]` `input_label`, `input_unit`, `disturbance_label`, `disturbance_unit`,
+/// each defaulting to the matching entry of `defaults`.
+fn signals(cx: &mut Cx, table: &Table, defaults: Signals) -> Option<Signals> {
+    let mut text = |key: &str, default: String| match table.get(key) {
+        None => Some(default),
+        Some(item) => label(cx, &item),
+    };
+    let input_label = text(SIGNAL_KEYS[0], defaults.input_label);
+    let input_unit = text(SIGNAL_KEYS[1], defaults.input_unit);
+    let disturbance_label = text(SIGNAL_KEYS[2], defaults.disturbance_label);
+    let disturbance_unit = text(SIGNAL_KEYS[3], defaults.disturbance_unit);
+    Some(Signals {
+        input_label: input_label?,
+        input_unit: input_unit?,
+        disturbance_label: disturbance_label?,
+        disturbance_unit: disturbance_unit?,
+    })
+}
+
+/// A short printable label for tables and plots: no control characters and none
+/// of the characters that would break a Markdown table or an SVG text (`|<>&` and
+/// the backtick).
+fn label(cx: &mut Cx, item: &Item) -> Option<String> {
+    let s = item.str(cx)?;
+    let bad = s
+        .chars()
+        .find(|c| c.is_control() || matches!(c, '|' | '<' | '>' | '&' | '`'));
+    let problem = if let Some(c) = bad {
+        Some(format!("contains {c:?}"))
+    } else if s.chars().count() > MAX_LABEL_CHARS {
+        Some(format!("is longer than {MAX_LABEL_CHARS} characters"))
+    } else {
+        None
+    };
+    match problem {
+        None => Some(s.to_string()),
+        Some(problem) => {
+            let d = cx
+                .at(item.span(), &item.key, format!("`{}` {problem}", item.short_key()))
+                .expected(format!(
+                    "a short label (at most {MAX_LABEL_CHARS} characters, no control characters, none of | < > & `), e.g. \"N·m\""
+                ));
+            cx.emit(d);
+            None
+        }
+    }
 }
 
 /// A required vector of `len` entries.

@@ -16,9 +16,44 @@ pub const MAX_CSV_BYTES: u64 = 16 * 1024 * 1024;
 /// CSV problems reported per file before the rest are summarized.
 const MAX_REPORTED: usize = 5;
 
-/// Reads `file = "…"` and the samples it names.
+/// What a CSV holds, for messages.
+pub(crate) struct CsvKind {
+    /// e.g. `road CSV`.
+    pub what: &'static str,
+    /// e.g. `time, zr (s, m)`.
+    pub columns: &'static str,
+}
+
+/// A road profile: `time, zr`.
+pub(crate) const ROAD: CsvKind = CsvKind {
+    what: "road CSV",
+    columns: "time, zr (s, m)",
+};
+
+/// A disturbance signal: `time, w`.
+pub(crate) const SIGNAL: CsvKind = CsvKind {
+    what: "disturbance CSV",
+    columns: "time, w (s, the disturbance's unit)",
+};
+
+/// Reads `file = "…"` and the road profile it names.
 pub(crate) fn parse(cx: &mut Cx, table: &Table, base_dir: Option<&Path>) -> Option<Road> {
-    let item = table.require(cx, "file", "the path of a CSV with columns time, zr")?;
+    let (path, samples) = parse_samples(cx, table, base_dir, &ROAD)?;
+    Some(Road::Csv { path, samples })
+}
+
+/// Reads `file = "…"`: the path as written and the samples of the file.
+pub(crate) fn parse_samples(
+    cx: &mut Cx,
+    table: &Table,
+    base_dir: Option<&Path>,
+    kind: &CsvKind,
+) -> Option<(String, Vec<(f64, f64)>)> {
+    let item = table.require(
+        cx,
+        "file",
+        &format!("the path of a CSV with columns {}", kind.columns),
+    )?;
     let written = item.str(cx)?;
     if !super::names::check_text(cx, written, item.span(), &item.key, 1024) {
         return None;
@@ -31,7 +66,7 @@ pub(crate) fn parse(cx: &mut Cx, table: &Table, base_dir: Option<&Path>) -> Opti
                 .at(
                     item.span(),
                     &item.key,
-                    format!("cannot read road CSV `{written}`: {problem}"),
+                    format!("cannot read {} `{written}`: {problem}", kind.what),
                 )
                 .hint("paths are relative to the directory of the spec file");
             cx.emit(d);
@@ -39,12 +74,9 @@ pub(crate) fn parse(cx: &mut Cx, table: &Table, base_dir: Option<&Path>) -> Opti
         }
     };
     match samples(&text) {
-        Ok(samples) => Some(Road::Csv {
-            path: written.to_string(),
-            samples,
-        }),
+        Ok(samples) => Some((written.to_string(), samples)),
         Err(problems) => {
-            report(cx, &item, written, &problems);
+            report(cx, &item, written, &problems, kind);
             None
         }
     }
@@ -98,7 +130,7 @@ pub(crate) fn samples(text: &str) -> Result<Vec<(f64, f64)>, Vec<Problem>> {
         if fields.len() != 2 {
             problems.push((
                 i + 1,
-                format!("{} fields, expected 2 (time, zr)", fields.len()),
+                format!("{} fields, expected 2 (time, value)", fields.len()),
             ));
             continue;
         }
@@ -137,15 +169,17 @@ pub(crate) fn samples(text: &str) -> Result<Vec<(f64, f64)>, Vec<Problem>> {
 }
 
 /// One diagnostic per problem (a few), located at the `file` value.
-fn report(cx: &mut Cx, item: &Item, written: &str, problems: &[Problem]) {
+fn report(cx: &mut Cx, item: &Item, written: &str, problems: &[Problem], kind: &CsvKind) {
+    let what = kind.what;
     for (line, problem) in problems.iter().take(MAX_REPORTED) {
         let message = match line {
-            0 => format!("road CSV `{written}`: {problem}"),
-            n => format!("road CSV `{written}`, line {n}: {problem}"),
+            0 => format!("{what} `{written}`: {problem}"),
+            n => format!("{what} `{written}`, line {n}: {problem}"),
         };
-        let d = cx
-            .at(item.span(), &item.key, message)
-            .expected("lines `time, zr` (s, m), time strictly increasing, at least 2 samples");
+        let d = cx.at(item.span(), &item.key, message).expected(format!(
+            "lines `{}`, time strictly increasing, at least 2 samples",
+            kind.columns
+        ));
         cx.emit(d);
     }
     if problems.len() > MAX_REPORTED {
@@ -153,7 +187,7 @@ fn report(cx: &mut Cx, item: &Item, written: &str, problems: &[Problem]) {
         cx.error(
             item.span(),
             &item.key,
-            format!("road CSV `{written}`: {more} more problems"),
+            format!("{what} `{written}`: {more} more problems"),
         );
     }
 }

@@ -7,7 +7,7 @@ use super::names::check_identifier;
 use super::road_csv;
 use super::sweep;
 use super::value::{Item, Table};
-use crate::model::{Road, Scenario, Simulation};
+use crate::model::{PaperTable, Road, Scenario, ScenarioOptions, Signal, Simulation};
 
 pub(crate) use super::sweep::Declared;
 
@@ -15,6 +15,8 @@ pub(crate) use super::sweep::Declared;
 const MAX_PLANT_STEPS: f64 = 1e8;
 /// Tolerance on the integer ratio `period / plant_step`.
 const RATIO_TOLERANCE: f64 = 1e-9;
+/// Most realizations of one random road.
+const MAX_SEEDS: u64 = 1000;
 
 /// What `[simulation]` needs from the rest of the spec.
 pub(crate) struct Context<'a> {
@@ -26,6 +28,10 @@ pub(crate) struct Context<'a> {
     pub declared: Declared,
     /// Directory relative CSV road paths are resolved against.
     pub base_dir: Option<&'a Path>,
+    /// Number of plant states, when the plant is valid (for `x0`).
+    pub n_states: Option<usize>,
+    /// Whether the plant is a quarter car, when its kind is valid (for `compare`).
+    pub quarter_car: Option<bool>,
 }
 
 /// Reads `[simulation]`.
@@ -44,7 +50,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Simulati
             "scenario",
             "one or more `[[simulation.scenario]]` entries",
         )
-        .and_then(|item| scenarios(cx, &item, plant_step, ctx.base_dir));
+        .and_then(|item| scenarios(cx, &item, plant_step, ctx));
     let sweep = match table.sub(cx, "sweep") {
         Some(t) => sweep::parse(cx, &t, &names, ctx.declared, ctx.n_cost).map(Some),
         None if table.get("sweep").is_some() => None,
@@ -99,7 +105,7 @@ fn scenarios(
     cx: &mut Cx,
     item: &Item,
     plant_step: Option<f64>,
-    base_dir: Option<&Path>,
+    ctx: &Context,
 ) -> Option<Vec<Scenario>> {
     let elements = item.array(cx)?;
     if elements.is_empty() {
@@ -117,7 +123,7 @@ fn scenarios(
             ok = false;
             continue;
         };
-        match scenario(cx, &table, plant_step, base_dir) {
+        match scenario(cx, &table, plant_step, ctx) {
             Some(s) if out.iter().any(|o| o.name == s.name) => {
                 if let Some(name) = table.get("name") {
                     cx.error(
@@ -135,7 +141,7 @@ fn scenarios(
     ok.then_some(out)
 }
 
-/// Road kinds and the keys each allows besides `name`, `duration`, `road`.
+/// Road kinds and the keys each allows besides the common ones.
 const BUMP_KEYS: &[&str] = &["height", "length", "speed_kmh", "start"];
 const RANDOM_KEYS: &[&str] = &[
     "gq",
@@ -145,23 +151,93 @@ const RANDOM_KEYS: &[&str] = &[
     "noise_step",
     "noise_power",
     "seed",
+    "seeds",
 ];
 const CSV_KEYS: &[&str] = &["file"];
-const COMMON_KEYS: &[&str] = &["name", "duration", "road"];
+/// Disturbance-signal kinds and their keys.
+const NONE_KEYS: &[&str] = &[];
+const STEP_KEYS: &[&str] = &["amplitude", "start"];
+const PULSE_KEYS: &[&str] = &["amplitude", "start", "width"];
+/// Keys of every scenario (plus `road` or `disturbance`).
+const COMMON_KEYS: &[&str] = &["name", "duration", "x0", "compare"];
 
-#[derive(Clone, Copy)]
-enum RoadKind {
+/// What drives a scenario: `road = …` or `disturbance = …`.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
     Bump,
     Random,
-    Csv,
+    RoadCsv,
+    NoSignal,
+    Step,
+    Pulse,
+    SignalCsv,
 }
 
-/// One scenario: name, duration, road.
+impl Kind {
+    fn keys(self) -> &'static [&'static str] {
+        match self {
+            Kind::Bump => BUMP_KEYS,
+            Kind::Random => RANDOM_KEYS,
+            Kind::RoadCsv | Kind::SignalCsv => CSV_KEYS,
+            Kind::NoSignal => NONE_KEYS,
+            Kind::Step => STEP_KEYS,
+            Kind::Pulse => PULSE_KEYS,
+        }
+    }
+}
+
+/// The `road` or `disturbance` key of a scenario, parsed.
+fn kind(cx: &mut Cx, table: &Table) -> Option<(Kind, &'static str)> {
+    match (table.get("road"), table.get("disturbance")) {
+        (Some(_), Some(d)) => {
+            let e = cx
+                .at(
+                    d.span(),
+                    &d.key,
+                    "a scenario has either `road` or `disturbance`, not both",
+                )
+                .hint("`road` drives a quarter car (or a plant whose disturbance is a road velocity); `disturbance` gives w(t) itself");
+            cx.emit(e);
+            None
+        }
+        (Some(item), None) => item
+            .choice(
+                cx,
+                &[
+                    ("bump", Kind::Bump),
+                    ("random", Kind::Random),
+                    ("csv", Kind::RoadCsv),
+                ],
+            )
+            .map(|k| (k, "road")),
+        (None, Some(item)) => item
+            .choice(
+                cx,
+                &[
+                    ("none", Kind::NoSignal),
+                    ("step", Kind::Step),
+                    ("pulse", Kind::Pulse),
+                    ("csv", Kind::SignalCsv),
+                ],
+            )
+            .map(|k| (k, "disturbance")),
+        (None, None) => {
+            table.require(
+                cx,
+                "road",
+                "`road = \"bump\" | \"random\" | \"csv\"`, or `disturbance = \"none\" | \"step\" | \"pulse\" | \"csv\"`",
+            );
+            None
+        }
+    }
+}
+
+/// One scenario: name, duration, road or disturbance, initial state, seeds, comparison.
 fn scenario(
     cx: &mut Cx,
     table: &Table,
     plant_step: Option<f64>,
-    base_dir: Option<&Path>,
+    ctx: &Context,
 ) -> Option<Scenario> {
     let name = table
         .require(cx, "name", "a snake_case name (used for files and tables)")
@@ -172,38 +248,192 @@ fn scenario(
     let duration = table
         .require(cx, "duration", "the simulated time in s (> 0)")
         .and_then(|item| duration(cx, &item, plant_step));
-    let kind = table
-        .require(cx, "road", "`\"bump\"`, `\"random\"` or `\"csv\"`")
-        .and_then(|item| {
-            item.choice(
-                cx,
-                &[
-                    ("bump", RoadKind::Bump),
-                    ("random", RoadKind::Random),
-                    ("csv", RoadKind::Csv),
-                ],
-            )
-        });
-    let specific: &[&str] = match kind {
-        Some(RoadKind::Bump) => BUMP_KEYS,
-        Some(RoadKind::Random) => RANDOM_KEYS,
-        Some(RoadKind::Csv) => CSV_KEYS,
-        None => &[],
-    };
-    let allowed: Vec<&str> = COMMON_KEYS.iter().chain(specific).copied().collect();
-    if kind.is_some() {
+    let kind = kind(cx, table);
+    if let Some((kind, driver)) = kind {
+        let mut allowed: Vec<&str> = COMMON_KEYS.to_vec();
+        allowed.push(driver);
+        allowed.extend_from_slice(kind.keys());
         table.check_keys(cx, &allowed);
     }
-    let road = match kind? {
-        RoadKind::Bump => bump(cx, table),
-        RoadKind::Random => random(cx, table),
-        RoadKind::Csv => road_csv::parse(cx, table, base_dir),
+    let x0 = x0(cx, table, ctx.n_states, kind.map(|k| k.0));
+    let (kind, _) = kind?;
+    let road = match kind {
+        Kind::Bump => bump(cx, table),
+        Kind::Random => random(cx, table),
+        Kind::RoadCsv => road_csv::parse(cx, table, ctx.base_dir),
+        Kind::NoSignal => Some(Road::Signal(Signal::None)),
+        Kind::Step => step(cx, table),
+        Kind::Pulse => pulse(cx, table),
+        Kind::SignalCsv => road_csv::parse_samples(cx, table, ctx.base_dir, &road_csv::SIGNAL)
+            .map(|(path, samples)| Road::Signal(Signal::Csv { path, samples })),
     };
+    let seeds = match &road {
+        Some(Road::Random { seed, .. }) => seeds(cx, table, *seed),
+        _ => Some(Vec::new()),
+    };
+    let compare = compare(cx, table, kind, ctx.quarter_car);
     Some(Scenario {
         name: name?,
         duration: duration?,
         road: road?,
+        options: ScenarioOptions {
+            x0: x0?,
+            seeds: seeds?,
+            compare: compare?,
+        },
     })
+}
+
+/// `x0`: the initial state, one finite number per state (default zero); required
+/// for `disturbance = "none"`, which is nothing but an initial-state response.
+fn x0(cx: &mut Cx, table: &Table, n: Option<usize>, kind: Option<Kind>) -> Option<Vec<f64>> {
+    let Some(item) = table.get("x0") else {
+        if kind == Some(Kind::NoSignal) {
+            table.require(
+                cx,
+                "x0",
+                "the initial state (one number per state): `disturbance = \"none\"` is an initial-state response",
+            );
+            return None;
+        }
+        return Some(Vec::new());
+    };
+    item.f64_vec(cx, super::value::Rule::Any, n, "one per state")
+}
+
+/// `seeds`: how many realizations of the random road (`seeds = 10`: `seed`,
+/// `seed + 1`, …) or which (`seeds = [3, 7, 11]`, distinct); default `[seed]`.
+fn seeds(cx: &mut Cx, table: &Table, seed: u64) -> Option<Vec<u64>> {
+    let Some(item) = table.get("seeds") else {
+        return Some(vec![seed]);
+    };
+    if item.value().as_array().is_some() {
+        if let Some(s) = table.get("seed") {
+            let d = cx
+                .at(s.span(), &s.key, "`seed` and a list of `seeds` are both given")
+                .hint("the first entry of `seeds` is the seed of the single-run tables and the sweep: drop `seed`");
+            cx.emit(d);
+            return None;
+        }
+        let mut out: Vec<u64> = Vec::new();
+        let mut ok = true;
+        for element in item.array(cx)? {
+            match element.integer(cx, 0, u64::MAX) {
+                Some(v) if out.contains(&v) => {
+                    cx.error(
+                        element.span(),
+                        &element.key,
+                        format!("seed {v} is listed twice"),
+                    );
+                    ok = false;
+                }
+                Some(v) => out.push(v),
+                None => ok = false,
+            }
+        }
+        if ok && out.is_empty() {
+            cx.error(item.span(), &item.key, "`seeds` is empty");
+            return None;
+        }
+        if ok && out.len() as u64 > MAX_SEEDS {
+            cx.error(
+                item.span(),
+                &item.key,
+                format!("more than {MAX_SEEDS} seeds"),
+            );
+            return None;
+        }
+        return ok.then_some(out);
+    }
+    let count = item.integer(cx, 1, MAX_SEEDS)?;
+    (0..count)
+        .map(|i| seed.checked_add(i))
+        .collect::<Option<Vec<u64>>>()
+        .or_else(|| {
+            cx.error(
+                item.span(),
+                &item.key,
+                format!("seed {seed} + {count} overflows u64"),
+            );
+            None
+        })
+}
+
+/// `compare = "liu2024.table8" | "liu2024.table9"`: the paper's values beside a
+/// quarter car's on a random road (Table 8) or a bump (Table 9).
+fn compare(
+    cx: &mut Cx,
+    table: &Table,
+    kind: Kind,
+    quarter_car: Option<bool>,
+) -> Option<Option<PaperTable>> {
+    let Some(item) = table.get("compare") else {
+        return Some(None);
+    };
+    let paper = item.choice(
+        cx,
+        &[
+            (PaperTable::Liu2024Table8.key(), PaperTable::Liu2024Table8),
+            (PaperTable::Liu2024Table9.key(), PaperTable::Liu2024Table9),
+        ],
+    )?;
+    let fits = match paper {
+        PaperTable::Liu2024Table8 => kind == Kind::Random,
+        PaperTable::Liu2024Table9 => kind == Kind::Bump,
+    };
+    let road = match paper {
+        PaperTable::Liu2024Table8 => "random",
+        PaperTable::Liu2024Table9 => "bump",
+    };
+    if quarter_car == Some(false) || !fits {
+        let d = cx
+            .at(
+                item.span(),
+                &item.key,
+                format!(
+                    "`{}` compares with the paper's quarter car on its {road} road",
+                    paper.key()
+                ),
+            )
+            .expected(format!("a `road = \"{road}\"` scenario of a `kind = \"quarter_car\"` plant"))
+            .hint("the paper's numbers mean nothing beside another kind of plant or road: drop `compare`");
+        cx.emit(d);
+        return None;
+    }
+    Some(Some(paper))
+}
+
+/// `disturbance = "step"`: `amplitude` from `start` (default 0 s) on.
+fn step(cx: &mut Cx, table: &Table) -> Option<Road> {
+    let amplitude = amplitude(cx, table);
+    let start = table.get("start").map_or(Some(0.0), |i| i.non_negative(cx));
+    Some(Road::Signal(Signal::Step {
+        amplitude: amplitude?,
+        start: start?,
+    }))
+}
+
+/// `disturbance = "pulse"`: `amplitude` over `[start, start + width)`.
+fn pulse(cx: &mut Cx, table: &Table) -> Option<Road> {
+    let amplitude = amplitude(cx, table);
+    let start = table.get("start").map_or(Some(0.0), |i| i.non_negative(cx));
+    let width = positive(cx, table, "width", "the pulse width in s");
+    Some(Road::Signal(Signal::Pulse {
+        amplitude: amplitude?,
+        start: start?,
+        width: width?,
+    }))
+}
+
+/// A finite `amplitude`, in the plant's disturbance unit.
+fn amplitude(cx: &mut Cx, table: &Table) -> Option<f64> {
+    table
+        .require(
+            cx,
+            "amplitude",
+            "the disturbance value, in the plant's `disturbance_unit`",
+        )
+        .and_then(|item| item.f64(cx))
 }
 
 /// `duration > 0`, and not absurdly many plant steps.

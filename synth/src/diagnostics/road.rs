@@ -91,6 +91,9 @@ impl RoadVelocity {
             Road::Csv { samples, .. } => RoadVelocity::Csv {
                 samples: samples.clone(),
             },
+            Road::Signal(signal) => RoadVelocity::Csv {
+                samples: signal.integral_knots(duration),
+            },
         }
     }
 

@@ -169,6 +169,7 @@ pub fn paper_spec() -> Spec {
                     speed: 20.0 / 3.6,
                     start: 0.5,
                 },
+                options: Default::default(),
             }],
             sweep: None,
         },
