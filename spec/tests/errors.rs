@@ -631,7 +631,7 @@ fn rendering_looks_like_rustc() {
     let (line, _) = position(&src, "mbb = 1.0");
     let text = diags.to_string();
     let expected = format!(
-        "error[plant.mbb]: unknown key `mbb` in [plant]\n  --> spec/vehicle.toml:{line}:1\n   |\n{line} | mbb = 1.0                      # unsprung mass, kg\n   | ^^^\n   = expected: one of `kind`, `mb`, `mw`, `ks`, `cs` or `kt`\n   = hint: did you mean `mb`?\n\nerror: the spec has 1 error"
+        "error[plant.mbb]: unknown key `mbb` in [plant]\n  --> spec/vehicle.toml:{line}:1\n   |\n{line} | mbb = 1.0                      # unsprung mass, kg\n   | ^^^\n   = expected: one of `kind`, `mb`, `mw`, `ks`, `cs`, `kt`, `input_label`, `input_unit`, `disturbance_label` or `disturbance_unit`\n   = hint: did you mean `mb`?\n\nerror: the spec has 1 error"
     );
     assert_eq!(text, expected);
 }

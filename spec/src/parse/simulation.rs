@@ -267,10 +267,15 @@ fn scenario(
         Kind::SignalCsv => road_csv::parse_samples(cx, table, ctx.base_dir, &road_csv::SIGNAL)
             .map(|(path, samples)| Road::Signal(Signal::Csv { path, samples })),
     };
+    let mut road = road;
     let seeds = match &road {
         Some(Road::Random { seed, .. }) => seeds(cx, table, *seed),
         _ => Some(Vec::new()),
     };
+    // a list of seeds names the first realization's seed too
+    if let (Some(Road::Random { seed, .. }), Some([first, ..])) = (&mut road, seeds.as_deref()) {
+        *seed = *first;
+    }
     let compare = compare(cx, table, kind, ctx.quarter_car);
     Some(Scenario {
         name: name?,
