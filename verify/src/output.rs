@@ -20,10 +20,16 @@ pub fn write_file(path: &Path, contents: &str) -> Result<()> {
     std::fs::write(path, contents).map_err(io)
 }
 
-/// The time series of a run as CSV: `t, zr, <states>, <outputs>, u, <weights>`,
+/// The time series of a run as CSV: `t, zr, <states>, <outputs>, u, <weights>`
+/// (for a disturbance signal, `t, <disturbance>` with its mean over the step),
 /// one row per plant step (the weights of the controller step in force).
 pub fn run_csv(spec: &Spec, run: &Run) -> String {
-    let mut s = String::from("t,zr");
+    let signal = is_signal(spec, run);
+    let mut s = if signal {
+        format!("t,{}", spec.plant.disturbance)
+    } else {
+        String::from("t,zr")
+    };
     for name in spec.plant.states.iter().chain(&spec.plant.outputs) {
         let _ = write!(s, ",{name}");
     }
@@ -34,7 +40,8 @@ pub fn run_csv(spec: &Spec, run: &Run) -> String {
     s.push('\n');
     let per_period = (run.period / run.plant_step).round().max(1.0) as usize;
     for (i, sample) in run.samples.iter().enumerate() {
-        let _ = write!(s, "{},{}", sample.t, sample.zr);
+        let disturbance = if signal { sample.w } else { sample.zr };
+        let _ = write!(s, "{},{disturbance}", sample.t);
         for v in sample.x.iter().chain(&sample.y) {
             let _ = write!(s, ",{v}");
         }
@@ -47,6 +54,14 @@ pub fn run_csv(spec: &Spec, run: &Run) -> String {
         s.push('\n');
     }
     s
+}
+
+/// Whether the run's scenario is a disturbance signal (not a road).
+pub fn is_signal(spec: &Spec, run: &Run) -> bool {
+    spec.simulation
+        .scenarios
+        .iter()
+        .any(|sc| sc.name == run.scenario && matches!(sc.road, spec::Road::Signal(_)))
 }
 
 /// File-name stem of a run: `<scenario>_<controller>`.
@@ -76,7 +91,16 @@ pub fn write_all(
         let Some(first) = of_scenario.first() else {
             continue;
         };
-        plots::road(&dir.join(format!("road_{}.svg", sc.name)), first)?;
+        if matches!(sc.road, spec::Road::Signal(_)) {
+            let label = spec.plant.signals.disturbance();
+            plots::disturbance(
+                &dir.join(format!("disturbance_{}.svg", sc.name)),
+                first,
+                &label,
+            )?;
+        } else {
+            plots::road(&dir.join(format!("road_{}.svg", sc.name)), first)?;
+        }
         plots::responses(
             &dir.join(format!("response_{}.svg", sc.name)),
             &of_scenario,

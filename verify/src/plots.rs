@@ -134,6 +134,22 @@ pub fn road(path: &Path, run: &Run) -> Result<()> {
     )
 }
 
+/// The disturbance signal `w(t)` of a scenario that is not a road, labelled with
+/// the spec's disturbance label and unit.
+pub fn disturbance(path: &Path, run: &Run, label: &str) -> Result<()> {
+    let data: Vec<(f64, f64)> =
+        thin(&run.samples.iter().map(|s| (s.t, s.w)).collect::<Vec<_>>()).collect();
+    draw(
+        path,
+        &[Panel {
+            title: format!("Disturbance `{}`", run.scenario),
+            x_label: "t (s)".into(),
+            y_label: label.to_string(),
+            curves: vec![(label.to_string(), data)],
+        }],
+    )
+}
+
 /// Time responses of every controller on one scenario, one panel per column (Figs 8/11).
 pub fn responses(path: &Path, runs: &[&Run], columns: &[Column], outputs: &[String]) -> Result<()> {
     let panels: Vec<Panel> = columns
@@ -149,7 +165,7 @@ pub fn responses(path: &Path, runs: &[&Run], columns: &[Column], outputs: &[Stri
                 .collect();
             Some(Panel {
                 title: format!(
-                    "{} — road `{}`",
+                    "{} — scenario `{}`",
                     c.label,
                     runs.first().map_or("", |r| r.scenario.as_str())
                 ),

@@ -62,3 +62,139 @@ fn bad_spec_is_reported_not_a_panic() {
     assert!(!result.status.success());
     assert!(String::from_utf8_lossy(&result.stderr).contains("cannot read"));
 }
+
+/// Writes `text` as `<dir>/<file>` under this test's scratch directory.
+fn write_spec(dir: &str, file: &str, text: &str) -> std::path::PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(file);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn verify(args: &[&std::ffi::OsStr]) -> (bool, String, String) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = Command::new(env!("CARGO_BIN_EXE_verify"))
+        .current_dir(&root)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        squeeze(&String::from_utf8_lossy(&out.stderr)),
+    )
+}
+
+/// `text` without whitespace and miette's frame (it wraps long messages anywhere).
+fn squeeze(text: &str) -> String {
+    text.chars()
+        .filter(|c| !c.is_whitespace() && !matches!(c, '│' | '×'))
+        .collect()
+}
+
+/// A spec file written by the test, outside `spec/`, whose module is in the
+/// `generated` crate (same text as the example, under another path) runs with
+/// no source edit; changed, it is refused with the command that fixes it.
+#[test]
+fn a_written_spec_runs_its_module_or_names_the_fix() {
+    let example = include_str!("../../spec/examples/state_space.toml");
+    let same = write_spec("written_same", "my_spring.toml", example);
+    let (ok, stdout, stderr) =
+        verify(&["report".as_ref(), same.as_os_str(), "--no-sweep".as_ref()]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("mass_spring — closed-loop results (generated controllers)"),
+        "{stdout}"
+    );
+    let (ok, stdout, stderr) = verify(&["crosscheck".as_ref(), same.as_os_str()]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("mass_spring / bump / mpc: 400 steps agree"),
+        "{stdout}"
+    );
+
+    // another spec with the same name: nothing runs against the wrong code
+    let heavier = example.replace("b = [0.0, 0.1]", "b = [0.0, 0.05]");
+    assert_ne!(heavier, example);
+    let other = write_spec("written_other", "mass_spring.toml", &heavier);
+    for command in ["report", "crosscheck"] {
+        let (ok, stdout, stderr) = verify(&[command.as_ref(), other.as_os_str()]);
+        assert!(!ok && stdout.is_empty(), "{command}: {stdout}");
+        assert!(
+            stderr.contains(&squeeze("generated from another spec named `mass_spring`")),
+            "{stderr}"
+        );
+        let fix = format!("cargo run --release -p synth -- build {}", other.display());
+        assert!(stderr.contains(&squeeze(&fix)), "{stderr}");
+    }
+}
+
+/// A spec with no module in this build (a 600 kg SUV written by the test): one
+/// error naming both commands to run.
+#[test]
+fn a_spec_without_a_module_names_the_commands() {
+    let suv = write_spec("written_suv", "my_suv.toml", verify::fixture::SUV);
+    let (ok, stdout, stderr) = verify(&[
+        "report".as_ref(),
+        suv.as_os_str(),
+        "--out".as_ref(),
+        "out/suv".as_ref(),
+    ]);
+    assert!(!ok && stdout.is_empty());
+    assert!(
+        stderr.contains(&squeeze(
+            "spec `suv` has no module in the `generated` crate"
+        )),
+        "{stderr}"
+    );
+    let path = suv.display();
+    for fix in [
+        format!("cargo run --release -p synth -- build {path}"),
+        format!("cargo run --release -p verify -- report {path}"),
+    ] {
+        assert!(stderr.contains(&squeeze(&fix)), "{stderr}");
+    }
+    assert!(
+        !Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../out/suv")
+            .exists()
+    );
+}
+
+/// A plant that is not a car (a DC motor written by the test), with the
+/// controllers rebuilt from the spec: tables, CSV and figures carry the spec's
+/// names and units of the input and the disturbance.
+#[test]
+fn a_motor_report_is_labelled_with_its_signals() {
+    let motor = write_spec("written_motor", "dc_motor.toml", verify::fixture::DC_MOTOR);
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("motor_report");
+    let _ = std::fs::remove_dir_all(&out);
+    let (ok, stdout, stderr) = verify(&[
+        "report".as_ref(),
+        motor.as_os_str(),
+        "--reference".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(ok, "{stderr}");
+    for needle in [
+        "## Scenario `release` (1 s, initial state x0 = [0.5000, 0], no disturbance)",
+        "## Scenario `load_step` (1 s, load torque (N·m) step to 0.01000 from t = 0.2 s)",
+        "| RMS voltage (V) | peak voltage (V) |",
+    ] {
+        assert!(stdout.contains(needle), "{needle}\n{stdout}");
+    }
+    assert!(
+        !stdout.contains("Road") && !stdout.contains("paper"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("load_step_lqr.csv")).unwrap();
+    assert!(
+        csv.starts_with("t,load_torque,angle,speed,angle,speed,u\n"),
+        "{}",
+        &csv[..80]
+    );
+    let svg = std::fs::read_to_string(out.join("disturbance_load_step.svg")).unwrap();
+    assert!(svg.contains("load torque (N·m)"), "no label in the figure");
+}
