@@ -2,6 +2,7 @@
 //! conditioning of the QP Hessian over the scheduled weights, negative step
 //! weights, and the passive response against the hard output bounds.
 
+pub mod action;
 pub mod controllability;
 pub mod feasibility;
 pub mod hessian;

@@ -40,6 +40,11 @@ pub fn synthesize(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
         mpc.push(design.ir);
     }
     sweep_check(spec, &disc, &mut diags)?;
+    diags.extend(crate::diagnostics::action::controller_action(
+        spec,
+        &mpc,
+        lqr.as_ref(),
+    ));
     if !mpc.is_empty() && !spec.mpc.constraints.outputs.is_empty() {
         diags.extend(feasibility::feasibility(
             &cont,

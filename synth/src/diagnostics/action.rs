@@ -1,0 +1,266 @@
+//! Will the controller act at all? The weight-unit trap: weights act on the
+//! outputs and the input in their own units (`qu = 0.1` on a force in N makes a
+//! 1 kN move cost 10⁵), so a design can be valid and still apply a negligible
+//! force. For every MPC controller and every scenario, the unconstrained first
+//! move at the nominal weights, `u = −input_scale · e₀ᵀ H⁻¹ (FX x + FW W)`
+//! (MATH.md: the gradient bases at the nominal weights, moves block only), is
+//! evaluated along the *passive* response of the exact plant; when its peak is
+//! a small fraction of `input_max` the controller will barely act.
+
+use nalgebra::{DMatrix, DVector};
+use spec::{Discretization, Spec};
+
+use super::road::RoadVelocity;
+use super::{diagnostic, num};
+use crate::discretize::{Continuous, discretize};
+use crate::ir::{Diagnostic, LqrIr, MpcIr, Severity};
+use crate::linalg::from_ir;
+
+/// Below this fraction of `input_max`, the peak first move is "barely acting".
+pub const NEGLIGIBLE_FRACTION: f64 = 0.01;
+/// At most this many controller samples are evaluated per scenario.
+const MAX_SAMPLES: usize = 1_000_000;
+
+/// The unconstrained first-move map of one MPC at its nominal weights:
+/// `u = kx · x + kw · W`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FirstMove {
+    /// State gain (`nx` entries).
+    pub kx: DVector<f64>,
+    /// Preview gain (`np` entries; zero without preview).
+    pub kw: DVector<f64>,
+}
+
+/// `u₀ = −input_scale · e₀ᵀ H_mm⁻¹ (FX_m x + FW_m W)` at the nominal weights,
+/// `H_mm`, `FX_m`, `FW_m` the moves block (the slacks do not couple to the moves
+/// in the cost). `None` when the block is not positive definite or sizes disagree.
+pub fn first_move(mpc: &MpcIr) -> Option<FirstMove> {
+    let m = mpc.n_moves;
+    let combine = |constant: DMatrix<f64>, bases: &[crate::ir::Matrix]| {
+        let mut sum = constant;
+        for (basis, w) in bases.iter().zip(&mpc.nominal_weights) {
+            let b = from_ir(basis);
+            if b.shape() != sum.shape() {
+                return None;
+            }
+            sum += b * *w;
+        }
+        Some(sum)
+    };
+    let h = combine(from_ir(&mpc.h_const), &mpc.h_basis)?;
+    let fx = combine(DMatrix::zeros(mpc.n_var, mpc.nx), &mpc.fx_basis)?;
+    let fw = combine(DMatrix::zeros(mpc.n_var, mpc.np), &mpc.fw_basis)?;
+    if h.nrows() < m || h.ncols() < m || fx.nrows() < m || fw.nrows() < m || m == 0 {
+        return None;
+    }
+    let chol = h.view((0, 0), (m, m)).into_owned().cholesky()?;
+    let gx = chol.solve(&fx.rows(0, m).into_owned());
+    let gw = chol.solve(&fw.rows(0, m).into_owned());
+    Some(FirstMove {
+        kx: gx.row(0).transpose() * -mpc.input_scale,
+        kw: gw.row(0).transpose() * -mpc.input_scale,
+    })
+}
+
+/// Warns, per MPC controller and scenario, when the unconstrained first move
+/// along the passive response peaks below [`NEGLIGIBLE_FRACTION`] of
+/// `input_max`; the LQR's force on the same response is quoted for scale.
+pub fn controller_action(spec: &Spec, mpc: &[MpcIr], lqr: Option<&LqrIr>) -> Vec<Diagnostic> {
+    let Ok(cont) = Continuous::from_plant(&spec.plant) else {
+        return Vec::new();
+    };
+    let Ok(exact) = discretize(&cont, spec.sampling.t, Discretization::Zoh) else {
+        return Vec::new();
+    };
+    let lqr_gain = lqr.map(|l| from_ir(&l.k));
+    let unit = &spec.plant.signals.input_unit;
+    let mut out = Vec::new();
+    for controller in mpc {
+        let Some(first) = first_move(controller) else {
+            continue;
+        };
+        for scenario in &spec.simulation.scenarios {
+            let peaks = passive_peaks(spec, &exact, scenario, &first, lqr_gain.as_ref());
+            let bound = controller.input_max;
+            if !(peaks.mpc.is_finite() && peaks.mpc < NEGLIGIBLE_FRACTION * bound) {
+                continue;
+            }
+            let lqr_text = peaks.lqr.map_or(String::new(), |u| {
+                format!(" (the LQR's: {} {unit})", short(u))
+            });
+            out.push(diagnostic(
+                Severity::Warning,
+                "barely-acting",
+                format!(
+                    "{}: on scenario {} its unconstrained first move along the passive response peaks at {} {unit} = {} % of input_max {}{lqr_text}: the controller will barely act",
+                    controller.name,
+                    scenario.name,
+                    short(peaks.mpc),
+                    short(100.0 * peaks.mpc / bound),
+                    num(bound),
+                ),
+                Some(
+                    "weights act on the outputs and the input in their own units (qu on a force in N: a 1 kN move costs qu·10⁶); \
+                     normalize with `output_scale` / `input_scale` or raise q relative to qu (spec/README.md, \"Weights and their units\")"
+                        .into(),
+                ),
+            ));
+        }
+    }
+    out
+}
+
+/// Three significant digits, scientific below 0.01.
+fn short(v: f64) -> String {
+    if v != 0.0 && v.abs() < 0.01 {
+        format!("{v:.2e}")
+    } else {
+        format!("{}", (v * 1000.0).round() / 1000.0)
+    }
+}
+
+/// Peak |u| of the first-move map (and of the LQR) along the passive response.
+struct Peaks {
+    mpc: f64,
+    lqr: Option<f64>,
+}
+
+/// The passive response of the exact plant sampled at T from the scenario's
+/// `x0`, driven by its disturbance (the road velocity or `w`, held over each
+/// sample), and the peak of the force each map would ask for along it.
+fn passive_peaks(
+    spec: &Spec,
+    exact: &crate::discretize::Discrete,
+    scenario: &spec::Scenario,
+    first: &FirstMove,
+    lqr: Option<&DMatrix<f64>>,
+) -> Peaks {
+    let t = spec.sampling.t;
+    let n = exact.a.nrows();
+    let samples = (scenario.duration / t).ceil();
+    let samples = if samples.is_finite() && samples > 0.0 {
+        (samples as usize).min(MAX_SAMPLES)
+    } else {
+        0
+    };
+    let np = first.kw.len();
+    let road = RoadVelocity::new(&scenario.road, scenario.duration + np as f64 * t);
+    let mut zr = 0.0;
+    let w: Vec<f64> = (0..samples + np)
+        .map(|k| {
+            let time = k as f64 * t;
+            let v = road.velocity(time, time, zr);
+            zr += v * t;
+            v
+        })
+        .collect();
+    let mut x = match scenario.options.x0.as_slice() {
+        x0 if x0.len() == n => DVector::from_column_slice(x0),
+        _ => DVector::zeros(n),
+    };
+    let lqr = lqr.filter(|gain| gain.ncols() == n && gain.nrows() == 1);
+    let (mut peak_mpc, mut peak_lqr) = (0.0f64, 0.0f64);
+    for k in 0..samples {
+        let preview = DVector::from_column_slice(&w[k..k + np]);
+        let u = first.kx.dot(&x) + first.kw.dot(&preview);
+        peak_mpc = peak_mpc.max(u.abs());
+        if let Some(gain) = lqr {
+            peak_lqr = peak_lqr.max((gain * &x)[0].abs());
+        }
+        x = &exact.a * &x + &exact.f * w[k];
+    }
+    Peaks {
+        mpc: peak_mpc,
+        lqr: lqr.map(|_| peak_lqr),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One state `ẋ = −x + u + w`, Np = 1, Nc = 0, cost on y(k+1) = x(k+1):
+    /// `u* = −q b a x / (q b² + qu + qdu)` with `a = e^{−T}`, `b = 1 − e^{−T}`.
+    fn plant(qu: f64) -> Spec {
+        let text = format!(
+            r#"
+name = "first_order"
+[plant]
+kind = "state_space"
+states = ["x"]
+outputs = ["x"]
+a = [[-1.0]]
+b = [1.0]
+f = [1.0]
+c = [[1.0]]
+[sampling]
+period = 0.1
+discretization = "zoh"
+[mpc]
+prediction_horizon = 1
+control_horizon = 0
+[mpc.cost]
+outputs = ["x"]
+q = [2.0]
+qu = {qu}
+qdu = 0.5
+[mpc.constraints]
+input_max = 10.0
+[controllers]
+[controllers.mpc]
+[simulation]
+plant_step = 0.01
+[[simulation.scenario]]
+name = "push"
+disturbance = "step"
+amplitude = 1.0
+duration = 2.0
+"#
+        );
+        spec::parse_str(&text, "first_order.toml", None).unwrap_or_else(|d| panic!("{d}"))
+    }
+
+    #[test]
+    fn first_move_matches_the_closed_form() {
+        let spec = plant(0.25);
+        let ir = crate::synthesize(&spec, "first_order.toml").unwrap();
+        let first = first_move(&ir.mpc[0]).unwrap();
+        let (a, b) = ((-0.1f64).exp(), 1.0 - (-0.1f64).exp());
+        let expected = -2.0 * b * a / (2.0 * b * b + 0.25 + 0.5);
+        assert!(
+            (first.kx[0] - expected).abs() < 1e-12 * expected.abs(),
+            "{} vs {expected}",
+            first.kx[0]
+        );
+        assert_eq!(first.kw.len(), 1);
+        assert_eq!(first.kw[0], 0.0, "no preview");
+    }
+
+    /// The passive response of the load step drives x to 1: the first move peaks
+    /// near |kx|, a few % of input_max here (no warning); a 10⁶ times heavier qu
+    /// makes it negligible (a warning naming the controller and the scenario).
+    #[test]
+    fn a_heavy_input_weight_is_reported() {
+        let spec = plant(0.25);
+        let ir = crate::synthesize(&spec, "first_order.toml").unwrap();
+        assert!(
+            !ir.diagnostics.iter().any(|d| d.code == "barely-acting"),
+            "{:?}",
+            ir.diagnostics
+        );
+        let spec = plant(2.5e5);
+        let ir = crate::synthesize(&spec, "first_order.toml").unwrap();
+        let warned: Vec<_> = ir
+            .diagnostics
+            .iter()
+            .filter(|d| d.code == "barely-acting")
+            .collect();
+        assert_eq!(warned.len(), 1, "{:?}", ir.diagnostics);
+        assert!(
+            warned[0].message.starts_with("mpc: on scenario push"),
+            "{}",
+            warned[0].message
+        );
+        assert_eq!(warned[0].severity, Severity::Warning);
+    }
+}
