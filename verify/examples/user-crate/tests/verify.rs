@@ -29,6 +29,8 @@ fn the_module_is_checked_against_the_spec() {
     let controllers = verify::controllers!(suv { lqr, mpc(preview), tsfo_mpc(preview) });
     let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/suv.toml");
     let edited = SUV_SOURCE.replacen("pub const", "pub  const", 1);
-    let err = Suite::new(spec, &edited, controllers).err().expect("refused");
+    let err = Suite::new(spec, &edited, controllers)
+        .err()
+        .expect("refused");
     assert!(err.to_string().contains("stale"), "{err}");
 }
