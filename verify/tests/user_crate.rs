@@ -7,8 +7,10 @@
 //! refuse an edited module, and snapshot the result tables.
 //!
 //! Builds the example's dependency graph once into `target/user-crate` (its
-//! features differ from the workspace's, so little is shared); later runs are
-//! incremental.
+//! features differ from the workspace's, so little is shared: about 13 minutes
+//! cold on 2 shared cores); later runs are incremental. Hence `#[ignore]`d in the
+//! default run; run it with
+//! `cargo test -p verify --test user_crate -- --ignored`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -35,6 +37,7 @@ fn content(text: &str) -> Vec<&str> {
 }
 
 #[test]
+#[ignore = "builds a second dependency tree (~13 min cold): cargo test -p verify --test user_crate -- --ignored"]
 fn an_embedding_crate_verifies_its_own_module() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let root = std::path::absolute(&root).unwrap();
