@@ -93,7 +93,7 @@ pub fn controller_action(spec: &Spec, mpc: &[MpcIr], lqr: Option<&LqrIr>) -> Vec
                 "barely-acting",
                 format!(
                     "{}: on scenario {} its unconstrained first move along the passive response peaks at {} {unit} = {} % of input_max {}{lqr_text}: the controller will barely act",
-                    controller.name,
+                    controller.kind.module_name(),
                     scenario.name,
                     short(peaks.mpc),
                     short(100.0 * peaks.mpc / bound),
