@@ -53,22 +53,30 @@ pub fn describe(name: &str, source: &str) -> Result<ModuleInfo, String> {
             _ => None,
         })
     };
+    // `Input` is defined in the controller's module, or in the `shared` one it re-exports
+    let shared = sub("shared");
+    let preview = |items: &[syn::Item]| {
+        input_has_preview(items)
+            .or_else(|| shared.and_then(input_has_preview))
+            .unwrap_or(false)
+    };
     Ok(ModuleInfo {
         name: name.to_string(),
         lqr: sub("lqr").is_some(),
-        mpc: sub("mpc").map(input_has_preview),
-        tsfo_mpc: sub("tsfo_mpc").map(input_has_preview),
+        mpc: sub("mpc").map(preview),
+        tsfo_mpc: sub("tsfo_mpc").map(preview),
     })
 }
 
-/// Whether the module's `struct Input` has a field named `preview`.
-fn input_has_preview(items: &[syn::Item]) -> bool {
-    items.iter().any(|item| match item {
-        syn::Item::Struct(s) if s.ident == "Input" => s
-            .fields
-            .iter()
-            .any(|f| f.ident.as_ref().is_some_and(|i| i == "preview")),
-        _ => false,
+/// Whether the items' `struct Input` has a field named `preview` (`None`: no `Input` there).
+fn input_has_preview(items: &[syn::Item]) -> Option<bool> {
+    items.iter().find_map(|item| match item {
+        syn::Item::Struct(s) if s.ident == "Input" => Some(
+            s.fields
+                .iter()
+                .any(|f| f.ident.as_ref().is_some_and(|i| i == "preview")),
+        ),
+        _ => None,
     })
 }
 
