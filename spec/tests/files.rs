@@ -17,14 +17,21 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The paper spec with its bump scenario replaced by a CSV road.
+/// The paper spec with its bump scenario replaced by a CSV road (and without the paper
+/// comparison, which only a bump road may ask for).
 fn with_csv_road(file: &str) -> String {
     edit(
         VEHICLE,
-        &[(
-            "road = \"bump\"\nheight = 0.07                  # m\nlength = 0.8                   # m\nspeed_kmh = 20.0\nstart = 0.5                    # our choice: s of flat road before the bump\n",
-            &format!("road = \"csv\"\nfile = \"{file}\"\n"),
-        )],
+        &[
+            (
+                "road = \"bump\"\nheight = 0.07                  # m\nlength = 0.8                   # m\nspeed_kmh = 20.0\nstart = 0.5                    # our choice: s of flat road before the bump\n",
+                &format!("road = \"csv\"\nfile = \"{file}\"\n"),
+            ),
+            (
+                "compare = \"liu2024.table9\"     # print the paper's Table 9 beside ours\n",
+                "",
+            ),
+        ],
     )
 }
 
