@@ -11,6 +11,7 @@
 #![deny(missing_docs)]
 
 pub mod bench_support;
+pub mod bound;
 pub mod controllers;
 pub mod crosscheck;
 pub mod discrete;
