@@ -231,6 +231,68 @@ pub fn best(model: &RoadNoiseModel, i: usize) -> Result<FrontierPoint> {
     })
 }
 
+/// The frontier of every random-road scenario of `spec`, as Markdown.
+pub fn report(spec: &spec::Spec) -> Result<String> {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let randoms: Vec<_> = spec
+        .simulation
+        .scenarios
+        .iter()
+        .filter(|sc| matches!(sc.road, Road::Random { .. }))
+        .collect();
+    if randoms.is_empty() {
+        return Err(VerifyError::Spec(
+            "the spec has no random-road scenario to bound".into(),
+        ));
+    }
+    for sc in randoms {
+        let model = RoadNoiseModel::new(&spec.plant, &sc.road, &METRICS)?;
+        let points = frontier(&model)?;
+        let _ = writeln!(
+            s,
+            "Achievable bound on `{}` (full-state linear feedback, no preview, unlimited force):\n",
+            sc.name
+        );
+        let _ = writeln!(
+            s,
+            "| minimized | {} | RMS force (N) |",
+            METRICS.map(|m| format!("RMS {m}")).join(" | ")
+        );
+        let _ = writeln!(s, "| --- |{} ---: |", " ---: |".repeat(METRICS.len()));
+        let passive = points
+            .first()
+            .map(|p| p.passive_rms.clone())
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "| passive | {} | 0 |",
+            passive
+                .iter()
+                .map(|v| format!("{v:.4}"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+        for p in &points {
+            let cells: Vec<String> = p
+                .rms
+                .iter()
+                .zip(&p.passive_rms)
+                .map(|(v, q)| format!("{v:.4} ({:+.1}%)", 100.0 * (v / q - 1.0)))
+                .collect();
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.1} |",
+                p.metric,
+                cells.join(" | "),
+                p.rms_force
+            );
+        }
+        let _ = writeln!(s);
+    }
+    Ok(s)
+}
+
 /// RMS of `u = −K ξ` in closed loop.
 fn force_rms(model: &RoadNoiseModel, k: &DVector<f64>) -> Result<f64> {
     let acl = &model.a - &model.b * k.transpose();
@@ -262,7 +324,8 @@ impl Dual<'_> {
             rho[j] = l / self.passive[j];
         }
         let zero = DVector::zeros(self.model.n());
-        let fail = || VerifyError::Spec(format!("the LQ problem at λ = {lambda:?} has no solution"));
+        let fail =
+            || VerifyError::Spec(format!("the LQ problem at λ = {lambda:?} has no solution"));
         let gain = self
             .model
             .lq_gain(&rho, FORCE_WEIGHT, &zero)

@@ -39,5 +39,6 @@ pub mod solve;
 pub mod statistics;
 pub mod sweep;
 pub mod target_inputs;
+pub mod tune;
 
 pub use error::{Result, VerifyError};

@@ -5,6 +5,9 @@
 //! verify report SPEC [--out DIR] [--json FILE] [--reference] [--no-sweep] [--cap SECONDS]
 //! verify crosscheck SPEC [--cap SECONDS]
 //! verify record-inputs SPEC... --out FILE [--steps N]
+//! verify tune SPEC --out TUNED.toml [--controller tsfo_mpc] [--minimize body_acc]
+//!             [--hold susp_defl,tire_load] [--seeds 10] [--evaluations 150] [--vary …]
+//! verify bound SPEC
 //! ```
 
 use std::path::PathBuf;
@@ -67,6 +70,60 @@ enum Command {
         #[arg(long, default_value_t = 200)]
         steps: usize,
     },
+    /// Search the spec's weights by closed-loop simulation; write a tuned copy of the spec.
+    Tune(TuneArgs),
+    /// The best RMS any full-state linear controller reaches on the spec's random road, each
+    /// metric with the other two held to passive (H2 / LQ frontier).
+    Bound {
+        /// Spec file (a quarter car with a random-road scenario).
+        spec: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct TuneArgs {
+    /// Spec file.
+    spec: PathBuf,
+    /// Where to write the tuned spec (must differ from SPEC).
+    #[arg(long)]
+    out: PathBuf,
+    /// Module name of the tuned spec (default: `<name>_tuned`).
+    #[arg(long)]
+    name: Option<String>,
+    /// The controller to tune: `mpc` or `tsfo_mpc`.
+    #[arg(long, default_value = "tsfo_mpc")]
+    controller: String,
+    /// The plant output whose RMS (relative to passive) is minimized.
+    #[arg(long, default_value = "body_acc")]
+    minimize: String,
+    /// Plant outputs whose RMS must not exceed passive on any scenario (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "susp_defl,tire_load")]
+    hold: Vec<String>,
+    /// Seeds per random-road scenario.
+    #[arg(long, default_value_t = 10)]
+    seeds: usize,
+    /// First random-road seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Closed-loop design evaluations to spend.
+    #[arg(long, default_value_t = 150)]
+    evaluations: usize,
+    /// What to search (comma-separated): `weights` (q, qu, qdu), `gains` (fuzzy tables),
+    /// `alpha` (α1, α2), `np` (prediction horizon).
+    #[arg(long, value_delimiter = ',', default_value = "weights,gains")]
+    vary: Vec<String>,
+    /// Range of α1 and α2 when `alpha` is searched.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.5, 1.0])]
+    alpha_range: Vec<f64>,
+    /// Range of Np when `np` is searched.
+    #[arg(long, value_delimiter = ',', default_values_t = [5, 40])]
+    np_range: Vec<usize>,
+    /// Decades each weight may move from its value in the spec.
+    #[arg(long, default_value_t = 3.0)]
+    decades: f64,
+    /// Also draw the explored trade-off (SVG).
+    #[arg(long)]
+    svg: Option<PathBuf>,
 }
 
 fn main() -> Result<()> {
@@ -147,7 +204,94 @@ fn main() -> Result<()> {
                 records.len(),
                 bytes.len()
             );
+        Command::Tune(args) => tune(args),
+        Command::Bound { spec } => {
+            let spec = spec::load(&spec).map_err(|d| miette!("{d}"))?;
+            print!("{}", verify::bound::report(&spec).into_diagnostic()?);
             Ok(())
         }
     }
+}
+
+fn tune(args: TuneArgs) -> Result<()> {
+    use verify::controllers::ControllerKind;
+    use verify::tune::{self, Knob, Settings};
+    let source = std::fs::read_to_string(&args.spec).into_diagnostic()?;
+    let spec = spec::load(&args.spec).map_err(|d| miette!("{d}"))?;
+    if std::fs::canonicalize(&args.out).ok() == std::fs::canonicalize(&args.spec).ok() {
+        return Err(miette!(
+            "--out must not be the spec itself: tune writes a copy"
+        ));
+    }
+    let controller = match args.controller.as_str() {
+        "mpc" => ControllerKind::Mpc,
+        "tsfo_mpc" => ControllerKind::TsfoMpc,
+        other => {
+            return Err(miette!(
+                "--controller must be `mpc` or `tsfo_mpc`, not `{other}`"
+            ));
+        }
+    };
+    let mut knobs = Vec::new();
+    for v in &args.vary {
+        match v.as_str() {
+            "weights" => knobs.extend(
+                Settings::default_knobs(&spec, controller)
+                    .into_iter()
+                    .filter(|k| !matches!(k, Knob::Gain(_))),
+            ),
+            "gains" => knobs.extend(
+                Settings::default_knobs(&spec, controller)
+                    .into_iter()
+                    .filter(|k| matches!(k, Knob::Gain(_))),
+            ),
+            "alpha" => knobs.extend([Knob::Alpha1, Knob::Alpha2]),
+            "np" => knobs.push(Knob::Np),
+            other => {
+                return Err(miette!(
+                    "--vary takes weights, gains, alpha, np; not `{other}`"
+                ));
+            }
+        }
+    }
+    let pair = |v: &[f64], what: &str| match v {
+        [lo, hi] if lo <= hi => Ok((*lo, *hi)),
+        _ => Err(miette!("--{what} takes two increasing values")),
+    };
+    let alpha_range = pair(&args.alpha_range, "alpha-range")?;
+    let np_range = match args.np_range.as_slice() {
+        [lo, hi] if 1 <= *lo && lo <= hi => (*lo, *hi),
+        _ => return Err(miette!("--np-range takes two increasing values ≥ 1")),
+    };
+    let settings = Settings {
+        controller,
+        minimize: args.minimize,
+        hold: args.hold,
+        seeds: args.seeds,
+        seed: args.seed,
+        evaluations: args.evaluations,
+        knobs,
+        alpha_range,
+        np_range,
+        decades: args.decades,
+        progress: true,
+    };
+    let outcome = tune::tune(&spec, &settings).into_diagnostic()?;
+    print!("{}", tune::summary(&outcome));
+    let name = args.name.unwrap_or_else(|| format!("{}_tuned", spec.name));
+    let text = tune::tuned_spec(
+        &source,
+        controller,
+        &settings.knobs,
+        &outcome.best.values,
+        &name,
+    )
+    .into_diagnostic()?;
+    verify::output::write_file(&args.out, &text).into_diagnostic()?;
+    eprintln!("wrote {}", args.out.display());
+    if let Some(svg) = args.svg {
+        tune::tradeoff_svg(&outcome, &svg).into_diagnostic()?;
+        eprintln!("wrote {}", svg.display());
+    }
+    Ok(())
 }

@@ -102,16 +102,30 @@ fn frontier_points_hold_the_others_to_passive_and_match_simulation() {
         let held = (0..3).filter(|&j| j != i);
         for (j, &l) in held.zip(&p.multipliers) {
             let ratio = p.rms[j] / p.passive_rms[j];
-            assert!(ratio <= 1.0 + 1e-6, "{}: {} at {ratio}", p.metric, METRICS[j]);
+            assert!(
+                ratio <= 1.0 + 1e-6,
+                "{}: {} at {ratio}",
+                p.metric,
+                METRICS[j]
+            );
             if l > 1e-6 {
-                assert!((ratio - 1.0).abs() < 1e-5, "{}: binding {} at {ratio}", p.metric, METRICS[j]);
+                assert!(
+                    (ratio - 1.0).abs() < 1e-5,
+                    "{}: binding {} at {ratio}",
+                    p.metric,
+                    METRICS[j]
+                );
             }
         }
         // the Lyapunov RMS values are what the gain really gives in simulation
         let simulated = simulated_rms(&spec, &road, &p.gain, 1500.0, 11 + i as u64);
         for ((m, b), s) in METRICS.iter().zip(&p.rms).zip(&simulated) {
             let rel = (s / b - 1.0).abs();
-            assert!(rel < 0.05, "{}: {m} Lyapunov {b}, simulation {s} ({rel:.3})", p.metric);
+            assert!(
+                rel < 0.05,
+                "{}: {m} Lyapunov {b}, simulation {s} ({rel:.3})",
+                p.metric
+            );
         }
     }
 }
@@ -131,11 +145,17 @@ fn no_random_gain_beats_the_bound() {
         for trial in 0..400 {
             // perturbations of the optimum and of the passive car, at several scales
             let scale = [1e-3, 1e-2, 1e-1, 0.5][trial % 4];
-            let base = if trial % 2 == 0 { k_opt.clone() } else { DVector::zeros(model.n()) };
+            let base = if trial % 2 == 0 {
+                k_opt.clone()
+            } else {
+                DVector::zeros(model.n())
+            };
             let k = DVector::from_fn(model.n(), |r, _| {
                 base[r] + scale * (k_opt[r].abs() + 1.0) * rng.random_range(-1.0..1.0)
             });
-            let Some(v) = model.variances(&k) else { continue };
+            let Some(v) = model.variances(&k) else {
+                continue;
+            };
             if (0..3).filter(|&j| j != i).all(|j| v[j] <= passive[j]) {
                 feasible += 1;
                 assert!(
@@ -147,7 +167,10 @@ fn no_random_gain_beats_the_bound() {
             }
         }
     }
-    assert!(feasible > 100, "only {feasible} feasible random gains: the test is too weak");
+    assert!(
+        feasible > 100,
+        "only {feasible} feasible random gains: the test is too weak"
+    );
 }
 
 #[test]
@@ -161,19 +184,4 @@ fn the_bound_refuses_a_road_that_is_not_random() {
         .unwrap();
     let err = RoadNoiseModel::new(&spec.plant, &bump.road, &METRICS).unwrap_err();
     assert!(err.to_string().contains("random road"), "{err}");
-}
-
-#[test]
-fn print_frontier() {
-    for rel in ["spec/vehicle.toml", "spec/vehicle_zoh.toml"] {
-        let spec = load(rel);
-        let road = random_road(&spec);
-        let model = RoadNoiseModel::new(&spec.plant, &road, &METRICS).unwrap();
-        let t = std::time::Instant::now();
-        let points = bound::frontier(&model).unwrap();
-        println!("{rel}: {:?}", t.elapsed());
-        for p in &points {
-            println!("{} {:+.1}% rms {:?} passive {:?} λ {:?} force {:.1}", p.metric, p.percent_vs_passive(), p.rms, p.passive_rms, p.multipliers, p.rms_force);
-        }
-    }
 }

@@ -1,0 +1,647 @@
+//! `verify tune`: search a spec's weights by closed-loop simulation.
+//!
+//! The knobs (output weights, `qu`, `qΔu`, the fuzzy tables' gains, optionally α1, α2 and
+//! Np) are searched by Nelder–Mead (argmin) over log-weights; every candidate design is
+//! checked by synthesis first (a design synth refuses — e.g. a Hessian that can lose
+//! definiteness — is skipped and counted), then run with the reference controller of
+//! [`crate::reference_controllers`] (the QP rebuilt from the candidate spec, solved by
+//! clarabel) on every scenario of the spec, random roads over several seeds, in parallel
+//! (rayon). The score of a design is the mean ratio to passive of the minimized metric
+//! plus a penalty on every held metric whose ratio exceeds 1 in any scenario. Deterministic
+//! for a given spec and settings; Ctrl-C ends the search with the best design so far.
+
+use std::sync::Mutex;
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use spec::{Road, Scenario, Spec};
+
+use crate::controllers::{Controller, ControllerKind, Passive};
+use crate::error::{Result, VerifyError};
+use crate::metrics::RunMetrics;
+use crate::reference_controllers::ReferenceMpc;
+use crate::sim;
+
+mod plot;
+mod write;
+
+pub use plot::tradeoff_svg;
+pub use write::tuned_spec;
+
+/// Penalty per unit of excess ratio of a held metric.
+const PENALTY: f64 = 10.0;
+
+/// One tunable quantity of the spec.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Knob {
+    /// Output weight `q{k+1}` (`[mpc.cost] q[k]`).
+    Q(usize),
+    /// `[mpc.cost] qu`.
+    Qu,
+    /// `[mpc.cost] qdu`.
+    Qdu,
+    /// The gain of `[[fuzzy.table]]` number k.
+    Gain(usize),
+    /// `alpha1` of the tuned controller.
+    Alpha1,
+    /// `alpha2` of the tuned controller.
+    Alpha2,
+    /// `[mpc] prediction_horizon`.
+    Np,
+}
+
+impl Knob {
+    /// The knob's name as the spec spells it.
+    pub fn label(self) -> String {
+        match self {
+            Knob::Q(k) => format!("q{}", k + 1),
+            Knob::Qu => "qu".into(),
+            Knob::Qdu => "qdu".into(),
+            Knob::Gain(k) => format!("gain[{k}]"),
+            Knob::Alpha1 => "alpha1".into(),
+            Knob::Alpha2 => "alpha2".into(),
+            Knob::Np => "np".into(),
+        }
+    }
+}
+
+/// What to search and what to ask of the result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Settings {
+    /// The controller tuned (`mpc` or `tsfo_mpc`).
+    pub controller: ControllerKind,
+    /// The plant output whose RMS is minimized (relative to passive).
+    pub minimize: String,
+    /// Plant outputs whose RMS must not exceed passive on any scenario.
+    pub hold: Vec<String>,
+    /// Seeds per random-road scenario (`seed, seed + 1, …`).
+    pub seeds: usize,
+    /// First random-road seed.
+    pub seed: u64,
+    /// Closed-loop evaluation budget (Nelder–Mead iterations stop before it is exceeded).
+    pub evaluations: usize,
+    /// The knobs searched.
+    pub knobs: Vec<Knob>,
+    /// Range of α1, α2 when searched.
+    pub alpha_range: (f64, f64),
+    /// Range of Np when searched.
+    pub np_range: (usize, usize),
+    /// Decades each weight may move from its value in the spec.
+    pub decades: f64,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+}
+
+impl Settings {
+    /// Every weight the controller uses: q, qu, qdu — for a fuzzy `tsfo_mpc` those its
+    /// tables do not schedule, and the tables' gains.
+    pub fn default_knobs(spec: &Spec, controller: ControllerKind) -> Vec<Knob> {
+        let scheduled: Vec<spec::Weight> = match &spec.fuzzy {
+            Some(f) if controller == ControllerKind::TsfoMpc && fuzzy_on(spec) => {
+                f.tables.iter().map(|t| t.weight).collect()
+            }
+            _ => Vec::new(),
+        };
+        let weights = (0..spec.mpc.cost.q.len())
+            .map(|k| (Knob::Q(k), spec::Weight::Q(k)))
+            .chain([(Knob::Qu, spec::Weight::Qu), (Knob::Qdu, spec::Weight::Qdu)]);
+        let mut knobs: Vec<Knob> = weights
+            .filter(|(_, w)| !scheduled.contains(w))
+            .map(|(k, _)| k)
+            .collect();
+        knobs.extend((0..scheduled.len()).map(Knob::Gain));
+        knobs
+    }
+}
+
+/// Whether the spec's `tsfo_mpc` is fuzzy-scheduled.
+fn fuzzy_on(spec: &Spec) -> bool {
+    spec.controllers.tsfo_mpc.is_some_and(|c| c.fuzzy) && spec.fuzzy.is_some()
+}
+
+/// The value of `knob` in `spec`.
+pub fn get(spec: &Spec, controller: ControllerKind, knob: Knob) -> Option<f64> {
+    let c = controller_of(spec, controller);
+    match knob {
+        Knob::Q(k) => spec.mpc.cost.q.get(k).copied(),
+        Knob::Qu => Some(spec.mpc.cost.qu),
+        Knob::Qdu => Some(spec.mpc.cost.qdu),
+        Knob::Gain(k) => spec.fuzzy.as_ref()?.tables.get(k).map(|t| t.gain),
+        Knob::Alpha1 => c.map(|c| c.alpha1),
+        Knob::Alpha2 => c.map(|c| c.alpha2),
+        Knob::Np => Some(spec.mpc.np as f64),
+    }
+}
+
+fn controller_of(spec: &Spec, kind: ControllerKind) -> Option<spec::MpcController> {
+    match kind {
+        ControllerKind::Mpc => spec.controllers.mpc,
+        ControllerKind::TsfoMpc => spec.controllers.tsfo_mpc,
+        _ => None,
+    }
+}
+
+/// `spec` with `knob` set to `value` (Np keeps the fuzzy-free parts consistent: the
+/// control horizon is capped below it).
+pub fn set(spec: &mut Spec, controller: ControllerKind, knob: Knob, value: f64) {
+    let slot = match controller {
+        ControllerKind::Mpc => spec.controllers.mpc.as_mut(),
+        ControllerKind::TsfoMpc => spec.controllers.tsfo_mpc.as_mut(),
+        _ => None,
+    };
+    match knob {
+        Knob::Q(k) => {
+            if let Some(q) = spec.mpc.cost.q.get_mut(k) {
+                *q = value;
+            }
+        }
+        Knob::Qu => spec.mpc.cost.qu = value,
+        Knob::Qdu => spec.mpc.cost.qdu = value,
+        Knob::Gain(k) => {
+            if let Some(t) = spec.fuzzy.as_mut().and_then(|f| f.tables.get_mut(k)) {
+                t.gain = value;
+            }
+        }
+        Knob::Alpha1 => {
+            if let Some(c) = slot {
+                c.alpha1 = value;
+            }
+        }
+        Knob::Alpha2 => {
+            if let Some(c) = slot {
+                c.alpha2 = value;
+            }
+        }
+        Knob::Np => {
+            spec.mpc.np = value as usize;
+            spec.mpc.nc = spec.mpc.nc.min(spec.mpc.np.saturating_sub(1));
+        }
+    }
+}
+
+/// One scenario run of the search: a spec scenario, random roads once per seed.
+#[derive(Debug, Clone)]
+struct Case {
+    /// The spec scenario it comes from (its group).
+    group: usize,
+    scenario: Scenario,
+}
+
+/// The closed-loop result of one candidate design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Knob values, in [`Settings::knobs`] order.
+    pub values: Vec<f64>,
+    /// Per scenario group: RMS ratio to passive of every metric (minimized first, then the
+    /// held ones), mean over seeds.
+    pub ratios: Vec<Vec<f64>>,
+    /// Mean over groups of the minimized metric's ratio.
+    pub objective: f64,
+    /// The objective plus the penalties.
+    pub score: f64,
+    /// Whether every held metric is at most passive on every group.
+    pub feasible: bool,
+}
+
+/// What a search found.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outcome {
+    /// The settings it ran with.
+    pub settings: Settings,
+    /// Scenario group names (spec scenarios).
+    pub groups: Vec<String>,
+    /// Metric names: the minimized one, then the held ones.
+    pub metrics: Vec<String>,
+    /// The spec's own design, evaluated first.
+    pub start: Evaluation,
+    /// The best design (feasible if any was; else the one with the least penalty).
+    pub best: Evaluation,
+    /// Every design evaluated, in order.
+    pub history: Vec<Evaluation>,
+    /// Candidates synth refused (e.g. a Hessian that can lose definiteness), not run.
+    pub refused: usize,
+    /// Whether the search was stopped by Ctrl-C.
+    pub interrupted: bool,
+}
+
+impl Outcome {
+    /// The constraints the best design does not meet, as `metric on scenario (ratio)`.
+    pub fn unmet(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (g, ratios) in self.best.ratios.iter().enumerate() {
+            for (m, r) in ratios.iter().enumerate().skip(1) {
+                if *r > 1.0 {
+                    out.push(format!(
+                        "RMS {} on `{}` is {:+.1}% vs passive",
+                        self.metrics[m],
+                        self.groups[g],
+                        100.0 * (r - 1.0)
+                    ));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The search problem: the spec, its cases and the passive RMS of every case.
+struct Problem<'a> {
+    spec: &'a Spec,
+    settings: &'a Settings,
+    cases: Vec<Case>,
+    /// Passive RMS of each metric per case.
+    passive: Vec<Vec<f64>>,
+    /// Output index of each metric.
+    metric_rows: Vec<usize>,
+    groups: usize,
+    history: Mutex<Vec<Evaluation>>,
+    refused: Mutex<usize>,
+    progress: Option<ProgressBar>,
+}
+
+impl Problem<'_> {
+    /// Knob values from the search parameters: weights as `value₀ · 10^θ` within
+    /// ±decades, α and Np clamped to their ranges.
+    fn values(&self, theta: &[f64], start: &[f64]) -> Vec<f64> {
+        let s = self.settings;
+        self.settings
+            .knobs
+            .iter()
+            .zip(theta.iter().zip(start))
+            .map(|(knob, (&t, &v0))| match knob {
+                Knob::Alpha1 | Knob::Alpha2 => t.clamp(s.alpha_range.0, s.alpha_range.1),
+                Knob::Np => t.round().clamp(s.np_range.0 as f64, s.np_range.1 as f64),
+                _ => round4(v0 * 10f64.powf(t.clamp(-s.decades, s.decades))),
+            })
+            .collect()
+    }
+
+    /// Run the design with these knob values; `None` when synth refuses it.
+    fn evaluate(&self, values: &[f64]) -> Result<Option<Evaluation>> {
+        let mut spec = self.spec.clone();
+        for (knob, v) in self.settings.knobs.iter().zip(values) {
+            set(&mut spec, self.settings.controller, *knob, *v);
+        }
+        if synth::synthesize(&spec, "tune").is_err() {
+            *self.refused.lock().expect("refusal counter") += 1;
+            return Ok(None);
+        }
+        let kind = self.settings.controller;
+        let rms: Vec<Vec<f64>> = self
+            .cases
+            .par_iter()
+            .map(|case| {
+                let mut c = ReferenceMpc::new(&spec, kind)?;
+                let run = sim::simulate(&spec, &case.scenario, &mut c, None)?;
+                let m = RunMetrics::of(&spec, &run);
+                Ok(self.metric_rows.iter().map(|&r| m.outputs[r].rms).collect())
+            })
+            .collect::<Result<_>>()?;
+        Ok(Some(self.score(values, &rms)))
+    }
+
+    /// Ratios, objective and penalties from the RMS values of every case.
+    fn score(&self, values: &[f64], rms: &[Vec<f64>]) -> Evaluation {
+        let nm = self.metric_rows.len();
+        let mut sums = vec![vec![0.0; nm]; self.groups];
+        let mut counts = vec![0usize; self.groups];
+        for ((case, r), p) in self.cases.iter().zip(rms).zip(&self.passive) {
+            counts[case.group] += 1;
+            for m in 0..nm {
+                sums[case.group][m] += if p[m] > 0.0 { r[m] / p[m] } else { 1.0 };
+            }
+        }
+        let ratios: Vec<Vec<f64>> = sums
+            .iter()
+            .zip(&counts)
+            .map(|(s, &c)| s.iter().map(|v| v / c.max(1) as f64).collect())
+            .collect();
+        let objective = ratios.iter().map(|r| r[0]).sum::<f64>() / self.groups as f64;
+        let excess: f64 = ratios
+            .iter()
+            .flat_map(|r| r.iter().skip(1))
+            .map(|r| (r - 1.0).max(0.0))
+            .sum();
+        let score = if objective.is_finite() {
+            objective + PENALTY * excess
+        } else {
+            f64::INFINITY
+        };
+        Evaluation {
+            values: values.to_vec(),
+            ratios,
+            objective,
+            score,
+            feasible: excess == 0.0,
+        }
+    }
+}
+
+/// `x` rounded to 4 significant digits (what the tuned spec will hold, so the design
+/// evaluated is the design written).
+pub fn round4(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let e = x.abs().log10().floor() as i32 - 3;
+    let s = 10f64.powi(e.abs());
+    if e >= 0 {
+        (x / s).round() * s
+    } else {
+        (x * s).round() / s
+    }
+}
+
+/// argmin's view: the parameters are the search coordinates θ.
+struct Search<'a> {
+    problem: &'a Problem<'a>,
+    start: Vec<f64>,
+}
+
+impl CostFunction for Search<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, theta: &Self::Param) -> std::result::Result<f64, ArgminError> {
+        let values = self.problem.values(theta, &self.start);
+        let evaluation = self
+            .problem
+            .evaluate(&values)
+            .map_err(|e| ArgminError::msg(e.to_string()))?;
+        if let Some(bar) = &self.problem.progress {
+            bar.inc(1);
+        }
+        Ok(match evaluation {
+            Some(e) => {
+                let score = e.score;
+                self.problem.history.lock().expect("history").push(e);
+                score
+            }
+            None => f64::INFINITY,
+        })
+    }
+}
+
+/// The metrics' output rows, minimized first.
+fn metric_rows(spec: &Spec, settings: &Settings) -> Result<Vec<usize>> {
+    std::iter::once(&settings.minimize)
+        .chain(&settings.hold)
+        .map(|name| {
+            spec.plant
+                .outputs
+                .iter()
+                .position(|o| o == name)
+                .ok_or_else(|| {
+                    VerifyError::Spec(format!(
+                        "no plant output `{name}` to tune for (outputs: {})",
+                        spec.plant.outputs.join(", ")
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// The cases: every spec scenario, random roads once per seed.
+fn cases(spec: &Spec, settings: &Settings) -> Vec<Case> {
+    let mut out = Vec::new();
+    for (group, sc) in spec.simulation.scenarios.iter().enumerate() {
+        match &sc.road {
+            Road::Random { .. } => {
+                for s in 0..settings.seeds.max(1) as u64 {
+                    let mut scenario = sc.clone();
+                    if let Road::Random { seed, .. } = &mut scenario.road {
+                        *seed = settings.seed + s;
+                    }
+                    out.push(Case { group, scenario });
+                }
+            }
+            _ => out.push(Case {
+                group,
+                scenario: sc.clone(),
+            }),
+        }
+    }
+    out
+}
+
+/// Run the search.
+pub fn tune(spec: &Spec, settings: &Settings) -> Result<Outcome> {
+    if !matches!(
+        settings.controller,
+        ControllerKind::Mpc | ControllerKind::TsfoMpc
+    ) || controller_of(spec, settings.controller).is_none()
+    {
+        return Err(VerifyError::Spec(format!(
+            "the spec has no `{}` controller to tune",
+            settings.controller.name()
+        )));
+    }
+    if settings.knobs.is_empty() {
+        return Err(VerifyError::Spec("nothing to tune: no knobs".into()));
+    }
+    let start: Vec<f64> = settings
+        .knobs
+        .iter()
+        .map(|&k| {
+            get(spec, settings.controller, k).ok_or_else(|| {
+                VerifyError::Spec(format!("the spec has no `{}` to tune", k.label()))
+            })
+        })
+        .collect::<Result<_>>()?;
+    if let Some((k, _)) = settings
+        .knobs
+        .iter()
+        .zip(&start)
+        .find(|(k, v)| !matches!(k, Knob::Alpha1 | Knob::Alpha2 | Knob::Np) && **v <= 0.0)
+    {
+        return Err(VerifyError::Spec(format!(
+            "`{}` is 0 in the spec: a weight is searched in decades around its value, so \
+             start it at a positive value",
+            k.label()
+        )));
+    }
+    let metric_rows = metric_rows(spec, settings)?;
+    let cases = cases(spec, settings);
+    let passive: Vec<Vec<f64>> = cases
+        .par_iter()
+        .map(|case| {
+            let run = sim::simulate(
+                spec,
+                &case.scenario,
+                &mut Passive as &mut dyn Controller,
+                None,
+            )?;
+            let m = RunMetrics::of(spec, &run);
+            Ok(metric_rows.iter().map(|&r| m.outputs[r].rms).collect())
+        })
+        .collect::<Result<_>>()?;
+    let progress = settings.progress.then(|| {
+        let bar = ProgressBar::new(settings.evaluations as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} tune [{elapsed_precise}] {bar:30} {pos}/{len} designs, ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let problem = Problem {
+        spec,
+        settings,
+        cases,
+        passive,
+        metric_rows,
+        groups: spec.simulation.scenarios.len(),
+        history: Mutex::new(Vec::new()),
+        refused: Mutex::new(0),
+        progress,
+    };
+    // θ: weights in decades from the spec's values; α, Np as themselves.
+    let theta0: Vec<f64> = settings
+        .knobs
+        .iter()
+        .zip(&start)
+        .map(|(k, v)| match k {
+            Knob::Alpha1 | Knob::Alpha2 | Knob::Np => *v,
+            _ => 0.0,
+        })
+        .collect();
+    let step = |k: &Knob| match k {
+        Knob::Alpha1 | Knob::Alpha2 => -0.1,
+        Knob::Np => 5.0,
+        _ => 0.5,
+    };
+    let mut simplex = vec![theta0.clone()];
+    for (i, k) in settings.knobs.iter().enumerate() {
+        let mut v = theta0.clone();
+        v[i] += step(k);
+        simplex.push(v);
+    }
+    let start_eval = problem
+        .evaluate(&start)?
+        .ok_or_else(|| VerifyError::Spec("synth refuses the spec's own design".into()))?;
+    let n = settings.knobs.len();
+    // Nelder–Mead spends n + 1 evaluations on the simplex, then one to n + 2 per iteration.
+    let iterations = settings.evaluations.saturating_sub(n + 2) / 2;
+    let solver = NelderMead::new(simplex)
+        .with_sd_tolerance(1e-5)
+        .map_err(|e| VerifyError::Spec(e.to_string()))?;
+    let search = Search {
+        problem: &problem,
+        start: start.clone(),
+    };
+    let result = Executor::new(search, solver)
+        .configure(|s| s.max_iters(iterations as u64))
+        .run()
+        .map_err(|e| VerifyError::Spec(format!("tuning stopped: {e}")))?;
+    let interrupted = result
+        .state()
+        .get_termination_reason()
+        .is_some_and(|r| format!("{r:?}").contains("Interrupt"));
+    if let Some(bar) = &problem.progress {
+        bar.finish_and_clear();
+    }
+    let history = problem.history.into_inner().expect("history");
+    let refused = problem.refused.into_inner().expect("refusal counter");
+    let best = best_of(std::iter::once(&start_eval).chain(&history)).clone();
+    Ok(Outcome {
+        settings: settings.clone(),
+        groups: spec
+            .simulation
+            .scenarios
+            .iter()
+            .map(|s| s.name.clone())
+            .collect(),
+        metrics: std::iter::once(settings.minimize.clone())
+            .chain(settings.hold.iter().cloned())
+            .collect(),
+        start: start_eval,
+        best,
+        history,
+        refused,
+        interrupted,
+    })
+}
+
+/// The best feasible design by objective, or else the one with the lowest score.
+fn best_of<'a>(all: impl Iterator<Item = &'a Evaluation> + Clone) -> &'a Evaluation {
+    let by = |key: fn(&Evaluation) -> f64| {
+        move |a: &&Evaluation, b: &&Evaluation| key(a).total_cmp(&key(b))
+    };
+    all.clone()
+        .filter(|e| e.feasible)
+        .min_by(by(|e| e.objective))
+        .or_else(|| all.min_by(by(|e| e.score)))
+        .expect("the start design is always there")
+}
+
+/// Whether `a` is dominated by `b` (no ratio worse, one better), over every group × metric.
+pub fn dominated(a: &Evaluation, b: &Evaluation) -> bool {
+    let pairs = || a.ratios.iter().flatten().zip(b.ratios.iter().flatten());
+    pairs().all(|(x, y)| y <= x) && pairs().any(|(x, y)| y < x)
+}
+
+/// The non-dominated designs of `all` (the Pareto front), by index.
+pub fn pareto(all: &[Evaluation]) -> Vec<usize> {
+    (0..all.len())
+        .filter(|&i| !all.iter().any(|b| dominated(&all[i], b)))
+        .collect()
+}
+
+/// The search's result as text: start vs best, per scenario, and what was not met.
+pub fn summary(o: &Outcome) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "tuned `{}`: {} designs run, {} refused by synth{}",
+        o.settings.controller.name(),
+        o.history.len() + 1,
+        o.refused,
+        if o.interrupted {
+            ", interrupted (best so far)"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(s, "\n| knob | spec | tuned |\n| --- | ---: | ---: |");
+    for ((k, a), b) in o
+        .settings
+        .knobs
+        .iter()
+        .zip(&o.start.values)
+        .zip(&o.best.values)
+    {
+        let _ = writeln!(s, "| {} | {a} | {b} |", k.label());
+    }
+    let _ = write!(s, "\n| scenario | design |");
+    for m in &o.metrics {
+        let _ = write!(s, " RMS {m} vs passive |");
+    }
+    let _ = writeln!(s, "\n| --- | --- |{}", " ---: |".repeat(o.metrics.len()));
+    for (g, name) in o.groups.iter().enumerate() {
+        for (label, e) in [("spec", &o.start), ("tuned", &o.best)] {
+            let _ = write!(s, "| {name} | {label} |");
+            for r in &e.ratios[g] {
+                let _ = write!(s, " {:+.1}% |", 100.0 * (r - 1.0));
+            }
+            let _ = writeln!(s);
+        }
+    }
+    let unmet = o.unmet();
+    if unmet.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nevery held metric is at most passive on every scenario"
+        );
+    } else {
+        let _ = writeln!(s, "\nnot met by the best design found:");
+        for u in unmet {
+            let _ = writeln!(s, "- {u}");
+        }
+    }
+    s
+}

@@ -1,0 +1,166 @@
+//! The tuned copy of a spec: the original text with only the tuned values (and the name)
+//! changed, comments and layout kept (toml_edit).
+
+use toml_edit::{DocumentMut, Item, Value};
+
+use super::Knob;
+use crate::controllers::ControllerKind;
+use crate::error::{Result, VerifyError};
+
+/// `source` (the spec's text) with every knob set to its value and `name` renamed to
+/// `new_name` (a tuned design is a new module, so it must not take the original's name).
+pub fn tuned_spec(
+    source: &str,
+    controller: ControllerKind,
+    knobs: &[Knob],
+    values: &[f64],
+    new_name: &str,
+) -> Result<String> {
+    let mut doc: DocumentMut = source
+        .parse()
+        .map_err(|e| VerifyError::Spec(format!("the spec is not valid TOML: {e}")))?;
+    set(&mut doc, &["name"], None, Value::from(new_name))?;
+    for (knob, &v) in knobs.iter().zip(values) {
+        let controller = controller.name();
+        match *knob {
+            Knob::Q(k) => set(&mut doc, &["mpc", "cost", "q"], Some(k), Value::from(v))?,
+            Knob::Qu => set(&mut doc, &["mpc", "cost", "qu"], None, Value::from(v))?,
+            Knob::Qdu => set(&mut doc, &["mpc", "cost", "qdu"], None, Value::from(v))?,
+            Knob::Gain(k) => set_gain(&mut doc, k, v)?,
+            Knob::Alpha1 => set(
+                &mut doc,
+                &["controllers", controller, "alpha1"],
+                None,
+                Value::from(v),
+            )?,
+            Knob::Alpha2 => set(
+                &mut doc,
+                &["controllers", controller, "alpha2"],
+                None,
+                Value::from(v),
+            )?,
+            Knob::Np => {
+                let np = v as i64;
+                set(
+                    &mut doc,
+                    &["mpc", "prediction_horizon"],
+                    None,
+                    Value::from(np),
+                )?;
+                let nc = doc["mpc"]["control_horizon"].as_integer();
+                if let Some(nc) = nc.filter(|nc| *nc >= np) {
+                    let _ = nc;
+                    set(
+                        &mut doc,
+                        &["mpc", "control_horizon"],
+                        None,
+                        Value::from(np - 1),
+                    )?;
+                }
+            }
+        }
+    }
+    Ok(doc.to_string())
+}
+
+/// Replace the value at `path` (element `index` of an array there), keeping its comments.
+fn set(doc: &mut DocumentMut, path: &[&str], index: Option<usize>, new: Value) -> Result<()> {
+    let missing = || VerifyError::Spec(format!("the spec has no `{}` to write", path.join(".")));
+    let (last, parents) = path.split_last().ok_or_else(missing)?;
+    let mut table = doc.as_table_mut() as &mut dyn toml_edit::TableLike;
+    for key in parents {
+        table = table
+            .get_mut(key)
+            .and_then(Item::as_table_like_mut)
+            .ok_or_else(missing)?;
+    }
+    let item = table.get_mut(last);
+    let slot: &mut Value = match (item, index) {
+        (Some(item), None) => match item.as_value_mut() {
+            Some(v) => v,
+            None => return Err(missing()),
+        },
+        (Some(item), Some(i)) => item
+            .as_array_mut()
+            .and_then(|a| a.get_mut(i))
+            .ok_or_else(missing)?,
+        (None, None) => {
+            table.insert(last, Item::Value(new));
+            return Ok(());
+        }
+        (None, Some(_)) => return Err(missing()),
+    };
+    let decor = slot.decor().clone();
+    *slot = new;
+    *slot.decor_mut() = decor;
+    Ok(())
+}
+
+/// The gain of `[[fuzzy.table]]` number `k`.
+fn set_gain(doc: &mut DocumentMut, k: usize, v: f64) -> Result<()> {
+    let missing = || VerifyError::Spec(format!("the spec has no fuzzy table {k} to write"));
+    let table = doc["fuzzy"]["table"]
+        .as_array_of_tables_mut()
+        .and_then(|a| a.get_mut(k))
+        .ok_or_else(missing)?;
+    let slot = table
+        .get_mut("gain")
+        .and_then(Item::as_value_mut)
+        .ok_or_else(missing)?;
+    let decor = slot.decor().clone();
+    *slot = Value::from(v);
+    *slot.decor_mut() = decor;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPEC: &str = "name = \"car\" # the module\n\n[mpc]\nprediction_horizon = 10 # Np\n\
+        control_horizon = 2\n\n[mpc.cost]\nq = [50.0, 50.0, 60.0] # q1..q3\nqu = 0.01 # on N\n\
+        qdu = 1.5\n\n[controllers.tsfo_mpc]\nalpha1 = 0.9\n\n[[fuzzy.table]]\nweight = \"q1\"\n\
+        gain = 50.0 # Table 2\n";
+
+    #[test]
+    fn only_the_tuned_values_change_and_comments_stay() {
+        let knobs = [
+            Knob::Q(1),
+            Knob::Qu,
+            Knob::Gain(0),
+            Knob::Alpha1,
+            Knob::Alpha2,
+            Knob::Np,
+        ];
+        let values = [7.5, 0.002, 12.0, 0.8, 0.7, 25.0];
+        let out = tuned_spec(SPEC, ControllerKind::TsfoMpc, &knobs, &values, "car_tuned").unwrap();
+        assert!(out.contains("name = \"car_tuned\" # the module"), "{out}");
+        assert!(out.contains("q = [50.0, 7.5, 60.0] # q1..q3"), "{out}");
+        assert!(out.contains("qu = 0.002 # on N"), "{out}");
+        assert!(out.contains("gain = 12.0 # Table 2"), "{out}");
+        assert!(out.contains("alpha1 = 0.8"), "{out}");
+        assert!(out.contains("alpha2 = 0.7"), "{out}");
+        assert!(out.contains("prediction_horizon = 25 # Np"), "{out}");
+        assert!(out.contains("qdu = 1.5\n"), "{out}");
+        // the result parses, and every other line is as it was
+        let changed = out
+            .lines()
+            .zip(SPEC.lines())
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(changed, 6, "{out}");
+    }
+
+    #[test]
+    fn a_missing_key_is_an_error() {
+        let err = tuned_spec(
+            "name = \"x\"\n",
+            ControllerKind::Mpc,
+            &[Knob::Qu],
+            &[1.0],
+            "y",
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("mpc.cost.qu"), "{err}");
+    }
+}

@@ -1,0 +1,129 @@
+//! `verify tune` on a spec the test writes itself (the paper's car with short runs):
+//! the search never returns worse than the spec's own design, is deterministic, writes a
+//! spec that parses to the tuned values, and names the constraint an impossible goal
+//! leaves unmet.
+
+use std::path::Path;
+
+use verify::controllers::ControllerKind;
+use verify::tune::{self, Knob, Settings};
+
+/// The shipped paper spec with its runs shortened (bump 1.5 s, random road 2 s).
+fn short_spec_text() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/vehicle.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let text = text
+        .replace("duration = 3.0", "duration = 1.5")
+        .replace("duration = 10.0", "duration = 2.0")
+        .replace("name = \"vehicle\"", "name = \"tune_test_car\"");
+    assert!(text.contains("duration = 1.5") && text.contains("duration = 2.0"));
+    text
+}
+
+fn settings(evaluations: usize, hold: &[&str]) -> Settings {
+    Settings {
+        controller: ControllerKind::TsfoMpc,
+        minimize: "body_acc".into(),
+        hold: hold.iter().map(|s| s.to_string()).collect(),
+        seeds: 2,
+        seed: 1,
+        evaluations,
+        knobs: vec![Knob::Qu, Knob::Gain(3)],
+        alpha_range: (0.5, 1.0),
+        np_range: (5, 20),
+        decades: 2.0,
+        progress: false,
+    }
+}
+
+#[test]
+fn search_improves_is_deterministic_and_writes_the_tuned_spec() {
+    let text = short_spec_text();
+    let spec = spec::parse_str(&text, "tune_test_car.toml", None).unwrap();
+    let s = settings(10, &["tire_load"]);
+    let a = tune::tune(&spec, &s).unwrap();
+    assert!(
+        a.best.score <= a.start.score,
+        "{} > {}",
+        a.best.score,
+        a.start.score
+    );
+    assert!(!a.history.is_empty() && a.history.len() <= s.evaluations);
+    assert_eq!(a.refused, 0);
+    let b = tune::tune(&spec, &s).unwrap();
+    assert_eq!(
+        a.best, b.best,
+        "the same settings must give the same design"
+    );
+
+    let tuned =
+        tune::tuned_spec(&text, s.controller, &s.knobs, &a.best.values, "tuned_car").unwrap();
+    let parsed = spec::parse_str(&tuned, "tuned.toml", None).unwrap();
+    assert_eq!(parsed.name, "tuned_car");
+    assert_eq!(parsed.mpc.cost.qu, a.best.values[0]);
+    assert_eq!(
+        parsed.fuzzy.as_ref().unwrap().tables[3].gain,
+        a.best.values[1]
+    );
+    // nothing else moved
+    let mut expected = spec.clone();
+    expected.name = "tuned_car".into();
+    tune::set(&mut expected, s.controller, Knob::Qu, a.best.values[0]);
+    tune::set(&mut expected, s.controller, Knob::Gain(3), a.best.values[1]);
+    assert_eq!(parsed.mpc, expected.mpc);
+    assert_eq!(parsed.fuzzy, expected.fuzzy);
+    assert_eq!(parsed.controllers, expected.controllers);
+    // re-running the written design gives the recorded ratios
+    let again = tune::tune(
+        &parsed,
+        &Settings {
+            evaluations: 0,
+            ..s.clone()
+        },
+    )
+    .unwrap();
+    assert_eq!(again.start.ratios, a.best.ratios);
+}
+
+#[test]
+fn an_impossible_goal_ends_with_the_unmet_constraint() {
+    let text = short_spec_text();
+    let spec = spec::parse_str(&text, "tune_test_car.toml", None).unwrap();
+    // body acceleration held to passive while minimizing it is fine; holding the
+    // deflection to passive on the bump is what this paper design cannot do with qu alone
+    let s = Settings {
+        knobs: vec![Knob::Qu],
+        decades: 0.5,
+        ..settings(6, &["susp_defl"])
+    };
+    let o = tune::tune(&spec, &s).unwrap();
+    let unmet = o.unmet();
+    assert!(!o.best.feasible);
+    assert!(
+        unmet
+            .iter()
+            .any(|u| u.contains("susp_defl") && u.contains("bump")),
+        "{unmet:?}"
+    );
+    assert!(tune::summary(&o).contains("not met by the best design found"));
+}
+
+#[test]
+fn pareto_front_keeps_only_non_dominated_designs() {
+    let e = |r: [f64; 2]| tune::Evaluation {
+        values: vec![],
+        ratios: vec![r.to_vec()],
+        objective: r[0],
+        score: r[0],
+        feasible: true,
+    };
+    let all = [
+        e([0.9, 1.1]),
+        e([1.0, 0.9]),
+        e([1.0, 1.2]),
+        e([0.8, 1.3]),
+        e([0.9, 1.1]),
+    ];
+    // [1.0, 1.2] is dominated by [0.9, 1.1]; equal designs don't dominate each other
+    assert_eq!(tune::pareto(&all), vec![0, 1, 3, 4]);
+}
