@@ -99,6 +99,9 @@ struct TuneArgs {
     /// Plant outputs whose RMS must not exceed passive on any scenario (comma-separated).
     #[arg(long, value_delimiter = ',', default_value = "susp_defl,tire_load")]
     hold: Vec<String>,
+    /// The ratio to passive a held metric must not exceed (e.g. 0.98 for a 2 % margin).
+    #[arg(long, default_value_t = 1.0)]
+    hold_ratio: f64,
     /// Seeds per random-road scenario.
     #[arg(long, default_value_t = 10)]
     seeds: usize,
@@ -267,6 +270,7 @@ fn tune(args: TuneArgs) -> Result<()> {
         controller,
         minimize: args.minimize,
         hold: args.hold,
+        hold_ratio: args.hold_ratio,
         seeds: args.seeds,
         seed: args.seed,
         evaluations: args.evaluations,

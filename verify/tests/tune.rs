@@ -25,6 +25,7 @@ fn settings(evaluations: usize, hold: &[&str]) -> Settings {
         controller: ControllerKind::TsfoMpc,
         minimize: "body_acc".into(),
         hold: hold.iter().map(|s| s.to_string()).collect(),
+        hold_ratio: 1.0,
         seeds: 2,
         seed: 1,
         evaluations,

@@ -77,6 +77,9 @@ pub struct Settings {
     pub minimize: String,
     /// Plant outputs whose RMS must not exceed passive on any scenario.
     pub hold: Vec<String>,
+    /// The ratio to passive a held metric must not exceed (1 = passive; 0.98 asks for a
+    /// 2 % margin).
+    pub hold_ratio: f64,
     /// Seeds per random-road scenario (`seed, seed + 1, …`).
     pub seeds: usize,
     /// First random-road seed.
@@ -233,7 +236,7 @@ impl Outcome {
         let mut out = Vec::new();
         for (g, ratios) in self.best.ratios.iter().enumerate() {
             for (m, r) in ratios.iter().enumerate().skip(1) {
-                if *r > 1.0 {
+                if *r > self.settings.hold_ratio {
                     out.push(format!(
                         "RMS {} on `{}` is {:+.1}% vs passive",
                         self.metrics[m],
@@ -323,7 +326,7 @@ impl Problem<'_> {
         let excess: f64 = ratios
             .iter()
             .flat_map(|r| r.iter().skip(1))
-            .map(|r| (r - 1.0).max(0.0))
+            .map(|r| (r - self.settings.hold_ratio).max(0.0))
             .sum();
         let score = if objective.is_finite() {
             objective + PENALTY * excess
