@@ -207,6 +207,8 @@ fn main() -> Result<()> {
                 records.len(),
                 bytes.len()
             );
+            Ok(())
+        }
         Command::Tune(args) => tune(args),
         Command::Bound { spec } => {
             let spec = spec::load(&spec).map_err(|d| miette!("{d}"))?;
