@@ -63,6 +63,20 @@ pub struct Ir {
     pub mpc: Vec<MpcIr>,
     /// Design diagnostics (stability, definiteness, conditioning, feasibility).
     pub diagnostics: Vec<Diagnostic>,
+    /// Floating-point type of the emitted controllers (`[codegen] precision`).
+    pub precision: Precision,
+}
+
+/// Floating-point type of the emitted controllers. The IR always holds the `f64` design;
+/// `F32` rounds every constant to the nearest `f32` when it is emitted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    /// `f64` run time.
+    #[default]
+    F64,
+    /// `f32` run time.
+    F32,
 }
 
 /// How the continuous plant was turned into the prediction model (§2).

@@ -23,6 +23,7 @@ mod error;
 pub mod ir;
 pub mod literal;
 mod module;
+pub mod precision;
 
 #[cfg(test)]
 #[path = "runtime/qp.rs"]
@@ -77,5 +78,7 @@ pub fn generate_for_include(ir: &ir::Ir) -> Result<String, CodegenError> {
 
 fn parse_file(ir: &ir::Ir) -> Result<syn::File, CodegenError> {
     let tokens = emit::file(ir)?;
-    syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))
+    let mut file = syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
+    precision::apply(&mut file, ir.precision)?;
+    Ok(file)
 }

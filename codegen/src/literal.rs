@@ -82,13 +82,14 @@ pub fn size(n: usize) -> Literal {
 }
 
 /// `text` (prettyplease output) with every matrix row on one line: a line holding only `[`,
-/// followed by lines holding one float literal each (`-0.5f64,`) and a closing `]` / `],`, is
+/// followed by lines holding one float literal each (`-0.5f64,` or `-0.5f32,`) and a closing `]` / `],`, is
 /// joined into `[a, b, …],` at the same indentation. Nothing else changes.
 pub fn rows_on_one_line(text: &str) -> String {
     let lines: Vec<&str> = text.split_inclusive('\n').collect();
     let is_number = |l: &str| {
         let t = l.trim();
-        t.strip_suffix("f64,").is_some_and(|n| {
+        let n = t.strip_suffix("f64,").or_else(|| t.strip_suffix("f32,"));
+        n.is_some_and(|n| {
             !n.is_empty() && n.chars().all(|c| c.is_ascii_digit() || ".-+e".contains(c))
         })
     };

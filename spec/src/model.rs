@@ -28,6 +28,27 @@ pub struct Spec {
     pub fuzzy: Option<Fuzzy>,
     /// Closed-loop verification setup (§7).
     pub simulation: Simulation,
+    /// How the controllers are emitted (`[codegen]`).
+    pub codegen: Codegen,
+}
+
+/// `[codegen]`: options of the emitted code that do not change the design.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Codegen {
+    /// Floating-point type of the emitted controllers.
+    pub precision: Precision,
+}
+
+/// Floating-point type of the emitted controllers: the design is always computed in `f64`;
+/// `F32` rounds its constants to `f32` and runs the controller in `f32`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    /// `f64` everywhere (the default).
+    #[default]
+    F64,
+    /// `f32` run time (hardware FPU of a Cortex-M4F), constants rounded from the `f64` design.
+    F32,
 }
 
 /// The continuous-time LTI plant `ẋ = A x + B u + F w`, `y = C x + D u`,

@@ -1,6 +1,7 @@
 //! TOML text → validated [`Spec`]: a hand-written walk over the spanned tree
 //! of `toml::de::DeTable::parse_recoverable` that collects every error.
 
+mod codegen;
 mod controllers;
 mod cx;
 mod fuzzy;
@@ -42,6 +43,7 @@ const TOP_LEVEL_KEYS: &[&str] = &[
     "controllers",
     "fuzzy",
     "simulation",
+    "codegen",
 ];
 
 /// Parses and validates a whole spec (see `parse_str` in the crate root).
@@ -116,6 +118,7 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             .map(|p| matches!(p.kind, crate::model::PlantKind::QuarterCar(_))),
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
+    let codegen = codegen::parse(cx, root);
     Some(Spec {
         name: name?,
         description: description?,
@@ -125,6 +128,7 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
         controllers: controllers?,
         fuzzy: fuzzy?,
         simulation: simulation?,
+        codegen: codegen?,
     })
 }
 

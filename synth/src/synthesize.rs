@@ -61,6 +61,10 @@ pub fn synthesize(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
         lqr,
         mpc,
         diagnostics: diags,
+        precision: match spec.codegen.precision {
+            spec::Precision::F64 => ir::Precision::F64,
+            spec::Precision::F32 => ir::Precision::F32,
+        },
     })
 }
 

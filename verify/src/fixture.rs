@@ -178,6 +178,7 @@ pub fn paper_vehicle() -> Spec {
                 ],
             }),
         },
+        codegen: Default::default(),
     }
 }
 

@@ -373,6 +373,7 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
         model,
         lqr,
         mpc,
+        precision: Default::default(),
         diagnostics: vec![Diagnostic {
             severity: Severity::Warning,
             code: "fixture".into(),

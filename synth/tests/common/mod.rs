@@ -173,6 +173,7 @@ pub fn paper_spec() -> Spec {
             }],
             sweep: None,
         },
+        codegen: Default::default(),
     }
 }
 
