@@ -8,4 +8,6 @@
 #[rustfmt::skip] pub mod fixture_plain;
 #[rustfmt::skip] pub mod mass_spring;
 #[rustfmt::skip] pub mod vehicle;
+#[rustfmt::skip] pub mod vehicle_f32;
 #[rustfmt::skip] pub mod vehicle_zoh;
+#[rustfmt::skip] pub mod vehicle_zoh_f32;

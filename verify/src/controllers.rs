@@ -140,9 +140,52 @@ impl Controller for Passive {
     }
 }
 
-/// Copy a slice into a fixed array when the length fits (the adapters never panic).
-pub fn to_array<const N: usize>(v: &[f64]) -> Option<[f64; N]> {
-    v.try_into().ok()
+/// The float type of a generated module (`[codegen] precision`): the simulator works in
+/// `f64` and rounds what it hands an `f32` controller to the nearest `f32`.
+pub trait Real: Copy {
+    /// `x` rounded to this type.
+    fn from_f64(x: f64) -> Self;
+    /// This value as `f64` (exact).
+    fn to_f64(self) -> f64;
+}
+
+impl Real for f64 {
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+}
+
+impl Real for f32 {
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+/// Copy a slice into a fixed array of the module's float type when the length fits (the
+/// adapters never panic).
+pub fn to_array<T: Real, const N: usize>(v: &[f64]) -> Option<[T; N]> {
+    let v: &[f64; N] = v.try_into().ok()?;
+    Some(v.map(T::from_f64))
+}
+
+/// [`to_array`] into the float type of `_like` (for an array the module may not use, such as
+/// the preview of a module without road preview, whose type nothing else fixes).
+pub fn to_array_like<T: Real, const N: usize, const M: usize>(
+    _like: &Option<[T; N]>,
+    v: &[f64],
+) -> Option<[T; M]> {
+    to_array(v)
+}
+
+/// A module's values as `f64`.
+pub fn to_f64s<T: Real>(v: &[T]) -> Vec<f64> {
+    v.iter().map(|x| x.to_f64()).collect()
 }
 
 /// Adapt one generated spec module to [`Controller`]s.
@@ -187,11 +230,11 @@ macro_rules! adapt {
             }
             fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
                 use $crate::controllers::{to_array, Decision, Status};
-                let Some(x) = to_array::<{ $($m)::+::lqr::NX }>(m.x) else {
+                let Some(x) = to_array::<_, { $($m)::+::lqr::NX }>(m.x) else {
                     return Decision::force(0.0, Status::InvalidInput);
                 };
                 let out = self.0.step(&$($m)::+::lqr::Input { x });
-                Decision::force(out.u, $crate::adapt!(@status [$($m)::+] out.status))
+                Decision::force($crate::controllers::Real::to_f64(out.u), $crate::adapt!(@status [$($m)::+] out.status))
             }
         }
         ::std::boxed::Box::new(Adapter($($m)::+::lqr::Controller::new()))
@@ -223,22 +266,22 @@ macro_rules! adapt {
             }
             #[allow(unused_variables)]
             fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
-                use $crate::controllers::{to_array, Decision, Status};
+                use $crate::controllers::{to_array, to_array_like, to_f64s, Decision, Real, Status};
                 use $($m)::+::$sub as module;
-                let x = to_array::<{ module::NX }>(m.x);
-                let w = m.preview.get(..module::NP).and_then(to_array::<{ module::NP }>);
+                let x = to_array::<_, { module::NX }>(m.x);
+                let w = m.preview.get(..module::NP).and_then(|w| to_array_like::<_, _, { module::NP }>(&x, w));
                 let (Some(x), Some(w)) = (x, w) else {
                     return Decision::force(0.0, Status::InvalidInput);
                 };
-                let input = $crate::adapt!(@input $sub [$($m)::+] x m.u_prev, w $($flag)?);
+                let input = $crate::adapt!(@input $sub [$($m)::+] x Real::from_f64(m.u_prev), w $($flag)?);
                 let out = self.0.step(&input);
                 Decision {
-                    u: out.u,
+                    u: out.u.to_f64(),
                     status: $crate::adapt!(@status [$($m)::+] out.status),
                     iterations: out.iterations,
-                    weights: out.weights.to_vec(),
-                    moves: out.moves.to_vec(),
-                    slack: out.slack.to_vec(),
+                    weights: to_f64s(&out.weights),
+                    moves: to_f64s(&out.moves),
+                    slack: to_f64s(&out.slack),
                 }
             }
         }

@@ -22,6 +22,53 @@ pub const U_REL: f64 = 1e-6;
 /// Relative tolerance on each reported weight.
 pub const WEIGHT_REL: f64 = 1e-9;
 
+/// Tolerance on the move of an `f32` controller: `|u_gen − u_ref| ≤ U_REL_F32 · U_MAX`.
+/// The `f32` module runs the `f64` design with constants rounded to `f32` (relative error
+/// 6e-8) and `f32` arithmetic; the largest difference measured on the shipped specs is
+/// 2.5e-5·U_MAX (vehicle_zoh_f32, bump_stress; printed by
+/// `cargo test -p verify --test closed_loop_crosscheck f32 -- --nocapture`), 1e-4 the
+/// bound the issue states.
+pub const U_REL_F32: f64 = 1e-4;
+/// Relative tolerance on each weight an `f32` controller reports (its fuzzy tables are
+/// evaluated in `f32`: ≈ 10 roundings of ε₃₂ = 1.2e-7).
+pub const WEIGHT_REL_F32: f64 = 1e-5;
+/// The slack above which an `f32` controller reports `SoftConstraintsActive` (its
+/// `SLACK_TOL`, see `codegen/src/precision.rs`).
+pub const SLACK_ACTIVE_F32: f64 = 1e-5;
+
+/// The agreement a generated module must reach, by its `[codegen] precision`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// Largest move error, relative to `max(1, |u_ref|)` (`f64`) or to `U_MAX` (`f32`).
+    pub u: f64,
+    /// Whether `u` is relative to `U_MAX` rather than to `max(1, |u_ref|)`.
+    pub u_relative_to_bound: bool,
+    /// Largest relative weight error.
+    pub weight: f64,
+    /// The generated module's soft-constraint slack threshold.
+    pub slack_active: f64,
+}
+
+impl Tolerances {
+    /// The tolerances for a module emitted in `precision`.
+    pub fn for_precision(precision: spec::Precision) -> Self {
+        match precision {
+            spec::Precision::F64 => Tolerances {
+                u: U_REL,
+                u_relative_to_bound: false,
+                weight: WEIGHT_REL,
+                slack_active: SLACK_ACTIVE,
+            },
+            spec::Precision::F32 => Tolerances {
+                u: U_REL_F32,
+                u_relative_to_bound: true,
+                weight: WEIGHT_REL_F32,
+                slack_active: SLACK_ACTIVE_F32,
+            },
+        }
+    }
+}
+
 /// The first step at which the generated controller and the reference disagree.
 #[derive(Debug, Clone, Serialize)]
 pub struct Disagreement {
@@ -83,12 +130,13 @@ impl fmt::Display for Disagreement {
 pub struct Summary {
     /// Steps compared.
     pub steps: usize,
-    /// Largest `|u_gen − u_ref| / max(1, |u_ref|)`.
+    /// Largest move error in the unit of [`Tolerances::u`]: `|u_gen − u_ref| / max(1, |u_ref|)`
+    /// (`f64`) or `|u_gen − u_ref| / U_MAX` (`f32`).
     pub worst_u_error: f64,
     /// Largest relative weight error.
     pub worst_weight_error: f64,
     /// Steps whose statuses differed only by a slack within a factor 10 of the
-    /// 1e-9 threshold (Optimal vs SoftConstraintsActive), accepted as agreement.
+    /// threshold (Optimal vs SoftConstraintsActive), accepted as agreement.
     pub borderline: usize,
     /// Agreed steps per status, in [`Status::ALL`] order.
     pub statuses: [usize; 5],
@@ -102,6 +150,8 @@ pub struct CrossCheck {
     reference: Reference,
     scheduler: Option<Scheduler>,
     nominal: Vec<f64>,
+    /// The agreement required (by the module's precision).
+    pub tolerances: Tolerances,
     /// Running summary.
     pub summary: Summary,
 }
@@ -116,6 +166,7 @@ impl CrossCheck {
             reference: Reference::new(spec, kind)?,
             scheduler: if fuzzy { Scheduler::new(spec) } else { None },
             nominal: spec.mpc.cost.weight_vector(),
+            tolerances: Tolerances::for_precision(spec.codegen.precision),
             summary: Summary::default(),
         })
     }
@@ -170,7 +221,7 @@ impl CrossCheck {
                 let err = (g - e).abs() / e.abs().max(1.0);
                 worst = worst.max(if err.is_nan() { f64::INFINITY } else { err });
             }
-            if worst > WEIGHT_REL {
+            if worst > self.tolerances.weight {
                 return Err(fail(
                     format!("fuzzy weights differ (relative error {worst:.3e})"),
                     None,
@@ -197,15 +248,20 @@ impl CrossCheck {
             weights,
         };
         let r = self.reference.step(&p)?;
-        let err = (d.u - r.u).abs() / r.u.abs().max(1.0);
-        if err.is_nan() || err > U_REL {
+        let scale = if self.tolerances.u_relative_to_bound {
+            u_max
+        } else {
+            r.u.abs().max(1.0)
+        };
+        let err = (d.u - r.u).abs() / scale;
+        if err.is_nan() || err > self.tolerances.u {
             return Err(fail(
                 format!("moves differ (relative error {err:.3e})"),
                 Some(&r),
             ));
         }
         if d.status != r.status {
-            if !borderline(d, &r) {
+            if !borderline(d, &r, self.tolerances.slack_active) {
                 return Err(fail(
                     format!("status {:?} vs reference {:?}", d.status, r.status),
                     Some(&r),
@@ -222,14 +278,16 @@ impl CrossCheck {
     }
 }
 
-/// Optimal vs SoftConstraintsActive decided by a slack within a factor 10 of the threshold.
-fn borderline(d: &Decision, r: &RefDecision) -> bool {
+/// Optimal vs SoftConstraintsActive decided by a slack within a factor 10 of the larger of
+/// the two sides' thresholds (the reference's `SLACK_ACTIVE`, the module's `slack_active`).
+fn borderline(d: &Decision, r: &RefDecision, slack_active: f64) -> bool {
     let soft = [Status::Optimal, Status::SoftConstraintsActive];
     let max = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(*v));
+    let limit = 10.0 * slack_active.max(SLACK_ACTIVE);
     soft.contains(&d.status)
         && soft.contains(&r.status)
-        && max(&d.slack) <= 10.0 * SLACK_ACTIVE
-        && max(&r.slack) <= 10.0 * SLACK_ACTIVE
+        && max(&d.slack) <= limit
+        && max(&r.slack) <= limit
 }
 
 /// Run `controller` (an MPC) on `scenario`, cross-checking every step; stops at

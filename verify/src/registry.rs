@@ -145,6 +145,8 @@ mod tests {
         for rel in [
             "spec/vehicle.toml",
             "spec/vehicle_zoh.toml",
+            "spec/vehicle_f32.toml",
+            "spec/vehicle_zoh_f32.toml",
             "spec/examples/state_space.toml",
         ] {
             let spec = load(rel);

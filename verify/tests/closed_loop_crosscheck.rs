@@ -12,10 +12,12 @@ use verify::controllers::{ControllerKind, Measurement, Status};
 use verify::{crosscheck, registry};
 
 /// The shipped specs (relative to the workspace root).
-const SHIPPED: [&str; 3] = [
+const SHIPPED: [&str; 5] = [
     "spec/vehicle.toml",
     "spec/vehicle_zoh.toml",
     "spec/examples/state_space.toml",
+    "spec/vehicle_f32.toml",
+    "spec/vehicle_zoh_f32.toml",
 ];
 
 /// Runs are capped at this many seconds (the scenarios are 2–10 s; the full
@@ -176,6 +178,24 @@ fn vehicle() {
 #[test]
 fn vehicle_zoh() {
     let statuses = crosscheck_spec(SHIPPED[1]);
+    assert!(
+        statuses[at(Status::SoftConstraintsActive)] > 0,
+        "{statuses:?}"
+    );
+}
+
+/// The paper spec in `f32`: every step within `1e-4·U_MAX` of the `f64` reference, same
+/// status, the infeasible fallback included.
+#[test]
+fn vehicle_f32() {
+    let statuses = crosscheck_spec(SHIPPED[3]);
+    assert!(statuses[at(Status::Infeasible)] > 0, "{statuses:?}");
+}
+
+/// The ZOH spec in `f32`: soft constraints and road preview.
+#[test]
+fn vehicle_zoh_f32() {
+    let statuses = crosscheck_spec(SHIPPED[4]);
     assert!(
         statuses[at(Status::SoftConstraintsActive)] > 0,
         "{statuses:?}"
