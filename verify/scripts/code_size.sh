@@ -27,7 +27,8 @@ done
 here="$(cd "$(dirname "$0")" && pwd)"
 probe="$here/size-probe"
 target=thumbv7em-none-eabihf
-controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc)
+# Every controller of every shipped module (f64 and f32).
+controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc vehicle_f32_lqr vehicle_f32_mpc vehicle_f32_tsfo_mpc vehicle_zoh_f32_lqr vehicle_zoh_f32_mpc vehicle_zoh_f32_tsfo_mpc mass_spring_lqr mass_spring_mpc)
 
 for tool in arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-nm arm-none-eabi-objdump; do
   command -v "$tool" >/dev/null || { echo "code_size.sh: $tool not found (apt-get install -y binutils-arm-none-eabi)" >&2; exit 1; }

@@ -1,6 +1,7 @@
 //! The generated controllers never touch the heap: a counting global allocator sees zero
 //! allocations across 10 000+ `step` calls of every generated controller, on random states
-//! that include NaN, infinities and values large enough to overflow the QP data.
+//! that include NaN, infinities and values large enough to overflow the QP data (`1e300`,
+//! and `1e30`, finite in `f32` too). The `f32` modules get the same draws rounded to `f32`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -48,6 +49,7 @@ fn entry(rng: &mut ChaCha8Rng, scale: f64) -> f64 {
         1 => f64::INFINITY,
         2 => -f64::INFINITY,
         3 => 1e300,
+        4 => 1e30,
         _ => scale * rng.random_range(-1.0..1.0),
     }
 }
@@ -82,8 +84,8 @@ macro_rules! mpc_input {
         |rng: &mut ChaCha8Rng| {
             use $m as m;
             m::Input {
-                x: core::array::from_fn(|_| entry(rng, 0.05)),
-                u_prev: entry(rng, 3000.0),
+                x: core::array::from_fn(|_| entry(rng, 0.05) as _),
+                u_prev: entry(rng, 3000.0) as _,
             }
         }
     };
@@ -91,9 +93,9 @@ macro_rules! mpc_input {
         |rng: &mut ChaCha8Rng| {
             use $m as m;
             m::Input {
-                x: core::array::from_fn(|_| entry(rng, 0.05)),
-                u_prev: entry(rng, 3000.0),
-                preview: core::array::from_fn(|_| entry(rng, 0.5)),
+                x: core::array::from_fn(|_| entry(rng, 0.05) as _),
+                u_prev: entry(rng, 3000.0) as _,
+                preview: core::array::from_fn(|_| entry(rng, 0.5) as _),
             }
         }
     };
@@ -105,7 +107,7 @@ macro_rules! lqr_input {
         |rng: &mut ChaCha8Rng| {
             use $m as m;
             m::Input {
-                x: core::array::from_fn(|_| entry(rng, 0.05)),
+                x: core::array::from_fn(|_| entry(rng, 0.05) as _),
             }
         }
     };
@@ -124,7 +126,9 @@ fn counter_sees_heap_allocations() {
 
 #[test]
 fn generated_controllers_do_not_allocate() {
-    use generated::{fixture_lqr, fixture_plain, mass_spring, vehicle, vehicle_zoh};
+    use generated::{
+        fixture_lqr, fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_zoh, vehicle_zoh_f32,
+    };
     let counts = [
         (
             "vehicle::lqr",
@@ -152,6 +156,30 @@ fn generated_controllers_do_not_allocate() {
                 vehicle_zoh::tsfo_mpc,
                 mpc_input!(vehicle_zoh::tsfo_mpc, preview)
             ),
+        ),
+        (
+            "vehicle_f32::lqr",
+            exercise!(vehicle_f32::lqr, lqr_input!(vehicle_f32::lqr)),
+        ),
+        (
+            "vehicle_f32::mpc",
+            exercise!(vehicle_f32::mpc, mpc_input!(vehicle_f32::mpc)),
+        ),
+        (
+            "vehicle_f32::tsfo_mpc",
+            exercise!(vehicle_f32::tsfo_mpc, mpc_input!(vehicle_f32::tsfo_mpc)),
+        ),
+        (
+            "vehicle_zoh_f32::lqr",
+            exercise!(vehicle_zoh_f32::lqr, lqr_input!(vehicle_zoh_f32::lqr)),
+        ),
+        (
+            "vehicle_zoh_f32::mpc",
+            exercise!(vehicle_zoh_f32::mpc, mpc_input!(vehicle_zoh_f32::mpc, preview)),
+        ),
+        (
+            "vehicle_zoh_f32::tsfo_mpc",
+            exercise!(vehicle_zoh_f32::tsfo_mpc, mpc_input!(vehicle_zoh_f32::tsfo_mpc, preview)),
         ),
         (
             "mass_spring::lqr",

@@ -28,23 +28,15 @@ macro_rules! probe {
 
 probe!("vehicle_lqr", probe_vehicle_lqr, generated::vehicle::lqr);
 probe!("vehicle_mpc", probe_vehicle_mpc, generated::vehicle::mpc);
-probe!(
-    "vehicle_tsfo_mpc",
-    probe_vehicle_tsfo_mpc,
-    generated::vehicle::tsfo_mpc
-);
-probe!(
-    "vehicle_zoh_lqr",
-    probe_vehicle_zoh_lqr,
-    generated::vehicle_zoh::lqr
-);
-probe!(
-    "vehicle_zoh_mpc",
-    probe_vehicle_zoh_mpc,
-    generated::vehicle_zoh::mpc
-);
-probe!(
-    "vehicle_zoh_tsfo_mpc",
-    probe_vehicle_zoh_tsfo_mpc,
-    generated::vehicle_zoh::tsfo_mpc
-);
+probe!("vehicle_tsfo_mpc", probe_vehicle_tsfo_mpc, generated::vehicle::tsfo_mpc);
+probe!("vehicle_zoh_lqr", probe_vehicle_zoh_lqr, generated::vehicle_zoh::lqr);
+probe!("vehicle_zoh_mpc", probe_vehicle_zoh_mpc, generated::vehicle_zoh::mpc);
+probe!("vehicle_zoh_tsfo_mpc", probe_vehicle_zoh_tsfo_mpc, generated::vehicle_zoh::tsfo_mpc);
+probe!("vehicle_f32_lqr", probe_vehicle_f32_lqr, generated::vehicle_f32::lqr);
+probe!("vehicle_f32_mpc", probe_vehicle_f32_mpc, generated::vehicle_f32::mpc);
+probe!("vehicle_f32_tsfo_mpc", probe_vehicle_f32_tsfo_mpc, generated::vehicle_f32::tsfo_mpc);
+probe!("vehicle_zoh_f32_lqr", probe_vehicle_zoh_f32_lqr, generated::vehicle_zoh_f32::lqr);
+probe!("vehicle_zoh_f32_mpc", probe_vehicle_zoh_f32_mpc, generated::vehicle_zoh_f32::mpc);
+probe!("vehicle_zoh_f32_tsfo_mpc", probe_vehicle_zoh_f32_tsfo_mpc, generated::vehicle_zoh_f32::tsfo_mpc);
+probe!("mass_spring_lqr", probe_mass_spring_lqr, generated::mass_spring::lqr);
+probe!("mass_spring_mpc", probe_mass_spring_mpc, generated::mass_spring::mpc);
