@@ -81,7 +81,10 @@ impl VisitMut for ToF32 {
         if lit.suffix() != "f64" {
             return;
         }
-        match lit.base10_parse::<f64>().map_err(|e| CodegenError::Syntax(e.to_string())) {
+        match lit
+            .base10_parse::<f64>()
+            .map_err(|e| CodegenError::Syntax(e.to_string()))
+        {
             Ok(x) => match f32_literal(x) {
                 Ok(new) => *lit = new,
                 Err(e) => {
@@ -121,9 +124,14 @@ mod tests {
         .join("\n");
         for (name, f64_value, _) in F32_TOLERANCES {
             let found = sources.lines().find_map(|l| {
-                let rest = l.trim().strip_prefix(&format!("pub const {name}: f64 = "))
+                let rest = l
+                    .trim()
+                    .strip_prefix(&format!("pub const {name}: f64 = "))
                     .or_else(|| l.trim().strip_prefix(&format!("const {name}: f64 = ")))?;
-                rest.trim_end_matches(';').trim_end_matches("f64").parse::<f64>().ok()
+                rest.trim_end_matches(';')
+                    .trim_end_matches("f64")
+                    .parse::<f64>()
+                    .ok()
             });
             assert_eq!(found, Some(f64_value), "{name}");
         }
@@ -135,10 +143,14 @@ mod tests {
             "pub const PRIMAL_TOL: f64 = 1e-9; pub const K: [f64; 2] = [0.1f64, -3e40f64 * 0.0];",
         )
         .unwrap();
-        assert!(matches!(apply(&mut file, Precision::F32), Err(CodegenError::NonFinite { .. })));
-        let mut file: syn::File =
-            syn::parse_str("pub const PRIMAL_TOL: f64 = 1e-9; pub const K: [f64; 2] = [0.1f64, -2.5f64];")
-                .unwrap();
+        assert!(matches!(
+            apply(&mut file, Precision::F32),
+            Err(CodegenError::NonFinite { .. })
+        ));
+        let mut file: syn::File = syn::parse_str(
+            "pub const PRIMAL_TOL: f64 = 1e-9; pub const K: [f64; 2] = [0.1f64, -2.5f64];",
+        )
+        .unwrap();
         apply(&mut file, Precision::F32).unwrap();
         let text = prettyplease::unparse(&file);
         assert!(text.contains("pub const PRIMAL_TOL: f32 = 1e-5;"), "{text}");
@@ -149,7 +161,15 @@ mod tests {
     /// The printed `f32` literal is the shortest that parses back to the rounded value.
     #[test]
     fn f32_literals_round_trip() {
-        for x in [0.1, 1.0 / 3.0, 168e6, 1e-30, 3000.0, 123456.789, f64::from(f32::MAX)] {
+        for x in [
+            0.1,
+            1.0 / 3.0,
+            168e6,
+            1e-30,
+            3000.0,
+            123456.789,
+            f64::from(f32::MAX),
+        ] {
             let lit = f32_literal(x).unwrap();
             assert_eq!(lit.base10_parse::<f32>().unwrap(), x as f32, "{x}");
         }

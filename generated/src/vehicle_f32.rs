@@ -18,7 +18,9 @@
 //! - warning `euler-unstable`: the continuous plant is stable (max Re λ = -2.061) but the Euler model at T = 0.01 s is not: ρ(Ã) = 1.0046 > 1
 //! - info `lqr`: LQR: ρ(Ã − B̃K) = 0.980934, DARE relative residual 8.99e-16, 11 doubling steps
 //! - info `hessian-definite`: mpc: H(q) positive definite over 1 weight vertices; min eigenvalue 5.5492e4 at [q1 = 50, q2 = 50, q3 = 60, qu = 0.01, qdu = 1.5], max eigenvalue 8.7860e5, condition number ≤ 1.583e1
+//! - info `f32-precision`: mpc: f32 run time: κ(H)·ε₃₂ = 1.8874e-6 (limit 0.01), ε₃₂·max |b̂| = 8.6496e-7 (limit 1.0000e-5)
 //! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 16 weight vertices; min eigenvalue 2.5255e4 at [q1 = 14, q2 = 11.5, q3 = 0, qu = 0.01, qdu = 0.45], max eigenvalue 7.5447e5, condition number ≤ 2.987e1
+//! - info `f32-precision`: tsfo_mpc: f32 run time: κ(H)·ε₃₂ = 3.5613e-6 (limit 0.01), ε₃₂·max |b̂| = 8.6496e-7 (limit 1.0000e-5)
 //! - warning `passive-exceeds-hard-bound`: passive susp_defl peaks at 0.0647 (t = 0.584 s) on scenario bump > bound 0.06: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
 //! - warning `passive-exceeds-hard-bound`: passive tire_load peaks at 5035.4960 (t = 0.608 s) on scenario bump > bound 4300: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
 #![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]

@@ -6,6 +6,7 @@ pub mod action;
 pub mod controllability;
 pub mod feasibility;
 pub mod hessian;
+pub mod precision;
 pub mod road;
 pub mod stability;
 pub mod weights;

@@ -46,6 +46,17 @@ pub enum SynthError {
         /// What to change.
         hint: String,
     },
+    /// The design cannot run in `f32` (`[codegen] precision = "f32"`).
+    #[error(
+        "controller `{controller}` is not safe in f32: {reason} (hint: keep precision = \"f64\", or \
+         rescale the outputs or the input)"
+    )]
+    PrecisionUnsafe {
+        /// Controller name.
+        controller: String,
+        /// The figure that shows why.
+        reason: String,
+    },
     /// The Riccati iteration of the LQR baseline did not converge.
     #[error(
         "LQR: the Riccati equation did not converge in {iterations} doubling steps (relative change {change:.3e})"

@@ -1,6 +1,8 @@
 //! The pipeline: spec → discrete model → controllers → diagnostics → IR.
 
-use crate::diagnostics::{controllability, diagnostic, feasibility, hessian, stability, weights};
+use crate::diagnostics::{
+    controllability, diagnostic, feasibility, hessian, precision, stability, weights,
+};
 use crate::discretize::{Continuous, discretize};
 use crate::error::SynthError;
 use crate::ir::{self, ControllerKind, Diagnostic, Severity};
@@ -156,6 +158,10 @@ fn mpc_design(
         &design.cost,
         &bounds,
     )?);
+    if spec.codegen.precision == spec::Precision::F32 {
+        let condition = hessian::scan(&design.cost, &bounds).map_or(f64::INFINITY, |r| r.condition);
+        diags.extend(precision::check_f32(name, condition, &design.ir)?);
+    }
     Ok(design)
 }
 

@@ -175,11 +175,17 @@ fn generated_controllers_do_not_allocate() {
         ),
         (
             "vehicle_zoh_f32::mpc",
-            exercise!(vehicle_zoh_f32::mpc, mpc_input!(vehicle_zoh_f32::mpc, preview)),
+            exercise!(
+                vehicle_zoh_f32::mpc,
+                mpc_input!(vehicle_zoh_f32::mpc, preview)
+            ),
         ),
         (
             "vehicle_zoh_f32::tsfo_mpc",
-            exercise!(vehicle_zoh_f32::tsfo_mpc, mpc_input!(vehicle_zoh_f32::tsfo_mpc, preview)),
+            exercise!(
+                vehicle_zoh_f32::tsfo_mpc,
+                mpc_input!(vehicle_zoh_f32::tsfo_mpc, preview)
+            ),
         ),
         (
             "mass_spring::lqr",
