@@ -47,10 +47,7 @@ pub enum SynthError {
         hint: String,
     },
     /// The design cannot run in `f32` (`[codegen] precision = "f32"`).
-    #[error(
-        "controller `{controller}` is not safe in f32: {reason} (hint: keep precision = \"f64\", or \
-         rescale the outputs or the input)"
-    )]
+    #[error("controller `{controller}` is not safe in f32: {reason}")]
     PrecisionUnsafe {
         /// Controller name.
         controller: String,

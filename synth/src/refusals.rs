@@ -87,6 +87,12 @@ fn locate(spec: &Spec, controller: Option<&str>, error: SynthError) -> Refusal {
              (masses, stiffnesses): the Riccati equation needs a stabilizable, well-scaled model"
                 .to_string(),
         ),
+        SynthError::PrecisionUnsafe { .. } => (
+            "codegen.precision".to_string(),
+            "keep `precision = \"f64\"`, or rescale the outputs (`output_scale`) or the input \
+             (`input_scale`) so that H is better conditioned"
+                .to_string(),
+        ),
         SynthError::MissingFuzzy { controller } => (
             format!("controllers.{controller}.fuzzy"),
             "add a [fuzzy] section or set `fuzzy = false`".to_string(),
