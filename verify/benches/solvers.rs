@@ -1,16 +1,18 @@
-//! The generated controllers against clarabel and OSQP on identical QPs, with
-//! a Markdown summary table on stdout.
+//! The generated controllers against clarabel, OSQP and DAQP on identical QPs,
+//! with Markdown tables on stdout.
 //!
 //! The closed-loop runs of `spec/vehicle.toml` and `spec/vehicle_zoh.toml` are
 //! recorded first; the QPs of every recorded MPC step are taken from the
 //! generated module's `qp_data` and handed, in order, to: clarabel with a new
 //! solver per QP, clarabel with one solver and data updates, and (feature
 //! `osqp`) OSQP warm-started at its default tolerance and at 1e-6 with
-//! polishing. Every answer is checked against the generated solver's before
-//! anything is timed; the run stops at the first disagreement. Then every
-//! step / solve is timed alone (`Instant`), several passes over each run.
+//! polishing, and (feature `daqp`) DAQP warm-started with simple bounds and
+//! two-sided rows. Every answer is checked against the generated solver's
+//! before anything is timed; the run stops at the first disagreement. Then
+//! every step / solve is timed alone (`Instant`), several passes over each
+//! run, the methods' passes interleaved.
 //!
-//! `cargo bench -p verify --bench solvers [--features osqp] -- [--passes N] [--solver-passes M]`
+//! `cargo bench -p verify --bench solvers [--features osqp,daqp] -- [--passes N] [--solver-passes M]`
 //! (`--test`, as `cargo test --benches` passes it: one pass of each).
 
 use std::collections::BTreeMap;
@@ -90,36 +92,80 @@ fn other_solvers(qps: &[solvers::DenseQp]) -> Result<Vec<Box<dyn SequenceSolver>
             list.push(Box::new(s));
         }
     }
+    #[cfg(feature = "daqp")]
+    {
+        let s = verify::bench_support::daqp::Daqp::new(qps)
+            .ok_or("DAQP rejected the setup (or A varies along the run)")?;
+        list.push(Box::new(s));
+    }
     Ok(list)
 }
 
-/// Check, then time, every way of solving one run's QPs; keyed by method name.
+/// Whether the other solvers get a pass in `round` of `rounds`: `solver_passes`
+/// rounds spread evenly, so that every method is timed across the whole run
+/// (the machine's load changes with time).
+fn solver_round(round: usize, rounds: usize, solver_passes: usize) -> bool {
+    (round + 1) * solver_passes / rounds > round * solver_passes / rounds
+}
+
+/// Check, then time, every way of solving one run's QPs, interleaved: each
+/// round times one pass of the generated step and its stages and (in
+/// `--solver-passes` of the rounds) one pass of every other solver. Keyed by
+/// method name.
 fn measure_case(case: &mut Case, o: &Options) -> Result<Vec<(String, Measured)>, String> {
     let label = case.label();
     let target = &mut case.target;
-    let mut out = Vec::new();
-    let mut step = Measured::default();
-    for _ in 0..o.passes {
-        target.latencies(&mut step.ns);
+    let mut step = Measured {
+        iterations: case
+            .trajectory
+            .decisions
+            .iter()
+            .map(|d| f64::from(d.iterations))
+            .collect(),
+        ..Measured::default()
+    };
+    let (problems, generated) = {
+        let qp = target.qp().ok_or("not an MPC controller")?;
+        (qp.problems(), qp.solve_all())
+    };
+    let mut others = Vec::new();
+    for mut solver in other_solvers(&problems)? {
+        let name = solver.name();
+        let answers: Vec<_> = (0..problems.len()).map(|i| solver.solve(i)).collect();
+        let agreement = solvers::compare(&problems, &generated, &answers, solver.tolerance())
+            .map_err(|e| format!("{label}: {name} disagrees with the generated solver: {e}"))?;
+        let m = Measured {
+            agreement: Some(agreement),
+            iterations: answers.iter().map(|a| f64::from(a.iterations)).collect(),
+            ..Measured::default()
+        };
+        others.push((solver, m));
     }
-    step.iterations = case
-        .trajectory
-        .decisions
-        .iter()
-        .map(|d| f64::from(d.iterations))
-        .collect();
-    out.push((STEP.to_string(), step));
-    let qp = target.qp().ok_or("not an MPC controller")?;
     let mut stages: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
-    for _ in 0..o.passes {
-        let mut pass = Vec::new();
-        qp.stage_latencies(&mut pass);
-        for (name, ns) in pass {
-            stages.entry(name).or_default().extend(ns);
+    let rounds = o.passes.max(o.solver_passes);
+    for round in 0..rounds {
+        if round < o.passes {
+            target.latencies(&mut step.ns);
+            let mut pass = Vec::new();
+            target
+                .qp()
+                .ok_or("not an MPC controller")?
+                .stage_latencies(&mut pass);
+            for (name, ns) in pass {
+                stages.entry(name).or_default().extend(ns);
+            }
+        }
+        if solver_round(round, rounds, o.solver_passes) {
+            for (solver, m) in others.iter_mut() {
+                for i in 0..problems.len() {
+                    let start = Instant::now();
+                    black_box(solver.solve(black_box(i)));
+                    m.ns.push(start.elapsed().as_nanos() as f64);
+                }
+            }
         }
     }
-    let problems = qp.problems();
-    let generated = qp.solve_all();
+    let mut out = vec![(STEP.to_string(), step)];
     for (name, ns) in stages {
         let iterations = if name == "qp" {
             generated.iter().map(|a| f64::from(a.iterations)).collect()
@@ -140,26 +186,44 @@ fn measure_case(case: &mut Case, o: &Options) -> Result<Vec<(String, Measured)>,
             },
         ));
     }
-    for mut solver in other_solvers(&problems)? {
-        let name = solver.name();
-        let answers: Vec<_> = (0..problems.len()).map(|i| solver.solve(i)).collect();
-        let agreement = solvers::compare(&problems, &generated, &answers, solver.tolerance())
-            .map_err(|e| format!("{label}: {name} disagrees with the generated solver: {e}"))?;
-        let mut m = Measured {
-            agreement: Some(agreement),
-            iterations: answers.iter().map(|a| f64::from(a.iterations)).collect(),
-            ..Measured::default()
-        };
-        for _ in 0..o.solver_passes {
-            for i in 0..problems.len() {
-                let start = Instant::now();
-                black_box(solver.solve(black_box(i)));
-                m.ns.push(start.elapsed().as_nanos() as f64);
-            }
-        }
-        out.push((name, m));
-    }
+    out.extend(others.into_iter().map(|(s, m)| (s.name(), m)));
     Ok(out)
+}
+
+/// One row per spec and controller: how many times faster the generated
+/// step is than each other solver (its median ÷ the step's median).
+fn headline_table(results: &BTreeMap<(String, ControllerKind), Vec<(String, Measured)>>) -> Table {
+    let names: Vec<&str> = results
+        .values()
+        .flat_map(|methods| methods.iter().filter(|(_, m)| m.agreement.is_some()))
+        .map(|(n, _)| n.as_str())
+        .fold(Vec::new(), |mut v, n| {
+            if !v.contains(&n) {
+                v.push(n);
+            }
+            v
+        });
+    let mut header = vec!["spec / controller", "generated step (median)"];
+    header.extend(names.iter().copied());
+    let mut t = Table::new(&header);
+    for ((spec, kind), methods) in results {
+        let median = |name: &str| {
+            methods
+                .iter()
+                .find(|(n, _)| n == name)
+                .and_then(|(_, m)| Summary::of(&m.ns))
+                .map(|s| s.median)
+        };
+        let Some(step) = median(STEP) else { continue };
+        let mut row = vec![format!("{spec} / {kind}"), format_ns(step)];
+        for name in &names {
+            row.push(median(name).map_or("–".into(), |m| {
+                format!("{} ({:.2}×)", format_ns(m), m / step)
+            }));
+        }
+        t.push(row);
+    }
+    t
 }
 
 fn iterations_cell(it: &[f64]) -> String {
@@ -283,9 +347,14 @@ fn main() -> ExitCode {
             }
         }
     }
+    println!("## Generated step vs the other solvers\n");
+    println!(
+        "Median time per step of each method on the same QPs, and (in parentheses) that median ÷ the generated step's: how many times faster the generated whole step is.\n"
+    );
+    println!("{}", headline_table(&pooled));
     println!("## Per-step latency, pooled over the roads\n");
     println!(
-        "Each step / solve timed alone; {} passes over each recorded run for the generated code, {} for the other solvers; timer overhead {} per sample (included).\n",
+        "Each step / solve timed alone; {} passes over each recorded run for the generated code, {} for the other solvers, interleaved; timer overhead {} per sample (included).\n",
         o.passes,
         o.solver_passes,
         format_ns(overhead)

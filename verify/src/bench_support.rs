@@ -5,11 +5,14 @@
 //! ([`record`]), then replays the recorded inputs in order through one
 //! controller instance, so the QP solver's warm start and active sets are
 //! those of real use ([`targets`]). The same QPs, taken from the generated
-//! module's `qp_data`, go to clarabel and (feature `osqp`) OSQP ([`solvers`]);
+//! module's `qp_data`, go to clarabel, (feature `osqp`) OSQP and (feature
+//! `daqp`) DAQP ([`solvers`]);
 //! every answer is checked against the generated one before anything is
 //! timed. [`stats`] summarizes latencies and prints Markdown tables.
 
 pub mod clarabel;
+#[cfg(feature = "daqp")]
+pub mod daqp;
 #[cfg(feature = "osqp")]
 pub mod osqp;
 pub mod record;
