@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# Regenerate BENCHMARKS.md at the workspace root from the benchmarks' own Markdown output.
+#
+#   verify/scripts/benchmarks.sh            # short settings: a few minutes on 2 cores
+#
+# Runs, in one go: the solver comparison (verify/benches/solvers.rs: the generated controllers,
+# clarabel, and DAQP / OSQP when they can be built, on the same recorded QPs, passes interleaved),
+# the iteration counts (verify/benches/iterations.rs) and, when the ARM tools are installed, the
+# Cortex-M4F code sizes (verify/scripts/code_size.sh). The file is written only at the end, from
+# what this run printed, with the machine, its load and the commit beside the numbers.
+#
+# Settings (environment): PASSES (generated code, default 10), SOLVER_PASSES (other solvers,
+# default 3), SAMPLES (random inputs of the iteration benchmark, default 20000),
+# SKIP_CODE_SIZE=1, NO_DAQP=1, NO_OSQP=1. DAQP needs python3 with pip (PyPI reachable), tar and a
+# C compiler (DAQP_SDIST_DIR: a download cache); OSQP needs cmake.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+cd "$root"
+passes="${PASSES:-10}"
+solver_passes="${SOLVER_PASSES:-3}"
+samples="${SAMPLES:-20000}"
+features=()
+if [[ "${NO_DAQP:-0}" != 1 ]] && command -v python3 >/dev/null && python3 -m pip --version >/dev/null 2>&1 && command -v cc >/dev/null; then
+  features+=(daqp)
+fi
+if [[ "${NO_OSQP:-0}" != 1 ]] && command -v cmake >/dev/null; then
+  features+=(osqp)
+fi
+feature_list="$(IFS=,; echo "${features[*]:-}")"
+feature_args=()
+[[ -n "$feature_list" ]] && feature_args=(--features "$feature_list")
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+solvers_cmd="cargo bench -p verify --bench solvers ${feature_args[*]:-} -- --passes $passes --solver-passes $solver_passes"
+iterations_cmd="cargo bench -p verify --bench iterations -- --samples $samples"
+echo "benchmarks.sh: $solvers_cmd" >&2
+$solvers_cmd >"$tmp/solvers.md"
+echo "benchmarks.sh: $iterations_cmd" >&2
+$iterations_cmd >"$tmp/iterations.md"
+code_size="skipped (SKIP_CODE_SIZE=1, or no thumbv7em-none-eabihf target / binutils-arm-none-eabi)."
+if [[ "${SKIP_CODE_SIZE:-0}" != 1 ]] && command -v arm-none-eabi-nm >/dev/null; then
+  echo "benchmarks.sh: verify/scripts/code_size.sh" >&2
+  verify/scripts/code_size.sh >"$tmp/code_size.md"
+  code_size="$(cat "$tmp/code_size.md")"
+fi
+load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
+
+cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
+{
+  cat <<HEADER
+# Benchmarks
+
+Written by \`verify/scripts/benchmarks.sh\` from the benchmarks' output; do not edit by hand —
+run the script again. Measured $(date -u '+%Y-%m-%d %H:%M UTC') at commit \`$(git rev-parse --short HEAD)\`$(git diff --quiet HEAD -- . ':!BENCHMARKS.md' || echo ' (with uncommitted changes)'),
+on \`$cpu\`, $(nproc) cores, $(rustc --version | cut -d' ' -f1-2); load average $load_before before
+and $load_after after the run. **The machine may be shared** (load above 0 means other work ran
+beside the benchmarks): absolute times are then inflated and noisy, and the ratios of one
+interleaved run (the methods timed in alternating passes over the same QPs) are what to compare.
+
+## What is measured
+
+Every benchmark first runs the closed loop of \`spec/vehicle.toml\` (the paper's settings: Euler,
+hard constraints) and \`spec/vehicle_zoh.toml\` (ZOH, soft constraints, road preview) on their roads
+and records every controller input. It then replays each recorded run in order through one
+controller instance, so the warm start and the active sets are those of real use. The QPs handed
+to the other solvers are the generated module's own \`qp_data\` at each recorded step (T–SFO MPC: at
+the weights its \`schedule\` chose). Every other solver's answer is checked against the generated
+solver's before anything is timed, and the run aborts at the first disagreement: ‖Δz‖∞ and the
+constraint violation within the solver's tolerance, same status (solved or infeasible).
+
+- **DAQP** 0.11 (feature \`daqp\`): the C sources of the \`daqp\` Python package's source
+  distribution, fetched by \`verify/build.rs\` with \`pip download\` and compiled with \`cc\` at
+  \`-O3 -march=native\` (\`DAQP_NATIVE=0\` drops the latter). Its best formulation: rows of \`A z ≤ b\`
+  with one non-zero become simple bounds, a row and its negative one two-sided row. One workspace
+  per run, warm-started from the last working set; before each solve \`f\` and the bounds are
+  written in place and the LDP updated; when \`H\` changes (T–SFO MPC) DAQP refactors it and forms
+  \`M = A R⁻¹\` again. Its time is that whole update + solve. Default tolerances (primal 1e-6).
+- **clarabel** 0.11, default settings (tolerances 1e-8), presolve off (required for data updates):
+  a new solver per QP, or one solver with its data overwritten (an interior-point method cannot
+  warm-start, so reuse saves only the setup).
+- **OSQP** 0.6.3 (feature \`osqp\`, the \`osqp\` crate 0.6; needs cmake), warm-started, data updated
+  in place, at its default eps 1e-3 and at 1e-6 with polishing.
+
+Iterations: dual active-set (generated, per controller step including a fallback solve; DAQP),
+interior-point (clarabel), ADMM (OSQP checks termination every 25).
+
+HEADER
+  echo "Command: \`$solvers_cmd\`"
+  echo
+  cat "$tmp/solvers.md"
+  echo
+  echo "# Iteration counts"
+  echo
+  echo "Command: \`$iterations_cmd\`"
+  echo
+  cat "$tmp/iterations.md"
+  echo
+  echo "# Code size on a Cortex-M4F"
+  echo
+  echo "Command: \`verify/scripts/code_size.sh\` (bytes, \`thumbv7em-none-eabihf\`, release, fat LTO)."
+  echo
+  echo "$code_size"
+} >"$tmp/BENCHMARKS.md"
+mv "$tmp/BENCHMARKS.md" "$root/BENCHMARKS.md"
+echo "benchmarks.sh: wrote $root/BENCHMARKS.md" >&2
