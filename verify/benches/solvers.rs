@@ -258,7 +258,7 @@ fn pooled_table(results: &BTreeMap<(String, ControllerKind), Vec<(String, Measur
             let ratio = step.map_or("–".into(), |g| {
                 let r = g.median / s.median;
                 if r < 1.0 {
-                    format!("{r:.4} ({:.0}× faster)", 1.0 / r)
+                    format!("{r:.4} ({:.2}× faster)", 1.0 / r)
                 } else {
                     format!("{r:.2}")
                 }

@@ -34,7 +34,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
 solvers_cmd="cargo bench -p verify --bench solvers ${feature_args[*]:-} -- --passes $passes --solver-passes $solver_passes"
-iterations_cmd="cargo bench -p verify --bench iterations -- --samples $samples"
+iterations_cmd="cargo bench -p verify --bench iterations ${feature_args[*]:-} -- --samples $samples"
 echo "benchmarks.sh: $solvers_cmd" >&2
 $solvers_cmd >"$tmp/solvers.md"
 echo "benchmarks.sh: $iterations_cmd" >&2
