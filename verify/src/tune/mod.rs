@@ -238,10 +238,11 @@ impl Outcome {
             for (m, r) in ratios.iter().enumerate().skip(1) {
                 if *r > self.settings.hold_ratio {
                     out.push(format!(
-                        "RMS {} on `{}` is {:+.1}% vs passive",
+                        "RMS {} on `{}` is {:+.1}% vs passive (asked: at most {:+.1}%)",
                         self.metrics[m],
                         self.groups[g],
-                        100.0 * (r - 1.0)
+                        100.0 * (r - 1.0),
+                        100.0 * (self.settings.hold_ratio - 1.0)
                     ));
                 }
             }
