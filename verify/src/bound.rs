@@ -144,7 +144,7 @@ impl RoadNoiseModel {
         let q = self.c.transpose() * &w * &self.c;
         let cross = self.c.transpose() * &w * &self.d; // N (n)
         let rr = (self.d.transpose() * &w * &self.d)[(0, 0)] + r;
-        if !(rr > 0.0) {
+        if rr.is_nan() || rr <= 0.0 {
             return None;
         }
         let mut k = k0.clone();
@@ -206,7 +206,7 @@ pub fn best(model: &RoadNoiseModel, i: usize) -> Result<FrontierPoint> {
     let passive = model
         .variances(&zero)
         .ok_or_else(|| VerifyError::Spec("the passive plant is not stable: no bound".into()))?;
-    if passive.iter().any(|v| !(*v > 0.0)) {
+    if passive.iter().any(|v| v.is_nan() || *v <= 0.0) {
         return Err(VerifyError::Spec(
             "a metric has zero passive variance: no bound relative to passive".into(),
         ));

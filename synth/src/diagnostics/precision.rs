@@ -42,7 +42,7 @@ pub fn check_f32(
             reason: what,
         })
     };
-    if !(conditioning <= CONDITION_LIMIT) {
+    if conditioning.is_nan() || conditioning > CONDITION_LIMIT {
         return refuse(format!(
             "condition number of H(q) up to {} gives κ·ε₃₂ = {} > {} (the f32 solution would \
              carry that relative error)",
@@ -51,7 +51,7 @@ pub fn check_f32(
             num(CONDITION_LIMIT)
         ));
     }
-    if !(scaling <= SCALING_LIMIT) {
+    if scaling.is_nan() || scaling > SCALING_LIMIT {
         return refuse(format!(
             "a normalized constraint bound reaches |b̂| = {}: its f32 rounding ε₃₂·|b̂| = {} \
              exceeds the f32 feasibility tolerance {}",
