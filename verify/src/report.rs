@@ -335,7 +335,7 @@ impl Report {
                 let rms = st.map_or("—".into(), |o| interval(o.rms, sig4));
                 let vs = st
                     .and_then(|o| o.vs_passive)
-                    .map(|iv| interval(iv, |v| pct(v)));
+                    .map(|iv| interval(iv, pct));
                 (rms, vs)
             });
             let _ = writeln!(s, "Seed {} alone (one realization):\n", sc.seeds[0]);
