@@ -333,9 +333,7 @@ impl Report {
             self.rms_rows(sc, table, s, |run, output| {
                 let st = sc.output_statistics(run.controller, output);
                 let rms = st.map_or("—".into(), |o| interval(o.rms, sig4));
-                let vs = st
-                    .and_then(|o| o.vs_passive)
-                    .map(|iv| interval(iv, pct));
+                let vs = st.and_then(|o| o.vs_passive).map(|iv| interval(iv, pct));
                 (rms, vs)
             });
             let _ = writeln!(s, "Seed {} alone (one realization):\n", sc.seeds[0]);
