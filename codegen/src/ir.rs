@@ -2,7 +2,7 @@
 //! precomputed by `synth`, consumed by the emitter.
 //!
 //! Plain data, serializable to JSON (`synth ir SPEC`). All matrices are dense
-//! and row-major. Section numbers (§) refer to `shared/FORMULATION.md`.
+//! and row-major. Section numbers (§) refer to the sections of `synth/MATH.md`.
 //!
 //! # The QP every MPC controller solves (§5)
 //! Decision vector `z = [U / input_scale ; s]`: the `n_moves = Nc + 1` scaled

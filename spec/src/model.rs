@@ -4,7 +4,7 @@
 //! positive, horizons are consistent, every referenced signal exists, fuzzy
 //! tables have the right shape. Downstream crates (synth, codegen, verify)
 //! never see raw TOML, only these types. Section numbers (§) refer to
-//! `shared/FORMULATION.md`, equation numbers to Liu et al. 2024.
+//! `synth/MATH.md`, equation numbers to Liu et al. 2024.
 
 use serde::Serialize;
 

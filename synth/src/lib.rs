@@ -3,7 +3,7 @@
 //! step weights (§4), QP Hessian/gradient bases and constraint maps (§5),
 //! the LQR baseline and the compiled fuzzy tables (§6), plus design
 //! diagnostics. The conventions are those of `synth/MATH.md`; section
-//! numbers (§) refer to `shared/FORMULATION.md`.
+//! numbers (§) refer to `synth/MATH.md`.
 
 pub mod diagnostics;
 pub mod discretize;

@@ -7,7 +7,7 @@
 //! ([`qp`], [`reference`](mod@reference)) solved with clarabel ([`solve`]), and the fuzzy
 //! weights with an independent evaluation of the tables ([`fuzzy`]) —
 //! [`crosscheck`]. [`metrics`] and [`report`] turn runs into the paper's tables
-//! and figures. Section numbers (§) refer to `shared/FORMULATION.md`.
+//! and figures. Section numbers (§) refer to `synth/MATH.md`.
 #![deny(missing_docs)]
 
 pub mod bench_support;
