@@ -1,4 +1,4 @@
-//! The paper's own results (Tables 8 and 9, FORMULATION §7), shown beside ours
+//! The paper's own results (Tables 8 and 9, synth/MATH.md §7), shown beside ours
 //! when a scenario asks for them (`compare = "liu2024.table8"` / `"liu2024.table9"`).
 
 use spec::PaperTable;
