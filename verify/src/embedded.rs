@@ -65,7 +65,7 @@ pub struct CrossCheckRow {
 impl Suite {
     /// Load the spec at `spec_file`; `module_source` is the text of the module as
     /// compiled (`include_str!` of the same file the code `include!`s or declares
-    /// as a module) and `controllers` its adapters ([`controllers!`](crate::controllers)).
+    /// as a module) and `controllers` its adapters ([`controllers!`](crate::controllers!)).
     /// Refused when the source is not what the spec generates or the controllers
     /// are not the spec's.
     pub fn new(

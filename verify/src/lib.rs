@@ -1,7 +1,7 @@
 //! Closed-loop verification of the generated controllers.
 //!
 //! A plant simulator of the spec's continuous model ([`plant`]) driven by a
-//! road ([`road`]) runs every controller ([`controllers`]: passive, and the
+//! road ([`road`]) runs every controller ([`mod@controllers`]: passive, and the
 //! generated `lqr`, `mpc`, `tsfo_mpc` modules through [`adapt!`]); at every step
 //! the MPC move is compared with an independent rebuild of the QP from the spec
 //! ([`qp`], [`reference`](mod@reference)) solved with clarabel ([`solve`]), and the fuzzy
