@@ -89,3 +89,35 @@ proptest! {
         let _ = synth::synthesize(&s, "p");
     }
 }
+
+/// Extreme plant entries and sample times end in bounded time (found by the
+/// property test above: a huge sample time made the controllability test's SVD
+/// loop forever).
+#[test]
+fn extreme_plants_end_in_bounded_time() {
+    let (done_tx, done_rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for v in [1e300, -1e300, 1e-300, 1e154, f64::MAX, 1e4, -1e4] {
+            for k in 0..16 {
+                let mut s = paper_spec();
+                s.simulation.scenarios[0].duration = 0.2;
+                s.plant.a[k % 4][k / 4] = v;
+                let _ = synth::synthesize(&s, "p");
+                let mut s = paper_spec();
+                s.simulation.scenarios[0].duration = 0.2;
+                s.plant.b[k % 4] = v;
+                let _ = synth::synthesize(&s, "p");
+            }
+            let mut s = paper_spec();
+            s.simulation.scenarios[0].duration = 0.2;
+            s.sampling.t = v;
+            let _ = synth::synthesize(&s, "p");
+        }
+        let _ = done_tx.send(());
+    });
+    let finished = done_rx.recv_timeout(std::time::Duration::from_secs(120));
+    assert!(
+        finished.is_ok(),
+        "synthesis of an extreme plant did not end within 120 s"
+    );
+}

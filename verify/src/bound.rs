@@ -408,9 +408,14 @@ fn root(s: impl Fn(f64) -> Result<f64>) -> Result<f64> {
     Ok(10f64.powf(hi))
 }
 
-/// Whether every eigenvalue of `a` has a negative real part.
+/// Whether every eigenvalue of `a` has a negative real part (false when `a`
+/// is not finite or its Schur iteration does not converge within its bound).
 fn is_hurwitz(a: &DMatrix<f64>) -> bool {
-    a.complex_eigenvalues().iter().all(|e| e.re < 0.0)
+    if !a.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    nalgebra::Schur::try_new(a.clone(), f64::EPSILON, 10_000)
+        .is_some_and(|s| s.complex_eigenvalues().iter().all(|e| e.re < 0.0))
 }
 
 /// The solution `X` of `A X + X Aᵀ + Q = 0` (unique when `A` is Hurwitz), by the

@@ -11,11 +11,14 @@ use crate::discretize::Discrete;
 use crate::error::SynthError;
 use crate::ir::{Diagnostic, Severity};
 use crate::linalg::eigenvalues;
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, SVD};
 
 /// Relative tolerance of the rank test: σ_min([λI − Ã, B̃/‖B̃‖]) below
 /// `TOLERANCE · max(1, ‖Ã‖_F)` counts as rank-deficient.
 pub const TOLERANCE: f64 = 1e-7;
+
+/// Iteration bound of the PBH singular-value decomposition.
+const SVD_MAX_ITERATIONS: usize = 10_000;
 
 /// One mode the input cannot reach.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +30,7 @@ pub struct UncontrollableMode {
 }
 
 /// The uncontrollable modes of (Ã, B̃), each complex pair reported once
-/// (`None` when the eigenvalues could not be computed).
+/// (`None` when the eigenvalues or singular values could not be computed).
 pub fn uncontrollable_modes(disc: &Discrete) -> Option<Vec<UncontrollableMode>> {
     let n = disc.a.nrows();
     let eigen = eigenvalues(&disc.a)?;
@@ -55,11 +58,20 @@ pub fn uncontrollable_modes(disc: &Discrete) -> Option<Vec<UncontrollableMode>> 
             }
             pbh[(i, n)] = Complex::new(b[i], 0.0);
         }
-        let sigma_min = pbh
-            .singular_values()
+        // The iteration-bounded SVD: a non-finite or badly scaled matrix gives
+        // `None` (no verdict) instead of an unbounded loop.
+        if pbh.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+            return None;
+        }
+        let svd = SVD::try_new(pbh, false, false, f64::EPSILON, SVD_MAX_ITERATIONS)?;
+        let sigma_min = svd
+            .singular_values
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min);
+        if !sigma_min.is_finite() {
+            return None;
+        }
         let margin = sigma_min / scale;
         let repeated = modes
             .iter()
