@@ -353,7 +353,7 @@ impl Report {
         if table.is_some() {
             s.push_str(
                 "The paper's absolute values cannot all follow from its Table 6 model \
-                 (FORMULATION §7): compare the % columns.\n\n",
+                 (synth/MATH.md §7): compare the % columns.\n\n",
             );
         }
     }
