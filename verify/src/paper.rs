@@ -54,7 +54,7 @@ mod tests {
     use super::*;
     use crate::metrics::percent_change;
 
-    /// The reductions the paper states in §4 follow from its tables.
+    /// The reductions the paper states in its Section 4 (results) follow from its tables.
     #[test]
     fn stated_reductions_match_the_tables() {
         let (p, t) = (
