@@ -18,9 +18,9 @@
 //! - info `lqr`: LQR: ρ(Ã − B̃K) = 0.975807, DARE relative residual 5.33e-17, 11 doubling steps
 //! - info `hessian-definite`: mpc: H(q) positive definite over 1 weight vertices; min eigenvalue 1.2235e0 at [q1 = 1, q2 = 0.5, q3 = 0.5, qu = 1.0000e-7, qdu = 1.0000e-6], max eigenvalue 2.0000e3, condition number ≤ 1.635e3
 //! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 4 weight vertices; min eigenvalue 9.7980e-1 at [q1 = 0.5, q2 = 0.15, q3 = 0.5, qu = 1.0000e-7, qdu = 1.0000e-6], max eigenvalue 2.0000e3, condition number ≤ 2.041e3
-//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5918.4027 (t = 0.382 s) on scenario two_bumps > bound 4300: the soft constraint will be active
+//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5918.6087 (t = 0.382 s) on scenario two_bumps > bound 4300: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive deflection peaks at 0.0647 (t = 0.583 s) on scenario bump > bound 0.06: the soft constraint will be active
-//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5035.4950 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
+//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5035.2798 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
 #![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -9,6 +9,7 @@
 pub mod diag;
 pub mod model;
 mod parse;
+pub mod road;
 pub mod source;
 
 use std::path::Path;

@@ -7,7 +7,6 @@ pub mod controllability;
 pub mod feasibility;
 pub mod hessian;
 pub mod precision;
-pub mod road;
 pub mod stability;
 pub mod weights;
 

@@ -5,7 +5,15 @@
 //! # Generating at build time
 //! A crate that wants its controller generated from its own spec at build
 //! time, instead of checking the module in, adds `synth` as a
-//! build-dependency and writes:
+//! build-dependency without its command-line tool (the default feature `cli`,
+//! which brings clap and miette):
+//!
+//! ```toml
+//! [build-dependencies]
+//! synth = { path = "…/synth", default-features = false }
+//! ```
+//!
+//! and writes:
 //!
 //! ```no_run
 //! // build.rs

@@ -3,71 +3,9 @@
 //! to one object-safe [`Controller`] trait and called exactly as an embedding
 //! crate calls them (`codegen/API.md`).
 
-use std::fmt;
-
 use serde::Serialize;
 
-/// Which of the spec's controllers this is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
-pub enum ControllerKind {
-    /// u = 0.
-    Passive,
-    /// `u = clamp(−K x)`.
-    Lqr,
-    /// Plain MPC, fixed weights.
-    Mpc,
-    /// Fractional-order MPC with T–S fuzzy weights.
-    TsfoMpc,
-}
-
-impl ControllerKind {
-    /// The module / table name: `passive`, `lqr`, `mpc`, `tsfo_mpc`.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Passive => "passive",
-            ControllerKind::Lqr => "lqr",
-            ControllerKind::Mpc => "mpc",
-            ControllerKind::TsfoMpc => "tsfo_mpc",
-        }
-    }
-
-    /// Whether it solves a QP every step.
-    pub fn is_mpc(self) -> bool {
-        matches!(self, ControllerKind::Mpc | ControllerKind::TsfoMpc)
-    }
-}
-
-impl fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// Why a step returned what it returned (mirrors the generated `Status`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
-pub enum Status {
-    /// QP solved, every slack ≤ 1e-9.
-    Optimal,
-    /// QP solved, some slack > 1e-9.
-    SoftConstraintsActive,
-    /// Hard constraints cannot hold; the input-constrained optimum was applied.
-    Infeasible,
-    /// Iteration bound hit; the input-constrained optimum was applied.
-    IterationLimit,
-    /// NaN/inf in the measurement or preview; u = 0.
-    InvalidInput,
-}
-
-impl Status {
-    /// All statuses, in declaration order.
-    pub const ALL: [Status; 5] = [
-        Status::Optimal,
-        Status::SoftConstraintsActive,
-        Status::Infeasible,
-        Status::IterationLimit,
-        Status::InvalidInput,
-    ];
-}
+pub use verify_reference::kind::{ControllerKind, Status};
 
 /// What a controller sees at a sampling instant.
 #[derive(Debug, Clone, Copy)]

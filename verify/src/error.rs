@@ -2,6 +2,21 @@
 
 use thiserror::Error;
 
+impl From<verify_reference::Error> for VerifyError {
+    fn from(e: verify_reference::Error) -> Self {
+        match e {
+            verify_reference::Error::Spec(m) => VerifyError::Spec(m),
+            verify_reference::Error::Solver(m) => VerifyError::Solver(m),
+        }
+    }
+}
+
+impl From<spec::road::RoadError> for VerifyError {
+    fn from(e: spec::road::RoadError) -> Self {
+        VerifyError::Spec(e.0)
+    }
+}
+
 /// Everything that can go wrong while simulating, rebuilding or reporting.
 #[derive(Debug, Error)]
 pub enum VerifyError {

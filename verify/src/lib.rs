@@ -6,7 +6,8 @@
 //! the MPC move is compared with an independent rebuild of the QP from the spec
 //! ([`qp`], [`reference`](mod@reference)) solved with clarabel ([`solve`]), and the fuzzy
 //! weights with an independent evaluation of the tables ([`fuzzy`]) —
-//! [`crosscheck`]. [`metrics`] and [`report`] turn runs into the paper's tables
+//! [`crosscheck`]. The reference modules are re-exported from the crate
+//! `verify-reference`, which cannot depend on synth or codegen. [`metrics`] and [`report`] turn runs into the paper's tables
 //! and figures. Section numbers (§) refer to `synth/MATH.md`.
 #![deny(missing_docs)]
 
@@ -14,31 +15,25 @@ pub mod bench_support;
 pub mod bound;
 pub mod controllers;
 pub mod crosscheck;
-pub mod discrete;
 pub mod embedded;
 pub mod error;
-pub mod fixture;
-pub mod fractional;
-pub mod fuzzy;
-pub mod lqr;
 pub mod metrics;
 pub mod output;
 pub mod paper;
-pub mod plant;
 pub mod plots;
-pub mod qp;
-pub mod reference;
 pub mod reference_controllers;
 pub mod registry;
 #[cfg(test)]
 mod registry_gen;
 pub mod report;
-pub mod road;
+pub use spec::road;
 pub mod sim;
-pub mod solve;
 pub mod statistics;
 pub mod sweep;
 pub mod target_inputs;
 pub mod tune;
 
 pub use error::{Result, VerifyError};
+// The independent reference, a crate of its own that cannot depend on synth or codegen.
+pub use verify_reference::mpc as reference;
+pub use verify_reference::{discrete, fixture, fractional, fuzzy, lqr, plant, qp, solve};

@@ -10,11 +10,11 @@
 use nalgebra::{DMatrix, DVector};
 use spec::{Discretization, Spec};
 
-use super::road::RoadVelocity;
 use super::{diagnostic, num};
 use crate::discretize::{Continuous, discretize};
 use crate::ir::{Diagnostic, LqrIr, MpcIr, Severity};
 use crate::linalg::from_ir;
+use spec::road;
 
 /// Below this fraction of `input_max`, the peak first move is "barely acting".
 pub const NEGLIGIBLE_FRACTION: f64 = 0.01;
@@ -144,16 +144,11 @@ fn passive_peaks(
         0
     };
     let np = first.kw.len();
-    let road = RoadVelocity::new(&scenario.road, scenario.duration + np as f64 * t);
-    let mut zr = 0.0;
-    let w: Vec<f64> = (0..samples + np)
-        .map(|k| {
-            let time = k as f64 * t;
-            let v = road.velocity(time, time, zr);
-            zr += v * t;
-            v
-        })
-        .collect();
+    // the road's mean velocity over each sample, as verify's simulator drives the plant
+    let w = match road::profile(&scenario.road, t, samples + np) {
+        Ok(zr) => road::mean_velocities(&zr, t),
+        Err(_) => vec![0.0; samples + np],
+    };
     let mut x = match scenario.options.x0.as_slice() {
         x0 if x0.len() == n => DVector::from_column_slice(x0),
         _ => DVector::zeros(n),

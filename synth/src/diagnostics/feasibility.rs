@@ -3,10 +3,10 @@
 //! `simulation.plant_step`, against the output bounds.
 
 use super::diagnostic;
-use super::road::RoadVelocity;
 use crate::discretize::Continuous;
 use crate::ir::{Diagnostic, Severity};
 use nalgebra::DVector;
+use spec::road;
 use spec::{OutputConstraint, Scenario, Softness};
 
 /// At most this many RK4 steps per scenario.
@@ -34,18 +34,13 @@ pub fn passive_peaks(
         return None;
     }
     let steps = (steps as usize).min(MAX_STEPS);
-    let road = RoadVelocity::new(&scenario.road, scenario.duration);
+    // the road as verify's simulator sees it: its mean velocity over each step
+    let zr = road::profile(&scenario.road, step, steps).ok()?;
+    let w = road::mean_velocities(&zr, step);
     let n = plant.n();
-    // s = [x; zr]: ẋ = A x + F w, żr = w (u = 0).
-    let deriv = |t: f64, hold: f64, s: &DVector<f64>| {
-        let x = s.rows(0, n);
-        let w = road.velocity(t, hold, s[n]);
-        let mut ds = DVector::zeros(n + 1);
-        ds.rows_mut(0, n).copy_from(&(&plant.a * x + &plant.f * w));
-        ds[n] = w;
-        ds
-    };
-    let mut s = DVector::<f64>::zeros(n + 1);
+    // ẋ = A x + F w (u = 0), w held over the step
+    let deriv = |w: f64, x: &DVector<f64>| &plant.a * x + &plant.f * w;
+    let mut s = DVector::<f64>::zeros(n);
     let mut peaks = vec![
         Peak {
             value: 0.0,
@@ -55,12 +50,12 @@ pub fn passive_peaks(
     ];
     for k in 0..steps {
         let t = k as f64 * step;
-        let k1 = deriv(t, t, &s);
-        let k2 = deriv(t + step / 2.0, t, &(&s + &k1 * (step / 2.0)));
-        let k3 = deriv(t + step / 2.0, t, &(&s + &k2 * (step / 2.0)));
-        let k4 = deriv(t + step, t, &(&s + &k3 * step));
+        let k1 = deriv(w[k], &s);
+        let k2 = deriv(w[k], &(&s + &k1 * (step / 2.0)));
+        let k3 = deriv(w[k], &(&s + &k2 * (step / 2.0)));
+        let k4 = deriv(w[k], &(&s + &k3 * step));
         s += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (step / 6.0);
-        let y = &plant.c * s.rows(0, n);
+        let y = &plant.c * &s;
         for (c, p) in constraints.iter().zip(peaks.iter_mut()) {
             let v = (c.gain * y[c.output]).abs();
             if v > p.value {

@@ -142,13 +142,18 @@ mod tests {
         assert!(out.contains("alpha2 = 0.7"), "{out}");
         assert!(out.contains("prediction_horizon = 25 # Np"), "{out}");
         assert!(out.contains("qdu = 1.5\n"), "{out}");
-        // the result parses, and every other line is as it was
-        let changed = out
+        // every other line is as it was: the six tuned lines of the spec are
+        // replaced, and `alpha2` (absent) is inserted
+        let replaced = SPEC
             .lines()
-            .zip(SPEC.lines())
-            .filter(|(a, b)| a != b)
+            .filter(|l| !out.lines().any(|o| o == *l))
             .count();
-        assert_eq!(changed, 6, "{out}");
+        let new = out
+            .lines()
+            .filter(|l| !SPEC.lines().any(|o| o == *l))
+            .count();
+        assert_eq!((replaced, new), (6, 7), "{out}");
+        assert_eq!(out.lines().count(), SPEC.lines().count() + 1, "{out}");
     }
 
     #[test]

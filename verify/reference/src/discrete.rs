@@ -7,7 +7,7 @@
 use nalgebra::{DMatrix, DVector};
 use spec::{Discretization, Plant};
 
-use crate::error::{Result, VerifyError};
+use crate::error::{Error, Result};
 
 /// `ẋ = A x + B u + F w` (or `x⁺ = …` once discretized), `y = C x + D u`.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,11 +29,7 @@ impl Lti {
     pub fn continuous(plant: &Plant) -> Result<Self> {
         let n = plant.a.len();
         let p = plant.c.len();
-        let bad = |what: &str| {
-            Err(VerifyError::Spec(format!(
-                "plant {what} has the wrong size"
-            )))
-        };
+        let bad = |what: &str| Err(Error::Spec(format!("plant {what} has the wrong size")));
         if n == 0 || plant.a.iter().any(|r| r.len() != n) {
             return bad("A");
         }
@@ -46,7 +42,7 @@ impl Lti {
         let all = plant.a.iter().chain(plant.c.iter()).flatten();
         let columns = plant.b.iter().chain(&plant.f).chain(&plant.d);
         if all.chain(columns).any(|v| !v.is_finite()) {
-            return Err(VerifyError::Spec("plant matrices must be finite".into()));
+            return Err(Error::Spec("plant matrices must be finite".into()));
         }
         Ok(Lti {
             a: DMatrix::from_fn(n, n, |i, j| plant.a[i][j]),

@@ -1,14 +1,37 @@
-//! Road profiles (§7) as `zr(t)` at the plant steps, precomputed for a run; a
-//! disturbance signal `w(t)` (a plant that is not a car) as its integral
-//! `∫₀ᵗ w`, which plays the role of `zr` (the simulator drives the plant with the
-//! mean of `w` over each plant step, `(zr(t+h) − zr(t))/h`).
+//! Road profiles (§7 of `synth/MATH.md`) as `zr(t)` at the plant steps, precomputed for a
+//! run — the one road model of the toolkit: synth's diagnostics and verify's simulator both
+//! drive the plant with it. A disturbance signal `w(t)` (a plant that is not a car) is given
+//! as its integral `∫₀ᵗ w`, which plays the role of `zr`: the plant is driven with the mean
+//! of `w` over each plant step, `(zr(t+h) − zr(t))/h`.
+
+use std::fmt;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use spec::Road;
 
-use crate::error::{Result, VerifyError};
+use crate::model::Road;
+
+/// A road whose parameters cannot describe a road (e.g. a negative intensity).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoadError(pub String);
+
+impl fmt::Display for RoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RoadError {}
+
+/// The road module's result.
+pub type Result<T> = std::result::Result<T, RoadError>;
+
+/// The mean road velocity `w_k = (zr_{k+1} − zr_k)/h` over each step of a
+/// [`profile`] sampled every `h` (`profile.len() − 1` values).
+pub fn mean_velocities(profile: &[f64], h: f64) -> Vec<f64> {
+    profile.windows(2).map(|z| (z[1] - z[0]) / h).collect()
+}
 
 /// `zr(i·h)` for `i = 0 … steps` (m).
 pub fn profile(road: &Road, h: f64, steps: usize) -> Result<Vec<f64>> {
@@ -92,13 +115,13 @@ impl RandomRoad {
     ) -> Result<Self> {
         let all = [gq, n0, n00, speed, noise_step, power];
         if all.iter().any(|v| !v.is_finite() || *v < 0.0) || noise_step <= 0.0 {
-            return Err(VerifyError::Spec(format!(
+            return Err(RoadError(format!(
                 "random road parameters out of range: {all:?}"
             )));
         }
         let tau = std::f64::consts::TAU;
         let noise = Normal::new(0.0, (power / noise_step).sqrt())
-            .map_err(|e| VerifyError::Spec(format!("random road noise: {e}")))?;
+            .map_err(|e| RoadError(format!("random road noise: {e}")))?;
         Ok(RandomRoad {
             a: tau * n00 * speed,
             b: tau * n0 * (gq * speed).sqrt(),

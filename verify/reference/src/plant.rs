@@ -11,7 +11,7 @@ use nalgebra::DVector;
 use spec::Plant;
 
 use crate::discrete::Lti;
-use crate::error::{Result, VerifyError};
+use crate::error::{Error, Result};
 
 /// Exact discrete map of the continuous plant over one plant step.
 #[derive(Debug, Clone)]
@@ -28,9 +28,7 @@ impl PlantSim {
     /// Simulator of `plant` with plant step `h` (> 0).
     pub fn new(plant: &Plant, h: f64) -> Result<Self> {
         if !(h.is_finite() && h > 0.0) {
-            return Err(VerifyError::Spec(format!(
-                "plant step must be positive, got {h}"
-            )));
+            return Err(Error::Spec(format!("plant step must be positive, got {h}")));
         }
         let continuous = Lti::continuous(plant)?;
         let step = continuous.zoh(h);

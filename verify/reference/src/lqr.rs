@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use spec::Spec;
 
 use crate::discrete::Lti;
-use crate::error::{Result, VerifyError};
+use crate::error::{Error, Result};
 
 /// `K` of `u = clamp(−K x, ±u_max)` for the spec's LQR weights on its discrete model.
 pub fn gain(spec: &Spec) -> Result<DVector<f64>> {
@@ -13,12 +13,12 @@ pub fn gain(spec: &Spec) -> Result<DVector<f64>> {
         .controllers
         .lqr
         .as_ref()
-        .ok_or_else(|| VerifyError::Spec("no LQR in spec".into()))?;
+        .ok_or_else(|| Error::Spec("no LQR in spec".into()))?;
     let model =
         Lti::continuous(&spec.plant)?.discretize(spec.sampling.t, spec.sampling.discretization);
     let outputs = &spec.mpc.cost.outputs;
     if outputs.len() != lqr.q.len() || outputs.iter().any(|&l| l >= model.p()) {
-        return Err(VerifyError::Spec(
+        return Err(Error::Spec(
             "LQR weights do not match the cost outputs".into(),
         ));
     }
@@ -63,9 +63,7 @@ pub fn dare_gain(
             return Ok(k);
         }
     }
-    Err(VerifyError::Spec(
-        "Riccati iteration did not converge".into(),
-    ))
+    Err(Error::Spec("Riccati iteration did not converge".into()))
 }
 
 #[cfg(test)]

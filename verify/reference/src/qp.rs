@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector};
 use spec::{MpcController, OutputConstraint, Softness, Spec};
 
 use crate::discrete::Lti;
-use crate::error::{Result, VerifyError};
+use crate::error::{Error, Result};
 use crate::fractional;
 
 /// Everything fixed for one MPC controller of one spec.
@@ -95,7 +95,7 @@ impl QpSetup {
             || mpc.np == 0
             || mpc.nc >= mpc.np
         {
-            return Err(VerifyError::Spec(
+            return Err(Error::Spec(
                 "cost, constraints or horizons inconsistent".into(),
             ));
         }

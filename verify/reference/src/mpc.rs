@@ -5,8 +5,8 @@
 use nalgebra::DVector;
 use spec::{MpcController, Spec};
 
-use crate::controllers::{ControllerKind, Status};
-use crate::error::{Result, VerifyError};
+use crate::error::{Error, Result};
+use crate::kind::{ControllerKind, Status};
 use crate::qp::{Params, Qp, QpSetup};
 use crate::solve::{self, Outcome};
 
@@ -65,7 +65,7 @@ impl Reference {
             });
         }
         if p.weights.len() != s.n_weights() || p.weights.iter().any(|v| !v.is_finite()) {
-            return Err(VerifyError::Solver(format!("bad weights {:?}", p.weights)));
+            return Err(Error::Solver(format!("bad weights {:?}", p.weights)));
         }
         let qp = s.build(p);
         let (z, status, iterations) = match solve::solve(&qp.h, &qp.f, &qp.a, &qp.b) {
@@ -84,7 +84,7 @@ impl Reference {
                 full.rows_mut(0, nm).copy_from(&z);
                 (full, Status::Infeasible, iterations)
             }
-            Outcome::Failed(why) => return Err(VerifyError::Solver(why)),
+            Outcome::Failed(why) => return Err(Error::Solver(why)),
         };
         let moves: Vec<f64> = z.rows(0, nm).iter().map(|v| v * s.input_scale).collect();
         Ok(RefDecision {
@@ -107,8 +107,8 @@ fn input_only(qp: &Qp) -> Result<(DVector<f64>, u32)> {
     let b = qp.b.rows(0, qp.n_input_rows).into_owned();
     match solve::solve(&h, &f, &a, &b) {
         Outcome::Solved { z, iterations, .. } => Ok((z, iterations)),
-        Outcome::Infeasible => Err(VerifyError::Solver("input rows alone infeasible".into())),
-        Outcome::Failed(why) => Err(VerifyError::Solver(format!("fallback: {why}"))),
+        Outcome::Infeasible => Err(Error::Solver("input rows alone infeasible".into())),
+        Outcome::Failed(why) => Err(Error::Solver(format!("fallback: {why}"))),
     }
 }
 
@@ -119,7 +119,7 @@ pub fn mpc_controller(spec: &Spec, kind: ControllerKind) -> Result<MpcController
         ControllerKind::TsfoMpc => spec.controllers.tsfo_mpc,
         _ => None,
     };
-    c.ok_or_else(|| VerifyError::Spec(format!("spec `{}` has no {kind} controller", spec.name)))
+    c.ok_or_else(|| Error::Spec(format!("spec `{}` has no {kind} controller", spec.name)))
 }
 
 #[cfg(test)]
