@@ -48,12 +48,12 @@ pub fn passive_peaks(
         };
         constraints.len()
     ];
-    for k in 0..steps {
+    for (k, &wk) in w.iter().enumerate() {
         let t = k as f64 * step;
-        let k1 = deriv(w[k], &s);
-        let k2 = deriv(w[k], &(&s + &k1 * (step / 2.0)));
-        let k3 = deriv(w[k], &(&s + &k2 * (step / 2.0)));
-        let k4 = deriv(w[k], &(&s + &k3 * step));
+        let k1 = deriv(wk, &s);
+        let k2 = deriv(wk, &(&s + &k1 * (step / 2.0)));
+        let k3 = deriv(wk, &(&s + &k2 * (step / 2.0)));
+        let k4 = deriv(wk, &(&s + &k3 * step));
         s += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (step / 6.0);
         let y = &plant.c * &s;
         for (c, p) in constraints.iter().zip(peaks.iter_mut()) {
