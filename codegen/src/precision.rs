@@ -2,8 +2,10 @@
 //! `f64`); for [`Precision::F32`] this pass retypes the finished syntax tree: every `f64` type
 //! becomes `f32`, every `f64`-suffixed constant is rounded to the nearest `f32` and printed
 //! with the shortest `f32` literal that parses back to the same bits, and the solver
-//! tolerances get the values of [`F32_TOLERANCES`]. The run-time templates are therefore the
-//! same source for both precisions, and the `f64` output is untouched by this pass.
+//! tolerances get the values of [`F32_TOLERANCES`] — in the constants and wherever the
+//! templates' docs quote a tolerance's value — and the module docs list them. The run-time
+//! templates are therefore the same source for both precisions, and the `f64` output is
+//! untouched by this pass.
 
 use proc_macro2::{Ident, Span};
 use syn::visit_mut::{self, VisitMut};
@@ -44,7 +46,19 @@ pub fn apply(file: &mut syn::File, precision: Precision) -> Result<(), CodegenEr
         return Ok(());
     }
     let mut pass = ToF32 { error: None };
-    pass.visit_file_mut(file);
+    // The items only: the file's own docs carry design figures (diagnostics), not templates.
+    for item in &mut file.items {
+        pass.visit_item_mut(item);
+    }
+    let last_doc = file
+        .attrs
+        .iter()
+        .rposition(|a| a.path().is_ident("doc"))
+        .map_or(0, |i| i + 1);
+    let line = format!(" Run time in `f32`: {}.", tolerance_list());
+    let doc: syn::Attribute = syn::parse_quote!(#![doc = #line]);
+    let blank: syn::Attribute = syn::parse_quote!(#![doc = ""]);
+    file.attrs.splice(last_doc..last_doc, [blank, doc]);
     match pass.error {
         Some(e) => Err(e),
         None => Ok(()),
@@ -64,6 +78,52 @@ pub fn f32_literal(x: f64) -> Result<syn::LitFloat, CodegenError> {
         &format!("{:?}f32", y.abs()),
         Span::call_site(),
     ))
+}
+
+/// `PRIMAL_TOL = 1e-5, …`: the `f32` tolerances, for the module docs.
+fn tolerance_list() -> String {
+    let list: Vec<String> = F32_TOLERANCES
+        .iter()
+        .map(|(name, _, v)| format!("`{name}` = {v:e}"))
+        .collect();
+    list.join(", ")
+}
+
+/// `text` with every tolerance value quoted as a whole number token (`1e-9`) replaced by
+/// its `f32` value, for the values that belong to tolerances with one `f32` value.
+pub fn f32_doc(text: &str) -> String {
+    let value_of = |token: &str| {
+        let mut found = None;
+        for (_, v64, v32) in F32_TOLERANCES {
+            if format!("{v64:e}") == token {
+                match found {
+                    Some(v) if v != v32 => return None,
+                    _ => found = Some(v32),
+                }
+            }
+        }
+        found
+    };
+    let is_number_char = |c: char| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-' | '+');
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        let before = rest[..start].chars().next_back();
+        let len = rest[start..]
+            .find(|c: char| !is_number_char(c))
+            .unwrap_or(rest.len() - start);
+        let token = rest[start..start + len].trim_end_matches(['.', '-', '+']);
+        let len = token.len();
+        out.push_str(&rest[..start]);
+        let standalone = !before.is_some_and(|c| c.is_alphanumeric() || c == '.' || c == '_');
+        match value_of(token).filter(|_| standalone) {
+            Some(v) => out.push_str(&format!("{v:e}")),
+            None => out.push_str(token),
+        }
+        rest = &rest[start + len..];
+    }
+    out.push_str(rest);
+    out
 }
 
 struct ToF32 {
@@ -94,6 +154,21 @@ impl VisitMut for ToF32 {
             Err(e) => {
                 self.error.get_or_insert(e);
             }
+        }
+    }
+
+    fn visit_attribute_mut(&mut self, attr: &mut syn::Attribute) {
+        if !attr.path().is_ident("doc") {
+            return;
+        }
+        if let syn::Meta::NameValue(nv) = &mut attr.meta
+            && let syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(s),
+                ..
+            }) = &mut nv.value
+        {
+            let text = f32_doc(&s.value());
+            *s = syn::LitStr::new(&text, s.span());
         }
     }
 
@@ -156,6 +231,28 @@ mod tests {
         assert!(text.contains("pub const PRIMAL_TOL: f32 = 1e-5;"), "{text}");
         assert!(text.contains("[0.1f32, -2.5f32]"), "{text}");
         assert!(!text.contains("f64"), "{text}");
+    }
+
+    /// The docs' tolerance values become the `f32` ones; other numbers stay.
+    #[test]
+    fn doc_values_follow_the_precision() {
+        assert_eq!(
+            f32_doc("every slack is ≤ 1e-9 (x), a slack > 1e-9."),
+            "every slack is ≤ 1e-5 (x), a slack > 1e-5."
+        );
+        assert_eq!(f32_doc("pivot 1e-10, box 1e-12"), "pivot 1e-5, box 1e-6");
+        for same in ["1e-90", "21e-9", "x1e-9", "8.99e-16", "1.5e-9", "1e-8", "v1.0"] {
+            assert_eq!(f32_doc(same), same);
+        }
+        let mut file: syn::File =
+            syn::parse_str("//! Head 1e-9.
+/// A slack ≤ 1e-9.
+pub enum S { A }").unwrap();
+        apply(&mut file, Precision::F32).unwrap();
+        let text = prettyplease::unparse(&file);
+        assert!(text.contains("/// A slack ≤ 1e-5."), "{text}");
+        assert!(text.contains("//! Head 1e-9."), "the file's own docs are kept: {text}");
+        assert!(text.contains("`PRIMAL_TOL` = 1e-5"), "{text}");
     }
 
     /// The printed `f32` literal is the shortest that parses back to the rounded value.

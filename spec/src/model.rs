@@ -30,6 +30,67 @@ pub struct Spec {
     pub simulation: Simulation,
     /// How the controllers are emitted (`[codegen]`).
     pub codegen: Codegen,
+    /// The processor the controllers run on and their budgets (`[target]`), if stated.
+    pub target: Option<Target>,
+}
+
+/// Where a key's value is written in the spec (1-based line and column, in characters), so
+/// that a later check (a budget `synth check` finds exceeded) can point at it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Position {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub column: usize,
+}
+
+/// A value of the spec and where it is written.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Located<T> {
+    /// The value.
+    pub value: T,
+    /// Where it is written (the `[target]` header for a default).
+    pub at: Position,
+}
+
+/// `[target]`: the processor a controller step runs on, the time it may take and the memory
+/// it may use. `synth check` reports every controller's worst-case step and memory against
+/// it and warns when a budget is exceeded; with a target and no explicit
+/// `mpc.max_iterations`, synth chooses the iteration bound so that the worst case fits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Target {
+    /// Free text naming the processor (e.g. `"Cortex-M4F"`), for messages.
+    pub name: String,
+    /// Where `[target]` starts.
+    pub at: Position,
+    /// Core clock in Hz (the spec writes `clock_mhz`).
+    pub clock_hz: Located<f64>,
+    /// Time one controller step has, in seconds (default: `sampling.period`).
+    pub period: Located<f64>,
+    /// Cycles per instruction assumed to turn instruction counts into time (default 1).
+    pub cycles_per_instruction: Located<f64>,
+    /// Share of `period` one step may take, in (0, 1] (default 1: the whole period).
+    pub step_share: Located<f64>,
+    /// Stack available to one `step`, bytes.
+    pub stack_bytes: Option<Located<u64>>,
+    /// RAM available to the controller (its `Controller` value and the stack of `step`), bytes.
+    pub ram_bytes: Option<Located<u64>>,
+    /// Flash available to the controller's constant tables, bytes.
+    pub flash_bytes: Option<Located<u64>>,
+    /// Instruction-cost constants replacing synth's calibrated ones (`[target.cost]`).
+    pub cost: Option<CostOverride>,
+}
+
+/// `[target.cost]`: the constants of synth's step cost model for another processor or
+/// compiler (`synth::budget` documents the model; every value in instructions).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CostOverride {
+    /// Instructions of a step outside the solver's iterations, per unit of setup work.
+    pub setup_per_op: f64,
+    /// Instructions of one solver iteration, per unit of iteration work.
+    pub iteration_per_op: f64,
+    /// Instructions of every step whatever the dimensions (calls, input checks).
+    pub fixed: f64,
 }
 
 /// `[codegen]`: options of the emitted code that do not change the design.
@@ -196,6 +257,9 @@ pub struct MpcSetup {
     pub constraints: Constraints,
     /// Dual active-set iteration bound of the emitted solver.
     pub max_iterations: usize,
+    /// Whether the spec writes `max_iterations` (else it is the default, which synth may
+    /// lower or raise to fit a stated `[target]`).
+    pub max_iterations_stated: bool,
 }
 
 /// The quadratic cost (eq. 11–16): outputs, weights, normalization.

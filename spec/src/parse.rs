@@ -14,6 +14,7 @@ mod sampling;
 mod simulation;
 mod suggest;
 mod sweep;
+mod target;
 mod value;
 
 use std::path::Path;
@@ -44,6 +45,7 @@ const TOP_LEVEL_KEYS: &[&str] = &[
     "fuzzy",
     "simulation",
     "codegen",
+    "target",
 ];
 
 /// Parses and validates a whole spec (see `parse_str` in the crate root).
@@ -119,6 +121,7 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     let codegen = codegen::parse(cx, root);
+    let target = target::parse(cx, root, sampling.map(|s| s.t));
     Some(Spec {
         name: name?,
         description: description?,
@@ -129,6 +132,7 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
         fuzzy: fuzzy?,
         simulation: simulation?,
         codegen: codegen?,
+        target: target?,
     })
 }
 

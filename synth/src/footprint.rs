@@ -1,23 +1,27 @@
 //! What an emitted controller will need in memory, known from the spec's dimensions
 //! before anything is synthesized, and the limits a design must stay within.
 //!
-//! For an MPC controller with `NV` QP variables, `NC` constraint rows, `NX` states,
-//! horizon `NP` and `NW` weights (the tables and the solver of `codegen`):
+//! For an MPC controller with `NV` QP variables, `NC` constraint rows, `NF = 2·N_MOVES +
+//! N_SLACK` fallback rows, `NX` states, horizon `NP` and `NW` weights (the tables and the
+//! solver of `codegen`):
 //!
 //! - constant tables (flash): `A`, `A_HAT` (`NC·NV` each), `ROW_SCALE`, `B_CONST` (`NC`),
 //!   `BX` (`NC·NX`), `BW` (`NC·NP`, with road preview), the fallback rows
-//!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, `F_CONST`, `FX`, `FU`,
-//!   `FW` — one set for a fixed-weight controller; for a fuzzy-scheduled one `H_CONST`,
-//!   `F_CONST` and one basis of `H`, `FX`, `FU`, `FW` per weight;
-//! - controller state (the `Controller` value): the solver workspace, three `NV × NV`
-//!   factors, `5·NV + 3·NC` numbers, `NV` indices and `NC` flags;
+//!   (`NF·(NV+1)`), and the cost: `H`, `F_CONST`, `FX`, `FU`, `FW` — one set for a
+//!   fixed-weight controller; for a fuzzy-scheduled one `H_CONST`, `F_CONST` and one basis
+//!   of `H`, `FX`, `FU`, `FW` per weight;
+//! - controller state (the `Controller` value, `size_of`): two solver workspaces, over the
+//!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds three `NV × NV`
+//!   factors, `5·NV + 3·R` floats, `NV + 1` indices and `R` flags, padded to its alignment;
 //! - stack per `step` (an estimate for a release build, the `Controller` itself not
 //!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
-//!   temporaries (`6·NV + 2·NC` numbers).
+//!   temporaries (`6·NV + 2·NC` floats).
 //!
-//! All counts are 8-byte `f64`s (indices `usize`, flags `bool`).
+//! Floats are 8 bytes (`f64`) or 4 (`f32`, `[codegen] precision`); indices are counted as
+//! 8-byte `usize`s (a 64-bit host; a 32-bit target needs 4 bytes less per index), flags
+//! as 1-byte `bool`s.
 
-use codegen::ir::MpcIr;
+use codegen::ir::{MpcIr, Precision};
 use spec::Spec;
 
 /// Largest stack a controller's `step` may need: above it the module is refused (it would
@@ -30,8 +34,15 @@ pub const MAX_TABLE_BYTES: u64 = 4 * 1024 * 1024;
 /// Constant tables above which `synth check` warns: more than a typical MCU's flash holds.
 pub const WARN_TABLE_BYTES: u64 = 512 * 1024;
 
-const F64: u64 = 8;
 const USIZE: u64 = 8;
+
+/// Bytes of one float of `precision`.
+pub fn float_bytes(precision: Precision) -> u64 {
+    match precision {
+        Precision::F64 => 8,
+        Precision::F32 => 4,
+    }
+}
 
 /// The sizes that decide an MPC controller's memory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,8 +103,17 @@ impl Dimensions {
         2 * self.n_moves + self.n_slack
     }
 
-    /// The footprint of a controller of these dimensions.
-    pub fn footprint(&self, controller: &str) -> Footprint {
+    /// `size_of` a solver workspace over `rows` rows (`qp::Workspace<NV, rows>`).
+    fn workspace(&self, rows: u64, float: u64) -> u64 {
+        let nv = self.n_var;
+        let raw = float * (3 * nv * nv + 5 * nv + 3 * rows) + USIZE * (nv + 1) + rows;
+        let align = float.max(USIZE);
+        raw.div_ceil(align) * align
+    }
+
+    /// The footprint of a controller of these dimensions emitted in `precision`.
+    pub fn footprint(&self, controller: &str, precision: Precision) -> Footprint {
+        let float = float_bytes(precision);
         let (nv, nc, nx) = (self.n_var, self.n_con, self.nx);
         let npw = if self.preview { self.np } else { 0 };
         let constraints = 2 * nc * nv + 2 * nc + nc * nx + nc * npw + self.n_fallback() * (nv + 1);
@@ -105,9 +125,9 @@ impl Dimensions {
             (1, 1)
         };
         let cost = h_sets * nv * nv + nv + bases * (nv * nx + nv + nv * npw);
-        let tables = F64 * (constraints + cost + self.n_weights);
-        let state = F64 * (3 * nv * nv + 5 * nv + 3 * nc) + USIZE * nv + nc;
-        let stack = F64 * (2 * nv * nv + 6 * nv + 2 * nc + nx + npw);
+        let tables = float * (constraints + cost + self.n_weights);
+        let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);
+        let stack = float * (2 * nv * nv + 6 * nv + 2 * nc + nx + npw);
         Footprint {
             controller: controller.to_string(),
             tables,
@@ -150,12 +170,13 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
 }
 
 /// The LQR's footprint: `K` (`NX`) and `P` (`NX²`) are emitted; it needs no state.
-pub fn lqr_footprint(nx: u64) -> Footprint {
+pub fn lqr_footprint(nx: u64, precision: Precision) -> Footprint {
+    let float = float_bytes(precision);
     Footprint {
         controller: "lqr".into(),
-        tables: F64 * (nx + nx * nx),
+        tables: float * (nx + nx * nx),
         state: 0,
-        stack: F64 * 2 * nx,
+        stack: float * 2 * nx,
         dimensions: None,
     }
 }

@@ -155,7 +155,9 @@ pub fn synthesize_file(path: &Path) -> Result<Design, PipelineError> {
     let planned = footprint::planned(&spec);
     let too_large: Vec<spec::Diagnostic> = planned
         .iter()
-        .filter_map(|(name, dims)| footprint::over_limit(&dims.footprint(name)))
+        .filter_map(|(name, dims)| {
+            footprint::over_limit(&dims.footprint(name, crate::budget::precision_of(&spec)))
+        })
         .map(|message| {
             source
                 .locate("mpc.control_horizon", message)
@@ -197,12 +199,12 @@ pub fn footprints(ir: &Ir) -> Vec<Footprint> {
     let lqr = ir
         .lqr
         .as_ref()
-        .map(|_| footprint::lqr_footprint(ir.model.a.rows as u64));
+        .map(|_| footprint::lqr_footprint(ir.model.a.rows as u64, ir.precision));
     lqr.into_iter()
         .chain(
             ir.mpc
                 .iter()
-                .map(|m| footprint::Dimensions::of_ir(m).footprint(m.module_name())),
+                .map(|m| footprint::Dimensions::of_ir(m).footprint(m.module_name(), ir.precision)),
         )
         .collect()
 }

@@ -78,6 +78,13 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
             let _ = writeln!(s, "    warning[memory]: {w}");
         }
     }
+    let max_iterations = ir
+        .mpc
+        .first()
+        .map_or(spec.mpc.max_iterations, |m| m.max_iterations);
+    if let Some(report) = crate::budget::report(spec, &footprints, max_iterations) {
+        s.push_str(&crate::budget::render(&report));
+    }
     let _ = writeln!(s, "diagnostics:");
     if ir.diagnostics.is_empty() {
         let _ = writeln!(s, "  none");

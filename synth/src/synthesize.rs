@@ -18,6 +18,21 @@ use spec::{MpcController, Spec, SweptController};
 /// weights the controller can use, an LQR that does not stabilize the model,
 /// and malformed input; everything else is an [`ir::Diagnostic`].
 pub fn synthesize(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
+    let (max_iterations, _) = crate::budget::iteration_bound(spec);
+    let mut bounded = spec.clone();
+    bounded.mpc.max_iterations = max_iterations;
+    let mut ir = synthesize_bounded(&bounded, spec_path)?;
+    let footprints = crate::pipeline::footprints(&ir);
+    if let Some(report) = crate::budget::report(spec, &footprints, max_iterations) {
+        ir.diagnostics.extend(crate::budget::choice_note(&report));
+        ir.diagnostics
+            .extend(crate::budget::warnings(&report, spec_path));
+    }
+    Ok(ir)
+}
+
+/// [`synthesize`] with the iteration bound already decided (`spec.mpc.max_iterations`).
+fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
     let cont = Continuous::from_plant(&spec.plant)?;
     let disc = discretize(&cont, spec.sampling.t, spec.sampling.discretization)?;
     let mut diags = stability::stability(&cont, &disc);

@@ -61,7 +61,7 @@ fn predicted_tables_match_the_emitted_constants() {
                 Dimensions::of_ir(m),
                 "{label} {name}: spec vs IR dimensions"
             );
-            let predicted = dims.footprint(name).tables;
+            let predicted = dims.footprint(name, ir.precision).tables;
             // a controller's tables are its own module's and those of the file's `shared`
             // module (the constraint data its controllers have in common)
             let emitted = 8 * (table_numbers(&file, name) + table_numbers(&file, "shared"));

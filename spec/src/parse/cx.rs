@@ -64,6 +64,15 @@ impl<'s> Cx<'s> {
         d
     }
 
+    /// The line and column where byte range `span` starts.
+    pub fn position(&self, span: Range<usize>) -> crate::model::Position {
+        let d = self.at(span, "", "");
+        crate::model::Position {
+            line: d.line,
+            column: d.column,
+        }
+    }
+
     /// Records a TOML syntax error.
     pub fn syntax(&mut self, d: Diagnostic) {
         let span = d.span.clone();

@@ -50,6 +50,7 @@ pub(crate) fn parse(
     let road_preview = table
         .get("road_preview")
         .map_or(Some(false), |i| i.bool(cx));
+    let max_iterations_stated = table.get("max_iterations").is_some();
     let max_iterations = table
         .get("max_iterations")
         .map_or(Some(DEFAULT_MAX_ITERATIONS), |i| {
@@ -75,6 +76,7 @@ pub(crate) fn parse(
             cost: cost?,
             constraints: constraints?,
             max_iterations: max_iterations? as usize,
+            max_iterations_stated,
         })
     })();
     (setup, n_cost)

@@ -137,6 +137,7 @@ pub fn paper_spec() -> Spec {
                 ],
             },
             max_iterations: 50,
+            max_iterations_stated: true,
         },
         controllers: Controllers {
             passive: true,
@@ -174,6 +175,7 @@ pub fn paper_spec() -> Spec {
             sweep: None,
         },
         codegen: Default::default(),
+        target: None,
     }
 }
 

@@ -85,6 +85,7 @@ pub fn paper_vehicle() -> Spec {
                 ],
             },
             max_iterations: 100,
+            max_iterations_stated: true,
         },
         controllers: Controllers {
             passive: true,
@@ -179,6 +180,7 @@ pub fn paper_vehicle() -> Spec {
             }),
         },
         codegen: Default::default(),
+        target: None,
     }
 }
 

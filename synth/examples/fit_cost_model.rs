@@ -1,0 +1,166 @@
+//! Fits the step cost model of `synth::budget` to instruction counts measured on the
+//! emulated Cortex-M4F, and writes the measurements it used.
+//!
+//! ```text
+//! OUT=out/target verify/scripts/on_target.sh
+//! cargo run -p synth --example fit_cost_model -- out/target/target.txt synth/data/m4f_steps.csv \
+//!     spec/*.toml spec/examples/*.toml
+//! ```
+//!
+//! The firmware's output (`target.txt`) has one `step` line per replayed step: its
+//! iterations and its SysTick count (40 instructions per tick). For every controller and
+//! iteration count the largest step is kept (the CSV: `module,controller,precision,
+//! iterations,steps,max_instructions`). Per precision, `instructions ≈ fixed + setup_per_op ·
+//! setup_work + iteration_per_op · iteration_work · iterations` is fitted to those maxima by
+//! least squares (coefficients kept ≥ 0), then scaled up until it covers every one of them;
+//! the LQR's `lqr_per_state` is the largest `(instructions − fixed) / NX`. The constants are
+//! printed as the Rust of `synth::budget::CALIBRATED_F64` / `CALIBRATED_F32`.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use synth::budget::{CostModel, Work};
+use synth::footprint::Dimensions;
+use synth::ir::Precision;
+
+/// Instructions per SysTick tick under `-icount shift=0` (verify/TARGET.md).
+const INSTRUCTIONS_PER_TICK: u64 = 40;
+
+/// One controller's measurements: iterations → (steps, largest instruction count).
+type Steps = BTreeMap<u32, (u32, u64)>;
+
+fn main() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [target_txt, csv_out, specs @ ..] = args.as_slice() else {
+        return Err("usage: fit_cost_model TARGET_TXT CSV_OUT SPEC...".into());
+    };
+    let text = std::fs::read_to_string(target_txt).map_err(|e| format!("{target_txt}: {e}"))?;
+    let measured = parse(&text)?;
+    // module name → (precision, controller → work; nx)
+    let mut designs = BTreeMap::new();
+    for path in specs {
+        let design = synth::pipeline::synthesize_file(&PathBuf::from(path)).map_err(|e| e.to_string())?;
+        let ir = design.ir;
+        let works: BTreeMap<String, Work> = ir
+            .mpc
+            .iter()
+            .map(|m| (m.module_name().to_string(), Work::of(&Dimensions::of_ir(m))))
+            .collect();
+        designs.insert(ir.name.clone(), (ir.precision, works, ir.model.a.rows as f64));
+    }
+    let mut csv = String::from("module,controller,precision,iterations,steps,max_instructions\n");
+    for ((module, controller), steps) in &measured {
+        let Some((precision, _, _)) = designs.get(module) else {
+            return Err(format!("no spec given for module {module}"));
+        };
+        for (k, (n, max)) in steps {
+            csv += &format!("{module},{controller},{},{k},{n},{max}\n", name(*precision));
+        }
+    }
+    std::fs::write(csv_out, csv).map_err(|e| format!("{csv_out}: {e}"))?;
+    for precision in [Precision::F64, Precision::F32] {
+        let mut points = Vec::new();
+        let mut lqr = Vec::new();
+        for ((module, controller), steps) in &measured {
+            let Some((p, works, nx)) = designs.get(module) else { continue };
+            if *p != precision {
+                continue;
+            }
+            for (k, (_, max)) in steps {
+                match works.get(controller) {
+                    Some(w) => points.push((*w, f64::from(*k), *max as f64)),
+                    None => lqr.push((*nx, *max as f64)),
+                }
+            }
+        }
+        if points.is_empty() {
+            continue;
+        }
+        let model = fit(&points, &lqr);
+        println!(
+            "{}: {model:?} from {} (controller, iterations) maxima",
+            name(precision),
+            points.len()
+        );
+    }
+    Ok(())
+}
+
+fn name(p: Precision) -> &'static str {
+    match p {
+        Precision::F64 => "f64",
+        Precision::F32 => "f32",
+    }
+}
+
+/// (module, controller) → its steps, from the firmware's `record` and `step` lines.
+fn parse(text: &str) -> Result<BTreeMap<(String, String), Steps>, String> {
+    let mut records: BTreeMap<String, (String, String)> = BTreeMap::new();
+    let mut out: BTreeMap<(String, String), Steps> = BTreeMap::new();
+    for line in text.lines() {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        match fields.as_slice() {
+            ["record", index, name, ..] => {
+                let (module, controller) = name.split_once("::").ok_or(format!("bad record: {line}"))?;
+                records.insert(index.to_string(), (module.into(), controller.into()));
+            }
+            ["step", index, _, _, _, iterations, .., ticks] => {
+                let key = records.get(*index).ok_or(format!("step before its record: {line}"))?;
+                let k: u32 = iterations.parse().map_err(|_| format!("bad step: {line}"))?;
+                let t: u64 = ticks.parse().map_err(|_| format!("no tick count: {line}"))?;
+                let entry = out.entry(key.clone()).or_default().entry(k).or_insert((0, 0));
+                entry.0 += 1;
+                entry.1 = entry.1.max(t * INSTRUCTIONS_PER_TICK);
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+/// Least squares on `(work, iterations, instructions)`, coefficients ≥ 0, scaled to cover
+/// every point; `lqr` are `(NX, instructions)`.
+fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
+    let row = |w: &Work, k: f64| [1.0, w.setup, w.iteration * k];
+    let mut active = [true; 3];
+    let mut c = [0.0; 3];
+    for _ in 0..3 {
+        let cols: Vec<usize> = (0..3).filter(|&j| active[j]).collect();
+        let x = nalgebra::DMatrix::from_fn(points.len(), cols.len(), |i, j| {
+            row(&points[i].0, points[i].1)[cols[j]]
+        });
+        let y = nalgebra::DVector::from_iterator(points.len(), points.iter().map(|p| p.2));
+        let sol = x
+            .svd(true, true)
+            .solve(&y, 1e-12)
+            .unwrap_or_else(|_| nalgebra::DVector::zeros(cols.len()));
+        c = [0.0; 3];
+        for (j, &col) in cols.iter().enumerate() {
+            c[col] = sol[j];
+        }
+        match (0..3).find(|&j| c[j] < 0.0) {
+            Some(j) => active[j] = false,
+            None => break,
+        }
+    }
+    let c = c.map(|v| v.max(0.0));
+    let model = |w: &Work, k: f64| {
+        let r = row(w, k);
+        r[0] * c[0] + r[1] * c[1] + r[2] * c[2]
+    };
+    let scale = points
+        .iter()
+        .map(|(w, k, y)| y / model(w, *k))
+        .fold(1.0f64, f64::max);
+    let fixed = c[0] * scale;
+    let lqr_per_state = lqr
+        .iter()
+        .map(|(nx, y)| (y - fixed).max(0.0) / nx)
+        .fold(0.0f64, f64::max);
+    CostModel {
+        fixed,
+        setup_per_op: c[1] * scale,
+        iteration_per_op: c[2] * scale,
+        lqr_per_state,
+    }
+}
