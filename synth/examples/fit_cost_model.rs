@@ -13,7 +13,7 @@
 //! iterations,steps,max_instructions`). Per precision, `instructions ≈ fixed + setup_per_op ·
 //! setup_work + iteration_per_op · iteration_work · iterations` is fitted to those maxima by
 //! least squares (coefficients kept ≥ 0), then scaled up until it covers every one of them;
-//! the LQR's `lqr_per_state` is the largest `(instructions − fixed) / NX`. The constants are
+//! the LQR's `lqr_per_state` is the largest `instructions / NX`. The constants are
 //! printed as the Rust of `synth::budget::CALIBRATED_F64` / `CALIBRATED_F32`.
 
 use std::collections::BTreeMap;
@@ -152,15 +152,21 @@ fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
         .iter()
         .map(|(w, k, y)| y / model(w, *k))
         .fold(1.0f64, f64::max);
-    let fixed = c[0] * scale;
-    let lqr_per_state = lqr
-        .iter()
-        .map(|(nx, y)| (y - fixed).max(0.0) / nx)
-        .fold(0.0f64, f64::max);
-    CostModel {
-        fixed,
+    let lqr_per_state = lqr.iter().map(|(nx, y)| y / nx).fold(0.0f64, f64::max);
+    let fitted = CostModel {
+        fixed: c[0] * scale,
         setup_per_op: c[1] * scale,
         iteration_per_op: c[2] * scale,
         lqr_per_state,
-    }
+    };
+    let ratios: Vec<f64> = points
+        .iter()
+        .map(|(w, k, y)| fitted.step(w, *k) / y)
+        .collect();
+    println!(
+        "  least squares scaled by {scale:.4}; model / measured from {:.3} to {:.3}",
+        ratios.iter().copied().fold(f64::INFINITY, f64::min),
+        ratios.iter().copied().fold(0.0, f64::max)
+    );
+    fitted
 }

@@ -46,30 +46,36 @@ pub struct CostModel {
     pub setup_per_op: f64,
     /// Instructions per multiply–add of iteration work.
     pub iteration_per_op: f64,
-    /// Instructions of an LQR step per state (`u = −K·x`, clamp).
+    /// Instructions of an LQR step per state (`u = −K·x`, the clamp and the call, shared
+    /// out over the states).
     pub lqr_per_state: f64,
 }
 
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
-/// Measured by `OUT=out/target verify/scripts/on_target.sh` (every step of every shipped
-/// controller, QEMU `-icount`, see `verify/TARGET.md`) and fitted by
-/// `python3 verify/scripts/fit_cost_model.py out/target` (least squares, then scaled to
-/// cover the largest measured step).
+/// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-16, commit `5483f6f`'s
+/// generated modules: 5200 steps of every shipped controller, QEMU `-icount`, one SysTick
+/// tick = 40 instructions, `verify/TARGET.md`) and fitted by
+/// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
+/// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
+/// spec/vehicle_zoh_f32.toml spec/examples/state_space.toml`: least squares on the largest
+/// step of every (controller, iteration count), scaled by 1.21 to cover all of them (the
+/// model is 1.00–1.49 × the measured maxima), rounded up. `synth/data/m4f_steps.csv` holds
+/// those maxima; `synth/tests/budget.rs` checks the model against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 0.0,
-    setup_per_op: 0.0,
-    iteration_per_op: 0.0,
-    lqr_per_state: 0.0,
+    fixed: 60_600.0,
+    setup_per_op: 170.0,
+    iteration_per_op: 112.0,
+    lqr_per_state: 240.0,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`].
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.20; 1.00–1.51 × the measured maxima).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 0.0,
-    setup_per_op: 0.0,
-    iteration_per_op: 0.0,
-    lqr_per_state: 0.0,
+    fixed: 6_930.0,
+    setup_per_op: 3.86,
+    iteration_per_op: 5.02,
+    lqr_per_state: 20.0,
 };
 
 impl CostModel {
@@ -155,9 +161,9 @@ impl CostModel {
                 * (work.iteration + work.fallback_iteration + work.box_sweep)
     }
 
-    /// An LQR step with `nx` states.
+    /// An LQR step with `nx` states (`lqr_per_state · NX`: the LQR has no solver setup).
     pub fn lqr(&self, nx: u64) -> f64 {
-        self.fixed + self.lqr_per_state * nx as f64
+        self.lqr_per_state * nx as f64
     }
 
     /// The largest iteration bound whose worst case stays within `instructions` (0 if even
@@ -399,9 +405,12 @@ pub fn render(report: &Report) -> String {
     let name = if t.name.is_empty() { String::new() } else { format!("{}, ", t.name) };
     let _ = writeln!(
         s,
-        "target: {name}{} MHz, {} cycle(s) per instruction (assumed), period {}, step budget {} % = {} = {} instructions",
+        "target: {name}{} MHz, {} assumed, period {}; a step may take {} % of it = {} = {} instructions",
         num(t.clock_hz.value / 1e6),
-        num(t.cycles_per_instruction.value),
+        match t.cycles_per_instruction.value {
+            1.0 => "1 cycle per instruction".to_string(),
+            c => format!("{} cycles per instruction", num(c)),
+        },
         duration(t.period.value),
         num(100.0 * t.step_share.value),
         duration(t.step_share.value * t.period.value),
@@ -457,11 +466,11 @@ pub fn count(x: f64) -> String {
     out
 }
 
-/// Seconds as µs or ms.
+/// Seconds as µs or ms (4 significant digits).
 pub fn duration(s: f64) -> String {
     if s < 1e-3 {
-        format!("{:.1} µs", s * 1e6)
+        format!("{} µs", num((s * 1e7).round() / 10.0))
     } else {
-        format!("{:.3} ms", s * 1e3)
+        format!("{} ms", num((s * 1e6).round() / 1e3))
     }
 }
