@@ -1,5 +1,5 @@
 //! The memory `synth check` reports, against the emitted code itself: the constant tables
-//! a footprint predicts from the spec's dimensions are the `f64` literals of the module's
+//! a footprint predicts from the spec's dimensions are the float literals of the module's
 //! constant arrays (its own module's and the shared module's), counted by parsing the
 //! generated source.
 
@@ -12,13 +12,16 @@ fn numbers(tokens: TokenStream) -> u64 {
         .into_iter()
         .map(|t| match t {
             TokenTree::Group(g) => numbers(g.stream()),
-            TokenTree::Literal(l) => u64::from(l.to_string().contains("f64")),
+            TokenTree::Literal(l) => {
+                let l = l.to_string();
+                u64::from(l.contains("f64") || l.contains("f32"))
+            }
             _ => 0,
         })
         .sum()
 }
 
-/// `f64` literals in the `const` arrays of module `name` of `file`.
+/// Float literals in the `const` arrays of module `name` of `file`.
 fn table_numbers(file: &syn::File, name: &str) -> u64 {
     let module = file
         .items
@@ -49,6 +52,8 @@ fn predicted_tables_match_the_emitted_constants() {
         "spec/vehicle.toml",
         "spec/vehicle_zoh.toml",
         "spec/examples/state_space.toml",
+        "spec/vehicle_f32.toml",
+        "spec/vehicle_zoh_f32.toml",
     ] {
         let spec = spec::load(&root.join(label)).unwrap_or_else(|d| panic!("{d}"));
         let ir = synth::synthesize(&spec, label).unwrap();
@@ -64,10 +69,11 @@ fn predicted_tables_match_the_emitted_constants() {
             let predicted = dims.footprint(name, ir.precision).tables;
             // a controller's tables are its own module's and those of the file's `shared`
             // module (the constraint data its controllers have in common)
-            let emitted = 8 * (table_numbers(&file, name) + table_numbers(&file, "shared"));
+            let float = footprint::float_bytes(ir.precision);
+            let emitted = float * (table_numbers(&file, name) + table_numbers(&file, "shared"));
             // The fuzzy layer's own small tables (membership peaks, rule tables) are not in
             // the estimate; everything else is.
-            let slack = if m.fuzzy().is_some() { 8 * 200 } else { 0 };
+            let slack = if m.fuzzy().is_some() { float * 200 } else { 0 };
             assert!(
                 predicted <= emitted && emitted <= predicted + slack,
                 "{label} {name}: predicted {predicted} B, emitted {emitted} B"
