@@ -241,17 +241,24 @@ mod tests {
             "every slack is ≤ 1e-5 (x), a slack > 1e-5."
         );
         assert_eq!(f32_doc("pivot 1e-10, box 1e-12"), "pivot 1e-5, box 1e-6");
-        for same in ["1e-90", "21e-9", "x1e-9", "8.99e-16", "1.5e-9", "1e-8", "v1.0"] {
+        for same in [
+            "1e-90", "21e-9", "x1e-9", "8.99e-16", "1.5e-9", "1e-8", "v1.0",
+        ] {
             assert_eq!(f32_doc(same), same);
         }
-        let mut file: syn::File =
-            syn::parse_str("//! Head 1e-9.
+        let mut file: syn::File = syn::parse_str(
+            "//! Head 1e-9.
 /// A slack ≤ 1e-9.
-pub enum S { A }").unwrap();
+pub enum S { A }",
+        )
+        .unwrap();
         apply(&mut file, Precision::F32).unwrap();
         let text = prettyplease::unparse(&file);
         assert!(text.contains("/// A slack ≤ 1e-5."), "{text}");
-        assert!(text.contains("//! Head 1e-9."), "the file's own docs are kept: {text}");
+        assert!(
+            text.contains("//! Head 1e-9."),
+            "the file's own docs are kept: {text}"
+        );
         assert!(text.contains("`PRIMAL_TOL` = 1e-5"), "{text}");
     }
 

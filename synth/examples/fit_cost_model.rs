@@ -39,14 +39,18 @@ fn main() -> Result<(), String> {
     // module name → (precision, controller → work; nx)
     let mut designs = BTreeMap::new();
     for path in specs {
-        let design = synth::pipeline::synthesize_file(&PathBuf::from(path)).map_err(|e| e.to_string())?;
+        let design =
+            synth::pipeline::synthesize_file(&PathBuf::from(path)).map_err(|e| e.to_string())?;
         let ir = design.ir;
         let works: BTreeMap<String, Work> = ir
             .mpc
             .iter()
             .map(|m| (m.module_name().to_string(), Work::of(&Dimensions::of_ir(m))))
             .collect();
-        designs.insert(ir.name.clone(), (ir.precision, works, ir.model.a.rows as f64));
+        designs.insert(
+            ir.name.clone(),
+            (ir.precision, works, ir.model.a.rows as f64),
+        );
     }
     let mut csv = String::from("module,controller,precision,iterations,steps,max_instructions\n");
     for ((module, controller), steps) in &measured {
@@ -62,7 +66,9 @@ fn main() -> Result<(), String> {
         let mut points = Vec::new();
         let mut lqr = Vec::new();
         for ((module, controller), steps) in &measured {
-            let Some((p, works, nx)) = designs.get(module) else { continue };
+            let Some((p, works, nx)) = designs.get(module) else {
+                continue;
+            };
             if *p != precision {
                 continue;
             }
@@ -101,14 +107,25 @@ fn parse(text: &str) -> Result<BTreeMap<(String, String), Steps>, String> {
         let fields: Vec<&str> = line.split_whitespace().collect();
         match fields.as_slice() {
             ["record", index, name, ..] => {
-                let (module, controller) = name.split_once("::").ok_or(format!("bad record: {line}"))?;
+                let (module, controller) =
+                    name.split_once("::").ok_or(format!("bad record: {line}"))?;
                 records.insert(index.to_string(), (module.into(), controller.into()));
             }
             ["step", index, _, _, _, iterations, .., ticks] => {
-                let key = records.get(*index).ok_or(format!("step before its record: {line}"))?;
-                let k: u32 = iterations.parse().map_err(|_| format!("bad step: {line}"))?;
-                let t: u64 = ticks.parse().map_err(|_| format!("no tick count: {line}"))?;
-                let entry = out.entry(key.clone()).or_default().entry(k).or_insert((0, 0));
+                let key = records
+                    .get(*index)
+                    .ok_or(format!("step before its record: {line}"))?;
+                let k: u32 = iterations
+                    .parse()
+                    .map_err(|_| format!("bad step: {line}"))?;
+                let t: u64 = ticks
+                    .parse()
+                    .map_err(|_| format!("no tick count: {line}"))?;
+                let entry = out
+                    .entry(key.clone())
+                    .or_default()
+                    .entry(k)
+                    .or_insert((0, 0));
                 entry.0 += 1;
                 entry.1 = entry.1.max(t * INSTRUCTIONS_PER_TICK);
             }

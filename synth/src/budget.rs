@@ -147,7 +147,9 @@ impl CostModel {
     /// The model's instructions for a step whose main solve ends after `iterations`
     /// iterations (the quantity fitted to the measured steps).
     pub fn step(&self, work: &Work, iterations: f64) -> f64 {
-        self.fixed + self.setup_per_op * work.setup + self.iteration_per_op * work.iteration * iterations
+        self.fixed
+            + self.setup_per_op * work.setup
+            + self.iteration_per_op * work.iteration * iterations
     }
 
     /// The worst case with iteration bound `max_iterations`: main solve, fallback solve and
@@ -175,7 +177,11 @@ impl CostModel {
             return 0;
         }
         let n = (room / one).floor();
-        if n >= u32::MAX as f64 { u32::MAX as usize } else { n as usize }
+        if n >= u32::MAX as f64 {
+            u32::MAX as usize
+        } else {
+            n as usize
+        }
     }
 }
 
@@ -233,7 +239,10 @@ pub fn iteration_bound(spec: &Spec) -> (usize, IterationChoice) {
         .map(|(_, d)| model.max_fitting(&Work::of(d), budget))
         .min()
         .unwrap_or(0);
-    (fitting.clamp(1, stated.max(1)), IterationChoice::Chosen { fitting })
+    (
+        fitting.clamp(1, stated.max(1)),
+        IterationChoice::Chosen { fitting },
+    )
 }
 
 /// The IR precision of a spec.
@@ -347,9 +356,27 @@ pub fn warnings(report: &Report, spec_path: &str) -> Vec<Diagnostic> {
             ));
         }
         let memory = [
-            ("budget-stack", "target.stack_bytes", &t.stack_bytes, c.footprint.stack, "stack per step"),
-            ("budget-ram", "target.ram_bytes", &t.ram_bytes, c.ram(), "RAM (Controller value + stack)"),
-            ("budget-flash", "target.flash_bytes", &t.flash_bytes, c.footprint.tables, "flash for constant tables"),
+            (
+                "budget-stack",
+                "target.stack_bytes",
+                &t.stack_bytes,
+                c.footprint.stack,
+                "stack per step",
+            ),
+            (
+                "budget-ram",
+                "target.ram_bytes",
+                &t.ram_bytes,
+                c.ram(),
+                "RAM (Controller value + stack)",
+            ),
+            (
+                "budget-flash",
+                "target.flash_bytes",
+                &t.flash_bytes,
+                c.footprint.tables,
+                "flash for constant tables",
+            ),
         ];
         for (code, key, budget, need, what) in memory {
             let Some(budget) = budget else { continue };
@@ -363,7 +390,9 @@ pub fn warnings(report: &Report, spec_path: &str) -> Vec<Diagnostic> {
                         bytes(budget.value),
                         at(spec_path, budget)
                     ),
-                    Some("shorten the horizons or use fewer soft constraints (N_VAR, N_CON)".into()),
+                    Some(
+                        "shorten the horizons or use fewer soft constraints (N_VAR, N_CON)".into(),
+                    ),
                 ));
             }
         }
@@ -384,7 +413,8 @@ pub fn choice_note(report: &Report) -> Option<Diagnostic> {
             count(fitting as f64)
         )
     } else {
-        "the largest bound whose worst case fits the step budget of every MPC controller".to_string()
+        "the largest bound whose worst case fits the step budget of every MPC controller"
+            .to_string()
     };
     Some(diagnostic(
         Severity::Info,
@@ -402,7 +432,11 @@ pub fn render(report: &Report) -> String {
     use std::fmt::Write;
     let t = &report.target;
     let mut s = String::new();
-    let name = if t.name.is_empty() { String::new() } else { format!("{}, ", t.name) };
+    let name = if t.name.is_empty() {
+        String::new()
+    } else {
+        format!("{}, ", t.name)
+    };
     let _ = writeln!(
         s,
         "target: {name}{} MHz, {} assumed, period {}; a step may take {} % of it = {} = {} instructions",
@@ -419,7 +453,9 @@ pub fn render(report: &Report) -> String {
     let how = match report.choice {
         IterationChoice::Stated => "stated in the spec".to_string(),
         IterationChoice::Default => "the default".to_string(),
-        IterationChoice::Chosen { fitting: 0 } => "chosen: no bound fits the step budget".to_string(),
+        IterationChoice::Chosen { fitting: 0 } => {
+            "chosen: no bound fits the step budget".to_string()
+        }
         IterationChoice::Chosen { fitting } if fitting > report.max_iterations => {
             format!("chosen: the default, up to {fitting} fit the step budget")
         }
@@ -431,7 +467,11 @@ pub fn render(report: &Report) -> String {
     let _ = writeln!(
         s,
         "  cost model ({}): {} + {}·setup_work + {}·iteration_work per iteration (instructions); max_iterations = {} ({how}); worst case = main solve, fallback solve and last resort each to the bound",
-        if report.overridden { "[target.cost]" } else { "calibrated on the emulated Cortex-M4F" },
+        if report.overridden {
+            "[target.cost]"
+        } else {
+            "calibrated on the emulated Cortex-M4F"
+        },
         num(m.fixed),
         num(m.setup_per_op),
         num(m.iteration_per_op),

@@ -22,7 +22,11 @@ fn read(rel: &str) -> String {
 fn vehicle_with_target(body: &str, drop_bound: bool) -> String {
     let mut src = read("spec/vehicle.toml");
     if drop_bound {
-        let line = src.lines().find(|l| l.starts_with("max_iterations")).unwrap().to_string();
+        let line = src
+            .lines()
+            .find(|l| l.starts_with("max_iterations"))
+            .unwrap()
+            .to_string();
         src = src.replace(&line, "");
     }
     format!("{src}\n[target]\n{body}\n")
@@ -69,7 +73,10 @@ fn tiny_budgets_warn_at_their_keys() {
         // both MPC controllers exceed every budget; the LQR only the time one does not
         assert!(found.len() >= 2, "{code}: {:#?}", ir.diagnostics);
         for message in found {
-            assert!(message.contains(&at), "{code} should point at {at}: {message}");
+            assert!(
+                message.contains(&at),
+                "{code} should point at {at}: {message}"
+            );
         }
     }
     let generous = vehicle_with_target(
@@ -78,7 +85,9 @@ fn tiny_budgets_warn_at_their_keys() {
     );
     let (_, ir) = synthesize(&generous);
     assert!(
-        ir.diagnostics.iter().all(|d| !d.code.starts_with("budget-")),
+        ir.diagnostics
+            .iter()
+            .all(|d| !d.code.starts_with("budget-")),
         "{:#?}",
         ir.diagnostics
     );
@@ -98,27 +107,57 @@ fn max_iterations_is_chosen_to_fit_the_period() {
     let model = CostModel::calibrated(ir.precision);
     for m in &ir.mpc {
         let work = Work::of(&Dimensions::of_ir(m));
-        assert!(model.worst_case(&work, chosen) <= allowed, "{}: bound {chosen} does not fit", m.module_name());
+        assert!(
+            model.worst_case(&work, chosen) <= allowed,
+            "{}: bound {chosen} does not fit",
+            m.module_name()
+        );
     }
     assert!(chosen < 50, "the default 50 should not fit: {chosen}");
     let next_fits_all = ir
         .mpc
         .iter()
         .all(|m| model.worst_case(&Work::of(&Dimensions::of_ir(m)), chosen + 1) <= allowed);
-    assert!(!next_fits_all, "{} would fit too: the choice is not the largest", chosen + 1);
-    let note = ir.diagnostics.iter().find(|d| d.code == "max-iterations").expect("a note");
-    assert!(note.message.contains(&format!("max_iterations = {chosen} chosen")), "{}", note.message);
+    assert!(
+        !next_fits_all,
+        "{} would fit too: the choice is not the largest",
+        chosen + 1
+    );
+    let note = ir
+        .diagnostics
+        .iter()
+        .find(|d| d.code == "max-iterations")
+        .expect("a note");
+    assert!(
+        note.message
+            .contains(&format!("max_iterations = {chosen} chosen")),
+        "{}",
+        note.message
+    );
     let code = codegen::generate(&ir).unwrap();
-    assert!(code.contains(&format!("MAX_ITERATIONS: u32 = {chosen};")), "the emitted bound");
+    assert!(
+        code.contains(&format!("MAX_ITERATIONS: u32 = {chosen};")),
+        "the emitted bound"
+    );
     let summary = synth::summary(&spec, &ir);
-    assert!(summary.contains(&format!("max_iterations = {chosen} (chosen")), "{summary}");
-    assert!(warnings(&ir, "budget-time").is_empty(), "{:#?}", ir.diagnostics);
+    assert!(
+        summary.contains(&format!("max_iterations = {chosen} (chosen")),
+        "{summary}"
+    );
+    assert!(
+        warnings(&ir, "budget-time").is_empty(),
+        "{:#?}",
+        ir.diagnostics
+    );
 
     // A written bound is kept (and checked); no target: the default.
     let stated = vehicle_with_target("clock_mhz = 168\nstep_share = 0.2", false);
     let (_, ir) = synthesize(&stated);
     assert_eq!(ir.mpc[0].max_iterations, 50);
-    assert!(!warnings(&ir, "budget-time").is_empty(), "50 iterations of f64 do not fit");
+    assert!(
+        !warnings(&ir, "budget-time").is_empty(),
+        "50 iterations of f64 do not fit"
+    );
     let untargeted = read("spec/vehicle.toml").replace("max_iterations = 50 ", "# ");
     let (_, ir) = synthesize(&untargeted);
     assert_eq!(ir.mpc[0].max_iterations, 50);
@@ -143,13 +182,21 @@ fn a_cost_override_replaces_the_calibrated_model() {
     let footprints = synth::pipeline::footprints(&ir);
     let report = budget::report(&spec, &footprints, 50).unwrap();
     assert!(report.overridden);
-    let mpc = report.controllers.iter().find(|c| c.footprint.controller == "mpc").unwrap();
+    let mpc = report
+        .controllers
+        .iter()
+        .find(|c| c.footprint.controller == "mpc")
+        .unwrap();
     let w = Work::of(mpc.footprint.dimensions.as_ref().unwrap());
     // one instruction per unit of work: the worst case is the work itself
-    let work = w.setup + w.fallback_setup + 50.0 * (w.iteration + w.fallback_iteration + w.box_sweep);
+    let work =
+        w.setup + w.fallback_setup + 50.0 * (w.iteration + w.fallback_iteration + w.box_sweep);
     assert_eq!(mpc.worst_instructions, work);
     // the paper's QP: NV = 3, NC = 46, NF = 6, NX = 4, fixed weights, no preview
-    assert_eq!(w.setup, 3.0 * 5.0 + 46.0 * 4.0 + (27.0 + 9.0 + 2.0 * 46.0 * 3.0));
+    assert_eq!(
+        w.setup,
+        3.0 * 5.0 + 46.0 * 4.0 + (27.0 + 9.0 + 2.0 * 46.0 * 3.0)
+    );
     assert_eq!(w.iteration, 46.0 * 3.0 + 27.0);
 }
 
@@ -190,7 +237,10 @@ fn the_calibrated_model_covers_every_measured_step() {
             predicted >= max,
             "{module}::{controller} at {iterations} iterations: model {predicted} < measured {max}"
         );
-        assert!(predicted <= 2.0 * max, "{module}::{controller}: model {predicted} is loose vs {max}");
+        assert!(
+            predicted <= 2.0 * max,
+            "{module}::{controller}: model {predicted} is loose vs {max}"
+        );
         rows += 1;
     }
     assert!(rows >= 50, "{rows} rows");
@@ -204,9 +254,15 @@ fn the_worst_case_bounds_the_published_maxima() {
     let mut checked = 0;
     for line in table.lines() {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-        let [_, name, _, _, _, max, _] = cells.as_slice() else { continue };
-        let Some((module, controller)) = name.split_once("::") else { continue };
-        let Ok(max) = max.replace(',', "").parse::<f64>() else { continue };
+        let [_, name, _, _, _, max, _] = cells.as_slice() else {
+            continue;
+        };
+        let Some((module, controller)) = name.split_once("::") else {
+            continue;
+        };
+        let Ok(max) = max.replace(',', "").parse::<f64>() else {
+            continue;
+        };
         let ir = shipped(module);
         let model = CostModel::calibrated(ir.precision);
         let worst = match ir.mpc.iter().find(|m| m.module_name() == controller) {
@@ -227,13 +283,37 @@ fn shipped_f32_controllers_fit_a_fifth_of_the_period() {
         let rel = spec_of(module);
         let spec = spec::load(&root().join(rel)).unwrap();
         let ir = synth::synthesize(&spec, rel).unwrap();
-        let t = spec.target.as_ref().expect("the f32 specs state their target");
-        assert_eq!((t.clock_hz.value, t.cycles_per_instruction.value, t.period.value), (168e6, 1.0, 0.01));
+        let t = spec
+            .target
+            .as_ref()
+            .expect("the f32 specs state their target");
+        assert_eq!(
+            (
+                t.clock_hz.value,
+                t.cycles_per_instruction.value,
+                t.period.value
+            ),
+            (168e6, 1.0, 0.01)
+        );
         assert_eq!(t.step_share.value, 0.2);
-        let report = budget::report(&spec, &synth::pipeline::footprints(&ir), ir.mpc[0].max_iterations).unwrap();
+        let report = budget::report(
+            &spec,
+            &synth::pipeline::footprints(&ir),
+            ir.mpc[0].max_iterations,
+        )
+        .unwrap();
         for c in &report.controllers {
-            assert!(c.period_share <= 0.2, "{module}::{}: {}", c.footprint.controller, c.period_share);
+            assert!(
+                c.period_share <= 0.2,
+                "{module}::{}: {}",
+                c.footprint.controller,
+                c.period_share
+            );
         }
-        assert!(ir.diagnostics.iter().all(|d| !d.code.starts_with("budget-")));
+        assert!(
+            ir.diagnostics
+                .iter()
+                .all(|d| !d.code.starts_with("budget-"))
+        );
     }
 }

@@ -107,15 +107,51 @@ fn generation_is_deterministic() {
 fn reported_controller_sizes_are_the_compiled_ones() {
     use std::mem::size_of;
     let compiled = [
-        ("spec/vehicle.toml", "mpc", size_of::<generated::vehicle::mpc::Controller>()),
-        ("spec/vehicle.toml", "tsfo_mpc", size_of::<generated::vehicle::tsfo_mpc::Controller>()),
-        ("spec/vehicle_zoh.toml", "mpc", size_of::<generated::vehicle_zoh::mpc::Controller>()),
-        ("spec/vehicle_zoh.toml", "tsfo_mpc", size_of::<generated::vehicle_zoh::tsfo_mpc::Controller>()),
-        ("spec/vehicle_f32.toml", "mpc", size_of::<generated::vehicle_f32::mpc::Controller>()),
-        ("spec/vehicle_f32.toml", "tsfo_mpc", size_of::<generated::vehicle_f32::tsfo_mpc::Controller>()),
-        ("spec/vehicle_zoh_f32.toml", "mpc", size_of::<generated::vehicle_zoh_f32::mpc::Controller>()),
-        ("spec/vehicle_zoh_f32.toml", "tsfo_mpc", size_of::<generated::vehicle_zoh_f32::tsfo_mpc::Controller>()),
-        ("spec/examples/state_space.toml", "mpc", size_of::<generated::mass_spring::mpc::Controller>()),
+        (
+            "spec/vehicle.toml",
+            "mpc",
+            size_of::<generated::vehicle::mpc::Controller>(),
+        ),
+        (
+            "spec/vehicle.toml",
+            "tsfo_mpc",
+            size_of::<generated::vehicle::tsfo_mpc::Controller>(),
+        ),
+        (
+            "spec/vehicle_zoh.toml",
+            "mpc",
+            size_of::<generated::vehicle_zoh::mpc::Controller>(),
+        ),
+        (
+            "spec/vehicle_zoh.toml",
+            "tsfo_mpc",
+            size_of::<generated::vehicle_zoh::tsfo_mpc::Controller>(),
+        ),
+        (
+            "spec/vehicle_f32.toml",
+            "mpc",
+            size_of::<generated::vehicle_f32::mpc::Controller>(),
+        ),
+        (
+            "spec/vehicle_f32.toml",
+            "tsfo_mpc",
+            size_of::<generated::vehicle_f32::tsfo_mpc::Controller>(),
+        ),
+        (
+            "spec/vehicle_zoh_f32.toml",
+            "mpc",
+            size_of::<generated::vehicle_zoh_f32::mpc::Controller>(),
+        ),
+        (
+            "spec/vehicle_zoh_f32.toml",
+            "tsfo_mpc",
+            size_of::<generated::vehicle_zoh_f32::tsfo_mpc::Controller>(),
+        ),
+        (
+            "spec/examples/state_space.toml",
+            "mpc",
+            size_of::<generated::mass_spring::mpc::Controller>(),
+        ),
     ];
     for (rel, controller, size) in compiled {
         let (_, ir) = synthesize(rel);
@@ -123,6 +159,9 @@ fn reported_controller_sizes_are_the_compiled_ones() {
             .into_iter()
             .find(|f| f.controller == controller)
             .unwrap_or_else(|| panic!("{rel}: no {controller}"));
-        assert_eq!(footprint.state, size as u64, "{rel} {controller}: reported vs size_of");
+        assert_eq!(
+            footprint.state, size as u64,
+            "{rel} {controller}: reported vs size_of"
+        );
     }
 }

@@ -61,14 +61,20 @@ pub(crate) fn parse(
         None => Some(Located { value: 1.0, at }),
         Some(item) => item
             .f64_where(cx, Rule::UnitOpenClosed)
-            .map(|value| Located { value, at: cx.position(item.span()) }),
+            .map(|value| Located {
+                value,
+                at: cx.position(item.span()),
+            }),
     };
     let bytes = |cx: &mut Cx, key: &str| -> Option<Option<Located<u64>>> {
         match table.get(key) {
             None => Some(None),
-            Some(item) => item
-                .integer(cx, 1, MAX_BUDGET_BYTES)
-                .map(|value| Some(Located { value, at: cx.position(item.span()) })),
+            Some(item) => item.integer(cx, 1, MAX_BUDGET_BYTES).map(|value| {
+                Some(Located {
+                    value,
+                    at: cx.position(item.span()),
+                })
+            }),
         }
     };
     let stack = bytes(cx, "stack_bytes");
@@ -154,10 +160,18 @@ fn period(cx: &mut Cx, item: &Item, sampling_period: Option<f64>) -> Option<Loca
 fn cost(cx: &mut Cx, table: &Table) -> Option<CostOverride> {
     table.check_keys(cx, &["setup_per_op", "iteration_per_op", "fixed"]);
     let setup = table
-        .require(cx, "setup_per_op", "instructions per unit of setup work (> 0)")
+        .require(
+            cx,
+            "setup_per_op",
+            "instructions per unit of setup work (> 0)",
+        )
         .and_then(|item| item.positive(cx));
     let iteration = table
-        .require(cx, "iteration_per_op", "instructions per unit of iteration work (> 0)")
+        .require(
+            cx,
+            "iteration_per_op",
+            "instructions per unit of iteration work (> 0)",
+        )
         .and_then(|item| item.positive(cx));
     let fixed = match table.get("fixed") {
         None => Some(0.0),
