@@ -87,7 +87,8 @@ impl CostModel {
         }
     }
 
-    /// The model for `target`: its `[target.cost]` when given, else the calibrated one.
+    /// The model for `target`: its `[target.cost]` when given (the LQR's per-state cost then
+    /// scaled by the same ratio as the setup's), else the calibrated one.
     pub fn for_target(target: &Target, precision: Precision) -> CostModel {
         let calibrated = Self::calibrated(precision);
         match target.cost {
