@@ -21,12 +21,12 @@
 //! - info `f32-precision`: mpc: f32 run time: κ(H)·ε₃₂ = 1.8874e-6 (limit 0.01), ε₃₂·max |b̂| = 8.6496e-7 (limit 1.0000e-5)
 //! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 16 weight vertices; min eigenvalue 2.5255e4 at [q1 = 14, q2 = 11.5, q3 = 0, qu = 0.01, qdu = 0.45], max eigenvalue 7.5447e5, condition number ≤ 2.987e1
 //! - info `f32-precision`: tsfo_mpc: f32 run time: κ(H)·ε₃₂ = 3.5613e-6 (limit 0.01), ε₃₂·max |b̂| = 8.6496e-7 (limit 1.0000e-5)
-//! - warning `barely-acting`: mpc: on scenario bump its unconstrained first move along the passive response peaks at 1.603 N = 0.053 % of input_max 3000 (the LQR's: 759.101 N): the controller will barely act
-//! - warning `barely-acting`: mpc: on scenario random its unconstrained first move along the passive response peaks at 1.048 N = 0.035 % of input_max 3000 (the LQR's: 300.231 N): the controller will barely act
-//! - warning `barely-acting`: tsfo_mpc: on scenario bump its unconstrained first move along the passive response peaks at 1.566 N = 0.052 % of input_max 3000 (the LQR's: 759.101 N): the controller will barely act
-//! - warning `barely-acting`: tsfo_mpc: on scenario random its unconstrained first move along the passive response peaks at 1.013 N = 0.034 % of input_max 3000 (the LQR's: 300.231 N): the controller will barely act
+//! - warning `barely-acting`: mpc: on scenario bump its unconstrained first move along the passive response peaks at 1.574 N = 0.052 % of input_max 3000 (the LQR's: 748.965 N): the controller will barely act
+//! - warning `barely-acting`: mpc: on scenario random its unconstrained first move along the passive response peaks at 0.798 N = 0.027 % of input_max 3000 (the LQR's: 186.204 N): the controller will barely act
+//! - warning `barely-acting`: tsfo_mpc: on scenario bump its unconstrained first move along the passive response peaks at 1.522 N = 0.051 % of input_max 3000 (the LQR's: 748.965 N): the controller will barely act
+//! - warning `barely-acting`: tsfo_mpc: on scenario random its unconstrained first move along the passive response peaks at 0.774 N = 0.026 % of input_max 3000 (the LQR's: 186.204 N): the controller will barely act
 //! - warning `passive-exceeds-hard-bound`: passive susp_defl peaks at 0.0647 (t = 0.584 s) on scenario bump > bound 0.06: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
-//! - warning `passive-exceeds-hard-bound`: passive tire_load peaks at 5035.4960 (t = 0.608 s) on scenario bump > bound 4300: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
+//! - warning `passive-exceeds-hard-bound`: passive tire_load peaks at 5034.6351 (t = 0.608 s) on scenario bump > bound 4300: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
 //!
 //! Run time in `f32`: `PRIMAL_TOL` = 1e-5, `PIVOT_TOL` = 1e-5, `SLACK_TOL` = 1e-5, `BOX_KKT_TOL` = 1e-3, `BOX_TOL` = 1e-6.
 #![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]

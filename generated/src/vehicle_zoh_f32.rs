@@ -20,9 +20,9 @@
 //! - info `f32-precision`: mpc: f32 run time: κ(H)·ε₃₂ = 1.9487e-4 (limit 0.01), ε₃₂·max |b̂| = 1.1921e-7 (limit 1.0000e-5)
 //! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 4 weight vertices; min eigenvalue 9.7980e-1 at [q1 = 0.5, q2 = 0.15, q3 = 0.5, qu = 1.0000e-7, qdu = 1.0000e-6], max eigenvalue 2.0000e3, condition number ≤ 2.041e3
 //! - info `f32-precision`: tsfo_mpc: f32 run time: κ(H)·ε₃₂ = 2.4333e-4 (limit 0.01), ε₃₂·max |b̂| = 1.1921e-7 (limit 1.0000e-5)
-//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5918.4027 (t = 0.382 s) on scenario two_bumps > bound 4300: the soft constraint will be active
+//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5918.6087 (t = 0.382 s) on scenario two_bumps > bound 4300: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive deflection peaks at 0.0647 (t = 0.583 s) on scenario bump > bound 0.06: the soft constraint will be active
-//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5035.4950 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
+//! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5035.2798 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
 //!
 //! Run time in `f32`: `PRIMAL_TOL` = 1e-5, `PIVOT_TOL` = 1e-5, `SLACK_TOL` = 1e-5, `BOX_KKT_TOL` = 1e-3, `BOX_TOL` = 1e-6.
 #![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
