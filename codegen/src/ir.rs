@@ -224,12 +224,25 @@ pub enum Weighting {
 pub struct FixedCost {
     /// `H` (n_var × n_var).
     pub h: Matrix,
+    /// `H = L D Lᵀ`, the factorization the run-time solver would otherwise compute at every
+    /// step (`runtime/qp.rs`, `Factor::of`); `None` when `H` is not positive definite (such a
+    /// design is refused before code generation, and the emitter refuses it too).
+    pub h_factor: Option<Ldl>,
     /// `Σ q_k fx_basis[k]` (n_var × nx).
     pub fx: Matrix,
     /// `Σ q_k fu_basis[k]` (n_var × 1).
     pub fu: Matrix,
     /// `Σ q_k fw_basis[k]` (n_var × np).
     pub fw: Matrix,
+}
+
+/// `H = L D Lᵀ` without square roots.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ldl {
+    /// Unit lower triangle `L` (n × n).
+    pub l: Matrix,
+    /// `D⁻¹` (n × 1), entry by entry.
+    pub d_inv: Matrix,
 }
 
 /// One MPC controller's precomputed QP data (see the module docs).

@@ -7,12 +7,12 @@
 //!
 //! - constant tables (flash): `A`, `A_HAT` (`NC·NV` each), `ROW_SCALE`, `B_CONST` (`NC`),
 //!   `BX` (`NC·NX`), `BW` (`NC·NP`, with road preview), the fallback rows
-//!   (`NF·(NV+1)`), and the cost: `H`, `F_CONST`, `FX`, `FU`, `FW` — one set for a
-//!   fixed-weight controller; for a fuzzy-scheduled one `H_CONST`, `F_CONST` and one basis
-//!   of `H`, `FX`, `FU`, `FW` per weight;
+//!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, its factor `H_L`,
+//!   `H_D_INV`, `F_CONST`, `FX`, `FU`, `FW` — one set for a fixed-weight controller; for a
+//!   fuzzy-scheduled one `H_CONST`, `F_CONST` and one basis of `H`, `FX`, `FU`, `FW` per weight;
 //! - controller state (the `Controller` value, `size_of`): two solver workspaces, over the
-//!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds three `NV × NV`
-//!   factors, `5·NV + 3·R` floats, `NV + 1` indices and `R` flags, padded to its alignment;
+//!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds two `NV × NV`
+//!   factors, `3·NV + 3·R` floats, `NV + 1` indices and `R` flags, padded to its alignment;
 //! - stack per `step` (an estimate for a release build, the `Controller` itself not
 //!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
 //!   temporaries (`6·NV + 2·NC` floats).
@@ -106,7 +106,7 @@ impl Dimensions {
     /// `size_of` a solver workspace over `rows` rows (`qp::Workspace<NV, rows>`).
     fn workspace(&self, rows: u64, float: u64) -> u64 {
         let nv = self.n_var;
-        let raw = float * (3 * nv * nv + 5 * nv + 3 * rows) + USIZE * (nv + 1) + rows;
+        let raw = float * (2 * nv * nv + 3 * nv + 3 * rows) + USIZE * (nv + 1) + rows;
         let align = float.max(USIZE);
         raw.div_ceil(align) * align
     }
@@ -117,14 +117,14 @@ impl Dimensions {
         let (nv, nc, nx) = (self.n_var, self.n_con, self.nx);
         let npw = if self.preview { self.np } else { 0 };
         let constraints = 2 * nc * nv + 2 * nc + nc * nx + nc * npw + self.n_fallback() * (nv + 1);
-        // Fixed weights: H, F_CONST, FX, FU, FW. Scheduled: H_CONST and one H, FX, FU, FW
-        // basis per weight, one F_CONST.
-        let (h_sets, bases) = if self.scheduled {
-            (1 + self.n_weights, self.n_weights)
+        // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW. Scheduled:
+        // H_CONST and one H, FX, FU, FW basis per weight, one F_CONST.
+        let (h_sets, bases, factor) = if self.scheduled {
+            (1 + self.n_weights, self.n_weights, 0)
         } else {
-            (1, 1)
+            (1, 1, nv * nv + nv)
         };
-        let cost = h_sets * nv * nv + nv + bases * (nv * nx + nv + nv * npw);
+        let cost = h_sets * nv * nv + factor + nv + bases * (nv * nx + nv + nv * npw);
         let tables = float * (constraints + cost + self.n_weights);
         let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);
         let stack = float * (2 * nv * nv + 6 * nv + 2 * nc + nx + npw);

@@ -79,6 +79,41 @@ where
     }
 }
 
+/// `H = L D Lᵀ` without square roots (`L` unit lower triangular) of a symmetric positive
+/// definite `H`, of which only the lower triangle is read: `(L, D⁻¹)`, or `None` if an entry
+/// is not finite or a pivot is not positive. The loops are those of the run-time solver's
+/// `Factor::of` (`codegen/src/runtime/qp.rs`), in the same order, so the factor emitted for a
+/// constant `H` is bit for bit the one the solver would compute at every step.
+pub fn ldl(h: &DMatrix<f64>) -> Option<(DMatrix<f64>, DVector<f64>)> {
+    let n = h.nrows();
+    if h.ncols() != n || (0..n).any(|i| (0..=i).any(|j| !h[(i, j)].is_finite())) {
+        return None;
+    }
+    let mut l = DMatrix::zeros(n, n);
+    let mut d = DVector::zeros(n);
+    let mut d_inv = DVector::zeros(n);
+    for i in 0..n {
+        for j in 0..i {
+            let mut s = h[(i, j)];
+            for p in 0..j {
+                s -= l[(i, p)] * l[(j, p)] * d[p];
+            }
+            l[(i, j)] = s * d_inv[j];
+        }
+        let mut s = h[(i, i)];
+        for p in 0..i {
+            s -= l[(i, p)] * l[(i, p)] * d[p];
+        }
+        if s.is_nan() || s <= 0.0 {
+            return None;
+        }
+        l[(i, i)] = 1.0;
+        d[i] = s;
+        d_inv[i] = 1.0 / s;
+    }
+    Some((l, d_inv))
+}
+
 /// Converts an IR matrix back to nalgebra.
 pub fn from_ir(m: &ir::Matrix) -> DMatrix<f64> {
     DMatrix::from_row_slice(m.rows, m.cols, &m.data)
@@ -110,4 +145,34 @@ pub fn symmetric_extremes(m: &DMatrix<f64>) -> Option<(f64, f64)> {
     let min = ev.iter().copied().fold(f64::INFINITY, f64::min);
     let max = ev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Some((min, max))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ldl_matches_the_cholesky_factor_and_refuses_indefinite_matrices() {
+        let b = DMatrix::from_fn(5, 5, |i, j| ((3 * i + 7 * j) % 11) as f64 - 5.0);
+        let h = &b * b.transpose() + DMatrix::identity(5, 5);
+        let (l, d_inv) = ldl(&h).expect("positive definite");
+        let c = h.clone().cholesky().expect("positive definite").l();
+        for i in 0..5 {
+            // C = L D^½: the same factor, computed with square roots.
+            assert!((d_inv[i] - 1.0 / (c[(i, i)] * c[(i, i)])).abs() <= 1e-12 * d_inv[i]);
+            for j in 0..=i {
+                let want = c[(i, j)] / c[(j, j)];
+                assert!(
+                    (l[(i, j)] - want).abs() <= 1e-10 * (1.0 + want.abs()),
+                    "{i},{j}"
+                );
+            }
+        }
+        let mut indefinite = h.clone();
+        indefinite[(4, 4)] = -1.0;
+        assert!(ldl(&indefinite).is_none());
+        let mut nan = h;
+        nan[(3, 1)] = f64::NAN;
+        assert!(ldl(&nan).is_none());
+    }
 }

@@ -162,7 +162,8 @@ fn basis(
 }
 
 /// The cost at the nominal weights `q`: `H = H_const + Σ q_k H_k`, `Fx = Σ q_k Fx_k`, … in
-/// weight order (eq. 18–26).
+/// weight order (eq. 18–26), with the `L D Lᵀ` factor of the constant `H` (none when `H` is
+/// not positive definite: `synthesize` then refuses the design).
 fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, np: usize) -> ir::FixedCost {
     let combine = |start: nalgebra::DMatrix<f64>, bases: &[nalgebra::DMatrix<f64>]| {
         let mut sum = start;
@@ -177,12 +178,22 @@ fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, np: usize) -> ir::FixedCos
     };
     let nv = cost.h_const.nrows();
     let zeros = |cols: usize| nalgebra::DMatrix::zeros(nv, cols);
+    let h = combine(cost.h_const.clone(), &cost.h);
+    let h_factor = crate::linalg::ldl(&h).map(|(l, d_inv)| ir::Ldl {
+        l: to_ir(
+            "H_L",
+            "Unit lower triangle L of H = L D Lᵀ, factored at generation time.",
+            &l,
+        ),
+        d_inv: to_ir("H_D_INV", "D⁻¹ of H = L D Lᵀ, entry by entry.", &d_inv),
+    });
     ir::FixedCost {
         h: to_ir(
             "H",
             "Hessian H = H_CONST + Σ q_k H_k at the nominal weights (eq. 18–26).",
-            &combine(cost.h_const.clone(), &cost.h),
+            &h,
         ),
+        h_factor,
         fx: to_ir(
             "FX",
             "State-to-gradient map Σ q_k Fx_k at the nominal weights.",

@@ -40,7 +40,10 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
     };
     shared::check_same_layout(&ir.mpc)?;
     let shared = match ir.mpc.first() {
-        Some(layout) => shared::module(layout, &ir.model)?,
+        Some(layout) => {
+            shared::check_rows(layout, ir.precision)?;
+            shared::module(layout, &ir.model)?
+        }
         None => TokenStream::new(),
     };
     let mut names = Vec::new();

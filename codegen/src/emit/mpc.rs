@@ -13,7 +13,7 @@ use quote::quote;
 
 use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, template};
 use crate::error::CodegenError;
-use crate::ir::{FixedCost, MpcIr, Weighting};
+use crate::ir::{FixedCost, Ldl, MpcIr, Weighting};
 use crate::literal::{column, matrix};
 
 /// `pub mod <name> { … }`.
@@ -29,8 +29,8 @@ pub fn module(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     Ok(quote! {
         pub mod #name {
             #docs
-            use super::Status;
-            use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+            use super::{qp, Status};
+            use super::shared::{bounds, input_finite, passive, Solver};
             #reexports
 
             #body
@@ -137,6 +137,9 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
     let nv = m.n_var;
     let what = |s: &str| format!("{}::{s}", m.module_name());
     let h = matrix(&cost.h, nv, nv, &what("H"))?;
+    let factor = check_factor(m, cost)?;
+    let h_l = matrix(&factor.l, nv, nv, &what("H_L"))?;
+    let h_d_inv = column(&factor.d_inv, nv, &what("H_D_INV"))?;
     let fx = matrix(&cost.fx, nv, m.nx, &what("FX"))?;
     let fu = column(&cost.fu, nv, &what("FU"))?;
     let f_const = column(&m.f_const, nv, &what("F_CONST"))?;
@@ -165,6 +168,12 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
     Ok(quote! {
         /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
         pub const H: [[f64; N_VAR]; N_VAR] = #h;
+        /// Unit lower triangle `L` of `H = L D Lᵀ` (computed at generation time).
+        pub const H_L: [[f64; N_VAR]; N_VAR] = #h_l;
+        /// `D⁻¹` of `H = L D Lᵀ`, entry by entry.
+        pub const H_D_INV: [f64; N_VAR] = #h_d_inv;
+        /// `H = L D Lᵀ`, factored once, offline: the solver never factors `H` at run time.
+        pub const H_FACTOR: qp::Factor<N_VAR> = qp::Factor { l: H_L, d_inv: H_D_INV };
         /// Weight-independent gradient part (slack L1 penalties).
         pub const F_CONST: [f64; N_VAR] = #f_const;
         /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
@@ -175,6 +184,55 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
 
         #logic
     })
+}
+
+/// Refuse a fixed cost whose `H_L`, `H_D_INV` are not an `L D Lᵀ` factor of `H`: `L` unit
+/// lower triangular, every `D⁻¹` entry positive, and `L D Lᵀ` equal to `H` to 1e-12 of its
+/// largest entry (the solver trusts the factor and never looks at `H` again).
+fn check_factor<'a>(m: &MpcIr, cost: &'a FixedCost) -> Result<&'a Ldl, CodegenError> {
+    let nv = m.n_var;
+    let bad = |msg: String| Err(CodegenError::Invalid(format!("{}: {msg}", m.module_name())));
+    let Some(factor) = &cost.h_factor else {
+        return bad("H has no L D Lᵀ factor (it is not positive definite)".into());
+    };
+    let shapes = [
+        (&cost.h, nv, nv),
+        (&factor.l, nv, nv),
+        (&factor.d_inv, nv, 1),
+    ];
+    if shapes
+        .iter()
+        .any(|(x, r, c)| x.rows != *r || x.cols != *c || x.data.len() != r * c)
+    {
+        return bad("H, H_L and H_D_INV must be N_VAR × N_VAR, N_VAR × N_VAR and N_VAR".into());
+    }
+    let scale = cost.h.data.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    for i in 0..nv {
+        let d = factor.d_inv.get(i, 0);
+        if !(d.is_finite() && d > 0.0) {
+            return bad(format!(
+                "H_D_INV[{i}] = {d:e} is not a positive pivot reciprocal"
+            ));
+        }
+        for j in i..nv {
+            let want = if i == j { 1.0 } else { 0.0 };
+            if factor.l.get(i, j) != want {
+                return bad(format!("H_L is not unit lower triangular at [{i}][{j}]"));
+            }
+        }
+        for j in 0..=i {
+            let ldl: f64 = (0..=j)
+                .map(|p| factor.l.get(i, p) * factor.l.get(j, p) / factor.d_inv.get(p, 0))
+                .sum();
+            let residual = (ldl - cost.h.get(i, j)).abs();
+            if !(residual <= 1e-12 * scale) {
+                return bad(format!(
+                    "H_L D H_Lᵀ differs from H at [{i}][{j}] by {residual:e} (|H| ≤ {scale:e})"
+                ));
+            }
+        }
+    }
+    Ok(factor)
 }
 
 /// Scheduled weights: the bases, the fuzzy layer's `schedule`, then the template

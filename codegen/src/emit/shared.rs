@@ -7,8 +7,8 @@ use quote::quote;
 
 use super::{doc_lines, signal_list, template};
 use crate::error::CodegenError;
-use crate::ir::{ConstraintRow, DiscreteModel, Matrix, MpcIr};
-use crate::literal::{column, float, matrix, size, vector};
+use crate::ir::{ConstraintRow, DiscreteModel, Matrix, MpcIr, Precision};
+use crate::literal::{check_shape, column, float, matrix, size, vector};
 
 /// The names every controller module re-exports from `shared`.
 pub fn reexports(layout: &MpcIr) -> TokenStream {
@@ -54,6 +54,51 @@ pub fn check_same_layout(controllers: &[MpcIr]) -> Result<(), CodegenError> {
                 first.module_name(),
                 m.module_name()
             )));
+        }
+    }
+    Ok(())
+}
+
+/// Refuse normalized rows the solver could not trust. The run-time solver takes `A_HAT`,
+/// `ROW_SCALE` (and the fallback's) as they are, without a per-step check
+/// (`qp::solve_factored`), so they are checked here, once: every entry finite, every scale
+/// non-negative, and a scale zero exactly at a zero row — in the emitted precision (an `f32`
+/// module rounds them first, which must not turn a row or a scale into zero alone).
+pub fn check_rows(m: &MpcIr, precision: Precision) -> Result<(), CodegenError> {
+    let c = &m.constraints;
+    let n_fallback = c.fallback_rows.len();
+    let sets = [
+        ("A_HAT", "ROW_SCALE", &c.a_hat, &c.row_scale, m.n_con),
+        (
+            "FALLBACK_A_HAT",
+            "FALLBACK_ROW_SCALE",
+            &c.fallback_a_hat,
+            &c.fallback_row_scale,
+            n_fallback,
+        ),
+    ];
+    let emitted = |x: f64| match precision {
+        Precision::F64 => x,
+        Precision::F32 => f64::from(x as f32),
+    };
+    for (rows_name, scale_name, rows, scale, n) in sets {
+        check_shape(rows, n, m.n_var, &format!("shared::{rows_name}"))?;
+        check_shape(scale, n, 1, &format!("shared::{scale_name}"))?;
+        for i in 0..n {
+            let s = emitted(scale.get(i, 0));
+            let row: Vec<f64> = rows.row(i).iter().map(|&x| emitted(x)).collect();
+            if !(s.is_finite() && s >= 0.0) || row.iter().any(|x| !x.is_finite()) {
+                return Err(CodegenError::NonFinite {
+                    what: format!("shared::{rows_name}[{i}] or shared::{scale_name}[{i}]"),
+                    value: format!("scale {s:e}"),
+                });
+            }
+            if (s == 0.0) != row.iter().all(|&x| x == 0.0) {
+                return Err(CodegenError::Invalid(format!(
+                    "shared::{scale_name}[{i}] = {s:e} but row {i} of shared::{rows_name} is {}",
+                    if s == 0.0 { "not zero" } else { "zero" }
+                )));
+            }
         }
     }
     Ok(())

@@ -1,19 +1,18 @@
 // Template: the run-time logic of the fixed-weight module (`mpc`). Compiled and tested in
 // this crate (`runtime/harness.rs`), carried into the output through syn (`emit/mpc.rs`).
 // The emitter puts beside these items: the re-exports of `shared` (sizes, constraints,
-// `Input`, `Output`, `QpData`), `use super::shared::{bounds, passive, QpParts, Solver, …}`,
-// the constants `H`, `F_CONST`, `FX`, `FU` (`FW`) and the thin `add_preview_to_gradient`
-// (empty without road preview).
+// `Input`, `Output`, `QpData`), `use super::shared::{bounds, passive, Solver, …}`, the
+// constants `H`, `H_FACTOR` (its `L D Lᵀ` factor, computed by synth), `F_CONST`, `FX`, `FU`
+// (`FW`) and the thin `add_preview_to_gradient` (empty without road preview).
 
 /// The QP of this step: `(H, f, A, b)` with
 /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
 pub fn qp_data(input: &Input) -> QpData {
-    let (h, f, b) = qp_parts(input);
-    (h, f, A, b)
+    (H, gradient(input), A, bounds(input))
 }
 
-/// [`qp_data`] without the constant `A`.
-fn qp_parts(input: &Input) -> QpParts {
+/// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`.
+fn gradient(input: &Input) -> [f64; N_VAR] {
     let mut f = F_CONST;
     for i in 0..N_VAR {
         f[i] += FU[i] * input.u_prev;
@@ -22,7 +21,7 @@ fn qp_parts(input: &Input) -> QpParts {
         }
         add_preview_to_gradient(&mut f[i], i, input);
     }
-    (H, f, bounds(input))
+    f
 }
 
 /// The controller: solver workspaces, warm-started step to step.
@@ -50,12 +49,14 @@ impl Controller {
         self.solver.reset();
     }
 
-    /// One sampling instant: solve the QP at the nominal weights, return the first move
-    /// (see the module docs for the failure behaviour).
+    /// One sampling instant: solve the QP at the nominal weights (`H` factored at
+    /// generation time), return the first move (see the module docs for the failure
+    /// behaviour).
     pub fn step(&mut self, input: &Input) -> Output {
         if !input_finite(input) {
             return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
         }
-        self.solver.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
+        let (f, b) = (gradient(input), bounds(input));
+        self.solver.solve(&H, &H_FACTOR, &f, &b, &NOMINAL_WEIGHTS)
     }
 }

@@ -100,11 +100,18 @@ pub mod shared {
 }
 
 pub mod mpc {
-    use super::Status;
     pub use super::shared::{A, Input, N_VAR, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
-    use super::shared::{QpParts, Solver, bounds, input_finite, passive};
+    use super::shared::{Solver, bounds, input_finite, passive};
+    use super::{Status, qp};
 
     pub const H: [[f64; N_VAR]; N_VAR] = [[2.0, 0.5], [0.5, 1.0]];
+    // `H = L D Lᵀ` by hand: `L₁₀ = 0.5 / 2`, `D = [2, 1 − 0.25² · 2]`.
+    pub const H_L: [[f64; N_VAR]; N_VAR] = [[1.0, 0.0], [0.25, 1.0]];
+    pub const H_D_INV: [f64; N_VAR] = [0.5, 1.0 / 0.875];
+    pub const H_FACTOR: qp::Factor<N_VAR> = qp::Factor {
+        l: H_L,
+        d_inv: H_D_INV,
+    };
     pub const F_CONST: [f64; N_VAR] = [0.0, 0.0];
     pub const FX: [[f64; NX]; N_VAR] = [[4.0], [1.0]];
     pub const FU: [f64; N_VAR] = [0.3, 0.1];
@@ -122,9 +129,9 @@ pub mod mpc {
 }
 
 pub mod tsfo_mpc {
-    use super::Status;
     pub use super::shared::{A, Input, N_VAR, N_WEIGHTS, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
-    use super::shared::{QpParts, Solver, bounds, input_finite, passive};
+    use super::shared::{Solver, bounds, input_finite, passive};
+    use super::{Status, qp};
 
     // At the nominal weights [1, 1] these sum to `mpc`'s H, FX, FU, FW.
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [[0.0, 0.0], [0.0, 0.0]];

@@ -241,3 +241,8 @@ fn reset_forgets_the_warm_start_without_changing_answers() {
     assert!(again.iterations <= first.iterations);
     let _ = mpc::Controller::default();
 }
+
+#[test]
+fn the_constant_factor_is_the_one_the_solver_computes() {
+    assert_eq!(super::qp::Factor::of(&mpc::H), Some(mpc::H_FACTOR));
+}

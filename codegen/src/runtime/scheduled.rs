@@ -1,7 +1,7 @@
 // Template: the run-time logic of the scheduled-weight module (`tsfo_mpc`). Compiled and
 // tested in this crate (`runtime/harness.rs`), carried into the output through syn
 // (`emit/mpc.rs`). The emitter puts beside these items: the re-exports of `shared`,
-// `use super::shared::{bounds, passive, QpParts, Solver, …}`, the constants `H_CONST`,
+// `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
 // `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
 // `runtime/fuzzy.rs`, or the nominal weights).
@@ -10,12 +10,12 @@
 /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
 /// `b = B_CONST + BX·x (+ BW·W)`.
 pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
-    let (h, f, b) = qp_parts(input, weights);
-    (h, f, A, b)
+    let (h, f) = cost(input, weights);
+    (h, f, A, bounds(input))
 }
 
-/// [`qp_data`] without the constant `A`.
-fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
+/// `(H, f)` of [`qp_data`].
+fn cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
     let mut h = H_CONST;
     let mut f = F_CONST;
     for k in 0..N_WEIGHTS {
@@ -32,7 +32,7 @@ fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
             f[i] += q * g;
         }
     }
-    (h, f, bounds(input))
+    (h, f)
 }
 
 /// The controller: solver workspaces, warm-started step to step.
@@ -67,11 +67,17 @@ impl Controller {
     }
 
     /// One sampling instant with the caller's weights (NaN or an infinity among them, or
-    /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
+    /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
+    /// once for the step's solves.
     pub fn step_with_weights(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
         if !input_finite(input) || !super::all_finite(weights) {
             return passive(Status::InvalidInput, 0, weights);
         }
-        self.solver.solve(&qp_parts(input, weights), weights)
+        let (h, f) = cost(input, weights);
+        let Some(hf) = qp::Factor::of(&h) else {
+            self.solver.reset();
+            return passive(Status::InvalidInput, 0, weights);
+        };
+        self.solver.solve(&h, &hf, &f, &bounds(input), weights)
     }
 }

@@ -13,9 +13,6 @@ pub type QpData = (
     [f64; N_CON],
 );
 
-/// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-pub(super) type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
-
 /// `b = B_CONST + BX·x (+ BW·W)`.
 pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
     let mut b = B_CONST;
@@ -98,16 +95,24 @@ impl Solver {
         self.fallback_ws.clear();
     }
 
-    /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as `A_HAT`,
-    /// `ROW_SCALE`); when it is infeasible or out of iterations, solve it again with the
-    /// fallback rows only (input bounds, `s ≥ 0`) and flag the answer. Should that solve
-    /// fail, or its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for
-    /// data so large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
-    /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`),
-    /// which cannot fail on finite data.
-    pub(super) fn solve(&mut self, parts: &QpParts, weights: &[f64; N_WEIGHTS]) -> Output {
-        let (h, f, b) = parts;
-        let main = qp::solve_normalized(h, f, &A_HAT, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws);
+    /// Solve the QP `(H, f, A, b)`, `H` (its lower triangle) given with its factor `hf`
+    /// and `A` the constant `A`, given to the solver normalized as `A_HAT`, `ROW_SCALE`
+    /// (checked when this module was generated); when it is infeasible or out of
+    /// iterations, solve it again with the fallback rows only (input bounds, `s ≥ 0`) and
+    /// the same factor, and flag the answer. Should that solve fail, or its answer miss the
+    /// box KKT conditions by more than `BOX_KKT_TOL` (only for data so large, |f| ≳ 1e12,
+    /// that the dual's rounding exceeds its tolerances), the same input-bounds problem is
+    /// solved by projected coordinate descent (`qp::solve_box`), which cannot fail on
+    /// finite data.
+    pub(super) fn solve(
+        &mut self,
+        h: &[[f64; N_VAR]; N_VAR],
+        hf: &qp::Factor<N_VAR>,
+        f: &[f64; N_VAR],
+        b: &[f64; N_CON],
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let main = qp::solve_factored(hf, f, &A_HAT, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws);
         let flag = match main.status {
             qp::QpStatus::Optimal => {
                 return finish(&main.z, Status::Optimal, main.iterations, weights);
@@ -126,8 +131,8 @@ impl Solver {
                 fb[r] = *x;
             }
         }
-        let backup = qp::solve_normalized(
-            h,
+        let backup = qp::solve_factored(
+            hf,
             f,
             &FALLBACK_A_HAT,
             &FALLBACK_ROW_SCALE,

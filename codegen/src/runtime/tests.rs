@@ -5,7 +5,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::qp_runtime::{
-    QpStatus, Workspace, box_of_rows, box_stationary, solve, solve_box, solve_normalized,
+    Factor, QpStatus, Workspace, box_of_rows, box_stationary, solve, solve_box, solve_factored,
+    solve_normalized,
 };
 
 const NV: usize = 4;
@@ -259,6 +260,67 @@ fn normalized_entry_solves_the_same_qp() {
             .map(|k| (res.z[k] - plain.z[k]).abs())
             .fold(0.0, f64::max);
         assert!(dz < 1e-9, "solve and solve_normalized differ by {dz}");
+    }
+}
+
+#[test]
+fn factor_reproduces_h_and_refuses_indefinite_or_non_finite_h() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for _ in 0..200 {
+        let p = random_problem(&mut rng, true);
+        let hf = Factor::of(&p.h).expect("positive definite");
+        let scale = p.h.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..NV {
+            assert_eq!(hf.l[i][i], 1.0);
+            for j in 0..NV {
+                if j > i {
+                    assert_eq!(hf.l[i][j], 0.0);
+                }
+                let ldl: f64 = (0..NV).map(|k| hf.l[i][k] * hf.l[j][k] / hf.d_inv[k]).sum();
+                assert!(
+                    (ldl - p.h[i][j]).abs() <= 1e-12 * scale,
+                    "L D Lᵀ ≠ H at {i},{j}"
+                );
+            }
+        }
+    }
+    let mut h = [[0.0; NV]; NV];
+    for i in 0..NV {
+        h[i][i] = 1.0;
+    }
+    h[2][2] = -1.0;
+    assert!(Factor::of(&h).is_none(), "indefinite");
+    h[2][2] = 1.0;
+    h[3][1] = f64::NAN;
+    assert!(Factor::of(&h).is_none(), "NaN in the lower triangle");
+    h[3][1] = 0.0;
+    h[1][3] = f64::NAN;
+    assert!(Factor::of(&h).is_some(), "the upper triangle is never read");
+}
+
+#[test]
+fn factored_entry_gives_the_normalized_entry_bit_for_bit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(10);
+    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws_factored = Workspace::<NV, NC>::new();
+    for k in 0..300 {
+        let mut p = random_problem(&mut rng, k % 3 != 0);
+        let (a_hat, inv) = normalized(&mut p, &mut rng);
+        let hf = Factor::of(&p.h).expect("positive definite");
+        let plain = solve_normalized(&p.h, &p.f, &a_hat, &inv, &p.b, 200, &mut ws);
+        let factored = solve_factored(&hf, &p.f, &a_hat, &inv, &p.b, 200, &mut ws_factored);
+        assert_eq!(plain, factored, "problem {k}");
+        assert_eq!(ws.multipliers(), ws_factored.multipliers());
+    }
+    let p = random_problem(&mut rng, true);
+    let (a_hat, inv) = (p.a, [1.0; NC]);
+    let hf = Factor::of(&p.h).unwrap();
+    for (f_bad, b_bad) in [(f64::NAN, 0.0), (0.0, f64::INFINITY)] {
+        let (mut f, mut b) = (p.f, p.b);
+        f[1] += f_bad;
+        b[5] += b_bad;
+        let res = solve_factored(&hf, &f, &a_hat, &inv, &b, 200, &mut ws_factored);
+        assert_eq!(res.status, QpStatus::NonFinite);
     }
 }
 

@@ -87,6 +87,36 @@ pub fn combine(start: &Matrix, q: &[f64], bases: &[Matrix]) -> Matrix {
     sum
 }
 
+/// `(L, D⁻¹)` of `H = L D Lᵀ`, from the Cholesky factor `H = C Cᵀ` (a different algorithm
+/// from the one synth uses): `L = C diag(C)⁻¹`, `D = diag(C)²`.
+pub fn ldl(h: &Matrix) -> Ldl {
+    let n = h.rows;
+    let mut c = vec![0.0; n * n];
+    for j in 0..n {
+        let mut s = h.get(j, j);
+        for k in 0..j {
+            s -= c[j * n + k] * c[j * n + k];
+        }
+        let cjj = s.sqrt();
+        c[j * n + j] = cjj;
+        for i in j + 1..n {
+            let mut s = h.get(i, j);
+            for k in 0..j {
+                s -= c[i * n + k] * c[j * n + k];
+            }
+            c[i * n + j] = s / cjj;
+        }
+    }
+    let l = (0..n * n).map(|k| c[k] / c[(k % n) * n + k % n]).collect();
+    let d_inv = (0..n)
+        .map(|j| 1.0 / (c[j * n + j] * c[j * n + j]))
+        .collect();
+    Ldl {
+        l: matrix("H_L", n, n, l),
+        d_inv: matrix("H_D_INV", n, 1, d_inv),
+    }
+}
+
 fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> MpcIr {
     let name = kind.module_name();
     let n_slack = s.soft;
@@ -253,23 +283,28 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
     });
     let h_const = matrix("H_CONST", n_var, n_var, h_const);
     let weighting = match kind {
-        ControllerKind::Mpc => Weighting::Fixed(FixedCost {
-            h: combine(&h_const, &nominal_weights, &h_basis),
-            fx: combine(
-                &matrix("FX", n_var, s.nx, vec![0.0; n_var * s.nx]),
-                &nominal_weights,
-                &fx_basis,
-            ),
-            fu: combine(
-                &matrix("FU", n_var, 1, vec![0.0; n_var]),
-                &nominal_weights,
-                &fu_basis,
-            ),
-            fw: combine(
-                &matrix("FW", n_var, s.np, vec![0.0; n_var * s.np]),
-                &nominal_weights,
-                &fw_basis,
-            ),
+        ControllerKind::Mpc => Weighting::Fixed({
+            let h = combine(&h_const, &nominal_weights, &h_basis);
+            let h_factor = Some(ldl(&h));
+            FixedCost {
+                h,
+                h_factor,
+                fx: combine(
+                    &matrix("FX", n_var, s.nx, vec![0.0; n_var * s.nx]),
+                    &nominal_weights,
+                    &fx_basis,
+                ),
+                fu: combine(
+                    &matrix("FU", n_var, 1, vec![0.0; n_var]),
+                    &nominal_weights,
+                    &fu_basis,
+                ),
+                fw: combine(
+                    &matrix("FW", n_var, s.np, vec![0.0; n_var * s.np]),
+                    &nominal_weights,
+                    &fw_basis,
+                ),
+            }
         }),
         ControllerKind::TsfoMpc => Weighting::Scheduled { fuzzy },
     };
