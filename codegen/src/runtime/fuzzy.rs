@@ -28,6 +28,21 @@ fn memberships<const N: usize>(e: f64, peaks: &[f64; N], lo: f64, hi: f64, width
     mu
 }
 
+/// The index range `lo..hi` holding every nonzero membership of `mu` (empty when all are
+/// zero): with triangular sets that overlap only their neighbours, at most two (three when
+/// `e` sits within rounding of a peak). The rules outside it fire with weight 0 exactly.
+fn support<const N: usize>(mu: &[f64; N]) -> (usize, usize) {
+    let mut lo = N;
+    let mut hi = 0;
+    for a in 0..N {
+        if mu[a] > 0.0 {
+            lo = lo.min(a);
+            hi = a + 1;
+        }
+    }
+    (lo.min(hi), hi)
+}
+
 /// A fuzzy input `e = c·x + d·u(k−1)`.
 fn signal(c: &[f64; NX], d: f64, input: &Input) -> f64 {
     let mut e = d * input.u_prev;
@@ -39,7 +54,8 @@ fn signal(c: &[f64; NX], d: f64, input: &Input) -> f64 {
 
 /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
 /// `μ` the memberships of the row and column signals; the other weights stay nominal.
-/// Non-finite input, or a non-finite result, keeps the nominal weight.
+/// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
+/// (both memberships nonzero, ≤ 2 × 2 of them) are evaluated; the others add exactly zero.
 pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
     let mut weights = NOMINAL_WEIGHTS;
     if !input_finite(input) {
@@ -59,14 +75,19 @@ pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
         COL_PEAKS[COL_SETS - 1],
         COL_WIDTH,
     );
+    let (r0, r1) = support(&mu_r);
+    let (c0, c1) = support(&mu_c);
     for t in 0..N_TABLES {
         let mut num = 0.0;
         let mut den = 0.0;
-        for r in 0..ROW_SETS {
-            for c in 0..COL_SETS {
-                let w = mu_r[r] * mu_c[c];
-                num += w * TABLES[t][r][c];
-                den += w;
+        for r in r0..r1 {
+            for c in c0..c1 {
+                let rule = TABLES[t].get(r).and_then(|row| row.get(c));
+                if let (Some(p), Some(m_r), Some(m_c)) = (rule, mu_r.get(r), mu_c.get(c)) {
+                    let w = m_r * m_c;
+                    num += w * p;
+                    den += w;
+                }
             }
         }
         let value = TABLE_GAINS[t] * num / den;

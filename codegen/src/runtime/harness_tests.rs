@@ -246,3 +246,50 @@ fn reset_forgets_the_warm_start_without_changing_answers() {
 fn the_constant_factor_is_the_one_the_solver_computes() {
     assert_eq!(super::qp::Factor::of(&mpc::H), Some(mpc::H_FACTOR));
 }
+
+/// The fuzzy layer of §6 written out over every rule (no active-rule pruning).
+fn schedule_every_rule(input: &shared::Input) -> [f64; 2] {
+    use tsfo_mpc::*;
+    let mu = |e: f64, peaks: &[f64], width: f64| -> Vec<f64> {
+        let e = e.clamp(peaks[0], peaks[peaks.len() - 1]);
+        peaks
+            .iter()
+            .map(|p| (1.0 - (e - p).abs() / width).max(0.0))
+            .collect()
+    };
+    let e_r = ROW_C[0] * input.x[0] + ROW_D * input.u_prev;
+    let e_c = COL_C[0] * input.x[0] + COL_D * input.u_prev;
+    let (mu_r, mu_c) = (
+        mu(e_r, &ROW_PEAKS, ROW_WIDTH),
+        mu(e_c, &COL_PEAKS, COL_WIDTH),
+    );
+    let mut weights = NOMINAL_WEIGHTS;
+    for t in 0..N_TABLES {
+        let (mut num, mut den) = (0.0, 0.0);
+        for r in 0..ROW_SETS {
+            for c in 0..COL_SETS {
+                num += mu_r[r] * mu_c[c] * TABLES[t][r][c];
+                den += mu_r[r] * mu_c[c];
+            }
+        }
+        weights[TABLE_WEIGHTS[t]] = TABLE_GAINS[t] * num / den;
+    }
+    weights
+}
+
+#[test]
+fn the_active_rules_give_the_weights_of_every_rule() {
+    for i in 0..=120 {
+        for j in 0..=60 {
+            // Peaks, midpoints and the clamped ends included.
+            let input = input(-1.5 + 0.025 * i as f64, -1.5 + 0.05 * j as f64);
+            let (fast, every) = (tsfo_mpc::schedule(&input), schedule_every_rule(&input));
+            for k in 0..2 {
+                assert!(
+                    (fast[k] - every[k]).abs() <= 1e-15 * every[k].abs(),
+                    "{input:?}: {fast:?} vs {every:?}"
+                );
+            }
+        }
+    }
+}
