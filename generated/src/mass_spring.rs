@@ -1268,6 +1268,13 @@ pub mod shared {
         [28.44859454730491f64, 3.8137883925511864f64],
         [0.0f64, 0.0f64],
     ];
+    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
+    const BX_ROWS: [bool; N_CON] = [
+        false, false, false, false, false, false, false, false, false, false, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, false,
+    ];
     /// No road preview: the bounds have no preview term.
     fn add_preview_to_bound(_b: &mut f64, _i: usize, _input: &Input) {}
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
@@ -1277,12 +1284,15 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
+    /// the input and slack rows).
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
-            for j in 0..NX {
-                b[i] += BX[i][j] * input.x[j];
+            if BX_ROWS[i] {
+                for j in 0..NX {
+                    b[i] += BX[i][j] * input.x[j];
+                }
             }
             add_preview_to_bound(&mut b[i], i, input);
         }

@@ -1251,6 +1251,13 @@ pub mod shared {
         [-0.1275057f32, -0.51904553f32, 1.7947953f32, -39.315445f32],
         [0.1275057f32, 0.51904553f32, -1.7947953f32, 39.315445f32],
     ];
+    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
+    const BX_ROWS: [bool; N_CON] = [
+        false, false, false, false, false, false, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true,
+    ];
     /// No road preview: the bounds have no preview term.
     fn add_preview_to_bound(_b: &mut f32, _i: usize, _input: &Input) {}
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
@@ -1260,12 +1267,15 @@ pub mod shared {
         [[f32; N_VAR]; N_CON],
         [f32; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
+    /// the input and slack rows).
     pub(super) fn bounds(input: &Input) -> [f32; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
-            for j in 0..NX {
-                b[i] += BX[i][j] * input.x[j];
+            if BX_ROWS[i] {
+                for j in 0..NX {
+                    b[i] += BX[i][j] * input.x[j];
+                }
             }
             add_preview_to_bound(&mut b[i], i, input);
         }
@@ -1575,6 +1585,24 @@ pub mod tsfo_mpc {
             [0.0f32, -285280.78f32, 285280.78f32],
         ],
     ];
+    /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
+    /// outside which it is zero.
+    const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [
+        [[0, 1], [0, 2], [0, 3]],
+        [[0, 1], [0, 2], [0, 3]],
+        [[0, 1], [0, 2], [0, 3]],
+        [[0, 1], [1, 2], [2, 3]],
+        [[0, 1], [0, 2], [1, 3]],
+    ];
+    /// Whether row `i` of some gradient basis of weight `k` (`FX_BASIS`, `FU_BASIS`,
+    /// `FW_BASIS`) is nonzero.
+    const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [
+        [true, true, true],
+        [true, true, true],
+        [true, true, true],
+        [false, false, false],
+        [true, false, false],
+    ];
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f32; N_VAR] = [0.0f32, 0.0f32, 0.0f32];
     /// State-to-gradient bases `Fx_k`, in weight order.
@@ -1800,6 +1828,38 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
+    /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
+    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
+    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
+    /// those of [`qp_data`] bit for bit.
+    fn solver_cost(
+        input: &Input,
+        weights: &[f32; N_WEIGHTS],
+    ) -> ([[f32; N_VAR]; N_VAR], [f32; N_VAR]) {
+        let mut h = H_CONST;
+        let mut f = F_CONST;
+        for k in 0..N_WEIGHTS {
+            let q = weights[k];
+            for i in 0..N_VAR {
+                let [lo, hi] = H_SPANS[k][i];
+                for j in lo..hi {
+                    if let (Some(d), Some(s)) = (h[i].get_mut(j), H_BASIS[k][i].get(j)) {
+                        *d += q * s;
+                    }
+                }
+                if GRADIENT_ROWS[k][i] {
+                    let mut g = FU_BASIS[k][i] * input.u_prev;
+                    for j in 0..NX {
+                        g += FX_BASIS[k][i][j] * input.x[j];
+                    }
+                    add_preview_to_gradient(&mut g, k, i, input);
+                    f[i] += q * g;
+                }
+            }
+        }
+        (h, f)
+    }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
@@ -1835,7 +1895,7 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            let (h, f) = cost(input, weights);
+            let (h, f) = solver_cost(input, weights);
             let Some(hf) = qp::Factor::of(&h) else {
                 self.solver.reset();
                 return passive(Status::InvalidInput, 0, weights);

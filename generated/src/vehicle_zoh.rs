@@ -1265,6 +1265,13 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
+    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
+    const BX_ROWS: [bool; N_CON] = [
+        false, false, false, false, false, false, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, false, false,
+    ];
     /// Preview-to-right-hand-side map bw (the F̂·W term, eq. 10, 19–21).
     pub const BW: [[f64; NP]; N_CON] = [
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1316,11 +1323,65 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
-    /// `b += BW[i]·W` for row `i`.
+    /// The columns `lo..hi` of each row of `BW` outside which it is zero (a
+    /// predicted output depends on the preview up to its own step only).
+    const BW_SPANS: [[usize; 2]; N_CON] = [
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 1],
+        [0, 1],
+        [0, 2],
+        [0, 2],
+        [0, 3],
+        [0, 3],
+        [0, 4],
+        [0, 4],
+        [0, 5],
+        [0, 5],
+        [0, 6],
+        [0, 6],
+        [0, 7],
+        [0, 7],
+        [0, 8],
+        [0, 8],
+        [0, 9],
+        [0, 9],
+        [0, 10],
+        [0, 10],
+        [0, 1],
+        [0, 1],
+        [0, 2],
+        [0, 2],
+        [0, 3],
+        [0, 3],
+        [0, 4],
+        [0, 4],
+        [0, 5],
+        [0, 5],
+        [0, 6],
+        [0, 6],
+        [0, 7],
+        [0, 7],
+        [0, 8],
+        [0, 8],
+        [0, 9],
+        [0, 9],
+        [0, 10],
+        [0, 10],
+        [0, 0],
+        [0, 0],
+    ];
+    /// `b += BW[i]·W` for row `i`, over its nonzero columns `BW_SPANS[i]`.
     fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-        if let Some(row) = BW.get(i) {
-            for j in 0..NP {
-                *b += row[j] * input.preview[j];
+        if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
+            for j in lo..hi {
+                if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
+                    *b += a * w;
+                }
             }
         }
     }
@@ -1331,12 +1392,15 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
+    /// the input and slack rows).
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
-            for j in 0..NX {
-                b[i] += BX[i][j] * input.x[j];
+            if BX_ROWS[i] {
+                for j in 0..NX {
+                    b[i] += BX[i][j] * input.x[j];
+                }
             }
             add_preview_to_bound(&mut b[i], i, input);
         }
@@ -1686,6 +1750,24 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
     ];
+    /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
+    /// outside which it is zero.
+    const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [
+        [[0, 1], [0, 2], [0, 3], [0, 0], [0, 0]],
+        [[0, 1], [0, 2], [0, 3], [0, 0], [0, 0]],
+        [[0, 1], [0, 2], [0, 3], [0, 0], [0, 0]],
+        [[0, 1], [1, 2], [2, 3], [0, 0], [0, 0]],
+        [[0, 1], [0, 2], [1, 3], [0, 0], [0, 0]],
+    ];
+    /// Whether row `i` of some gradient basis of weight `k` (`FX_BASIS`, `FU_BASIS`,
+    /// `FW_BASIS`) is nonzero.
+    const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [
+        [true, true, true, false, false],
+        [true, true, true, false, false],
+        [true, true, true, false, false],
+        [false, false, false, false, false],
+        [true, false, false, false, false],
+    ];
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 100.0f64, 100.0f64];
     /// State-to-gradient bases `Fx_k`, in weight order.
@@ -1938,6 +2020,38 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
+    /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
+    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
+    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
+    /// those of [`qp_data`] bit for bit.
+    fn solver_cost(
+        input: &Input,
+        weights: &[f64; N_WEIGHTS],
+    ) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
+        let mut h = H_CONST;
+        let mut f = F_CONST;
+        for k in 0..N_WEIGHTS {
+            let q = weights[k];
+            for i in 0..N_VAR {
+                let [lo, hi] = H_SPANS[k][i];
+                for j in lo..hi {
+                    if let (Some(d), Some(s)) = (h[i].get_mut(j), H_BASIS[k][i].get(j)) {
+                        *d += q * s;
+                    }
+                }
+                if GRADIENT_ROWS[k][i] {
+                    let mut g = FU_BASIS[k][i] * input.u_prev;
+                    for j in 0..NX {
+                        g += FX_BASIS[k][i][j] * input.x[j];
+                    }
+                    add_preview_to_gradient(&mut g, k, i, input);
+                    f[i] += q * g;
+                }
+            }
+        }
+        (h, f)
+    }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
@@ -1973,7 +2087,7 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            let (h, f) = cost(input, weights);
+            let (h, f) = solver_cost(input, weights);
             let Some(hf) = qp::Factor::of(&h) else {
                 self.solver.reset();
                 return passive(Status::InvalidInput, 0, weights);

@@ -7,6 +7,7 @@ mod lqr;
 mod mpc;
 mod qp;
 mod shared;
+mod sparsity;
 mod template;
 
 pub use header::generated_line;

@@ -11,7 +11,7 @@
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, template};
+use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, sparsity, template};
 use crate::error::CodegenError;
 use crate::ir::{FixedCost, Ldl, MpcIr, Weighting};
 use crate::literal::{column, matrix};
@@ -297,6 +297,19 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             fn add_preview_to_gradient(_g: &mut f64, _k: usize, _i: usize, _input: &Input) {}
         }
     };
+    let h_spans = m
+        .h_basis
+        .iter()
+        .map(|basis| sparsity::spans_literal(&sparsity::row_spans(basis, true)));
+    let gradient_rows = (0..m.weight_names.len()).map(|k| {
+        let used = (0..nv).map(|i| {
+            let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
+            nonzero(m.fx_basis[k].row(i))
+                || m.fu_basis[k].get(i, 0) != 0.0
+                || (m.preview && nonzero(m.fw_basis[k].row(i)))
+        });
+        quote! { [#(#used),*] }
+    });
     let schedule = fuzzy::layer(m)?;
     let logic = template::items(template::SCHEDULED)?;
     Ok(quote! {
@@ -304,6 +317,12 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         pub const H_CONST: [[f64; N_VAR]; N_VAR] = #h_const;
         #h_doc
         pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] = [#(#h),*];
+        /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
+        /// outside which it is zero.
+        const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [#(#h_spans),*];
+        /// Whether row `i` of some gradient basis of weight `k` (`FX_BASIS`, `FU_BASIS`,
+        /// `FW_BASIS`) is nonzero.
+        const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [#(#gradient_rows),*];
         /// Weight-independent gradient part (slack L1 penalties).
         pub const F_CONST: [f64; N_VAR] = #f_const;
         /// State-to-gradient bases `Fx_k`, in weight order.

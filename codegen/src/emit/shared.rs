@@ -5,7 +5,7 @@
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::{doc_lines, signal_list, template};
+use super::{doc_lines, signal_list, sparsity, template};
 use crate::error::CodegenError;
 use crate::ir::{ConstraintRow, DiscreteModel, Matrix, MpcIr, Precision};
 use crate::literal::{check_shape, column, float, matrix, size, vector};
@@ -208,6 +208,7 @@ fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     )?;
     let b_const = column(&c.b_const, m.n_con, &what("B_CONST"))?;
     let bx = matrix(&c.bx, m.n_con, m.nx, &what("BX"))?;
+    let bx_rows = (0..m.n_con).map(|i| c.bx.row(i).iter().any(|&x| x != 0.0));
     let a_doc = doc_lines(&or_default(
         &c.a,
         "Constraint matrix (rows normalized by their bounds).",
@@ -217,17 +218,23 @@ fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let (bw, preview) = if m.preview {
         let bw = matrix(&c.bw, m.n_con, m.np, &what("BW"))?;
         let bw_doc = doc_lines(&or_default(&c.bw, "Preview-to-bound map."));
+        let bw_spans = sparsity::spans_literal(&sparsity::row_spans(&c.bw, false));
         (
             quote! {
                 #bw_doc
                 pub const BW: [[f64; NP]; N_CON] = #bw;
+                /// The columns `lo..hi` of each row of `BW` outside which it is zero (a
+                /// predicted output depends on the preview up to its own step only).
+                const BW_SPANS: [[usize; 2]; N_CON] = #bw_spans;
             },
             quote! {
-                /// `b += BW[i]·W` for row `i`.
+                /// `b += BW[i]·W` for row `i`, over its nonzero columns `BW_SPANS[i]`.
                 fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-                    if let Some(row) = BW.get(i) {
-                        for j in 0..NP {
-                            *b += row[j] * input.preview[j];
+                    if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
+                        for j in lo..hi {
+                            if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
+                                *b += a * w;
+                            }
                         }
                     }
                 }
@@ -257,6 +264,8 @@ fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         pub const B_CONST: [f64; N_CON] = #b_const;
         #bx_doc
         pub const BX: [[f64; NX]; N_CON] = #bx;
+        /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
+        const BX_ROWS: [bool; N_CON] = [#(#bx_rows),*];
         #bw
         #preview
     })

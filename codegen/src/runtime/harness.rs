@@ -56,6 +56,17 @@ pub mod shared {
     pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = [1.0; N_FALLBACK];
     pub const B_CONST: [f64; N_CON] = [1.0; N_CON];
     pub const BX: [[f64; NX]; N_CON] = [[0.0], [0.0], [0.0], [0.0], [-2.0], [2.0], [-2.0], [2.0]];
+    const BX_ROWS: [bool; N_CON] = [false, false, false, false, true, true, true, true];
+    const BW_SPANS: [[usize; 2]; N_CON] = [
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 1],
+        [0, 1],
+        [0, 2],
+        [0, 2],
+    ];
     pub const BW: [[f64; NP]; N_CON] = [
         [0.0, 0.0],
         [0.0, 0.0],
@@ -89,9 +100,11 @@ pub mod shared {
     }
 
     fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-        if let Some(row) = BW.get(i) {
-            for j in 0..NP {
-                *b += row[j] * input.preview[j];
+        if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
+            for j in lo..hi {
+                if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
+                    *b += a * w;
+                }
             }
         }
     }
@@ -137,6 +150,9 @@ pub mod tsfo_mpc {
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [[0.0, 0.0], [0.0, 0.0]];
     pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] =
         [[[1.0, 0.0], [0.0, 0.5]], [[1.0, 0.5], [0.5, 0.5]]];
+    // The lower-triangle spans of the rows of `H_BASIS[k]`; every gradient row is used.
+    const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [[[0, 1], [1, 2]], [[0, 1], [0, 2]]];
+    const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [[true, true], [true, true]];
     pub const F_CONST: [f64; N_VAR] = [0.0, 0.0];
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [[[2.0], [0.5]], [[2.0], [0.5]]];
     pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [[0.15, 0.05], [0.15, 0.05]];
@@ -169,6 +185,32 @@ pub mod tsfo_mpc {
 
     include!("fuzzy.rs");
     include!("scheduled.rs");
+
+    #[cfg(test)]
+    mod solver_cost_tests {
+        use super::*;
+
+        #[test]
+        fn the_solver_cost_is_the_lower_triangle_of_qp_data_bit_for_bit() {
+            for k in 0..50 {
+                let t = k as f64;
+                let input = Input {
+                    x: [0.3 * (t * 0.7).sin()],
+                    u_prev: (t * 1.3).cos(),
+                    preview: [0.1 * t, -0.05 * t],
+                };
+                let weights = [0.2 + 0.1 * t, 3.0 - 0.05 * t];
+                let (h, f, _, _) = qp_data(&input, &weights);
+                let (h_lower, f_solver) = solver_cost(&input, &weights);
+                for i in 0..N_VAR {
+                    assert_eq!(f_solver[i].to_bits(), f[i].to_bits());
+                    for j in 0..=i {
+                        assert_eq!(h_lower[i][j].to_bits(), h[i][j].to_bits(), "{i},{j}");
+                    }
+                }
+            }
+        }
+    }
 
     #[cfg(test)]
     mod membership_tests {

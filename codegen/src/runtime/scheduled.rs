@@ -2,7 +2,9 @@
 // tested in this crate (`runtime/harness.rs`), carried into the output through syn
 // (`emit/mpc.rs`). The emitter puts beside these items: the re-exports of `shared`,
 // `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
-// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`), the thin
+// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`), their structural zeros
+// (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_ROWS`: the
+// rows where some gradient basis is nonzero), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
 // `runtime/fuzzy.rs`, or the nominal weights).
 
@@ -30,6 +32,36 @@ fn cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f
             }
             add_preview_to_gradient(&mut g, k, i, input);
             f[i] += q * g;
+        }
+    }
+    (h, f)
+}
+
+/// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
+/// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
+/// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
+/// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
+/// those of [`qp_data`] bit for bit.
+fn solver_cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
+    let mut h = H_CONST;
+    let mut f = F_CONST;
+    for k in 0..N_WEIGHTS {
+        let q = weights[k];
+        for i in 0..N_VAR {
+            let [lo, hi] = H_SPANS[k][i];
+            for j in lo..hi {
+                if let (Some(d), Some(s)) = (h[i].get_mut(j), H_BASIS[k][i].get(j)) {
+                    *d += q * s;
+                }
+            }
+            if GRADIENT_ROWS[k][i] {
+                let mut g = FU_BASIS[k][i] * input.u_prev;
+                for j in 0..NX {
+                    g += FX_BASIS[k][i][j] * input.x[j];
+                }
+                add_preview_to_gradient(&mut g, k, i, input);
+                f[i] += q * g;
+            }
         }
     }
     (h, f)
@@ -73,7 +105,7 @@ impl Controller {
         if !input_finite(input) || !super::all_finite(weights) {
             return passive(Status::InvalidInput, 0, weights);
         }
-        let (h, f) = cost(input, weights);
+        let (h, f) = solver_cost(input, weights);
         let Some(hf) = qp::Factor::of(&h) else {
             self.solver.reset();
             return passive(Status::InvalidInput, 0, weights);

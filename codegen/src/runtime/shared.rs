@@ -2,8 +2,9 @@
 // one file share. Compiled and unit-tested in this crate (`runtime/harness.rs`) and carried
 // into the output item by item through syn (`emit/shared.rs`). The emitter puts beside these
 // items: `use super::{qp, Status};`, the sizes and constants (`N_VAR`, `N_CON`, `A_HAT`,
-// `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `BX`, …), `Input`, `Output` and the two thin
-// functions `input_finite` and `add_preview_to_bound` (empty without road preview).
+// `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `BX`, `BX_ROWS`, …), `Input`, `Output` and the two
+// thin functions `input_finite` and `add_preview_to_bound` (empty without road preview; over
+// the nonzero span `BW_SPANS[i]` of each row of `BW` with it).
 
 /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
 pub type QpData = (
@@ -13,12 +14,15 @@ pub type QpData = (
     [f64; N_CON],
 );
 
-/// `b = B_CONST + BX·x (+ BW·W)`.
+/// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
+/// the input and slack rows).
 pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
     let mut b = B_CONST;
     for i in 0..N_CON {
-        for j in 0..NX {
-            b[i] += BX[i][j] * input.x[j];
+        if BX_ROWS[i] {
+            for j in 0..NX {
+                b[i] += BX[i][j] * input.x[j];
+            }
         }
         add_preview_to_bound(&mut b[i], i, input);
     }
