@@ -209,7 +209,7 @@ impl ControllerKind {
 #[serde(rename_all = "snake_case")]
 pub enum Weighting {
     /// Fixed at the nominal weights (module `mpc`): the QP cost, combined offline.
-    Fixed(FixedCost),
+    Fixed(Box<FixedCost>),
     /// Chosen at every step (module `tsfo_mpc`): by the fuzzy layer when there is one,
     /// else the nominal weights; `step_with_weights` takes them from the caller.
     Scheduled {

@@ -73,9 +73,12 @@ pub fn build_mpc(
     let n_slack = slack_indices(outputs).iter().flatten().count();
     let nominal_weights = setup.cost.weight_vector();
     let weighting = match kind {
-        ir::ControllerKind::Mpc => {
-            ir::Weighting::Fixed(fixed_cost(&cost, &nominal_weights, model.n(), h.np))
-        }
+        ir::ControllerKind::Mpc => ir::Weighting::Fixed(Box::new(fixed_cost(
+            &cost,
+            &nominal_weights,
+            model.n(),
+            h.np,
+        ))),
         ir::ControllerKind::TsfoMpc => ir::Weighting::Scheduled { fuzzy },
     };
     let fuzzy = match &weighting {

@@ -225,7 +225,7 @@ fn check_factor<'a>(m: &MpcIr, cost: &'a FixedCost) -> Result<&'a Ldl, CodegenEr
                 .map(|p| factor.l.get(i, p) * factor.l.get(j, p) / factor.d_inv.get(p, 0))
                 .sum();
             let residual = (ldl - cost.h.get(i, j)).abs();
-            if !(residual <= 1e-12 * scale) {
+            if residual.is_nan() || residual > 1e-12 * scale {
                 return bad(format!(
                     "H_L D H_Lᵀ differs from H at [{i}][{j}] by {residual:e} (|H| ≤ {scale:e})"
                 ));

@@ -283,7 +283,7 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
     });
     let h_const = matrix("H_CONST", n_var, n_var, h_const);
     let weighting = match kind {
-        ControllerKind::Mpc => Weighting::Fixed({
+        ControllerKind::Mpc => Weighting::Fixed(Box::new({
             let h = combine(&h_const, &nominal_weights, &h_basis);
             let h_factor = Some(ldl(&h));
             FixedCost {
@@ -305,7 +305,7 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
                     &fw_basis,
                 ),
             }
-        }),
+        })),
         ControllerKind::TsfoMpc => Weighting::Scheduled { fuzzy },
     };
     let all: Vec<usize> = (0..n_con).collect();
