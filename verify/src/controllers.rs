@@ -226,4 +226,61 @@ macro_rules! adapt {
         ::std::boxed::Box::new(Adapter($($m)::+::$sub::Controller::new()))
             as ::std::boxed::Box<dyn $crate::controllers::Controller>
     }};
+    // The ablation of the fuzzy layer: the module's `tsfo_mpc` through `step_with_weights`,
+    // the weights fixed at what `schedule` gives at rest (x = 0, u_prev = 0, no preview).
+    (@tsfo_fixed [$($m:ident)::+] $($flag:ident)?) => {{
+        use $($m)::+::tsfo_mpc as module;
+        struct Adapter(module::Controller, ::std::vec::Vec<f64>);
+        impl $crate::controllers::Controller for Adapter {
+            fn kind(&self) -> $crate::controllers::ControllerKind {
+                $crate::controllers::ControllerKind::TsfoFixed
+            }
+            fn weight_names(&self) -> ::std::vec::Vec<::std::string::String> {
+                module::WEIGHT_NAMES.iter().map(|s| s.to_string()).collect()
+            }
+            fn reset(&mut self) {
+                self.0.reset();
+            }
+            #[allow(unused_variables)]
+            fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
+                use $crate::controllers::{to_array, to_array_like, to_f64s, Decision, Real, Status};
+                let x = to_array::<_, { module::NX }>(m.x);
+                let w = m.preview.get(..module::NP).and_then(|w| to_array_like::<_, _, { module::NP }>(&x, w));
+                let (Some(x), Some(w)) = (x, w) else {
+                    return Decision::force(0.0, Status::InvalidInput);
+                };
+                let Some(weights) = to_array::<_, { module::N_WEIGHTS }>(&self.1) else {
+                    return Decision::force(0.0, Status::InvalidInput);
+                };
+                let input = $crate::adapt!(@input tsfo_mpc [$($m)::+] x Real::from_f64(m.u_prev), w $($flag)?);
+                let out = self.0.step_with_weights(&input, &weights);
+                Decision {
+                    u: out.u.to_f64(),
+                    status: $crate::adapt!(@status [$($m)::+] out.status),
+                    iterations: out.iterations,
+                    weights: to_f64s(&out.weights),
+                    moves: to_f64s(&out.moves),
+                    slack: to_f64s(&out.slack),
+                }
+            }
+        }
+        let rest = {
+            use $crate::controllers::{to_array, to_array_like, to_f64s, Real};
+            let zeros = [0.0; module::NX + module::NP];
+            let x = to_array::<_, { module::NX }>(&zeros[..module::NX]);
+            let w = to_array_like::<_, _, { module::NP }>(&x, &zeros[module::NX..]);
+            match (x, w) {
+                #[allow(unused_variables)]
+                (Some(x), Some(w)) => {
+                    let input = $crate::adapt!(@input tsfo_mpc [$($m)::+] x Real::from_f64(0.0), w $($flag)?);
+                    Some(to_f64s(&module::schedule(&input)))
+                }
+                _ => None,
+            }
+        };
+        rest.map(|weights| {
+            ::std::boxed::Box::new(Adapter(module::Controller::new(), weights))
+                as ::std::boxed::Box<dyn $crate::controllers::Controller>
+        })
+    }};
 }

@@ -15,6 +15,7 @@ pub mod bench_support;
 pub mod bound;
 pub mod controllers;
 pub mod crosscheck;
+pub mod distance;
 pub mod embedded;
 pub mod error;
 pub mod metrics;

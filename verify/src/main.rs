@@ -127,6 +127,11 @@ struct TuneArgs {
     /// Also draw the explored trade-off (SVG).
     #[arg(long)]
     svg: Option<PathBuf>,
+    /// Write the nominal `[mpc.cost]` value of every fuzzy-scheduled weight as what the
+    /// tuned fuzzy layer chooses at rest (x = 0), so plain `mpc` and the unscheduled
+    /// ablation share `tsfo_mpc`'s weights at rest (the search itself is unchanged).
+    #[arg(long)]
+    nominal_at_rest: bool,
 }
 
 fn main() -> Result<()> {
@@ -285,14 +290,32 @@ fn tune(args: TuneArgs) -> Result<()> {
     let outcome = tune::tune(&spec, &settings).into_diagnostic()?;
     print!("{}", tune::summary(&outcome));
     let name = args.name.unwrap_or_else(|| format!("{}_tuned", spec.name));
-    let text = tune::tuned_spec(
-        &source,
-        controller,
-        &settings.knobs,
-        &outcome.best.values,
-        &name,
-    )
-    .into_diagnostic()?;
+    let (mut knobs, mut values) = (settings.knobs.clone(), outcome.best.values.clone());
+    if args.nominal_at_rest {
+        for (knob, value) in tune::nominal_at_rest(&spec, controller, &knobs, &values) {
+            println!("nominal {} = {value} (the fuzzy layer at rest)", knob.label());
+            knobs.push(knob);
+            values.push(value);
+        }
+    }
+    let text = tune::tuned_spec(&source, controller, &knobs, &values, &name)
+        .into_diagnostic()?;
+    // the tuned copy says how it was made: the command, from the spec it started at
+    let command: Vec<String> = std::env::args()
+        .skip(1)
+        .map(|a| {
+            if a.chars().all(|c| c.is_ascii_alphanumeric() || "-_./,=:".contains(c)) {
+                a
+            } else {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            }
+        })
+        .collect();
+    let text = format!(
+        "# Written by `verify {}`: a copy of {} with only the tuned values and the name changed.\n{text}",
+        command.join(" "),
+        args.spec.display()
+    );
     verify::output::write_file(&args.out, &text).into_diagnostic()?;
     eprintln!("wrote {}", args.out.display());
     if let Some(svg) = args.svg {

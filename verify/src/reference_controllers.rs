@@ -15,6 +15,7 @@ use crate::reference::Reference;
 /// Reference MPC: fixed weights, or the fuzzy scheduler's when it has one.
 #[derive(Debug, Clone)]
 pub struct ReferenceMpc {
+    /// The kind it reports (the QP is that of `reference`'s controller).
     kind: ControllerKind,
     reference: Reference,
     weights: Vec<f64>,
@@ -42,6 +43,20 @@ impl ReferenceMpc {
         c.weights = weights;
         c.scheduler = None;
         Ok(c)
+    }
+
+    /// The ablation of the fuzzy layer ([`ControllerKind::TsfoFixed`]): the spec's
+    /// `tsfo_mpc` with its weights held at the fuzzy layer's choice at rest (`x = 0`,
+    /// `u_prev = 0`); `None` when `tsfo_mpc` is absent or not fuzzy.
+    pub fn unscheduled(spec: &Spec) -> Result<Option<Self>> {
+        let fuzzy = spec.controllers.tsfo_mpc.is_some_and(|c| c.fuzzy);
+        let Some(scheduler) = Scheduler::new(spec).filter(|_| fuzzy) else {
+            return Ok(None);
+        };
+        let rest = scheduler.weights(&vec![0.0; spec.plant.states.len()], 0.0);
+        let mut c = Self::fixed(spec, ControllerKind::TsfoMpc, rest)?;
+        c.kind = ControllerKind::TsfoFixed;
+        Ok(Some(c))
     }
 }
 

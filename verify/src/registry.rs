@@ -102,6 +102,17 @@ pub fn generated_controllers(spec: &Spec) -> Result<Vec<Box<dyn Controller>>> {
     Ok(list)
 }
 
+/// The ablation row of `spec`'s fuzzy `tsfo_mpc` (its generated module with the weights
+/// fixed at rest, [`ControllerKind::TsfoFixed`]); `None` when the spec's `tsfo_mpc` is
+/// absent or not fuzzy. The module must match the spec.
+pub fn generated_ablation(spec: &Spec) -> Result<Option<Box<dyn Controller>>> {
+    if !spec.controllers.tsfo_mpc.is_some_and(|c| c.fuzzy) || spec.fuzzy.is_none() {
+        return Ok(None);
+    }
+    check_module_matches(spec)?;
+    Ok(ablation_for(&spec.name))
+}
+
 /// The controllers with a generated module the spec defines, in table order.
 pub fn defined_kinds(spec: &Spec) -> Vec<ControllerKind> {
     let c = &spec.controllers;

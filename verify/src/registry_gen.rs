@@ -129,6 +129,23 @@ pub fn registry_source(modules: &[(ModuleInfo, String)]) -> String {
     }
     s.push_str("        _ => return None,\n    };\n    Some(list)\n}\n\n");
     s.push_str(
+        "/// The ablation of the fuzzy layer of the spec called `spec_name` (its generated\n\
+         /// `tsfo_mpc` with the weights fixed at rest), or `None` when it has no `tsfo_mpc`.\n\
+         pub fn ablation_for(spec_name: &str) -> Option<Box<dyn crate::controllers::Controller>> {\n    \
+         match spec_name {\n",
+    );
+    for (info, _) in modules {
+        if let Some(preview) = info.tsfo_mpc {
+            s.push_str(&format!(
+                "        {:?} => crate::adapt!(@tsfo_fixed [generated::{}]{}),\n",
+                info.name,
+                info.name,
+                if preview { " preview" } else { "" }
+            ));
+        }
+    }
+    s.push_str("        _ => None,\n    }\n}\n\n");
+    s.push_str(
         "/// The source of the generated module called `spec_name`, as compiled into verify.\n\
          pub fn module_source(spec_name: &str) -> Option<&'static str> {\n    \
          Some(match spec_name {\n",

@@ -10,6 +10,7 @@ use serde::Serialize;
 use spec::{PlantKind, Road, Scenario, Signal, Spec};
 
 use crate::controllers::{Controller, ControllerKind, Status};
+use crate::distance::BoundDistance;
 use crate::error::Result;
 use crate::metrics::{RunMetrics, percent_change};
 use crate::paper;
@@ -41,6 +42,8 @@ pub struct ScenarioResult {
     pub seeds: Vec<u64>,
     /// Over every seed, when there are several: one per controller, run order.
     pub statistics: Vec<ControllerStatistics>,
+    /// A quarter car's random road: every controller beside the achievable bound.
+    pub bound: Option<BoundDistance>,
 }
 
 /// Mean and 95 % confidence interval over the seeds of one controller's RMS values.
@@ -180,14 +183,17 @@ pub fn run_scenarios(
         } else {
             Vec::new()
         };
-        results.push(ScenarioResult {
+        let mut result = ScenarioResult {
             scenario: scenario.name.clone(),
             description: describe(spec, scenario),
             duration,
             runs: per_seed.swap_remove(0),
             seeds: scenario.options.seeds.clone(),
             statistics,
-        });
+            bound: None,
+        };
+        result.bound = crate::distance::of(spec, &result)?;
+        results.push(result);
     }
     Ok((results, all_runs))
 }
@@ -287,6 +293,9 @@ impl Report {
         );
         for sc in &self.scenarios {
             self.rms_table(spec, sc, &mut s);
+            if let Some(d) = &sc.bound {
+                crate::distance::table(d, &mut s);
+            }
             self.detail_table(spec, sc, &mut s);
             self.weight_table(sc, &mut s);
         }
@@ -566,6 +575,18 @@ pub fn build(
             list
         }
     };
+    let ablation = match options.source {
+        Source::Generated => crate::registry::generated_ablation(spec)?,
+        Source::Reference => crate::reference_controllers::ReferenceMpc::unscheduled(spec)?
+            .map(|c| Box::new(c) as Box<dyn Controller>),
+    };
+    if let Some(ablation) = ablation {
+        let at = controllers
+            .iter()
+            .position(|c| c.kind() == ControllerKind::TsfoMpc)
+            .unwrap_or(controllers.len());
+        controllers.insert(at, ablation);
+    }
     let (scenarios, runs) = run_scenarios(spec, &mut controllers, options.cap)?;
     let sweep = if options.sweep {
         crate::sweep::run(spec, options.cap, progress)?

@@ -16,22 +16,29 @@ pub enum ControllerKind {
     Mpc,
     /// Fractional-order MPC with T–S fuzzy weights.
     TsfoMpc,
+    /// The ablation of the fuzzy layer: `tsfo_mpc`'s QP (its α1, α2, scheme) with the
+    /// weights held at what the fuzzy layer chooses at rest (`x = 0`, `u_prev = 0`).
+    TsfoFixed,
 }
 
 impl ControllerKind {
-    /// The module / table name: `passive`, `lqr`, `mpc`, `tsfo_mpc`.
+    /// The module / table name: `passive`, `lqr`, `mpc`, `tsfo_mpc`, `tsfo_fixed`.
     pub fn name(self) -> &'static str {
         match self {
             ControllerKind::Passive => "passive",
             ControllerKind::Lqr => "lqr",
             ControllerKind::Mpc => "mpc",
             ControllerKind::TsfoMpc => "tsfo_mpc",
+            ControllerKind::TsfoFixed => "tsfo_fixed",
         }
     }
 
     /// Whether it solves a QP every step.
     pub fn is_mpc(self) -> bool {
-        matches!(self, ControllerKind::Mpc | ControllerKind::TsfoMpc)
+        matches!(
+            self,
+            ControllerKind::Mpc | ControllerKind::TsfoMpc | ControllerKind::TsfoFixed
+        )
     }
 }
 

@@ -61,7 +61,7 @@ fn vehicle_targets(
     steps: &[record::Recorded],
 ) -> Option<Box<dyn StepTarget>> {
     match kind {
-        ControllerKind::Passive => None,
+        ControllerKind::Passive | ControllerKind::TsfoFixed => None,
         ControllerKind::Lqr => crate::bench_target!(lqr [generated::vehicle] steps),
         ControllerKind::Mpc => crate::bench_target!(mpc [generated::vehicle] steps),
         ControllerKind::TsfoMpc => crate::bench_target!(tsfo_mpc [generated::vehicle] steps),
@@ -70,7 +70,7 @@ fn vehicle_targets(
 
 fn zoh_targets(kind: ControllerKind, steps: &[record::Recorded]) -> Option<Box<dyn StepTarget>> {
     match kind {
-        ControllerKind::Passive => None,
+        ControllerKind::Passive | ControllerKind::TsfoFixed => None,
         ControllerKind::Lqr => crate::bench_target!(lqr [generated::vehicle_zoh] steps),
         ControllerKind::Mpc => crate::bench_target!(mpc [generated::vehicle_zoh] steps, preview),
         ControllerKind::TsfoMpc => {

@@ -185,6 +185,41 @@ pub fn set(spec: &mut Spec, controller: ControllerKind, knob: Knob, value: f64) 
     }
 }
 
+/// The nominal weights (`[mpc.cost]`) of the weights `controller`'s fuzzy tables schedule,
+/// set to what the fuzzy layer chooses at rest (`x = 0`, `u_prev = 0`) in the design with
+/// these knob values, rounded as the tuned spec holds them: then plain `mpc`, the
+/// unscheduled ablation and `tsfo_mpc` share their weights at rest, and the report's
+/// ablation rows differ by one ingredient each. Empty when the controller is not fuzzy.
+pub fn nominal_at_rest(
+    spec: &Spec,
+    controller: ControllerKind,
+    knobs: &[Knob],
+    values: &[f64],
+) -> Vec<(Knob, f64)> {
+    let mut spec = spec.clone();
+    for (knob, v) in knobs.iter().zip(values) {
+        set(&mut spec, controller, *knob, *v);
+    }
+    let fuzzy = match &spec.fuzzy {
+        Some(f) if controller == ControllerKind::TsfoMpc && fuzzy_on(&spec) => f,
+        _ => return Vec::new(),
+    };
+    let Some(scheduler) = crate::fuzzy::Scheduler::new(&spec) else {
+        return Vec::new();
+    };
+    let rest = scheduler.weights(&vec![0.0; spec.plant.states.len()], 0.0);
+    let nq = spec.mpc.cost.q.len();
+    fuzzy
+        .tables
+        .iter()
+        .map(|t| match t.weight {
+            spec::Weight::Q(k) => (Knob::Q(k), round4(rest[k])),
+            spec::Weight::Qu => (Knob::Qu, round4(rest[nq])),
+            spec::Weight::Qdu => (Knob::Qdu, round4(rest[nq + 1])),
+        })
+        .collect()
+}
+
 /// One scenario run of the search: a spec scenario, random roads once per seed.
 #[derive(Debug, Clone)]
 struct Case {
