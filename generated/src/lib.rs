@@ -9,5 +9,6 @@
 #[rustfmt::skip] pub mod mass_spring;
 #[rustfmt::skip] pub mod vehicle;
 #[rustfmt::skip] pub mod vehicle_f32;
+#[rustfmt::skip] pub mod vehicle_tuned;
 #[rustfmt::skip] pub mod vehicle_zoh;
 #[rustfmt::skip] pub mod vehicle_zoh_f32;
