@@ -12,7 +12,10 @@
 use std::path::Path;
 
 use verify::controllers::ControllerKind;
+use verify::metrics::RunMetrics;
+use verify::reference_controllers::ReferenceMpc;
 use verify::report::{self, Options, Source};
+use verify::sim;
 
 /// A quarter car with only passive and an LQR of output weights `q`, `r`, on a random road
 /// over `seeds` seeds.
@@ -153,28 +156,15 @@ fn workspace_spec(rel: &str) -> spec::Spec {
 
 #[test]
 fn generated_ablation_agrees_with_the_reference_one() {
-    let mut spec = workspace_spec("spec/vehicle_zoh.toml");
-    // the bump alone, 1.5 s: enough for the fuzzy layer to move
-    spec.simulation.scenarios.retain(|s| s.name == "bump");
-    spec.simulation.scenarios[0].duration = 1.5;
-    let options = |source| Options {
-        source,
-        cap: None,
+    let spec = workspace_spec("spec/vehicle_zoh.toml");
+    // the report puts the ablation between plain MPC and the scheduled controller
+    let options = Options {
+        source: Source::Generated,
+        cap: Some(0.3),
         sweep: false,
     };
-    let generated = report::build(&spec, options(Source::Generated), |_, _, _, _| {})
-        .unwrap()
-        .0;
-    let reference = reference(&spec);
-    let row = |r: &report::Report, kind| {
-        r.scenarios[0]
-            .runs
-            .iter()
-            .find(|x| x.controller == kind)
-            .cloned()
-            .unwrap_or_else(|| panic!("no {kind} row"))
-    };
-    let order: Vec<ControllerKind> = generated.scenarios[0]
+    let report = report::build(&spec, options, |_, _, _, _| {}).unwrap().0;
+    let order: Vec<ControllerKind> = report.scenarios[0]
         .runs
         .iter()
         .map(|r| r.controller)
@@ -189,10 +179,20 @@ fn generated_ablation_agrees_with_the_reference_one() {
             ControllerKind::TsfoMpc
         ]
     );
-    let (g, r) = (
-        row(&generated, ControllerKind::TsfoFixed),
-        row(&reference, ControllerKind::TsfoFixed),
-    );
+    // the bump, 1.5 s: enough for the fuzzy layer to move
+    let mut bump = spec
+        .simulation
+        .scenarios
+        .iter()
+        .find(|s| s.name == "bump")
+        .unwrap()
+        .clone();
+    bump.duration = 1.5;
+    let mut generated = verify::registry::ablation_for("vehicle_zoh").expect("a tsfo_mpc module");
+    let mut reference = ReferenceMpc::unscheduled(&spec).unwrap().expect("a fuzzy tsfo_mpc");
+    let g = RunMetrics::of(&spec, &sim::simulate(&spec, &bump, generated.as_mut(), None).unwrap());
+    let r = RunMetrics::of(&spec, &sim::simulate(&spec, &bump, &mut reference, None).unwrap());
+    assert_eq!((g.controller, r.controller), (ControllerKind::TsfoFixed, ControllerKind::TsfoFixed));
     for output in ["body_acc", "susp_defl", "tire_load"] {
         let (a, b) = (g.output(output).unwrap().rms, r.output(output).unwrap().rms);
         assert!((a / b - 1.0).abs() < 1e-6, "{output}: generated {a}, reference {b}");
@@ -200,11 +200,13 @@ fn generated_ablation_agrees_with_the_reference_one() {
     // fixed weights: min = max, equal to the fuzzy layer at rest
     let scheduler = verify::fuzzy::Scheduler::new(&spec).unwrap();
     let rest = scheduler.weights(&[0.0; 4], 0.0);
+    assert_eq!(g.weights.len(), rest.len());
     for (w, expected) in g.weights.iter().zip(&rest) {
         assert_eq!(w.min, w.max, "{}", w.name);
         assert!((w.min / expected - 1.0).abs() < 1e-12, "{}: {} vs {expected}", w.name, w.min);
     }
-    // and they differ from the scheduled controller's, which do move
-    let scheduled = row(&generated, ControllerKind::TsfoMpc);
-    assert!(scheduled.weights.iter().any(|w| w.max > w.min));
+    // while the scheduled controller's weights move on the same road
+    let mut scheduled = ReferenceMpc::new(&spec, ControllerKind::TsfoMpc).unwrap();
+    let s = RunMetrics::of(&spec, &sim::simulate(&spec, &bump, &mut scheduled, None).unwrap());
+    assert!(s.weights.iter().any(|w| w.max > w.min));
 }

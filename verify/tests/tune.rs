@@ -128,3 +128,49 @@ fn pareto_front_keeps_only_non_dominated_designs() {
     // [1.0, 1.2] is dominated by [0.9, 1.1]; equal designs don't dominate each other
     assert_eq!(tune::pareto(&all), vec![0, 1, 3, 4]);
 }
+
+#[test]
+fn nominal_weights_at_rest_are_the_fuzzy_layer_at_rest() {
+    // a 3 × 3 scheduler: at rest (zero deflection and acceleration) each input sits on its
+    // middle set's peak, so the weight is gain × the centre value — a closed form
+    let text = short_spec_text().replace("sets = 5", "sets = 3");
+    let three = "values = [\n    [0.2, 0.4, 0.6],\n    [0.3, 0.7, 0.9],\n    [0.1, 0.5, 0.8],\n]";
+    let mut text = text;
+    while let Some(start) = text.find("values = [\n    [") {
+        let end = start + text[start..].find("\n]").unwrap() + 2;
+        text.replace_range(start..end, &three.replace("values", "VALUES"));
+    }
+    let text = text.replace("VALUES", "values");
+    let spec = spec::parse_str(&text, "tune_test_car.toml", None).unwrap();
+    let knobs = [Knob::Gain(0), Knob::Gain(1)];
+    let values = [12.5, 333.0];
+    let tied = tune::nominal_at_rest(&spec, ControllerKind::TsfoMpc, &knobs, &values);
+    let tables = &spec.fuzzy.as_ref().unwrap().tables;
+    assert_eq!(tied.len(), tables.len());
+    for ((knob, v), table) in tied.iter().zip(tables) {
+        let gain = match table.weight {
+            spec::Weight::Q(0) => 12.5,
+            spec::Weight::Q(1) => 333.0,
+            _ => table.gain,
+        };
+        let expected = tune::round4(gain * 0.7);
+        assert!((v - expected).abs() <= 1e-12 * expected, "{knob:?}: {v} vs {expected}");
+    }
+    // written into the spec, plain MPC's weights are then what the fuzzy layer gives at rest
+    let mut all_knobs = knobs.to_vec();
+    let mut all_values = values.to_vec();
+    all_knobs.extend(tied.iter().map(|(k, _)| *k));
+    all_values.extend(tied.iter().map(|(_, v)| *v));
+    let written =
+        tune::tuned_spec(&text, ControllerKind::TsfoMpc, &all_knobs, &all_values, "tied").unwrap();
+    let parsed = spec::parse_str(&written, "tied.toml", None).unwrap();
+    let rest = verify::fuzzy::Scheduler::new(&parsed)
+        .unwrap()
+        .weights(&[0.0; 4], 0.0);
+    let nominal = parsed.mpc.cost.weight_vector();
+    for (a, b) in rest.iter().zip(&nominal) {
+        assert!((a / b - 1.0).abs() < 1e-3, "rest {rest:?} vs nominal {nominal:?}");
+    }
+    // a controller without a fuzzy layer ties nothing
+    assert!(tune::nominal_at_rest(&spec, ControllerKind::Mpc, &knobs, &values).is_empty());
+}
