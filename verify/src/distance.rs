@@ -104,12 +104,7 @@ pub fn of(spec: &Spec, result: &ScenarioResult) -> Result<Option<BoundDistance>>
                 .map(|(c, b)| c - b)
                 .collect();
             let applies = (0..METRICS.len())
-                .map(|i| {
-                    percent
-                        .iter()
-                        .enumerate()
-                        .all(|(j, p)| j == i || *p <= 0.0)
-                })
+                .map(|i| percent.iter().enumerate().all(|(j, p)| j == i || *p <= 0.0))
                 .collect();
             DistanceRow {
                 controller: run.controller,

@@ -293,18 +293,22 @@ fn tune(args: TuneArgs) -> Result<()> {
     let (mut knobs, mut values) = (settings.knobs.clone(), outcome.best.values.clone());
     if args.nominal_at_rest {
         for (knob, value) in tune::nominal_at_rest(&spec, controller, &knobs, &values) {
-            println!("nominal {} = {value} (the fuzzy layer at rest)", knob.label());
+            println!(
+                "nominal {} = {value} (the fuzzy layer at rest)",
+                knob.label()
+            );
             knobs.push(knob);
             values.push(value);
         }
     }
-    let text = tune::tuned_spec(&source, controller, &knobs, &values, &name)
-        .into_diagnostic()?;
+    let text = tune::tuned_spec(&source, controller, &knobs, &values, &name).into_diagnostic()?;
     // the tuned copy says how it was made: the command, from the spec it started at
     let command: Vec<String> = std::env::args()
         .skip(1)
         .map(|a| {
-            if a.chars().all(|c| c.is_ascii_alphanumeric() || "-_./,=:".contains(c)) {
+            if a.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_./,=:".contains(c))
+            {
                 a
             } else {
                 format!("'{}'", a.replace('\'', "'\\''"))

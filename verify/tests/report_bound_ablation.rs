@@ -189,13 +189,27 @@ fn generated_ablation_agrees_with_the_reference_one() {
         .clone();
     bump.duration = 1.5;
     let mut generated = verify::registry::ablation_for("vehicle_zoh").expect("a tsfo_mpc module");
-    let mut reference = ReferenceMpc::unscheduled(&spec).unwrap().expect("a fuzzy tsfo_mpc");
-    let g = RunMetrics::of(&spec, &sim::simulate(&spec, &bump, generated.as_mut(), None).unwrap());
-    let r = RunMetrics::of(&spec, &sim::simulate(&spec, &bump, &mut reference, None).unwrap());
-    assert_eq!((g.controller, r.controller), (ControllerKind::TsfoFixed, ControllerKind::TsfoFixed));
+    let mut reference = ReferenceMpc::unscheduled(&spec)
+        .unwrap()
+        .expect("a fuzzy tsfo_mpc");
+    let g = RunMetrics::of(
+        &spec,
+        &sim::simulate(&spec, &bump, generated.as_mut(), None).unwrap(),
+    );
+    let r = RunMetrics::of(
+        &spec,
+        &sim::simulate(&spec, &bump, &mut reference, None).unwrap(),
+    );
+    assert_eq!(
+        (g.controller, r.controller),
+        (ControllerKind::TsfoFixed, ControllerKind::TsfoFixed)
+    );
     for output in ["body_acc", "susp_defl", "tire_load"] {
         let (a, b) = (g.output(output).unwrap().rms, r.output(output).unwrap().rms);
-        assert!((a / b - 1.0).abs() < 1e-6, "{output}: generated {a}, reference {b}");
+        assert!(
+            (a / b - 1.0).abs() < 1e-6,
+            "{output}: generated {a}, reference {b}"
+        );
     }
     // fixed weights: min = max, equal to the fuzzy layer at rest
     let scheduler = verify::fuzzy::Scheduler::new(&spec).unwrap();
@@ -203,10 +217,18 @@ fn generated_ablation_agrees_with_the_reference_one() {
     assert_eq!(g.weights.len(), rest.len());
     for (w, expected) in g.weights.iter().zip(&rest) {
         assert_eq!(w.min, w.max, "{}", w.name);
-        assert!((w.min / expected - 1.0).abs() < 1e-12, "{}: {} vs {expected}", w.name, w.min);
+        assert!(
+            (w.min / expected - 1.0).abs() < 1e-12,
+            "{}: {} vs {expected}",
+            w.name,
+            w.min
+        );
     }
     // while the scheduled controller's weights move on the same road
     let mut scheduled = ReferenceMpc::new(&spec, ControllerKind::TsfoMpc).unwrap();
-    let s = RunMetrics::of(&spec, &sim::simulate(&spec, &bump, &mut scheduled, None).unwrap());
+    let s = RunMetrics::of(
+        &spec,
+        &sim::simulate(&spec, &bump, &mut scheduled, None).unwrap(),
+    );
     assert!(s.weights.iter().any(|w| w.max > w.min));
 }

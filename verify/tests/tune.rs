@@ -154,22 +154,34 @@ fn nominal_weights_at_rest_are_the_fuzzy_layer_at_rest() {
             _ => table.gain,
         };
         let expected = tune::round4(gain * 0.7);
-        assert!((v - expected).abs() <= 1e-12 * expected, "{knob:?}: {v} vs {expected}");
+        assert!(
+            (v - expected).abs() <= 1e-12 * expected,
+            "{knob:?}: {v} vs {expected}"
+        );
     }
     // written into the spec, plain MPC's weights are then what the fuzzy layer gives at rest
     let mut all_knobs = knobs.to_vec();
     let mut all_values = values.to_vec();
     all_knobs.extend(tied.iter().map(|(k, _)| *k));
     all_values.extend(tied.iter().map(|(_, v)| *v));
-    let written =
-        tune::tuned_spec(&text, ControllerKind::TsfoMpc, &all_knobs, &all_values, "tied").unwrap();
+    let written = tune::tuned_spec(
+        &text,
+        ControllerKind::TsfoMpc,
+        &all_knobs,
+        &all_values,
+        "tied",
+    )
+    .unwrap();
     let parsed = spec::parse_str(&written, "tied.toml", None).unwrap();
     let rest = verify::fuzzy::Scheduler::new(&parsed)
         .unwrap()
         .weights(&[0.0; 4], 0.0);
     let nominal = parsed.mpc.cost.weight_vector();
     for (a, b) in rest.iter().zip(&nominal) {
-        assert!((a / b - 1.0).abs() < 1e-3, "rest {rest:?} vs nominal {nominal:?}");
+        assert!(
+            (a / b - 1.0).abs() < 1e-3,
+            "rest {rest:?} vs nominal {nominal:?}"
+        );
     }
     // a controller without a fuzzy layer ties nothing
     assert!(tune::nominal_at_rest(&spec, ControllerKind::Mpc, &knobs, &values).is_empty());
