@@ -158,6 +158,7 @@ mod tests {
             "spec/vehicle_zoh.toml",
             "spec/vehicle_f32.toml",
             "spec/vehicle_zoh_f32.toml",
+            "spec/vehicle_tuned.toml",
             "spec/examples/state_space.toml",
         ] {
             let spec = load(rel);

@@ -127,7 +127,8 @@ fn counter_sees_heap_allocations() {
 #[test]
 fn generated_controllers_do_not_allocate() {
     use generated::{
-        fixture_lqr, fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_zoh, vehicle_zoh_f32,
+        fixture_lqr, fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh,
+        vehicle_zoh_f32,
     };
     let counts = [
         (
@@ -155,6 +156,21 @@ fn generated_controllers_do_not_allocate() {
             exercise!(
                 vehicle_zoh::tsfo_mpc,
                 mpc_input!(vehicle_zoh::tsfo_mpc, preview)
+            ),
+        ),
+        (
+            "vehicle_tuned::lqr",
+            exercise!(vehicle_tuned::lqr, lqr_input!(vehicle_tuned::lqr)),
+        ),
+        (
+            "vehicle_tuned::mpc",
+            exercise!(vehicle_tuned::mpc, mpc_input!(vehicle_tuned::mpc, preview)),
+        ),
+        (
+            "vehicle_tuned::tsfo_mpc",
+            exercise!(
+                vehicle_tuned::tsfo_mpc,
+                mpc_input!(vehicle_tuned::tsfo_mpc, preview)
             ),
         ),
         (
