@@ -77,7 +77,11 @@ pub mod qp {
     //! check is left in the code.
     //!
     //! [`solve_normalized`] takes the rows already normalized (`Â` and the reciprocal row norms),
-    //! for a caller whose `A` is a constant; [`solve`] normalizes them itself.
+    //! for a caller whose `A` is a constant; [`solve`] normalizes them itself. [`solve_factored`]
+    //! takes `H` as its factor ([`Factor`]) and trusts the constant rows: a generated controller
+    //! factors `H` once per step (or, for a constant `H`, at generation time) and shares the factor
+    //! between its solves, and its `Â` and row scales were checked finite and non-negative when
+    //! the module was generated, so only `f` and `b` are checked at run time.
     //!
     //! [`solve_box`] solves the same QP when every row bounds a single variable (a box) by
     //! projected coordinate descent: slower to converge than the active-set method, but free of
@@ -114,16 +118,71 @@ pub mod qp {
         /// dependent addition may drop several) or finishes.
         pub iterations: u32,
     }
-    /// Solver state: factors, the working set and its multipliers. Allocate once (it can live in
+    /// `H = L D Lᵀ` of a symmetric positive definite `H` (no square roots): the unit lower
+    /// triangle `L` (zeros above the diagonal) and the reciprocal pivots `1 / Dᵢᵢ`.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Factor<const NV: usize> {
+        /// Unit lower triangle `L`.
+        pub l: [[f64; NV]; NV],
+        /// `D⁻¹`, entry by entry.
+        pub d_inv: [f64; NV],
+    }
+    impl<const NV: usize> Factor<NV> {
+        /// Factor `H` (only its lower triangle is read); `None` if an entry read is NaN or
+        /// infinite, or a pivot is not positive (`H` not positive definite).
+        pub fn of(h: &[[f64; NV]; NV]) -> Option<Self> {
+            let mut l = [[0.0; NV]; NV];
+            let mut d = [0.0; NV];
+            let mut d_inv = [0.0; NV];
+            let mut finite = true;
+            for i in 0..NV {
+                for j in 0..=i {
+                    finite &= h[i][j].is_finite();
+                }
+            }
+            if !finite {
+                return None;
+            }
+            for i in 0..NV {
+                for j in 0..i {
+                    let mut s = h[i][j];
+                    for p in 0..j {
+                        s -= l[i][p] * l[j][p] * d[p];
+                    }
+                    l[i][j] = s * d_inv[j];
+                }
+                let mut s = h[i][i];
+                for p in 0..i {
+                    s -= l[i][p] * l[i][p] * d[p];
+                }
+                if s.is_nan() || s <= 0.0 {
+                    return None;
+                }
+                l[i][i] = 1.0;
+                d[i] = s;
+                d_inv[i] = 1.0 / s;
+            }
+            Some(Self { l, d_inv })
+        }
+        /// `y = L⁻¹ x` (forward substitution).
+        fn forward(&self, x: &[f64; NV]) -> [f64; NV] {
+            let mut y = *x;
+            forward_in_place(&self.l, &mut y);
+            y
+        }
+        /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ`.
+        fn m(&self, vi: &[f64; NV], vj: &[f64; NV]) -> f64 {
+            let mut s = 0.0;
+            for k in 0..NV {
+                s += vi[k] * vj[k] * self.d_inv[k];
+            }
+            s
+        }
+    }
+    /// Solver state: the working set and its multipliers. Allocate once (it can live in
     /// a `static`), reuse for every solve; the working set of one solve warm-starts the next.
     #[derive(Clone, Debug)]
     pub struct Workspace<const NV: usize, const NC: usize> {
-        /// Unit lower triangle of `H = L D Lᵀ`.
-        hl: [[f64; NV]; NV],
-        /// Diagonal of `H = L D Lᵀ`.
-        hd: [f64; NV],
-        /// `D⁻¹`, entry by entry.
-        hd_inv: [f64; NV],
         /// `v_wₖ = L⁻¹ â_wₖ` of the working constraints, by position.
         wv: [[f64; NV]; NV],
         /// Reciprocal of the largest absolute entry of every row of `A` (0 for a zero row).
@@ -156,9 +215,6 @@ pub mod qp {
         /// An empty workspace (cold start).
         pub const fn new() -> Self {
             Self {
-                hl: [[0.0; NV]; NV],
-                hd: [0.0; NV],
-                hd_inv: [0.0; NV],
                 wv: [[0.0; NV]; NV],
                 inv_norm: [0.0; NC],
                 d: [0.0; NC],
@@ -190,60 +246,21 @@ pub mod qp {
         fn len(&self) -> usize {
             self.n_set.min(NV)
         }
-        /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ`.
-        fn m(&self, vi: &[f64; NV], vj: &[f64; NV]) -> f64 {
-            let mut s = 0.0;
-            for k in 0..NV {
-                s += vi[k] * vj[k] * self.hd_inv[k];
-            }
-            s
-        }
-        /// Factor `H = L D Lᵀ`; `false` if a pivot is not positive.
-        fn factor_h(&mut self, h: &[[f64; NV]; NV]) -> bool {
-            for i in 0..NV {
-                for j in 0..i {
-                    let mut s = h[i][j];
-                    for p in 0..j {
-                        s -= self.hl[i][p] * self.hl[j][p] * self.hd[p];
-                    }
-                    self.hl[i][j] = s * self.hd_inv[j];
-                }
-                let mut s = h[i][i];
-                for p in 0..i {
-                    s -= self.hl[i][p] * self.hl[i][p] * self.hd[p];
-                }
-                if s.is_nan() || s <= 0.0 {
-                    return false;
-                }
-                self.hl[i][i] = 1.0;
-                for j in i + 1..NV {
-                    self.hl[i][j] = 0.0;
-                }
-                self.hd[i] = s;
-                self.hd_inv[i] = 1.0 / s;
-            }
-            true
-        }
-        /// `y = L⁻¹ x` (forward substitution with the unit lower factor of `H`).
-        fn forward_h(&self, x: &[f64; NV]) -> [f64; NV] {
-            let mut y = *x;
-            forward_in_place(&self.hl, &mut y);
-            y
-        }
         /// With `inv_norm` set: form `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f` and `L⁻¹ f`; `false` if a zero row has
         /// `bᵢ < 0`.
         fn setup_rows(
             &mut self,
+            hf: &Factor<NV>,
             a_hat: &[[f64; NV]; NC],
             f: &[f64; NV],
             b: &[f64; NC],
         ) -> bool {
-            self.vf = self.forward_h(f);
+            self.vf = hf.forward(f);
             let mut w = self.vf;
             for k in 0..NV {
-                w[k] *= self.hd_inv[k];
+                w[k] *= hf.d_inv[k];
             }
-            backward_in_place(&self.hl, &mut w);
+            backward_in_place(&hf.l, &mut w);
             let mut feasible = true;
             for i in 0..NC {
                 let inv = self.inv_norm[i];
@@ -263,18 +280,18 @@ pub mod qp {
             feasible
         }
         /// Factor row `pos` of `M_WW` from the rows before it; returns its pivot.
-        fn factor_row(&mut self, pos: usize) -> f64 {
+        fn factor_row(&mut self, hf: &Factor<NV>, pos: usize) -> f64 {
             if pos >= NV {
                 return 0.0;
             }
             for c in 0..pos {
-                let mut s = self.m(&self.wv[pos], &self.wv[c]);
+                let mut s = hf.m(&self.wv[pos], &self.wv[c]);
                 for p in 0..c {
                     s -= self.ml[pos][p] * self.ml[c][p] * self.md[p];
                 }
                 self.ml[pos][c] = s / self.md[c];
             }
-            let mut s = self.m(&self.wv[pos], &self.wv[pos]);
+            let mut s = hf.m(&self.wv[pos], &self.wv[pos]);
             for p in 0..pos {
                 s -= self.ml[pos][p] * self.ml[pos][p] * self.md[p];
             }
@@ -283,15 +300,21 @@ pub mod qp {
         }
         /// Append constraint `r` (`vr = L⁻¹ â_r`) with multiplier `lam` if that keeps `M_WW`
         /// nonsingular.
-        fn try_append(&mut self, r: usize, vr: &[f64; NV], lam: f64) -> bool {
+        fn try_append(
+            &mut self,
+            hf: &Factor<NV>,
+            r: usize,
+            vr: &[f64; NV],
+            lam: f64,
+        ) -> bool {
             if self.n_set >= NV {
                 return false;
             }
             let pos = self.n_set;
             self.set[pos] = r;
             self.wv[pos] = *vr;
-            let pivot = self.factor_row(pos);
-            if pivot > PIVOT_TOL * self.m(vr, vr) {
+            let pivot = self.factor_row(hf, pos);
+            if pivot > PIVOT_TOL * hf.m(vr, vr) {
                 self.lam[pos] = lam;
                 if let Some(a) = self.active.get_mut(r) {
                     *a = true;
@@ -303,7 +326,7 @@ pub mod qp {
             }
         }
         /// Drop the working constraint at position `pos`, refactor the trailing rows.
-        fn remove(&mut self, pos: usize) {
+        fn remove(&mut self, hf: &Factor<NV>, pos: usize) {
             let n = self.len();
             if pos >= n {
                 return;
@@ -318,7 +341,7 @@ pub mod qp {
             }
             self.n_set = n - 1;
             for k in pos..n - 1 {
-                self.factor_row(k);
+                self.factor_row(hf, k);
             }
         }
         /// Solve `M_WW x = rhs` with the working-set factor (first `n_set` entries).
@@ -341,7 +364,7 @@ pub mod qp {
             x
         }
         /// `D⁻¹ (vf + Σ λₖ v_wₖ)` (the dual-to-primal map before the back substitution).
-        fn weighted_v(&self, with_f: bool) -> [f64; NV] {
+        fn weighted_v(&self, hf: &Factor<NV>, with_f: bool) -> [f64; NV] {
             let mut u = if with_f { self.vf } else { [0.0; NV] };
             let n = self.len();
             for k in 0..n {
@@ -350,14 +373,18 @@ pub mod qp {
                 }
             }
             for c in 0..NV {
-                u[c] *= self.hd_inv[c];
+                u[c] *= hf.d_inv[c];
             }
             u
         }
         /// The most violated constraint off the working set, if any violates `PRIMAL_TOL`.
-        fn most_violated(&self, a_hat: &[[f64; NV]; NC]) -> Option<usize> {
-            let mut u = self.weighted_v(false);
-            backward_in_place(&self.hl, &mut u);
+        fn most_violated(
+            &self,
+            hf: &Factor<NV>,
+            a_hat: &[[f64; NV]; NC],
+        ) -> Option<usize> {
+            let mut u = self.weighted_v(hf, false);
+            backward_in_place(&hf.l, &mut u);
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
@@ -376,9 +403,9 @@ pub mod qp {
             pick
         }
         /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
-        fn primal(&mut self) -> [f64; NV] {
-            let mut z = self.weighted_v(true);
-            backward_in_place(&self.hl, &mut z);
+        fn primal(&mut self, hf: &Factor<NV>) -> [f64; NV] {
+            let mut z = self.weighted_v(hf, true);
+            backward_in_place(&hf.l, &mut z);
             for c in 0..NV {
                 z[c] = -z[c];
             }
@@ -396,7 +423,7 @@ pub mod qp {
             z
         }
         /// Rebuild the factor of the previous working set (warm start), skipping dependent rows.
-        fn warm_start(&mut self, a_hat: &[[f64; NV]; NC]) {
+        fn warm_start(&mut self, hf: &Factor<NV>, a_hat: &[[f64; NV]; NC]) {
             let previous = self.set;
             let n_previous = if self.n_set <= NV { self.n_set } else { 0 };
             self.n_set = 0;
@@ -404,8 +431,8 @@ pub mod qp {
             for k in 0..n_previous {
                 let i = previous[k];
                 if i < NC && self.inv_norm[i] > 0.0 && !self.active[i] {
-                    let vi = self.forward_h(&a_hat[i]);
-                    self.try_append(i, &vi, 0.0);
+                    let vi = hf.forward(&a_hat[i]);
+                    self.try_append(hf, i, &vi, 0.0);
                 }
             }
         }
@@ -501,6 +528,34 @@ pub mod qp {
         ws.inv_norm = *inv_norm;
         solve_loaded(h, f, a_hat, b, max_iter, ws)
     }
+    /// [`solve_normalized`] with `H` given as its factor `hf` ([`Factor::of`]) and the rows
+    /// trusted: `a_hat` and `inv_norm` must be finite, `inv_norm ≥ 0`, and zero exactly at the
+    /// zero rows of `a_hat` — a generated controller's constant `A_HAT` and `ROW_SCALE`, which
+    /// the generator checks when it writes them. Only `f` and `b`, which change from solve to
+    /// solve, are checked here (`NonFinite`). A caller with several solves of one `H` (a
+    /// fallback, a constant `H`) factors it once.
+    pub fn solve_factored<const NV: usize, const NC: usize>(
+        hf: &Factor<NV>,
+        f: &[f64; NV],
+        a_hat: &[[f64; NV]; NC],
+        inv_norm: &[f64; NC],
+        b: &[f64; NC],
+        max_iter: u32,
+        ws: &mut Workspace<NV, NC>,
+    ) -> QpResult<NV> {
+        let mut ok = true;
+        for i in 0..NV {
+            ok &= f[i].is_finite();
+        }
+        for i in 0..NC {
+            ok &= b[i].is_finite();
+        }
+        if !ok {
+            return fail(ws, QpStatus::NonFinite);
+        }
+        ws.inv_norm = *inv_norm;
+        solve_with_factor(hf, f, a_hat, b, max_iter, ws)
+    }
     /// A failed solve: cold workspace, `z = 0`.
     fn fail<const NV: usize, const NC: usize>(
         ws: &mut Workspace<NV, NC>,
@@ -522,27 +577,38 @@ pub mod qp {
         max_iter: u32,
         ws: &mut Workspace<NV, NC>,
     ) -> QpResult<NV> {
-        if !ws.factor_h(h) {
-            return fail(ws, QpStatus::NotConvex);
+        match Factor::of(h) {
+            Some(hf) => solve_with_factor(&hf, f, a_hat, b, max_iter, ws),
+            None => fail(ws, QpStatus::NotConvex),
         }
-        if !ws.setup_rows(a_hat, f, b) {
+    }
+    /// The solve with `H = L D Lᵀ` factored and the rows loaded.
+    fn solve_with_factor<const NV: usize, const NC: usize>(
+        hf: &Factor<NV>,
+        f: &[f64; NV],
+        a_hat: &[[f64; NV]; NC],
+        b: &[f64; NC],
+        max_iter: u32,
+        ws: &mut Workspace<NV, NC>,
+    ) -> QpResult<NV> {
+        if !ws.setup_rows(hf, a_hat, f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
-        ws.warm_start(a_hat);
+        ws.warm_start(hf, a_hat);
         for iterations in 1..=max_iter {
-            let status = match dual_iteration(ws, a_hat) {
+            let status = match dual_iteration(ws, hf, a_hat) {
                 Step::Continue => continue,
                 Step::Optimal => QpStatus::Optimal,
                 Step::Infeasible => QpStatus::Infeasible,
             };
             return QpResult {
-                z: ws.primal(),
+                z: ws.primal(hf),
                 status,
                 iterations,
             };
         }
         QpResult {
-            z: ws.primal(),
+            z: ws.primal(hf),
             status: QpStatus::IterationLimit,
             iterations: max_iter,
         }
@@ -559,6 +625,7 @@ pub mod qp {
     /// One iteration: solve the equality-constrained dual on `W`, then drop, add or finish.
     fn dual_iteration<const NV: usize, const NC: usize>(
         ws: &mut Workspace<NV, NC>,
+        hf: &Factor<NV>,
         a_hat: &[[f64; NV]; NC],
     ) -> Step {
         let n = ws.len();
@@ -584,13 +651,13 @@ pub mod qp {
             for k in 0..n {
                 ws.lam[k] += t * (target[k] - ws.lam[k]);
             }
-            ws.remove(j);
+            ws.remove(hf, j);
             return Step::Continue;
         }
         ws.lam = target;
-        match ws.most_violated(a_hat) {
+        match ws.most_violated(hf, a_hat) {
             None => Step::Optimal,
-            Some(r) => add_constraint(ws, a_hat, r),
+            Some(r) => add_constraint(ws, hf, a_hat, r),
         }
     }
     /// Add violated constraint `r`; while it is linearly dependent on `W`, step along the
@@ -599,22 +666,23 @@ pub mod qp {
     /// (An out-of-range `r`, which `most_violated` never returns, is reported as infeasible.)
     fn add_constraint<const NV: usize, const NC: usize>(
         ws: &mut Workspace<NV, NC>,
+        hf: &Factor<NV>,
         a_hat: &[[f64; NV]; NC],
         r: usize,
     ) -> Step {
         let Some(row) = a_hat.get(r) else {
             return Step::Infeasible;
         };
-        let vr = ws.forward_h(row);
+        let vr = hf.forward(row);
         let mut lam_r = 0.0;
         for _ in 0..=NV {
-            if ws.try_append(r, &vr, lam_r) {
+            if ws.try_append(hf, r, &vr, lam_r) {
                 return Step::Continue;
             }
             let n = ws.len();
             let mut m_wr = [0.0; NV];
             for k in 0..n {
-                m_wr[k] = -ws.m(&ws.wv[k], &vr);
+                m_wr[k] = -hf.m(&ws.wv[k], &vr);
             }
             let p = ws.solve_m(&m_wr);
             let mut t = f64::INFINITY;
@@ -635,7 +703,7 @@ pub mod qp {
                 ws.lam[k] += t * p[k];
             }
             lam_r += t;
-            ws.remove(j);
+            ws.remove(hf, j);
         }
         Step::Continue
     }
@@ -1410,6 +1478,16 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
+    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
+    const BX_ROWS: [bool; N_CON] = [
+        false, false, false, false, false, false, false, false, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, true, true,
+        true, true, true, true, true, true, true, true, true, true, true, false, false,
+    ];
     /// Preview-to-right-hand-side map bw (the F̂·W term, eq. 10, 19–21).
     pub const BW: [[f64; NP]; N_CON] = [
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1503,11 +1581,107 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
-    /// `b += BW[i]·W` for row `i`.
+    /// The columns `lo..hi` of each row of `BW` outside which it is zero (a
+    /// predicted output depends on the preview up to its own step only).
+    const BW_SPANS: [[usize; 2]; N_CON] = [
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 0],
+        [0, 1],
+        [0, 1],
+        [0, 2],
+        [0, 2],
+        [0, 3],
+        [0, 3],
+        [0, 4],
+        [0, 4],
+        [0, 5],
+        [0, 5],
+        [0, 6],
+        [0, 6],
+        [0, 7],
+        [0, 7],
+        [0, 8],
+        [0, 8],
+        [0, 9],
+        [0, 9],
+        [0, 10],
+        [0, 10],
+        [0, 11],
+        [0, 11],
+        [0, 12],
+        [0, 12],
+        [0, 13],
+        [0, 13],
+        [0, 14],
+        [0, 14],
+        [0, 15],
+        [0, 15],
+        [0, 16],
+        [0, 16],
+        [0, 17],
+        [0, 17],
+        [0, 18],
+        [0, 18],
+        [0, 19],
+        [0, 19],
+        [0, 20],
+        [0, 20],
+        [0, 1],
+        [0, 1],
+        [0, 2],
+        [0, 2],
+        [0, 3],
+        [0, 3],
+        [0, 4],
+        [0, 4],
+        [0, 5],
+        [0, 5],
+        [0, 6],
+        [0, 6],
+        [0, 7],
+        [0, 7],
+        [0, 8],
+        [0, 8],
+        [0, 9],
+        [0, 9],
+        [0, 10],
+        [0, 10],
+        [0, 11],
+        [0, 11],
+        [0, 12],
+        [0, 12],
+        [0, 13],
+        [0, 13],
+        [0, 14],
+        [0, 14],
+        [0, 15],
+        [0, 15],
+        [0, 16],
+        [0, 16],
+        [0, 17],
+        [0, 17],
+        [0, 18],
+        [0, 18],
+        [0, 19],
+        [0, 19],
+        [0, 20],
+        [0, 20],
+        [0, 0],
+        [0, 0],
+    ];
+    /// `b += BW[i]·W` for row `i`, over its nonzero columns `BW_SPANS[i]`.
     fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-        if let Some(row) = BW.get(i) {
-            for j in 0..NP {
-                *b += row[j] * input.preview[j];
+        if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
+            for j in lo..hi {
+                if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
+                    *b += a * w;
+                }
             }
         }
     }
@@ -1518,14 +1692,15 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `(H, f, b)`: the parts of [`QpData`] that change from step to step.
-    pub(super) type QpParts = ([[f64; N_VAR]; N_VAR], [f64; N_VAR], [f64; N_CON]);
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
+    /// the input and slack rows).
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
         for i in 0..N_CON {
-            for j in 0..NX {
-                b[i] += BX[i][j] * input.x[j];
+            if BX_ROWS[i] {
+                for j in 0..NX {
+                    b[i] += BX[i][j] * input.x[j];
+                }
             }
             add_preview_to_bound(&mut b[i], i, input);
         }
@@ -1599,21 +1774,25 @@ pub mod shared {
             self.ws.clear();
             self.fallback_ws.clear();
         }
-        /// Solve the QP (its `A` is the constant `A`, given to the solver normalized as `A_HAT`,
-        /// `ROW_SCALE`); when it is infeasible or out of iterations, solve it again with the
-        /// fallback rows only (input bounds, `s ≥ 0`) and flag the answer. Should that solve
-        /// fail, or its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for
-        /// data so large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
-        /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`),
-        /// which cannot fail on finite data.
+        /// Solve the QP `(H, f, A, b)`, `H` (its lower triangle) given with its factor `hf`
+        /// and `A` the constant `A`, given to the solver normalized as `A_HAT`, `ROW_SCALE`
+        /// (checked when this module was generated); when it is infeasible or out of
+        /// iterations, solve it again with the fallback rows only (input bounds, `s ≥ 0`) and
+        /// the same factor, and flag the answer. Should that solve fail, or its answer miss the
+        /// box KKT conditions by more than `BOX_KKT_TOL` (only for data so large, |f| ≳ 1e12,
+        /// that the dual's rounding exceeds its tolerances), the same input-bounds problem is
+        /// solved by projected coordinate descent (`qp::solve_box`), which cannot fail on
+        /// finite data.
         pub(super) fn solve(
             &mut self,
-            parts: &QpParts,
+            h: &[[f64; N_VAR]; N_VAR],
+            hf: &qp::Factor<N_VAR>,
+            f: &[f64; N_VAR],
+            b: &[f64; N_CON],
             weights: &[f64; N_WEIGHTS],
         ) -> Output {
-            let (h, f, b) = parts;
-            let main = qp::solve_normalized(
-                h,
+            let main = qp::solve_factored(
+                hf,
                 f,
                 &A_HAT,
                 &ROW_SCALE,
@@ -1639,8 +1818,8 @@ pub mod shared {
                     fb[r] = *x;
                 }
             }
-            let backup = qp::solve_normalized(
-                h,
+            let backup = qp::solve_factored(
+                hf,
                 f,
                 &FALLBACK_A_HAT,
                 &FALLBACK_ROW_SCALE,
@@ -1690,8 +1869,8 @@ pub mod mpc {
     //! Fixed weights: `H` and the gradient maps are combined at `NOMINAL_WEIGHTS` at generation time.
     //!
     //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
-    use super::Status;
-    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    use super::{qp, Status};
+    use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
         FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
@@ -1707,6 +1886,29 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 200.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 200.0f64],
     ];
+    /// Unit lower triangle `L` of `H = L D Lᵀ` (computed at generation time).
+    pub const H_L: [[f64; N_VAR]; N_VAR] = [
+        [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.20714874358281196f64, 1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.09930532024955717f64, -0.2411305148180268f64, 1.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [-0.16334035416918838f64, -0.30729659336790455f64, -0.5945217128591883f64, 1.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 1.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 1.0f64],
+    ];
+    /// `D⁻¹` of `H = L D Lᵀ`, entry by entry.
+    pub const H_D_INV: [f64; N_VAR] = [
+        0.016827152226893887f64,
+        0.017626503655218343f64,
+        0.018099974845437176f64,
+        0.0037998730152701897f64,
+        0.005f64,
+        0.005f64,
+    ];
+    /// `H = L D Lᵀ`, factored once, offline: the solver never factors `H` at run time.
+    pub const H_FACTOR: qp::Factor<N_VAR> = qp::Factor {
+        l: H_L,
+        d_inv: H_D_INV,
+    };
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 0.0f64, 10.0f64, 10.0f64];
     /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
@@ -1747,11 +1949,10 @@ pub mod mpc {
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
-        let (h, f, b) = qp_parts(input);
-        (h, f, A, b)
+        (H, gradient(input), A, bounds(input))
     }
-    /// [`qp_data`] without the constant `A`.
-    fn qp_parts(input: &Input) -> QpParts {
+    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`.
+    fn gradient(input: &Input) -> [f64; N_VAR] {
         let mut f = F_CONST;
         for i in 0..N_VAR {
             f[i] += FU[i] * input.u_prev;
@@ -1760,7 +1961,7 @@ pub mod mpc {
             }
             add_preview_to_gradient(&mut f[i], i, input);
         }
-        (H, f, bounds(input))
+        f
     }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
@@ -1781,13 +1982,15 @@ pub mod mpc {
         pub fn reset(&mut self) {
             self.solver.reset();
         }
-        /// One sampling instant: solve the QP at the nominal weights, return the first move
-        /// (see the module docs for the failure behaviour).
+        /// One sampling instant: solve the QP at the nominal weights (`H` factored at
+        /// generation time), return the first move (see the module docs for the failure
+        /// behaviour).
         pub fn step(&mut self, input: &Input) -> Output {
             if !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
-            self.solver.solve(&qp_parts(input), &NOMINAL_WEIGHTS)
+            let (f, b) = (gradient(input), bounds(input));
+            self.solver.solve(&H, &H_FACTOR, &f, &b, &NOMINAL_WEIGHTS)
         }
     }
 }
@@ -1799,8 +2002,8 @@ pub mod tsfo_mpc {
     //! Scheduled weights: `step` asks the T–S fuzzy layer ([`schedule`], §6) for the weights, then assembles `H(q) = H_CONST + Σ q_k H_BASIS[k]` and `f` at run time (eq. 18–26); `step_with_weights` takes them from the caller.
     //!
     //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
-    use super::Status;
-    use super::shared::{bounds, input_finite, passive, QpParts, Solver};
+    use super::{qp, Status};
+    use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
         FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
@@ -1858,6 +2061,24 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
+    ];
+    /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
+    /// outside which it is zero.
+    const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [
+        [[0, 1], [0, 2], [0, 3], [0, 4], [0, 0], [0, 0]],
+        [[0, 1], [0, 2], [0, 3], [0, 4], [0, 0], [0, 0]],
+        [[0, 1], [0, 2], [0, 3], [0, 4], [0, 0], [0, 0]],
+        [[0, 1], [1, 2], [2, 3], [3, 4], [0, 0], [0, 0]],
+        [[0, 1], [0, 2], [1, 3], [2, 4], [0, 0], [0, 0]],
+    ];
+    /// Whether row `i` of some gradient basis of weight `k` (`FX_BASIS`, `FU_BASIS`,
+    /// `FW_BASIS`) is nonzero.
+    const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [
+        [true, true, true, true, false, false],
+        [true, true, true, true, false, false],
+        [true, true, true, true, false, false],
+        [false, false, false, false, false, false],
+        [true, false, false, false, false, false],
     ];
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 0.0f64, 10.0f64, 10.0f64];
@@ -2020,6 +2241,20 @@ pub mod tsfo_mpc {
         }
         mu
     }
+    /// The index range `lo..hi` holding every nonzero membership of `mu` (empty when all are
+    /// zero): with triangular sets that overlap only their neighbours, at most two (three when
+    /// `e` sits within rounding of a peak). The rules outside it fire with weight 0 exactly.
+    fn support<const N: usize>(mu: &[f64; N]) -> (usize, usize) {
+        let mut lo = N;
+        let mut hi = 0;
+        for a in 0..N {
+            if mu[a] > 0.0 {
+                lo = lo.min(a);
+                hi = a + 1;
+            }
+        }
+        (lo.min(hi), hi)
+    }
     /// A fuzzy input `e = c·x + d·u(k−1)`.
     fn signal(c: &[f64; NX], d: f64, input: &Input) -> f64 {
         let mut e = d * input.u_prev;
@@ -2030,7 +2265,8 @@ pub mod tsfo_mpc {
     }
     /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
     /// `μ` the memberships of the row and column signals; the other weights stay nominal.
-    /// Non-finite input, or a non-finite result, keeps the nominal weight.
+    /// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
+    /// (both memberships nonzero, ≤ 2 × 2 of them) are evaluated; the others add exactly zero.
     pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
         if !input_finite(input) {
@@ -2050,14 +2286,23 @@ pub mod tsfo_mpc {
             COL_PEAKS[COL_SETS - 1],
             COL_WIDTH,
         );
+        let (r0, r1) = support(&mu_r);
+        let (c0, c1) = support(&mu_c);
         for t in 0..N_TABLES {
             let mut num = 0.0;
             let mut den = 0.0;
-            for r in 0..ROW_SETS {
-                for c in 0..COL_SETS {
-                    let w = mu_r[r] * mu_c[c];
-                    num += w * TABLES[t][r][c];
-                    den += w;
+            for r in r0..r1 {
+                for c in c0..c1 {
+                    let rule = TABLES[t].get(r).and_then(|row| row.get(c));
+                    if let (Some(p), Some(m_r), Some(m_c)) = (
+                        rule,
+                        mu_r.get(r),
+                        mu_c.get(c),
+                    ) {
+                        let w = m_r * m_c;
+                        num += w * p;
+                        den += w;
+                    }
                 }
             }
             let value = TABLE_GAINS[t] * num / den;
@@ -2071,11 +2316,14 @@ pub mod tsfo_mpc {
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
-        let (h, f, b) = qp_parts(input, weights);
-        (h, f, A, b)
+        let (h, f) = cost(input, weights);
+        (h, f, A, bounds(input))
     }
-    /// [`qp_data`] without the constant `A`.
-    fn qp_parts(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpParts {
+    /// `(H, f)` of [`qp_data`].
+    fn cost(
+        input: &Input,
+        weights: &[f64; N_WEIGHTS],
+    ) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
         let mut h = H_CONST;
         let mut f = F_CONST;
         for k in 0..N_WEIGHTS {
@@ -2092,7 +2340,39 @@ pub mod tsfo_mpc {
                 f[i] += q * g;
             }
         }
-        (h, f, bounds(input))
+        (h, f)
+    }
+    /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
+    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
+    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
+    /// those of [`qp_data`] bit for bit.
+    fn solver_cost(
+        input: &Input,
+        weights: &[f64; N_WEIGHTS],
+    ) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
+        let mut h = H_CONST;
+        let mut f = F_CONST;
+        for k in 0..N_WEIGHTS {
+            let q = weights[k];
+            for i in 0..N_VAR {
+                let [lo, hi] = H_SPANS[k][i];
+                for j in lo..hi {
+                    if let (Some(d), Some(s)) = (h[i].get_mut(j), H_BASIS[k][i].get(j)) {
+                        *d += q * s;
+                    }
+                }
+                if GRADIENT_ROWS[k][i] {
+                    let mut g = FU_BASIS[k][i] * input.u_prev;
+                    for j in 0..NX {
+                        g += FX_BASIS[k][i][j] * input.x[j];
+                    }
+                    add_preview_to_gradient(&mut g, k, i, input);
+                    f[i] += q * g;
+                }
+            }
+        }
+        (h, f)
     }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
@@ -2119,7 +2399,8 @@ pub mod tsfo_mpc {
             self.step_with_weights(input, &weights)
         }
         /// One sampling instant with the caller's weights (NaN or an infinity among them, or
-        /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`).
+        /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
+        /// once for the step's solves.
         pub fn step_with_weights(
             &mut self,
             input: &Input,
@@ -2128,7 +2409,12 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            self.solver.solve(&qp_parts(input, weights), weights)
+            let (h, f) = solver_cost(input, weights);
+            let Some(hf) = qp::Factor::of(&h) else {
+                self.solver.reset();
+                return passive(Status::InvalidInput, 0, weights);
+            };
+            self.solver.solve(&h, &hf, &f, &bounds(input), weights)
         }
     }
 }
