@@ -3,9 +3,9 @@
 #
 #   verify/scripts/benchmarks.sh            # short settings: a few minutes on 2 cores
 #
-# Runs, in one go: the solver comparison (verify/benches/solvers.rs: the generated controllers,
+# Runs, in one go: the solver comparison (verify/bench/benches/solvers.rs: the generated controllers,
 # clarabel, and DAQP / OSQP when they can be built, on the same recorded QPs, passes interleaved),
-# the iteration counts (verify/benches/iterations.rs) and, when the ARM tools are installed, the
+# the iteration counts (verify/bench/benches/iterations.rs) and, when the ARM tools are installed, the
 # Cortex-M4F code sizes (verify/scripts/code_size.sh). The file is written only at the end, from
 # what this run printed, with the machine, its load and the commit beside the numbers.
 #
@@ -33,8 +33,8 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
-solvers_cmd="cargo bench -p verify --bench solvers ${feature_args[*]:-} -- --passes $passes --solver-passes $solver_passes"
-iterations_cmd="cargo bench -p verify --bench iterations ${feature_args[*]:-} -- --samples $samples"
+solvers_cmd="cargo bench -p verify-bench --bench solvers ${feature_args[*]:-} -- --passes $passes --solver-passes $solver_passes"
+iterations_cmd="cargo bench -p verify-bench --bench iterations ${feature_args[*]:-} -- --samples $samples"
 echo "benchmarks.sh: $solvers_cmd" >&2
 $solvers_cmd >"$tmp/solvers.md"
 echo "benchmarks.sh: $iterations_cmd" >&2

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Markdown table of the criterion results of `cargo bench -p verify --bench steps`.
+"""Markdown table of the criterion results of `cargo bench -p verify-bench --bench steps`.
 
 Reads target/criterion/<group>/<bench>/new/{benchmark,estimates}.json and prints, per
 benchmark: the median of the per-sample means with its 95 % confidence interval, the median

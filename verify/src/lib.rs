@@ -11,7 +11,6 @@
 //! and figures. Section numbers (§) refer to `synth/MATH.md`.
 #![deny(missing_docs)]
 
-pub mod bench_support;
 pub mod bound;
 pub mod controllers;
 pub mod crosscheck;

@@ -7,9 +7,9 @@ use spec::{Road, Scenario, Spec};
 
 use super::record::{self, Trajectory};
 use super::targets::StepTarget;
-use crate::controllers::{Controller, ControllerKind};
-use crate::error::{Result, VerifyError};
-use crate::registry;
+use verify::controllers::{Controller, ControllerKind};
+use verify::error::{Result, VerifyError};
+use verify::registry;
 
 /// A timing target of a generated module's controller, loaded with inputs.
 pub type Targets = fn(ControllerKind, &[record::Recorded]) -> Option<Box<dyn StepTarget>>;
@@ -45,7 +45,7 @@ impl Case {
 /// `spec/<name>.toml` of the workspace.
 pub fn spec_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
+        .join("../..")
         .join("spec")
         .join(format!("{name}.toml"))
 }
@@ -159,8 +159,8 @@ pub fn all_cases() -> Result<Vec<Case>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench_support::clarabel::{self, OneShot};
-    use crate::bench_support::solvers::{self, Outcome, SequenceSolver};
+    use crate::clarabel::{self, OneShot};
+    use crate::solvers::{self, Outcome, SequenceSolver};
 
     /// The timing targets replay exactly what the closed loop computed: the
     /// generated QP of each recorded step, solved again, gives the move the

@@ -2,7 +2,7 @@
  * A thin C layer over DAQP's C API for the solver benchmarks (feature `daqp`
  * of the verify crate): one workspace that persists between solves, so that
  * DAQP warm-starts from its previous working set. The workspace struct stays
- * on this side; Rust sees an opaque pointer (verify/src/bench_support/daqp.rs).
+ * on this side; Rust sees an opaque pointer (verify/bench/src/daqp.rs).
  *
  * The problem arrays belong to the caller, who overwrites them in place and
  * then calls daqp_bench_update with the parts that changed.

@@ -2,9 +2,9 @@
 
 use spec::{Scenario, Spec};
 
-use crate::controllers::{Controller, ControllerKind, Decision};
-use crate::error::Result;
-use crate::sim;
+use verify::controllers::{Controller, ControllerKind, Decision};
+use verify::error::Result;
+use verify::sim;
 
 /// The input of one controller step, as the closed loop gave it.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,8 +59,8 @@ pub fn record(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controllers::Passive;
-    use crate::fixture::paper_vehicle;
+    use verify::controllers::Passive;
+    use verify::fixture::paper_vehicle;
 
     /// The recorded inputs are the ones the simulator hands the controller:
     /// one per period, x(0) = 0, and u(k−1) equal to the previous decision.

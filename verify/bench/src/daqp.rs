@@ -11,7 +11,7 @@
 //! refactors it and forms `M = A R⁻¹` anew (`DAQP_UPDATE_Rinv`).
 //!
 //! DAQP 0.11 is built by `verify/build.rs` from the `daqp` Python package's
-//! source distribution; `verify/daqp/shim.c` keeps its workspace struct on the
+//! source distribution; `verify/bench/daqp/shim.c` keeps its workspace struct on the
 //! C side, so that the binding below is four functions.
 
 use std::os::raw::{c_double, c_int, c_void};

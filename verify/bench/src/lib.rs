@@ -1,4 +1,6 @@
-//! Shared pieces of the benchmarks in `verify/benches/` (issue 6).
+//! The benchmarks of the generated controllers (`verify/bench/benches/`) and
+//! their shared pieces, a crate of their own so that verify's library carries
+//! none of it (results: `BENCHMARKS.md`, written by `verify/scripts/benchmarks.sh`).
 //!
 //! The generated controllers are timed on the inputs they really see: every
 //! benchmark first runs the closed loop of each shipped spec on its roads
@@ -9,6 +11,11 @@
 //! `daqp`) DAQP ([`solvers`]);
 //! every answer is checked against the generated one before anything is
 //! timed. [`stats`] summarizes latencies and prints Markdown tables.
+
+#![deny(missing_docs)]
+
+/// The verification library the benchmarks drive (for the macros' paths).
+pub use verify;
 
 pub mod clarabel;
 #[cfg(feature = "daqp")]

@@ -62,7 +62,7 @@ macro_rules! bench_target {
             ctrl: module::Controller,
             next: usize,
         }
-        impl $crate::bench_support::targets::StepTarget for Target {
+        impl $crate::targets::StepTarget for Target {
             fn len(&self) -> usize {
                 self.inputs.len()
             }
@@ -86,28 +86,28 @@ macro_rules! bench_target {
                     out.push(start.elapsed().as_nanos() as f64);
                 }
             }
-            fn qp(&mut self) -> ::std::option::Option<&mut dyn $crate::bench_support::targets::QpTarget> {
+            fn qp(&mut self) -> ::std::option::Option<&mut dyn $crate::targets::QpTarget> {
                 None
             }
         }
-        let steps: &[$crate::bench_support::record::Recorded] = $steps;
+        let steps: &[$crate::record::Recorded] = $steps;
         let inputs: ::std::option::Option<::std::vec::Vec<module::Input>> = steps
             .iter()
-            .map(|r| Some(module::Input { x: $crate::controllers::to_array(&r.x)? }))
+            .map(|r| Some(module::Input { x: $crate::verify::controllers::to_array(&r.x)? }))
             .collect();
         inputs.filter(|i| !i.is_empty()).map(|inputs| {
             ::std::boxed::Box::new(Target { inputs, ctrl: module::Controller::new(), next: 0 })
-                as ::std::boxed::Box<dyn $crate::bench_support::targets::StepTarget>
+                as ::std::boxed::Box<dyn $crate::targets::StepTarget>
         })
     }};
     (@input [$($m:ident)::+] $sub:ident $r:ident) => {
-        $($m)::+::$sub::Input { x: $crate::controllers::to_array(&$r.x)?, u_prev: $r.u_prev }
+        $($m)::+::$sub::Input { x: $crate::verify::controllers::to_array(&$r.x)?, u_prev: $r.u_prev }
     };
     (@input [$($m:ident)::+] $sub:ident $r:ident preview) => {
         $($m)::+::$sub::Input {
-            x: $crate::controllers::to_array(&$r.x)?,
+            x: $crate::verify::controllers::to_array(&$r.x)?,
             u_prev: $r.u_prev,
-            preview: $crate::controllers::to_array($r.preview.get(..$($m)::+::$sub::NP)?)?,
+            preview: $crate::verify::controllers::to_array($r.preview.get(..$($m)::+::$sub::NP)?)?,
         }
     };
     (@weights mpc $module:ident $input:expr) => {{ let _ = $input; $module::NOMINAL_WEIGHTS }};
@@ -133,7 +133,7 @@ macro_rules! bench_target {
             next: usize,
             next_qp: usize,
         }
-        impl $crate::bench_support::targets::StepTarget for Target {
+        impl $crate::targets::StepTarget for Target {
             fn len(&self) -> usize {
                 self.inputs.len()
             }
@@ -159,23 +159,23 @@ macro_rules! bench_target {
                     out.push(start.elapsed().as_nanos() as f64);
                 }
             }
-            fn qp(&mut self) -> ::std::option::Option<&mut dyn $crate::bench_support::targets::QpTarget> {
+            fn qp(&mut self) -> ::std::option::Option<&mut dyn $crate::targets::QpTarget> {
                 Some(self)
             }
         }
-        impl $crate::bench_support::targets::QpTarget for Target {
-            fn problems(&self) -> ::std::vec::Vec<$crate::bench_support::solvers::DenseQp> {
+        impl $crate::targets::QpTarget for Target {
+            fn problems(&self) -> ::std::vec::Vec<$crate::solvers::DenseQp> {
                 self.inputs
                     .iter()
                     .zip(&self.weights)
                     .map(|(input, w)| {
                         let (h, f, a, b) = $crate::bench_target!(@data $sub module input, w);
-                        $crate::bench_support::solvers::DenseQp::from_arrays(&h, &f, &a, &b)
+                        $crate::solvers::DenseQp::from_arrays(&h, &f, &a, &b)
                     })
                     .collect()
             }
-            fn solve_all(&mut self) -> ::std::vec::Vec<$crate::bench_support::solvers::Answer> {
-                use $crate::bench_support::solvers::{Answer, Outcome};
+            fn solve_all(&mut self) -> ::std::vec::Vec<$crate::solvers::Answer> {
+                use $crate::solvers::{Answer, Outcome};
                 let mut ws: ::std::boxed::Box<Ws> = ::std::boxed::Box::new(qp::Workspace::new());
                 self.prepared
                     .iter()
@@ -240,7 +240,7 @@ macro_rules! bench_target {
                 out.push(("qp", t));
             }
         }
-        let steps: &[$crate::bench_support::record::Recorded] = $steps;
+        let steps: &[$crate::record::Recorded] = $steps;
         let inputs: ::std::option::Option<::std::vec::Vec<module::Input>> = steps
             .iter()
             .map(|r| Some($crate::bench_target!(@input [$($m)::+] $sub r $($flag)?)))
@@ -266,7 +266,7 @@ macro_rules! bench_target {
                 ws: ::std::boxed::Box::new(qp::Workspace::new()),
                 next: 0,
                 next_qp: 0,
-            }) as ::std::boxed::Box<dyn $crate::bench_support::targets::StepTarget>
+            }) as ::std::boxed::Box<dyn $crate::targets::StepTarget>
         })
     }};
 }

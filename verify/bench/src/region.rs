@@ -119,10 +119,10 @@ impl Region {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controllers::ControllerKind;
-    use crate::fixture::paper_vehicle;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+    use verify::controllers::ControllerKind;
+    use verify::fixture::paper_vehicle;
 
     fn run(x: Vec<f64>) -> Trajectory {
         Trajectory {

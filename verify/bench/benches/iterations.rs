@@ -1,21 +1,21 @@
 //! Worst-case dual active-set iteration counts of the generated MPC
 //! controllers: over every recorded closed-loop run, and over 100 000 random
-//! inputs inside the constraint region (see `verify::bench_support::region`),
+//! inputs inside the constraint region (see `verify_bench::region`),
 //! both warm-started (one controller, inputs in sequence) and cold (reset
 //! before every input); and the latency of the warm-started `step` over those
 //! random inputs (each step timed alone, 3 passes). Prints Markdown tables.
 //!
-//! `cargo bench -p verify --bench iterations -- [--samples N]` (`--test`: 1000 samples).
+//! `cargo bench -p verify-bench --bench iterations -- [--samples N]` (`--test`: 1000 samples).
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use verify::bench_support::region::Region;
-use verify::bench_support::stats::{Summary, Table, format_ns};
-use verify::bench_support::suite::{self, Case, Suite};
 use verify::controllers::{Controller, Decision, Measurement, Status};
+use verify_bench::region::Region;
+use verify_bench::stats::{Summary, Table, format_ns};
+use verify_bench::suite::{self, Case, Suite};
 
 /// Random inputs per controller and mode.
 const SAMPLES: usize = 100_000;
@@ -63,7 +63,7 @@ const HEADER: [&str; 6] = ["case", "steps", "median", "p99", "max", "statuses"];
 /// One decision per random input, warm (in sequence) or cold (reset each time).
 fn random_decisions(
     controller: &mut dyn Controller,
-    inputs: &[verify::bench_support::record::Recorded],
+    inputs: &[verify_bench::record::Recorded],
     cold: bool,
 ) -> Vec<Decision> {
     controller.reset();

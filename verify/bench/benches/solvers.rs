@@ -12,7 +12,7 @@
 //! every step / solve is timed alone (`Instant`), several passes over each
 //! run, the methods' passes interleaved.
 //!
-//! `cargo bench -p verify --bench solvers [--features osqp,daqp] -- [--passes N] [--solver-passes M]`
+//! `cargo bench -p verify-bench --bench solvers [--features osqp,daqp] -- [--passes N] [--solver-passes M]`
 //! (`--test`, as `cargo test --benches` passes it: one pass of each).
 
 use std::collections::BTreeMap;
@@ -20,11 +20,11 @@ use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use verify::bench_support::clarabel;
-use verify::bench_support::solvers::{self, Agreement, SequenceSolver};
-use verify::bench_support::stats::{Summary, Table, format_ns, timer_overhead};
-use verify::bench_support::suite::{self, Case};
 use verify::controllers::ControllerKind;
+use verify_bench::clarabel;
+use verify_bench::solvers::{self, Agreement, SequenceSolver};
+use verify_bench::stats::{Summary, Table, format_ns, timer_overhead};
+use verify_bench::suite::{self, Case};
 
 /// Passes over each run: generated code, and the other solvers.
 struct Options {
@@ -86,7 +86,7 @@ fn other_solvers(qps: &[solvers::DenseQp]) -> Result<Vec<Box<dyn SequenceSolver>
     list.push(Box::new(reused));
     #[cfg(feature = "osqp")]
     {
-        use verify::bench_support::osqp::{Accuracy, Osqp};
+        use verify_bench::osqp::{Accuracy, Osqp};
         for accuracy in [Accuracy::Default, Accuracy::Tight] {
             let s = Osqp::new(qps, accuracy).ok_or("OSQP rejected the setup")?;
             list.push(Box::new(s));
@@ -94,7 +94,7 @@ fn other_solvers(qps: &[solvers::DenseQp]) -> Result<Vec<Box<dyn SequenceSolver>
     }
     #[cfg(feature = "daqp")]
     {
-        let s = verify::bench_support::daqp::Daqp::new(qps)
+        let s = verify_bench::daqp::Daqp::new(qps)
             .ok_or("DAQP rejected the setup (or A varies along the run)")?;
         list.push(Box::new(s));
     }

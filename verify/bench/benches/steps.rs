@@ -5,13 +5,13 @@
 //! benchmark replays its run in order with one controller instance, so warm
 //! starts and active sets are those of real use.
 //!
-//! `cargo bench -p verify --bench steps -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p verify-bench --bench steps -- --warm-up-time 1 --measurement-time 3`
 
 use std::process::ExitCode;
 use std::time::Duration;
 
 use criterion::Criterion;
-use verify::bench_support::suite::{self, Case};
+use verify_bench::suite::{self, Case};
 
 fn bench_steps(c: &mut Criterion, cases: &mut [Case]) {
     let mut group = c.benchmark_group("step");
