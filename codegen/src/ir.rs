@@ -331,6 +331,15 @@ pub struct ConstraintMap {
     pub bx: Matrix,
     /// `bw` (n_con × np).
     pub bw: Matrix,
+    /// `bx·x + bw·W` in free-response form, which the emitted code evaluates instead of
+    /// storing `bx` and `bw`: output constraint `c` has the row `(g/M)·C_l` here
+    /// (n_out × nx); along `ξ_0 = x`, `ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}` (the file's
+    /// [`DiscreteModel`], `w = 0` without preview) it adds `−v`, `v = row·ξ_j`, to row
+    /// `bound_first_rows[c] + 2(j−1)` (its upper bound at step `j`) and `+v` to the next
+    /// (the lower one). Codegen checks this against `bx`, `bw` before it emits.
+    pub bounded_outputs: Matrix,
+    /// The upper-bound row at step 1 of each output constraint.
+    pub bound_first_rows: Vec<usize>,
     /// What each row means, in row order.
     pub rows: Vec<ConstraintRow>,
 }

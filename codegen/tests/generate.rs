@@ -151,13 +151,19 @@ fn constants_parse_back_exactly() {
         bits(&tsfo.constraints.a.data)
     );
     assert_eq!(
-        bits(&constant(&file, "shared", "BX")),
-        bits(&tsfo.constraints.bx.data)
+        bits(&constant(&file, "shared", "BOUND_C")),
+        bits(&tsfo.constraints.bounded_outputs.data)
     );
     assert_eq!(
-        bits(&constant(&file, "shared", "BW")),
-        bits(&tsfo.constraints.bw.data)
+        bits(&constant(&file, "shared", "PRED_A")),
+        bits(&ir.model.a.data)
     );
+    assert_eq!(
+        bits(&constant(&file, "shared", "PRED_F")),
+        bits(&ir.model.f.data)
+    );
+    // The tables the free response replaces are not emitted.
+    assert!(!code.contains("pub const BX") && !code.contains("pub const BW"));
     let h_basis: Vec<f64> = tsfo.h_basis.iter().flat_map(|m| m.data.clone()).collect();
     assert_eq!(
         bits(&constant(&file, "tsfo_mpc", "H_BASIS")),
@@ -229,6 +235,34 @@ fn bad_irs_are_refused() {
         m.constraints.bx.data.pop();
     }
     assert!(matches!(generate(&ir), Err(CodegenError::Shape { .. })));
+
+    // The free-response map must reproduce bx and bw: a perturbed entry, a model that is not
+    // the one the bounds were built with, or a misplaced first row is refused.
+    for corrupt in [
+        |ir: &mut codegen::ir::Ir| {
+            for m in &mut ir.mpc {
+                m.constraints.bw.data[9 * m.np + 1] += 1e-3;
+            }
+        },
+        |ir: &mut codegen::ir::Ir| ir.model.a.data[1] += 1e-6,
+        |ir: &mut codegen::ir::Ir| {
+            for m in &mut ir.mpc {
+                m.constraints.bounded_outputs.data[0] *= 1.0 + 1e-6;
+            }
+        },
+        |ir: &mut codegen::ir::Ir| {
+            for m in &mut ir.mpc {
+                m.constraints.bound_first_rows[0] += 2;
+            }
+        },
+    ] {
+        let mut ir = base.clone();
+        corrupt(&mut ir);
+        match generate(&ir) {
+            Err(CodegenError::Invalid(why)) => assert!(why.starts_with("shared: "), "{why}"),
+            other => panic!("{other:?}"),
+        }
+    }
 
     let mut ir = base.clone();
     ir.name = "fn".into();

@@ -253,20 +253,18 @@ pub mod qp {
                 w[k] *= hf.d_inv[k];
             }
             backward_in_place(&hf.l, &mut w);
+            for i in 0..NC {
+                self.d[i] = b[i] * self.inv_norm[i];
+            }
+            add_rows_times(a_hat, &w, &mut self.d);
             let mut feasible = true;
             for i in 0..NC {
-                let inv = self.inv_norm[i];
-                if inv > 0.0 {
-                    let mut s = b[i] * inv;
-                    for k in 0..NV {
-                        s += a_hat[i][k] * w[k];
-                    }
-                    self.d[i] = s;
-                } else {
-                    self.d[i] = b[i];
-                    if b[i] < -PRIMAL_TOL {
-                        feasible = false;
-                    }
+                if self.inv_norm[i] > 0.0 {
+                    continue;
+                }
+                self.d[i] = b[i];
+                if b[i] < -PRIMAL_TOL {
+                    feasible = false;
                 }
             }
             feasible
@@ -377,18 +375,16 @@ pub mod qp {
         ) -> Option<usize> {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
+            let mut mu = self.d;
+            add_rows_times(a_hat, &u, &mut mu);
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
                 if self.active[i] || self.inv_norm[i] <= 0.0 {
                     continue;
                 }
-                let mut mu = self.d[i];
-                for c in 0..NV {
-                    mu += a_hat[i][c] * u[c];
-                }
-                if mu < worst {
-                    worst = mu;
+                if mu[i] < worst {
+                    worst = mu[i];
                     pick = Some(i);
                 }
             }
@@ -427,6 +423,40 @@ pub mod qp {
                     self.try_append(hf, i, &vi, 0.0);
                 }
             }
+        }
+    }
+    /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
+    /// processor overlaps, each still summed in column order (the same bits as one row at a
+    /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+    pub fn add_rows_times<const N: usize, const R: usize>(
+        rows: &[[f64; N]; R],
+        v: &[f64; N],
+        out: &mut [f64; R],
+    ) {
+        let blocks = R / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
+                rows.get(i..i + 4),
+                out.get_mut(i..i + 4),
+            ) {
+                let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+                for k in 0..N {
+                    let vk = v[k];
+                    s0 += r0[k] * vk;
+                    s1 += r1[k] * vk;
+                    s2 += r2[k] * vk;
+                    s3 += r3[k] * vk;
+                }
+                (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+            }
+        }
+        for i in 4 * blocks..R {
+            let mut s = out[i];
+            for k in 0..N {
+                s += rows[i][k] * v[k];
+            }
+            out[i] = s;
         }
     }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
@@ -852,8 +882,9 @@ pub mod qp {
 }
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
-    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
-    //! solve-then-fall-back logic. Each controller module re-exports the public items.
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
+    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 3;
@@ -922,14 +953,14 @@ pub mod shared {
         [-1.0f64, 0.0f64],
         [0.0f64, 1.0f64],
         [0.0f64, -1.0f64],
-        [0.49271567522868165f64, 0.0f64],
-        [-0.49271567522868165f64, -0.0f64],
+        [0.4451559791889854f64, 0.0f64],
+        [-0.4451559791889854f64, -0.0f64],
+        [0.29814629461499575f64, -0.38083944796395985f64],
+        [-0.29814629461499575f64, 0.38083944796395985f64],
+        [-0.3235332182685693f64, 0.3847495092748576f64],
+        [0.3235332182685693f64, -0.3847495092748576f64],
         [-0.4992868387941418f64, -0.2451253524018917f64],
         [0.4992868387941418f64, 0.2451253524018917f64],
-        [-0.0007926868512029284f64, -0.4953735466447815f64],
-        [0.0007926868512029284f64, 0.4953735466447815f64],
-        [0.06135404647684384f64, 0.33727653143637193f64],
-        [-0.06135404647684384f64, -0.33727653143637193f64],
     ];
     /// `A` with every row divided by its largest absolute entry (what the solver works on).
     pub const A_HAT: [[f64; N_VAR]; N_CON] = [
@@ -939,12 +970,12 @@ pub mod shared {
         [0.0f64, -1.0f64],
         [1.0f64, 0.0f64],
         [-1.0f64, -0.0f64],
+        [0.7828661033118879f64, -1.0f64],
+        [-0.7828661033118879f64, 1.0f64],
+        [-0.8408931277867944f64, 1.0f64],
+        [0.8408931277867944f64, -1.0f64],
         [-1.0f64, -0.4909509591598868f64],
         [1.0f64, 0.4909509591598868f64],
-        [-0.0016001800188400893f64, -1.0f64],
-        [0.0016001800188400893f64, 1.0f64],
-        [0.18191021538187999f64, 1.0f64],
-        [-0.18191021538187999f64, -1.0f64],
     ];
     /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
     pub const ROW_SCALE: [f64; N_CON] = [
@@ -952,14 +983,14 @@ pub mod shared {
         1.0f64,
         1.0f64,
         1.0f64,
-        2.029568065874655f64,
-        2.029568065874655f64,
+        2.2464036130029434f64,
+        2.2464036130029434f64,
+        2.62577840963217f64,
+        2.62577840963217f64,
+        2.5990936333738617f64,
+        2.5990936333738617f64,
         2.0028567194263744f64,
         2.0028567194263744f64,
-        2.0186786451822223f64,
-        2.0186786451822223f64,
-        2.9649261267638853f64,
-        2.9649261267638853f64,
     ];
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
@@ -985,63 +1016,34 @@ pub mod shared {
         1.0f64,
         1.0f64,
     ];
-    /// BX (12 × 3).
-    pub const BX: [[f64; NX]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64],
-        [12.986571373719551f64, -8.80489822860028f64, -17.80623916755942f64],
-        [-12.986571373719551f64, 8.80489822860028f64, 17.80623916755942f64],
-        [4.922267461760974f64, -13.057033607852091f64, 2.178576920801847f64],
-        [-4.922267461760974f64, 13.057033607852091f64, -2.178576920801847f64],
-        [-15.963912782687872f64, -16.256548943107596f64, 6.035861417364945f64],
-        [15.963912782687872f64, 16.256548943107596f64, -6.035861417364945f64],
-        [5.881576613598316f64, -4.465082858128557f64, 1.398716504197779f64],
-        [-5.881576613598316f64, 4.465082858128557f64, -1.398716504197779f64],
+    /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
+    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    pub const PRED_A: [[f64; NX]; NX] = [
+        [0.8856662935885274f64, -0.04096453467036387f64, -0.01046583879445775f64],
+        [0.0053454597688122885f64, 0.8709566853593521f64, 0.036892455070655264f64],
+        [-0.028229814912618403f64, -0.01351090357662348f64, 0.948108600604599f64],
     ];
-    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
-    const BX_ROWS: [bool; N_CON] = [
-        false, false, false, false, true, true, true, true, true, true, true, true,
+    /// Output constraints (each bounds one output at every step 1 … NP).
+    pub const N_BOUNDED: usize = 1;
+    /// BOUND_C (1 × 3).
+    pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [
+        [19.708627009147264f64, -12.986571373719551f64, 8.80489822860028f64],
     ];
-    /// BW (12 × 4).
-    pub const BW: [[f64; NP]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.29814629461499575f64, 0.38083944796395985f64, 0.3235332182685693f64, -0.3847495092748576f64],
-        [0.29814629461499575f64, -0.38083944796395985f64, -0.3235332182685693f64, 0.3847495092748576f64],
-        [-0.4770827304491778f64, 0.22135260533330614f64, -0.08284568209843801f64, 0.0831435265490661f64],
-        [0.4770827304491778f64, -0.22135260533330614f64, 0.08284568209843801f64, -0.0831435265490661f64],
-        [0.09143869945724559f64, -0.4593507419179901f64, 0.07271339996593262f64, -0.015651457928259838f64],
-        [-0.09143869945724559f64, 0.4593507419179901f64, -0.07271339996593262f64, 0.015651457928259838f64],
-        [-0.03200945383893483f64, 0.41119062363572123f64, -0.10391641052832412f64, -0.05869101935812382f64],
-        [0.03200945383893483f64, -0.41119062363572123f64, 0.10391641052832412f64, 0.05869101935812382f64],
+    /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
+    /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
+    pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [4];
+    /// `F̃` of the discrete model: the preview enters the free response as
+    /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
+    pub const PRED_F: [f64; NX] = [
+        -0.002083966572243745f64,
+        -0.008717232622445632f64,
+        0.007549903978242903f64,
     ];
-    /// The columns `lo..hi` of each row of `BW` outside which it is zero (a
-    /// predicted output depends on the preview up to its own step only).
-    const BW_SPANS: [[usize; 2]; N_CON] = [
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 4],
-        [0, 4],
-        [0, 4],
-        [0, 4],
-        [0, 4],
-        [0, 4],
-        [0, 4],
-        [0, 4],
-    ];
-    /// `b += BW[i]·W` for row `i`, over its nonzero columns `BW_SPANS[i]`.
-    fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-        if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
-            for j in lo..hi {
-                if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
-                    *b += a * w;
-                }
+    /// `ξ += PRED_F · w_j`.
+    fn add_preview_to_state(xi: &mut [f64; NX], j: usize, input: &Input) {
+        if let Some(w) = input.preview.get(j) {
+            for r in 0..NX {
+                xi[r] += PRED_F[r] * w;
             }
         }
     }
@@ -1052,17 +1054,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
-    /// the input and slack rows).
+    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
+    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
+    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
+    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
-        for i in 0..N_CON {
-            if BX_ROWS[i] {
-                for j in 0..NX {
-                    b[i] += BX[i][j] * input.x[j];
+        if N_BOUNDED == 0 {
+            return b;
+        }
+        let mut xi = input.x;
+        for j in 0..NP {
+            let mut next = [0.0; NX];
+            for r in 0..NX {
+                let mut s = 0.0;
+                for c in 0..NX {
+                    s += PRED_A[r][c] * xi[c];
+                }
+                next[r] = s;
+            }
+            add_preview_to_state(&mut next, j, input);
+            xi = next;
+            for c in 0..N_BOUNDED {
+                let mut v = 0.0;
+                for k in 0..NX {
+                    v += BOUND_C[c][k] * xi[k];
+                }
+                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
+                if let Some(bu) = b.get_mut(upper) {
+                    *bu -= v;
+                }
+                if let Some(bl) = b.get_mut(upper + 1) {
+                    *bl += v;
                 }
             }
-            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
@@ -1232,10 +1258,10 @@ pub mod tsfo_mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [[0.0f64, 0.0f64], [0.0f64, 0.0f64]];
@@ -1302,8 +1328,10 @@ pub mod tsfo_mpc {
         [-0.08150073286732554f64, -0.06488149060420208f64],
         [0.07483084705082091f64, 0.028851294569590014f64],
     ];
-    /// Preview-to-gradient bases `Fw_k`, in weight order.
-    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_WEIGHTS] = [
+    /// Weights with a nonzero preview-to-gradient basis.
+    pub const N_FW: usize = 4;
+    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, qu, qdu), in weight order (`FW_OF_WEIGHT`).
+    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = [
         [
             [0.40888874831483957f64, 7.168217003672681f64, -5.884966226189827f64, -4.808022073259024f64],
             [-5.017659867787279f64, 7.614106227227637f64, 9.747148750152984f64, -4.919787727157363f64],
@@ -1321,12 +1349,22 @@ pub mod tsfo_mpc {
             [-1.5829129833503774f64, 3.538020893265781f64, 7.960281506216718f64, 9.576329431604155f64],
         ],
     ];
-    /// `g += FW_BASIS[k][i]·W` for weight `k`, entry `i`.
-    fn add_preview_to_gradient(g: &mut f64, k: usize, i: usize, input: &Input) {
-        if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
-            for j in 0..NP {
-                *g += row[j] * input.preview[j];
-            }
+    /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+    pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
+        Some(0),
+        Some(1),
+        Some(2),
+        Some(3),
+    ];
+    /// `g += Fw_k·W` for weight `k`.
+    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+        if let Some(basis) = FW_OF_WEIGHT
+            .get(k)
+            .copied()
+            .flatten()
+            .and_then(|j| FW_BASIS.get(j))
+        {
+            qp::add_rows_times(basis, &input.preview, g);
         }
     }
     /// The weights `step` uses: this controller schedules none, so the nominal ones.
@@ -1353,21 +1391,31 @@ pub mod tsfo_mpc {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
                 }
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
-                }
-                add_preview_to_gradient(&mut g, k, i, input);
-                f[i] += q * g;
+            }
+            let g = gradient_basis(k, input);
+            for i in 0..N_VAR {
+                f[i] += q * g[i];
             }
         }
         (h, f)
     }
+    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+    fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
+        let mut g = [0.0; N_VAR];
+        if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
+            for i in 0..N_VAR {
+                g[i] = fu[i] * input.u_prev;
+            }
+            qp::add_rows_times(fx, &input.x, &mut g);
+        }
+        add_preview_to_gradient(&mut g, k, input);
+        g
+    }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
-    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
-    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
-    /// those of [`qp_data`] bit for bit.
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
+    /// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
+    /// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
+    /// `f` equal those of [`qp_data`] bit for bit.
     fn solver_cost(
         input: &Input,
         weights: &[f64; N_WEIGHTS],
@@ -1383,13 +1431,13 @@ pub mod tsfo_mpc {
                         *d += q * s;
                     }
                 }
-                if GRADIENT_ROWS[k][i] {
-                    let mut g = FU_BASIS[k][i] * input.u_prev;
-                    for j in 0..NX {
-                        g += FX_BASIS[k][i][j] * input.x[j];
+            }
+            if GRADIENT_ROWS[k].contains(&true) {
+                let g = gradient_basis(k, input);
+                for i in 0..N_VAR {
+                    if GRADIENT_ROWS[k][i] {
+                        f[i] += q * g[i];
                     }
-                    add_preview_to_gradient(&mut g, k, i, input);
-                    f[i] += q * g;
                 }
             }
         }

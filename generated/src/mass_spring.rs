@@ -258,20 +258,18 @@ pub mod qp {
                 w[k] *= hf.d_inv[k];
             }
             backward_in_place(&hf.l, &mut w);
+            for i in 0..NC {
+                self.d[i] = b[i] * self.inv_norm[i];
+            }
+            add_rows_times(a_hat, &w, &mut self.d);
             let mut feasible = true;
             for i in 0..NC {
-                let inv = self.inv_norm[i];
-                if inv > 0.0 {
-                    let mut s = b[i] * inv;
-                    for k in 0..NV {
-                        s += a_hat[i][k] * w[k];
-                    }
-                    self.d[i] = s;
-                } else {
-                    self.d[i] = b[i];
-                    if b[i] < -PRIMAL_TOL {
-                        feasible = false;
-                    }
+                if self.inv_norm[i] > 0.0 {
+                    continue;
+                }
+                self.d[i] = b[i];
+                if b[i] < -PRIMAL_TOL {
+                    feasible = false;
                 }
             }
             feasible
@@ -382,18 +380,16 @@ pub mod qp {
         ) -> Option<usize> {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
+            let mut mu = self.d;
+            add_rows_times(a_hat, &u, &mut mu);
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
                 if self.active[i] || self.inv_norm[i] <= 0.0 {
                     continue;
                 }
-                let mut mu = self.d[i];
-                for c in 0..NV {
-                    mu += a_hat[i][c] * u[c];
-                }
-                if mu < worst {
-                    worst = mu;
+                if mu[i] < worst {
+                    worst = mu[i];
                     pick = Some(i);
                 }
             }
@@ -432,6 +428,40 @@ pub mod qp {
                     self.try_append(hf, i, &vi, 0.0);
                 }
             }
+        }
+    }
+    /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
+    /// processor overlaps, each still summed in column order (the same bits as one row at a
+    /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+    pub fn add_rows_times<const N: usize, const R: usize>(
+        rows: &[[f64; N]; R],
+        v: &[f64; N],
+        out: &mut [f64; R],
+    ) {
+        let blocks = R / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
+                rows.get(i..i + 4),
+                out.get_mut(i..i + 4),
+            ) {
+                let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+                for k in 0..N {
+                    let vk = v[k];
+                    s0 += r0[k] * vk;
+                    s1 += r1[k] * vk;
+                    s2 += r2[k] * vk;
+                    s3 += r3[k] * vk;
+                }
+                (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+            }
+        }
+        for i in 4 * blocks..R {
+            let mut s = out[i];
+            for k in 0..N {
+                s += rows[i][k] * v[k];
+            }
+            out[i] = s;
         }
     }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
@@ -909,8 +939,9 @@ pub mod lqr {
 }
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
-    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
-    //! solve-then-fall-back logic. Each controller module re-exports the public items.
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
+    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 2;
@@ -1214,69 +1245,21 @@ pub mod shared {
         1.0f64,
         0.0f64,
     ];
-    /// State-to-right-hand-side map bx: free response moved to b (eq. 19–21).
-    pub const BX: [[f64; NX]; N_CON] = [
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [0.0f64, 0.0f64],
-        [-49.93772078133951f64, -0.248650521833575f64],
-        [49.93772078133951f64, 0.248650521833575f64],
-        [-49.75186497268433f64, -0.4942085299780529f64],
-        [49.75186497268433f64, 0.4942085299780529f64],
-        [-49.44412440938902f64, -0.73609408695409f64],
-        [49.44412440938902f64, 0.73609408695409f64],
-        [-49.01647722299815f64, -0.9737421592285536f64],
-        [49.01647722299815f64, 0.9737421592285536f64],
-        [-48.471180072892324f64, -1.2066038741693823f64],
-        [48.471180072892324f64, 1.2066038741693823f64],
-        [-47.81075976252522f64, -1.4341477243009946f64],
-        [47.81075976252522f64, 1.4341477243009946f64],
-        [-47.03800426722597f64, -1.6558607163896077f64],
-        [47.03800426722597f64, 1.6558607163896077f64],
-        [-46.15595320173575f64, -1.8712494630496144f64],
-        [46.15595320173575f64, 1.8712494630496144f64],
-        [-45.16788775676089f64, -2.0798412147280927f64],
-        [45.16788775676089f64, 2.0798412147280927f64],
-        [-44.07732013485394f64, -2.2811848300941238f64],
-        [44.07732013485394f64, 2.2811848300941238f64],
-        [-42.88798251687752f64, -2.4748516830324254f64],
-        [42.88798251687752f64, 2.4748516830324254f64],
-        [-41.60381559116257f64, -2.660436504616377f64],
-        [41.60381559116257f64, 2.660436504616377f64],
-        [-40.22895667824041f64, -2.8375581586133998f64],
-        [40.22895667824041f64, 2.8375581586133998f64],
-        [-38.767727484706775f64, -3.005860349255359f64],
-        [38.767727484706775f64, 3.005860349255359f64],
-        [-37.22462152036458f64, -3.1650122601877113f64],
-        [37.22462152036458f64, 3.1650122601877113f64],
-        [-35.604291213289486f64, -3.3147091236931105f64],
-        [35.604291213289486f64, 3.3147091236931105f64],
-        [-33.91153475786939f64, -3.4546727194675704f64],
-        [33.91153475786939f64, 3.4546727194675704f64],
-        [-32.15128273118377f64, -3.5846518024096876f64],
-        [32.15128273118377f64, 3.5846518024096876f64],
-        [-30.328584513313483f64, -3.7044224590653285f64],
-        [30.328584513313483f64, 3.7044224590653285f64],
-        [-28.44859454730491f64, -3.8137883925511864f64],
-        [28.44859454730491f64, 3.8137883925511864f64],
-        [0.0f64, 0.0f64],
+    /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
+    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    pub const PRED_A: [[f64; NX]; NX] = [
+        [0.9987544156267901f64, 0.0049730104366715f64],
+        [-0.4973010436671499f64, 0.9888083947534473f64],
     ];
-    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
-    const BX_ROWS: [bool; N_CON] = [
-        false, false, false, false, false, false, false, false, false, false, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, false,
-    ];
-    /// No road preview: the bounds have no preview term.
-    fn add_preview_to_bound(_b: &mut f64, _i: usize, _input: &Input) {}
+    /// Output constraints (each bounds one output at every step 1 … NP).
+    pub const N_BOUNDED: usize = 1;
+    /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
+    pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [[50.0f64, 0.0f64]];
+    /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
+    /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
+    pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [10];
+    /// No road preview: the free response has no preview term.
+    fn add_preview_to_state(_xi: &mut [f64; NX], _j: usize, _input: &Input) {}
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f64; N_VAR]; N_VAR],
@@ -1284,17 +1267,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
-    /// the input and slack rows).
+    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
+    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
+    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
+    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
-        for i in 0..N_CON {
-            if BX_ROWS[i] {
-                for j in 0..NX {
-                    b[i] += BX[i][j] * input.x[j];
+        if N_BOUNDED == 0 {
+            return b;
+        }
+        let mut xi = input.x;
+        for j in 0..NP {
+            let mut next = [0.0; NX];
+            for r in 0..NX {
+                let mut s = 0.0;
+                for c in 0..NX {
+                    s += PRED_A[r][c] * xi[c];
+                }
+                next[r] = s;
+            }
+            add_preview_to_state(&mut next, j, input);
+            xi = next;
+            for c in 0..N_BOUNDED {
+                let mut v = 0.0;
+                for k in 0..NX {
+                    v += BOUND_C[c][k] * xi[k];
+                }
+                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
+                if let Some(bu) = b.get_mut(upper) {
+                    *bu -= v;
+                }
+                if let Some(bl) = b.get_mut(upper + 1) {
+                    *bl += v;
                 }
             }
-            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
@@ -1464,10 +1471,10 @@ pub mod mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f64; N_VAR]; N_VAR] = [
@@ -1515,7 +1522,7 @@ pub mod mpc {
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f64; N_VAR] = [-0.0005f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64];
     /// No road preview: the gradient has no preview term.
-    fn add_preview_to_gradient(_f: &mut f64, _i: usize, _input: &Input) {}
+    fn add_preview_to_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
@@ -1526,11 +1533,9 @@ pub mod mpc {
         let mut f = F_CONST;
         for i in 0..N_VAR {
             f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
-            add_preview_to_gradient(&mut f[i], i, input);
         }
+        qp::add_rows_times(&FX, &input.x, &mut f);
+        add_preview_to_gradient(&mut f, input);
         f
     }
     /// The controller: solver workspaces, warm-started step to step.

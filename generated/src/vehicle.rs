@@ -266,20 +266,18 @@ pub mod qp {
                 w[k] *= hf.d_inv[k];
             }
             backward_in_place(&hf.l, &mut w);
+            for i in 0..NC {
+                self.d[i] = b[i] * self.inv_norm[i];
+            }
+            add_rows_times(a_hat, &w, &mut self.d);
             let mut feasible = true;
             for i in 0..NC {
-                let inv = self.inv_norm[i];
-                if inv > 0.0 {
-                    let mut s = b[i] * inv;
-                    for k in 0..NV {
-                        s += a_hat[i][k] * w[k];
-                    }
-                    self.d[i] = s;
-                } else {
-                    self.d[i] = b[i];
-                    if b[i] < -PRIMAL_TOL {
-                        feasible = false;
-                    }
+                if self.inv_norm[i] > 0.0 {
+                    continue;
+                }
+                self.d[i] = b[i];
+                if b[i] < -PRIMAL_TOL {
+                    feasible = false;
                 }
             }
             feasible
@@ -390,18 +388,16 @@ pub mod qp {
         ) -> Option<usize> {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
+            let mut mu = self.d;
+            add_rows_times(a_hat, &u, &mut mu);
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
                 if self.active[i] || self.inv_norm[i] <= 0.0 {
                     continue;
                 }
-                let mut mu = self.d[i];
-                for c in 0..NV {
-                    mu += a_hat[i][c] * u[c];
-                }
-                if mu < worst {
-                    worst = mu;
+                if mu[i] < worst {
+                    worst = mu[i];
                     pick = Some(i);
                 }
             }
@@ -440,6 +436,40 @@ pub mod qp {
                     self.try_append(hf, i, &vi, 0.0);
                 }
             }
+        }
+    }
+    /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
+    /// processor overlaps, each still summed in column order (the same bits as one row at a
+    /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+    pub fn add_rows_times<const N: usize, const R: usize>(
+        rows: &[[f64; N]; R],
+        v: &[f64; N],
+        out: &mut [f64; R],
+    ) {
+        let blocks = R / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
+                rows.get(i..i + 4),
+                out.get_mut(i..i + 4),
+            ) {
+                let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+                for k in 0..N {
+                    let vk = v[k];
+                    s0 += r0[k] * vk;
+                    s1 += r1[k] * vk;
+                    s2 += r2[k] * vk;
+                    s3 += r3[k] * vk;
+                }
+                (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+            }
+        }
+        for i in 4 * blocks..R {
+            let mut s = out[i];
+            for k in 0..N {
+                s += rows[i][k] * v[k];
+            }
+            out[i] = s;
         }
     }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
@@ -922,8 +952,9 @@ pub mod lqr {
 }
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
-    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
-    //! solve-then-fall-back logic. Each controller module re-exports the public items.
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
+    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 4;
@@ -1203,64 +1234,26 @@ pub mod shared {
         1.0f64,
         1.0f64,
     ];
-    /// State-to-right-hand-side map bx: free response moved to b (eq. 19–21).
-    pub const BX: [[f64; NX]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.16666666666666669f64, 0.16666666666666669f64, -16.666666666666668f64, -0.0f64],
-        [0.16666666666666669f64, -0.16666666666666669f64, 16.666666666666668f64, 0.0f64],
-        [-0.24604700854700853f64, 0.24604700854700856f64, -15.770833333333336f64, -7.708333333333334f64],
-        [0.24604700854700853f64, -0.24604700854700856f64, 15.770833333333336f64, 7.708333333333334f64],
-        [-0.27489610727591496f64, 0.19781277394258165f64, -14.448330662393163f64, -19.08800747863248f64],
-        [0.27489610727591496f64, -0.19781277394258165f64, 14.448330662393163f64, 19.08800747863248f64],
-        [-0.3120259718200885f64, 0.04406256370043044f64, -13.346545335785121f64, -28.23684827347688f64],
-        [0.3120259718200885f64, -0.04406256370043044f64, 13.346545335785121f64, 28.23684827347688f64],
-        [-0.40936044212643613f64, -0.14097144872799078f64, -12.975727351835479f64, -30.274741844621786f64],
-        [0.40936044212643613f64, 0.14097144872799078f64, 12.975727351835479f64, 30.274741844621786f64],
-        [-0.586135952763914f64, -0.26694335653673074f64, -13.458282943321215f64, -23.754812340952213f64],
-        [0.586135952763914f64, 0.26694335653673074f64, 13.458282943321215f64, 23.754812340952213f64],
-        [-0.818961535263575f64, -0.271665897446592f64, -14.466563830055822f64, -11.408682101128411f64],
-        [0.818961535263575f64, 0.271665897446592f64, 14.466563830055822f64, 11.408682101128411f64],
-        [-1.052770348774321f64, -0.15194390494713012f64, -15.381454312476171f64, 1.155865655776465f64],
-        [1.052770348774321f64, 0.15194390494713012f64, 15.381454312476171f64, -1.155865655776465f64],
-        [-1.227469434885605f64, 0.034313837721918684f64, -15.595795674706268f64, 8.183271259581229f64],
-        [1.227469434885605f64, -0.034313837721918684f64, 15.595795674706268f64, -8.183271259581229f64],
-        [-1.3073285257331497f64, 0.19600564116527588f64, -14.814780998369113f64, 6.596256264942487f64],
-        [1.3073285257331497f64, -0.19600564116527588f64, 14.814780998369113f64, -6.596256264942487f64],
-        [-0.0f64, -0.4302325581395349f64, -0.0f64, -43.02325581395349f64],
-        [0.0f64, 0.4302325581395349f64, 0.0f64, 43.02325581395349f64],
-        [-0.20436046511627912f64, -0.6561046511627907f64, -2.0973837209302326f64, -23.125f64],
-        [0.20436046511627912f64, 0.6561046511627907f64, 2.0973837209302326f64, 23.125f64],
-        [-0.527027988968396f64, -0.5646871273106737f64, -5.193713662790699f64, 7.219840116279072f64],
-        [0.527027988968396f64, 0.5646871273106737f64, 5.193713662790699f64, -7.219840116279072f64],
-        [-0.821515788529387f64, -0.19800092658689195f64, -7.683049413946034f64, 33.33661975439774f64],
-        [0.821515788529387f64, 0.19800092658689195f64, 7.683049413946034f64, -33.33661975439774f64],
-        [-0.9523741587410611f64, 0.26622364116875946f64, -8.23754603679244f64, 42.49416260904149f64],
-        [0.9523741587410611f64, -0.26622364116875946f64, 8.23754603679244f64, -42.49416260904149f64],
-        [-0.8618956741279782f64, 0.6006867826460914f64, -6.463518706724206f64, 30.181319204986355f64],
-        [0.8618956741279782f64, -0.6006867826460914f64, 6.463518706724206f64, -30.181319204986355f64],
-        [-0.5992148501859379f64, 0.6398191507539149f64, -3.104222804260521f64, 2.399555507604624f64],
-        [0.5992148501859379f64, -0.6398191507539149f64, 3.104222804260521f64, -2.399555507604624f64],
-        [-0.29715046327804173f64, 0.36175031892206494f64, 0.3145029807577829f64, -27.192080214763937f64],
-        [0.29715046327804173f64, -0.36175031892206494f64, -0.3145029807577829f64, 27.192080214763937f64],
-        [-0.10769747095098872f64, -0.09962347555262735f64, 2.2266110171418703f64, -43.92303246490943f64],
-        [0.10769747095098872f64, 0.09962347555262735f64, -2.2266110171418703f64, 43.92303246490943f64],
-        [-0.1275057118002251f64, -0.5190455593524854f64, 1.7947953092983053f64, -39.31544672060041f64],
-        [0.1275057118002251f64, 0.5190455593524854f64, -1.7947953092983053f64, 39.31544672060041f64],
+    /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
+    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    pub const PRED_A: [[f64; NX]; NX] = [
+        [0.9512820512820512f64, 0.04871794871794871f64, -0.5f64, 0.0f64],
+        [0.47500000000000003f64, 0.5249999999999999f64, 4.875f64, -46.25f64],
+        [0.01f64, -0.01f64, 1.0f64, 0.0f64],
+        [0.0f64, 0.01f64, 0.0f64, 1.0f64],
     ];
-    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
-    const BX_ROWS: [bool; N_CON] = [
-        false, false, false, false, false, false, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true,
+    /// Output constraints (each bounds one output at every step 1 … NP).
+    pub const N_BOUNDED: usize = 2;
+    /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
+    pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [
+        [0.0f64, 0.0f64, 16.666666666666668f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 43.02325581395349f64],
     ];
-    /// No road preview: the bounds have no preview term.
-    fn add_preview_to_bound(_b: &mut f64, _i: usize, _input: &Input) {}
+    /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
+    /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
+    pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+    /// No road preview: the free response has no preview term.
+    fn add_preview_to_state(_xi: &mut [f64; NX], _j: usize, _input: &Input) {}
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f64; N_VAR]; N_VAR],
@@ -1268,17 +1261,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
-    /// the input and slack rows).
+    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
+    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
+    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
+    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
-        for i in 0..N_CON {
-            if BX_ROWS[i] {
-                for j in 0..NX {
-                    b[i] += BX[i][j] * input.x[j];
+        if N_BOUNDED == 0 {
+            return b;
+        }
+        let mut xi = input.x;
+        for j in 0..NP {
+            let mut next = [0.0; NX];
+            for r in 0..NX {
+                let mut s = 0.0;
+                for c in 0..NX {
+                    s += PRED_A[r][c] * xi[c];
+                }
+                next[r] = s;
+            }
+            add_preview_to_state(&mut next, j, input);
+            xi = next;
+            for c in 0..N_BOUNDED {
+                let mut v = 0.0;
+                for k in 0..NX {
+                    v += BOUND_C[c][k] * xi[k];
+                }
+                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
+                if let Some(bu) = b.get_mut(upper) {
+                    *bu -= v;
+                }
+                if let Some(bl) = b.get_mut(upper + 1) {
+                    *bl += v;
                 }
             }
-            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
@@ -1448,10 +1465,10 @@ pub mod mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f64; N_VAR]; N_VAR] = [
@@ -1487,7 +1504,7 @@ pub mod mpc {
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f64; N_VAR] = [-90.0f64, 0.0f64, 0.0f64];
     /// No road preview: the gradient has no preview term.
-    fn add_preview_to_gradient(_f: &mut f64, _i: usize, _input: &Input) {}
+    fn add_preview_to_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
@@ -1498,11 +1515,9 @@ pub mod mpc {
         let mut f = F_CONST;
         for i in 0..N_VAR {
             f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
-            add_preview_to_gradient(&mut f[i], i, input);
         }
+        qp::add_rows_times(&FX, &input.x, &mut f);
+        add_preview_to_gradient(&mut f, input);
         f
     }
     /// The controller: solver workspaces, warm-started step to step.
@@ -1547,10 +1562,10 @@ pub mod tsfo_mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
@@ -1643,7 +1658,7 @@ pub mod tsfo_mpc {
         [-81.30502077325511f64, 0.0f64, 0.0f64],
     ];
     /// No road preview: the gradient has no preview term.
-    fn add_preview_to_gradient(_g: &mut f64, _k: usize, _i: usize, _input: &Input) {}
+    fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
     /// Feedthrough `d` of the signal (applied to the previous input).
@@ -1830,21 +1845,31 @@ pub mod tsfo_mpc {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
                 }
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
-                }
-                add_preview_to_gradient(&mut g, k, i, input);
-                f[i] += q * g;
+            }
+            let g = gradient_basis(k, input);
+            for i in 0..N_VAR {
+                f[i] += q * g[i];
             }
         }
         (h, f)
     }
+    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+    fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
+        let mut g = [0.0; N_VAR];
+        if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
+            for i in 0..N_VAR {
+                g[i] = fu[i] * input.u_prev;
+            }
+            qp::add_rows_times(fx, &input.x, &mut g);
+        }
+        add_preview_to_gradient(&mut g, k, input);
+        g
+    }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
-    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
-    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
-    /// those of [`qp_data`] bit for bit.
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
+    /// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
+    /// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
+    /// `f` equal those of [`qp_data`] bit for bit.
     fn solver_cost(
         input: &Input,
         weights: &[f64; N_WEIGHTS],
@@ -1860,13 +1885,13 @@ pub mod tsfo_mpc {
                         *d += q * s;
                     }
                 }
-                if GRADIENT_ROWS[k][i] {
-                    let mut g = FU_BASIS[k][i] * input.u_prev;
-                    for j in 0..NX {
-                        g += FX_BASIS[k][i][j] * input.x[j];
+            }
+            if GRADIENT_ROWS[k].contains(&true) {
+                let g = gradient_basis(k, input);
+                for i in 0..N_VAR {
+                    if GRADIENT_ROWS[k][i] {
+                        f[i] += q * g[i];
                     }
-                    add_preview_to_gradient(&mut g, k, i, input);
-                    f[i] += q * g;
                 }
             }
         }

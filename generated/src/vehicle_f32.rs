@@ -270,20 +270,18 @@ pub mod qp {
                 w[k] *= hf.d_inv[k];
             }
             backward_in_place(&hf.l, &mut w);
+            for i in 0..NC {
+                self.d[i] = b[i] * self.inv_norm[i];
+            }
+            add_rows_times(a_hat, &w, &mut self.d);
             let mut feasible = true;
             for i in 0..NC {
-                let inv = self.inv_norm[i];
-                if inv > 0.0 {
-                    let mut s = b[i] * inv;
-                    for k in 0..NV {
-                        s += a_hat[i][k] * w[k];
-                    }
-                    self.d[i] = s;
-                } else {
-                    self.d[i] = b[i];
-                    if b[i] < -PRIMAL_TOL {
-                        feasible = false;
-                    }
+                if self.inv_norm[i] > 0.0 {
+                    continue;
+                }
+                self.d[i] = b[i];
+                if b[i] < -PRIMAL_TOL {
+                    feasible = false;
                 }
             }
             feasible
@@ -394,18 +392,16 @@ pub mod qp {
         ) -> Option<usize> {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
+            let mut mu = self.d;
+            add_rows_times(a_hat, &u, &mut mu);
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
                 if self.active[i] || self.inv_norm[i] <= 0.0 {
                     continue;
                 }
-                let mut mu = self.d[i];
-                for c in 0..NV {
-                    mu += a_hat[i][c] * u[c];
-                }
-                if mu < worst {
-                    worst = mu;
+                if mu[i] < worst {
+                    worst = mu[i];
                     pick = Some(i);
                 }
             }
@@ -444,6 +440,40 @@ pub mod qp {
                     self.try_append(hf, i, &vi, 0.0);
                 }
             }
+        }
+    }
+    /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
+    /// processor overlaps, each still summed in column order (the same bits as one row at a
+    /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+    pub fn add_rows_times<const N: usize, const R: usize>(
+        rows: &[[f32; N]; R],
+        v: &[f32; N],
+        out: &mut [f32; R],
+    ) {
+        let blocks = R / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
+                rows.get(i..i + 4),
+                out.get_mut(i..i + 4),
+            ) {
+                let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+                for k in 0..N {
+                    let vk = v[k];
+                    s0 += r0[k] * vk;
+                    s1 += r1[k] * vk;
+                    s2 += r2[k] * vk;
+                    s3 += r3[k] * vk;
+                }
+                (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+            }
+        }
+        for i in 4 * blocks..R {
+            let mut s = out[i];
+            for k in 0..N {
+                s += rows[i][k] * v[k];
+            }
+            out[i] = s;
         }
     }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
@@ -921,8 +951,9 @@ pub mod lqr {
 }
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
-    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
-    //! solve-then-fall-back logic. Each controller module re-exports the public items.
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
+    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 4;
@@ -1202,64 +1233,26 @@ pub mod shared {
         1.0f32,
         1.0f32,
     ];
-    /// State-to-right-hand-side map bx: free response moved to b (eq. 19–21).
-    pub const BX: [[f32; NX]; N_CON] = [
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [-0.16666667f32, 0.16666667f32, -16.666666f32, -0.0f32],
-        [0.16666667f32, -0.16666667f32, 16.666666f32, 0.0f32],
-        [-0.246047f32, 0.246047f32, -15.770833f32, -7.7083335f32],
-        [0.246047f32, -0.246047f32, 15.770833f32, 7.7083335f32],
-        [-0.27489612f32, 0.19781278f32, -14.448331f32, -19.088007f32],
-        [0.27489612f32, -0.19781278f32, 14.448331f32, 19.088007f32],
-        [-0.31202596f32, 0.044062562f32, -13.346545f32, -28.236849f32],
-        [0.31202596f32, -0.044062562f32, 13.346545f32, 28.236849f32],
-        [-0.40936044f32, -0.14097145f32, -12.975727f32, -30.274742f32],
-        [0.40936044f32, 0.14097145f32, 12.975727f32, 30.274742f32],
-        [-0.5861359f32, -0.26694337f32, -13.458282f32, -23.754812f32],
-        [0.5861359f32, 0.26694337f32, 13.458282f32, 23.754812f32],
-        [-0.81896156f32, -0.2716659f32, -14.466564f32, -11.408682f32],
-        [0.81896156f32, 0.2716659f32, 14.466564f32, 11.408682f32],
-        [-1.0527704f32, -0.1519439f32, -15.381454f32, 1.1558657f32],
-        [1.0527704f32, 0.1519439f32, 15.381454f32, -1.1558657f32],
-        [-1.2274694f32, 0.03431384f32, -15.595796f32, 8.183271f32],
-        [1.2274694f32, -0.03431384f32, 15.595796f32, -8.183271f32],
-        [-1.3073286f32, 0.19600564f32, -14.814781f32, 6.5962563f32],
-        [1.3073286f32, -0.19600564f32, 14.814781f32, -6.5962563f32],
-        [-0.0f32, -0.43023255f32, -0.0f32, -43.023254f32],
-        [0.0f32, 0.43023255f32, 0.0f32, 43.023254f32],
-        [-0.20436047f32, -0.6561046f32, -2.0973837f32, -23.125f32],
-        [0.20436047f32, 0.6561046f32, 2.0973837f32, 23.125f32],
-        [-0.52702796f32, -0.56468713f32, -5.1937137f32, 7.21984f32],
-        [0.52702796f32, 0.56468713f32, 5.1937137f32, -7.21984f32],
-        [-0.8215158f32, -0.19800092f32, -7.683049f32, 33.33662f32],
-        [0.8215158f32, 0.19800092f32, 7.683049f32, -33.33662f32],
-        [-0.95237416f32, 0.26622364f32, -8.237546f32, 42.494164f32],
-        [0.95237416f32, -0.26622364f32, 8.237546f32, -42.494164f32],
-        [-0.8618957f32, 0.6006868f32, -6.4635186f32, 30.181318f32],
-        [0.8618957f32, -0.6006868f32, 6.4635186f32, -30.181318f32],
-        [-0.59921485f32, 0.63981915f32, -3.1042228f32, 2.3995554f32],
-        [0.59921485f32, -0.63981915f32, 3.1042228f32, -2.3995554f32],
-        [-0.29715046f32, 0.3617503f32, 0.31450298f32, -27.19208f32],
-        [0.29715046f32, -0.3617503f32, -0.31450298f32, 27.19208f32],
-        [-0.10769747f32, -0.09962348f32, 2.226611f32, -43.92303f32],
-        [0.10769747f32, 0.09962348f32, -2.226611f32, 43.92303f32],
-        [-0.1275057f32, -0.51904553f32, 1.7947953f32, -39.315445f32],
-        [0.1275057f32, 0.51904553f32, -1.7947953f32, 39.315445f32],
+    /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
+    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    pub const PRED_A: [[f32; NX]; NX] = [
+        [0.951282f32, 0.04871795f32, -0.5f32, 0.0f32],
+        [0.475f32, 0.525f32, 4.875f32, -46.25f32],
+        [0.01f32, -0.01f32, 1.0f32, 0.0f32],
+        [0.0f32, 0.01f32, 0.0f32, 1.0f32],
     ];
-    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
-    const BX_ROWS: [bool; N_CON] = [
-        false, false, false, false, false, false, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true,
+    /// Output constraints (each bounds one output at every step 1 … NP).
+    pub const N_BOUNDED: usize = 2;
+    /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
+    pub const BOUND_C: [[f32; NX]; N_BOUNDED] = [
+        [0.0f32, 0.0f32, 16.666666f32, 0.0f32],
+        [0.0f32, 0.0f32, 0.0f32, 43.023254f32],
     ];
-    /// No road preview: the bounds have no preview term.
-    fn add_preview_to_bound(_b: &mut f32, _i: usize, _input: &Input) {}
+    /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
+    /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
+    pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+    /// No road preview: the free response has no preview term.
+    fn add_preview_to_state(_xi: &mut [f32; NX], _j: usize, _input: &Input) {}
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f32; N_VAR]; N_VAR],
@@ -1267,17 +1260,41 @@ pub mod shared {
         [[f32; N_VAR]; N_CON],
         [f32; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
-    /// the input and slack rows).
+    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
+    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
+    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
+    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
     pub(super) fn bounds(input: &Input) -> [f32; N_CON] {
         let mut b = B_CONST;
-        for i in 0..N_CON {
-            if BX_ROWS[i] {
-                for j in 0..NX {
-                    b[i] += BX[i][j] * input.x[j];
+        if N_BOUNDED == 0 {
+            return b;
+        }
+        let mut xi = input.x;
+        for j in 0..NP {
+            let mut next = [0.0; NX];
+            for r in 0..NX {
+                let mut s = 0.0;
+                for c in 0..NX {
+                    s += PRED_A[r][c] * xi[c];
+                }
+                next[r] = s;
+            }
+            add_preview_to_state(&mut next, j, input);
+            xi = next;
+            for c in 0..N_BOUNDED {
+                let mut v = 0.0;
+                for k in 0..NX {
+                    v += BOUND_C[c][k] * xi[k];
+                }
+                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
+                if let Some(bu) = b.get_mut(upper) {
+                    *bu -= v;
+                }
+                if let Some(bl) = b.get_mut(upper + 1) {
+                    *bl += v;
                 }
             }
-            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
@@ -1447,10 +1464,10 @@ pub mod mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f32; N_VAR]; N_VAR] = [
@@ -1486,7 +1503,7 @@ pub mod mpc {
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f32; N_VAR] = [-90.0f32, 0.0f32, 0.0f32];
     /// No road preview: the gradient has no preview term.
-    fn add_preview_to_gradient(_f: &mut f32, _i: usize, _input: &Input) {}
+    fn add_preview_to_gradient(_f: &mut [f32; N_VAR], _input: &Input) {}
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
@@ -1497,11 +1514,9 @@ pub mod mpc {
         let mut f = F_CONST;
         for i in 0..N_VAR {
             f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
-            add_preview_to_gradient(&mut f[i], i, input);
         }
+        qp::add_rows_times(&FX, &input.x, &mut f);
+        add_preview_to_gradient(&mut f, input);
         f
     }
     /// The controller: solver workspaces, warm-started step to step.
@@ -1546,10 +1561,10 @@ pub mod tsfo_mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f32; N_VAR]; N_VAR] = [
@@ -1642,7 +1657,7 @@ pub mod tsfo_mpc {
         [-81.30502f32, 0.0f32, 0.0f32],
     ];
     /// No road preview: the gradient has no preview term.
-    fn add_preview_to_gradient(_g: &mut f32, _k: usize, _i: usize, _input: &Input) {}
+    fn add_preview_to_gradient(_g: &mut [f32; N_VAR], _k: usize, _input: &Input) {}
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f32; NX] = [0.0f32, 0.0f32, 1.0f32, 0.0f32];
     /// Feedthrough `d` of the signal (applied to the previous input).
@@ -1818,21 +1833,31 @@ pub mod tsfo_mpc {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
                 }
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
-                }
-                add_preview_to_gradient(&mut g, k, i, input);
-                f[i] += q * g;
+            }
+            let g = gradient_basis(k, input);
+            for i in 0..N_VAR {
+                f[i] += q * g[i];
             }
         }
         (h, f)
     }
+    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+    fn gradient_basis(k: usize, input: &Input) -> [f32; N_VAR] {
+        let mut g = [0.0; N_VAR];
+        if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
+            for i in 0..N_VAR {
+                g[i] = fu[i] * input.u_prev;
+            }
+            qp::add_rows_times(fx, &input.x, &mut g);
+        }
+        add_preview_to_gradient(&mut g, k, input);
+        g
+    }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
-    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
-    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
-    /// those of [`qp_data`] bit for bit.
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
+    /// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
+    /// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
+    /// `f` equal those of [`qp_data`] bit for bit.
     fn solver_cost(
         input: &Input,
         weights: &[f32; N_WEIGHTS],
@@ -1848,13 +1873,13 @@ pub mod tsfo_mpc {
                         *d += q * s;
                     }
                 }
-                if GRADIENT_ROWS[k][i] {
-                    let mut g = FU_BASIS[k][i] * input.u_prev;
-                    for j in 0..NX {
-                        g += FX_BASIS[k][i][j] * input.x[j];
+            }
+            if GRADIENT_ROWS[k].contains(&true) {
+                let g = gradient_basis(k, input);
+                for i in 0..N_VAR {
+                    if GRADIENT_ROWS[k][i] {
+                        f[i] += q * g[i];
                     }
-                    add_preview_to_gradient(&mut g, k, i, input);
-                    f[i] += q * g;
                 }
             }
         }

@@ -262,20 +262,18 @@ pub mod qp {
                 w[k] *= hf.d_inv[k];
             }
             backward_in_place(&hf.l, &mut w);
+            for i in 0..NC {
+                self.d[i] = b[i] * self.inv_norm[i];
+            }
+            add_rows_times(a_hat, &w, &mut self.d);
             let mut feasible = true;
             for i in 0..NC {
-                let inv = self.inv_norm[i];
-                if inv > 0.0 {
-                    let mut s = b[i] * inv;
-                    for k in 0..NV {
-                        s += a_hat[i][k] * w[k];
-                    }
-                    self.d[i] = s;
-                } else {
-                    self.d[i] = b[i];
-                    if b[i] < -PRIMAL_TOL {
-                        feasible = false;
-                    }
+                if self.inv_norm[i] > 0.0 {
+                    continue;
+                }
+                self.d[i] = b[i];
+                if b[i] < -PRIMAL_TOL {
+                    feasible = false;
                 }
             }
             feasible
@@ -386,18 +384,16 @@ pub mod qp {
         ) -> Option<usize> {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
+            let mut mu = self.d;
+            add_rows_times(a_hat, &u, &mut mu);
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
                 if self.active[i] || self.inv_norm[i] <= 0.0 {
                     continue;
                 }
-                let mut mu = self.d[i];
-                for c in 0..NV {
-                    mu += a_hat[i][c] * u[c];
-                }
-                if mu < worst {
-                    worst = mu;
+                if mu[i] < worst {
+                    worst = mu[i];
                     pick = Some(i);
                 }
             }
@@ -436,6 +432,40 @@ pub mod qp {
                     self.try_append(hf, i, &vi, 0.0);
                 }
             }
+        }
+    }
+    /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
+    /// processor overlaps, each still summed in column order (the same bits as one row at a
+    /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+    pub fn add_rows_times<const N: usize, const R: usize>(
+        rows: &[[f64; N]; R],
+        v: &[f64; N],
+        out: &mut [f64; R],
+    ) {
+        let blocks = R / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
+                rows.get(i..i + 4),
+                out.get_mut(i..i + 4),
+            ) {
+                let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+                for k in 0..N {
+                    let vk = v[k];
+                    s0 += r0[k] * vk;
+                    s1 += r1[k] * vk;
+                    s2 += r2[k] * vk;
+                    s3 += r3[k] * vk;
+                }
+                (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+            }
+        }
+        for i in 4 * blocks..R {
+            let mut s = out[i];
+            for k in 0..N {
+                s += rows[i][k] * v[k];
+            }
+            out[i] = s;
         }
     }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
@@ -918,8 +948,9 @@ pub mod lqr {
 }
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
-    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
-    //! solve-then-fall-back logic. Each controller module re-exports the public items.
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
+    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 4;
@@ -1214,174 +1245,37 @@ pub mod shared {
         0.0f64,
         0.0f64,
     ];
-    /// State-to-right-hand-side map bx: free response moved to b (eq. 19–21).
-    pub const BX: [[f64; NX]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.12983387629196552f64, 0.1187852824936727f64, -16.301854014555325f64, -3.1268021951389646f64],
-        [0.12983387629196552f64, -0.1187852824936727f64, 16.301854014555325f64, 3.1268021951389646f64],
-        [-0.21530487581552052f64, 0.14203249824812977f64, -15.543572545489711f64, -9.493227725597523f64],
-        [0.21530487581552052f64, -0.14203249824812977f64, 15.543572545489711f64, 9.493227725597523f64],
-        [-0.2958262331390679f64, 0.09728806173816806f64, -14.813721580314363f64, -15.209255801941703f64],
-        [0.2958262331390679f64, -0.09728806173816806f64, 14.813721580314363f64, 15.209255801941703f64],
-        [-0.39488139896207064f64, 0.027048637094307198f64, -14.336980075317312f64, -18.1034839399727f64],
-        [0.39488139896207064f64, -0.027048637094307198f64, 14.336980075317312f64, 18.1034839399727f64],
-        [-0.5172005484687631f64, -0.03287101676728733f64, -14.133369545748154f64, -17.880054768762747f64],
-        [0.5172005484687631f64, 0.03287101676728733f64, 14.133369545748154f64, 17.880054768762747f64],
-        [-0.654056689854857f64, -0.06418884902098779f64, -14.090343008593132f64, -15.513353359077847f64],
-        [0.654056689854857f64, 0.06418884902098779f64, 14.090343008593132f64, 15.513353359077847f64],
-        [-0.7915905570120088f64, -0.0662894901833188f64, -14.056964122164985f64, -12.398828057952866f64],
-        [0.7915905570120088f64, 0.0662894901833188f64, 14.056964122164985f64, 12.398828057952866f64],
-        [-0.9178881028887597f64, -0.04969325782915431f64, -13.916455345336793f64, -9.671180416359434f64],
-        [0.9178881028887597f64, 0.04969325782915431f64, 13.916455345336793f64, 9.671180416359434f64],
-        [-1.0266380999713645f64, -0.02785629558860242f64, -13.618226938250512f64, -7.881102227312172f64],
-        [1.0266380999713645f64, 0.02785629558860242f64, 13.618226938250512f64, 7.881102227312172f64],
-        [-1.1173091418014665f64, -0.011010383754822514f64, -13.172897583173947f64, -7.014333378350713f64],
-        [1.1173091418014665f64, 0.011010383754822514f64, 13.172897583173947f64, 7.014333378350713f64],
-        [-0.08590286162554525f64, -0.315442325649793f64, -0.8507810623982763f64, -34.80911071402614f64],
-        [0.08590286162554525f64, 0.315442325649793f64, 0.8507810623982763f64, 34.80911071402614f64],
-        [-0.2716178238306894f64, -0.3945002687030605f64, -2.5830410323137443f64, -17.54482477708118f64],
-        [0.2716178238306894f64, 0.3945002687030605f64, 2.5830410323137443f64, 17.54482477708118f64],
-        [-0.45724298185125734f64, -0.2980356661556028f64, -4.138332392621346f64, -1.0449248143632386f64],
-        [0.45724298185125734f64, 0.2980356661556028f64, 4.138332392621346f64, 1.0449248143632386f64],
-        [-0.5800375582656212f64, -0.12931425760461704f64, -4.925831676690247f64, 8.917665717164004f64],
-        [0.5800375582656212f64, 0.12931425760461704f64, 4.925831676690247f64, -8.917665717164004f64],
-        [-0.6236999941779378f64, 0.02088385962252919f64, -4.865038158012189f64, 11.225375126472224f64],
-        [0.6236999941779378f64, -0.02088385962252919f64, 4.865038158012189f64, -11.225375126472224f64],
-        [-0.6067138519580495f64, 0.10346973457070455f64, -4.221075216307228f64, 8.052022747279558f64],
-        [0.6067138519580495f64, -0.10346973457070455f64, 4.221075216307228f64, -8.052022747279558f64],
-        [-0.5621362915872465f64, 0.11346437737065032f64, -3.373634611117408f64, 2.7887708869523573f64],
-        [0.5621362915872465f64, -0.11346437737065032f64, 3.373634611117408f64, -2.7887708869523573f64],
-        [-0.5196708743034731f64, 0.07497836777710888f64, -2.63146071793966f64, -1.6917561940802774f64],
-        [0.5196708743034731f64, -0.07497836777710888f64, 2.63146071793966f64, 1.6917561940802774f64],
-        [-0.4958614178415694f64, 0.021050530551168702f64, -2.1443929316174977f64, -3.9127660118384826f64],
-        [0.4958614178415694f64, -0.021050530551168702f64, 2.1443929316174977f64, 3.9127660118384826f64],
-        [-0.4929692674494973f64, -0.02213879709402916f64, -1.9085511750396118f64, -3.812210358584322f64],
-        [0.4929692674494973f64, 0.02213879709402916f64, 1.9085511750396118f64, 3.812210358584322f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
+    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    pub const PRED_A: [[f64; NX]; NX] = [
+        [0.9599347112911205f64, 0.036750047824311294f64, -0.38950162887589657f64, -0.9471341153585756f64],
+        [0.3583129662870352f64, 0.4507636611200586f64, 3.4744695129399257f64, -33.910050007352744f64],
+        [0.007790032577517931f64, -0.007127116949620362f64, 0.9781112408733194f64, 0.18760813170833787f64],
+        [0.0019966611080532138f64, 0.007331902704292486f64, 0.019774911180068043f64, 0.8090766274070941f64],
     ];
-    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
-    const BX_ROWS: [bool; N_CON] = [
-        false, false, false, false, false, false, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, false, false,
+    /// Output constraints (each bounds one output at every step 1 … NP).
+    pub const N_BOUNDED: usize = 2;
+    /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
+    pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [
+        [0.0f64, 0.0f64, 16.666666666666668f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 43.02325581395349f64],
     ];
-    /// Preview-to-right-hand-side map bw (the F̂·W term, eq. 10, 19–21).
-    pub const BW: [[f64; NP]; N_CON] = [
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.10970131352258623f64, 0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64, -0.0f64],
-        [-0.10970131352258623f64, -0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64, 0.0f64],
-        [0.08691303484205279f64, 0.10970131352258623f64, 0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64, -0.0f64],
-        [-0.08691303484205279f64, -0.10970131352258623f64, -0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64, 0.0f64],
-        [0.07382512999632188f64, 0.08691303484205279f64, 0.10970131352258623f64, 0.1396345083194828f64, 0.16817397363979408f64, 0.18223880336828693f64, 0.16929459046686354f64, 0.1252657938335091f64, 0.06222378376909787f64, 0.011048593798292814f64],
-        [-0.07382512999632188f64, -0.08691303484205279f64, -0.10970131352258623f64, -0.1396345083194828f64, -0.16817397363979408f64, -0.18223880336828693f64, -0.16929459046686354f64, -0.1252657938335091f64, -0.06222378376909787f64, -0.011048593798292814f64],
-        [0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [-0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64, -0.0f64],
-        [0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64, -0.0f64],
-        [0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64, 0.0f64],
-        [-0.003979407690231994f64, -0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64, -0.0f64],
-        [0.003979407690231994f64, 0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64, 0.0f64],
-        [0.030118380764036393f64, -0.003979407690231994f64, -0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64, -0.0f64],
-        [-0.030118380764036393f64, 0.003979407690231994f64, 0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64, 0.0f64],
-        [0.04029717725312576f64, 0.030118380764036393f64, -0.003979407690231994f64, -0.05457220317074888f64, -0.09957201716806371f64, -0.10653568131482988f64, -0.04592683213662196f64, 0.08916055547311015f64, 0.2647729052584117f64, 0.4013451872753383f64],
-        [-0.04029717725312576f64, -0.030118380764036393f64, 0.003979407690231994f64, 0.05457220317074888f64, 0.09957201716806371f64, 0.10653568131482988f64, 0.04592683213662196f64, -0.08916055547311015f64, -0.2647729052584117f64, -0.4013451872753383f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
+    /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
+    pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+    /// `F̃` of the discrete model: the preview enters the free response as
+    /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
+    pub const PRED_F: [f64; NX] = [
+        0.003315240884568318f64,
+        0.19092337259290618f64,
+        -0.0006629156278975688f64,
+        -0.009328563812345701f64,
     ];
-    /// The columns `lo..hi` of each row of `BW` outside which it is zero (a
-    /// predicted output depends on the preview up to its own step only).
-    const BW_SPANS: [[usize; 2]; N_CON] = [
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 1],
-        [0, 1],
-        [0, 2],
-        [0, 2],
-        [0, 3],
-        [0, 3],
-        [0, 4],
-        [0, 4],
-        [0, 5],
-        [0, 5],
-        [0, 6],
-        [0, 6],
-        [0, 7],
-        [0, 7],
-        [0, 8],
-        [0, 8],
-        [0, 9],
-        [0, 9],
-        [0, 10],
-        [0, 10],
-        [0, 1],
-        [0, 1],
-        [0, 2],
-        [0, 2],
-        [0, 3],
-        [0, 3],
-        [0, 4],
-        [0, 4],
-        [0, 5],
-        [0, 5],
-        [0, 6],
-        [0, 6],
-        [0, 7],
-        [0, 7],
-        [0, 8],
-        [0, 8],
-        [0, 9],
-        [0, 9],
-        [0, 10],
-        [0, 10],
-        [0, 0],
-        [0, 0],
-    ];
-    /// `b += BW[i]·W` for row `i`, over its nonzero columns `BW_SPANS[i]`.
-    fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-        if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
-            for j in lo..hi {
-                if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
-                    *b += a * w;
-                }
+    /// `ξ += PRED_F · w_j`.
+    fn add_preview_to_state(xi: &mut [f64; NX], j: usize, input: &Input) {
+        if let Some(w) = input.preview.get(j) {
+            for r in 0..NX {
+                xi[r] += PRED_F[r] * w;
             }
         }
     }
@@ -1392,17 +1286,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
-    /// the input and slack rows).
+    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
+    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
+    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
+    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
-        for i in 0..N_CON {
-            if BX_ROWS[i] {
-                for j in 0..NX {
-                    b[i] += BX[i][j] * input.x[j];
+        if N_BOUNDED == 0 {
+            return b;
+        }
+        let mut xi = input.x;
+        for j in 0..NP {
+            let mut next = [0.0; NX];
+            for r in 0..NX {
+                let mut s = 0.0;
+                for c in 0..NX {
+                    s += PRED_A[r][c] * xi[c];
+                }
+                next[r] = s;
+            }
+            add_preview_to_state(&mut next, j, input);
+            xi = next;
+            for c in 0..N_BOUNDED {
+                let mut v = 0.0;
+                for k in 0..NX {
+                    v += BOUND_C[c][k] * xi[k];
+                }
+                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
+                if let Some(bu) = b.get_mut(upper) {
+                    *bu -= v;
+                }
+                if let Some(bl) = b.get_mut(upper + 1) {
+                    *bl += v;
                 }
             }
-            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
@@ -1572,10 +1490,10 @@ pub mod mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f64; N_VAR]; N_VAR] = [
@@ -1632,13 +1550,9 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
-    /// `f += FW[i]·W` for entry `i`.
-    fn add_preview_to_gradient(f: &mut f64, i: usize, input: &Input) {
-        if let Some(row) = FW.get(i) {
-            for j in 0..NP {
-                *f += row[j] * input.preview[j];
-            }
-        }
+    /// `f += FW·W`.
+    fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
+        qp::add_rows_times(&FW, &input.preview, f);
     }
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
@@ -1650,11 +1564,9 @@ pub mod mpc {
         let mut f = F_CONST;
         for i in 0..N_VAR {
             f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
-            add_preview_to_gradient(&mut f[i], i, input);
         }
+        qp::add_rows_times(&FX, &input.x, &mut f);
+        add_preview_to_gradient(&mut f, input);
         f
     }
     /// The controller: solver workspaces, warm-started step to step.
@@ -1699,10 +1611,10 @@ pub mod tsfo_mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
@@ -1816,8 +1728,10 @@ pub mod tsfo_mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [-81.30502077325511f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
-    /// Preview-to-gradient bases `Fw_k`, in weight order.
-    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_WEIGHTS] = [
+    /// Weights with a nonzero preview-to-gradient basis.
+    pub const N_FW: usize = 3;
+    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`).
+    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = [
         [
             [-0.03148536770242725f64, 0.14170754459566215f64, 0.17195733050482884f64, 0.09537939527662076f64, -0.019685105534217245f64, -0.10795688879149379f64, -0.1325058256884531f64, -0.09526307810214807f64, -0.03277073180946472f64, 0.0f64],
             [-0.0027828713364395847f64, -0.03947183719035503f64, 0.13136414735968965f64, 0.16114366586008627f64, 0.09139899487557532f64, -0.005892756502135818f64, -0.06777624557224196f64, -0.0681936555083092f64, -0.027128261919132087f64, 0.0f64],
@@ -1839,27 +1753,24 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
-        [
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        ],
-        [
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        ],
     ];
-    /// `g += FW_BASIS[k][i]·W` for weight `k`, entry `i`.
-    fn add_preview_to_gradient(g: &mut f64, k: usize, i: usize, input: &Input) {
-        if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
-            for j in 0..NP {
-                *g += row[j] * input.preview[j];
-            }
+    /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+    pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
+        Some(0),
+        Some(1),
+        Some(2),
+        None,
+        None,
+    ];
+    /// `g += Fw_k·W` for weight `k`.
+    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+        if let Some(basis) = FW_OF_WEIGHT
+            .get(k)
+            .copied()
+            .flatten()
+            .and_then(|j| FW_BASIS.get(j))
+        {
+            qp::add_rows_times(basis, &input.preview, g);
         }
     }
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
@@ -2010,21 +1921,31 @@ pub mod tsfo_mpc {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
                 }
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
-                }
-                add_preview_to_gradient(&mut g, k, i, input);
-                f[i] += q * g;
+            }
+            let g = gradient_basis(k, input);
+            for i in 0..N_VAR {
+                f[i] += q * g[i];
             }
         }
         (h, f)
     }
+    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+    fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
+        let mut g = [0.0; N_VAR];
+        if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
+            for i in 0..N_VAR {
+                g[i] = fu[i] * input.u_prev;
+            }
+            qp::add_rows_times(fx, &input.x, &mut g);
+        }
+        add_preview_to_gradient(&mut g, k, input);
+        g
+    }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
-    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
-    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
-    /// those of [`qp_data`] bit for bit.
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
+    /// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
+    /// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
+    /// `f` equal those of [`qp_data`] bit for bit.
     fn solver_cost(
         input: &Input,
         weights: &[f64; N_WEIGHTS],
@@ -2040,13 +1961,13 @@ pub mod tsfo_mpc {
                         *d += q * s;
                     }
                 }
-                if GRADIENT_ROWS[k][i] {
-                    let mut g = FU_BASIS[k][i] * input.u_prev;
-                    for j in 0..NX {
-                        g += FX_BASIS[k][i][j] * input.x[j];
+            }
+            if GRADIENT_ROWS[k].contains(&true) {
+                let g = gradient_basis(k, input);
+                for i in 0..N_VAR {
+                    if GRADIENT_ROWS[k][i] {
+                        f[i] += q * g[i];
                     }
-                    add_preview_to_gradient(&mut g, k, i, input);
-                    f[i] += q * g;
                 }
             }
         }

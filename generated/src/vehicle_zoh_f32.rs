@@ -266,20 +266,18 @@ pub mod qp {
                 w[k] *= hf.d_inv[k];
             }
             backward_in_place(&hf.l, &mut w);
+            for i in 0..NC {
+                self.d[i] = b[i] * self.inv_norm[i];
+            }
+            add_rows_times(a_hat, &w, &mut self.d);
             let mut feasible = true;
             for i in 0..NC {
-                let inv = self.inv_norm[i];
-                if inv > 0.0 {
-                    let mut s = b[i] * inv;
-                    for k in 0..NV {
-                        s += a_hat[i][k] * w[k];
-                    }
-                    self.d[i] = s;
-                } else {
-                    self.d[i] = b[i];
-                    if b[i] < -PRIMAL_TOL {
-                        feasible = false;
-                    }
+                if self.inv_norm[i] > 0.0 {
+                    continue;
+                }
+                self.d[i] = b[i];
+                if b[i] < -PRIMAL_TOL {
+                    feasible = false;
                 }
             }
             feasible
@@ -390,18 +388,16 @@ pub mod qp {
         ) -> Option<usize> {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
+            let mut mu = self.d;
+            add_rows_times(a_hat, &u, &mut mu);
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {
                 if self.active[i] || self.inv_norm[i] <= 0.0 {
                     continue;
                 }
-                let mut mu = self.d[i];
-                for c in 0..NV {
-                    mu += a_hat[i][c] * u[c];
-                }
-                if mu < worst {
-                    worst = mu;
+                if mu[i] < worst {
+                    worst = mu[i];
                     pick = Some(i);
                 }
             }
@@ -440,6 +436,40 @@ pub mod qp {
                     self.try_append(hf, i, &vi, 0.0);
                 }
             }
+        }
+    }
+    /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
+    /// processor overlaps, each still summed in column order (the same bits as one row at a
+    /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+    pub fn add_rows_times<const N: usize, const R: usize>(
+        rows: &[[f32; N]; R],
+        v: &[f32; N],
+        out: &mut [f32; R],
+    ) {
+        let blocks = R / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
+                rows.get(i..i + 4),
+                out.get_mut(i..i + 4),
+            ) {
+                let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+                for k in 0..N {
+                    let vk = v[k];
+                    s0 += r0[k] * vk;
+                    s1 += r1[k] * vk;
+                    s2 += r2[k] * vk;
+                    s3 += r3[k] * vk;
+                }
+                (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+            }
+        }
+        for i in 4 * blocks..R {
+            let mut s = out[i];
+            for k in 0..N {
+                s += rows[i][k] * v[k];
+            }
+            out[i] = s;
         }
     }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
@@ -917,8 +947,9 @@ pub mod lqr {
 }
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
-    //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
-    //! solve-then-fall-back logic. Each controller module re-exports the public items.
+    //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
+    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
     pub const NX: usize = 4;
@@ -1213,174 +1244,37 @@ pub mod shared {
         0.0f32,
         0.0f32,
     ];
-    /// State-to-right-hand-side map bx: free response moved to b (eq. 19–21).
-    pub const BX: [[f32; NX]; N_CON] = [
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [-0.12983388f32, 0.118785284f32, -16.301853f32, -3.1268022f32],
-        [0.12983388f32, -0.118785284f32, 16.301853f32, 3.1268022f32],
-        [-0.21530488f32, 0.1420325f32, -15.543572f32, -9.493228f32],
-        [0.21530488f32, -0.1420325f32, 15.543572f32, 9.493228f32],
-        [-0.29582623f32, 0.097288065f32, -14.813722f32, -15.209256f32],
-        [0.29582623f32, -0.097288065f32, 14.813722f32, 15.209256f32],
-        [-0.3948814f32, 0.027048636f32, -14.33698f32, -18.103483f32],
-        [0.3948814f32, -0.027048636f32, 14.33698f32, 18.103483f32],
-        [-0.5172005f32, -0.032871015f32, -14.133369f32, -17.880054f32],
-        [0.5172005f32, 0.032871015f32, 14.133369f32, 17.880054f32],
-        [-0.65405667f32, -0.064188845f32, -14.090343f32, -15.513353f32],
-        [0.65405667f32, 0.064188845f32, 14.090343f32, 15.513353f32],
-        [-0.7915906f32, -0.06628949f32, -14.056964f32, -12.3988285f32],
-        [0.7915906f32, 0.06628949f32, 14.056964f32, 12.3988285f32],
-        [-0.9178881f32, -0.049693257f32, -13.916455f32, -9.671181f32],
-        [0.9178881f32, 0.049693257f32, 13.916455f32, 9.671181f32],
-        [-1.0266382f32, -0.027856296f32, -13.618227f32, -7.881102f32],
-        [1.0266382f32, 0.027856296f32, 13.618227f32, 7.881102f32],
-        [-1.1173091f32, -0.011010384f32, -13.172897f32, -7.0143332f32],
-        [1.1173091f32, 0.011010384f32, 13.172897f32, 7.0143332f32],
-        [-0.08590286f32, -0.31544232f32, -0.8507811f32, -34.809113f32],
-        [0.08590286f32, 0.31544232f32, 0.8507811f32, 34.809113f32],
-        [-0.27161783f32, -0.39450026f32, -2.583041f32, -17.544825f32],
-        [0.27161783f32, 0.39450026f32, 2.583041f32, 17.544825f32],
-        [-0.457243f32, -0.29803565f32, -4.1383324f32, -1.0449249f32],
-        [0.457243f32, 0.29803565f32, 4.1383324f32, 1.0449249f32],
-        [-0.58003753f32, -0.12931426f32, -4.925832f32, 8.9176655f32],
-        [0.58003753f32, 0.12931426f32, 4.925832f32, -8.9176655f32],
-        [-0.6237f32, 0.02088386f32, -4.8650384f32, 11.225375f32],
-        [0.6237f32, -0.02088386f32, 4.8650384f32, -11.225375f32],
-        [-0.60671383f32, 0.10346974f32, -4.221075f32, 8.052023f32],
-        [0.60671383f32, -0.10346974f32, 4.221075f32, -8.052023f32],
-        [-0.5621363f32, 0.11346438f32, -3.3736346f32, 2.788771f32],
-        [0.5621363f32, -0.11346438f32, 3.3736346f32, -2.788771f32],
-        [-0.5196709f32, 0.07497837f32, -2.6314607f32, -1.6917562f32],
-        [0.5196709f32, -0.07497837f32, 2.6314607f32, 1.6917562f32],
-        [-0.4958614f32, 0.021050531f32, -2.144393f32, -3.912766f32],
-        [0.4958614f32, -0.021050531f32, 2.144393f32, 3.912766f32],
-        [-0.49296927f32, -0.022138797f32, -1.9085512f32, -3.8122103f32],
-        [0.49296927f32, 0.022138797f32, 1.9085512f32, 3.8122103f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
+    /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
+    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    pub const PRED_A: [[f32; NX]; NX] = [
+        [0.9599347f32, 0.03675005f32, -0.38950163f32, -0.94713414f32],
+        [0.35831296f32, 0.45076367f32, 3.4744694f32, -33.91005f32],
+        [0.007790033f32, -0.007127117f32, 0.97811127f32, 0.18760814f32],
+        [0.001996661f32, 0.0073319026f32, 0.019774912f32, 0.8090766f32],
     ];
-    /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
-    const BX_ROWS: [bool; N_CON] = [
-        false, false, false, false, false, false, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, true, true, true, true, true,
-        true, true, true, true, true, true, true, true, false, false,
+    /// Output constraints (each bounds one output at every step 1 … NP).
+    pub const N_BOUNDED: usize = 2;
+    /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
+    pub const BOUND_C: [[f32; NX]; N_BOUNDED] = [
+        [0.0f32, 0.0f32, 16.666666f32, 0.0f32],
+        [0.0f32, 0.0f32, 0.0f32, 43.023254f32],
     ];
-    /// Preview-to-right-hand-side map bw (the F̂·W term, eq. 10, 19–21).
-    pub const BW: [[f32; NP]; N_CON] = [
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.011048594f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.011048594f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.062223785f32, 0.011048594f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.062223785f32, -0.011048594f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.12526579f32, 0.062223785f32, 0.011048594f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.12526579f32, -0.062223785f32, -0.011048594f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.1692946f32, 0.12526579f32, 0.062223785f32, 0.011048594f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.1692946f32, -0.12526579f32, -0.062223785f32, -0.011048594f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.1822388f32, 0.1692946f32, 0.12526579f32, 0.062223785f32, 0.011048594f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.1822388f32, -0.1692946f32, -0.12526579f32, -0.062223785f32, -0.011048594f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.16817397f32, 0.1822388f32, 0.1692946f32, 0.12526579f32, 0.062223785f32, 0.011048594f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.16817397f32, -0.1822388f32, -0.1692946f32, -0.12526579f32, -0.062223785f32, -0.011048594f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.1396345f32, 0.16817397f32, 0.1822388f32, 0.1692946f32, 0.12526579f32, 0.062223785f32, 0.011048594f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.1396345f32, -0.16817397f32, -0.1822388f32, -0.1692946f32, -0.12526579f32, -0.062223785f32, -0.011048594f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.10970131f32, 0.1396345f32, 0.16817397f32, 0.1822388f32, 0.1692946f32, 0.12526579f32, 0.062223785f32, 0.011048594f32, -0.0f32, -0.0f32],
-        [-0.10970131f32, -0.1396345f32, -0.16817397f32, -0.1822388f32, -0.1692946f32, -0.12526579f32, -0.062223785f32, -0.011048594f32, 0.0f32, 0.0f32],
-        [0.086913034f32, 0.10970131f32, 0.1396345f32, 0.16817397f32, 0.1822388f32, 0.1692946f32, 0.12526579f32, 0.062223785f32, 0.011048594f32, -0.0f32],
-        [-0.086913034f32, -0.10970131f32, -0.1396345f32, -0.16817397f32, -0.1822388f32, -0.1692946f32, -0.12526579f32, -0.062223785f32, -0.011048594f32, 0.0f32],
-        [0.07382513f32, 0.086913034f32, 0.10970131f32, 0.1396345f32, 0.16817397f32, 0.1822388f32, 0.1692946f32, 0.12526579f32, 0.062223785f32, 0.011048594f32],
-        [-0.07382513f32, -0.086913034f32, -0.10970131f32, -0.1396345f32, -0.16817397f32, -0.1822388f32, -0.1692946f32, -0.12526579f32, -0.062223785f32, -0.011048594f32],
-        [0.4013452f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.4013452f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.2647729f32, 0.4013452f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.2647729f32, -0.4013452f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.089160554f32, 0.2647729f32, 0.4013452f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [-0.089160554f32, -0.2647729f32, -0.4013452f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [-0.04592683f32, 0.089160554f32, 0.2647729f32, 0.4013452f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [0.04592683f32, -0.089160554f32, -0.2647729f32, -0.4013452f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [-0.10653568f32, -0.04592683f32, 0.089160554f32, 0.2647729f32, 0.4013452f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [0.10653568f32, 0.04592683f32, -0.089160554f32, -0.2647729f32, -0.4013452f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [-0.09957202f32, -0.10653568f32, -0.04592683f32, 0.089160554f32, 0.2647729f32, 0.4013452f32, -0.0f32, -0.0f32, -0.0f32, -0.0f32],
-        [0.09957202f32, 0.10653568f32, 0.04592683f32, -0.089160554f32, -0.2647729f32, -0.4013452f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [-0.054572202f32, -0.09957202f32, -0.10653568f32, -0.04592683f32, 0.089160554f32, 0.2647729f32, 0.4013452f32, -0.0f32, -0.0f32, -0.0f32],
-        [0.054572202f32, 0.09957202f32, 0.10653568f32, 0.04592683f32, -0.089160554f32, -0.2647729f32, -0.4013452f32, 0.0f32, 0.0f32, 0.0f32],
-        [-0.0039794077f32, -0.054572202f32, -0.09957202f32, -0.10653568f32, -0.04592683f32, 0.089160554f32, 0.2647729f32, 0.4013452f32, -0.0f32, -0.0f32],
-        [0.0039794077f32, 0.054572202f32, 0.09957202f32, 0.10653568f32, 0.04592683f32, -0.089160554f32, -0.2647729f32, -0.4013452f32, 0.0f32, 0.0f32],
-        [0.030118382f32, -0.0039794077f32, -0.054572202f32, -0.09957202f32, -0.10653568f32, -0.04592683f32, 0.089160554f32, 0.2647729f32, 0.4013452f32, -0.0f32],
-        [-0.030118382f32, 0.0039794077f32, 0.054572202f32, 0.09957202f32, 0.10653568f32, 0.04592683f32, -0.089160554f32, -0.2647729f32, -0.4013452f32, 0.0f32],
-        [0.040297177f32, 0.030118382f32, -0.0039794077f32, -0.054572202f32, -0.09957202f32, -0.10653568f32, -0.04592683f32, 0.089160554f32, 0.2647729f32, 0.4013452f32],
-        [-0.040297177f32, -0.030118382f32, 0.0039794077f32, 0.054572202f32, 0.09957202f32, 0.10653568f32, 0.04592683f32, -0.089160554f32, -0.2647729f32, -0.4013452f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
+    /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
+    /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
+    pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+    /// `F̃` of the discrete model: the preview enters the free response as
+    /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
+    pub const PRED_F: [f32; NX] = [
+        0.0033152408f32,
+        0.19092338f32,
+        -0.00066291564f32,
+        -0.009328564f32,
     ];
-    /// The columns `lo..hi` of each row of `BW` outside which it is zero (a
-    /// predicted output depends on the preview up to its own step only).
-    const BW_SPANS: [[usize; 2]; N_CON] = [
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 1],
-        [0, 1],
-        [0, 2],
-        [0, 2],
-        [0, 3],
-        [0, 3],
-        [0, 4],
-        [0, 4],
-        [0, 5],
-        [0, 5],
-        [0, 6],
-        [0, 6],
-        [0, 7],
-        [0, 7],
-        [0, 8],
-        [0, 8],
-        [0, 9],
-        [0, 9],
-        [0, 10],
-        [0, 10],
-        [0, 1],
-        [0, 1],
-        [0, 2],
-        [0, 2],
-        [0, 3],
-        [0, 3],
-        [0, 4],
-        [0, 4],
-        [0, 5],
-        [0, 5],
-        [0, 6],
-        [0, 6],
-        [0, 7],
-        [0, 7],
-        [0, 8],
-        [0, 8],
-        [0, 9],
-        [0, 9],
-        [0, 10],
-        [0, 10],
-        [0, 0],
-        [0, 0],
-    ];
-    /// `b += BW[i]·W` for row `i`, over its nonzero columns `BW_SPANS[i]`.
-    fn add_preview_to_bound(b: &mut f32, i: usize, input: &Input) {
-        if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
-            for j in lo..hi {
-                if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
-                    *b += a * w;
-                }
+    /// `ξ += PRED_F · w_j`.
+    fn add_preview_to_state(xi: &mut [f32; NX], j: usize, input: &Input) {
+        if let Some(w) = input.preview.get(j) {
+            for r in 0..NX {
+                xi[r] += PRED_F[r] * w;
             }
         }
     }
@@ -1391,17 +1285,41 @@ pub mod shared {
         [[f32; N_VAR]; N_CON],
         [f32; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
-    /// the input and slack rows).
+    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
+    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
+    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
+    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
     pub(super) fn bounds(input: &Input) -> [f32; N_CON] {
         let mut b = B_CONST;
-        for i in 0..N_CON {
-            if BX_ROWS[i] {
-                for j in 0..NX {
-                    b[i] += BX[i][j] * input.x[j];
+        if N_BOUNDED == 0 {
+            return b;
+        }
+        let mut xi = input.x;
+        for j in 0..NP {
+            let mut next = [0.0; NX];
+            for r in 0..NX {
+                let mut s = 0.0;
+                for c in 0..NX {
+                    s += PRED_A[r][c] * xi[c];
+                }
+                next[r] = s;
+            }
+            add_preview_to_state(&mut next, j, input);
+            xi = next;
+            for c in 0..N_BOUNDED {
+                let mut v = 0.0;
+                for k in 0..NX {
+                    v += BOUND_C[c][k] * xi[k];
+                }
+                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
+                if let Some(bu) = b.get_mut(upper) {
+                    *bu -= v;
+                }
+                if let Some(bl) = b.get_mut(upper + 1) {
+                    *bl += v;
                 }
             }
-            add_preview_to_bound(&mut b[i], i, input);
         }
         b
     }
@@ -1571,10 +1489,10 @@ pub mod mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f32; N_VAR]; N_VAR] = [
@@ -1625,13 +1543,9 @@ pub mod mpc {
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
     ];
-    /// `f += FW[i]·W` for entry `i`.
-    fn add_preview_to_gradient(f: &mut f32, i: usize, input: &Input) {
-        if let Some(row) = FW.get(i) {
-            for j in 0..NP {
-                *f += row[j] * input.preview[j];
-            }
-        }
+    /// `f += FW·W`.
+    fn add_preview_to_gradient(f: &mut [f32; N_VAR], input: &Input) {
+        qp::add_rows_times(&FW, &input.preview, f);
     }
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
@@ -1643,11 +1557,9 @@ pub mod mpc {
         let mut f = F_CONST;
         for i in 0..N_VAR {
             f[i] += FU[i] * input.u_prev;
-            for j in 0..NX {
-                f[i] += FX[i][j] * input.x[j];
-            }
-            add_preview_to_gradient(&mut f[i], i, input);
         }
+        qp::add_rows_times(&FX, &input.x, &mut f);
+        add_preview_to_gradient(&mut f, input);
         f
     }
     /// The controller: solver workspaces, warm-started step to step.
@@ -1692,10 +1604,10 @@ pub mod tsfo_mpc {
     use super::{qp, Status};
     use super::shared::{bounds, input_finite, passive, Solver};
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, B_CONST, BX, BW, FALLBACK_A_HAT, FALLBACK_ROWS,
-        FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-        N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-        WEIGHT_NAMES,
+        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
+        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
+        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
+        N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f32; N_VAR]; N_VAR] = [
@@ -1809,8 +1721,10 @@ pub mod tsfo_mpc {
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
         [-81.30502f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
     ];
-    /// Preview-to-gradient bases `Fw_k`, in weight order.
-    pub const FW_BASIS: [[[f32; NP]; N_VAR]; N_WEIGHTS] = [
+    /// Weights with a nonzero preview-to-gradient basis.
+    pub const N_FW: usize = 3;
+    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`).
+    pub const FW_BASIS: [[[f32; NP]; N_VAR]; N_FW] = [
         [
             [-0.031485368f32, 0.14170754f32, 0.17195733f32, 0.0953794f32, -0.019685106f32, -0.10795689f32, -0.13250582f32, -0.09526308f32, -0.03277073f32, 0.0f32],
             [-0.0027828712f32, -0.03947184f32, 0.13136415f32, 0.16114366f32, 0.09139899f32, -0.0058927564f32, -0.06777625f32, -0.06819366f32, -0.027128262f32, 0.0f32],
@@ -1832,27 +1746,24 @@ pub mod tsfo_mpc {
             [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
             [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
         ],
-        [
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        ],
-        [
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        ],
     ];
-    /// `g += FW_BASIS[k][i]·W` for weight `k`, entry `i`.
-    fn add_preview_to_gradient(g: &mut f32, k: usize, i: usize, input: &Input) {
-        if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
-            for j in 0..NP {
-                *g += row[j] * input.preview[j];
-            }
+    /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+    pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
+        Some(0),
+        Some(1),
+        Some(2),
+        None,
+        None,
+    ];
+    /// `g += Fw_k·W` for weight `k`.
+    fn add_preview_to_gradient(g: &mut [f32; N_VAR], k: usize, input: &Input) {
+        if let Some(basis) = FW_OF_WEIGHT
+            .get(k)
+            .copied()
+            .flatten()
+            .and_then(|j| FW_BASIS.get(j))
+        {
+            qp::add_rows_times(basis, &input.preview, g);
         }
     }
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
@@ -1998,21 +1909,31 @@ pub mod tsfo_mpc {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
                 }
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
-                }
-                add_preview_to_gradient(&mut g, k, i, input);
-                f[i] += q * g;
+            }
+            let g = gradient_basis(k, input);
+            for i in 0..N_VAR {
+                f[i] += q * g[i];
             }
         }
         (h, f)
     }
+    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+    fn gradient_basis(k: usize, input: &Input) -> [f32; N_VAR] {
+        let mut g = [0.0; N_VAR];
+        if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
+            for i in 0..N_VAR {
+                g[i] = fu[i] * input.u_prev;
+            }
+            qp::add_rows_times(fx, &input.x, &mut g);
+        }
+        add_preview_to_gradient(&mut g, k, input);
+        g
+    }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
-    /// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
-    /// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
-    /// those of [`qp_data`] bit for bit.
+    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
+    /// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
+    /// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
+    /// `f` equal those of [`qp_data`] bit for bit.
     fn solver_cost(
         input: &Input,
         weights: &[f32; N_WEIGHTS],
@@ -2028,13 +1949,13 @@ pub mod tsfo_mpc {
                         *d += q * s;
                     }
                 }
-                if GRADIENT_ROWS[k][i] {
-                    let mut g = FU_BASIS[k][i] * input.u_prev;
-                    for j in 0..NX {
-                        g += FX_BASIS[k][i][j] * input.x[j];
+            }
+            if GRADIENT_ROWS[k].contains(&true) {
+                let g = gradient_basis(k, input);
+                for i in 0..N_VAR {
+                    if GRADIENT_ROWS[k][i] {
+                        f[i] += q * g[i];
                     }
-                    add_preview_to_gradient(&mut g, k, i, input);
-                    f[i] += q * g;
                 }
             }
         }

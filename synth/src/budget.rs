@@ -13,8 +13,8 @@
 //!
 //! - `setup_work`: the cost (fixed weights: `f = F_CONST + FX·x + FU·u_prev + FW·W`,
 //!   `NV·(NX + 1 + NPW)`; scheduled: `H(q)` and `f(q)` from `NW` bases,
-//!   `NW·(NV² + NV·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)`
-//!   (`NC·(NX + NPW)`) and the solver's setup over its `rows` (`NV³ + NV² + 2·rows·NV`: the
+//!   `NW·(NV² + NV·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along the
+//!   free response (`NP·(NX² + NB·NX)`, `NB` output constraints) and the solver's setup over its `rows` (`NV³ + NV² + 2·rows·NV`: the
 //!   `LDLᵀ` factor of `H`, the warm start, the finiteness check and `dᵢ` of every row);
 //! - `iteration_work` of one dual active-set iteration over `rows` rows: `rows·NV + NV³`
 //!   (the most violated row, the working-set factor update).
@@ -124,6 +124,7 @@ impl Work {
     pub fn of(d: &Dimensions) -> Work {
         let f = |n: u64| n as f64;
         let (nv, nc, nx) = (f(d.n_var), f(d.n_con), f(d.nx));
+        let bounds = f(d.np) * (nx * nx + f(d.n_bounded) * nx);
         let nf = f(2 * d.n_moves + d.n_slack);
         let npw = if d.preview { f(d.np) } else { 0.0 };
         let gradient = nv * (nx + 1.0 + npw);
@@ -135,7 +136,7 @@ impl Work {
         let solver_setup = |rows: f64| nv * nv * nv + nv * nv + 2.0 * rows * nv;
         let iteration = |rows: f64| rows * nv + nv * nv * nv;
         Work {
-            setup: cost + nc * (nx + npw) + solver_setup(nc),
+            setup: cost + bounds + solver_setup(nc),
             iteration: iteration(nc),
             fallback_setup: solver_setup(nf),
             fallback_iteration: iteration(nf),

@@ -6,7 +6,8 @@
 //! solver of `codegen`):
 //!
 //! - constant tables (flash): `A`, `A_HAT` (`NC·NV` each), `ROW_SCALE`, `B_CONST` (`NC`),
-//!   `BX` (`NC·NX`), `BW` (`NC·NP`, with road preview), the fallback rows
+//!   the free-response map of the bounds (`PRED_A`, `NX²`; `PRED_F`, `NX`, with road preview;
+//!   `BOUND_C`, `NB·NX`, and `NB` indices, `NB` output constraints), the fallback rows
 //!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, its factor `H_L`,
 //!   `H_D_INV`, `F_CONST`, `FX`, `FU`, `FW` — one set for a fixed-weight controller; for a
 //!   fuzzy-scheduled one `H_CONST`, `F_CONST` and one basis of `H`, `FX`, `FU`, `FW` per weight;
@@ -15,7 +16,7 @@
 //!   factors, `3·NV + 3·R` floats, `NV + 1` indices and `R` flags, padded to its alignment;
 //! - stack per `step` (an estimate for a release build, the `Controller` itself not
 //!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
-//!   temporaries (`6·NV + 2·NC` floats).
+//!   temporaries (`6·NV + 3·NC` floats) and the free response of the bounds (`3·NX`).
 //!
 //! Floats are 8 bytes (`f64`) or 4 (`f32`, `[codegen] precision`); indices are counted as
 //! 8-byte `usize`s (a 64-bit host; a 32-bit target needs 4 bytes less per index), flags
@@ -59,6 +60,8 @@ pub struct Dimensions {
     pub n_var: u64,
     /// Constraint rows `NC`.
     pub n_con: u64,
+    /// Output constraints `NB` (each bounds one output at every step 1 … NP).
+    pub n_bounded: u64,
     /// Weights `NW` (cost outputs + `qu`, `qdu`).
     pub n_weights: u64,
     /// Whether the controller takes a road preview.
@@ -92,6 +95,7 @@ impl Dimensions {
             n_slack: m.n_slack as u64,
             n_var: m.n_var as u64,
             n_con: m.n_con as u64,
+            n_bounded: m.constraints.bound_first_rows.len() as u64,
             n_weights: m.weight_names.len() as u64,
             preview: m.preview,
             scheduled: m.fuzzy().is_some(),
@@ -116,7 +120,12 @@ impl Dimensions {
         let float = float_bytes(precision);
         let (nv, nc, nx) = (self.n_var, self.n_con, self.nx);
         let npw = if self.preview { self.np } else { 0 };
-        let constraints = 2 * nc * nv + 2 * nc + nc * nx + nc * npw + self.n_fallback() * (nv + 1);
+        // A, A_HAT, ROW_SCALE, B_CONST, the fallback rows, and the free-response map of the
+        // bounds: PRED_A (and PRED_F with preview), BOUND_C and BOUND_FIRST_ROWS.
+        let nb = self.n_bounded;
+        let free = nx * nx + if self.preview { nx } else { 0 } + nb * nx;
+        let constraints = 2 * nc * nv + 2 * nc + self.n_fallback() * (nv + 1) + free;
+        let indices = USIZE * nb;
         // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW. Scheduled:
         // H_CONST and one H, FX, FU, FW basis per weight, one F_CONST.
         let (h_sets, bases, factor) = if self.scheduled {
@@ -125,9 +134,9 @@ impl Dimensions {
             (1, 1, nv * nv + nv)
         };
         let cost = h_sets * nv * nv + factor + nv + bases * (nv * nx + nv + nv * npw);
-        let tables = float * (constraints + cost + self.n_weights);
+        let tables = float * (constraints + cost + self.n_weights) + indices;
         let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);
-        let stack = float * (2 * nv * nv + 6 * nv + 2 * nc + nx + npw);
+        let stack = float * (2 * nv * nv + 6 * nv + 3 * nc + 3 * nx + npw);
         Footprint {
             controller: controller.to_string(),
             tables,
@@ -154,6 +163,7 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
         n_slack,
         n_var: n_moves + n_slack,
         n_con,
+        n_bounded: outputs.len() as u64,
         n_weights: spec.mpc.cost.q.len() as u64 + 2,
         preview: spec.mpc.road_preview,
         scheduled: false,

@@ -65,6 +65,7 @@ pub fn build_mpc(
     let cost = cost_bases(&cost_pred, &cost_setup);
     let cons = constraints::constraints(
         &con_pred,
+        &model.c,
         setup.constraints.input_max,
         setup.cost.input_scale,
         outputs,
@@ -262,6 +263,12 @@ fn constraint_ir(c: &ConstraintSet) -> ir::ConstraintMap {
             "Preview-to-right-hand-side map bw (the F̂·W term, eq. 10, 19–21).",
             &c.bw,
         ),
+        bounded_outputs: to_ir(
+            "BOUND_C",
+            "Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).",
+            &c.free.bounded,
+        ),
+        bound_first_rows: c.free.first_rows.clone(),
         rows: c.rows.clone(),
     }
 }

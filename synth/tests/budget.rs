@@ -192,10 +192,11 @@ fn a_cost_override_replaces_the_calibrated_model() {
     let work =
         w.setup + w.fallback_setup + 50.0 * (w.iteration + w.fallback_iteration + w.box_sweep);
     assert_eq!(mpc.worst_instructions, work);
-    // the paper's QP: NV = 3, NC = 46, NF = 6, NX = 4, fixed weights, no preview
+    // the paper's QP: NV = 3, NC = 46, NF = 6, NX = 4, NP = 10, two output constraints
+    // (their bounds along the free response: NP·(NX² + 2·NX)), fixed weights, no preview
     assert_eq!(
         w.setup,
-        3.0 * 5.0 + 46.0 * 4.0 + (27.0 + 9.0 + 2.0 * 46.0 * 3.0)
+        3.0 * 5.0 + 10.0 * (16.0 + 2.0 * 4.0) + (27.0 + 9.0 + 2.0 * 46.0 * 3.0)
     );
     assert_eq!(w.iteration, 46.0 * 3.0 + 27.0);
 }

@@ -1,11 +1,53 @@
-//! With feature `daqp`, builds DAQP for the solver benchmarks from the C
-//! sources of the `daqp` Python package's source distribution, fetched with
-//! pip at build time (see [`daqp`]). Without it, nothing.
+//! 1. The scaling benchmark's modules: `spec/vehicle_zoh.toml` at the prediction horizons
+//!    [`SCALING_NP`] (control horizon Np / 5), written as specs into OUT_DIR and compiled
+//!    there with `synth::pipeline::compile_to_out_dir` (see [`scaling`]).
+//! 2. With feature `daqp`, DAQP for the solver benchmarks from the C sources of the `daqp`
+//!    Python package's source distribution, fetched with pip at build time (see [`daqp`]).
+
+#[path = "src/scaled.rs"]
+mod scaled;
 
 fn main() {
+    if let Err(e) = scaling::build() {
+        panic!("verify-bench/build.rs: {e}");
+    }
     #[cfg(feature = "daqp")]
     if let Err(e) = daqp::build() {
         panic!("feature `daqp`: {e}");
+    }
+}
+
+/// Copies of `spec/vehicle_zoh.toml` with a longer horizon, for `benches/scaling.rs`.
+mod scaling {
+    use std::path::PathBuf;
+
+    use super::scaled::scaled;
+
+    /// The prediction horizons the scaling benchmark compiles (`benches/scaling.rs` lists
+    /// the same modules).
+    pub const SCALING_NP: [usize; 4] = [10, 20, 40, 80];
+
+    pub fn build() -> Result<(), String> {
+        let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        let spec_dir = manifest.join("../../spec");
+        let base = spec_dir.join("vehicle_zoh.toml");
+        println!("cargo:rerun-if-changed={}", base.display());
+        let source =
+            std::fs::read_to_string(&base).map_err(|e| format!("{}: {e}", base.display()))?;
+        let out = PathBuf::from(std::env::var_os("OUT_DIR").ok_or("OUT_DIR is not set")?);
+        let dir = out.join("scaling");
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let spec_dir = std::path::absolute(&spec_dir).map_err(|e| e.to_string())?;
+        for np in SCALING_NP {
+            let path = dir.join(format!("vehicle_zoh_np{np}.toml"));
+            let text = scaled(&source, np, &spec_dir)?;
+            if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            }
+            synth::pipeline::compile_to_out_dir(&path)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+        Ok(())
     }
 }
 

@@ -14,7 +14,7 @@ use quote::quote;
 use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, sparsity, template};
 use crate::error::CodegenError;
 use crate::ir::{FixedCost, Ldl, MpcIr, Weighting};
-use crate::literal::{column, matrix};
+use crate::literal::{check_shape, column, matrix, size};
 
 /// `pub mod <name> { … }`.
 pub fn module(m: &MpcIr) -> Result<TokenStream, CodegenError> {
@@ -149,19 +149,15 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
             /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
             pub const FW: [[f64; NP]; N_VAR] = #fw;
 
-            /// `f += FW[i]·W` for entry `i`.
-            fn add_preview_to_gradient(f: &mut f64, i: usize, input: &Input) {
-                if let Some(row) = FW.get(i) {
-                    for j in 0..NP {
-                        *f += row[j] * input.preview[j];
-                    }
-                }
+            /// `f += FW·W`.
+            fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
+                qp::add_rows_times(&FW, &input.preview, f);
             }
         }
     } else {
         quote! {
             /// No road preview: the gradient has no preview term.
-            fn add_preview_to_gradient(_f: &mut f64, _i: usize, _input: &Input) {}
+            fn add_preview_to_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
         }
     };
     let logic = template::items(template::FIXED)?;
@@ -246,6 +242,7 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let mut fx = Vec::new();
     let mut fu = Vec::new();
     let mut fw = Vec::new();
+    let mut fw_of_weight = Vec::new();
     for (k, name) in m.weight_names.iter().enumerate() {
         h.push(matrix(
             &m.h_basis[k],
@@ -265,12 +262,23 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             &what(&format!("FU_BASIS[{name}]")),
         )?);
         if m.preview {
-            fw.push(matrix(
+            check_shape(
                 &m.fw_basis[k],
                 nv,
                 m.np,
                 &what(&format!("FW_BASIS[{name}]")),
-            )?);
+            )?;
+            if m.fw_basis[k].data.iter().any(|&v| v != 0.0) {
+                fw_of_weight.push(Some(fw.len()));
+                fw.push(matrix(
+                    &m.fw_basis[k],
+                    nv,
+                    m.np,
+                    &what(&format!("FW_BASIS[{name}]")),
+                )?);
+            } else {
+                fw_of_weight.push(None);
+            }
         }
     }
     let names = m.weight_names.join(", ");
@@ -278,23 +286,44 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         "Hessian bases `H_k` in weight order ({names}): `H(q) = H_CONST + Σ q_k H_k`."
     ));
     let preview = if m.preview {
+        let n_fw = size(fw.len());
+        let of_weight = fw_of_weight.iter().map(|j| match j {
+            Some(j) => {
+                let j = size(*j);
+                quote! { Some(#j) }
+            }
+            None => quote! { None },
+        });
+        let used: Vec<&str> = fw_of_weight
+            .iter()
+            .zip(&m.weight_names)
+            .filter(|(j, _)| j.is_some())
+            .map(|(_, name)| name.as_str())
+            .collect();
+        let fw_doc = doc_lines(&format!(
+            "Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero ({}), \
+             in weight order (`FW_OF_WEIGHT`).",
+            used.join(", ")
+        ));
         quote! {
-            /// Preview-to-gradient bases `Fw_k`, in weight order.
-            pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_WEIGHTS] = [#(#fw),*];
+            /// Weights with a nonzero preview-to-gradient basis.
+            pub const N_FW: usize = #n_fw;
+            #fw_doc
+            pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = [#(#fw),*];
+            /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+            pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [#(#of_weight),*];
 
-            /// `g += FW_BASIS[k][i]·W` for weight `k`, entry `i`.
-            fn add_preview_to_gradient(g: &mut f64, k: usize, i: usize, input: &Input) {
-                if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
-                    for j in 0..NP {
-                        *g += row[j] * input.preview[j];
-                    }
+            /// `g += Fw_k·W` for weight `k`.
+            fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+                if let Some(basis) = FW_OF_WEIGHT.get(k).copied().flatten().and_then(|j| FW_BASIS.get(j)) {
+                    qp::add_rows_times(basis, &input.preview, g);
                 }
             }
         }
     } else {
         quote! {
             /// No road preview: the gradient has no preview term.
-            fn add_preview_to_gradient(_g: &mut f64, _k: usize, _i: usize, _input: &Input) {}
+            fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
         }
     };
     let h_spans = m

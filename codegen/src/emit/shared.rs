@@ -5,24 +5,24 @@
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::{doc_lines, signal_list, sparsity, template};
+use super::{doc_lines, signal_list, template};
 use crate::error::CodegenError;
-use crate::ir::{ConstraintRow, DiscreteModel, Matrix, MpcIr, Precision};
+use crate::ir::{Bound, ConstraintRow, DiscreteModel, Matrix, MpcIr, Precision};
 use crate::literal::{check_shape, column, float, matrix, size, vector};
 
 /// The names every controller module re-exports from `shared`.
 pub fn reexports(layout: &MpcIr) -> TokenStream {
-    let bw = if layout.preview {
-        quote! { BW, }
+    let pred_f = if layout.preview {
+        quote! { PRED_F, }
     } else {
         TokenStream::new()
     };
     quote! {
         pub use super::shared::{
-            Input, Output, QpData, A, A_HAT, B_CONST, BX, #bw FALLBACK_A_HAT, FALLBACK_ROWS,
-            FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP, NX, N_CON,
-            N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, ROW_SCALE, SLACK_TOL, U_MAX,
-            WEIGHT_NAMES,
+            Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST, FALLBACK_A_HAT,
+            FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP,
+            NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, PRED_A,
+            #pred_f ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
         };
     }
 }
@@ -107,14 +107,15 @@ pub fn check_rows(m: &MpcIr, precision: Precision) -> Result<(), CodegenError> {
 /// `pub mod shared { … }` for the layout of `layout` (any of the file's MPC controllers).
 pub fn module(layout: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, CodegenError> {
     let consts = size_consts(layout)?;
-    let constraints = constraint_consts(layout)?;
+    let constraints = constraint_consts(layout, model)?;
     let io = io_types(layout, model);
     let logic = template::items(template::SHARED)?;
     Ok(quote! {
         pub mod shared {
             //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
-            //! map `A z ≤ B_CONST + BX·x (+ BW·W)`, `Input`/`Output` and the
-            //! solve-then-fall-back logic. Each controller module re-exports the public items.
+            //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
+            //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+            //! logic. Each controller module re-exports the public items.
             use super::{qp, Status};
 
             #consts
@@ -186,12 +187,14 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     })
 }
 
-/// `A`, `A_HAT`, `ROW_SCALE` (and the fallback's), `B_CONST`, `BX` (and `BW` with preview),
-/// and the thin `add_preview_to_bound` the template's `bounds` calls.
-fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+/// `A`, `A_HAT`, `ROW_SCALE` (and the fallback's), `B_CONST`, the free-response map
+/// (`PRED_A`, `PRED_F` with preview, `BOUND_C`, `BOUND_FIRST_ROWS`) and the thin
+/// `add_preview_to_state` the template's `bounds` calls.
+fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, CodegenError> {
     let c = &m.constraints;
     let what = |s: &str| format!("shared::{s}");
     let n_fallback = c.fallback_rows.len();
+    check_free_response(m, model)?;
     let a = matrix(&c.a, m.n_con, m.n_var, &what("A"))?;
     let a_hat = matrix(&c.a_hat, m.n_con, m.n_var, &what("A_HAT"))?;
     let row_scale = column(&c.row_scale, m.n_con, &what("ROW_SCALE"))?;
@@ -207,47 +210,40 @@ fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         &what("FALLBACK_ROW_SCALE"),
     )?;
     let b_const = column(&c.b_const, m.n_con, &what("B_CONST"))?;
-    let bx = matrix(&c.bx, m.n_con, m.nx, &what("BX"))?;
-    let bx_rows = (0..m.n_con).map(|i| c.bx.row(i).iter().any(|&x| x != 0.0));
+    let n_bounded = c.bound_first_rows.len();
+    let pred_a = matrix(&model.a, m.nx, m.nx, &what("PRED_A"))?;
+    let bound_c = matrix(&c.bounded_outputs, n_bounded, m.nx, &what("BOUND_C"))?;
+    let first_rows = c.bound_first_rows.iter().copied().map(size);
+    let n_bounded = size(n_bounded);
     let a_doc = doc_lines(&or_default(
         &c.a,
         "Constraint matrix (rows normalized by their bounds).",
     ));
     let b_doc = doc_lines(&or_default(&c.b_const, "Constant part of the bounds."));
-    let bx_doc = doc_lines(&or_default(&c.bx, "State-to-bound map (free response)."));
-    let (bw, preview) = if m.preview {
-        let bw = matrix(&c.bw, m.n_con, m.np, &what("BW"))?;
-        let bw_doc = doc_lines(&or_default(&c.bw, "Preview-to-bound map."));
-        let bw_spans = sparsity::spans_literal(&sparsity::row_spans(&c.bw, false));
-        (
-            quote! {
-                #bw_doc
-                pub const BW: [[f64; NP]; N_CON] = #bw;
-                /// The columns `lo..hi` of each row of `BW` outside which it is zero (a
-                /// predicted output depends on the preview up to its own step only).
-                const BW_SPANS: [[usize; 2]; N_CON] = #bw_spans;
-            },
-            quote! {
-                /// `b += BW[i]·W` for row `i`, over its nonzero columns `BW_SPANS[i]`.
-                fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-                    if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
-                        for j in lo..hi {
-                            if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
-                                *b += a * w;
-                            }
-                        }
+    let bound_doc = doc_lines(&or_default(
+        &c.bounded_outputs,
+        "Bounded outputs, one row per output constraint.",
+    ));
+    let preview = if m.preview {
+        let pred_f = column(&model.f, m.nx, &what("PRED_F"))?;
+        quote! {
+            /// `F̃` of the discrete model: the preview enters the free response as
+            /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
+            pub const PRED_F: [f64; NX] = #pred_f;
+            /// `ξ += PRED_F · w_j`.
+            fn add_preview_to_state(xi: &mut [f64; NX], j: usize, input: &Input) {
+                if let Some(w) = input.preview.get(j) {
+                    for r in 0..NX {
+                        xi[r] += PRED_F[r] * w;
                     }
                 }
-            },
-        )
+            }
+        }
     } else {
-        (
-            TokenStream::new(),
-            quote! {
-                /// No road preview: the bounds have no preview term.
-                fn add_preview_to_bound(_b: &mut f64, _i: usize, _input: &Input) {}
-            },
-        )
+        quote! {
+            /// No road preview: the free response has no preview term.
+            fn add_preview_to_state(_xi: &mut [f64; NX], _j: usize, _input: &Input) {}
+        }
     };
     Ok(quote! {
         #a_doc
@@ -262,13 +258,114 @@ fn constraint_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = #fallback_scale;
         #b_doc
         pub const B_CONST: [f64; N_CON] = #b_const;
-        #bx_doc
-        pub const BX: [[f64; NX]; N_CON] = #bx;
-        /// Whether row `i` of `BX` has a nonzero entry (the input and slack rows do not).
-        const BX_ROWS: [bool; N_CON] = [#(#bx_rows),*];
-        #bw
+        /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
+        /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+        pub const PRED_A: [[f64; NX]; NX] = #pred_a;
+        /// Output constraints (each bounds one output at every step 1 … NP).
+        pub const N_BOUNDED: usize = #n_bounded;
+        #bound_doc
+        pub const BOUND_C: [[f64; NX]; N_BOUNDED] = #bound_c;
+        /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
+        /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
+        pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [#(#first_rows),*];
         #preview
     })
+}
+
+/// Refuse a free-response map that is not the IR's `bx`, `bw`: the rows it writes must be
+/// the output rows (upper, then lower, at steps 1 … NP) and nothing else, and propagating
+/// the file's model must give `bx`, `bw` to rounding.
+pub fn check_free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), CodegenError> {
+    let c = &m.constraints;
+    let (nx, np, n_con) = (m.nx, m.np, m.n_con);
+    let n_out = c.bound_first_rows.len();
+    check_shape(&model.a, nx, nx, "shared::PRED_A")?;
+    check_shape(&model.f, nx, 1, "shared::PRED_F")?;
+    check_shape(&c.bounded_outputs, n_out, nx, "shared::BOUND_C")?;
+    check_shape(&c.bx, n_con, nx, "shared::BX")?;
+    check_shape(&c.bw, n_con, np, "shared::BW")?;
+    let bad = |why: String| Err(CodegenError::Invalid(format!("shared: {why}")));
+    if c.rows.len() != n_con {
+        return bad(format!("{} row meanings for {n_con} rows", c.rows.len()));
+    }
+    let mut written = vec![false; n_con];
+    for (k, &first) in c.bound_first_rows.iter().enumerate() {
+        for j in 1..=np {
+            let upper = first + 2 * (j - 1);
+            for (r, bound) in [(upper, Bound::Upper), (upper + 1, Bound::Lower)] {
+                let fits = matches!(
+                    c.rows.get(r),
+                    Some(ConstraintRow::Output { bound: b, step, .. }) if *b == bound && *step == j
+                );
+                if !fits || written[r] {
+                    return bad(format!(
+                        "output constraint {k}: row {r} is not its {bound:?} bound at step {j}"
+                    ));
+                }
+                written[r] = true;
+            }
+        }
+    }
+    if let Some(r) =
+        (0..n_con).find(|&r| !written[r] && matches!(c.rows[r], ConstraintRow::Output { .. }))
+    {
+        return bad(format!("output row {r} belongs to no output constraint"));
+    }
+    // bx, bw rebuilt by propagation: ξ_j = Ã ξ_{j−1} + F̃ w_{j−1} (as maps of x and W).
+    let mut bx = vec![0.0; n_con * nx];
+    let mut bw = vec![0.0; n_con * np];
+    let mut phi: Vec<f64> = (0..nx * nx)
+        .map(|i| if i % (nx + 1) == 0 { 1.0 } else { 0.0 })
+        .collect();
+    let mut e = vec![0.0; nx * np];
+    for j in 1..=np {
+        let times_a = |m: &[f64], cols: usize| {
+            let mut out = vec![0.0; nx * cols];
+            for r in 0..nx {
+                for k in 0..nx {
+                    let a = model.a.get(r, k);
+                    for q in 0..cols {
+                        out[r * cols + q] += a * m[k * cols + q];
+                    }
+                }
+            }
+            out
+        };
+        phi = times_a(&phi, nx);
+        e = times_a(&e, np);
+        if m.preview {
+            for r in 0..nx {
+                e[r * np + j - 1] += model.f.get(r, 0);
+            }
+        }
+        for (k, &first) in c.bound_first_rows.iter().enumerate() {
+            let upper = first + 2 * (j - 1);
+            for (row, sign) in [(upper, -1.0), (upper + 1, 1.0)] {
+                for r in 0..nx {
+                    let g = sign * c.bounded_outputs.get(k, r);
+                    for q in 0..nx {
+                        bx[row * nx + q] += g * phi[r * nx + q];
+                    }
+                    for q in 0..np {
+                        bw[row * np + q] += g * e[r * np + q];
+                    }
+                }
+            }
+        }
+    }
+    for (name, ours, theirs, cols) in [("BX", &bx, &c.bx, nx), ("BW", &bw, &c.bw, np)] {
+        let scale = theirs.data.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+        for (i, (a, b)) in ours.iter().zip(&theirs.data).enumerate() {
+            if !((a - b).abs() <= 1e-9 * scale) {
+                return bad(format!(
+                    "{name}[{}][{}] = {b:e} but the model's free response gives {a:e}",
+                    i / cols,
+                    i % cols
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The matrix's own doc, or `fallback` when it has none.

@@ -16,11 +16,9 @@ fn gradient(input: &Input) -> [f64; N_VAR] {
     let mut f = F_CONST;
     for i in 0..N_VAR {
         f[i] += FU[i] * input.u_prev;
-        for j in 0..NX {
-            f[i] += FX[i][j] * input.x[j];
-        }
-        add_preview_to_gradient(&mut f[i], i, input);
     }
+    qp::add_rows_times(&FX, &input.x, &mut f);
+    add_preview_to_gradient(&mut f, input);
     f
 }
 

@@ -55,18 +55,14 @@ pub mod shared {
         [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]];
     pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = [1.0; N_FALLBACK];
     pub const B_CONST: [f64; N_CON] = [1.0; N_CON];
+    // The bound is `|2ξ_j| ≤ 1` on the free response `ξ_j = ξ_{j−1} + 0.1 w_{j−1}`, `ξ_0 = x`.
+    pub const PRED_A: [[f64; NX]; NX] = [[1.0]];
+    pub const PRED_F: [f64; NX] = [0.1];
+    pub const N_BOUNDED: usize = 1;
+    pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [[2.0]];
+    pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [4];
+    // The same map as tables, by hand (the tests' expectation, not read by the template).
     pub const BX: [[f64; NX]; N_CON] = [[0.0], [0.0], [0.0], [0.0], [-2.0], [2.0], [-2.0], [2.0]];
-    const BX_ROWS: [bool; N_CON] = [false, false, false, false, true, true, true, true];
-    const BW_SPANS: [[usize; 2]; N_CON] = [
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 0],
-        [0, 1],
-        [0, 1],
-        [0, 2],
-        [0, 2],
-    ];
     pub const BW: [[f64; NP]; N_CON] = [
         [0.0, 0.0],
         [0.0, 0.0],
@@ -74,8 +70,8 @@ pub mod shared {
         [0.0, 0.0],
         [-0.2, 0.0],
         [0.2, 0.0],
-        [-0.2, -0.1],
-        [0.2, 0.1],
+        [-0.2, -0.2],
+        [0.2, 0.2],
     ];
 
     #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,12 +95,10 @@ pub mod shared {
         super::all_finite(&input.x) && input.u_prev.is_finite() && super::all_finite(&input.preview)
     }
 
-    fn add_preview_to_bound(b: &mut f64, i: usize, input: &Input) {
-        if let (Some(row), Some(&[lo, hi])) = (BW.get(i), BW_SPANS.get(i)) {
-            for j in lo..hi {
-                if let (Some(a), Some(w)) = (row.get(j), input.preview.get(j)) {
-                    *b += a * w;
-                }
+    fn add_preview_to_state(xi: &mut [f64; NX], j: usize, input: &Input) {
+        if let Some(w) = input.preview.get(j) {
+            for r in 0..NX {
+                xi[r] += PRED_F[r] * w;
             }
         }
     }
@@ -130,12 +124,8 @@ pub mod mpc {
     pub const FU: [f64; N_VAR] = [0.3, 0.1];
     pub const FW: [[f64; NP]; N_VAR] = [[0.1, 0.0], [0.0, 0.1]];
 
-    fn add_preview_to_gradient(f: &mut f64, i: usize, input: &Input) {
-        if let Some(row) = FW.get(i) {
-            for j in 0..NP {
-                *f += row[j] * input.preview[j];
-            }
-        }
+    fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
+        qp::add_rows_times(&FW, &input.preview, f);
     }
 
     include!("fixed.rs");
@@ -156,14 +146,19 @@ pub mod tsfo_mpc {
     pub const F_CONST: [f64; N_VAR] = [0.0, 0.0];
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [[[2.0], [0.5]], [[2.0], [0.5]]];
     pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [[0.15, 0.05], [0.15, 0.05]];
-    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_WEIGHTS] =
+    pub const N_FW: usize = 2;
+    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] =
         [[[0.05, 0.0], [0.0, 0.05]], [[0.05, 0.0], [0.0, 0.05]]];
+    pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [Some(0), Some(1)];
 
-    fn add_preview_to_gradient(g: &mut f64, k: usize, i: usize, input: &Input) {
-        if let Some(row) = FW_BASIS.get(k).and_then(|basis| basis.get(i)) {
-            for j in 0..NP {
-                *g += row[j] * input.preview[j];
-            }
+    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+        if let Some(basis) = FW_OF_WEIGHT
+            .get(k)
+            .copied()
+            .flatten()
+            .and_then(|j| FW_BASIS.get(j))
+        {
+            qp::add_rows_times(basis, &input.preview, g);
         }
     }
 

@@ -225,20 +225,19 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             w[k] *= hf.d_inv[k];
         }
         backward_in_place(&hf.l, &mut w);
+        for i in 0..NC {
+            self.d[i] = b[i] * self.inv_norm[i];
+        }
+        add_rows_times(a_hat, &w, &mut self.d);
         let mut feasible = true;
         for i in 0..NC {
-            let inv = self.inv_norm[i];
-            if inv > 0.0 {
-                let mut s = b[i] * inv;
-                for k in 0..NV {
-                    s += a_hat[i][k] * w[k];
-                }
-                self.d[i] = s;
-            } else {
-                self.d[i] = b[i];
-                if b[i] < -PRIMAL_TOL {
-                    feasible = false;
-                }
+            if self.inv_norm[i] > 0.0 {
+                continue;
+            }
+            // a zero row: `0 ≤ bᵢ` holds or fails whatever z is
+            self.d[i] = b[i];
+            if b[i] < -PRIMAL_TOL {
+                feasible = false;
             }
         }
         feasible
@@ -345,18 +344,16 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     fn most_violated(&self, hf: &Factor<NV>, a_hat: &[[f64; NV]; NC]) -> Option<usize> {
         let mut u = self.weighted_v(hf, false);
         backward_in_place(&hf.l, &mut u);
+        let mut mu = self.d;
+        add_rows_times(a_hat, &u, &mut mu);
         let mut worst = -PRIMAL_TOL;
         let mut pick = None;
         for i in 0..NC {
             if self.active[i] || self.inv_norm[i] <= 0.0 {
                 continue;
             }
-            let mut mu = self.d[i];
-            for c in 0..NV {
-                mu += a_hat[i][c] * u[c];
-            }
-            if mu < worst {
-                worst = mu;
+            if mu[i] < worst {
+                worst = mu[i];
                 pick = Some(i);
             }
         }
@@ -394,6 +391,40 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
                 self.try_append(hf, i, &vi, 0.0);
             }
         }
+    }
+}
+
+/// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
+/// processor overlaps, each still summed in column order (the same bits as one row at a
+/// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+pub fn add_rows_times<const N: usize, const R: usize>(
+    rows: &[[f64; N]; R],
+    v: &[f64; N],
+    out: &mut [f64; R],
+) {
+    let blocks = R / 4;
+    for block in 0..blocks {
+        let i = 4 * block;
+        if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) =
+            (rows.get(i..i + 4), out.get_mut(i..i + 4))
+        {
+            let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+            for k in 0..N {
+                let vk = v[k];
+                s0 += r0[k] * vk;
+                s1 += r1[k] * vk;
+                s2 += r2[k] * vk;
+                s3 += r3[k] * vk;
+            }
+            (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+        }
+    }
+    for i in 4 * blocks..R {
+        let mut s = out[i];
+        for k in 0..N {
+            s += rows[i][k] * v[k];
+        }
+        out[i] = s;
     }
 }
 

@@ -2,7 +2,7 @@
 // tested in this crate (`runtime/harness.rs`), carried into the output through syn
 // (`emit/mpc.rs`). The emitter puts beside these items: the re-exports of `shared`,
 // `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
-// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`), their structural zeros
+// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`: the nonzero bases only), their structural zeros
 // (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_ROWS`: the
 // rows where some gradient basis is nonzero), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
@@ -26,22 +26,33 @@ fn cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f
             for j in 0..N_VAR {
                 h[i][j] += q * H_BASIS[k][i][j];
             }
-            let mut g = FU_BASIS[k][i] * input.u_prev;
-            for j in 0..NX {
-                g += FX_BASIS[k][i][j] * input.x[j];
-            }
-            add_preview_to_gradient(&mut g, k, i, input);
-            f[i] += q * g;
+        }
+        let g = gradient_basis(k, input);
+        for i in 0..N_VAR {
+            f[i] += q * g[i];
         }
     }
     (h, f)
 }
 
+/// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
+    let mut g = [0.0; N_VAR];
+    if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
+        for i in 0..N_VAR {
+            g[i] = fu[i] * input.u_prev;
+        }
+        qp::add_rows_times(fx, &input.x, &mut g);
+    }
+    add_preview_to_gradient(&mut g, k, input);
+    g
+}
+
 /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-/// basis row summed over its nonzero span `H_SPANS[k][i]` only, and only the gradient rows
-/// `GRADIENT_ROWS[k]` that are not zero in every gradient basis (slack rows, the `qu` and
-/// `qdu` state maps). The skipped terms are exact zeros, so the lower triangle and `f` equal
-/// those of [`qp_data`] bit for bit.
+/// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
+/// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
+/// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
+/// `f` equal those of [`qp_data`] bit for bit.
 fn solver_cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
     let mut h = H_CONST;
     let mut f = F_CONST;
@@ -54,13 +65,13 @@ fn solver_cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_V
                     *d += q * s;
                 }
             }
-            if GRADIENT_ROWS[k][i] {
-                let mut g = FU_BASIS[k][i] * input.u_prev;
-                for j in 0..NX {
-                    g += FX_BASIS[k][i][j] * input.x[j];
+        }
+        if GRADIENT_ROWS[k].contains(&true) {
+            let g = gradient_basis(k, input);
+            for i in 0..N_VAR {
+                if GRADIENT_ROWS[k][i] {
+                    f[i] += q * g[i];
                 }
-                add_preview_to_gradient(&mut g, k, i, input);
-                f[i] += q * g;
             }
         }
     }

@@ -2,9 +2,9 @@
 // one file share. Compiled and unit-tested in this crate (`runtime/harness.rs`) and carried
 // into the output item by item through syn (`emit/shared.rs`). The emitter puts beside these
 // items: `use super::{qp, Status};`, the sizes and constants (`N_VAR`, `N_CON`, `A_HAT`,
-// `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `BX`, `BX_ROWS`, …), `Input`, `Output` and the two
-// thin functions `input_finite` and `add_preview_to_bound` (empty without road preview; over
-// the nonzero span `BW_SPANS[i]` of each row of `BW` with it).
+// `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `PRED_A`, `BOUND_C`, `BOUND_FIRST_ROWS`, …),
+// `Input`, `Output` and the two thin functions `input_finite` and `add_preview_to_state`
+// (empty without road preview; `ξ += PRED_F·w_j` with it).
 
 /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
 pub type QpData = (
@@ -14,17 +14,41 @@ pub type QpData = (
     [f64; N_CON],
 );
 
-/// `b = B_CONST + BX·x (+ BW·W)`, skipping the rows of `BX` known to be zero (`BX_ROWS`:
-/// the input and slack rows).
+/// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
+/// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
+/// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
+/// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
+/// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
 pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
     let mut b = B_CONST;
-    for i in 0..N_CON {
-        if BX_ROWS[i] {
-            for j in 0..NX {
-                b[i] += BX[i][j] * input.x[j];
+    if N_BOUNDED == 0 {
+        return b;
+    }
+    let mut xi = input.x;
+    for j in 0..NP {
+        let mut next = [0.0; NX];
+        for r in 0..NX {
+            let mut s = 0.0;
+            for c in 0..NX {
+                s += PRED_A[r][c] * xi[c];
+            }
+            next[r] = s;
+        }
+        add_preview_to_state(&mut next, j, input);
+        xi = next;
+        for c in 0..N_BOUNDED {
+            let mut v = 0.0;
+            for k in 0..NX {
+                v += BOUND_C[c][k] * xi[k];
+            }
+            let upper = BOUND_FIRST_ROWS[c] + 2 * j;
+            if let Some(bu) = b.get_mut(upper) {
+                *bu -= v;
+            }
+            if let Some(bl) = b.get_mut(upper + 1) {
+                *bl += v;
             }
         }
-        add_preview_to_bound(&mut b[i], i, input);
     }
     b
 }

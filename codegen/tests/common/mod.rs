@@ -117,7 +117,37 @@ pub fn ldl(h: &Matrix) -> Ldl {
     }
 }
 
-fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> MpcIr {
+/// `(bx, bw)` rows of output `c` (`(g/M)·C_l` = `bounded`) at step `j` (1-based), upper
+/// bound: `−bounded·Ã^j` and `−bounded·Σ_{i<j} Ã^{j−1−i} F̃ e_i` (the free response the
+/// emitted `bounds` propagates).
+fn free_rows(model: &DiscreteModel, bounded: &[f64], j: usize, np: usize) -> (Vec<f64>, Vec<f64>) {
+    let nx = bounded.len();
+    // r = bounded·Ã^k, for k = 0 … j, newest last.
+    let mut powers = vec![bounded.to_vec()];
+    for _ in 0..j {
+        let prev = powers.last().cloned().unwrap_or_default();
+        powers.push(
+            (0..nx)
+                .map(|q| (0..nx).map(|r| prev[r] * model.a.get(r, q)).sum())
+                .collect(),
+        );
+    }
+    let bx = powers[j].iter().map(|v| -v).collect();
+    let mut bw = vec![0.0; np];
+    for (i, w) in bw.iter_mut().enumerate().take(j) {
+        let r = &powers[j - 1 - i];
+        *w = -(0..nx).map(|q| r[q] * model.f.get(q, 0)).sum::<f64>();
+    }
+    (bx, bw)
+}
+
+fn mpc_ir(
+    rng: &mut ChaCha8Rng,
+    s: Shape,
+    kind: ControllerKind,
+    fuzzy: bool,
+    model: &DiscreteModel,
+) -> MpcIr {
     let name = kind.module_name();
     let n_slack = s.soft;
     let n_var = s.n_moves + n_slack;
@@ -180,6 +210,8 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
     let mut b_const = Vec::new();
     let mut bx = Vec::new();
     let mut bw = Vec::new();
+    let mut bounded = Vec::new();
+    let mut first_rows = Vec::new();
     let mut rows = Vec::new();
     for i in 0..s.n_moves {
         for (bound, sign) in [(Bound::Upper, 1.0), (Bound::Lower, -1.0)] {
@@ -194,6 +226,9 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
     }
     for g in 0..groups {
         let slack = (g < s.soft).then_some(g);
+        let out = random(rng, 1, s.nx, 20.0);
+        bounded.extend(out.iter().copied());
+        first_rows.push(rows.len());
         for j in 1..=s.np {
             let gain: Vec<f64> = (0..s.n_moves)
                 .map(|i| {
@@ -204,8 +239,7 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
                     }
                 })
                 .collect();
-            let free_x = random(rng, 1, s.nx, 20.0);
-            let free_w = random(rng, 1, s.np, 0.5);
+            let (free_x, free_w) = free_rows(model, &out, j, s.np);
             for (bound, sign) in [(Bound::Upper, 1.0), (Bound::Lower, -1.0)] {
                 let mut r: Vec<f64> = gain.iter().map(|v| sign * v).collect();
                 r.resize(n_var, 0.0);
@@ -214,11 +248,11 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
                 }
                 a.extend(r);
                 b_const.push(1.0);
-                bx.extend(free_x.iter().map(|v| -sign * v));
+                bx.extend(free_x.iter().map(|v| sign * v));
                 bw.extend(
                     free_w
                         .iter()
-                        .map(|v| if s.preview { -sign * v } else { 0.0 }),
+                        .map(|v| if s.preview { sign * v } else { 0.0 }),
                 );
                 rows.push(ConstraintRow::Output {
                     signal: format!("out{g}"),
@@ -344,6 +378,8 @@ fn mpc_ir(rng: &mut ChaCha8Rng, s: Shape, kind: ControllerKind, fuzzy: bool) -> 
             b_const: matrix("B_CONST", n_con, 1, b_const),
             bx: matrix("BX", n_con, s.nx, bx),
             bw: matrix("BW", n_con, s.np, bw),
+            bounded_outputs: matrix("BOUND_C", groups, s.nx, bounded),
+            bound_first_rows: first_rows,
             rows,
         },
         weighting,
@@ -391,10 +427,10 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
     });
     let mut mpc = Vec::new();
     if s.mpc {
-        mpc.push(mpc_ir(&mut rng, s, ControllerKind::Mpc, false));
+        mpc.push(mpc_ir(&mut rng, s, ControllerKind::Mpc, false, &model));
     }
     if s.tsfo {
-        let mut tsfo = mpc_ir(&mut rng, s, ControllerKind::TsfoMpc, s.fuzzy);
+        let mut tsfo = mpc_ir(&mut rng, s, ControllerKind::TsfoMpc, s.fuzzy, &model);
         // The controllers of one file share one QP layout (synth builds both from `[mpc]`).
         if let Some(first) = mpc.first() {
             tsfo.constraints = first.constraints.clone();

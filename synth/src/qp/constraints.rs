@@ -22,8 +22,23 @@ pub struct ConstraintSet {
     pub bx: DMatrix<f64>,
     /// bw (n_con × Np).
     pub bw: DMatrix<f64>,
+    /// The bounded outputs, one row `(g/M)·C_l` per output constraint (n_out × n): the
+    /// free-response form of `bx`, `bw` (see [`FreeResponse`]).
+    pub free: FreeResponse,
     /// Meaning of each row.
     pub rows: Vec<ConstraintRow>,
+}
+
+/// `bx·x + bw·W` without the tables: along the free response `ξ_0 = x`,
+/// `ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}` (eq. 6–10 with `U = 0`), output constraint `c` at step
+/// `j` contributes `v = bounded[c]·ξ_j` as `−v` to its upper row `first_rows[c] + 2(j−1)`
+/// and `+v` to the lower row after it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeResponse {
+    /// `(g/M)·C_l` of each output constraint, in spec order (n_out × n).
+    pub bounded: DMatrix<f64>,
+    /// The upper row at step 1 of each output constraint.
+    pub first_rows: Vec<usize>,
 }
 
 /// Slack index of each output constraint (`None` when hard), in spec order.
@@ -48,9 +63,10 @@ pub fn row_count(n_moves: usize, outputs: &[OutputConstraint], np: usize) -> usi
 }
 
 /// Builds the constraints from the constraint-step prediction `pred`
-/// (steps 1…Np).
+/// (steps 1…Np) of the model with output matrix `c_out`.
 pub fn constraints(
     pred: &Prediction,
+    c_out: &DMatrix<f64>,
     input_max: f64,
     input_scale: f64,
     outputs: &[OutputConstraint],
@@ -65,6 +81,10 @@ pub fn constraints(
         b_const: DVector::zeros(n_con),
         bx: DMatrix::zeros(n_con, n),
         bw: DMatrix::zeros(n_con, np),
+        free: FreeResponse {
+            bounded: DMatrix::zeros(outputs.len(), n),
+            first_rows: Vec::with_capacity(outputs.len()),
+        },
         rows: Vec::with_capacity(n_con),
     };
     let mut r = 0;
@@ -76,8 +96,13 @@ pub fn constraints(
             r += 1;
         }
     }
-    for (c, slack) in outputs.iter().zip(&slacks) {
+    for (ci, (c, slack)) in outputs.iter().zip(&slacks).enumerate() {
         let g = c.gain / c.max;
+        set.free
+            .bounded
+            .row_mut(ci)
+            .copy_from(&(c_out.row(c.output) * g));
+        set.free.first_rows.push(r);
         for (k, &step) in pred.steps.iter().enumerate() {
             let y = pred.row(k, c.output);
             for bound in [Bound::Upper, Bound::Lower] {

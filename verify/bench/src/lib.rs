@@ -24,6 +24,7 @@ pub mod daqp;
 pub mod osqp;
 pub mod record;
 pub mod region;
+pub mod scaled;
 pub mod solvers;
 pub mod stats;
 pub mod suite;

@@ -79,6 +79,16 @@ fn zoh_targets(kind: ControllerKind, steps: &[record::Recorded]) -> Option<Box<d
     }
 }
 
+/// The random road of `spec/vehicle.toml`, for a spec without one.
+pub fn paper_random_road() -> Result<Vec<Scenario>> {
+    Ok(load_spec("vehicle")?
+        .simulation
+        .scenarios
+        .into_iter()
+        .filter(is_random)
+        .collect())
+}
+
 fn is_random(s: &Scenario) -> bool {
     matches!(s.road, Road::Random { .. })
 }
@@ -128,8 +138,14 @@ impl Suite {
     /// Record every controller on every road and load a timing target with
     /// each run's inputs.
     pub fn cases(&self) -> Result<Vec<Case>> {
+        self.cases_with(self.controllers()?)
+    }
+
+    /// [`Suite::cases`] with the given controllers (adapted from a module that is not
+    /// in the `generated` crate, e.g. one compiled into the benchmark).
+    pub fn cases_with(&self, controllers: Vec<Box<dyn Controller>>) -> Result<Vec<Case>> {
         let mut cases = Vec::new();
-        for mut controller in self.controllers()? {
+        for mut controller in controllers {
             for scenario in &self.scenarios {
                 let trajectory = record::record(&self.spec, scenario, controller.as_mut())?;
                 let target =
