@@ -393,7 +393,9 @@ pub mod qp {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
             let mut mu = self.d;
-            add_rows_times(a_hat, &u, &mut mu);
+            if self.len() > 0 {
+                add_rows_times(a_hat, &u, &mut mu);
+            }
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {

@@ -5,12 +5,14 @@
 //! N_SLACK` fallback rows, `NX` states, horizon `NP` and `NW` weights (the tables and the
 //! solver of `codegen`):
 //!
-//! - constant tables (flash): `A`, `A_HAT` (`NC·NV` each), `ROW_SCALE`, `B_CONST` (`NC`),
+//! - constant tables (flash) that `step` reads: `A_HAT` (`NC·NV`; the raw `A` only `qp_data`
+//!   reads), `ROW_SCALE`, `B_CONST` (`NC`),
 //!   the free-response map of the bounds (`PRED_A`, `NX²`; `PRED_F`, `NX`, with road preview;
 //!   `BOUND_C`, `NB·NX`, and `NB` indices, `NB` output constraints), the fallback rows
 //!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, its factor `H_L`,
 //!   `H_D_INV`, `F_CONST`, `FX`, `FU`, `FW` — one set for a fixed-weight controller; for a
-//!   fuzzy-scheduled one `H_CONST`, `F_CONST` and one basis of `H`, `FX`, `FU`, `FW` per weight;
+//!   fuzzy-scheduled one `H_CONST`, `F_CONST`, one basis of `H`, `FX`, `FU` per weight and
+//!   one of `FW` per weight whose preview basis is not zero (with its index per weight);
 //! - controller state (the `Controller` value, `size_of`): two solver workspaces, over the
 //!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds two `NV × NV`
 //!   factors, `3·NV + 3·R` floats, `NV + 1` indices and `R` flags, padded to its alignment;
@@ -64,6 +66,9 @@ pub struct Dimensions {
     pub n_bounded: u64,
     /// Weights `NW` (cost outputs + `qu`, `qdu`).
     pub n_weights: u64,
+    /// Weights whose preview-to-gradient basis is not zero (the only ones a scheduled
+    /// controller stores); from a spec alone, its cost outputs.
+    pub n_preview_weights: u64,
     /// Whether the controller takes a road preview.
     pub preview: bool,
     /// Whether the weights are scheduled at run time (cost bases emitted).
@@ -97,6 +102,11 @@ impl Dimensions {
             n_con: m.n_con as u64,
             n_bounded: m.constraints.bound_first_rows.len() as u64,
             n_weights: m.weight_names.len() as u64,
+            n_preview_weights: m
+                .fw_basis
+                .iter()
+                .filter(|b| b.data.iter().any(|&v| v != 0.0))
+                .count() as u64,
             preview: m.preview,
             scheduled: m.fuzzy().is_some(),
         }
@@ -120,20 +130,35 @@ impl Dimensions {
         let float = float_bytes(precision);
         let (nv, nc, nx) = (self.n_var, self.n_con, self.nx);
         let npw = if self.preview { self.np } else { 0 };
-        // A, A_HAT, ROW_SCALE, B_CONST, the fallback rows, and the free-response map of the
-        // bounds: PRED_A (and PRED_F with preview), BOUND_C and BOUND_FIRST_ROWS.
+        // What `step` reads (the raw `A`, read by `qp_data` only, is left out of an image
+        // that only steps): A_HAT, ROW_SCALE, B_CONST, the fallback rows, and the
+        // free-response map of the bounds: PRED_A (and PRED_F with preview), BOUND_C and
+        // BOUND_FIRST_ROWS.
         let nb = self.n_bounded;
         let free = nx * nx + if self.preview { nx } else { 0 } + nb * nx;
-        let constraints = 2 * nc * nv + 2 * nc + self.n_fallback() * (nv + 1) + free;
+        let constraints = nc * nv + 2 * nc + self.n_fallback() * (nv + 1) + free;
         let indices = USIZE * nb;
         // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW. Scheduled:
-        // H_CONST and one H, FX, FU, FW basis per weight, one F_CONST.
-        let (h_sets, bases, factor) = if self.scheduled {
-            (1 + self.n_weights, self.n_weights, 0)
+        // H_CONST and one H, FX, FU basis per weight, one FW basis per weight with a nonzero
+        // one, one F_CONST.
+        let (cost, indices) = if self.scheduled {
+            let fw = if self.preview {
+                self.n_preview_weights * nv * npw
+            } else {
+                0
+            };
+            (
+                (1 + self.n_weights) * nv * nv + nv + self.n_weights * (nv * nx + nv) + fw,
+                indices
+                    + if self.preview {
+                        USIZE * self.n_weights
+                    } else {
+                        0
+                    },
+            )
         } else {
-            (1, 1, nv * nv + nv)
+            (2 * nv * nv + nv + nv + nv * nx + nv + nv * npw, indices)
         };
-        let cost = h_sets * nv * nv + factor + nv + bases * (nv * nx + nv + nv * npw);
         let tables = float * (constraints + cost + self.n_weights) + indices;
         let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);
         let stack = float * (2 * nv * nv + 6 * nv + 3 * nc + 3 * nx + npw);
@@ -165,6 +190,11 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
         n_con,
         n_bounded: outputs.len() as u64,
         n_weights: spec.mpc.cost.q.len() as u64 + 2,
+        n_preview_weights: if spec.mpc.road_preview {
+            spec.mpc.cost.q.len() as u64
+        } else {
+            0
+        },
         preview: spec.mpc.road_preview,
         scheduled: false,
     };

@@ -1,11 +1,23 @@
 //! The memory `synth check` reports, against the emitted code itself: the constant tables
 //! a footprint predicts from the spec's dimensions are the float literals of the module's
 //! constant arrays (its own module's and the shared module's), counted by parsing the
-//! generated source.
+//! generated source (the raw constraint matrix `A` aside: only `qp_data` reads it).
 
 use proc_macro2::{TokenStream, TokenTree};
 use quote::ToTokens;
 use synth::footprint::{self, Dimensions};
+
+/// Integer literals (the indices of `BOUND_FIRST_ROWS`, `FW_OF_WEIGHT`).
+fn integers(tokens: TokenStream) -> u64 {
+    tokens
+        .into_iter()
+        .map(|t| match t {
+            TokenTree::Group(g) => integers(g.stream()),
+            TokenTree::Literal(l) => u64::from(l.to_string().chars().all(|c| c.is_ascii_digit())),
+            _ => 0,
+        })
+        .sum()
+}
 
 fn numbers(tokens: TokenStream) -> u64 {
     tokens
@@ -21,8 +33,9 @@ fn numbers(tokens: TokenStream) -> u64 {
         .sum()
 }
 
-/// Float literals in the `const` arrays of module `name` of `file`.
-fn table_numbers(file: &syn::File, name: &str) -> u64 {
+/// Bytes of the `const` arrays of module `name` of `file` that `step` reads: its float
+/// literals (`float` bytes each) and the indices the footprint counts (8 bytes each).
+fn table_bytes(file: &syn::File, name: &str, float: u64) -> u64 {
     let module = file
         .items
         .iter()
@@ -35,8 +48,14 @@ fn table_numbers(file: &syn::File, name: &str) -> u64 {
     let mut items: Vec<&syn::Item> = module.content.as_ref().unwrap().1.iter().collect();
     while let Some(item) = items.pop() {
         match item {
+            // `A` itself is read by `qp_data` only, not by `step` (which works on `A_HAT`), so
+            // it is not in the footprint of a controller that steps
+            syn::Item::Const(c) if c.ident == "A" => {}
+            syn::Item::Const(c) if c.ident == "BOUND_FIRST_ROWS" || c.ident == "FW_OF_WEIGHT" => {
+                count += 8 * integers(c.expr.to_token_stream());
+            }
             syn::Item::Const(c) if c.ty.to_token_stream().to_string().starts_with('[') => {
-                count += numbers(c.expr.to_token_stream());
+                count += float * numbers(c.expr.to_token_stream());
             }
             syn::Item::Mod(m) => items.extend(m.content.iter().flat_map(|c| c.1.iter())),
             _ => {}
@@ -70,7 +89,7 @@ fn predicted_tables_match_the_emitted_constants() {
             // a controller's tables are its own module's and those of the file's `shared`
             // module (the constraint data its controllers have in common)
             let float = footprint::float_bytes(ir.precision);
-            let emitted = float * (table_numbers(&file, name) + table_numbers(&file, "shared"));
+            let emitted = table_bytes(&file, name, float) + table_bytes(&file, "shared", float);
             // The fuzzy layer's own small tables (membership peaks, rule tables) are not in
             // the estimate; everything else is.
             let slack = if m.fuzzy().is_some() { float * 200 } else { 0 };

@@ -345,7 +345,10 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         let mut u = self.weighted_v(hf, false);
         backward_in_place(&hf.l, &mut u);
         let mut mu = self.d;
-        add_rows_times(a_hat, &u, &mut mu);
+        // with no working constraint the multipliers are zero: `u = 0`, `μ = d`
+        if self.len() > 0 {
+            add_rows_times(a_hat, &u, &mut mu);
+        }
         let mut worst = -PRIMAL_TOL;
         let mut pick = None;
         for i in 0..NC {

@@ -11,7 +11,7 @@
 //! format) in this process, with the peak resident memory that adds. The synthesis is also
 //! timed at `--synth-np` horizons (default 300; too large to compile here).
 //!
-//! `cargo bench -p verify-bench --bench scaling -- [--passes N] [--synth-np 300,1000]`
+//! `cargo bench -p verify-bench --bench scaling -- [--passes N] [--synth-np 300,1000] [--synth-only]`
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -61,12 +61,14 @@ macro_rules! compiled {
 struct Args {
     passes: usize,
     synth_np: Vec<usize>,
+    synth_only: bool,
 }
 
 fn args() -> Result<Args, String> {
     let mut a = Args {
         passes: 10,
         synth_np: vec![300],
+        synth_only: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -86,6 +88,7 @@ fn args() -> Result<Args, String> {
                     .map(|v| v.parse().map_err(|_| format!("--synth-np: {v}")))
                     .collect::<Result<_, _>>()?
             }
+            "--synth-only" => a.synth_only = true,
             // cargo bench passes --bench to every harness-less target
             "--bench" => {}
             other => return Err(format!("unknown argument {other}")),
@@ -169,7 +172,7 @@ fn run() -> Result<(), String> {
         "constant tables (bytes)",
     ]);
     let mut synth_rows = Vec::new();
-    for c in &compiled {
+    for c in compiled.iter().filter(|_| !a.synth_only) {
         let path = write_spec(&scratch, c.np)?;
         let spec = spec::load(&path).map_err(|d| d.to_string())?;
         let mut scenarios = spec.simulation.scenarios.clone();
