@@ -53,28 +53,29 @@ pub struct CostModel {
 
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
-/// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-16, commit `5483f6f`'s
-/// generated modules: 5200 steps of every shipped controller, QEMU `-icount`, one SysTick
+/// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-17, commit `4918d18`'s
+/// generated modules: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
 /// tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
-/// spec/vehicle_zoh_f32.toml spec/examples/state_space.toml`: least squares on the largest
-/// step of every (controller, iteration count), scaled by 1.21 to cover all of them (the
-/// model is 1.00–1.49 × the measured maxima), rounded up. `synth/data/m4f_steps.csv` holds
-/// those maxima; `synth/tests/budget.rs` checks the model against every one.
+/// spec/vehicle_zoh_f32.toml spec/vehicle_tuned.toml spec/examples/state_space.toml`: least
+/// squares on the largest step of every (controller, iteration count), scaled by 1.35 to cover
+/// all of them (the model is 1.00–1.84 × the measured maxima), rounded up.
+/// `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks the model
+/// against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 60_600.0,
-    setup_per_op: 170.0,
-    iteration_per_op: 112.0,
+    fixed: 71_900.0,
+    setup_per_op: 167.0,
+    iteration_per_op: 133.0,
     lqr_per_state: 240.0,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`] (scaled by 1.20; 1.00–1.51 × the measured maxima).
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.24; 1.00–1.67 × the measured maxima).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 6_930.0,
-    setup_per_op: 3.86,
-    iteration_per_op: 5.02,
+    fixed: 6_120.0,
+    setup_per_op: 3.34,
+    iteration_per_op: 5.33,
     lqr_per_state: 20.0,
 };
 

@@ -208,6 +208,7 @@ fn spec_of(module: &str) -> &'static str {
         "vehicle_zoh" => "spec/vehicle_zoh.toml",
         "vehicle_f32" => "spec/vehicle_f32.toml",
         "vehicle_zoh_f32" => "spec/vehicle_zoh_f32.toml",
+        "vehicle_tuned" => "spec/vehicle_tuned.toml",
         "mass_spring" => "spec/examples/state_space.toml",
         other => panic!("no shipped spec for module {other}"),
     }
