@@ -5,8 +5,10 @@
 #
 # Runs, in one go: the solver comparison (verify/bench/benches/solvers.rs: the generated controllers,
 # clarabel, and DAQP / OSQP when they can be built, on the same recorded QPs, passes interleaved),
-# the iteration counts (verify/bench/benches/iterations.rs) and, when the ARM tools are installed, the
-# Cortex-M4F code sizes (verify/scripts/code_size.sh). The file is written only at the end, from
+# the iteration counts (verify/bench/benches/iterations.rs), the scaling with the horizon
+# (verify/bench/benches/scaling.rs: step time, tables and synthesis time for Np = 10 … 80, synthesis
+# also at SYNTH_NP, default 300) and, when the ARM tools are installed, the Cortex-M4F code sizes
+# (verify/scripts/code_size.sh). The file is written only at the end, from
 # what this run printed, with the machine, its load and the commit beside the numbers.
 #
 # Settings (environment): PASSES (generated code, default 10), SOLVER_PASSES (other solvers,
@@ -19,6 +21,7 @@ cd "$root"
 passes="${PASSES:-10}"
 solver_passes="${SOLVER_PASSES:-3}"
 samples="${SAMPLES:-20000}"
+synth_np="${SYNTH_NP:-300}"
 features=()
 if [[ "${NO_DAQP:-0}" != 1 ]] && command -v python3 >/dev/null && python3 -m pip --version >/dev/null 2>&1 && command -v cc >/dev/null; then
   features+=(daqp)
@@ -39,6 +42,9 @@ echo "benchmarks.sh: $solvers_cmd" >&2
 $solvers_cmd >"$tmp/solvers.md"
 echo "benchmarks.sh: $iterations_cmd" >&2
 $iterations_cmd >"$tmp/iterations.md"
+scaling_cmd="cargo bench -p verify-bench --bench scaling -- --passes $passes --synth-np $synth_np"
+echo "benchmarks.sh: $scaling_cmd" >&2
+$scaling_cmd >"$tmp/scaling.md"
 code_size="skipped (SKIP_CODE_SIZE=1, or no thumbv7em-none-eabihf target / binutils-arm-none-eabi)."
 if [[ "${SKIP_CODE_SIZE:-0}" != 1 ]] && command -v arm-none-eabi-nm >/dev/null; then
   echo "benchmarks.sh: verify/scripts/code_size.sh" >&2
@@ -96,6 +102,12 @@ HEADER
   echo "Command: \`$iterations_cmd\`"
   echo
   cat "$tmp/iterations.md"
+  echo
+  echo "# Scaling with the horizon"
+  echo
+  echo "Command: \`$scaling_cmd\`"
+  echo
+  cat "$tmp/scaling.md"
   echo
   echo "# Code size on a Cortex-M4F"
   echo

@@ -89,6 +89,11 @@ fn args() -> Result<Args, String> {
                     .collect::<Result<_, _>>()?
             }
             "--synth-only" => a.synth_only = true,
+            // `cargo test --benches`: one pass, no synthesis beyond the compiled horizons
+            "--test" => {
+                a.passes = 1;
+                a.synth_np.clear();
+            }
             // cargo bench passes --bench to every harness-less target
             "--bench" => {}
             other => return Err(format!("unknown argument {other}")),
