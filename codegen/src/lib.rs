@@ -46,34 +46,67 @@ pub use module::{DirLock, LOCK_FILE, generated_from, lock_dir, register_module, 
 /// The whole generated file for one spec: the `@generated` header line, then the
 /// prettyplease-formatted module. The same IR always gives the same bytes.
 pub fn generate(ir: &ir::Ir) -> Result<String, CodegenError> {
-    let file = parse_file(ir)?;
-    Ok(format!(
-        "{}\n{}",
-        emit::generated_line(ir),
-        literal::rows_on_one_line(&prettyplease::unparse(&file))
-    ))
+    let body = format_tables_deferred(ir, Ok)?;
+    Ok(format!("{}\n{body}", emit::generated_line(ir)))
 }
 
 /// The same module wrapped as `pub mod <name> { … }`, for `include!` from a
 /// build script's `OUT_DIR` (an included file cannot start with inner `//!`
 /// docs, a module block can).
 pub fn generate_for_include(ir: &ir::Ir) -> Result<String, CodegenError> {
-    let inner = parse_file(ir)?;
     let name = emit::ident(&ir.name)?;
+    let body = format_tables_deferred(ir, |inner| wrap_in_module(&name, inner))?;
+    Ok(format!("{}\n{body}", emit::generated_line(ir)))
+}
+
+fn wrap_in_module(name: &proc_macro2::Ident, inner: syn::File) -> Result<syn::File, CodegenError> {
     let attrs = &inner.attrs;
     let items = &inner.items;
-    let wrapped: syn::File = syn::parse2(quote::quote! {
+    syn::parse2(quote::quote! {
         pub mod #name {
             #(#attrs)*
             #(#items)*
         }
     })
-    .map_err(|e| CodegenError::Syntax(e.to_string()))?;
-    Ok(format!(
-        "{}\n{}",
-        emit::generated_line(ir),
-        literal::rows_on_one_line(&prettyplease::unparse(&wrapped))
-    ))
+    .map_err(|e| CodegenError::Syntax(e.to_string()))
+}
+
+/// The formatted module (`wrap` applied to the parsed file): large tables are held out of the
+/// syntax tree and written into prettyplease's output afterwards, in the layout prettyplease
+/// gives them ([`literal::insert_deferred`]); if that cannot be done, formatted whole.
+fn format_tables_deferred(
+    ir: &ir::Ir,
+    wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
+) -> Result<String, CodegenError> {
+    let (file, tables) = literal::deferring(|| parse_file(ir));
+    let text = literal::rows_on_one_line(&prettyplease::unparse(&wrap(file?)?));
+    if let Some(done) = literal::insert_deferred(&text, &tables, ir.precision)? {
+        return Ok(done);
+    }
+    format_undeferred(ir, wrap)
+}
+
+fn format_undeferred(
+    ir: &ir::Ir,
+    wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
+) -> Result<String, CodegenError> {
+    Ok(literal::rows_on_one_line(&prettyplease::unparse(&wrap(
+        parse_file(ir)?,
+    )?)))
+}
+
+/// [`generate`] and [`generate_for_include`] with every table formatted through the syntax
+/// tree (no deferral): the same bytes, slower for large tables; for the tests that hold the
+/// two ways equal.
+#[doc(hidden)]
+pub fn generate_undeferred(ir: &ir::Ir, for_include: bool) -> Result<String, CodegenError> {
+    let body = if for_include {
+        let name = emit::ident(&ir.name)?;
+        format_undeferred(ir, |inner| wrap_in_module(&name, inner))?
+    } else {
+        format_undeferred(ir, Ok)?
+    };
+    Ok(format!("{}\n{body}", emit::generated_line(ir)))
 }
 
 fn parse_file(ir: &ir::Ir) -> Result<syn::File, CodegenError> {

@@ -1,11 +1,13 @@
 //! Numbers and matrices as Rust literals: one helper for every float, explicit `f64`
 //! suffix, round-trip exact, non-finite values refused.
 
-use proc_macro2::{Literal, TokenStream};
+use std::cell::RefCell;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
 use crate::error::CodegenError;
-use crate::ir::Matrix;
+use crate::ir::{Matrix, Precision};
 
 /// `x` as a Rust expression of type `f64` (`1e-5f64`, `-0.25f64`, `3000.0f64`).
 ///
@@ -40,18 +42,209 @@ pub fn vector(values: &[f64], what: &str) -> Result<TokenStream, CodegenError> {
     Ok(quote! { [#(#items),*] })
 }
 
-/// `[[…], …]` from a row-major matrix, after checking it is `rows × cols`.
+/// `[[…], …]` from a row-major matrix, after checking it is `rows × cols`: tokens, or
+/// — inside [`deferring`], for a matrix too long for one line — a placeholder that
+/// [`insert_deferred`] replaces with the text prettyplease would have printed.
 pub fn matrix(
     m: &Matrix,
     rows: usize,
     cols: usize,
     what: &str,
 ) -> Result<TokenStream, CodegenError> {
-    check_shape(m, rows, cols, what)?;
-    let items = (0..rows)
-        .map(|i| vector(m.row(i), &format!("{what}[{i}]")))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut t = matrices(&[(m, what.to_string())], rows, cols)?;
+    if let Some(mut d) = t.deferred.take() {
+        return Ok(defer(vec![d.pop().unwrap_or_default()], 2));
+    }
+    Ok(t.tokens.pop().unwrap_or_default())
+}
+
+/// `[[[…], …], …]` from matrices of one shape (a basis per weight), each `rows × cols` and
+/// named for errors: tokens, or inside [`deferring`] a placeholder when every one of them is
+/// too long for one line.
+pub fn stacked(
+    ms: &[(&Matrix, String)],
+    rows: usize,
+    cols: usize,
+) -> Result<TokenStream, CodegenError> {
+    let t = matrices(ms, rows, cols)?;
+    if let Some(d) = t.deferred {
+        return Ok(defer(d, 3));
+    }
+    let items = t.tokens;
     Ok(quote! { [#(#items),*] })
+}
+
+/// Checked matrices: their tokens, or (deferring, every one too long for a line) their rows.
+struct Checked {
+    tokens: Vec<TokenStream>,
+    deferred: Option<Vec<Vec<Vec<f64>>>>,
+}
+
+fn matrices(ms: &[(&Matrix, String)], rows: usize, cols: usize) -> Result<Checked, CodegenError> {
+    for (m, what) in ms {
+        check_shape(m, rows, cols, what)?;
+        if let Some(i) = m.data.iter().position(|v| !v.is_finite()) {
+            return Err(CodegenError::NonFinite {
+                what: format!("{what}[{}][{}]", i / cols.max(1), i % cols.max(1)),
+                value: format!("{}", m.data[i]),
+            });
+        }
+    }
+    let active = DEFERRED.with(|d| d.borrow().is_some());
+    // Longer than any line: prettyplease breaks it, one row per line.
+    let too_long = |m: &Matrix| rows >= 2 && cols >= 1 && m.data.len() * 4 > LINE_WIDTH;
+    if active && !ms.is_empty() && ms.iter().all(|(m, _)| too_long(m)) {
+        let rows_of = |m: &Matrix| (0..rows).map(|i| m.row(i).to_vec()).collect();
+        return Ok(Checked {
+            tokens: Vec::new(),
+            deferred: Some(ms.iter().map(|(m, _)| rows_of(m)).collect()),
+        });
+    }
+    let mut tokens = Vec::new();
+    for (m, what) in ms {
+        let items = (0..rows)
+            .map(|i| vector(m.row(i), &format!("{what}[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?;
+        tokens.push(quote! { [#(#items),*] });
+    }
+    Ok(Checked {
+        tokens,
+        deferred: None,
+    })
+}
+
+/// prettyplease's line width: an array whose one-line form is longer is broken, one element
+/// per line. A float literal with its separator takes at least 4 characters (`0.0f64, `
+/// takes 8), so a matrix of more than `LINE_WIDTH / 4` entries never fits on a line.
+const LINE_WIDTH: usize = 100;
+
+/// A large table held back from the token stream (formatting a few hundred thousand
+/// literals through syn and prettyplease dominates `synth` at long horizons): its matrices'
+/// rows and its depth (2: a matrix, 3: a list of matrices).
+#[derive(Debug, Clone)]
+pub struct Deferred {
+    matrices: Vec<Vec<Vec<f64>>>,
+    depth: usize,
+}
+
+thread_local! {
+    static DEFERRED: RefCell<Option<Vec<Deferred>>> = const { RefCell::new(None) };
+}
+
+/// The placeholder of deferred table `n`. Should it also appear anywhere else in the output
+/// (a spec's text in a doc line, say), [`insert_deferred`] gives up and the file is
+/// generated again without deferral: the bytes are the same either way.
+fn placeholder(n: usize) -> String {
+    format!("__SYNTH_DEFERRED_TABLE_{n}__")
+}
+
+fn defer(matrices: Vec<Vec<Vec<f64>>>, depth: usize) -> TokenStream {
+    let n = DEFERRED.with(|d| {
+        let mut d = d.borrow_mut();
+        let list = d.get_or_insert_with(Vec::new);
+        list.push(Deferred { matrices, depth });
+        list.len() - 1
+    });
+    let ident = Ident::new(&placeholder(n), Span::call_site());
+    quote! { #ident }
+}
+
+/// Run `f` with large tables deferred; returns its result and the tables held back.
+pub fn deferring<T>(f: impl FnOnce() -> T) -> (T, Vec<Deferred>) {
+    DEFERRED.with(|d| *d.borrow_mut() = Some(Vec::new()));
+    let out = f();
+    let tables = DEFERRED.with(|d| d.borrow_mut().take()).unwrap_or_default();
+    (out, tables)
+}
+
+/// `text` (prettyplease output, rows joined by [`rows_on_one_line`]) with every deferred
+/// table written in place of its placeholder — `pub const X: T = PLACEHOLDER;` becomes
+/// `pub const X: T = [`, one `[a, b, …],` row per line (a list of matrices: one `[`…`],`
+/// block per matrix) and `];`, indented as prettyplease indents — and every literal printed
+/// as [`float`] prints it (rounded to `f32` first for an `f32` module). `None` when a
+/// placeholder does not appear exactly once, alone as a constant's value.
+pub fn insert_deferred(
+    text: &str,
+    tables: &[Deferred],
+    precision: Precision,
+) -> Result<Option<String>, CodegenError> {
+    if tables.is_empty() {
+        return Ok(Some(text.to_string()));
+    }
+    let mut found = vec![false; tables.len()];
+    let mut out = String::with_capacity(text.len() + tables.len() * 1024);
+    for line in text.split_inclusive('\n') {
+        let code = line.trim_end_matches('\n');
+        let trimmed = code.trim_start();
+        let is_const = trimmed.starts_with("pub const ") || trimmed.starts_with("const ");
+        let hit = is_const
+            .then(|| code.strip_suffix("__;"))
+            .flatten()
+            .and_then(|head| head.rsplit_once(" = __SYNTH_DEFERRED_TABLE_"))
+            .and_then(|(head, n)| Some((head, n.parse::<usize>().ok()?)));
+        let Some((head, n)) = hit else {
+            if line.contains("__SYNTH_DEFERRED_TABLE_") {
+                return Ok(None);
+            }
+            out.push_str(line);
+            continue;
+        };
+        let (Some(table), Some(seen)) = (tables.get(n), found.get_mut(n)) else {
+            return Ok(None);
+        };
+        if *seen {
+            return Ok(None);
+        }
+        *seen = true;
+        let indent = &code[..code.len() - trimmed.len()];
+        out.push_str(head);
+        out.push_str(" = [\n");
+        let write_rows =
+            |out: &mut String, rows: &[Vec<f64>], indent: &str| -> Result<(), CodegenError> {
+                for row in rows {
+                    out.push_str(indent);
+                    out.push('[');
+                    for (j, &x) in row.iter().enumerate() {
+                        if j > 0 {
+                            out.push_str(", ");
+                        }
+                        out.push_str(&float_text(x, precision)?);
+                    }
+                    out.push_str("],\n");
+                }
+                Ok(())
+            };
+        if table.depth == 2 {
+            let rows = table
+                .matrices
+                .first()
+                .map(Vec::as_slice)
+                .unwrap_or_default();
+            write_rows(&mut out, rows, &format!("{indent}    "))?;
+        } else {
+            for m in &table.matrices {
+                out.push_str(&format!("{indent}    [\n"));
+                write_rows(&mut out, m, &format!("{indent}        "))?;
+                out.push_str(&format!("{indent}    ],\n"));
+            }
+        }
+        out.push_str(indent);
+        out.push_str("];\n");
+    }
+    Ok(found.iter().all(|&f| f).then_some(out))
+}
+
+/// One literal as the emitted file prints it: [`float`]'s text, or for `f32` the value
+/// rounded to `f32` as `crate::precision` prints it.
+fn float_text(x: f64, precision: Precision) -> Result<String, CodegenError> {
+    let sign = if x.is_sign_negative() { "-" } else { "" };
+    Ok(match precision {
+        Precision::F64 => format!("{sign}{:?}f64", x.abs()),
+        Precision::F32 => {
+            let lit = crate::precision::f32_literal(x.abs())?;
+            format!("{sign}{}", lit)
+        }
+    })
 }
 
 /// A column vector (`n × 1` matrix) as `[…]`.

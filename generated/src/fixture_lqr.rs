@@ -10,7 +10,11 @@
 //!
 //! Design diagnostics:
 //! - warning `fixture`: values are random, not a design
-#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::reversed_empty_ranges,
+    clippy::large_const_arrays
+)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

@@ -17,7 +17,11 @@
 //! - info `lqr`: LQR: ρ(Ã − B̃K) = 0.973693, DARE relative residual 1.24e-16, 11 doubling steps
 //! - info `hessian-definite`: mpc: H(q) positive definite over 1 weight vertices; min eigenvalue 7.7358e-3 at [q1 = 1, q2 = 10, qu = 1.0000e-4, qdu = 0.001], max eigenvalue 2.0000e4, condition number ≤ 2.585e6
 //! - info `passive-exceeds-soft-bound`: passive stroke peaks at 0.0339 (t = 0.424 s) on scenario bump > bound 0.02: the soft constraint will be active
-#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::reversed_empty_ranges,
+    clippy::large_const_arrays
+)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

@@ -25,7 +25,11 @@
 //! - warning `barely-acting`: tsfo_mpc: on scenario random its unconstrained first move along the passive response peaks at 0.774 N = 0.026 % of input_max 3000 (the LQR's: 186.204 N): the controller will barely act
 //! - warning `passive-exceeds-hard-bound`: passive susp_defl peaks at 0.0647 (t = 0.584 s) on scenario bump > bound 0.06: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
 //! - warning `passive-exceeds-hard-bound`: passive tire_load peaks at 5034.6351 (t = 0.608 s) on scenario bump > bound 4300: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
-#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::reversed_empty_ranges,
+    clippy::large_const_arrays
+)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

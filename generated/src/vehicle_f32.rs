@@ -29,7 +29,11 @@
 //! - warning `passive-exceeds-hard-bound`: passive tire_load peaks at 5034.6351 (t = 0.608 s) on scenario bump > bound 4300: the road alone exceeds the bound, so the hard-constrained QP can become infeasible (the controller then falls back to the input-constrained optimum, flagged Infeasible)
 //!
 //! Run time in `f32`: `PRIMAL_TOL` = 1e-5, `PIVOT_TOL` = 1e-5, `SLACK_TOL` = 1e-5, `BOX_KKT_TOL` = 1e-3, `BOX_TOL` = 1e-6.
-#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::reversed_empty_ranges,
+    clippy::large_const_arrays
+)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

@@ -20,7 +20,11 @@
 //! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 4 weight vertices; min eigenvalue 2.2455e1 at [q1 = 24.305, q2 = 88.59, q3 = 50, qu = 1.0000e-7, qdu = 1.0000e-6], max eigenvalue 3.8730e2, condition number ≤ 1.725e1
 //! - info `passive-exceeds-soft-bound`: passive deflection peaks at 0.0647 (t = 0.584 s) on scenario bump > bound 0.06: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5034.6351 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
-#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::reversed_empty_ranges,
+    clippy::large_const_arrays
+)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

@@ -21,7 +21,11 @@
 //! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5918.6087 (t = 0.382 s) on scenario two_bumps > bound 4300: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive deflection peaks at 0.0647 (t = 0.583 s) on scenario bump > bound 0.06: the soft constraint will be active
 //! - info `passive-exceeds-soft-bound`: passive tire_load peaks at 5035.2798 (t = 0.608 s) on scenario bump > bound 4300: the soft constraint will be active
-#![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::reversed_empty_ranges,
+    clippy::large_const_arrays
+)]
 /// Why a controller step returned what it returned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

@@ -7,7 +7,7 @@ use quote::quote;
 use super::template;
 use crate::error::CodegenError;
 use crate::ir::{FuzzyInputIr, MpcIr};
-use crate::literal::{float, matrix, size, vector};
+use crate::literal::{float, size, stacked, vector};
 
 /// Consts and `pub fn schedule(input) -> [f64; N_WEIGHTS]` (nominal weights when the
 /// controller has no fuzzy layer).
@@ -44,14 +44,10 @@ pub fn layer(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         }
         targets.push(table.weight);
         let name = &m.weight_names[table.weight];
-        tables.push(matrix(
-            &table.values,
-            nr,
-            nc,
-            &what(&format!("TABLES[{name}]")),
-        )?);
+        tables.push((&table.values, what(&format!("TABLES[{name}]"))));
         gains.push(table.gain);
     }
+    let tables = stacked(&tables, nr, nc)?;
     let n_tables = size(fz.tables.len());
     let scheduled: Vec<&str> = targets
         .iter()
@@ -72,7 +68,7 @@ pub fn layer(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// Output gain of each table (weight = gain · weighted mean).
         pub const TABLE_GAINS: [f64; N_TABLES] = #gains;
         #[doc = #tables_doc]
-        pub const TABLES: [[[f64; COL_SETS]; ROW_SETS]; N_TABLES] = [#(#tables),*];
+        pub const TABLES: [[[f64; COL_SETS]; ROW_SETS]; N_TABLES] = #tables;
 
         #logic
     })

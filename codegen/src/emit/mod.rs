@@ -62,8 +62,14 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
     Ok(quote! {
         #docs
         // Index loops mirror the math (and the sizes are consts, so some slack loops are
-        // empty for a spec without soft constraints).
-        #![allow(clippy::needless_range_loop, clippy::reversed_empty_ranges)]
+        // empty for a spec without soft constraints). The tables are `const` (usable in
+        // `const` items, read by reference; one copy in the image, `verify/scripts/code_size.sh`),
+        // however long the horizon makes them.
+        #![allow(
+            clippy::needless_range_loop,
+            clippy::reversed_empty_ranges,
+            clippy::large_const_arrays
+        )]
         #status
         #support
         #qp

@@ -14,7 +14,7 @@ use quote::quote;
 use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, sparsity, template};
 use crate::error::CodegenError;
 use crate::ir::{FixedCost, Ldl, MpcIr, Weighting};
-use crate::literal::{check_shape, column, matrix, size};
+use crate::literal::{check_shape, column, matrix, size, stacked};
 
 /// `pub mod <name> { … }`.
 pub fn module(m: &MpcIr) -> Result<TokenStream, CodegenError> {
@@ -244,49 +244,41 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let mut fw = Vec::new();
     let mut fw_of_weight = Vec::new();
     for (k, name) in m.weight_names.iter().enumerate() {
-        h.push(matrix(
-            &m.h_basis[k],
-            nv,
-            nv,
-            &what(&format!("H_BASIS[{name}]")),
-        )?);
-        fx.push(matrix(
-            &m.fx_basis[k],
-            nv,
-            m.nx,
-            &what(&format!("FX_BASIS[{name}]")),
-        )?);
+        let (hk, fxk, fwk) = (m.h_basis.get(k), m.fx_basis.get(k), m.fw_basis.get(k));
+        let (Some(hk), Some(fxk), Some(fwk)) = (hk, fxk, fwk) else {
+            return Err(CodegenError::Invalid(format!(
+                "{}: no cost basis for weight `{name}`",
+                m.module_name()
+            )));
+        };
+        h.push((hk, what(&format!("H_BASIS[{name}]"))));
+        fx.push((fxk, what(&format!("FX_BASIS[{name}]"))));
         fu.push(column(
             &m.fu_basis[k],
             nv,
             &what(&format!("FU_BASIS[{name}]")),
         )?);
         if m.preview {
-            check_shape(
-                &m.fw_basis[k],
-                nv,
-                m.np,
-                &what(&format!("FW_BASIS[{name}]")),
-            )?;
-            if m.fw_basis[k].data.iter().any(|&v| v != 0.0) {
+            let label = what(&format!("FW_BASIS[{name}]"));
+            check_shape(fwk, nv, m.np, &label)?;
+            if fwk.data.iter().any(|&v| v != 0.0) {
                 fw_of_weight.push(Some(fw.len()));
-                fw.push(matrix(
-                    &m.fw_basis[k],
-                    nv,
-                    m.np,
-                    &what(&format!("FW_BASIS[{name}]")),
-                )?);
+                fw.push((fwk, label));
             } else {
                 fw_of_weight.push(None);
             }
         }
     }
+    let h = stacked(&h, nv, nv)?;
+    let fx = stacked(&fx, nv, m.nx)?;
+    let n_fw_weights = fw.len();
+    let fw = stacked(&fw, nv, m.np)?;
     let names = m.weight_names.join(", ");
     let h_doc = doc_lines(&format!(
         "Hessian bases `H_k` in weight order ({names}): `H(q) = H_CONST + Σ q_k H_k`."
     ));
     let preview = if m.preview {
-        let n_fw = size(fw.len());
+        let n_fw = size(n_fw_weights);
         let of_weight = fw_of_weight.iter().map(|j| match j {
             Some(j) => {
                 let j = size(*j);
@@ -309,7 +301,7 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             /// Weights with a nonzero preview-to-gradient basis.
             pub const N_FW: usize = #n_fw;
             #fw_doc
-            pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = [#(#fw),*];
+            pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = #fw;
             /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
             pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [#(#of_weight),*];
 
@@ -345,7 +337,7 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// Weight-independent Hessian part (slack quadratic penalties).
         pub const H_CONST: [[f64; N_VAR]; N_VAR] = #h_const;
         #h_doc
-        pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] = [#(#h),*];
+        pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] = #h;
         /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
         /// outside which it is zero.
         const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [#(#h_spans),*];
@@ -355,7 +347,7 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// Weight-independent gradient part (slack L1 penalties).
         pub const F_CONST: [f64; N_VAR] = #f_const;
         /// State-to-gradient bases `Fx_k`, in weight order.
-        pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [#(#fx),*];
+        pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = #fx;
         /// Previous-input-to-gradient bases `Fu_k`, in weight order.
         pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [#(#fu),*];
         #preview

@@ -356,7 +356,8 @@ pub fn check_free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), Codeg
     for (name, ours, theirs, cols) in [("BX", &bx, &c.bx, nx), ("BW", &bw, &c.bw, np)] {
         let scale = theirs.data.iter().fold(1.0f64, |s, v| s.max(v.abs()));
         for (i, (a, b)) in ours.iter().zip(&theirs.data).enumerate() {
-            if !((a - b).abs() <= 1e-9 * scale) {
+            let close = (a - b).abs() <= 1e-9 * scale;
+            if !close {
                 return bad(format!(
                     "{name}[{}][{}] = {b:e} but the model's free response gives {a:e}",
                     i / cols,
