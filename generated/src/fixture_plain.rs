@@ -889,7 +889,7 @@ pub mod qp {
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
-    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
@@ -1023,7 +1023,7 @@ pub mod shared {
         1.0f64,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
     pub const PRED_A: [[f64; NX]; NX] = [
         [0.8856662935885274f64, -0.04096453467036387f64, -0.01046583879445775f64],
         [0.0053454597688122885f64, 0.8709566853593521f64, 0.036892455070655264f64],

@@ -946,7 +946,7 @@ pub mod lqr {
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
-    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
@@ -1252,7 +1252,7 @@ pub mod shared {
         0.0f64,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
     pub const PRED_A: [[f64; NX]; NX] = [
         [0.9987544156267901f64, 0.0049730104366715f64],
         [-0.4973010436671499f64, 0.9888083947534473f64],

@@ -958,7 +958,7 @@ pub mod lqr {
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
-    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
@@ -1240,7 +1240,7 @@ pub mod shared {
         1.0f32,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
     pub const PRED_A: [[f32; NX]; NX] = [
         [0.951282f32, 0.04871795f32, -0.5f32, 0.0f32],
         [0.475f32, 0.525f32, 4.875f32, -46.25f32],

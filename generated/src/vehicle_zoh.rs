@@ -955,7 +955,7 @@ pub mod lqr {
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
-    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
@@ -1252,7 +1252,7 @@ pub mod shared {
         0.0f64,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
     pub const PRED_A: [[f64; NX]; NX] = [
         [0.9599347112911205f64, 0.036750047824311294f64, -0.38950162887589657f64, -0.9471341153585756f64],
         [0.3583129662870352f64, 0.4507636611200586f64, 3.4744695129399257f64, -33.910050007352744f64],

@@ -954,7 +954,7 @@ pub mod lqr {
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
-    //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+    //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
     /// Number of states.
@@ -1251,7 +1251,7 @@ pub mod shared {
         0.0f32,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
     pub const PRED_A: [[f32; NX]; NX] = [
         [0.9599347f32, 0.03675005f32, -0.38950163f32, -0.94713414f32],
         [0.35831296f32, 0.45076367f32, 3.4744694f32, -33.91005f32],

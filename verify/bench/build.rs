@@ -1,6 +1,7 @@
 //! 1. The scaling benchmark's modules: `spec/vehicle_zoh.toml` at the prediction horizons
-//!    [`SCALING_NP`] (control horizon Np / 5), written as specs into OUT_DIR and compiled
-//!    there with `synth::pipeline::compile_to_out_dir` (see [`scaling`]).
+//!    `SCALING_NP` (control horizon Np / 5; `CHECK_NP` alone in an unoptimized build),
+//!    written as specs into OUT_DIR and compiled there with
+//!    `synth::pipeline::compile_to_out_dir` (see [`scaling`]).
 //! 2. With feature `daqp`, DAQP for the solver benchmarks from the C sources of the `daqp`
 //!    Python package's source distribution, fetched with pip at build time (see [`daqp`]).
 
@@ -23,9 +24,13 @@ mod scaling {
 
     use super::scaled::scaled;
 
-    /// The prediction horizons the scaling benchmark compiles (`benches/scaling.rs` lists
-    /// the same modules).
+    /// The prediction horizons the scaling benchmark compiles in an optimized build
+    /// (`cargo bench`; `benches/scaling.rs` lists the same modules).
     pub const SCALING_NP: [usize; 4] = [10, 20, 40, 80];
+    /// In an unoptimized build (clippy, the tests' `--benches --no-run`) the smallest only:
+    /// the benchmark's code is still compiled and checked, without synthesizing and compiling
+    /// the long horizons' tables; the build sets `cfg(scaling_all)` otherwise.
+    pub const CHECK_NP: [usize; 1] = [10];
 
     pub fn build() -> Result<(), String> {
         let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
@@ -38,7 +43,15 @@ mod scaling {
         let dir = out.join("scaling");
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let spec_dir = std::path::absolute(&spec_dir).map_err(|e| e.to_string())?;
-        for np in SCALING_NP {
+        println!("cargo::rustc-check-cfg=cfg(scaling_all)");
+        let optimized = std::env::var("OPT_LEVEL").is_ok_and(|l| l != "0" && l != "1");
+        let horizons: &[usize] = if optimized {
+            println!("cargo::rustc-cfg=scaling_all");
+            &SCALING_NP
+        } else {
+            &CHECK_NP
+        };
+        for &np in horizons {
             let path = dir.join(format!("vehicle_zoh_np{np}.toml"));
             let text = scaled(&source, np, &spec_dir)?;
             if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {

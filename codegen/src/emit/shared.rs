@@ -114,7 +114,7 @@ pub fn module(layout: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Code
         pub mod shared {
             //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
             //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
-            //! free response, [`bounds`]), `Input`/`Output` and the solve-then-fall-back
+            //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
             //! logic. Each controller module re-exports the public items.
             use super::{qp, Status};
 
@@ -259,7 +259,7 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
         #b_doc
         pub const B_CONST: [f64; N_CON] = #b_const;
         /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-        /// along which [`bounds`] evaluates `BX·x (+ BW·W)`.
+        /// along which `bounds` evaluates `BX·x (+ BW·W)`.
         pub const PRED_A: [[f64; NX]; NX] = #pred_a;
         /// Output constraints (each bounds one output at every step 1 … NP).
         pub const N_BOUNDED: usize = #n_bounded;

@@ -24,9 +24,13 @@ use verify_bench::stats::{Summary, Table, format_ns, timer_overhead};
 use verify_bench::suite::{self, Suite};
 use verify_bench::targets::StepTarget;
 
+// An unoptimized build (clippy, `cargo test --benches`) compiles Np = 10 only (`build.rs`).
 include!(concat!(env!("OUT_DIR"), "/vehicle_zoh_np10.rs"));
+#[cfg(scaling_all)]
 include!(concat!(env!("OUT_DIR"), "/vehicle_zoh_np20.rs"));
+#[cfg(scaling_all)]
 include!(concat!(env!("OUT_DIR"), "/vehicle_zoh_np40.rs"));
+#[cfg(scaling_all)]
 include!(concat!(env!("OUT_DIR"), "/vehicle_zoh_np80.rs"));
 
 /// One compiled horizon: its controllers' adapters and timing targets.
@@ -157,12 +161,15 @@ fn run() -> Result<(), String> {
     let a = args()?;
     let scratch = std::env::temp_dir().join(format!("scaling-bench-{}", std::process::id()));
     std::fs::create_dir_all(&scratch).map_err(|e| e.to_string())?;
+    #[cfg(scaling_all)]
     let compiled = [
         compiled!(10, vehicle_zoh_np10),
         compiled!(20, vehicle_zoh_np20),
         compiled!(40, vehicle_zoh_np40),
         compiled!(80, vehicle_zoh_np80),
     ];
+    #[cfg(not(scaling_all))]
+    let compiled = [compiled!(10, vehicle_zoh_np10)];
     let overhead = timer_overhead();
     let random = suite::paper_random_road().map_err(|e: VerifyError| e.to_string())?;
     let mut steps = Table::new(&[
