@@ -78,12 +78,20 @@ fn format_tables_deferred(
     ir: &ir::Ir,
     wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
 ) -> Result<String, CodegenError> {
+    match format_deferred_only(ir, &wrap)? {
+        Some(done) => Ok(done),
+        None => format_undeferred(ir, wrap),
+    }
+}
+
+/// The deferred path alone: `None` where it gives up (a placeholder not found exactly once).
+fn format_deferred_only(
+    ir: &ir::Ir,
+    wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
+) -> Result<Option<String>, CodegenError> {
     let (file, tables) = literal::deferring(|| parse_file(ir));
     let text = literal::rows_on_one_line(&prettyplease::unparse(&wrap(file?)?));
-    if let Some(done) = literal::insert_deferred(&text, &tables, ir.precision)? {
-        return Ok(done);
-    }
-    format_undeferred(ir, wrap)
+    literal::insert_deferred(&text, &tables, ir.precision)
 }
 
 fn format_undeferred(
@@ -95,18 +103,26 @@ fn format_undeferred(
     )?)))
 }
 
-/// [`generate`] and [`generate_for_include`] with every table formatted through the syntax
-/// tree (no deferral): the same bytes, slower for large tables; for the tests that hold the
-/// two ways equal.
+/// The two ways [`generate`] (or, `for_include`, [`generate_for_include`]) can format a file,
+/// for the tests that hold them equal: the deferred path alone (`None` where it would fall
+/// back) and every table through the syntax tree (slower for large tables).
 #[doc(hidden)]
-pub fn generate_undeferred(ir: &ir::Ir, for_include: bool) -> Result<String, CodegenError> {
-    let body = if for_include {
-        let name = emit::ident(&ir.name)?;
-        format_undeferred(ir, |inner| wrap_in_module(&name, inner))?
-    } else {
-        format_undeferred(ir, Ok)?
+pub fn generate_both_ways(
+    ir: &ir::Ir,
+    for_include: bool,
+) -> Result<(Option<String>, String), CodegenError> {
+    let name = emit::ident(&ir.name)?;
+    let wrap = |inner: syn::File| {
+        if for_include {
+            wrap_in_module(&name, inner)
+        } else {
+            Ok(inner)
+        }
     };
-    Ok(format!("{}\n{body}", emit::generated_line(ir)))
+    let header = emit::generated_line(ir);
+    let fast = format_deferred_only(ir, wrap)?.map(|body| format!("{header}\n{body}"));
+    let slow = format!("{header}\n{}", format_undeferred(ir, wrap)?);
+    Ok((fast, slow))
 }
 
 fn parse_file(ir: &ir::Ir) -> Result<syn::File, CodegenError> {

@@ -21,7 +21,7 @@ pub fn float(x: f64, what: &str) -> Result<TokenStream, CodegenError> {
             value: format!("{x}"),
         });
     }
-    let text = format!("{:?}f64", x.abs());
+    let text = f64_digits(x);
     let literal: Literal = text
         .parse()
         .map_err(|_| CodegenError::Syntax(format!("bad float literal `{text}`")))?;
@@ -30,6 +30,12 @@ pub fn float(x: f64, what: &str) -> Result<TokenStream, CodegenError> {
     } else {
         quote! { #literal }
     })
+}
+
+/// `|x|` as the literal [`float`] writes: the shortest digits that parse back to the same
+/// bits, suffixed `f64`.
+fn f64_digits(x: f64) -> String {
+    format!("{:?}f64", x.abs())
 }
 
 /// `[a, b, …]` from a slice.
@@ -239,7 +245,7 @@ pub fn insert_deferred(
 fn float_text(x: f64, precision: Precision) -> Result<String, CodegenError> {
     let sign = if x.is_sign_negative() { "-" } else { "" };
     Ok(match precision {
-        Precision::F64 => format!("{sign}{:?}f64", x.abs()),
+        Precision::F64 => format!("{sign}{}", f64_digits(x)),
         Precision::F32 => {
             let lit = crate::precision::f32_literal(x.abs())?;
             format!("{sign}{}", lit)

@@ -392,10 +392,15 @@ pub mod qp {
         ) -> Option<usize> {
             let mut u = self.weighted_v(hf, false);
             backward_in_place(&hf.l, &mut u);
-            let mut mu = self.d;
-            if self.len() > 0 {
-                add_rows_times(a_hat, &u, &mut mu);
-            }
+            let slacks;
+            let mu = if self.len() > 0 {
+                let mut s = self.d;
+                add_rows_times(a_hat, &u, &mut s);
+                slacks = s;
+                &slacks
+            } else {
+                &self.d
+            };
             let mut worst = -PRIMAL_TOL;
             let mut pick = None;
             for i in 0..NC {

@@ -142,22 +142,20 @@ impl Dimensions {
         // H_CONST and one H, FX, FU basis per weight, one FW basis per weight with a nonzero
         // one, one F_CONST.
         let (cost, indices) = if self.scheduled {
-            let fw = if self.preview {
-                self.n_preview_weights * nv * npw
+            let bases = self.n_weights * (nv * nv + nv * nx + nv);
+            let fw = self.n_preview_weights * nv * npw;
+            let fw_of_weight = if self.preview {
+                USIZE * self.n_weights
             } else {
                 0
             };
-            (
-                (1 + self.n_weights) * nv * nv + nv + self.n_weights * (nv * nx + nv) + fw,
-                indices
-                    + if self.preview {
-                        USIZE * self.n_weights
-                    } else {
-                        0
-                    },
-            )
+            (nv * nv + nv + bases + fw, indices + fw_of_weight)
         } else {
-            (2 * nv * nv + nv + nv + nv * nx + nv + nv * npw, indices)
+            let (h_and_factor, h_d_inv, f_const, fu) = (2 * nv * nv, nv, nv, nv);
+            (
+                h_and_factor + h_d_inv + f_const + nv * nx + fu + nv * npw,
+                indices,
+            )
         };
         let tables = float * (constraints + cost + self.n_weights) + indices;
         let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);

@@ -10,15 +10,16 @@ fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
+/// The deferred path is taken (it does not fall back) and gives the tree's bytes, which are
+/// also what `generate` / `generate_for_include` return.
 fn assert_same_both_ways(ir: &synth::ir::Ir, label: &str) {
     for for_include in [false, true] {
-        let fast = if for_include {
-            codegen::generate_for_include(ir)
-        } else {
-            codegen::generate(ir)
-        }
-        .unwrap_or_else(|e| panic!("{label}: {e}"));
-        let slow = codegen::generate_undeferred(ir, for_include).unwrap();
+        let (fast, slow) = codegen::generate_both_ways(ir, for_include).unwrap();
+        let fast = fast.unwrap_or_else(|| panic!("{label}: the deferred path fell back"));
+        assert!(
+            generated(ir, for_include) == fast,
+            "{label}: generate is not the deferred path's output"
+        );
         if fast != slow {
             let line = fast
                 .lines()
@@ -32,6 +33,14 @@ fn assert_same_both_ways(ir: &synth::ir::Ir, label: &str) {
                 slow.lines().nth(line)
             );
         }
+    }
+}
+
+fn generated(ir: &synth::ir::Ir, for_include: bool) -> String {
+    if for_include {
+        codegen::generate_for_include(ir).unwrap()
+    } else {
+        codegen::generate(ir).unwrap()
     }
 }
 
@@ -85,10 +94,11 @@ fn a_placeholder_in_the_spec_text_falls_back_to_the_tree() {
     let mut spec = spec::load(&root().join(label)).unwrap_or_else(|d| panic!("{d}"));
     spec.description = "pub const X: u8 = __SYNTH_DEFERRED_TABLE_0__;".into();
     let ir = synth::synthesize(&spec, label).unwrap();
-    assert_same_both_ways(&ir, "a spec quoting the placeholder");
-    assert!(
-        codegen::generate(&ir)
-            .unwrap()
-            .contains("__SYNTH_DEFERRED_TABLE_0__")
-    );
+    for for_include in [false, true] {
+        let (fast, slow) = codegen::generate_both_ways(&ir, for_include).unwrap();
+        assert_eq!(fast, None, "the deferred path must give up");
+        let text = generated(&ir, for_include);
+        assert!(text == slow, "the fallback is the tree's output");
+        assert!(text.contains("__SYNTH_DEFERRED_TABLE_0__"));
+    }
 }

@@ -7,7 +7,7 @@ use proc_macro2::{TokenStream, TokenTree};
 use quote::ToTokens;
 use synth::footprint::{self, Dimensions};
 
-/// Integer literals (the indices of `BOUND_FIRST_ROWS`, `FW_OF_WEIGHT`).
+/// Integer literals (the indices of `BOUND_FIRST_ROWS`).
 fn integers(tokens: TokenStream) -> u64 {
     tokens
         .into_iter()
@@ -51,9 +51,14 @@ fn table_bytes(file: &syn::File, name: &str, float: u64) -> u64 {
             // `A` itself is read by `qp_data` only, not by `step` (which works on `A_HAT`), so
             // it is not in the footprint of a controller that steps
             syn::Item::Const(c) if c.ident == "A" => {}
-            syn::Item::Const(c) if c.ident == "BOUND_FIRST_ROWS" || c.ident == "FW_OF_WEIGHT" => {
+            syn::Item::Const(c) if c.ident == "BOUND_FIRST_ROWS" => {
                 count += 8 * integers(c.expr.to_token_stream());
             }
+            // one index per weight, `Some(j)` or `None`
+            syn::Item::Const(c) if c.ident == "FW_OF_WEIGHT" => match &*c.expr {
+                syn::Expr::Array(a) => count += 8 * a.elems.len() as u64,
+                other => panic!("FW_OF_WEIGHT is not an array: {}", other.to_token_stream()),
+            },
             syn::Item::Const(c) if c.ty.to_token_stream().to_string().starts_with('[') => {
                 count += float * numbers(c.expr.to_token_stream());
             }

@@ -344,11 +344,16 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     fn most_violated(&self, hf: &Factor<NV>, a_hat: &[[f64; NV]; NC]) -> Option<usize> {
         let mut u = self.weighted_v(hf, false);
         backward_in_place(&hf.l, &mut u);
-        let mut mu = self.d;
         // with no working constraint the multipliers are zero: `u = 0`, `μ = d`
-        if self.len() > 0 {
-            add_rows_times(a_hat, &u, &mut mu);
-        }
+        let slacks;
+        let mu = if self.len() > 0 {
+            let mut s = self.d;
+            add_rows_times(a_hat, &u, &mut s);
+            slacks = s;
+            &slacks
+        } else {
+            &self.d
+        };
         let mut worst = -PRIMAL_TOL;
         let mut pick = None;
         for i in 0..NC {
