@@ -213,6 +213,55 @@ fn fixed_mpc_prints_the_combined_cost_of_the_ir() {
     );
 }
 
+/// The solver reads `A_HAT` as upper/lower pairs (`PAIR_MOVES`, `SLACK_PART`) where its rows
+/// are such pairs, the moves of each lower row exactly the negated upper row's, and as
+/// `A_HAT` itself where they are not.
+#[test]
+fn constraint_rows_are_read_as_pairs_where_they_are_pairs() {
+    let ir = common::full();
+    let code = generate(&ir).unwrap();
+    assert!(
+        code.contains("pub(super) const ROWS: qp::PairedRows<"),
+        "paired form"
+    );
+    let file = syn::parse_file(&code).unwrap();
+    let m = &ir.mpc[0];
+    let (nm, ns) = (m.n_moves, m.n_slack);
+    let heads = constant(&file, "shared", "PAIR_MOVES");
+    let tails = constant(&file, "shared", "SLACK_PART");
+    let a_hat = &m.constraints.a_hat;
+    let n_pairs = heads.len() / nm;
+    assert_eq!(n_pairs, nm + m.constraints.bound_first_rows.len() * m.np);
+    for i in 0..m.n_con {
+        let row = a_hat.row(i);
+        let (sign, head) = if i / 2 < n_pairs {
+            let sign = if i.is_multiple_of(2) { 1.0 } else { -1.0 };
+            (sign, &heads[i / 2 * nm..(i / 2 + 1) * nm])
+        } else {
+            (0.0, &heads[..nm])
+        };
+        for k in 0..nm {
+            assert_eq!(row[k], sign * head[k], "A_HAT[{i}][{k}]");
+        }
+        assert_eq!(
+            &row[nm..],
+            &tails[i * ns..(i + 1) * ns],
+            "A_HAT[{i}] slacks"
+        );
+    }
+    // A lower row that is not exactly its upper row negated, or rows in another order: dense.
+    let mut off = ir.clone();
+    for m in &mut off.mpc {
+        let nv = m.n_var;
+        m.constraints.a_hat.data[nv] *= 1.0 + f64::EPSILON;
+    }
+    for ir in [off, common::lower_row_first(ir)] {
+        let code = generate(&ir).unwrap();
+        assert!(!code.contains("const ROWS: qp::PairedRows<"), "dense form");
+        assert!(code.contains("pub(super) const ROWS: [[f64; N_VAR]; N_CON] = A_HAT;"));
+    }
+}
+
 #[test]
 fn bad_irs_are_refused() {
     let base = common::full();

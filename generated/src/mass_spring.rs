@@ -60,8 +60,10 @@ pub mod qp {
     //! `b̂ᵢ − âᵢᵀz = (Mλ + d)ᵢ` and the primal solution `z = −H⁻¹(f + Âᵀλ)`.
     //!
     //! With `H = L D Lᵀ` and `vᵢ = L⁻¹ âᵢ`, `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ` is formed on demand, and `vᵢ` only
-    //! for the working rows; the other rows enter through `dᵢ = b̂ᵢ + âᵢᵀH⁻¹f` and the slacks
-    //! `(Mλ + d)ᵢ = dᵢ + âᵢᵀ L⁻ᵀ D⁻¹ Σ λₖ v_wₖ`. The working
+    //! for the working rows; `dᵢ` only for the working rows too (kept beside `vᵢ`), and the other
+    //! rows enter through their slacks at the current multipliers,
+    //! `(Mλ + d)ᵢ = b̂ᵢ + âᵢᵀ y` with `y = −z = L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ v_wₖ)`: one `NC × NV` product
+    //! per check of the rows, and none to set up. The working
     //! set `W` (at most `NV` constraints, linearly independent) carries its own `LDLᵀ` factor of
     //! `M_WW`: a row is appended when a constraint is added and the trailing rows are refactored
     //! when one is dropped. A constraint that would make `M_WW` singular is handled by a step
@@ -186,12 +188,14 @@ pub mod qp {
     pub struct Workspace<const NV: usize, const NC: usize> {
         /// `v_wₖ = L⁻¹ â_wₖ` of the working constraints, by position.
         wv: [[f64; NV]; NV],
-        /// Reciprocal of the largest absolute entry of every row of `A` (0 for a zero row).
-        inv_norm: [f64; NC],
-        /// `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f`.
-        d: [f64; NC],
+        /// `d_wₖ = b̂_wₖ + â_wₖᵀ H⁻¹ f` of the working constraints, by position.
+        wd: [f64; NV],
+        /// `b̂ᵢ = bᵢ / max |aᵢⱼ|` (`+∞` for a zero row, which no check picks).
+        b_hat: [f64; NC],
         /// `L⁻¹ f`.
         vf: [f64; NV],
+        /// `H⁻¹ f`.
+        w: [f64; NV],
         /// Working-set constraint indices, in factor order.
         set: [usize; NV],
         /// Number of working constraints.
@@ -204,8 +208,9 @@ pub mod qp {
         lam: [f64; NV],
         /// Membership of the working set, by constraint.
         active: [bool; NC],
-        /// Multipliers of the original rows `A z ≤ b` after the last solve.
-        multipliers: [f64; NC],
+        /// Multipliers of the original rows `A z ≤ b` of the working set after the last solve,
+        /// by position.
+        set_multipliers: [f64; NV],
     }
     impl<const NV: usize, const NC: usize> Default for Workspace<NV, NC> {
         fn default() -> Self {
@@ -217,42 +222,48 @@ pub mod qp {
         pub const fn new() -> Self {
             Self {
                 wv: [[0.0; NV]; NV],
-                inv_norm: [0.0; NC],
-                d: [0.0; NC],
+                wd: [0.0; NV],
+                b_hat: [0.0; NC],
                 vf: [0.0; NV],
+                w: [0.0; NV],
                 set: [0; NV],
                 n_set: 0,
                 ml: [[0.0; NV]; NV],
                 md: [0.0; NV],
                 lam: [0.0; NV],
                 active: [false; NC],
-                multipliers: [0.0; NC],
+                set_multipliers: [0.0; NV],
             }
         }
         /// Forget the working set: the next solve starts cold.
         pub fn clear(&mut self) {
             self.n_set = 0;
             self.active = [false; NC];
-            self.multipliers = [0.0; NC];
+            self.set_multipliers = [0.0; NV];
         }
         /// The working set after the last solve (the active constraints at an optimum).
         pub fn active(&self) -> &[bool; NC] {
             &self.active
         }
         /// The multipliers of `A z ≤ b` after the last solve (zero off the working set).
-        pub fn multipliers(&self) -> &[f64; NC] {
-            &self.multipliers
+        pub fn multipliers(&self) -> [f64; NC] {
+            let mut out = [0.0; NC];
+            for k in 0..self.len() {
+                if let Some(m) = out.get_mut(self.set[k]) {
+                    *m = self.set_multipliers[k];
+                }
+            }
+            out
         }
         /// The number of working constraints, never more than `NV`.
         fn len(&self) -> usize {
             self.n_set.min(NV)
         }
-        /// With `inv_norm` set: form `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f` and `L⁻¹ f`; `false` if a zero row has
-        /// `bᵢ < 0`.
+        /// Form `b̂`, `L⁻¹ f` and `H⁻¹ f`; `false` if a zero row (`inv_normᵢ = 0`) has `bᵢ < 0`.
         fn setup_rows(
             &mut self,
             hf: &Factor<NV>,
-            a_hat: &[[f64; NV]; NC],
+            inv_norm: &[f64; NC],
             f: &[f64; NV],
             b: &[f64; NC],
         ) -> bool {
@@ -262,21 +273,25 @@ pub mod qp {
                 w[k] *= hf.d_inv[k];
             }
             backward_in_place(&hf.l, &mut w);
-            for i in 0..NC {
-                self.d[i] = b[i] * self.inv_norm[i];
-            }
-            add_rows_times(a_hat, &w, &mut self.d);
+            self.w = w;
             let mut feasible = true;
             for i in 0..NC {
-                if self.inv_norm[i] > 0.0 {
-                    continue;
-                }
-                self.d[i] = b[i];
-                if b[i] < -PRIMAL_TOL {
-                    feasible = false;
-                }
+                let nonzero = inv_norm[i] > 0.0;
+                self.b_hat[i] = if nonzero { b[i] * inv_norm[i] } else { f64::INFINITY };
+                feasible &= nonzero || b[i] >= -PRIMAL_TOL;
             }
             feasible
+        }
+        /// `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f` of row `i` (summed in column order from `b̂ᵢ`).
+        fn d_of(&self, i: usize, row: &[f64; NV]) -> f64 {
+            let mut s = match self.b_hat.get(i) {
+                Some(b) => *b,
+                None => 0.0,
+            };
+            for k in 0..NV {
+                s += row[k] * self.w[k];
+            }
+            s
         }
         /// Factor row `pos` of `M_WW` from the rows before it; returns its pivot.
         fn factor_row(&mut self, hf: &Factor<NV>, pos: usize) -> f64 {
@@ -297,12 +312,13 @@ pub mod qp {
             self.md[pos] = s;
             s
         }
-        /// Append constraint `r` (`vr = L⁻¹ â_r`) with multiplier `lam` if that keeps `M_WW`
-        /// nonsingular.
+        /// Append constraint `r` (its row `row`, `vr = L⁻¹ row`) with multiplier `lam` if that
+        /// keeps `M_WW` nonsingular.
         fn try_append(
             &mut self,
             hf: &Factor<NV>,
             r: usize,
+            row: &[f64; NV],
             vr: &[f64; NV],
             lam: f64,
         ) -> bool {
@@ -312,6 +328,7 @@ pub mod qp {
             let pos = self.n_set;
             self.set[pos] = r;
             self.wv[pos] = *vr;
+            self.wd[pos] = self.d_of(r, row);
             let pivot = self.factor_row(hf, pos);
             if pivot > PIVOT_TOL * hf.m(vr, vr) {
                 self.lam[pos] = lam;
@@ -337,6 +354,7 @@ pub mod qp {
                 self.set[k] = self.set[k + 1];
                 self.lam[k] = self.lam[k + 1];
                 self.wv[k] = self.wv[k + 1];
+                self.wd[k] = self.wd[k + 1];
             }
             self.n_set = n - 1;
             for k in pos..n - 1 {
@@ -376,68 +394,185 @@ pub mod qp {
             }
             u
         }
-        /// The most violated constraint off the working set, if any violates `PRIMAL_TOL`.
-        fn most_violated(
+        /// The most violated constraint off the working set, if any violates `PRIMAL_TOL`: the
+        /// slacks `μ = b̂ + Â y` at `y = −z = L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ v_wₖ)` (with no working
+        /// constraint `y = H⁻¹ f` and `μ = d`). The working rows are set to `+∞` before the scan,
+        /// and a zero row is `+∞` already (its `b̂`), so the scan is one branch-free pass.
+        fn most_violated<R: Rows<NV, NC>>(
             &self,
             hf: &Factor<NV>,
-            a_hat: &[[f64; NV]; NC],
+            rows: &R,
         ) -> Option<usize> {
-            let mut u = self.weighted_v(hf, false);
-            backward_in_place(&hf.l, &mut u);
-            let slacks;
-            let mu = if self.len() > 0 {
-                let mut s = self.d;
-                add_rows_times(a_hat, &u, &mut s);
-                slacks = s;
-                &slacks
+            let n = self.len();
+            let y = if n > 0 {
+                let mut y = self.weighted_v(hf, true);
+                backward_in_place(&hf.l, &mut y);
+                y
             } else {
-                &self.d
+                self.w
             };
-            let mut worst = -PRIMAL_TOL;
-            let mut pick = None;
-            for i in 0..NC {
-                if self.active[i] || self.inv_norm[i] <= 0.0 {
-                    continue;
-                }
-                if mu[i] < worst {
-                    worst = mu[i];
-                    pick = Some(i);
+            let mut mu = self.b_hat;
+            rows.add_times(&y, &mut mu);
+            for k in 0..n {
+                if let Some(m) = mu.get_mut(self.set[k]) {
+                    *m = f64::INFINITY;
                 }
             }
-            pick
+            let mut worst = -PRIMAL_TOL;
+            let mut pick = NC;
+            for i in 0..NC {
+                let lower = mu[i] < worst;
+                worst = if lower { mu[i] } else { worst };
+                pick = if lower { i } else { pick };
+            }
+            (pick < NC).then_some(pick)
         }
         /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
-        fn primal(&mut self, hf: &Factor<NV>) -> [f64; NV] {
+        fn primal(&mut self, hf: &Factor<NV>, inv_norm: &[f64; NC]) -> [f64; NV] {
             let mut z = self.weighted_v(hf, true);
             backward_in_place(&hf.l, &mut z);
             for c in 0..NV {
                 z[c] = -z[c];
             }
-            self.multipliers = [0.0; NC];
-            let n = self.len();
-            for k in 0..n {
-                let i = self.set[k];
-                if let (Some(m), Some(inv)) = (
-                    self.multipliers.get_mut(i),
-                    self.inv_norm.get(i),
-                ) {
-                    *m = self.lam[k] * inv;
+            self.set_multipliers = [0.0; NV];
+            for k in 0..self.len() {
+                if let Some(inv) = inv_norm.get(self.set[k]) {
+                    self.set_multipliers[k] = self.lam[k] * inv;
                 }
             }
             z
         }
         /// Rebuild the factor of the previous working set (warm start), skipping dependent rows.
-        fn warm_start(&mut self, hf: &Factor<NV>, a_hat: &[[f64; NV]; NC]) {
+        fn warm_start<R: Rows<NV, NC>>(
+            &mut self,
+            hf: &Factor<NV>,
+            rows: &R,
+            inv_norm: &[f64; NC],
+        ) {
             let previous = self.set;
             let n_previous = if self.n_set <= NV { self.n_set } else { 0 };
+            if self.n_set <= NV {
+                for k in 0..n_previous {
+                    if let Some(a) = self.active.get_mut(previous[k]) {
+                        *a = false;
+                    }
+                }
+            } else {
+                self.active = [false; NC];
+            }
             self.n_set = 0;
-            self.active = [false; NC];
             for k in 0..n_previous {
                 let i = previous[k];
-                if i < NC && self.inv_norm[i] > 0.0 && !self.active[i] {
-                    let vi = hf.forward(&a_hat[i]);
-                    self.try_append(hf, i, &vi, 0.0);
+                if i < NC && inv_norm[i] > 0.0 && !self.active[i] {
+                    let row = rows.row(i);
+                    let vi = hf.forward(&row);
+                    self.try_append(hf, i, &row, &vi, 0.0);
                 }
+            }
+        }
+    }
+    /// The normalized rows `Â` of `A z ≤ b` as the solver reads them: one row at a time (a
+    /// constraint entering the working set) and all of them times a vector (the slacks).
+    pub trait Rows<const NV: usize, const NC: usize> {
+        /// Row `i` of `Â` (zeros for `i ≥ NC`).
+        fn row(&self, i: usize) -> [f64; NV];
+        /// `out ← out + Â y`.
+        fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]);
+    }
+    /// A dense `Â`, row by row.
+    impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f64; NV]; NC] {
+        fn row(&self, i: usize) -> [f64; NV] {
+            match self.get(i) {
+                Some(row) => *row,
+                None => [0.0; NV],
+            }
+        }
+        fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]) {
+            add_rows_times(self, y, out);
+        }
+    }
+    /// `Â` whose first `2·ND` rows are `ND` pairs sharing their first `NH` entries up to sign:
+    /// row `2k` is `[heads[k], tails[2k]]`, row `2k + 1` is `[−heads[k], tails[2k + 1]]`, and the
+    /// rows after them are `[0, tails[i]]` (`NH + NT = NV` entries). The upper and lower bound of
+    /// one constraint are such a pair (their moves negated, their slack entries their own), so
+    /// each constraint's move row is stored and multiplied once: `Â y` costs `ND·NH + NC·NT`
+    /// multiply-adds and `NC` additions instead of `NC·NV` multiply-adds.
+    #[derive(Clone, Copy, Debug)]
+    pub struct PairedRows<
+        'a,
+        const NH: usize,
+        const NT: usize,
+        const ND: usize,
+        const NC: usize,
+    > {
+        /// The head of each pair (the move entries of its first row).
+        pub heads: &'a [[f64; NH]; ND],
+        /// Each row's own last `NT` entries (the slack entries).
+        pub tails: &'a [[f64; NT]; NC],
+    }
+    impl<
+        const NV: usize,
+        const NH: usize,
+        const NT: usize,
+        const ND: usize,
+        const NC: usize,
+    > Rows<NV, NC> for PairedRows<'_, NH, NT, ND, NC> {
+        fn row(&self, i: usize) -> [f64; NV] {
+            let mut row = [0.0; NV];
+            let Some(tail) = self.tails.get(i) else {
+                return row;
+            };
+            if let Some(head) = self.heads.get(i / 2) {
+                let sign = if i & 1 == 0 { 1.0 } else { -1.0 };
+                for k in 0..NH {
+                    if let Some(x) = row.get_mut(k) {
+                        *x = sign * head[k];
+                    }
+                }
+            }
+            for k in 0..NT {
+                if let Some(x) = row.get_mut(NH + k) {
+                    *x = tail[k];
+                }
+            }
+            row
+        }
+        fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]) {
+            let mut y_head = [0.0; NH];
+            for k in 0..NH {
+                if let Some(v) = y.get(k) {
+                    y_head[k] = *v;
+                }
+            }
+            let mut y_tail = [0.0; NT];
+            for k in 0..NT {
+                if let Some(v) = y.get(NH + k) {
+                    y_tail[k] = *v;
+                }
+            }
+            let mut by_head = [0.0; ND];
+            add_rows_times(self.heads, &y_head, &mut by_head);
+            for k in 0..ND {
+                let i = 2 * k;
+                if let (Some([upper, lower]), Some([tu, tl])) = (
+                    out.get_mut(i..i + 2),
+                    self.tails.get(i..i + 2),
+                ) {
+                    let mut su = *upper + by_head[k];
+                    let mut sl = *lower - by_head[k];
+                    for t in 0..NT {
+                        su += tu[t] * y_tail[t];
+                        sl += tl[t] * y_tail[t];
+                    }
+                    (*upper, *lower) = (su, sl);
+                }
+            }
+            for i in 2 * ND..NC {
+                let mut s = out[i];
+                for t in 0..NT {
+                    s += self.tails[i][t] * y_tail[t];
+                }
+                out[i] = s;
             }
         }
     }
@@ -530,18 +665,19 @@ pub mod qp {
             return fail(ws, QpStatus::NonFinite);
         }
         let mut a_hat = [[0.0; NV]; NC];
+        let mut inv_norm = [0.0; NC];
         for i in 0..NC {
             let mut nrm: f64 = 0.0;
             for k in 0..NV {
                 nrm = nrm.max(a[i][k].abs());
             }
             let inv = if nrm > 0.0 { 1.0 / nrm } else { 0.0 };
-            ws.inv_norm[i] = inv;
+            inv_norm[i] = inv;
             for k in 0..NV {
                 a_hat[i][k] = a[i][k] * inv;
             }
         }
-        solve_loaded(h, f, &a_hat, b, max_iter, ws)
+        solve_loaded(h, f, &a_hat, &inv_norm, b, max_iter, ws)
     }
     /// [`solve`] for `A = diag(1/inv_norm) Â` given as `Â` (every row divided by its largest
     /// absolute entry) and `inv_norm` (the reciprocals of those entries, 0 for a zero row of
@@ -563,19 +699,19 @@ pub mod qp {
         if !ok {
             return fail(ws, QpStatus::NonFinite);
         }
-        ws.inv_norm = *inv_norm;
-        solve_loaded(h, f, a_hat, b, max_iter, ws)
+        solve_loaded(h, f, a_hat, inv_norm, b, max_iter, ws)
     }
     /// [`solve_normalized`] with `H` given as its factor `hf` ([`Factor::of`]) and the rows
-    /// trusted: `a_hat` and `inv_norm` must be finite, `inv_norm ≥ 0`, and zero exactly at the
-    /// zero rows of `a_hat` — a generated controller's constant `A_HAT` and `ROW_SCALE`, which
+    /// `Â` as any [`Rows`] (a dense array of rows or [`PairedRows`]), trusted: `rows` and
+    /// `inv_norm` must be finite, `inv_norm ≥ 0`, and zero exactly at the zero rows of `Â` —
+    /// a generated controller's constant rows and `ROW_SCALE`, which
     /// the generator checks when it writes them. Only `f` and `b`, which change from solve to
     /// solve, are checked here (`NonFinite`). A caller with several solves of one `H` (a
     /// fallback, a constant `H`) factors it once.
-    pub fn solve_factored<const NV: usize, const NC: usize>(
+    pub fn solve_factored<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
         hf: &Factor<NV>,
         f: &[f64; NV],
-        a_hat: &[[f64; NV]; NC],
+        rows: &R,
         inv_norm: &[f64; NC],
         b: &[f64; NC],
         max_iter: u32,
@@ -591,8 +727,7 @@ pub mod qp {
         if !ok {
             return fail(ws, QpStatus::NonFinite);
         }
-        ws.inv_norm = *inv_norm;
-        solve_with_factor(hf, f, a_hat, b, max_iter, ws)
+        solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws)
     }
     /// A failed solve: cold workspace, `z = 0`.
     fn fail<const NV: usize, const NC: usize>(
@@ -606,47 +741,49 @@ pub mod qp {
             iterations: 0,
         }
     }
-    /// The solve with the normalized rows `a_hat` (their scales already in `ws.inv_norm`).
+    /// The solve with the normalized rows `a_hat` and their scales `inv_norm`.
     fn solve_loaded<const NV: usize, const NC: usize>(
         h: &[[f64; NV]; NV],
         f: &[f64; NV],
         a_hat: &[[f64; NV]; NC],
+        inv_norm: &[f64; NC],
         b: &[f64; NC],
         max_iter: u32,
         ws: &mut Workspace<NV, NC>,
     ) -> QpResult<NV> {
         match Factor::of(h) {
-            Some(hf) => solve_with_factor(&hf, f, a_hat, b, max_iter, ws),
+            Some(hf) => solve_with_factor(&hf, f, a_hat, inv_norm, b, max_iter, ws),
             None => fail(ws, QpStatus::NotConvex),
         }
     }
     /// The solve with `H = L D Lᵀ` factored and the rows loaded.
-    fn solve_with_factor<const NV: usize, const NC: usize>(
+    fn solve_with_factor<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
         hf: &Factor<NV>,
         f: &[f64; NV],
-        a_hat: &[[f64; NV]; NC],
+        rows: &R,
+        inv_norm: &[f64; NC],
         b: &[f64; NC],
         max_iter: u32,
         ws: &mut Workspace<NV, NC>,
     ) -> QpResult<NV> {
-        if !ws.setup_rows(hf, a_hat, f, b) {
+        if !ws.setup_rows(hf, inv_norm, f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
-        ws.warm_start(hf, a_hat);
+        ws.warm_start(hf, rows, inv_norm);
         for iterations in 1..=max_iter {
-            let status = match dual_iteration(ws, hf, a_hat) {
+            let status = match dual_iteration(ws, hf, rows) {
                 Step::Continue => continue,
                 Step::Optimal => QpStatus::Optimal,
                 Step::Infeasible => QpStatus::Infeasible,
             };
             return QpResult {
-                z: ws.primal(hf),
+                z: ws.primal(hf, inv_norm),
                 status,
                 iterations,
             };
         }
         QpResult {
-            z: ws.primal(hf),
+            z: ws.primal(hf, inv_norm),
             status: QpStatus::IterationLimit,
             iterations: max_iter,
         }
@@ -661,17 +798,15 @@ pub mod qp {
         Infeasible,
     }
     /// One iteration: solve the equality-constrained dual on `W`, then drop, add or finish.
-    fn dual_iteration<const NV: usize, const NC: usize>(
+    fn dual_iteration<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
         ws: &mut Workspace<NV, NC>,
         hf: &Factor<NV>,
-        a_hat: &[[f64; NV]; NC],
+        rows: &R,
     ) -> Step {
         let n = ws.len();
         let mut rhs = [0.0; NV];
         for k in 0..n {
-            if let Some(d) = ws.d.get(ws.set[k]) {
-                rhs[k] = -d;
-            }
+            rhs[k] = -ws.wd[k];
         }
         let target = ws.solve_m(&rhs);
         let mut t = 1.0;
@@ -693,28 +828,29 @@ pub mod qp {
             return Step::Continue;
         }
         ws.lam = target;
-        match ws.most_violated(hf, a_hat) {
+        match ws.most_violated(hf, rows) {
             None => Step::Optimal,
-            Some(r) => add_constraint(ws, hf, a_hat, r),
+            Some(r) => add_constraint(ws, hf, rows, r),
         }
     }
     /// Add violated constraint `r`; while it is linearly dependent on `W`, step along the
     /// null-space direction `p = [−M_WW⁻¹ M_Wr; 1]` (which keeps the slacks of `W ∪ {r}` and
     /// lowers the dual objective) until a working multiplier reaches zero and is dropped.
     /// (An out-of-range `r`, which `most_violated` never returns, is reported as infeasible.)
-    fn add_constraint<const NV: usize, const NC: usize>(
+    fn add_constraint<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
         ws: &mut Workspace<NV, NC>,
         hf: &Factor<NV>,
-        a_hat: &[[f64; NV]; NC],
+        rows: &R,
         r: usize,
     ) -> Step {
-        let Some(row) = a_hat.get(r) else {
+        if r >= NC {
             return Step::Infeasible;
-        };
-        let vr = hf.forward(row);
+        }
+        let row = rows.row(r);
+        let vr = hf.forward(&row);
         let mut lam_r = 0.0;
         for _ in 0..=NV {
-            if ws.try_append(hf, r, &vr, lam_r) {
+            if ws.try_append(hf, r, &row, &vr, lam_r) {
                 return Step::Continue;
             }
             let n = ws.len();
@@ -1174,6 +1310,98 @@ pub mod shared {
         1.0f64,
         1.0f64,
     ];
+    /// Constraints whose upper and lower rows come as a pair, first in `A_HAT`.
+    pub const N_PAIRS: usize = 25;
+    /// The move entries (the first `N_MOVES` columns) of each pair's upper row; the lower
+    /// row's are their negatives.
+    pub const PAIR_MOVES: [[f64; N_MOVES]; N_PAIRS] = [
+        [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 1.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 1.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 1.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 1.0f64],
+        [0.0031139609330244396f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64, 0.0f64],
+        [0.02138235931954309f64, 0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64, 0.0f64],
+        [0.027264857505291167f64, 0.02138235931954309f64, 0.01538702816476561f64, 0.009292790432758396f64, 0.0031139609330244396f64],
+        [0.03302101551835461f64, 0.027264857505291167f64, 0.02138235931954309f64, 0.01538702816476561f64, 0.012406751365782837f64],
+        [0.038637774764962045f64, 0.03302101551835461f64, 0.027264857505291167f64, 0.02138235931954309f64, 0.027793779530548447f64],
+        [0.0441025532745109f64, 0.038637774764962045f64, 0.03302101551835461f64, 0.027264857505291167f64, 0.04917613885009154f64],
+        [0.04940327224874256f64, 0.0441025532745109f64, 0.038637774764962045f64, 0.03302101551835461f64, 0.0764409963553827f64],
+        [0.05452838109534741f64, 0.04940327224874256f64, 0.0441025532745109f64, 0.038637774764962045f64, 0.10946201187373732f64],
+        [0.05946688089882085f64, 0.05452838109534741f64, 0.04940327224874256f64, 0.0441025532745109f64, 0.14809978663869935f64],
+        [0.06420834628574724f64, 0.05946688089882085f64, 0.05452838109534741f64, 0.04940327224874256f64, 0.19220233991321028f64],
+        [0.06874294564610813f64, 0.06420834628574724f64, 0.05946688089882085f64, 0.05452838109534741f64, 0.24160561216195284f64],
+        [0.07306145967668148f64, 0.06874294564610813f64, 0.06420834628574724f64, 0.05946688089882085f64, 0.2961339932573003f64],
+        [0.07715529821711001f64, 0.07306145967668148f64, 0.06874294564610813f64, 0.06420834628574724f64, 0.3556008741561211f64],
+        [0.08101651535375445f64, 0.07715529821711001f64, 0.07306145967668148f64, 0.06874294564610813f64, 0.4198092204418684f64],
+        [0.0846378227710046f64, 0.08101651535375445f64, 0.07715529821711001f64, 0.07306145967668148f64, 0.48855216608797647f64],
+        [0.08801260133428085f64, 0.0846378227710046f64, 0.08101651535375445f64, 0.07715529821711001f64, 0.561613625764658f64],
+        [0.09113491089351403f64, 0.08801260133428085f64, 0.0846378227710046f64, 0.08101651535375445f64, 0.6387689239817681f64],
+        [0.09399949830042868f64, 0.09113491089351403f64, 0.08801260133428085f64, 0.0846378227710046f64, 0.7197854393355226f64],
+    ];
+    /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
+    pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = [
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [0.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+        [-1.0f64],
+    ];
+    /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
+    /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
+    /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
+    pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> = qp::PairedRows {
+        heads: &PAIR_MOVES,
+        tails: &SLACK_PART,
+    };
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1385,8 +1613,8 @@ pub mod shared {
             self.fallback_ws.clear();
         }
         /// Solve the QP `(H, f, A, b)`, `H` (its lower triangle) given with its factor `hf`
-        /// and `A` the constant `A`, given to the solver normalized as `A_HAT`, `ROW_SCALE`
-        /// (checked when this module was generated); when it is infeasible or out of
+        /// and `A` the constant `A`, given to the solver normalized as `ROWS` (`A_HAT`) and
+        /// `ROW_SCALE` (checked when this module was generated); when it is infeasible or out of
         /// iterations, solve it again with the fallback rows only (input bounds, `s ≥ 0`) and
         /// the same factor, and flag the answer. Should that solve fail, or its answer miss the
         /// box KKT conditions by more than `BOX_KKT_TOL` (only for data so large, |f| ≳ 1e12,
@@ -1404,7 +1632,7 @@ pub mod shared {
             let main = qp::solve_factored(
                 hf,
                 f,
-                &A_HAT,
+                &ROWS,
                 &ROW_SCALE,
                 b,
                 MAX_ITERATIONS,

@@ -5,8 +5,10 @@
 //! N_SLACK` fallback rows, `NX` states, horizon `NP` and `NW` weights (the tables and the
 //! solver of `codegen`):
 //!
-//! - constant tables (flash) that `step` reads: `A_HAT` (`NC·NV`; the raw `A` only `qp_data`
-//!   reads), `ROW_SCALE`, `B_CONST` (`NC`),
+//! - constant tables (flash) that `step` reads: the rows of `A_HAT` in paired form (the raw
+//!   `A` only `qp_data` reads, and `A_HAT` itself nothing): `PAIR_MOVES`, one row of
+//!   `N_MOVES` per constraint (`N_MOVES + NB·NP` of them), and `SLACK_PART` (`NC·N_SLACK`);
+//!   `ROW_SCALE`, `B_CONST` (`NC`),
 //!   the free-response map of the bounds (`PRED_A`, `NX²`; `PRED_F`, `NX`, with road preview;
 //!   `BOUND_C`, `NB·NX`, and `NB` indices, `NB` output constraints), the fallback rows
 //!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, its factor `H_L`,
@@ -15,7 +17,7 @@
 //!   one of `FW` per weight whose preview basis is not zero (with its index per weight);
 //! - controller state (the `Controller` value, `size_of`): two solver workspaces, over the
 //!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds two `NV × NV`
-//!   factors, `3·NV + 3·R` floats, `NV + 1` indices and `R` flags, padded to its alignment;
+//!   factors, `6·NV + R` floats, `NV + 1` indices and `R` flags, padded to its alignment;
 //! - stack per `step` (an estimate for a release build, the `Controller` itself not
 //!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
 //!   temporaries (`6·NV + 3·NC` floats) and the free response of the bounds (`3·NX`).
@@ -120,7 +122,7 @@ impl Dimensions {
     /// `size_of` a solver workspace over `rows` rows (`qp::Workspace<NV, rows>`).
     fn workspace(&self, rows: u64, float: u64) -> u64 {
         let nv = self.n_var;
-        let raw = float * (2 * nv * nv + 3 * nv + 3 * rows) + USIZE * (nv + 1) + rows;
+        let raw = float * (2 * nv * nv + 6 * nv + rows) + USIZE * (nv + 1) + rows;
         let align = float.max(USIZE);
         raw.div_ceil(align) * align
     }
@@ -130,13 +132,16 @@ impl Dimensions {
         let float = float_bytes(precision);
         let (nv, nc, nx) = (self.n_var, self.n_con, self.nx);
         let npw = if self.preview { self.np } else { 0 };
-        // What `step` reads (the raw `A`, read by `qp_data` only, is left out of an image
-        // that only steps): A_HAT, ROW_SCALE, B_CONST, the fallback rows, and the
+        // What `step` reads (the raw `A`, read by `qp_data` only, and `A_HAT`, which the
+        // solver reads in paired form, are left out of an image that only steps):
+        // PAIR_MOVES, SLACK_PART, ROW_SCALE, B_CONST, the fallback rows, and the
         // free-response map of the bounds: PRED_A (and PRED_F with preview), BOUND_C and
         // BOUND_FIRST_ROWS.
         let nb = self.n_bounded;
         let free = nx * nx + if self.preview { nx } else { 0 } + nb * nx;
-        let constraints = nc * nv + 2 * nc + self.n_fallback() * (nv + 1) + free;
+        let pair_moves = (self.n_moves + nb * self.np) * self.n_moves;
+        let rows = pair_moves + nc * self.n_slack;
+        let constraints = rows + 2 * nc + self.n_fallback() * (nv + 1) + free;
         let indices = USIZE * nb;
         // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW. Scheduled:
         // H_CONST and one H, FX, FU basis per weight, one FW basis per weight with a nonzero

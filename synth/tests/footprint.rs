@@ -48,9 +48,10 @@ fn table_bytes(file: &syn::File, name: &str, float: u64) -> u64 {
     let mut items: Vec<&syn::Item> = module.content.as_ref().unwrap().1.iter().collect();
     while let Some(item) = items.pop() {
         match item {
-            // `A` itself is read by `qp_data` only, not by `step` (which works on `A_HAT`), so
-            // it is not in the footprint of a controller that steps
-            syn::Item::Const(c) if c.ident == "A" => {}
+            // `A` itself is read by `qp_data` only, and `A_HAT` by nothing (`step` reads it in
+            // its paired form, `PAIR_MOVES` and `SLACK_PART`), so they are not in the
+            // footprint of a controller that steps
+            syn::Item::Const(c) if c.ident == "A" || c.ident == "A_HAT" => {}
             syn::Item::Const(c) if c.ident == "BOUND_FIRST_ROWS" => {
                 count += 8 * integers(c.expr.to_token_stream());
             }

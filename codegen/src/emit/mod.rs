@@ -6,6 +6,7 @@ mod header;
 mod lqr;
 mod mpc;
 mod qp;
+mod rows;
 mod shared;
 mod sparsity;
 mod template;

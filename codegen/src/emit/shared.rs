@@ -198,6 +198,7 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
     let a = matrix(&c.a, m.n_con, m.n_var, &what("A"))?;
     let a_hat = matrix(&c.a_hat, m.n_con, m.n_var, &what("A_HAT"))?;
     let row_scale = column(&c.row_scale, m.n_con, &what("ROW_SCALE"))?;
+    let rows = super::rows::consts(m)?;
     let fallback_a_hat = matrix(
         &c.fallback_a_hat,
         n_fallback,
@@ -252,6 +253,7 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
         pub const A_HAT: [[f64; N_VAR]; N_CON] = #a_hat;
         /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
         pub const ROW_SCALE: [f64; N_CON] = #row_scale;
+        #rows
         /// `A_HAT` at the rows `FALLBACK_ROWS`.
         pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = #fallback_a_hat;
         /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.

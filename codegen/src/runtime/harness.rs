@@ -50,6 +50,15 @@ pub mod shared {
         [1.0, 1.0],
         [-1.0, -1.0],
     ];
+    pub const N_PAIRS: usize = 4;
+    pub const PAIR_MOVES: [[f64; N_MOVES]; N_PAIRS] =
+        [[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]];
+    pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = [[]; N_CON];
+    pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
+        qp::PairedRows {
+            heads: &PAIR_MOVES,
+            tails: &SLACK_PART,
+        };
     pub const ROW_SCALE: [f64; N_CON] = [1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5];
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] =
         [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]];

@@ -77,6 +77,18 @@ fn bounds_are_b_const_plus_bx_x_plus_bw_w() {
 }
 
 #[test]
+fn the_shared_rows_are_a_hat() {
+    use crate::qp_runtime::Rows;
+    for i in 0..N_CON {
+        assert_eq!(
+            Rows::<N_VAR, N_CON>::row(&shared::ROWS, i),
+            shared::A_HAT[i],
+            "row {i}"
+        );
+    }
+}
+
+#[test]
 fn a_feasible_step_is_the_qp_optimum() {
     let mut c = mpc::Controller::new();
     for x in [-0.3, -0.1, 0.0, 0.05, 0.2] {

@@ -2,7 +2,8 @@
 // one file share. Compiled and unit-tested in this crate (`runtime/harness.rs`) and carried
 // into the output item by item through syn (`emit/shared.rs`). The emitter puts beside these
 // items: `use super::{qp, Status};`, the sizes and constants (`N_VAR`, `N_CON`, `A_HAT`,
-// `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `PRED_A`, `BOUND_C`, `BOUND_FIRST_ROWS`, …),
+// `ROWS` — `A_HAT` as the solver reads it: `A_HAT` itself, or `qp::PairedRows` over
+// `PAIR_MOVES` and `SLACK_PART` —, `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `PRED_A`, `BOUND_C`, `BOUND_FIRST_ROWS`, …),
 // `Input`, `Output` and the two thin functions `input_finite` and `add_preview_to_state`
 // (empty without road preview; `ξ += PRED_F·w_j` with it).
 
@@ -124,8 +125,8 @@ impl Solver {
     }
 
     /// Solve the QP `(H, f, A, b)`, `H` (its lower triangle) given with its factor `hf`
-    /// and `A` the constant `A`, given to the solver normalized as `A_HAT`, `ROW_SCALE`
-    /// (checked when this module was generated); when it is infeasible or out of
+    /// and `A` the constant `A`, given to the solver normalized as `ROWS` (`A_HAT`) and
+    /// `ROW_SCALE` (checked when this module was generated); when it is infeasible or out of
     /// iterations, solve it again with the fallback rows only (input bounds, `s ≥ 0`) and
     /// the same factor, and flag the answer. Should that solve fail, or its answer miss the
     /// box KKT conditions by more than `BOX_KKT_TOL` (only for data so large, |f| ≳ 1e12,
@@ -140,7 +141,7 @@ impl Solver {
         b: &[f64; N_CON],
         weights: &[f64; N_WEIGHTS],
     ) -> Output {
-        let main = qp::solve_factored(hf, f, &A_HAT, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws);
+        let main = qp::solve_factored(hf, f, &ROWS, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws);
         let flag = match main.status {
             qp::QpStatus::Optimal => {
                 return finish(&main.z, Status::Optimal, main.iterations, weights);

@@ -86,7 +86,7 @@ fn feasible_problems_satisfy_kkt() {
         ws.clear();
         let res = solve(&p.h, &p.f, &p.a, &p.b, 200, &mut ws);
         assert_eq!(res.status, QpStatus::Optimal);
-        let r = kkt_residual(&p, &res.z, ws.multipliers());
+        let r = kkt_residual(&p, &res.z, &ws.multipliers());
         assert!(r < 1e-8, "KKT residual {r}");
         active_total += ws.active().iter().filter(|&&a| a).count();
     }
@@ -110,7 +110,7 @@ fn infeasibility_reports_are_consistent() {
         match res.status {
             QpStatus::Optimal => {
                 n_opt += 1;
-                assert!(kkt_residual(&p, &res.z, ws.multipliers()) < 1e-8);
+                assert!(kkt_residual(&p, &res.z, &ws.multipliers()) < 1e-8);
             }
             QpStatus::Infeasible => {
                 n_inf += 1;
@@ -161,7 +161,7 @@ fn duplicate_rows_and_zero_rows_are_handled() {
         ws.clear();
         let res = solve(&p.h, &p.f, &p.a, &p.b, 200, &mut ws);
         assert_eq!(res.status, QpStatus::Optimal);
-        assert!(kkt_residual(&p, &res.z, ws.multipliers()) < 1e-8);
+        assert!(kkt_residual(&p, &res.z, &ws.multipliers()) < 1e-8);
     }
 }
 
@@ -253,7 +253,7 @@ fn normalized_entry_solves_the_same_qp() {
         let (a_hat, inv) = normalized(&mut p, &mut rng);
         let res = solve_normalized(&p.h, &p.f, &a_hat, &inv, &p.b, 200, &mut ws);
         assert_eq!(res.status, QpStatus::Optimal);
-        let r = kkt_residual(&p, &res.z, ws.multipliers());
+        let r = kkt_residual(&p, &res.z, &ws.multipliers());
         assert!(r < 1e-7, "KKT residual {r}");
         let plain = solve(&p.h, &p.f, &p.a, &p.b, 200, &mut ws_plain);
         let dz = (0..NV)
@@ -499,4 +499,86 @@ fn box_solver_reports_bad_data() {
         QpStatus::IterationLimit | QpStatus::Optimal
     ));
     assert!(res.z.iter().all(|z| *z >= -1.0));
+}
+
+/// Paired rows: six heads of three entries, each the upper row of a constraint
+/// (`[h, t]`) and, negated, its lower row (`[−h, t′]`), as a controller's output bounds
+/// with a slack column are; the last two rows (`[0, t]`) have no head.
+fn paired_rows_problem(rng: &mut ChaCha8Rng) -> ([[f64; 3]; 5], [[f64; 1]; NC]) {
+    let mut heads = [[0.0; 3]; 5];
+    for head in heads.iter_mut() {
+        for e in head.iter_mut() {
+            *e = rng.random_range(-1.0..1.0);
+        }
+    }
+    let tails: [[f64; 1]; NC] = core::array::from_fn(|_| [rng.random_range(-1.0..0.0)]);
+    (heads, tails)
+}
+
+#[test]
+fn paired_rows_are_the_dense_rows() {
+    use crate::qp_runtime::{PairedRows, Rows};
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut ws_paired = Workspace::<NV, NC>::new();
+    let mut ws_dense = Workspace::<NV, NC>::new();
+    let mut active = 0;
+    for k in 0..300 {
+        let (heads, tails) = paired_rows_problem(&mut rng);
+        let rows = PairedRows {
+            heads: &heads,
+            tails: &tails,
+        };
+        let mut p = random_problem(&mut rng, k % 4 != 0);
+        for i in 0..NC {
+            let (sign, head) = match heads.get(i / 2) {
+                Some(h) => (if i.is_multiple_of(2) { 1.0 } else { -1.0 }, *h),
+                None => (0.0, [0.0; 3]),
+            };
+            let expected = [sign * head[0], sign * head[1], sign * head[2], tails[i][0]];
+            assert_eq!(Rows::<NV, NC>::row(&rows, i), expected, "row {i}");
+            p.a[i] = expected;
+        }
+        assert_eq!(
+            Rows::<NV, NC>::row(&rows, NC),
+            [0.0; NV],
+            "a row past the end"
+        );
+        // the product against the dense one, to rounding
+        let y: [f64; NV] = core::array::from_fn(|_| rng.random_range(-10.0..10.0));
+        let mut dense = p.b;
+        Rows::<NV, NC>::add_times(&p.a, &y, &mut dense);
+        let mut paired = p.b;
+        rows.add_times(&y, &mut paired);
+        for i in 0..NC {
+            assert!(
+                (dense[i] - paired[i]).abs() <= 1e-13 * (1.0 + dense[i].abs()),
+                "row {i}"
+            );
+        }
+        // the same QP through either form: both KKT points of it
+        let inv = [1.0; NC];
+        let hf = Factor::of(&p.h).expect("positive definite");
+        let a = solve_factored(&hf, &p.f, &rows, &inv, &p.b, 200, &mut ws_paired);
+        let d = solve_factored(&hf, &p.f, &p.a, &inv, &p.b, 200, &mut ws_dense);
+        assert_eq!(a.status, d.status, "problem {k}");
+        if a.status == QpStatus::Optimal {
+            assert!(
+                kkt_residual(&p, &a.z, &ws_paired.multipliers()) < 1e-8,
+                "problem {k}"
+            );
+            for j in 0..NV {
+                assert!(
+                    (a.z[j] - d.z[j]).abs() < 1e-8,
+                    "problem {k}: {:?} vs {:?}",
+                    a.z,
+                    d.z
+                );
+            }
+            active += ws_paired.active().iter().filter(|&&x| x).count();
+        }
+    }
+    assert!(
+        active > 100,
+        "the problems exercise the working set ({active} active rows)"
+    );
 }

@@ -469,8 +469,10 @@ pub fn shipped() -> Vec<Ir> {
         fuzzy: false,
     };
     vec![
-        // An MPC with hard constraints and preview, scheduled module without a fuzzy layer, no LQR.
-        ir("fixture_plain", 11, base),
+        // An MPC with hard constraints and preview, scheduled module without a fuzzy layer, no
+        // LQR, and its first input bound's rows in the order lower, upper (so not read as
+        // pairs: the dense `ROWS = A_HAT` path).
+        lower_row_first(ir("fixture_plain", 11, base)),
         // LQR only: no QP solver module.
         ir(
             "fixture_lqr",
@@ -482,6 +484,33 @@ pub fn shipped() -> Vec<Ir> {
             },
         ),
     ]
+}
+
+/// `ir` with rows 0 and 1 (the upper and lower bound of the first move) swapped everywhere.
+pub fn lower_row_first(mut ir: Ir) -> Ir {
+    fn swap(m: &mut Matrix) {
+        for j in 0..m.cols {
+            m.data.swap(j, m.cols + j);
+        }
+    }
+    for m in &mut ir.mpc {
+        let c = &mut m.constraints;
+        for t in [
+            &mut c.a,
+            &mut c.a_hat,
+            &mut c.row_scale,
+            &mut c.b_const,
+            &mut c.bx,
+            &mut c.bw,
+            &mut c.fallback_a_hat,
+            &mut c.fallback_row_scale,
+        ] {
+            swap(t);
+        }
+        c.rows.swap(0, 1);
+        assert_eq!(&c.fallback_rows[..2], &[0, 1]);
+    }
+    ir
 }
 
 /// Everything at once (not written out; for determinism and error tests).

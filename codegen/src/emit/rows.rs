@@ -1,0 +1,151 @@
+//! `A_HAT` in the form the solver multiplies, `ROWS`. A constraint's upper and lower row have
+//! the same move entries up to sign (their slack entries are their own), and synth writes
+//! them one after the other, so the move entries can be stored and multiplied once per
+//! constraint (`qp::PairedRows`): `N_PAIRS·N_MOVES + N_CON·N_SLACK` multiply-adds per product
+//! instead of `N_CON·N_VAR`. The pairs are found from the IR's row meanings and checked
+//! against `A_HAT` entry by entry before anything is emitted; rows that are not such pairs
+//! (no synth output) are read as `A_HAT` itself.
+//!
+//! It pays at every size measured (callgrind instruction counts of the benchmarks'
+//! `profile_step` on the shipped specs, 46–48 rows of 3–5 entries, and the step time of the
+//! ZOH spec at Np = 80, 356 rows of 19), so it is used wherever it applies.
+
+use proc_macro2::TokenStream;
+use quote::quote;
+
+use crate::error::CodegenError;
+use crate::ir::{Bound, ConstraintRow, Matrix, MpcIr};
+use crate::literal::{matrix, size};
+
+/// `A_HAT` as pairs: `heads` (`n_pairs × n_moves`), the move entries of each pair's upper
+/// row, and `tails` (`n_con × n_slack`), every row's slack entries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Paired {
+    /// The move entries of each pair's first (upper-bound) row.
+    pub heads: Matrix,
+    /// The slack entries of every row.
+    pub tails: Matrix,
+}
+
+/// Whether `lower` is the lower bound of the constraint whose upper bound is `upper`.
+fn pair(upper: &ConstraintRow, lower: &ConstraintRow) -> bool {
+    match (upper, lower) {
+        (
+            ConstraintRow::Input {
+                bound: Bound::Upper,
+                step: a,
+            },
+            ConstraintRow::Input {
+                bound: Bound::Lower,
+                step: b,
+            },
+        ) => a == b,
+        (
+            ConstraintRow::Output {
+                signal: s,
+                bound: Bound::Upper,
+                step: a,
+                ..
+            },
+            ConstraintRow::Output {
+                signal: t,
+                bound: Bound::Lower,
+                step: b,
+                ..
+            },
+        ) => s == t && a == b,
+        _ => false,
+    }
+}
+
+/// The paired form of `m`'s `A_HAT`, or `None` when its rows are not upper/lower pairs
+/// followed by rows without move entries.
+pub fn paired(m: &MpcIr) -> Option<Paired> {
+    let c = &m.constraints;
+    let (nm, ns, nc) = (m.n_moves, m.n_slack, m.n_con);
+    let a_hat = &c.a_hat;
+    if a_hat.rows != nc || a_hat.cols != nm + ns || c.rows.len() != nc {
+        return None;
+    }
+    let mut n_pairs = 0;
+    while 2 * n_pairs + 1 < nc && pair(&c.rows[2 * n_pairs], &c.rows[2 * n_pairs + 1]) {
+        n_pairs += 1;
+    }
+    let mut heads = Vec::with_capacity(n_pairs * nm);
+    for k in 0..n_pairs {
+        let (upper, lower) = (&a_hat.row(2 * k)[..nm], &a_hat.row(2 * k + 1)[..nm]);
+        if upper.iter().zip(lower).any(|(&u, &l)| l != -u) {
+            return None;
+        }
+        heads.extend_from_slice(upper);
+    }
+    if (2 * n_pairs..nc).any(|i| a_hat.row(i)[..nm].iter().any(|&x| x != 0.0)) {
+        return None;
+    }
+    let tails = (0..nc).flat_map(|i| a_hat.row(i)[nm..].to_vec()).collect();
+    let form = Paired {
+        heads: named("PAIR_MOVES", n_pairs, nm, heads),
+        tails: named("SLACK_PART", nc, ns, tails),
+    };
+    (0..nc).all(|i| form.row(i) == a_hat.row(i)).then_some(form)
+}
+
+fn named(name: &str, rows: usize, cols: usize, data: Vec<f64>) -> Matrix {
+    Matrix {
+        name: name.to_string(),
+        doc: String::new(),
+        rows,
+        cols,
+        data,
+    }
+}
+
+impl Paired {
+    /// Row `i` rebuilt as the solver forms it: `[±heads[i / 2], tails[i]]`, or `[0, tails[i]]`
+    /// past the pairs.
+    pub fn row(&self, i: usize) -> Vec<f64> {
+        let mut row: Vec<f64> = if i / 2 < self.heads.rows {
+            let sign = if i.is_multiple_of(2) { 1.0 } else { -1.0 };
+            self.heads.row(i / 2).iter().map(|&h| sign * h).collect()
+        } else {
+            vec![0.0; self.heads.cols]
+        };
+        row.extend_from_slice(self.tails.row(i));
+        row
+    }
+}
+
+/// `ROWS` (and the tables of its paired form) for the template's solver.
+pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+    let Some(form) = paired(m) else {
+        return Ok(quote! {
+            /// `A_HAT` as the solver reads it: row by row (its rows are not upper/lower pairs).
+            pub(super) const ROWS: [[f64; N_VAR]; N_CON] = A_HAT;
+        });
+    };
+    let n_pairs = form.heads.rows;
+    let heads = matrix(&form.heads, n_pairs, m.n_moves, "shared::PAIR_MOVES")?;
+    let tails = if m.n_slack == 0 {
+        quote! { [[]; N_CON] }
+    } else {
+        matrix(&form.tails, m.n_con, m.n_slack, "shared::SLACK_PART")?
+    };
+    let n_pairs = size(n_pairs);
+    Ok(quote! {
+        /// Constraints whose upper and lower rows come as a pair, first in `A_HAT`.
+        pub const N_PAIRS: usize = #n_pairs;
+        /// The move entries (the first `N_MOVES` columns) of each pair's upper row; the lower
+        /// row's are their negatives.
+        pub const PAIR_MOVES: [[f64; N_MOVES]; N_PAIRS] = #heads;
+        /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
+        pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = #tails;
+        /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
+        /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
+        /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
+        pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
+            qp::PairedRows {
+                heads: &PAIR_MOVES,
+                tails: &SLACK_PART,
+            };
+    })
+}
