@@ -89,6 +89,17 @@ constraint violation within the solver's tolerance, same status (solved or infea
 - **OSQP** 0.6.3 (feature \`osqp\`, the \`osqp\` crate 0.6; needs cmake), warm-started, data updated
   in place, at its default eps 1e-3 and at 1e-6 with polishing.
 
+- **The floor** (\`verify/bench/src/floor.rs\`): the arithmetic a step cannot avoid, as tight loops
+  over tables of the module's sizes, without checks, active-set search or warm start — what a
+  solver *told* the step's optimal active set would still compute: the bounds along the free
+  response; the gradient (and, T–SFO MPC, \`H(q)\` over the move block's lower triangle, its
+  factor, and the module's own \`schedule\`); the KKT solution on the known working rows; every
+  row's slack at the answer (the paired product) and their minimum. "step ÷ floor" is how far the
+  generated step is above it.
+- The **stage rows** (\`generated … alone\`) time the public pieces one at a time: \`schedule\`,
+  \`qp_data\` (the whole \`H\` and a copy of \`A\`, which \`step\` does not form) and \`qp::solve\` (the
+  generic entry, which checks and normalizes its rows), so they add up to more than a step.
+
 Iterations: dual active-set (generated, per controller step including a fallback solve; DAQP),
 interior-point (clarabel), ADMM (OSQP checks termination every 25).
 

@@ -10,7 +10,9 @@
 //! two-sided rows. Every answer is checked against the generated solver's
 //! before anything is timed; the run stops at the first disagreement. Then
 //! every step / solve is timed alone (`Instant`), several passes over each
-//! run, the methods' passes interleaved.
+//! run, the methods' passes interleaved, beside the floor of each step's
+//! arithmetic (`verify_bench::floor`: the tight loops a solver told the step's
+//! optimal active set would still run).
 //!
 //! `cargo bench -p verify-bench --bench solvers [--features osqp,daqp] -- [--passes N] [--solver-passes M]`
 //! (`--test`, as `cargo test --benches` passes it: one pass of each).
@@ -78,6 +80,7 @@ impl Measured {
 
 const STEP: &str = "generated step (whole controller)";
 const QP: &str = "generated QP solve alone";
+const FLOOR: &str = "floor of the step's arithmetic (known active set)";
 
 /// The other solvers, built for one run's QPs.
 fn other_solvers(qps: &[solvers::DenseQp]) -> Result<Vec<Box<dyn SequenceSolver>>, String> {
@@ -174,6 +177,8 @@ fn measure_case(case: &mut Case, o: &Options) -> Result<Vec<(String, Measured)>,
         };
         let key = if name == "qp" {
             QP.to_string()
+        } else if name == "floor" {
+            FLOOR.to_string()
         } else {
             format!("generated {name} alone")
         };
@@ -203,7 +208,11 @@ fn headline_table(results: &BTreeMap<(String, ControllerKind), Vec<(String, Meas
             }
             v
         });
-    let mut header = vec!["spec / controller", "generated step (median)"];
+    let mut header = vec![
+        "spec / controller",
+        "generated step (median)",
+        "floor of its arithmetic (step ÷ floor)",
+    ];
     header.extend(names.iter().copied());
     let mut t = Table::new(&header);
     for ((spec, kind), methods) in results {
@@ -215,7 +224,10 @@ fn headline_table(results: &BTreeMap<(String, ControllerKind), Vec<(String, Meas
                 .map(|s| s.median)
         };
         let Some(step) = median(STEP) else { continue };
-        let mut row = vec![format!("{spec} / {kind}"), format_ns(step)];
+        let floor = median(FLOOR).map_or("–".into(), |f| {
+            format!("{} ({:.2}×)", format_ns(f), step / f)
+        });
+        let mut row = vec![format!("{spec} / {kind}"), format_ns(step), floor];
         for name in &names {
             row.push(median(name).map_or("–".into(), |m| {
                 format!("{} ({:.2}×)", format_ns(m), m / step)

@@ -20,6 +20,7 @@ pub use verify;
 pub mod clarabel;
 #[cfg(feature = "daqp")]
 pub mod daqp;
+pub mod floor;
 #[cfg(feature = "osqp")]
 pub mod osqp;
 pub mod record;

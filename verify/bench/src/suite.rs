@@ -230,9 +230,9 @@ mod tests {
                 qp.stage_latencies(&mut stages);
                 let names: Vec<&str> = stages.iter().map(|(n, _)| *n).collect();
                 let expect: &[&str] = if t.controller == ControllerKind::TsfoMpc {
-                    &["fuzzy", "assembly", "qp"]
+                    &["fuzzy", "assembly", "qp", "floor"]
                 } else {
-                    &["assembly", "qp"]
+                    &["assembly", "qp", "floor"]
                 };
                 assert_eq!(names, expect);
                 assert!(stages.iter().all(|(_, v)| v.len() == problems.len()));

@@ -40,7 +40,9 @@ pub trait QpTarget {
     fn run_qp(&mut self, iters: u64) -> Duration;
     /// One pass of each part of a step, timed alone per step: `fuzzy`
     /// (`schedule`, T–S fuzzy MPC only), `assembly` (`qp_data`), `qp`
-    /// (`qp::solve`, warm-started). Appends ns per part.
+    /// (`qp::solve`, warm-started), and `floor`: the step's unavoidable arithmetic
+    /// ([`crate::floor`]) with the working set of that step's answer (and, T–S fuzzy MPC,
+    /// the module's `schedule`). Appends ns per part.
     fn stage_latencies(&mut self, out: &mut Vec<(&'static str, Vec<f64>)>);
 }
 
@@ -116,6 +118,15 @@ macro_rules! bench_target {
     (@data tsfo_mpc $module:ident $input:expr, $w:expr) => { $module::qp_data($input, $w) };
     (@fuzzy mpc) => { false };
     (@fuzzy tsfo_mpc) => { true };
+    (@scheduled mpc $module:ident) => { 0 };
+    (@scheduled tsfo_mpc $module:ident) => { $module::N_WEIGHTS };
+    (@preview_bases mpc $module:ident preview) => { 1 };
+    (@preview_bases tsfo_mpc $module:ident preview) => { $module::N_FW };
+    (@preview_bases $sub:ident $module:ident) => { 0 };
+    (@has_preview preview) => { true };
+    (@has_preview) => { false };
+    (@preview $module:ident $input:ident preview) => { $input.preview };
+    (@preview $module:ident $input:ident) => { [0.0; $module::NP] };
     ($sub:ident [$($m:ident)::+] $steps:expr $(, $flag:ident)?) => {{
         use $($m)::+::$sub as module;
         use $($m)::+::qp;
@@ -124,7 +135,19 @@ macro_rules! bench_target {
         type Ws = qp::Workspace<{ module::N_VAR }, { module::N_CON }>;
         // `(H, f, b)` of one step (`A` is the module's constant).
         type Prepared = ([[f64; module::N_VAR]; module::N_VAR], [f64; module::N_VAR], [f64; module::N_CON]);
+        type Floor = $crate::floor::Floor<
+            { module::N_VAR },
+            { module::N_CON },
+            { module::NX },
+            { module::NP },
+            { module::N_MOVES },
+            { module::N_SLACK },
+            { $($m)::+::shared::N_PAIRS },
+        >;
         struct Target {
+            /// The floor of the step's arithmetic, and the active rows of each step's answer.
+            floor: ::std::boxed::Box<Floor>,
+            active: ::std::vec::Vec<usize>,
             inputs: ::std::vec::Vec<module::Input>,
             weights: ::std::vec::Vec<[f64; module::N_WEIGHTS]>,
             prepared: ::std::vec::Vec<Prepared>,
@@ -238,6 +261,16 @@ macro_rules! bench_target {
                     t.push(start.elapsed().as_nanos() as f64);
                 }
                 out.push(("qp", t));
+                let mut t = ::std::vec::Vec::with_capacity(self.inputs.len());
+                for (input, n_active) in self.inputs.iter().zip(&self.active) {
+                    let start = Instant::now();
+                    let input = black_box(input);
+                    let w = $crate::bench_target!(@weights $sub module input);
+                    let preview = $crate::bench_target!(@preview module input $($flag)?);
+                    black_box(self.floor.step(&input.x, input.u_prev, &preview, &w, *n_active));
+                    t.push(start.elapsed().as_nanos() as f64);
+                }
+                out.push(("floor", t));
             }
         }
         let steps: &[$crate::record::Recorded] = $steps;
@@ -250,7 +283,7 @@ macro_rules! bench_target {
                 .iter()
                 .map(|input| $crate::bench_target!(@weights $sub module input))
                 .collect();
-            let prepared = inputs
+            let prepared: ::std::vec::Vec<Prepared> = inputs
                 .iter()
                 .zip(&weights)
                 .map(|(input, w)| {
@@ -258,7 +291,23 @@ macro_rules! bench_target {
                     (h, f, b)
                 })
                 .collect();
+            let mut ws: ::std::boxed::Box<Ws> = ::std::boxed::Box::new(qp::Workspace::new());
+            let active = prepared
+                .iter()
+                .map(|(h, f, b)| {
+                    qp::solve(h, f, &module::A, b, module::MAX_ITERATIONS, &mut ws);
+                    ws.active().iter().filter(|&&a| a).count()
+                })
+                .collect::<::std::vec::Vec<usize>>();
+            let floor = Floor::new($crate::floor::Shape {
+                n_bounded: module::N_BOUNDED,
+                scheduled_weights: $crate::bench_target!(@scheduled $sub module),
+                preview_bases: $crate::bench_target!(@preview_bases $sub module $($flag)?),
+                preview: $crate::bench_target!(@has_preview $($flag)?),
+            });
             ::std::boxed::Box::new(Target {
+                floor,
+                active,
                 inputs,
                 weights,
                 prepared,

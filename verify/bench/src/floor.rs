@@ -1,0 +1,432 @@
+//! The floor of a generated MPC step: the arithmetic a step cannot avoid, as tight loops over
+//! tables of the module's sizes — what a solver that was *told* the optimal active set would
+//! still have to compute, with no checks, no active-set search and no warm start:
+//!
+//! 1. the bounds along the free response (`NP·(NX² + NB·NX)` multiply-adds, the preview
+//!    term with preview);
+//! 2. the cost: for T–S fuzzy MPC `H(q)` over the lower triangle of the move block and its
+//!    `LDLᵀ` factor, and the gradient `Σ q_k (FX_k x + FU_k u + FW_k W)` over the move rows
+//!    (a fixed-weight MPC: one gradient, its constant factor);
+//! 3. the KKT solution on the known active set `W` (`n` rows): `L⁻¹f`, `H⁻¹f`, `vᵢ = L⁻¹âᵢ`
+//!    and `dᵢ` of each working row, `M_WW` and its factor, the multipliers, `z`;
+//! 4. its certificate: every row's slack at `z` (the paired product, `N_PAIRS·N_MOVES +
+//!    N_CON·N_SLACK`) and their minimum.
+//!
+//! The weights of a scheduled controller come from the module's own `schedule`, timed with
+//! the floor (the caller does it). The table values are arbitrary finite numbers (a positive
+//! definite `H`): the time of this arithmetic does not depend on them.
+
+// Indexed loops over fixed-size arrays, as the generated code writes them (so that the floor
+// compiles to the same kind of loops).
+#![allow(clippy::needless_range_loop)]
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A module's sizes beyond the const parameters of [`Floor`].
+#[derive(Clone, Copy, Debug)]
+pub struct Shape {
+    /// Output constraints (`N_BOUNDED`).
+    pub n_bounded: usize,
+    /// Scheduled weights (`N_WEIGHTS`), or 0 for a fixed-weight controller.
+    pub scheduled_weights: usize,
+    /// Preview gradient bases: `N_FW` of a scheduled module, 1 for a fixed one with preview.
+    pub preview_bases: usize,
+    /// Whether the bounds and the gradient have a road-preview term.
+    pub preview: bool,
+}
+
+/// Tables of one module's sizes: `NV` variables (`NM` moves, `NS` slacks), `NC` rows (`ND`
+/// pairs), `NX` states, horizon `NP`.
+pub struct Floor<
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+> {
+    shape: Shape,
+    pred_a: [[f64; NX]; NX],
+    pred_f: [f64; NX],
+    bound_c: Vec<[f64; NX]>,
+    b_const: [f64; NC],
+    row_scale: [f64; NC],
+    h_const: [[f64; NV]; NV],
+    h_bases: Vec<[[f64; NM]; NM]>,
+    fx: Vec<[[f64; NX]; NM]>,
+    fu: Vec<[f64; NM]>,
+    fw: Vec<[[f64; NP]; NM]>,
+    f_const: [f64; NV],
+    heads: [[f64; NM]; ND],
+    tails: [[f64; NS]; NC],
+    /// The constant factor of a fixed-weight controller.
+    l: [[f64; NV]; NV],
+    d_inv: [f64; NV],
+}
+
+fn fill<const N: usize>(rng: &mut ChaCha8Rng, scale: f64) -> [f64; N] {
+    core::array::from_fn(|_| rng.random_range(-scale..scale))
+}
+
+impl<
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+> Floor<NV, NC, NX, NP, NM, NS, ND>
+{
+    /// Tables of these sizes, filled from a fixed seed.
+    pub fn new(shape: Shape) -> Box<Self> {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let r = &mut rng;
+        let n_gradients = shape.scheduled_weights.max(1);
+        let mut h_const = [[0.0; NV]; NV];
+        for (i, row) in h_const.iter_mut().enumerate() {
+            *row = fill(r, 0.1);
+            row[i] = 2.0 * NV as f64;
+        }
+        let mut floor = Box::new(Self {
+            shape,
+            pred_a: core::array::from_fn(|_| fill(r, 0.5)),
+            pred_f: fill(r, 0.1),
+            bound_c: (0..shape.n_bounded).map(|_| fill(r, 1.0)).collect(),
+            b_const: core::array::from_fn(|_| r.random_range(1.0..2.0)),
+            row_scale: core::array::from_fn(|_| r.random_range(0.5..1.0)),
+            h_const,
+            h_bases: (0..shape.scheduled_weights)
+                .map(|_| core::array::from_fn(|_| fill(r, 0.01)))
+                .collect(),
+            fx: (0..n_gradients)
+                .map(|_| core::array::from_fn(|_| fill(r, 1.0)))
+                .collect(),
+            fu: (0..n_gradients).map(|_| fill(r, 1.0)).collect(),
+            fw: (0..shape.preview_bases)
+                .map(|_| core::array::from_fn(|_| fill(r, 1.0)))
+                .collect(),
+            f_const: fill(r, 1.0),
+            heads: core::array::from_fn(|_| fill(r, 1.0)),
+            tails: core::array::from_fn(|_| fill(r, 1.0)),
+            l: [[0.0; NV]; NV],
+            d_inv: [0.0; NV],
+        });
+        let (l, d_inv) = factor(&floor.h_const);
+        floor.l = l;
+        floor.d_inv = d_inv;
+        floor
+    }
+
+    /// One step's unavoidable arithmetic with `n_active` working rows; returns `z` and the
+    /// smallest slack (to keep the optimizer from dropping any of it).
+    pub fn step(
+        &self,
+        x: &[f64; NX],
+        u_prev: f64,
+        preview: &[f64; NP],
+        weights: &[f64],
+        n_active: usize,
+    ) -> ([f64; NV], f64) {
+        // 1. bounds along the free response
+        let mut b = self.b_const;
+        let mut xi = *x;
+        for j in 0..NP {
+            let mut next = [0.0; NX];
+            for r in 0..NX {
+                let mut s = 0.0;
+                for c in 0..NX {
+                    s += self.pred_a[r][c] * xi[c];
+                }
+                next[r] = s;
+            }
+            if self.shape.preview {
+                for r in 0..NX {
+                    next[r] += self.pred_f[r] * preview[j];
+                }
+            }
+            xi = next;
+            for (c, row) in self.bound_c.iter().enumerate() {
+                let mut v = 0.0;
+                for k in 0..NX {
+                    v += row[k] * xi[k];
+                }
+                let upper = (2 * NM + 2 * NP * c + 2 * j).min(NC - 2);
+                b[upper] -= v;
+                b[upper + 1] += v;
+            }
+        }
+        // 2. the cost
+        let mut f = self.f_const;
+        for (k, (fx, fu)) in self.fx.iter().zip(&self.fu).enumerate() {
+            let q = weights.get(k).copied().unwrap_or(1.0);
+            for i in 0..NM {
+                let mut g = fu[i] * u_prev;
+                for c in 0..NX {
+                    g += fx[i][c] * x[c];
+                }
+                f[i] += q * g;
+            }
+        }
+        for (k, fw) in self.fw.iter().enumerate() {
+            let q = weights.get(k).copied().unwrap_or(1.0);
+            for i in 0..NM {
+                let mut g = 0.0;
+                for c in 0..NP {
+                    g += fw[i][c] * preview[c];
+                }
+                f[i] += q * g;
+            }
+        }
+        let scheduled;
+        let (l, d_inv) = if self.shape.scheduled_weights > 0 {
+            let mut h = self.h_const;
+            for (k, basis) in self.h_bases.iter().enumerate() {
+                let q = weights[k];
+                for i in 0..NM {
+                    for j in 0..=i {
+                        h[i][j] += q * basis[i][j];
+                    }
+                }
+            }
+            scheduled = factor(&h);
+            (&scheduled.0, &scheduled.1)
+        } else {
+            (&self.l, &self.d_inv)
+        };
+        // 3. the KKT solution on the working rows 0..n
+        let mut b_hat = [0.0; NC];
+        for i in 0..NC {
+            b_hat[i] = b[i] * self.row_scale[i];
+        }
+        let mut vf = f;
+        forward(l, &mut vf);
+        let mut w = vf;
+        for k in 0..NV {
+            w[k] *= d_inv[k];
+        }
+        backward(l, &mut w);
+        let n = n_active.min(NV);
+        let mut v = [[0.0; NV]; NV];
+        let mut rhs = [0.0; NV];
+        for a in 0..n {
+            let row = self.row(a);
+            let mut d = b_hat[a];
+            for k in 0..NV {
+                d += row[k] * w[k];
+            }
+            rhs[a] = -d;
+            v[a] = row;
+            forward(l, &mut v[a]);
+        }
+        let mut m = [[0.0; NV]; NV];
+        for a in 0..n {
+            for c in 0..=a {
+                let mut s = 0.0;
+                for k in 0..NV {
+                    s += v[a][k] * v[c][k] * d_inv[k];
+                }
+                m[a][c] = s;
+            }
+        }
+        let (ml, md_inv) = factor_first(&m, n);
+        let mut lam = rhs;
+        solve_first(&ml, &md_inv, &mut lam, n);
+        let mut y = vf;
+        for a in 0..n {
+            for k in 0..NV {
+                y[k] += lam[a] * v[a][k];
+            }
+        }
+        for k in 0..NV {
+            y[k] *= d_inv[k];
+        }
+        backward(l, &mut y);
+        // 4. every row's slack at z = −y, and their minimum
+        let mut by_head = [0.0; ND];
+        for p in 0..ND {
+            let mut s = 0.0;
+            for k in 0..NM {
+                s += self.heads[p][k] * y[k];
+            }
+            by_head[p] = s;
+        }
+        let mut worst = f64::INFINITY;
+        for i in 0..NC {
+            let mut s = b_hat[i];
+            if i / 2 < ND {
+                s += if i % 2 == 0 {
+                    by_head[i / 2]
+                } else {
+                    -by_head[i / 2]
+                };
+            }
+            for t in 0..NS {
+                s += self.tails[i][t] * y[NM + t];
+            }
+            worst = worst.min(s);
+        }
+        let mut z = y;
+        for k in 0..NV {
+            z[k] = -z[k];
+        }
+        (z, worst)
+    }
+
+    fn row(&self, i: usize) -> [f64; NV] {
+        let mut row = [0.0; NV];
+        if let Some(head) = self.heads.get(i / 2) {
+            let sign = if i.is_multiple_of(2) { 1.0 } else { -1.0 };
+            for k in 0..NM {
+                row[k] = sign * head[k];
+            }
+        }
+        row[NM..].copy_from_slice(&self.tails[i]);
+        row
+    }
+}
+
+/// `H = L D Lᵀ` of the lower triangle: `(L, D⁻¹)`.
+fn factor<const N: usize>(h: &[[f64; N]; N]) -> ([[f64; N]; N], [f64; N]) {
+    factor_first(h, N)
+}
+
+/// [`factor`] of the leading `n × n` block.
+fn factor_first<const N: usize>(h: &[[f64; N]; N], n: usize) -> ([[f64; N]; N], [f64; N]) {
+    let mut l = [[0.0; N]; N];
+    let mut d = [0.0; N];
+    let mut d_inv = [0.0; N];
+    for i in 0..n {
+        for j in 0..i {
+            let mut s = h[i][j];
+            for p in 0..j {
+                s -= l[i][p] * l[j][p] * d[p];
+            }
+            l[i][j] = s * d_inv[j];
+        }
+        let mut s = h[i][i];
+        for p in 0..i {
+            s -= l[i][p] * l[i][p] * d[p];
+        }
+        l[i][i] = 1.0;
+        d[i] = s;
+        d_inv[i] = 1.0 / s;
+    }
+    (l, d_inv)
+}
+
+/// `x ← (L D Lᵀ)⁻¹ x` on the leading `n` entries.
+fn solve_first<const N: usize>(l: &[[f64; N]; N], d_inv: &[f64; N], x: &mut [f64; N], n: usize) {
+    for i in 0..n {
+        for p in 0..i {
+            x[i] -= l[i][p] * x[p];
+        }
+    }
+    for i in 0..n {
+        x[i] *= d_inv[i];
+    }
+    for i in (0..n).rev() {
+        for p in i + 1..n {
+            x[i] -= l[p][i] * x[p];
+        }
+    }
+}
+
+fn forward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
+    for i in 0..N {
+        for p in 0..i {
+            x[i] -= l[i][p] * x[p];
+        }
+    }
+}
+
+fn backward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
+    for i in (0..N).rev() {
+        for p in i + 1..N {
+            x[i] -= l[p][i] * x[p];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The floor's KKT solution is one: on its working rows the slacks vanish and the
+    /// gradient `Hz + f` is `−Âᵀλ` there — checked against a dense solve of the same tables.
+    #[test]
+    fn the_floor_solves_the_kkt_system_of_its_working_rows() {
+        const NV: usize = 5;
+        const NC: usize = 12;
+        let shape = Shape {
+            n_bounded: 2,
+            scheduled_weights: 3,
+            preview_bases: 2,
+            preview: true,
+        };
+        let floor = Floor::<NV, NC, 4, 2, 3, 2, 5>::new(shape);
+        let x = [0.1, -0.2, 0.3, 0.05];
+        let preview = [0.01, -0.02];
+        let q = [1.0, 2.0, 0.5];
+        for n in 0..=3 {
+            let (z, _) = floor.step(&x, 0.3, &preview, &q, n);
+            // rebuild H and f as the floor does, then check KKT with λ from the active rows
+            let mut h = floor.h_const;
+            for (k, basis) in floor.h_bases.iter().enumerate() {
+                for i in 0..3 {
+                    for j in 0..=i {
+                        h[i][j] += q[k] * basis[i][j];
+                    }
+                }
+            }
+            let sym = |i: usize, j: usize| if j <= i { h[i][j] } else { h[j][i] };
+            let (z2, _) = floor.step(&x, 0.3, &preview, &q, n);
+            assert_eq!(z, z2, "deterministic");
+            // the active rows hold with equality: âᵢ z = b̂ᵢ, i.e. the slacks of rows 0..n vanish
+            let mut b = floor.b_const;
+            let mut xi = x;
+            for j in 0..2 {
+                let mut next = [0.0; 4];
+                for r in 0..4 {
+                    next[r] = (0..4).map(|c| floor.pred_a[r][c] * xi[c]).sum::<f64>()
+                        + floor.pred_f[r] * preview[j];
+                }
+                xi = next;
+                for (c, row) in floor.bound_c.iter().enumerate() {
+                    let v: f64 = (0..4).map(|k| row[k] * xi[k]).sum();
+                    let upper = (2 * 3 + 2 * 2 * c + 2 * j).min(NC - 2);
+                    b[upper] -= v;
+                    b[upper + 1] += v;
+                }
+            }
+            for a in 0..n {
+                let row = floor.row(a);
+                let az: f64 = (0..NV).map(|k| row[k] * z[k]).sum();
+                let slack = b[a] * floor.row_scale[a] - az;
+                assert!(slack.abs() < 1e-9, "row {a} of {n}: slack {slack}");
+            }
+            // with no working row, z is the unconstrained minimizer: Hz + f = 0
+            if n == 0 {
+                let mut f = floor.f_const;
+                for k in 0..3 {
+                    for i in 0..3 {
+                        let g = floor.fu[k][i] * 0.3
+                            + (0..4).map(|c| floor.fx[k][i][c] * x[c]).sum::<f64>();
+                        f[i] += q[k] * g;
+                    }
+                }
+                for k in 0..2 {
+                    for i in 0..3 {
+                        f[i] += q[k] * (0..2).map(|c| floor.fw[k][i][c] * preview[c]).sum::<f64>();
+                    }
+                }
+                for i in 0..NV {
+                    let g: f64 = (0..NV).map(|j| sym(i, j) * z[j]).sum::<f64>() + f[i];
+                    assert!(g.abs() < 1e-9, "gradient {i}: {g}");
+                }
+            }
+        }
+    }
+}
