@@ -579,7 +579,18 @@ pub mod qp {
         v: &[f64; N],
         out: &mut [f64; R],
     ) {
-        let blocks = R / 4;
+        add_leading_rows_times(rows, v, out, R);
+    }
+    /// [`add_rows_times`] over the first `n` rows only (a product whose later rows are known to
+    /// be zero: a gradient basis's slack rows); the other entries of `out` are left as they are.
+    pub fn add_leading_rows_times<const N: usize, const R: usize>(
+        rows: &[[f64; N]; R],
+        v: &[f64; N],
+        out: &mut [f64; R],
+        n: usize,
+    ) {
+        let n = n.min(R);
+        let blocks = n / 4;
         for block in 0..blocks {
             let i = 4 * block;
             if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
@@ -597,7 +608,7 @@ pub mod qp {
                 (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
             }
         }
-        for i in 4 * blocks..R {
+        for i in 4 * blocks..n {
             let mut s = out[i];
             for k in 0..N {
                 s += rows[i][k] * v[k];
@@ -1449,6 +1460,9 @@ pub mod tsfo_mpc {
         [true, true],
         [true, true],
     ];
+    /// One past the last row of `GRADIENT_ROWS[k]` that is `true`: the gradient bases of
+    /// weight `k` are zero below it.
+    const GRADIENT_SPANS: [usize; N_WEIGHTS] = [2, 2, 2, 2];
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64];
     /// State-to-gradient bases `Fx_k`, in weight order.
@@ -1505,15 +1519,20 @@ pub mod tsfo_mpc {
         Some(2),
         Some(3),
     ];
-    /// `g += Fw_k·W` for weight `k`.
-    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+    /// `g += Fw_k·W` for weight `k`, over the rows `0..span`.
+    fn add_preview_to_gradient(
+        g: &mut [f64; N_VAR],
+        k: usize,
+        span: usize,
+        input: &Input,
+    ) {
         if let Some(basis) = FW_OF_WEIGHT
             .get(k)
             .copied()
             .flatten()
             .and_then(|j| FW_BASIS.get(j))
         {
-            qp::add_rows_times(basis, &input.preview, g);
+            qp::add_leading_rows_times(basis, &input.preview, g, span);
         }
     }
     /// The weights `step` uses: this controller schedules none, so the nominal ones.
@@ -1548,16 +1567,21 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
-    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order, over
+    /// the rows `0..GRADIENT_SPANS[k]` (zero beyond).
     fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
         let mut g = [0.0; N_VAR];
-        if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
-            for i in 0..N_VAR {
+        if let (Some(fu), Some(fx), Some(&span)) = (
+            FU_BASIS.get(k),
+            FX_BASIS.get(k),
+            GRADIENT_SPANS.get(k),
+        ) {
+            for i in 0..span.min(N_VAR) {
                 g[i] = fu[i] * input.u_prev;
             }
-            qp::add_rows_times(fx, &input.x, &mut g);
+            qp::add_leading_rows_times(fx, &input.x, &mut g, span);
+            add_preview_to_gradient(&mut g, k, span, input);
         }
-        add_preview_to_gradient(&mut g, k, input);
         g
     }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each

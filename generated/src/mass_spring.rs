@@ -584,7 +584,18 @@ pub mod qp {
         v: &[f64; N],
         out: &mut [f64; R],
     ) {
-        let blocks = R / 4;
+        add_leading_rows_times(rows, v, out, R);
+    }
+    /// [`add_rows_times`] over the first `n` rows only (a product whose later rows are known to
+    /// be zero: a gradient basis's slack rows); the other entries of `out` are left as they are.
+    pub fn add_leading_rows_times<const N: usize, const R: usize>(
+        rows: &[[f64; N]; R],
+        v: &[f64; N],
+        out: &mut [f64; R],
+        n: usize,
+    ) {
+        let n = n.min(R);
+        let blocks = n / 4;
         for block in 0..blocks {
             let i = 4 * block;
             if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
@@ -602,7 +613,7 @@ pub mod qp {
                 (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
             }
         }
-        for i in 4 * blocks..R {
+        for i in 4 * blocks..n {
             let mut s = out[i];
             for k in 0..N {
                 s += rows[i][k] * v[k];
@@ -1760,6 +1771,8 @@ pub mod mpc {
     ];
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f64; N_VAR] = [-0.0005f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64];
+    /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
+    const GRADIENT_SPAN: usize = 5;
     /// No road preview: the gradient has no preview term.
     fn add_preview_to_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
     /// The QP of this step: `(H, f, A, b)` with
@@ -1767,13 +1780,14 @@ pub mod mpc {
     pub fn qp_data(input: &Input) -> QpData {
         (H, gradient(input), A, bounds(input))
     }
-    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`.
+    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
+    /// are `F_CONST` exactly).
     fn gradient(input: &Input) -> [f64; N_VAR] {
         let mut f = F_CONST;
-        for i in 0..N_VAR {
+        for i in 0..GRADIENT_SPAN.min(N_VAR) {
             f[i] += FU[i] * input.u_prev;
         }
-        qp::add_rows_times(&FX, &input.x, &mut f);
+        qp::add_leading_rows_times(&FX, &input.x, &mut f, GRADIENT_SPAN);
         add_preview_to_gradient(&mut f, input);
         f
     }

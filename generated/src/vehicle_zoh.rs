@@ -588,7 +588,18 @@ pub mod qp {
         v: &[f64; N],
         out: &mut [f64; R],
     ) {
-        let blocks = R / 4;
+        add_leading_rows_times(rows, v, out, R);
+    }
+    /// [`add_rows_times`] over the first `n` rows only (a product whose later rows are known to
+    /// be zero: a gradient basis's slack rows); the other entries of `out` are left as they are.
+    pub fn add_leading_rows_times<const N: usize, const R: usize>(
+        rows: &[[f64; N]; R],
+        v: &[f64; N],
+        out: &mut [f64; R],
+        n: usize,
+    ) {
+        let n = n.min(R);
+        let blocks = n / 4;
         for block in 0..blocks {
             let i = 4 * block;
             if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) = (
@@ -606,7 +617,7 @@ pub mod qp {
                 (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
             }
         }
-        for i in 4 * blocks..R {
+        for i in 4 * blocks..n {
             let mut s = out[i];
             for k in 0..N {
                 s += rows[i][k] * v[k];
@@ -1776,6 +1787,8 @@ pub mod mpc {
         0.0f64,
         0.0f64,
     ];
+    /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
+    const GRADIENT_SPAN: usize = 3;
     /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
     pub const FW: [[f64; NP]; N_VAR] = [
         [-0.029712899334460748f64, 0.09087791524007864f64, 0.11192974518106584f64, 0.06344840932491358f64, -0.0068129655606876715f64, -0.05801089979688452f64, -0.07066626492171123f64, -0.04944375067593709f64, -0.016613646697812227f64, 0.0f64],
@@ -1784,22 +1797,23 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
-    /// `f += FW·W`.
+    /// `f += FW·W` over the rows `0..GRADIENT_SPAN`.
     fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
-        qp::add_rows_times(&FW, &input.preview, f);
+        qp::add_leading_rows_times(&FW, &input.preview, f, GRADIENT_SPAN);
     }
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
         (H, gradient(input), A, bounds(input))
     }
-    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`.
+    /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
+    /// are `F_CONST` exactly).
     fn gradient(input: &Input) -> [f64; N_VAR] {
         let mut f = F_CONST;
-        for i in 0..N_VAR {
+        for i in 0..GRADIENT_SPAN.min(N_VAR) {
             f[i] += FU[i] * input.u_prev;
         }
-        qp::add_rows_times(&FX, &input.x, &mut f);
+        qp::add_leading_rows_times(&FX, &input.x, &mut f, GRADIENT_SPAN);
         add_preview_to_gradient(&mut f, input);
         f
     }
@@ -1914,6 +1928,9 @@ pub mod tsfo_mpc {
         [false, false, false, false, false],
         [true, false, false, false, false],
     ];
+    /// One past the last row of `GRADIENT_ROWS[k]` that is `true`: the gradient bases of
+    /// weight `k` are zero below it.
+    const GRADIENT_SPANS: [usize; N_WEIGHTS] = [3, 3, 3, 0, 1];
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 100.0f64, 100.0f64];
     /// State-to-gradient bases `Fx_k`, in weight order.
@@ -1996,15 +2013,20 @@ pub mod tsfo_mpc {
         None,
         None,
     ];
-    /// `g += Fw_k·W` for weight `k`.
-    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+    /// `g += Fw_k·W` for weight `k`, over the rows `0..span`.
+    fn add_preview_to_gradient(
+        g: &mut [f64; N_VAR],
+        k: usize,
+        span: usize,
+        input: &Input,
+    ) {
         if let Some(basis) = FW_OF_WEIGHT
             .get(k)
             .copied()
             .flatten()
             .and_then(|j| FW_BASIS.get(j))
         {
-            qp::add_rows_times(basis, &input.preview, g);
+            qp::add_leading_rows_times(basis, &input.preview, g, span);
         }
     }
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
@@ -2058,8 +2080,9 @@ pub mod tsfo_mpc {
     ) -> [f64; N] {
         let e = if e < lo { lo } else if e > hi { hi } else { e };
         let mut mu = [0.0; N];
+        let per_width = 1.0 / width;
         for a in 0..N {
-            let dist = abs(e - peaks[a]) / width;
+            let dist = abs(e - peaks[a]) * per_width;
             mu[a] = if dist < 1.0 { 1.0 - dist } else { 0.0 };
         }
         mu
@@ -2090,6 +2113,8 @@ pub mod tsfo_mpc {
     /// `μ` the memberships of the row and column signals; the other weights stay nominal.
     /// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
     /// (both memberships nonzero, ≤ 2 × 2 of them) are evaluated; the others add exactly zero.
+    /// The firing strengths, hence `Σ μ_r μ_c`, are the same for every table: its reciprocal is
+    /// taken once.
     pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
         if !input_finite(input) {
@@ -2111,9 +2136,20 @@ pub mod tsfo_mpc {
         );
         let (r0, r1) = support(&mu_r);
         let (c0, c1) = support(&mu_c);
+        let mut den = 0.0;
+        for r in r0..r1 {
+            for c in c0..c1 {
+                if let (Some(m_r), Some(m_c)) = (mu_r.get(r), mu_c.get(c)) {
+                    den += m_r * m_c;
+                }
+            }
+        }
+        if den.is_nan() || den <= 0.0 {
+            return weights;
+        }
+        let per_den = 1.0 / den;
         for t in 0..N_TABLES {
             let mut num = 0.0;
-            let mut den = 0.0;
             for r in r0..r1 {
                 for c in c0..c1 {
                     let rule = TABLES[t].get(r).and_then(|row| row.get(c));
@@ -2122,14 +2158,12 @@ pub mod tsfo_mpc {
                         mu_r.get(r),
                         mu_c.get(c),
                     ) {
-                        let w = m_r * m_c;
-                        num += w * p;
-                        den += w;
+                        num += m_r * m_c * p;
                     }
                 }
             }
-            let value = TABLE_GAINS[t] * num / den;
-            if den > 0.0 && value.is_finite() {
+            let value = TABLE_GAINS[t] * num * per_den;
+            if value.is_finite() {
                 weights[TABLE_WEIGHTS[t]] = value;
             }
         }
@@ -2163,16 +2197,21 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
-    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+    /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order, over
+    /// the rows `0..GRADIENT_SPANS[k]` (zero beyond).
     fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
         let mut g = [0.0; N_VAR];
-        if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
-            for i in 0..N_VAR {
+        if let (Some(fu), Some(fx), Some(&span)) = (
+            FU_BASIS.get(k),
+            FX_BASIS.get(k),
+            GRADIENT_SPANS.get(k),
+        ) {
+            for i in 0..span.min(N_VAR) {
                 g[i] = fu[i] * input.u_prev;
             }
-            qp::add_rows_times(fx, &input.x, &mut g);
+            qp::add_leading_rows_times(fx, &input.x, &mut g, span);
+            add_preview_to_gradient(&mut g, k, span, input);
         }
-        add_preview_to_gradient(&mut g, k, input);
         g
     }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each

@@ -143,15 +143,22 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
     let fx = matrix(&cost.fx, nv, m.nx, &what("FX"))?;
     let fu = column(&cost.fu, nv, &what("FU"))?;
     let f_const = column(&m.f_const, nv, &what("F_CONST"))?;
+    let nonzero_row = |i: usize| {
+        let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
+        nonzero(cost.fx.row(i))
+            || cost.fu.get(i, 0) != 0.0
+            || (m.preview && nonzero(cost.fw.row(i)))
+    };
+    let gradient_span = size((0..nv).rposition(nonzero_row).map_or(0, |i| i + 1));
     let preview = if m.preview {
         let fw = matrix(&cost.fw, nv, m.np, &what("FW"))?;
         quote! {
             /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
             pub const FW: [[f64; NP]; N_VAR] = #fw;
 
-            /// `f += FW·W`.
+            /// `f += FW·W` over the rows `0..GRADIENT_SPAN`.
             fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
-                qp::add_rows_times(&FW, &input.preview, f);
+                qp::add_leading_rows_times(&FW, &input.preview, f, GRADIENT_SPAN);
             }
         }
     } else {
@@ -176,6 +183,8 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
         pub const FX: [[f64; NX]; N_VAR] = #fx;
         /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
         pub const FU: [f64; N_VAR] = #fu;
+        /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
+        const GRADIENT_SPAN: usize = #gradient_span;
         #preview
 
         #logic
@@ -305,32 +314,39 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
             pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [#(#of_weight),*];
 
-            /// `g += Fw_k·W` for weight `k`.
-            fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+            /// `g += Fw_k·W` for weight `k`, over the rows `0..span`.
+            fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, span: usize, input: &Input) {
                 if let Some(basis) = FW_OF_WEIGHT.get(k).copied().flatten().and_then(|j| FW_BASIS.get(j)) {
-                    qp::add_rows_times(basis, &input.preview, g);
+                    qp::add_leading_rows_times(basis, &input.preview, g, span);
                 }
             }
         }
     } else {
         quote! {
             /// No road preview: the gradient has no preview term.
-            fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
+            fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _span: usize, _input: &Input) {}
         }
     };
     let h_spans = m
         .h_basis
         .iter()
         .map(|basis| sparsity::spans_literal(&sparsity::row_spans(basis, true)));
-    let gradient_rows = (0..m.weight_names.len()).map(|k| {
-        let used = (0..nv).map(|i| {
-            let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
-            nonzero(m.fx_basis[k].row(i))
-                || m.fu_basis[k].get(i, 0) != 0.0
-                || (m.preview && nonzero(m.fw_basis[k].row(i)))
-        });
-        quote! { [#(#used),*] }
-    });
+    let used: Vec<Vec<bool>> = (0..m.weight_names.len())
+        .map(|k| {
+            (0..nv)
+                .map(|i| {
+                    let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
+                    nonzero(m.fx_basis[k].row(i))
+                        || m.fu_basis[k].get(i, 0) != 0.0
+                        || (m.preview && nonzero(m.fw_basis[k].row(i)))
+                })
+                .collect()
+        })
+        .collect();
+    let gradient_rows = used.iter().map(|rows| quote! { [#(#rows),*] });
+    let gradient_spans = used
+        .iter()
+        .map(|rows| size(rows.iter().rposition(|&u| u).map_or(0, |i| i + 1)));
     let schedule = fuzzy::layer(m)?;
     let logic = template::items(template::SCHEDULED)?;
     Ok(quote! {
@@ -344,6 +360,9 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// Whether row `i` of some gradient basis of weight `k` (`FX_BASIS`, `FU_BASIS`,
         /// `FW_BASIS`) is nonzero.
         const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [#(#gradient_rows),*];
+        /// One past the last row of `GRADIENT_ROWS[k]` that is `true`: the gradient bases of
+        /// weight `k` are zero below it.
+        const GRADIENT_SPANS: [usize; N_WEIGHTS] = [#(#gradient_spans),*];
         /// Weight-independent gradient part (slack L1 penalties).
         pub const F_CONST: [f64; N_VAR] = #f_const;
         /// State-to-gradient bases `Fx_k`, in weight order.

@@ -3,7 +3,9 @@
 // The emitter puts beside these items: the re-exports of `shared` (sizes, constraints,
 // `Input`, `Output`, `QpData`), `use super::shared::{bounds, passive, Solver, …}`, the
 // constants `H`, `H_FACTOR` (its `L D Lᵀ` factor, computed by synth), `F_CONST`, `FX`, `FU`
-// (`FW`) and the thin `add_preview_to_gradient` (empty without road preview).
+// (`FW`), `GRADIENT_SPAN` (rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU`,
+// `FW`: the slack rows are zero) and the thin `add_preview_to_gradient` (empty without road
+// preview).
 
 /// The QP of this step: `(H, f, A, b)` with
 /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
@@ -11,13 +13,14 @@ pub fn qp_data(input: &Input) -> QpData {
     (H, gradient(input), A, bounds(input))
 }
 
-/// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`.
+/// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
+/// are `F_CONST` exactly).
 fn gradient(input: &Input) -> [f64; N_VAR] {
     let mut f = F_CONST;
-    for i in 0..N_VAR {
+    for i in 0..GRADIENT_SPAN.min(N_VAR) {
         f[i] += FU[i] * input.u_prev;
     }
-    qp::add_rows_times(&FX, &input.x, &mut f);
+    qp::add_leading_rows_times(&FX, &input.x, &mut f, GRADIENT_SPAN);
     add_preview_to_gradient(&mut f, input);
     f
 }

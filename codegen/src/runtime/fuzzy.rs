@@ -21,8 +21,10 @@ fn memberships<const N: usize>(e: f64, peaks: &[f64; N], lo: f64, hi: f64, width
         e
     };
     let mut mu = [0.0; N];
+    // one division, folded at compile time for the module's constant width
+    let per_width = 1.0 / width;
     for a in 0..N {
-        let dist = abs(e - peaks[a]) / width;
+        let dist = abs(e - peaks[a]) * per_width;
         mu[a] = if dist < 1.0 { 1.0 - dist } else { 0.0 };
     }
     mu
@@ -56,6 +58,8 @@ fn signal(c: &[f64; NX], d: f64, input: &Input) -> f64 {
 /// `μ` the memberships of the row and column signals; the other weights stay nominal.
 /// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
 /// (both memberships nonzero, ≤ 2 × 2 of them) are evaluated; the others add exactly zero.
+/// The firing strengths, hence `Σ μ_r μ_c`, are the same for every table: its reciprocal is
+/// taken once.
 pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
     let mut weights = NOMINAL_WEIGHTS;
     if !input_finite(input) {
@@ -77,21 +81,30 @@ pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
     );
     let (r0, r1) = support(&mu_r);
     let (c0, c1) = support(&mu_c);
+    let mut den = 0.0;
+    for r in r0..r1 {
+        for c in c0..c1 {
+            if let (Some(m_r), Some(m_c)) = (mu_r.get(r), mu_c.get(c)) {
+                den += m_r * m_c;
+            }
+        }
+    }
+    if den.is_nan() || den <= 0.0 {
+        return weights;
+    }
+    let per_den = 1.0 / den;
     for t in 0..N_TABLES {
         let mut num = 0.0;
-        let mut den = 0.0;
         for r in r0..r1 {
             for c in c0..c1 {
                 let rule = TABLES[t].get(r).and_then(|row| row.get(c));
                 if let (Some(p), Some(m_r), Some(m_c)) = (rule, mu_r.get(r), mu_c.get(c)) {
-                    let w = m_r * m_c;
-                    num += w * p;
-                    den += w;
+                    num += m_r * m_c * p;
                 }
             }
         }
-        let value = TABLE_GAINS[t] * num / den;
-        if den > 0.0 && value.is_finite() {
+        let value = TABLE_GAINS[t] * num * per_den;
+        if value.is_finite() {
             weights[TABLE_WEIGHTS[t]] = value;
         }
     }

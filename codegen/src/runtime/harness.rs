@@ -133,8 +133,10 @@ pub mod mpc {
     pub const FU: [f64; N_VAR] = [0.3, 0.1];
     pub const FW: [[f64; NP]; N_VAR] = [[0.1, 0.0], [0.0, 0.1]];
 
+    const GRADIENT_SPAN: usize = N_VAR;
+
     fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
-        qp::add_rows_times(&FW, &input.preview, f);
+        qp::add_leading_rows_times(&FW, &input.preview, f, GRADIENT_SPAN);
     }
 
     include!("fixed.rs");
@@ -160,14 +162,16 @@ pub mod tsfo_mpc {
         [[[0.05, 0.0], [0.0, 0.05]], [[0.05, 0.0], [0.0, 0.05]]];
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [Some(0), Some(1)];
 
-    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+    const GRADIENT_SPANS: [usize; N_WEIGHTS] = [N_VAR; N_WEIGHTS];
+
+    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, span: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
             .get(k)
             .copied()
             .flatten()
             .and_then(|j| FW_BASIS.get(j))
         {
-            qp::add_rows_times(basis, &input.preview, g);
+            qp::add_leading_rows_times(basis, &input.preview, g, span);
         }
     }
 

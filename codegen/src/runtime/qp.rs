@@ -549,7 +549,19 @@ pub fn add_rows_times<const N: usize, const R: usize>(
     v: &[f64; N],
     out: &mut [f64; R],
 ) {
-    let blocks = R / 4;
+    add_leading_rows_times(rows, v, out, R);
+}
+
+/// [`add_rows_times`] over the first `n` rows only (a product whose later rows are known to
+/// be zero: a gradient basis's slack rows); the other entries of `out` are left as they are.
+pub fn add_leading_rows_times<const N: usize, const R: usize>(
+    rows: &[[f64; N]; R],
+    v: &[f64; N],
+    out: &mut [f64; R],
+    n: usize,
+) {
+    let n = n.min(R);
+    let blocks = n / 4;
     for block in 0..blocks {
         let i = 4 * block;
         if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) =
@@ -566,7 +578,7 @@ pub fn add_rows_times<const N: usize, const R: usize>(
             (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
         }
     }
-    for i in 4 * blocks..R {
+    for i in 4 * blocks..n {
         let mut s = out[i];
         for k in 0..N {
             s += rows[i][k] * v[k];

@@ -4,7 +4,7 @@
 // `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
 // `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`: the nonzero bases only), their structural zeros
 // (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_ROWS`: the
-// rows where some gradient basis is nonzero), the thin
+// rows where some gradient basis is nonzero; `GRADIENT_SPANS`: one past the last of them), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
 // `runtime/fuzzy.rs`, or the nominal weights).
 
@@ -35,16 +35,17 @@ fn cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f
     (h, f)
 }
 
-/// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order.
+/// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order, over
+/// the rows `0..GRADIENT_SPANS[k]` (zero beyond).
 fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
     let mut g = [0.0; N_VAR];
-    if let (Some(fu), Some(fx)) = (FU_BASIS.get(k), FX_BASIS.get(k)) {
-        for i in 0..N_VAR {
+    if let (Some(fu), Some(fx), Some(&span)) = (FU_BASIS.get(k), FX_BASIS.get(k), GRADIENT_SPANS.get(k)) {
+        for i in 0..span.min(N_VAR) {
             g[i] = fu[i] * input.u_prev;
         }
-        qp::add_rows_times(fx, &input.x, &mut g);
+        qp::add_leading_rows_times(fx, &input.x, &mut g, span);
+        add_preview_to_gradient(&mut g, k, span, input);
     }
-    add_preview_to_gradient(&mut g, k, input);
     g
 }
 
