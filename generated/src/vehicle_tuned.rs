@@ -193,7 +193,7 @@ pub mod qp {
         wv: [[f64; NV]; NV],
         /// `d_wₖ = b̂_wₖ + â_wₖᵀ H⁻¹ f` of the working constraints, by position.
         wd: [f64; NV],
-        /// `b̂ᵢ = bᵢ / max |aᵢⱼ|` (`+∞` for a zero row, which no check picks).
+        /// `b̂ᵢ = bᵢ / max |aᵢⱼ|` (0 for a zero row: its slack is 0, which no check picks).
         b_hat: [f64; NC],
         /// `L⁻¹ f`.
         vf: [f64; NV],
@@ -277,11 +277,12 @@ pub mod qp {
             }
             backward_in_place(&hf.l, &mut w);
             self.w = w;
+            for i in 0..NC {
+                self.b_hat[i] = b[i] * inv_norm[i];
+            }
             let mut feasible = true;
             for i in 0..NC {
-                let nonzero = inv_norm[i] > 0.0;
-                self.b_hat[i] = if nonzero { b[i] * inv_norm[i] } else { f64::INFINITY };
-                feasible &= nonzero || b[i] >= -PRIMAL_TOL;
+                feasible &= (inv_norm[i] > 0.0) | (b[i] >= -PRIMAL_TOL);
             }
             feasible
         }
@@ -400,7 +401,8 @@ pub mod qp {
         /// The most violated constraint off the working set, if any violates `PRIMAL_TOL`: the
         /// slacks `μ = b̂ + Â y` at `y = −z = L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ v_wₖ)` (with no working
         /// constraint `y = H⁻¹ f` and `μ = d`). The working rows are set to `+∞` before the scan,
-        /// and a zero row is `+∞` already (its `b̂`), so the scan is one branch-free pass.
+        /// and a zero row's slack is 0, never below `−PRIMAL_TOL`, so the scan is one branch-free
+        /// pass.
         fn most_violated<R: Rows<NV, NC>>(
             &self,
             hf: &Factor<NV>,
@@ -696,7 +698,7 @@ pub mod qp {
     /// [`solve`] for `A = diag(1/inv_norm) Â` given as `Â` (every row divided by its largest
     /// absolute entry) and `inv_norm` (the reciprocals of those entries, 0 for a zero row of
     /// `Â`): the same QP, without normalizing the rows at every solve. A negative or non-finite
-    /// `inv_norm` entry is reported as `NonFinite`.
+    /// `inv_norm` entry, or a zero one at a nonzero row, is reported as `NonFinite`.
     pub fn solve_normalized<const NV: usize, const NC: usize>(
         h: &[[f64; NV]; NV],
         f: &[f64; NV],
@@ -708,7 +710,10 @@ pub mod qp {
     ) -> QpResult<NV> {
         let mut ok = finite(h, f, a_hat, b);
         for i in 0..NC {
-            ok &= inv_norm[i].is_finite() && inv_norm[i] >= 0.0;
+            let zero_row = a_hat[i].iter().all(|&x| x == 0.0);
+            ok
+                &= inv_norm[i].is_finite()
+                    && (inv_norm[i] > 0.0 || (inv_norm[i] == 0.0 && zero_row));
         }
         if !ok {
             return fail(ws, QpStatus::NonFinite);

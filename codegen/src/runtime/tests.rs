@@ -330,7 +330,8 @@ fn normalized_entry_refuses_bad_scales() {
     let mut ws = Workspace::<NV, NC>::new();
     let mut p = random_problem(&mut rng, true);
     let (a_hat, inv) = normalized(&mut p, &mut rng);
-    for bad in [f64::NAN, f64::INFINITY, -1.0] {
+    // a zero scale at a nonzero row is as wrong as a negative one
+    for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
         let mut s = inv;
         s[4] = bad;
         let res = solve_normalized(&p.h, &p.f, &a_hat, &s, &p.b, 200, &mut ws);
