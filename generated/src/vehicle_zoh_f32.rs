@@ -143,7 +143,6 @@ pub mod qp {
         /// infinite, or a pivot is not positive (`H` not positive definite).
         pub fn of(h: &[[f32; NV]; NV]) -> Option<Self> {
             let mut l = [[0.0; NV]; NV];
-            let mut d = [0.0; NV];
             let mut d_inv = [0.0; NV];
             let mut finite = true;
             for i in 0..NV {
@@ -154,23 +153,24 @@ pub mod qp {
             if !finite {
                 return None;
             }
+            let mut t = [0.0; NV];
             for i in 0..NV {
                 for j in 0..i {
                     let mut s = h[i][j];
                     for p in 0..j {
-                        s -= l[i][p] * l[j][p] * d[p];
+                        s -= t[p] * l[j][p];
                     }
+                    t[j] = s;
                     l[i][j] = s * d_inv[j];
                 }
                 let mut s = h[i][i];
                 for p in 0..i {
-                    s -= l[i][p] * l[i][p] * d[p];
+                    s -= t[p] * l[i][p];
                 }
                 if s.is_nan() || s <= 0.0 {
                     return None;
                 }
                 l[i][i] = 1.0;
-                d[i] = s;
                 d_inv[i] = 1.0 / s;
             }
             Some(Self { l, d_inv })
@@ -285,11 +285,11 @@ pub mod qp {
             for i in 0..NC {
                 self.b_hat[i] = b[i] * inv_norm[i];
             }
-            let mut feasible = true;
+            let mut failing = 0u32;
             for i in 0..NC {
-                feasible &= (inv_norm[i] > 0.0) | (b[i] >= -PRIMAL_TOL);
+                failing += u32::from((inv_norm[i] <= 0.0) & (b[i] < -PRIMAL_TOL));
             }
-            feasible
+            failing == 0
         }
         /// `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f` of row `i` (summed in column order from `b̂ᵢ`).
         fn d_of(&self, i: usize, row: &[f32; NV]) -> f32 {

@@ -90,25 +90,26 @@ pub fn ldl(h: &DMatrix<f64>) -> Option<(DMatrix<f64>, DVector<f64>)> {
         return None;
     }
     let mut l = DMatrix::zeros(n, n);
-    let mut d = DVector::zeros(n);
     let mut d_inv = DVector::zeros(n);
     for i in 0..n {
+        // row i: `t_j = L_ij D_j = H_ij − Σ_{p<j} t_p L_jp`
+        let mut t = vec![0.0; n];
         for j in 0..i {
             let mut s = h[(i, j)];
             for p in 0..j {
-                s -= l[(i, p)] * l[(j, p)] * d[p];
+                s -= t[p] * l[(j, p)];
             }
+            t[j] = s;
             l[(i, j)] = s * d_inv[j];
         }
         let mut s = h[(i, i)];
         for p in 0..i {
-            s -= l[(i, p)] * l[(i, p)] * d[p];
+            s -= t[p] * l[(i, p)];
         }
         if s.is_nan() || s <= 0.0 {
             return None;
         }
         l[(i, i)] = 1.0;
-        d[i] = s;
         d_inv[i] = 1.0 / s;
     }
     Some((l, d_inv))

@@ -88,7 +88,6 @@ impl<const NV: usize> Factor<NV> {
     /// infinite, or a pivot is not positive (`H` not positive definite).
     pub fn of(h: &[[f64; NV]; NV]) -> Option<Self> {
         let mut l = [[0.0; NV]; NV];
-        let mut d = [0.0; NV];
         let mut d_inv = [0.0; NV];
         let mut finite = true;
         for i in 0..NV {
@@ -99,23 +98,26 @@ impl<const NV: usize> Factor<NV> {
         if !finite {
             return None;
         }
+        // row i: `t_j = L_ij D_j = H_ij − Σ_{p<j} t_p L_jp`, one product per term (entries
+        // `0..i` of `t` are row i's, each written before it is read)
+        let mut t = [0.0; NV];
         for i in 0..NV {
             for j in 0..i {
                 let mut s = h[i][j];
                 for p in 0..j {
-                    s -= l[i][p] * l[j][p] * d[p];
+                    s -= t[p] * l[j][p];
                 }
+                t[j] = s;
                 l[i][j] = s * d_inv[j];
             }
             let mut s = h[i][i];
             for p in 0..i {
-                s -= l[i][p] * l[i][p] * d[p];
+                s -= t[p] * l[i][p];
             }
             if s.is_nan() || s <= 0.0 {
                 return None;
             }
             l[i][i] = 1.0;
-            d[i] = s;
             d_inv[i] = 1.0 / s;
         }
         Some(Self { l, d_inv })
@@ -241,12 +243,12 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             self.b_hat[i] = b[i] * inv_norm[i];
         }
         // a zero row (`inv_normᵢ = 0`, so `b̂ᵢ = 0`, its slack 0 whatever z is): `0 ≤ bᵢ`
-        // holds or fails here, once
-        let mut feasible = true;
+        // holds or fails here, once (counted, which the compiler vectorizes)
+        let mut failing = 0u32;
         for i in 0..NC {
-            feasible &= (inv_norm[i] > 0.0) | (b[i] >= -PRIMAL_TOL);
+            failing += u32::from((inv_norm[i] <= 0.0) & (b[i] < -PRIMAL_TOL));
         }
-        feasible
+        failing == 0
     }
 
     /// `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f` of row `i` (summed in column order from `b̂ᵢ`).
