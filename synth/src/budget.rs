@@ -11,13 +11,16 @@
 //! with the work counted in multiply–adds from the dimensions (`NV` QP variables, `NC`
 //! constraint rows, `NX` states, `NPW` preview samples, `NW` scheduled weights):
 //!
-//! - `setup_work`: the cost (fixed weights: `f = F_CONST + FX·x + FU·u_prev + FW·W`,
-//!   `NV·(NX + 1 + NPW)`; scheduled: `H(q)` and `f(q)` from `NW` bases,
-//!   `NW·(NV² + NV·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along the
-//!   free response (`NP·(NX² + NB·NX)`, `NB` output constraints) and the solver's setup over its `rows` (`NV³ + NV² + 2·rows·NV`: the
-//!   `LDLᵀ` factor of `H`, the warm start, the finiteness check and `dᵢ` of every row);
-//! - `iteration_work` of one dual active-set iteration over `rows` rows: `rows·NV + NV³`
-//!   (the most violated row, the working-set factor update).
+//! - `setup_work`: the cost (fixed weights: `f = F_CONST + FX·x + FU·u_prev + FW·W` over the
+//!   `NM = N_MOVES` move rows, `NM·(NX + 1 + NPW)`; scheduled: `H(q)` from `NW` bases and
+//!   `f(q)`, `NW·(NV² + NM·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along
+//!   the free response (`NP·(NX² + NB·NX)`, `NB` output constraints) and the solver's setup
+//!   over its `rows` (`NV³ + NV² + 2·rows`: the `LDLᵀ` factor of `H`, the warm start, the
+//!   finiteness check and `b̂`);
+//! - `iteration_work` of one dual active-set iteration over `rows` rows: the slacks of every
+//!   row and the scan, `ND·NM + rows·(NS + 2)` with the rows in pairs (`ND = NM + NB·NP`
+//!   pairs, `NS = N_SLACK`; the input-bounds fallback's rows are dense, `rows·NV + rows`),
+//!   and the working-set factor update, `NV³`.
 //!
 //! The constants ([`CostModel`]) are fitted per precision to the instruction counts of
 //! every step of every shipped controller on the emulated Cortex-M4F ([`CALIBRATED_F64`],
@@ -53,29 +56,29 @@ pub struct CostModel {
 
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
-/// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-17, commit `4918d18`'s
+/// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-17, commit `52a6e93`'s
 /// generated modules: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
 /// tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
 /// spec/vehicle_zoh_f32.toml spec/vehicle_tuned.toml spec/examples/state_space.toml`: least
-/// squares on the largest step of every (controller, iteration count), scaled by 1.35 to cover
-/// all of them (the model is 1.00–1.84 × the measured maxima), rounded up.
+/// squares on the largest step of every (controller, iteration count), scaled by 1.39 to cover
+/// all of them (the model is 1.00–1.89 × the measured maxima), rounded up.
 /// `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks the model
 /// against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 71_900.0,
-    setup_per_op: 167.0,
-    iteration_per_op: 133.0,
+    fixed: 37_600.0,
+    setup_per_op: 197.0,
+    iteration_per_op: 109.0,
     lqr_per_state: 240.0,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`] (scaled by 1.24; 1.00–1.67 × the measured maxima).
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.24; 1.00–1.59 × the measured maxima).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 6_120.0,
-    setup_per_op: 3.34,
-    iteration_per_op: 5.33,
+    fixed: 3_270.0,
+    setup_per_op: 5.30,
+    iteration_per_op: 3.40,
     lqr_per_state: 20.0,
 };
 
@@ -125,22 +128,23 @@ impl Work {
     pub fn of(d: &Dimensions) -> Work {
         let f = |n: u64| n as f64;
         let (nv, nc, nx) = (f(d.n_var), f(d.n_con), f(d.nx));
+        let (nm, ns) = (f(d.n_moves), f(d.n_slack));
         let bounds = f(d.np) * (nx * nx + f(d.n_bounded) * nx);
         let nf = f(2 * d.n_moves + d.n_slack);
         let npw = if d.preview { f(d.np) } else { 0.0 };
-        let gradient = nv * (nx + 1.0 + npw);
+        let gradient = nm * (nx + 1.0 + npw);
         let cost = if d.scheduled {
             f(d.n_weights) * (nv * nv + gradient)
         } else {
             gradient
         };
-        let solver_setup = |rows: f64| nv * nv * nv + nv * nv + 2.0 * rows * nv;
-        let iteration = |rows: f64| rows * nv + nv * nv * nv;
+        let solver_setup = |rows: f64| nv * nv * nv + nv * nv + 2.0 * rows;
+        let pairs = nm + f(d.n_bounded * d.np);
         Work {
             setup: cost + bounds + solver_setup(nc),
-            iteration: iteration(nc),
+            iteration: pairs * nm + nc * (ns + 2.0) + nv * nv * nv,
             fallback_setup: solver_setup(nf),
-            fallback_iteration: iteration(nf),
+            fallback_iteration: nf * (nv + 1.0) + nv * nv * nv,
             box_sweep: nv * nv,
         }
     }

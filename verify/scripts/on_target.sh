@@ -38,8 +38,9 @@ command -v qemu-system-arm >/dev/null ||
   { echo "on_target.sh: qemu-system-arm not found (apt-get install -y qemu-system-arm)" >&2; exit 1; }
 
 if [ -n "${OUT:-}" ]; then
-  work="$OUT"
-  mkdir -p "$work"
+  mkdir -p "$OUT"
+  # absolute: the replay's build script reads the recording from its own directory
+  work="$(cd "$OUT" && pwd)"
 else
   work="$(mktemp -d)"
   trap 'rm -rf "$work"' EXIT
