@@ -219,6 +219,9 @@ pub mod qp {
         /// Multipliers of the original rows `A z ≤ b` of the working set after the last solve,
         /// by position.
         set_multipliers: [f32; NV],
+        /// Whether `wv`, `ml`, `md` are those of the working set under the factor and rows of
+        /// the last solve (false after `clear`).
+        kept: bool,
     }
     impl<const NV: usize, const NC: usize> Default for Workspace<NV, NC> {
         fn default() -> Self {
@@ -241,6 +244,7 @@ pub mod qp {
                 lam: [0.0; NV],
                 active: [false; NC],
                 set_multipliers: [0.0; NV],
+                kept: false,
             }
         }
         /// Forget the working set: the next solve starts cold.
@@ -248,6 +252,7 @@ pub mod qp {
             self.n_set = 0;
             self.active = [false; NC];
             self.set_multipliers = [0.0; NV];
+            self.kept = false;
         }
         /// The working set after the last solve (the active constraints at an optimum).
         pub fn active(&self) -> &[bool; NC] {
@@ -453,12 +458,33 @@ pub mod qp {
             z
         }
         /// Rebuild the factor of the previous working set (warm start), skipping dependent rows.
+        /// With `same_factor` (the factor and rows of the last solve) a working set whose every
+        /// pivot still passes the test of `try_append` is kept as it is — the rebuild would
+        /// recompute the same `vᵢ`, `M_WW` factor and pivots, bit for bit — and only its
+        /// multipliers and `dᵢ` are reset.
         fn warm_start<R: Rows<NV, NC>>(
             &mut self,
             hf: &Factor<NV>,
             rows: &R,
             inv_norm: &[f32; NC],
+            same_factor: bool,
         ) {
+            if same_factor && self.kept && self.n_set <= NV {
+                let n = self.len();
+                let mut pivots_pass = true;
+                for k in 0..n {
+                    pivots_pass
+                        &= self.md[k] > PIVOT_TOL * hf.m(&self.wv[k], &self.wv[k]);
+                }
+                if pivots_pass {
+                    for k in 0..n {
+                        let i = self.set[k];
+                        self.lam[k] = 0.0;
+                        self.wd[k] = self.d_of(i, &rows.row(i));
+                    }
+                    return;
+                }
+            }
             let previous = self.set;
             let n_previous = if self.n_set <= NV { self.n_set } else { 0 };
             if self.n_set <= NV {
@@ -741,6 +767,35 @@ pub mod qp {
         max_iter: u32,
         ws: &mut Workspace<NV, NC>,
     ) -> QpResult<NV> {
+        if !data_finite(f, b) {
+            return fail(ws, QpStatus::NonFinite);
+        }
+        solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, false)
+    }
+    /// [`solve_factored`] for a caller whose `hf`, `rows` and `inv_norm` are those of this
+    /// workspace's previous solve (a constant `H` and constant rows: a fixed-weight controller):
+    /// the working set's vectors and factor are kept from that solve instead of rebuilt, which
+    /// gives the same answer bit for bit. Another factor or other rows than last time give wrong
+    /// answers; after [`Workspace::clear`] or a failed solve it rebuilds as [`solve_factored`].
+    pub fn solve_factored_again<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
+        hf: &Factor<NV>,
+        f: &[f32; NV],
+        rows: &R,
+        inv_norm: &[f32; NC],
+        b: &[f32; NC],
+        max_iter: u32,
+        ws: &mut Workspace<NV, NC>,
+    ) -> QpResult<NV> {
+        if !data_finite(f, b) {
+            return fail(ws, QpStatus::NonFinite);
+        }
+        solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, true)
+    }
+    /// `f` and `b` finite?
+    fn data_finite<const NV: usize, const NC: usize>(
+        f: &[f32; NV],
+        b: &[f32; NC],
+    ) -> bool {
         let mut ok = true;
         for i in 0..NV {
             ok &= f[i].is_finite();
@@ -748,10 +803,7 @@ pub mod qp {
         for i in 0..NC {
             ok &= b[i].is_finite();
         }
-        if !ok {
-            return fail(ws, QpStatus::NonFinite);
-        }
-        solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws)
+        ok
     }
     /// A failed solve: cold workspace, `z = 0`.
     fn fail<const NV: usize, const NC: usize>(
@@ -776,11 +828,15 @@ pub mod qp {
         ws: &mut Workspace<NV, NC>,
     ) -> QpResult<NV> {
         match Factor::of(h) {
-            Some(hf) => solve_with_factor(&hf, f, a_hat, inv_norm, b, max_iter, ws),
+            Some(hf) => {
+                solve_with_factor(&hf, f, a_hat, inv_norm, b, max_iter, ws, false)
+            }
             None => fail(ws, QpStatus::NotConvex),
         }
     }
-    /// The solve with `H = L D Lᵀ` factored and the rows loaded.
+    /// The solve with `H = L D Lᵀ` factored and the rows loaded (`same_factor`: those of the
+    /// workspace's last solve, [`solve_factored_again`]).
+    #[allow(clippy::too_many_arguments)]
     fn solve_with_factor<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
         hf: &Factor<NV>,
         f: &[f32; NV],
@@ -789,11 +845,13 @@ pub mod qp {
         b: &[f32; NC],
         max_iter: u32,
         ws: &mut Workspace<NV, NC>,
+        same_factor: bool,
     ) -> QpResult<NV> {
         if !ws.setup_rows(hf, inv_norm, f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
-        ws.warm_start(hf, rows, inv_norm);
+        ws.warm_start(hf, rows, inv_norm, same_factor);
+        ws.kept = true;
         for iterations in 1..=max_iter {
             let status = match dual_iteration(ws, hf, rows) {
                 Step::Continue => continue,
@@ -1650,23 +1708,40 @@ pub mod shared {
         /// that the dual's rounding exceeds its tolerances), the same input-bounds problem is
         /// solved by projected coordinate descent (`qp::solve_box`), which cannot fail on
         /// finite data.
+        ///
+        /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
+        /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
+        /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
         pub(super) fn solve(
             &mut self,
             h: &[[f32; N_VAR]; N_VAR],
             hf: &qp::Factor<N_VAR>,
+            constant_h: bool,
             f: &[f32; N_VAR],
             b: &[f32; N_CON],
             weights: &[f32; N_WEIGHTS],
         ) -> Output {
-            let main = qp::solve_factored(
-                hf,
-                f,
-                &ROWS,
-                &ROW_SCALE,
-                b,
-                MAX_ITERATIONS,
-                &mut self.ws,
-            );
+            let main = if constant_h {
+                qp::solve_factored_again(
+                    hf,
+                    f,
+                    &ROWS,
+                    &ROW_SCALE,
+                    b,
+                    MAX_ITERATIONS,
+                    &mut self.ws,
+                )
+            } else {
+                qp::solve_factored(
+                    hf,
+                    f,
+                    &ROWS,
+                    &ROW_SCALE,
+                    b,
+                    MAX_ITERATIONS,
+                    &mut self.ws,
+                )
+            };
             let flag = match main.status {
                 qp::QpStatus::Optimal => {
                     return finish(&main.z, Status::Optimal, main.iterations, weights);
@@ -1685,7 +1760,12 @@ pub mod shared {
                     fb[r] = *x;
                 }
             }
-            let backup = qp::solve_factored(
+            let solve_fallback = if constant_h {
+                qp::solve_factored_again
+            } else {
+                qp::solve_factored
+            };
+            let backup = solve_fallback(
                 hf,
                 f,
                 &FALLBACK_A_HAT,
@@ -1842,7 +1922,7 @@ pub mod mpc {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
             let (f, b) = (gradient(input), bounds(input));
-            self.solver.solve(&H, &H_FACTOR, &f, &b, &NOMINAL_WEIGHTS)
+            self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
         }
     }
 }
@@ -2279,7 +2359,7 @@ pub mod tsfo_mpc {
                 self.solver.reset();
                 return passive(Status::InvalidInput, 0, weights);
             };
-            self.solver.solve(&h, &hf, &f, &bounds(input), weights)
+            self.solver.solve(&h, &hf, false, &f, &bounds(input), weights)
         }
     }
 }

@@ -58,6 +58,6 @@ impl Controller {
             return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
         }
         let (f, b) = (gradient(input), bounds(input));
-        self.solver.solve(&H, &H_FACTOR, &f, &b, &NOMINAL_WEIGHTS)
+        self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
     }
 }

@@ -122,6 +122,6 @@ impl Controller {
             self.solver.reset();
             return passive(Status::InvalidInput, 0, weights);
         };
-        self.solver.solve(&h, &hf, &f, &bounds(input), weights)
+        self.solver.solve(&h, &hf, false, &f, &bounds(input), weights)
     }
 }

@@ -133,15 +133,24 @@ impl Solver {
     /// that the dual's rounding exceeds its tolerances), the same input-bounds problem is
     /// solved by projected coordinate descent (`qp::solve_box`), which cannot fail on
     /// finite data.
+    ///
+    /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
+    /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
+    /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
     pub(super) fn solve(
         &mut self,
         h: &[[f64; N_VAR]; N_VAR],
         hf: &qp::Factor<N_VAR>,
+        constant_h: bool,
         f: &[f64; N_VAR],
         b: &[f64; N_CON],
         weights: &[f64; N_WEIGHTS],
     ) -> Output {
-        let main = qp::solve_factored(hf, f, &ROWS, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws);
+        let main = if constant_h {
+            qp::solve_factored_again(hf, f, &ROWS, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws)
+        } else {
+            qp::solve_factored(hf, f, &ROWS, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws)
+        };
         let flag = match main.status {
             qp::QpStatus::Optimal => {
                 return finish(&main.z, Status::Optimal, main.iterations, weights);
@@ -160,7 +169,12 @@ impl Solver {
                 fb[r] = *x;
             }
         }
-        let backup = qp::solve_factored(
+        let solve_fallback = if constant_h {
+            qp::solve_factored_again
+        } else {
+            qp::solve_factored
+        };
+        let backup = solve_fallback(
             hf,
             f,
             &FALLBACK_A_HAT,

@@ -591,3 +591,34 @@ fn paired_rows_are_the_dense_rows() {
         "the problems exercise the working set ({active} active rows)"
     );
 }
+
+/// A constant `H` and constant rows solved again and again, warm-started: keeping the
+/// working set's factor (`solve_factored_again`) gives every answer, multiplier and working
+/// set bit for bit as rebuilding it (`solve_factored`) — and after `clear` too.
+#[test]
+fn keeping_the_working_set_factor_changes_no_bit() {
+    use crate::qp_runtime::solve_factored_again;
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let base = random_problem(&mut rng, true);
+    let (a_hat, inv) = normalized(&mut Problem { ..base }, &mut rng);
+    let hf = Factor::of(&base.h).expect("positive definite");
+    let mut rebuilt = Workspace::<NV, NC>::new();
+    let mut kept = Workspace::<NV, NC>::new();
+    let mut warm = 0;
+    for k in 0..400 {
+        let f: [f64; NV] = core::array::from_fn(|_| rng.random_range(-20.0..20.0));
+        let b: [f64; NC] = core::array::from_fn(|_| rng.random_range(-0.2..1.0));
+        if k % 97 == 0 {
+            rebuilt.clear();
+            kept.clear();
+        }
+        let before = kept.active().iter().filter(|&&a| a).count();
+        let r = solve_factored(&hf, &f, &a_hat, &inv, &b, 200, &mut rebuilt);
+        let q = solve_factored_again(&hf, &f, &a_hat, &inv, &b, 200, &mut kept);
+        assert_eq!(r, q, "solve {k}");
+        assert_eq!(rebuilt.multipliers(), kept.multipliers(), "solve {k}");
+        assert_eq!(rebuilt.active(), kept.active(), "solve {k}");
+        warm += usize::from(before > 0);
+    }
+    assert!(warm > 100, "the working set was kept in {warm} solves only");
+}
