@@ -15,8 +15,8 @@
 //!   `NM = N_MOVES` move rows, `NM·(NX + 1 + NPW)`; scheduled: `H(q)` from `NW` bases and
 //!   `f(q)`, `NW·(NV² + NM·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along
 //!   the free response (`NP·(NX² + NB·NX)`, `NB` output constraints) and the solver's setup
-//!   over its `rows` (`NV³ + NV² + 2·rows`: the `LDLᵀ` factor of `H`, the warm start, the
-//!   finiteness check and `b̂`);
+//!   over its `rows` (`NV³ + NV² + 2·rows`: the `LDLᵀ` factor of `H(q)` — not for fixed
+//!   weights, whose factor is offline —, the warm start, the finiteness check and `b̂`);
 //! - `iteration_work` of one dual active-set iteration over `rows` rows: the slacks of every
 //!   row and the scan, `ND·NM + rows·(NS + 2)` with the rows in pairs (`ND = NM + NB·NP`
 //!   pairs, `NS = N_SLACK`; the input-bounds fallback's rows are dense, `rows·NV + rows`),
@@ -56,29 +56,29 @@ pub struct CostModel {
 
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
-/// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-17, commit `52a6e93`'s
+/// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-17, commit `3e76bf0`'s
 /// generated modules: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
 /// tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
 /// spec/vehicle_zoh_f32.toml spec/vehicle_tuned.toml spec/examples/state_space.toml`: least
-/// squares on the largest step of every (controller, iteration count), scaled by 1.39 to cover
-/// all of them (the model is 1.00–1.89 × the measured maxima), rounded up.
+/// squares on the largest step of every (controller, iteration count), scaled by 1.40 to cover
+/// all of them (the model is 1.00–1.81 × the measured maxima), rounded up.
 /// `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks the model
 /// against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 37_600.0,
-    setup_per_op: 197.0,
-    iteration_per_op: 109.0,
+    fixed: 48_300.0,
+    setup_per_op: 189.0,
+    iteration_per_op: 112.0,
     lqr_per_state: 240.0,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`] (scaled by 1.24; 1.00–1.59 × the measured maxima).
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.28; 1.00–1.76 × the measured maxima).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 3_270.0,
-    setup_per_op: 5.30,
-    iteration_per_op: 3.40,
+    fixed: 3_190.0,
+    setup_per_op: 6.08,
+    iteration_per_op: 3.39,
     lqr_per_state: 20.0,
 };
 
@@ -138,7 +138,10 @@ impl Work {
         } else {
             gradient
         };
-        let solver_setup = |rows: f64| nv * nv * nv + nv * nv + 2.0 * rows;
+        // the factor of `H(q)`: a fixed-weight controller's is computed offline (and its
+        // working set's factor kept from step to step)
+        let factor = if d.scheduled { nv * nv * nv } else { 0.0 };
+        let solver_setup = |rows: f64| factor + nv * nv + 2.0 * rows;
         let pairs = nm + f(d.n_bounded * d.np);
         Work {
             setup: cost + bounds + solver_setup(nc),

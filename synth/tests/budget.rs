@@ -196,7 +196,7 @@ fn a_cost_override_replaces_the_calibrated_model() {
     // (their bounds along the free response: NP·(NX² + 2·NX)), fixed weights, no preview
     assert_eq!(
         w.setup,
-        3.0 * 5.0 + 10.0 * (16.0 + 2.0 * 4.0) + (27.0 + 9.0 + 2.0 * 46.0)
+        3.0 * 5.0 + 10.0 * (16.0 + 2.0 * 4.0) + (9.0 + 2.0 * 46.0)
     );
     // the slacks over 23 pairs of 3 moves, 46 rows without slack entries, and the scan
     assert_eq!(w.iteration, 23.0 * 3.0 + 46.0 * 2.0 + 27.0);
