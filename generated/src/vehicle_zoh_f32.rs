@@ -92,7 +92,11 @@ pub mod qp {
     //! takes `H` as its factor ([`Factor`]) and trusts the constant rows: a generated controller
     //! factors `H` once per step (or, for a constant `H`, at generation time) and shares the factor
     //! between its solves, and its `Â` and row scales were checked finite and non-negative when
-    //! the module was generated, so only `f` and `b` are checked at run time.
+    //! the module was generated, so only `f` and `b` are checked at run time. It reads the rows
+    //! through [`Rows`]: a dense array, or [`PairedRows`], which stores the move entries that a
+    //! constraint's upper and lower row share (up to sign) once. [`solve_factored_again`] is the
+    //! same for a constant `H` and constant rows: the working set's factor is kept from one solve
+    //! to the next instead of rebuilt.
     //!
     //! [`solve_box`] solves the same QP when every row bounds a single variable (a box) by
     //! projected coordinate descent: slower to converge than the active-set method, but free of

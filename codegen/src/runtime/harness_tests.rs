@@ -77,7 +77,7 @@ fn bounds_are_b_const_plus_bx_x_plus_bw_w() {
 }
 
 #[test]
-fn the_shared_rows_are_a_hat() {
+fn the_paired_rows_are_a_hat() {
     use crate::qp_runtime::Rows;
     for i in 0..N_CON {
         assert_eq!(
