@@ -2001,17 +2001,8 @@ pub mod tsfo_mpc {
         [[0, 1], [1, 2], [2, 3], [0, 0], [0, 0]],
         [[0, 1], [0, 2], [1, 3], [0, 0], [0, 0]],
     ];
-    /// Whether row `i` of some gradient basis of weight `k` (`FX_BASIS`, `FU_BASIS`,
-    /// `FW_BASIS`) is nonzero.
-    const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [
-        [true, true, true, false, false],
-        [true, true, true, false, false],
-        [true, true, true, false, false],
-        [false, false, false, false, false],
-        [true, false, false, false, false],
-    ];
-    /// One past the last row of `GRADIENT_ROWS[k]` that is `true`: the gradient bases of
-    /// weight `k` are zero below it.
+    /// One past the last row where a gradient basis of weight `k` (`FX_BASIS`,
+    /// `FU_BASIS`, `FW_BASIS`) is nonzero: they are all zero below it.
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [3, 3, 3, 0, 1];
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f32; N_VAR] = [0.0f32, 0.0f32, 0.0f32, 100.0f32, 100.0f32];
@@ -2293,9 +2284,8 @@ pub mod tsfo_mpc {
     }
     /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
     /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
-    /// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
-    /// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
-    /// `f` equal those of [`qp_data`] bit for bit.
+    /// weights with a nonzero row, added at the rows `0..GRADIENT_SPANS[k]`. The skipped terms
+    /// are exact zeros, so the lower triangle and `f` equal those of [`qp_data`] bit for bit.
     fn solver_cost(
         input: &Input,
         weights: &[f32; N_WEIGHTS],
@@ -2312,12 +2302,11 @@ pub mod tsfo_mpc {
                     }
                 }
             }
-            if GRADIENT_ROWS[k].contains(&true) {
+            let span = GRADIENT_SPANS[k];
+            if span > 0 {
                 let g = gradient_basis(k, input);
-                for i in 0..N_VAR {
-                    if GRADIENT_ROWS[k][i] {
-                        f[i] += q * g[i];
-                    }
+                for i in 0..span.min(N_VAR) {
+                    f[i] += q * g[i];
                 }
             }
         }

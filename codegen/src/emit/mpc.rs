@@ -13,7 +13,7 @@ use quote::quote;
 
 use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, sparsity, template};
 use crate::error::CodegenError;
-use crate::ir::{FixedCost, Ldl, MpcIr, Weighting};
+use crate::ir::{FixedCost, Ldl, Matrix, MpcIr, Weighting};
 use crate::literal::{check_shape, column, matrix, size, stacked};
 
 /// `pub mod <name> { … }`.
@@ -143,13 +143,7 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
     let fx = matrix(&cost.fx, nv, m.nx, &what("FX"))?;
     let fu = column(&cost.fu, nv, &what("FU"))?;
     let f_const = column(&m.f_const, nv, &what("F_CONST"))?;
-    let nonzero_row = |i: usize| {
-        let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
-        nonzero(cost.fx.row(i))
-            || cost.fu.get(i, 0) != 0.0
-            || (m.preview && nonzero(cost.fw.row(i)))
-    };
-    let gradient_span = size((0..nv).rposition(nonzero_row).map_or(0, |i| i + 1));
+    let gradient_span = size(gradient_span(m, &cost.fx, &cost.fu, &cost.fw));
     let preview = if m.preview {
         let fw = matrix(&cost.fw, nv, m.np, &what("FW"))?;
         quote! {
@@ -189,6 +183,17 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
 
         #logic
     })
+}
+
+/// One past the last row where the gradient maps `fx`, `fu` (and `fw`, with preview) have a
+/// nonzero entry (0 when they are all zero): the slack rows below it are skipped at run time.
+fn gradient_span(m: &MpcIr, fx: &Matrix, fu: &Matrix, fw: &Matrix) -> usize {
+    let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
+    (0..m.n_var)
+        .rposition(|i| {
+            nonzero(fx.row(i)) || fu.get(i, 0) != 0.0 || (m.preview && nonzero(fw.row(i)))
+        })
+        .map_or(0, |i| i + 1)
 }
 
 /// Refuse a fixed cost whose `H_L`, `H_D_INV` are not an `L D Lᵀ` factor of `H`: `L` unit
@@ -331,22 +336,14 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         .h_basis
         .iter()
         .map(|basis| sparsity::spans_literal(&sparsity::row_spans(basis, true)));
-    let used: Vec<Vec<bool>> = (0..m.weight_names.len())
-        .map(|k| {
-            (0..nv)
-                .map(|i| {
-                    let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
-                    nonzero(m.fx_basis[k].row(i))
-                        || m.fu_basis[k].get(i, 0) != 0.0
-                        || (m.preview && nonzero(m.fw_basis[k].row(i)))
-                })
-                .collect()
-        })
-        .collect();
-    let gradient_rows = used.iter().map(|rows| quote! { [#(#rows),*] });
-    let gradient_spans = used
-        .iter()
-        .map(|rows| size(rows.iter().rposition(|&u| u).map_or(0, |i| i + 1)));
+    let gradient_spans = (0..m.weight_names.len()).map(|k| {
+        size(gradient_span(
+            m,
+            &m.fx_basis[k],
+            &m.fu_basis[k],
+            &m.fw_basis[k],
+        ))
+    });
     let schedule = fuzzy::layer(m)?;
     let logic = template::items(template::SCHEDULED)?;
     Ok(quote! {
@@ -357,11 +354,8 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
         /// outside which it is zero.
         const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [#(#h_spans),*];
-        /// Whether row `i` of some gradient basis of weight `k` (`FX_BASIS`, `FU_BASIS`,
-        /// `FW_BASIS`) is nonzero.
-        const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [#(#gradient_rows),*];
-        /// One past the last row of `GRADIENT_ROWS[k]` that is `true`: the gradient bases of
-        /// weight `k` are zero below it.
+        /// One past the last row where a gradient basis of weight `k` (`FX_BASIS`,
+        /// `FU_BASIS`, `FW_BASIS`) is nonzero: they are all zero below it.
         const GRADIENT_SPANS: [usize; N_WEIGHTS] = [#(#gradient_spans),*];
         /// Weight-independent gradient part (slack L1 penalties).
         pub const F_CONST: [f64; N_VAR] = #f_const;

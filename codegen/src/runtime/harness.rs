@@ -153,7 +153,6 @@ pub mod tsfo_mpc {
         [[[1.0, 0.0], [0.0, 0.5]], [[1.0, 0.5], [0.5, 0.5]]];
     // The lower-triangle spans of the rows of `H_BASIS[k]`; every gradient row is used.
     const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [[[0, 1], [1, 2]], [[0, 1], [0, 2]]];
-    const GRADIENT_ROWS: [[bool; N_VAR]; N_WEIGHTS] = [[true, true], [true, true]];
     pub const F_CONST: [f64; N_VAR] = [0.0, 0.0];
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [[[2.0], [0.5]], [[2.0], [0.5]]];
     pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [[0.15, 0.05], [0.15, 0.05]];

@@ -3,8 +3,8 @@
 // (`emit/mpc.rs`). The emitter puts beside these items: the re-exports of `shared`,
 // `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
 // `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`: the nonzero bases only), their structural zeros
-// (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_ROWS`: the
-// rows where some gradient basis is nonzero; `GRADIENT_SPANS`: one past the last of them), the thin
+// (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_SPANS`: one
+// past the last row where some gradient basis of a weight is nonzero), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
 // `runtime/fuzzy.rs`, or the nominal weights).
 
@@ -51,9 +51,8 @@ fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
 
 /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
 /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
-/// weights with a nonzero row (`GRADIENT_ROWS[k]`: some gradient basis of `k` is not zero
-/// there), added at those rows. The skipped terms are exact zeros, so the lower triangle and
-/// `f` equal those of [`qp_data`] bit for bit.
+/// weights with a nonzero row, added at the rows `0..GRADIENT_SPANS[k]`. The skipped terms
+/// are exact zeros, so the lower triangle and `f` equal those of [`qp_data`] bit for bit.
 fn solver_cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
     let mut h = H_CONST;
     let mut f = F_CONST;
@@ -67,12 +66,11 @@ fn solver_cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_V
                 }
             }
         }
-        if GRADIENT_ROWS[k].contains(&true) {
+        let span = GRADIENT_SPANS[k];
+        if span > 0 {
             let g = gradient_basis(k, input);
-            for i in 0..N_VAR {
-                if GRADIENT_ROWS[k][i] {
-                    f[i] += q * g[i];
-                }
+            for i in 0..span.min(N_VAR) {
+                f[i] += q * g[i];
             }
         }
     }
