@@ -20,6 +20,7 @@
 
 mod emit;
 mod error;
+pub mod free_response;
 pub mod ir;
 pub mod literal;
 mod module;

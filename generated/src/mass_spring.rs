@@ -269,10 +269,13 @@ pub mod qp {
             self.n_set.min(NV)
         }
         /// Form `b̂`, `L⁻¹ f` and `H⁻¹ f`; `false` if a zero row (`inv_normᵢ = 0`) has `bᵢ < 0`.
+        /// The zero rows are `zero_rows` when the caller's rows list them ([`Rows::zero_rows`]),
+        /// else every row with `inv_normᵢ = 0`.
         fn setup_rows(
             &mut self,
             hf: &Factor<NV>,
             inv_norm: &[f64; NC],
+            zero_rows: Option<&[usize]>,
             f: &[f64; NV],
             b: &[f64; NC],
         ) -> bool {
@@ -285,6 +288,15 @@ pub mod qp {
             self.w = w;
             for i in 0..NC {
                 self.b_hat[i] = b[i] * inv_norm[i];
+            }
+            if let Some(zero_rows) = zero_rows {
+                let mut feasible = true;
+                for k in 0..zero_rows.len() {
+                    if let Some(bi) = zero_rows.get(k).and_then(|&i| b.get(i)) {
+                        feasible &= *bi >= -PRIMAL_TOL;
+                    }
+                }
+                return feasible;
             }
             let mut failing = 0u32;
             for i in 0..NC {
@@ -510,6 +522,12 @@ pub mod qp {
         fn row(&self, i: usize) -> [f64; NV];
         /// `out ← out + Â y`.
         fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]);
+        /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
+        /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
+        /// only. `None` (the default): every row whose `inv_norm` is 0.
+        fn zero_rows(&self) -> Option<&[usize]> {
+            None
+        }
     }
     /// A dense `Â`, row by row.
     impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f64; NV]; NC] {
@@ -541,6 +559,9 @@ pub mod qp {
         pub heads: &'a [[f64; NH]; ND],
         /// Each row's own last `NT` entries (the slack entries).
         pub tails: &'a [[f64; NT]; NC],
+        /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
+        /// `inv_norm` is 0 ([`Rows::zero_rows`]).
+        pub zero_rows: &'a [usize],
     }
     impl<
         const NV: usize,
@@ -606,6 +627,9 @@ pub mod qp {
                 }
                 out[i] = s;
             }
+        }
+        fn zero_rows(&self) -> Option<&[usize]> {
+            Some(self.zero_rows)
         }
     }
     /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
@@ -843,7 +867,7 @@ pub mod qp {
         ws: &mut Workspace<NV, NC>,
         same_factor: bool,
     ) -> QpResult<NV> {
-        if !ws.setup_rows(hf, inv_norm, f, b) {
+        if !ws.setup_rows(hf, inv_norm, rows.zero_rows(), f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
         ws.warm_start(hf, rows, inv_norm, same_factor);
@@ -1473,12 +1497,16 @@ pub mod shared {
         [-1.0f64],
         [-1.0f64],
     ];
+    /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
+    /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
+    pub const ZERO_ROWS: &[usize] = &[];
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
     pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> = qp::PairedRows {
         heads: &PAIR_MOVES,
         tails: &SLACK_PART,
+        zero_rows: ZERO_ROWS,
     };
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
@@ -1575,8 +1603,45 @@ pub mod shared {
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [10];
+    ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
+    pub const FREE_RESPONSE_BY_TABLE: bool = true;
+    /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
+    pub const N_RESPONSE_ROWS: usize = 20;
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
+    /// of the free response is this row times `x` (plus the preview's part).
+    pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = [
+        [49.93772078133951f64, 0.248650521833575f64],
+        [49.75186497268433f64, 0.4942085299780529f64],
+        [49.44412440938902f64, 0.73609408695409f64],
+        [49.01647722299815f64, 0.9737421592285536f64],
+        [48.471180072892324f64, 1.2066038741693823f64],
+        [47.81075976252522f64, 1.4341477243009946f64],
+        [47.03800426722597f64, 1.6558607163896077f64],
+        [46.15595320173575f64, 1.8712494630496144f64],
+        [45.16788775676089f64, 2.0798412147280927f64],
+        [44.07732013485394f64, 2.2811848300941238f64],
+        [42.88798251687752f64, 2.4748516830324254f64],
+        [41.60381559116257f64, 2.660436504616377f64],
+        [40.22895667824041f64, 2.8375581586133998f64],
+        [38.767727484706775f64, 3.005860349255359f64],
+        [37.22462152036458f64, 3.1650122601877113f64],
+        [35.604291213289486f64, 3.3147091236931105f64],
+        [33.91153475786939f64, 3.4546727194675704f64],
+        [32.15128273118377f64, 3.5846518024096876f64],
+        [30.328584513313483f64, 3.7044224590653285f64],
+        [28.44859454730491f64, 3.8137883925511864f64],
+    ];
+    /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
+    pub const N_RESPONSE_W: usize = 0;
+    /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
+    /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
+    pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = [];
     /// No road preview: the free response has no preview term.
     fn add_preview_to_state(_xi: &mut [f64; NX], _j: usize, _input: &Input) {}
+    /// No road preview: every preview sample is 0.
+    fn preview_at(_input: &Input, _i: usize) -> f64 {
+        0.0
+    }
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f64; N_VAR]; N_VAR],
@@ -1584,15 +1649,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
-    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
-    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
-    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
-    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
+    /// `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}` (eq. 6–10). `BX` and `BW` are not
+    /// stored; `v` is computed whichever way costs fewer multiply-adds at this module's sizes
+    /// (`FREE_RESPONSE_BY_TABLE`, decided when it was generated):
+    /// [`free_response_by_recursion`] or [`free_response_by_table`].
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
+        if FREE_RESPONSE_BY_TABLE {
+            free_response_by_table(input, &mut b);
+        } else {
+            free_response_by_recursion(input, &mut b);
+        }
+        b
+    }
+    /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
+    fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
+        let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
+            return;
+        };
+        let upper = first + 2 * j;
+        if let Some(bu) = b.get_mut(upper) {
+            *bu -= v;
+        }
+        if let Some(bl) = b.get_mut(upper + 1) {
+            *bl += v;
+        }
+    }
+    /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
+    /// preview), each step waiting for the one before it.
+    pub(super) fn free_response_by_recursion(input: &Input, b: &mut [f64; N_CON]) {
         if N_BOUNDED == 0 {
-            return b;
+            return;
         }
         let mut xi = input.x;
         for j in 0..NP {
@@ -1611,16 +1702,34 @@ pub mod shared {
                 for k in 0..NX {
                     v += BOUND_C[c][k] * xi[k];
                 }
-                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
-                if let Some(bu) = b.get_mut(upper) {
-                    *bu -= v;
-                }
-                if let Some(bl) = b.get_mut(upper + 1) {
-                    *bl += v;
-                }
+                move_bound_pair(b, c, j, v);
             }
         }
-        b
+    }
+    /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
+    /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
+    /// multiply-adds (`+ N_BOUNDED·NP(NP + 1)/2` with preview), every row independent of the
+    /// others. Without the tables (`N_RESPONSE_ROWS = 0`) it does nothing.
+    pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
+        let mut v = [0.0; N_RESPONSE_ROWS];
+        qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
+        for c in 0..N_BOUNDED {
+            for j in 0..NP {
+                let Some(&vx) = v.get(c * NP + j) else {
+                    return;
+                };
+                let mut s = vx;
+                if let Some(h) = RESPONSE_W.get(c) {
+                    for i in 0..=j {
+                        if let Some(hm) = h.get(j - i) {
+                            s += hm * preview_at(input, i);
+                        }
+                    }
+                }
+                move_bound_pair(b, c, j, s);
+            }
+        }
     }
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(

@@ -277,10 +277,13 @@ pub mod qp {
             self.n_set.min(NV)
         }
         /// Form `b̂`, `L⁻¹ f` and `H⁻¹ f`; `false` if a zero row (`inv_normᵢ = 0`) has `bᵢ < 0`.
+        /// The zero rows are `zero_rows` when the caller's rows list them ([`Rows::zero_rows`]),
+        /// else every row with `inv_normᵢ = 0`.
         fn setup_rows(
             &mut self,
             hf: &Factor<NV>,
             inv_norm: &[f64; NC],
+            zero_rows: Option<&[usize]>,
             f: &[f64; NV],
             b: &[f64; NC],
         ) -> bool {
@@ -293,6 +296,15 @@ pub mod qp {
             self.w = w;
             for i in 0..NC {
                 self.b_hat[i] = b[i] * inv_norm[i];
+            }
+            if let Some(zero_rows) = zero_rows {
+                let mut feasible = true;
+                for k in 0..zero_rows.len() {
+                    if let Some(bi) = zero_rows.get(k).and_then(|&i| b.get(i)) {
+                        feasible &= *bi >= -PRIMAL_TOL;
+                    }
+                }
+                return feasible;
             }
             let mut failing = 0u32;
             for i in 0..NC {
@@ -518,6 +530,12 @@ pub mod qp {
         fn row(&self, i: usize) -> [f64; NV];
         /// `out ← out + Â y`.
         fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]);
+        /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
+        /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
+        /// only. `None` (the default): every row whose `inv_norm` is 0.
+        fn zero_rows(&self) -> Option<&[usize]> {
+            None
+        }
     }
     /// A dense `Â`, row by row.
     impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f64; NV]; NC] {
@@ -549,6 +567,9 @@ pub mod qp {
         pub heads: &'a [[f64; NH]; ND],
         /// Each row's own last `NT` entries (the slack entries).
         pub tails: &'a [[f64; NT]; NC],
+        /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
+        /// `inv_norm` is 0 ([`Rows::zero_rows`]).
+        pub zero_rows: &'a [usize],
     }
     impl<
         const NV: usize,
@@ -614,6 +635,9 @@ pub mod qp {
                 }
                 out[i] = s;
             }
+        }
+        fn zero_rows(&self) -> Option<&[usize]> {
+            Some(self.zero_rows)
         }
     }
     /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
@@ -851,7 +875,7 @@ pub mod qp {
         ws: &mut Workspace<NV, NC>,
         same_factor: bool,
     ) -> QpResult<NV> {
-        if !ws.setup_rows(hf, inv_norm, f, b) {
+        if !ws.setup_rows(hf, inv_norm, rows.zero_rows(), f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
         ws.warm_start(hf, rows, inv_norm, same_factor);
@@ -1423,12 +1447,16 @@ pub mod shared {
     ];
     /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
     pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = [[]; N_CON];
+    /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
+    /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
+    pub const ZERO_ROWS: &[usize] = &[6, 7, 26, 27];
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
     pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> = qp::PairedRows {
         heads: &PAIR_MOVES,
         tails: &SLACK_PART,
+        zero_rows: ZERO_ROWS,
     };
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
@@ -1515,8 +1543,45 @@ pub mod shared {
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+    ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
+    pub const FREE_RESPONSE_BY_TABLE: bool = true;
+    /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
+    pub const N_RESPONSE_ROWS: usize = 20;
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
+    /// of the free response is this row times `x` (plus the preview's part).
+    pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = [
+        [0.16666666666666669f64, -0.16666666666666669f64, 16.666666666666668f64, 0.0f64],
+        [0.24604700854700853f64, -0.24604700854700856f64, 15.770833333333336f64, 7.708333333333334f64],
+        [0.27489610727591496f64, -0.19781277394258165f64, 14.448330662393163f64, 19.08800747863248f64],
+        [0.3120259718200885f64, -0.04406256370043044f64, 13.346545335785121f64, 28.23684827347688f64],
+        [0.40936044212643613f64, 0.14097144872799078f64, 12.975727351835479f64, 30.274741844621786f64],
+        [0.586135952763914f64, 0.26694335653673074f64, 13.458282943321215f64, 23.754812340952213f64],
+        [0.818961535263575f64, 0.271665897446592f64, 14.466563830055822f64, 11.408682101128411f64],
+        [1.052770348774321f64, 0.15194390494713012f64, 15.381454312476171f64, -1.155865655776465f64],
+        [1.227469434885605f64, -0.034313837721918684f64, 15.595795674706268f64, -8.183271259581229f64],
+        [1.3073285257331497f64, -0.19600564116527588f64, 14.814780998369113f64, -6.596256264942487f64],
+        [0.0f64, 0.4302325581395349f64, 0.0f64, 43.02325581395349f64],
+        [0.20436046511627912f64, 0.6561046511627907f64, 2.0973837209302326f64, 23.125f64],
+        [0.527027988968396f64, 0.5646871273106737f64, 5.193713662790699f64, -7.219840116279072f64],
+        [0.821515788529387f64, 0.19800092658689195f64, 7.683049413946034f64, -33.33661975439774f64],
+        [0.9523741587410611f64, -0.26622364116875946f64, 8.23754603679244f64, -42.49416260904149f64],
+        [0.8618956741279782f64, -0.6006867826460914f64, 6.463518706724206f64, -30.181319204986355f64],
+        [0.5992148501859379f64, -0.6398191507539149f64, 3.104222804260521f64, -2.399555507604624f64],
+        [0.29715046327804173f64, -0.36175031892206494f64, -0.3145029807577829f64, 27.192080214763937f64],
+        [0.10769747095098872f64, 0.09962347555262735f64, -2.2266110171418703f64, 43.92303246490943f64],
+        [0.1275057118002251f64, 0.5190455593524854f64, -1.7947953092983053f64, 39.31544672060041f64],
+    ];
+    /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
+    pub const N_RESPONSE_W: usize = 0;
+    /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
+    /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
+    pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = [];
     /// No road preview: the free response has no preview term.
     fn add_preview_to_state(_xi: &mut [f64; NX], _j: usize, _input: &Input) {}
+    /// No road preview: every preview sample is 0.
+    fn preview_at(_input: &Input, _i: usize) -> f64 {
+        0.0
+    }
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f64; N_VAR]; N_VAR],
@@ -1524,15 +1589,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
-    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
-    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
-    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
-    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
+    /// `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}` (eq. 6–10). `BX` and `BW` are not
+    /// stored; `v` is computed whichever way costs fewer multiply-adds at this module's sizes
+    /// (`FREE_RESPONSE_BY_TABLE`, decided when it was generated):
+    /// [`free_response_by_recursion`] or [`free_response_by_table`].
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
+        if FREE_RESPONSE_BY_TABLE {
+            free_response_by_table(input, &mut b);
+        } else {
+            free_response_by_recursion(input, &mut b);
+        }
+        b
+    }
+    /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
+    fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
+        let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
+            return;
+        };
+        let upper = first + 2 * j;
+        if let Some(bu) = b.get_mut(upper) {
+            *bu -= v;
+        }
+        if let Some(bl) = b.get_mut(upper + 1) {
+            *bl += v;
+        }
+    }
+    /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
+    /// preview), each step waiting for the one before it.
+    pub(super) fn free_response_by_recursion(input: &Input, b: &mut [f64; N_CON]) {
         if N_BOUNDED == 0 {
-            return b;
+            return;
         }
         let mut xi = input.x;
         for j in 0..NP {
@@ -1551,16 +1642,34 @@ pub mod shared {
                 for k in 0..NX {
                     v += BOUND_C[c][k] * xi[k];
                 }
-                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
-                if let Some(bu) = b.get_mut(upper) {
-                    *bu -= v;
-                }
-                if let Some(bl) = b.get_mut(upper + 1) {
-                    *bl += v;
-                }
+                move_bound_pair(b, c, j, v);
             }
         }
-        b
+    }
+    /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
+    /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
+    /// multiply-adds (`+ N_BOUNDED·NP(NP + 1)/2` with preview), every row independent of the
+    /// others. Without the tables (`N_RESPONSE_ROWS = 0`) it does nothing.
+    pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
+        let mut v = [0.0; N_RESPONSE_ROWS];
+        qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
+        for c in 0..N_BOUNDED {
+            for j in 0..NP {
+                let Some(&vx) = v.get(c * NP + j) else {
+                    return;
+                };
+                let mut s = vx;
+                if let Some(h) = RESPONSE_W.get(c) {
+                    for i in 0..=j {
+                        if let Some(hm) = h.get(j - i) {
+                            s += hm * preview_at(input, i);
+                        }
+                    }
+                }
+                move_bound_pair(b, c, j, s);
+            }
+        }
     }
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(

@@ -281,10 +281,13 @@ pub mod qp {
             self.n_set.min(NV)
         }
         /// Form `b̂`, `L⁻¹ f` and `H⁻¹ f`; `false` if a zero row (`inv_normᵢ = 0`) has `bᵢ < 0`.
+        /// The zero rows are `zero_rows` when the caller's rows list them ([`Rows::zero_rows`]),
+        /// else every row with `inv_normᵢ = 0`.
         fn setup_rows(
             &mut self,
             hf: &Factor<NV>,
             inv_norm: &[f32; NC],
+            zero_rows: Option<&[usize]>,
             f: &[f32; NV],
             b: &[f32; NC],
         ) -> bool {
@@ -297,6 +300,15 @@ pub mod qp {
             self.w = w;
             for i in 0..NC {
                 self.b_hat[i] = b[i] * inv_norm[i];
+            }
+            if let Some(zero_rows) = zero_rows {
+                let mut feasible = true;
+                for k in 0..zero_rows.len() {
+                    if let Some(bi) = zero_rows.get(k).and_then(|&i| b.get(i)) {
+                        feasible &= *bi >= -PRIMAL_TOL;
+                    }
+                }
+                return feasible;
             }
             let mut failing = 0u32;
             for i in 0..NC {
@@ -522,6 +534,12 @@ pub mod qp {
         fn row(&self, i: usize) -> [f32; NV];
         /// `out ← out + Â y`.
         fn add_times(&self, y: &[f32; NV], out: &mut [f32; NC]);
+        /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
+        /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
+        /// only. `None` (the default): every row whose `inv_norm` is 0.
+        fn zero_rows(&self) -> Option<&[usize]> {
+            None
+        }
     }
     /// A dense `Â`, row by row.
     impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f32; NV]; NC] {
@@ -553,6 +571,9 @@ pub mod qp {
         pub heads: &'a [[f32; NH]; ND],
         /// Each row's own last `NT` entries (the slack entries).
         pub tails: &'a [[f32; NT]; NC],
+        /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
+        /// `inv_norm` is 0 ([`Rows::zero_rows`]).
+        pub zero_rows: &'a [usize],
     }
     impl<
         const NV: usize,
@@ -618,6 +639,9 @@ pub mod qp {
                 }
                 out[i] = s;
             }
+        }
+        fn zero_rows(&self) -> Option<&[usize]> {
+            Some(self.zero_rows)
         }
     }
     /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
@@ -855,7 +879,7 @@ pub mod qp {
         ws: &mut Workspace<NV, NC>,
         same_factor: bool,
     ) -> QpResult<NV> {
-        if !ws.setup_rows(hf, inv_norm, f, b) {
+        if !ws.setup_rows(hf, inv_norm, rows.zero_rows(), f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
         ws.warm_start(hf, rows, inv_norm, same_factor);
@@ -1422,12 +1446,16 @@ pub mod shared {
     ];
     /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
     pub const SLACK_PART: [[f32; N_SLACK]; N_CON] = [[]; N_CON];
+    /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
+    /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
+    pub const ZERO_ROWS: &[usize] = &[6, 7, 26, 27];
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
     pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> = qp::PairedRows {
         heads: &PAIR_MOVES,
         tails: &SLACK_PART,
+        zero_rows: ZERO_ROWS,
     };
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f32; N_VAR]; N_FALLBACK] = [
@@ -1514,8 +1542,45 @@ pub mod shared {
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+    ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
+    pub const FREE_RESPONSE_BY_TABLE: bool = true;
+    /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
+    pub const N_RESPONSE_ROWS: usize = 20;
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
+    /// of the free response is this row times `x` (plus the preview's part).
+    pub const RESPONSE_X: [[f32; NX]; N_RESPONSE_ROWS] = [
+        [0.16666667f32, -0.16666667f32, 16.666666f32, 0.0f32],
+        [0.246047f32, -0.246047f32, 15.770833f32, 7.7083335f32],
+        [0.27489612f32, -0.19781278f32, 14.448331f32, 19.088007f32],
+        [0.31202596f32, -0.044062562f32, 13.346545f32, 28.236849f32],
+        [0.40936044f32, 0.14097145f32, 12.975727f32, 30.274742f32],
+        [0.5861359f32, 0.26694337f32, 13.458282f32, 23.754812f32],
+        [0.81896156f32, 0.2716659f32, 14.466564f32, 11.408682f32],
+        [1.0527704f32, 0.1519439f32, 15.381454f32, -1.1558657f32],
+        [1.2274694f32, -0.03431384f32, 15.595796f32, -8.183271f32],
+        [1.3073286f32, -0.19600564f32, 14.814781f32, -6.5962563f32],
+        [0.0f32, 0.43023255f32, 0.0f32, 43.023254f32],
+        [0.20436047f32, 0.6561046f32, 2.0973837f32, 23.125f32],
+        [0.52702796f32, 0.56468713f32, 5.1937137f32, -7.21984f32],
+        [0.8215158f32, 0.19800092f32, 7.683049f32, -33.33662f32],
+        [0.95237416f32, -0.26622364f32, 8.237546f32, -42.494164f32],
+        [0.8618957f32, -0.6006868f32, 6.4635186f32, -30.181318f32],
+        [0.59921485f32, -0.63981915f32, 3.1042228f32, -2.3995554f32],
+        [0.29715046f32, -0.3617503f32, -0.31450298f32, 27.19208f32],
+        [0.10769747f32, 0.09962348f32, -2.226611f32, 43.92303f32],
+        [0.1275057f32, 0.51904553f32, -1.7947953f32, 39.315445f32],
+    ];
+    /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
+    pub const N_RESPONSE_W: usize = 0;
+    /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
+    /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
+    pub const RESPONSE_W: [[f32; NP]; N_RESPONSE_W] = [];
     /// No road preview: the free response has no preview term.
     fn add_preview_to_state(_xi: &mut [f32; NX], _j: usize, _input: &Input) {}
+    /// No road preview: every preview sample is 0.
+    fn preview_at(_input: &Input, _i: usize) -> f32 {
+        0.0
+    }
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f32; N_VAR]; N_VAR],
@@ -1523,15 +1588,41 @@ pub mod shared {
         [[f32; N_VAR]; N_CON],
         [f32; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
-    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
-    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
-    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
-    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
+    /// `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}` (eq. 6–10). `BX` and `BW` are not
+    /// stored; `v` is computed whichever way costs fewer multiply-adds at this module's sizes
+    /// (`FREE_RESPONSE_BY_TABLE`, decided when it was generated):
+    /// [`free_response_by_recursion`] or [`free_response_by_table`].
     pub(super) fn bounds(input: &Input) -> [f32; N_CON] {
         let mut b = B_CONST;
+        if FREE_RESPONSE_BY_TABLE {
+            free_response_by_table(input, &mut b);
+        } else {
+            free_response_by_recursion(input, &mut b);
+        }
+        b
+    }
+    /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
+    fn move_bound_pair(b: &mut [f32; N_CON], c: usize, j: usize, v: f32) {
+        let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
+            return;
+        };
+        let upper = first + 2 * j;
+        if let Some(bu) = b.get_mut(upper) {
+            *bu -= v;
+        }
+        if let Some(bl) = b.get_mut(upper + 1) {
+            *bl += v;
+        }
+    }
+    /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
+    /// preview), each step waiting for the one before it.
+    pub(super) fn free_response_by_recursion(input: &Input, b: &mut [f32; N_CON]) {
         if N_BOUNDED == 0 {
-            return b;
+            return;
         }
         let mut xi = input.x;
         for j in 0..NP {
@@ -1550,16 +1641,34 @@ pub mod shared {
                 for k in 0..NX {
                     v += BOUND_C[c][k] * xi[k];
                 }
-                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
-                if let Some(bu) = b.get_mut(upper) {
-                    *bu -= v;
-                }
-                if let Some(bl) = b.get_mut(upper + 1) {
-                    *bl += v;
-                }
+                move_bound_pair(b, c, j, v);
             }
         }
-        b
+    }
+    /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
+    /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
+    /// multiply-adds (`+ N_BOUNDED·NP(NP + 1)/2` with preview), every row independent of the
+    /// others. Without the tables (`N_RESPONSE_ROWS = 0`) it does nothing.
+    pub(super) fn free_response_by_table(input: &Input, b: &mut [f32; N_CON]) {
+        let mut v = [0.0; N_RESPONSE_ROWS];
+        qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
+        for c in 0..N_BOUNDED {
+            for j in 0..NP {
+                let Some(&vx) = v.get(c * NP + j) else {
+                    return;
+                };
+                let mut s = vx;
+                if let Some(h) = RESPONSE_W.get(c) {
+                    for i in 0..=j {
+                        if let Some(hm) = h.get(j - i) {
+                            s += hm * preview_at(input, i);
+                        }
+                    }
+                }
+                move_bound_pair(b, c, j, s);
+            }
+        }
     }
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(

@@ -272,10 +272,13 @@ pub mod qp {
             self.n_set.min(NV)
         }
         /// Form `b̂`, `L⁻¹ f` and `H⁻¹ f`; `false` if a zero row (`inv_normᵢ = 0`) has `bᵢ < 0`.
+        /// The zero rows are `zero_rows` when the caller's rows list them ([`Rows::zero_rows`]),
+        /// else every row with `inv_normᵢ = 0`.
         fn setup_rows(
             &mut self,
             hf: &Factor<NV>,
             inv_norm: &[f64; NC],
+            zero_rows: Option<&[usize]>,
             f: &[f64; NV],
             b: &[f64; NC],
         ) -> bool {
@@ -288,6 +291,15 @@ pub mod qp {
             self.w = w;
             for i in 0..NC {
                 self.b_hat[i] = b[i] * inv_norm[i];
+            }
+            if let Some(zero_rows) = zero_rows {
+                let mut feasible = true;
+                for k in 0..zero_rows.len() {
+                    if let Some(bi) = zero_rows.get(k).and_then(|&i| b.get(i)) {
+                        feasible &= *bi >= -PRIMAL_TOL;
+                    }
+                }
+                return feasible;
             }
             let mut failing = 0u32;
             for i in 0..NC {
@@ -513,6 +525,12 @@ pub mod qp {
         fn row(&self, i: usize) -> [f64; NV];
         /// `out ← out + Â y`.
         fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]);
+        /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
+        /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
+        /// only. `None` (the default): every row whose `inv_norm` is 0.
+        fn zero_rows(&self) -> Option<&[usize]> {
+            None
+        }
     }
     /// A dense `Â`, row by row.
     impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f64; NV]; NC] {
@@ -544,6 +562,9 @@ pub mod qp {
         pub heads: &'a [[f64; NH]; ND],
         /// Each row's own last `NT` entries (the slack entries).
         pub tails: &'a [[f64; NT]; NC],
+        /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
+        /// `inv_norm` is 0 ([`Rows::zero_rows`]).
+        pub zero_rows: &'a [usize],
     }
     impl<
         const NV: usize,
@@ -609,6 +630,9 @@ pub mod qp {
                 }
                 out[i] = s;
             }
+        }
+        fn zero_rows(&self) -> Option<&[usize]> {
+            Some(self.zero_rows)
         }
     }
     /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
@@ -846,7 +870,7 @@ pub mod qp {
         ws: &mut Workspace<NV, NC>,
         same_factor: bool,
     ) -> QpResult<NV> {
-        if !ws.setup_rows(hf, inv_norm, f, b) {
+        if !ws.setup_rows(hf, inv_norm, rows.zero_rows(), f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
         ws.warm_start(hf, rows, inv_norm, same_factor);
@@ -1665,12 +1689,16 @@ pub mod shared {
         [-1.0f64, 0.0f64],
         [0.0f64, -1.0f64],
     ];
+    /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
+    /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
+    pub const ZERO_ROWS: &[usize] = &[];
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
     pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> = qp::PairedRows {
         heads: &PAIR_MOVES,
         tails: &SLACK_PART,
+        zero_rows: ZERO_ROWS,
     };
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
@@ -1809,6 +1837,18 @@ pub mod shared {
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [8, 48];
+    ///The bounds move along the free response computed by its recursion (`PRED_A`, `BOUND_C`): fewer multiply-adds at these sizes than from tables.
+    pub const FREE_RESPONSE_BY_TABLE: bool = false;
+    /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
+    pub const N_RESPONSE_ROWS: usize = 0;
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
+    /// of the free response is this row times `x` (plus the preview's part).
+    pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = [];
+    /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
+    pub const N_RESPONSE_W: usize = 0;
+    /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
+    /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
+    pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = [];
     /// `F̃` of the discrete model: the preview enters the free response as
     /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
     pub const PRED_F: [f64; NX] = [
@@ -1825,6 +1865,13 @@ pub mod shared {
             }
         }
     }
+    /// The preview sample `w_i` (0 past the horizon).
+    fn preview_at(input: &Input, i: usize) -> f64 {
+        match input.preview.get(i) {
+            Some(w) => *w,
+            None => 0.0,
+        }
+    }
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f64; N_VAR]; N_VAR],
@@ -1832,15 +1879,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
-    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
-    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
-    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
-    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
+    /// `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}` (eq. 6–10). `BX` and `BW` are not
+    /// stored; `v` is computed whichever way costs fewer multiply-adds at this module's sizes
+    /// (`FREE_RESPONSE_BY_TABLE`, decided when it was generated):
+    /// [`free_response_by_recursion`] or [`free_response_by_table`].
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
+        if FREE_RESPONSE_BY_TABLE {
+            free_response_by_table(input, &mut b);
+        } else {
+            free_response_by_recursion(input, &mut b);
+        }
+        b
+    }
+    /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
+    fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
+        let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
+            return;
+        };
+        let upper = first + 2 * j;
+        if let Some(bu) = b.get_mut(upper) {
+            *bu -= v;
+        }
+        if let Some(bl) = b.get_mut(upper + 1) {
+            *bl += v;
+        }
+    }
+    /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
+    /// preview), each step waiting for the one before it.
+    pub(super) fn free_response_by_recursion(input: &Input, b: &mut [f64; N_CON]) {
         if N_BOUNDED == 0 {
-            return b;
+            return;
         }
         let mut xi = input.x;
         for j in 0..NP {
@@ -1859,16 +1932,34 @@ pub mod shared {
                 for k in 0..NX {
                     v += BOUND_C[c][k] * xi[k];
                 }
-                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
-                if let Some(bu) = b.get_mut(upper) {
-                    *bu -= v;
-                }
-                if let Some(bl) = b.get_mut(upper + 1) {
-                    *bl += v;
-                }
+                move_bound_pair(b, c, j, v);
             }
         }
-        b
+    }
+    /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
+    /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
+    /// multiply-adds (`+ N_BOUNDED·NP(NP + 1)/2` with preview), every row independent of the
+    /// others. Without the tables (`N_RESPONSE_ROWS = 0`) it does nothing.
+    pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
+        let mut v = [0.0; N_RESPONSE_ROWS];
+        qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
+        for c in 0..N_BOUNDED {
+            for j in 0..NP {
+                let Some(&vx) = v.get(c * NP + j) else {
+                    return;
+                };
+                let mut s = vx;
+                if let Some(h) = RESPONSE_W.get(c) {
+                    for i in 0..=j {
+                        if let Some(hm) = h.get(j - i) {
+                            s += hm * preview_at(input, i);
+                        }
+                    }
+                }
+                move_bound_pair(b, c, j, s);
+            }
+        }
     }
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(

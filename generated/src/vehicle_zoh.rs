@@ -273,10 +273,13 @@ pub mod qp {
             self.n_set.min(NV)
         }
         /// Form `b̂`, `L⁻¹ f` and `H⁻¹ f`; `false` if a zero row (`inv_normᵢ = 0`) has `bᵢ < 0`.
+        /// The zero rows are `zero_rows` when the caller's rows list them ([`Rows::zero_rows`]),
+        /// else every row with `inv_normᵢ = 0`.
         fn setup_rows(
             &mut self,
             hf: &Factor<NV>,
             inv_norm: &[f64; NC],
+            zero_rows: Option<&[usize]>,
             f: &[f64; NV],
             b: &[f64; NC],
         ) -> bool {
@@ -289,6 +292,15 @@ pub mod qp {
             self.w = w;
             for i in 0..NC {
                 self.b_hat[i] = b[i] * inv_norm[i];
+            }
+            if let Some(zero_rows) = zero_rows {
+                let mut feasible = true;
+                for k in 0..zero_rows.len() {
+                    if let Some(bi) = zero_rows.get(k).and_then(|&i| b.get(i)) {
+                        feasible &= *bi >= -PRIMAL_TOL;
+                    }
+                }
+                return feasible;
             }
             let mut failing = 0u32;
             for i in 0..NC {
@@ -514,6 +526,12 @@ pub mod qp {
         fn row(&self, i: usize) -> [f64; NV];
         /// `out ← out + Â y`.
         fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]);
+        /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
+        /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
+        /// only. `None` (the default): every row whose `inv_norm` is 0.
+        fn zero_rows(&self) -> Option<&[usize]> {
+            None
+        }
     }
     /// A dense `Â`, row by row.
     impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f64; NV]; NC] {
@@ -545,6 +563,9 @@ pub mod qp {
         pub heads: &'a [[f64; NH]; ND],
         /// Each row's own last `NT` entries (the slack entries).
         pub tails: &'a [[f64; NT]; NC],
+        /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
+        /// `inv_norm` is 0 ([`Rows::zero_rows`]).
+        pub zero_rows: &'a [usize],
     }
     impl<
         const NV: usize,
@@ -610,6 +631,9 @@ pub mod qp {
                 }
                 out[i] = s;
             }
+        }
+        fn zero_rows(&self) -> Option<&[usize]> {
+            Some(self.zero_rows)
         }
     }
     /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
@@ -847,7 +871,7 @@ pub mod qp {
         ws: &mut Workspace<NV, NC>,
         same_factor: bool,
     ) -> QpResult<NV> {
-        if !ws.setup_rows(hf, inv_norm, f, b) {
+        if !ws.setup_rows(hf, inv_norm, rows.zero_rows(), f, b) {
             return fail(ws, QpStatus::Infeasible);
         }
         ws.warm_start(hf, rows, inv_norm, same_factor);
@@ -1477,12 +1501,16 @@ pub mod shared {
         [-1.0f64, 0.0f64],
         [0.0f64, -1.0f64],
     ];
+    /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
+    /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
+    pub const ZERO_ROWS: &[usize] = &[];
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
     pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> = qp::PairedRows {
         heads: &PAIR_MOVES,
         tails: &SLACK_PART,
+        zero_rows: ZERO_ROWS,
     };
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
@@ -1575,6 +1603,42 @@ pub mod shared {
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+    ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
+    pub const FREE_RESPONSE_BY_TABLE: bool = true;
+    /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
+    pub const N_RESPONSE_ROWS: usize = 20;
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
+    /// of the free response is this row times `x` (plus the preview's part).
+    pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = [
+        [0.12983387629196552f64, -0.1187852824936727f64, 16.301854014555325f64, 3.1268021951389646f64],
+        [0.21530487581552052f64, -0.14203249824812977f64, 15.543572545489711f64, 9.493227725597523f64],
+        [0.2958262331390679f64, -0.09728806173816806f64, 14.813721580314363f64, 15.209255801941703f64],
+        [0.39488139896207064f64, -0.027048637094307198f64, 14.336980075317312f64, 18.1034839399727f64],
+        [0.5172005484687631f64, 0.03287101676728733f64, 14.133369545748154f64, 17.880054768762747f64],
+        [0.654056689854857f64, 0.06418884902098779f64, 14.090343008593132f64, 15.513353359077847f64],
+        [0.7915905570120088f64, 0.0662894901833188f64, 14.056964122164985f64, 12.398828057952866f64],
+        [0.9178881028887597f64, 0.04969325782915431f64, 13.916455345336793f64, 9.671180416359434f64],
+        [1.0266380999713645f64, 0.02785629558860242f64, 13.618226938250512f64, 7.881102227312172f64],
+        [1.1173091418014665f64, 0.011010383754822514f64, 13.172897583173947f64, 7.014333378350713f64],
+        [0.08590286162554525f64, 0.315442325649793f64, 0.8507810623982763f64, 34.80911071402614f64],
+        [0.2716178238306894f64, 0.3945002687030605f64, 2.5830410323137443f64, 17.54482477708118f64],
+        [0.45724298185125734f64, 0.2980356661556028f64, 4.138332392621346f64, 1.0449248143632386f64],
+        [0.5800375582656212f64, 0.12931425760461704f64, 4.925831676690247f64, -8.917665717164004f64],
+        [0.6236999941779378f64, -0.02088385962252919f64, 4.865038158012189f64, -11.225375126472224f64],
+        [0.6067138519580495f64, -0.10346973457070455f64, 4.221075216307228f64, -8.052022747279558f64],
+        [0.5621362915872465f64, -0.11346437737065032f64, 3.373634611117408f64, -2.7887708869523573f64],
+        [0.5196708743034731f64, -0.07497836777710888f64, 2.63146071793966f64, 1.6917561940802774f64],
+        [0.4958614178415694f64, -0.021050530551168702f64, 2.1443929316174977f64, 3.9127660118384826f64],
+        [0.4929692674494973f64, 0.02213879709402916f64, 1.9085511750396118f64, 3.812210358584322f64],
+    ];
+    /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
+    pub const N_RESPONSE_W: usize = 2;
+    /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
+    /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
+    pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = [
+        [-0.011048593798292814f64, -0.06222378376909787f64, -0.1252657938335091f64, -0.16929459046686354f64, -0.18223880336828693f64, -0.16817397363979408f64, -0.1396345083194828f64, -0.10970131352258623f64, -0.08691303484205279f64, -0.07382512999632188f64],
+        [-0.4013451872753383f64, -0.2647729052584117f64, -0.08916055547311015f64, 0.04592683213662196f64, 0.10653568131482988f64, 0.09957201716806371f64, 0.05457220317074888f64, 0.003979407690231994f64, -0.030118380764036393f64, -0.04029717725312576f64],
+    ];
     /// `F̃` of the discrete model: the preview enters the free response as
     /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
     pub const PRED_F: [f64; NX] = [
@@ -1591,6 +1655,13 @@ pub mod shared {
             }
         }
     }
+    /// The preview sample `w_i` (0 past the horizon).
+    fn preview_at(input: &Input, i: usize) -> f64 {
+        match input.preview.get(i) {
+            Some(w) => *w,
+            None => 0.0,
+        }
+    }
     /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = (
         [[f64; N_VAR]; N_VAR],
@@ -1598,15 +1669,41 @@ pub mod shared {
         [[f64; N_VAR]; N_CON],
         [f64; N_CON],
     );
-    /// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
-    /// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
-    /// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
-    /// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
-    /// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
+    /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
+    /// `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}` (eq. 6–10). `BX` and `BW` are not
+    /// stored; `v` is computed whichever way costs fewer multiply-adds at this module's sizes
+    /// (`FREE_RESPONSE_BY_TABLE`, decided when it was generated):
+    /// [`free_response_by_recursion`] or [`free_response_by_table`].
     pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         let mut b = B_CONST;
+        if FREE_RESPONSE_BY_TABLE {
+            free_response_by_table(input, &mut b);
+        } else {
+            free_response_by_recursion(input, &mut b);
+        }
+        b
+    }
+    /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
+    fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
+        let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
+            return;
+        };
+        let upper = first + 2 * j;
+        if let Some(bu) = b.get_mut(upper) {
+            *bu -= v;
+        }
+        if let Some(bl) = b.get_mut(upper + 1) {
+            *bl += v;
+        }
+    }
+    /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
+    /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
+    /// preview), each step waiting for the one before it.
+    pub(super) fn free_response_by_recursion(input: &Input, b: &mut [f64; N_CON]) {
         if N_BOUNDED == 0 {
-            return b;
+            return;
         }
         let mut xi = input.x;
         for j in 0..NP {
@@ -1625,16 +1722,34 @@ pub mod shared {
                 for k in 0..NX {
                     v += BOUND_C[c][k] * xi[k];
                 }
-                let upper = BOUND_FIRST_ROWS[c] + 2 * j;
-                if let Some(bu) = b.get_mut(upper) {
-                    *bu -= v;
-                }
-                if let Some(bl) = b.get_mut(upper + 1) {
-                    *bl += v;
-                }
+                move_bound_pair(b, c, j, v);
             }
         }
-        b
+    }
+    /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
+    /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
+    /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
+    /// multiply-adds (`+ N_BOUNDED·NP(NP + 1)/2` with preview), every row independent of the
+    /// others. Without the tables (`N_RESPONSE_ROWS = 0`) it does nothing.
+    pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
+        let mut v = [0.0; N_RESPONSE_ROWS];
+        qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
+        for c in 0..N_BOUNDED {
+            for j in 0..NP {
+                let Some(&vx) = v.get(c * NP + j) else {
+                    return;
+                };
+                let mut s = vx;
+                if let Some(h) = RESPONSE_W.get(c) {
+                    for i in 0..=j {
+                        if let Some(hm) = h.get(j - i) {
+                            s += hm * preview_at(input, i);
+                        }
+                    }
+                }
+                move_bound_pair(b, c, j, s);
+            }
+        }
     }
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(

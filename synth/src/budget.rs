@@ -14,7 +14,9 @@
 //! - `setup_work`: the cost (fixed weights: `f = F_CONST + FX·x + FU·u_prev + FW·W` over the
 //!   `NM = N_MOVES` move rows, `NM·(NX + 1 + NPW)`; scheduled: `H(q)` from `NW` bases and
 //!   `f(q)`, `NW·(NV² + NM·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along
-//!   the free response (`NP·(NX² + NB·NX)`, `NB` output constraints) and the solver's setup
+//!   the free response (in the emitted form, [`codegen::free_response`]: `NP·(NX² + NB·NX)`
+//!   by the recursion, `NB·NP·NX` from tables, plus the preview's part; `NB` output
+//!   constraints) and the solver's setup
 //!   over its `rows` (`NV³ + NV² + 2·rows`: the `LDLᵀ` factor of `H(q)` — not for fixed
 //!   weights, whose factor is offline —, the warm start, the finiteness check and `b̂`);
 //! - `iteration_work` of one dual active-set iteration over `rows` rows: the slacks of every
@@ -129,7 +131,7 @@ impl Work {
         let f = |n: u64| n as f64;
         let (nv, nc, nx) = (f(d.n_var), f(d.n_con), f(d.nx));
         let (nm, ns) = (f(d.n_moves), f(d.n_slack));
-        let bounds = f(d.np) * (nx * nx + f(d.n_bounded) * nx);
+        let bounds = f(d.free_response().multiply_adds(d.free_response_sizes()));
         let nf = f(2 * d.n_moves + d.n_slack);
         let npw = if d.preview { f(d.np) } else { 0.0 };
         let gradient = nm * (nx + 1.0 + npw);

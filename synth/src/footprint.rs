@@ -9,8 +9,11 @@
 //!   `A` only `qp_data` reads, and `A_HAT` itself nothing): `PAIR_MOVES`, one row of
 //!   `N_MOVES` per constraint (`N_MOVES + NB·NP` of them), and `SLACK_PART` (`NC·N_SLACK`);
 //!   `ROW_SCALE`, `B_CONST` (`NC`),
-//!   the free-response map of the bounds (`PRED_A`, `NX²`; `PRED_F`, `NX`, with road preview;
-//!   `BOUND_C`, `NB·NX`, and `NB` indices, `NB` output constraints), the fallback rows
+//!   the free-response map of the bounds in the form the module computes it
+//!   ([`codegen::free_response`]: by its recursion `PRED_A`, `NX²`, `PRED_F`, `NX`, with road
+//!   preview, and `BOUND_C`, `NB·NX`; or from the tables `RESPONSE_X`, `NB·NP·NX`, and
+//!   `RESPONSE_W`, `NB·NP`, with preview), `NB` indices (`NB` output constraints; the few
+//!   indices of `ZERO_ROWS` are not counted), the fallback rows
 //!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, its factor `H_L`,
 //!   `H_D_INV`, `F_CONST`, `FX`, `FU`, `FW` — one set for a fixed-weight controller; for a
 //!   fuzzy-scheduled one `H_CONST`, `F_CONST`, one basis of `H`, `FX`, `FU` per weight and
@@ -20,12 +23,14 @@
 //!   factors, `6·NV + R` floats, `NV + 1` indices and `R + 1` flags, padded to its alignment;
 //! - stack per `step` (an estimate for a release build, the `Controller` itself not
 //!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
-//!   temporaries (`6·NV + 3·NC` floats) and the free response of the bounds (`3·NX`).
+//!   temporaries (`6·NV + 3·NC` floats) and the free response of the bounds (`3·NX` by its
+//!   recursion, `NB·NP` from tables).
 //!
 //! Floats are 8 bytes (`f64`) or 4 (`f32`, `[codegen] precision`); indices are counted as
 //! 8-byte `usize`s (a 64-bit host; a 32-bit target needs 4 bytes less per index), flags
 //! as 1-byte `bool`s.
 
+use codegen::free_response::{self, FreeResponse};
 use codegen::ir::{MpcIr, Precision};
 use spec::Spec;
 
@@ -127,6 +132,22 @@ impl Dimensions {
         raw.div_ceil(align) * align
     }
 
+    /// The sizes that decide how the bounds' free response is computed.
+    pub fn free_response_sizes(&self) -> free_response::Sizes {
+        free_response::Sizes {
+            nx: self.nx,
+            np: self.np,
+            n_bounded: self.n_bounded,
+            preview: self.preview,
+        }
+    }
+
+    /// How the emitted module computes the bounds' free response (by its recursion or from
+    /// tables, whichever has fewer multiply-adds at these sizes).
+    pub fn free_response(&self) -> FreeResponse {
+        FreeResponse::of(self.free_response_sizes())
+    }
+
     /// The footprint of a controller of these dimensions emitted in `precision`.
     pub fn footprint(&self, controller: &str, precision: Precision) -> Footprint {
         let float = float_bytes(precision);
@@ -135,10 +156,12 @@ impl Dimensions {
         // What `step` reads (the raw `A`, read by `qp_data` only, and `A_HAT`, which the
         // solver reads in paired form, are left out of an image that only steps):
         // PAIR_MOVES, SLACK_PART, ROW_SCALE, B_CONST, the fallback rows, and the
-        // free-response map of the bounds: PRED_A (and PRED_F with preview), BOUND_C and
-        // BOUND_FIRST_ROWS.
+        // free-response map of the bounds in its emitted form (PRED_A, PRED_F with preview
+        // and BOUND_C; or RESPONSE_X and RESPONSE_W with preview) and BOUND_FIRST_ROWS.
         let nb = self.n_bounded;
-        let free = nx * nx + if self.preview { nx } else { 0 } + nb * nx;
+        let free = self
+            .free_response()
+            .table_floats(self.free_response_sizes());
         let pair_moves = (self.n_moves + nb * self.np) * self.n_moves;
         let rows = pair_moves + nc * self.n_slack;
         let constraints = rows + 2 * nc + self.n_fallback() * (nv + 1) + free;
@@ -164,7 +187,11 @@ impl Dimensions {
         };
         let tables = float * (constraints + cost + self.n_weights) + indices;
         let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);
-        let stack = float * (2 * nv * nv + 6 * nv + 3 * nc + 3 * nx + npw);
+        let free_stack = match self.free_response() {
+            FreeResponse::Recursion => 3 * nx,
+            FreeResponse::Table => nb * self.np,
+        };
+        let stack = float * (2 * nv * nv + 6 * nv + 3 * nc + free_stack + npw);
         Footprint {
             controller: controller.to_string(),
             tables,

@@ -193,11 +193,9 @@ fn a_cost_override_replaces_the_calibrated_model() {
         w.setup + w.fallback_setup + 50.0 * (w.iteration + w.fallback_iteration + w.box_sweep);
     assert_eq!(mpc.worst_instructions, work);
     // the paper's QP: NV = 3, NC = 46, NF = 6, NX = 4, NP = 10, two output constraints
-    // (their bounds along the free response: NP·(NX² + 2·NX)), fixed weights, no preview
-    assert_eq!(
-        w.setup,
-        3.0 * 5.0 + 10.0 * (16.0 + 2.0 * 4.0) + (9.0 + 2.0 * 46.0)
-    );
+    // (their bounds along the free response from tables, no preview: 2·NP·NX), fixed
+    // weights
+    assert_eq!(w.setup, 3.0 * 5.0 + 2.0 * 10.0 * 4.0 + (9.0 + 2.0 * 46.0));
     // the slacks over 23 pairs of 3 moves, 46 rows without slack entries, and the scan
     assert_eq!(w.iteration, 23.0 * 3.0 + 46.0 * 2.0 + 27.0);
 }

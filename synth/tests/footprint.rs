@@ -46,12 +46,19 @@ fn table_bytes(file: &syn::File, name: &str, float: u64) -> u64 {
         .unwrap_or_else(|| panic!("no module {name}"));
     let mut count = 0;
     let mut items: Vec<&syn::Item> = module.content.as_ref().unwrap().1.iter().collect();
+    // the free response's recursion tables are not read when it is computed from tables
+    let by_table = items.iter().any(|item| {
+        matches!(item, syn::Item::Const(c) if c.ident == "FREE_RESPONSE_BY_TABLE"
+            && c.expr.to_token_stream().to_string() == "true")
+    });
+    let recursion = ["PRED_A", "PRED_F", "BOUND_C"];
     while let Some(item) = items.pop() {
         match item {
             // `A` itself is read by `qp_data` only, and `A_HAT` by nothing (`step` reads it in
             // its paired form, `PAIR_MOVES` and `SLACK_PART`), so they are not in the
             // footprint of a controller that steps
             syn::Item::Const(c) if c.ident == "A" || c.ident == "A_HAT" => {}
+            syn::Item::Const(c) if by_table && recursion.iter().any(|r| c.ident == r) => {}
             syn::Item::Const(c) if c.ident == "BOUND_FIRST_ROWS" => {
                 count += 8 * integers(c.expr.to_token_stream());
             }

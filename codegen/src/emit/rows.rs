@@ -131,6 +131,10 @@ pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         matrix(&form.tails, m.n_con, m.n_slack, "shared::SLACK_PART")?
     };
     let n_pairs = size(n_pairs);
+    // `check_rows` has made `ROW_SCALE` zero exactly at the zero rows of `A_HAT`
+    let zero_rows = (0..m.n_con)
+        .filter(|&i| m.constraints.row_scale.get(i, 0) == 0.0)
+        .map(size);
     Ok(quote! {
         /// Constraints whose upper and lower rows come as a pair, first in `A_HAT`.
         pub const N_PAIRS: usize = #n_pairs;
@@ -139,6 +143,9 @@ pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         pub const PAIR_MOVES: [[f64; N_MOVES]; N_PAIRS] = #heads;
         /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
         pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = #tails;
+        /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
+        /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
+        pub const ZERO_ROWS: &[usize] = &[#(#zero_rows),*];
         /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
         /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
         /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
@@ -146,6 +153,7 @@ pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             qp::PairedRows {
                 heads: &PAIR_MOVES,
                 tails: &SLACK_PART,
+                zero_rows: ZERO_ROWS,
             };
     })
 }

@@ -7,6 +7,7 @@ use quote::quote;
 
 use super::{doc_lines, signal_list, template};
 use crate::error::CodegenError;
+use crate::free_response::{FreeResponse, Sizes};
 use crate::ir::{Bound, ConstraintRow, DiscreteModel, Matrix, MpcIr, Precision};
 use crate::literal::{check_shape, column, float, matrix, size, vector};
 
@@ -225,6 +226,7 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
         &c.bounded_outputs,
         "Bounded outputs, one row per output constraint.",
     ));
+    let free_response = free_response_consts(m)?;
     let preview = if m.preview {
         let pred_f = column(&model.f, m.nx, &what("PRED_F"))?;
         quote! {
@@ -239,11 +241,22 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
                     }
                 }
             }
+            /// The preview sample `w_i` (0 past the horizon).
+            fn preview_at(input: &Input, i: usize) -> f64 {
+                match input.preview.get(i) {
+                    Some(w) => *w,
+                    None => 0.0,
+                }
+            }
         }
     } else {
         quote! {
             /// No road preview: the free response has no preview term.
             fn add_preview_to_state(_xi: &mut [f64; NX], _j: usize, _input: &Input) {}
+            /// No road preview: every preview sample is 0.
+            fn preview_at(_input: &Input, _i: usize) -> f64 {
+                0.0
+            }
         }
     };
     Ok(quote! {
@@ -270,7 +283,81 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
         /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
         /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
         pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [#(#first_rows),*];
+        #free_response
         #preview
+    })
+}
+
+/// `FREE_RESPONSE_BY_TABLE` and the tables of that form (empty for the recursion), the form
+/// chosen by [`FreeResponse::of`]: `RESPONSE_X[c·NP + j] = −BX[upper row of c at step j + 1]`
+/// and, with preview, `RESPONSE_W[c][m] = −BW[upper row of c at step m + 1][0]` — the IR's
+/// own `BX`, `BW`, which [`check_free_response`] has matched to the model's propagation
+/// (whose `BW` is Toeplitz: row `j`, column `i ≤ j` holds `C_c Ã^{j−i} F̃`).
+fn free_response_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+    let c = &m.constraints;
+    let (nx, np, nb) = (m.nx, m.np, c.bound_first_rows.len());
+    let form = FreeResponse::of(Sizes {
+        nx: nx as u64,
+        np: np as u64,
+        n_bounded: nb as u64,
+        preview: m.preview,
+    });
+    let by_table = form == FreeResponse::Table;
+    let n_rows = if by_table { nb * np } else { 0 };
+    let n_w = if by_table && m.preview { nb } else { 0 };
+    let mut rx = Vec::with_capacity(n_rows * nx);
+    let mut rw = Vec::with_capacity(n_w * np);
+    for (k, &first) in c.bound_first_rows.iter().enumerate() {
+        for j in 0..np {
+            let upper = first + 2 * j;
+            if k * np + j < n_rows {
+                rx.extend(c.bx.row(upper).iter().map(|v| -v));
+            }
+            if k < n_w {
+                rw.push(-c.bw.get(upper, 0));
+            }
+        }
+    }
+    let table = |name: &str, rows: usize, cols: usize, data: Vec<f64>| Matrix {
+        name: name.to_string(),
+        doc: String::new(),
+        rows,
+        cols,
+        data,
+    };
+    let rx = matrix(
+        &table("RESPONSE_X", n_rows, nx, rx),
+        n_rows,
+        nx,
+        "shared::RESPONSE_X",
+    )?;
+    let rw = matrix(
+        &table("RESPONSE_W", n_w, np, rw),
+        n_w,
+        np,
+        "shared::RESPONSE_W",
+    )?;
+    let (n_rows, n_w) = (size(n_rows), size(n_w));
+    let doc = if by_table {
+        "The bounds move along the free response computed from tables (`RESPONSE_X`, \
+         `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion."
+    } else {
+        "The bounds move along the free response computed by its recursion (`PRED_A`, \
+         `BOUND_C`): fewer multiply-adds at these sizes than from tables."
+    };
+    Ok(quote! {
+        #[doc = #doc]
+        pub const FREE_RESPONSE_BY_TABLE: bool = #by_table;
+        /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
+        pub const N_RESPONSE_ROWS: usize = #n_rows;
+        /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
+        /// of the free response is this row times `x` (plus the preview's part).
+        pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = #rx;
+        /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
+        pub const N_RESPONSE_W: usize = #n_w;
+        /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
+        /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
+        pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = #rw;
     })
 }
 

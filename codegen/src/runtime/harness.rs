@@ -54,10 +54,12 @@ pub mod shared {
     pub const PAIR_MOVES: [[f64; N_MOVES]; N_PAIRS] =
         [[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]];
     pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = [[]; N_CON];
+    pub const ZERO_ROWS: &[usize] = &[];
     pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
         qp::PairedRows {
             heads: &PAIR_MOVES,
             tails: &SLACK_PART,
+            zero_rows: ZERO_ROWS,
         };
     pub const ROW_SCALE: [f64; N_CON] = [1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5];
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] =
@@ -70,6 +72,14 @@ pub mod shared {
     pub const N_BOUNDED: usize = 1;
     pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [[2.0]];
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [4];
+    // The free response from tables: `BOUND_C·PRED_Aʲ⁺¹ = 2` at both steps, and the
+    // preview's Markov parameters `BOUND_C·PRED_Aᵐ·PRED_F = 0.2` (the recursion,
+    // `free_response_by_recursion`, is tested against the same expectation).
+    pub const FREE_RESPONSE_BY_TABLE: bool = true;
+    pub const N_RESPONSE_ROWS: usize = 2;
+    pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = [[2.0], [2.0]];
+    pub const N_RESPONSE_W: usize = 1;
+    pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = [[0.2, 0.2]];
     // The same map as tables, by hand (the tests' expectation, not read by the template).
     pub const BX: [[f64; NX]; N_CON] = [[0.0], [0.0], [0.0], [0.0], [-2.0], [2.0], [-2.0], [2.0]];
     pub const BW: [[f64; NP]; N_CON] = [
@@ -109,6 +119,13 @@ pub mod shared {
             for r in 0..NX {
                 xi[r] += PRED_F[r] * w;
             }
+        }
+    }
+
+    fn preview_at(input: &Input, i: usize) -> f64 {
+        match input.preview.get(i) {
+            Some(w) => *w,
+            None => 0.0,
         }
     }
 

@@ -63,16 +63,27 @@ const ALL: [usize; N_CON] = [0, 1, 2, 3, 4, 5, 6, 7];
 fn bounds_are_b_const_plus_bx_x_plus_bw_w() {
     let inp = input(0.25, 0.0);
     let (_, _, _, b) = mpc::qp_data(&inp);
-    for i in 0..N_CON {
-        let expect = shared::B_CONST[i]
-            + shared::BX[i][0] * 0.25
-            + shared::BW[i][0] * 0.3
-            + shared::BW[i][1] * -0.2;
-        assert!(
-            (b[i] - expect).abs() <= 1e-15,
-            "row {i}: {} vs {expect}",
-            b[i]
-        );
+    // the bounds of a step (from the tables here) and both ways of the free response
+    let mut by_recursion = shared::B_CONST;
+    shared::free_response_by_recursion(&inp, &mut by_recursion);
+    let mut by_table = shared::B_CONST;
+    shared::free_response_by_table(&inp, &mut by_table);
+    for (way, b) in [
+        ("step", b),
+        ("recursion", by_recursion),
+        ("table", by_table),
+    ] {
+        for i in 0..N_CON {
+            let expect = shared::B_CONST[i]
+                + shared::BX[i][0] * 0.25
+                + shared::BW[i][0] * 0.3
+                + shared::BW[i][1] * -0.2;
+            assert!(
+                (b[i] - expect).abs() <= 1e-15,
+                "{way}, row {i}: {} vs {expect}",
+                b[i]
+            );
+        }
     }
 }
 

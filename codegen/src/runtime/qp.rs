@@ -234,10 +234,13 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// Form `b̂`, `L⁻¹ f` and `H⁻¹ f`; `false` if a zero row (`inv_normᵢ = 0`) has `bᵢ < 0`.
+    /// The zero rows are `zero_rows` when the caller's rows list them ([`Rows::zero_rows`]),
+    /// else every row with `inv_normᵢ = 0`.
     fn setup_rows(
         &mut self,
         hf: &Factor<NV>,
         inv_norm: &[f64; NC],
+        zero_rows: Option<&[usize]>,
         f: &[f64; NV],
         b: &[f64; NC],
     ) -> bool {
@@ -252,7 +255,16 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             self.b_hat[i] = b[i] * inv_norm[i];
         }
         // a zero row (`inv_normᵢ = 0`, so `b̂ᵢ = 0`, its slack 0 whatever z is): `0 ≤ bᵢ`
-        // holds or fails here, once (counted, which the compiler vectorizes)
+        // holds or fails here, once
+        if let Some(zero_rows) = zero_rows {
+            let mut feasible = true;
+            for k in 0..zero_rows.len() {
+                if let Some(bi) = zero_rows.get(k).and_then(|&i| b.get(i)) {
+                    feasible &= *bi >= -PRIMAL_TOL;
+                }
+            }
+            return feasible;
+        }
         let mut failing = 0u32;
         for i in 0..NC {
             failing += u32::from((inv_norm[i] <= 0.0) & (b[i] < -PRIMAL_TOL));
@@ -483,6 +495,12 @@ pub trait Rows<const NV: usize, const NC: usize> {
     fn row(&self, i: usize) -> [f64; NV];
     /// `out ← out + Â y`.
     fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]);
+    /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
+    /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
+    /// only. `None` (the default): every row whose `inv_norm` is 0.
+    fn zero_rows(&self) -> Option<&[usize]> {
+        None
+    }
 }
 
 /// A dense `Â`, row by row.
@@ -511,6 +529,9 @@ pub struct PairedRows<'a, const NH: usize, const NT: usize, const ND: usize, con
     pub heads: &'a [[f64; NH]; ND],
     /// Each row's own last `NT` entries (the slack entries).
     pub tails: &'a [[f64; NT]; NC],
+    /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
+    /// `inv_norm` is 0 ([`Rows::zero_rows`]).
+    pub zero_rows: &'a [usize],
 }
 
 impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const NC: usize>
@@ -573,6 +594,10 @@ impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const N
             }
             out[i] = s;
         }
+    }
+
+    fn zero_rows(&self) -> Option<&[usize]> {
+        Some(self.zero_rows)
     }
 }
 
@@ -815,7 +840,7 @@ fn solve_with_factor<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
     ws: &mut Workspace<NV, NC>,
     same_factor: bool,
 ) -> QpResult<NV> {
-    if !ws.setup_rows(hf, inv_norm, f, b) {
+    if !ws.setup_rows(hf, inv_norm, rows.zero_rows(), f, b) {
         return fail(ws, QpStatus::Infeasible);
     }
     ws.warm_start(hf, rows, inv_norm, same_factor);

@@ -3,9 +3,11 @@
 // into the output item by item through syn (`emit/shared.rs`). The emitter puts beside these
 // items: `use super::{qp, Status};`, the sizes and constants (`N_VAR`, `N_CON`, `A_HAT`,
 // `ROWS` — `A_HAT` as the solver reads it: `A_HAT` itself, or `qp::PairedRows` over
-// `PAIR_MOVES` and `SLACK_PART` —, `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `PRED_A`, `BOUND_C`, `BOUND_FIRST_ROWS`, …),
-// `Input`, `Output` and the two thin functions `input_finite` and `add_preview_to_state`
-// (empty without road preview; `ξ += PRED_F·w_j` with it).
+// `PAIR_MOVES` and `SLACK_PART` —, `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `PRED_A`,
+// `BOUND_C`, `BOUND_FIRST_ROWS`, `FREE_RESPONSE_BY_TABLE`, `RESPONSE_X`, `RESPONSE_W` and
+// their sizes `N_RESPONSE_ROWS`, `N_RESPONSE_W`, …),
+// `Input`, `Output` and the thin functions `input_finite`, `add_preview_to_state` (empty
+// without road preview; `ξ += PRED_F·w_j` with it) and `preview_at` (`w_i`, 0 without preview).
 
 /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
 pub type QpData = (
@@ -15,15 +17,43 @@ pub type QpData = (
     [f64; N_CON],
 );
 
-/// `b = B_CONST + BX·x (+ BW·W)` along the free response (the predicted state with every
-/// move zero), without storing `BX` or `BW`: `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`
-/// (eq. 6–10), and output constraint `c` at step `j` moves its upper row
-/// `BOUND_FIRST_ROWS[c] + 2(j−1)` by `−BOUND_C[c]·ξ_j` and its lower row, the next, by
-/// `+BOUND_C[c]·ξ_j`. `NP·(NX² + N_BOUNDED·NX)` multiply-adds instead of `N_CON·(NX + NP)`.
+/// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
+/// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
+/// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
+/// `ξ_0 = x`, `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}` (eq. 6–10). `BX` and `BW` are not
+/// stored; `v` is computed whichever way costs fewer multiply-adds at this module's sizes
+/// (`FREE_RESPONSE_BY_TABLE`, decided when it was generated):
+/// [`free_response_by_recursion`] or [`free_response_by_table`].
 pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
     let mut b = B_CONST;
+    if FREE_RESPONSE_BY_TABLE {
+        free_response_by_table(input, &mut b);
+    } else {
+        free_response_by_recursion(input, &mut b);
+    }
+    b
+}
+
+/// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
+fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
+    let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
+        return;
+    };
+    let upper = first + 2 * j;
+    if let Some(bu) = b.get_mut(upper) {
+        *bu -= v;
+    }
+    if let Some(bl) = b.get_mut(upper + 1) {
+        *bl += v;
+    }
+}
+
+/// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
+/// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
+/// preview), each step waiting for the one before it.
+pub(super) fn free_response_by_recursion(input: &Input, b: &mut [f64; N_CON]) {
     if N_BOUNDED == 0 {
-        return b;
+        return;
     }
     let mut xi = input.x;
     for j in 0..NP {
@@ -42,16 +72,35 @@ pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
             for k in 0..NX {
                 v += BOUND_C[c][k] * xi[k];
             }
-            let upper = BOUND_FIRST_ROWS[c] + 2 * j;
-            if let Some(bu) = b.get_mut(upper) {
-                *bu -= v;
-            }
-            if let Some(bl) = b.get_mut(upper + 1) {
-                *bl += v;
-            }
+            move_bound_pair(b, c, j, v);
         }
     }
-    b
+}
+
+/// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
+/// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
+/// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
+/// multiply-adds (`+ N_BOUNDED·NP(NP + 1)/2` with preview), every row independent of the
+/// others. Without the tables (`N_RESPONSE_ROWS = 0`) it does nothing.
+pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
+    let mut v = [0.0; N_RESPONSE_ROWS];
+    qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
+    for c in 0..N_BOUNDED {
+        for j in 0..NP {
+            let Some(&vx) = v.get(c * NP + j) else {
+                return;
+            };
+            let mut s = vx;
+            if let Some(h) = RESPONSE_W.get(c) {
+                for i in 0..=j {
+                    if let Some(hm) = h.get(j - i) {
+                        s += hm * preview_at(input, i);
+                    }
+                }
+            }
+            move_bound_pair(b, c, j, s);
+        }
+    }
 }
 
 /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.

@@ -5,8 +5,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::qp_runtime::{
-    Factor, QpStatus, Workspace, box_of_rows, box_stationary, solve, solve_box, solve_factored,
-    solve_normalized,
+    Factor, PRIMAL_TOL, QpStatus, Workspace, box_of_rows, box_stationary, solve, solve_box,
+    solve_factored, solve_normalized,
 };
 
 const NV: usize = 4;
@@ -531,13 +531,25 @@ fn paired_rows_are_the_dense_rows() {
     let mut ws_paired = Workspace::<NV, NC>::new();
     let mut ws_dense = Workspace::<NV, NC>::new();
     let mut active = 0;
+    let mut zero_row_infeasible = 0;
     for k in 0..300 {
-        let (heads, tails) = paired_rows_problem(&mut rng);
+        let (mut heads, mut tails) = paired_rows_problem(&mut rng);
+        // every third problem: rows 2 and 3 zero, listed as such, their bounds sometimes
+        // violated (which only the zero-row check can see)
+        let zero_rows: &[usize] = if k % 3 == 0 { &[3, 2] } else { &[] };
+        for &i in zero_rows {
+            heads[i / 2] = [0.0; 3];
+            tails[i] = [0.0];
+        }
         let rows = PairedRows {
             heads: &heads,
             tails: &tails,
+            zero_rows,
         };
         let mut p = random_problem(&mut rng, k % 4 != 0);
+        for &i in zero_rows {
+            p.b[i] = rng.random_range(-0.5..1.0);
+        }
         for i in 0..NC {
             let (sign, head) = match heads.get(i / 2) {
                 Some(h) => (if i.is_multiple_of(2) { 1.0 } else { -1.0 }, *h),
@@ -564,12 +576,20 @@ fn paired_rows_are_the_dense_rows() {
                 "row {i}"
             );
         }
-        // the same QP through either form: both KKT points of it
-        let inv = [1.0; NC];
+        // the same QP through either form (the dense one finds its zero rows from their
+        // zero scales): both KKT points of it, or both infeasible
+        let mut inv = [1.0; NC];
+        for &i in zero_rows {
+            inv[i] = 0.0;
+        }
         let hf = Factor::of(&p.h).expect("positive definite");
         let a = solve_factored(&hf, &p.f, &rows, &inv, &p.b, 200, &mut ws_paired);
         let d = solve_factored(&hf, &p.f, &p.a, &inv, &p.b, 200, &mut ws_dense);
         assert_eq!(a.status, d.status, "problem {k}");
+        if zero_rows.iter().any(|&i| p.b[i] < -PRIMAL_TOL) {
+            assert_eq!(a.status, QpStatus::Infeasible, "problem {k}");
+            zero_row_infeasible += 1;
+        }
         if a.status == QpStatus::Optimal {
             assert!(
                 kkt_residual(&p, &a.z, &ws_paired.multipliers()) < 1e-8,
@@ -589,6 +609,10 @@ fn paired_rows_are_the_dense_rows() {
     assert!(
         active > 100,
         "the problems exercise the working set ({active} active rows)"
+    );
+    assert!(
+        zero_row_infeasible > 10,
+        "a violated zero row was seen {zero_row_infeasible} times only"
     );
 }
 

@@ -1,0 +1,130 @@
+//! How an emitted module moves its output bounds along the free response (the predicted
+//! outputs with every move zero) at run time — decided from its sizes when it is generated,
+//! and read by `synth`'s footprint and cost model so that they count what is emitted.
+//!
+//! The bounded output `c` at prediction `j + 1` is `v_cj = C_c ξ_{j+1}` with `ξ_0 = x`,
+//! `ξ_{j+1} = Ã ξ_j + F̃ w_j` (`NX` states, horizon `NP`, `NB` output constraints):
+//!
+//! - by the recursion: `NP·(NX² + NB·NX)` multiply-adds (`+ NP·NX` with road preview), each
+//!   step waiting for the one before, over `NX² (+ NX) + NB·NX` constants;
+//! - by tables: `C_c Ãʲ⁺¹ x` (`NB·NP·NX`) plus, with preview, the convolution of `w` with the
+//!   Markov parameters `C_c Ãᵐ F̃` (`NB·NP(NP + 1)/2`), over `NB·NP·NX (+ NB·NP)` constants.
+//!
+//! The tables win without preview at every horizon, and with preview at short ones (the
+//! convolution grows as `NP²`): the form with fewer multiply-adds is emitted, the recursion
+//! on a tie.
+
+/// The form of a module's free-response computation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FreeResponse {
+    /// `ξ_{j+1} = Ã ξ_j (+ F̃ w_j)`, then `C_c ξ_{j+1}`.
+    Recursion,
+    /// `RESPONSE_X·x (+ RESPONSE_W ∗ w)`.
+    Table,
+}
+
+/// The sizes the choice depends on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sizes {
+    /// States `NX`.
+    pub nx: u64,
+    /// Prediction horizon `NP`.
+    pub np: u64,
+    /// Output constraints `NB`.
+    pub n_bounded: u64,
+    /// Whether the road preview enters the free response.
+    pub preview: bool,
+}
+
+impl FreeResponse {
+    /// The form emitted for `s`: the one with fewer multiply-adds, the recursion on a tie
+    /// (and with no output constraint, when there is nothing to compute).
+    pub fn of(s: Sizes) -> Self {
+        if Self::Table.multiply_adds(s) < Self::Recursion.multiply_adds(s) {
+            Self::Table
+        } else {
+            Self::Recursion
+        }
+    }
+
+    /// Multiply-adds of one evaluation in this form.
+    pub fn multiply_adds(self, s: Sizes) -> u64 {
+        let Sizes {
+            nx,
+            np,
+            n_bounded: nb,
+            preview,
+        } = s;
+        if nb == 0 {
+            return 0;
+        }
+        match self {
+            Self::Recursion => np * (nx * nx + nb * nx + if preview { nx } else { 0 }),
+            Self::Table => nb * np * nx + if preview { nb * np * (np + 1) / 2 } else { 0 },
+        }
+    }
+
+    /// Constant floats this form stores (`BOUND_FIRST_ROWS`, stored by both, not counted).
+    pub fn table_floats(self, s: Sizes) -> u64 {
+        let Sizes {
+            nx,
+            np,
+            n_bounded: nb,
+            preview,
+        } = s;
+        match self {
+            Self::Recursion => nx * nx + nb * nx + if preview { nx } else { 0 },
+            Self::Table => nb * np * nx + if preview { nb * np } else { 0 },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sizes(np: u64, preview: bool) -> Sizes {
+        Sizes {
+            nx: 4,
+            np,
+            n_bounded: 2,
+            preview,
+        }
+    }
+
+    /// The counts of the module docs at the quarter car's sizes (`NX = 4`, `NB = 2`), and the
+    /// crossover they imply with preview: `8·NP + NP(NP + 1) < 28·NP` until `NP = 18`.
+    #[test]
+    fn the_cheaper_form_is_chosen() {
+        assert_eq!(FreeResponse::Recursion.multiply_adds(sizes(10, false)), 240);
+        assert_eq!(FreeResponse::Table.multiply_adds(sizes(10, false)), 80);
+        assert_eq!(FreeResponse::Recursion.multiply_adds(sizes(10, true)), 280);
+        assert_eq!(FreeResponse::Table.multiply_adds(sizes(10, true)), 190);
+        for np in [1, 10, 80, 1000] {
+            assert_eq!(
+                FreeResponse::of(sizes(np, false)),
+                FreeResponse::Table,
+                "{np}"
+            );
+        }
+        for np in 1..=18 {
+            assert_eq!(
+                FreeResponse::of(sizes(np, true)),
+                FreeResponse::Table,
+                "{np}"
+            );
+        }
+        for np in [19, 20, 80] {
+            assert_eq!(
+                FreeResponse::of(sizes(np, true)),
+                FreeResponse::Recursion,
+                "{np}"
+            );
+        }
+        let none = Sizes {
+            n_bounded: 0,
+            ..sizes(10, true)
+        };
+        assert_eq!(FreeResponse::of(none), FreeResponse::Recursion);
+    }
+}
