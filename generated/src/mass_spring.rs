@@ -1714,19 +1714,24 @@ pub mod shared {
     pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
         let mut v = [0.0; N_RESPONSE_ROWS];
         qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
+        let mut by_preview = [[0.0; NP]; N_RESPONSE_W];
+        for c in 0..N_RESPONSE_W {
+            for i in 0..NP {
+                let wi = preview_at(input, i);
+                for m in 0..NP - i {
+                    by_preview[c][i + m] += RESPONSE_W[c][m] * wi;
+                }
+            }
+        }
         for c in 0..N_BOUNDED {
             for j in 0..NP {
                 let Some(&vx) = v.get(c * NP + j) else {
                     return;
                 };
-                let mut s = vx;
-                if let Some(h) = RESPONSE_W.get(c) {
-                    for i in 0..=j {
-                        if let Some(hm) = h.get(j - i) {
-                            s += hm * preview_at(input, i);
-                        }
-                    }
-                }
+                let s = match by_preview.get(c) {
+                    Some(p) => vx + p[j],
+                    None => vx,
+                };
                 move_bound_pair(b, c, j, s);
             }
         }

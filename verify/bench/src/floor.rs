@@ -2,8 +2,10 @@
 //! tables of the module's sizes — what a solver that was *told* the optimal active set would
 //! still have to compute, with no checks, no active-set search and no warm start:
 //!
-//! 1. the bounds along the free response (`NP·(NX² + NB·NX)` multiply-adds, the preview
-//!    term with preview);
+//! 1. the bounds along the free response, in the form the module computes it (whichever
+//!    has fewer multiply-adds at its sizes, `codegen::free_response`): by the recursion
+//!    (`NP·(NX² + NB·NX)`, the preview term with preview) or from tables (`NB·NP·NX`, the
+//!    preview's convolution with preview);
 //! 2. the cost: for T–S fuzzy MPC `H(q)` over the lower triangle of the move block and its
 //!    `LDLᵀ` factor, and the gradient `Σ q_k (FX_k x + FU_k u + FW_k W)` over the move rows
 //!    (a fixed-weight MPC: one gradient, its constant factor);
@@ -20,6 +22,7 @@
 // compiles to the same kind of loops).
 #![allow(clippy::needless_range_loop)]
 
+use codegen::free_response::{FreeResponse, Sizes};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -51,6 +54,12 @@ pub struct Floor<
     pred_a: [[f64; NX]; NX],
     pred_f: [f64; NX],
     bound_c: Vec<[f64; NX]>,
+    /// The free response from tables (else by the recursion), and its tables: the rows
+    /// `C_c Ãʲ⁺¹` and the Markov parameters `C_c Ãᵐ F̃` of the same `pred_a`, `pred_f`,
+    /// `bound_c` (so that both forms give the same bounds).
+    by_table: bool,
+    response_x: Vec<[f64; NX]>,
+    response_w: Vec<[f64; NP]>,
     b_const: [f64; NC],
     row_scale: [f64; NC],
     h_const: [[f64; NV]; NV],
@@ -95,6 +104,14 @@ impl<
             pred_a: core::array::from_fn(|_| fill(r, 0.5)),
             pred_f: fill(r, 0.1),
             bound_c: (0..shape.n_bounded).map(|_| fill(r, 1.0)).collect(),
+            by_table: FreeResponse::of(Sizes {
+                nx: NX as u64,
+                np: NP as u64,
+                n_bounded: shape.n_bounded as u64,
+                preview: shape.preview,
+            }) == FreeResponse::Table,
+            response_x: Vec::new(),
+            response_w: Vec::new(),
             b_const: core::array::from_fn(|_| r.random_range(1.0..2.0)),
             row_scale: core::array::from_fn(|_| r.random_range(0.5..1.0)),
             h_const,
@@ -117,7 +134,48 @@ impl<
         let (l, d_inv) = factor(&floor.h_const);
         floor.l = l;
         floor.d_inv = d_inv;
+        floor.response_tables();
         floor
+    }
+
+    /// The same floor with the free response computed by the recursion (`false`) or from
+    /// tables (`true`) whatever the sizes favour.
+    pub fn with_free_response_by_table(mut self: Box<Self>, by_table: bool) -> Box<Self> {
+        self.by_table = by_table;
+        self
+    }
+
+    /// `response_x`, `response_w` from `pred_a`, `pred_f`, `bound_c`.
+    fn response_tables(&mut self) {
+        let times_a = |v: &[f64; NX]| -> [f64; NX] {
+            core::array::from_fn(|r| (0..NX).map(|c| self.pred_a[r][c] * v[c]).sum())
+        };
+        let dot = |a: &[f64; NX], b: &[f64; NX]| (0..NX).map(|k| a[k] * b[k]).sum::<f64>();
+        let mut x_rows = Vec::new();
+        let mut w_rows = Vec::new();
+        for c in &self.bound_c {
+            // the rows C Ãʲ⁺¹ as the transposed recursion gᵀ ← gᵀ Ã, one column at a time
+            let mut powers: Vec<[f64; NX]> = (0..NX)
+                .map(|k| core::array::from_fn(|r| if r == k { 1.0 } else { 0.0 }))
+                .collect();
+            let mut markov = [0.0; NP];
+            let mut f_power = self.pred_f;
+            for j in 0..NP {
+                for p in powers.iter_mut() {
+                    *p = times_a(p);
+                }
+                x_rows.push(core::array::from_fn(|k| dot(c, &powers[k])));
+                markov[j] = dot(c, &f_power);
+                f_power = times_a(&f_power);
+            }
+            w_rows.push(markov);
+        }
+        self.response_x = x_rows;
+        self.response_w = if self.shape.preview {
+            w_rows
+        } else {
+            Vec::new()
+        };
     }
 
     /// One step's unavoidable arithmetic with `n_active` working rows; returns `z` and the
@@ -132,6 +190,55 @@ impl<
     ) -> ([f64; NV], f64) {
         // 1. bounds along the free response
         let mut b = self.b_const;
+        if self.by_table {
+            self.bounds_by_table(x, preview, &mut b);
+        } else {
+            self.bounds_by_recursion(x, preview, &mut b);
+        }
+        self.rest_of_step(b, x, u_prev, preview, weights, n_active)
+    }
+
+    fn bound_row(c: usize, j: usize) -> usize {
+        (2 * NM + 2 * NP * c + 2 * j).min(NC - 2)
+    }
+
+    fn bounds_by_table(&self, x: &[f64; NX], preview: &[f64; NP], b: &mut [f64; NC]) {
+        for (c, (rows, markov)) in self
+            .response_x
+            .chunks_exact(NP)
+            .zip(
+                self.response_w
+                    .iter()
+                    .map(Some)
+                    .chain(core::iter::repeat(None)),
+            )
+            .enumerate()
+        {
+            let mut v = [0.0; NP];
+            for j in 0..NP {
+                let mut s = 0.0;
+                for k in 0..NX {
+                    s += rows[j][k] * x[k];
+                }
+                v[j] = s;
+            }
+            if let Some(h) = markov {
+                for i in 0..NP {
+                    let wi = preview[i];
+                    for m in 0..NP - i {
+                        v[i + m] += h[m] * wi;
+                    }
+                }
+            }
+            for j in 0..NP {
+                let upper = Self::bound_row(c, j);
+                b[upper] -= v[j];
+                b[upper + 1] += v[j];
+            }
+        }
+    }
+
+    fn bounds_by_recursion(&self, x: &[f64; NX], preview: &[f64; NP], b: &mut [f64; NC]) {
         let mut xi = *x;
         for j in 0..NP {
             let mut next = [0.0; NX];
@@ -153,11 +260,22 @@ impl<
                 for k in 0..NX {
                     v += row[k] * xi[k];
                 }
-                let upper = (2 * NM + 2 * NP * c + 2 * j).min(NC - 2);
+                let upper = Self::bound_row(c, j);
                 b[upper] -= v;
                 b[upper + 1] += v;
             }
         }
+    }
+
+    fn rest_of_step(
+        &self,
+        b: [f64; NC],
+        x: &[f64; NX],
+        u_prev: f64,
+        preview: &[f64; NP],
+        weights: &[f64],
+        n_active: usize,
+    ) -> ([f64; NV], f64) {
         // 2. the cost
         let mut f = self.f_const;
         for (k, (fx, fu)) in self.fx.iter().zip(&self.fu).enumerate() {
@@ -356,6 +474,46 @@ mod tests {
 
     /// The floor's KKT solution is one: on its working rows the slacks vanish and the
     /// gradient `Hz + f` is `−Âᵀλ` there — checked against a dense solve of the same tables.
+    /// Both forms of the free response give the bounds of a brute-force rollout.
+    #[test]
+    fn both_forms_of_the_free_response_give_the_rollout() {
+        let shape = Shape {
+            n_bounded: 2,
+            scheduled_weights: 0,
+            preview_bases: 1,
+            preview: true,
+        };
+        let floor = Floor::<3, 46, 4, 10, 3, 0, 23>::new(shape);
+        let x = [0.1, -0.2, 0.3, 0.05];
+        let preview: [f64; 10] = core::array::from_fn(|i| 0.01 * (i as f64 - 4.0));
+        let mut expected = floor.b_const;
+        let mut xi = x;
+        for j in 0..10 {
+            xi = core::array::from_fn(|r| {
+                (0..4).map(|c| floor.pred_a[r][c] * xi[c]).sum::<f64>()
+                    + floor.pred_f[r] * preview[j]
+            });
+            for (c, row) in floor.bound_c.iter().enumerate() {
+                let v: f64 = (0..4).map(|k| row[k] * xi[k]).sum();
+                let upper = 2 * 3 + 2 * 10 * c + 2 * j;
+                expected[upper] -= v;
+                expected[upper + 1] += v;
+            }
+        }
+        for by_table in [false, true] {
+            let mut b = floor.b_const;
+            if by_table {
+                floor.bounds_by_table(&x, &preview, &mut b);
+            } else {
+                floor.bounds_by_recursion(&x, &preview, &mut b);
+            }
+            for i in 0..46 {
+                let tol = 1e-12 * (1.0 + expected[i].abs());
+                assert!((b[i] - expected[i]).abs() < tol, "{by_table}, row {i}");
+            }
+        }
+    }
+
     #[test]
     fn the_floor_solves_the_kkt_system_of_its_working_rows() {
         const NV: usize = 5;
@@ -366,11 +524,15 @@ mod tests {
             preview_bases: 2,
             preview: true,
         };
-        let floor = Floor::<NV, NC, 4, 2, 3, 2, 5>::new(shape);
         let x = [0.1, -0.2, 0.3, 0.05];
         let preview = [0.01, -0.02];
         let q = [1.0, 2.0, 0.5];
-        for n in 0..=3 {
+        for (by_table, n) in [false, true]
+            .into_iter()
+            .flat_map(|t| (0..=3).map(move |n| (t, n)))
+        {
+            let floor =
+                Floor::<NV, NC, 4, 2, 3, 2, 5>::new(shape).with_free_response_by_table(by_table);
             let (z, _) = floor.step(&x, 0.3, &preview, &q, n);
             // rebuild H and f as the floor does, then check KKT with λ from the active rows
             let mut h = floor.h_const;
