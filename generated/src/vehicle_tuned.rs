@@ -423,7 +423,8 @@ pub mod qp {
         /// slacks `μ = b̂ + Â y` at `y = −z = L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ v_wₖ)` (with no working
         /// constraint `y = H⁻¹ f` and `μ = d`). The working rows are set to `+∞` before the scan,
         /// and a zero row's slack is 0, never below `−PRIMAL_TOL`, so the scan is one branch-free
-        /// pass.
+        /// pass for the smallest slack ([`smallest`]) and, only when it violates, a second for
+        /// its first row — the row a strict `<` scan would keep.
         fn most_violated<R: Rows<NV, NC>>(
             &self,
             hf: &Factor<NV>,
@@ -444,14 +445,16 @@ pub mod qp {
                     *m = f64::INFINITY;
                 }
             }
-            let mut worst = -PRIMAL_TOL;
-            let mut pick = NC;
-            for i in 0..NC {
-                let lower = mu[i] < worst;
-                worst = if lower { mu[i] } else { worst };
-                pick = if lower { i } else { pick };
+            let worst = smallest(&mu);
+            if worst >= -PRIMAL_TOL {
+                return None;
             }
-            (pick < NC).then_some(pick)
+            for i in 0..NC {
+                if mu[i] == worst {
+                    return Some(i);
+                }
+            }
+            None
         }
         /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
         fn primal(&mut self, hf: &Factor<NV>, inv_norm: &[f64; NC]) -> [f64; NV] {
@@ -634,6 +637,24 @@ pub mod qp {
         fn zero_rows(&self) -> Option<&[usize]> {
             Some(self.zero_rows)
         }
+    }
+    /// The smallest entry of `v` (`+∞` for none; NaN entries are passed over): four running
+    /// minima, so that the compares overlap, combined at the end — the minimum is exact in any
+    /// order.
+    fn smallest<const N: usize>(v: &[f64; N]) -> f64 {
+        let min = |a: f64, b: f64| if b < a { b } else { a };
+        let mut m = [f64::INFINITY; 4];
+        let blocks = N / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let Some([a, b, c, d]) = v.get(i..i + 4) {
+                m = [min(m[0], *a), min(m[1], *b), min(m[2], *c), min(m[3], *d)];
+            }
+        }
+        for i in 4 * blocks..N {
+            m[0] = min(m[0], v[i]);
+        }
+        min(min(m[0], m[1]), min(m[2], m[3]))
     }
     /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
     /// processor overlaps, each still summed in column order (the same bits as one row at a
@@ -2546,10 +2567,14 @@ pub mod tsfo_mpc {
     /// The firing strengths, hence `Σ μ_r μ_c`, are the same for every table: its reciprocal is
     /// taken once.
     pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
-        let mut weights = NOMINAL_WEIGHTS;
         if !input_finite(input) {
-            return weights;
+            return NOMINAL_WEIGHTS;
         }
+        schedule_finite(input)
+    }
+    /// [`schedule`] of an input already checked finite.
+    fn schedule_finite(input: &Input) -> [f64; N_WEIGHTS] {
+        let mut weights = NOMINAL_WEIGHTS;
         let mu_r = memberships(
             signal(&ROW_C, ROW_D, input),
             &ROW_PEAKS,
@@ -2693,10 +2718,15 @@ pub mod tsfo_mpc {
         pub fn reset(&mut self) {
             self.solver.reset();
         }
-        /// One sampling instant with the weights of [`schedule`].
+        /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
+        /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
+        /// weights `schedule` gives are always finite).
         pub fn step(&mut self, input: &Input) -> Output {
-            let weights = schedule(input);
-            self.step_with_weights(input, &weights)
+            if !input_finite(input) {
+                return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
+            }
+            let weights = schedule_finite(input);
+            self.step_finite(input, &weights)
         }
         /// One sampling instant with the caller's weights (NaN or an infinity among them, or
         /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
@@ -2709,6 +2739,10 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
+            self.step_finite(input, weights)
+        }
+        /// [`Controller::step_with_weights`] of a finite input and finite weights.
+        fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
             let (h, f) = solver_cost(input, weights);
             let Some(hf) = qp::Factor::of(&h) else {
                 self.solver.reset();

@@ -18,6 +18,10 @@ pub fn layer(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             pub fn schedule(_input: &Input) -> [f64; N_WEIGHTS] {
                 NOMINAL_WEIGHTS
             }
+            /// [`schedule`] of an input already checked finite.
+            fn schedule_finite(_input: &Input) -> [f64; N_WEIGHTS] {
+                NOMINAL_WEIGHTS
+            }
         });
     };
     let module = m.module_name();

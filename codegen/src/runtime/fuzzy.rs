@@ -61,10 +61,15 @@ fn signal(c: &[f64; NX], d: f64, input: &Input) -> f64 {
 /// The firing strengths, hence `Σ μ_r μ_c`, are the same for every table: its reciprocal is
 /// taken once.
 pub fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
-    let mut weights = NOMINAL_WEIGHTS;
     if !input_finite(input) {
-        return weights;
+        return NOMINAL_WEIGHTS;
     }
+    schedule_finite(input)
+}
+
+/// [`schedule`] of an input already checked finite.
+fn schedule_finite(input: &Input) -> [f64; N_WEIGHTS] {
+    let mut weights = NOMINAL_WEIGHTS;
     let mu_r = memberships(
         signal(&ROW_C, ROW_D, input),
         &ROW_PEAKS,

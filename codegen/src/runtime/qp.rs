@@ -394,7 +394,8 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// slacks `μ = b̂ + Â y` at `y = −z = L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ v_wₖ)` (with no working
     /// constraint `y = H⁻¹ f` and `μ = d`). The working rows are set to `+∞` before the scan,
     /// and a zero row's slack is 0, never below `−PRIMAL_TOL`, so the scan is one branch-free
-    /// pass.
+    /// pass for the smallest slack ([`smallest`]) and, only when it violates, a second for
+    /// its first row — the row a strict `<` scan would keep.
     fn most_violated<R: Rows<NV, NC>>(&self, hf: &Factor<NV>, rows: &R) -> Option<usize> {
         let n = self.len();
         let y = if n > 0 {
@@ -411,14 +412,17 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
                 *m = f64::INFINITY;
             }
         }
-        let mut worst = -PRIMAL_TOL;
-        let mut pick = NC;
-        for i in 0..NC {
-            let lower = mu[i] < worst;
-            worst = if lower { mu[i] } else { worst };
-            pick = if lower { i } else { pick };
+        let worst = smallest(&mu);
+        if worst >= -PRIMAL_TOL {
+            return None;
         }
-        (pick < NC).then_some(pick)
+        // the first row at the smallest slack: the one a strict `<` scan would keep
+        for i in 0..NC {
+            if mu[i] == worst {
+                return Some(i);
+            }
+        }
+        None
     }
 
     /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
@@ -599,6 +603,25 @@ impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const N
     fn zero_rows(&self) -> Option<&[usize]> {
         Some(self.zero_rows)
     }
+}
+
+/// The smallest entry of `v` (`+∞` for none; NaN entries are passed over): four running
+/// minima, so that the compares overlap, combined at the end — the minimum is exact in any
+/// order.
+fn smallest<const N: usize>(v: &[f64; N]) -> f64 {
+    let min = |a: f64, b: f64| if b < a { b } else { a };
+    let mut m = [f64::INFINITY; 4];
+    let blocks = N / 4;
+    for block in 0..blocks {
+        let i = 4 * block;
+        if let Some([a, b, c, d]) = v.get(i..i + 4) {
+            m = [min(m[0], *a), min(m[1], *b), min(m[2], *c), min(m[3], *d)];
+        }
+    }
+    for i in 4 * blocks..N {
+        m[0] = min(m[0], v[i]);
+    }
+    min(min(m[0], m[1]), min(m[2], m[3]))
 }
 
 /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the

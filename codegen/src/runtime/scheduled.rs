@@ -102,10 +102,15 @@ impl Controller {
         self.solver.reset();
     }
 
-    /// One sampling instant with the weights of [`schedule`].
+    /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
+    /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
+    /// weights `schedule` gives are always finite).
     pub fn step(&mut self, input: &Input) -> Output {
-        let weights = schedule(input);
-        self.step_with_weights(input, &weights)
+        if !input_finite(input) {
+            return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
+        }
+        let weights = schedule_finite(input);
+        self.step_finite(input, &weights)
     }
 
     /// One sampling instant with the caller's weights (NaN or an infinity among them, or
@@ -115,6 +120,11 @@ impl Controller {
         if !input_finite(input) || !super::all_finite(weights) {
             return passive(Status::InvalidInput, 0, weights);
         }
+        self.step_finite(input, weights)
+    }
+
+    /// [`Controller::step_with_weights`] of a finite input and finite weights.
+    fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
         let (h, f) = solver_cost(input, weights);
         let Some(hf) = qp::Factor::of(&h) else {
             self.solver.reset();
