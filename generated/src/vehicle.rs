@@ -204,6 +204,9 @@ pub mod qp {
         wd: [f64; NV],
         /// `b̂ᵢ = bᵢ / max |aᵢⱼ|` (0 for a zero row: its slack is 0, which no check picks).
         b_hat: [f64; NC],
+        /// The slacks `μ = b̂ + Â y` of the last check of the rows (scratch: every entry is
+        /// written before it is read).
+        mu: [f64; NC],
         /// `L⁻¹ f`.
         vf: [f64; NV],
         /// `H⁻¹ f`.
@@ -239,6 +242,7 @@ pub mod qp {
                 wv: [[0.0; NV]; NV],
                 wd: [0.0; NV],
                 b_hat: [0.0; NC],
+                mu: [0.0; NC],
                 vf: [0.0; NV],
                 w: [0.0; NV],
                 set: [0; NV],
@@ -431,7 +435,7 @@ pub mod qp {
         /// pass for the smallest slack ([`smallest`]) and, only when it violates, a second for
         /// its first row — the row a strict `<` scan would keep.
         fn most_violated<R: Rows<NV, NC>>(
-            &self,
+            &mut self,
             hf: &Factor<NV>,
             rows: &R,
         ) -> Option<usize> {
@@ -443,14 +447,14 @@ pub mod qp {
             } else {
                 self.w
             };
-            let mut mu = self.b_hat;
-            rows.add_times(&y, &mut mu);
+            rows.slacks(&self.b_hat, &y, &mut self.mu);
+            let mu = &mut self.mu;
             for k in 0..n {
                 if let Some(m) = mu.get_mut(self.set[k]) {
                     *m = f64::INFINITY;
                 }
             }
-            let worst = smallest(&mu);
+            let worst = smallest(mu);
             if worst >= -PRIMAL_TOL {
                 return None;
             }
@@ -531,8 +535,8 @@ pub mod qp {
     pub trait Rows<const NV: usize, const NC: usize> {
         /// Row `i` of `Â` (zeros for `i ≥ NC`).
         fn row(&self, i: usize) -> [f64; NV];
-        /// `out ← out + Â y`.
-        fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]);
+        /// `out ← base + Â y` (every entry of `out` written).
+        fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]);
         /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
         /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
         /// only. `None` (the default): every row whose `inv_norm` is 0.
@@ -548,7 +552,8 @@ pub mod qp {
                 None => [0.0; NV],
             }
         }
-        fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]) {
+        fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]) {
+            *out = *base;
             add_rows_times(self, y, out);
         }
     }
@@ -601,7 +606,7 @@ pub mod qp {
             }
             row
         }
-        fn add_times(&self, y: &[f64; NV], out: &mut [f64; NC]) {
+        fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]) {
             let mut y_head = [0.0; NH];
             for k in 0..NH {
                 if let Some(v) = y.get(k) {
@@ -618,12 +623,13 @@ pub mod qp {
             add_rows_times(self.heads, &y_head, &mut by_head);
             for k in 0..ND {
                 let i = 2 * k;
-                if let (Some([upper, lower]), Some([tu, tl])) = (
+                if let (Some([upper, lower]), Some([tu, tl]), Some([bu, bl])) = (
                     out.get_mut(i..i + 2),
                     self.tails.get(i..i + 2),
+                    base.get(i..i + 2),
                 ) {
-                    let mut su = *upper + by_head[k];
-                    let mut sl = *lower - by_head[k];
+                    let mut su = *bu + by_head[k];
+                    let mut sl = *bl - by_head[k];
                     for t in 0..NT {
                         su += tu[t] * y_tail[t];
                         sl += tl[t] * y_tail[t];
@@ -632,7 +638,7 @@ pub mod qp {
                 }
             }
             for i in 2 * ND..NC {
-                let mut s = out[i];
+                let mut s = base[i];
                 for t in 0..NT {
                     s += self.tails[i][t] * y_tail[t];
                 }

@@ -566,11 +566,17 @@ fn paired_rows_are_the_dense_rows() {
         );
         // the product against the dense one, to rounding
         let y: [f64; NV] = core::array::from_fn(|_| rng.random_range(-10.0..10.0));
-        let mut dense = p.b;
-        Rows::<NV, NC>::add_times(&p.a, &y, &mut dense);
-        let mut paired = p.b;
-        rows.add_times(&y, &mut paired);
+        // (into buffers holding garbage: every entry must be written)
+        let mut dense = [f64::NAN; NC];
+        Rows::<NV, NC>::slacks(&p.a, &p.b, &y, &mut dense);
+        let mut paired = [f64::NAN; NC];
+        rows.slacks(&p.b, &y, &mut paired);
         for i in 0..NC {
+            let by_hand: f64 = p.b[i] + (0..NV).map(|j| p.a[i][j] * y[j]).sum::<f64>();
+            assert!(
+                (dense[i] - by_hand).abs() <= 1e-13 * (1.0 + by_hand.abs()),
+                "row {i}"
+            );
             assert!(
                 (dense[i] - paired[i]).abs() <= 1e-13 * (1.0 + dense[i].abs()),
                 "row {i}"
