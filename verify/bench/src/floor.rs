@@ -10,7 +10,9 @@
 //!    `LDLᵀ` factor, and the gradient `Σ q_k (FX_k x + FU_k u + FW_k W)` over the move rows
 //!    (a fixed-weight MPC: one gradient, its constant factor);
 //! 3. the KKT solution on the known active set `W` (`n` rows): `L⁻¹f`, `H⁻¹f`, `vᵢ = L⁻¹âᵢ`
-//!    and `dᵢ` of each working row, `M_WW` and its factor, the multipliers, `z`;
+//!    and `dᵢ` of each working row, `M_WW` and its factor, the multipliers, `z` — for a
+//!    fixed-weight controller without `vᵢ` and the factor of `M_WW`, constants of a constant
+//!    `H` and a known working set (its generated step keeps them from one step to the next);
 //! 4. its certificate: every row's slack at `z` (the paired product, `N_PAIRS·N_MOVES +
 //!    N_CON·N_SLACK`) and their minimum.
 //!
@@ -73,6 +75,9 @@ pub struct Floor<
     /// The constant factor of a fixed-weight controller.
     l: [[f64; NV]; NV],
     d_inv: [f64; NV],
+    /// A fixed-weight controller's [`KktFactor`] for each working-set size `0..=NV` (empty
+    /// for a scheduled one, whose `H` changes from step to step).
+    kept_kkt: Vec<KktFactor<NV>>,
 }
 
 fn fill<const N: usize>(rng: &mut ChaCha8Rng, scale: f64) -> [f64; N] {
@@ -130,11 +135,17 @@ impl<
             tails: core::array::from_fn(|_| fill(r, 1.0)),
             l: [[0.0; NV]; NV],
             d_inv: [0.0; NV],
+            kept_kkt: Vec::new(),
         });
         let (l, d_inv) = factor(&floor.h_const);
         floor.l = l;
         floor.d_inv = d_inv;
         floor.response_tables();
+        if shape.scheduled_weights == 0 {
+            floor.kept_kkt = (0..=NV)
+                .map(|n| kkt_factor(&floor, &floor.l, &floor.d_inv, n))
+                .collect();
+        }
         floor
     }
 
@@ -327,7 +338,6 @@ impl<
         }
         backward(l, &mut w);
         let n = n_active.min(NV);
-        let mut v = [[0.0; NV]; NV];
         let mut rhs = [0.0; NV];
         for a in 0..n {
             let row = self.row(a);
@@ -336,20 +346,18 @@ impl<
                 d += row[k] * w[k];
             }
             rhs[a] = -d;
-            v[a] = row;
-            forward(l, &mut v[a]);
         }
-        let mut m = [[0.0; NV]; NV];
-        for a in 0..n {
-            for c in 0..=a {
-                let mut s = 0.0;
-                for k in 0..NV {
-                    s += v[a][k] * v[c][k] * d_inv[k];
-                }
-                m[a][c] = s;
+        // `vᵢ` and the factor of `M_WW`: of a constant `H` and a working set known ahead they
+        // are constants too (the generated fixed-weight step keeps them from the step before),
+        // else computed here
+        let computed;
+        let (v, ml, md_inv) = match self.kept_kkt.get(n) {
+            Some(kept) => kept,
+            None => {
+                computed = kkt_factor(self, l, d_inv, n);
+                &computed
             }
-        }
-        let (ml, md_inv) = factor_first(&m, n);
+        };
         let mut lam = rhs;
         solve_first(&ml, &md_inv, &mut lam, n);
         let mut y = vf;
@@ -404,6 +412,42 @@ impl<
         row[NM..].copy_from_slice(&self.tails[i]);
         row
     }
+}
+
+/// `vᵢ = L⁻¹ âᵢ` of the working rows `0..n` and the `LDLᵀ` factor of `M_WW = [vᵢᵀ D⁻¹ vⱼ]`.
+type KktFactor<const NV: usize> = ([[f64; NV]; NV], [[f64; NV]; NV], [f64; NV]);
+
+fn kkt_factor<
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+>(
+    floor: &Floor<NV, NC, NX, NP, NM, NS, ND>,
+    l: &[[f64; NV]; NV],
+    d_inv: &[f64; NV],
+    n: usize,
+) -> KktFactor<NV> {
+    let mut v = [[0.0; NV]; NV];
+    for a in 0..n {
+        v[a] = floor.row(a);
+        forward(l, &mut v[a]);
+    }
+    let mut m = [[0.0; NV]; NV];
+    for a in 0..n {
+        for c in 0..=a {
+            let mut s = 0.0;
+            for k in 0..NV {
+                s += v[a][k] * v[c][k] * d_inv[k];
+            }
+            m[a][c] = s;
+        }
+    }
+    let (ml, md_inv) = factor_first(&m, n);
+    (v, ml, md_inv)
 }
 
 /// `H = L D Lᵀ` of the lower triangle: `(L, D⁻¹)`.
@@ -511,6 +555,31 @@ mod tests {
                 let tol = 1e-12 * (1.0 + expected[i].abs());
                 assert!((b[i] - expected[i]).abs() < tol, "{by_table}, row {i}");
             }
+        }
+    }
+
+    /// A fixed-weight floor's kept `vᵢ` and `M_WW` factors give the answer of computing them.
+    #[test]
+    fn the_kept_kkt_factors_are_the_computed_ones() {
+        let shape = Shape {
+            n_bounded: 2,
+            scheduled_weights: 0,
+            preview_bases: 1,
+            preview: true,
+        };
+        let mut floor = Floor::<5, 12, 4, 2, 3, 2, 5>::new(shape);
+        assert_eq!(floor.kept_kkt.len(), 6);
+        let (x, preview) = ([0.1, -0.2, 0.3, 0.05], [0.01, -0.02]);
+        let kept: Vec<_> = (0..=3)
+            .map(|n| floor.step(&x, 0.3, &preview, &[], n))
+            .collect();
+        floor.kept_kkt.clear();
+        for (n, k) in kept.iter().enumerate() {
+            assert_eq!(
+                *k,
+                floor.step(&x, 0.3, &preview, &[], n),
+                "{n} working rows"
+            );
         }
     }
 
