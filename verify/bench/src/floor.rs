@@ -379,21 +379,42 @@ impl<
             }
             by_head[p] = s;
         }
-        let mut worst = f64::INFINITY;
-        for i in 0..NC {
-            let mut s = b_hat[i];
-            if i / 2 < ND {
-                s += if i % 2 == 0 {
-                    by_head[i / 2]
-                } else {
-                    -by_head[i / 2]
-                };
+        // the slacks pair by pair (a pair's rows share their move part up to sign), then
+        // their minimum over four running minima (the compares overlap)
+        let mut mu = [0.0; NC];
+        for p in 0..ND.min(NC / 2) {
+            let (i, j) = (2 * p, 2 * p + 1);
+            let mut su = b_hat[i] + by_head[p];
+            let mut sl = b_hat[j] - by_head[p];
+            for t in 0..NS {
+                su += self.tails[i][t] * y[NM + t];
+                sl += self.tails[j][t] * y[NM + t];
             }
+            mu[i] = su;
+            mu[j] = sl;
+        }
+        for i in 2 * ND.min(NC / 2)..NC {
+            let mut s = b_hat[i];
             for t in 0..NS {
                 s += self.tails[i][t] * y[NM + t];
             }
-            worst = worst.min(s);
+            mu[i] = s;
         }
+        let min = |a: f64, b: f64| if b < a { b } else { a };
+        let mut m = [f64::INFINITY; 4];
+        let quads = mu.chunks_exact(4);
+        for &s in quads.remainder() {
+            m[0] = min(m[0], s);
+        }
+        for q in quads {
+            m = [
+                min(m[0], q[0]),
+                min(m[1], q[1]),
+                min(m[2], q[2]),
+                min(m[3], q[3]),
+            ];
+        }
+        let worst = min(min(m[0], m[1]), min(m[2], m[3]));
         let mut z = y;
         for k in 0..NV {
             z[k] = -z[k];
