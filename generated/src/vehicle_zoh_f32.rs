@@ -458,12 +458,7 @@ pub mod qp {
             if worst >= -PRIMAL_TOL {
                 return None;
             }
-            for i in 0..NC {
-                if mu[i] == worst {
-                    return Some(i);
-                }
-            }
-            None
+            mu.iter().position(|&m| m == worst)
         }
         /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
         fn primal(&mut self, hf: &Factor<NV>, inv_norm: &[f32; NC]) -> [f32; NV] {

@@ -421,12 +421,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             return None;
         }
         // the first row at the smallest slack: the one a strict `<` scan would keep
-        for i in 0..NC {
-            if mu[i] == worst {
-                return Some(i);
-            }
-        }
-        None
+        mu.iter().position(|&m| m == worst)
     }
 
     /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.

@@ -359,7 +359,7 @@ impl<
             }
         };
         let mut lam = rhs;
-        solve_first(&ml, &md_inv, &mut lam, n);
+        solve_first(ml, md_inv, &mut lam, n);
         let mut y = vf;
         for a in 0..n {
             for k in 0..NV {
