@@ -1290,7 +1290,8 @@ pub mod shared {
         1.0f64,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
+    /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
+    /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
     pub const PRED_A: [[f64; NX]; NX] = [
         [0.8856662935885274f64, -0.04096453467036387f64, -0.01046583879445775f64],
         [0.0053454597688122885f64, 0.8709566853593521f64, 0.036892455070655264f64],

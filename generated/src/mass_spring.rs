@@ -1613,7 +1613,8 @@ pub mod shared {
         0.0f64,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
+    /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
+    /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
     pub const PRED_A: [[f64; NX]; NX] = [
         [0.9987544156267901f64, 0.0049730104366715f64],
         [-0.4973010436671499f64, 0.9888083947534473f64],

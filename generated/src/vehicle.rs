@@ -1548,7 +1548,8 @@ pub mod shared {
         1.0f64,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
+    /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
+    /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
     pub const PRED_A: [[f64; NX]; NX] = [
         [0.9512820512820512f64, 0.04871794871794871f64, -0.5f64, 0.0f64],
         [0.47500000000000003f64, 0.5249999999999999f64, 4.875f64, -46.25f64],

@@ -1547,7 +1547,8 @@ pub mod shared {
         1.0f32,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
+    /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
+    /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
     pub const PRED_A: [[f32; NX]; NX] = [
         [0.951282f32, 0.04871795f32, -0.5f32, 0.0f32],
         [0.475f32, 0.525f32, 4.875f32, -46.25f32],

@@ -1608,7 +1608,8 @@ pub mod shared {
         0.0f64,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
+    /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
+    /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
     pub const PRED_A: [[f64; NX]; NX] = [
         [0.9599347112911205f64, 0.036750047824311294f64, -0.38950162887589657f64, -0.9471341153585756f64],
         [0.3583129662870352f64, 0.4507636611200586f64, 3.4744695129399257f64, -33.910050007352744f64],

@@ -1607,7 +1607,8 @@ pub mod shared {
         0.0f32,
     ];
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-    /// along which `bounds` evaluates `BX·x (+ BW·W)`.
+    /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
+    /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
     pub const PRED_A: [[f32; NX]; NX] = [
         [0.9599347f32, 0.03675005f32, -0.38950163f32, -0.94713414f32],
         [0.35831296f32, 0.45076367f32, 3.4744694f32, -33.91005f32],

@@ -274,7 +274,8 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
         #b_doc
         pub const B_CONST: [f64; N_CON] = #b_const;
         /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
-        /// along which `bounds` evaluates `BX·x (+ BW·W)`.
+        /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
+        /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
         pub const PRED_A: [[f64; NX]; NX] = #pred_a;
         /// Output constraints (each bounds one output at every step 1 … NP).
         pub const N_BOUNDED: usize = #n_bounded;
