@@ -12,12 +12,13 @@ use verify::controllers::{ControllerKind, Measurement, Status};
 use verify::{crosscheck, registry};
 
 /// The shipped specs (relative to the workspace root).
-const SHIPPED: [&str; 5] = [
+const SHIPPED: [&str; 6] = [
     "spec/vehicle.toml",
     "spec/vehicle_zoh.toml",
     "spec/examples/state_space.toml",
     "spec/vehicle_f32.toml",
     "spec/vehicle_zoh_f32.toml",
+    "spec/vehicle_tuned.toml",
 ];
 
 /// Runs are capped at this many seconds (the scenarios are 2–10 s; the full
@@ -200,6 +201,17 @@ fn vehicle_zoh_f32() {
         statuses[at(Status::SoftConstraintsActive)] > 0,
         "{statuses:?}"
     );
+}
+
+/// The tuned spec: Np = 20 with road preview, the one shipped module whose bounds' free
+/// response is computed by the recursion (`FREE_RESPONSE_BY_TABLE = false`; the others use the
+/// tables, cheaper at their sizes).
+#[test]
+fn vehicle_tuned() {
+    assert!(!generated::vehicle_tuned::shared::FREE_RESPONSE_BY_TABLE);
+    assert!(generated::vehicle_zoh::shared::FREE_RESPONSE_BY_TABLE);
+    let statuses = crosscheck_spec(SHIPPED[5]);
+    assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
 }
 
 #[test]
