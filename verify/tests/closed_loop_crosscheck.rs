@@ -208,8 +208,8 @@ fn vehicle_zoh_f32() {
 /// tables, cheaper at their sizes).
 #[test]
 fn vehicle_tuned() {
-    assert!(!generated::vehicle_tuned::shared::FREE_RESPONSE_BY_TABLE);
-    assert!(generated::vehicle_zoh::shared::FREE_RESPONSE_BY_TABLE);
+    const { assert!(!generated::vehicle_tuned::shared::FREE_RESPONSE_BY_TABLE) };
+    const { assert!(generated::vehicle_zoh::shared::FREE_RESPONSE_BY_TABLE) };
     let statuses = crosscheck_spec(SHIPPED[5]);
     assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
 }
