@@ -36,6 +36,23 @@ pub struct Sizes {
     pub preview: bool,
 }
 
+impl Sizes {
+    /// The form emitted at these sizes ([`FreeResponse::of`]).
+    pub fn form(self) -> FreeResponse {
+        FreeResponse::of(self)
+    }
+
+    /// Multiply-adds of one evaluation in the emitted form.
+    pub fn multiply_adds(self) -> u64 {
+        self.form().multiply_adds(self)
+    }
+
+    /// Constant floats of the emitted form.
+    pub fn table_floats(self) -> u64 {
+        self.form().table_floats(self)
+    }
+}
+
 impl FreeResponse {
     /// The form emitted for `s`: the one with fewer multiply-adds, the recursion on a tie
     /// (and with no output constraint, when there is nothing to compute).

@@ -131,7 +131,7 @@ impl Work {
         let f = |n: u64| n as f64;
         let (nv, nc, nx) = (f(d.n_var), f(d.n_con), f(d.nx));
         let (nm, ns) = (f(d.n_moves), f(d.n_slack));
-        let bounds = f(d.free_response().multiply_adds(d.free_response_sizes()));
+        let bounds = f(d.free_response_sizes().multiply_adds());
         let nf = f(2 * d.n_moves + d.n_slack);
         let npw = if d.preview { f(d.np) } else { 0.0 };
         let gradient = nm * (nx + 1.0 + npw);

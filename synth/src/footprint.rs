@@ -132,7 +132,8 @@ impl Dimensions {
         raw.div_ceil(align) * align
     }
 
-    /// The sizes that decide how the bounds' free response is computed.
+    /// The sizes that decide how the bounds' free response is computed (by its recursion or
+    /// from tables, whichever has fewer multiply-adds: [`free_response::Sizes::form`]).
     pub fn free_response_sizes(&self) -> free_response::Sizes {
         free_response::Sizes {
             nx: self.nx,
@@ -140,12 +141,6 @@ impl Dimensions {
             n_bounded: self.n_bounded,
             preview: self.preview,
         }
-    }
-
-    /// How the emitted module computes the bounds' free response (by its recursion or from
-    /// tables, whichever has fewer multiply-adds at these sizes).
-    pub fn free_response(&self) -> FreeResponse {
-        FreeResponse::of(self.free_response_sizes())
     }
 
     /// The footprint of a controller of these dimensions emitted in `precision`.
@@ -159,9 +154,8 @@ impl Dimensions {
         // free-response map of the bounds in its emitted form (PRED_A, PRED_F with preview
         // and BOUND_C; or RESPONSE_X and RESPONSE_W with preview) and BOUND_FIRST_ROWS.
         let nb = self.n_bounded;
-        let free = self
-            .free_response()
-            .table_floats(self.free_response_sizes());
+        let free_response = self.free_response_sizes();
+        let free = free_response.table_floats();
         let pair_moves = (self.n_moves + nb * self.np) * self.n_moves;
         let rows = pair_moves + nc * self.n_slack;
         let constraints = rows + 2 * nc + self.n_fallback() * (nv + 1) + free;
@@ -187,7 +181,7 @@ impl Dimensions {
         };
         let tables = float * (constraints + cost + self.n_weights) + indices;
         let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);
-        let free_stack = match self.free_response() {
+        let free_stack = match free_response.form() {
             FreeResponse::Recursion => 3 * nx,
             FreeResponse::Table => nb * self.np,
         };

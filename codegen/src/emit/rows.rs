@@ -90,7 +90,8 @@ pub fn paired(m: &MpcIr) -> Option<Paired> {
     (0..nc).all(|i| form.row(i) == a_hat.row(i)).then_some(form)
 }
 
-fn named(name: &str, rows: usize, cols: usize, data: Vec<f64>) -> Matrix {
+/// A matrix of the emitted module, built here (no doc of its own).
+pub(super) fn named(name: &str, rows: usize, cols: usize, data: Vec<f64>) -> Matrix {
     Matrix {
         name: name.to_string(),
         doc: String::new(),

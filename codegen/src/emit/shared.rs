@@ -308,32 +308,25 @@ fn free_response_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let n_w = if by_table && m.preview { nb } else { 0 };
     let mut rx = Vec::with_capacity(n_rows * nx);
     let mut rw = Vec::with_capacity(n_w * np);
-    for (k, &first) in c.bound_first_rows.iter().enumerate() {
-        for j in 0..np {
-            let upper = first + 2 * j;
-            if k * np + j < n_rows {
+    if by_table {
+        for &first in &c.bound_first_rows {
+            for j in 0..np {
+                let upper = first + 2 * j;
                 rx.extend(c.bx.row(upper).iter().map(|v| -v));
-            }
-            if k < n_w {
-                rw.push(-c.bw.get(upper, 0));
+                if m.preview {
+                    rw.push(-c.bw.get(upper, 0));
+                }
             }
         }
     }
-    let table = |name: &str, rows: usize, cols: usize, data: Vec<f64>| Matrix {
-        name: name.to_string(),
-        doc: String::new(),
-        rows,
-        cols,
-        data,
-    };
     let rx = matrix(
-        &table("RESPONSE_X", n_rows, nx, rx),
+        &super::rows::named("RESPONSE_X", n_rows, nx, rx),
         n_rows,
         nx,
         "shared::RESPONSE_X",
     )?;
     let rw = matrix(
-        &table("RESPONSE_W", n_w, np, rw),
+        &super::rows::named("RESPONSE_W", n_w, np, rw),
         n_w,
         np,
         "shared::RESPONSE_W",

@@ -214,17 +214,7 @@ impl<
     }
 
     fn bounds_by_table(&self, x: &[f64; NX], preview: &[f64; NP], b: &mut [f64; NC]) {
-        for (c, (rows, markov)) in self
-            .response_x
-            .chunks_exact(NP)
-            .zip(
-                self.response_w
-                    .iter()
-                    .map(Some)
-                    .chain(core::iter::repeat(None)),
-            )
-            .enumerate()
-        {
+        for (c, rows) in self.response_x.chunks_exact(NP).enumerate() {
             let mut v = [0.0; NP];
             for j in 0..NP {
                 let mut s = 0.0;
@@ -233,7 +223,7 @@ impl<
                 }
                 v[j] = s;
             }
-            if let Some(h) = markov {
+            if let Some(h) = self.response_w.get(c) {
                 for i in 0..NP {
                     let wi = preview[i];
                     for m in 0..NP - i {
