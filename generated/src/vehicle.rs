@@ -143,11 +143,24 @@ pub mod qp {
         pub d_inv: [f64; NV],
     }
     impl<const NV: usize> Factor<NV> {
+        /// Zeros: storage for [`Factor::refactor`] (not a factor until that returns `true`).
+        pub const UNFACTORED: Self = Self {
+            l: [[0.0; NV]; NV],
+            d_inv: [0.0; NV],
+        };
         /// Factor `H` (only its lower triangle is read); `None` if an entry read is NaN or
         /// infinite, or a pivot is not positive (`H` not positive definite).
         pub fn of(h: &[[f64; NV]; NV]) -> Option<Self> {
-            let mut l = [[0.0; NV]; NV];
-            let mut d_inv = [0.0; NV];
+            let mut factor = Self::UNFACTORED;
+            if factor.refactor(h) { Some(factor) } else { None }
+        }
+        /// [`Factor::of`] in place: `self` becomes the factor of `H` and `true` is returned, or
+        /// `false` (and `self` is left unusable) when [`Factor::of`] gives `None`. Row by row:
+        /// `t_j = L_ij D_j = H_ij − Σ_{p<j} t_p L_jp`, one product per term (entries `0..i` of
+        /// `t` are row `i`'s, each written before it is read), then the pivot
+        /// `D_i = H_ii − Σ_{p<i} t_p L_ip`. Only the lower triangle of `self.l` is written: its
+        /// upper triangle stays as it was (zero in [`Factor::UNFACTORED`] and in every factor).
+        pub fn refactor(&mut self, h: &[[f64; NV]; NV]) -> bool {
             let mut finite = true;
             for i in 0..NV {
                 for j in 0..=i {
@@ -155,8 +168,9 @@ pub mod qp {
                 }
             }
             if !finite {
-                return None;
+                return false;
             }
+            let l = &mut self.l;
             let mut t = [0.0; NV];
             for i in 0..NV {
                 for j in 0..i {
@@ -165,19 +179,19 @@ pub mod qp {
                         s -= t[p] * l[j][p];
                     }
                     t[j] = s;
-                    l[i][j] = s * d_inv[j];
+                    l[i][j] = s * self.d_inv[j];
                 }
                 let mut s = h[i][i];
                 for p in 0..i {
                     s -= t[p] * l[i][p];
                 }
                 if s.is_nan() || s <= 0.0 {
-                    return None;
+                    return false;
                 }
                 l[i][i] = 1.0;
-                d_inv[i] = 1.0 / s;
+                self.d_inv[i] = 1.0 / s;
             }
-            Some(Self { l, d_inv })
+            true
         }
         /// `y = L⁻¹ x` (forward substitution).
         fn forward(&self, x: &[f64; NV]) -> [f64; NV] {
@@ -2310,16 +2324,17 @@ pub mod tsfo_mpc {
         }
         g
     }
-    /// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-    /// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
-    /// weights with a nonzero row, added at the rows `0..GRADIENT_SPANS[k]`. The skipped terms
-    /// are exact zeros, so the lower triangle and `f` equal those of [`qp_data`] bit for bit.
-    fn solver_cost(
+    /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
+    /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
+    /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
+    /// the rows `0..GRADIENT_SPANS[k]`. The skipped terms are exact zeros, so the lower triangle
+    /// and `f` equal those of [`qp_data`] bit for bit.
+    fn add_solver_cost(
         input: &Input,
         weights: &[f64; N_WEIGHTS],
-    ) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
-        let mut h = H_CONST;
-        let mut f = F_CONST;
+        h: &mut [[f64; N_VAR]; N_VAR],
+        f: &mut [f64; N_VAR],
+    ) {
         for k in 0..N_WEIGHTS {
             let q = weights[k];
             for i in 0..N_VAR {
@@ -2338,7 +2353,6 @@ pub mod tsfo_mpc {
                 }
             }
         }
-        (h, f)
     }
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
@@ -2384,11 +2398,14 @@ pub mod tsfo_mpc {
         }
         /// [`Controller::step_with_weights`] of a finite input and finite weights.
         fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
-            let (h, f) = solver_cost(input, weights);
-            let Some(hf) = qp::Factor::of(&h) else {
+            let mut h = H_CONST;
+            let mut f = F_CONST;
+            add_solver_cost(input, weights, &mut h, &mut f);
+            let mut hf = qp::Factor::UNFACTORED;
+            if !hf.refactor(&h) {
                 self.solver.reset();
                 return passive(Status::InvalidInput, 0, weights);
-            };
+            }
             self.solver.solve(&h, &hf, false, &f, &bounds(input), weights)
         }
     }

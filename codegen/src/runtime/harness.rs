@@ -225,7 +225,8 @@ pub mod tsfo_mpc {
                 };
                 let weights = [0.2 + 0.1 * t, 3.0 - 0.05 * t];
                 let (h, f, _, _) = qp_data(&input, &weights);
-                let (h_lower, f_solver) = solver_cost(&input, &weights);
+                let (mut h_lower, mut f_solver) = (H_CONST, F_CONST);
+                add_solver_cost(&input, &weights, &mut h_lower, &mut f_solver);
                 for i in 0..N_VAR {
                     assert_eq!(f_solver[i].to_bits(), f[i].to_bits());
                     for j in 0..=i {

@@ -49,13 +49,17 @@ fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
     g
 }
 
-/// `(H, f)` for the solver: only the lower triangle of `H` (all the solver reads), each
-/// basis row summed over its nonzero span `H_SPANS[k][i]` only, and the gradient only of the
-/// weights with a nonzero row, added at the rows `0..GRADIENT_SPANS[k]`. The skipped terms
-/// are exact zeros, so the lower triangle and `f` equal those of [`qp_data`] bit for bit.
-fn solver_cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
-    let mut h = H_CONST;
-    let mut f = F_CONST;
+/// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
+/// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
+/// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
+/// the rows `0..GRADIENT_SPANS[k]`. The skipped terms are exact zeros, so the lower triangle
+/// and `f` equal those of [`qp_data`] bit for bit.
+fn add_solver_cost(
+    input: &Input,
+    weights: &[f64; N_WEIGHTS],
+    h: &mut [[f64; N_VAR]; N_VAR],
+    f: &mut [f64; N_VAR],
+) {
     for k in 0..N_WEIGHTS {
         let q = weights[k];
         for i in 0..N_VAR {
@@ -74,7 +78,6 @@ fn solver_cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_V
             }
         }
     }
-    (h, f)
 }
 
 /// The controller: solver workspaces, warm-started step to step.
@@ -125,11 +128,14 @@ impl Controller {
 
     /// [`Controller::step_with_weights`] of a finite input and finite weights.
     fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
-        let (h, f) = solver_cost(input, weights);
-        let Some(hf) = qp::Factor::of(&h) else {
+        let mut h = H_CONST;
+        let mut f = F_CONST;
+        add_solver_cost(input, weights, &mut h, &mut f);
+        let mut hf = qp::Factor::UNFACTORED;
+        if !hf.refactor(&h) {
             self.solver.reset();
             return passive(Status::InvalidInput, 0, weights);
-        };
+        }
         self.solver.solve(&h, &hf, false, &f, &bounds(input), weights)
     }
 }

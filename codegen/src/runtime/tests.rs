@@ -306,6 +306,47 @@ fn factor_reproduces_h_and_refuses_indefinite_or_non_finite_h() {
     assert!(Factor::of(&h).is_some(), "the upper triangle is never read");
 }
 
+/// The row-by-row `LDLᵀ` (each row's sums in the order `p = 0, 1, …`), the reference
+/// of the column-by-column [`Factor::refactor`].
+fn factor_row_by_row(h: &[[f64; NV]; NV]) -> ([[f64; NV]; NV], [f64; NV]) {
+    let mut l = [[0.0; NV]; NV];
+    let mut d_inv = [0.0; NV];
+    for i in 0..NV {
+        let mut t = [0.0; NV];
+        for j in 0..i {
+            let mut s = h[i][j];
+            for p in 0..j {
+                s -= t[p] * l[j][p];
+            }
+            t[j] = s;
+            l[i][j] = s * d_inv[j];
+        }
+        let mut s = h[i][i];
+        for p in 0..i {
+            s -= t[p] * l[i][p];
+        }
+        l[i][i] = 1.0;
+        d_inv[i] = 1.0 / s;
+    }
+    (l, d_inv)
+}
+
+#[test]
+fn refactor_is_the_row_by_row_factor_bit_for_bit_in_any_storage() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut reused = Factor::<NV>::UNFACTORED;
+    for k in 0..200 {
+        let p = random_problem(&mut rng, true);
+        let (l, d_inv) = factor_row_by_row(&p.h);
+        // storage left by the previous factor, or by a refused one half way through
+        assert!(reused.refactor(&p.h), "problem {k}");
+        assert_eq!(reused, Factor { l, d_inv }, "problem {k}");
+        let mut bad = p.h;
+        bad[NV - 1][NV - 1] = -1.0;
+        assert!(!reused.refactor(&bad));
+    }
+}
+
 #[test]
 fn factored_entry_gives_the_normalized_entry_bit_for_bit() {
     let mut rng = ChaCha8Rng::seed_from_u64(10);
