@@ -25,6 +25,7 @@ pub mod ir;
 pub mod literal;
 mod module;
 pub mod precision;
+pub mod slack_screen;
 
 #[cfg(test)]
 #[path = "runtime/qp.rs"]

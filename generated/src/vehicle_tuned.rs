@@ -213,7 +213,8 @@ pub mod qp {
         wd: [f64; NV],
         /// `b̂ᵢ = bᵢ / max |aᵢⱼ|` (0 for a zero row: its slack is 0, which no check picks).
         b_hat: [f64; NC],
-        /// The slacks `μ = b̂ + Â y` of the last check of the rows (scratch: every entry is
+        /// The slacks `μ = b̂ + Â y` of the last check of the rows (`+∞` where the screen of
+        /// [`Rows::slacks`] proved a row slack; scratch: every entry is
         /// written before it is read).
         mu: [f64; NC],
         /// `L⁻¹ f`.
@@ -539,7 +540,9 @@ pub mod qp {
     pub trait Rows<const NV: usize, const NC: usize> {
         /// Row `i` of `Â` (zeros for `i ≥ NC`).
         fn row(&self, i: usize) -> [f64; NV];
-        /// `out ← base + Â y` (every entry of `out` written).
+        /// `out ← base + Â y` (every entry of `out` written), except that an entry may be set to
+        /// `+∞` instead where `baseᵢ + âᵢ·y` (as computed) is provably positive: such a row can
+        /// never be the most violated.
         fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]);
         /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
         /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
@@ -582,6 +585,28 @@ pub mod qp {
         /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
         /// `inv_norm` is 0 ([`Rows::zero_rows`]).
         pub zero_rows: &'a [usize],
+        /// For the blocks of four pairs (block `b`: pairs `4b..4b + 4`, rows `8b..8b + 8`), an
+        /// upper bound `[hₙ, tₙ]` of the 1-norms of the block's heads and of its rows' tails
+        /// (written with the rows): the slacks screen the block with it. Blocks past the end of the
+        /// slice (all of them when it is empty) are not screened.
+        pub block_norms: &'a [[f64; 2]],
+    }
+    /// Margin of the screen in [`PairedRows`]'s slacks: a block is skipped only when each of its
+    /// bounds exceeds `SCREEN_MARGIN·(hₙ‖y_head‖∞ + tₙ‖y_tail‖∞)`, which covers the rounding of
+    /// the slack's own sum and of the screen (a few dozen units in the last place, at either
+    /// precision) many times over.
+    pub const SCREEN_MARGIN: f64 = 1.0001;
+    /// The largest magnitude among `v` (0 for none; NaN entries are passed over — a NaN entry
+    /// makes every slack that uses it NaN, which no check picks, screened or not).
+    fn largest_magnitude<const N: usize>(v: &[f64; N]) -> f64 {
+        let mut m = 0.0;
+        for i in 0..N {
+            let a = if v[i] < 0.0 { -v[i] } else { v[i] };
+            if a > m {
+                m = a;
+            }
+        }
+        m
     }
     impl<
         const NV: usize,
@@ -610,6 +635,13 @@ pub mod qp {
             }
             row
         }
+        /// The slacks, a block of four pairs at a time. A block is first screened: when each of
+        /// its eight bounds `b̂ᵢ` exceeds `SCREEN_MARGIN·(hₙ‖y_head‖∞ + tₙ‖y_tail‖∞)` (Hölder:
+        /// `|âᵢ·y| ≤ ‖headᵢ‖₁‖y_head‖∞ + ‖tailᵢ‖₁‖y_tail‖∞`), every slack of the block is
+        /// positive — computed or not — so none can be the most violated, and the block's entries
+        /// are set to `+∞` instead of computed. Every other slack is computed as without the
+        /// screen, bit for bit: the four pairs' move products as independent sums in column order,
+        /// then each row's tail.
         fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]) {
             let mut y_head = [0.0; NH];
             for k in 0..NH {
@@ -623,17 +655,81 @@ pub mod qp {
                     y_tail[k] = *v;
                 }
             }
-            let mut by_head = [0.0; ND];
-            add_rows_times(self.heads, &y_head, &mut by_head);
-            for k in 0..ND {
+            let (head_max, tail_max) = if self.block_norms.is_empty() {
+                (0.0, 0.0)
+            } else {
+                (largest_magnitude(&y_head), largest_magnitude(&y_tail))
+            };
+            let blocks = ND / 4;
+            for block in 0..blocks {
+                let k = 4 * block;
                 let i = 2 * k;
+                let (Some(heads), Some(tails), Some(b), Some(o)) = (
+                    self.heads.get(k..k + 4),
+                    self.tails.get(i..i + 8),
+                    base.get(i..i + 8),
+                    out.get_mut(i..i + 8),
+                ) else {
+                    continue;
+                };
+                if let Some(&[hn, tn]) = self.block_norms.get(block) {
+                    let limit = SCREEN_MARGIN * (hn * head_max + tn * tail_max);
+                    let mut clear = true;
+                    for r in 0..b.len() {
+                        clear &= b[r] > limit;
+                    }
+                    if clear {
+                        for r in 0..o.len() {
+                            o[r] = f64::INFINITY;
+                        }
+                        continue;
+                    }
+                }
+                let mut by_head = [0.0; 4];
+                if let [h0, h1, h2, h3] = heads {
+                    let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
+                    for c in 0..NH {
+                        let v = y_head[c];
+                        s0 += h0[c] * v;
+                        s1 += h1[c] * v;
+                        s2 += h2[c] * v;
+                        s3 += h3[c] * v;
+                    }
+                    by_head = [s0, s1, s2, s3];
+                }
+                for p in 0..4 {
+                    let (u, l) = (2 * p, 2 * p + 1);
+                    if let (Some(tu), Some(tl), Some(&bu), Some(&bl)) = (
+                        tails.get(u),
+                        tails.get(l),
+                        b.get(u),
+                        b.get(l),
+                    ) {
+                        let mut su = bu + by_head[p];
+                        let mut sl = bl - by_head[p];
+                        for t in 0..NT {
+                            su += tu[t] * y_tail[t];
+                            sl += tl[t] * y_tail[t];
+                        }
+                        if let Some([ou, ol]) = o.get_mut(u..u + 2) {
+                            (*ou, *ol) = (su, sl);
+                        }
+                    }
+                }
+            }
+            for k in 4 * blocks..ND {
+                let i = 2 * k;
+                let mut by_head = 0.0;
+                for c in 0..NH {
+                    by_head += self.heads[k][c] * y_head[c];
+                }
                 if let (Some([upper, lower]), Some([tu, tl]), Some([bu, bl])) = (
                     out.get_mut(i..i + 2),
                     self.tails.get(i..i + 2),
                     base.get(i..i + 2),
                 ) {
-                    let mut su = *bu + by_head[k];
-                    let mut sl = *bl - by_head[k];
+                    let mut su = *bu + by_head;
+                    let mut sl = *bl - by_head;
                     for t in 0..NT {
                         su += tu[t] * y_tail[t];
                         sl += tl[t] * y_tail[t];
@@ -1728,6 +1824,25 @@ pub mod shared {
     /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
     /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
     pub const ZERO_ROWS: &[usize] = &[];
+    /// Blocks of four pairs (rows `8b..8b + 8`) the solver screens (none when a block's
+    /// products are too cheap to pay for the screen: `codegen::slack_screen`).
+    pub const N_PAIR_BLOCKS: usize = 11;
+    /// For each block, the largest 1-norm of its `PAIR_MOVES` rows and of its
+    /// `SLACK_PART` rows: a block whose every bound exceeds
+    /// `qp::SCREEN_MARGIN·(norms·(‖y_moves‖∞, ‖y_slacks‖∞))` is slack at `y`, unchecked.
+    pub const PAIR_BLOCK_NORMS: [[f64; 2]; N_PAIR_BLOCKS] = [
+        [1.0f64, 0.0f64],
+        [0.35841332174605667f64, 1.0f64],
+        [0.4231094340507536f64, 1.0f64],
+        [0.7132691120629953f64, 1.0f64],
+        [1.0853637145079194f64, 1.0f64],
+        [1.2817138398192014f64, 1.0f64],
+        [0.7578202579523454f64, 1.0f64],
+        [1.092094707397649f64, 1.0f64],
+        [0.9688857693841474f64, 1.0f64],
+        [0.36898694684818795f64, 1.0f64],
+        [0.35823136076081785f64, 1.0f64],
+    ];
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
@@ -1735,6 +1850,7 @@ pub mod shared {
         heads: &PAIR_MOVES,
         tails: &SLACK_PART,
         zero_rows: ZERO_ROWS,
+        block_norms: &PAIR_BLOCK_NORMS,
     };
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [

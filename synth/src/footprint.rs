@@ -7,8 +7,9 @@
 //!
 //! - constant tables (flash) that `step` reads: the rows of `A_HAT` in paired form (the raw
 //!   `A` only `qp_data` reads, and `A_HAT` itself nothing): `PAIR_MOVES`, one row of
-//!   `N_MOVES` per constraint (`N_MOVES + NB·NP` of them), and `SLACK_PART` (`NC·N_SLACK`);
-//!   `ROW_SCALE`, `B_CONST` (`NC`),
+//!   `N_MOVES` per constraint (`N_MOVES + NB·NP` of them), and `SLACK_PART` (`NC·N_SLACK`),
+//!   with `PAIR_BLOCK_NORMS`, two per block of four constraints (when it screens:
+//!   [`codegen::slack_screen`]); `ROW_SCALE`, `B_CONST` (`NC`),
 //!   the free-response map of the bounds in the form the module computes it
 //!   ([`codegen::free_response`]: by its recursion `PRED_A`, `NX²`, `PRED_F`, `NX`, with road
 //!   preview, and `BOUND_C`, `NB·NX`; or from the tables `RESPONSE_X`, `NB·NP·NX`, and
@@ -150,14 +151,20 @@ impl Dimensions {
         let npw = if self.preview { self.np } else { 0 };
         // What `step` reads (the raw `A`, read by `qp_data` only, and `A_HAT`, which the
         // solver reads in paired form, are left out of an image that only steps):
-        // PAIR_MOVES, SLACK_PART, ROW_SCALE, B_CONST, the fallback rows, and the
+        // PAIR_MOVES, SLACK_PART, PAIR_BLOCK_NORMS, ROW_SCALE, B_CONST, the fallback rows, and the
         // free-response map of the bounds in its emitted form (PRED_A, PRED_F with preview
         // and BOUND_C; or RESPONSE_X and RESPONSE_W with preview) and BOUND_FIRST_ROWS.
         let nb = self.n_bounded;
         let free_response = self.free_response_sizes();
         let free = free_response.table_floats();
-        let pair_moves = (self.n_moves + nb * self.np) * self.n_moves;
-        let rows = pair_moves + nc * self.n_slack;
+        let n_pairs = self.n_moves + nb * self.np;
+        let pair_moves = n_pairs * self.n_moves;
+        let screen = if codegen::slack_screen::screens(self.n_moves, self.n_slack) {
+            2 * (n_pairs / 4)
+        } else {
+            0
+        };
+        let rows = pair_moves + nc * self.n_slack + screen;
         let constraints = rows + 2 * nc + self.n_fallback() * (nv + 1) + free;
         let indices = USIZE * nb;
         // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW. Scheduled:

@@ -102,6 +102,24 @@ pub(super) fn named(name: &str, rows: usize, cols: usize, data: Vec<f64>) -> Mat
 }
 
 impl Paired {
+    /// `PAIR_BLOCK_NORMS`: for each full block of four pairs, the largest 1-norm of its
+    /// heads and of its eight rows' tails (`qp::PairedRows::block_norms`).
+    pub fn block_norms(&self) -> Matrix {
+        let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
+        let blocks = self.heads.rows / 4;
+        let mut data = Vec::with_capacity(2 * blocks);
+        for b in 0..blocks {
+            let head = (4 * b..4 * b + 4)
+                .map(|k| norm(self.heads.row(k)))
+                .fold(0.0, f64::max);
+            let tail = (8 * b..8 * b + 8)
+                .map(|i| norm(self.tails.row(i)))
+                .fold(0.0, f64::max);
+            data.extend([head, tail]);
+        }
+        named("PAIR_BLOCK_NORMS", blocks, 2, data)
+    }
+
     /// Row `i` rebuilt as the solver forms it: `[±heads[i / 2], tails[i]]`, or `[0, tails[i]]`
     /// past the pairs.
     pub fn row(&self, i: usize) -> Vec<f64> {
@@ -131,6 +149,13 @@ pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     } else {
         matrix(&form.tails, m.n_con, m.n_slack, "shared::SLACK_PART")?
     };
+    let norms = if crate::slack_screen::screens(m.n_moves as u64, m.n_slack as u64) {
+        form.block_norms()
+    } else {
+        named("PAIR_BLOCK_NORMS", 0, 2, Vec::new())
+    };
+    let n_blocks = size(norms.rows);
+    let norms = matrix(&norms, norms.rows, 2, "shared::PAIR_BLOCK_NORMS")?;
     let n_pairs = size(n_pairs);
     // `check_rows` has made `ROW_SCALE` zero exactly at the zero rows of `A_HAT`
     let zero_rows = (0..m.n_con)
@@ -147,6 +172,13 @@ pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
         /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
         pub const ZERO_ROWS: &[usize] = &[#(#zero_rows),*];
+        /// Blocks of four pairs (rows `8b..8b + 8`) the solver screens (none when a block's
+        /// products are too cheap to pay for the screen: `codegen::slack_screen`).
+        pub const N_PAIR_BLOCKS: usize = #n_blocks;
+        /// For each block, the largest 1-norm of its `PAIR_MOVES` rows and of its
+        /// `SLACK_PART` rows: a block whose every bound exceeds
+        /// `qp::SCREEN_MARGIN·(norms·(‖y_moves‖∞, ‖y_slacks‖∞))` is slack at `y`, unchecked.
+        pub const PAIR_BLOCK_NORMS: [[f64; 2]; N_PAIR_BLOCKS] = #norms;
         /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
         /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
         /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
@@ -155,6 +187,7 @@ pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
                 heads: &PAIR_MOVES,
                 tails: &SLACK_PART,
                 zero_rows: ZERO_ROWS,
+                block_norms: &PAIR_BLOCK_NORMS,
             };
     })
 }

@@ -55,11 +55,14 @@ pub mod shared {
         [[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]];
     pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = [[]; N_CON];
     pub const ZERO_ROWS: &[usize] = &[];
+    pub const N_PAIR_BLOCKS: usize = 1;
+    pub const PAIR_BLOCK_NORMS: [[f64; 2]; N_PAIR_BLOCKS] = [[2.0, 0.0]];
     pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
         qp::PairedRows {
             heads: &PAIR_MOVES,
             tails: &SLACK_PART,
             zero_rows: ZERO_ROWS,
+            block_norms: &PAIR_BLOCK_NORMS,
         };
     pub const ROW_SCALE: [f64; N_CON] = [1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5];
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] =

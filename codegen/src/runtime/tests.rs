@@ -586,6 +586,7 @@ fn paired_rows_are_the_dense_rows() {
             heads: &heads,
             tails: &tails,
             zero_rows,
+            block_norms: &[],
         };
         let mut p = random_problem(&mut rng, k % 4 != 0);
         for &i in zero_rows {
@@ -661,6 +662,146 @@ fn paired_rows_are_the_dense_rows() {
         zero_row_infeasible > 10,
         "a violated zero row was seen {zero_row_infeasible} times only"
     );
+}
+
+/// `block_norms` of `PairedRows` over full blocks of four pairs, as the emitter writes them.
+fn block_norms<const NH: usize, const NT: usize>(
+    heads: &[[f64; NH]],
+    tails: &[[f64; NT]],
+) -> Vec<[f64; 2]> {
+    let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
+    (0..heads.len() / 4)
+        .map(|b| {
+            let hn = heads[4 * b..4 * b + 4]
+                .iter()
+                .map(|h| norm(h))
+                .fold(0.0, f64::max);
+            let tn = tails[8 * b..8 * b + 8]
+                .iter()
+                .map(|t| norm(t))
+                .fold(0.0, f64::max);
+            [hn, tn]
+        })
+        .collect()
+}
+
+/// The screen of `PairedRows`' slacks skips only blocks whose every slack is positive (each
+/// entry is the unscreened slack bit for bit, or `+∞` where that slack is ≥ 0), it does skip
+/// blocks, and the solver's answers, multipliers and iteration counts are those without it,
+/// bit for bit.
+#[test]
+fn screened_slacks_skip_only_slack_blocks_and_change_no_answer() {
+    use crate::qp_runtime::{PairedRows, Rows};
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let (mut ws_plain, mut ws_screened) = (Workspace::<NV, NC>::new(), Workspace::<NV, NC>::new());
+    let (mut skipped, mut computed, mut optimal) = (0, 0, 0);
+    for k in 0..400 {
+        let (heads, tails) = paired_rows_problem(&mut rng);
+        let norms = block_norms(&heads, &tails);
+        let plain = PairedRows {
+            heads: &heads,
+            tails: &tails,
+            zero_rows: &[],
+            block_norms: &[],
+        };
+        let screened = PairedRows {
+            block_norms: &norms,
+            ..plain
+        };
+        // bounds from tight (blocks that must be computed) to loose (blocks to skip)
+        let (lo, spread) = [(-0.1, 0.3), (-0.1, 3.0), (0.2, 30.0)][k % 3];
+        let base: [f64; NC] = core::array::from_fn(|_| rng.random_range(lo..1.0) * spread);
+        let y: [f64; NV] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let (mut all, mut some) = ([f64::NAN; NC], [f64::NAN; NC]);
+        plain.slacks(&base, &y, &mut all);
+        screened.slacks(&base, &y, &mut some);
+        for i in 0..NC {
+            if some[i] == f64::INFINITY {
+                assert!(all[i] >= 0.0, "row {i} skipped with slack {}", all[i]);
+                skipped += 1;
+            } else {
+                assert_eq!(some[i].to_bits(), all[i].to_bits(), "row {i}");
+                computed += 1;
+            }
+        }
+        // the same QPs through both
+        let mut p = random_problem(&mut rng, k % 4 != 0);
+        for i in 0..NC {
+            p.b[i] *= spread;
+        }
+        let inv = [1.0; NC];
+        let hf = Factor::of(&p.h).expect("positive definite");
+        let a = solve_factored(&hf, &p.f, &plain, &inv, &p.b, 200, &mut ws_plain);
+        let b = solve_factored(&hf, &p.f, &screened, &inv, &p.b, 200, &mut ws_screened);
+        assert_eq!(a, b, "problem {k}");
+        assert_eq!(
+            ws_plain.multipliers(),
+            ws_screened.multipliers(),
+            "problem {k}"
+        );
+        optimal += usize::from(a.status == QpStatus::Optimal);
+    }
+    // at the screen's edge: `y` aligned with the block's largest head and its tails, so that
+    // one row's slack is `b − limit` exactly (`limit = hₙ‖y_head‖∞ + tₙ‖y_tail‖∞`); a bound a
+    // little below the limit must be computed (that row violates), a little above skipped
+    let mut edge_skips = 0;
+    for k in 0..100 {
+        let (heads, mut tails) = paired_rows_problem(&mut rng);
+        for t in tails.iter_mut().take(8) {
+            *t = [-0.5];
+        }
+        let norms = block_norms(&heads, &tails);
+        let plain = PairedRows {
+            heads: &heads,
+            tails: &tails,
+            zero_rows: &[],
+            block_norms: &[],
+        };
+        let screened = PairedRows {
+            block_norms: &norms,
+            ..plain
+        };
+        let widest = (0..4)
+            .max_by(|&a, &b| {
+                let n = |p: usize| heads[p].iter().map(|x| x.abs()).sum::<f64>();
+                n(a).total_cmp(&n(b))
+            })
+            .unwrap();
+        let mut y = [0.0; NV];
+        for c in 0..3 {
+            y[c] = -heads[widest][c].signum();
+        }
+        y[3] = 1.0;
+        let limit = norms[0][0] + norms[0][1];
+        let factor = if k % 2 == 0 { 0.999 } else { 1.001 };
+        let base = [factor * limit; NC];
+        let (mut all, mut some) = ([f64::NAN; NC], [f64::NAN; NC]);
+        plain.slacks(&base, &y, &mut all);
+        screened.slacks(&base, &y, &mut some);
+        assert_eq!(all[2 * widest] < 0.0, factor < 1.0, "{:?}", &all[..8]);
+        for i in 0..NC {
+            if some[i] == f64::INFINITY {
+                assert!(
+                    all[i] >= 0.0,
+                    "edge case {k}: row {i} skipped with slack {}",
+                    all[i]
+                );
+                edge_skips += 1;
+            } else {
+                assert_eq!(some[i].to_bits(), all[i].to_bits(), "row {i}");
+            }
+        }
+    }
+    assert_eq!(
+        edge_skips,
+        50 * 8,
+        "the blocks just above the limit are skipped"
+    );
+    assert!(
+        skipped > 500 && computed > 500,
+        "skipped {skipped}, computed {computed}"
+    );
+    assert!(optimal > 100, "{optimal} optimal solves");
 }
 
 /// A constant `H` and constant rows solved again and again, warm-started: keeping the

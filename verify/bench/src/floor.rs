@@ -14,7 +14,10 @@
 //!    fixed-weight controller without `vᵢ` and the factor of `M_WW`, constants of a constant
 //!    `H` and a known working set (its generated step keeps them from one step to the next);
 //! 4. its certificate: every row's slack at `z` (the paired product, `N_PAIRS·N_MOVES +
-//!    N_CON·N_SLACK`) and their minimum.
+//!    N_CON·N_SLACK`) and their minimum — where the module screens its checks
+//!    (`codegen::slack_screen`), every block of four pairs screened and only the blocks the
+//!    module's screen did not pass at that answer computed (their number known from the
+//!    module's own solve, as the active set is: [`Known`]).
 //!
 //! The weights of a scheduled controller come from the module's own `schedule`, timed with
 //! the floor (the caller does it). The table values are arbitrary finite numbers (a positive
@@ -27,6 +30,79 @@
 use codegen::free_response::{FreeResponse, Sizes};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// What the floor is told about a step's answer (from the module's own solve of it).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Known {
+    /// The working rows at the optimum.
+    pub n_active: usize,
+    /// The blocks of four pairs whose slacks the module's screen skips at the optimum
+    /// ([`screened_blocks`]).
+    pub screened_blocks: usize,
+}
+
+/// The margin of the module's screen (`qp::SCREEN_MARGIN`).
+const SCREEN_MARGIN: f64 = 1.0001;
+
+/// The blocks of four pairs the screen of a module's slacks (`qp::PairedRows`) skips at
+/// `y = −z`: those whose eight normalized bounds `b̂` all exceed `margin·(hₙ‖z_moves‖∞ +
+/// tₙ‖z_slacks‖∞)`, with `[hₙ, tₙ]` the module's `PAIR_BLOCK_NORMS`; one flag per block.
+pub fn screened(
+    norms: &[[f64; 2]],
+    margin: f64,
+    b_hat: &[f64],
+    z: &[f64],
+    n_moves: usize,
+) -> Vec<bool> {
+    let largest = |v: &[f64]| v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+    let (head_max, tail_max) = (largest(&z[..n_moves]), largest(&z[n_moves..]));
+    norms
+        .iter()
+        .enumerate()
+        .map(|(block, [hn, tn])| {
+            let limit = margin * (hn * head_max + tn * tail_max);
+            b_hat
+                .get(8 * block..8 * block + 8)
+                .is_some_and(|b| b.iter().all(|&b| b > limit))
+        })
+        .collect()
+}
+
+/// How many blocks [`screened`] skips.
+pub fn screened_blocks(
+    norms: &[[f64; 2]],
+    margin: f64,
+    b_hat: &[f64],
+    z: &[f64],
+    n_moves: usize,
+) -> usize {
+    screened(norms, margin, b_hat, z, n_moves)
+        .into_iter()
+        .filter(|&s| s)
+        .count()
+}
+
+/// `PAIR_BLOCK_NORMS` of `heads` and `tails`: for each full block of four pairs, the largest
+/// 1-norm of its heads and of its eight rows' tails.
+fn block_norms<const NM: usize, const NS: usize>(
+    heads: &[[f64; NM]],
+    tails: &[[f64; NS]],
+) -> Vec<[f64; 2]> {
+    let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
+    (0..heads.len().min(tails.len() / 2) / 4)
+        .map(|b| {
+            let hn = heads[4 * b..4 * b + 4]
+                .iter()
+                .map(|h| norm(h))
+                .fold(0.0, f64::max);
+            let tn = tails[8 * b..8 * b + 8]
+                .iter()
+                .map(|t| norm(t))
+                .fold(0.0, f64::max);
+            [hn, tn]
+        })
+        .collect()
+}
 
 /// A module's sizes beyond the const parameters of [`Floor`].
 #[derive(Clone, Copy, Debug)]
@@ -71,6 +147,8 @@ pub struct Floor<
     fw: Vec<[[f64; NP]; NM]>,
     f_const: [f64; NV],
     heads: [[f64; NM]; ND],
+    /// The screen's norms of each block of four pairs (as `PAIR_BLOCK_NORMS`).
+    block_norms: Vec<[f64; 2]>,
     tails: [[f64; NS]; NC],
     /// The constant factor of a fixed-weight controller.
     l: [[f64; NV]; NV],
@@ -136,7 +214,11 @@ impl<
             l: [[0.0; NV]; NV],
             d_inv: [0.0; NV],
             kept_kkt: Vec::new(),
+            block_norms: Vec::new(),
         });
+        if codegen::slack_screen::screens(NM as u64, NS as u64) {
+            floor.block_norms = block_norms(&floor.heads, &floor.tails);
+        }
         let (l, d_inv) = factor(&floor.h_const);
         floor.l = l;
         floor.d_inv = d_inv;
@@ -189,16 +271,18 @@ impl<
         };
     }
 
-    /// One step's unavoidable arithmetic with `n_active` working rows; returns `z` and the
-    /// smallest slack (to keep the optimizer from dropping any of it).
+    /// One step's unavoidable arithmetic with `n_active` working rows, of which the screen
+    /// of the slacks proves `screened_blocks` blocks of four pairs slack (both known from the
+    /// module's answer, [`screened_blocks`]); returns `z`, the smallest slack and the blocks
+    /// the floor's own screen passed (to keep the optimizer from dropping any of it).
     pub fn step(
         &self,
         x: &[f64; NX],
         u_prev: f64,
         preview: &[f64; NP],
         weights: &[f64],
-        n_active: usize,
-    ) -> ([f64; NV], f64) {
+        known: Known,
+    ) -> ([f64; NV], f64, usize) {
         // 1. bounds along the free response
         let mut b = self.b_const;
         if self.by_table {
@@ -206,7 +290,7 @@ impl<
         } else {
             self.bounds_by_recursion(x, preview, &mut b);
         }
-        self.rest_of_step(b, x, u_prev, preview, weights, n_active)
+        self.rest_of_step(b, x, u_prev, preview, weights, known)
     }
 
     fn bound_row(c: usize, j: usize) -> usize {
@@ -275,8 +359,9 @@ impl<
         u_prev: f64,
         preview: &[f64; NP],
         weights: &[f64],
-        n_active: usize,
-    ) -> ([f64; NV], f64) {
+        known: Known,
+    ) -> ([f64; NV], f64, usize) {
+        let n_active = known.n_active;
         // 2. the cost
         let mut f = self.f_const;
         for (k, (fx, fu)) in self.fx.iter().zip(&self.fu).enumerate() {
@@ -360,29 +445,31 @@ impl<
             y[k] *= d_inv[k];
         }
         backward(l, &mut y);
-        // 4. every row's slack at z = −y, and their minimum
-        let mut by_head = [0.0; ND];
-        for p in 0..ND {
-            let mut s = 0.0;
-            for k in 0..NM {
-                s += self.heads[p][k] * y[k];
-            }
-            by_head[p] = s;
-        }
-        // the slacks pair by pair (a pair's rows share their move part up to sign), then
-        // their minimum over four running minima (the compares overlap)
+        // 4. every row's slack at z = −y, and their minimum: each block of four pairs screened
+        // (`qp::PairedRows`: its bounds against the Hölder bound of its products), the pairs of
+        // the blocks the module's screen did not pass (`known.screened_blocks` of them pass)
+        // computed, a pair's rows sharing their move part up to sign; then the minimum over
+        // four running minima (the compares overlap)
+        let largest = |v: &[f64]| v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+        let (head_max, tail_max) = (largest(&y[..NM]), largest(&y[NM..]));
         let mut mu = [0.0; NC];
-        for p in 0..ND.min(NC / 2) {
-            let (i, j) = (2 * p, 2 * p + 1);
-            let mut su = b_hat[i] + by_head[p];
-            let mut sl = b_hat[j] - by_head[p];
-            for t in 0..NS {
-                su += self.tails[i][t] * y[NM + t];
-                sl += self.tails[j][t] * y[NM + t];
+        let mut passed = 0;
+        for (block, &[hn, tn]) in self.block_norms.iter().enumerate() {
+            let limit = SCREEN_MARGIN * (hn * head_max + tn * tail_max);
+            let rows = 8 * block..8 * block + 8;
+            passed += usize::from(b_hat[rows.clone()].iter().all(|&b| b > limit));
+            if block < known.screened_blocks {
+                mu[rows].fill(f64::INFINITY);
+            } else {
+                self.pair_slacks(4 * block..4 * block + 4, &b_hat, &y, &mut mu);
             }
-            mu[i] = su;
-            mu[j] = sl;
         }
+        self.pair_slacks(
+            4 * self.block_norms.len()..ND.min(NC / 2),
+            &b_hat,
+            &y,
+            &mut mu,
+        );
         for i in 2 * ND.min(NC / 2)..NC {
             let mut s = b_hat[i];
             for t in 0..NS {
@@ -409,7 +496,32 @@ impl<
         for k in 0..NV {
             z[k] = -z[k];
         }
-        (z, worst)
+        (z, worst, passed)
+    }
+
+    /// The slacks of the pairs `pairs` (both rows of each) at `y`.
+    fn pair_slacks(
+        &self,
+        pairs: std::ops::Range<usize>,
+        b_hat: &[f64; NC],
+        y: &[f64; NV],
+        mu: &mut [f64; NC],
+    ) {
+        for p in pairs {
+            let mut by_head = 0.0;
+            for k in 0..NM {
+                by_head += self.heads[p][k] * y[k];
+            }
+            let (i, j) = (2 * p, 2 * p + 1);
+            let mut su = b_hat[i] + by_head;
+            let mut sl = b_hat[j] - by_head;
+            for t in 0..NS {
+                su += self.tails[i][t] * y[NM + t];
+                sl += self.tails[j][t] * y[NM + t];
+            }
+            mu[i] = su;
+            mu[j] = sl;
+        }
     }
 
     fn row(&self, i: usize) -> [f64; NV] {
@@ -527,6 +639,13 @@ fn backward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
 mod tests {
     use super::*;
 
+    fn known(n_active: usize) -> Known {
+        Known {
+            n_active,
+            screened_blocks: 0,
+        }
+    }
+
     /// The floor's KKT solution is one: on its working rows the slacks vanish and the
     /// gradient `Hz + f` is `−Âᵀλ` there — checked against a dense solve of the same tables.
     /// Both forms of the free response give the bounds of a brute-force rollout.
@@ -569,6 +688,45 @@ mod tests {
         }
     }
 
+    /// The blocks a module's screen skips are slack: every row of a skipped block has
+    /// `b̂ᵢ − âᵢ·z ≥ 0` (from the module's dense `A_HAT`), and the screen skips some blocks and
+    /// keeps others over bounds from tight to loose.
+    #[test]
+    fn the_screened_blocks_of_a_module_are_slack() {
+        use generated::vehicle_zoh::{qp, shared as m};
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut skipped, mut kept) = (0, 0);
+        for k in 0..600 {
+            let scale = [0.02, 0.2, 1.0][k % 3];
+            let z: [f64; m::N_VAR] = core::array::from_fn(|_| rng.random_range(-scale..scale));
+            let b_hat: Vec<f64> = (0..m::N_CON)
+                .map(|i| m::B_CONST[i] * m::ROW_SCALE[i] * rng.random_range(0.05..1.0))
+                .collect();
+            let flags = screened(
+                &m::PAIR_BLOCK_NORMS,
+                qp::SCREEN_MARGIN,
+                &b_hat,
+                &z,
+                m::N_MOVES,
+            );
+            for (block, &skip) in flags.iter().enumerate() {
+                if !skip {
+                    kept += 1;
+                    continue;
+                }
+                skipped += 1;
+                for i in 8 * block..8 * block + 8 {
+                    let az: f64 = (0..m::N_VAR).map(|j| m::A_HAT[i][j] * z[j]).sum();
+                    assert!(b_hat[i] - az >= 0.0, "row {i}: {} − {az}", b_hat[i]);
+                }
+            }
+        }
+        assert!(
+            skipped > 100 && kept > 100,
+            "skipped {skipped}, kept {kept}"
+        );
+    }
+
     /// A fixed-weight floor's kept `vᵢ` and `M_WW` factors give the answer of computing them.
     #[test]
     fn the_kept_kkt_factors_are_the_computed_ones() {
@@ -582,13 +740,13 @@ mod tests {
         assert_eq!(floor.kept_kkt.len(), 6);
         let (x, preview) = ([0.1, -0.2, 0.3, 0.05], [0.01, -0.02]);
         let kept: Vec<_> = (0..=3)
-            .map(|n| floor.step(&x, 0.3, &preview, &[], n))
+            .map(|n| floor.step(&x, 0.3, &preview, &[], known(n)))
             .collect();
         floor.kept_kkt.clear();
         for (n, k) in kept.iter().enumerate() {
             assert_eq!(
                 *k,
-                floor.step(&x, 0.3, &preview, &[], n),
+                floor.step(&x, 0.3, &preview, &[], known(n)),
                 "{n} working rows"
             );
         }
@@ -613,7 +771,7 @@ mod tests {
         {
             let floor =
                 Floor::<NV, NC, 4, 2, 3, 2, 5>::new(shape).with_free_response_by_table(by_table);
-            let (z, _) = floor.step(&x, 0.3, &preview, &q, n);
+            let (z, _, _) = floor.step(&x, 0.3, &preview, &q, known(n));
             // rebuild H and f as the floor does, then check KKT with λ from the active rows
             let mut h = floor.h_const;
             for (k, basis) in floor.h_bases.iter().enumerate() {
@@ -624,7 +782,7 @@ mod tests {
                 }
             }
             let sym = |i: usize, j: usize| if j <= i { h[i][j] } else { h[j][i] };
-            let (z2, _) = floor.step(&x, 0.3, &preview, &q, n);
+            let (z2, _, _) = floor.step(&x, 0.3, &preview, &q, known(n));
             assert_eq!(z, z2, "deterministic");
             // the active rows hold with equality: âᵢ z = b̂ᵢ, i.e. the slacks of rows 0..n vanish
             let mut b = floor.b_const;

@@ -145,9 +145,10 @@ macro_rules! bench_target {
             { $($m)::+::shared::N_PAIRS },
         >;
         struct Target {
-            /// The floor of the step's arithmetic, and the active rows of each step's answer.
+            /// The floor of the step's arithmetic, and what it is told of each step's answer
+            /// (its active rows, the blocks its slack check screens).
             floor: ::std::boxed::Box<Floor>,
-            active: ::std::vec::Vec<usize>,
+            active: ::std::vec::Vec<$crate::floor::Known>,
             inputs: ::std::vec::Vec<module::Input>,
             weights: ::std::vec::Vec<[f64; module::N_WEIGHTS]>,
             prepared: ::std::vec::Vec<Prepared>,
@@ -262,12 +263,12 @@ macro_rules! bench_target {
                 }
                 out.push(("qp", t));
                 let mut t = ::std::vec::Vec::with_capacity(self.inputs.len());
-                for (input, n_active) in self.inputs.iter().zip(&self.active) {
+                for (input, known) in self.inputs.iter().zip(&self.active) {
                     let start = Instant::now();
                     let input = black_box(input);
                     let w = $crate::bench_target!(@weights $sub module input);
                     let preview = $crate::bench_target!(@preview module input $($flag)?);
-                    black_box(self.floor.step(&input.x, input.u_prev, &preview, &w, *n_active));
+                    black_box(self.floor.step(&input.x, input.u_prev, &preview, &w, *known));
                     t.push(start.elapsed().as_nanos() as f64);
                 }
                 out.push(("floor", t));
@@ -295,10 +296,21 @@ macro_rules! bench_target {
             let active = prepared
                 .iter()
                 .map(|(h, f, b)| {
-                    qp::solve(h, f, &module::A, b, module::MAX_ITERATIONS, &mut ws);
-                    ws.active().iter().filter(|&&a| a).count()
+                    let r = qp::solve(h, f, &module::A, b, module::MAX_ITERATIONS, &mut ws);
+                    let b_hat: ::std::vec::Vec<f64> =
+                        b.iter().zip(&module::ROW_SCALE).map(|(b, s)| b * s).collect();
+                    $crate::floor::Known {
+                        n_active: ws.active().iter().filter(|&&a| a).count(),
+                        screened_blocks: $crate::floor::screened_blocks(
+                            &$($m)::+::shared::PAIR_BLOCK_NORMS,
+                            qp::SCREEN_MARGIN,
+                            &b_hat,
+                            &r.z,
+                            module::N_MOVES,
+                        ),
+                    }
                 })
-                .collect::<::std::vec::Vec<usize>>();
+                .collect::<::std::vec::Vec<$crate::floor::Known>>();
             let floor = Floor::new($crate::floor::Shape {
                 n_bounded: module::N_BOUNDED,
                 scheduled_weights: $crate::bench_target!(@scheduled $sub module),
