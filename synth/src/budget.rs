@@ -22,7 +22,10 @@
 //! - `iteration_work` of one dual active-set iteration over `rows` rows: the slacks of every
 //!   row and the scan, `ND·NM + rows·(NS + 2)` with the rows in pairs (`ND = NM + NB·NP`
 //!   pairs, `NS = N_SLACK`; the input-bounds fallback's rows are dense, `rows·NV + rows`),
-//!   and the working-set factor update, `NV³`.
+//!   and the working-set factor update, `NV³`. Where the module screens its slack checks
+//!   ([`codegen::slack_screen`]), a check skips the products of the blocks of constraints
+//!   whose slacks are provably positive — a share that depends on the data; the model counts
+//!   every product (the check's worst case), so it is looser for those modules.
 //!
 //! The constants ([`CostModel`]) are fitted per precision to the instruction counts of
 //! every step of every shipped controller on the emulated Cortex-M4F ([`CALIBRATED_F64`],
@@ -59,28 +62,28 @@ pub struct CostModel {
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
 /// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-21, the generated
-/// modules of commit `ffac69f`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
+/// modules of commit `df97786`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
 /// tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
 /// spec/vehicle_zoh_f32.toml spec/vehicle_tuned.toml spec/examples/state_space.toml`: least
-/// squares on the largest step of every (controller, iteration count), scaled by 1.40 to cover
-/// all of them (the model is 1.00–1.89 × the measured maxima), rounded up.
+/// squares on the largest step of every (controller, iteration count), scaled by 1.45 to cover
+/// all of them (the model is 1.00–2.25 × the measured maxima), rounded up.
 /// `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks the model
 /// against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 43_500.0,
-    setup_per_op: 186.0,
-    iteration_per_op: 109.0,
+    fixed: 72_900.0,
+    setup_per_op: 147.0,
+    iteration_per_op: 92.0,
     lqr_per_state: 240.0,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`] (scaled by 1.31; 1.00–1.74 × the measured maxima).
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.34; 1.00–1.77 × the measured maxima).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 1_950.0,
-    setup_per_op: 6.71,
-    iteration_per_op: 3.41,
+    fixed: 1_930.0,
+    setup_per_op: 6.61,
+    iteration_per_op: 3.61,
     lqr_per_state: 20.0,
 };
 

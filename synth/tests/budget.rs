@@ -238,8 +238,10 @@ fn the_calibrated_model_covers_every_measured_step() {
             predicted >= max,
             "{module}::{controller} at {iterations} iterations: model {predicted} < measured {max}"
         );
+        // (the model counts every slack product; the screen of a module's checks skips a
+        // data-dependent share of them, so the measured steps can sit well below it)
         assert!(
-            predicted <= 2.0 * max,
+            predicted <= 2.5 * max,
             "{module}::{controller}: model {predicted} is loose vs {max}"
         );
         rows += 1;
