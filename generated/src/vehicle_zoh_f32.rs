@@ -156,10 +156,14 @@ pub mod qp {
         }
         /// [`Factor::of`] in place: `self` becomes the factor of `H` and `true` is returned, or
         /// `false` (and `self` is left unusable) when [`Factor::of`] gives `None`. Row by row:
-        /// `t_j = L_ij D_j = H_ij − Σ_{p<j} t_p L_jp`, one product per term (entries `0..i` of
-        /// `t` are row `i`'s, each written before it is read), then the pivot
-        /// `D_i = H_ii − Σ_{p<i} t_p L_ip`. Only the lower triangle of `self.l` is written: its
-        /// upper triangle stays as it was (zero in [`Factor::UNFACTORED`] and in every factor).
+        /// `t_j = L_ij D_j = H_ij − Σ_{p<j} t_p L_jp`, one product per term, then the pivot
+        /// `D_i = H_ii − Σ_{p<i} t_p L_ip` — four rows at a time where four remain: rows
+        /// `i..i + 4` need the same rows `j < i` of `L`, so their sums are formed side by side
+        /// (four independent chains the processor overlaps), each in the order `p = 0, 1, …` (the
+        /// same bits as one row at a time); then the block's own columns and pivots in order, and
+        /// the last `NV mod 4` rows one at a time. Only the lower triangle of `self.l` is
+        /// written: its upper triangle stays as it was (zero in [`Factor::UNFACTORED`] and in
+        /// every factor).
         pub fn refactor(&mut self, h: &[[f32; NV]; NV]) -> bool {
             let mut finite = true;
             for i in 0..NV {
@@ -170,27 +174,64 @@ pub mod qp {
             if !finite {
                 return false;
             }
-            let l = &mut self.l;
-            let mut t = [0.0; NV];
-            for i in 0..NV {
+            let mut t = [[0.0; NV]; 4];
+            for block in 0..NV / 4 {
+                let i = 4 * block;
                 for j in 0..i {
-                    let mut s = h[i][j];
+                    let mut s = [h[i][j], h[i + 1][j], h[i + 2][j], h[i + 3][j]];
+                    let lj = &self.l[j];
                     for p in 0..j {
-                        s -= t[p] * l[j][p];
+                        let ljp = lj[p];
+                        s[0] -= t[0][p] * ljp;
+                        s[1] -= t[1][p] * ljp;
+                        s[2] -= t[2][p] * ljp;
+                        s[3] -= t[3][p] * ljp;
                     }
-                    t[j] = s;
-                    l[i][j] = s * self.d_inv[j];
+                    for r in 0..4 {
+                        t[r][j] = s[r];
+                        self.l[i + r][j] = s[r] * self.d_inv[j];
+                    }
                 }
-                let mut s = h[i][i];
-                for p in 0..i {
-                    s -= t[p] * l[i][p];
+                for r in 0..4 {
+                    if !self.finish_row(h, i + r, i, &mut t[r]) {
+                        return false;
+                    }
                 }
-                if s.is_nan() || s <= 0.0 {
+            }
+            for row in 4 * (NV / 4)..NV {
+                if !self.finish_row(h, row, 0, &mut t[0]) {
                     return false;
                 }
-                l[i][i] = 1.0;
-                self.d_inv[i] = 1.0 / s;
             }
+            true
+        }
+        /// Row `row` of the factor from column `from` on (its earlier unscaled entries already in
+        /// `t`), and its pivot; `false` if the pivot is not positive.
+        fn finish_row(
+            &mut self,
+            h: &[[f32; NV]; NV],
+            row: usize,
+            from: usize,
+            t: &mut [f32; NV],
+        ) -> bool {
+            let l = &mut self.l;
+            for j in from..row {
+                let mut s = h[row][j];
+                for p in 0..j {
+                    s -= t[p] * l[j][p];
+                }
+                t[j] = s;
+                l[row][j] = s * self.d_inv[j];
+            }
+            let mut s = h[row][row];
+            for p in 0..row {
+                s -= t[p] * l[row][p];
+            }
+            if s.is_nan() || s <= 0.0 {
+                return false;
+            }
+            l[row][row] = 1.0;
+            self.d_inv[row] = 1.0 / s;
             true
         }
         /// `y = L⁻¹ x` (forward substitution).

@@ -308,11 +308,11 @@ fn factor_reproduces_h_and_refuses_indefinite_or_non_finite_h() {
 
 /// The row-by-row `LDLᵀ` (each row's sums in the order `p = 0, 1, …`), the reference
 /// of the column-by-column [`Factor::refactor`].
-fn factor_row_by_row(h: &[[f64; NV]; NV]) -> ([[f64; NV]; NV], [f64; NV]) {
-    let mut l = [[0.0; NV]; NV];
-    let mut d_inv = [0.0; NV];
-    for i in 0..NV {
-        let mut t = [0.0; NV];
+fn factor_row_by_row<const N: usize>(h: &[[f64; N]; N]) -> ([[f64; N]; N], [f64; N]) {
+    let mut l = [[0.0; N]; N];
+    let mut d_inv = [0.0; N];
+    for i in 0..N {
+        let mut t = [0.0; N];
         for j in 0..i {
             let mut s = h[i][j];
             for p in 0..j {
@@ -344,6 +344,29 @@ fn refactor_is_the_row_by_row_factor_bit_for_bit_in_any_storage() {
         let mut bad = p.h;
         bad[NV - 1][NV - 1] = -1.0;
         assert!(!reused.refactor(&bad));
+    }
+    // odd sizes (the last row has no partner) and a refused pivot in either row of a pair
+    fn odd<const N: usize>(rng: &mut ChaCha8Rng) {
+        let r: [[f64; N]; N] =
+            core::array::from_fn(|_| core::array::from_fn(|_| rng.random_range(-1.0..1.0)));
+        let h: [[f64; N]; N] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                (0..N).map(|k| r[i][k] * r[j][k]).sum::<f64>() + if i == j { 0.5 } else { 0.0 }
+            })
+        });
+        let (l, d_inv) = factor_row_by_row(&h);
+        assert_eq!(Factor::of(&h), Some(Factor { l, d_inv }), "N = {N}");
+        for row in 0..N {
+            let mut bad = h;
+            bad[row][row] = -1.0;
+            assert_eq!(Factor::of(&bad), None, "N = {N}, pivot {row}");
+        }
+    }
+    for _ in 0..50 {
+        odd::<1>(&mut rng);
+        odd::<3>(&mut rng);
+        odd::<5>(&mut rng);
+        odd::<6>(&mut rng);
     }
 }
 

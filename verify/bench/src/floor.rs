@@ -573,9 +573,53 @@ fn kkt_factor<
     (v, ml, md_inv)
 }
 
-/// `H = L D Lᵀ` of the lower triangle: `(L, D⁻¹)`.
+/// `H = L D Lᵀ` of the lower triangle: `(L, D⁻¹)`, as the module's `Factor::refactor`
+/// computes it: one product per term (`t_j = L_ij D_j`), four rows side by side where four
+/// remain.
 fn factor<const N: usize>(h: &[[f64; N]; N]) -> ([[f64; N]; N], [f64; N]) {
-    factor_first(h, N)
+    let mut l = [[0.0; N]; N];
+    let mut d_inv = [0.0; N];
+    let mut t = [[0.0; N]; 4];
+    let finish =
+        |l: &mut [[f64; N]; N], d_inv: &mut [f64; N], t: &mut [f64; N], row: usize, from: usize| {
+            for j in from..row {
+                let mut s = h[row][j];
+                for p in 0..j {
+                    s -= t[p] * l[j][p];
+                }
+                t[j] = s;
+                l[row][j] = s * d_inv[j];
+            }
+            let mut s = h[row][row];
+            for p in 0..row {
+                s -= t[p] * l[row][p];
+            }
+            l[row][row] = 1.0;
+            d_inv[row] = 1.0 / s;
+        };
+    for block in 0..N / 4 {
+        let i = 4 * block;
+        for j in 0..i {
+            let mut s = [h[i][j], h[i + 1][j], h[i + 2][j], h[i + 3][j]];
+            for p in 0..j {
+                let ljp = l[j][p];
+                for r in 0..4 {
+                    s[r] -= t[r][p] * ljp;
+                }
+            }
+            for r in 0..4 {
+                t[r][j] = s[r];
+                l[i + r][j] = s[r] * d_inv[j];
+            }
+        }
+        for r in 0..4 {
+            finish(&mut l, &mut d_inv, &mut t[r], i + r, i);
+        }
+    }
+    for row in 4 * (N / 4)..N {
+        finish(&mut l, &mut d_inv, &mut t[0], row, 0);
+    }
+    (l, d_inv)
 }
 
 /// [`factor`] of the leading `n × n` block.
@@ -725,6 +769,31 @@ mod tests {
             skipped > 100 && kept > 100,
             "skipped {skipped}, kept {kept}"
         );
+    }
+
+    /// The floor's `H` factor (four rows at a time) is the row-by-row one, to rounding.
+    #[test]
+    fn the_blocked_factor_is_the_factor() {
+        fn check<const N: usize>(rng: &mut ChaCha8Rng) {
+            let r: [[f64; N]; N] = core::array::from_fn(|_| fill(rng, 1.0));
+            let h: [[f64; N]; N] = core::array::from_fn(|i| {
+                core::array::from_fn(|j| {
+                    (0..N).map(|k| r[i][k] * r[j][k]).sum::<f64>() + if i == j { 1.0 } else { 0.0 }
+                })
+            });
+            let (l, d_inv) = factor(&h);
+            let (l0, d0) = factor_first(&h, N);
+            for i in 0..N {
+                assert!((d_inv[i] - d0[i]).abs() < 1e-12 * d0[i].abs(), "N = {N}");
+                for j in 0..N {
+                    assert!((l[i][j] - l0[i][j]).abs() < 1e-12, "N = {N}, {i},{j}");
+                }
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        check::<3>(&mut rng);
+        check::<8>(&mut rng);
+        check::<19>(&mut rng);
     }
 
     /// A fixed-weight floor's kept `vᵢ` and `M_WW` factors give the answer of computing them.
