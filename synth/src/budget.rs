@@ -62,7 +62,7 @@ pub struct CostModel {
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
 /// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-21, the generated
-/// modules of commit `df97786`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
+/// modules of commit `e5574d5`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
 /// tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
