@@ -683,7 +683,8 @@ pub mod qp {
         /// positive — computed or not — so none can be the most violated, and the block's entries
         /// are set to `+∞` instead of computed. Every other slack is computed as without the
         /// screen, bit for bit: the four pairs' move products as independent sums in column order,
-        /// then each row's tail.
+        /// then each row's tail. Without `block_norms`, every pair is computed in one pass
+        /// ([`add_rows_times`]) — the same bits, without the per-block bookkeeping.
         fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]) {
             let mut y_head = [0.0; NH];
             for k in 0..NH {
@@ -697,11 +698,38 @@ pub mod qp {
                     y_tail[k] = *v;
                 }
             }
-            let (head_max, tail_max) = if self.block_norms.is_empty() {
-                (0.0, 0.0)
-            } else {
-                (largest_magnitude(&y_head), largest_magnitude(&y_tail))
-            };
+            if self.block_norms.is_empty() {
+                let mut by_head = [0.0; ND];
+                add_rows_times(self.heads, &y_head, &mut by_head);
+                for k in 0..ND {
+                    let i = 2 * k;
+                    if let (Some([upper, lower]), Some([tu, tl]), Some([bu, bl])) = (
+                        out.get_mut(i..i + 2),
+                        self.tails.get(i..i + 2),
+                        base.get(i..i + 2),
+                    ) {
+                        let mut su = *bu + by_head[k];
+                        let mut sl = *bl - by_head[k];
+                        for t in 0..NT {
+                            su += tu[t] * y_tail[t];
+                            sl += tl[t] * y_tail[t];
+                        }
+                        (*upper, *lower) = (su, sl);
+                    }
+                }
+                for i in 2 * ND..NC {
+                    let mut s = base[i];
+                    for t in 0..NT {
+                        s += self.tails[i][t] * y_tail[t];
+                    }
+                    out[i] = s;
+                }
+                return;
+            }
+            let (head_max, tail_max) = (
+                largest_magnitude(&y_head),
+                largest_magnitude(&y_tail),
+            );
             let blocks = ND / 4;
             for block in 0..blocks {
                 let k = 4 * block;
