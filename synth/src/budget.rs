@@ -62,7 +62,7 @@ pub struct CostModel {
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
 /// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-21, the generated
-/// modules of commit `e5574d5`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
+/// modules of commit `70c5850`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
 /// tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
@@ -73,17 +73,17 @@ pub struct CostModel {
 /// against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
     fixed: 72_900.0,
-    setup_per_op: 147.0,
+    setup_per_op: 148.0,
     iteration_per_op: 92.0,
     lqr_per_state: 240.0,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`] (scaled by 1.34; 1.00–1.77 × the measured maxima).
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.33; 1.00–1.76 × the measured maxima).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 1_930.0,
-    setup_per_op: 6.61,
-    iteration_per_op: 3.61,
+    fixed: 2_010.0,
+    setup_per_op: 6.48,
+    iteration_per_op: 3.59,
     lqr_per_state: 20.0,
 };
 
