@@ -94,8 +94,10 @@ constraint violation within the solver's tolerance, same status (solved or infea
   solver *told* the step's optimal active set would still compute: the bounds along the free
   response; the gradient (and, T–SFO MPC, \`H(q)\` over the move block's lower triangle, its
   factor, and the module's own \`schedule\`); the KKT solution on the known working rows; every
-  row's slack at the answer (the paired product) and their minimum. "step ÷ floor" is how far the
-  generated step is above it.
+  row's slack at the answer (the paired product) and their minimum — where the module screens
+  its slack checks, screened the same way, with the products of the blocks its screen does not
+  pass (their number, like the active set, taken from the module's own answer). "step ÷ floor"
+  is how far the generated step is above it.
 - The **stage rows** (\`generated … alone\`) time the public pieces one at a time: \`schedule\`,
   \`qp_data\` (the whole \`H\` and a copy of \`A\`, which \`step\` does not form) and \`qp::solve\` (the
   generic entry, which checks and normalizes its rows), so they add up to more than a step.
