@@ -14,6 +14,25 @@
 /// The least multiply-adds per block of four constraints for which the screen is emitted.
 pub const MIN_BLOCK_PRODUCT: u64 = 16;
 
+/// The screen's margin, the emitted solver's `qp::SCREEN_MARGIN` (a test keeps them equal).
+pub const MARGIN: f64 = 1.0001;
+
+/// `PAIR_BLOCK_NORMS` over the pairs' move rows `heads` and every row's slack entries
+/// `tails`: for each full block of four pairs (rows `8b..8b + 8`), the largest 1-norm of its
+/// heads and of its eight rows' tails. The emitter writes these; the solver's tests and the
+/// benchmark's floor build theirs with it too.
+pub fn block_norms<H: AsRef<[f64]>, T: AsRef<[f64]>>(heads: &[H], tails: &[T]) -> Vec<[f64; 2]> {
+    let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
+    let largest = |rows: &[&[f64]]| rows.iter().map(|r| norm(r)).fold(0.0, f64::max);
+    (0..heads.len().min(tails.len() / 2) / 4)
+        .map(|b| {
+            let h: Vec<&[f64]> = heads[4 * b..4 * b + 4].iter().map(AsRef::as_ref).collect();
+            let t: Vec<&[f64]> = tails[8 * b..8 * b + 8].iter().map(AsRef::as_ref).collect();
+            [largest(&h), largest(&t)]
+        })
+        .collect()
+}
+
 /// Whether a module with `n_moves` move and `n_slack` slack variables screens its slack
 /// checks.
 pub fn screens(n_moves: u64, n_slack: u64) -> bool {
@@ -30,5 +49,18 @@ mod tests {
         assert!(screens(3, 2), "ZOH spec: 28 per block");
         assert!(screens(17, 2), "Np = 80: 84 per block");
         assert!(screens(4, 0));
+    }
+
+    #[test]
+    fn the_margin_is_the_emitted_solvers() {
+        assert_eq!(MARGIN, crate::qp_runtime::SCREEN_MARGIN);
+    }
+
+    #[test]
+    fn block_norms_are_the_largest_row_sums_of_full_blocks() {
+        let heads: Vec<[f64; 2]> = (0..9).map(|k| [k as f64, -1.0]).collect();
+        let tails: Vec<[f64; 1]> = (0..18).map(|i| [-(i as f64) / 2.0]).collect();
+        // two full blocks (pairs 0..4, 4..8); pair 8 is left over
+        assert_eq!(block_norms(&heads, &tails), vec![[4.0, 3.5], [8.0, 7.5]]);
     }
 }

@@ -102,22 +102,12 @@ pub(super) fn named(name: &str, rows: usize, cols: usize, data: Vec<f64>) -> Mat
 }
 
 impl Paired {
-    /// `PAIR_BLOCK_NORMS`: for each full block of four pairs, the largest 1-norm of its
-    /// heads and of its eight rows' tails (`qp::PairedRows::block_norms`).
+    /// `PAIR_BLOCK_NORMS` of these rows ([`crate::slack_screen::block_norms`]).
     pub fn block_norms(&self) -> Matrix {
-        let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
-        let blocks = self.heads.rows / 4;
-        let mut data = Vec::with_capacity(2 * blocks);
-        for b in 0..blocks {
-            let head = (4 * b..4 * b + 4)
-                .map(|k| norm(self.heads.row(k)))
-                .fold(0.0, f64::max);
-            let tail = (8 * b..8 * b + 8)
-                .map(|i| norm(self.tails.row(i)))
-                .fold(0.0, f64::max);
-            data.extend([head, tail]);
-        }
-        named("PAIR_BLOCK_NORMS", blocks, 2, data)
+        let heads: Vec<&[f64]> = (0..self.heads.rows).map(|k| self.heads.row(k)).collect();
+        let tails: Vec<&[f64]> = (0..self.tails.rows).map(|i| self.tails.row(i)).collect();
+        let norms = crate::slack_screen::block_norms(&heads, &tails);
+        named("PAIR_BLOCK_NORMS", norms.len(), 2, norms.concat())
     }
 
     /// Row `i` rebuilt as the solver forms it: `[±heads[i / 2], tails[i]]`, or `[0, tails[i]]`

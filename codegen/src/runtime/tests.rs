@@ -687,27 +687,6 @@ fn paired_rows_are_the_dense_rows() {
     );
 }
 
-/// `block_norms` of `PairedRows` over full blocks of four pairs, as the emitter writes them.
-fn block_norms<const NH: usize, const NT: usize>(
-    heads: &[[f64; NH]],
-    tails: &[[f64; NT]],
-) -> Vec<[f64; 2]> {
-    let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
-    (0..heads.len() / 4)
-        .map(|b| {
-            let hn = heads[4 * b..4 * b + 4]
-                .iter()
-                .map(|h| norm(h))
-                .fold(0.0, f64::max);
-            let tn = tails[8 * b..8 * b + 8]
-                .iter()
-                .map(|t| norm(t))
-                .fold(0.0, f64::max);
-            [hn, tn]
-        })
-        .collect()
-}
-
 /// The screen of `PairedRows`' slacks skips only blocks whose every slack is positive (each
 /// entry is the unscreened slack bit for bit, or `+∞` where that slack is ≥ 0), it does skip
 /// blocks, and the solver's answers, multipliers and iteration counts are those without it,
@@ -720,7 +699,7 @@ fn screened_slacks_skip_only_slack_blocks_and_change_no_answer() {
     let (mut skipped, mut computed, mut optimal) = (0, 0, 0);
     for k in 0..400 {
         let (heads, tails) = paired_rows_problem(&mut rng);
-        let norms = block_norms(&heads, &tails);
+        let norms = crate::slack_screen::block_norms(&heads, &tails);
         let plain = PairedRows {
             heads: &heads,
             tails: &tails,
@@ -773,7 +752,7 @@ fn screened_slacks_skip_only_slack_blocks_and_change_no_answer() {
         for t in tails.iter_mut().take(8) {
             *t = [-0.5];
         }
-        let norms = block_norms(&heads, &tails);
+        let norms = crate::slack_screen::block_norms(&heads, &tails);
         let plain = PairedRows {
             heads: &heads,
             tails: &tails,

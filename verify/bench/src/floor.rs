@@ -41,8 +41,10 @@ pub struct Known {
     pub screened_blocks: usize,
 }
 
-/// The margin of the module's screen (`qp::SCREEN_MARGIN`).
-const SCREEN_MARGIN: f64 = 1.0001;
+/// The largest magnitude among `v` (0 for none).
+fn largest_magnitude(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+}
 
 /// The blocks of four pairs the screen of a module's slacks (`qp::PairedRows`) skips at
 /// `y = −z`: those whose eight normalized bounds `b̂` all exceed `margin·(hₙ‖z_moves‖∞ +
@@ -54,8 +56,10 @@ pub fn screened(
     z: &[f64],
     n_moves: usize,
 ) -> Vec<bool> {
-    let largest = |v: &[f64]| v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
-    let (head_max, tail_max) = (largest(&z[..n_moves]), largest(&z[n_moves..]));
+    let (head_max, tail_max) = (
+        largest_magnitude(&z[..n_moves]),
+        largest_magnitude(&z[n_moves..]),
+    );
     norms
         .iter()
         .enumerate()
@@ -80,28 +84,6 @@ pub fn screened_blocks(
         .into_iter()
         .filter(|&s| s)
         .count()
-}
-
-/// `PAIR_BLOCK_NORMS` of `heads` and `tails`: for each full block of four pairs, the largest
-/// 1-norm of its heads and of its eight rows' tails.
-fn block_norms<const NM: usize, const NS: usize>(
-    heads: &[[f64; NM]],
-    tails: &[[f64; NS]],
-) -> Vec<[f64; 2]> {
-    let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
-    (0..heads.len().min(tails.len() / 2) / 4)
-        .map(|b| {
-            let hn = heads[4 * b..4 * b + 4]
-                .iter()
-                .map(|h| norm(h))
-                .fold(0.0, f64::max);
-            let tn = tails[8 * b..8 * b + 8]
-                .iter()
-                .map(|t| norm(t))
-                .fold(0.0, f64::max);
-            [hn, tn]
-        })
-        .collect()
 }
 
 /// A module's sizes beyond the const parameters of [`Floor`].
@@ -217,7 +199,7 @@ impl<
             block_norms: Vec::new(),
         });
         if codegen::slack_screen::screens(NM as u64, NS as u64) {
-            floor.block_norms = block_norms(&floor.heads, &floor.tails);
+            floor.block_norms = codegen::slack_screen::block_norms(&floor.heads, &floor.tails);
         }
         let (l, d_inv) = factor(&floor.h_const);
         floor.l = l;
@@ -450,12 +432,11 @@ impl<
         // the blocks the module's screen did not pass (`known.screened_blocks` of them pass)
         // computed, a pair's rows sharing their move part up to sign; then the minimum over
         // four running minima (the compares overlap)
-        let largest = |v: &[f64]| v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
-        let (head_max, tail_max) = (largest(&y[..NM]), largest(&y[NM..]));
+        let (head_max, tail_max) = (largest_magnitude(&y[..NM]), largest_magnitude(&y[NM..]));
         let mut mu = [0.0; NC];
         let mut passed = 0;
         for (block, &[hn, tn]) in self.block_norms.iter().enumerate() {
-            let limit = SCREEN_MARGIN * (hn * head_max + tn * tail_max);
+            let limit = codegen::slack_screen::MARGIN * (hn * head_max + tn * tail_max);
             let rows = 8 * block..8 * block + 8;
             passed += usize::from(b_hat[rows.clone()].iter().all(|&b| b > limit));
             if block < known.screened_blocks {
