@@ -626,6 +626,93 @@ fn largest_magnitude<const N: usize>(v: &[f64; N]) -> f64 {
     m
 }
 
+impl<const NH: usize, const NT: usize, const ND: usize, const NC: usize>
+    PairedRows<'_, NH, NT, ND, NC>
+{
+    /// The slacks of pair `k`'s two rows from its move product `by_head`: `baseᵢ ± by_head`
+    /// plus the row's tail.
+    fn pair_slacks(
+        &self,
+        k: usize,
+        by_head: f64,
+        base: &[f64; NC],
+        y_tail: &[f64; NT],
+        out: &mut [f64; NC],
+    ) {
+        let i = 2 * k;
+        if let (Some([upper, lower]), Some([tu, tl]), Some([bu, bl])) = (
+            out.get_mut(i..i + 2),
+            self.tails.get(i..i + 2),
+            base.get(i..i + 2),
+        ) {
+            let mut su = *bu + by_head;
+            let mut sl = *bl - by_head;
+            for t in 0..NT {
+                su += tu[t] * y_tail[t];
+                sl += tl[t] * y_tail[t];
+            }
+            (*upper, *lower) = (su, sl);
+        }
+    }
+
+    /// The pairs' slacks with the screen: each block of four pairs skipped (its eight
+    /// entries `+∞`) when its bounds pass, else its four move products side by side; the
+    /// pairs after the last full block one at a time.
+    fn screened_pair_slacks(
+        &self,
+        base: &[f64; NC],
+        y_head: &[f64; NH],
+        y_tail: &[f64; NT],
+        out: &mut [f64; NC],
+    ) {
+        let (head_max, tail_max) = (largest_magnitude(y_head), largest_magnitude(y_tail));
+        let blocks = ND / 4;
+        for block in 0..blocks {
+            let k = 4 * block;
+            let i = 2 * k;
+            if let (Some(&[hn, tn]), Some(b), Some(o)) = (
+                self.block_norms.get(block),
+                base.get(i..i + 8),
+                out.get_mut(i..i + 8),
+            ) {
+                let limit = SCREEN_MARGIN * (hn * head_max + tn * tail_max);
+                let mut clear = true;
+                for r in 0..b.len() {
+                    clear &= b[r] > limit;
+                }
+                if clear {
+                    for r in 0..o.len() {
+                        o[r] = f64::INFINITY;
+                    }
+                    continue;
+                }
+            }
+            let mut by_head = [0.0; 4];
+            if let Some([h0, h1, h2, h3]) = self.heads.get(k..k + 4) {
+                let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
+                for c in 0..NH {
+                    let v = y_head[c];
+                    s0 += h0[c] * v;
+                    s1 += h1[c] * v;
+                    s2 += h2[c] * v;
+                    s3 += h3[c] * v;
+                }
+                by_head = [s0, s1, s2, s3];
+            }
+            for p in 0..4 {
+                self.pair_slacks(k + p, by_head[p], base, y_tail, out);
+            }
+        }
+        for k in 4 * blocks..ND {
+            let mut by_head = 0.0;
+            for c in 0..NH {
+                by_head += self.heads[k][c] * y_head[c];
+            }
+            self.pair_slacks(k, by_head, base, y_tail, out);
+        }
+    }
+}
+
 impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const NC: usize>
     Rows<NV, NC> for PairedRows<'_, NH, NT, ND, NC>
 {
@@ -672,108 +759,14 @@ impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const N
             }
         }
         if self.block_norms.is_empty() {
-            // no screen: every pair's move product, four at a time, then the rows
+            // no screen: every pair's move product, four at a time, then the pairs' rows
             let mut by_head = [0.0; ND];
             add_rows_times(self.heads, &y_head, &mut by_head);
             for k in 0..ND {
-                let i = 2 * k;
-                if let (Some([upper, lower]), Some([tu, tl]), Some([bu, bl])) = (
-                    out.get_mut(i..i + 2),
-                    self.tails.get(i..i + 2),
-                    base.get(i..i + 2),
-                ) {
-                    let mut su = *bu + by_head[k];
-                    let mut sl = *bl - by_head[k];
-                    for t in 0..NT {
-                        su += tu[t] * y_tail[t];
-                        sl += tl[t] * y_tail[t];
-                    }
-                    (*upper, *lower) = (su, sl);
-                }
+                self.pair_slacks(k, by_head[k], base, &y_tail, out);
             }
-            for i in 2 * ND..NC {
-                let mut s = base[i];
-                for t in 0..NT {
-                    s += self.tails[i][t] * y_tail[t];
-                }
-                out[i] = s;
-            }
-            return;
-        }
-        let (head_max, tail_max) = (largest_magnitude(&y_head), largest_magnitude(&y_tail));
-        let blocks = ND / 4;
-        for block in 0..blocks {
-            let k = 4 * block;
-            let i = 2 * k;
-            let (Some(heads), Some(tails), Some(b), Some(o)) = (
-                self.heads.get(k..k + 4),
-                self.tails.get(i..i + 8),
-                base.get(i..i + 8),
-                out.get_mut(i..i + 8),
-            ) else {
-                continue;
-            };
-            if let Some(&[hn, tn]) = self.block_norms.get(block) {
-                let limit = SCREEN_MARGIN * (hn * head_max + tn * tail_max);
-                let mut clear = true;
-                for r in 0..b.len() {
-                    clear &= b[r] > limit;
-                }
-                if clear {
-                    for r in 0..o.len() {
-                        o[r] = f64::INFINITY;
-                    }
-                    continue;
-                }
-            }
-            let mut by_head = [0.0; 4];
-            if let [h0, h1, h2, h3] = heads {
-                let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
-                for c in 0..NH {
-                    let v = y_head[c];
-                    s0 += h0[c] * v;
-                    s1 += h1[c] * v;
-                    s2 += h2[c] * v;
-                    s3 += h3[c] * v;
-                }
-                by_head = [s0, s1, s2, s3];
-            }
-            for p in 0..4 {
-                let (u, l) = (2 * p, 2 * p + 1);
-                if let (Some(tu), Some(tl), Some(&bu), Some(&bl)) =
-                    (tails.get(u), tails.get(l), b.get(u), b.get(l))
-                {
-                    let mut su = bu + by_head[p];
-                    let mut sl = bl - by_head[p];
-                    for t in 0..NT {
-                        su += tu[t] * y_tail[t];
-                        sl += tl[t] * y_tail[t];
-                    }
-                    if let Some([ou, ol]) = o.get_mut(u..u + 2) {
-                        (*ou, *ol) = (su, sl);
-                    }
-                }
-            }
-        }
-        for k in 4 * blocks..ND {
-            let i = 2 * k;
-            let mut by_head = 0.0;
-            for c in 0..NH {
-                by_head += self.heads[k][c] * y_head[c];
-            }
-            if let (Some([upper, lower]), Some([tu, tl]), Some([bu, bl])) = (
-                out.get_mut(i..i + 2),
-                self.tails.get(i..i + 2),
-                base.get(i..i + 2),
-            ) {
-                let mut su = *bu + by_head;
-                let mut sl = *bl - by_head;
-                for t in 0..NT {
-                    su += tu[t] * y_tail[t];
-                    sl += tl[t] * y_tail[t];
-                }
-                (*upper, *lower) = (su, sl);
-            }
+        } else {
+            self.screened_pair_slacks(base, &y_head, &y_tail, out);
         }
         for i in 2 * ND..NC {
             let mut s = base[i];
