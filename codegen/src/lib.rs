@@ -21,6 +21,7 @@
 mod emit;
 mod error;
 pub mod free_response;
+pub mod input_limit;
 pub mod ir;
 pub mod literal;
 mod module;

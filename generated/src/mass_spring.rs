@@ -1003,8 +1003,27 @@ pub mod qp {
         }
         solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, true)
     }
-    /// `f` and `b` finite?
-    fn data_finite<const NV: usize, const NC: usize>(
+    /// [`solve_factored`] (`same_factor: false`) or [`solve_factored_again`] (`same_factor:
+    /// true`) without their check of `f` and `b`, for a caller that has proven them finite: a
+    /// generated controller whose input is within its `INPUT_LIMIT`, from which `f` and `b`
+    /// cannot overflow (or one that has called [`data_finite`] itself). Given a NaN or an
+    /// infinity anyway, the answer means nothing (its status may even be `Optimal`), but the solve
+    /// still returns after at most `max_iter` iterations, without a panic.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_factored_trusted<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
+        hf: &Factor<NV>,
+        f: &[f64; NV],
+        rows: &R,
+        inv_norm: &[f64; NC],
+        b: &[f64; NC],
+        max_iter: u32,
+        ws: &mut Workspace<NV, NC>,
+        same_factor: bool,
+    ) -> QpResult<NV> {
+        solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, same_factor)
+    }
+    /// Whether every entry of `f` and `b` is finite (what [`solve_factored`] checks).
+    pub fn data_finite<const NV: usize, const NC: usize>(
         f: &[f64; NV],
         b: &[f64; NC],
     ) -> bool {
@@ -1442,6 +1461,11 @@ pub mod shared {
     pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
     }
+    /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
+    /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
+    pub(super) fn input_within(input: &Input, limit: f64) -> bool {
+        all_within(&input.x, limit) && input.u_prev.abs() <= limit
+    }
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1873,6 +1897,14 @@ pub mod shared {
         }
         b
     }
+    /// Whether every entry is at most `limit` in magnitude (false for NaN).
+    fn all_within<const N: usize>(v: &[f64; N], limit: f64) -> bool {
+        let mut ok = true;
+        for i in 0..N {
+            ok &= v[i].abs() <= limit;
+        }
+        ok
+    }
     /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
     fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
         let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
@@ -2012,19 +2044,9 @@ pub mod shared {
             self.ws.clear();
             self.fallback_ws.clear();
         }
-        /// Solve the QP `(H, f, A, b)`, `H` (its lower triangle) given with its factor `hf`
-        /// and `A` the constant `A`, given to the solver normalized as `ROWS` (`A_HAT`) and
-        /// `ROW_SCALE` (checked when this module was generated); when it is infeasible or out of
-        /// iterations, solve it again with the fallback rows only (input bounds, `s ≥ 0`) and
-        /// the same factor, and flag the answer. Should that solve fail, or its answer miss the
-        /// box KKT conditions by more than `BOX_KKT_TOL` (only for data so large, |f| ≳ 1e12,
-        /// that the dual's rounding exceeds its tolerances), the same input-bounds problem is
-        /// solved by projected coordinate descent (`qp::solve_box`), which cannot fail on
-        /// finite data.
-        ///
-        /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
-        /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
-        /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
+        /// [`Solver::solve_finite`] after checking `f` and `b`: NaN or an infinity in them (from
+        /// an input so large that they overflow) gives `InvalidInput`, `u = 0`, and cold
+        /// workspaces.
         pub(super) fn solve(
             &mut self,
             h: &[[f64; N_VAR]; N_VAR],
@@ -2034,27 +2056,45 @@ pub mod shared {
             b: &[f64; N_CON],
             weights: &[f64; N_WEIGHTS],
         ) -> Output {
-            let main = if constant_h {
-                qp::solve_factored_again(
-                    hf,
-                    f,
-                    &ROWS,
-                    &ROW_SCALE,
-                    b,
-                    MAX_ITERATIONS,
-                    &mut self.ws,
-                )
-            } else {
-                qp::solve_factored(
-                    hf,
-                    f,
-                    &ROWS,
-                    &ROW_SCALE,
-                    b,
-                    MAX_ITERATIONS,
-                    &mut self.ws,
-                )
-            };
+            if !qp::data_finite(f, b) {
+                self.reset();
+                return passive(Status::InvalidInput, 0, weights);
+            }
+            self.solve_finite(h, hf, constant_h, f, b, weights)
+        }
+        /// Solve the QP `(H, f, A, b)` of finite `f` and `b` (checked by [`Solver::solve`], or
+        /// proven by the caller: an input within `INPUT_LIMIT`), `H` (its lower triangle) given
+        /// with its factor `hf` and `A` the constant `A`, given to the solver normalized as `ROWS`
+        /// (`A_HAT`) and `ROW_SCALE` (checked when this module was generated); when it is
+        /// infeasible or out of iterations, solve it again with the fallback rows only (input
+        /// bounds, `s ≥ 0`) and the same factor, and flag the answer. Should that solve fail, or
+        /// its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for data so
+        /// large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+        /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`), which
+        /// cannot fail on finite data.
+        ///
+        /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
+        /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
+        /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
+        pub(super) fn solve_finite(
+            &mut self,
+            h: &[[f64; N_VAR]; N_VAR],
+            hf: &qp::Factor<N_VAR>,
+            constant_h: bool,
+            f: &[f64; N_VAR],
+            b: &[f64; N_CON],
+            weights: &[f64; N_WEIGHTS],
+        ) -> Output {
+            let main = qp::solve_factored_trusted(
+                hf,
+                f,
+                &ROWS,
+                &ROW_SCALE,
+                b,
+                MAX_ITERATIONS,
+                &mut self.ws,
+                constant_h,
+            );
             let flag = match main.status {
                 qp::QpStatus::Optimal => {
                     return finish(&main.z, Status::Optimal, main.iterations, weights);
@@ -2073,12 +2113,7 @@ pub mod shared {
                     fb[r] = *x;
                 }
             }
-            let solve_fallback = if constant_h {
-                qp::solve_factored_again
-            } else {
-                qp::solve_factored
-            };
-            let backup = solve_fallback(
+            let backup = qp::solve_factored_trusted(
                 hf,
                 f,
                 &FALLBACK_A_HAT,
@@ -2086,6 +2121,7 @@ pub mod shared {
                 &fb,
                 MAX_ITERATIONS,
                 &mut self.fallback_ws,
+                constant_h,
             );
             let iterations = main.iterations.saturating_add(backup.iterations);
             let Some((lo, hi)) = qp::box_of_rows(
@@ -2130,13 +2166,15 @@ pub mod mpc {
     //!
     //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
     use super::{qp, Status};
-    use super::shared::{bounds, input_finite, passive, Solver};
+    use super::shared::{bounds, input_finite, input_within, passive, Solver};
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+    /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`: `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
+    pub const INPUT_LIMIT: f64 = 3.493924160901764e303f64;
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f64; N_VAR]; N_VAR] = [
         [0.05257943920878194f64, -0.024924492132816178f64, 7.142656312923108e-5f64, 6.722014840825633e-5f64, 0.0004965980658949503f64, 0.0f64],
@@ -2223,13 +2261,19 @@ pub mod mpc {
         }
         /// One sampling instant: solve the QP at the nominal weights (`H` factored at
         /// generation time), return the first move (see the module docs for the failure
-        /// behaviour).
+        /// behaviour). An input within `INPUT_LIMIT` gives finite `f` and `b` (proved when this
+        /// module was generated), which the solver then takes unchecked; a larger one is checked.
         pub fn step(&mut self, input: &Input) -> Output {
-            if !input_finite(input) {
+            let within = input_within(input, INPUT_LIMIT);
+            if !within && !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
             let (f, b) = (gradient(input), bounds(input));
-            self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+            if within {
+                self.solver.solve_finite(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+            } else {
+                self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+            }
         }
     }
 }

@@ -1011,8 +1011,27 @@ pub mod qp {
         }
         solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, true)
     }
-    /// `f` and `b` finite?
-    fn data_finite<const NV: usize, const NC: usize>(
+    /// [`solve_factored`] (`same_factor: false`) or [`solve_factored_again`] (`same_factor:
+    /// true`) without their check of `f` and `b`, for a caller that has proven them finite: a
+    /// generated controller whose input is within its `INPUT_LIMIT`, from which `f` and `b`
+    /// cannot overflow (or one that has called [`data_finite`] itself). Given a NaN or an
+    /// infinity anyway, the answer means nothing (its status may even be `Optimal`), but the solve
+    /// still returns after at most `max_iter` iterations, without a panic.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_factored_trusted<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
+        hf: &Factor<NV>,
+        f: &[f32; NV],
+        rows: &R,
+        inv_norm: &[f32; NC],
+        b: &[f32; NC],
+        max_iter: u32,
+        ws: &mut Workspace<NV, NC>,
+        same_factor: bool,
+    ) -> QpResult<NV> {
+        solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, same_factor)
+    }
+    /// Whether every entry of `f` and `b` is finite (what [`solve_factored`] checks).
+    pub fn data_finite<const NV: usize, const NC: usize>(
         f: &[f32; NV],
         b: &[f32; NC],
     ) -> bool {
@@ -1459,6 +1478,12 @@ pub mod shared {
         super::all_finite(&input.x) && input.u_prev.is_finite()
             && super::all_finite(&input.preview)
     }
+    /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
+    /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
+    pub(super) fn input_within(input: &Input, limit: f32) -> bool {
+        all_within(&input.x, limit) && input.u_prev.abs() <= limit
+            && all_within(&input.preview, limit)
+    }
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f32; N_VAR]; N_CON] = [
         [1.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -1891,6 +1916,14 @@ pub mod shared {
         }
         b
     }
+    /// Whether every entry is at most `limit` in magnitude (false for NaN).
+    fn all_within<const N: usize>(v: &[f32; N], limit: f32) -> bool {
+        let mut ok = true;
+        for i in 0..N {
+            ok &= v[i].abs() <= limit;
+        }
+        ok
+    }
     /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
     fn move_bound_pair(b: &mut [f32; N_CON], c: usize, j: usize, v: f32) {
         let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
@@ -2030,19 +2063,9 @@ pub mod shared {
             self.ws.clear();
             self.fallback_ws.clear();
         }
-        /// Solve the QP `(H, f, A, b)`, `H` (its lower triangle) given with its factor `hf`
-        /// and `A` the constant `A`, given to the solver normalized as `ROWS` (`A_HAT`) and
-        /// `ROW_SCALE` (checked when this module was generated); when it is infeasible or out of
-        /// iterations, solve it again with the fallback rows only (input bounds, `s ≥ 0`) and
-        /// the same factor, and flag the answer. Should that solve fail, or its answer miss the
-        /// box KKT conditions by more than `BOX_KKT_TOL` (only for data so large, |f| ≳ 1e12,
-        /// that the dual's rounding exceeds its tolerances), the same input-bounds problem is
-        /// solved by projected coordinate descent (`qp::solve_box`), which cannot fail on
-        /// finite data.
-        ///
-        /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
-        /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
-        /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
+        /// [`Solver::solve_finite`] after checking `f` and `b`: NaN or an infinity in them (from
+        /// an input so large that they overflow) gives `InvalidInput`, `u = 0`, and cold
+        /// workspaces.
         pub(super) fn solve(
             &mut self,
             h: &[[f32; N_VAR]; N_VAR],
@@ -2052,27 +2075,45 @@ pub mod shared {
             b: &[f32; N_CON],
             weights: &[f32; N_WEIGHTS],
         ) -> Output {
-            let main = if constant_h {
-                qp::solve_factored_again(
-                    hf,
-                    f,
-                    &ROWS,
-                    &ROW_SCALE,
-                    b,
-                    MAX_ITERATIONS,
-                    &mut self.ws,
-                )
-            } else {
-                qp::solve_factored(
-                    hf,
-                    f,
-                    &ROWS,
-                    &ROW_SCALE,
-                    b,
-                    MAX_ITERATIONS,
-                    &mut self.ws,
-                )
-            };
+            if !qp::data_finite(f, b) {
+                self.reset();
+                return passive(Status::InvalidInput, 0, weights);
+            }
+            self.solve_finite(h, hf, constant_h, f, b, weights)
+        }
+        /// Solve the QP `(H, f, A, b)` of finite `f` and `b` (checked by [`Solver::solve`], or
+        /// proven by the caller: an input within `INPUT_LIMIT`), `H` (its lower triangle) given
+        /// with its factor `hf` and `A` the constant `A`, given to the solver normalized as `ROWS`
+        /// (`A_HAT`) and `ROW_SCALE` (checked when this module was generated); when it is
+        /// infeasible or out of iterations, solve it again with the fallback rows only (input
+        /// bounds, `s ≥ 0`) and the same factor, and flag the answer. Should that solve fail, or
+        /// its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for data so
+        /// large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+        /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`), which
+        /// cannot fail on finite data.
+        ///
+        /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
+        /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
+        /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
+        pub(super) fn solve_finite(
+            &mut self,
+            h: &[[f32; N_VAR]; N_VAR],
+            hf: &qp::Factor<N_VAR>,
+            constant_h: bool,
+            f: &[f32; N_VAR],
+            b: &[f32; N_CON],
+            weights: &[f32; N_WEIGHTS],
+        ) -> Output {
+            let main = qp::solve_factored_trusted(
+                hf,
+                f,
+                &ROWS,
+                &ROW_SCALE,
+                b,
+                MAX_ITERATIONS,
+                &mut self.ws,
+                constant_h,
+            );
             let flag = match main.status {
                 qp::QpStatus::Optimal => {
                     return finish(&main.z, Status::Optimal, main.iterations, weights);
@@ -2091,12 +2132,7 @@ pub mod shared {
                     fb[r] = *x;
                 }
             }
-            let solve_fallback = if constant_h {
-                qp::solve_factored_again
-            } else {
-                qp::solve_factored
-            };
-            let backup = solve_fallback(
+            let backup = qp::solve_factored_trusted(
                 hf,
                 f,
                 &FALLBACK_A_HAT,
@@ -2104,6 +2140,7 @@ pub mod shared {
                 &fb,
                 MAX_ITERATIONS,
                 &mut self.fallback_ws,
+                constant_h,
             );
             let iterations = main.iterations.saturating_add(backup.iterations);
             let Some((lo, hi)) = qp::box_of_rows(
@@ -2148,13 +2185,15 @@ pub mod mpc {
     //!
     //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
     use super::{qp, Status};
-    use super::shared::{bounds, input_finite, passive, Solver};
+    use super::shared::{bounds, input_finite, input_within, passive, Solver};
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+    /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`: `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
+    pub const INPUT_LIMIT: f32 = 4.237044e33f32;
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f32; N_VAR]; N_VAR] = [
         [1.8491325f32, -0.54286605f32, -0.16059425f32, 0.0f32, 0.0f32],
@@ -2247,13 +2286,19 @@ pub mod mpc {
         }
         /// One sampling instant: solve the QP at the nominal weights (`H` factored at
         /// generation time), return the first move (see the module docs for the failure
-        /// behaviour).
+        /// behaviour). An input within `INPUT_LIMIT` gives finite `f` and `b` (proved when this
+        /// module was generated), which the solver then takes unchecked; a larger one is checked.
         pub fn step(&mut self, input: &Input) -> Output {
-            if !input_finite(input) {
+            let within = input_within(input, INPUT_LIMIT);
+            if !within && !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
             let (f, b) = (gradient(input), bounds(input));
-            self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+            if within {
+                self.solver.solve_finite(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+            } else {
+                self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+            }
         }
     }
 }
@@ -2266,13 +2311,15 @@ pub mod tsfo_mpc {
     //!
     //! Each step: NaN or an infinity in the input gives `u = 0` (`InvalidInput`); an infeasible QP or the iteration limit is answered with the optimum under the input bounds alone (flagged `Infeasible` / `IterationLimit`); the input is always clamped to `±U_MAX`. The solver is warm-started from the previous step's working set.
     use super::{qp, Status};
-    use super::shared::{bounds, input_finite, passive, Solver};
+    use super::shared::{bounds, input_finite, input_within, passive, Solver};
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+    /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
+    pub const INPUT_LIMIT: f32 = 2.82238e33f32;
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f32; N_VAR]; N_VAR] = [
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -2664,17 +2711,21 @@ pub mod tsfo_mpc {
         }
         /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
         /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
-        /// weights `schedule` gives are always finite).
+        /// weights `schedule` gives are always finite). An input within `INPUT_LIMIT` gives
+        /// finite `f` and `b` at any weights `schedule` can give (proved when this module was
+        /// generated), which the solver then takes unchecked; a larger one is checked.
         pub fn step(&mut self, input: &Input) -> Output {
-            if !input_finite(input) {
+            let within = input_within(input, INPUT_LIMIT);
+            if !within && !input_finite(input) {
                 return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
             }
             let weights = schedule_finite(input);
-            self.step_finite(input, &weights)
+            self.step_finite(input, &weights, within)
         }
         /// One sampling instant with the caller's weights (NaN or an infinity among them, or
         /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
-        /// once for the step's solves.
+        /// once for the step's solves; `f` and `b` are checked (`INPUT_LIMIT` holds only for the
+        /// weights of `schedule`).
         pub fn step_with_weights(
             &mut self,
             input: &Input,
@@ -2683,10 +2734,16 @@ pub mod tsfo_mpc {
             if !input_finite(input) || !super::all_finite(weights) {
                 return passive(Status::InvalidInput, 0, weights);
             }
-            self.step_finite(input, weights)
+            self.step_finite(input, weights, false)
         }
-        /// [`Controller::step_with_weights`] of a finite input and finite weights.
-        fn step_finite(&mut self, input: &Input, weights: &[f32; N_WEIGHTS]) -> Output {
+        /// [`Controller::step_with_weights`] of a finite input and finite weights; `data_finite`:
+        /// `f` and `b` are proven finite, not checked again.
+        fn step_finite(
+            &mut self,
+            input: &Input,
+            weights: &[f32; N_WEIGHTS],
+            data_finite: bool,
+        ) -> Output {
             let mut h = H_CONST;
             let mut f = F_CONST;
             add_solver_cost(input, weights, &mut h, &mut f);
@@ -2695,7 +2752,12 @@ pub mod tsfo_mpc {
                 self.solver.reset();
                 return passive(Status::InvalidInput, 0, weights);
             }
-            self.solver.solve(&h, &hf, false, &f, &bounds(input), weights)
+            let b = bounds(input);
+            if data_finite {
+                self.solver.solve_finite(&h, &hf, false, &f, &b, weights)
+            } else {
+                self.solver.solve(&h, &hf, false, &f, &b, weights)
+            }
         }
     }
 }

@@ -58,7 +58,7 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
             )));
         }
         names.push(m.kind);
-        mpcs.push(mpc::module(m)?);
+        mpcs.push(mpc::module(m, &ir.model, ir.precision)?);
     }
     Ok(quote! {
         #docs

@@ -13,15 +13,20 @@ use quote::quote;
 
 use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, sparsity, template};
 use crate::error::CodegenError;
-use crate::ir::{FixedCost, Ldl, Matrix, MpcIr, Weighting};
-use crate::literal::{check_shape, column, matrix, size, stacked};
+use crate::ir::{DiscreteModel, FixedCost, Ldl, Matrix, MpcIr, Precision, Weighting};
+use crate::literal::{check_shape, column, float, matrix, size, stacked};
 
 /// `pub mod <name> { … }`.
-pub fn module(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+pub fn module(
+    m: &MpcIr,
+    model: &DiscreteModel,
+    precision: Precision,
+) -> Result<TokenStream, CodegenError> {
     check_sizes(m)?;
     let name = ident(m.module_name())?;
     let docs = inner_doc_lines(&module_docs(m));
     let reexports = shared::reexports(m);
+    let limit = input_limit(m, model, precision)?;
     let body = match &m.weighting {
         Weighting::Fixed(cost) => fixed_qp(m, cost)?,
         Weighting::Scheduled { .. } => scheduled_qp(m)?,
@@ -30,11 +35,42 @@ pub fn module(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         pub mod #name {
             #docs
             use super::{qp, Status};
-            use super::shared::{bounds, input_finite, passive, Solver};
+            use super::shared::{bounds, input_finite, input_within, passive, Solver};
             #reexports
 
+            #limit
             #body
         }
+    })
+}
+
+/// `INPUT_LIMIT`, as [`crate::input_limit`] proves it for the tables this module emits.
+fn input_limit(
+    m: &MpcIr,
+    model: &DiscreteModel,
+    precision: Precision,
+) -> Result<TokenStream, CodegenError> {
+    let value = crate::input_limit::input_limit(m, model, precision);
+    let literal = float(value, &format!("{}::INPUT_LIMIT", m.module_name()))?;
+    let weights = match &m.weighting {
+        Weighting::Fixed(_) => "",
+        Weighting::Scheduled { .. } => {
+            " at every weight `schedule` can give (`step_with_weights` always checks)"
+        }
+    };
+    let doc = doc_lines(&format!(
+        "An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`{weights}: \
+         `step` then hands them to the solver unchecked, and checks a larger input's. Proved \
+         when this module was generated: each entry of `f` and `b` is a sum of products of \
+         these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude \
+         (`c` its constant term, `g` the sum of its coefficients' magnitudes along the \
+         computation this module runs), which the limit keeps {headroom} times below the largest \
+         finite value, room for every rounding of those sums. 0 would mean every step checks.",
+        headroom = crate::input_limit::HEADROOM,
+    ));
+    Ok(quote! {
+        #doc
+        pub const INPUT_LIMIT: f64 = #literal;
     })
 }
 

@@ -461,7 +461,7 @@ fn or_default(m: &Matrix, fallback: &str) -> String {
     }
 }
 
-/// `Input`, `Output` and `input_finite`, documented with the plant's signal names and units.
+/// `Input`, `Output`, `input_finite` and `input_within`, documented with the plant's signal names and units.
 fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
     let u = model.input.describe();
     let unit = model.input.unit_suffix();
@@ -469,7 +469,7 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
     let u_prev_doc = format!(" Input applied over the last sample, `u(k−1)` ({u}).");
     let u_doc = format!(" Input to apply now ({u}); always `|u| ≤ U_MAX`.");
     let moves_doc = format!(" The whole move sequence `u(k) … u(k+Nc)`{unit} (clamped like `u`).");
-    let (preview, preview_check) = if m.preview {
+    let (preview, preview_check, preview_within) = if m.preview {
         let doc = format!(
             " Disturbance preview `w(k) … w(k+Np−1)` ({}).",
             model.disturbance.describe()
@@ -480,9 +480,10 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
                 pub preview: [f64; NP],
             },
             quote! { && super::all_finite(&input.preview) },
+            quote! { && all_within(&input.preview, limit) },
         )
     } else {
-        (TokenStream::new(), TokenStream::new())
+        (TokenStream::new(), TokenStream::new(), TokenStream::new())
     };
     quote! {
         /// What the controller measures at a sampling instant.
@@ -515,6 +516,12 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
         /// Whether every number of the input is finite.
         pub(super) fn input_finite(input: &Input) -> bool {
             super::all_finite(&input.x) && input.u_prev.is_finite() #preview_check
+        }
+
+        /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
+        /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
+        pub(super) fn input_within(input: &Input, limit: f64) -> bool {
+            all_within(&input.x, limit) && input.u_prev.abs() <= limit #preview_within
         }
     }
 }

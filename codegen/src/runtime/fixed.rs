@@ -3,7 +3,7 @@
 // The emitter puts beside these items: the re-exports of `shared` (sizes, constraints,
 // `Input`, `Output`, `QpData`), `use super::shared::{bounds, passive, Solver, …}`, the
 // constants `H`, `H_FACTOR` (its `L D Lᵀ` factor, computed by synth), `F_CONST`, `FX`, `FU`
-// (`FW`), `GRADIENT_SPAN` (rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU`,
+// (`FW`), `INPUT_LIMIT` (`codegen::input_limit`), `GRADIENT_SPAN` (rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU`,
 // `FW`: the slack rows are zero) and the thin `add_preview_to_gradient` (empty without road
 // preview).
 
@@ -52,12 +52,18 @@ impl Controller {
 
     /// One sampling instant: solve the QP at the nominal weights (`H` factored at
     /// generation time), return the first move (see the module docs for the failure
-    /// behaviour).
+    /// behaviour). An input within `INPUT_LIMIT` gives finite `f` and `b` (proved when this
+    /// module was generated), which the solver then takes unchecked; a larger one is checked.
     pub fn step(&mut self, input: &Input) -> Output {
-        if !input_finite(input) {
+        let within = input_within(input, INPUT_LIMIT);
+        if !within && !input_finite(input) {
             return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
         }
         let (f, b) = (gradient(input), bounds(input));
-        self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+        if within {
+            self.solver.solve_finite(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+        } else {
+            self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
+        }
     }
 }

@@ -117,6 +117,12 @@ pub mod shared {
         super::all_finite(&input.x) && input.u_prev.is_finite() && super::all_finite(&input.preview)
     }
 
+    pub(super) fn input_within(input: &Input, limit: f64) -> bool {
+        all_within(&input.x, limit)
+            && input.u_prev.abs() <= limit
+            && all_within(&input.preview, limit)
+    }
+
     fn add_preview_to_state(xi: &mut [f64; NX], j: usize, input: &Input) {
         if let Some(w) = input.preview.get(j) {
             for r in 0..NX {
@@ -137,7 +143,7 @@ pub mod shared {
 
 pub mod mpc {
     pub use super::shared::{A, Input, N_VAR, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
-    use super::shared::{Solver, bounds, input_finite, passive};
+    use super::shared::{Solver, bounds, input_finite, input_within, passive};
     use super::{Status, qp};
 
     pub const H: [[f64; N_VAR]; N_VAR] = [[2.0, 0.5], [0.5, 1.0]];
@@ -152,6 +158,9 @@ pub mod mpc {
     pub const FX: [[f64; NX]; N_VAR] = [[4.0], [1.0]];
     pub const FU: [f64; N_VAR] = [0.3, 0.1];
     pub const FW: [[f64; NP]; N_VAR] = [[0.1, 0.0], [0.0, 0.1]];
+    // The tightest entry is `f[0]`: `|4x + 0.3u + 0.1w₀| ≤ 4.4 L` (`b`'s are at most
+    // `1 + 2.4 L`), kept `HEADROOM` below the largest value (`tests::input_limits`).
+    pub const INPUT_LIMIT: f64 = f64::MAX / 1024.0 / 4.4;
 
     const GRADIENT_SPAN: usize = N_VAR;
 
@@ -164,7 +173,7 @@ pub mod mpc {
 
 pub mod tsfo_mpc {
     pub use super::shared::{A, Input, N_VAR, N_WEIGHTS, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
-    use super::shared::{Solver, bounds, input_finite, passive};
+    use super::shared::{Solver, bounds, input_finite, input_within, passive};
     use super::{Status, qp};
 
     // At the nominal weights [1, 1] these sum to `mpc`'s H, FX, FU, FW.
@@ -180,6 +189,9 @@ pub mod tsfo_mpc {
     pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] =
         [[[0.05, 0.0], [0.0, 0.05]], [[0.05, 0.0], [0.0, 0.05]]];
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [Some(0), Some(1)];
+    // `schedule` keeps `|q1| ≤ 2 · 1` (gain times the largest rule), `qu` nominal (1): the
+    // tightest entry is `f[0]`, `(2 + 1)·(2 + 0.15 + 0.05) L = 6.6 L`.
+    pub const INPUT_LIMIT: f64 = f64::MAX / 1024.0 / 6.6;
 
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [N_VAR; N_WEIGHTS];
 

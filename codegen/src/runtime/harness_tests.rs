@@ -316,3 +316,138 @@ fn the_active_rules_give_the_weights_of_every_rule() {
         }
     }
 }
+
+/// The input as one vector `(x, u(k−1), W)`, and back.
+const N_INPUT: usize = 1 + 1 + 2;
+
+fn input_of(v: &[f64; N_INPUT]) -> shared::Input {
+    shared::Input {
+        x: [v[0]],
+        u_prev: v[1],
+        preview: [v[2], v[3]],
+    }
+}
+
+/// `(constant, gain)` of every entry of `f` and `b` of `data` (the QP data as a function of
+/// the input), found by probing it — it is affine in the input — at zero and at each unit
+/// input: `constant = |data(0)|`, `gain = Σ_k |data(e_k) − data(0)|`.
+fn probed_entries(
+    data: impl Fn(&shared::Input) -> ([f64; N_VAR], [f64; N_CON]),
+) -> Vec<crate::input_limit::Affine> {
+    let flat = |(f, b): ([f64; N_VAR], [f64; N_CON])| f.into_iter().chain(b).collect::<Vec<f64>>();
+    let zero = flat(data(&input_of(&[0.0; N_INPUT])));
+    let mut gain = vec![0.0; zero.len()];
+    for k in 0..N_INPUT {
+        let mut v = [0.0; N_INPUT];
+        v[k] = 1.0;
+        for (g, (a, z)) in gain
+            .iter_mut()
+            .zip(flat(data(&input_of(&v))).iter().zip(&zero))
+        {
+            *g += (a - z).abs();
+        }
+    }
+    zero.iter()
+        .zip(gain)
+        .map(|(z, gain)| crate::input_limit::Affine {
+            constant: z.abs(),
+            gain,
+        })
+        .collect()
+}
+
+/// The weights `schedule` can give at most, from the fuzzy tables: `|gain|·max|P|`, or the
+/// nominal weight for the weight no table schedules.
+fn schedule_weight_bound() -> [f64; 2] {
+    let largest = tsfo_mpc::TABLES[0]
+        .iter()
+        .flatten()
+        .fold(0.0f64, |s, p| s.max(p.abs()));
+    [
+        tsfo_mpc::TABLE_GAINS[0].abs() * largest,
+        tsfo_mpc::NOMINAL_WEIGHTS[1].abs(),
+    ]
+}
+
+#[test]
+fn input_limits_are_the_probed_bound_of_f_and_b() {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b;
+    let fixed = probed_entries(|i| {
+        let (_, f, _, b) = mpc::qp_data(i);
+        (f, b)
+    });
+    let want = crate::input_limit::limit(fixed, f64::MAX);
+    assert!(
+        close(mpc::INPUT_LIMIT, want),
+        "{:e} vs {want:e}",
+        mpc::INPUT_LIMIT
+    );
+    // The scheduled gradient is Σ q_k g_k: its bound is Σ Q_k |g_k|, probed weight by weight.
+    let q = schedule_weight_bound();
+    let mut entries = probed_entries(|i| {
+        let (_, _, _, b) = tsfo_mpc::qp_data(i, &[0.0, 0.0]);
+        ([0.0; N_VAR], b)
+    });
+    for (k, qk) in q.iter().enumerate() {
+        let mut w = [0.0; 2];
+        w[k] = 1.0;
+        let by_weight = probed_entries(|i| {
+            let (_, f, _, _) = tsfo_mpc::qp_data(i, &w);
+            (f, [0.0; N_CON])
+        });
+        for (e, p) in entries.iter_mut().zip(by_weight) {
+            e.gain += qk * p.gain;
+        }
+    }
+    let want = crate::input_limit::limit(entries, f64::MAX);
+    assert!(
+        close(tsfo_mpc::INPUT_LIMIT, want),
+        "{:e} vs {want:e}",
+        tsfo_mpc::INPUT_LIMIT
+    );
+}
+
+/// Within the limit `f` and `b` are finite however the input's signs line up (at the largest
+/// weights `schedule` gives), and the unchecked solve is the checked one bit for bit;
+/// `HEADROOM`·1.1 times past the limit, with the signs of the tightest entry, `f` overflows
+/// and `step`, which checks there, is passive.
+#[test]
+fn within_the_input_limit_the_data_is_finite_and_the_check_is_skipped() {
+    let finite = |f: &[f64], b: &[f64]| f.iter().chain(b).all(|v| v.is_finite());
+    for signs in 0..1u32 << N_INPUT {
+        let v: [f64; N_INPUT] =
+            core::array::from_fn(|k| if signs >> k & 1 == 1 { -1.0 } else { 1.0 });
+        let at = |scale: f64| input_of(&v.map(|s| s * scale));
+        for (limit, data) in [
+            (mpc::INPUT_LIMIT, mpc::qp_data(&at(mpc::INPUT_LIMIT))),
+            (
+                tsfo_mpc::INPUT_LIMIT,
+                tsfo_mpc::qp_data(&at(tsfo_mpc::INPUT_LIMIT), &schedule_weight_bound()),
+            ),
+        ] {
+            let (h, f, _, b) = data;
+            assert!(finite(&f, &b), "signs {signs:b} at {limit:e}");
+            let hf = crate::qp_runtime::Factor::of(&h).unwrap();
+            let mut checked = shared::Solver::new();
+            let mut trusted = shared::Solver::new();
+            let w = tsfo_mpc::NOMINAL_WEIGHTS;
+            assert_eq!(
+                checked.solve(&h, &hf, false, &f, &b, &w),
+                trusted.solve_finite(&h, &hf, false, &f, &b, &w)
+            );
+        }
+    }
+    // f[0] = 4x + 0.3u + 0.1w₀ (fixed weights) is the tightest entry: past the headroom it
+    // overflows, so the check the limit skips is the one that catches it.
+    let past = crate::input_limit::HEADROOM * 1.1;
+    let over = input_of(&[1.0, 1.0, 1.0, 0.0].map(|s| s * mpc::INPUT_LIMIT * past));
+    let (_, f, _, _) = mpc::qp_data(&over);
+    assert!(f[0].is_infinite());
+    assert_eq!(
+        mpc::Controller::new().step(&over).status,
+        Status::InvalidInput
+    );
+    let over = input_of(&[1.0, 1.0, 1.0, 0.0].map(|s| s * tsfo_mpc::INPUT_LIMIT * past));
+    let (_, f, _, _) = tsfo_mpc::qp_data(&over, &schedule_weight_bound());
+    assert!(f[0].is_infinite());
+}

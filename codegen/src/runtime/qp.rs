@@ -986,8 +986,28 @@ pub fn solve_factored_again<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
     solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, true)
 }
 
-/// `f` and `b` finite?
-fn data_finite<const NV: usize, const NC: usize>(f: &[f64; NV], b: &[f64; NC]) -> bool {
+/// [`solve_factored`] (`same_factor: false`) or [`solve_factored_again`] (`same_factor:
+/// true`) without their check of `f` and `b`, for a caller that has proven them finite: a
+/// generated controller whose input is within its `INPUT_LIMIT`, from which `f` and `b`
+/// cannot overflow (or one that has called [`data_finite`] itself). Given a NaN or an
+/// infinity anyway, the answer means nothing (its status may even be `Optimal`), but the solve
+/// still returns after at most `max_iter` iterations, without a panic.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_factored_trusted<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
+    hf: &Factor<NV>,
+    f: &[f64; NV],
+    rows: &R,
+    inv_norm: &[f64; NC],
+    b: &[f64; NC],
+    max_iter: u32,
+    ws: &mut Workspace<NV, NC>,
+    same_factor: bool,
+) -> QpResult<NV> {
+    solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, same_factor)
+}
+
+/// Whether every entry of `f` and `b` is finite (what [`solve_factored`] checks).
+pub fn data_finite<const NV: usize, const NC: usize>(f: &[f64; NV], b: &[f64; NC]) -> bool {
     let mut ok = true;
     for i in 0..NV {
         ok &= f[i].is_finite();

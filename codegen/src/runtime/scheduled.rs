@@ -2,7 +2,8 @@
 // tested in this crate (`runtime/harness.rs`), carried into the output through syn
 // (`emit/mpc.rs`). The emitter puts beside these items: the re-exports of `shared`,
 // `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
-// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`: the nonzero bases only), their structural zeros
+// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`: the nonzero bases only), `INPUT_LIMIT`
+// (`codegen::input_limit`), their structural zeros
 // (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_SPANS`: one
 // past the last row where some gradient basis of a weight is nonzero), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
@@ -107,27 +108,32 @@ impl Controller {
 
     /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
     /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
-    /// weights `schedule` gives are always finite).
+    /// weights `schedule` gives are always finite). An input within `INPUT_LIMIT` gives
+    /// finite `f` and `b` at any weights `schedule` can give (proved when this module was
+    /// generated), which the solver then takes unchecked; a larger one is checked.
     pub fn step(&mut self, input: &Input) -> Output {
-        if !input_finite(input) {
+        let within = input_within(input, INPUT_LIMIT);
+        if !within && !input_finite(input) {
             return passive(Status::InvalidInput, 0, &NOMINAL_WEIGHTS);
         }
         let weights = schedule_finite(input);
-        self.step_finite(input, &weights)
+        self.step_finite(input, &weights, within)
     }
 
     /// One sampling instant with the caller's weights (NaN or an infinity among them, or
     /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
-    /// once for the step's solves.
+    /// once for the step's solves; `f` and `b` are checked (`INPUT_LIMIT` holds only for the
+    /// weights of `schedule`).
     pub fn step_with_weights(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
         if !input_finite(input) || !super::all_finite(weights) {
             return passive(Status::InvalidInput, 0, weights);
         }
-        self.step_finite(input, weights)
+        self.step_finite(input, weights, false)
     }
 
-    /// [`Controller::step_with_weights`] of a finite input and finite weights.
-    fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
+    /// [`Controller::step_with_weights`] of a finite input and finite weights; `data_finite`:
+    /// `f` and `b` are proven finite, not checked again.
+    fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS], data_finite: bool) -> Output {
         let mut h = H_CONST;
         let mut f = F_CONST;
         add_solver_cost(input, weights, &mut h, &mut f);
@@ -136,6 +142,11 @@ impl Controller {
             self.solver.reset();
             return passive(Status::InvalidInput, 0, weights);
         }
-        self.solver.solve(&h, &hf, false, &f, &bounds(input), weights)
+        let b = bounds(input);
+        if data_finite {
+            self.solver.solve_finite(&h, &hf, false, &f, &b, weights)
+        } else {
+            self.solver.solve(&h, &hf, false, &f, &b, weights)
+        }
     }
 }

@@ -6,7 +6,7 @@
 // `PAIR_MOVES` and `SLACK_PART` —, `ROW_SCALE`, `FALLBACK_ROWS`, `B_CONST`, `PRED_A`,
 // `BOUND_C`, `BOUND_FIRST_ROWS`, `FREE_RESPONSE_BY_TABLE`, `RESPONSE_X`, `RESPONSE_W` and
 // their sizes `N_RESPONSE_ROWS`, `N_RESPONSE_W`, …),
-// `Input`, `Output` and the thin functions `input_finite`, `add_preview_to_state` (empty
+// `Input`, `Output` and the thin functions `input_finite`, `input_within`, `add_preview_to_state` (empty
 // without road preview; `ξ += PRED_F·w_j` with it) and `preview_at` (`w_i`, 0 without preview).
 
 /// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
@@ -32,6 +32,15 @@ pub(super) fn bounds(input: &Input) -> [f64; N_CON] {
         free_response_by_recursion(input, &mut b);
     }
     b
+}
+
+/// Whether every entry is at most `limit` in magnitude (false for NaN).
+fn all_within<const N: usize>(v: &[f64; N], limit: f64) -> bool {
+    let mut ok = true;
+    for i in 0..N {
+        ok &= v[i].abs() <= limit;
+    }
+    ok
 }
 
 /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
@@ -180,19 +189,9 @@ impl Solver {
         self.fallback_ws.clear();
     }
 
-    /// Solve the QP `(H, f, A, b)`, `H` (its lower triangle) given with its factor `hf`
-    /// and `A` the constant `A`, given to the solver normalized as `ROWS` (`A_HAT`) and
-    /// `ROW_SCALE` (checked when this module was generated); when it is infeasible or out of
-    /// iterations, solve it again with the fallback rows only (input bounds, `s ≥ 0`) and
-    /// the same factor, and flag the answer. Should that solve fail, or its answer miss the
-    /// box KKT conditions by more than `BOX_KKT_TOL` (only for data so large, |f| ≳ 1e12,
-    /// that the dual's rounding exceeds its tolerances), the same input-bounds problem is
-    /// solved by projected coordinate descent (`qp::solve_box`), which cannot fail on
-    /// finite data.
-    ///
-    /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
-    /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
-    /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
+    /// [`Solver::solve_finite`] after checking `f` and `b`: NaN or an infinity in them (from
+    /// an input so large that they overflow) gives `InvalidInput`, `u = 0`, and cold
+    /// workspaces.
     pub(super) fn solve(
         &mut self,
         h: &[[f64; N_VAR]; N_VAR],
@@ -202,11 +201,46 @@ impl Solver {
         b: &[f64; N_CON],
         weights: &[f64; N_WEIGHTS],
     ) -> Output {
-        let main = if constant_h {
-            qp::solve_factored_again(hf, f, &ROWS, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws)
-        } else {
-            qp::solve_factored(hf, f, &ROWS, &ROW_SCALE, b, MAX_ITERATIONS, &mut self.ws)
-        };
+        if !qp::data_finite(f, b) {
+            self.reset();
+            return passive(Status::InvalidInput, 0, weights);
+        }
+        self.solve_finite(h, hf, constant_h, f, b, weights)
+    }
+
+    /// Solve the QP `(H, f, A, b)` of finite `f` and `b` (checked by [`Solver::solve`], or
+    /// proven by the caller: an input within `INPUT_LIMIT`), `H` (its lower triangle) given
+    /// with its factor `hf` and `A` the constant `A`, given to the solver normalized as `ROWS`
+    /// (`A_HAT`) and `ROW_SCALE` (checked when this module was generated); when it is
+    /// infeasible or out of iterations, solve it again with the fallback rows only (input
+    /// bounds, `s ≥ 0`) and the same factor, and flag the answer. Should that solve fail, or
+    /// its answer miss the box KKT conditions by more than `BOX_KKT_TOL` (only for data so
+    /// large, |f| ≳ 1e12, that the dual's rounding exceeds its tolerances), the same
+    /// input-bounds problem is solved by projected coordinate descent (`qp::solve_box`), which
+    /// cannot fail on finite data.
+    ///
+    /// `constant_h`: `hf` is the one factor this controller ever passes (a fixed-weight
+    /// controller's `H_FACTOR`), so each workspace keeps its working set's factor from one
+    /// step to the next (`qp::solve_factored_again`) instead of rebuilding it.
+    pub(super) fn solve_finite(
+        &mut self,
+        h: &[[f64; N_VAR]; N_VAR],
+        hf: &qp::Factor<N_VAR>,
+        constant_h: bool,
+        f: &[f64; N_VAR],
+        b: &[f64; N_CON],
+        weights: &[f64; N_WEIGHTS],
+    ) -> Output {
+        let main = qp::solve_factored_trusted(
+            hf,
+            f,
+            &ROWS,
+            &ROW_SCALE,
+            b,
+            MAX_ITERATIONS,
+            &mut self.ws,
+            constant_h,
+        );
         let flag = match main.status {
             qp::QpStatus::Optimal => {
                 return finish(&main.z, Status::Optimal, main.iterations, weights);
@@ -225,12 +259,7 @@ impl Solver {
                 fb[r] = *x;
             }
         }
-        let solve_fallback = if constant_h {
-            qp::solve_factored_again
-        } else {
-            qp::solve_factored
-        };
-        let backup = solve_fallback(
+        let backup = qp::solve_factored_trusted(
             hf,
             f,
             &FALLBACK_A_HAT,
@@ -238,6 +267,7 @@ impl Solver {
             &fb,
             MAX_ITERATIONS,
             &mut self.fallback_ws,
+            constant_h,
         );
         let iterations = main.iterations.saturating_add(backup.iterations);
         let Some((lo, hi)) = qp::box_of_rows(&FALLBACK_A_HAT, &FALLBACK_ROW_SCALE, &fb) else {
