@@ -1974,23 +1974,20 @@ pub mod shared {
     pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
         let mut v = [0.0; N_RESPONSE_ROWS];
         qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
-        let mut by_preview = [[0.0; NP]; N_RESPONSE_W];
         for c in 0..N_RESPONSE_W {
             for i in 0..NP {
                 let wi = preview_at(input, i);
                 for m in 0..NP - i {
-                    by_preview[c][i + m] += RESPONSE_W[c][m] * wi;
+                    if let Some(vj) = v.get_mut(c * NP + i + m) {
+                        *vj += RESPONSE_W[c][m] * wi;
+                    }
                 }
             }
         }
         for c in 0..N_BOUNDED {
             for j in 0..NP {
-                let Some(&vx) = v.get(c * NP + j) else {
+                let Some(&s) = v.get(c * NP + j) else {
                     return;
-                };
-                let s = match by_preview.get(c) {
-                    Some(p) => vx + p[j],
-                    None => vx,
                 };
                 move_bound_pair(b, c, j, s);
             }

@@ -159,7 +159,8 @@ pub mod mpc {
     pub const FU: [f64; N_VAR] = [0.3, 0.1];
     pub const FW: [[f64; NP]; N_VAR] = [[0.1, 0.0], [0.0, 0.1]];
     // The tightest entry is `f[0]`: `|4x + 0.3u + 0.1w₀| ≤ 4.4 L` (`b`'s are at most
-    // `1 + 2.4 L`), kept `HEADROOM` below the largest value (`tests::input_limits`).
+    // `1 + 2.4 L`), kept `HEADROOM` below the largest value
+    // (`tests::input_limits_are_the_probed_bound_of_f_and_b`).
     pub const INPUT_LIMIT: f64 = f64::MAX / 1024.0 / 4.4;
 
     const GRADIENT_SPAN: usize = N_VAR;

@@ -96,23 +96,20 @@ pub(super) fn free_response_by_table(input: &Input, b: &mut [f64; N_CON]) {
     qp::add_rows_times(&RESPONSE_X, &input.x, &mut v);
     // the preview's part, sample by sample: `w_i` adds `RESPONSE_W[c][m]·w_i` to step
     // `i + m`, one contiguous run per sample
-    let mut by_preview = [[0.0; NP]; N_RESPONSE_W];
     for c in 0..N_RESPONSE_W {
         for i in 0..NP {
             let wi = preview_at(input, i);
             for m in 0..NP - i {
-                by_preview[c][i + m] += RESPONSE_W[c][m] * wi;
+                if let Some(vj) = v.get_mut(c * NP + i + m) {
+                    *vj += RESPONSE_W[c][m] * wi;
+                }
             }
         }
     }
     for c in 0..N_BOUNDED {
         for j in 0..NP {
-            let Some(&vx) = v.get(c * NP + j) else {
+            let Some(&s) = v.get(c * NP + j) else {
                 return;
-            };
-            let s = match by_preview.get(c) {
-                Some(p) => vx + p[j],
-                None => vx,
             };
             move_bound_pair(b, c, j, s);
         }
