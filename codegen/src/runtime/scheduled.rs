@@ -65,12 +65,13 @@ fn add_solver_cost(
         let q = weights[k];
         for i in 0..N_VAR {
             let [lo, hi] = H_SPANS[k][i];
-            for j in lo..hi {
-                if let (Some(d), Some(s)) = (h[i].get_mut(j), H_BASIS[k][i].get(j)) {
-                    *d += q * s;
-                }
+            for j in lo..hi.min(N_VAR) {
+                h[i][j] += q * H_BASIS[k][i][j];
             }
         }
+    }
+    for k in 0..N_WEIGHTS {
+        let q = weights[k];
         let span = GRADIENT_SPANS[k];
         if span > 0 {
             let g = gradient_basis(k, input);
