@@ -36,6 +36,9 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+# All CPU ticks and the ticks the hypervisor stole (Linux /proc/stat; empty elsewhere).
+cpu_ticks() { awk '/^cpu /{t = 0; for (i = 2; i <= NF; i++) t += $i; print t, $9}' /proc/stat 2>/dev/null || true; }
+ticks_before="$(cpu_ticks)"
 solvers_cmd="cargo bench -p verify-bench --bench solvers ${feature_args[*]:-} -- --passes $passes --solver-passes $solver_passes"
 iterations_cmd="cargo bench -p verify-bench --bench iterations ${feature_args[*]:-} -- --samples $samples"
 echo "benchmarks.sh: $solvers_cmd" >&2
@@ -52,6 +55,12 @@ if [[ "${SKIP_CODE_SIZE:-0}" != 1 ]] && command -v arm-none-eabi-nm >/dev/null; 
   code_size="$(cat "$tmp/code_size.md")"
 fi
 load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
+ticks_after="$(cpu_ticks)"
+steal="not measured (no /proc/stat)"
+if [[ -n "$ticks_before" && -n "$ticks_after" ]]; then
+  steal="$(echo "$ticks_before $ticks_after" |
+    awk '{d = $3 - $1; printf "%.1f %%", d > 0 ? 100 * ($4 - $2) / d : 0}')"
+fi
 
 cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
 {
@@ -61,9 +70,11 @@ cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
 Written by \`verify/scripts/benchmarks.sh\` from the benchmarks' output; do not edit by hand —
 run the script again. Measured $(date -u '+%Y-%m-%d %H:%M UTC') at commit \`$(git rev-parse --short HEAD)\`$(git diff --quiet HEAD -- . ':!BENCHMARKS.md' || echo ' (with uncommitted changes)'),
 on \`$cpu\`, $(nproc) cores, $(rustc --version | cut -d' ' -f1-2); load average $load_before before
-and $load_after after the run. **The machine may be shared** (load above 0 means other work ran
-beside the benchmarks): absolute times are then inflated and noisy, and the ratios of one
-interleaved run (the methods timed in alternating passes over the same QPs) are what to compare.
+and $load_after after the run; CPU time stolen by the hypervisor during the run: $steal. **The
+machine may be shared** (load above 0 means other work ran beside the benchmarks; stolen time,
+that a virtual machine's host ran other guests on its cores): absolute times are then inflated
+and noisy, and the ratios of one interleaved run (the methods timed in alternating passes over
+the same QPs) are what to compare.
 
 ## What is measured
 
