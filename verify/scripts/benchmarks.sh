@@ -59,7 +59,7 @@ ticks_after="$(cpu_ticks)"
 steal="not measured (no /proc/stat)"
 if [[ -n "$ticks_before" && -n "$ticks_after" ]]; then
   steal="$(echo "$ticks_before $ticks_after" |
-    awk '{d = $3 - $1; printf "%.1f %%", d > 0 ? 100 * ($4 - $2) / d : 0}')"
+    awk '{d = $3 - $1; printf "%.1f %%", (d > 0 ? 100 * ($4 - $2) / d : 0)}')"
 fi
 
 cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
