@@ -412,7 +412,7 @@ fn input_limits_are_the_probed_bound_of_f_and_b() {
 /// `HEADROOM`·1.1 times past the limit, with the signs of the tightest entry, `f` overflows
 /// and `step`, which checks there, is passive.
 #[test]
-fn within_the_input_limit_the_data_is_finite_and_the_check_is_skipped() {
+fn within_the_input_limit_the_data_is_finite_and_the_unchecked_solve_is_the_checked_one() {
     let finite = |f: &[f64], b: &[f64]| f.iter().chain(b).all(|v| v.is_finite());
     for signs in 0..1u32 << N_INPUT {
         let v: [f64; N_INPUT] =
