@@ -201,7 +201,17 @@ fn fixed_mpc_prints_the_combined_cost_of_the_ir() {
     assert_eq!(bits(&constant(&file, "mpc", "H")), bits(&cost.h.data));
     assert_eq!(bits(&constant(&file, "mpc", "FX")), bits(&cost.fx.data));
     assert_eq!(bits(&constant(&file, "mpc", "FU")), bits(&cost.fu.data));
-    assert_eq!(bits(&constant(&file, "mpc", "FW")), bits(&cost.fw.data));
+    // `FW` by column, its move rows (its slack rows are zero)
+    let m = &ir.mpc[0];
+    assert!(cost.fw.data.iter().any(|&v| v != 0.0), "a preview to test");
+    assert!((m.n_moves..m.n_var).all(|i| cost.fw.row(i).iter().all(|&v| v == 0.0)));
+    let fw_columns: Vec<f64> = (0..m.np)
+        .flat_map(|c| (0..m.n_moves).map(move |i| cost.fw.get(i, c)))
+        .collect();
+    assert_eq!(
+        bits(&constant(&file, "mpc", "FW_COLUMNS")),
+        bits(&fw_columns)
+    );
     let c = &ir.mpc[0].constraints;
     assert_eq!(
         bits(&constant(&file, "shared", "A_HAT")),

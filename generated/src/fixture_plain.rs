@@ -864,6 +864,27 @@ pub mod qp {
             out[i] = s;
         }
     }
+    /// `out[i] += Σ_c columns[c][i]·v[c]` for the first `M` entries of `out` (the others are
+    /// left as they are; `M ≤ R`, else nothing is added): a matrix stored by column, for a product with few rows and many
+    /// columns (a preview-to-gradient map: `N_MOVES` rows, `NP` columns). Each entry is still
+    /// summed in column order, from its value in `out` (the same bits as a row times `v`), but
+    /// the `M` sums are kept side by side and each column is read once, in memory order.
+    pub fn add_columns_times<const N: usize, const M: usize, const R: usize>(
+        columns: &[[f64; M]; N],
+        v: &[f64; N],
+        out: &mut [f64; R],
+    ) {
+        if let Some(head) = out.first_chunk_mut::<M>() {
+            let mut s = *head;
+            for c in 0..N {
+                let vc = v[c];
+                for i in 0..M {
+                    s[i] += columns[c][i] * vc;
+                }
+            }
+            *head = s;
+        }
+    }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
     fn forward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
         for i in 0..NV {
@@ -1597,22 +1618,25 @@ pub mod shared {
         for j in 0..NP {
             let mut next = [0.0; NX];
             for r in 0..NX {
-                let mut s = 0.0;
-                for c in 0..NX {
-                    s += PRED_A[r][c] * xi[c];
-                }
-                next[r] = s;
+                next[r] = dot_in_two(&PRED_A[r], &xi);
             }
             add_preview_to_state(&mut next, j, input);
             xi = next;
             for c in 0..N_BOUNDED {
-                let mut v = 0.0;
-                for k in 0..NX {
-                    v += BOUND_C[c][k] * xi[k];
-                }
-                move_bound_pair(b, c, j, v);
+                move_bound_pair(b, c, j, dot_in_two(&BOUND_C[c], &xi));
             }
         }
+    }
+    /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
+    /// chain of dependent additions of one running sum — the recursion's steps wait for each
+    /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
+    /// value (no addition is spent on the start).
+    fn dot_in_two<const N: usize>(a: &[f64; N], x: &[f64; N]) -> f64 {
+        let mut s = [-0.0; 2];
+        for c in 0..N {
+            s[c % 2] += a[c] * x[c];
+        }
+        s[0] + s[1]
     }
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
@@ -1902,46 +1926,50 @@ pub mod tsfo_mpc {
     ];
     /// Weights with a nonzero preview-to-gradient basis.
     pub const N_FW: usize = 4;
-    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, qu, qdu), in weight order (`FW_OF_WEIGHT`).
-    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = [
+    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, qu, qdu), in weight order (`FW_OF_WEIGHT`), each stored by column: `FW_BASIS_COLUMNS[j][c][i]` is `Fw_k[i][c]`, for the move rows `i < N_MOVES` (the slack rows are zero).
+    pub const FW_BASIS_COLUMNS: [[[f64; N_MOVES]; NP]; N_FW] = [
         [
-            [0.40888874831483957f64, 7.168217003672681f64, -5.884966226189827f64, -4.808022073259024f64],
-            [-5.017659867787279f64, 7.614106227227637f64, 9.747148750152984f64, -4.919787727157363f64],
+            [0.40888874831483957f64, -5.017659867787279f64],
+            [7.168217003672681f64, 7.614106227227637f64],
+            [-5.884966226189827f64, 9.747148750152984f64],
+            [-4.808022073259024f64, -4.919787727157363f64],
         ],
         [
-            [5.833021540419119f64, 8.290030948663944f64, -9.222952489634375f64, -0.20212028924198933f64],
-            [-1.8477999377566956f64, -2.9203675636593207f64, -9.469704933496086f64, -7.856180989846435f64],
+            [5.833021540419119f64, -1.8477999377566956f64],
+            [8.290030948663944f64, -2.9203675636593207f64],
+            [-9.222952489634375f64, -9.469704933496086f64],
+            [-0.20212028924198933f64, -7.856180989846435f64],
         ],
         [
-            [5.857754623290519f64, -3.4530092826248815f64, -5.938364468166788f64, -3.976939499982035f64],
-            [3.96286696375979f64, 5.4914771678825325f64, -8.81333774920725f64, -9.392511502697293f64],
+            [5.857754623290519f64, 3.96286696375979f64],
+            [-3.4530092826248815f64, 5.4914771678825325f64],
+            [-5.938364468166788f64, -8.81333774920725f64],
+            [-3.976939499982035f64, -9.392511502697293f64],
         ],
         [
-            [-5.395792800380477f64, 6.246258029120431f64, -3.8889342365275814f64, 1.3114592449018891f64],
-            [-1.5829129833503774f64, 3.538020893265781f64, 7.960281506216718f64, 9.576329431604155f64],
+            [-5.395792800380477f64, -1.5829129833503774f64],
+            [6.246258029120431f64, 3.538020893265781f64],
+            [-3.8889342365275814f64, 7.960281506216718f64],
+            [1.3114592449018891f64, 9.576329431604155f64],
         ],
     ];
-    /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+    /// The `FW_BASIS_COLUMNS` entry of each weight (`None`: its basis is zero, not
+    /// stored).
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
         Some(0),
         Some(1),
         Some(2),
         Some(3),
     ];
-    /// `g += Fw_k·W` for weight `k`, over the rows `0..span`.
-    fn add_preview_to_gradient(
-        g: &mut [f64; N_VAR],
-        k: usize,
-        span: usize,
-        input: &Input,
-    ) {
+    /// `g += Fw_k·W` for weight `k`, over the move rows.
+    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
             .get(k)
             .copied()
             .flatten()
-            .and_then(|j| FW_BASIS.get(j))
+            .and_then(|j| FW_BASIS_COLUMNS.get(j))
         {
-            qp::add_leading_rows_times(basis, &input.preview, g, span);
+            qp::add_columns_times(basis, &input.preview, g);
         }
     }
     /// The weights `step` uses: this controller schedules none, so the nominal ones.
@@ -1953,7 +1981,7 @@ pub mod tsfo_mpc {
         NOMINAL_WEIGHTS
     }
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
-    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
@@ -1993,7 +2021,7 @@ pub mod tsfo_mpc {
                 g[i] = fu[i] * input.u_prev;
             }
             qp::add_leading_rows_times(fx, &input.x, &mut g, span);
-            add_preview_to_gradient(&mut g, k, span, input);
+            add_preview_to_gradient(&mut g, k, input);
         }
         g
     }

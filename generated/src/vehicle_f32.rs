@@ -881,6 +881,27 @@ pub mod qp {
             out[i] = s;
         }
     }
+    /// `out[i] += Σ_c columns[c][i]·v[c]` for the first `M` entries of `out` (the others are
+    /// left as they are; `M ≤ R`, else nothing is added): a matrix stored by column, for a product with few rows and many
+    /// columns (a preview-to-gradient map: `N_MOVES` rows, `NP` columns). Each entry is still
+    /// summed in column order, from its value in `out` (the same bits as a row times `v`), but
+    /// the `M` sums are kept side by side and each column is read once, in memory order.
+    pub fn add_columns_times<const N: usize, const M: usize, const R: usize>(
+        columns: &[[f32; M]; N],
+        v: &[f32; N],
+        out: &mut [f32; R],
+    ) {
+        if let Some(head) = out.first_chunk_mut::<M>() {
+            let mut s = *head;
+            for c in 0..N {
+                let vc = v[c];
+                for i in 0..M {
+                    s[i] += columns[c][i] * vc;
+                }
+            }
+            *head = s;
+        }
+    }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
     fn forward_in_place<const NV: usize>(hl: &[[f32; NV]; NV], x: &mut [f32; NV]) {
         for i in 0..NV {
@@ -1861,22 +1882,25 @@ pub mod shared {
         for j in 0..NP {
             let mut next = [0.0; NX];
             for r in 0..NX {
-                let mut s = 0.0;
-                for c in 0..NX {
-                    s += PRED_A[r][c] * xi[c];
-                }
-                next[r] = s;
+                next[r] = dot_in_two(&PRED_A[r], &xi);
             }
             add_preview_to_state(&mut next, j, input);
             xi = next;
             for c in 0..N_BOUNDED {
-                let mut v = 0.0;
-                for k in 0..NX {
-                    v += BOUND_C[c][k] * xi[k];
-                }
-                move_bound_pair(b, c, j, v);
+                move_bound_pair(b, c, j, dot_in_two(&BOUND_C[c], &xi));
             }
         }
+    }
+    /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
+    /// chain of dependent additions of one running sum — the recursion's steps wait for each
+    /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
+    /// value (no addition is spent on the start).
+    fn dot_in_two<const N: usize>(a: &[f32; N], x: &[f32; N]) -> f32 {
+        let mut s = [-0.0; 2];
+        for c in 0..N {
+            s[c % 2] += a[c] * x[c];
+        }
+        s[0] + s[1]
     }
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
@@ -2297,12 +2321,7 @@ pub mod tsfo_mpc {
         [-81.30502f32, 0.0f32, 0.0f32],
     ];
     /// No road preview: the gradient has no preview term.
-    fn add_preview_to_gradient(
-        _g: &mut [f32; N_VAR],
-        _k: usize,
-        _span: usize,
-        _input: &Input,
-    ) {}
+    fn add_preview_to_gradient(_g: &mut [f32; N_VAR], _k: usize, _input: &Input) {}
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f32; NX] = [0.0f32, 0.0f32, 1.0f32, 0.0f32];
     /// Feedthrough `d` of the signal (applied to the previous input).
@@ -2475,7 +2494,7 @@ pub mod tsfo_mpc {
         weights
     }
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
-    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input, weights: &[f32; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
@@ -2515,7 +2534,7 @@ pub mod tsfo_mpc {
                 g[i] = fu[i] * input.u_prev;
             }
             qp::add_leading_rows_times(fx, &input.x, &mut g, span);
-            add_preview_to_gradient(&mut g, k, span, input);
+            add_preview_to_gradient(&mut g, k, input);
         }
         g
     }

@@ -873,6 +873,27 @@ pub mod qp {
             out[i] = s;
         }
     }
+    /// `out[i] += Σ_c columns[c][i]·v[c]` for the first `M` entries of `out` (the others are
+    /// left as they are; `M ≤ R`, else nothing is added): a matrix stored by column, for a product with few rows and many
+    /// columns (a preview-to-gradient map: `N_MOVES` rows, `NP` columns). Each entry is still
+    /// summed in column order, from its value in `out` (the same bits as a row times `v`), but
+    /// the `M` sums are kept side by side and each column is read once, in memory order.
+    pub fn add_columns_times<const N: usize, const M: usize, const R: usize>(
+        columns: &[[f64; M]; N],
+        v: &[f64; N],
+        out: &mut [f64; R],
+    ) {
+        if let Some(head) = out.first_chunk_mut::<M>() {
+            let mut s = *head;
+            for c in 0..N {
+                let vc = v[c];
+                for i in 0..M {
+                    s[i] += columns[c][i] * vc;
+                }
+            }
+            *head = s;
+        }
+    }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
     fn forward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
         for i in 0..NV {
@@ -1949,22 +1970,25 @@ pub mod shared {
         for j in 0..NP {
             let mut next = [0.0; NX];
             for r in 0..NX {
-                let mut s = 0.0;
-                for c in 0..NX {
-                    s += PRED_A[r][c] * xi[c];
-                }
-                next[r] = s;
+                next[r] = dot_in_two(&PRED_A[r], &xi);
             }
             add_preview_to_state(&mut next, j, input);
             xi = next;
             for c in 0..N_BOUNDED {
-                let mut v = 0.0;
-                for k in 0..NX {
-                    v += BOUND_C[c][k] * xi[k];
-                }
-                move_bound_pair(b, c, j, v);
+                move_bound_pair(b, c, j, dot_in_two(&BOUND_C[c], &xi));
             }
         }
+    }
+    /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
+    /// chain of dependent additions of one running sum — the recursion's steps wait for each
+    /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
+    /// value (no addition is spent on the start).
+    fn dot_in_two<const N: usize>(a: &[f64; N], x: &[f64; N]) -> f64 {
+        let mut s = [-0.0; 2];
+        for c in 0..N {
+            s[c % 2] += a[c] * x[c];
+        }
+        s[0] + s[1]
     }
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
@@ -2241,17 +2265,24 @@ pub mod mpc {
     ];
     /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
     const GRADIENT_SPAN: usize = 3;
-    /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
-    pub const FW: [[f64; NP]; N_VAR] = [
-        [-0.029712899334460748f64, 0.09087791524007864f64, 0.11192974518106584f64, 0.06344840932491358f64, -0.0068129655606876715f64, -0.05801089979688452f64, -0.07066626492171123f64, -0.04944375067593709f64, -0.016613646697812227f64, 0.0f64],
-        [-0.0006649169176767625f64, -0.034170448779966354f64, 0.08286361605346777f64, 0.10349029800394395f64, 0.060226300203874164f64, 0.0014797073968167134f64, -0.03465627543310425f64, -0.03530283422692047f64, -0.013960600768849857f64, 0.0f64],
-        [0.4639174263385385f64, 0.49210461507846137f64, 0.5094352773947147f64, 0.6466691514580878f64, 0.7716824332085672f64, 0.780652087576813f64, 0.6355002649564853f64, 0.37799033108640284f64, 0.11874824075673339f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    /// Preview-to-gradient map `Fw = Σ q_k Fw_k` at the nominal weights, stored by
+    /// column: `FW_COLUMNS[c][i]` is `Fw[i][c]`, for the move rows `i < N_MOVES` (its
+    /// slack rows are zero).
+    pub const FW_COLUMNS: [[f64; N_MOVES]; NP] = [
+        [-0.029712899334460748f64, -0.0006649169176767625f64, 0.4639174263385385f64],
+        [0.09087791524007864f64, -0.034170448779966354f64, 0.49210461507846137f64],
+        [0.11192974518106584f64, 0.08286361605346777f64, 0.5094352773947147f64],
+        [0.06344840932491358f64, 0.10349029800394395f64, 0.6466691514580878f64],
+        [-0.0068129655606876715f64, 0.060226300203874164f64, 0.7716824332085672f64],
+        [-0.05801089979688452f64, 0.0014797073968167134f64, 0.780652087576813f64],
+        [-0.07066626492171123f64, -0.03465627543310425f64, 0.6355002649564853f64],
+        [-0.04944375067593709f64, -0.03530283422692047f64, 0.37799033108640284f64],
+        [-0.016613646697812227f64, -0.013960600768849857f64, 0.11874824075673339f64],
+        [0.0f64, 0.0f64, 0.0f64],
     ];
-    /// `f += FW·W` over the rows `0..GRADIENT_SPAN`.
+    /// `f += Fw·W`, over the move rows.
     fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
-        qp::add_leading_rows_times(&FW, &input.preview, f, GRADIENT_SPAN);
+        qp::add_columns_times(&FW_COLUMNS, &input.preview, f);
     }
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
@@ -2432,31 +2463,47 @@ pub mod tsfo_mpc {
     ];
     /// Weights with a nonzero preview-to-gradient basis.
     pub const N_FW: usize = 3;
-    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`).
-    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = [
+    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`), each stored by column: `FW_BASIS_COLUMNS[j][c][i]` is `Fw_k[i][c]`, for the move rows `i < N_MOVES` (the slack rows are zero).
+    pub const FW_BASIS_COLUMNS: [[[f64; N_MOVES]; NP]; N_FW] = [
         [
-            [-0.03148536770242725f64, 0.14170754459566215f64, 0.17195733050482884f64, 0.09537939527662076f64, -0.019685105534217245f64, -0.10795688879149379f64, -0.1325058256884531f64, -0.09526307810214807f64, -0.03277073180946472f64, 0.0f64],
-            [-0.0027828713364395847f64, -0.03947183719035503f64, 0.13136414735968965f64, 0.16114366586008627f64, 0.09139899487557532f64, -0.005892756502135818f64, -0.06777624557224196f64, -0.0681936555083092f64, -0.027128261919132087f64, 0.0f64],
-            [0.6160060163233795f64, 0.6759805692900325f64, 0.7556978113855932f64, 1.0362768419175457f64, 1.3098016251705975f64, 1.3883490089633488f64, 1.1781837226796865f64, 0.7276525517102084f64, 0.23452879113745623f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [-0.03148536770242725f64, -0.0027828713364395847f64, 0.6160060163233795f64],
+            [0.14170754459566215f64, -0.03947183719035503f64, 0.6759805692900325f64],
+            [0.17195733050482884f64, 0.13136414735968965f64, 0.7556978113855932f64],
+            [0.09537939527662076f64, 0.16114366586008627f64, 1.0362768419175457f64],
+            [-0.019685105534217245f64, 0.09139899487557532f64, 1.3098016251705975f64],
+            [-0.10795688879149379f64, -0.005892756502135818f64, 1.3883490089633488f64],
+            [-0.1325058256884531f64, -0.06777624557224196f64, 1.1781837226796865f64],
+            [-0.09526307810214807f64, -0.0681936555083092f64, 0.7276525517102084f64],
+            [-0.03277073180946472f64, -0.027128261919132087f64, 0.23452879113745623f64],
+            [0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [-0.0014796522571655613f64, -0.0010543723120051388f64, -0.0007490245273713092f64, -0.0005926754404130305f64, -0.0005139984793834845f64, -0.0004232539921243388f64, -0.0002815556684644206f64, -0.00012337818466219807f64, -2.037335918320855e-5f64, 0.0f64],
-            [-0.0017942903060673187f64, -0.0013701881393380316f64, -0.0008914408120570126f64, -0.0005210731880792792f64, -0.00030522718068713033f64, -0.00019535263341653538f64, -0.0001228553885265576f64, -5.611105103243922e-5f64, -9.598803167955327e-6f64, 0.0f64],
-            [-0.009418941606341031f64, -0.010310653043784397f64, -0.010445410191509455f64, -0.009596733849464982f64, -0.007828156603584643f64, -0.0054733580386545095f64, -0.0030587528777947627f64, -0.001162447526115546f64, -0.00017828082783905854f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [-0.0014796522571655613f64, -0.0017942903060673187f64, -0.009418941606341031f64],
+            [-0.0010543723120051388f64, -0.0013701881393380316f64, -0.010310653043784397f64],
+            [-0.0007490245273713092f64, -0.0008914408120570126f64, -0.010445410191509455f64],
+            [-0.0005926754404130305f64, -0.0005210731880792792f64, -0.009596733849464982f64],
+            [-0.0005139984793834845f64, -0.00030522718068713033f64, -0.007828156603584643f64],
+            [-0.0004232539921243388f64, -0.00019535263341653538f64, -0.0054733580386545095f64],
+            [-0.0002815556684644206f64, -0.0001228553885265576f64, -0.0030587528777947627f64],
+            [-0.00012337818466219807f64, -5.611105103243922e-5f64, -0.001162447526115546f64],
+            [-2.037335918320855e-5f64, -9.598803167955327e-6f64, -0.00017828082783905854f64],
+            [0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [0.004401332269352795f64, 0.006195804254563601f64, 0.004896086447192488f64, 0.002029702017632793f64, -0.0008387903718537473f64, -0.002670593091975182f64, -0.0031286030817963264f64, -0.0024550129408487074f64, -0.0012087129708929127f64, 0.0f64],
-            [0.0010324309908467575f64, 0.004625295554551508f64, 0.006400808822106226f64, 0.0049321188831893915f64, 0.0018249708098867822f64, -0.0012156895088829547f64, -0.003000187083794294f64, -0.0031077686232156626f64, -0.0018417871937617346f64, 0.0f64],
-            [-0.005558454427276475f64, -0.005314044735656467f64, -0.0008873118952590377f64, 0.006364189826877652f64, 0.013254594368021615f64, 0.017581534511618726f64, 0.018220810736437384f64, 0.014950717415874741f64, 0.00837205010888097f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
-            [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
+            [0.004401332269352795f64, 0.0010324309908467575f64, -0.005558454427276475f64],
+            [0.006195804254563601f64, 0.004625295554551508f64, -0.005314044735656467f64],
+            [0.004896086447192488f64, 0.006400808822106226f64, -0.0008873118952590377f64],
+            [0.002029702017632793f64, 0.0049321188831893915f64, 0.006364189826877652f64],
+            [-0.0008387903718537473f64, 0.0018249708098867822f64, 0.013254594368021615f64],
+            [-0.002670593091975182f64, -0.0012156895088829547f64, 0.017581534511618726f64],
+            [-0.0031286030817963264f64, -0.003000187083794294f64, 0.018220810736437384f64],
+            [-0.0024550129408487074f64, -0.0031077686232156626f64, 0.014950717415874741f64],
+            [-0.0012087129708929127f64, -0.0018417871937617346f64, 0.00837205010888097f64],
+            [0.0f64, 0.0f64, 0.0f64],
         ],
     ];
-    /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+    /// The `FW_BASIS_COLUMNS` entry of each weight (`None`: its basis is zero, not
+    /// stored).
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
         Some(0),
         Some(1),
@@ -2464,20 +2511,15 @@ pub mod tsfo_mpc {
         None,
         None,
     ];
-    /// `g += Fw_k·W` for weight `k`, over the rows `0..span`.
-    fn add_preview_to_gradient(
-        g: &mut [f64; N_VAR],
-        k: usize,
-        span: usize,
-        input: &Input,
-    ) {
+    /// `g += Fw_k·W` for weight `k`, over the move rows.
+    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
             .get(k)
             .copied()
             .flatten()
-            .and_then(|j| FW_BASIS.get(j))
+            .and_then(|j| FW_BASIS_COLUMNS.get(j))
         {
-            qp::add_leading_rows_times(basis, &input.preview, g, span);
+            qp::add_columns_times(basis, &input.preview, g);
         }
     }
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
@@ -2625,7 +2667,7 @@ pub mod tsfo_mpc {
         weights
     }
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
-    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
@@ -2665,7 +2707,7 @@ pub mod tsfo_mpc {
                 g[i] = fu[i] * input.u_prev;
             }
             qp::add_leading_rows_times(fx, &input.x, &mut g, span);
-            add_preview_to_gradient(&mut g, k, span, input);
+            add_preview_to_gradient(&mut g, k, input);
         }
         g
     }

@@ -877,6 +877,27 @@ pub mod qp {
             out[i] = s;
         }
     }
+    /// `out[i] += Σ_c columns[c][i]·v[c]` for the first `M` entries of `out` (the others are
+    /// left as they are; `M ≤ R`, else nothing is added): a matrix stored by column, for a product with few rows and many
+    /// columns (a preview-to-gradient map: `N_MOVES` rows, `NP` columns). Each entry is still
+    /// summed in column order, from its value in `out` (the same bits as a row times `v`), but
+    /// the `M` sums are kept side by side and each column is read once, in memory order.
+    pub fn add_columns_times<const N: usize, const M: usize, const R: usize>(
+        columns: &[[f32; M]; N],
+        v: &[f32; N],
+        out: &mut [f32; R],
+    ) {
+        if let Some(head) = out.first_chunk_mut::<M>() {
+            let mut s = *head;
+            for c in 0..N {
+                let vc = v[c];
+                for i in 0..M {
+                    s[i] += columns[c][i] * vc;
+                }
+            }
+            *head = s;
+        }
+    }
     /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
     fn forward_in_place<const NV: usize>(hl: &[[f32; NV]; NV], x: &mut [f32; NV]) {
         for i in 0..NV {
@@ -1948,22 +1969,25 @@ pub mod shared {
         for j in 0..NP {
             let mut next = [0.0; NX];
             for r in 0..NX {
-                let mut s = 0.0;
-                for c in 0..NX {
-                    s += PRED_A[r][c] * xi[c];
-                }
-                next[r] = s;
+                next[r] = dot_in_two(&PRED_A[r], &xi);
             }
             add_preview_to_state(&mut next, j, input);
             xi = next;
             for c in 0..N_BOUNDED {
-                let mut v = 0.0;
-                for k in 0..NX {
-                    v += BOUND_C[c][k] * xi[k];
-                }
-                move_bound_pair(b, c, j, v);
+                move_bound_pair(b, c, j, dot_in_two(&BOUND_C[c], &xi));
             }
         }
+    }
+    /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
+    /// chain of dependent additions of one running sum — the recursion's steps wait for each
+    /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
+    /// value (no addition is spent on the start).
+    fn dot_in_two<const N: usize>(a: &[f32; N], x: &[f32; N]) -> f32 {
+        let mut s = [-0.0; 2];
+        for c in 0..N {
+            s[c % 2] += a[c] * x[c];
+        }
+        s[0] + s[1]
     }
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
@@ -2234,17 +2258,24 @@ pub mod mpc {
     pub const FU: [f32; N_VAR] = [-6e-5f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32];
     /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
     const GRADIENT_SPAN: usize = 3;
-    /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
-    pub const FW: [[f32; NP]; N_VAR] = [
-        [-0.029712899f32, 0.09087791f32, 0.111929744f32, 0.06344841f32, -0.0068129655f32, -0.0580109f32, -0.07066627f32, -0.04944375f32, -0.016613647f32, 0.0f32],
-        [-0.00066491694f32, -0.03417045f32, 0.082863614f32, 0.1034903f32, 0.0602263f32, 0.0014797074f32, -0.034656275f32, -0.035302833f32, -0.013960601f32, 0.0f32],
-        [0.46391743f32, 0.49210462f32, 0.5094353f32, 0.64666915f32, 0.77168244f32, 0.7806521f32, 0.63550025f32, 0.37799034f32, 0.11874824f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
+    /// Preview-to-gradient map `Fw = Σ q_k Fw_k` at the nominal weights, stored by
+    /// column: `FW_COLUMNS[c][i]` is `Fw[i][c]`, for the move rows `i < N_MOVES` (its
+    /// slack rows are zero).
+    pub const FW_COLUMNS: [[f32; N_MOVES]; NP] = [
+        [-0.029712899f32, -0.00066491694f32, 0.46391743f32],
+        [0.09087791f32, -0.03417045f32, 0.49210462f32],
+        [0.111929744f32, 0.082863614f32, 0.5094353f32],
+        [0.06344841f32, 0.1034903f32, 0.64666915f32],
+        [-0.0068129655f32, 0.0602263f32, 0.77168244f32],
+        [-0.0580109f32, 0.0014797074f32, 0.7806521f32],
+        [-0.07066627f32, -0.034656275f32, 0.63550025f32],
+        [-0.04944375f32, -0.035302833f32, 0.37799034f32],
+        [-0.016613647f32, -0.013960601f32, 0.11874824f32],
+        [0.0f32, 0.0f32, 0.0f32],
     ];
-    /// `f += FW·W` over the rows `0..GRADIENT_SPAN`.
+    /// `f += Fw·W`, over the move rows.
     fn add_preview_to_gradient(f: &mut [f32; N_VAR], input: &Input) {
-        qp::add_leading_rows_times(&FW, &input.preview, f, GRADIENT_SPAN);
+        qp::add_columns_times(&FW_COLUMNS, &input.preview, f);
     }
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
@@ -2425,31 +2456,47 @@ pub mod tsfo_mpc {
     ];
     /// Weights with a nonzero preview-to-gradient basis.
     pub const N_FW: usize = 3;
-    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`).
-    pub const FW_BASIS: [[[f32; NP]; N_VAR]; N_FW] = [
+    /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`), each stored by column: `FW_BASIS_COLUMNS[j][c][i]` is `Fw_k[i][c]`, for the move rows `i < N_MOVES` (the slack rows are zero).
+    pub const FW_BASIS_COLUMNS: [[[f32; N_MOVES]; NP]; N_FW] = [
         [
-            [-0.031485368f32, 0.14170754f32, 0.17195733f32, 0.0953794f32, -0.019685106f32, -0.10795689f32, -0.13250582f32, -0.09526308f32, -0.03277073f32, 0.0f32],
-            [-0.0027828712f32, -0.03947184f32, 0.13136415f32, 0.16114366f32, 0.09139899f32, -0.0058927564f32, -0.06777625f32, -0.06819366f32, -0.027128262f32, 0.0f32],
-            [0.616006f32, 0.67598057f32, 0.7556978f32, 1.0362768f32, 1.3098016f32, 1.388349f32, 1.1781837f32, 0.72765255f32, 0.2345288f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
+            [-0.031485368f32, -0.0027828712f32, 0.616006f32],
+            [0.14170754f32, -0.03947184f32, 0.67598057f32],
+            [0.17195733f32, 0.13136415f32, 0.7556978f32],
+            [0.0953794f32, 0.16114366f32, 1.0362768f32],
+            [-0.019685106f32, 0.09139899f32, 1.3098016f32],
+            [-0.10795689f32, -0.0058927564f32, 1.388349f32],
+            [-0.13250582f32, -0.06777625f32, 1.1781837f32],
+            [-0.09526308f32, -0.06819366f32, 0.72765255f32],
+            [-0.03277073f32, -0.027128262f32, 0.2345288f32],
+            [0.0f32, 0.0f32, 0.0f32],
         ],
         [
-            [-0.0014796522f32, -0.0010543723f32, -0.0007490245f32, -0.00059267547f32, -0.0005139985f32, -0.00042325398f32, -0.00028155567f32, -0.00012337818f32, -2.037336e-5f32, 0.0f32],
-            [-0.0017942903f32, -0.0013701881f32, -0.00089144084f32, -0.0005210732f32, -0.00030522718f32, -0.00019535264f32, -0.00012285539f32, -5.611105e-5f32, -9.598803e-6f32, 0.0f32],
-            [-0.009418942f32, -0.010310653f32, -0.01044541f32, -0.009596734f32, -0.007828156f32, -0.005473358f32, -0.003058753f32, -0.0011624475f32, -0.00017828082f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
+            [-0.0014796522f32, -0.0017942903f32, -0.009418942f32],
+            [-0.0010543723f32, -0.0013701881f32, -0.010310653f32],
+            [-0.0007490245f32, -0.00089144084f32, -0.01044541f32],
+            [-0.00059267547f32, -0.0005210732f32, -0.009596734f32],
+            [-0.0005139985f32, -0.00030522718f32, -0.007828156f32],
+            [-0.00042325398f32, -0.00019535264f32, -0.005473358f32],
+            [-0.00028155567f32, -0.00012285539f32, -0.003058753f32],
+            [-0.00012337818f32, -5.611105e-5f32, -0.0011624475f32],
+            [-2.037336e-5f32, -9.598803e-6f32, -0.00017828082f32],
+            [0.0f32, 0.0f32, 0.0f32],
         ],
         [
-            [0.0044013322f32, 0.006195804f32, 0.0048960866f32, 0.002029702f32, -0.0008387904f32, -0.002670593f32, -0.003128603f32, -0.0024550129f32, -0.0012087129f32, 0.0f32],
-            [0.001032431f32, 0.0046252958f32, 0.0064008087f32, 0.004932119f32, 0.0018249708f32, -0.0012156895f32, -0.003000187f32, -0.0031077687f32, -0.0018417872f32, 0.0f32],
-            [-0.0055584544f32, -0.0053140447f32, -0.0008873119f32, 0.00636419f32, 0.013254594f32, 0.017581534f32, 0.01822081f32, 0.014950718f32, 0.00837205f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
-            [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
+            [0.0044013322f32, 0.001032431f32, -0.0055584544f32],
+            [0.006195804f32, 0.0046252958f32, -0.0053140447f32],
+            [0.0048960866f32, 0.0064008087f32, -0.0008873119f32],
+            [0.002029702f32, 0.004932119f32, 0.00636419f32],
+            [-0.0008387904f32, 0.0018249708f32, 0.013254594f32],
+            [-0.002670593f32, -0.0012156895f32, 0.017581534f32],
+            [-0.003128603f32, -0.003000187f32, 0.01822081f32],
+            [-0.0024550129f32, -0.0031077687f32, 0.014950718f32],
+            [-0.0012087129f32, -0.0018417872f32, 0.00837205f32],
+            [0.0f32, 0.0f32, 0.0f32],
         ],
     ];
-    /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+    /// The `FW_BASIS_COLUMNS` entry of each weight (`None`: its basis is zero, not
+    /// stored).
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
         Some(0),
         Some(1),
@@ -2457,20 +2504,15 @@ pub mod tsfo_mpc {
         None,
         None,
     ];
-    /// `g += Fw_k·W` for weight `k`, over the rows `0..span`.
-    fn add_preview_to_gradient(
-        g: &mut [f32; N_VAR],
-        k: usize,
-        span: usize,
-        input: &Input,
-    ) {
+    /// `g += Fw_k·W` for weight `k`, over the move rows.
+    fn add_preview_to_gradient(g: &mut [f32; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
             .get(k)
             .copied()
             .flatten()
-            .and_then(|j| FW_BASIS.get(j))
+            .and_then(|j| FW_BASIS_COLUMNS.get(j))
         {
-            qp::add_leading_rows_times(basis, &input.preview, g, span);
+            qp::add_columns_times(basis, &input.preview, g);
         }
     }
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
@@ -2613,7 +2655,7 @@ pub mod tsfo_mpc {
         weights
     }
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
-    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+    /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input, weights: &[f32; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
@@ -2653,7 +2695,7 @@ pub mod tsfo_mpc {
                 g[i] = fu[i] * input.u_prev;
             }
             qp::add_leading_rows_times(fx, &input.x, &mut g, span);
-            add_preview_to_gradient(&mut g, k, span, input);
+            add_preview_to_gradient(&mut g, k, input);
         }
         g
     }

@@ -167,12 +167,13 @@ impl Dimensions {
         let rows = pair_moves + nc * self.n_slack + screen;
         let constraints = rows + 2 * nc + self.n_fallback() * (nv + 1) + free;
         let indices = USIZE * nb;
-        // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW. Scheduled:
+        // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW_COLUMNS. Scheduled:
         // H_CONST and one H, FX, FU basis per weight, one FW basis per weight with a nonzero
-        // one, one F_CONST.
+        // one (its move rows: FW_BASIS_COLUMNS), one F_CONST.
         let (cost, indices) = if self.scheduled {
             let bases = self.n_weights * (nv * nv + nv * nx + nv);
-            let fw = self.n_preview_weights * nv * npw;
+            // FW_BASIS_COLUMNS: the move rows of each stored basis, by column
+            let fw = self.n_preview_weights * self.n_moves * npw;
             let fw_of_weight = if self.preview {
                 USIZE * self.n_weights
             } else {
@@ -182,7 +183,8 @@ impl Dimensions {
         } else {
             let (h_and_factor, h_d_inv, f_const, fu) = (2 * nv * nv, nv, nv, nv);
             (
-                h_and_factor + h_d_inv + f_const + nv * nx + fu + nv * npw,
+                // FW_COLUMNS: the move rows of FW, by column
+                h_and_factor + h_d_inv + f_const + nv * nx + fu + self.n_moves * npw,
                 indices,
             )
         };

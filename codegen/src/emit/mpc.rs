@@ -181,14 +181,17 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
     let f_const = column(&m.f_const, nv, &what("F_CONST"))?;
     let gradient_span = size(gradient_span(m, &cost.fx, &cost.fu, &cost.fw));
     let preview = if m.preview {
-        let fw = matrix(&cost.fw, nv, m.np, &what("FW"))?;
+        let fw = by_column(m, &cost.fw, &what("FW_COLUMNS"))?;
+        let fw = matrix(&fw, m.np, m.n_moves, &what("FW_COLUMNS"))?;
         quote! {
-            /// Preview-to-gradient map `Σ q_k Fw_k` at the nominal weights.
-            pub const FW: [[f64; NP]; N_VAR] = #fw;
+            /// Preview-to-gradient map `Fw = Σ q_k Fw_k` at the nominal weights, stored by
+            /// column: `FW_COLUMNS[c][i]` is `Fw[i][c]`, for the move rows `i < N_MOVES` (its
+            /// slack rows are zero).
+            pub const FW_COLUMNS: [[f64; N_MOVES]; NP] = #fw;
 
-            /// `f += FW·W` over the rows `0..GRADIENT_SPAN`.
+            /// `f += Fw·W`, over the move rows.
             fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
-                qp::add_leading_rows_times(&FW, &input.preview, f, GRADIENT_SPAN);
+                qp::add_columns_times(&FW_COLUMNS, &input.preview, f);
             }
         }
     } else {
@@ -218,6 +221,30 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
         #preview
 
         #logic
+    })
+}
+
+/// The move rows of a preview-to-gradient map `fw` (`N_VAR × NP`), by column (`NP ×
+/// N_MOVES`: row `c` is column `c` of `fw`), the order the gradient's product reads them
+/// (`qp::add_columns_times`); refused unless its slack rows are zero (they are: the slacks
+/// do not enter the prediction).
+fn by_column(m: &MpcIr, fw: &Matrix, what: &str) -> Result<Matrix, CodegenError> {
+    check_shape(fw, m.n_var, m.np, what)?;
+    if let Some(i) = (m.n_moves..m.n_var).find(|&i| fw.row(i).iter().any(|&v| v != 0.0)) {
+        return Err(CodegenError::Invalid(format!(
+            "{what}: slack row {i} of the preview-to-gradient map is not zero"
+        )));
+    }
+    let mut data = Vec::with_capacity(m.np * m.n_moves);
+    for c in 0..m.np {
+        data.extend((0..m.n_moves).map(|i| fw.get(i, c)));
+    }
+    Ok(Matrix {
+        name: what.to_string(),
+        doc: fw.doc.clone(),
+        rows: m.np,
+        cols: m.n_moves,
+        data,
     })
 }
 
@@ -309,11 +336,11 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             &what(&format!("FU_BASIS[{name}]")),
         )?);
         if m.preview {
-            let label = what(&format!("FW_BASIS[{name}]"));
+            let label = what(&format!("FW_BASIS_COLUMNS[{name}]"));
             check_shape(fwk, nv, m.np, &label)?;
             if fwk.data.iter().any(|&v| v != 0.0) {
                 fw_of_weight.push(Some(fw.len()));
-                fw.push((fwk, label));
+                fw.push((by_column(m, fwk, &label)?, label));
             } else {
                 fw_of_weight.push(None);
             }
@@ -322,7 +349,8 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let h = stacked(&h, nv, nv)?;
     let fx = stacked(&fx, nv, m.nx)?;
     let n_fw_weights = fw.len();
-    let fw = stacked(&fw, nv, m.np)?;
+    let fw: Vec<(&Matrix, String)> = fw.iter().map(|(b, label)| (b, label.clone())).collect();
+    let fw = stacked(&fw, m.np, m.n_moves)?;
     let names = m.weight_names.join(", ");
     let h_doc = doc_lines(&format!(
         "Hessian bases `H_k` in weight order ({names}): `H(q) = H_CONST + Σ q_k H_k`."
@@ -344,28 +372,31 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             .collect();
         let fw_doc = doc_lines(&format!(
             "Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero ({}), \
-             in weight order (`FW_OF_WEIGHT`).",
+             in weight order (`FW_OF_WEIGHT`), each stored by column: \
+             `FW_BASIS_COLUMNS[j][c][i]` is `Fw_k[i][c]`, for the move rows `i < N_MOVES` \
+             (the slack rows are zero).",
             used.join(", ")
         ));
         quote! {
             /// Weights with a nonzero preview-to-gradient basis.
             pub const N_FW: usize = #n_fw;
             #fw_doc
-            pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] = #fw;
-            /// The `FW_BASIS` entry of each weight (`None`: its basis is zero, not stored).
+            pub const FW_BASIS_COLUMNS: [[[f64; N_MOVES]; NP]; N_FW] = #fw;
+            /// The `FW_BASIS_COLUMNS` entry of each weight (`None`: its basis is zero, not
+            /// stored).
             pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [#(#of_weight),*];
 
-            /// `g += Fw_k·W` for weight `k`, over the rows `0..span`.
-            fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, span: usize, input: &Input) {
-                if let Some(basis) = FW_OF_WEIGHT.get(k).copied().flatten().and_then(|j| FW_BASIS.get(j)) {
-                    qp::add_leading_rows_times(basis, &input.preview, g, span);
+            /// `g += Fw_k·W` for weight `k`, over the move rows.
+            fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
+                if let Some(basis) = FW_OF_WEIGHT.get(k).copied().flatten().and_then(|j| FW_BASIS_COLUMNS.get(j)) {
+                    qp::add_columns_times(basis, &input.preview, g);
                 }
             }
         }
     } else {
         quote! {
             /// No road preview: the gradient has no preview term.
-            fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _span: usize, _input: &Input) {}
+            fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
         }
     };
     let h_spans = m

@@ -142,7 +142,7 @@ pub mod shared {
 }
 
 pub mod mpc {
-    pub use super::shared::{A, Input, N_VAR, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
+    pub use super::shared::{A, Input, N_MOVES, N_VAR, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
     use super::shared::{Solver, bounds, input_finite, input_within, passive};
     use super::{Status, qp};
 
@@ -157,7 +157,8 @@ pub mod mpc {
     pub const F_CONST: [f64; N_VAR] = [0.0, 0.0];
     pub const FX: [[f64; NX]; N_VAR] = [[4.0], [1.0]];
     pub const FU: [f64; N_VAR] = [0.3, 0.1];
-    pub const FW: [[f64; NP]; N_VAR] = [[0.1, 0.0], [0.0, 0.1]];
+    // `FW = [[0.1, 0.0], [0.0, 0.1]]` by column (both rows are move rows)
+    pub const FW_COLUMNS: [[f64; N_MOVES]; NP] = [[0.1, 0.0], [0.0, 0.1]];
     // The tightest entry is `f[0]`: `|4x + 0.3u + 0.1w₀| ≤ 4.4 L` (`b`'s are at most
     // `1 + 2.4 L`), kept `HEADROOM` below the largest value
     // (`tests::input_limits_are_the_probed_bound_of_f_and_b`).
@@ -166,14 +167,16 @@ pub mod mpc {
     const GRADIENT_SPAN: usize = N_VAR;
 
     fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
-        qp::add_leading_rows_times(&FW, &input.preview, f, GRADIENT_SPAN);
+        qp::add_columns_times(&FW_COLUMNS, &input.preview, f);
     }
 
     include!("fixed.rs");
 }
 
 pub mod tsfo_mpc {
-    pub use super::shared::{A, Input, N_VAR, N_WEIGHTS, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
+    pub use super::shared::{
+        A, Input, N_MOVES, N_VAR, N_WEIGHTS, NOMINAL_WEIGHTS, NP, NX, Output, QpData,
+    };
     use super::shared::{Solver, bounds, input_finite, input_within, passive};
     use super::{Status, qp};
 
@@ -187,7 +190,7 @@ pub mod tsfo_mpc {
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [[[2.0], [0.5]], [[2.0], [0.5]]];
     pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [[0.15, 0.05], [0.15, 0.05]];
     pub const N_FW: usize = 2;
-    pub const FW_BASIS: [[[f64; NP]; N_VAR]; N_FW] =
+    pub const FW_BASIS_COLUMNS: [[[f64; N_MOVES]; NP]; N_FW] =
         [[[0.05, 0.0], [0.0, 0.05]], [[0.05, 0.0], [0.0, 0.05]]];
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [Some(0), Some(1)];
     // `schedule` keeps `|q1| ≤ 2 · 1` (gain times the largest rule), `qu` nominal (1): the
@@ -196,14 +199,14 @@ pub mod tsfo_mpc {
 
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [N_VAR; N_WEIGHTS];
 
-    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, span: usize, input: &Input) {
+    fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
             .get(k)
             .copied()
             .flatten()
-            .and_then(|j| FW_BASIS.get(j))
+            .and_then(|j| FW_BASIS_COLUMNS.get(j))
         {
-            qp::add_leading_rows_times(basis, &input.preview, g, span);
+            qp::add_columns_times(basis, &input.preview, g);
         }
     }
 

@@ -2,7 +2,8 @@
 // tested in this crate (`runtime/harness.rs`), carried into the output through syn
 // (`emit/mpc.rs`). The emitter puts beside these items: the re-exports of `shared`,
 // `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
-// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS`: the nonzero bases only), `INPUT_LIMIT`
+// `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS_COLUMNS`: the nonzero bases only, by
+// column, their move rows), `INPUT_LIMIT`
 // (`codegen::input_limit`), their structural zeros
 // (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_SPANS`: one
 // past the last row where some gradient basis of a weight is nonzero), the thin
@@ -10,7 +11,7 @@
 // `runtime/fuzzy.rs`, or the nominal weights).
 
 /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
-/// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ FW_BASIS[k]·W))`,
+/// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
 /// `b = B_CONST + BX·x (+ BW·W)`.
 pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
     let (h, f) = cost(input, weights);
@@ -45,7 +46,7 @@ fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
             g[i] = fu[i] * input.u_prev;
         }
         qp::add_leading_rows_times(fx, &input.x, &mut g, span);
-        add_preview_to_gradient(&mut g, k, span, input);
+        add_preview_to_gradient(&mut g, k, input);
     }
     g
 }

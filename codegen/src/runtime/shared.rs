@@ -68,22 +68,26 @@ pub(super) fn free_response_by_recursion(input: &Input, b: &mut [f64; N_CON]) {
     for j in 0..NP {
         let mut next = [0.0; NX];
         for r in 0..NX {
-            let mut s = 0.0;
-            for c in 0..NX {
-                s += PRED_A[r][c] * xi[c];
-            }
-            next[r] = s;
+            next[r] = dot_in_two(&PRED_A[r], &xi);
         }
         add_preview_to_state(&mut next, j, input);
         xi = next;
         for c in 0..N_BOUNDED {
-            let mut v = 0.0;
-            for k in 0..NX {
-                v += BOUND_C[c][k] * xi[k];
-            }
-            move_bound_pair(b, c, j, v);
+            move_bound_pair(b, c, j, dot_in_two(&BOUND_C[c], &xi));
         }
     }
+}
+
+/// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
+/// chain of dependent additions of one running sum — the recursion's steps wait for each
+/// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
+/// value (no addition is spent on the start).
+fn dot_in_two<const N: usize>(a: &[f64; N], x: &[f64; N]) -> f64 {
+    let mut s = [-0.0; 2];
+    for c in 0..N {
+        s[c % 2] += a[c] * x[c];
+    }
+    s[0] + s[1]
 }
 
 /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows

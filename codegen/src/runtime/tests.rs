@@ -836,3 +836,36 @@ fn keeping_the_working_set_factor_changes_no_bit() {
     }
     assert!(warm > 100, "the working set was kept in {warm} solves only");
 }
+
+/// A product by columns over the leading rows is the naive sum in column order, entry by
+/// entry and bit for bit (the same operations in the same order as a row times `v`), and
+/// leaves the other entries alone.
+#[test]
+fn columns_times_is_the_row_sum_in_column_order_over_the_leading_rows() {
+    use crate::qp_runtime::add_columns_times;
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    const N: usize = 9;
+    const M: usize = 5;
+    const R: usize = 7;
+    for _ in 0..50 {
+        let columns: [[f64; M]; N] =
+            core::array::from_fn(|_| core::array::from_fn(|_| rng.random_range(-1e3..1e3)));
+        let v: [f64; N] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let start: [f64; R] = core::array::from_fn(|_| rng.random_range(-10.0..10.0));
+        let mut out = start;
+        add_columns_times(&columns, &v, &mut out);
+        for i in 0..R {
+            let mut expected = start[i];
+            if i < M {
+                for c in 0..N {
+                    expected += columns[c][i] * v[c];
+                }
+            }
+            assert_eq!(out[i].to_bits(), expected.to_bits(), "entry {i}");
+        }
+    }
+    // more rows than `out` holds: nothing is added
+    let mut out = [1.0; 2];
+    add_columns_times(&[[1.0; 3]; 2], &[1.0; 2], &mut out);
+    assert_eq!(out, [1.0; 2]);
+}

@@ -126,7 +126,8 @@ pub struct Floor<
     h_bases: Vec<[[f64; NM]; NM]>,
     fx: Vec<[[f64; NX]; NM]>,
     fu: Vec<[f64; NM]>,
-    fw: Vec<[[f64; NP]; NM]>,
+    /// The preview-to-gradient maps by column (their move rows).
+    fw: Vec<[[f64; NM]; NP]>,
     f_const: [f64; NV],
     heads: [[f64; NM]; ND],
     /// The screen's norms of each block of four pairs (as `PAIR_BLOCK_NORMS`).
@@ -138,6 +139,16 @@ pub struct Floor<
     /// A fixed-weight controller's [`KktFactor`] for each working-set size `0..=NV` (empty
     /// for a scheduled one, whose `H` changes from step to step).
     kept_kkt: Vec<KktFactor<NV>>,
+}
+
+/// `a·x` as the module's recursion sums it (`shared::dot_in_two`): two running sums, of
+/// the even and of the odd terms, from `−0`.
+fn dot_in_two<const N: usize>(a: &[f64; N], x: &[f64; N]) -> f64 {
+    let mut s = [-0.0; 2];
+    for c in 0..N {
+        s[c % 2] += a[c] * x[c];
+    }
+    s[0] + s[1]
 }
 
 fn fill<const N: usize>(rng: &mut ChaCha8Rng, scale: f64) -> [f64; N] {
@@ -310,11 +321,7 @@ impl<
         for j in 0..NP {
             let mut next = [0.0; NX];
             for r in 0..NX {
-                let mut s = 0.0;
-                for c in 0..NX {
-                    s += self.pred_a[r][c] * xi[c];
-                }
-                next[r] = s;
+                next[r] = dot_in_two(&self.pred_a[r], &xi);
             }
             if self.shape.preview {
                 for r in 0..NX {
@@ -323,10 +330,7 @@ impl<
             }
             xi = next;
             for (c, row) in self.bound_c.iter().enumerate() {
-                let mut v = 0.0;
-                for k in 0..NX {
-                    v += row[k] * xi[k];
-                }
+                let v = dot_in_two(row, &xi);
                 let upper = Self::bound_row(c, j);
                 b[upper] -= v;
                 b[upper + 1] += v;
@@ -356,14 +360,18 @@ impl<
                 f[i] += q * g;
             }
         }
+        // the preview maps by column, as the module stores them: the `NM` sums side by side
         for (k, fw) in self.fw.iter().enumerate() {
             let q = weights.get(k).copied().unwrap_or(1.0);
-            for i in 0..NM {
-                let mut g = 0.0;
-                for c in 0..NP {
-                    g += fw[i][c] * preview[c];
+            let mut g = [0.0; NM];
+            for c in 0..NP {
+                let w = preview[c];
+                for i in 0..NM {
+                    g[i] += fw[c][i] * w;
                 }
-                f[i] += q * g;
+            }
+            for i in 0..NM {
+                f[i] += q * g[i];
             }
         }
         let scheduled;
@@ -869,7 +877,7 @@ mod tests {
                 }
                 for k in 0..2 {
                     for i in 0..3 {
-                        f[i] += q[k] * (0..2).map(|c| floor.fw[k][i][c] * preview[c]).sum::<f64>();
+                        f[i] += q[k] * (0..2).map(|c| floor.fw[k][c][i] * preview[c]).sum::<f64>();
                     }
                 }
                 for i in 0..NV {
