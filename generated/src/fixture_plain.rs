@@ -450,9 +450,11 @@ pub mod qp {
             for i in 0..n {
                 x[i] /= self.md[i];
             }
-            for i in (0..n).rev() {
-                for p in i + 1..n {
-                    x[i] -= self.ml[p][i] * x[p];
+            for p in (1..n).rev() {
+                if let (Some(&xp), Some(row)) = (x.get(p), self.ml.get(p)) {
+                    for i in 0..p {
+                        x[i] -= row[i] * xp;
+                    }
                 }
             }
             x
@@ -893,11 +895,17 @@ pub mod qp {
             }
         }
     }
-    /// `x ← L⁻ᵀ x` for the unit lower triangle `L` stored in `hl`.
+    /// `x ← L⁻ᵀ x` for the unit lower triangle `L` stored in `hl`, by the rows of `L`: once
+    /// `x_p` is final, row `p` (read in memory order) updates every `x_i`, `i < p`, each
+    /// independently of the others, so the chain of dependent operations is one update per row
+    /// (a running sum per entry would be one per entry of the triangle). Each `x_i` is reduced
+    /// in the order `p = NV − 1, …, i + 1`.
     fn backward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
-        for i in (0..NV).rev() {
-            for p in i + 1..NV {
-                x[i] -= hl[p][i] * x[p];
+        for p in (1..NV).rev() {
+            let xp = x[p];
+            let row = &hl[p];
+            for i in 0..p {
+                x[i] -= row[i] * xp;
             }
         }
     }

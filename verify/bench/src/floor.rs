@@ -645,9 +645,10 @@ fn solve_first<const N: usize>(l: &[[f64; N]; N], d_inv: &[f64; N], x: &mut [f64
     for i in 0..n {
         x[i] *= d_inv[i];
     }
-    for i in (0..n).rev() {
-        for p in i + 1..n {
-            x[i] -= l[p][i] * x[p];
+    for p in (1..n).rev() {
+        let xp = x[p];
+        for i in 0..p {
+            x[i] -= l[p][i] * xp;
         }
     }
 }
@@ -660,10 +661,12 @@ fn forward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
     }
 }
 
+/// `x ← L⁻ᵀ x` by the rows of `L`, as the module solves it (`qp::backward_in_place`).
 fn backward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
-    for i in (0..N).rev() {
-        for p in i + 1..N {
-            x[i] -= l[p][i] * x[p];
+    for p in (1..N).rev() {
+        let xp = x[p];
+        for i in 0..p {
+            x[i] -= l[p][i] * xp;
         }
     }
 }
