@@ -263,6 +263,9 @@ pub mod qp {
         vf: [f64; NV],
         /// `H⁻¹ f`.
         w: [f64; NV],
+        /// `y = −z` at the multipliers of the last check of the rows
+        /// ([`Workspace::most_violated`]): the answer when that check finds no row violated.
+        y: [f64; NV],
         /// Working-set constraint indices, in factor order.
         set: [usize; NV],
         /// Number of working constraints.
@@ -297,6 +300,7 @@ pub mod qp {
                 mu: [0.0; NC],
                 vf: [0.0; NV],
                 w: [0.0; NV],
+                y: [0.0; NV],
                 set: [0; NV],
                 n_set: 0,
                 ml: [[0.0; NV]; NV],
@@ -502,6 +506,7 @@ pub mod qp {
                 self.w
             };
             rows.slacks(&self.b_hat, &y, &mut self.mu);
+            self.y = y;
             let mu = &mut self.mu;
             for k in 0..n {
                 if let Some(m) = mu.get_mut(self.set[k]) {
@@ -516,10 +521,22 @@ pub mod qp {
         }
         /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
         fn primal(&mut self, hf: &Factor<NV>, inv_norm: &[f64; NC]) -> [f64; NV] {
-            let mut z = self.weighted_v(hf, true);
-            backward_in_place(&hf.l, &mut z);
+            let mut y = self.weighted_v(hf, true);
+            backward_in_place(&hf.l, &mut y);
+            self.primal_of(&y, inv_norm)
+        }
+        /// [`Workspace::primal`] when the last check of the rows was made at the present
+        /// multipliers (it found none violated): `z = −y` of that check, the same bits, without
+        /// forming `y` again.
+        fn primal_at_check(&mut self, inv_norm: &[f64; NC]) -> [f64; NV] {
+            let y = self.y;
+            self.primal_of(&y, inv_norm)
+        }
+        /// `z = −y`; records the multipliers per constraint.
+        fn primal_of(&mut self, y: &[f64; NV], inv_norm: &[f64; NC]) -> [f64; NV] {
+            let mut z = [0.0; NV];
             for c in 0..NV {
-                z[c] = -z[c];
+                z[c] = -y[c];
             }
             self.set_multipliers = [0.0; NV];
             for k in 0..self.len() {
@@ -1117,16 +1134,12 @@ pub mod qp {
         ws.warm_start(hf, rows, inv_norm, same_factor);
         ws.kept = true;
         for iterations in 1..=max_iter {
-            let status = match dual_iteration(ws, hf, rows) {
+            let (status, z) = match dual_iteration(ws, hf, rows) {
                 Step::Continue => continue,
-                Step::Optimal => QpStatus::Optimal,
-                Step::Infeasible => QpStatus::Infeasible,
+                Step::Optimal => (QpStatus::Optimal, ws.primal_at_check(inv_norm)),
+                Step::Infeasible => (QpStatus::Infeasible, ws.primal(hf, inv_norm)),
             };
-            return QpResult {
-                z: ws.primal(hf, inv_norm),
-                status,
-                iterations,
-            };
+            return QpResult { z, status, iterations };
         }
         QpResult {
             z: ws.primal(hf, inv_norm),
