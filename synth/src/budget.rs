@@ -62,28 +62,28 @@ pub struct CostModel {
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
 /// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-22, the generated
-/// modules of commit `341a6df`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
+/// modules of commit `346a2f9`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
 /// tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
 /// spec/vehicle_zoh_f32.toml spec/vehicle_tuned.toml spec/examples/state_space.toml`: least
 /// squares on the largest step of every (controller, iteration count), scaled by 1.45 to cover
-/// all of them (the model is 1.00–2.25 × the measured maxima), rounded up.
+/// all of them (the model is 1.00–2.26 × the measured maxima), rounded up.
 /// `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks the model
 /// against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 72_690.0,
-    setup_per_op: 142.9,
-    iteration_per_op: 92.6,
+    fixed: 68_880.0,
+    setup_per_op: 141.4,
+    iteration_per_op: 91.7,
     lqr_per_state: 240.0,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
 /// fitted as [`CALIBRATED_F64`] (scaled by 1.39; 1.00–1.99 × the measured maxima).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 1_747.0,
-    setup_per_op: 5.23,
-    iteration_per_op: 3.86,
+    fixed: 1_685.0,
+    setup_per_op: 5.17,
+    iteration_per_op: 3.84,
     lqr_per_state: 20.0,
 };
 
