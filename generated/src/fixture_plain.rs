@@ -884,10 +884,11 @@ pub mod qp {
         }
     }
     /// `out[i] += Σ_c columns[c][i]·v[c]` for the first `M` entries of `out` (the others are
-    /// left as they are; `M ≤ R`, else nothing is added): a matrix stored by column, for a product with few rows and many
-    /// columns (a preview-to-gradient map: `N_MOVES` rows, `NP` columns). Each entry is still
-    /// summed in column order, from its value in `out` (the same bits as a row times `v`), but
-    /// the `M` sums are kept side by side and each column is read once, in memory order.
+    /// left as they are; `M ≤ R`, else nothing is added): a matrix stored by column, for a
+    /// product with few rows and many columns (a preview-to-gradient map: `N_MOVES` rows, `NP`
+    /// columns). Each entry is still summed in column order, from its value in `out` (the same
+    /// bits as a row times `v`), but the `M` sums are kept side by side and each column is read
+    /// once, in memory order.
     pub fn add_columns_times<const N: usize, const M: usize, const R: usize>(
         columns: &[[f64; M]; N],
         v: &[f64; N],
