@@ -323,6 +323,32 @@ fn bad_irs_are_refused() {
         }
     }
 
+    // The preview maps are emitted by column over their move rows: a slack row that is not
+    // zero (the slacks do not enter the prediction) is refused, not dropped.
+    let mut ir = base.clone();
+    let m = &mut ir.mpc[0];
+    let slack_entry = m.n_moves * m.np + 1;
+    if let codegen::ir::Weighting::Fixed(cost) = &mut m.weighting {
+        cost.fw.data[slack_entry] = 0.5;
+    }
+    match generate(&ir) {
+        Err(CodegenError::Invalid(why)) => {
+            assert!(why.contains("mpc::FW_COLUMNS: slack row"), "{why}")
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut ir = base.clone();
+    let m = &mut ir.mpc[1];
+    let slack_entry = (m.n_var - 1) * m.np;
+    m.fw_basis[0].data[slack_entry] = -0.5;
+    match generate(&ir) {
+        Err(CodegenError::Invalid(why)) => {
+            assert!(why.contains("tsfo_mpc::FW_BASIS_COLUMNS["), "{why}");
+            assert!(why.contains("slack row"), "{why}")
+        }
+        other => panic!("{other:?}"),
+    }
+
     let mut ir = base.clone();
     ir.name = "fn".into();
     assert!(matches!(generate(&ir), Err(CodegenError::Ident(_))));
