@@ -637,33 +637,34 @@ fn factor_first<const N: usize>(h: &[[f64; N]; N], n: usize) -> ([[f64; N]; N], 
 
 /// `x ← (L D Lᵀ)⁻¹ x` on the leading `n` entries.
 fn solve_first<const N: usize>(l: &[[f64; N]; N], d_inv: &[f64; N], x: &mut [f64; N], n: usize) {
-    for i in 0..n {
-        for p in 0..i {
-            x[i] -= l[i][p] * x[p];
-        }
-    }
+    forward_first(l, x, n);
     for i in 0..n {
         x[i] *= d_inv[i];
     }
-    for p in (1..n).rev() {
-        let xp = x[p];
-        for i in 0..p {
-            x[i] -= l[p][i] * xp;
-        }
-    }
+    backward_first(l, x, n);
 }
 
 fn forward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
-    for i in 0..N {
+    forward_first(l, x, N);
+}
+
+fn backward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
+    backward_first(l, x, N);
+}
+
+/// `x ← L⁻¹ x` on the leading `n` entries.
+fn forward_first<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N], n: usize) {
+    for i in 0..n {
         for p in 0..i {
             x[i] -= l[i][p] * x[p];
         }
     }
 }
 
-/// `x ← L⁻ᵀ x` by the rows of `L`, as the module solves it (`qp::backward_in_place`).
-fn backward<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N]) {
-    for p in (1..N).rev() {
+/// `x ← L⁻ᵀ x` on the leading `n` entries, by the rows of `L`, as the module solves it
+/// (`qp::backward_in_place`).
+fn backward_first<const N: usize>(l: &[[f64; N]; N], x: &mut [f64; N], n: usize) {
+    for p in (1..n).rev() {
         let xp = x[p];
         for i in 0..p {
             x[i] -= l[p][i] * xp;
