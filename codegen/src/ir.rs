@@ -65,6 +65,20 @@ pub struct Ir {
     pub diagnostics: Vec<Diagnostic>,
     /// Floating-point type of the emitted controllers (`[codegen] precision`).
     pub precision: Precision,
+    /// Where the emitted module finds its run time (`[codegen] runtime`).
+    pub runtime: RuntimeForm,
+}
+
+/// Where an emitted module finds its run time: the `synth-runtime` crate (`use synth_runtime
+/// as runtime;`), or the same source copied into the module (`mod runtime { … }`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RuntimeForm {
+    /// A dependency on the `synth-runtime` crate.
+    #[default]
+    Crate,
+    /// The run time's source inside the module: one self-contained file.
+    Inline,
 }
 
 /// Floating-point type of the emitted controllers. The IR always holds the `f64` design;

@@ -29,16 +29,6 @@ pub mod precision;
 pub mod slack_screen;
 
 #[cfg(test)]
-#[path = "runtime/qp.rs"]
-#[allow(dead_code, clippy::needless_range_loop)]
-mod qp_runtime;
-
-#[cfg(test)]
-#[path = "runtime/tests.rs"]
-#[allow(clippy::needless_range_loop)]
-mod qp_runtime_tests;
-
-#[cfg(test)]
 #[path = "runtime/harness.rs"]
 #[allow(dead_code, clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 mod runtime_harness;
@@ -130,7 +120,13 @@ pub fn generate_both_ways(
 
 fn parse_file(ir: &ir::Ir) -> Result<syn::File, CodegenError> {
     let tokens = emit::file(ir)?;
-    let mut file = syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
+    let mut file: syn::File =
+        syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
     precision::apply(&mut file, ir.precision)?;
+    if ir.runtime == ir::RuntimeForm::Inline {
+        // after the `f32` pass: the run time is generic over the float type, and its `f64`
+        // items stay `f64`
+        file.items.push(emit::inline_runtime()?);
+    }
     Ok(file)
 }

@@ -188,16 +188,34 @@ impl VisitMut for ToF32 {
 mod tests {
     use super::*;
 
-    /// The `f64` column of the table is what the templates and the emitter write.
+    /// The solver's tolerances in the table are the run time's (`synth_runtime::Real`), in
+    /// both columns.
+    #[test]
+    fn the_solver_tolerances_are_the_runtimes() {
+        use synth_runtime::Real;
+        let runtime = [
+            ("PRIMAL_TOL", f64::PRIMAL_TOL, f32::PRIMAL_TOL),
+            ("PIVOT_TOL", f64::PIVOT_TOL, f32::PIVOT_TOL),
+            ("BOX_TOL", f64::BOX_TOL, f32::BOX_TOL),
+        ];
+        for (name, v64, v32) in runtime {
+            let row = F32_TOLERANCES.iter().find(|(n, _, _)| *n == name);
+            assert_eq!(row, Some(&(name, v64, v32)), "{name}");
+        }
+    }
+
+    /// The `f64` column of the table's other rows is what the templates and the emitter write.
     #[test]
     fn f64_tolerances_match_the_templates() {
         let sources = [
-            include_str!("runtime/qp.rs"),
             include_str!("runtime/shared.rs"),
             include_str!("emit/shared.rs"),
         ]
         .join("\n");
         for (name, f64_value, _) in F32_TOLERANCES {
+            if ["PRIMAL_TOL", "PIVOT_TOL", "BOX_TOL"].contains(&name) {
+                continue;
+            }
             let found = sources.lines().find_map(|l| {
                 let rest = l
                     .trim()

@@ -53,7 +53,7 @@ mod tests {
 
     #[test]
     fn the_margin_is_the_emitted_solvers() {
-        assert_eq!(MARGIN, crate::qp_runtime::SCREEN_MARGIN);
+        assert_eq!(MARGIN, <f64 as synth_runtime::Real>::SCREEN_MARGIN);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! Prediction model: `euler` discretization at T = 0.01 s; input `u`, V; states [x0, x1, x2]; outputs [y0, y1].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±1000.0)`.
-//! - [`Status`]: why a step returned what it returned.
+//! - [`Status`]: why a step returned what it returned. It, the QP solver and the `Controller` trait every controller here implements are the `synth-runtime` crate.
 //!
 //! Design diagnostics:
 //! - warning `fixture`: values are random, not a design
@@ -15,34 +15,13 @@
     clippy::reversed_empty_ranges,
     clippy::large_const_arrays
 )]
-/// Why a controller step returned what it returned.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// The QP was solved and every slack is ≤ 1e-9 (LQR: the gain was applied).
-    Optimal,
-    /// The QP was solved with a soft output constraint violated (a slack > 1e-9).
-    SoftConstraintsActive,
-    /// The hard constraints cannot hold: the returned move is the optimum under the input
-    /// bounds alone.
-    Infeasible,
-    /// The solver hit its iteration bound: the returned move is the optimum under the input
-    /// bounds alone.
-    IterationLimit,
-    /// NaN or an infinity in the input (or in data computed from it): `u = 0`.
-    InvalidInput,
-}
-/// Saturate an input to `±max`; NaN becomes 0 (passive).
-fn clamp_input(u: f64, max: f64) -> f64 {
-    if u.is_nan() { 0.0 } else if u > max { max } else if u < -max { -max } else { u }
-}
-/// Whether every entry is finite.
-fn all_finite<const N: usize>(v: &[f64; N]) -> bool {
-    let mut ok = true;
-    for i in 0..N {
-        ok &= v[i].is_finite();
-    }
-    ok
-}
+use synth_runtime as runtime;
+const _: () = assert!(
+    runtime::INTERFACE == 1u32,
+    "this module was generated for revision 1 of synth-runtime's interface: regenerate it (synth build) or depend on the matching synth-runtime"
+);
+use runtime::support::{all_finite, clamp_input};
+pub use runtime::Status;
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
     //! from the discrete algebraic Riccati equation (synth/MATH.md, "LQR").
@@ -96,6 +75,42 @@ pub mod lqr {
                 u: super::clamp_input(u, U_MAX),
                 status: Status::Optimal,
             }
+        }
+    }
+    impl super::runtime::Controller for Controller {
+        type Real = f64;
+        type Input = Input;
+        type Output = Output;
+        const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
+        const NX: usize = NX;
+        const N_PREVIEW: usize = 0;
+        const WEIGHT_NAMES: &'static [&'static str] = &[];
+        fn input(x: &[f64], _u_prev: &[f64], _preview: &[f64]) -> Option<Input> {
+            Some(Input { x: x.try_into().ok()? })
+        }
+        fn step(&mut self, input: &Input) -> Output {
+            Controller::step(self, input)
+        }
+        fn reset(&mut self) {}
+    }
+    impl super::runtime::Decision<f64> for Output {
+        fn u(&self) -> &[f64] {
+            core::slice::from_ref(&self.u)
+        }
+        fn status(&self) -> Status {
+            self.status
+        }
+        fn iterations(&self) -> u32 {
+            0
+        }
+        fn moves(&self) -> &[f64] {
+            &[]
+        }
+        fn slack(&self) -> &[f64] {
+            &[]
+        }
+        fn weights(&self) -> &[f64] {
+            &[]
         }
     }
 }

@@ -37,9 +37,8 @@ fn feasible<const NV: usize, const NC: usize>(
     (0..NC).all(|i| (0..NV).map(|k| a[i][k] * z[k]).sum::<f64>() <= b[i] + tol)
 }
 
-/// A QP's `(H, f, A, b)`.
-type QpData<const NV: usize, const NC: usize> =
-    ([[f64; NV]; NV], [f64; NV], [[f64; NV]; NC], [f64; NC]);
+/// A QP's `H, f, A, b`.
+type QpData<const NV: usize, const NC: usize> = synth_runtime::QpData<f64, NV, NC>;
 
 /// `z` is feasible and no feasible point nearby (random directions, several step lengths)
 /// has a lower cost: for a convex QP, a local minimum is the global one.
@@ -48,7 +47,7 @@ fn assert_optimal<const NV: usize, const NC: usize>(
     z: &[f64; NV],
     rng: &mut Rng,
 ) {
-    let (h, f, a, b) = data;
+    let QpData { h, f, a, b } = data;
     assert!(feasible(a, b, z, 1e-8), "returned point is infeasible");
     let j0 = cost(h, f, z);
     for _ in 0..400 {
@@ -172,7 +171,7 @@ fn infeasible_hard_constraints_fall_back_to_the_input_bounds() {
     assert_eq!(out.status, vehicle::Status::Infeasible);
     assert!(out.u.abs() <= mpc::U_MAX);
     // The fallback answer is optimal for the QP with the input rows only.
-    let (h, f, a, b) = mpc::qp_data(&input);
+    let QpData { h, f, a, b } = mpc::qp_data(&input);
     let mut fa = [[0.0; mpc::N_VAR]; mpc::N_FALLBACK];
     let mut fb = [0.0; mpc::N_FALLBACK];
     for (r, &i) in mpc::FALLBACK_ROWS.iter().enumerate() {
@@ -180,7 +179,7 @@ fn infeasible_hard_constraints_fall_back_to_the_input_bounds() {
         fb[r] = b[i];
     }
     let z: [f64; mpc::N_VAR] = core::array::from_fn(|i| out.moves[i] / mpc::INPUT_SCALE);
-    assert_optimal(&(h, f, fa, fb), &z, &mut Rng(4));
+    assert_optimal(&QpData { h, f, a: fa, b: fb }, &z, &mut Rng(4));
     assert!(
         !feasible(&a, &b, &z, 1e-9),
         "the full QP was feasible after all"
@@ -340,10 +339,30 @@ fn qp_data_is_affine_in_the_weights() {
     let w1: [f64; m::N_WEIGHTS] = core::array::from_fn(|_| 10.0 * rng.next().abs());
     let w2: [f64; m::N_WEIGHTS] = core::array::from_fn(|_| 10.0 * rng.next().abs());
     let sum: [f64; m::N_WEIGHTS] = core::array::from_fn(|k| w1[k] + w2[k]);
-    let (h1, f1, _, b1) = m::qp_data(&input, &w1);
-    let (h2, f2, _, b2) = m::qp_data(&input, &w2);
-    let (hs, fs, _, bs) = m::qp_data(&input, &sum);
-    let (h0, f0, _, b0) = m::qp_data(&input, &[0.0; m::N_WEIGHTS]);
+    let QpData {
+        h: h1,
+        f: f1,
+        b: b1,
+        ..
+    } = m::qp_data(&input, &w1);
+    let QpData {
+        h: h2,
+        f: f2,
+        b: b2,
+        ..
+    } = m::qp_data(&input, &w2);
+    let QpData {
+        h: hs,
+        f: fs,
+        b: bs,
+        ..
+    } = m::qp_data(&input, &sum);
+    let QpData {
+        h: h0,
+        f: f0,
+        b: b0,
+        ..
+    } = m::qp_data(&input, &[0.0; m::N_WEIGHTS]);
     for i in 0..m::N_VAR {
         let tol = 1e-9 * (1.0 + hs[i].iter().fold(0.0f64, |a, v| a.max(v.abs())));
         for j in 0..m::N_VAR {

@@ -7,7 +7,7 @@
 macro_rules! same_factor {
     ($($module:ident),*) => {$(
         assert_eq!(
-            generated::$module::qp::Factor::of(&generated::$module::mpc::H),
+            synth_runtime::qp::Factor::of(&generated::$module::mpc::H),
             Some(generated::$module::mpc::H_FACTOR),
             stringify!($module)
         );
@@ -16,7 +16,7 @@ macro_rules! same_factor {
 
 macro_rules! close_factor {
     ($($module:ident),*) => {$(
-        let run_time = generated::$module::qp::Factor::of(&generated::$module::mpc::H)
+        let run_time = synth_runtime::qp::Factor::of(&generated::$module::mpc::H)
             .expect(stringify!($module));
         let offline = generated::$module::mpc::H_FACTOR;
         let pairs = run_time.l.iter().flatten().zip(offline.l.iter().flatten())

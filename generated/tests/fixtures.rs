@@ -3,6 +3,7 @@
 //! road preview, no LQR) and a spec with only an LQR.
 
 use generated::{fixture_lqr, fixture_plain};
+use synth_runtime::QpData;
 
 #[test]
 fn module_without_fuzzy_layer_keeps_the_nominal_weights() {
@@ -37,7 +38,7 @@ fn hard_fixture_reports_infeasibility_and_falls_back() {
         };
         let out = c.step(&input);
         assert!(out.u.abs() <= m::U_MAX);
-        let (_, _, a, b) = m::qp_data(&input, &out.weights);
+        let QpData { a, b, .. } = m::qp_data(&input, &out.weights);
         let z: [f64; m::N_VAR] = core::array::from_fn(|i| out.moves[i] / m::INPUT_SCALE);
         let feasible = (0..m::N_CON)
             .all(|i| (0..m::N_VAR).map(|j| a[i][j] * z[j]).sum::<f64>() <= b[i] + 1e-8);

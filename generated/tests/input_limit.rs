@@ -11,6 +11,7 @@
 
 use generated::vehicle_zoh_f32;
 use generated::{fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh};
+use synth_runtime::QpData;
 
 /// `codegen::input_limit::HEADROOM` (this crate depends on nothing).
 const HEADROOM: f64 = 1024.0;
@@ -155,7 +156,7 @@ macro_rules! fixed {
         let input = input_of!(m, $t, $preview);
         let n = n_input(m::NX, m::NP, stringify!($preview) == "preview");
         let data = |v: &[f64]| {
-            let (_, f, _, b) = m::qp_data(&input(v));
+            let QpData { f, b, .. } = m::qp_data(&input(v));
             flat(&f, &b)
         };
         let probed = probe(n, data);
@@ -208,7 +209,7 @@ macro_rules! scheduled {
         let q: [f64; m::N_WEIGHTS] = scheduled!(@weights m, $fuzzy);
         let data = |v: &[f64], w: &[f64; m::N_WEIGHTS]| {
             let w: [$t; m::N_WEIGHTS] = core::array::from_fn(|k| <$t>::of(w[k]));
-            let (_, f, _, b) = m::qp_data(&input(v), &w);
+            let QpData { f, b, .. } = m::qp_data(&input(v), &w);
             flat(&f, &b)
         };
         // b at no weight, then f weight by weight: Σ_k q_k |coefficients at weight e_k|.

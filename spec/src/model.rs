@@ -98,6 +98,21 @@ pub struct CostOverride {
 pub struct Codegen {
     /// Floating-point type of the emitted controllers.
     pub precision: Precision,
+    /// Where the emitted module finds its run time (the solver, `Status`, the interface).
+    pub runtime: RuntimeForm,
+}
+
+/// Where an emitted module finds its run time.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RuntimeForm {
+    /// The `synth-runtime` crate, a dependency of the crate that holds the module (the
+    /// default: one solver for every module).
+    #[default]
+    Crate,
+    /// Copied into the module (its private `runtime` module): one file that depends on
+    /// nothing but `core`.
+    Inline,
 }
 
 /// Floating-point type of the emitted controllers: the design is always computed in `f64`;

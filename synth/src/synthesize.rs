@@ -82,6 +82,10 @@ fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError
             spec::Precision::F64 => ir::Precision::F64,
             spec::Precision::F32 => ir::Precision::F32,
         },
+        runtime: match spec.codegen.runtime {
+            spec::RuntimeForm::Crate => ir::RuntimeForm::Crate,
+            spec::RuntimeForm::Inline => ir::RuntimeForm::Inline,
+        },
     })
 }
 

@@ -106,7 +106,11 @@ fn hostile_description_gives_a_module_that_compiles_without_doctests() {
     write(
         &dir,
         "s.toml",
-        &edit(&named("hostile_doc"), &[(old, description)]),
+        // the run time inline: the module alone is compiled below, with rustc and no crate
+        &format!(
+            "{}\n[codegen]\nruntime = \"inline\"\n",
+            edit(&named("hostile_doc"), &[(old, description)])
+        ),
     );
     let o = build(&dir, &["s.toml"]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -64,7 +64,7 @@ fn the_paper_design_is_emitted_in_f32() {
     );
     let code = codegen::generate(&ir).unwrap();
     assert!(!code.contains("f64"), "an f64 is left");
-    assert!(code.contains("pub const PRIMAL_TOL: f32 = 1e-5;"));
+    assert!(code.contains("pub const SLACK_TOL: f32 = 1e-5;"));
     let k = &ir.lqr.as_ref().expect("the paper spec has an LQR").k;
     let first = format!("{:?}f32", (k.data[0] as f32).abs());
     assert!(code.contains(&first), "{first} not in the module");

@@ -7,10 +7,11 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
-use generated::vehicle::qp::{self, QpStatus, Workspace};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use synth_runtime::QpData;
+use synth_runtime::qp::{self, QpStatus, Workspace};
 
 /// A dense QP `min ½zᵀHz + fᵀz s.t. Az ≤ b` of fixed size.
 #[derive(Clone)]
@@ -161,7 +162,7 @@ struct Tally {
 
 /// Solve cold, compare with clarabel; panics with the problem's description on a mismatch.
 fn compare<const NV: usize, const NC: usize>(p: &Qp<NV, NC>, what: &str, tally: &mut Tally) {
-    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
     let ours = qp::solve(&p.h, &p.f, &p.a, &p.b, 1000, &mut ws);
     match clarabel(p) {
         Reference::Infeasible => {
@@ -336,13 +337,13 @@ fn controller_qps_match_clarabel() {
         for w in weights.iter_mut() {
             *w *= rng.random_range(0.2..2.0);
         }
-        let (h, f, a, b) = vehicle::tsfo_mpc::qp_data(&input, &weights);
+        let QpData { h, f, a, b } = vehicle::tsfo_mpc::qp_data(&input, &weights);
         compare(
             &Qp { h, f, a, b },
             &format!("vehicle::tsfo_mpc #{t}"),
             &mut tally,
         );
-        let (h, f, a, b) = vehicle::mpc::qp_data(&vehicle::mpc::Input { x, u_prev });
+        let QpData { h, f, a, b } = vehicle::mpc::qp_data(&vehicle::mpc::Input { x, u_prev });
         compare(
             &Qp { h, f, a, b },
             &format!("vehicle::mpc #{t}"),
@@ -350,7 +351,7 @@ fn controller_qps_match_clarabel() {
         );
         let preview: [f64; vehicle_zoh::tsfo_mpc::NP] = core::array::from_fn(|_| normal(&mut rng));
         let input = vehicle_zoh::tsfo_mpc::Input { x, u_prev, preview };
-        let (h, f, a, b) = vehicle_zoh::tsfo_mpc::qp_data(&input, &weights);
+        let QpData { h, f, a, b } = vehicle_zoh::tsfo_mpc::qp_data(&input, &weights);
         compare(
             &Qp { h, f, a, b },
             &format!("vehicle_zoh::tsfo_mpc #{t}"),
@@ -371,7 +372,7 @@ fn warm_start_gives_the_same_answer_faster() {
     let (mut cold_total, mut warm_total) = (0u64, 0u64);
     for _ in 0..100 {
         let mut p = feasible_qp::<NV, NC>(&mut rng);
-        let mut warm = Workspace::<NV, NC>::new();
+        let mut warm = Workspace::<f64, NV, NC>::new();
         for _ in 0..20 {
             for e in p.f.iter_mut() {
                 *e *= 1.0 + 0.01 * normal(&mut rng);
@@ -379,7 +380,7 @@ fn warm_start_gives_the_same_answer_faster() {
             for e in p.b.iter_mut() {
                 *e += 1e-3 * rng.random_range(0.0..1.0);
             }
-            let mut cold = Workspace::<NV, NC>::new();
+            let mut cold = Workspace::<f64, NV, NC>::new();
             let rc = qp::solve(&p.h, &p.f, &p.a, &p.b, 1000, &mut cold);
             let rw = qp::solve(&p.h, &p.f, &p.a, &p.b, 1000, &mut warm);
             assert_eq!(rc.status, QpStatus::Optimal);
@@ -416,7 +417,7 @@ fn stale_warm_start_is_validated() {
         let p = feasible_qp::<NV, NC>(&mut rng);
         let mut q = feasible_qp::<NV, NC>(&mut rng);
         q.a = p.a;
-        let mut ws = Workspace::<NV, NC>::new();
+        let mut ws = Workspace::<f64, NV, NC>::new();
         let _ = qp::solve(&p.h, &p.f, &p.a, &p.b, 1000, &mut ws);
         // Flip the gradient: the old active set now has negative multipliers.
         for e in q.f.iter_mut() {
@@ -424,7 +425,7 @@ fn stale_warm_start_is_validated() {
         }
         let mut tally = Tally::default();
         let warm = qp::solve(&q.h, &q.f, &q.a, &q.b, 1000, &mut ws);
-        let mut cold_ws = Workspace::<NV, NC>::new();
+        let mut cold_ws = Workspace::<f64, NV, NC>::new();
         let cold = qp::solve(&q.h, &q.f, &q.a, &q.b, 1000, &mut cold_ws);
         assert_eq!(warm.status, cold.status, "#{t}");
         if cold.status == QpStatus::Optimal {
@@ -445,7 +446,7 @@ fn emitted_constant_factors_are_the_solvers_own() {
     macro_rules! same {
         ($($m:ident),*) => {$(
             assert_eq!(
-                generated::$m::qp::Factor::of(&generated::$m::mpc::H),
+                qp::Factor::of(&generated::$m::mpc::H),
                 Some(generated::$m::mpc::H_FACTOR),
                 stringify!($m)
             );

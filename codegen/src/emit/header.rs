@@ -64,9 +64,18 @@ pub fn file_docs(ir: &Ir) -> TokenStream {
             "- [`shared`]: what the MPC controllers share (sizes, constraints, `Input`, \
              `Output`, the solve-then-fall-back logic); each re-exports it."
         );
-        let _ = writeln!(text, "- [`qp`]: the dual active-set QP solver they use.");
     }
-    let _ = writeln!(text, "- [`Status`]: why a step returned what it returned.");
+    let runtime = match ir.runtime {
+        crate::ir::RuntimeForm::Crate => "the `synth-runtime` crate",
+        crate::ir::RuntimeForm::Inline => {
+            "[`runtime`], this file's copy of the `synth-runtime` crate"
+        }
+    };
+    let _ = writeln!(
+        text,
+        "- [`Status`]: why a step returned what it returned. It, the QP solver and the \
+         `Controller` trait every controller here implements are {runtime}."
+    );
     if !ir.diagnostics.is_empty() {
         let _ = writeln!(text);
         let _ = writeln!(text, "Design diagnostics:");

@@ -81,6 +81,52 @@ pub fn module(lqr: &LqrIr, model: &DiscreteModel) -> Result<TokenStream, Codegen
                     }
                 }
             }
+
+            impl super::runtime::Controller for Controller {
+                type Real = f64;
+                type Input = Input;
+                type Output = Output;
+                const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
+                const NX: usize = NX;
+                const N_PREVIEW: usize = 0;
+                const WEIGHT_NAMES: &'static [&'static str] = &[];
+
+                fn input(x: &[f64], _u_prev: &[f64], _preview: &[f64]) -> Option<Input> {
+                    Some(Input { x: x.try_into().ok()? })
+                }
+
+                fn step(&mut self, input: &Input) -> Output {
+                    Controller::step(self, input)
+                }
+
+                fn reset(&mut self) {}
+            }
+
+            impl super::runtime::Decision<f64> for Output {
+                fn u(&self) -> &[f64] {
+                    core::slice::from_ref(&self.u)
+                }
+
+                fn status(&self) -> Status {
+                    self.status
+                }
+
+                fn iterations(&self) -> u32 {
+                    0
+                }
+
+                fn moves(&self) -> &[f64] {
+                    &[]
+                }
+
+                fn slack(&self) -> &[f64] {
+                    &[]
+                }
+
+                fn weights(&self) -> &[f64] {
+                    &[]
+                }
+            }
         }
     })
 }

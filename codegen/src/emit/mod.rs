@@ -1,17 +1,17 @@
 //! The emitter: one IR in, one token stream (the whole generated file) out.
 
-mod common;
 mod fuzzy;
 mod header;
 mod lqr;
 mod mpc;
-mod qp;
 mod rows;
+mod runtime;
 mod shared;
 mod sparsity;
 mod template;
 
 pub use header::generated_line;
+pub use runtime::inline_module as inline_runtime;
 
 use proc_macro2::{Ident, TokenStream};
 use quote::quote;
@@ -19,23 +19,13 @@ use quote::quote;
 use crate::error::CodegenError;
 use crate::ir::{Ir, Signal};
 
-/// The tokens of the whole generated file, in a fixed order: docs, `Status`, private helpers,
-/// `qp`, `lqr`, `shared`, then the MPC modules in IR order.
+/// The tokens of the whole generated file, in a fixed order: docs, the run time's imports,
+/// `lqr`, `shared`, then the MPC modules in IR order (the inline run time, where asked for,
+/// is appended after the `f32` pass: [`inline_runtime`]).
 pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
     ident(&ir.name)?;
     let docs = header::file_docs(ir);
-    let status = common::status()?;
-    let any_controller = ir.lqr.is_some() || !ir.mpc.is_empty();
-    let support = if any_controller {
-        common::support()?
-    } else {
-        TokenStream::new()
-    };
-    let qp = if ir.mpc.is_empty() {
-        TokenStream::new()
-    } else {
-        qp::module()?
-    };
+    let imports = runtime::imports(ir);
     let lqr = match &ir.lqr {
         Some(lqr) => lqr::module(lqr, &ir.model)?,
         None => TokenStream::new(),
@@ -71,9 +61,7 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
             clippy::reversed_empty_ranges,
             clippy::large_const_arrays
         )]
-        #status
-        #support
-        #qp
+        #imports
         #lqr
         #shared
         #(#mpcs)*

@@ -35,7 +35,9 @@ pub fn module(
         pub mod #name {
             #docs
             use super::{qp, Status};
-            use super::shared::{bounds, input_finite, input_within, passive, Solver};
+            use super::shared::{
+                bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
+            };
             #reexports
 
             #limit
@@ -209,7 +211,7 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
         /// `D⁻¹` of `H = L D Lᵀ`, entry by entry.
         pub const H_D_INV: [f64; N_VAR] = #h_d_inv;
         /// `H = L D Lᵀ`, factored once, offline: the solver never factors `H` at run time.
-        pub const H_FACTOR: qp::Factor<N_VAR> = qp::Factor { l: H_L, d_inv: H_D_INV };
+        pub const H_FACTOR: qp::Factor<f64, N_VAR> = qp::Factor { l: H_L, d_inv: H_D_INV };
         /// Weight-independent gradient part (slack L1 penalties).
         pub const F_CONST: [f64; N_VAR] = #f_const;
         /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.

@@ -172,7 +172,7 @@ pub fn consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
         /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
         /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
-        pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
+        pub(super) const ROWS: qp::PairedRows<'static, f64, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
             qp::PairedRows {
                 heads: &PAIR_MOVES,
                 tails: &SLACK_PART,

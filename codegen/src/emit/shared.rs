@@ -469,7 +469,7 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
     let u_prev_doc = format!(" Input applied over the last sample, `u(k−1)` ({u}).");
     let u_doc = format!(" Input to apply now ({u}); always `|u| ≤ U_MAX`.");
     let moves_doc = format!(" The whole move sequence `u(k) … u(k+Nc)`{unit} (clamped like `u`).");
-    let (preview, preview_check, preview_within) = if m.preview {
+    let (preview, preview_check, preview_within, preview_from) = if m.preview {
         let doc = format!(
             " Disturbance preview `w(k) … w(k+Np−1)` ({}).",
             model.disturbance.describe()
@@ -481,9 +481,26 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
             },
             quote! { && super::all_finite(&input.preview) },
             quote! { && all_within(&input.preview, limit) },
+            quote! {
+                let preview: [f64; NP] = preview.get(..NP)?.try_into().ok()?;
+                Some(Input { x, u_prev, preview })
+            },
         )
     } else {
-        (TokenStream::new(), TokenStream::new(), TokenStream::new())
+        (
+            TokenStream::new(),
+            TokenStream::new(),
+            TokenStream::new(),
+            quote! {
+                let _ = preview;
+                Some(Input { x, u_prev })
+            },
+        )
+    };
+    let n_preview = if m.preview {
+        quote! { NP }
+    } else {
+        quote! { 0 }
     };
     quote! {
         /// What the controller measures at a sampling instant.
@@ -522,6 +539,19 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
         /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
         pub(super) fn input_within(input: &Input, limit: f64) -> bool {
             all_within(&input.x, limit) && input.u_prev.abs() <= limit #preview_within
+        }
+
+        /// Samples of preview in `Input` (0: none).
+        pub(super) const N_PREVIEW: usize = #n_preview;
+
+        /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
+        /// `u_prev` of one, the first `N_PREVIEW` of `preview`.
+        pub(super) fn input_from(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
+            let x: [f64; NX] = x.try_into().ok()?;
+            let &[u_prev] = u_prev else {
+                return None;
+            };
+            #preview_from
         }
     }
 }

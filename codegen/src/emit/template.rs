@@ -1,18 +1,14 @@
 //! The run-time templates of `src/runtime/`: ordinary Rust compiled and unit-tested inside
 //! this crate (`runtime/harness.rs`), carried into the output item by item through syn. The
 //! emitter adds only the constants and thin wrappers each template names in its header.
+//! What does not depend on a design (the solver, `Status`, the helpers) is not a template:
+//! it is the `synth-runtime` crate (`emit/runtime.rs`).
 
 use proc_macro2::TokenStream;
 use quote::quote;
 
 use crate::error::CodegenError;
 
-/// `pub enum Status`.
-pub const STATUS: &str = include_str!("../runtime/status.rs");
-/// `clamp_input`, `all_finite`.
-pub const SUPPORT: &str = include_str!("../runtime/support.rs");
-/// The dual active-set QP solver (`pub mod qp`).
-pub const QP: &str = include_str!("../runtime/qp.rs");
 /// The `shared` module's logic: `bounds`, `finish`, `passive`, the solve-then-fall-back
 /// `Solver`.
 pub const SHARED: &str = include_str!("../runtime/shared.rs");

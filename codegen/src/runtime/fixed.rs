@@ -10,7 +10,12 @@
 /// The QP of this step: `(H, f, A, b)` with
 /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
 pub fn qp_data(input: &Input) -> QpData {
-    (H, gradient(input), A, bounds(input))
+    QpData {
+        h: H,
+        f: gradient(input),
+        a: A,
+        b: bounds(input),
+    }
 }
 
 /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
@@ -65,5 +70,27 @@ impl Controller {
         } else {
             self.solver.solve(&H, &H_FACTOR, true, &f, &b, &NOMINAL_WEIGHTS)
         }
+    }
+}
+
+impl super::runtime::Controller for Controller {
+    type Real = f64;
+    type Input = Input;
+    type Output = Output;
+    const KIND: super::runtime::Kind = super::runtime::Kind::Mpc;
+    const NX: usize = NX;
+    const N_PREVIEW: usize = N_PREVIEW;
+    const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
+    fn input(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
+        input_from(x, u_prev, preview)
+    }
+
+    fn step(&mut self, input: &Input) -> Output {
+        Controller::step(self, input)
+    }
+
+    fn reset(&mut self) {
+        Controller::reset(self);
     }
 }

@@ -7,10 +7,10 @@
 //! The design: one state, a 2-move horizon, input box `|u| ≤ 1`, a hard output bound
 //! `|2x + 2z₀ (+ 2z₁)| ≤ 1` (feasible for small `x` only), a road preview of 2.
 
-use crate::qp_runtime as qp;
-
-include!("status.rs");
-include!("support.rs");
+use synth_runtime as runtime;
+pub use synth_runtime::Status;
+use synth_runtime::qp;
+use synth_runtime::support::{all_finite, clamp_input};
 
 pub mod shared {
     use super::{Status, qp};
@@ -57,7 +57,7 @@ pub mod shared {
     pub const ZERO_ROWS: &[usize] = &[];
     pub const N_PAIR_BLOCKS: usize = 1;
     pub const PAIR_BLOCK_NORMS: [[f64; 2]; N_PAIR_BLOCKS] = [[2.0, 0.0]];
-    pub(super) const ROWS: qp::PairedRows<'static, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
+    pub(super) const ROWS: qp::PairedRows<'static, f64, N_MOVES, N_SLACK, N_PAIRS, N_CON> =
         qp::PairedRows {
             heads: &PAIR_MOVES,
             tails: &SLACK_PART,
@@ -123,6 +123,17 @@ pub mod shared {
             && all_within(&input.preview, limit)
     }
 
+    pub(super) const N_PREVIEW: usize = NP;
+
+    pub(super) fn input_from(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
+        let x: [f64; NX] = x.try_into().ok()?;
+        let &[u_prev] = u_prev else {
+            return None;
+        };
+        let preview: [f64; NP] = preview.get(..NP)?.try_into().ok()?;
+        Some(Input { x, u_prev, preview })
+    }
+
     fn add_preview_to_state(xi: &mut [f64; NX], j: usize, input: &Input) {
         if let Some(w) = input.preview.get(j) {
             for r in 0..NX {
@@ -142,15 +153,19 @@ pub mod shared {
 }
 
 pub mod mpc {
-    pub use super::shared::{A, Input, N_MOVES, N_VAR, NOMINAL_WEIGHTS, NP, NX, Output, QpData};
-    use super::shared::{Solver, bounds, input_finite, input_within, passive};
+    pub use super::shared::{
+        A, Input, N_MOVES, N_VAR, NOMINAL_WEIGHTS, NP, NX, Output, QpData, WEIGHT_NAMES,
+    };
+    use super::shared::{
+        N_PREVIEW, Solver, bounds, input_finite, input_from, input_within, passive,
+    };
     use super::{Status, qp};
 
     pub const H: [[f64; N_VAR]; N_VAR] = [[2.0, 0.5], [0.5, 1.0]];
     // `H = L D Lᵀ` by hand: `L₁₀ = 0.5 / 2`, `D = [2, 1 − 0.25² · 2]`.
     pub const H_L: [[f64; N_VAR]; N_VAR] = [[1.0, 0.0], [0.25, 1.0]];
     pub const H_D_INV: [f64; N_VAR] = [0.5, 1.0 / 0.875];
-    pub const H_FACTOR: qp::Factor<N_VAR> = qp::Factor {
+    pub const H_FACTOR: qp::Factor<f64, N_VAR> = qp::Factor {
         l: H_L,
         d_inv: H_D_INV,
     };
@@ -175,9 +190,11 @@ pub mod mpc {
 
 pub mod tsfo_mpc {
     pub use super::shared::{
-        A, Input, N_MOVES, N_VAR, N_WEIGHTS, NOMINAL_WEIGHTS, NP, NX, Output, QpData,
+        A, Input, N_MOVES, N_VAR, N_WEIGHTS, NOMINAL_WEIGHTS, NP, NX, Output, QpData, WEIGHT_NAMES,
     };
-    use super::shared::{Solver, bounds, input_finite, input_within, passive};
+    use super::shared::{
+        N_PREVIEW, Solver, bounds, input_finite, input_from, input_within, passive,
+    };
     use super::{Status, qp};
 
     // At the nominal weights [1, 1] these sum to `mpc`'s H, FX, FU, FW.
@@ -243,7 +260,7 @@ pub mod tsfo_mpc {
                     preview: [0.1 * t, -0.05 * t],
                 };
                 let weights = [0.2 + 0.1 * t, 3.0 - 0.05 * t];
-                let (h, f, _, _) = qp_data(&input, &weights);
+                let QpData { h, f, .. } = qp_data(&input, &weights);
                 let (mut h_lower, mut f_solver) = (H_CONST, F_CONST);
                 add_solver_cost(&input, &weights, &mut h_lower, &mut f_solver);
                 for i in 0..N_VAR {

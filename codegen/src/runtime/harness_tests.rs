@@ -2,6 +2,7 @@
 
 use super::shared::{self, N_CON, N_VAR, U_MAX};
 use super::{Status, mpc, tsfo_mpc};
+use synth_runtime::QpData;
 
 fn input(x: f64, u_prev: f64) -> shared::Input {
     shared::Input {
@@ -30,7 +31,7 @@ fn feasible(rows: &[usize], a: &[[f64; N_VAR]; N_CON], b: &[f64; N_CON], z: &[f6
 /// The least cost over a 0.002 grid of the box `[−1, 1]²` restricted to `rows`; `None`
 /// when no grid point is feasible.
 fn grid_minimum(data: &shared::QpData, rows: &[usize]) -> Option<f64> {
-    let (h, f, a, b) = data;
+    let QpData { h, f, a, b } = data;
     let mut best: Option<f64> = None;
     for i in 0..=1000 {
         for j in 0..=1000 {
@@ -46,7 +47,7 @@ fn grid_minimum(data: &shared::QpData, rows: &[usize]) -> Option<f64> {
 
 /// `z` is feasible for `rows` and no grid point beats it by more than the grid's resolution.
 fn assert_grid_optimal(data: &shared::QpData, rows: &[usize], z: &[f64; N_VAR]) {
-    let (h, f, a, b) = data;
+    let QpData { h, f, a, b } = data;
     assert!(feasible(rows, a, b, z), "{z:?} infeasible");
     let best = grid_minimum(data, rows).expect("a feasible grid point");
     let c = cost(h, f, z);
@@ -62,7 +63,7 @@ const ALL: [usize; N_CON] = [0, 1, 2, 3, 4, 5, 6, 7];
 #[test]
 fn bounds_are_b_const_plus_bx_x_plus_bw_w() {
     let inp = input(0.25, 0.0);
-    let (_, _, _, b) = mpc::qp_data(&inp);
+    let QpData { b, .. } = mpc::qp_data(&inp);
     // the bounds of a step (from the tables here) and both ways of the free response
     let mut by_recursion = shared::B_CONST;
     shared::free_response_by_recursion(&inp, &mut by_recursion);
@@ -89,10 +90,10 @@ fn bounds_are_b_const_plus_bx_x_plus_bw_w() {
 
 #[test]
 fn the_paired_rows_are_a_hat() {
-    use crate::qp_runtime::Rows;
+    use synth_runtime::qp::Rows;
     for i in 0..N_CON {
         assert_eq!(
-            Rows::<N_VAR, N_CON>::row(&shared::ROWS, i),
+            Rows::<f64, N_VAR, N_CON>::row(&shared::ROWS, i),
             shared::A_HAT[i],
             "row {i}"
         );
@@ -194,8 +195,18 @@ fn scheduled_at_the_nominal_weights_is_the_fixed_controller() {
     let mut t = tsfo_mpc::Controller::new();
     for x in [-0.4, -0.05, 0.0, 0.1, 0.3, 3.0] {
         let inp = input(x, -0.2);
-        let (hf, ff, _, bf) = mpc::qp_data(&inp);
-        let (hs, fs, _, bs) = tsfo_mpc::qp_data(&inp, &tsfo_mpc::NOMINAL_WEIGHTS);
+        let QpData {
+            h: hf,
+            f: ff,
+            b: bf,
+            ..
+        } = mpc::qp_data(&inp);
+        let QpData {
+            h: hs,
+            f: fs,
+            b: bs,
+            ..
+        } = tsfo_mpc::qp_data(&inp, &tsfo_mpc::NOMINAL_WEIGHTS);
         for i in 0..N_VAR {
             assert!((ff[i] - fs[i]).abs() <= 1e-12);
             for j in 0..N_VAR {
@@ -373,7 +384,7 @@ fn schedule_weight_bound() -> [f64; 2] {
 fn input_limits_are_the_probed_bound_of_f_and_b() {
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b;
     let fixed = probed_entries(|i| {
-        let (_, f, _, b) = mpc::qp_data(i);
+        let QpData { f, b, .. } = mpc::qp_data(i);
         (f, b)
     });
     let want = crate::input_limit::limit(fixed, f64::MAX);
@@ -385,14 +396,14 @@ fn input_limits_are_the_probed_bound_of_f_and_b() {
     // The scheduled gradient is Σ q_k g_k: its bound is Σ Q_k |g_k|, probed weight by weight.
     let q = schedule_weight_bound();
     let mut entries = probed_entries(|i| {
-        let (_, _, _, b) = tsfo_mpc::qp_data(i, &[0.0, 0.0]);
+        let QpData { b, .. } = tsfo_mpc::qp_data(i, &[0.0, 0.0]);
         ([0.0; N_VAR], b)
     });
     for (k, qk) in q.iter().enumerate() {
         let mut w = [0.0; 2];
         w[k] = 1.0;
         let by_weight = probed_entries(|i| {
-            let (_, f, _, _) = tsfo_mpc::qp_data(i, &w);
+            let QpData { f, .. } = tsfo_mpc::qp_data(i, &w);
             (f, [0.0; N_CON])
         });
         for (e, p) in entries.iter_mut().zip(by_weight) {
@@ -425,9 +436,9 @@ fn within_the_input_limit_the_data_is_finite_and_the_unchecked_solve_is_the_chec
                 tsfo_mpc::qp_data(&at(tsfo_mpc::INPUT_LIMIT), &schedule_weight_bound()),
             ),
         ] {
-            let (h, f, _, b) = data;
+            let QpData { h, f, b, .. } = data;
             assert!(finite(&f, &b), "signs {signs:b} at {limit:e}");
-            let hf = crate::qp_runtime::Factor::of(&h).unwrap();
+            let hf = synth_runtime::qp::Factor::of(&h).unwrap();
             let mut checked = shared::Solver::new();
             let mut trusted = shared::Solver::new();
             let w = tsfo_mpc::NOMINAL_WEIGHTS;
@@ -441,13 +452,13 @@ fn within_the_input_limit_the_data_is_finite_and_the_unchecked_solve_is_the_chec
     // overflows, so the check the limit skips is the one that catches it.
     let past = crate::input_limit::HEADROOM * 1.1;
     let over = input_of(&[1.0, 1.0, 1.0, 0.0].map(|s| s * mpc::INPUT_LIMIT * past));
-    let (_, f, _, _) = mpc::qp_data(&over);
+    let QpData { f, .. } = mpc::qp_data(&over);
     assert!(f[0].is_infinite());
     assert_eq!(
         mpc::Controller::new().step(&over).status,
         Status::InvalidInput
     );
     let over = input_of(&[1.0, 1.0, 1.0, 0.0].map(|s| s * tsfo_mpc::INPUT_LIMIT * past));
-    let (_, f, _, _) = tsfo_mpc::qp_data(&over, &schedule_weight_bound());
+    let QpData { f, .. } = tsfo_mpc::qp_data(&over, &schedule_weight_bound());
     assert!(f[0].is_infinite());
 }

@@ -15,7 +15,12 @@
 /// `b = B_CONST + BX·x (+ BW·W)`.
 pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
     let (h, f) = cost(input, weights);
-    (h, f, A, bounds(input))
+    QpData {
+        h,
+        f,
+        a: A,
+        b: bounds(input),
+    }
 }
 
 /// `(H, f)` of [`qp_data`].
@@ -150,5 +155,39 @@ impl Controller {
         } else {
             self.solver.solve(&h, &hf, false, &f, &b, weights)
         }
+    }
+}
+
+impl super::runtime::Controller for Controller {
+    type Real = f64;
+    type Input = Input;
+    type Output = Output;
+    const KIND: super::runtime::Kind = super::runtime::Kind::TsfoMpc;
+    const NX: usize = NX;
+    const N_PREVIEW: usize = N_PREVIEW;
+    const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
+    fn input(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
+        input_from(x, u_prev, preview)
+    }
+
+    fn step(&mut self, input: &Input) -> Output {
+        Controller::step(self, input)
+    }
+
+    fn reset(&mut self) {
+        Controller::reset(self);
+    }
+}
+
+impl super::runtime::Scheduled for Controller {
+    type Weights = [f64; N_WEIGHTS];
+
+    fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
+        schedule(input)
+    }
+
+    fn step_with_weights(&mut self, input: &Input, weights: &[f64; N_WEIGHTS]) -> Output {
+        Controller::step_with_weights(self, input, weights)
     }
 }

@@ -9,13 +9,8 @@
 // `Input`, `Output` and the thin functions `input_finite`, `input_within`, `add_preview_to_state` (empty
 // without road preview; `ξ += PRED_F·w_j` with it) and `preview_at` (`w_i`, 0 without preview).
 
-/// `(H, f, A, b)` of `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
-pub type QpData = (
-    [[f64; N_VAR]; N_VAR],
-    [f64; N_VAR],
-    [[f64; N_VAR]; N_CON],
-    [f64; N_CON],
-);
+/// `H, f, A, b` of this step's QP, `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
+pub type QpData = super::runtime::QpData<f64, N_VAR, N_CON>;
 
 /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
 /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
@@ -171,8 +166,8 @@ const BOX_KKT_TOL: f64 = 1e-6;
 /// The solver workspaces of one controller and the solve-then-fall-back logic.
 #[derive(Clone, Debug)]
 pub(super) struct Solver {
-    ws: qp::Workspace<N_VAR, N_CON>,
-    fallback_ws: qp::Workspace<N_VAR, N_FALLBACK>,
+    ws: qp::Workspace<f64, N_VAR, N_CON>,
+    fallback_ws: qp::Workspace<f64, N_VAR, N_FALLBACK>,
 }
 
 impl Solver {
@@ -196,7 +191,7 @@ impl Solver {
     pub(super) fn solve(
         &mut self,
         h: &[[f64; N_VAR]; N_VAR],
-        hf: &qp::Factor<N_VAR>,
+        hf: &qp::Factor<f64, N_VAR>,
         constant_h: bool,
         f: &[f64; N_VAR],
         b: &[f64; N_CON],
@@ -226,7 +221,7 @@ impl Solver {
     pub(super) fn solve_finite(
         &mut self,
         h: &[[f64; N_VAR]; N_VAR],
-        hf: &qp::Factor<N_VAR>,
+        hf: &qp::Factor<f64, N_VAR>,
         constant_h: bool,
         f: &[f64; N_VAR],
         b: &[f64; N_CON],
@@ -297,5 +292,31 @@ impl Solver {
             }
             _ => passive(flag, iterations, weights),
         }
+    }
+}
+
+impl super::runtime::Decision<f64> for Output {
+    fn u(&self) -> &[f64] {
+        core::slice::from_ref(&self.u)
+    }
+
+    fn status(&self) -> Status {
+        self.status
+    }
+
+    fn iterations(&self) -> u32 {
+        self.iterations
+    }
+
+    fn moves(&self) -> &[f64] {
+        &self.moves
+    }
+
+    fn slack(&self) -> &[f64] {
+        &self.slack
+    }
+
+    fn weights(&self) -> &[f64] {
+        &self.weights
     }
 }

@@ -445,6 +445,7 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
         lqr,
         mpc,
         precision: Default::default(),
+        runtime: Default::default(),
         diagnostics: vec![Diagnostic {
             severity: Severity::Warning,
             code: "fixture".into(),

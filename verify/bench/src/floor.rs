@@ -730,7 +730,7 @@ mod tests {
     /// keeps others over bounds from tight to loose.
     #[test]
     fn the_screened_blocks_of_a_module_are_slack() {
-        use generated::vehicle_zoh::{qp, shared as m};
+        use generated::vehicle_zoh::shared as m;
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let (mut skipped, mut kept) = (0, 0);
         for k in 0..600 {
@@ -741,7 +741,7 @@ mod tests {
                 .collect();
             let flags = screened(
                 &m::PAIR_BLOCK_NORMS,
-                qp::SCREEN_MARGIN,
+                <f64 as synth_runtime::Real>::SCREEN_MARGIN,
                 &b_hat,
                 &z,
                 m::N_MOVES,

@@ -129,10 +129,10 @@ macro_rules! bench_target {
     (@preview $module:ident $input:ident) => { [0.0; $module::NP] };
     ($sub:ident [$($m:ident)::+] $steps:expr $(, $flag:ident)?) => {{
         use $($m)::+::$sub as module;
-        use $($m)::+::qp;
+        use ::synth_runtime::qp;
         use ::std::hint::black_box;
         use ::std::time::Instant;
-        type Ws = qp::Workspace<{ module::N_VAR }, { module::N_CON }>;
+        type Ws = qp::Workspace<f64, { module::N_VAR }, { module::N_CON }>;
         // `(H, f, b)` of one step (`A` is the module's constant).
         type Prepared = ([[f64; module::N_VAR]; module::N_VAR], [f64; module::N_VAR], [f64; module::N_CON]);
         type Floor = $crate::floor::Floor<
@@ -193,7 +193,8 @@ macro_rules! bench_target {
                     .iter()
                     .zip(&self.weights)
                     .map(|(input, w)| {
-                        let (h, f, a, b) = $crate::bench_target!(@data $sub module input, w);
+                        let ::synth_runtime::QpData { h, f, a, b } =
+                            $crate::bench_target!(@data $sub module input, w);
                         $crate::solvers::DenseQp::from_arrays(&h, &f, &a, &b)
                     })
                     .collect()
@@ -288,7 +289,8 @@ macro_rules! bench_target {
                 .iter()
                 .zip(&weights)
                 .map(|(input, w)| {
-                    let (h, f, _, b) = $crate::bench_target!(@data $sub module input, w);
+                    let ::synth_runtime::QpData { h, f, b, .. } =
+                        $crate::bench_target!(@data $sub module input, w);
                     (h, f, b)
                 })
                 .collect();
@@ -303,7 +305,7 @@ macro_rules! bench_target {
                         n_active: ws.active().iter().filter(|&&a| a).count(),
                         screened_blocks: $crate::floor::screened_blocks(
                             &$($m)::+::shared::PAIR_BLOCK_NORMS,
-                            qp::SCREEN_MARGIN,
+                            <f64 as ::synth_runtime::Real>::SCREEN_MARGIN,
                             &b_hat,
                             &r.z,
                             module::N_MOVES,

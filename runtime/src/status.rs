@@ -1,12 +1,12 @@
-// Template: the step status every generated file defines (synth/MATH.md,
-// "Generated-controller behaviour"); carried into the output through syn (`emit/common.rs`).
+//! Why a controller step returned what it returned (`synth/MATH.md`, "Generated-controller
+//! behaviour"): one type for every emitted controller.
 
 /// Why a controller step returned what it returned.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Status {
-    /// The QP was solved and every slack is ≤ 1e-9 (LQR: the gain was applied).
+    /// The QP was solved and every slack is at most `SLACK_TOL` (LQR: the gain was applied).
     Optimal,
-    /// The QP was solved with a soft output constraint violated (a slack > 1e-9).
+    /// The QP was solved with a soft output constraint violated (a slack above `SLACK_TOL`).
     SoftConstraintsActive,
     /// The hard constraints cannot hold: the returned move is the optimum under the input
     /// bounds alone.

@@ -42,11 +42,10 @@
 //! the dual's absolute tolerances, so it cannot fail on finite data however large — the
 //! last resort of a controller whose input-bounds fallback failed numerically.
 
-/// Primal feasibility tolerance on the normalized rows: `âᵢᵀz ≤ b̂ᵢ + PRIMAL_TOL`.
-pub const PRIMAL_TOL: f64 = 1e-9;
+// Index loops mirror the math.
+#![allow(clippy::needless_range_loop)]
 
-/// A working-set pivot below `PIVOT_TOL · Mᵣᵣ` marks a linearly dependent constraint.
-pub const PIVOT_TOL: f64 = 1e-10;
+use super::real::Real;
 
 /// Outcome of a QP solve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,10 +65,10 @@ pub enum QpStatus {
 
 /// Solution of one QP solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QpResult<const NV: usize> {
+pub struct QpResult<T: Real, const NV: usize> {
     /// The minimizer (the last iterate unless `status` is `Optimal`; zero on `NotConvex`
     /// and `NonFinite`).
-    pub z: [f64; NV],
+    pub z: [T; NV],
     /// How the solve ended.
     pub status: QpStatus,
     /// Outer dual active-set iterations: each adds or drops a working constraint (a
@@ -80,23 +79,23 @@ pub struct QpResult<const NV: usize> {
 /// `H = L D Lᵀ` of a symmetric positive definite `H` (no square roots): the unit lower
 /// triangle `L` (zeros above the diagonal) and the reciprocal pivots `1 / Dᵢᵢ`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Factor<const NV: usize> {
+pub struct Factor<T: Real, const NV: usize> {
     /// Unit lower triangle `L`.
-    pub l: [[f64; NV]; NV],
+    pub l: [[T; NV]; NV],
     /// `D⁻¹`, entry by entry.
-    pub d_inv: [f64; NV],
+    pub d_inv: [T; NV],
 }
 
-impl<const NV: usize> Factor<NV> {
+impl<T: Real, const NV: usize> Factor<T, NV> {
     /// Zeros: storage for [`Factor::refactor`] (not a factor until that returns `true`).
     pub const UNFACTORED: Self = Self {
-        l: [[0.0; NV]; NV],
-        d_inv: [0.0; NV],
+        l: [[T::ZERO; NV]; NV],
+        d_inv: [T::ZERO; NV],
     };
 
     /// Factor `H` (only its lower triangle is read); `None` if an entry read is NaN or
     /// infinite, or a pivot is not positive (`H` not positive definite).
-    pub fn of(h: &[[f64; NV]; NV]) -> Option<Self> {
+    pub fn of(h: &[[T; NV]; NV]) -> Option<Self> {
         let mut factor = Self::UNFACTORED;
         if factor.refactor(h) {
             Some(factor)
@@ -115,7 +114,7 @@ impl<const NV: usize> Factor<NV> {
     /// the last `NV mod 4` rows one at a time. Only the lower triangle of `self.l` is
     /// written: its upper triangle stays as it was (zero in [`Factor::UNFACTORED`] and in
     /// every factor).
-    pub fn refactor(&mut self, h: &[[f64; NV]; NV]) -> bool {
+    pub fn refactor(&mut self, h: &[[T; NV]; NV]) -> bool {
         let mut finite = true;
         for i in 0..NV {
             for j in 0..=i {
@@ -126,7 +125,7 @@ impl<const NV: usize> Factor<NV> {
             return false;
         }
         // `t[r]`: the unscaled entries `L_ij D_j` of row `i + r` of a block
-        let mut t = [[0.0; NV]; 4];
+        let mut t = [[T::ZERO; NV]; 4];
         for block in 0..NV / 4 {
             let i = 4 * block;
             for j in 0..i {
@@ -160,13 +159,7 @@ impl<const NV: usize> Factor<NV> {
 
     /// Row `row` of the factor from column `from` on (its earlier unscaled entries already in
     /// `t`), and its pivot; `false` if the pivot is not positive.
-    fn finish_row(
-        &mut self,
-        h: &[[f64; NV]; NV],
-        row: usize,
-        from: usize,
-        t: &mut [f64; NV],
-    ) -> bool {
+    fn finish_row(&mut self, h: &[[T; NV]; NV], row: usize, from: usize, t: &mut [T; NV]) -> bool {
         let l = &mut self.l;
         for j in from..row {
             let mut s = h[row][j];
@@ -180,24 +173,24 @@ impl<const NV: usize> Factor<NV> {
         for p in 0..row {
             s -= t[p] * l[row][p];
         }
-        if s.is_nan() || s <= 0.0 {
+        if s.is_nan() || s <= T::ZERO {
             return false;
         }
-        l[row][row] = 1.0;
-        self.d_inv[row] = 1.0 / s;
+        l[row][row] = T::ONE;
+        self.d_inv[row] = T::ONE / s;
         true
     }
 
     /// `y = L⁻¹ x` (forward substitution).
-    fn forward(&self, x: &[f64; NV]) -> [f64; NV] {
+    fn forward(&self, x: &[T; NV]) -> [T; NV] {
         let mut y = *x;
         forward_in_place(&self.l, &mut y);
         y
     }
 
     /// `Mᵢⱼ = vᵢᵀ D⁻¹ vⱼ`.
-    fn m(&self, vi: &[f64; NV], vj: &[f64; NV]) -> f64 {
-        let mut s = 0.0;
+    fn m(&self, vi: &[T; NV], vj: &[T; NV]) -> T {
+        let mut s = T::ZERO;
         for k in 0..NV {
             s += vi[k] * vj[k] * self.d_inv[k];
         }
@@ -208,68 +201,68 @@ impl<const NV: usize> Factor<NV> {
 /// Solver state: the working set and its multipliers. Allocate once (it can live in
 /// a `static`), reuse for every solve; the working set of one solve warm-starts the next.
 #[derive(Clone, Debug)]
-pub struct Workspace<const NV: usize, const NC: usize> {
+pub struct Workspace<T: Real, const NV: usize, const NC: usize> {
     /// `v_wₖ = L⁻¹ â_wₖ` of the working constraints, by position.
-    wv: [[f64; NV]; NV],
+    wv: [[T; NV]; NV],
     /// `d_wₖ = b̂_wₖ + â_wₖᵀ H⁻¹ f` of the working constraints, by position.
-    wd: [f64; NV],
+    wd: [T; NV],
     /// `b̂ᵢ = bᵢ / max |aᵢⱼ|` (0 for a zero row: its slack is 0, which no check picks).
-    b_hat: [f64; NC],
+    b_hat: [T; NC],
     /// The slacks `μ = b̂ + Â y` of the last check of the rows (`+∞` where the screen of
     /// [`Rows::slacks`] proved a row slack; scratch: every entry is
     /// written before it is read).
-    mu: [f64; NC],
+    mu: [T; NC],
     /// `L⁻¹ f`.
-    vf: [f64; NV],
+    vf: [T; NV],
     /// `H⁻¹ f`.
-    w: [f64; NV],
+    w: [T; NV],
     /// `y = −z` at the multipliers of the last check of the rows
     /// ([`Workspace::most_violated`]): the answer when that check finds no row violated.
-    y: [f64; NV],
+    y: [T; NV],
     /// Working-set constraint indices, in factor order.
     set: [usize; NV],
     /// Number of working constraints.
     n_set: usize,
     /// Unit lower triangle of `M_WW = Lm Dm Lmᵀ`.
-    ml: [[f64; NV]; NV],
+    ml: [[T; NV]; NV],
     /// Diagonal of `M_WW = Lm Dm Lmᵀ`.
-    md: [f64; NV],
+    md: [T; NV],
     /// Multipliers of the working constraints (normalized rows), by position.
-    lam: [f64; NV],
+    lam: [T; NV],
     /// Membership of the working set, by constraint.
     active: [bool; NC],
     /// Multipliers of the original rows `A z ≤ b` of the working set after the last solve,
     /// by position.
-    set_multipliers: [f64; NV],
+    set_multipliers: [T; NV],
     /// Whether `wv`, `ml`, `md` are those of the working set under the factor and rows of
     /// the last solve (false after `clear`).
     kept: bool,
 }
 
-impl<const NV: usize, const NC: usize> Default for Workspace<NV, NC> {
+impl<T: Real, const NV: usize, const NC: usize> Default for Workspace<T, NV, NC> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
+impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
     /// An empty workspace (cold start).
     pub const fn new() -> Self {
         Self {
-            wv: [[0.0; NV]; NV],
-            wd: [0.0; NV],
-            b_hat: [0.0; NC],
-            mu: [0.0; NC],
-            vf: [0.0; NV],
-            w: [0.0; NV],
-            y: [0.0; NV],
+            wv: [[T::ZERO; NV]; NV],
+            wd: [T::ZERO; NV],
+            b_hat: [T::ZERO; NC],
+            mu: [T::ZERO; NC],
+            vf: [T::ZERO; NV],
+            w: [T::ZERO; NV],
+            y: [T::ZERO; NV],
             set: [0; NV],
             n_set: 0,
-            ml: [[0.0; NV]; NV],
-            md: [0.0; NV],
-            lam: [0.0; NV],
+            ml: [[T::ZERO; NV]; NV],
+            md: [T::ZERO; NV],
+            lam: [T::ZERO; NV],
             active: [false; NC],
-            set_multipliers: [0.0; NV],
+            set_multipliers: [T::ZERO; NV],
             kept: false,
         }
     }
@@ -278,7 +271,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     pub fn clear(&mut self) {
         self.n_set = 0;
         self.active = [false; NC];
-        self.set_multipliers = [0.0; NV];
+        self.set_multipliers = [T::ZERO; NV];
         self.kept = false;
     }
 
@@ -288,8 +281,8 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// The multipliers of `A z ≤ b` after the last solve (zero off the working set).
-    pub fn multipliers(&self) -> [f64; NC] {
-        let mut out = [0.0; NC];
+    pub fn multipliers(&self) -> [T; NC] {
+        let mut out = [T::ZERO; NC];
         for k in 0..self.len() {
             if let Some(m) = out.get_mut(self.set[k]) {
                 *m = self.set_multipliers[k];
@@ -308,11 +301,11 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// else every row with `inv_normᵢ = 0`.
     fn setup_rows(
         &mut self,
-        hf: &Factor<NV>,
-        inv_norm: &[f64; NC],
+        hf: &Factor<T, NV>,
+        inv_norm: &[T; NC],
         zero_rows: Option<&[usize]>,
-        f: &[f64; NV],
-        b: &[f64; NC],
+        f: &[T; NV],
+        b: &[T; NC],
     ) -> bool {
         self.vf = hf.forward(f);
         let mut w = self.vf;
@@ -330,23 +323,23 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
             let mut feasible = true;
             for k in 0..zero_rows.len() {
                 if let Some(bi) = zero_rows.get(k).and_then(|&i| b.get(i)) {
-                    feasible &= *bi >= -PRIMAL_TOL;
+                    feasible &= *bi >= -T::PRIMAL_TOL;
                 }
             }
             return feasible;
         }
         let mut failing = 0u32;
         for i in 0..NC {
-            failing += u32::from((inv_norm[i] <= 0.0) & (b[i] < -PRIMAL_TOL));
+            failing += u32::from((inv_norm[i] <= T::ZERO) & (b[i] < -T::PRIMAL_TOL));
         }
         failing == 0
     }
 
     /// `dᵢ = b̂ᵢ + âᵢᵀ H⁻¹ f` of row `i` (summed in column order from `b̂ᵢ`).
-    fn d_of(&self, i: usize, row: &[f64; NV]) -> f64 {
+    fn d_of(&self, i: usize, row: &[T; NV]) -> T {
         let mut s = match self.b_hat.get(i) {
             Some(b) => *b,
-            None => 0.0,
+            None => T::ZERO,
         };
         for k in 0..NV {
             s += row[k] * self.w[k];
@@ -355,9 +348,9 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// Factor row `pos` of `M_WW` from the rows before it; returns its pivot.
-    fn factor_row(&mut self, hf: &Factor<NV>, pos: usize) -> f64 {
+    fn factor_row(&mut self, hf: &Factor<T, NV>, pos: usize) -> T {
         if pos >= NV {
-            return 0.0;
+            return T::ZERO;
         }
         for c in 0..pos {
             let mut s = hf.m(&self.wv[pos], &self.wv[c]);
@@ -378,11 +371,11 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// keeps `M_WW` nonsingular.
     fn try_append(
         &mut self,
-        hf: &Factor<NV>,
+        hf: &Factor<T, NV>,
         r: usize,
-        row: &[f64; NV],
-        vr: &[f64; NV],
-        lam: f64,
+        row: &[T; NV],
+        vr: &[T; NV],
+        lam: T,
     ) -> bool {
         if self.n_set >= NV {
             return false;
@@ -392,7 +385,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         self.wv[pos] = *vr;
         self.wd[pos] = self.d_of(r, row);
         let pivot = self.factor_row(hf, pos);
-        if pivot > PIVOT_TOL * hf.m(vr, vr) {
+        if pivot > T::PIVOT_TOL * hf.m(vr, vr) {
             self.lam[pos] = lam;
             if let Some(a) = self.active.get_mut(r) {
                 *a = true;
@@ -405,7 +398,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// Drop the working constraint at position `pos`, refactor the trailing rows.
-    fn remove(&mut self, hf: &Factor<NV>, pos: usize) {
+    fn remove(&mut self, hf: &Factor<T, NV>, pos: usize) {
         let n = self.len();
         if pos >= n {
             return;
@@ -426,7 +419,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// Solve `M_WW x = rhs` with the working-set factor (first `n_set` entries).
-    fn solve_m(&self, rhs: &[f64; NV]) -> [f64; NV] {
+    fn solve_m(&self, rhs: &[T; NV]) -> [T; NV] {
         let n = self.len();
         let mut x = *rhs;
         for i in 0..n {
@@ -449,8 +442,8 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// `D⁻¹ (vf + Σ λₖ v_wₖ)` (the dual-to-primal map before the back substitution).
-    fn weighted_v(&self, hf: &Factor<NV>, with_f: bool) -> [f64; NV] {
-        let mut u = if with_f { self.vf } else { [0.0; NV] };
+    fn weighted_v(&self, hf: &Factor<T, NV>, with_f: bool) -> [T; NV] {
+        let mut u = if with_f { self.vf } else { [T::ZERO; NV] };
         let n = self.len();
         for k in 0..n {
             for c in 0..NV {
@@ -469,7 +462,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// and a zero row's slack is 0, never below `−PRIMAL_TOL`, so the scan is one branch-free
     /// pass for the smallest slack ([`smallest`]) and, only when it violates, a second for
     /// its first row — the row a strict `<` scan would keep.
-    fn most_violated<R: Rows<NV, NC>>(&mut self, hf: &Factor<NV>, rows: &R) -> Option<usize> {
+    fn most_violated<R: Rows<T, NV, NC>>(&mut self, hf: &Factor<T, NV>, rows: &R) -> Option<usize> {
         let n = self.len();
         let y = if n > 0 {
             let mut y = self.weighted_v(hf, true);
@@ -483,11 +476,11 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         let mu = &mut self.mu;
         for k in 0..n {
             if let Some(m) = mu.get_mut(self.set[k]) {
-                *m = f64::INFINITY;
+                *m = T::INFINITY;
             }
         }
         let worst = smallest(mu);
-        if worst >= -PRIMAL_TOL {
+        if worst >= -T::PRIMAL_TOL {
             return None;
         }
         // the first row at the smallest slack: the one a strict `<` scan would keep
@@ -495,7 +488,7 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     }
 
     /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
-    fn primal(&mut self, hf: &Factor<NV>, inv_norm: &[f64; NC]) -> [f64; NV] {
+    fn primal(&mut self, hf: &Factor<T, NV>, inv_norm: &[T; NC]) -> [T; NV] {
         let mut y = self.weighted_v(hf, true);
         backward_in_place(&hf.l, &mut y);
         self.primal_of(&y, inv_norm)
@@ -504,21 +497,21 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// [`Workspace::primal`] when the last check of the rows was made at the present
     /// multipliers (it found none violated): `z = −y` of that check, the same bits, without
     /// forming `y` again.
-    fn primal_at_check(&mut self, inv_norm: &[f64; NC]) -> [f64; NV] {
+    fn primal_at_check(&mut self, inv_norm: &[T; NC]) -> [T; NV] {
         let y = self.y;
         self.primal_of(&y, inv_norm)
     }
 
     /// `z = −y`; records the multipliers per constraint.
-    fn primal_of(&mut self, y: &[f64; NV], inv_norm: &[f64; NC]) -> [f64; NV] {
-        let mut z = [0.0; NV];
+    fn primal_of(&mut self, y: &[T; NV], inv_norm: &[T; NC]) -> [T; NV] {
+        let mut z = [T::ZERO; NV];
         for c in 0..NV {
             z[c] = -y[c];
         }
-        self.set_multipliers = [0.0; NV];
+        self.set_multipliers = [T::ZERO; NV];
         for k in 0..self.len() {
             if let Some(inv) = inv_norm.get(self.set[k]) {
-                self.set_multipliers[k] = self.lam[k] * inv;
+                self.set_multipliers[k] = self.lam[k] * *inv;
             }
         }
         z
@@ -529,23 +522,23 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
     /// pivot still passes the test of `try_append` is kept as it is — the rebuild would
     /// recompute the same `vᵢ`, `M_WW` factor and pivots, bit for bit — and only its
     /// multipliers and `dᵢ` are reset.
-    fn warm_start<R: Rows<NV, NC>>(
+    fn warm_start<R: Rows<T, NV, NC>>(
         &mut self,
-        hf: &Factor<NV>,
+        hf: &Factor<T, NV>,
         rows: &R,
-        inv_norm: &[f64; NC],
+        inv_norm: &[T; NC],
         same_factor: bool,
     ) {
         if same_factor && self.kept && self.n_set <= NV {
             let n = self.len();
             let mut pivots_pass = true;
             for k in 0..n {
-                pivots_pass &= self.md[k] > PIVOT_TOL * hf.m(&self.wv[k], &self.wv[k]);
+                pivots_pass &= self.md[k] > T::PIVOT_TOL * hf.m(&self.wv[k], &self.wv[k]);
             }
             if pivots_pass {
                 for k in 0..n {
                     let i = self.set[k];
-                    self.lam[k] = 0.0;
+                    self.lam[k] = T::ZERO;
                     self.wd[k] = self.d_of(i, &rows.row(i));
                 }
                 return;
@@ -566,10 +559,10 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
         self.n_set = 0;
         for k in 0..n_previous {
             let i = previous[k];
-            if i < NC && inv_norm[i] > 0.0 && !self.active[i] {
+            if i < NC && inv_norm[i] > T::ZERO && !self.active[i] {
                 let row = rows.row(i);
                 let vi = hf.forward(&row);
-                self.try_append(hf, i, &row, &vi, 0.0);
+                self.try_append(hf, i, &row, &vi, T::ZERO);
             }
         }
     }
@@ -577,13 +570,13 @@ impl<const NV: usize, const NC: usize> Workspace<NV, NC> {
 
 /// The normalized rows `Â` of `A z ≤ b` as the solver reads them: one row at a time (a
 /// constraint entering the working set) and all of them times a vector (the slacks).
-pub trait Rows<const NV: usize, const NC: usize> {
+pub trait Rows<T: Real, const NV: usize, const NC: usize> {
     /// Row `i` of `Â` (zeros for `i ≥ NC`).
-    fn row(&self, i: usize) -> [f64; NV];
+    fn row(&self, i: usize) -> [T; NV];
     /// `out ← base + Â y` (every entry of `out` written), except that an entry may be set to
     /// `+∞` instead where `baseᵢ + âᵢ·y` (as computed) is provably positive: such a row can
     /// never be the most violated.
-    fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]);
+    fn slacks(&self, base: &[T; NC], y: &[T; NV], out: &mut [T; NC]);
     /// The zero rows of `Â`, when the rows know them (constant rows, listed when they were
     /// written): the solver then checks a zero row's feasibility, `0 ≤ bᵢ`, at these rows
     /// only. `None` (the default): every row whose `inv_norm` is 0.
@@ -593,15 +586,15 @@ pub trait Rows<const NV: usize, const NC: usize> {
 }
 
 /// A dense `Â`, row by row.
-impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f64; NV]; NC] {
-    fn row(&self, i: usize) -> [f64; NV] {
+impl<T: Real, const NV: usize, const NC: usize> Rows<T, NV, NC> for [[T; NV]; NC] {
+    fn row(&self, i: usize) -> [T; NV] {
         match self.get(i) {
             Some(row) => *row,
-            None => [0.0; NV],
+            None => [T::ZERO; NV],
         }
     }
 
-    fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]) {
+    fn slacks(&self, base: &[T; NC], y: &[T; NV], out: &mut [T; NC]) {
         *out = *base;
         add_rows_times(self, y, out);
     }
@@ -614,11 +607,11 @@ impl<const NV: usize, const NC: usize> Rows<NV, NC> for [[f64; NV]; NC] {
 /// each constraint's move row is stored and multiplied once: `Â y` costs `ND·NH + NC·NT`
 /// multiply-adds and `NC` additions instead of `NC·NV` multiply-adds.
 #[derive(Clone, Copy, Debug)]
-pub struct PairedRows<'a, const NH: usize, const NT: usize, const ND: usize, const NC: usize> {
+pub struct PairedRows<'a, T, const NH: usize, const NT: usize, const ND: usize, const NC: usize> {
     /// The head of each pair (the move entries of its first row).
-    pub heads: &'a [[f64; NH]; ND],
+    pub heads: &'a [[T; NH]; ND],
     /// Each row's own last `NT` entries (the slack entries).
-    pub tails: &'a [[f64; NT]; NC],
+    pub tails: &'a [[T; NT]; NC],
     /// The zero rows (no nonzero head or tail entry), in any order: exactly the rows whose
     /// `inv_norm` is 0 ([`Rows::zero_rows`]).
     pub zero_rows: &'a [usize],
@@ -626,21 +619,15 @@ pub struct PairedRows<'a, const NH: usize, const NT: usize, const ND: usize, con
     /// upper bound `[hₙ, tₙ]` of the 1-norms of the block's heads and of its rows' tails
     /// (written with the rows): the slacks screen the block with it. Blocks past the end of the
     /// slice (all of them when it is empty) are not screened.
-    pub block_norms: &'a [[f64; 2]],
+    pub block_norms: &'a [[T; 2]],
 }
-
-/// Margin of the screen in [`PairedRows`]'s slacks: a block is skipped only when each of its
-/// bounds exceeds `SCREEN_MARGIN·(hₙ‖y_head‖∞ + tₙ‖y_tail‖∞)`, which covers the rounding of
-/// the slack's own sum and of the screen (a few dozen units in the last place, at either
-/// precision) many times over.
-pub const SCREEN_MARGIN: f64 = 1.0001;
 
 /// The largest magnitude among `v` (0 for none; NaN entries are passed over — a NaN entry
 /// makes every slack that uses it NaN, which no check picks, screened or not).
-fn largest_magnitude<const N: usize>(v: &[f64; N]) -> f64 {
-    let mut m = 0.0;
+fn largest_magnitude<T: Real, const N: usize>(v: &[T; N]) -> T {
+    let mut m = T::ZERO;
     for i in 0..N {
-        let a = if v[i] < 0.0 { -v[i] } else { v[i] };
+        let a = if v[i] < T::ZERO { -v[i] } else { v[i] };
         if a > m {
             m = a;
         }
@@ -648,18 +635,18 @@ fn largest_magnitude<const N: usize>(v: &[f64; N]) -> f64 {
     m
 }
 
-impl<const NH: usize, const NT: usize, const ND: usize, const NC: usize>
-    PairedRows<'_, NH, NT, ND, NC>
+impl<T: Real, const NH: usize, const NT: usize, const ND: usize, const NC: usize>
+    PairedRows<'_, T, NH, NT, ND, NC>
 {
     /// The slacks of pair `k`'s two rows from its move product `by_head`: `baseᵢ ± by_head`
     /// plus the row's tail.
     fn pair_slacks(
         &self,
         k: usize,
-        by_head: f64,
-        base: &[f64; NC],
-        y_tail: &[f64; NT],
-        out: &mut [f64; NC],
+        by_head: T,
+        base: &[T; NC],
+        y_tail: &[T; NT],
+        out: &mut [T; NC],
     ) {
         let i = 2 * k;
         if let (Some([upper, lower]), Some([tu, tl]), Some([bu, bl])) = (
@@ -682,10 +669,10 @@ impl<const NH: usize, const NT: usize, const ND: usize, const NC: usize>
     /// pairs after the last full block one at a time.
     fn screened_pair_slacks(
         &self,
-        base: &[f64; NC],
-        y_head: &[f64; NH],
-        y_tail: &[f64; NT],
-        out: &mut [f64; NC],
+        base: &[T; NC],
+        y_head: &[T; NH],
+        y_tail: &[T; NT],
+        out: &mut [T; NC],
     ) {
         let (head_max, tail_max) = (largest_magnitude(y_head), largest_magnitude(y_tail));
         let blocks = ND / 4;
@@ -697,21 +684,21 @@ impl<const NH: usize, const NT: usize, const ND: usize, const NC: usize>
                 base.get(i..i + 8),
                 out.get_mut(i..i + 8),
             ) {
-                let limit = SCREEN_MARGIN * (hn * head_max + tn * tail_max);
+                let limit = T::SCREEN_MARGIN * (hn * head_max + tn * tail_max);
                 let mut clear = true;
                 for r in 0..b.len() {
                     clear &= b[r] > limit;
                 }
                 if clear {
                     for r in 0..o.len() {
-                        o[r] = f64::INFINITY;
+                        o[r] = T::INFINITY;
                     }
                     continue;
                 }
             }
-            let mut by_head = [0.0; 4];
+            let mut by_head = [T::ZERO; 4];
             if let Some([h0, h1, h2, h3]) = self.heads.get(k..k + 4) {
-                let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
+                let (mut s0, mut s1, mut s2, mut s3) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
                 for c in 0..NH {
                     let v = y_head[c];
                     s0 += h0[c] * v;
@@ -726,7 +713,7 @@ impl<const NH: usize, const NT: usize, const ND: usize, const NC: usize>
             }
         }
         for k in 4 * blocks..ND {
-            let mut by_head = 0.0;
+            let mut by_head = T::ZERO;
             for c in 0..NH {
                 by_head += self.heads[k][c] * y_head[c];
             }
@@ -735,16 +722,16 @@ impl<const NH: usize, const NT: usize, const ND: usize, const NC: usize>
     }
 }
 
-impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const NC: usize>
-    Rows<NV, NC> for PairedRows<'_, NH, NT, ND, NC>
+impl<T: Real, const NV: usize, const NH: usize, const NT: usize, const ND: usize, const NC: usize>
+    Rows<T, NV, NC> for PairedRows<'_, T, NH, NT, ND, NC>
 {
-    fn row(&self, i: usize) -> [f64; NV] {
-        let mut row = [0.0; NV];
+    fn row(&self, i: usize) -> [T; NV] {
+        let mut row = [T::ZERO; NV];
         let Some(tail) = self.tails.get(i) else {
             return row;
         };
         if let Some(head) = self.heads.get(i / 2) {
-            let sign = if i & 1 == 0 { 1.0 } else { -1.0 };
+            let sign = if i & 1 == 0 { T::ONE } else { -T::ONE };
             for k in 0..NH {
                 if let Some(x) = row.get_mut(k) {
                     *x = sign * head[k];
@@ -767,14 +754,14 @@ impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const N
     /// screen, bit for bit: the four pairs' move products as independent sums in column order,
     /// then each row's tail. Without `block_norms`, every pair is computed in one pass
     /// ([`add_rows_times`]) — the same bits, without the per-block bookkeeping.
-    fn slacks(&self, base: &[f64; NC], y: &[f64; NV], out: &mut [f64; NC]) {
-        let mut y_head = [0.0; NH];
+    fn slacks(&self, base: &[T; NC], y: &[T; NV], out: &mut [T; NC]) {
+        let mut y_head = [T::ZERO; NH];
         for k in 0..NH {
             if let Some(v) = y.get(k) {
                 y_head[k] = *v;
             }
         }
-        let mut y_tail = [0.0; NT];
+        let mut y_tail = [T::ZERO; NT];
         for k in 0..NT {
             if let Some(v) = y.get(NH + k) {
                 y_tail[k] = *v;
@@ -782,7 +769,7 @@ impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const N
         }
         if self.block_norms.is_empty() {
             // no screen: every pair's move product, four at a time, then the pairs' rows
-            let mut by_head = [0.0; ND];
+            let mut by_head = [T::ZERO; ND];
             add_rows_times(self.heads, &y_head, &mut by_head);
             for k in 0..ND {
                 self.pair_slacks(k, by_head[k], base, &y_tail, out);
@@ -807,9 +794,9 @@ impl<const NV: usize, const NH: usize, const NT: usize, const ND: usize, const N
 /// The smallest entry of `v` (`+∞` for none; NaN entries are passed over): four running
 /// minima, so that the compares overlap, combined at the end — the minimum is exact in any
 /// order.
-fn smallest<const N: usize>(v: &[f64; N]) -> f64 {
-    let min = |a: f64, b: f64| if b < a { b } else { a };
-    let mut m = [f64::INFINITY; 4];
+fn smallest<T: Real, const N: usize>(v: &[T; N]) -> T {
+    let min = |a: T, b: T| if b < a { b } else { a };
+    let mut m = [T::INFINITY; 4];
     let blocks = N / 4;
     for block in 0..blocks {
         let i = 4 * block;
@@ -826,20 +813,20 @@ fn smallest<const N: usize>(v: &[f64; N]) -> f64 {
 /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
 /// processor overlaps, each still summed in column order (the same bits as one row at a
 /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
-pub fn add_rows_times<const N: usize, const R: usize>(
-    rows: &[[f64; N]; R],
-    v: &[f64; N],
-    out: &mut [f64; R],
+pub fn add_rows_times<T: Real, const N: usize, const R: usize>(
+    rows: &[[T; N]; R],
+    v: &[T; N],
+    out: &mut [T; R],
 ) {
     add_leading_rows_times(rows, v, out, R);
 }
 
 /// [`add_rows_times`] over the first `n` rows only (a product whose later rows are known to
 /// be zero: a gradient basis's slack rows); the other entries of `out` are left as they are.
-pub fn add_leading_rows_times<const N: usize, const R: usize>(
-    rows: &[[f64; N]; R],
-    v: &[f64; N],
-    out: &mut [f64; R],
+pub fn add_leading_rows_times<T: Real, const N: usize, const R: usize>(
+    rows: &[[T; N]; R],
+    v: &[T; N],
+    out: &mut [T; R],
     n: usize,
 ) {
     let n = n.min(R);
@@ -875,10 +862,10 @@ pub fn add_leading_rows_times<const N: usize, const R: usize>(
 /// columns). Each entry is still summed in column order, from its value in `out` (the same
 /// bits as a row times `v`), but the `M` sums are kept side by side and each column is read
 /// once, in memory order.
-pub fn add_columns_times<const N: usize, const M: usize, const R: usize>(
-    columns: &[[f64; M]; N],
-    v: &[f64; N],
-    out: &mut [f64; R],
+pub fn add_columns_times<T: Real, const N: usize, const M: usize, const R: usize>(
+    columns: &[[T; M]; N],
+    v: &[T; N],
+    out: &mut [T; R],
 ) {
     if let Some(head) = out.first_chunk_mut::<M>() {
         let mut s = *head;
@@ -893,7 +880,7 @@ pub fn add_columns_times<const N: usize, const M: usize, const R: usize>(
 }
 
 /// `x ← L⁻¹ x` for the unit lower triangle `L` stored in `hl`.
-fn forward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
+fn forward_in_place<T: Real, const NV: usize>(hl: &[[T; NV]; NV], x: &mut [T; NV]) {
     for i in 0..NV {
         for p in 0..i {
             x[i] -= hl[i][p] * x[p];
@@ -906,7 +893,7 @@ fn forward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
 /// independently of the others, so the chain of dependent operations is one update per row
 /// (a running sum per entry would be one per entry of the triangle). Each `x_i` is reduced
 /// in the order `p = NV − 1, …, i + 1`.
-fn backward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
+fn backward_in_place<T: Real, const NV: usize>(hl: &[[T; NV]; NV], x: &mut [T; NV]) {
     for p in (1..NV).rev() {
         let xp = x[p];
         let row = &hl[p];
@@ -917,11 +904,11 @@ fn backward_in_place<const NV: usize>(hl: &[[f64; NV]; NV], x: &mut [f64; NV]) {
 }
 
 /// All entries finite?
-fn finite<const NV: usize, const NC: usize>(
-    h: &[[f64; NV]; NV],
-    f: &[f64; NV],
-    a: &[[f64; NV]; NC],
-    b: &[f64; NC],
+fn finite<T: Real, const NV: usize, const NC: usize>(
+    h: &[[T; NV]; NV],
+    f: &[T; NV],
+    a: &[[T; NV]; NC],
+    b: &[T; NC],
 ) -> bool {
     let mut ok = true;
     for i in 0..NV {
@@ -944,25 +931,25 @@ fn finite<const NV: usize, const NC: usize>(
 /// Each iteration either adds the most violated constraint, drops a constraint whose
 /// multiplier would turn negative, or steps along a null-space direction; at most `max_iter`
 /// of them run. `ws` holds the working set afterwards ([`Workspace::active`]).
-pub fn solve<const NV: usize, const NC: usize>(
-    h: &[[f64; NV]; NV],
-    f: &[f64; NV],
-    a: &[[f64; NV]; NC],
-    b: &[f64; NC],
+pub fn solve<T: Real, const NV: usize, const NC: usize>(
+    h: &[[T; NV]; NV],
+    f: &[T; NV],
+    a: &[[T; NV]; NC],
+    b: &[T; NC],
     max_iter: u32,
-    ws: &mut Workspace<NV, NC>,
-) -> QpResult<NV> {
+    ws: &mut Workspace<T, NV, NC>,
+) -> QpResult<T, NV> {
     if !finite(h, f, a, b) {
         return fail(ws, QpStatus::NonFinite);
     }
-    let mut a_hat = [[0.0; NV]; NC];
-    let mut inv_norm = [0.0; NC];
+    let mut a_hat = [[T::ZERO; NV]; NC];
+    let mut inv_norm = [T::ZERO; NC];
     for i in 0..NC {
-        let mut nrm: f64 = 0.0;
+        let mut nrm: T = T::ZERO;
         for k in 0..NV {
             nrm = nrm.max(a[i][k].abs());
         }
-        let inv = if nrm > 0.0 { 1.0 / nrm } else { 0.0 };
+        let inv = if nrm > T::ZERO { T::ONE / nrm } else { T::ZERO };
         inv_norm[i] = inv;
         for k in 0..NV {
             a_hat[i][k] = a[i][k] * inv;
@@ -975,19 +962,20 @@ pub fn solve<const NV: usize, const NC: usize>(
 /// absolute entry) and `inv_norm` (the reciprocals of those entries, 0 for a zero row of
 /// `Â`): the same QP, without normalizing the rows at every solve. A negative or non-finite
 /// `inv_norm` entry, or a zero one at a nonzero row, is reported as `NonFinite`.
-pub fn solve_normalized<const NV: usize, const NC: usize>(
-    h: &[[f64; NV]; NV],
-    f: &[f64; NV],
-    a_hat: &[[f64; NV]; NC],
-    inv_norm: &[f64; NC],
-    b: &[f64; NC],
+pub fn solve_normalized<T: Real, const NV: usize, const NC: usize>(
+    h: &[[T; NV]; NV],
+    f: &[T; NV],
+    a_hat: &[[T; NV]; NC],
+    inv_norm: &[T; NC],
+    b: &[T; NC],
     max_iter: u32,
-    ws: &mut Workspace<NV, NC>,
-) -> QpResult<NV> {
+    ws: &mut Workspace<T, NV, NC>,
+) -> QpResult<T, NV> {
     let mut ok = finite(h, f, a_hat, b);
     for i in 0..NC {
-        let zero_row = a_hat[i].iter().all(|&x| x == 0.0);
-        ok &= inv_norm[i].is_finite() && (inv_norm[i] > 0.0 || (inv_norm[i] == 0.0 && zero_row));
+        let zero_row = a_hat[i].iter().all(|&x| x == T::ZERO);
+        ok &= inv_norm[i].is_finite()
+            && (inv_norm[i] > T::ZERO || (inv_norm[i] == T::ZERO && zero_row));
     }
     if !ok {
         return fail(ws, QpStatus::NonFinite);
@@ -1002,15 +990,15 @@ pub fn solve_normalized<const NV: usize, const NC: usize>(
 /// the generator checks when it writes them. Only `f` and `b`, which change from solve to
 /// solve, are checked here (`NonFinite`). A caller with several solves of one `H` (a
 /// fallback, a constant `H`) factors it once.
-pub fn solve_factored<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
-    hf: &Factor<NV>,
-    f: &[f64; NV],
+pub fn solve_factored<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, NC>>(
+    hf: &Factor<T, NV>,
+    f: &[T; NV],
     rows: &R,
-    inv_norm: &[f64; NC],
-    b: &[f64; NC],
+    inv_norm: &[T; NC],
+    b: &[T; NC],
     max_iter: u32,
-    ws: &mut Workspace<NV, NC>,
-) -> QpResult<NV> {
+    ws: &mut Workspace<T, NV, NC>,
+) -> QpResult<T, NV> {
     if !data_finite(f, b) {
         return fail(ws, QpStatus::NonFinite);
     }
@@ -1022,15 +1010,15 @@ pub fn solve_factored<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
 /// the working set's vectors and factor are kept from that solve instead of rebuilt, which
 /// gives the same answer bit for bit. Another factor or other rows than last time give wrong
 /// answers; after [`Workspace::clear`] or a failed solve it rebuilds as [`solve_factored`].
-pub fn solve_factored_again<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
-    hf: &Factor<NV>,
-    f: &[f64; NV],
+pub fn solve_factored_again<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, NC>>(
+    hf: &Factor<T, NV>,
+    f: &[T; NV],
     rows: &R,
-    inv_norm: &[f64; NC],
-    b: &[f64; NC],
+    inv_norm: &[T; NC],
+    b: &[T; NC],
     max_iter: u32,
-    ws: &mut Workspace<NV, NC>,
-) -> QpResult<NV> {
+    ws: &mut Workspace<T, NV, NC>,
+) -> QpResult<T, NV> {
     if !data_finite(f, b) {
         return fail(ws, QpStatus::NonFinite);
     }
@@ -1044,21 +1032,21 @@ pub fn solve_factored_again<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
 /// infinity anyway, the answer means nothing (its status may even be `Optimal`), but the solve
 /// still returns after at most `max_iter` iterations, without a panic.
 #[allow(clippy::too_many_arguments)]
-pub fn solve_factored_trusted<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
-    hf: &Factor<NV>,
-    f: &[f64; NV],
+pub fn solve_factored_trusted<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, NC>>(
+    hf: &Factor<T, NV>,
+    f: &[T; NV],
     rows: &R,
-    inv_norm: &[f64; NC],
-    b: &[f64; NC],
+    inv_norm: &[T; NC],
+    b: &[T; NC],
     max_iter: u32,
-    ws: &mut Workspace<NV, NC>,
+    ws: &mut Workspace<T, NV, NC>,
     same_factor: bool,
-) -> QpResult<NV> {
+) -> QpResult<T, NV> {
     solve_with_factor(hf, f, rows, inv_norm, b, max_iter, ws, same_factor)
 }
 
 /// Whether every entry of `f` and `b` is finite (what [`solve_factored`] checks).
-pub fn data_finite<const NV: usize, const NC: usize>(f: &[f64; NV], b: &[f64; NC]) -> bool {
+pub fn data_finite<T: Real, const NV: usize, const NC: usize>(f: &[T; NV], b: &[T; NC]) -> bool {
     let mut ok = true;
     for i in 0..NV {
         ok &= f[i].is_finite();
@@ -1070,28 +1058,28 @@ pub fn data_finite<const NV: usize, const NC: usize>(f: &[f64; NV], b: &[f64; NC
 }
 
 /// A failed solve: cold workspace, `z = 0`.
-fn fail<const NV: usize, const NC: usize>(
-    ws: &mut Workspace<NV, NC>,
+fn fail<T: Real, const NV: usize, const NC: usize>(
+    ws: &mut Workspace<T, NV, NC>,
     status: QpStatus,
-) -> QpResult<NV> {
+) -> QpResult<T, NV> {
     ws.clear();
     QpResult {
-        z: [0.0; NV],
+        z: [T::ZERO; NV],
         status,
         iterations: 0,
     }
 }
 
 /// The solve with the normalized rows `a_hat` and their scales `inv_norm`.
-fn solve_loaded<const NV: usize, const NC: usize>(
-    h: &[[f64; NV]; NV],
-    f: &[f64; NV],
-    a_hat: &[[f64; NV]; NC],
-    inv_norm: &[f64; NC],
-    b: &[f64; NC],
+fn solve_loaded<T: Real, const NV: usize, const NC: usize>(
+    h: &[[T; NV]; NV],
+    f: &[T; NV],
+    a_hat: &[[T; NV]; NC],
+    inv_norm: &[T; NC],
+    b: &[T; NC],
     max_iter: u32,
-    ws: &mut Workspace<NV, NC>,
-) -> QpResult<NV> {
+    ws: &mut Workspace<T, NV, NC>,
+) -> QpResult<T, NV> {
     match Factor::of(h) {
         Some(hf) => solve_with_factor(&hf, f, a_hat, inv_norm, b, max_iter, ws, false),
         None => fail(ws, QpStatus::NotConvex),
@@ -1101,16 +1089,16 @@ fn solve_loaded<const NV: usize, const NC: usize>(
 /// The solve with `H = L D Lᵀ` factored and the rows loaded (`same_factor`: those of the
 /// workspace's last solve, [`solve_factored_again`]).
 #[allow(clippy::too_many_arguments)]
-fn solve_with_factor<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
-    hf: &Factor<NV>,
-    f: &[f64; NV],
+fn solve_with_factor<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, NC>>(
+    hf: &Factor<T, NV>,
+    f: &[T; NV],
     rows: &R,
-    inv_norm: &[f64; NC],
-    b: &[f64; NC],
+    inv_norm: &[T; NC],
+    b: &[T; NC],
     max_iter: u32,
-    ws: &mut Workspace<NV, NC>,
+    ws: &mut Workspace<T, NV, NC>,
     same_factor: bool,
-) -> QpResult<NV> {
+) -> QpResult<T, NV> {
     if !ws.setup_rows(hf, inv_norm, rows.zero_rows(), f, b) {
         return fail(ws, QpStatus::Infeasible);
     }
@@ -1148,22 +1136,22 @@ enum Step {
 }
 
 /// One iteration: solve the equality-constrained dual on `W`, then drop, add or finish.
-fn dual_iteration<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
-    ws: &mut Workspace<NV, NC>,
-    hf: &Factor<NV>,
+fn dual_iteration<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, NC>>(
+    ws: &mut Workspace<T, NV, NC>,
+    hf: &Factor<T, NV>,
     rows: &R,
 ) -> Step {
     let n = ws.len();
-    let mut rhs = [0.0; NV];
+    let mut rhs = [T::ZERO; NV];
     for k in 0..n {
         rhs[k] = -ws.wd[k];
     }
     let target = ws.solve_m(&rhs);
     // Dual feasibility: step towards the subproblem optimum, drop the first blocking one.
-    let mut t = 1.0;
+    let mut t = T::ONE;
     let mut block = None;
     for k in 0..n {
-        if target[k] < 0.0 {
+        if target[k] < T::ZERO {
             let tk = ws.lam[k] / (ws.lam[k] - target[k]);
             if tk < t {
                 t = tk;
@@ -1189,9 +1177,9 @@ fn dual_iteration<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
 /// null-space direction `p = [−M_WW⁻¹ M_Wr; 1]` (which keeps the slacks of `W ∪ {r}` and
 /// lowers the dual objective) until a working multiplier reaches zero and is dropped.
 /// (An out-of-range `r`, which `most_violated` never returns, is reported as infeasible.)
-fn add_constraint<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
-    ws: &mut Workspace<NV, NC>,
-    hf: &Factor<NV>,
+fn add_constraint<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, NC>>(
+    ws: &mut Workspace<T, NV, NC>,
+    hf: &Factor<T, NV>,
     rows: &R,
     r: usize,
 ) -> Step {
@@ -1200,21 +1188,21 @@ fn add_constraint<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
     }
     let row = rows.row(r);
     let vr = hf.forward(&row);
-    let mut lam_r = 0.0;
+    let mut lam_r = T::ZERO;
     for _ in 0..=NV {
         if ws.try_append(hf, r, &row, &vr, lam_r) {
             return Step::Continue;
         }
         let n = ws.len();
-        let mut m_wr = [0.0; NV];
+        let mut m_wr = [T::ZERO; NV];
         for k in 0..n {
             m_wr[k] = -hf.m(&ws.wv[k], &vr);
         }
         let p = ws.solve_m(&m_wr);
-        let mut t = f64::INFINITY;
+        let mut t = T::INFINITY;
         let mut block = None;
         for k in 0..n {
-            if p[k] < 0.0 {
+            if p[k] < T::ZERO {
                 let tk = -ws.lam[k] / p[k];
                 if tk < t {
                     t = tk;
@@ -1234,30 +1222,26 @@ fn add_constraint<const NV: usize, const NC: usize, R: Rows<NV, NC>>(
     Step::Continue
 }
 
-/// Convergence of [`solve_box`]: a sweep that moves no variable by more than
-/// `BOX_TOL · (1 + max |zᵢ|)` ends it.
-pub const BOX_TOL: f64 = 1e-12;
-
 /// The box `lo ≤ z ≤ hi` that the rows `Â z ≤ b̂` (normalized as for [`solve_normalized`])
 /// describe, when each nonzero row has exactly one nonzero entry; `None` otherwise, or when
 /// a row or its scale is not finite. Zero rows are ignored.
-pub fn box_of_rows<const NV: usize, const NC: usize>(
-    a_hat: &[[f64; NV]; NC],
-    inv_norm: &[f64; NC],
-    b: &[f64; NC],
-) -> Option<([f64; NV], [f64; NV])> {
-    let mut lo = [f64::NEG_INFINITY; NV];
-    let mut hi = [f64::INFINITY; NV];
+pub fn box_of_rows<T: Real, const NV: usize, const NC: usize>(
+    a_hat: &[[T; NV]; NC],
+    inv_norm: &[T; NC],
+    b: &[T; NC],
+) -> Option<([T; NV], [T; NV])> {
+    let mut lo = [T::NEG_INFINITY; NV];
+    let mut hi = [T::INFINITY; NV];
     for i in 0..NC {
         let mut nonzero = 0;
         let mut col = 0;
         for j in 0..NV {
-            if a_hat[i][j] != 0.0 {
+            if a_hat[i][j] != T::ZERO {
                 nonzero += 1;
                 col = j;
             }
         }
-        if nonzero == 0 || inv_norm[i] == 0.0 {
+        if nonzero == 0 || inv_norm[i] == T::ZERO {
             continue;
         }
         if nonzero > 1 || !(b[i].is_finite() && inv_norm[i].is_finite()) {
@@ -1268,7 +1252,7 @@ pub fn box_of_rows<const NV: usize, const NC: usize>(
             return None;
         };
         let bound = b[i] * inv_norm[i] / *row;
-        if *row > 0.0 {
+        if *row > T::ZERO {
             *h = h.min(bound);
         } else {
             *l = l.max(bound);
@@ -1281,13 +1265,13 @@ pub fn box_of_rows<const NV: usize, const NC: usize>(
 /// `min ½ zᵀHz + fᵀz` over the box to `tol`, relative to the size of the gradient's terms:
 /// each component of `g = Hz + f` vanishes, or has the sign that pushes against the bound
 /// `zᵢ` sits on. Only the lower triangle of `H` is read.
-pub fn box_stationary<const NV: usize>(
-    h: &[[f64; NV]; NV],
-    f: &[f64; NV],
-    lo: &[f64; NV],
-    hi: &[f64; NV],
-    z: &[f64; NV],
-    tol: f64,
+pub fn box_stationary<T: Real, const NV: usize>(
+    h: &[[T; NV]; NV],
+    f: &[T; NV],
+    lo: &[T; NV],
+    hi: &[T; NV],
+    z: &[T; NV],
+    tol: T,
 ) -> bool {
     let mut ok = true;
     for i in 0..NV {
@@ -1299,9 +1283,9 @@ pub fn box_stationary<const NV: usize>(
             size = size.max(abs(term));
         }
         let violation = if z[i] <= lo[i] {
-            (-g).max(0.0)
+            (-g).max(T::ZERO)
         } else if z[i] >= hi[i] {
-            g.max(0.0)
+            g.max(T::ZERO)
         } else {
             abs(g)
         };
@@ -1311,27 +1295,27 @@ pub fn box_stationary<const NV: usize>(
 }
 
 /// `|x|` without `std`.
-fn abs(x: f64) -> f64 {
-    if x < 0.0 { -x } else { x }
+fn abs<T: Real>(x: T) -> T {
+    if x < T::ZERO { -x } else { x }
 }
 
 /// Solve `min ½ zᵀHz + fᵀz  s.t.  lo ≤ z ≤ hi` by cyclic projected coordinate descent
 /// (Gauss–Seidel) from `start` projected onto the box: each step minimizes the cost exactly
 /// over one variable, clamped to its bounds, so the cost never rises and every iterate lies
 /// in the box. At most `max_sweeps` sweeps over the variables; `Optimal` when one moves
-/// nothing by more than [`BOX_TOL`]` · (1 + max |zᵢ|)`, else `IterationLimit` with the last
+/// nothing by more than [`Real::BOX_TOL`]` · (1 + max |zᵢ|)`, else `IterationLimit` with the last
 /// iterate. Only the lower triangle of `H` is read. `NotConvex` for a diagonal entry that is
 /// not positive, `Infeasible` for `lo > hi`, `NonFinite` for NaN/infinite `H`, `f`, `start`
 /// or iterate.
-pub fn solve_box<const NV: usize>(
-    h: &[[f64; NV]; NV],
-    f: &[f64; NV],
-    lo: &[f64; NV],
-    hi: &[f64; NV],
-    start: &[f64; NV],
+pub fn solve_box<T: Real, const NV: usize>(
+    h: &[[T; NV]; NV],
+    f: &[T; NV],
+    lo: &[T; NV],
+    hi: &[T; NV],
+    start: &[T; NV],
     max_sweeps: u32,
-) -> QpResult<NV> {
-    let result = |z: [f64; NV], status: QpStatus, iterations: u32| QpResult {
+) -> QpResult<T, NV> {
+    let result = |z: [T; NV], status: QpStatus, iterations: u32| QpResult {
         z,
         status,
         iterations,
@@ -1344,21 +1328,21 @@ pub fn solve_box<const NV: usize>(
         }
     }
     if !ok {
-        return result([0.0; NV], QpStatus::NonFinite, 0);
+        return result([T::ZERO; NV], QpStatus::NonFinite, 0);
     }
-    let mut z = [0.0; NV];
+    let mut z = [T::ZERO; NV];
     for i in 0..NV {
         if lo[i] > hi[i] {
             return result(z, QpStatus::Infeasible, 0);
         }
-        if h[i][i] <= 0.0 {
+        if h[i][i] <= T::ZERO {
             return result(z, QpStatus::NotConvex, 0);
         }
         z[i] = clamp(start[i], lo[i], hi[i]);
     }
     for sweep in 1..=max_sweeps {
-        let mut moved: f64 = 0.0;
-        let mut size: f64 = 0.0;
+        let mut moved: T = T::ZERO;
+        let mut size: T = T::ZERO;
         for i in 0..NV {
             let mut g = f[i];
             for j in 0..NV {
@@ -1367,13 +1351,13 @@ pub fn solve_box<const NV: usize>(
             }
             let next = clamp(z[i] - g / h[i][i], lo[i], hi[i]);
             if !next.is_finite() {
-                return result([0.0; NV], QpStatus::NonFinite, sweep);
+                return result([T::ZERO; NV], QpStatus::NonFinite, sweep);
             }
             moved = moved.max(abs(next - z[i]));
             size = size.max(abs(next));
             z[i] = next;
         }
-        if moved <= BOX_TOL * (1.0 + size) {
+        if moved <= T::BOX_TOL * (T::ONE + size) {
             return result(z, QpStatus::Optimal, sweep);
         }
     }
@@ -1381,7 +1365,7 @@ pub fn solve_box<const NV: usize>(
 }
 
 /// `x` clamped to `[lo, hi]` (`lo ≤ hi`, either may be infinite).
-fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+fn clamp<T: Real>(x: T, lo: T, hi: T) -> T {
     if x < lo {
         lo
     } else if x > hi {

@@ -1,13 +1,17 @@
-//! Unit tests of the solver source (`runtime/qp.rs`) as ordinary Rust: every solution is
+#![allow(clippy::needless_range_loop)]
+//! Tests of the solver (`src/qp.rs`): every solution is
 //! certified by a vanishing KKT residual.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::qp_runtime::{
-    Factor, PRIMAL_TOL, QpStatus, Workspace, box_of_rows, box_stationary, solve, solve_box,
-    solve_factored, solve_normalized,
+use synth_runtime::Real;
+use synth_runtime::qp::{
+    Factor, QpStatus, Workspace, box_of_rows, box_stationary, solve, solve_box, solve_factored,
+    solve_normalized,
 };
+
+const PRIMAL_TOL: f64 = <f64 as Real>::PRIMAL_TOL;
 
 const NV: usize = 4;
 const NC: usize = 12;
@@ -86,7 +90,7 @@ fn kkt_absolute(p: &Problem, z: &[f64; NV], lam: &[f64; NC]) -> f64 {
 #[test]
 fn feasible_problems_satisfy_kkt() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
     let mut active_total = 0;
     for _ in 0..500 {
         let p = random_problem(&mut rng, true);
@@ -108,7 +112,7 @@ fn infeasibility_reports_are_consistent() {
     // A reported infeasibility is checked against a dense random sample (no sample point
     // may satisfy every row); a reported optimum by its KKT residual.
     let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
     let (mut n_inf, mut n_opt) = (0, 0);
     for _ in 0..300 {
         let p = random_problem(&mut rng, false);
@@ -146,7 +150,7 @@ fn contradictory_pair_is_infeasible() {
     p.b[0] = -1.0;
     p.a[1] = [-1.0, 0.0, 0.0, 0.0];
     p.b[1] = -1.0;
-    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
     let res = solve(&p.h, &p.f, &p.a, &p.b, 200, &mut ws);
     assert_eq!(res.status, QpStatus::Infeasible);
 }
@@ -154,7 +158,7 @@ fn contradictory_pair_is_infeasible() {
 #[test]
 fn duplicate_rows_and_zero_rows_are_handled() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
     for _ in 0..200 {
         let mut p = random_problem(&mut rng, true);
         // Rows 1, 2 repeat row 0 (scaled); row 3 is zero with a satisfied bound.
@@ -176,8 +180,8 @@ fn duplicate_rows_and_zero_rows_are_handled() {
 #[test]
 fn warm_start_reproduces_the_solution_faster() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let mut cold = Workspace::<NV, NC>::new();
-    let mut warm = Workspace::<NV, NC>::new();
+    let mut cold = Workspace::<f64, NV, NC>::new();
+    let mut warm = Workspace::<f64, NV, NC>::new();
     let (mut it_cold, mut it_warm) = (0, 0);
     for _ in 0..300 {
         let mut p = random_problem(&mut rng, true);
@@ -202,7 +206,7 @@ fn warm_start_reproduces_the_solution_faster() {
 #[test]
 fn bad_data_is_reported() {
     let mut rng = ChaCha8Rng::seed_from_u64(6);
-    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
     let p = random_problem(&mut rng, true);
     let mut h = p.h;
     h[1][1] = -1.0;
@@ -254,8 +258,8 @@ fn normalized(p: &mut Problem, rng: &mut ChaCha8Rng) -> ([[f64; NV]; NC], [f64; 
 #[test]
 fn normalized_entry_solves_the_same_qp() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let mut ws = Workspace::<NV, NC>::new();
-    let mut ws_plain = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
+    let mut ws_plain = Workspace::<f64, NV, NC>::new();
     for _ in 0..300 {
         let mut p = random_problem(&mut rng, true);
         let (a_hat, inv) = normalized(&mut p, &mut rng);
@@ -334,7 +338,7 @@ fn factor_row_by_row<const N: usize>(h: &[[f64; N]; N]) -> ([[f64; N]; N], [f64;
 #[test]
 fn refactor_is_the_row_by_row_factor_bit_for_bit_in_any_storage() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mut reused = Factor::<NV>::UNFACTORED;
+    let mut reused = Factor::<f64, NV>::UNFACTORED;
     for k in 0..200 {
         let p = random_problem(&mut rng, true);
         let (l, d_inv) = factor_row_by_row(&p.h);
@@ -373,8 +377,8 @@ fn refactor_is_the_row_by_row_factor_bit_for_bit_in_any_storage() {
 #[test]
 fn factored_entry_gives_the_normalized_entry_bit_for_bit() {
     let mut rng = ChaCha8Rng::seed_from_u64(10);
-    let mut ws = Workspace::<NV, NC>::new();
-    let mut ws_factored = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
+    let mut ws_factored = Workspace::<f64, NV, NC>::new();
     for k in 0..300 {
         let mut p = random_problem(&mut rng, k % 3 != 0);
         let (a_hat, inv) = normalized(&mut p, &mut rng);
@@ -399,7 +403,7 @@ fn factored_entry_gives_the_normalized_entry_bit_for_bit() {
 #[test]
 fn normalized_entry_refuses_bad_scales() {
     let mut rng = ChaCha8Rng::seed_from_u64(8);
-    let mut ws = Workspace::<NV, NC>::new();
+    let mut ws = Workspace::<f64, NV, NC>::new();
     let mut p = random_problem(&mut rng, true);
     let (a_hat, inv) = normalized(&mut p, &mut rng);
     // a zero scale at a nonzero row is as wrong as a negative one
@@ -486,7 +490,7 @@ fn box_rows_give_their_box() {
 #[test]
 fn box_solver_agrees_with_the_active_set_solver() {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let mut ws = Workspace::<NV, { 2 * NV }>::new();
+    let mut ws = Workspace::<f64, NV, { 2 * NV }>::new();
     let mut at_bound = 0;
     for _ in 0..300 {
         let p = random_problem(&mut rng, true);
@@ -590,10 +594,10 @@ fn paired_rows_problem(rng: &mut ChaCha8Rng) -> ([[f64; 3]; 5], [[f64; 1]; NC]) 
 
 #[test]
 fn paired_rows_are_the_dense_rows() {
-    use crate::qp_runtime::{PairedRows, Rows};
+    use synth_runtime::qp::{PairedRows, Rows};
     let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let mut ws_paired = Workspace::<NV, NC>::new();
-    let mut ws_dense = Workspace::<NV, NC>::new();
+    let mut ws_paired = Workspace::<f64, NV, NC>::new();
+    let mut ws_dense = Workspace::<f64, NV, NC>::new();
     let mut active = 0;
     let mut zero_row_infeasible = 0;
     for k in 0..300 {
@@ -621,11 +625,11 @@ fn paired_rows_are_the_dense_rows() {
                 None => (0.0, [0.0; 3]),
             };
             let expected = [sign * head[0], sign * head[1], sign * head[2], tails[i][0]];
-            assert_eq!(Rows::<NV, NC>::row(&rows, i), expected, "row {i}");
+            assert_eq!(Rows::<f64, NV, NC>::row(&rows, i), expected, "row {i}");
             p.a[i] = expected;
         }
         assert_eq!(
-            Rows::<NV, NC>::row(&rows, NC),
+            Rows::<f64, NV, NC>::row(&rows, NC),
             [0.0; NV],
             "a row past the end"
         );
@@ -633,7 +637,7 @@ fn paired_rows_are_the_dense_rows() {
         let y: [f64; NV] = core::array::from_fn(|_| rng.random_range(-10.0..10.0));
         // (into buffers holding garbage: every entry must be written)
         let mut dense = [f64::NAN; NC];
-        Rows::<NV, NC>::slacks(&p.a, &p.b, &y, &mut dense);
+        Rows::<f64, NV, NC>::slacks(&p.a, &p.b, &y, &mut dense);
         let mut paired = [f64::NAN; NC];
         rows.slacks(&p.b, &y, &mut paired);
         for i in 0..NC {
@@ -687,19 +691,45 @@ fn paired_rows_are_the_dense_rows() {
     );
 }
 
+/// The screen's block norms as the emitter writes them (`codegen::slack_screen::block_norms`,
+/// restated): for each full block of four pairs, the largest 1-norm of its heads and of its
+/// eight rows' tails.
+fn block_norms<const NH: usize, const NT: usize>(
+    heads: &[[f64; NH]],
+    tails: &[[f64; NT]],
+) -> Vec<[f64; 2]> {
+    let norm = |row: &[f64]| row.iter().map(|x| x.abs()).sum::<f64>();
+    (0..heads.len().min(tails.len() / 2) / 4)
+        .map(|b| {
+            let h = heads[4 * b..4 * b + 4]
+                .iter()
+                .map(|r| norm(r))
+                .fold(0.0, f64::max);
+            let t = tails[8 * b..8 * b + 8]
+                .iter()
+                .map(|r| norm(r))
+                .fold(0.0, f64::max);
+            [h, t]
+        })
+        .collect()
+}
+
 /// The screen of `PairedRows`' slacks skips only blocks whose every slack is positive (each
 /// entry is the unscreened slack bit for bit, or `+∞` where that slack is ≥ 0), it does skip
 /// blocks, and the solver's answers, multipliers and iteration counts are those without it,
 /// bit for bit.
 #[test]
 fn screened_slacks_skip_only_slack_blocks_and_change_no_answer() {
-    use crate::qp_runtime::{PairedRows, Rows};
+    use synth_runtime::qp::{PairedRows, Rows};
     let mut rng = ChaCha8Rng::seed_from_u64(23);
-    let (mut ws_plain, mut ws_screened) = (Workspace::<NV, NC>::new(), Workspace::<NV, NC>::new());
+    let (mut ws_plain, mut ws_screened) = (
+        Workspace::<f64, NV, NC>::new(),
+        Workspace::<f64, NV, NC>::new(),
+    );
     let (mut skipped, mut computed, mut optimal) = (0, 0, 0);
     for k in 0..400 {
         let (heads, tails) = paired_rows_problem(&mut rng);
-        let norms = crate::slack_screen::block_norms(&heads, &tails);
+        let norms = block_norms(&heads, &tails);
         let plain = PairedRows {
             heads: &heads,
             tails: &tails,
@@ -752,7 +782,7 @@ fn screened_slacks_skip_only_slack_blocks_and_change_no_answer() {
         for t in tails.iter_mut().take(8) {
             *t = [-0.5];
         }
-        let norms = crate::slack_screen::block_norms(&heads, &tails);
+        let norms = block_norms(&heads, &tails);
         let plain = PairedRows {
             heads: &heads,
             tails: &tails,
@@ -811,13 +841,13 @@ fn screened_slacks_skip_only_slack_blocks_and_change_no_answer() {
 /// set bit for bit as rebuilding it (`solve_factored`) — and after `clear` too.
 #[test]
 fn keeping_the_working_set_factor_changes_no_bit() {
-    use crate::qp_runtime::solve_factored_again;
+    use synth_runtime::qp::solve_factored_again;
     let mut rng = ChaCha8Rng::seed_from_u64(31);
     let base = random_problem(&mut rng, true);
     let (a_hat, inv) = normalized(&mut Problem { ..base }, &mut rng);
     let hf = Factor::of(&base.h).expect("positive definite");
-    let mut rebuilt = Workspace::<NV, NC>::new();
-    let mut kept = Workspace::<NV, NC>::new();
+    let mut rebuilt = Workspace::<f64, NV, NC>::new();
+    let mut kept = Workspace::<f64, NV, NC>::new();
     let mut warm = 0;
     for k in 0..400 {
         let f: [f64; NV] = core::array::from_fn(|_| rng.random_range(-20.0..20.0));
@@ -842,7 +872,7 @@ fn keeping_the_working_set_factor_changes_no_bit() {
 /// leaves the other entries alone.
 #[test]
 fn columns_times_is_the_row_sum_in_column_order_over_the_leading_rows() {
-    use crate::qp_runtime::add_columns_times;
+    use synth_runtime::qp::add_columns_times;
     let mut rng = ChaCha8Rng::seed_from_u64(41);
     const N: usize = 9;
     const M: usize = 5;
