@@ -66,6 +66,10 @@ pub trait Real:
     fn max(self, other: Self) -> Self;
     /// The smaller of the two, the number when one is NaN (`core`'s `min`).
     fn min(self, other: Self) -> Self;
+    /// `x` rounded to this type (to nearest; exact for `f64`).
+    fn from_f64(x: f64) -> Self;
+    /// This value as `f64` (exact).
+    fn to_f64(self) -> f64;
     /// Whether this is NaN.
     fn is_nan(self) -> bool;
     /// Whether this is neither NaN nor infinite.
@@ -82,6 +86,14 @@ impl Real for f64 {
     const BOX_TOL: Self = 1e-12;
     const SCREEN_MARGIN: Self = 1.0001;
 
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
     #[inline]
     fn abs(self) -> Self {
         f64::abs(self)
@@ -114,6 +126,14 @@ impl Real for f32 {
     const BOX_TOL: Self = 1e-6;
     const SCREEN_MARGIN: Self = 1.0001;
 
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
     #[inline]
     fn abs(self) -> Self {
         f32::abs(self)
