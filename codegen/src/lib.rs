@@ -1,9 +1,11 @@
 //! Code generation: the controller [`ir::Ir`] in, standalone `no_std` Rust out.
 //!
 //! Pipeline: IR → `proc_macro2::TokenStream` (built with `quote`) → `syn::File` →
-//! `prettyplease` → matrix rows joined one per line ([`literal::rows_on_one_line`]). The
-//! emitter only prints: every number comes from the IR, and the run-time logic comes from the
-//! templates in `src/runtime/` (real Rust, compiled and unit-tested here through
+//! `prettyplease` → matrix rows joined one per line ([`literal::rows_on_one_line`]). Every
+//! number comes from the IR; what does not depend on a design (the solver, `Status`, the
+//! controller interface) is the `synth-runtime` crate, which the module calls or, with
+//! `[codegen] runtime = "inline"`, carries as its `runtime` module; the controller logic comes
+//! from the templates in `src/runtime/` (real Rust, compiled and unit-tested here through
 //! `runtime/harness.rs`, copied item by item through syn). [`generate`] is a pure function; [`write_if_changed`] and
 //! [`register_module`] are the small I/O helpers the `synth build` CLI uses. The emitted
 //! module's API is described in `codegen/API.md`.

@@ -9,6 +9,9 @@
 //! which brings clap and miette):
 //!
 //! ```toml
+//! [dependencies]
+//! synth-runtime = { path = "…/runtime" }   # what the module calls (no_std, no dependencies)
+//!
 //! [build-dependencies]
 //! synth = { path = "…/synth", default-features = false }
 //! ```
