@@ -9,7 +9,6 @@
 pub mod diag;
 pub mod model;
 mod parse;
-pub mod road;
 pub mod source;
 
 use std::path::Path;

@@ -564,7 +564,8 @@ fn csv_integral(samples: &[(f64, f64)], t: f64) -> f64 {
     total + hold(t_last.max(0.0), t, w_last)
 }
 
-/// Road profiles (§7).
+/// Road profiles (§7): what a spec says of its road. The spec crate only describes it;
+/// `synth::road` draws it (`zr(t)` at the plant steps, the random road from its seed).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub enum Road {
     /// `zr = (H/2)(1 − cos(2π v (t − t0)/L))` for `0 ≤ t − t0 ≤ L/v`.

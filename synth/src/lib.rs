@@ -18,6 +18,7 @@ pub mod pipeline;
 pub mod predict;
 pub mod qp;
 pub mod refusals;
+pub mod road;
 pub mod signals;
 mod summary;
 mod synthesize;

@@ -11,8 +11,8 @@ impl From<verify_reference::Error> for VerifyError {
     }
 }
 
-impl From<spec::road::RoadError> for VerifyError {
-    fn from(e: spec::road::RoadError) -> Self {
+impl From<synth::road::RoadError> for VerifyError {
+    fn from(e: synth::road::RoadError) -> Self {
         VerifyError::Spec(e.0)
     }
 }

@@ -26,7 +26,7 @@ pub mod registry;
 #[cfg(test)]
 mod registry_gen;
 pub mod report;
-pub use spec::road;
+pub use synth::road;
 pub mod sim;
 pub mod statistics;
 pub mod sweep;

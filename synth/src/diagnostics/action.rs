@@ -14,7 +14,7 @@ use super::{diagnostic, num};
 use crate::discretize::{Continuous, discretize};
 use crate::ir::{Diagnostic, LqrIr, MpcIr, Severity};
 use crate::linalg::from_ir;
-use spec::road;
+use crate::road;
 
 /// Below this fraction of `input_max`, the peak first move is "barely acting".
 pub const NEGLIGIBLE_FRACTION: f64 = 0.01;

@@ -5,8 +5,8 @@
 use super::diagnostic;
 use crate::discretize::Continuous;
 use crate::ir::{Diagnostic, Severity};
+use crate::road;
 use nalgebra::DVector;
-use spec::road;
 use spec::{OutputConstraint, Scenario, Softness};
 
 /// At most this many RK4 steps per scenario.

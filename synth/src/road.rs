@@ -1,16 +1,16 @@
 //! Road profiles (§7 of `synth/MATH.md`) as `zr(t)` at the plant steps, precomputed for a
-//! run — the one road model of the toolkit: synth's diagnostics and verify's simulator both
-//! drive the plant with it. A disturbance signal `w(t)` (a plant that is not a car) is given
+//! run, from the road a spec describes ([`spec::Road`]) — the one road model of the toolkit:
+//! synth's diagnostics and verify's simulator (`verify::road`, this module) both drive the
+//! plant with it. A disturbance signal `w(t)` (a plant that is not a car) is given
 //! as its integral `∫₀ᵗ w`, which plays the role of `zr`: the plant is driven with the mean
 //! of `w` over each plant step, `(zr(t+h) − zr(t))/h`.
 
 use std::fmt;
 
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, Normal};
-
-use crate::model::Road;
+use spec::Road;
 
 /// A road whose parameters cannot describe a road (e.g. a negative intensity).
 #[derive(Debug, Clone, PartialEq)]
