@@ -13,6 +13,7 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
 use miette::{IntoDiagnostic, Result, miette};
 use verify::report::{self, Options, Source};
 
@@ -285,9 +286,8 @@ fn tune(args: TuneArgs) -> Result<()> {
         alpha_range,
         np_range,
         decades: args.decades,
-        progress: true,
     };
-    let outcome = tune::tune(&spec, &settings).into_diagnostic()?;
+    let outcome = tune::tune_with(&spec, &settings, &Bar::default()).into_diagnostic()?;
     print!("{}", tune::summary(&outcome));
     let name = args.name.unwrap_or_else(|| format!("{}_tuned", spec.name));
     let (mut knobs, mut values) = (settings.knobs.clone(), outcome.best.values.clone());
@@ -327,4 +327,34 @@ fn tune(args: TuneArgs) -> Result<()> {
         eprintln!("wrote {}", svg.display());
     }
     Ok(())
+}
+
+/// `verify tune`'s progress on stderr: a bar of the designs evaluated, drawn from the search's
+/// start (indicatif hides it when stderr is not a terminal).
+#[derive(Default)]
+struct Bar(std::sync::OnceLock<ProgressBar>);
+
+impl verify::tune::Progress for Bar {
+    fn start(&self, evaluations: usize) {
+        let bar = ProgressBar::new(evaluations as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} tune [{elapsed_precise}] {bar:30} {pos}/{len} designs, ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        let _ = self.0.set(bar);
+    }
+
+    fn evaluated(&self) {
+        if let Some(bar) = self.0.get() {
+            bar.inc(1);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = self.0.get() {
+            bar.finish_and_clear();
+        }
+    }
 }

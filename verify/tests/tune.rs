@@ -33,7 +33,6 @@ fn settings(evaluations: usize, hold: &[&str]) -> Settings {
         alpha_range: (0.5, 1.0),
         np_range: (5, 20),
         decades: 2.0,
-        progress: false,
     }
 }
 

@@ -9,12 +9,13 @@
 //! (rayon). The score of a design is the mean ratio to passive of the minimized metric
 //! plus a penalty on every held metric whose ratio exceeds 1 in any scenario. Deterministic
 //! for a given spec and settings; Ctrl-C ends the search with the best design so far.
+//! [`tune_with`] tells a [`Progress`] of every design evaluated (the `verify` command draws its
+//! progress bar with it).
 
 use std::sync::Mutex;
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
 use argmin::solver::neldermead::NelderMead;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use spec::{Road, Scenario, Spec};
@@ -94,8 +95,6 @@ pub struct Settings {
     pub np_range: (usize, usize),
     /// Decades each weight may move from its value in the spec.
     pub decades: f64,
-    /// Show a progress bar on stderr.
-    pub progress: bool,
 }
 
 impl Settings {
@@ -298,7 +297,7 @@ struct Problem<'a> {
     groups: usize,
     history: Mutex<Vec<Evaluation>>,
     refused: Mutex<usize>,
-    progress: Option<ProgressBar>,
+    progress: &'a dyn Progress,
 }
 
 impl Problem<'_> {
@@ -410,9 +409,7 @@ impl CostFunction for Search<'_> {
             .problem
             .evaluate(&values)
             .map_err(|e| ArgminError::msg(e.to_string()))?;
-        if let Some(bar) = &self.problem.progress {
-            bar.inc(1);
-        }
+        self.problem.progress.evaluated();
         Ok(match evaluation {
             Some(e) => {
                 let score = e.score;
@@ -466,8 +463,28 @@ fn cases(spec: &Spec, settings: &Settings) -> Vec<Case> {
     out
 }
 
+/// What a search tells while it runs, for a progress display (the `verify` command's bar);
+/// every method does nothing unless implemented, and `()` observes nothing.
+pub trait Progress: Sync {
+    /// The search begins, the passive runs done: at most `evaluations` designs follow.
+    fn start(&self, evaluations: usize) {
+        let _ = evaluations;
+    }
+    /// One more candidate design evaluated (run, or refused by synth).
+    fn evaluated(&self) {}
+    /// The search ended (its budget spent, converged or interrupted).
+    fn finish(&self) {}
+}
+
+impl Progress for () {}
+
 /// Run the search.
 pub fn tune(spec: &Spec, settings: &Settings) -> Result<Outcome> {
+    tune_with(spec, settings, &())
+}
+
+/// [`tune`], telling `progress` of every design evaluated.
+pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> Result<Outcome> {
     if !matches!(
         settings.controller,
         ControllerKind::Mpc | ControllerKind::TsfoMpc
@@ -517,16 +534,7 @@ pub fn tune(spec: &Spec, settings: &Settings) -> Result<Outcome> {
             Ok(metric_rows.iter().map(|&r| m.outputs[r].rms).collect())
         })
         .collect::<Result<_>>()?;
-    let progress = settings.progress.then(|| {
-        let bar = ProgressBar::new(settings.evaluations as u64);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} tune [{elapsed_precise}] {bar:30} {pos}/{len} designs, ETA {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar
-    });
+    progress.start(settings.evaluations);
     let problem = Problem {
         spec,
         settings,
@@ -580,9 +588,7 @@ pub fn tune(spec: &Spec, settings: &Settings) -> Result<Outcome> {
         .state()
         .get_termination_reason()
         .is_some_and(|r| format!("{r:?}").contains("Interrupt"));
-    if let Some(bar) = &problem.progress {
-        bar.finish_and_clear();
-    }
+    problem.progress.finish();
     let history = problem.history.into_inner().expect("history");
     let refused = problem.refused.into_inner().expect("refusal counter");
     let best = best_of(std::iter::once(&start_eval).chain(&history)).clone();
