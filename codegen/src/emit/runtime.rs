@@ -69,12 +69,11 @@ pub fn inline_module() -> Result<syn::Item, CodegenError> {
         .collect();
     let mut items = Vec::new();
     for item in root.items {
-        let behind_cfg = |attrs: &[syn::Attribute]| attrs.iter().any(|a| a.path().is_ident("cfg"));
+        if item_attrs(&item).iter().any(|a| a.path().is_ident("cfg")) {
+            continue;
+        }
         match item {
             syn::Item::Mod(m) if m.content.is_none() => {
-                if behind_cfg(&m.attrs) {
-                    continue;
-                }
                 let name = m.ident.to_string();
                 let inner = parse(&name, file(&name)?)?;
                 let (vis, ident, outer, inner_attrs, inner_items) =
@@ -87,15 +86,7 @@ pub fn inline_module() -> Result<syn::Item, CodegenError> {
                     }
                 });
             }
-            syn::Item::Const(c) if behind_cfg(&c.attrs) => {}
-            other => {
-                if let Some(attrs) = item_attrs(&other)
-                    && behind_cfg(attrs)
-                {
-                    continue;
-                }
-                items.push(quote! { #other });
-            }
+            other => items.push(quote! { #other }),
         }
     }
     syn::parse2(quote! {
@@ -107,13 +98,14 @@ pub fn inline_module() -> Result<syn::Item, CodegenError> {
     .map_err(|e| CodegenError::Syntax(format!("the inline runtime: {e}")))
 }
 
-/// The outer attributes of the item kinds the runtime's root holds.
-fn item_attrs(item: &syn::Item) -> Option<&[syn::Attribute]> {
+/// The outer attributes of the item kinds the runtime's root holds (none for others).
+fn item_attrs(item: &syn::Item) -> &[syn::Attribute] {
     match item {
-        syn::Item::Use(i) => Some(&i.attrs),
-        syn::Item::Const(i) => Some(&i.attrs),
-        syn::Item::Fn(i) => Some(&i.attrs),
-        syn::Item::Static(i) => Some(&i.attrs),
-        _ => None,
+        syn::Item::Mod(i) => &i.attrs,
+        syn::Item::Use(i) => &i.attrs,
+        syn::Item::Const(i) => &i.attrs,
+        syn::Item::Fn(i) => &i.attrs,
+        syn::Item::Static(i) => &i.attrs,
+        _ => &[],
     }
 }
