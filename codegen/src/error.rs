@@ -1,6 +1,6 @@
 //! Why an IR could not be emitted.
 
-/// An IR the emitter refuses, or output that failed to parse back.
+/// An IR the lowering or the emitter refuses, or output that failed to parse back.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CodegenError {
     /// A number that has no Rust literal (NaN or an infinity).
@@ -36,4 +36,28 @@ pub enum CodegenError {
     /// The emitted tokens did not parse as a Rust file (a bug in the emitter).
     #[error("emitted code does not parse: {0}")]
     Syntax(String),
+}
+
+impl From<lower::LowerError> for CodegenError {
+    fn from(e: lower::LowerError) -> Self {
+        match e {
+            lower::LowerError::NonFinite { what, value } => Self::NonFinite { what, value },
+            lower::LowerError::Shape {
+                what,
+                rows,
+                cols,
+                len,
+                expected_rows,
+                expected_cols,
+            } => Self::Shape {
+                what,
+                rows,
+                cols,
+                len,
+                expected_rows,
+                expected_cols,
+            },
+            lower::LowerError::Invalid(why) => Self::Invalid(why),
+        }
+    }
 }

@@ -1,8 +1,10 @@
-//! Code generation: the controller [`ir::Ir`] in, standalone `no_std` Rust out.
+//! Code generation: the controller [`ir::Ir`] and its lowered tables ([`lower::Lowered`]) in,
+//! standalone `no_std` Rust out.
 //!
-//! Pipeline: IR → `proc_macro2::TokenStream` (built with `quote`) → `syn::File` →
-//! `prettyplease` → matrix rows joined one per line ([`literal::rows_on_one_line`]). Every
-//! number comes from the IR; what does not depend on a design (the solver, `Status`, the
+//! Pipeline: IR → [`lower::lower`] (every derived table, checked) → `proc_macro2::TokenStream`
+//! (built with `quote`) → `syn::File` → `prettyplease` → matrix rows joined one per line
+//! ([`literal::rows_on_one_line`]). The emitter only prints: every number comes from the IR
+//! or the lowered tables; what does not depend on a design (the solver, `Status`, the
 //! controller interface) is the `synth-runtime` crate, which the module calls or, with
 //! `[codegen] runtime = "inline"`, carries as its `runtime` module; the controller logic comes
 //! from the templates in `src/runtime/` (real Rust, compiled and unit-tested here through
@@ -22,13 +24,12 @@
 
 mod emit;
 mod error;
-pub mod free_response;
-pub mod input_limit;
-pub mod ir;
 pub mod literal;
 mod module;
 pub mod precision;
-pub mod slack_screen;
+
+use lower::Lowered;
+pub use lower::ir;
 
 #[cfg(test)]
 #[path = "runtime/harness.rs"]
@@ -39,19 +40,52 @@ pub use error::CodegenError;
 pub use module::{DirLock, LOCK_FILE, generated_from, lock_dir, register_module, write_if_changed};
 
 /// The whole generated file for one spec: the `@generated` header line, then the
-/// prettyplease-formatted module. The same IR always gives the same bytes.
+/// prettyplease-formatted module, printed from the IR and its [`lower::lower`]ed tables. The
+/// same IR always gives the same bytes.
 pub fn generate(ir: &ir::Ir) -> Result<String, CodegenError> {
-    let body = format_tables_deferred(ir, Ok)?;
-    Ok(format!("{}\n{body}", emit::generated_line(ir)))
+    let lowered = lowered(ir)?;
+    print(ir, &lowered, false)
+}
+
+/// [`generate`] from tables lowered elsewhere: refused unless they are what the IR lowers to
+/// ([`lower::check`], which names the first item that differs).
+pub fn generate_lowered(ir: &ir::Ir, lowered: &Lowered) -> Result<String, CodegenError> {
+    emit::ident(&ir.name)?;
+    lower::check(ir, lowered)?;
+    print(ir, lowered, false)
 }
 
 /// The same module wrapped as `pub mod <name> { … }`, for `include!` from a
 /// build script's `OUT_DIR` (an included file cannot start with inner `//!`
 /// docs, a module block can).
 pub fn generate_for_include(ir: &ir::Ir) -> Result<String, CodegenError> {
+    let lowered = lowered(ir)?;
+    print(ir, &lowered, true)
+}
+
+/// The IR's tables, after the name is checked (an invalid module name is refused first).
+fn lowered(ir: &ir::Ir) -> Result<Lowered, CodegenError> {
+    emit::ident(&ir.name)?;
+    Ok(lower::lower(ir)?)
+}
+
+/// The header line and the formatted module, wrapped for `include!` when `for_include`.
+fn print(ir: &ir::Ir, lowered: &Lowered, for_include: bool) -> Result<String, CodegenError> {
     let name = emit::ident(&ir.name)?;
-    let body = format_tables_deferred(ir, |inner| wrap_in_module(&name, inner))?;
+    let module = Module { ir, lowered };
+    let body = if for_include {
+        format_tables_deferred(module, |inner| wrap_in_module(&name, inner))?
+    } else {
+        format_tables_deferred(module, Ok)?
+    };
     Ok(format!("{}\n{body}", emit::generated_line(ir)))
+}
+
+/// What the printer reads: the IR and its lowered tables.
+#[derive(Clone, Copy)]
+struct Module<'a> {
+    ir: &'a ir::Ir,
+    lowered: &'a Lowered,
 }
 
 fn wrap_in_module(name: &proc_macro2::Ident, inner: syn::File) -> Result<syn::File, CodegenError> {
@@ -70,31 +104,31 @@ fn wrap_in_module(name: &proc_macro2::Ident, inner: syn::File) -> Result<syn::Fi
 /// syntax tree and written into prettyplease's output afterwards, in the layout prettyplease
 /// gives them ([`literal::insert_deferred`]); if that cannot be done, formatted whole.
 fn format_tables_deferred(
-    ir: &ir::Ir,
+    module: Module<'_>,
     wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
 ) -> Result<String, CodegenError> {
-    match format_deferred_only(ir, &wrap)? {
+    match format_deferred_only(module, &wrap)? {
         Some(done) => Ok(done),
-        None => format_undeferred(ir, wrap),
+        None => format_undeferred(module, wrap),
     }
 }
 
 /// The deferred path alone: `None` where it gives up (a placeholder not found exactly once).
 fn format_deferred_only(
-    ir: &ir::Ir,
+    module: Module<'_>,
     wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
 ) -> Result<Option<String>, CodegenError> {
-    let (file, tables) = literal::deferring(|| parse_file(ir));
+    let (file, tables) = literal::deferring(|| parse_file(module));
     let text = literal::rows_on_one_line(&prettyplease::unparse(&wrap(file?)?));
-    literal::insert_deferred(&text, &tables, ir.precision)
+    literal::insert_deferred(&text, &tables, module.ir.precision)
 }
 
 fn format_undeferred(
-    ir: &ir::Ir,
+    module: Module<'_>,
     wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
 ) -> Result<String, CodegenError> {
     Ok(literal::rows_on_one_line(&prettyplease::unparse(&wrap(
-        parse_file(ir)?,
+        parse_file(module)?,
     )?)))
 }
 
@@ -106,6 +140,11 @@ pub fn generate_both_ways(
     ir: &ir::Ir,
     for_include: bool,
 ) -> Result<(Option<String>, String), CodegenError> {
+    let lowered = lowered(ir)?;
+    let module = Module {
+        ir,
+        lowered: &lowered,
+    };
     let name = emit::ident(&ir.name)?;
     let wrap = |inner: syn::File| {
         if for_include {
@@ -115,13 +154,14 @@ pub fn generate_both_ways(
         }
     };
     let header = emit::generated_line(ir);
-    let fast = format_deferred_only(ir, wrap)?.map(|body| format!("{header}\n{body}"));
-    let slow = format!("{header}\n{}", format_undeferred(ir, wrap)?);
+    let fast = format_deferred_only(module, wrap)?.map(|body| format!("{header}\n{body}"));
+    let slow = format!("{header}\n{}", format_undeferred(module, wrap)?);
     Ok((fast, slow))
 }
 
-fn parse_file(ir: &ir::Ir) -> Result<syn::File, CodegenError> {
-    let tokens = emit::file(ir)?;
+fn parse_file(module: Module<'_>) -> Result<syn::File, CodegenError> {
+    let ir = module.ir;
+    let tokens = emit::file(ir, module.lowered)?;
     let mut file: syn::File =
         syn::parse2(tokens).map_err(|e| CodegenError::Syntax(e.to_string()))?;
     precision::apply(&mut file, ir.precision)?;

@@ -261,18 +261,7 @@ pub fn column(m: &Matrix, rows: usize, what: &str) -> Result<TokenStream, Codege
 
 /// Refuse a matrix whose declared or stored size is not `rows × cols`.
 pub fn check_shape(m: &Matrix, rows: usize, cols: usize, what: &str) -> Result<(), CodegenError> {
-    if m.rows == rows && m.cols == cols && m.data.len() == rows * cols {
-        Ok(())
-    } else {
-        Err(CodegenError::Shape {
-            what: what.to_string(),
-            rows: m.rows,
-            cols: m.cols,
-            len: m.data.len(),
-            expected_rows: rows,
-            expected_cols: cols,
-        })
-    }
+    Ok(lower::check_shape(m, rows, cols, what)?)
 }
 
 /// `n` as an unsuffixed `usize` literal.

@@ -646,7 +646,7 @@ pub mod shared {
     /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
     pub const ZERO_ROWS: &[usize] = &[];
     /// Blocks of four pairs (rows `8b..8b + 8`) the solver screens (none when a block's
-    /// products are too cheap to pay for the screen: `codegen::slack_screen`).
+    /// products are too cheap to pay for the screen: `lower::slack_screen`).
     pub const N_PAIR_BLOCKS: usize = 11;
     /// For each block, the largest 1-norm of its `PAIR_MOVES` rows and of its
     /// `SLACK_PART` rows: a block whose every bound exceeds

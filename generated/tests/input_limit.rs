@@ -13,7 +13,7 @@ use generated::vehicle_zoh_f32;
 use generated::{fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh};
 use synth_runtime::QpData;
 
-/// `codegen::input_limit::HEADROOM` (this crate depends on nothing).
+/// `lower::input_limit::HEADROOM` (this crate depends on nothing).
 const HEADROOM: f64 = 1024.0;
 
 /// A float type of the generated modules.

@@ -691,7 +691,7 @@ fn paired_rows_are_the_dense_rows() {
     );
 }
 
-/// The screen's block norms as the emitter writes them (`codegen::slack_screen::block_norms`,
+/// The screen's block norms as the emitter writes them (`lower::slack_screen::block_norms`,
 /// restated): for each full block of four pairs, the largest 1-norm of its heads and of its
 /// eight rows' tails.
 fn block_norms<const NH: usize, const NT: usize>(

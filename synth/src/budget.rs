@@ -14,7 +14,7 @@
 //! - `setup_work`: the cost (fixed weights: `f = F_CONST + FX·x + FU·u_prev + FW·W` over the
 //!   `NM = N_MOVES` move rows, `NM·(NX + 1 + NPW)`; scheduled: `H(q)` from `NW` bases and
 //!   `f(q)`, `NW·(NV² + NM·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along
-//!   the free response (in the emitted form, [`codegen::free_response`]: `NP·(NX² + NB·NX)`
+//!   the free response (in the emitted form, [`lower::free_response`]: `NP·(NX² + NB·NX)`
 //!   by the recursion, `NB·NP·NX` from tables, plus the preview's part; `NB` output
 //!   constraints) and the solver's setup
 //!   over its `rows` (`NV³ + NV² + 2·rows`: the `LDLᵀ` factor of `H(q)` — not for fixed
@@ -23,7 +23,7 @@
 //!   row and the scan, `ND·NM + rows·(NS + 2)` with the rows in pairs (`ND = NM + NB·NP`
 //!   pairs, `NS = N_SLACK`; the input-bounds fallback's rows are dense, `rows·NV + rows`),
 //!   and the working-set factor update, `NV³`. Where the module screens its slack checks
-//!   ([`codegen::slack_screen`]), a check skips the products of the blocks of constraints
+//!   ([`lower::slack_screen`]), a check skips the products of the blocks of constraints
 //!   whose slacks are provably positive — a share that depends on the data; the model counts
 //!   every product (the check's worst case), so it is looser for those modules.
 //!

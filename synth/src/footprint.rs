@@ -1,24 +1,26 @@
-//! What an emitted controller will need in memory, known from the spec's dimensions
-//! before anything is synthesized, and the limits a design must stay within.
+//! What an emitted controller will need in memory: estimated from the spec's dimensions
+//! before anything is synthesized (the limits a design must stay within are checked on it,
+//! so a huge design is refused quickly), and, once the IR is lowered, its constant tables
+//! counted from the lowered module itself ([`lowered_tables`], over [`lower::step_tables`]).
 //!
 //! For an MPC controller with `NV` QP variables, `NC` constraint rows, `NF = 2·N_MOVES +
-//! N_SLACK` fallback rows, `NX` states, horizon `NP` and `NW` weights (the tables and the
-//! solver of `codegen`):
+//! N_SLACK` fallback rows, `NX` states, horizon `NP` and `NW` weights:
 //!
-//! - constant tables (flash) that `step` reads: the rows of `A_HAT` in paired form (the raw
-//!   `A` only `qp_data` reads, and `A_HAT` itself nothing): `PAIR_MOVES`, one row of
-//!   `N_MOVES` per constraint (`N_MOVES + NB·NP` of them), and `SLACK_PART` (`NC·N_SLACK`),
-//!   with `PAIR_BLOCK_NORMS`, two per block of four constraints (when it screens:
-//!   [`codegen::slack_screen`]); `ROW_SCALE`, `B_CONST` (`NC`),
-//!   the free-response map of the bounds in the form the module computes it
-//!   ([`codegen::free_response`]: by its recursion `PRED_A`, `NX²`, `PRED_F`, `NX`, with road
-//!   preview, and `BOUND_C`, `NB·NX`; or from the tables `RESPONSE_X`, `NB·NP·NX`, and
-//!   `RESPONSE_W`, `NB·NP`, with preview), `NB` indices (`NB` output constraints; the few
-//!   indices of `ZERO_ROWS` are not counted), the fallback rows
-//!   (`NF·(NV+1)`, `NF = 2·N_MOVES + N_SLACK`), and the cost: `H`, its factor `H_L`,
-//!   `H_D_INV`, `F_CONST`, `FX`, `FU`, `FW` — one set for a fixed-weight controller; for a
-//!   fuzzy-scheduled one `H_CONST`, `F_CONST`, one basis of `H`, `FX`, `FU` per weight and
-//!   one of `FW` per weight whose preview basis is not zero (with its index per weight);
+//! - constant tables (flash) that an image that steps holds: the rows of `A_HAT` in paired
+//!   form (the raw `A` only `qp_data` reads, and `A_HAT` itself nothing): `PAIR_MOVES`, one
+//!   row of `N_MOVES` per constraint (`N_MOVES + NB·NP` of them), and `SLACK_PART`
+//!   (`NC·N_SLACK`), with `PAIR_BLOCK_NORMS`, two per block of four constraints (when it
+//!   screens: [`lower::slack_screen`]); `ROW_SCALE`, `B_CONST` (`NC`), the free-response map
+//!   of the bounds in the form the module computes it ([`lower::free_response`]: by its
+//!   recursion `PRED_A`, `NX²`, `PRED_F`, `NX`, with road preview, and `BOUND_C`, `NB·NX`; or
+//!   from the tables `RESPONSE_X`, `NB·NP·NX`, and `RESPONSE_W`, `NB·NP`, with preview), `NB`
+//!   indices (`BOUND_FIRST_ROWS`), the fallback rows (`NF·(NV+1)` floats and `NF` indices), the
+//!   weights (`NW`), and the cost: `H`, its factor `H_L`, `H_D_INV`, `F_CONST`, `FX`, `FU`,
+//!   `FW` — one set for a fixed-weight controller; for a fuzzy-scheduled one `H_CONST`,
+//!   `F_CONST`, one basis of `H`, `FX`, `FU` per weight, one of `FW` per weight whose preview
+//!   basis is not zero (with its index per weight) and the spans of the bases (`2·NV + 1`
+//!   indices per weight). The estimate leaves out what the dimensions do not give: the fuzzy
+//!   layer's own small tables and the few indices of `ZERO_ROWS`; the lowered count has them.
 //! - controller state (the `Controller` value, `size_of`): two solver workspaces, over the
 //!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds two `NV × NV`
 //!   factors, `7·NV + 2·R` floats, `NV + 1` indices and `R + 1` flags, padded to its alignment;
@@ -31,8 +33,9 @@
 //! 8-byte `usize`s (a 64-bit host; a 32-bit target needs 4 bytes less per index), flags
 //! as 1-byte `bool`s.
 
-use codegen::free_response::{self, FreeResponse};
-use codegen::ir::{MpcIr, Precision};
+use lower::Lowered;
+use lower::free_response::{self, FreeResponse};
+use lower::ir::{Ir, MpcIr, Precision};
 use spec::Spec;
 
 /// Largest stack a controller's `step` may need: above it the module is refused (it would
@@ -159,14 +162,14 @@ impl Dimensions {
         let free = free_response.table_floats();
         let n_pairs = self.n_moves + nb * self.np;
         let pair_moves = n_pairs * self.n_moves;
-        let screen = if codegen::slack_screen::screens(self.n_moves, self.n_slack) {
+        let screen = if lower::slack_screen::screens(self.n_moves, self.n_slack) {
             2 * (n_pairs / 4)
         } else {
             0
         };
         let rows = pair_moves + nc * self.n_slack + screen;
         let constraints = rows + 2 * nc + self.n_fallback() * (nv + 1) + free;
-        let indices = USIZE * nb;
+        let indices = USIZE * (nb + self.n_fallback());
         // Fixed weights: H and its factor H_L, H_D_INV, F_CONST, FX, FU, FW_COLUMNS. Scheduled:
         // H_CONST and one H, FX, FU basis per weight, one FW basis per weight with a nonzero
         // one (its move rows: FW_BASIS_COLUMNS), one F_CONST.
@@ -179,7 +182,9 @@ impl Dimensions {
             } else {
                 0
             };
-            (nv * nv + nv + bases + fw, indices + fw_of_weight)
+            // H_SPANS (two per row of each basis) and GRADIENT_SPANS (one per weight)
+            let spans = USIZE * self.n_weights * (2 * nv + 1);
+            (nv * nv + nv + bases + fw, indices + fw_of_weight + spans)
         } else {
             let (h_and_factor, h_d_inv, f_const, fu) = (2 * nv * nv, nv, nv, nv);
             (
@@ -240,6 +245,20 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
         out.push(("tsfo_mpc", Dimensions { scheduled, ..base }));
     }
     out
+}
+
+/// Bytes of the constant tables of controller `index` (into `ir.mpc`) as lowered: every
+/// table [`lower::step_tables`] lists, floats of `ir.precision` and 8-byte indices; `None`
+/// when `index` is not one of `lowered`'s controllers.
+pub fn lowered_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<u64> {
+    let float = float_bytes(ir.precision);
+    let tables = lower::step_tables(ir, lowered, index)?;
+    Some(
+        tables
+            .iter()
+            .map(|t| float * t.floats + USIZE * t.indices)
+            .sum(),
+    )
 }
 
 /// The LQR's footprint: `K` (`NX`) and `P` (`NX²`) are emitted; it needs no state.

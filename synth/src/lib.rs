@@ -23,7 +23,7 @@ pub mod signals;
 mod summary;
 mod synthesize;
 
-pub use codegen::ir;
 pub use error::SynthError;
+pub use lower::ir;
 pub use summary::summary;
 pub use synthesize::synthesize;

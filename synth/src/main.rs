@@ -3,7 +3,7 @@
 //! ```text
 //! synth check SPEC...                 validate, synthesize, print the design summary
 //! synth build SPEC... [--check]       emit generated/src/<name>.rs (written only if changed)
-//! synth ir SPEC [-o FILE]             the IR as JSON
+//! synth ir SPEC [-o FILE]             the IR and its lowered tables as JSON
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -47,7 +47,8 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Write the intermediate representation (every matrix, named) as JSON.
+    /// Write the intermediate representation (every matrix, named) and its lowered tables
+    /// (`lowered`: storage orders, spans, pairs, norms, the `INPUT_LIMIT` proof) as JSON.
     Ir {
         /// Spec file.
         spec: PathBuf,

@@ -197,19 +197,27 @@ pub fn synthesize_file(path: &Path) -> Result<Design, PipelineError> {
     })
 }
 
-/// The footprint of every emitted controller, LQR first.
+/// The footprint of every emitted controller, LQR first: state and stack from the
+/// controller's dimensions, the constant tables counted from the lowered module
+/// ([`footprint::lowered_tables`]; from the dimensions, an estimate, for an IR that does not
+/// lower, which code generation refuses).
 pub fn footprints(ir: &Ir) -> Vec<Footprint> {
+    let lowered = lower::lower(ir).ok();
     let lqr = ir
         .lqr
         .as_ref()
         .map(|_| footprint::lqr_footprint(ir.model.a.rows as u64, ir.precision));
-    lqr.into_iter()
-        .chain(
-            ir.mpc
-                .iter()
-                .map(|m| footprint::Dimensions::of_ir(m).footprint(m.module_name(), ir.precision)),
-        )
-        .collect()
+    let mpc = ir.mpc.iter().enumerate().map(|(i, m)| {
+        let mut f = footprint::Dimensions::of_ir(m).footprint(m.module_name(), ir.precision);
+        if let Some(tables) = lowered
+            .as_ref()
+            .and_then(|l| footprint::lowered_tables(ir, l, i))
+        {
+            f.tables = tables;
+        }
+        f
+    });
+    lqr.into_iter().chain(mpc).collect()
 }
 
 /// [`synthesize_file`] for every spec: all of them are checked and every error of every
@@ -383,9 +391,21 @@ fn emit_file(
     }
 }
 
-/// The IR as pretty-printed JSON.
+/// The IR as pretty-printed JSON, with its lowered tables under `lowered`
+/// ([`lower::Lowered`]: storage orders, spans, pairings, norms, the free-response tables,
+/// the `INPUT_LIMIT` proof): everything the emitted module holds.
 pub fn ir_json(ir: &Ir) -> Result<String, PipelineError> {
-    Ok(serde_json::to_string_pretty(ir)?)
+    #[derive(serde::Serialize)]
+    struct WithTables<'a> {
+        #[serde(flatten)]
+        ir: &'a Ir,
+        lowered: &'a lower::Lowered,
+    }
+    let lowered = lower::lower(ir).map_err(codegen::CodegenError::from)?;
+    Ok(serde_json::to_string_pretty(&WithTables {
+        ir,
+        lowered: &lowered,
+    })?)
 }
 
 /// For `build.rs`: synthesize `spec` and write `$OUT_DIR/<name>.rs`, the

@@ -1,13 +1,14 @@
 //! The memory `synth check` reports, against the emitted code itself: the constant tables
-//! a footprint predicts from the spec's dimensions are the float literals of the module's
+//! counted from the lowered module are exactly the float literals and indices of the module's
 //! constant arrays (its own module's and the shared module's), counted by parsing the
-//! generated source (the raw constraint matrix `A` aside: only `qp_data` reads it).
+//! generated source (the raw constraint matrix `A` aside: only `qp_data` reads it), and the
+//! estimate from the spec's dimensions is within the fuzzy layer's tables of them.
 
 use proc_macro2::{TokenStream, TokenTree};
 use quote::ToTokens;
 use synth::footprint::{self, Dimensions};
 
-/// Integer literals (the indices of `BOUND_FIRST_ROWS`).
+/// Integer literals (the indices of `BOUND_FIRST_ROWS`, the spans, …).
 fn integers(tokens: TokenStream) -> u64 {
     tokens
         .into_iter()
@@ -59,14 +60,21 @@ fn table_bytes(file: &syn::File, name: &str, float: u64) -> u64 {
             // footprint of a controller that steps
             syn::Item::Const(c) if c.ident == "A" || c.ident == "A_HAT" => {}
             syn::Item::Const(c) if by_table && recursion.iter().any(|r| c.ident == r) => {}
-            syn::Item::Const(c) if c.ident == "BOUND_FIRST_ROWS" => {
-                count += 8 * integers(c.expr.to_token_stream());
-            }
             // one index per weight, `Some(j)` or `None`
             syn::Item::Const(c) if c.ident == "FW_OF_WEIGHT" => match &*c.expr {
                 syn::Expr::Array(a) => count += 8 * a.elems.len() as u64,
                 other => panic!("FW_OF_WEIGHT is not an array: {}", other.to_token_stream()),
             },
+            // arrays and slices of indices: `BOUND_FIRST_ROWS`, `FALLBACK_ROWS`, `ZERO_ROWS`,
+            // `H_SPANS`, `GRADIENT_SPANS`, `TABLE_WEIGHTS`
+            syn::Item::Const(c)
+                if {
+                    let ty = c.ty.to_token_stream().to_string();
+                    ty.contains("usize") && (ty.starts_with('[') || ty.starts_with('&'))
+                } =>
+            {
+                count += 8 * integers(c.expr.to_token_stream());
+            }
             syn::Item::Const(c) if c.ty.to_token_stream().to_string().starts_with('[') => {
                 count += float * numbers(c.expr.to_token_stream());
             }
@@ -92,7 +100,8 @@ fn predicted_tables_match_the_emitted_constants() {
         let file = syn::parse_file(&codegen::generate(&ir).unwrap()).unwrap();
         let planned = footprint::planned(&spec);
         assert_eq!(planned.len(), ir.mpc.len());
-        for ((name, dims), m) in planned.iter().zip(&ir.mpc) {
+        let lowered = lower::lower(&ir).unwrap();
+        for (index, ((name, dims), m)) in planned.iter().zip(&ir.mpc).enumerate() {
             assert_eq!(
                 *dims,
                 Dimensions::of_ir(m),
@@ -103,12 +112,33 @@ fn predicted_tables_match_the_emitted_constants() {
             // module (the constraint data its controllers have in common)
             let float = footprint::float_bytes(ir.precision);
             let emitted = table_bytes(&file, name, float) + table_bytes(&file, "shared", float);
-            // The fuzzy layer's own small tables (membership peaks, rule tables) are not in
-            // the estimate; everything else is.
-            let slack = if m.fuzzy().is_some() { float * 200 } else { 0 };
-            assert!(
-                predicted <= emitted && emitted <= predicted + slack,
-                "{label} {name}: predicted {predicted} B, emitted {emitted} B"
+            let counted = footprint::lowered_tables(&ir, &lowered, index).unwrap();
+            assert_eq!(
+                counted, emitted,
+                "{label} {name}: lowered vs emitted tables"
+            );
+            // The fuzzy layer's own small tables (output rows, peaks, rule tables, their
+            // weights) and `ZERO_ROWS` are not in the estimate; everything else is.
+            let fuzzy = m.fuzzy().map_or(0, |f| {
+                let inputs = [&f.rows, &f.columns];
+                let floats: usize = inputs
+                    .iter()
+                    .map(|i| i.c.len() + i.peaks.len())
+                    .sum::<usize>()
+                    + f.tables
+                        .iter()
+                        .map(|t| t.values.data.len() + 1)
+                        .sum::<usize>();
+                float * floats as u64 + 8 * f.tables.len() as u64
+            });
+            let zero_rows = match &lowered.shared.as_ref().unwrap().rows {
+                lower::RowForm::Paired(p) => 8 * p.zero_rows.len() as u64,
+                lower::RowForm::Dense => panic!("{label}: synth's rows are pairs"),
+            };
+            assert_eq!(
+                emitted,
+                predicted + fuzzy + zero_rows,
+                "{label} {name}: estimated {predicted} B, emitted {emitted} B"
             );
         }
     }

@@ -1,4 +1,4 @@
-//! `INPUT_LIMIT` (codegen::input_limit) of designs this test writes — Euler and ZOH, hard and
+//! `INPUT_LIMIT` (lower::input_limit) of designs this test writes — Euler and ZOH, hard and
 //! soft constraints, with and without road preview, horizons whose bounds move by tables and
 //! by the recursion, `f64` and `f32` — against the bound of the IR's own dense maps: each
 //! entry of `f = f_const + Σ q_k (fx_k x + fu_k u + fw_k W)` and `b = b_const + bx x + bw W` is
@@ -9,9 +9,9 @@
 
 mod common;
 
-use codegen::free_response::{FreeResponse, Sizes};
-use codegen::input_limit::{HEADROOM, input_limit, weight_bounds};
 use common::*;
+use lower::free_response::{FreeResponse, Sizes};
+use lower::input_limit::{HEADROOM, input_limit, weight_bounds};
 use spec::*;
 use synth::ir::{Matrix, MpcIr, Weighting};
 
@@ -82,12 +82,12 @@ fn check(spec: &Spec, label: &str) -> Vec<FreeResponse> {
         let dense = dense_limit(&want, max);
         // entry by entry: b along the emitted form, then f
         let gradient = match &m.weighting {
-            Weighting::Fixed(cost) => codegen::input_limit::fixed_gradient(m, cost),
+            Weighting::Fixed(cost) => lower::input_limit::fixed_gradient(m, cost),
             Weighting::Scheduled { .. } => {
-                codegen::input_limit::scheduled_gradient(m, &weight_bounds(m))
+                lower::input_limit::scheduled_gradient(m, &weight_bounds(m))
             }
         };
-        let got: Vec<_> = codegen::input_limit::bounds(m, &ir.model)
+        let got: Vec<_> = lower::input_limit::bounds(m, &ir.model)
             .into_iter()
             .chain(gradient)
             .collect();

@@ -3,6 +3,7 @@
 //! a module that `synth build` adds is known to the next build of verify.
 
 use spec::Spec;
+use synth::ir::RuntimeForm;
 
 use crate::controllers::{Controller, ControllerKind, Passive};
 use crate::error::{Result, VerifyError};
@@ -73,10 +74,35 @@ pub fn check_source_matches(spec: &Spec, source: &str) -> std::result::Result<()
     if source == file || source == include {
         return Ok(());
     }
+    let mut other = ir.clone();
+    other.runtime = match ir.runtime {
+        RuntimeForm::Crate => RuntimeForm::Inline,
+        RuntimeForm::Inline => RuntimeForm::Crate,
+    };
+    let other_file = codegen::generate(&other).map_err(|e| format!("codegen: {e}"))?;
+    let other_include =
+        codegen::generate_for_include(&other).map_err(|e| format!("codegen: {e}"))?;
+    if source == other_file || source == other_include {
+        let (theirs, ours) = (form_name(other.runtime), form_name(ir.runtime));
+        return Err(format!(
+            "module `{}` was generated with `[codegen] runtime = \"{theirs}\"` but spec `{spec_path}` \
+             asks for `runtime = \"{ours}\"`: set `runtime = \"{theirs}\"` in the spec's \
+             `[codegen]` table, or generate the module again from the spec (`synth build {spec_path}`)",
+            spec.name
+        ));
+    }
     Err(format!(
         "module `{}` (generated from `{spec_path}`) is stale or was generated from another spec named `{}`",
         spec.name, spec.name
     ))
+}
+
+/// The spec spelling of a run-time form.
+fn form_name(form: RuntimeForm) -> &'static str {
+    match form {
+        RuntimeForm::Crate => "crate",
+        RuntimeForm::Inline => "inline",
+    }
 }
 
 /// Passive (when the spec asks for it) followed by the generated controllers of
@@ -163,6 +189,46 @@ mod tests {
         ] {
             let spec = load(rel);
             check_module_matches(&spec).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        }
+    }
+
+    /// A module emitted in one run-time form, checked against a spec that asks for the other:
+    /// refused with the key to set and the command that regenerates it.
+    #[test]
+    fn a_module_of_the_other_runtime_form_is_refused_with_the_fix() {
+        let spec = load("spec/examples/state_space.toml");
+        let path = "spec/examples/state_space.toml";
+        for (emitted, asked, key) in [
+            (
+                RuntimeForm::Inline,
+                spec::RuntimeForm::Crate,
+                "runtime = \"inline\"",
+            ),
+            (
+                RuntimeForm::Crate,
+                spec::RuntimeForm::Inline,
+                "runtime = \"crate\"",
+            ),
+        ] {
+            let mut ir = synth::synthesize(&spec, path).unwrap();
+            ir.runtime = emitted;
+            let mut wanted = spec.clone();
+            wanted.codegen.runtime = asked;
+            for source in [
+                codegen::generate(&ir).unwrap(),
+                codegen::generate_for_include(&ir).unwrap(),
+            ] {
+                let why = check_source_matches(&wanted, &source).unwrap_err();
+                assert!(why.contains(&format!("set `{key}`")), "{why}");
+                assert!(why.contains(&format!("synth build {path}")), "{why}");
+            }
+            // the same form is accepted
+            let mut same = spec.clone();
+            same.codegen.runtime = match emitted {
+                RuntimeForm::Crate => spec::RuntimeForm::Crate,
+                RuntimeForm::Inline => spec::RuntimeForm::Inline,
+            };
+            check_source_matches(&same, &codegen::generate(&ir).unwrap()).unwrap();
         }
     }
 

@@ -26,28 +26,21 @@ pub fn layer(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     };
     let module = m.module_name();
     let what = |s: &str| format!("{module}::{s}");
-    let row = input_consts(&fz.rows, m.nx, "ROW", &what("ROW"), "row")?;
-    let col = input_consts(&fz.columns, m.nx, "COL", &what("COL"), "column")?;
+    let row = input_consts(&fz.rows, "ROW", &what("ROW"), "row")?;
+    let col = input_consts(&fz.columns, "COL", &what("COL"), "column")?;
     let (nr, nc) = (fz.rows.peaks.len(), fz.columns.peaks.len());
     let mut tables = Vec::new();
     let mut targets = Vec::new();
     let mut gains = Vec::new();
-    for (t, table) in fz.tables.iter().enumerate() {
-        if table.weight >= m.weight_names.len() {
+    for table in &fz.tables {
+        let Some(name) = m.weight_names.get(table.weight) else {
             return Err(CodegenError::Invalid(format!(
-                "{module}: fuzzy table {t} schedules weight {} of {}",
+                "{module}: a fuzzy table schedules weight {} of {}",
                 table.weight,
                 m.weight_names.len()
             )));
-        }
-        if targets.contains(&table.weight) {
-            return Err(CodegenError::Invalid(format!(
-                "{module}: two fuzzy tables schedule `{}`",
-                m.weight_names[table.weight]
-            )));
-        }
+        };
         targets.push(table.weight);
-        let name = &m.weight_names[table.weight];
         tables.push((&table.values, what(&format!("TABLES[{name}]"))));
         gains.push(table.gain);
     }
@@ -78,37 +71,16 @@ pub fn layer(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     })
 }
 
-/// `<P>_C`, `<P>_D`, `<P>_SETS`, `<P>_PEAKS`, `<P>_WIDTH` for one fuzzy input, after checking
-/// that the peaks are increasing and evenly spaced.
+/// `<P>_C`, `<P>_D`, `<P>_SETS`, `<P>_PEAKS`, `<P>_WIDTH` for one fuzzy input (its peaks
+/// checked increasing and evenly spaced by the lowering).
 fn input_consts(
     input: &FuzzyInputIr,
-    nx: usize,
     prefix: &str,
     what: &str,
     role: &str,
 ) -> Result<TokenStream, CodegenError> {
     let n = input.peaks.len();
-    if n < 2 {
-        return Err(CodegenError::Invalid(format!(
-            "{what}: fewer than two fuzzy sets"
-        )));
-    }
-    if input.c.len() != nx {
-        return Err(CodegenError::Invalid(format!(
-            "{what}: output row has {} entries for {nx} states",
-            input.c.len()
-        )));
-    }
     let width = input.width;
-    for (a, pair) in input.peaks.windows(2).enumerate() {
-        let gap = pair[1] - pair[0];
-        if gap.is_nan() || gap <= 0.0 || (gap - width).abs() > 1e-9 * width.abs() {
-            return Err(CodegenError::Invalid(format!(
-                "{what}: peaks {a} and {} are not evenly spaced (gap {gap:?}, expected {width:?})",
-                a + 1
-            )));
-        }
-    }
     let c_name = quote::format_ident!("{prefix}_C");
     let d_name = quote::format_ident!("{prefix}_D");
     let sets = quote::format_ident!("{prefix}_SETS");

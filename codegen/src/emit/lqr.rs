@@ -20,12 +20,6 @@ pub fn module(lqr: &LqrIr, model: &DiscreteModel) -> Result<TokenStream, Codegen
     let k = vector(&lqr.k.data, "lqr::K")?;
     let nx_lit = size(nx);
     let u_max = float(lqr.u_max, "lqr::U_MAX")?;
-    if lqr.u_max.is_nan() || lqr.u_max <= 0.0 {
-        return Err(CodegenError::Invalid(format!(
-            "lqr input bound {:?} is not positive",
-            lqr.u_max
-        )));
-    }
     Ok(quote! {
         pub mod lqr {
             //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`

@@ -18,11 +18,13 @@ use quote::quote;
 
 use crate::error::CodegenError;
 use crate::ir::{Ir, Signal};
+use lower::Lowered;
 
 /// The tokens of the whole generated file, in a fixed order: docs, the run time's imports,
 /// `lqr`, `shared`, then the MPC modules in IR order (the inline run time, where asked for,
-/// is appended after the `f32` pass: [`inline_runtime`]).
-pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
+/// is appended after the `f32` pass: [`inline_runtime`]). Every number comes from `ir` or
+/// from `lowered` (its tables, checked when they were lowered); nothing is computed here.
+pub fn file(ir: &Ir, lowered: &Lowered) -> Result<TokenStream, CodegenError> {
     ident(&ir.name)?;
     let docs = header::file_docs(ir);
     let imports = runtime::imports(ir);
@@ -30,25 +32,20 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
         Some(lqr) => lqr::module(lqr, &ir.model)?,
         None => TokenStream::new(),
     };
-    shared::check_same_layout(&ir.mpc)?;
-    let shared = match ir.mpc.first() {
-        Some(layout) => {
-            shared::check_rows(layout, ir.precision)?;
-            shared::module(layout, &ir.model)?
-        }
-        None => TokenStream::new(),
+    let shared = match (ir.mpc.first(), &lowered.shared) {
+        (Some(layout), Some(tables)) => shared::module(layout, &ir.model, tables)?,
+        (None, None) => TokenStream::new(),
+        _ => return Err(mismatch("shared")),
     };
-    let mut names = Vec::new();
+    if ir.mpc.len() != lowered.controllers.len() {
+        return Err(mismatch("the controller modules"));
+    }
     let mut mpcs = Vec::new();
-    for m in &ir.mpc {
-        if names.contains(&m.kind) {
-            return Err(CodegenError::Invalid(format!(
-                "two generated modules are named `{}`",
-                m.module_name()
-            )));
+    for (m, tables) in ir.mpc.iter().zip(&lowered.controllers) {
+        if m.kind != tables.kind {
+            return Err(mismatch(m.module_name()));
         }
-        names.push(m.kind);
-        mpcs.push(mpc::module(m, &ir.model, ir.precision)?);
+        mpcs.push(mpc::module(m, tables)?);
     }
     Ok(quote! {
         #docs
@@ -66,6 +63,11 @@ pub fn file(ir: &Ir) -> Result<TokenStream, CodegenError> {
         #shared
         #(#mpcs)*
     })
+}
+
+/// Lowered tables that are not those of the IR being printed.
+fn mismatch(item: &str) -> CodegenError {
+    CodegenError::Invalid(format!("{item}: the lowered tables are not this IR's"))
 }
 
 /// `name` as an identifier, refusing keywords and non-identifiers.

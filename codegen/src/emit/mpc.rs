@@ -11,25 +11,37 @@
 use proc_macro2::TokenStream;
 use quote::quote;
 
+use lower::input_limit::Proof;
+use lower::{ControllerTables, CostTables};
+
 use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, sparsity, template};
 use crate::error::CodegenError;
-use crate::ir::{DiscreteModel, FixedCost, Ldl, Matrix, MpcIr, Precision, Weighting};
-use crate::literal::{check_shape, column, float, matrix, size, stacked};
+use crate::ir::{FixedCost, Matrix, MpcIr, Weighting};
+use crate::literal::{column, float, matrix, size, stacked};
 
 /// `pub mod <name> { … }`.
-pub fn module(
-    m: &MpcIr,
-    model: &DiscreteModel,
-    precision: Precision,
-) -> Result<TokenStream, CodegenError> {
-    check_sizes(m)?;
+pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, CodegenError> {
     let name = ident(m.module_name())?;
     let docs = inner_doc_lines(&module_docs(m));
     let reexports = shared::reexports(m);
-    let limit = input_limit(m, model, precision)?;
-    let body = match &m.weighting {
-        Weighting::Fixed(cost) => fixed_qp(m, cost)?,
-        Weighting::Scheduled { .. } => scheduled_qp(m)?,
+    let limit = input_limit(m, &tables.input_limit)?;
+    let body = match (&m.weighting, &tables.cost) {
+        (
+            Weighting::Fixed(cost),
+            CostTables::Fixed {
+                gradient_span,
+                fw_columns,
+            },
+        ) => fixed_qp(m, cost, *gradient_span, fw_columns.as_ref())?,
+        (Weighting::Scheduled { .. }, cost @ CostTables::Scheduled { .. }) => {
+            scheduled_qp(m, cost)?
+        }
+        _ => {
+            return Err(CodegenError::Invalid(format!(
+                "{}: the lowered cost is not this controller's",
+                m.module_name()
+            )));
+        }
     };
     Ok(quote! {
         pub mod #name {
@@ -46,14 +58,9 @@ pub fn module(
     })
 }
 
-/// `INPUT_LIMIT`, as [`crate::input_limit`] proves it for the tables this module emits.
-fn input_limit(
-    m: &MpcIr,
-    model: &DiscreteModel,
-    precision: Precision,
-) -> Result<TokenStream, CodegenError> {
-    let value = crate::input_limit::input_limit(m, model, precision);
-    let literal = float(value, &format!("{}::INPUT_LIMIT", m.module_name()))?;
+/// `INPUT_LIMIT`, as `lower::input_limit` proved it for the tables this module emits.
+fn input_limit(m: &MpcIr, proof: &Proof) -> Result<TokenStream, CodegenError> {
+    let literal = float(proof.value, &format!("{}::INPUT_LIMIT", m.module_name()))?;
     let weights = match &m.weighting {
         Weighting::Fixed(_) => "",
         Weighting::Scheduled { .. } => {
@@ -68,7 +75,7 @@ fn input_limit(
          (`c` its constant term, `g` the sum of its coefficients' magnitudes along the \
          computation this module runs), which the limit keeps {headroom} times below the largest \
          finite value, room for every rounding of those sums. 0 would mean every step checks.",
-        headroom = crate::input_limit::HEADROOM,
+        headroom = proof.headroom,
     ));
     Ok(quote! {
         #doc
@@ -108,83 +115,31 @@ fn module_docs(m: &MpcIr) -> String {
     )
 }
 
-/// Refuse an IR whose declared sizes disagree with each other.
-fn check_sizes(m: &MpcIr) -> Result<(), CodegenError> {
-    let bad = |msg: String| Err(CodegenError::Invalid(format!("{}: {msg}", m.module_name())));
-    if m.n_moves == 0 {
-        return bad("no moves to optimize".into());
-    }
-    if m.n_var != m.n_moves + m.n_slack {
-        return bad(format!(
-            "n_var = {} but n_moves + n_slack = {}",
-            m.n_var,
-            m.n_moves + m.n_slack
-        ));
-    }
-    let nw = m.weight_names.len();
-    if m.nominal_weights.len() != nw
-        || m.h_basis.len() != nw
-        || m.fx_basis.len() != nw
-        || m.fu_basis.len() != nw
-        || m.fw_basis.len() != nw
-    {
-        return bad(format!(
-            "{nw} weight names but {} nominal weights and {}/{}/{}/{} bases",
-            m.nominal_weights.len(),
-            m.h_basis.len(),
-            m.fx_basis.len(),
-            m.fu_basis.len(),
-            m.fw_basis.len()
-        ));
-    }
-    if m.constraints.rows.len() != m.n_con {
-        return bad(format!(
-            "{} constraint row labels for {} rows",
-            m.constraints.rows.len(),
-            m.n_con
-        ));
-    }
-    if [m.input_max, m.input_scale]
-        .iter()
-        .any(|v| v.is_nan() || *v <= 0.0)
-    {
-        return bad(format!(
-            "input bound {:?} and input scale {:?} must be positive",
-            m.input_max, m.input_scale
-        ));
-    }
-    let c = &m.constraints;
-    let fallback: Vec<usize> = (0..c.rows.len())
-        .filter(|&i| c.rows[i].in_fallback())
-        .collect();
-    if c.fallback_rows != fallback {
-        return bad(format!(
-            "fallback rows {:?} are not the input and slack rows {fallback:?}",
-            c.fallback_rows
-        ));
-    }
-    if u32::try_from(m.max_iterations).is_err() {
-        return bad(format!("max_iterations {} exceeds u32", m.max_iterations));
-    }
-    Ok(())
-}
-
 /// Fixed weights: `H`, `F_CONST`, `FX`, `FU` (`FW`) as synth combined them, then the
 /// template `runtime/fixed.rs`.
-fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
+fn fixed_qp(
+    m: &MpcIr,
+    cost: &FixedCost,
+    gradient_span: usize,
+    fw_columns: Option<&Matrix>,
+) -> Result<TokenStream, CodegenError> {
     let nv = m.n_var;
     let what = |s: &str| format!("{}::{s}", m.module_name());
     let h = matrix(&cost.h, nv, nv, &what("H"))?;
-    let factor = check_factor(m, cost)?;
+    let Some(factor) = &cost.h_factor else {
+        return Err(CodegenError::Invalid(format!(
+            "{}: H has no L D Lᵀ factor (it is not positive definite)",
+            m.module_name()
+        )));
+    };
     let h_l = matrix(&factor.l, nv, nv, &what("H_L"))?;
     let h_d_inv = column(&factor.d_inv, nv, &what("H_D_INV"))?;
     let fx = matrix(&cost.fx, nv, m.nx, &what("FX"))?;
     let fu = column(&cost.fu, nv, &what("FU"))?;
     let f_const = column(&m.f_const, nv, &what("F_CONST"))?;
-    let gradient_span = size(gradient_span(m, &cost.fx, &cost.fu, &cost.fw));
-    let preview = if m.preview {
-        let fw = by_column(m, &cost.fw, &what("FW_COLUMNS"))?;
-        let fw = matrix(&fw, m.np, m.n_moves, &what("FW_COLUMNS"))?;
+    let gradient_span = size(gradient_span);
+    let preview = if let Some(fw) = fw_columns {
+        let fw = matrix(fw, m.np, m.n_moves, &what("FW_COLUMNS"))?;
         quote! {
             /// Preview-to-gradient map `Fw = Σ q_k Fw_k` at the nominal weights, stored by
             /// column: `FW_COLUMNS[c][i]` is `Fw[i][c]`, for the move rows `i < N_MOVES` (its
@@ -226,93 +181,21 @@ fn fixed_qp(m: &MpcIr, cost: &FixedCost) -> Result<TokenStream, CodegenError> {
     })
 }
 
-/// The move rows of a preview-to-gradient map `fw` (`N_VAR × NP`), by column (`NP ×
-/// N_MOVES`: row `c` is column `c` of `fw`), the order the gradient's product reads them
-/// (`qp::add_columns_times`); refused unless its slack rows are zero (they are: the slacks
-/// do not enter the prediction).
-fn by_column(m: &MpcIr, fw: &Matrix, what: &str) -> Result<Matrix, CodegenError> {
-    check_shape(fw, m.n_var, m.np, what)?;
-    if let Some(i) = (m.n_moves..m.n_var).find(|&i| fw.row(i).iter().any(|&v| v != 0.0)) {
-        return Err(CodegenError::Invalid(format!(
-            "{what}: slack row {i} of the preview-to-gradient map is not zero"
-        )));
-    }
-    let mut data = Vec::with_capacity(m.np * m.n_moves);
-    for c in 0..m.np {
-        data.extend((0..m.n_moves).map(|i| fw.get(i, c)));
-    }
-    Ok(Matrix {
-        name: what.to_string(),
-        doc: fw.doc.clone(),
-        rows: m.np,
-        cols: m.n_moves,
-        data,
-    })
-}
-
-/// One past the last row where the gradient maps `fx`, `fu` (and `fw`, with preview) have a
-/// nonzero entry (0 when they are all zero): the slack rows below it are skipped at run time.
-fn gradient_span(m: &MpcIr, fx: &Matrix, fu: &Matrix, fw: &Matrix) -> usize {
-    let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
-    (0..m.n_var)
-        .rposition(|i| {
-            nonzero(fx.row(i)) || fu.get(i, 0) != 0.0 || (m.preview && nonzero(fw.row(i)))
-        })
-        .map_or(0, |i| i + 1)
-}
-
-/// Refuse a fixed cost whose `H_L`, `H_D_INV` are not an `L D Lᵀ` factor of `H`: `L` unit
-/// lower triangular, every `D⁻¹` entry positive, and `L D Lᵀ` equal to `H` to 1e-12 of its
-/// largest entry (the solver trusts the factor and never looks at `H` again).
-fn check_factor<'a>(m: &MpcIr, cost: &'a FixedCost) -> Result<&'a Ldl, CodegenError> {
-    let nv = m.n_var;
-    let bad = |msg: String| Err(CodegenError::Invalid(format!("{}: {msg}", m.module_name())));
-    let Some(factor) = &cost.h_factor else {
-        return bad("H has no L D Lᵀ factor (it is not positive definite)".into());
-    };
-    let shapes = [
-        (&cost.h, nv, nv),
-        (&factor.l, nv, nv),
-        (&factor.d_inv, nv, 1),
-    ];
-    if shapes
-        .iter()
-        .any(|(x, r, c)| x.rows != *r || x.cols != *c || x.data.len() != r * c)
-    {
-        return bad("H, H_L and H_D_INV must be N_VAR × N_VAR, N_VAR × N_VAR and N_VAR".into());
-    }
-    let scale = cost.h.data.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
-    for i in 0..nv {
-        let d = factor.d_inv.get(i, 0);
-        if !(d.is_finite() && d > 0.0) {
-            return bad(format!(
-                "H_D_INV[{i}] = {d:e} is not a positive pivot reciprocal"
-            ));
-        }
-        for j in i..nv {
-            let want = if i == j { 1.0 } else { 0.0 };
-            if factor.l.get(i, j) != want {
-                return bad(format!("H_L is not unit lower triangular at [{i}][{j}]"));
-            }
-        }
-        for j in 0..=i {
-            let ldl: f64 = (0..=j)
-                .map(|p| factor.l.get(i, p) * factor.l.get(j, p) / factor.d_inv.get(p, 0))
-                .sum();
-            let residual = (ldl - cost.h.get(i, j)).abs();
-            if residual.is_nan() || residual > 1e-12 * scale {
-                return bad(format!(
-                    "H_L D H_Lᵀ differs from H at [{i}][{j}] by {residual:e} (|H| ≤ {scale:e})"
-                ));
-            }
-        }
-    }
-    Ok(factor)
-}
-
 /// Scheduled weights: the bases, the fuzzy layer's `schedule`, then the template
 /// `runtime/scheduled.rs`.
-fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenError> {
+    let CostTables::Scheduled {
+        h_spans,
+        gradient_spans,
+        fw_basis_columns,
+        fw_of_weight,
+    } = cost
+    else {
+        return Err(CodegenError::Invalid(format!(
+            "{}: the lowered cost is not a scheduled one",
+            m.module_name()
+        )));
+    };
     let nv = m.n_var;
     let what = |s: &str| format!("{}::{s}", m.module_name());
     let h_const = matrix(&m.h_const, nv, nv, &what("H_CONST"))?;
@@ -320,11 +203,10 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let mut h = Vec::new();
     let mut fx = Vec::new();
     let mut fu = Vec::new();
-    let mut fw = Vec::new();
-    let mut fw_of_weight = Vec::new();
     for (k, name) in m.weight_names.iter().enumerate() {
-        let (hk, fxk, fwk) = (m.h_basis.get(k), m.fx_basis.get(k), m.fw_basis.get(k));
-        let (Some(hk), Some(fxk), Some(fwk)) = (hk, fxk, fwk) else {
+        let (Some(hk), Some(fxk), Some(fuk)) =
+            (m.h_basis.get(k), m.fx_basis.get(k), m.fu_basis.get(k))
+        else {
             return Err(CodegenError::Invalid(format!(
                 "{}: no cost basis for weight `{name}`",
                 m.module_name()
@@ -332,27 +214,26 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         };
         h.push((hk, what(&format!("H_BASIS[{name}]"))));
         fx.push((fxk, what(&format!("FX_BASIS[{name}]"))));
-        fu.push(column(
-            &m.fu_basis[k],
-            nv,
-            &what(&format!("FU_BASIS[{name}]")),
-        )?);
-        if m.preview {
-            let label = what(&format!("FW_BASIS_COLUMNS[{name}]"));
-            check_shape(fwk, nv, m.np, &label)?;
-            if fwk.data.iter().any(|&v| v != 0.0) {
-                fw_of_weight.push(Some(fw.len()));
-                fw.push((by_column(m, fwk, &label)?, label));
-            } else {
-                fw_of_weight.push(None);
-            }
-        }
+        fu.push(column(fuk, nv, &what(&format!("FU_BASIS[{name}]")))?);
     }
     let h = stacked(&h, nv, nv)?;
     let fx = stacked(&fx, nv, m.nx)?;
-    let n_fw_weights = fw.len();
-    let fw: Vec<(&Matrix, String)> = fw.iter().map(|(b, label)| (b, label.clone())).collect();
-    let fw = stacked(&fw, m.np, m.n_moves)?;
+    let n_fw_weights = fw_basis_columns.len();
+    let fw_labels: Vec<(&Matrix, String)> = fw_of_weight
+        .iter()
+        .zip(&m.weight_names)
+        .filter_map(|(j, name)| {
+            let basis = fw_basis_columns.get((*j)?)?;
+            Some((basis, what(&format!("FW_BASIS_COLUMNS[{name}]"))))
+        })
+        .collect();
+    if fw_labels.len() != n_fw_weights {
+        return Err(CodegenError::Invalid(format!(
+            "{}: FW_OF_WEIGHT does not index every FW_BASIS_COLUMNS entry once",
+            m.module_name()
+        )));
+    }
+    let fw = stacked(&fw_labels, m.np, m.n_moves)?;
     let names = m.weight_names.join(", ");
     let h_doc = doc_lines(&format!(
         "Hessian bases `H_k` in weight order ({names}): `H(q) = H_CONST + Σ q_k H_k`."
@@ -401,18 +282,8 @@ fn scheduled_qp(m: &MpcIr) -> Result<TokenStream, CodegenError> {
             fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
         }
     };
-    let h_spans = m
-        .h_basis
-        .iter()
-        .map(|basis| sparsity::spans_literal(&sparsity::row_spans(basis, true)));
-    let gradient_spans = (0..m.weight_names.len()).map(|k| {
-        size(gradient_span(
-            m,
-            &m.fx_basis[k],
-            &m.fu_basis[k],
-            &m.fw_basis[k],
-        ))
-    });
+    let h_spans = h_spans.iter().map(|spans| sparsity::spans_literal(spans));
+    let gradient_spans = gradient_spans.iter().copied().map(size);
     let schedule = fuzzy::layer(m)?;
     let logic = template::items(template::SCHEDULED)?;
     Ok(quote! {

@@ -5,11 +5,13 @@
 use proc_macro2::TokenStream;
 use quote::quote;
 
+use lower::free_response::FreeResponse;
+use lower::{FreeResponseTables, SharedTables};
+
 use super::{doc_lines, signal_list, template};
 use crate::error::CodegenError;
-use crate::free_response::{FreeResponse, Sizes};
-use crate::ir::{Bound, ConstraintRow, DiscreteModel, Matrix, MpcIr, Precision};
-use crate::literal::{check_shape, column, float, matrix, size, vector};
+use crate::ir::{DiscreteModel, Matrix, MpcIr};
+use crate::literal::{column, float, matrix, size, vector};
 
 /// The names every controller module re-exports from `shared`.
 pub fn reexports(layout: &MpcIr) -> TokenStream {
@@ -28,87 +30,15 @@ pub fn reexports(layout: &MpcIr) -> TokenStream {
     }
 }
 
-/// Refuse controllers that do not share one QP layout (synth builds them from one
-/// `[mpc]` table, so they always do).
-pub fn check_same_layout(controllers: &[MpcIr]) -> Result<(), CodegenError> {
-    let Some((first, rest)) = controllers.split_first() else {
-        return Ok(());
-    };
-    for m in rest {
-        let same = m.nx == first.nx
-            && m.np == first.np
-            && m.n_moves == first.n_moves
-            && m.n_slack == first.n_slack
-            && m.n_var == first.n_var
-            && m.n_con == first.n_con
-            && m.preview == first.preview
-            && m.input_scale.to_bits() == first.input_scale.to_bits()
-            && m.input_max.to_bits() == first.input_max.to_bits()
-            && m.max_iterations == first.max_iterations
-            && m.weight_names == first.weight_names
-            && m.nominal_weights == first.nominal_weights
-            && m.constraints == first.constraints;
-        if !same {
-            return Err(CodegenError::Invalid(format!(
-                "`{}` and `{}` differ in sizes, bounds, weights or constraints: the MPC \
-                 controllers of one file share them",
-                first.module_name(),
-                m.module_name()
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// Refuse normalized rows the solver could not trust. The run-time solver takes `A_HAT`,
-/// `ROW_SCALE` (and the fallback's) as they are, without a per-step check
-/// (`qp::solve_factored`), so they are checked here, once: every entry finite, every scale
-/// non-negative, and a scale zero exactly at a zero row — in the emitted precision (an `f32`
-/// module rounds them first, which must not turn a row or a scale into zero alone).
-pub fn check_rows(m: &MpcIr, precision: Precision) -> Result<(), CodegenError> {
-    let c = &m.constraints;
-    let n_fallback = c.fallback_rows.len();
-    let sets = [
-        ("A_HAT", "ROW_SCALE", &c.a_hat, &c.row_scale, m.n_con),
-        (
-            "FALLBACK_A_HAT",
-            "FALLBACK_ROW_SCALE",
-            &c.fallback_a_hat,
-            &c.fallback_row_scale,
-            n_fallback,
-        ),
-    ];
-    let emitted = |x: f64| match precision {
-        Precision::F64 => x,
-        Precision::F32 => f64::from(x as f32),
-    };
-    for (rows_name, scale_name, rows, scale, n) in sets {
-        check_shape(rows, n, m.n_var, &format!("shared::{rows_name}"))?;
-        check_shape(scale, n, 1, &format!("shared::{scale_name}"))?;
-        for i in 0..n {
-            let s = emitted(scale.get(i, 0));
-            let row: Vec<f64> = rows.row(i).iter().map(|&x| emitted(x)).collect();
-            if !(s.is_finite() && s >= 0.0) || row.iter().any(|x| !x.is_finite()) {
-                return Err(CodegenError::NonFinite {
-                    what: format!("shared::{rows_name}[{i}] or shared::{scale_name}[{i}]"),
-                    value: format!("scale {s:e}"),
-                });
-            }
-            if (s == 0.0) != row.iter().all(|&x| x == 0.0) {
-                return Err(CodegenError::Invalid(format!(
-                    "shared::{scale_name}[{i}] = {s:e} but row {i} of shared::{rows_name} is {}",
-                    if s == 0.0 { "not zero" } else { "zero" }
-                )));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// `pub mod shared { … }` for the layout of `layout` (any of the file's MPC controllers).
-pub fn module(layout: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, CodegenError> {
+/// `pub mod shared { … }` for the layout of `layout` (any of the file's MPC controllers) and
+/// its lowered `tables`.
+pub fn module(
+    layout: &MpcIr,
+    model: &DiscreteModel,
+    tables: &SharedTables,
+) -> Result<TokenStream, CodegenError> {
     let consts = size_consts(layout)?;
-    let constraints = constraint_consts(layout, model)?;
+    let constraints = constraint_consts(layout, model, tables)?;
     let io = io_types(layout, model);
     let logic = template::items(template::SHARED)?;
     Ok(quote! {
@@ -141,16 +71,6 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let input_scale = float(m.input_scale, "shared::INPUT_SCALE")?;
     let names = &m.weight_names;
     let nominal = vector(&m.nominal_weights, "shared::NOMINAL_WEIGHTS")?;
-    let has_input_rows = m
-        .constraints
-        .rows
-        .iter()
-        .any(|r| matches!(r, ConstraintRow::Input { .. }));
-    if !has_input_rows {
-        return Err(CodegenError::Invalid(
-            "shared: no constraint row bounds the input".into(),
-        ));
-    }
     let fallback = &m.constraints.fallback_rows;
     let n_fallback = size(fallback.len());
     let fallback = fallback.iter().copied().map(size);
@@ -191,15 +111,18 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
 /// `A`, `A_HAT`, `ROW_SCALE` (and the fallback's), `B_CONST`, the free-response map
 /// (`PRED_A`, `PRED_F` with preview, `BOUND_C`, `BOUND_FIRST_ROWS`) and the thin
 /// `add_preview_to_state` the template's `bounds` calls.
-fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, CodegenError> {
+fn constraint_consts(
+    m: &MpcIr,
+    model: &DiscreteModel,
+    tables: &SharedTables,
+) -> Result<TokenStream, CodegenError> {
     let c = &m.constraints;
     let what = |s: &str| format!("shared::{s}");
     let n_fallback = c.fallback_rows.len();
-    check_free_response(m, model)?;
     let a = matrix(&c.a, m.n_con, m.n_var, &what("A"))?;
     let a_hat = matrix(&c.a_hat, m.n_con, m.n_var, &what("A_HAT"))?;
     let row_scale = column(&c.row_scale, m.n_con, &what("ROW_SCALE"))?;
-    let rows = super::rows::consts(m)?;
+    let rows = super::rows::consts(m, &tables.rows)?;
     let fallback_a_hat = matrix(
         &c.fallback_a_hat,
         n_fallback,
@@ -226,7 +149,7 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
         &c.bounded_outputs,
         "Bounded outputs, one row per output constraint.",
     ));
-    let free_response = free_response_consts(m)?;
+    let free_response = free_response_consts(m, &tables.free_response)?;
     let preview = if m.preview {
         let pred_f = column(&model.f, m.nx, &what("PRED_F"))?;
         quote! {
@@ -289,48 +212,18 @@ fn constraint_consts(m: &MpcIr, model: &DiscreteModel) -> Result<TokenStream, Co
     })
 }
 
-/// `FREE_RESPONSE_BY_TABLE` and the tables of that form (empty for the recursion), the form
-/// chosen by [`FreeResponse::of`]: `RESPONSE_X[c·NP + j] = −BX[upper row of c at step j + 1]`
-/// and, with preview, `RESPONSE_W[c][m] = −BW[upper row of c at step m + 1][0]` — the IR's
-/// own `BX`, `BW`, which [`check_free_response`] has matched to the model's propagation
-/// (whose `BW` is Toeplitz: row `j`, column `i ≤ j` holds `C_c Ã^{j−i} F̃`).
-fn free_response_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
-    let c = &m.constraints;
-    let (nx, np, nb) = (m.nx, m.np, c.bound_first_rows.len());
-    let form = FreeResponse::of(Sizes {
-        nx: nx as u64,
-        np: np as u64,
-        n_bounded: nb as u64,
-        preview: m.preview,
-    });
-    let by_table = form == FreeResponse::Table;
-    let n_rows = if by_table { nb * np } else { 0 };
-    let n_w = if by_table && m.preview { nb } else { 0 };
-    let mut rx = Vec::with_capacity(n_rows * nx);
-    let mut rw = Vec::with_capacity(n_w * np);
-    if by_table {
-        for &first in &c.bound_first_rows {
-            for j in 0..np {
-                let upper = first + 2 * j;
-                rx.extend(c.bx.row(upper).iter().map(|v| -v));
-                if m.preview {
-                    rw.push(-c.bw.get(upper, 0));
-                }
-            }
-        }
-    }
-    let rx = matrix(
-        &super::rows::named("RESPONSE_X", n_rows, nx, rx),
-        n_rows,
-        nx,
-        "shared::RESPONSE_X",
-    )?;
-    let rw = matrix(
-        &super::rows::named("RESPONSE_W", n_w, np, rw),
-        n_w,
-        np,
-        "shared::RESPONSE_W",
-    )?;
+/// `FREE_RESPONSE_BY_TABLE` and the tables of that form (empty for the recursion), as
+/// lowered (`lower::FreeResponseTables`).
+fn free_response_consts(
+    m: &MpcIr,
+    tables: &FreeResponseTables,
+) -> Result<TokenStream, CodegenError> {
+    let by_table = tables.form == FreeResponse::Table;
+    let (rx, rw) = (&tables.response_x, &tables.response_w);
+    let n_rows = rx.rows;
+    let n_w = rw.rows;
+    let rx = matrix(rx, n_rows, m.nx, "shared::RESPONSE_X")?;
+    let rw = matrix(rw, n_w, m.np, "shared::RESPONSE_W")?;
     let (n_rows, n_w) = (size(n_rows), size(n_w));
     let doc = if by_table {
         "The bounds move along the free response computed from tables (`RESPONSE_X`, \
@@ -353,103 +246,6 @@ fn free_response_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
         pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = #rw;
     })
-}
-
-/// Refuse a free-response map that is not the IR's `bx`, `bw`: the rows it writes must be
-/// the output rows (upper, then lower, at steps 1 … NP) and nothing else, and propagating
-/// the file's model must give `bx`, `bw` to rounding.
-pub fn check_free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), CodegenError> {
-    let c = &m.constraints;
-    let (nx, np, n_con) = (m.nx, m.np, m.n_con);
-    let n_out = c.bound_first_rows.len();
-    check_shape(&model.a, nx, nx, "shared::PRED_A")?;
-    check_shape(&model.f, nx, 1, "shared::PRED_F")?;
-    check_shape(&c.bounded_outputs, n_out, nx, "shared::BOUND_C")?;
-    check_shape(&c.bx, n_con, nx, "shared::BX")?;
-    check_shape(&c.bw, n_con, np, "shared::BW")?;
-    let bad = |why: String| Err(CodegenError::Invalid(format!("shared: {why}")));
-    if c.rows.len() != n_con {
-        return bad(format!("{} row meanings for {n_con} rows", c.rows.len()));
-    }
-    let mut written = vec![false; n_con];
-    for (k, &first) in c.bound_first_rows.iter().enumerate() {
-        for j in 1..=np {
-            let upper = first + 2 * (j - 1);
-            for (r, bound) in [(upper, Bound::Upper), (upper + 1, Bound::Lower)] {
-                let fits = matches!(
-                    c.rows.get(r),
-                    Some(ConstraintRow::Output { bound: b, step, .. }) if *b == bound && *step == j
-                );
-                if !fits || written[r] {
-                    return bad(format!(
-                        "output constraint {k}: row {r} is not its {bound:?} bound at step {j}"
-                    ));
-                }
-                written[r] = true;
-            }
-        }
-    }
-    if let Some(r) =
-        (0..n_con).find(|&r| !written[r] && matches!(c.rows[r], ConstraintRow::Output { .. }))
-    {
-        return bad(format!("output row {r} belongs to no output constraint"));
-    }
-    // bx, bw rebuilt by propagation: ξ_j = Ã ξ_{j−1} + F̃ w_{j−1} (as maps of x and W).
-    let mut bx = vec![0.0; n_con * nx];
-    let mut bw = vec![0.0; n_con * np];
-    let mut phi: Vec<f64> = (0..nx * nx)
-        .map(|i| if i % (nx + 1) == 0 { 1.0 } else { 0.0 })
-        .collect();
-    let mut e = vec![0.0; nx * np];
-    for j in 1..=np {
-        let times_a = |m: &[f64], cols: usize| {
-            let mut out = vec![0.0; nx * cols];
-            for r in 0..nx {
-                for k in 0..nx {
-                    let a = model.a.get(r, k);
-                    for q in 0..cols {
-                        out[r * cols + q] += a * m[k * cols + q];
-                    }
-                }
-            }
-            out
-        };
-        phi = times_a(&phi, nx);
-        e = times_a(&e, np);
-        if m.preview {
-            for r in 0..nx {
-                e[r * np + j - 1] += model.f.get(r, 0);
-            }
-        }
-        for (k, &first) in c.bound_first_rows.iter().enumerate() {
-            let upper = first + 2 * (j - 1);
-            for (row, sign) in [(upper, -1.0), (upper + 1, 1.0)] {
-                for r in 0..nx {
-                    let g = sign * c.bounded_outputs.get(k, r);
-                    for q in 0..nx {
-                        bx[row * nx + q] += g * phi[r * nx + q];
-                    }
-                    for q in 0..np {
-                        bw[row * np + q] += g * e[r * np + q];
-                    }
-                }
-            }
-        }
-    }
-    for (name, ours, theirs, cols) in [("BX", &bx, &c.bx, nx), ("BW", &bw, &c.bw, np)] {
-        let scale = theirs.data.iter().fold(1.0f64, |s, v| s.max(v.abs()));
-        for (i, (a, b)) in ours.iter().zip(&theirs.data).enumerate() {
-            let close = (a - b).abs() <= 1e-9 * scale;
-            if !close {
-                return bad(format!(
-                    "{name}[{}][{}] = {b:e} but the model's free response gives {a:e}",
-                    i / cols,
-                    i % cols
-                ));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// The matrix's own doc, or `fallback` when it has none.

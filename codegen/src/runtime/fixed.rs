@@ -3,7 +3,7 @@
 // The emitter puts beside these items: the re-exports of `shared` (sizes, constraints,
 // `Input`, `Output`, `QpData`), `use super::shared::{bounds, passive, Solver, …}`, the
 // constants `H`, `H_FACTOR` (its `L D Lᵀ` factor, computed by synth), `F_CONST`, `FX`, `FU`
-// (`FW_COLUMNS`: `FW` by column, its move rows), `INPUT_LIMIT` (`codegen::input_limit`),
+// (`FW_COLUMNS`: `FW` by column, its move rows), `INPUT_LIMIT` (`lower::input_limit`),
 // `GRADIENT_SPAN` (rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU`, `FW`: the
 // slack rows are zero) and the thin `add_preview_to_gradient` (empty without road preview).
 

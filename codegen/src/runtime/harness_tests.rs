@@ -344,7 +344,7 @@ fn input_of(v: &[f64; N_INPUT]) -> shared::Input {
 /// input: `constant = |data(0)|`, `gain = Σ_k |data(e_k) − data(0)|`.
 fn probed_entries(
     data: impl Fn(&shared::Input) -> ([f64; N_VAR], [f64; N_CON]),
-) -> Vec<crate::input_limit::Affine> {
+) -> Vec<lower::input_limit::Affine> {
     let flat = |(f, b): ([f64; N_VAR], [f64; N_CON])| f.into_iter().chain(b).collect::<Vec<f64>>();
     let zero = flat(data(&input_of(&[0.0; N_INPUT])));
     let mut gain = vec![0.0; zero.len()];
@@ -360,7 +360,7 @@ fn probed_entries(
     }
     zero.iter()
         .zip(gain)
-        .map(|(z, gain)| crate::input_limit::Affine {
+        .map(|(z, gain)| lower::input_limit::Affine {
             constant: z.abs(),
             gain,
         })
@@ -387,7 +387,7 @@ fn input_limits_are_the_probed_bound_of_f_and_b() {
         let QpData { f, b, .. } = mpc::qp_data(i);
         (f, b)
     });
-    let want = crate::input_limit::limit(fixed, f64::MAX);
+    let want = lower::input_limit::limit(fixed, f64::MAX);
     assert!(
         close(mpc::INPUT_LIMIT, want),
         "{:e} vs {want:e}",
@@ -410,7 +410,7 @@ fn input_limits_are_the_probed_bound_of_f_and_b() {
             e.gain += qk * p.gain;
         }
     }
-    let want = crate::input_limit::limit(entries, f64::MAX);
+    let want = lower::input_limit::limit(entries, f64::MAX);
     assert!(
         close(tsfo_mpc::INPUT_LIMIT, want),
         "{:e} vs {want:e}",
@@ -450,7 +450,7 @@ fn within_the_input_limit_the_data_is_finite_and_the_unchecked_solve_is_the_chec
     }
     // f[0] = 4x + 0.3u + 0.1w₀ (fixed weights) is the tightest entry: past the headroom it
     // overflows, so the check the limit skips is the one that catches it.
-    let past = crate::input_limit::HEADROOM * 1.1;
+    let past = lower::input_limit::HEADROOM * 1.1;
     let over = input_of(&[1.0, 1.0, 1.0, 0.0].map(|s| s * mpc::INPUT_LIMIT * past));
     let QpData { f, .. } = mpc::qp_data(&over);
     assert!(f[0].is_infinite());

@@ -4,7 +4,7 @@
 // `use super::shared::{bounds, passive, Solver, …}`, the constants `H_CONST`,
 // `H_BASIS`, `F_CONST`, `FX_BASIS`, `FU_BASIS` (`FW_BASIS_COLUMNS`: the nonzero bases only, by
 // column, their move rows), `INPUT_LIMIT`
-// (`codegen::input_limit`), their structural zeros
+// (`lower::input_limit`), their structural zeros
 // (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_SPANS`: one
 // past the last row where some gradient basis of a weight is nonzero), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of

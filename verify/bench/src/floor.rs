@@ -3,7 +3,7 @@
 //! still have to compute, with no checks, no active-set search and no warm start:
 //!
 //! 1. the bounds along the free response, in the form the module computes it (whichever
-//!    has fewer multiply-adds at its sizes, `codegen::free_response`): by the recursion
+//!    has fewer multiply-adds at its sizes, `lower::free_response`): by the recursion
 //!    (`NP·(NX² + NB·NX)`, the preview term with preview) or from tables (`NB·NP·NX`, the
 //!    preview's convolution with preview);
 //! 2. the cost: for T–S fuzzy MPC `H(q)` over the lower triangle of the move block and its
@@ -15,7 +15,7 @@
 //!    `H` and a known working set (its generated step keeps them from one step to the next);
 //! 4. its certificate: every row's slack at `z` (the paired product, `N_PAIRS·N_MOVES +
 //!    N_CON·N_SLACK`) and their minimum — where the module screens its checks
-//!    (`codegen::slack_screen`), every block of four pairs screened and only the blocks the
+//!    (`lower::slack_screen`), every block of four pairs screened and only the blocks the
 //!    module's screen did not pass at that answer computed (their number known from the
 //!    module's own solve, as the active set is: [`Known`]).
 //!
@@ -27,7 +27,7 @@
 // compiles to the same kind of loops).
 #![allow(clippy::needless_range_loop)]
 
-use codegen::free_response::{FreeResponse, Sizes};
+use lower::free_response::{FreeResponse, Sizes};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -209,8 +209,8 @@ impl<
             kept_kkt: Vec::new(),
             block_norms: Vec::new(),
         });
-        if codegen::slack_screen::screens(NM as u64, NS as u64) {
-            floor.block_norms = codegen::slack_screen::block_norms(&floor.heads, &floor.tails);
+        if lower::slack_screen::screens(NM as u64, NS as u64) {
+            floor.block_norms = lower::slack_screen::block_norms(&floor.heads, &floor.tails);
         }
         let (l, d_inv) = factor(&floor.h_const);
         floor.l = l;
@@ -444,7 +444,7 @@ impl<
         let mut mu = [0.0; NC];
         let mut passed = 0;
         for (block, &[hn, tn]) in self.block_norms.iter().enumerate() {
-            let limit = codegen::slack_screen::MARGIN * (hn * head_max + tn * tail_max);
+            let limit = lower::slack_screen::MARGIN * (hn * head_max + tn * tail_max);
             let rows = 8 * block..8 * block + 8;
             passed += usize::from(b_hat[rows.clone()].iter().all(|&b| b > limit));
             if block < known.screened_blocks {

@@ -15,7 +15,8 @@
 //! on a tie.
 
 /// The form of a module's free-response computation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum FreeResponse {
     /// `ξ_{j+1} = Ã ξ_j (+ F̃ w_j)`, then `C_c ξ_{j+1}`.
     Recursion,

@@ -24,6 +24,8 @@
 //! magnitude (up to rounding, covered by the headroom), and every other weight is nominal
 //! ([`weight_bounds`]). `step_with_weights` takes any weights, and always checks.
 
+use serde::Serialize;
+
 use crate::free_response::{FreeResponse, Sizes};
 use crate::ir::{DiscreteModel, FixedCost, Matrix, MpcIr, Precision, Weighting};
 
@@ -33,7 +35,7 @@ use crate::ir::{DiscreteModel, FixedCost, Matrix, MpcIr, Precision, Weighting};
 pub const HEADROOM: f64 = 1024.0;
 
 /// One computed entry: at most `constant + gain·L` in magnitude for every input within `L`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Affine {
     /// Magnitude of the constant term.
     pub constant: f64,
@@ -59,22 +61,107 @@ pub fn limit(entries: impl IntoIterator<Item = Affine>, max: f64) -> f64 {
     if l.is_nan() { 0.0 } else { l.max(0.0) }
 }
 
-/// The `INPUT_LIMIT` of controller `m` emitted in `precision`: [`limit`] over the entries of
-/// its `b` ([`bounds`]) and `f` ([`fixed_gradient`] or, at the weights `step` can use,
-/// [`scheduled_gradient`]); 0 when an entry may take more than `1/ε` operations.
-pub fn input_limit(m: &MpcIr, model: &DiscreteModel, precision: Precision) -> f64 {
-    let (max, epsilon) = match precision {
-        Precision::F64 => (f64::MAX, f64::EPSILON / 2.0),
-        Precision::F32 => (f64::from(f32::MAX), f64::from(f32::EPSILON) / 2.0),
-    };
-    if operations(m) as f64 * epsilon > 1.0 {
-        return 0.0;
+/// `INPUT_LIMIT` with what proves it: the bound of every entry of `b` and `f` and the
+/// constants of the argument. Plain data, so that `synth ir` shows it and [`Proof::holds`]
+/// can check it again.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Proof {
+    /// `INPUT_LIMIT`: the largest `L` for which every entry stays within `max / headroom`
+    /// (0: every step checks).
+    pub value: f64,
+    /// The largest finite value of the emitted float type.
+    pub max: f64,
+    /// Its unit roundoff ε.
+    pub unit_roundoff: f64,
+    /// [`HEADROOM`].
+    pub headroom: f64,
+    /// [`operations`]: at most this many roundings behind one entry (the proof needs
+    /// `operations·ε ≤ 1`, else the limit is 0).
+    pub operations: u64,
+    /// The largest magnitude of each weight `step` can use ([`weight_bounds`]; a fixed-weight
+    /// controller's are its nominal weights, folded into its gradient maps).
+    pub weight_bounds: Vec<f64>,
+    /// The bound of each entry of `b` ([`bounds`]).
+    pub b: Vec<Affine>,
+    /// The bound of each entry of `f` ([`fixed_gradient`] or [`scheduled_gradient`]).
+    pub f: Vec<Affine>,
+}
+
+impl Proof {
+    /// The proof for controller `m` emitted in `precision`: [`limit`] over the entries of
+    /// its `b` and `f`; 0 when an entry may take more than `1/ε` operations.
+    pub fn of(m: &MpcIr, model: &DiscreteModel, precision: Precision) -> Proof {
+        let (max, unit_roundoff) = match precision {
+            Precision::F64 => (f64::MAX, f64::EPSILON / 2.0),
+            Precision::F32 => (f64::from(f32::MAX), f64::from(f32::EPSILON) / 2.0),
+        };
+        let weight_bounds = weight_bounds(m);
+        let f = match &m.weighting {
+            Weighting::Fixed(cost) => fixed_gradient(m, cost),
+            Weighting::Scheduled { .. } => scheduled_gradient(m, &weight_bounds),
+        };
+        let b = bounds(m, model);
+        let ops = operations(m);
+        let value = if ops as f64 * unit_roundoff > 1.0 {
+            0.0
+        } else {
+            limit(b.iter().chain(&f).copied(), max)
+        };
+        Proof {
+            value,
+            max,
+            unit_roundoff,
+            headroom: HEADROOM,
+            operations: ops,
+            weight_bounds,
+            b,
+            f,
+        }
     }
-    let gradient = match &m.weighting {
-        Weighting::Fixed(cost) => fixed_gradient(m, cost),
-        Weighting::Scheduled { .. } => scheduled_gradient(m, &weight_bounds(m)),
-    };
-    limit(bounds(m, model).into_iter().chain(gradient), max)
+
+    /// Whether the proof holds as stated: `value` within `[0, max]`, and unless it is 0,
+    /// `operations·ε ≤ 1` and every entry's `constant + gain·value` within `max / headroom`
+    /// (to the rounding of that sum). The error names the first entry that fails.
+    pub fn holds(&self) -> Result<(), String> {
+        let l = self.value;
+        if !(0.0..=self.max).contains(&l) {
+            return Err(format!(
+                "INPUT_LIMIT = {l:e} is outside [0, {:e}]",
+                self.max
+            ));
+        }
+        if l == 0.0 {
+            return Ok(());
+        }
+        if self.operations as f64 * self.unit_roundoff > 1.0 {
+            return Err(format!(
+                "INPUT_LIMIT = {l:e} but {} operations per entry exceed 1/ε",
+                self.operations
+            ));
+        }
+        let room = self.max / self.headroom;
+        let entries = self
+            .b
+            .iter()
+            .map(|e| ("b", e))
+            .chain(self.f.iter().map(|e| ("f", e)));
+        for (i, (vector, e)) in entries.enumerate() {
+            let bound = e.constant + e.gain * l;
+            let within = bound <= room * (1.0 + 4.0 * f64::EPSILON);
+            if !within {
+                let i = if vector == "b" { i } else { i - self.b.len() };
+                return Err(format!(
+                    "INPUT_LIMIT = {l:e} does not hold: {vector}[{i}] reaches {bound:e} > {room:e}"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The `INPUT_LIMIT` of controller `m` emitted in `precision` ([`Proof::of`]).
+pub fn input_limit(m: &MpcIr, model: &DiscreteModel, precision: Precision) -> f64 {
+    Proof::of(m, model, precision).value
 }
 
 /// An upper bound on the floating-point operations behind one entry of `f` or `b`: the

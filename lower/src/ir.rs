@@ -240,7 +240,7 @@ pub struct FixedCost {
     pub h: Matrix,
     /// `H = L D Lᵀ`, the factorization the run-time solver would otherwise compute at every
     /// step (`runtime/qp.rs`, `Factor::of`); `None` when `H` is not positive definite (such a
-    /// design is refused before code generation, and the emitter refuses it too).
+    /// design is refused before code generation, and the lowering refuses it too).
     pub h_factor: Option<Ldl>,
     /// `Σ q_k fx_basis[k]` (n_var × nx).
     pub fx: Matrix,
@@ -350,7 +350,7 @@ pub struct ConstraintMap {
     /// (n_out × nx); along `ξ_0 = x`, `ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}` (the file's
     /// [`DiscreteModel`], `w = 0` without preview) it adds `−v`, `v = row·ξ_j`, to row
     /// `bound_first_rows[c] + 2(j−1)` (its upper bound at step `j`) and `+v` to the next
-    /// (the lower one). Codegen checks this against `bx`, `bw` before it emits.
+    /// (the lower one). The lowering checks this against `bx`, `bw` (`lower::lower`).
     pub bounded_outputs: Matrix,
     /// The upper-bound row at step 1 of each output constraint.
     pub bound_first_rows: Vec<usize>,

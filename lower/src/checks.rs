@@ -1,0 +1,388 @@
+//! The IR's consistency, checked before anything is built from it: sizes, shapes, the
+//! factor of `H`, the free-response map against the model, the rows the solver trusts, the
+//! fuzzy tables. Each refusal names the item (`shared::BX[3][1]`, `mpc::H_L`, …).
+
+use crate::error::LowerError;
+use crate::ir::{
+    Bound, ConstraintRow, DiscreteModel, FixedCost, FuzzyInputIr, Ldl, LqrIr, Matrix, MpcIr,
+    Precision,
+};
+
+/// Refuse `m` unless it is `rows × cols` with `rows · cols` entries.
+pub fn shape(m: &Matrix, rows: usize, cols: usize, what: &str) -> Result<(), LowerError> {
+    if m.rows == rows && m.cols == cols && m.data.len() == rows * cols {
+        Ok(())
+    } else {
+        Err(LowerError::Shape {
+            what: what.to_string(),
+            rows: m.rows,
+            cols: m.cols,
+            len: m.data.len(),
+            expected_rows: rows,
+            expected_cols: cols,
+        })
+    }
+}
+
+fn invalid<T>(why: String) -> Result<T, LowerError> {
+    Err(LowerError::Invalid(why))
+}
+
+/// The LQR: `K` is `1 × NX` and the input bound positive.
+pub fn lqr(lqr: &LqrIr, model: &DiscreteModel) -> Result<(), LowerError> {
+    shape(&lqr.k, 1, model.a.rows, "lqr::K")?;
+    if lqr.u_max.is_nan() || lqr.u_max <= 0.0 {
+        return invalid(format!("lqr input bound {:?} is not positive", lqr.u_max));
+    }
+    Ok(())
+}
+
+/// Refuse controllers that do not share one QP layout (synth builds them from one
+/// `[mpc]` table, so they always do).
+pub fn same_layout(controllers: &[MpcIr]) -> Result<(), LowerError> {
+    let Some((first, rest)) = controllers.split_first() else {
+        return Ok(());
+    };
+    for m in rest {
+        let same = m.nx == first.nx
+            && m.np == first.np
+            && m.n_moves == first.n_moves
+            && m.n_slack == first.n_slack
+            && m.n_var == first.n_var
+            && m.n_con == first.n_con
+            && m.preview == first.preview
+            && m.input_scale.to_bits() == first.input_scale.to_bits()
+            && m.input_max.to_bits() == first.input_max.to_bits()
+            && m.max_iterations == first.max_iterations
+            && m.weight_names == first.weight_names
+            && m.nominal_weights == first.nominal_weights
+            && m.constraints == first.constraints;
+        if !same {
+            return invalid(format!(
+                "`{}` and `{}` differ in sizes, bounds, weights or constraints: the MPC \
+                 controllers of one file share them",
+                first.module_name(),
+                m.module_name()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Refuse normalized rows the solver could not trust. The run-time solver takes `A_HAT`,
+/// `ROW_SCALE` (and the fallback's) as they are, without a per-step check
+/// (`qp::solve_factored`), so they are checked here, once: every entry finite, every scale
+/// non-negative, and a scale zero exactly at a zero row — in the emitted precision (an `f32`
+/// module rounds them first, which must not turn a row or a scale into zero alone).
+pub fn rows(m: &MpcIr, precision: Precision) -> Result<(), LowerError> {
+    let c = &m.constraints;
+    let n_fallback = c.fallback_rows.len();
+    let sets = [
+        ("A_HAT", "ROW_SCALE", &c.a_hat, &c.row_scale, m.n_con),
+        (
+            "FALLBACK_A_HAT",
+            "FALLBACK_ROW_SCALE",
+            &c.fallback_a_hat,
+            &c.fallback_row_scale,
+            n_fallback,
+        ),
+    ];
+    let emitted = |x: f64| match precision {
+        Precision::F64 => x,
+        Precision::F32 => f64::from(x as f32),
+    };
+    for (rows_name, scale_name, rows, scale, n) in sets {
+        shape(rows, n, m.n_var, &format!("shared::{rows_name}"))?;
+        shape(scale, n, 1, &format!("shared::{scale_name}"))?;
+        for i in 0..n {
+            let s = emitted(scale.get(i, 0));
+            let row: Vec<f64> = rows.row(i).iter().map(|&x| emitted(x)).collect();
+            if !(s.is_finite() && s >= 0.0) || row.iter().any(|x| !x.is_finite()) {
+                return Err(LowerError::NonFinite {
+                    what: format!("shared::{rows_name}[{i}] or shared::{scale_name}[{i}]"),
+                    value: format!("scale {s:e}"),
+                });
+            }
+            if (s == 0.0) != row.iter().all(|&x| x == 0.0) {
+                return invalid(format!(
+                    "shared::{scale_name}[{i}] = {s:e} but row {i} of shared::{rows_name} is {}",
+                    if s == 0.0 { "not zero" } else { "zero" }
+                ));
+            }
+        }
+    }
+    if !c
+        .rows
+        .iter()
+        .any(|r| matches!(r, ConstraintRow::Input { .. }))
+    {
+        return invalid("shared: no constraint row bounds the input".into());
+    }
+    Ok(())
+}
+
+/// Refuse an IR whose declared sizes disagree with each other.
+pub fn sizes(m: &MpcIr) -> Result<(), LowerError> {
+    let bad = |msg: String| invalid(format!("{}: {msg}", m.module_name()));
+    if m.n_moves == 0 {
+        return bad("no moves to optimize".into());
+    }
+    if m.n_var != m.n_moves + m.n_slack {
+        return bad(format!(
+            "n_var = {} but n_moves + n_slack = {}",
+            m.n_var,
+            m.n_moves + m.n_slack
+        ));
+    }
+    let nw = m.weight_names.len();
+    if m.nominal_weights.len() != nw
+        || m.h_basis.len() != nw
+        || m.fx_basis.len() != nw
+        || m.fu_basis.len() != nw
+        || m.fw_basis.len() != nw
+    {
+        return bad(format!(
+            "{nw} weight names but {} nominal weights and {}/{}/{}/{} bases",
+            m.nominal_weights.len(),
+            m.h_basis.len(),
+            m.fx_basis.len(),
+            m.fu_basis.len(),
+            m.fw_basis.len()
+        ));
+    }
+    if m.constraints.rows.len() != m.n_con {
+        return bad(format!(
+            "{} constraint row labels for {} rows",
+            m.constraints.rows.len(),
+            m.n_con
+        ));
+    }
+    if [m.input_max, m.input_scale]
+        .iter()
+        .any(|v| v.is_nan() || *v <= 0.0)
+    {
+        return bad(format!(
+            "input bound {:?} and input scale {:?} must be positive",
+            m.input_max, m.input_scale
+        ));
+    }
+    let c = &m.constraints;
+    let fallback: Vec<usize> = (0..c.rows.len())
+        .filter(|&i| c.rows[i].in_fallback())
+        .collect();
+    if c.fallback_rows != fallback {
+        return bad(format!(
+            "fallback rows {:?} are not the input and slack rows {fallback:?}",
+            c.fallback_rows
+        ));
+    }
+    if u32::try_from(m.max_iterations).is_err() {
+        return bad(format!("max_iterations {} exceeds u32", m.max_iterations));
+    }
+    Ok(())
+}
+
+/// Refuse a fixed cost whose `H_L`, `H_D_INV` are not an `L D Lᵀ` factor of `H`: `L` unit
+/// lower triangular, every `D⁻¹` entry positive, and `L D Lᵀ` equal to `H` to 1e-12 of its
+/// largest entry (the solver trusts the factor and never looks at `H` again). A non-finite
+/// `H` is left to the printer, which names the entry.
+pub fn factor<'a>(m: &MpcIr, cost: &'a FixedCost) -> Result<&'a Ldl, LowerError> {
+    let nv = m.n_var;
+    let bad = |msg: String| invalid(format!("{}: {msg}", m.module_name()));
+    let Some(factor) = &cost.h_factor else {
+        return bad("H has no L D Lᵀ factor (it is not positive definite)".into());
+    };
+    let shapes = [
+        (&cost.h, nv, nv),
+        (&factor.l, nv, nv),
+        (&factor.d_inv, nv, 1),
+    ];
+    if shapes
+        .iter()
+        .any(|(x, r, c)| x.rows != *r || x.cols != *c || x.data.len() != r * c)
+    {
+        return bad("H, H_L and H_D_INV must be N_VAR × N_VAR, N_VAR × N_VAR and N_VAR".into());
+    }
+    if cost.h.data.iter().any(|v| !v.is_finite()) {
+        return Ok(factor);
+    }
+    let scale = cost.h.data.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    for i in 0..nv {
+        let d = factor.d_inv.get(i, 0);
+        if !(d.is_finite() && d > 0.0) {
+            return bad(format!(
+                "H_D_INV[{i}] = {d:e} is not a positive pivot reciprocal"
+            ));
+        }
+        for j in i..nv {
+            let want = if i == j { 1.0 } else { 0.0 };
+            if factor.l.get(i, j) != want {
+                return bad(format!("H_L is not unit lower triangular at [{i}][{j}]"));
+            }
+        }
+        for j in 0..=i {
+            let ldl: f64 = (0..=j)
+                .map(|p| factor.l.get(i, p) * factor.l.get(j, p) / factor.d_inv.get(p, 0))
+                .sum();
+            let residual = (ldl - cost.h.get(i, j)).abs();
+            if residual.is_nan() || residual > 1e-12 * scale {
+                return bad(format!(
+                    "H_L D H_Lᵀ differs from H at [{i}][{j}] by {residual:e} (|H| ≤ {scale:e})"
+                ));
+            }
+        }
+    }
+    Ok(factor)
+}
+
+/// Refuse a free-response map that is not the IR's `bx`, `bw`: the rows it writes must be
+/// the output rows (upper, then lower, at steps 1 … NP) and nothing else, and propagating
+/// the file's model must give `bx`, `bw` to rounding.
+pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError> {
+    let c = &m.constraints;
+    let (nx, np, n_con) = (m.nx, m.np, m.n_con);
+    let n_out = c.bound_first_rows.len();
+    shape(&model.a, nx, nx, "shared::PRED_A")?;
+    shape(&model.f, nx, 1, "shared::PRED_F")?;
+    shape(&c.bounded_outputs, n_out, nx, "shared::BOUND_C")?;
+    shape(&c.bx, n_con, nx, "shared::BX")?;
+    shape(&c.bw, n_con, np, "shared::BW")?;
+    shape(&c.b_const, n_con, 1, "shared::B_CONST")?;
+    let bad = |why: String| invalid(format!("shared: {why}"));
+    if c.rows.len() != n_con {
+        return bad(format!("{} row meanings for {n_con} rows", c.rows.len()));
+    }
+    let mut written = vec![false; n_con];
+    for (k, &first) in c.bound_first_rows.iter().enumerate() {
+        for j in 1..=np {
+            let upper = first + 2 * (j - 1);
+            for (r, bound) in [(upper, Bound::Upper), (upper + 1, Bound::Lower)] {
+                let fits = matches!(
+                    c.rows.get(r),
+                    Some(ConstraintRow::Output { bound: b, step, .. }) if *b == bound && *step == j
+                );
+                if !fits || written[r] {
+                    return bad(format!(
+                        "output constraint {k}: row {r} is not its {bound:?} bound at step {j}"
+                    ));
+                }
+                written[r] = true;
+            }
+        }
+    }
+    if let Some(r) =
+        (0..n_con).find(|&r| !written[r] && matches!(c.rows[r], ConstraintRow::Output { .. }))
+    {
+        return bad(format!("output row {r} belongs to no output constraint"));
+    }
+    // bx, bw rebuilt by propagation: ξ_j = Ã ξ_{j−1} + F̃ w_{j−1} (as maps of x and W).
+    let mut bx = vec![0.0; n_con * nx];
+    let mut bw = vec![0.0; n_con * np];
+    let mut phi: Vec<f64> = (0..nx * nx)
+        .map(|i| if i % (nx + 1) == 0 { 1.0 } else { 0.0 })
+        .collect();
+    let mut e = vec![0.0; nx * np];
+    for j in 1..=np {
+        let times_a = |m: &[f64], cols: usize| {
+            let mut out = vec![0.0; nx * cols];
+            for r in 0..nx {
+                for k in 0..nx {
+                    let a = model.a.get(r, k);
+                    for q in 0..cols {
+                        out[r * cols + q] += a * m[k * cols + q];
+                    }
+                }
+            }
+            out
+        };
+        phi = times_a(&phi, nx);
+        e = times_a(&e, np);
+        if m.preview {
+            for r in 0..nx {
+                e[r * np + j - 1] += model.f.get(r, 0);
+            }
+        }
+        for (k, &first) in c.bound_first_rows.iter().enumerate() {
+            let upper = first + 2 * (j - 1);
+            for (row, sign) in [(upper, -1.0), (upper + 1, 1.0)] {
+                for r in 0..nx {
+                    let g = sign * c.bounded_outputs.get(k, r);
+                    for q in 0..nx {
+                        bx[row * nx + q] += g * phi[r * nx + q];
+                    }
+                    for q in 0..np {
+                        bw[row * np + q] += g * e[r * np + q];
+                    }
+                }
+            }
+        }
+    }
+    for (name, ours, theirs, cols) in [("BX", &bx, &c.bx, nx), ("BW", &bw, &c.bw, np)] {
+        let scale = theirs.data.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+        for (i, (a, b)) in ours.iter().zip(&theirs.data).enumerate() {
+            let close = (a - b).abs() <= 1e-9 * scale;
+            if !close {
+                return bad(format!(
+                    "{name}[{}][{}] = {b:e} but the model's free response gives {a:e}",
+                    i / cols,
+                    i % cols
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One fuzzy input: at least two sets, an output row of `NX` entries, peaks increasing and
+/// evenly spaced.
+pub fn fuzzy_input(input: &FuzzyInputIr, nx: usize, what: &str) -> Result<(), LowerError> {
+    if input.peaks.len() < 2 {
+        return invalid(format!("{what}: fewer than two fuzzy sets"));
+    }
+    if input.c.len() != nx {
+        return invalid(format!(
+            "{what}: output row has {} entries for {nx} states",
+            input.c.len()
+        ));
+    }
+    let width = input.width;
+    for (a, pair) in input.peaks.windows(2).enumerate() {
+        let gap = pair[1] - pair[0];
+        if gap.is_nan() || gap <= 0.0 || (gap - width).abs() > 1e-9 * width.abs() {
+            return invalid(format!(
+                "{what}: peaks {a} and {} are not evenly spaced (gap {gap:?}, expected {width:?})",
+                a + 1
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The fuzzy layer of `m`: every table schedules a weight of its own, and both inputs are
+/// well formed.
+pub fn fuzzy(m: &MpcIr) -> Result<(), LowerError> {
+    let Some(fz) = m.fuzzy() else {
+        return Ok(());
+    };
+    let module = m.module_name();
+    fuzzy_input(&fz.rows, m.nx, &format!("{module}::ROW"))?;
+    fuzzy_input(&fz.columns, m.nx, &format!("{module}::COL"))?;
+    let mut targets = Vec::new();
+    for (t, table) in fz.tables.iter().enumerate() {
+        if table.weight >= m.weight_names.len() {
+            return invalid(format!(
+                "{module}: fuzzy table {t} schedules weight {} of {}",
+                table.weight,
+                m.weight_names.len()
+            ));
+        }
+        if targets.contains(&table.weight) {
+            return invalid(format!(
+                "{module}: two fuzzy tables schedule `{}`",
+                m.weight_names[table.weight]
+            ));
+        }
+        targets.push(table.weight);
+    }
+    Ok(())
+}
