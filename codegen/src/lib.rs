@@ -8,8 +8,9 @@
 //! controller interface) is the `synth-runtime` crate, which the module calls or, with
 //! `[codegen] runtime = "inline"`, carries as its `runtime` module; the controller logic comes
 //! from the templates in `src/runtime/` (real Rust, compiled and unit-tested here through
-//! `runtime/harness.rs`, copied item by item through syn). [`generate`] is a pure function; [`write_if_changed`] and
-//! [`register_module`] are the small I/O helpers the `synth build` CLI uses. The emitted
+//! `runtime/harness.rs`, copied item by item through syn). [`generate`] is a pure function;
+//! [`write_if_changed`], [`lock_dir`] and [`lib_rs`] are the small helpers the `synth build`
+//! CLI writes with. The emitted
 //! module's API is described in `codegen/API.md`.
 //!
 //! ```no_run
@@ -17,8 +18,7 @@
 //! let code = codegen::generate(ir)?;
 //! let path = format!("generated/src/{}.rs", ir.name);
 //! codegen::write_if_changed(&path, &code)?;
-//! let lib = std::fs::read_to_string("generated/src/lib.rs")?;
-//! codegen::write_if_changed("generated/src/lib.rs", &codegen::register_module(&lib, &ir.name))?;
+//! codegen::write_if_changed("generated/src/lib.rs", &codegen::lib_rs(&[&ir.name]))?;
 //! # Ok(()) }
 //! ```
 
@@ -37,7 +37,10 @@ pub use lower::ir;
 mod runtime_harness;
 
 pub use error::CodegenError;
-pub use module::{DirLock, LOCK_FILE, generated_from, lock_dir, register_module, write_if_changed};
+pub use module::{
+    DirLock, LIB_RS_LINE, LOCK_FILE, generated_from, lib_rs, lib_rs_is_replaceable, lock_dir,
+    write_if_changed,
+};
 
 /// The whole generated file for one spec: the `@generated` header line, then the
 /// prettyplease-formatted module, printed from the IR and its [`lower::lower`]ed tables. The
@@ -61,6 +64,11 @@ pub fn generate_lowered(ir: &ir::Ir, lowered: &Lowered) -> Result<String, Codege
 pub fn generate_for_include(ir: &ir::Ir) -> Result<String, CodegenError> {
     let lowered = lowered(ir)?;
     print(ir, &lowered, true)
+}
+
+/// Whether `name` can name a generated module: a Rust identifier, not a keyword.
+pub fn is_module_name(name: &str) -> bool {
+    emit::ident(name).is_ok()
 }
 
 /// The IR's tables, after the name is checked (an invalid module name is refused first).

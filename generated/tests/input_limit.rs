@@ -9,8 +9,9 @@
 //! limit, with the signs of the tightest entry, the data is finite and `step` is not
 //! passive; past the headroom the data overflows and `step` (which checks there) is.
 
+use codegen_fixtures::fixture_plain;
 use generated::vehicle_zoh_f32;
-use generated::{fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh};
+use generated::{mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh};
 use synth_runtime::QpData;
 
 /// `lower::input_limit::HEADROOM` (this crate depends on nothing).

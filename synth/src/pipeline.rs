@@ -106,6 +106,13 @@ pub enum PipelineError {
         .0.display()
     )]
     NoLibRs(PathBuf),
+    /// The output directory's `lib.rs` was not written by `synth build` and holds more than
+    /// comments.
+    #[error(
+        "error: {}: this lib.rs was not written by synth build, which writes it whole (one `pub mod` per generated module)\n  = hint: move its code to another file, or pass --force to replace it",
+        .0.display()
+    )]
+    ForeignLibRs(PathBuf),
     /// `compile_to_out_dir` outside a build script.
     #[error("error: OUT_DIR is not set (compile_to_out_dir is meant for build.rs)")]
     NoOutDir,
@@ -244,12 +251,14 @@ pub fn generate_source(design: &Design) -> Result<String, PipelineError> {
 }
 
 /// Synthesize every spec, then write (or with `check_only`, compare) each
-/// `<out_dir>/<name>.rs` and register the modules in `<out_dir>/lib.rs`. All or nothing:
+/// `<out_dir>/<name>.rs` and `<out_dir>/lib.rs`, written whole: one `pub mod` per generated
+/// module in the directory ([`modules_present`] and these). All or nothing:
 /// every spec is checked first, and nothing is written unless every spec synthesizes,
 /// every module generates, no two specs share a name and no module of another spec would
 /// be overwritten (unless `force`). Files are written only when their bytes change,
 /// atomically, never through a symbolic link, and under the lock of `out_dir` (two
-/// concurrent builds into one directory never lose a `lib.rs` registration).
+/// concurrent builds into one directory never lose a module from `lib.rs`). A `lib.rs` that
+/// `synth build` did not write and that holds more than comments is refused unless `force`.
 pub fn build(
     specs: &[PathBuf],
     out_dir: &Path,
@@ -300,18 +309,56 @@ pub fn emit_all(
     if !errors.is_empty() {
         return Err(PipelineError::All(errors));
     }
-    let mut lib_rs = std::fs::read_to_string(&lib_path).map_err(|source| PipelineError::Io {
+    let current = std::fs::read_to_string(&lib_path).map_err(|source| PipelineError::Io {
         path: lib_path.clone(),
         source,
     })?;
-    for design in designs {
-        lib_rs = codegen::register_module(&lib_rs, &design.ir.name);
+    if !options.force && !codegen::lib_rs_is_replaceable(&current) {
+        return Err(PipelineError::ForeignLibRs(lib_path));
     }
-    files.push((lib_path, lib_rs));
+    let mut modules = modules_present(out_dir)?;
+    modules.extend(designs.iter().map(|d| d.ir.name.clone()));
+    files.push((lib_path, codegen::lib_rs(&modules)));
     files
         .into_iter()
         .map(|(path, contents)| emit_file(path, &contents, options.check_only))
         .collect()
+}
+
+/// The generated modules in `dir`: the stem of every regular `<name>.rs` (not `lib.rs`) whose
+/// first line is a module's `@generated` line and whose name is an identifier. Read under the
+/// directory's lock, so a module another build has just written is listed.
+pub fn modules_present(dir: &Path) -> Result<Vec<String>, PipelineError> {
+    let io = |source| PipelineError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let entry = entry.map_err(io)?;
+        let path = entry.path();
+        let Some(name) = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| n.strip_suffix(".rs"))
+        else {
+            continue;
+        };
+        let is_ident = codegen::is_module_name(name);
+        if name == "lib" || !is_ident || !entry.file_type().map_err(io)?.is_file() {
+            continue;
+        }
+        let Ok(file) = std::fs::File::open(&path) else {
+            continue;
+        };
+        let mut first = String::new();
+        let _ = std::io::BufRead::read_line(&mut std::io::BufReader::new(file), &mut first);
+        if codegen::generated_from(first.trim_end_matches(['\n', '\r'])).is_some() {
+            names.push(name.to_string());
+        }
+    }
+    names.sort();
+    Ok(names)
 }
 
 /// Two specs of one call with the same module name.

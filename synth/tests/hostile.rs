@@ -83,6 +83,46 @@ fn line_of(text: &str, needle: &str) -> usize {
     text[..text.find(needle).unwrap()].matches('\n').count() + 1
 }
 
+/// `lib.rs` is written whole from the modules present: a new crate's comment-only `lib.rs`
+/// is replaced, modules another build wrote stay listed, a hand-written `.rs` (no
+/// `@generated` line) is not listed, and a `lib.rs` with code of its owner's is refused —
+/// nothing written — unless `--force`.
+#[test]
+fn lib_rs_is_written_whole_from_the_modules_present() {
+    let dir = scratch("lib-whole");
+    write(&dir, "a.toml", &named("alpha"));
+    write(&dir, "b.toml", &named("bravo"));
+    write(
+        &dir,
+        "out/helper.rs",
+        "//! hand-written\npub fn help() {}\n",
+    );
+    for spec in ["b.toml", "a.toml"] {
+        let o = build(&dir, &[spec]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let lib = lib_rs(&dir);
+    assert_eq!(lib, codegen::lib_rs(&["alpha", "bravo"]), "{lib}");
+    assert!(!lib.contains("helper"), "{lib}");
+    // up to date: `--check` passes, and again after the other spec alone
+    let o = synth(&dir, &["build", "--check", "--out-dir", "out", "b.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // a lib.rs that holds code is its owner's
+    let mine = "//! Mine.\npub mod helper;\npub mod alpha;\n";
+    write(&dir, "out/lib.rs", mine);
+    let o = build(&dir, &["a.toml"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("was not written by synth build") && e.contains("--force"),
+        "{e}"
+    );
+    assert_eq!(lib_rs(&dir), mine, "nothing written");
+    let o = synth(&dir, &["build", "--force", "--out-dir", "out", "a.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(lib_rs(&dir), codegen::lib_rs(&["alpha", "bravo"]));
+}
+
 #[test]
 fn reserved_names_never_touch_lib_rs() {
     for name in ["lib", "main", "std", "core"] {

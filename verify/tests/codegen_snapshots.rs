@@ -5,7 +5,7 @@
 //! `synth check` summary and diagnostics of every shipped spec.
 //!
 //! `UPDATE_GENERATED=1 cargo test -p verify --test codegen_snapshots` rewrites the generated
-//! files (and registers them in `generated/src/lib.rs`), as `synth build` does.
+//! files (and `generated/src/lib.rs`, written whole), as `synth build` does.
 
 use std::path::{Path, PathBuf};
 
@@ -56,15 +56,12 @@ fn generated_code_is_current() {
         "spec/vehicle.toml not found among {specs:?}"
     );
     let update = std::env::var_os("UPDATE_GENERATED").is_some();
+    let mut names = Vec::new();
     for rel in &specs {
         let (name, code) = regenerate(rel);
         let target = workspace().join("generated/src").join(format!("{name}.rs"));
         if update {
             codegen::write_if_changed(&target, &code).expect("write generated module");
-            let lib_path = workspace().join("generated/src/lib.rs");
-            let lib = std::fs::read_to_string(&lib_path).expect("generated/src/lib.rs");
-            codegen::write_if_changed(&lib_path, &codegen::register_module(&lib, &name))
-                .expect("write generated/src/lib.rs");
         }
         let checked_in = std::fs::read_to_string(&target).unwrap_or_default();
         assert!(
@@ -73,12 +70,22 @@ fn generated_code_is_current() {
              generates)",
             target.display()
         );
-        let lib = std::fs::read_to_string(workspace().join("generated/src/lib.rs")).unwrap();
-        assert!(
-            codegen::register_module(&lib, &name) == lib,
-            "generated/src/lib.rs does not register `{name}`"
-        );
+        names.push(name);
     }
+    // lib.rs is written whole: one `pub mod` per generated module present (every shipped
+    // spec's among them)
+    let src = workspace().join("generated/src");
+    let present = synth::pipeline::modules_present(&src).unwrap();
+    assert!(names.iter().all(|n| present.contains(n)), "{present:?}");
+    let lib = codegen::lib_rs(&present);
+    if update {
+        codegen::write_if_changed(src.join("lib.rs"), &lib).expect("write generated/src/lib.rs");
+    }
+    let checked_in = std::fs::read_to_string(src.join("lib.rs")).unwrap_or_default();
+    assert!(
+        checked_in == lib,
+        "generated/src/lib.rs is not the list of its modules {present:?}: run `cargo run -p synth -- build <spec>`"
+    );
 }
 
 /// The one-screen design summary `synth check` prints, diagnostics included.

@@ -126,9 +126,9 @@ fn counter_sees_heap_allocations() {
 
 #[test]
 fn generated_controllers_do_not_allocate() {
+    use codegen_fixtures::{fixture_lqr, fixture_plain};
     use generated::{
-        fixture_lqr, fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh,
-        vehicle_zoh_f32,
+        mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh, vehicle_zoh_f32,
     };
     let counts = [
         (

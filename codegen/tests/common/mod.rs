@@ -386,8 +386,8 @@ fn mpc_ir(
     }
 }
 
-/// A complete IR named `name` from `spec/fixtures/<name>.toml` (the path only appears in
-/// the header), deterministic for a given seed.
+/// A complete IR named `name`, built here (this file is the "spec" its header names),
+/// deterministic for a given seed.
 pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let nx = s.nx;
@@ -439,7 +439,7 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
     }
     Ir {
         name: name.to_string(),
-        spec_path: format!("spec/fixtures/{name}.toml"),
+        spec_path: "codegen/tests/common/mod.rs".to_string(),
         description: format!("Hand-built fixture `{name}` for the emitter's tests."),
         model,
         lqr,
