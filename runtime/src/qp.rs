@@ -813,6 +813,16 @@ fn smallest<T: Real, const N: usize>(v: &[T; N]) -> T {
 /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
 /// processor overlaps, each still summed in column order (the same bits as one row at a
 /// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+///
+/// Always inlined, as [`add_leading_rows_times`]: an emitted module calls them on its step
+/// path with its constant tables (the free response of the bounds, the gradient), and the
+/// modules of one crate that share a float type and sizes share one instantiation, which
+/// has several callers and so stays out of line — a call, `out` cleared in memory, read,
+/// written and read back — where each module's own copy (the solver emitted into every
+/// module) had one caller and was inlined, its sums starting in registers and its table
+/// entries folded into the code (verify/TARGET.md, "The run-time crate against the emitted
+/// solver").
+#[inline(always)]
 pub fn add_rows_times<T: Real, const N: usize, const R: usize>(
     rows: &[[T; N]; R],
     v: &[T; N],
@@ -823,6 +833,8 @@ pub fn add_rows_times<T: Real, const N: usize, const R: usize>(
 
 /// [`add_rows_times`] over the first `n` rows only (a product whose later rows are known to
 /// be zero: a gradient basis's slack rows); the other entries of `out` are left as they are.
+/// Always inlined (see [`add_rows_times`]).
+#[inline(always)]
 pub fn add_leading_rows_times<T: Real, const N: usize, const R: usize>(
     rows: &[[T; N]; R],
     v: &[T; N],
