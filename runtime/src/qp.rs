@@ -810,62 +810,75 @@ fn smallest<T: Real, const N: usize>(v: &[T; N]) -> T {
     min(min(m[0], m[1]), min(m[2], m[3]))
 }
 
+/// `out[i] += rows[i]·v` for the first `n` rows (`n ≤ R`): four rows at a time, as independent
+/// sums the processor overlaps, each still summed in column order (the same bits as one row
+/// at a time). The body of [`add_rows_times`] and [`add_leading_rows_times`], written once
+/// and expanded in each (see [`add_rows_times`] for why it is not one function calling the
+/// other).
+macro_rules! add_leading_rows_times_body {
+    ($rows:ident, $v:ident, $out:ident, $n:expr) => {{
+        let n: usize = $n;
+        let blocks = n / 4;
+        for block in 0..blocks {
+            let i = 4 * block;
+            if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) =
+                ($rows.get(i..i + 4), $out.get_mut(i..i + 4))
+            {
+                let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
+                for k in 0..N {
+                    let vk = $v[k];
+                    s0 += r0[k] * vk;
+                    s1 += r1[k] * vk;
+                    s2 += r2[k] * vk;
+                    s3 += r3[k] * vk;
+                }
+                (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
+            }
+        }
+        for i in 4 * blocks..n {
+            let mut s = $out[i];
+            for k in 0..N {
+                s += $rows[i][k] * $v[k];
+            }
+            $out[i] = s;
+        }
+    }};
+}
+
 /// `out[i] += rows[i]·v` for every row: four rows at a time, as independent sums the
 /// processor overlaps, each still summed in column order (the same bits as one row at a
-/// time). The solver's two `NC × NV` products, and the emitted gradients', go through it.
+/// time). The solver's two `NC × NV` products, and the emitted free responses', go through it.
 ///
-/// Always inlined, as [`add_leading_rows_times`]: an emitted module calls them on its step
-/// path with its constant tables (the free response of the bounds, the gradient), and the
-/// modules of one crate that share a float type and sizes share one instantiation, which
-/// has several callers and so stays out of line — a call, `out` cleared in memory, read,
-/// written and read back — where each module's own copy (the solver emitted into every
-/// module) had one caller and was inlined, its sums starting in registers and its table
-/// entries folded into the code (verify/TARGET.md, "The run-time crate against the emitted
-/// solver").
+/// Always inlined. An emitted module calls it on its step path with its constant
+/// free-response table (`bounds`), and the modules of one crate that share a float type and
+/// sizes share one instantiation of it, which has several callers and so stayed out of line
+/// — a call, `out` cleared in memory, read, written and read back — where each module's own
+/// copy (when the solver was emitted into every module) had one caller and was inlined, its
+/// sums starting in registers and its table entries folded into the code (verify/TARGET.md,
+/// "The run-time crate against the emitted solver"). It expands the loop itself: calling
+/// [`add_leading_rows_times`] would leave the shared instantiation out of line, and an
+/// always-inlined function called by both makes [`add_leading_rows_times`] a one-call
+/// wrapper that is inlined, loop and all, into the emitted gradients as well (measured: the
+/// f64 T–S gradient bases then cost 520 instructions more per step).
 #[inline(always)]
 pub fn add_rows_times<T: Real, const N: usize, const R: usize>(
     rows: &[[T; N]; R],
     v: &[T; N],
     out: &mut [T; R],
 ) {
-    add_leading_rows_times(rows, v, out, R);
+    add_leading_rows_times_body!(rows, v, out, R);
 }
 
 /// [`add_rows_times`] over the first `n` rows only (a product whose later rows are known to
 /// be zero: a gradient basis's slack rows); the other entries of `out` are left as they are.
-/// Always inlined (see [`add_rows_times`]).
-#[inline(always)]
+/// Left to the optimizer's inlining (the emitted gradients call it).
 pub fn add_leading_rows_times<T: Real, const N: usize, const R: usize>(
     rows: &[[T; N]; R],
     v: &[T; N],
     out: &mut [T; R],
     n: usize,
 ) {
-    let n = n.min(R);
-    let blocks = n / 4;
-    for block in 0..blocks {
-        let i = 4 * block;
-        if let (Some([r0, r1, r2, r3]), Some([o0, o1, o2, o3])) =
-            (rows.get(i..i + 4), out.get_mut(i..i + 4))
-        {
-            let (mut s0, mut s1, mut s2, mut s3) = (*o0, *o1, *o2, *o3);
-            for k in 0..N {
-                let vk = v[k];
-                s0 += r0[k] * vk;
-                s1 += r1[k] * vk;
-                s2 += r2[k] * vk;
-                s3 += r3[k] * vk;
-            }
-            (*o0, *o1, *o2, *o3) = (s0, s1, s2, s3);
-        }
-    }
-    for i in 4 * blocks..n {
-        let mut s = out[i];
-        for k in 0..N {
-            s += rows[i][k] * v[k];
-        }
-        out[i] = s;
-    }
+    add_leading_rows_times_body!(rows, v, out, n.min(R));
 }
 
 /// `out[i] += Σ_c columns[c][i]·v[c]` for the first `M` entries of `out` (the others are
