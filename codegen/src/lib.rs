@@ -3,7 +3,8 @@
 //!
 //! Pipeline: IR → [`lower::lower`] (every derived table, checked) → `proc_macro2::TokenStream`
 //! (built with `quote`) → `syn::File` → `prettyplease` → matrix rows joined one per line
-//! ([`literal::rows_on_one_line`]). The emitter only prints: every number comes from the IR
+//! ([`literal::rows_on_one_line`], wrapped at a fixed number of entries when too long) → a
+//! blank line between items ([`literal::blank_lines_between_items`]). The emitter only prints: every number comes from the IR
 //! or the lowered tables; what does not depend on a design (the solver, `Status`, the
 //! controller interface) is the `synth-runtime` crate, which the module calls or, with
 //! `[codegen] runtime = "inline"`, carries as its `runtime` module; the controller logic comes
@@ -128,16 +129,18 @@ fn format_deferred_only(
 ) -> Result<Option<String>, CodegenError> {
     let (file, tables) = literal::deferring(|| parse_file(module));
     let text = literal::rows_on_one_line(&prettyplease::unparse(&wrap(file?)?));
-    literal::insert_deferred(&text, &tables, module.ir.precision)
+    Ok(
+        literal::insert_deferred(&text, &tables, module.ir.precision)?
+            .map(|text| literal::blank_lines_between_items(&text)),
+    )
 }
 
 fn format_undeferred(
     module: Module<'_>,
     wrap: impl Fn(syn::File) -> Result<syn::File, CodegenError>,
 ) -> Result<String, CodegenError> {
-    Ok(literal::rows_on_one_line(&prettyplease::unparse(&wrap(
-        parse_file(module)?,
-    )?)))
+    let text = literal::rows_on_one_line(&prettyplease::unparse(&wrap(parse_file(module)?)?));
+    Ok(literal::blank_lines_between_items(&text))
 }
 
 /// The two ways [`generate`] (or, `for_include`, [`generate_for_include`]) can format a file,

@@ -12,8 +12,9 @@ use crate::ir::{Matrix, Precision};
 /// `x` as a Rust expression of type `f64` (`1e-5f64`, `-0.25f64`, `3000.0f64`).
 ///
 /// Uses the shortest representation that parses back to the same bits (`{:?}` of `f64`),
-/// so the generated constant equals the IR value exactly; `what` names the value in the
-/// error for NaN and infinities.
+/// so the generated constant equals the IR value exactly — but for the sign of a zero: `-0.0`
+/// is written `0.0` (the same number; no table reads as noise); `what` names the value in
+/// the error for NaN and infinities.
 pub fn float(x: f64, what: &str) -> Result<TokenStream, CodegenError> {
     if !x.is_finite() {
         return Err(CodegenError::NonFinite {
@@ -25,11 +26,17 @@ pub fn float(x: f64, what: &str) -> Result<TokenStream, CodegenError> {
     let literal: Literal = text
         .parse()
         .map_err(|_| CodegenError::Syntax(format!("bad float literal `{text}`")))?;
-    Ok(if x.is_sign_negative() {
+    Ok(if negative(x) {
         quote! { -#literal }
     } else {
         quote! { #literal }
     })
+}
+
+/// Whether `x` is written with a minus sign: below zero (a zero is written `0.0` whatever
+/// its sign).
+fn negative(x: f64) -> bool {
+    x < 0.0
 }
 
 /// `|x|` as the literal [`float`] writes: the shortest digits that parse back to the same
@@ -208,15 +215,11 @@ pub fn insert_deferred(
         let write_rows =
             |out: &mut String, rows: &[Vec<f64>], indent: &str| -> Result<(), CodegenError> {
                 for row in rows {
-                    out.push_str(indent);
-                    out.push('[');
-                    for (j, &x) in row.iter().enumerate() {
-                        if j > 0 {
-                            out.push_str(", ");
-                        }
-                        out.push_str(&float_text(x, precision)?);
-                    }
-                    out.push_str("],\n");
+                    let items = row
+                        .iter()
+                        .map(|&x| float_text(x, precision))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    push_row(out, indent, &items, ",");
                 }
                 Ok(())
             };
@@ -243,7 +246,7 @@ pub fn insert_deferred(
 /// One literal as the emitted file prints it: [`float`]'s text, or for `f32` the value
 /// rounded to `f32` as `crate::precision` prints it.
 fn float_text(x: f64, precision: Precision) -> Result<String, CodegenError> {
-    let sign = if x.is_sign_negative() { "-" } else { "" };
+    let sign = if negative(x) { "-" } else { "" };
     Ok(match precision {
         Precision::F64 => format!("{sign}{}", f64_digits(x)),
         Precision::F32 => {
@@ -269,9 +272,32 @@ pub fn size(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)
 }
 
-/// `text` (prettyplease output) with every matrix row on one line: a line holding only `[`,
-/// followed by lines holding one float literal each (`-0.5f64,` or `-0.5f32,`) and a closing `]` / `],`, is
-/// joined into `[a, b, …],` at the same indentation. Nothing else changes.
+/// Entries per line of a row too long for one line.
+pub const ENTRIES_PER_LINE: usize = 3;
+
+/// One matrix row at `indent`, followed by `tail` (`,` or nothing): `[a, b, …]` on one line
+/// when that fits in [`LINE_WIDTH`] columns, else `[`, then [`ENTRIES_PER_LINE`] entries per
+/// line one level deeper, then `]`.
+fn push_row(out: &mut String, indent: &str, items: &[String], tail: &str) {
+    let one_line = format!("{indent}[{}]{tail}", items.join(", "));
+    if one_line.chars().count() <= LINE_WIDTH {
+        out.push_str(&one_line);
+        out.push('\n');
+        return;
+    }
+    out.push_str(indent);
+    out.push_str("[\n");
+    for chunk in items.chunks(ENTRIES_PER_LINE) {
+        out.push_str(&format!("{indent}    {},\n", chunk.join(", ")));
+    }
+    out.push_str(&format!("{indent}]{tail}\n"));
+}
+
+/// `text` (prettyplease output) with every matrix row laid out by its length: a line holding
+/// only `[`, followed by lines holding one float literal each (`-0.5f64,` or `-0.5f32,`) and a
+/// closing `]` / `],`, is joined into `[a, b, …],` at the same indentation when that fits in
+/// [`LINE_WIDTH`] columns, else written [`ENTRIES_PER_LINE`] entries per line. Nothing else
+/// changes.
 pub fn rows_on_one_line(text: &str) -> String {
     let lines: Vec<&str> = text.split_inclusive('\n').collect();
     let is_number = |l: &str| {
@@ -293,18 +319,51 @@ pub fn rows_on_one_line(text: &str) -> String {
             let close = lines.get(j).map(|l| l.trim());
             if j > i + 1 && matches!(close, Some("]") | Some("],")) {
                 let indent = &line[..line.len() - line.trim_start().len()];
-                let items: Vec<&str> = lines[i + 1..j]
+                let items: Vec<String> = lines[i + 1..j]
                     .iter()
-                    .map(|l| l.trim().trim_end_matches(','))
+                    .map(|l| l.trim().trim_end_matches(',').to_string())
                     .collect();
                 let tail = close.unwrap_or("]").trim_start_matches(']');
-                out.push_str(&format!("{indent}[{}]{tail}\n", items.join(", ")));
+                push_row(&mut out, indent, &items, tail);
                 i = j + 1;
                 continue;
             }
         }
         out.push_str(line);
         i += 1;
+    }
+    out
+}
+
+/// `text` with a blank line between consecutive items of a module, an `impl` or a trait
+/// (as hand-written Rust has them; prettyplease writes none): before a line that starts an
+/// item (its docs, an attribute, `pub`, `const`, `fn`, `struct`, `impl`, `mod`, `use`, …) when
+/// the line before it, at the same indentation, ends one (`;` or `}`) and is not a comment
+/// (`use` lines stay together).
+pub fn blank_lines_between_items(text: &str) -> String {
+    const STARTS: [&str; 14] = [
+        "///", "#[", "pub ", "pub(", "const ", "fn ", "struct ", "enum ", "impl", "mod ", "use ",
+        "type ", "static ", "trait ",
+    ];
+    let mut out = String::with_capacity(text.len() + text.len() / 16);
+    let mut previous: Option<&str> = None;
+    for line in text.split_inclusive('\n') {
+        let code = line.trim_end_matches('\n');
+        let trimmed = code.trim_start();
+        if let Some(p) = previous {
+            let p_trimmed = p.trim_start();
+            let same_indent = p.len() - p_trimmed.len() == code.len() - trimmed.len();
+            let ends_item = (p_trimmed.ends_with(';') || p_trimmed.ends_with('}'))
+                && !p_trimmed.starts_with("//");
+            let starts_item = STARTS.iter().any(|s| trimmed.starts_with(s));
+            let uses = p_trimmed.starts_with("use ") && trimmed.starts_with("use ")
+                || p_trimmed.starts_with("pub use ") && trimmed.starts_with("pub use ");
+            if same_indent && ends_item && starts_item && !uses {
+                out.push('\n');
+            }
+        }
+        out.push_str(line);
+        previous = (!code.trim().is_empty()).then_some(code);
     }
     out
 }
@@ -354,8 +413,59 @@ mod tests {
             }
         }
         for x in values {
-            assert_eq!(parse_back(x).to_bits(), x.to_bits(), "{x:?}");
+            // bit for bit, but for the sign of a zero: `-0.0` is written `0.0`
+            let want = if x == 0.0 { 0.0 } else { x };
+            assert_eq!(parse_back(x).to_bits(), want.to_bits(), "{x:?}");
         }
+    }
+
+    #[test]
+    fn long_rows_wrap_at_a_fixed_number_of_entries_and_zero_has_no_sign() {
+        assert_eq!(float(-0.0, "x").unwrap().to_string(), "0.0f64");
+        assert_eq!(float_text(-0.0, Precision::F32).unwrap(), "0.0f32");
+        let short: Vec<String> = ["1.0f64", "-2.0f64"].map(String::from).to_vec();
+        let mut out = String::new();
+        push_row(&mut out, "    ", &short, ",");
+        assert_eq!(out, "    [1.0f64, -2.0f64],\n");
+        let long: Vec<String> = (0..7)
+            .map(|i| format!("-0.{i}0000000000000001f64"))
+            .collect();
+        let mut out = String::new();
+        push_row(&mut out, "    ", &long, "");
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.len(), 2 + 7usize.div_ceil(ENTRIES_PER_LINE), "{out}");
+        assert_eq!((lines[0], *lines.last().unwrap()), ("    [", "    ]"));
+        assert!(
+            lines[1..lines.len() - 1]
+                .iter()
+                .all(|l| l.len() <= LINE_WIDTH),
+            "{out}"
+        );
+        assert_eq!(lines[1].matches("f64").count(), ENTRIES_PER_LINE);
+        // the same text parses as the same array
+        let elems = |text: &str| match syn::parse_str::<syn::Expr>(text).unwrap() {
+            syn::Expr::Array(a) => a.elems.iter().map(|e| quote!(#e).to_string()).collect(),
+            other => panic!("not an array: {}", quote!(#other)),
+        };
+        let flat: Vec<String> = elems(&format!("[{}]", long.join(", ")));
+        assert_eq!(elems(&out), flat);
+    }
+
+    #[test]
+    fn items_are_separated_by_a_blank_line_and_nothing_else_is() {
+        let text = "use a::b;\nuse a::c;\n/// X.\npub const X: u8 = 1;\n/// Y;\n/// more.\n\
+                    pub struct Y {\n    /// f.\n    pub f: u8,\n    /// g.\n    pub g: u8,\n}\n\
+                    fn f() {\n    let a = 1;\n    let b = 2;\n}\nimpl Y {\n    fn a() {}\n    \
+                    fn b() {}\n}\n";
+        let out = blank_lines_between_items(text);
+        assert_eq!(
+            out,
+            "use a::b;\nuse a::c;\n\n/// X.\npub const X: u8 = 1;\n\n/// Y;\n/// more.\n\
+             pub struct Y {\n    /// f.\n    pub f: u8,\n    /// g.\n    pub g: u8,\n}\n\n\
+             fn f() {\n    let a = 1;\n    let b = 2;\n}\n\nimpl Y {\n    fn a() {}\n\n    \
+             fn b() {}\n}\n"
+        );
+        assert_eq!(blank_lines_between_items(&out), out, "idempotent");
     }
 
     #[test]

@@ -115,9 +115,11 @@ fn flatten(e: &Expr, out: &mut Vec<f64>) {
     }
 }
 
-/// The bit patterns of `v`.
+/// The bit patterns of `v`, a zero's sign aside (the module writes `-0.0` as `0.0`).
 fn bits(v: &[f64]) -> Vec<u64> {
-    v.iter().map(|x| x.to_bits()).collect()
+    v.iter()
+        .map(|&x| if x == 0.0 { 0 } else { x.to_bits() })
+        .collect()
 }
 
 /// The flattened value of `pub const <name>` in module `module`.

@@ -30,19 +30,25 @@
     clippy::large_const_arrays
 )]
 use synth_runtime as runtime;
+
 const _: () = assert!(
     runtime::INTERFACE == 1u32,
     "this module was generated for revision 1 of synth-runtime's interface: regenerate it (synth build) or depend on the matching synth-runtime"
 );
+
 use runtime::qp;
 use runtime::support::{all_finite, clamp_input};
+
 pub use runtime::Status;
+
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
     //! from the discrete algebraic Riccati equation (synth/MATH.md, "LQR").
     use super::Status;
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// State feedback gain `K` (1 × NX): `u = −K x`.
     pub const K: [f64; NX] = [
         -29.253510755929636f64,
@@ -50,14 +56,17 @@ pub mod lqr {
         -1417.5738003768097f64,
         8521.419833554255f64,
     ];
+
     /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
         /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f64; NX],
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -66,14 +75,17 @@ pub mod lqr {
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
     }
+
     /// The (stateless) LQR controller.
     #[derive(Clone, Copy, Debug, Default)]
     pub struct Controller;
+
     impl Controller {
         /// A new controller.
         pub const fn new() -> Self {
             Self
         }
+
         /// `u = clamp(−K x, ±U_MAX)`; NaN or an infinity in `x` (or an overflow)
         /// gives `u = 0` with `Status::InvalidInput`.
         pub fn step(&mut self, input: &Input) -> Output {
@@ -93,73 +105,103 @@ pub mod lqr {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f64;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = 0;
+
         const WEIGHT_NAMES: &'static [&'static str] = &[];
+
         fn input(x: &[f64], _u_prev: &[f64], _preview: &[f64]) -> Option<Input> {
             Some(Input { x: x.try_into().ok()? })
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {}
     }
+
     impl super::runtime::Decision<f64> for Output {
         fn u(&self) -> &[f64] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             0
         }
+
         fn moves(&self) -> &[f64] {
             &[]
         }
+
         fn slack(&self) -> &[f64] {
             &[]
         }
+
         fn weights(&self) -> &[f64] {
             &[]
         }
     }
 }
+
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
     //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 10;
+
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 3;
+
     /// Slack variables (soft output constraints).
     pub const N_SLACK: usize = 0;
+
     /// QP variables, `N_MOVES + N_SLACK`.
     pub const N_VAR: usize = 3;
+
     /// QP inequality rows.
     pub const N_CON: usize = 46;
+
     /// Weights, in basis order.
     pub const N_WEIGHTS: usize = 5;
+
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 50;
+
     /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
+
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f64 = 3000.0f64;
+
     /// A slack above this marks `SoftConstraintsActive`.
     pub const SLACK_TOL: f64 = 1e-9f64;
+
     /// Weight names, in basis order (`q1 … qN, qu, qdu`).
     pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
+
     /// Weights used when nothing schedules them.
     pub const NOMINAL_WEIGHTS: [f64; N_WEIGHTS] = [
         50.0f64,
@@ -168,10 +210,13 @@ pub mod shared {
         0.01f64,
         1.5f64,
     ];
+
     /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
     pub const N_FALLBACK: usize = 6;
+
     /// Indices of the fallback rows in `A`.
     pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5];
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
@@ -180,6 +225,7 @@ pub mod shared {
         /// Input applied over the last sample, `u(k−1)` (`force`, N).
         pub u_prev: f64,
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -196,17 +242,21 @@ pub mod shared {
         /// The weights the step used.
         pub weights: [f64; N_WEIGHTS],
     }
+
     /// Whether every number of the input is finite.
     pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
     }
+
     /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
     /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
     pub(super) fn input_within(input: &Input, limit: f64) -> bool {
         all_within(&input.x, limit) && input.u_prev.abs() <= limit
     }
+
     /// Samples of preview in `Input` (0: none).
     pub(super) const N_PREVIEW: usize = 0;
+
     /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
     /// `u_prev` of one, the first `N_PREVIEW` of `preview`.
     pub(super) fn input_from(
@@ -221,6 +271,7 @@ pub mod shared {
         let _ = preview;
         Some(Input { x, u_prev })
     }
+
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64],
@@ -230,11 +281,11 @@ pub mod shared {
         [0.0f64, 0.0f64, 1.0f64],
         [0.0f64, 0.0f64, -1.0f64],
         [0.0f64, 0.0f64, 0.0f64],
-        [-0.0f64, -0.0f64, -0.0f64],
+        [0.0f64, 0.0f64, 0.0f64],
         [0.13782051282051283f64, 0.0f64, 0.0f64],
-        [-0.13782051282051283f64, -0.0f64, -0.0f64],
+        [-0.13782051282051283f64, 0.0f64, 0.0f64],
         [0.2034619493754109f64, 0.13782051282051283f64, 0.0f64],
-        [-0.2034619493754109f64, -0.13782051282051283f64, -0.0f64],
+        [-0.2034619493754109f64, -0.13782051282051283f64, 0.0f64],
         [0.16950543486277583f64, 0.2034619493754109f64, 0.13782051282051283f64],
         [-0.16950543486277583f64, -0.2034619493754109f64, -0.13782051282051283f64],
         [0.057048920607637305f64, 0.16950543486277583f64, 0.34128246219592373f64],
@@ -250,11 +301,11 @@ pub mod shared {
         [0.12015610405187017f64, -0.03297559418924597f64, 0.197724977567769f64],
         [-0.12015610405187017f64, 0.03297559418924597f64, -0.197724977567769f64],
         [0.0f64, 0.0f64, 0.0f64],
-        [-0.0f64, -0.0f64, -0.0f64],
+        [0.0f64, 0.0f64, 0.0f64],
         [-0.3226744186046512f64, 0.0f64, 0.0f64],
-        [0.3226744186046512f64, -0.0f64, -0.0f64],
+        [0.3226744186046512f64, 0.0f64, 0.0f64],
         [-0.47635845259391774f64, -0.3226744186046512f64, 0.0f64],
-        [0.47635845259391774f64, 0.3226744186046512f64, -0.0f64],
+        [0.47635845259391774f64, 0.3226744186046512f64, 0.0f64],
         [-0.38297473094697493f64, -0.47635845259391774f64, -0.3226744186046512f64],
         [0.38297473094697493f64, 0.47635845259391774f64, 0.3226744186046512f64],
         [-0.08530717274560076f64, -0.38297473094697493f64, -0.7990328711985688f64],
@@ -270,6 +321,7 @@ pub mod shared {
         [-0.06643318582208682f64, 0.2941704671360135f64, 0.048385073962735996f64],
         [0.06643318582208682f64, -0.2941704671360135f64, -0.048385073962735996f64],
     ];
+
     /// `A` with every row divided by its largest absolute entry (what the solver works on).
     pub const A_HAT: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64],
@@ -281,9 +333,9 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64],
         [1.0f64, 0.0f64, 0.0f64],
-        [-1.0f64, -0.0f64, -0.0f64],
+        [-1.0f64, 0.0f64, 0.0f64],
         [1.0f64, 0.6773773339122884f64, 0.0f64],
-        [-1.0f64, -0.6773773339122884f64, -0.0f64],
+        [-1.0f64, -0.6773773339122884f64, 0.0f64],
         [0.8331063148816029f64, 1.0f64, 0.6773773339122884f64],
         [-0.8331063148816029f64, -1.0f64, -0.6773773339122884f64],
         [0.16716042260292477f64, 0.49667197597005736f64, 1.0f64],
@@ -301,9 +353,9 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64],
         [-1.0f64, 0.0f64, 0.0f64],
-        [1.0f64, -0.0f64, -0.0f64],
+        [1.0f64, 0.0f64, 0.0f64],
         [-1.0f64, -0.6773773339122883f64, 0.0f64],
-        [1.0f64, 0.6773773339122883f64, -0.0f64],
+        [1.0f64, 0.6773773339122883f64, 0.0f64],
         [-0.8039633365621207f64, -1.0f64, -0.6773773339122883f64],
         [0.8039633365621207f64, 1.0f64, 0.6773773339122883f64],
         [-0.10676303293710297f64, -0.47929784211818904f64, -1.0f64],
@@ -319,6 +371,7 @@ pub mod shared {
         [-0.22583227496922925f64, 1.0f64, 0.1644797128474645f64],
         [0.22583227496922925f64, -1.0f64, -0.1644797128474645f64],
     ];
+
     /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
     pub const ROW_SCALE: [f64; N_CON] = [
         1.0f64,
@@ -368,8 +421,10 @@ pub mod shared {
         3.3993895095446036f64,
         3.3993895095446036f64,
     ];
+
     /// Constraints whose upper and lower rows come as a pair, first in `A_HAT`.
     pub const N_PAIRS: usize = 23;
+
     /// The move entries (the first `N_MOVES` columns) of each pair's upper row; the lower
     /// row's are their negatives.
     pub const PAIR_MOVES: [[f64; N_MOVES]; N_PAIRS] = [
@@ -397,18 +452,23 @@ pub mod shared {
         [0.5593043012585025f64, 1.0f64, -0.90800578913465f64],
         [-0.22583227496922925f64, 1.0f64, 0.1644797128474645f64],
     ];
+
     /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
     pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = [[]; N_CON];
+
     /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
     /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
     pub const ZERO_ROWS: &[usize] = &[6, 7, 26, 27];
+
     /// Blocks of four pairs (rows `8b..8b + 8`) the solver screens (none when a block's
     /// products are too cheap to pay for the screen: `lower::slack_screen`).
     pub const N_PAIR_BLOCKS: usize = 0;
+
     /// For each block, the largest 1-norm of its `PAIR_MOVES` rows and of its
     /// `SLACK_PART` rows: a block whose every bound exceeds
     /// `qp::SCREEN_MARGIN·(norms·(‖y_moves‖∞, ‖y_slacks‖∞))` is slack at `y`, unchecked.
     pub const PAIR_BLOCK_NORMS: [[f64; 2]; N_PAIR_BLOCKS] = [];
+
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
@@ -425,6 +485,7 @@ pub mod shared {
         zero_rows: ZERO_ROWS,
         block_norms: &PAIR_BLOCK_NORMS,
     };
+
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
         [1.0f64, 0.0f64, 0.0f64],
@@ -434,6 +495,7 @@ pub mod shared {
         [0.0f64, 0.0f64, 1.0f64],
         [0.0f64, 0.0f64, -1.0f64],
     ];
+
     /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = [
         1.0f64,
@@ -443,6 +505,7 @@ pub mod shared {
         1.0f64,
         1.0f64,
     ];
+
     /// Constant part of the right-hand side b (eq. 19–21).
     pub const B_CONST: [f64; N_CON] = [
         1.0f64,
@@ -492,6 +555,7 @@ pub mod shared {
         1.0f64,
         1.0f64,
     ];
+
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
     /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
     /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
@@ -501,57 +565,111 @@ pub mod shared {
         [0.01f64, -0.01f64, 1.0f64, 0.0f64],
         [0.0f64, 0.01f64, 0.0f64, 1.0f64],
     ];
+
     /// Output constraints (each bounds one output at every step 1 … NP).
     pub const N_BOUNDED: usize = 2;
+
     /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
     pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [
         [0.0f64, 0.0f64, 16.666666666666668f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 43.02325581395349f64],
     ];
+
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+
     ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
     pub const FREE_RESPONSE_BY_TABLE: bool = true;
+
     /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
     pub const N_RESPONSE_ROWS: usize = 20;
+
     /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
     /// of the free response is this row times `x` (plus the preview's part).
     pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = [
         [0.16666666666666669f64, -0.16666666666666669f64, 16.666666666666668f64, 0.0f64],
-        [0.24604700854700853f64, -0.24604700854700856f64, 15.770833333333336f64, 7.708333333333334f64],
-        [0.27489610727591496f64, -0.19781277394258165f64, 14.448330662393163f64, 19.08800747863248f64],
-        [0.3120259718200885f64, -0.04406256370043044f64, 13.346545335785121f64, 28.23684827347688f64],
-        [0.40936044212643613f64, 0.14097144872799078f64, 12.975727351835479f64, 30.274741844621786f64],
-        [0.586135952763914f64, 0.26694335653673074f64, 13.458282943321215f64, 23.754812340952213f64],
+        [
+            0.24604700854700853f64, -0.24604700854700856f64, 15.770833333333336f64,
+            7.708333333333334f64,
+        ],
+        [
+            0.27489610727591496f64, -0.19781277394258165f64, 14.448330662393163f64,
+            19.08800747863248f64,
+        ],
+        [
+            0.3120259718200885f64, -0.04406256370043044f64, 13.346545335785121f64,
+            28.23684827347688f64,
+        ],
+        [
+            0.40936044212643613f64, 0.14097144872799078f64, 12.975727351835479f64,
+            30.274741844621786f64,
+        ],
+        [
+            0.586135952763914f64, 0.26694335653673074f64, 13.458282943321215f64,
+            23.754812340952213f64,
+        ],
         [0.818961535263575f64, 0.271665897446592f64, 14.466563830055822f64, 11.408682101128411f64],
-        [1.052770348774321f64, 0.15194390494713012f64, 15.381454312476171f64, -1.155865655776465f64],
-        [1.227469434885605f64, -0.034313837721918684f64, 15.595795674706268f64, -8.183271259581229f64],
-        [1.3073285257331497f64, -0.19600564116527588f64, 14.814780998369113f64, -6.596256264942487f64],
+        [
+            1.052770348774321f64, 0.15194390494713012f64, 15.381454312476171f64,
+            -1.155865655776465f64,
+        ],
+        [
+            1.227469434885605f64, -0.034313837721918684f64, 15.595795674706268f64,
+            -8.183271259581229f64,
+        ],
+        [
+            1.3073285257331497f64, -0.19600564116527588f64, 14.814780998369113f64,
+            -6.596256264942487f64,
+        ],
         [0.0f64, 0.4302325581395349f64, 0.0f64, 43.02325581395349f64],
         [0.20436046511627912f64, 0.6561046511627907f64, 2.0973837209302326f64, 23.125f64],
         [0.527027988968396f64, 0.5646871273106737f64, 5.193713662790699f64, -7.219840116279072f64],
         [0.821515788529387f64, 0.19800092658689195f64, 7.683049413946034f64, -33.33661975439774f64],
-        [0.9523741587410611f64, -0.26622364116875946f64, 8.23754603679244f64, -42.49416260904149f64],
-        [0.8618956741279782f64, -0.6006867826460914f64, 6.463518706724206f64, -30.181319204986355f64],
-        [0.5992148501859379f64, -0.6398191507539149f64, 3.104222804260521f64, -2.399555507604624f64],
-        [0.29715046327804173f64, -0.36175031892206494f64, -0.3145029807577829f64, 27.192080214763937f64],
-        [0.10769747095098872f64, 0.09962347555262735f64, -2.2266110171418703f64, 43.92303246490943f64],
-        [0.1275057118002251f64, 0.5190455593524854f64, -1.7947953092983053f64, 39.31544672060041f64],
+        [
+            0.9523741587410611f64, -0.26622364116875946f64, 8.23754603679244f64,
+            -42.49416260904149f64,
+        ],
+        [
+            0.8618956741279782f64, -0.6006867826460914f64, 6.463518706724206f64,
+            -30.181319204986355f64,
+        ],
+        [
+            0.5992148501859379f64, -0.6398191507539149f64, 3.104222804260521f64,
+            -2.399555507604624f64,
+        ],
+        [
+            0.29715046327804173f64, -0.36175031892206494f64, -0.3145029807577829f64,
+            27.192080214763937f64,
+        ],
+        [
+            0.10769747095098872f64, 0.09962347555262735f64, -2.2266110171418703f64,
+            43.92303246490943f64,
+        ],
+        [
+            0.1275057118002251f64, 0.5190455593524854f64, -1.7947953092983053f64,
+            39.31544672060041f64,
+        ],
     ];
+
     /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
     pub const N_RESPONSE_W: usize = 0;
+
     /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
     /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
     pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = [];
+
     /// No road preview: the free response has no preview term.
     fn add_preview_to_state(_xi: &mut [f64; NX], _j: usize, _input: &Input) {}
+
     /// No road preview: every preview sample is 0.
     fn preview_at(_input: &Input, _i: usize) -> f64 {
         0.0
     }
+
     /// `H, f, A, b` of this step's QP, `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = super::runtime::QpData<f64, N_VAR, N_CON>;
+
     /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
     /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
@@ -568,6 +686,7 @@ pub mod shared {
         }
         b
     }
+
     /// Whether every entry is at most `limit` in magnitude (false for NaN).
     fn all_within<const N: usize>(v: &[f64; N], limit: f64) -> bool {
         let mut ok = true;
@@ -576,6 +695,7 @@ pub mod shared {
         }
         ok
     }
+
     /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
     fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
         let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
@@ -589,6 +709,7 @@ pub mod shared {
             *bl += v;
         }
     }
+
     /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
     /// preview), each step waiting for the one before it.
@@ -609,6 +730,7 @@ pub mod shared {
             }
         }
     }
+
     /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
     /// chain of dependent additions of one running sum — the recursion's steps wait for each
     /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
@@ -620,6 +742,7 @@ pub mod shared {
         }
         s[0] + s[1]
     }
+
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
     /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
@@ -647,6 +770,7 @@ pub mod shared {
             }
         }
     }
+
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(
         z: &[f64; N_VAR],
@@ -678,6 +802,7 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// The passive output `u = 0`.
     pub(super) fn passive(
         status: Status,
@@ -693,15 +818,18 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
     /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
     const BOX_KKT_TOL: f64 = 1e-6;
+
     /// The solver workspaces of one controller and the solve-then-fall-back logic.
     #[derive(Clone, Debug)]
     pub(super) struct Solver {
         ws: qp::Workspace<f64, N_VAR, N_CON>,
         fallback_ws: qp::Workspace<f64, N_VAR, N_FALLBACK>,
     }
+
     impl Solver {
         /// Cold workspaces.
         pub(super) const fn new() -> Self {
@@ -710,11 +838,13 @@ pub mod shared {
                 fallback_ws: qp::Workspace::new(),
             }
         }
+
         /// Forget the warm-start working sets.
         pub(super) fn reset(&mut self) {
             self.ws.clear();
             self.fallback_ws.clear();
         }
+
         /// [`Solver::solve_finite`] after checking `f` and `b`: NaN or an infinity in them (from
         /// an input so large that they overflow) gives `InvalidInput`, `u = 0`, and cold
         /// workspaces.
@@ -733,6 +863,7 @@ pub mod shared {
             }
             self.solve_finite(h, hf, constant_h, f, b, weights)
         }
+
         /// Solve the QP `(H, f, A, b)` of finite `f` and `b` (checked by [`Solver::solve`], or
         /// proven by the caller: an input within `INPUT_LIMIT`), `H` (its lower triangle) given
         /// with its factor `hf` and `A` the constant `A`, given to the solver normalized as `ROWS`
@@ -827,27 +958,34 @@ pub mod shared {
             }
         }
     }
+
     impl super::runtime::Decision<f64> for Output {
         fn u(&self) -> &[f64] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             self.iterations
         }
+
         fn moves(&self) -> &[f64] {
             &self.moves
         }
+
         fn slack(&self) -> &[f64] {
             &self.slack
         }
+
         fn weights(&self) -> &[f64] {
             &self.weights
         }
     }
 }
+
 pub mod mpc {
     //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, fixed weights
     //!
@@ -860,51 +998,69 @@ pub mod mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`: `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f64 = 3.930825359495936e301f64;
+
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f64; N_VAR]; N_VAR] = [
         [541892.9634180225f64, -269971.9336053522f64, -104.05412685061748f64],
         [-269971.9336053522f64, 541935.449247427f64, -270060.9319605458f64],
         [-104.05412685061746f64, -270060.9319605458f64, 272260.99379327835f64],
     ];
+
     /// Unit lower triangle `L` of `H = L D Lᵀ` (computed at generation time).
     pub const H_L: [[f64; N_VAR]; N_VAR] = [
         [1.0f64, 0.0f64, 0.0f64],
         [-0.49820158560924643f64, 1.0f64, 0.0f64],
         [-0.00019201970476658304f64, -0.6629591697710335f64, 1.0f64],
     ];
+
     /// `D⁻¹` of `H = L D Lᵀ`, entry by entry.
     pub const H_D_INV: [f64; N_VAR] = [
         1.8453828846428265e-6f64,
         2.4543792029103134e-6f64,
         1.0731083522163379e-5f64,
     ];
+
     /// `H = L D Lᵀ`, factored once, offline: the solver never factors `H` at run time.
     pub const H_FACTOR: qp::Factor<f64, N_VAR> = qp::Factor {
         l: H_L,
         d_inv: H_D_INV,
     };
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64];
+
     /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
     pub const FX: [[f64; NX]; N_VAR] = [
         [21.661218335180052f64, -87.30235540808575f64, -110.32486349884522f64, 2869.90504260772f64],
-        [-53.421919697494516f64, 0.7210672203436668f64, -666.7840449757341f64, 3745.2080452422433f64],
-        [-332.7569110620096f64, 108.13932255803171f64, -1923.8948365813624f64, 103.05643120595285f64],
+        [
+            -53.421919697494516f64, 0.7210672203436668f64, -666.7840449757341f64,
+            3745.2080452422433f64,
+        ],
+        [
+            -332.7569110620096f64, 108.13932255803171f64, -1923.8948365813624f64,
+            103.05643120595285f64,
+        ],
     ];
+
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f64; N_VAR] = [-90.0f64, 0.0f64, 0.0f64];
+
     /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
     const GRADIENT_SPAN: usize = 3;
+
     /// No road preview: the gradient has no preview term.
     fn add_preview_to_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
+
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
@@ -915,6 +1071,7 @@ pub mod mpc {
             b: bounds(input),
         }
     }
+
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
     /// are `F_CONST` exactly).
     fn gradient(input: &Input) -> [f64; N_VAR] {
@@ -926,25 +1083,30 @@ pub mod mpc {
         add_preview_to_gradient(&mut f, input);
         f
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant: solve the QP at the nominal weights (`H` factored at
         /// generation time), return the first move (see the module docs for the failure
         /// behaviour). An input within `INPUT_LIMIT` gives finite `f` and `b` (proved when this
@@ -962,25 +1124,36 @@ pub mod mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f64;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Mpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
 }
+
 pub mod tsfo_mpc {
     //! α1 = 0.9, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, T–S fuzzy scheduling of q1, q2, q3, qdu
     //!
@@ -993,20 +1166,24 @@ pub mod tsfo_mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f64 = 2.9036345340205394e301f64;
+
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
         [0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64],
     ];
+
     /// Hessian bases `H_k` in weight order (q1, q2, q3, qu, qdu): `H(q) = H_CONST + Σ q_k H_k`.
     pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] = [
         [
@@ -1035,6 +1212,7 @@ pub mod tsfo_mpc {
             [0.0f64, -285280.7746430004f64, 285280.7746430004f64],
         ],
     ];
+
     /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
     /// outside which it is zero.
     const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [
@@ -1044,27 +1222,57 @@ pub mod tsfo_mpc {
         [[0, 1], [1, 2], [2, 3]],
         [[0, 1], [0, 2], [1, 3]],
     ];
+
     /// One past the last row where a gradient basis of weight `k` (`FX_BASIS`,
     /// `FU_BASIS`, `FW_BASIS`) is nonzero: they are all zero below it.
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [3, 3, 3, 0, 1];
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64];
+
     /// State-to-gradient bases `Fx_k`, in weight order.
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [
         [
-            [0.7548333026784502f64, -2.329347412988067f64, -2.379106822633996f64, 76.22918573723574f64],
-            [-1.198273043156766f64, -0.1253206966276612f64, -16.693241282382225f64, 102.9015185945487f64],
-            [-9.02530951570089f64, 3.164508145737463f64, -50.801053445172265f64, 0.9811069041002511f64],
+            [
+                0.7548333026784502f64, -2.329347412988067f64, -2.379106822633996f64,
+                76.22918573723574f64,
+            ],
+            [
+                -1.198273043156766f64, -0.1253206966276612f64, -16.693241282382225f64,
+                102.9015185945487f64,
+            ],
+            [
+                -9.02530951570089f64, 3.164508145737463f64, -50.801053445172265f64,
+                0.9811069041002511f64,
+            ],
         ],
         [
-            [-2.070022272749148e-6f64, -1.6832375876469504e-5f64, 0.0003470086018837397f64, 0.0006347212412069833f64],
-            [-2.6067216695332623e-5f64, -2.590202414335517e-6f64, 6.810862352934661e-5f64, 0.0014066934555917474f64],
-            [0.00021065696204782203f64, 3.258694811395325e-5f64, 0.003586113569579101f64, 0.0025137563721955845f64],
+            [
+                -2.070022272749148e-6f64, -1.6832375876469504e-5f64, 0.0003470086018837397f64,
+                0.0006347212412069833f64,
+            ],
+            [
+                -2.6067216695332623e-5f64, -2.590202414335517e-6f64, 6.810862352934661e-5f64,
+                0.0014066934555917474f64,
+            ],
+            [
+                0.00021065696204782203f64, 3.258694811395325e-5f64, 0.003586113569579101f64,
+                0.0025137563721955845f64,
+            ],
         ],
         [
-            [8.336988980783222e-7f64, -1.6834928750872407e-5f64, -5.3248946799554064e-5f64, 0.000399888590673697f64],
-            [-7.301952734520923e-6f64, -3.3434139530618763e-6f64, -0.00013839110242358548f64, 0.001247933264663276f64],
-            [-4.363670151011779e-5f64, 2.8265349544763158e-5f64, -0.0002636113336729207f64, 0.0004509574857429051f64],
+            [
+                8.336988980783222e-7f64, -1.6834928750872407e-5f64, -5.3248946799554064e-5f64,
+                0.000399888590673697f64,
+            ],
+            [
+                -7.301952734520923e-6f64, -3.3434139530618763e-6f64, -0.00013839110242358548f64,
+                0.001247933264663276f64,
+            ],
+            [
+                -4.363670151011779e-5f64, 2.8265349544763158e-5f64, -0.0002636113336729207f64,
+                0.0004509574857429051f64,
+            ],
         ],
         [
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1077,6 +1285,7 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
     ];
+
     /// Previous-input-to-gradient bases `Fu_k`, in weight order.
     pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [
         [0.0f64, 0.0f64, 0.0f64],
@@ -1085,14 +1294,19 @@ pub mod tsfo_mpc {
         [0.0f64, 0.0f64, 0.0f64],
         [-81.30502077325511f64, 0.0f64, 0.0f64],
     ];
+
     /// No road preview: the gradient has no preview term.
     fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const ROW_D: f64 = 0.0f64;
+
     /// Number of membership sets.
     pub const ROW_SETS: usize = 5;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const ROW_PEAKS: [f64; ROW_SETS] = [
         -0.085f64,
@@ -1101,8 +1315,10 @@ pub mod tsfo_mpc {
         0.042499999999999996f64,
         0.085f64,
     ];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const ROW_WIDTH: f64 = 0.0425f64;
+
     /// Output row `c` of the table-column signal `body_acc`: `e = c·x + d·u(k−1)`.
     pub const COL_C: [f64; NX] = [
         -4.871794871794871f64,
@@ -1110,10 +1326,13 @@ pub mod tsfo_mpc {
         -50.0f64,
         0.0f64,
     ];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const COL_D: f64 = 0.002564102564102564f64;
+
     /// Number of membership sets.
     pub const COL_SETS: usize = 5;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const COL_PEAKS: [f64; COL_SETS] = [
         -1.2f64,
@@ -1122,14 +1341,19 @@ pub mod tsfo_mpc {
         0.5999999999999999f64,
         1.2f64,
     ];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const COL_WIDTH: f64 = 0.6f64;
+
     /// Number of rule tables.
     pub const N_TABLES: usize = 4;
+
     /// The weight (index into `WEIGHT_NAMES`) each table schedules.
     pub const TABLE_WEIGHTS: [usize; N_TABLES] = [0, 1, 2, 4];
+
     /// Output gain of each table (weight = gain · weighted mean).
     pub const TABLE_GAINS: [f64; N_TABLES] = [50.0f64, 50.0f64, 60.0f64, 1.5f64];
+
     /// Consequents `P[row][column]` of the tables for q1, q2, q3, qdu.
     pub const TABLES: [[[f64; COL_SETS]; ROW_SETS]; N_TABLES] = [
         [
@@ -1161,10 +1385,12 @@ pub mod tsfo_mpc {
             [0.58f64, 0.58f64, 0.4f64, 0.58f64, 0.58f64],
         ],
     ];
+
     /// `|x|` without `std`.
     fn abs(x: f64) -> f64 {
         if x < 0.0 { -x } else { x }
     }
+
     /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to `[lo, hi]`
     /// (§6): neighbours overlap at 0.5, they sum to 1.
     fn memberships<const N: usize>(
@@ -1183,6 +1409,7 @@ pub mod tsfo_mpc {
         }
         mu
     }
+
     /// The index range `lo..hi` holding every nonzero membership of `mu` (empty when all are
     /// zero): with triangular sets that overlap only their neighbours, at most two (three when
     /// `e` sits within rounding of a peak). The rules outside it fire with weight 0 exactly.
@@ -1197,6 +1424,7 @@ pub mod tsfo_mpc {
         }
         (lo.min(hi), hi)
     }
+
     /// A fuzzy input `e = c·x + d·u(k−1)`.
     fn signal(c: &[f64; NX], d: f64, input: &Input) -> f64 {
         let mut e = d * input.u_prev;
@@ -1205,6 +1433,7 @@ pub mod tsfo_mpc {
         }
         e
     }
+
     /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
     /// `μ` the memberships of the row and column signals; the other weights stay nominal.
     /// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
@@ -1217,6 +1446,7 @@ pub mod tsfo_mpc {
         }
         schedule_finite(input)
     }
+
     /// [`schedule`] of an input already checked finite.
     fn schedule_finite(input: &Input) -> [f64; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
@@ -1269,6 +1499,7 @@ pub mod tsfo_mpc {
         }
         weights
     }
+
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
@@ -1281,6 +1512,7 @@ pub mod tsfo_mpc {
             b: bounds(input),
         }
     }
+
     /// `(H, f)` of [`qp_data`].
     fn cost(
         input: &Input,
@@ -1302,6 +1534,7 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
+
     /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order, over
     /// the rows `0..GRADIENT_SPANS[k]` (zero beyond).
     fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
@@ -1319,6 +1552,7 @@ pub mod tsfo_mpc {
         }
         g
     }
+
     /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
@@ -1350,25 +1584,30 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
         /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
         /// weights `schedule` gives are always finite). An input within `INPUT_LIMIT` gives
@@ -1382,6 +1621,7 @@ pub mod tsfo_mpc {
             let weights = schedule_finite(input);
             self.step_finite(input, &weights, within)
         }
+
         /// One sampling instant with the caller's weights (NaN or an infinity among them, or
         /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
         /// once for the step's solves; `f` and `b` are checked (`INPUT_LIMIT` holds only for the
@@ -1396,6 +1636,7 @@ pub mod tsfo_mpc {
             }
             self.step_finite(input, weights, false)
         }
+
         /// [`Controller::step_with_weights`] of a finite input and finite weights; `data_finite`:
         /// `f` and `b` are proven finite, not checked again.
         fn step_finite(
@@ -1420,29 +1661,42 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f64;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::TsfoMpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
+
     impl super::runtime::Scheduled for Controller {
         type Weights = [f64; N_WEIGHTS];
+
         fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
             schedule(input)
         }
+
         fn step_with_weights(
             &mut self,
             input: &Input,

@@ -34,29 +34,38 @@
     clippy::large_const_arrays
 )]
 use synth_runtime as runtime;
+
 const _: () = assert!(
     runtime::INTERFACE == 1u32,
     "this module was generated for revision 1 of synth-runtime's interface: regenerate it (synth build) or depend on the matching synth-runtime"
 );
+
 use runtime::qp;
 use runtime::support::{all_finite, clamp_input};
+
 pub use runtime::Status;
+
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
     //! from the discrete algebraic Riccati equation (synth/MATH.md, "LQR").
     use super::Status;
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// State feedback gain `K` (1 × NX): `u = −K x`.
     pub const K: [f32; NX] = [-29.253511f32, -282.4669f32, -1417.5739f32, 8521.42f32];
+
     /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f32 = 3000.0f32;
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
         /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f32; NX],
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -65,14 +74,17 @@ pub mod lqr {
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
     }
+
     /// The (stateless) LQR controller.
     #[derive(Clone, Copy, Debug, Default)]
     pub struct Controller;
+
     impl Controller {
         /// A new controller.
         pub const fn new() -> Self {
             Self
         }
+
         /// `u = clamp(−K x, ±U_MAX)`; NaN or an infinity in `x` (or an overflow)
         /// gives `u = 0` with `Status::InvalidInput`.
         pub fn step(&mut self, input: &Input) -> Output {
@@ -92,73 +104,103 @@ pub mod lqr {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f32;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = 0;
+
         const WEIGHT_NAMES: &'static [&'static str] = &[];
+
         fn input(x: &[f32], _u_prev: &[f32], _preview: &[f32]) -> Option<Input> {
             Some(Input { x: x.try_into().ok()? })
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {}
     }
+
     impl super::runtime::Decision<f32> for Output {
         fn u(&self) -> &[f32] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             0
         }
+
         fn moves(&self) -> &[f32] {
             &[]
         }
+
         fn slack(&self) -> &[f32] {
             &[]
         }
+
         fn weights(&self) -> &[f32] {
             &[]
         }
     }
 }
+
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
     //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 10;
+
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 3;
+
     /// Slack variables (soft output constraints).
     pub const N_SLACK: usize = 0;
+
     /// QP variables, `N_MOVES + N_SLACK`.
     pub const N_VAR: usize = 3;
+
     /// QP inequality rows.
     pub const N_CON: usize = 46;
+
     /// Weights, in basis order.
     pub const N_WEIGHTS: usize = 5;
+
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 50;
+
     /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f32 = 3000.0f32;
+
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f32 = 3000.0f32;
+
     /// A slack above this marks `SoftConstraintsActive`.
     pub const SLACK_TOL: f32 = 1e-5;
+
     /// Weight names, in basis order (`q1 … qN, qu, qdu`).
     pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
+
     /// Weights used when nothing schedules them.
     pub const NOMINAL_WEIGHTS: [f32; N_WEIGHTS] = [
         50.0f32,
@@ -167,10 +209,13 @@ pub mod shared {
         0.01f32,
         1.5f32,
     ];
+
     /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
     pub const N_FALLBACK: usize = 6;
+
     /// Indices of the fallback rows in `A`.
     pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5];
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
@@ -179,6 +224,7 @@ pub mod shared {
         /// Input applied over the last sample, `u(k−1)` (`force`, N).
         pub u_prev: f32,
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -195,17 +241,21 @@ pub mod shared {
         /// The weights the step used.
         pub weights: [f32; N_WEIGHTS],
     }
+
     /// Whether every number of the input is finite.
     pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
     }
+
     /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
     /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
     pub(super) fn input_within(input: &Input, limit: f32) -> bool {
         all_within(&input.x, limit) && input.u_prev.abs() <= limit
     }
+
     /// Samples of preview in `Input` (0: none).
     pub(super) const N_PREVIEW: usize = 0;
+
     /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
     /// `u_prev` of one, the first `N_PREVIEW` of `preview`.
     pub(super) fn input_from(
@@ -220,6 +270,7 @@ pub mod shared {
         let _ = preview;
         Some(Input { x, u_prev })
     }
+
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f32; N_VAR]; N_CON] = [
         [1.0f32, 0.0f32, 0.0f32],
@@ -229,11 +280,11 @@ pub mod shared {
         [0.0f32, 0.0f32, 1.0f32],
         [0.0f32, 0.0f32, -1.0f32],
         [0.0f32, 0.0f32, 0.0f32],
-        [-0.0f32, -0.0f32, -0.0f32],
+        [0.0f32, 0.0f32, 0.0f32],
         [0.13782051f32, 0.0f32, 0.0f32],
-        [-0.13782051f32, -0.0f32, -0.0f32],
+        [-0.13782051f32, 0.0f32, 0.0f32],
         [0.20346195f32, 0.13782051f32, 0.0f32],
-        [-0.20346195f32, -0.13782051f32, -0.0f32],
+        [-0.20346195f32, -0.13782051f32, 0.0f32],
         [0.16950543f32, 0.20346195f32, 0.13782051f32],
         [-0.16950543f32, -0.20346195f32, -0.13782051f32],
         [0.05704892f32, 0.16950543f32, 0.34128246f32],
@@ -249,11 +300,11 @@ pub mod shared {
         [0.1201561f32, -0.032975595f32, 0.19772498f32],
         [-0.1201561f32, 0.032975595f32, -0.19772498f32],
         [0.0f32, 0.0f32, 0.0f32],
-        [-0.0f32, -0.0f32, -0.0f32],
+        [0.0f32, 0.0f32, 0.0f32],
         [-0.32267442f32, 0.0f32, 0.0f32],
-        [0.32267442f32, -0.0f32, -0.0f32],
+        [0.32267442f32, 0.0f32, 0.0f32],
         [-0.47635844f32, -0.32267442f32, 0.0f32],
-        [0.47635844f32, 0.32267442f32, -0.0f32],
+        [0.47635844f32, 0.32267442f32, 0.0f32],
         [-0.38297474f32, -0.47635844f32, -0.32267442f32],
         [0.38297474f32, 0.47635844f32, 0.32267442f32],
         [-0.08530717f32, -0.38297474f32, -0.79903287f32],
@@ -269,6 +320,7 @@ pub mod shared {
         [-0.066433184f32, 0.29417047f32, 0.048385072f32],
         [0.066433184f32, -0.29417047f32, -0.048385072f32],
     ];
+
     /// `A` with every row divided by its largest absolute entry (what the solver works on).
     pub const A_HAT: [[f32; N_VAR]; N_CON] = [
         [1.0f32, 0.0f32, 0.0f32],
@@ -280,9 +332,9 @@ pub mod shared {
         [0.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32],
         [1.0f32, 0.0f32, 0.0f32],
-        [-1.0f32, -0.0f32, -0.0f32],
+        [-1.0f32, 0.0f32, 0.0f32],
         [1.0f32, 0.67737734f32, 0.0f32],
-        [-1.0f32, -0.67737734f32, -0.0f32],
+        [-1.0f32, -0.67737734f32, 0.0f32],
         [0.83310634f32, 1.0f32, 0.67737734f32],
         [-0.83310634f32, -1.0f32, -0.67737734f32],
         [0.16716042f32, 0.49667197f32, 1.0f32],
@@ -300,9 +352,9 @@ pub mod shared {
         [0.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32],
         [-1.0f32, 0.0f32, 0.0f32],
-        [1.0f32, -0.0f32, -0.0f32],
+        [1.0f32, 0.0f32, 0.0f32],
         [-1.0f32, -0.67737734f32, 0.0f32],
-        [1.0f32, 0.67737734f32, -0.0f32],
+        [1.0f32, 0.67737734f32, 0.0f32],
         [-0.80396336f32, -1.0f32, -0.67737734f32],
         [0.80396336f32, 1.0f32, 0.67737734f32],
         [-0.106763035f32, -0.47929785f32, -1.0f32],
@@ -318,6 +370,7 @@ pub mod shared {
         [-0.22583227f32, 1.0f32, 0.16447972f32],
         [0.22583227f32, -1.0f32, -0.16447972f32],
     ];
+
     /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
     pub const ROW_SCALE: [f32; N_CON] = [
         1.0f32,
@@ -367,8 +420,10 @@ pub mod shared {
         3.3993895f32,
         3.3993895f32,
     ];
+
     /// Constraints whose upper and lower rows come as a pair, first in `A_HAT`.
     pub const N_PAIRS: usize = 23;
+
     /// The move entries (the first `N_MOVES` columns) of each pair's upper row; the lower
     /// row's are their negatives.
     pub const PAIR_MOVES: [[f32; N_MOVES]; N_PAIRS] = [
@@ -396,18 +451,23 @@ pub mod shared {
         [0.5593043f32, 1.0f32, -0.9080058f32],
         [-0.22583227f32, 1.0f32, 0.16447972f32],
     ];
+
     /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
     pub const SLACK_PART: [[f32; N_SLACK]; N_CON] = [[]; N_CON];
+
     /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
     /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
     pub const ZERO_ROWS: &[usize] = &[6, 7, 26, 27];
+
     /// Blocks of four pairs (rows `8b..8b + 8`) the solver screens (none when a block's
     /// products are too cheap to pay for the screen: `lower::slack_screen`).
     pub const N_PAIR_BLOCKS: usize = 0;
+
     /// For each block, the largest 1-norm of its `PAIR_MOVES` rows and of its
     /// `SLACK_PART` rows: a block whose every bound exceeds
     /// `qp::SCREEN_MARGIN·(norms·(‖y_moves‖∞, ‖y_slacks‖∞))` is slack at `y`, unchecked.
     pub const PAIR_BLOCK_NORMS: [[f32; 2]; N_PAIR_BLOCKS] = [];
+
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
@@ -424,6 +484,7 @@ pub mod shared {
         zero_rows: ZERO_ROWS,
         block_norms: &PAIR_BLOCK_NORMS,
     };
+
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f32; N_VAR]; N_FALLBACK] = [
         [1.0f32, 0.0f32, 0.0f32],
@@ -433,6 +494,7 @@ pub mod shared {
         [0.0f32, 0.0f32, 1.0f32],
         [0.0f32, 0.0f32, -1.0f32],
     ];
+
     /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_ROW_SCALE: [f32; N_FALLBACK] = [
         1.0f32,
@@ -442,6 +504,7 @@ pub mod shared {
         1.0f32,
         1.0f32,
     ];
+
     /// Constant part of the right-hand side b (eq. 19–21).
     pub const B_CONST: [f32; N_CON] = [
         1.0f32,
@@ -491,6 +554,7 @@ pub mod shared {
         1.0f32,
         1.0f32,
     ];
+
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
     /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
     /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
@@ -500,20 +564,26 @@ pub mod shared {
         [0.01f32, -0.01f32, 1.0f32, 0.0f32],
         [0.0f32, 0.01f32, 0.0f32, 1.0f32],
     ];
+
     /// Output constraints (each bounds one output at every step 1 … NP).
     pub const N_BOUNDED: usize = 2;
+
     /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
     pub const BOUND_C: [[f32; NX]; N_BOUNDED] = [
         [0.0f32, 0.0f32, 16.666666f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 43.023254f32],
     ];
+
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+
     ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
     pub const FREE_RESPONSE_BY_TABLE: bool = true;
+
     /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
     pub const N_RESPONSE_ROWS: usize = 20;
+
     /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
     /// of the free response is this row times `x` (plus the preview's part).
     pub const RESPONSE_X: [[f32; NX]; N_RESPONSE_ROWS] = [
@@ -538,19 +608,25 @@ pub mod shared {
         [0.10769747f32, 0.09962348f32, -2.226611f32, 43.92303f32],
         [0.1275057f32, 0.51904553f32, -1.7947953f32, 39.315445f32],
     ];
+
     /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
     pub const N_RESPONSE_W: usize = 0;
+
     /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
     /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
     pub const RESPONSE_W: [[f32; NP]; N_RESPONSE_W] = [];
+
     /// No road preview: the free response has no preview term.
     fn add_preview_to_state(_xi: &mut [f32; NX], _j: usize, _input: &Input) {}
+
     /// No road preview: every preview sample is 0.
     fn preview_at(_input: &Input, _i: usize) -> f32 {
         0.0
     }
+
     /// `H, f, A, b` of this step's QP, `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = super::runtime::QpData<f32, N_VAR, N_CON>;
+
     /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
     /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
@@ -567,6 +643,7 @@ pub mod shared {
         }
         b
     }
+
     /// Whether every entry is at most `limit` in magnitude (false for NaN).
     fn all_within<const N: usize>(v: &[f32; N], limit: f32) -> bool {
         let mut ok = true;
@@ -575,6 +652,7 @@ pub mod shared {
         }
         ok
     }
+
     /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
     fn move_bound_pair(b: &mut [f32; N_CON], c: usize, j: usize, v: f32) {
         let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
@@ -588,6 +666,7 @@ pub mod shared {
             *bl += v;
         }
     }
+
     /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
     /// preview), each step waiting for the one before it.
@@ -608,6 +687,7 @@ pub mod shared {
             }
         }
     }
+
     /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
     /// chain of dependent additions of one running sum — the recursion's steps wait for each
     /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
@@ -619,6 +699,7 @@ pub mod shared {
         }
         s[0] + s[1]
     }
+
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
     /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
@@ -646,6 +727,7 @@ pub mod shared {
             }
         }
     }
+
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(
         z: &[f32; N_VAR],
@@ -677,6 +759,7 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// The passive output `u = 0`.
     pub(super) fn passive(
         status: Status,
@@ -692,15 +775,18 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
     /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
     const BOX_KKT_TOL: f32 = 1e-3;
+
     /// The solver workspaces of one controller and the solve-then-fall-back logic.
     #[derive(Clone, Debug)]
     pub(super) struct Solver {
         ws: qp::Workspace<f32, N_VAR, N_CON>,
         fallback_ws: qp::Workspace<f32, N_VAR, N_FALLBACK>,
     }
+
     impl Solver {
         /// Cold workspaces.
         pub(super) const fn new() -> Self {
@@ -709,11 +795,13 @@ pub mod shared {
                 fallback_ws: qp::Workspace::new(),
             }
         }
+
         /// Forget the warm-start working sets.
         pub(super) fn reset(&mut self) {
             self.ws.clear();
             self.fallback_ws.clear();
         }
+
         /// [`Solver::solve_finite`] after checking `f` and `b`: NaN or an infinity in them (from
         /// an input so large that they overflow) gives `InvalidInput`, `u = 0`, and cold
         /// workspaces.
@@ -732,6 +820,7 @@ pub mod shared {
             }
             self.solve_finite(h, hf, constant_h, f, b, weights)
         }
+
         /// Solve the QP `(H, f, A, b)` of finite `f` and `b` (checked by [`Solver::solve`], or
         /// proven by the caller: an input within `INPUT_LIMIT`), `H` (its lower triangle) given
         /// with its factor `hf` and `A` the constant `A`, given to the solver normalized as `ROWS`
@@ -826,27 +915,34 @@ pub mod shared {
             }
         }
     }
+
     impl super::runtime::Decision<f32> for Output {
         fn u(&self) -> &[f32] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             self.iterations
         }
+
         fn moves(&self) -> &[f32] {
             &self.moves
         }
+
         fn slack(&self) -> &[f32] {
             &self.slack
         }
+
         fn weights(&self) -> &[f32] {
             &self.weights
         }
     }
 }
+
 pub mod mpc {
     //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, fixed weights
     //!
@@ -859,51 +955,63 @@ pub mod mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`: `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f32 = 7.440594e31f32;
+
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f32; N_VAR]; N_VAR] = [
         [541892.94f32, -269971.94f32, -104.05413f32],
         [-269971.94f32, 541935.44f32, -270060.94f32],
         [-104.05413f32, -270060.94f32, 272261.0f32],
     ];
+
     /// Unit lower triangle `L` of `H = L D Lᵀ` (computed at generation time).
     pub const H_L: [[f32; N_VAR]; N_VAR] = [
         [1.0f32, 0.0f32, 0.0f32],
         [-0.49820158f32, 1.0f32, 0.0f32],
         [-0.00019201971f32, -0.66295916f32, 1.0f32],
     ];
+
     /// `D⁻¹` of `H = L D Lᵀ`, entry by entry.
     pub const H_D_INV: [f32; N_VAR] = [
         1.8453829e-6f32,
         2.4543792e-6f32,
         1.0731083e-5f32,
     ];
+
     /// `H = L D Lᵀ`, factored once, offline: the solver never factors `H` at run time.
     pub const H_FACTOR: qp::Factor<f32, N_VAR> = qp::Factor {
         l: H_L,
         d_inv: H_D_INV,
     };
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f32; N_VAR] = [0.0f32, 0.0f32, 0.0f32];
+
     /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
     pub const FX: [[f32; NX]; N_VAR] = [
         [21.661219f32, -87.30235f32, -110.32487f32, 2869.905f32],
         [-53.42192f32, 0.72106725f32, -666.78406f32, 3745.208f32],
         [-332.7569f32, 108.13932f32, -1923.8949f32, 103.056435f32],
     ];
+
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f32; N_VAR] = [-90.0f32, 0.0f32, 0.0f32];
+
     /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
     const GRADIENT_SPAN: usize = 3;
+
     /// No road preview: the gradient has no preview term.
     fn add_preview_to_gradient(_f: &mut [f32; N_VAR], _input: &Input) {}
+
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
@@ -914,6 +1022,7 @@ pub mod mpc {
             b: bounds(input),
         }
     }
+
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
     /// are `F_CONST` exactly).
     fn gradient(input: &Input) -> [f32; N_VAR] {
@@ -925,25 +1034,30 @@ pub mod mpc {
         add_preview_to_gradient(&mut f, input);
         f
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant: solve the QP at the nominal weights (`H` factored at
         /// generation time), return the first move (see the module docs for the failure
         /// behaviour). An input within `INPUT_LIMIT` gives finite `f` and `b` (proved when this
@@ -961,25 +1075,36 @@ pub mod mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f32;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Mpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f32], u_prev: &[f32], preview: &[f32]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
 }
+
 pub mod tsfo_mpc {
     //! α1 = 0.9, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 10, Nc = 2, no road preview, T–S fuzzy scheduling of q1, q2, q3, qdu
     //!
@@ -992,20 +1117,24 @@ pub mod tsfo_mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f32 = 5.4962415e31f32;
+
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f32; N_VAR]; N_VAR] = [
         [0.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32],
     ];
+
     /// Hessian bases `H_k` in weight order (q1, q2, q3, qu, qdu): `H(q) = H_CONST + Σ q_k H_k`.
     pub const H_BASIS: [[[f32; N_VAR]; N_VAR]; N_WEIGHTS] = [
         [
@@ -1034,6 +1163,7 @@ pub mod tsfo_mpc {
             [0.0f32, -285280.78f32, 285280.78f32],
         ],
     ];
+
     /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
     /// outside which it is zero.
     const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [
@@ -1043,11 +1173,14 @@ pub mod tsfo_mpc {
         [[0, 1], [1, 2], [2, 3]],
         [[0, 1], [0, 2], [1, 3]],
     ];
+
     /// One past the last row where a gradient basis of weight `k` (`FX_BASIS`,
     /// `FU_BASIS`, `FW_BASIS`) is nonzero: they are all zero below it.
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [3, 3, 3, 0, 1];
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f32; N_VAR] = [0.0f32, 0.0f32, 0.0f32];
+
     /// State-to-gradient bases `Fx_k`, in weight order.
     pub const FX_BASIS: [[[f32; NX]; N_VAR]; N_WEIGHTS] = [
         [
@@ -1076,6 +1209,7 @@ pub mod tsfo_mpc {
             [0.0f32, 0.0f32, 0.0f32, 0.0f32],
         ],
     ];
+
     /// Previous-input-to-gradient bases `Fu_k`, in weight order.
     pub const FU_BASIS: [[f32; N_VAR]; N_WEIGHTS] = [
         [0.0f32, 0.0f32, 0.0f32],
@@ -1084,14 +1218,19 @@ pub mod tsfo_mpc {
         [0.0f32, 0.0f32, 0.0f32],
         [-81.30502f32, 0.0f32, 0.0f32],
     ];
+
     /// No road preview: the gradient has no preview term.
     fn add_preview_to_gradient(_g: &mut [f32; N_VAR], _k: usize, _input: &Input) {}
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f32; NX] = [0.0f32, 0.0f32, 1.0f32, 0.0f32];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const ROW_D: f32 = 0.0f32;
+
     /// Number of membership sets.
     pub const ROW_SETS: usize = 5;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const ROW_PEAKS: [f32; ROW_SETS] = [
         -0.085f32,
@@ -1100,24 +1239,34 @@ pub mod tsfo_mpc {
         0.0425f32,
         0.085f32,
     ];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const ROW_WIDTH: f32 = 0.0425f32;
+
     /// Output row `c` of the table-column signal `body_acc`: `e = c·x + d·u(k−1)`.
     pub const COL_C: [f32; NX] = [-4.8717947f32, 4.8717947f32, -50.0f32, 0.0f32];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const COL_D: f32 = 0.0025641026f32;
+
     /// Number of membership sets.
     pub const COL_SETS: usize = 5;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const COL_PEAKS: [f32; COL_SETS] = [-1.2f32, -0.6f32, 0.0f32, 0.6f32, 1.2f32];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const COL_WIDTH: f32 = 0.6f32;
+
     /// Number of rule tables.
     pub const N_TABLES: usize = 4;
+
     /// The weight (index into `WEIGHT_NAMES`) each table schedules.
     pub const TABLE_WEIGHTS: [usize; N_TABLES] = [0, 1, 2, 4];
+
     /// Output gain of each table (weight = gain · weighted mean).
     pub const TABLE_GAINS: [f32; N_TABLES] = [50.0f32, 50.0f32, 60.0f32, 1.5f32];
+
     /// Consequents `P[row][column]` of the tables for q1, q2, q3, qdu.
     pub const TABLES: [[[f32; COL_SETS]; ROW_SETS]; N_TABLES] = [
         [
@@ -1149,10 +1298,12 @@ pub mod tsfo_mpc {
             [0.58f32, 0.58f32, 0.4f32, 0.58f32, 0.58f32],
         ],
     ];
+
     /// `|x|` without `std`.
     fn abs(x: f32) -> f32 {
         if x < 0.0 { -x } else { x }
     }
+
     /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to `[lo, hi]`
     /// (§6): neighbours overlap at 0.5, they sum to 1.
     fn memberships<const N: usize>(
@@ -1171,6 +1322,7 @@ pub mod tsfo_mpc {
         }
         mu
     }
+
     /// The index range `lo..hi` holding every nonzero membership of `mu` (empty when all are
     /// zero): with triangular sets that overlap only their neighbours, at most two (three when
     /// `e` sits within rounding of a peak). The rules outside it fire with weight 0 exactly.
@@ -1185,6 +1337,7 @@ pub mod tsfo_mpc {
         }
         (lo.min(hi), hi)
     }
+
     /// A fuzzy input `e = c·x + d·u(k−1)`.
     fn signal(c: &[f32; NX], d: f32, input: &Input) -> f32 {
         let mut e = d * input.u_prev;
@@ -1193,6 +1346,7 @@ pub mod tsfo_mpc {
         }
         e
     }
+
     /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
     /// `μ` the memberships of the row and column signals; the other weights stay nominal.
     /// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
@@ -1205,6 +1359,7 @@ pub mod tsfo_mpc {
         }
         schedule_finite(input)
     }
+
     /// [`schedule`] of an input already checked finite.
     fn schedule_finite(input: &Input) -> [f32; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
@@ -1257,6 +1412,7 @@ pub mod tsfo_mpc {
         }
         weights
     }
+
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
@@ -1269,6 +1425,7 @@ pub mod tsfo_mpc {
             b: bounds(input),
         }
     }
+
     /// `(H, f)` of [`qp_data`].
     fn cost(
         input: &Input,
@@ -1290,6 +1447,7 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
+
     /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order, over
     /// the rows `0..GRADIENT_SPANS[k]` (zero beyond).
     fn gradient_basis(k: usize, input: &Input) -> [f32; N_VAR] {
@@ -1307,6 +1465,7 @@ pub mod tsfo_mpc {
         }
         g
     }
+
     /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
@@ -1338,25 +1497,30 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
         /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
         /// weights `schedule` gives are always finite). An input within `INPUT_LIMIT` gives
@@ -1370,6 +1534,7 @@ pub mod tsfo_mpc {
             let weights = schedule_finite(input);
             self.step_finite(input, &weights, within)
         }
+
         /// One sampling instant with the caller's weights (NaN or an infinity among them, or
         /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
         /// once for the step's solves; `f` and `b` are checked (`INPUT_LIMIT` holds only for the
@@ -1384,6 +1549,7 @@ pub mod tsfo_mpc {
             }
             self.step_finite(input, weights, false)
         }
+
         /// [`Controller::step_with_weights`] of a finite input and finite weights; `data_finite`:
         /// `f` and `b` are proven finite, not checked again.
         fn step_finite(
@@ -1408,29 +1574,42 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f32;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::TsfoMpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f32], u_prev: &[f32], preview: &[f32]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
+
     impl super::runtime::Scheduled for Controller {
         type Weights = [f32; N_WEIGHTS];
+
         fn schedule(input: &Input) -> [f32; N_WEIGHTS] {
             schedule(input)
         }
+
         fn step_with_weights(
             &mut self,
             input: &Input,

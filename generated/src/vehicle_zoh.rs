@@ -26,19 +26,25 @@
     clippy::large_const_arrays
 )]
 use synth_runtime as runtime;
+
 const _: () = assert!(
     runtime::INTERFACE == 1u32,
     "this module was generated for revision 1 of synth-runtime's interface: regenerate it (synth build) or depend on the matching synth-runtime"
 );
+
 use runtime::qp;
 use runtime::support::{all_finite, clamp_input};
+
 pub use runtime::Status;
+
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
     //! from the discrete algebraic Riccati equation (synth/MATH.md, "LQR").
     use super::Status;
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// State feedback gain `K` (1 × NX): `u = −K x`.
     pub const K: [f64; NX] = [
         -76.90815882455324f64,
@@ -46,14 +52,17 @@ pub mod lqr {
         -14534.42414396752f64,
         5207.792320944606f64,
     ];
+
     /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
         /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f64; NX],
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -62,14 +71,17 @@ pub mod lqr {
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
     }
+
     /// The (stateless) LQR controller.
     #[derive(Clone, Copy, Debug, Default)]
     pub struct Controller;
+
     impl Controller {
         /// A new controller.
         pub const fn new() -> Self {
             Self
         }
+
         /// `u = clamp(−K x, ±U_MAX)`; NaN or an infinity in `x` (or an overflow)
         /// gives `u = 0` with `Status::InvalidInput`.
         pub fn step(&mut self, input: &Input) -> Output {
@@ -89,73 +101,103 @@ pub mod lqr {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f64;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = 0;
+
         const WEIGHT_NAMES: &'static [&'static str] = &[];
+
         fn input(x: &[f64], _u_prev: &[f64], _preview: &[f64]) -> Option<Input> {
             Some(Input { x: x.try_into().ok()? })
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {}
     }
+
     impl super::runtime::Decision<f64> for Output {
         fn u(&self) -> &[f64] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             0
         }
+
         fn moves(&self) -> &[f64] {
             &[]
         }
+
         fn slack(&self) -> &[f64] {
             &[]
         }
+
         fn weights(&self) -> &[f64] {
             &[]
         }
     }
 }
+
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
     //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 10;
+
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 3;
+
     /// Slack variables (soft output constraints).
     pub const N_SLACK: usize = 2;
+
     /// QP variables, `N_MOVES + N_SLACK`.
     pub const N_VAR: usize = 5;
+
     /// QP inequality rows.
     pub const N_CON: usize = 48;
+
     /// Weights, in basis order.
     pub const N_WEIGHTS: usize = 5;
+
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 100;
+
     /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f64 = 3000.0f64;
+
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f64 = 3000.0f64;
+
     /// A slack above this marks `SoftConstraintsActive`.
     pub const SLACK_TOL: f64 = 1e-9f64;
+
     /// Weight names, in basis order (`q1 … qN, qu, qdu`).
     pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
+
     /// Weights used when nothing schedules them.
     pub const NOMINAL_WEIGHTS: [f64; N_WEIGHTS] = [
         1.0f64,
@@ -164,10 +206,13 @@ pub mod shared {
         1e-7f64,
         1e-6f64,
     ];
+
     /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
     pub const N_FALLBACK: usize = 8;
+
     /// Indices of the fallback rows in `A`.
     pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5, 46, 47];
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
@@ -178,6 +223,7 @@ pub mod shared {
         /// Disturbance preview `w(k) … w(k+Np−1)` (`road_vel`, m/s).
         pub preview: [f64; NP],
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -194,19 +240,23 @@ pub mod shared {
         /// The weights the step used.
         pub weights: [f64; N_WEIGHTS],
     }
+
     /// Whether every number of the input is finite.
     pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
             && super::all_finite(&input.preview)
     }
+
     /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
     /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
     pub(super) fn input_within(input: &Input, limit: f64) -> bool {
         all_within(&input.x, limit) && input.u_prev.abs() <= limit
             && all_within(&input.preview, limit)
     }
+
     /// Samples of preview in `Input` (0: none).
     pub(super) const N_PREVIEW: usize = NP;
+
     /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
     /// `u_prev` of one, the first `N_PREVIEW` of `preview`.
     pub(super) fn input_from(
@@ -221,6 +271,7 @@ pub mod shared {
         let preview: [f64; NP] = preview.get(..NP)?.try_into().ok()?;
         Some(Input { x, u_prev, preview })
     }
+
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -230,9 +281,9 @@ pub mod shared {
         [0.0f64, 0.0f64, 1.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, -1.0f64, 0.0f64, 0.0f64],
         [0.056125023401745716f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.056125023401745716f64, -0.0f64, -0.0f64, -1.0f64, 0.0f64],
+        [-0.056125023401745716f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.11665868754855636f64, 0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.11665868754855636f64, -0.056125023401745716f64, -0.0f64, -1.0f64, 0.0f64],
+        [-0.11665868754855636f64, -0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
         [0.112284763873131f64, 0.11665868754855636f64, 0.056125023401745716f64, -1.0f64, 0.0f64],
         [-0.112284763873131f64, -0.11665868754855636f64, -0.056125023401745716f64, -1.0f64, 0.0f64],
         [0.07334484692262355f64, 0.112284763873131f64, 0.17278371095030207f64, -1.0f64, 0.0f64],
@@ -240,20 +291,35 @@ pub mod shared {
         [0.0313246968567939f64, 0.07334484692262355f64, 0.285068474823433f64, -1.0f64, 0.0f64],
         [-0.0313246968567939f64, -0.07334484692262355f64, -0.285068474823433f64, -1.0f64, 0.0f64],
         [0.006619467254619385f64, 0.0313246968567939f64, 0.35841332174605656f64, -1.0f64, 0.0f64],
-        [-0.006619467254619385f64, -0.0313246968567939f64, -0.35841332174605656f64, -1.0f64, 0.0f64],
+        [
+            -0.006619467254619385f64, -0.0313246968567939f64, -0.35841332174605656f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.00513521329663843f64, 0.006619467254619385f64, 0.38973801860285046f64, -1.0f64, 0.0f64],
-        [-0.00513521329663843f64, -0.006619467254619385f64, -0.38973801860285046f64, -1.0f64, 0.0f64],
+        [
+            -0.00513521329663843f64, -0.006619467254619385f64, -0.38973801860285046f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.021616734896645298f64, 0.00513521329663843f64, 0.3963574858574698f64, -1.0f64, 0.0f64],
-        [-0.021616734896645298f64, -0.00513521329663843f64, -0.3963574858574698f64, -1.0f64, 0.0f64],
+        [
+            -0.021616734896645298f64, -0.00513521329663843f64, -0.3963574858574698f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.04588129339788988f64, 0.021616734896645298f64, 0.40149269915410823f64, -1.0f64, 0.0f64],
-        [-0.04588129339788988f64, -0.021616734896645298f64, -0.40149269915410823f64, -1.0f64, 0.0f64],
+        [
+            -0.04588129339788988f64, -0.021616734896645298f64, -0.40149269915410823f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.068512208473318f64, 0.04588129339788988f64, 0.4231094340507536f64, -1.0f64, 0.0f64],
         [-0.068512208473318f64, -0.04588129339788988f64, -0.4231094340507536f64, -1.0f64, 0.0f64],
         [-0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.13088939421511944f64, -0.0f64, -0.0f64, 0.0f64, -1.0f64],
+        [0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
         [-0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.26650153383314884f64, 0.13088939421511944f64, -0.0f64, 0.0f64, -1.0f64],
-        [-0.23927559389347713f64, -0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, -1.0f64],
+        [0.26650153383314884f64, 0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
+        [
+            -0.23927559389347713f64, -0.26650153383314884f64, -0.13088939421511944f64,
+            0.0f64, -1.0f64,
+        ],
         [0.23927559389347713f64, 0.26650153383314884f64, 0.13088939421511944f64, 0.0f64, -1.0f64],
         [-0.12115373601059992f64, -0.23927559389347713f64, -0.3973909280482683f64, 0.0f64, -1.0f64],
         [0.12115373601059992f64, 0.23927559389347713f64, 0.3973909280482683f64, 0.0f64, -1.0f64],
@@ -272,6 +338,7 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
     ];
+
     /// `A` with every row divided by its largest absolute entry (what the solver works on).
     pub const A_HAT: [[f64; N_VAR]; N_CON] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -281,9 +348,9 @@ pub mod shared {
         [0.0f64, 0.0f64, 1.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, -1.0f64, 0.0f64, 0.0f64],
         [0.056125023401745716f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.056125023401745716f64, -0.0f64, -0.0f64, -1.0f64, 0.0f64],
+        [-0.056125023401745716f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.11665868754855636f64, 0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
-        [-0.11665868754855636f64, -0.056125023401745716f64, -0.0f64, -1.0f64, 0.0f64],
+        [-0.11665868754855636f64, -0.056125023401745716f64, 0.0f64, -1.0f64, 0.0f64],
         [0.112284763873131f64, 0.11665868754855636f64, 0.056125023401745716f64, -1.0f64, 0.0f64],
         [-0.112284763873131f64, -0.11665868754855636f64, -0.056125023401745716f64, -1.0f64, 0.0f64],
         [0.07334484692262355f64, 0.112284763873131f64, 0.17278371095030207f64, -1.0f64, 0.0f64],
@@ -291,20 +358,35 @@ pub mod shared {
         [0.0313246968567939f64, 0.07334484692262355f64, 0.285068474823433f64, -1.0f64, 0.0f64],
         [-0.0313246968567939f64, -0.07334484692262355f64, -0.285068474823433f64, -1.0f64, 0.0f64],
         [0.006619467254619385f64, 0.0313246968567939f64, 0.35841332174605656f64, -1.0f64, 0.0f64],
-        [-0.006619467254619385f64, -0.0313246968567939f64, -0.35841332174605656f64, -1.0f64, 0.0f64],
+        [
+            -0.006619467254619385f64, -0.0313246968567939f64, -0.35841332174605656f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.00513521329663843f64, 0.006619467254619385f64, 0.38973801860285046f64, -1.0f64, 0.0f64],
-        [-0.00513521329663843f64, -0.006619467254619385f64, -0.38973801860285046f64, -1.0f64, 0.0f64],
+        [
+            -0.00513521329663843f64, -0.006619467254619385f64, -0.38973801860285046f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.021616734896645298f64, 0.00513521329663843f64, 0.3963574858574698f64, -1.0f64, 0.0f64],
-        [-0.021616734896645298f64, -0.00513521329663843f64, -0.3963574858574698f64, -1.0f64, 0.0f64],
+        [
+            -0.021616734896645298f64, -0.00513521329663843f64, -0.3963574858574698f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.04588129339788988f64, 0.021616734896645298f64, 0.40149269915410823f64, -1.0f64, 0.0f64],
-        [-0.04588129339788988f64, -0.021616734896645298f64, -0.40149269915410823f64, -1.0f64, 0.0f64],
+        [
+            -0.04588129339788988f64, -0.021616734896645298f64, -0.40149269915410823f64,
+            -1.0f64, 0.0f64,
+        ],
         [0.068512208473318f64, 0.04588129339788988f64, 0.4231094340507536f64, -1.0f64, 0.0f64],
         [-0.068512208473318f64, -0.04588129339788988f64, -0.4231094340507536f64, -1.0f64, 0.0f64],
         [-0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.13088939421511944f64, -0.0f64, -0.0f64, 0.0f64, -1.0f64],
+        [0.13088939421511944f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
         [-0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
-        [0.26650153383314884f64, 0.13088939421511944f64, -0.0f64, 0.0f64, -1.0f64],
-        [-0.23927559389347713f64, -0.26650153383314884f64, -0.13088939421511944f64, 0.0f64, -1.0f64],
+        [0.26650153383314884f64, 0.13088939421511944f64, 0.0f64, 0.0f64, -1.0f64],
+        [
+            -0.23927559389347713f64, -0.26650153383314884f64, -0.13088939421511944f64,
+            0.0f64, -1.0f64,
+        ],
         [0.23927559389347713f64, 0.26650153383314884f64, 0.13088939421511944f64, 0.0f64, -1.0f64],
         [-0.12115373601059992f64, -0.23927559389347713f64, -0.3973909280482683f64, 0.0f64, -1.0f64],
         [0.12115373601059992f64, 0.23927559389347713f64, 0.3973909280482683f64, 0.0f64, -1.0f64],
@@ -323,6 +405,7 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
     ];
+
     /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
     pub const ROW_SCALE: [f64; N_CON] = [
         1.0f64,
@@ -374,8 +457,10 @@ pub mod shared {
         1.0f64,
         1.0f64,
     ];
+
     /// Constraints whose upper and lower rows come as a pair, first in `A_HAT`.
     pub const N_PAIRS: usize = 23;
+
     /// The move entries (the first `N_MOVES` columns) of each pair's upper row; the lower
     /// row's are their negatives.
     pub const PAIR_MOVES: [[f64; N_MOVES]; N_PAIRS] = [
@@ -403,6 +488,7 @@ pub mod shared {
         [0.07493350558802502f64, 0.11418059895042289f64, -0.5190207094026774f64],
         [0.03628334716582866f64, 0.07493350558802502f64, -0.4048401104522545f64],
     ];
+
     /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
     pub const SLACK_PART: [[f64; N_SLACK]; N_CON] = [
         [0.0f64, 0.0f64],
@@ -454,12 +540,15 @@ pub mod shared {
         [-1.0f64, 0.0f64],
         [0.0f64, -1.0f64],
     ];
+
     /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
     /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
     pub const ZERO_ROWS: &[usize] = &[];
+
     /// Blocks of four pairs (rows `8b..8b + 8`) the solver screens (none when a block's
     /// products are too cheap to pay for the screen: `lower::slack_screen`).
     pub const N_PAIR_BLOCKS: usize = 5;
+
     /// For each block, the largest 1-norm of its `PAIR_MOVES` rows and of its
     /// `SLACK_PART` rows: a block whose every bound exceeds
     /// `qp::SCREEN_MARGIN·(norms·(‖y_moves‖∞, ‖y_slacks‖∞))` is slack at `y`, unchecked.
@@ -470,6 +559,7 @@ pub mod shared {
         [0.6366665219417454f64, 1.0f64],
         [0.9779141084472263f64, 1.0f64],
     ];
+
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
@@ -486,6 +576,7 @@ pub mod shared {
         zero_rows: ZERO_ROWS,
         block_norms: &PAIR_BLOCK_NORMS,
     };
+
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f64; N_VAR]; N_FALLBACK] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -497,6 +588,7 @@ pub mod shared {
         [0.0f64, 0.0f64, 0.0f64, -1.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, -1.0f64],
     ];
+
     /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_ROW_SCALE: [f64; N_FALLBACK] = [
         1.0f64,
@@ -508,6 +600,7 @@ pub mod shared {
         1.0f64,
         1.0f64,
     ];
+
     /// Constant part of the right-hand side b (eq. 19–21).
     pub const B_CONST: [f64; N_CON] = [
         1.0f64,
@@ -559,61 +652,147 @@ pub mod shared {
         0.0f64,
         0.0f64,
     ];
+
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
     /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
     /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
     pub const PRED_A: [[f64; NX]; NX] = [
-        [0.9599347112911205f64, 0.036750047824311294f64, -0.38950162887589657f64, -0.9471341153585756f64],
-        [0.3583129662870352f64, 0.4507636611200586f64, 3.4744695129399257f64, -33.910050007352744f64],
-        [0.007790032577517931f64, -0.007127116949620362f64, 0.9781112408733194f64, 0.18760813170833787f64],
-        [0.0019966611080532138f64, 0.007331902704292486f64, 0.019774911180068043f64, 0.8090766274070941f64],
+        [
+            0.9599347112911205f64, 0.036750047824311294f64, -0.38950162887589657f64,
+            -0.9471341153585756f64,
+        ],
+        [
+            0.3583129662870352f64, 0.4507636611200586f64, 3.4744695129399257f64,
+            -33.910050007352744f64,
+        ],
+        [
+            0.007790032577517931f64, -0.007127116949620362f64, 0.9781112408733194f64,
+            0.18760813170833787f64,
+        ],
+        [
+            0.0019966611080532138f64, 0.007331902704292486f64, 0.019774911180068043f64,
+            0.8090766274070941f64,
+        ],
     ];
+
     /// Output constraints (each bounds one output at every step 1 … NP).
     pub const N_BOUNDED: usize = 2;
+
     /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
     pub const BOUND_C: [[f64; NX]; N_BOUNDED] = [
         [0.0f64, 0.0f64, 16.666666666666668f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 43.02325581395349f64],
     ];
+
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+
     ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
     pub const FREE_RESPONSE_BY_TABLE: bool = true;
+
     /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
     pub const N_RESPONSE_ROWS: usize = 20;
+
     /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
     /// of the free response is this row times `x` (plus the preview's part).
     pub const RESPONSE_X: [[f64; NX]; N_RESPONSE_ROWS] = [
-        [0.12983387629196552f64, -0.1187852824936727f64, 16.301854014555325f64, 3.1268021951389646f64],
-        [0.21530487581552052f64, -0.14203249824812977f64, 15.543572545489711f64, 9.493227725597523f64],
-        [0.2958262331390679f64, -0.09728806173816806f64, 14.813721580314363f64, 15.209255801941703f64],
-        [0.39488139896207064f64, -0.027048637094307198f64, 14.336980075317312f64, 18.1034839399727f64],
-        [0.5172005484687631f64, 0.03287101676728733f64, 14.133369545748154f64, 17.880054768762747f64],
-        [0.654056689854857f64, 0.06418884902098779f64, 14.090343008593132f64, 15.513353359077847f64],
-        [0.7915905570120088f64, 0.0662894901833188f64, 14.056964122164985f64, 12.398828057952866f64],
-        [0.9178881028887597f64, 0.04969325782915431f64, 13.916455345336793f64, 9.671180416359434f64],
-        [1.0266380999713645f64, 0.02785629558860242f64, 13.618226938250512f64, 7.881102227312172f64],
-        [1.1173091418014665f64, 0.011010383754822514f64, 13.172897583173947f64, 7.014333378350713f64],
+        [
+            0.12983387629196552f64, -0.1187852824936727f64, 16.301854014555325f64,
+            3.1268021951389646f64,
+        ],
+        [
+            0.21530487581552052f64, -0.14203249824812977f64, 15.543572545489711f64,
+            9.493227725597523f64,
+        ],
+        [
+            0.2958262331390679f64, -0.09728806173816806f64, 14.813721580314363f64,
+            15.209255801941703f64,
+        ],
+        [
+            0.39488139896207064f64, -0.027048637094307198f64, 14.336980075317312f64,
+            18.1034839399727f64,
+        ],
+        [
+            0.5172005484687631f64, 0.03287101676728733f64, 14.133369545748154f64,
+            17.880054768762747f64,
+        ],
+        [
+            0.654056689854857f64, 0.06418884902098779f64, 14.090343008593132f64,
+            15.513353359077847f64,
+        ],
+        [
+            0.7915905570120088f64, 0.0662894901833188f64, 14.056964122164985f64,
+            12.398828057952866f64,
+        ],
+        [
+            0.9178881028887597f64, 0.04969325782915431f64, 13.916455345336793f64,
+            9.671180416359434f64,
+        ],
+        [
+            1.0266380999713645f64, 0.02785629558860242f64, 13.618226938250512f64,
+            7.881102227312172f64,
+        ],
+        [
+            1.1173091418014665f64, 0.011010383754822514f64, 13.172897583173947f64,
+            7.014333378350713f64,
+        ],
         [0.08590286162554525f64, 0.315442325649793f64, 0.8507810623982763f64, 34.80911071402614f64],
         [0.2716178238306894f64, 0.3945002687030605f64, 2.5830410323137443f64, 17.54482477708118f64],
-        [0.45724298185125734f64, 0.2980356661556028f64, 4.138332392621346f64, 1.0449248143632386f64],
-        [0.5800375582656212f64, 0.12931425760461704f64, 4.925831676690247f64, -8.917665717164004f64],
-        [0.6236999941779378f64, -0.02088385962252919f64, 4.865038158012189f64, -11.225375126472224f64],
-        [0.6067138519580495f64, -0.10346973457070455f64, 4.221075216307228f64, -8.052022747279558f64],
-        [0.5621362915872465f64, -0.11346437737065032f64, 3.373634611117408f64, -2.7887708869523573f64],
-        [0.5196708743034731f64, -0.07497836777710888f64, 2.63146071793966f64, 1.6917561940802774f64],
-        [0.4958614178415694f64, -0.021050530551168702f64, 2.1443929316174977f64, 3.9127660118384826f64],
-        [0.4929692674494973f64, 0.02213879709402916f64, 1.9085511750396118f64, 3.812210358584322f64],
+        [
+            0.45724298185125734f64, 0.2980356661556028f64, 4.138332392621346f64,
+            1.0449248143632386f64,
+        ],
+        [
+            0.5800375582656212f64, 0.12931425760461704f64, 4.925831676690247f64,
+            -8.917665717164004f64,
+        ],
+        [
+            0.6236999941779378f64, -0.02088385962252919f64, 4.865038158012189f64,
+            -11.225375126472224f64,
+        ],
+        [
+            0.6067138519580495f64, -0.10346973457070455f64, 4.221075216307228f64,
+            -8.052022747279558f64,
+        ],
+        [
+            0.5621362915872465f64, -0.11346437737065032f64, 3.373634611117408f64,
+            -2.7887708869523573f64,
+        ],
+        [
+            0.5196708743034731f64, -0.07497836777710888f64, 2.63146071793966f64,
+            1.6917561940802774f64,
+        ],
+        [
+            0.4958614178415694f64, -0.021050530551168702f64, 2.1443929316174977f64,
+            3.9127660118384826f64,
+        ],
+        [
+            0.4929692674494973f64, 0.02213879709402916f64, 1.9085511750396118f64,
+            3.812210358584322f64,
+        ],
     ];
+
     /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
     pub const N_RESPONSE_W: usize = 2;
+
     /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
     /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
     pub const RESPONSE_W: [[f64; NP]; N_RESPONSE_W] = [
-        [-0.011048593798292814f64, -0.06222378376909787f64, -0.1252657938335091f64, -0.16929459046686354f64, -0.18223880336828693f64, -0.16817397363979408f64, -0.1396345083194828f64, -0.10970131352258623f64, -0.08691303484205279f64, -0.07382512999632188f64],
-        [-0.4013451872753383f64, -0.2647729052584117f64, -0.08916055547311015f64, 0.04592683213662196f64, 0.10653568131482988f64, 0.09957201716806371f64, 0.05457220317074888f64, 0.003979407690231994f64, -0.030118380764036393f64, -0.04029717725312576f64],
+        [
+            -0.011048593798292814f64, -0.06222378376909787f64, -0.1252657938335091f64,
+            -0.16929459046686354f64, -0.18223880336828693f64, -0.16817397363979408f64,
+            -0.1396345083194828f64, -0.10970131352258623f64, -0.08691303484205279f64,
+            -0.07382512999632188f64,
+        ],
+        [
+            -0.4013451872753383f64, -0.2647729052584117f64, -0.08916055547311015f64,
+            0.04592683213662196f64, 0.10653568131482988f64, 0.09957201716806371f64,
+            0.05457220317074888f64, 0.003979407690231994f64, -0.030118380764036393f64,
+            -0.04029717725312576f64,
+        ],
     ];
+
     /// `F̃` of the discrete model: the preview enters the free response as
     /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
     pub const PRED_F: [f64; NX] = [
@@ -622,6 +801,7 @@ pub mod shared {
         -0.0006629156278975688f64,
         -0.009328563812345701f64,
     ];
+
     /// `ξ += PRED_F · w_j`.
     fn add_preview_to_state(xi: &mut [f64; NX], j: usize, input: &Input) {
         if let Some(w) = input.preview.get(j) {
@@ -630,6 +810,7 @@ pub mod shared {
             }
         }
     }
+
     /// The preview sample `w_i` (0 past the horizon).
     fn preview_at(input: &Input, i: usize) -> f64 {
         match input.preview.get(i) {
@@ -637,8 +818,10 @@ pub mod shared {
             None => 0.0,
         }
     }
+
     /// `H, f, A, b` of this step's QP, `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = super::runtime::QpData<f64, N_VAR, N_CON>;
+
     /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
     /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
@@ -655,6 +838,7 @@ pub mod shared {
         }
         b
     }
+
     /// Whether every entry is at most `limit` in magnitude (false for NaN).
     fn all_within<const N: usize>(v: &[f64; N], limit: f64) -> bool {
         let mut ok = true;
@@ -663,6 +847,7 @@ pub mod shared {
         }
         ok
     }
+
     /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
     fn move_bound_pair(b: &mut [f64; N_CON], c: usize, j: usize, v: f64) {
         let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
@@ -676,6 +861,7 @@ pub mod shared {
             *bl += v;
         }
     }
+
     /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
     /// preview), each step waiting for the one before it.
@@ -696,6 +882,7 @@ pub mod shared {
             }
         }
     }
+
     /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
     /// chain of dependent additions of one running sum — the recursion's steps wait for each
     /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
@@ -707,6 +894,7 @@ pub mod shared {
         }
         s[0] + s[1]
     }
+
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
     /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
@@ -734,6 +922,7 @@ pub mod shared {
             }
         }
     }
+
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(
         z: &[f64; N_VAR],
@@ -765,6 +954,7 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// The passive output `u = 0`.
     pub(super) fn passive(
         status: Status,
@@ -780,15 +970,18 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
     /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
     const BOX_KKT_TOL: f64 = 1e-6;
+
     /// The solver workspaces of one controller and the solve-then-fall-back logic.
     #[derive(Clone, Debug)]
     pub(super) struct Solver {
         ws: qp::Workspace<f64, N_VAR, N_CON>,
         fallback_ws: qp::Workspace<f64, N_VAR, N_FALLBACK>,
     }
+
     impl Solver {
         /// Cold workspaces.
         pub(super) const fn new() -> Self {
@@ -797,11 +990,13 @@ pub mod shared {
                 fallback_ws: qp::Workspace::new(),
             }
         }
+
         /// Forget the warm-start working sets.
         pub(super) fn reset(&mut self) {
             self.ws.clear();
             self.fallback_ws.clear();
         }
+
         /// [`Solver::solve_finite`] after checking `f` and `b`: NaN or an infinity in them (from
         /// an input so large that they overflow) gives `InvalidInput`, `u = 0`, and cold
         /// workspaces.
@@ -820,6 +1015,7 @@ pub mod shared {
             }
             self.solve_finite(h, hf, constant_h, f, b, weights)
         }
+
         /// Solve the QP `(H, f, A, b)` of finite `f` and `b` (checked by [`Solver::solve`], or
         /// proven by the caller: an input within `INPUT_LIMIT`), `H` (its lower triangle) given
         /// with its factor `hf` and `A` the constant `A`, given to the solver normalized as `ROWS`
@@ -914,27 +1110,34 @@ pub mod shared {
             }
         }
     }
+
     impl super::runtime::Decision<f64> for Output {
         fn u(&self) -> &[f64] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             self.iterations
         }
+
         fn moves(&self) -> &[f64] {
             &self.moves
         }
+
         fn slack(&self) -> &[f64] {
             &self.slack
         }
+
         fn weights(&self) -> &[f64] {
             &self.weights
         }
     }
 }
+
 pub mod mpc {
     //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, fixed weights
     //!
@@ -947,14 +1150,17 @@ pub mod mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`: `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f64 = 2.2384073811929914e303f64;
+
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f64; N_VAR]; N_VAR] = [
         [1.8491325789430313f64, -0.5428660269370524f64, -0.16059425809909655f64, 0.0f64, 0.0f64],
@@ -963,6 +1169,7 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 2000.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 2000.0f64],
     ];
+
     /// Unit lower triangle `L` of `H = L D Lᵀ` (computed at generation time).
     pub const H_L: [[f64; N_VAR]; N_VAR] = [
         [1.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -971,6 +1178,7 @@ pub mod mpc {
         [0.0f64, 0.0f64, 0.0f64, 1.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 1.0f64],
     ];
+
     /// `D⁻¹` of `H = L D Lᵀ`, entry by entry.
     pub const H_D_INV: [f64; N_VAR] = [
         0.5407941060513911f64,
@@ -979,21 +1187,34 @@ pub mod mpc {
         0.0005f64,
         0.0005f64,
     ];
+
     /// `H = L D Lᵀ`, factored once, offline: the solver never factors `H` at run time.
     pub const H_FACTOR: qp::Factor<f64, N_VAR> = qp::Factor {
         l: H_L,
         d_inv: H_D_INV,
     };
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 100.0f64, 100.0f64];
+
     /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
     pub const FX: [[f64; NX]; N_VAR] = [
-        [-0.531435439430585f64, 0.4964397966720207f64, -6.0817047891532905f64, 10.423010615927787f64],
-        [-0.45895885062915054f64, 0.3296540050975655f64, -4.244365080808627f64, -9.15102126530177f64],
-        [-4.447190138209584f64, -0.3495096896452224f64, -28.845750771482457f64, -39.98981280640526f64],
+        [
+            -0.531435439430585f64, 0.4964397966720207f64, -6.0817047891532905f64,
+            10.423010615927787f64,
+        ],
+        [
+            -0.45895885062915054f64, 0.3296540050975655f64, -4.244365080808627f64,
+            -9.15102126530177f64,
+        ],
+        [
+            -4.447190138209584f64, -0.3495096896452224f64, -28.845750771482457f64,
+            -39.98981280640526f64,
+        ],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
+
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f64; N_VAR] = [
         -5.9999999999999995e-5f64,
@@ -1002,8 +1223,10 @@ pub mod mpc {
         0.0f64,
         0.0f64,
     ];
+
     /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
     const GRADIENT_SPAN: usize = 3;
+
     /// Preview-to-gradient map `Fw = Σ q_k Fw_k` at the nominal weights, stored by
     /// column: `FW_COLUMNS[c][i]` is `Fw[i][c]`, for the move rows `i < N_MOVES` (its
     /// slack rows are zero).
@@ -1019,10 +1242,12 @@ pub mod mpc {
         [-0.016613646697812227f64, -0.013960600768849857f64, 0.11874824075673339f64],
         [0.0f64, 0.0f64, 0.0f64],
     ];
+
     /// `f += Fw·W`, over the move rows.
     fn add_preview_to_gradient(f: &mut [f64; N_VAR], input: &Input) {
         qp::add_columns_times(&FW_COLUMNS, &input.preview, f);
     }
+
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
@@ -1033,6 +1258,7 @@ pub mod mpc {
             b: bounds(input),
         }
     }
+
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
     /// are `F_CONST` exactly).
     fn gradient(input: &Input) -> [f64; N_VAR] {
@@ -1044,25 +1270,30 @@ pub mod mpc {
         add_preview_to_gradient(&mut f, input);
         f
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant: solve the QP at the nominal weights (`H` factored at
         /// generation time), return the first move (see the module docs for the failure
         /// behaviour). An input within `INPUT_LIMIT` gives finite `f` and `b` (proved when this
@@ -1080,25 +1311,36 @@ pub mod mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f64;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Mpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
 }
+
 pub mod tsfo_mpc {
     //! α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2
     //!
@@ -1111,14 +1353,17 @@ pub mod tsfo_mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f64 = 1.491048025985359e303f64;
+
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1127,6 +1372,7 @@ pub mod tsfo_mpc {
         [0.0f64, 0.0f64, 0.0f64, 2000.0f64, 0.0f64],
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 2000.0f64],
     ];
+
     /// Hessian bases `H_k` in weight order (q1, q2, q3, qu, qdu): `H(q) = H_CONST + Σ q_k H_k`.
     pub const H_BASIS: [[[f64; N_VAR]; N_VAR]; N_WEIGHTS] = [
         [
@@ -1137,16 +1383,34 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [0.0011291025851561428f64, 0.0009308122738971159f64, 0.00202822812294266f64, 0.0f64, 0.0f64],
-            [0.0009308122738971161f64, 0.001075825154231187f64, 0.0022800714165506033f64, 0.0f64, 0.0f64],
-            [0.00202822812294266f64, 0.0022800714165506033f64, 0.024890522971810325f64, 0.0f64, 0.0f64],
+            [
+                0.0011291025851561428f64, 0.0009308122738971159f64, 0.00202822812294266f64,
+                0.0f64, 0.0f64,
+            ],
+            [
+                0.0009308122738971161f64, 0.001075825154231187f64, 0.0022800714165506033f64,
+                0.0f64, 0.0f64,
+            ],
+            [
+                0.00202822812294266f64, 0.0022800714165506033f64, 0.024890522971810325f64,
+                0.0f64, 0.0f64,
+            ],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [0.00615516979125763f64, 0.005003070616485509f64, -0.007792417097967944f64, 0.0f64, 0.0f64],
-            [0.005003070616485509f64, 0.006165383951305721f64, -0.0019614809681802042f64, 0.0f64, 0.0f64],
-            [-0.007792417097967944f64, -0.001961480968180204f64, 0.08108856493194494f64, 0.0f64, 0.0f64],
+            [
+                0.00615516979125763f64, 0.005003070616485509f64, -0.007792417097967944f64,
+                0.0f64, 0.0f64,
+            ],
+            [
+                0.005003070616485509f64, 0.006165383951305721f64, -0.0019614809681802042f64,
+                0.0f64, 0.0f64,
+            ],
+            [
+                -0.007792417097967944f64, -0.001961480968180204f64, 0.08108856493194494f64,
+                0.0f64, 0.0f64,
+            ],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
@@ -1165,6 +1429,7 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
     ];
+
     /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
     /// outside which it is zero.
     const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [
@@ -1174,31 +1439,61 @@ pub mod tsfo_mpc {
         [[0, 1], [1, 2], [2, 3], [0, 0], [0, 0]],
         [[0, 1], [0, 2], [1, 3], [0, 0], [0, 0]],
     ];
+
     /// One past the last row where a gradient basis of weight `k` (`FX_BASIS`,
     /// `FU_BASIS`, `FW_BASIS`) is nonzero: they are all zero below it.
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [3, 3, 3, 0, 1];
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f64; N_VAR] = [0.0f64, 0.0f64, 0.0f64, 100.0f64, 100.0f64];
+
     /// State-to-gradient bases `Fx_k`, in weight order.
     pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = [
         [
-            [-0.6371432124194784f64, 0.6477659396705712f64, -7.910826027456779f64, 13.78899137791729f64],
-            [-0.6165637624741238f64, 0.4439025824073862f64, -5.909211784773659f64, -12.097345946234768f64],
-            [-7.447311267265919f64, -0.4751656713119341f64, -47.77155750690762f64, -52.58189710004737f64],
+            [
+                -0.6371432124194784f64, 0.6477659396705712f64, -7.910826027456779f64,
+                13.78899137791729f64,
+            ],
+            [
+                -0.6165637624741238f64, 0.4439025824073862f64, -5.909211784773659f64,
+                -12.097345946234768f64,
+            ],
+            [
+                -7.447311267265919f64, -0.4751656713119341f64, -47.77155750690762f64,
+                -52.58189710004737f64,
+            ],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [0.006116960002087905f64, -0.0008786757813152117f64, 0.21077453540277982f64, 0.16973197037258517f64],
-            [0.005722423288647859f64, -0.00045628578627559586f64, 0.18609850443343853f64, 0.19419437456590677f64],
-            [0.05470921657294975f64, 0.0027635179921386677f64, 0.9879963257606726f64, 0.8819944917841538f64],
+            [
+                0.006116960002087905f64, -0.0008786757813152117f64, 0.21077453540277982f64,
+                0.16973197037258517f64,
+            ],
+            [
+                0.005722423288647859f64, -0.00045628578627559586f64, 0.18609850443343853f64,
+                0.19419437456590677f64,
+            ],
+            [
+                0.05470921657294975f64, 0.0027635179921386677f64, 0.9879963257606726f64,
+                0.8819944917841538f64,
+            ],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
         [
-            [0.0006160088177871482f64, -0.007837221349161937f64, -0.02187785151353874f64, -0.25478615603872984f64],
-            [-0.00419435706649597f64, -0.005455835584430043f64, -0.05984532839747164f64, 0.04678498053935984f64],
-            [-0.07231838353780705f64, 0.005334297628287885f64, -0.4636753346276795f64, 0.4663823219774763f64],
+            [
+                0.0006160088177871482f64, -0.007837221349161937f64, -0.02187785151353874f64,
+                -0.25478615603872984f64,
+            ],
+            [
+                -0.00419435706649597f64, -0.005455835584430043f64, -0.05984532839747164f64,
+                0.04678498053935984f64,
+            ],
+            [
+                -0.07231838353780705f64, 0.005334297628287885f64, -0.4636753346276795f64,
+                0.4663823219774763f64,
+            ],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
@@ -1217,6 +1512,7 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64, 0.0f64],
         ],
     ];
+
     /// Previous-input-to-gradient bases `Fu_k`, in weight order.
     pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
@@ -1225,8 +1521,10 @@ pub mod tsfo_mpc {
         [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
         [-81.30502077325511f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64],
     ];
+
     /// Weights with a nonzero preview-to-gradient basis.
     pub const N_FW: usize = 3;
+
     /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`), each stored by column: `FW_BASIS_COLUMNS[j][c][i]` is `Fw_k[i][c]`, for the move rows `i < N_MOVES` (the slack rows are zero).
     pub const FW_BASIS_COLUMNS: [[[f64; N_MOVES]; NP]; N_FW] = [
         [
@@ -1266,6 +1564,7 @@ pub mod tsfo_mpc {
             [0.0f64, 0.0f64, 0.0f64],
         ],
     ];
+
     /// The `FW_BASIS_COLUMNS` entry of each weight (`None`: its basis is zero, not
     /// stored).
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
@@ -1275,6 +1574,7 @@ pub mod tsfo_mpc {
         None,
         None,
     ];
+
     /// `g += Fw_k·W` for weight `k`, over the move rows.
     fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
@@ -1286,16 +1586,22 @@ pub mod tsfo_mpc {
             qp::add_columns_times(basis, &input.preview, g);
         }
     }
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const ROW_D: f64 = 0.0f64;
+
     /// Number of membership sets.
     pub const ROW_SETS: usize = 3;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const ROW_PEAKS: [f64; ROW_SETS] = [-0.06f64, 0.0f64, 0.06f64];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const ROW_WIDTH: f64 = 0.06f64;
+
     /// Output row `c` of the table-column signal `body_acc`: `e = c·x + d·u(k−1)`.
     pub const COL_C: [f64; NX] = [
         -4.871794871794871f64,
@@ -1303,29 +1609,39 @@ pub mod tsfo_mpc {
         -50.0f64,
         0.0f64,
     ];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const COL_D: f64 = 0.002564102564102564f64;
+
     /// Number of membership sets.
     pub const COL_SETS: usize = 3;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const COL_PEAKS: [f64; COL_SETS] = [-1.5f64, 0.0f64, 1.5f64];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const COL_WIDTH: f64 = 1.5f64;
+
     /// Number of rule tables.
     pub const N_TABLES: usize = 2;
+
     /// The weight (index into `WEIGHT_NAMES`) each table schedules.
     pub const TABLE_WEIGHTS: [usize; N_TABLES] = [0, 1];
+
     /// Output gain of each table (weight = gain · weighted mean).
     pub const TABLE_GAINS: [f64; N_TABLES] = [1.0f64, 0.5f64];
+
     /// Consequents `P[row][column]` of the tables for q1, q2.
     pub const TABLES: [[[f64; COL_SETS]; ROW_SETS]; N_TABLES] = [
         [[0.6f64, 0.5f64, 0.6f64], [1.0f64, 0.8f64, 1.0f64], [0.6f64, 0.5f64, 0.6f64]],
         [[1.0f64, 1.0f64, 1.0f64], [0.6f64, 0.3f64, 0.6f64], [1.0f64, 1.0f64, 1.0f64]],
     ];
+
     /// `|x|` without `std`.
     fn abs(x: f64) -> f64 {
         if x < 0.0 { -x } else { x }
     }
+
     /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to `[lo, hi]`
     /// (§6): neighbours overlap at 0.5, they sum to 1.
     fn memberships<const N: usize>(
@@ -1344,6 +1660,7 @@ pub mod tsfo_mpc {
         }
         mu
     }
+
     /// The index range `lo..hi` holding every nonzero membership of `mu` (empty when all are
     /// zero): with triangular sets that overlap only their neighbours, at most two (three when
     /// `e` sits within rounding of a peak). The rules outside it fire with weight 0 exactly.
@@ -1358,6 +1675,7 @@ pub mod tsfo_mpc {
         }
         (lo.min(hi), hi)
     }
+
     /// A fuzzy input `e = c·x + d·u(k−1)`.
     fn signal(c: &[f64; NX], d: f64, input: &Input) -> f64 {
         let mut e = d * input.u_prev;
@@ -1366,6 +1684,7 @@ pub mod tsfo_mpc {
         }
         e
     }
+
     /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
     /// `μ` the memberships of the row and column signals; the other weights stay nominal.
     /// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
@@ -1378,6 +1697,7 @@ pub mod tsfo_mpc {
         }
         schedule_finite(input)
     }
+
     /// [`schedule`] of an input already checked finite.
     fn schedule_finite(input: &Input) -> [f64; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
@@ -1430,6 +1750,7 @@ pub mod tsfo_mpc {
         }
         weights
     }
+
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
@@ -1442,6 +1763,7 @@ pub mod tsfo_mpc {
             b: bounds(input),
         }
     }
+
     /// `(H, f)` of [`qp_data`].
     fn cost(
         input: &Input,
@@ -1463,6 +1785,7 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
+
     /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order, over
     /// the rows `0..GRADIENT_SPANS[k]` (zero beyond).
     fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
@@ -1480,6 +1803,7 @@ pub mod tsfo_mpc {
         }
         g
     }
+
     /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
@@ -1511,25 +1835,30 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
         /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
         /// weights `schedule` gives are always finite). An input within `INPUT_LIMIT` gives
@@ -1543,6 +1872,7 @@ pub mod tsfo_mpc {
             let weights = schedule_finite(input);
             self.step_finite(input, &weights, within)
         }
+
         /// One sampling instant with the caller's weights (NaN or an infinity among them, or
         /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
         /// once for the step's solves; `f` and `b` are checked (`INPUT_LIMIT` holds only for the
@@ -1557,6 +1887,7 @@ pub mod tsfo_mpc {
             }
             self.step_finite(input, weights, false)
         }
+
         /// [`Controller::step_with_weights`] of a finite input and finite weights; `data_finite`:
         /// `f` and `b` are proven finite, not checked again.
         fn step_finite(
@@ -1581,29 +1912,42 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f64;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::TsfoMpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
+
     impl super::runtime::Scheduled for Controller {
         type Weights = [f64; N_WEIGHTS];
+
         fn schedule(input: &Input) -> [f64; N_WEIGHTS] {
             schedule(input)
         }
+
         fn step_with_weights(
             &mut self,
             input: &Input,

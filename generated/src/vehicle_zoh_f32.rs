@@ -30,29 +30,38 @@
     clippy::large_const_arrays
 )]
 use synth_runtime as runtime;
+
 const _: () = assert!(
     runtime::INTERFACE == 1u32,
     "this module was generated for revision 1 of synth-runtime's interface: regenerate it (synth build) or depend on the matching synth-runtime"
 );
+
 use runtime::qp;
 use runtime::support::{all_finite, clamp_input};
+
 pub use runtime::Status;
+
 pub mod lqr {
     //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
     //! from the discrete algebraic Riccati equation (synth/MATH.md, "LQR").
     use super::Status;
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// State feedback gain `K` (1 × NX): `u = −K x`.
     pub const K: [f32; NX] = [-76.90816f32, 1699.4075f32, -14534.424f32, 5207.7925f32];
+
     /// Actuator bound: the returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f32 = 3000.0f32;
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
         /// Measured state: `body_vel` (m/s), `wheel_vel` (m/s), `susp_defl` (m), `tire_defl` (m).
         pub x: [f32; NX],
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -61,14 +70,17 @@ pub mod lqr {
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
     }
+
     /// The (stateless) LQR controller.
     #[derive(Clone, Copy, Debug, Default)]
     pub struct Controller;
+
     impl Controller {
         /// A new controller.
         pub const fn new() -> Self {
             Self
         }
+
         /// `u = clamp(−K x, ±U_MAX)`; NaN or an infinity in `x` (or an overflow)
         /// gives `u = 0` with `Status::InvalidInput`.
         pub fn step(&mut self, input: &Input) -> Output {
@@ -88,73 +100,103 @@ pub mod lqr {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f32;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = 0;
+
         const WEIGHT_NAMES: &'static [&'static str] = &[];
+
         fn input(x: &[f32], _u_prev: &[f32], _preview: &[f32]) -> Option<Input> {
             Some(Input { x: x.try_into().ok()? })
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {}
     }
+
     impl super::runtime::Decision<f32> for Output {
         fn u(&self) -> &[f32] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             0
         }
+
         fn moves(&self) -> &[f32] {
             &[]
         }
+
         fn slack(&self) -> &[f32] {
             &[]
         }
+
         fn weights(&self) -> &[f32] {
             &[]
         }
     }
 }
+
 pub mod shared {
     //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
     //! map `A z ≤ B_CONST + BX·x (+ BW·W)` (the last two terms evaluated along the
     //! free response, `bounds`), `Input`/`Output` and the solve-then-fall-back
     //! logic. Each controller module re-exports the public items.
     use super::{qp, Status};
+
     /// Number of states.
     pub const NX: usize = 4;
+
     /// Prediction horizon Np (length of the preview).
     pub const NP: usize = 10;
+
     /// Optimized moves, Nc + 1.
     pub const N_MOVES: usize = 3;
+
     /// Slack variables (soft output constraints).
     pub const N_SLACK: usize = 2;
+
     /// QP variables, `N_MOVES + N_SLACK`.
     pub const N_VAR: usize = 5;
+
     /// QP inequality rows.
     pub const N_CON: usize = 48;
+
     /// Weights, in basis order.
     pub const N_WEIGHTS: usize = 5;
+
     /// Dual active-set iteration bound (per solve).
     pub const MAX_ITERATIONS: u32 = 100;
+
     /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
     pub const U_MAX: f32 = 3000.0f32;
+
     /// `u = INPUT_SCALE · z[0]`.
     pub const INPUT_SCALE: f32 = 3000.0f32;
+
     /// A slack above this marks `SoftConstraintsActive`.
     pub const SLACK_TOL: f32 = 1e-5;
+
     /// Weight names, in basis order (`q1 … qN, qu, qdu`).
     pub const WEIGHT_NAMES: [&str; N_WEIGHTS] = ["q1", "q2", "q3", "qu", "qdu"];
+
     /// Weights used when nothing schedules them.
     pub const NOMINAL_WEIGHTS: [f32; N_WEIGHTS] = [
         1.0f32,
@@ -163,10 +205,13 @@ pub mod shared {
         1e-7f32,
         1e-6f32,
     ];
+
     /// Rows of `A` kept by the fallback QP: the input bounds and `s ≥ 0`.
     pub const N_FALLBACK: usize = 8;
+
     /// Indices of the fallback rows in `A`.
     pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [0, 1, 2, 3, 4, 5, 46, 47];
+
     /// What the controller measures at a sampling instant.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Input {
@@ -177,6 +222,7 @@ pub mod shared {
         /// Disturbance preview `w(k) … w(k+Np−1)` (`road_vel`, m/s).
         pub preview: [f32; NP],
     }
+
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
@@ -193,19 +239,23 @@ pub mod shared {
         /// The weights the step used.
         pub weights: [f32; N_WEIGHTS],
     }
+
     /// Whether every number of the input is finite.
     pub(super) fn input_finite(input: &Input) -> bool {
         super::all_finite(&input.x) && input.u_prev.is_finite()
             && super::all_finite(&input.preview)
     }
+
     /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
     /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
     pub(super) fn input_within(input: &Input, limit: f32) -> bool {
         all_within(&input.x, limit) && input.u_prev.abs() <= limit
             && all_within(&input.preview, limit)
     }
+
     /// Samples of preview in `Input` (0: none).
     pub(super) const N_PREVIEW: usize = NP;
+
     /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
     /// `u_prev` of one, the first `N_PREVIEW` of `preview`.
     pub(super) fn input_from(
@@ -220,6 +270,7 @@ pub mod shared {
         let preview: [f32; NP] = preview.get(..NP)?.try_into().ok()?;
         Some(Input { x, u_prev, preview })
     }
+
     /// Constraint matrix A, rows normalized by their bounds (eq. 19–21).
     pub const A: [[f32; N_VAR]; N_CON] = [
         [1.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -229,9 +280,9 @@ pub mod shared {
         [0.0f32, 0.0f32, 1.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, -1.0f32, 0.0f32, 0.0f32],
         [0.056125022f32, 0.0f32, 0.0f32, -1.0f32, 0.0f32],
-        [-0.056125022f32, -0.0f32, -0.0f32, -1.0f32, 0.0f32],
+        [-0.056125022f32, 0.0f32, 0.0f32, -1.0f32, 0.0f32],
         [0.11665869f32, 0.056125022f32, 0.0f32, -1.0f32, 0.0f32],
-        [-0.11665869f32, -0.056125022f32, -0.0f32, -1.0f32, 0.0f32],
+        [-0.11665869f32, -0.056125022f32, 0.0f32, -1.0f32, 0.0f32],
         [0.112284765f32, 0.11665869f32, 0.056125022f32, -1.0f32, 0.0f32],
         [-0.112284765f32, -0.11665869f32, -0.056125022f32, -1.0f32, 0.0f32],
         [0.07334485f32, 0.112284765f32, 0.17278372f32, -1.0f32, 0.0f32],
@@ -249,9 +300,9 @@ pub mod shared {
         [0.06851221f32, 0.045881294f32, 0.42310944f32, -1.0f32, 0.0f32],
         [-0.06851221f32, -0.045881294f32, -0.42310944f32, -1.0f32, 0.0f32],
         [-0.1308894f32, 0.0f32, 0.0f32, 0.0f32, -1.0f32],
-        [0.1308894f32, -0.0f32, -0.0f32, 0.0f32, -1.0f32],
+        [0.1308894f32, 0.0f32, 0.0f32, 0.0f32, -1.0f32],
         [-0.26650155f32, -0.1308894f32, 0.0f32, 0.0f32, -1.0f32],
-        [0.26650155f32, 0.1308894f32, -0.0f32, 0.0f32, -1.0f32],
+        [0.26650155f32, 0.1308894f32, 0.0f32, 0.0f32, -1.0f32],
         [-0.23927559f32, -0.26650155f32, -0.1308894f32, 0.0f32, -1.0f32],
         [0.23927559f32, 0.26650155f32, 0.1308894f32, 0.0f32, -1.0f32],
         [-0.121153735f32, -0.23927559f32, -0.39739093f32, 0.0f32, -1.0f32],
@@ -271,6 +322,7 @@ pub mod shared {
         [0.0f32, 0.0f32, 0.0f32, -1.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, -1.0f32],
     ];
+
     /// `A` with every row divided by its largest absolute entry (what the solver works on).
     pub const A_HAT: [[f32; N_VAR]; N_CON] = [
         [1.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -280,9 +332,9 @@ pub mod shared {
         [0.0f32, 0.0f32, 1.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, -1.0f32, 0.0f32, 0.0f32],
         [0.056125022f32, 0.0f32, 0.0f32, -1.0f32, 0.0f32],
-        [-0.056125022f32, -0.0f32, -0.0f32, -1.0f32, 0.0f32],
+        [-0.056125022f32, 0.0f32, 0.0f32, -1.0f32, 0.0f32],
         [0.11665869f32, 0.056125022f32, 0.0f32, -1.0f32, 0.0f32],
-        [-0.11665869f32, -0.056125022f32, -0.0f32, -1.0f32, 0.0f32],
+        [-0.11665869f32, -0.056125022f32, 0.0f32, -1.0f32, 0.0f32],
         [0.112284765f32, 0.11665869f32, 0.056125022f32, -1.0f32, 0.0f32],
         [-0.112284765f32, -0.11665869f32, -0.056125022f32, -1.0f32, 0.0f32],
         [0.07334485f32, 0.112284765f32, 0.17278372f32, -1.0f32, 0.0f32],
@@ -300,9 +352,9 @@ pub mod shared {
         [0.06851221f32, 0.045881294f32, 0.42310944f32, -1.0f32, 0.0f32],
         [-0.06851221f32, -0.045881294f32, -0.42310944f32, -1.0f32, 0.0f32],
         [-0.1308894f32, 0.0f32, 0.0f32, 0.0f32, -1.0f32],
-        [0.1308894f32, -0.0f32, -0.0f32, 0.0f32, -1.0f32],
+        [0.1308894f32, 0.0f32, 0.0f32, 0.0f32, -1.0f32],
         [-0.26650155f32, -0.1308894f32, 0.0f32, 0.0f32, -1.0f32],
-        [0.26650155f32, 0.1308894f32, -0.0f32, 0.0f32, -1.0f32],
+        [0.26650155f32, 0.1308894f32, 0.0f32, 0.0f32, -1.0f32],
         [-0.23927559f32, -0.26650155f32, -0.1308894f32, 0.0f32, -1.0f32],
         [0.23927559f32, 0.26650155f32, 0.1308894f32, 0.0f32, -1.0f32],
         [-0.121153735f32, -0.23927559f32, -0.39739093f32, 0.0f32, -1.0f32],
@@ -322,6 +374,7 @@ pub mod shared {
         [0.0f32, 0.0f32, 0.0f32, -1.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, -1.0f32],
     ];
+
     /// Reciprocal of the largest absolute entry of every row of `A`: `A_HAT = diag(ROW_SCALE) A`.
     pub const ROW_SCALE: [f32; N_CON] = [
         1.0f32,
@@ -373,8 +426,10 @@ pub mod shared {
         1.0f32,
         1.0f32,
     ];
+
     /// Constraints whose upper and lower rows come as a pair, first in `A_HAT`.
     pub const N_PAIRS: usize = 23;
+
     /// The move entries (the first `N_MOVES` columns) of each pair's upper row; the lower
     /// row's are their negatives.
     pub const PAIR_MOVES: [[f32; N_MOVES]; N_PAIRS] = [
@@ -402,6 +457,7 @@ pub mod shared {
         [0.07493351f32, 0.1141806f32, -0.51902074f32],
         [0.036283348f32, 0.07493351f32, -0.4048401f32],
     ];
+
     /// The slack entries (the last `N_SLACK` columns) of each row of `A_HAT`.
     pub const SLACK_PART: [[f32; N_SLACK]; N_CON] = [
         [0.0f32, 0.0f32],
@@ -453,12 +509,15 @@ pub mod shared {
         [-1.0f32, 0.0f32],
         [0.0f32, -1.0f32],
     ];
+
     /// The zero rows of `A_HAT` (those whose `ROW_SCALE` is 0): bounds the moves cannot
     /// change, whose `0 ≤ bᵢ` the solver checks before it starts.
     pub const ZERO_ROWS: &[usize] = &[];
+
     /// Blocks of four pairs (rows `8b..8b + 8`) the solver screens (none when a block's
     /// products are too cheap to pay for the screen: `lower::slack_screen`).
     pub const N_PAIR_BLOCKS: usize = 5;
+
     /// For each block, the largest 1-norm of its `PAIR_MOVES` rows and of its
     /// `SLACK_PART` rows: a block whose every bound exceeds
     /// `qp::SCREEN_MARGIN·(norms·(‖y_moves‖∞, ‖y_slacks‖∞))` is slack at `y`, unchecked.
@@ -469,6 +528,7 @@ pub mod shared {
         [0.63666654f32, 1.0f32],
         [0.9779141f32, 1.0f32],
     ];
+
     /// `A_HAT` as the solver reads it: row `2k` is `[PAIR_MOVES[k], SLACK_PART[2k]]`, row
     /// `2k + 1` is `[−PAIR_MOVES[k], SLACK_PART[2k + 1]]`, and the rows after the pairs
     /// are `[0, SLACK_PART[i]]` (checked against `A_HAT` when this module was generated).
@@ -485,6 +545,7 @@ pub mod shared {
         zero_rows: ZERO_ROWS,
         block_norms: &PAIR_BLOCK_NORMS,
     };
+
     /// `A_HAT` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_A_HAT: [[f32; N_VAR]; N_FALLBACK] = [
         [1.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -496,6 +557,7 @@ pub mod shared {
         [0.0f32, 0.0f32, 0.0f32, -1.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, -1.0f32],
     ];
+
     /// `ROW_SCALE` at the rows `FALLBACK_ROWS`.
     pub const FALLBACK_ROW_SCALE: [f32; N_FALLBACK] = [
         1.0f32,
@@ -507,6 +569,7 @@ pub mod shared {
         1.0f32,
         1.0f32,
     ];
+
     /// Constant part of the right-hand side b (eq. 19–21).
     pub const B_CONST: [f32; N_CON] = [
         1.0f32,
@@ -558,6 +621,7 @@ pub mod shared {
         0.0f32,
         0.0f32,
     ];
+
     /// `Ã` of the discrete model: the free response `ξ_j = PRED_A ξ_{j−1}`, `ξ_0 = x`,
     /// along which `BX·x (+ BW·W)` is evaluated (by this recursion, or from the tables
     /// `RESPONSE_X`, `RESPONSE_W` built from it: `FREE_RESPONSE_BY_TABLE`).
@@ -567,20 +631,26 @@ pub mod shared {
         [0.007790033f32, -0.007127117f32, 0.97811127f32, 0.18760814f32],
         [0.001996661f32, 0.0073319026f32, 0.019774912f32, 0.8090766f32],
     ];
+
     /// Output constraints (each bounds one output at every step 1 … NP).
     pub const N_BOUNDED: usize = 2;
+
     /// Bounded outputs (g/M)·C_l, one row per output constraint: the free response ξ_j = Ã ξ_{j−1} + F̃ w_{j−1}, ξ_0 = x, enters b as ∓BOUND_C·ξ_j (eq. 6–10, 19–21).
     pub const BOUND_C: [[f32; NX]; N_BOUNDED] = [
         [0.0f32, 0.0f32, 16.666666f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 43.023254f32],
     ];
+
     /// The row of each output constraint's upper bound at step 1; step `j`'s upper and
     /// lower rows are `BOUND_FIRST_ROWS[c] + 2(j−1)` and the one after it.
     pub const BOUND_FIRST_ROWS: [usize; N_BOUNDED] = [6, 26];
+
     ///The bounds move along the free response computed from tables (`RESPONSE_X`, `RESPONSE_W`): fewer multiply-adds at these sizes than its recursion.
     pub const FREE_RESPONSE_BY_TABLE: bool = true;
+
     /// Rows of `RESPONSE_X`: `N_BOUNDED·NP` from tables, 0 by the recursion.
     pub const N_RESPONSE_ROWS: usize = 20;
+
     /// `BOUND_C[c]·PRED_Aʲ⁺¹` at row `c·NP + j`: the bounded output `c` at step `j + 1`
     /// of the free response is this row times `x` (plus the preview's part).
     pub const RESPONSE_X: [[f32; NX]; N_RESPONSE_ROWS] = [
@@ -605,14 +675,27 @@ pub mod shared {
         [0.4958614f32, -0.021050531f32, 2.144393f32, 3.912766f32],
         [0.49296927f32, 0.022138797f32, 1.9085512f32, 3.8122103f32],
     ];
+
     /// Rows of `RESPONSE_W`: `N_BOUNDED` from tables with road preview, else 0.
     pub const N_RESPONSE_W: usize = 2;
+
     /// The preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`: the bounded output
     /// `c` at step `j + 1` gains `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i`.
     pub const RESPONSE_W: [[f32; NP]; N_RESPONSE_W] = [
-        [-0.011048594f32, -0.062223785f32, -0.12526579f32, -0.1692946f32, -0.1822388f32, -0.16817397f32, -0.1396345f32, -0.10970131f32, -0.086913034f32, -0.07382513f32],
-        [-0.4013452f32, -0.2647729f32, -0.089160554f32, 0.04592683f32, 0.10653568f32, 0.09957202f32, 0.054572202f32, 0.0039794077f32, -0.030118382f32, -0.040297177f32],
+        [
+            -0.011048594f32, -0.062223785f32, -0.12526579f32,
+            -0.1692946f32, -0.1822388f32, -0.16817397f32,
+            -0.1396345f32, -0.10970131f32, -0.086913034f32,
+            -0.07382513f32,
+        ],
+        [
+            -0.4013452f32, -0.2647729f32, -0.089160554f32,
+            0.04592683f32, 0.10653568f32, 0.09957202f32,
+            0.054572202f32, 0.0039794077f32, -0.030118382f32,
+            -0.040297177f32,
+        ],
     ];
+
     /// `F̃` of the discrete model: the preview enters the free response as
     /// `ξ_j = PRED_A ξ_{j−1} + PRED_F w_{j−1}`.
     pub const PRED_F: [f32; NX] = [
@@ -621,6 +704,7 @@ pub mod shared {
         -0.00066291564f32,
         -0.009328564f32,
     ];
+
     /// `ξ += PRED_F · w_j`.
     fn add_preview_to_state(xi: &mut [f32; NX], j: usize, input: &Input) {
         if let Some(w) = input.preview.get(j) {
@@ -629,6 +713,7 @@ pub mod shared {
             }
         }
     }
+
     /// The preview sample `w_i` (0 past the horizon).
     fn preview_at(input: &Input, i: usize) -> f32 {
         match input.preview.get(i) {
@@ -636,8 +721,10 @@ pub mod shared {
             None => 0.0,
         }
     }
+
     /// `H, f, A, b` of this step's QP, `min ½ zᵀHz + fᵀz  s.t.  A z ≤ b`.
     pub type QpData = super::runtime::QpData<f32, N_VAR, N_CON>;
+
     /// `b = B_CONST + BX·x (+ BW·W)`: output constraint `c` at step `j + 1` moves its upper row
     /// `BOUND_FIRST_ROWS[c] + 2j` by `−v_cj` and its lower row, the next, by `+v_cj`, with
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` the bounded output along the free response (every move zero):
@@ -654,6 +741,7 @@ pub mod shared {
         }
         b
     }
+
     /// Whether every entry is at most `limit` in magnitude (false for NaN).
     fn all_within<const N: usize>(v: &[f32; N], limit: f32) -> bool {
         let mut ok = true;
@@ -662,6 +750,7 @@ pub mod shared {
         }
         ok
     }
+
     /// `b` of output constraint `c` at step `j + 1`: its upper row `−= v`, its lower row `+= v`.
     fn move_bound_pair(b: &mut [f32; N_CON], c: usize, j: usize, v: f32) {
         let Some(&first) = BOUND_FIRST_ROWS.get(c) else {
@@ -675,6 +764,7 @@ pub mod shared {
             *bl += v;
         }
     }
+
     /// The free response by its recursion: `ξ_{j+1} = PRED_A ξ_j (+ PRED_F w_j)`, then
     /// `v_cj = BOUND_C[c]·ξ_{j+1}` — `NP·(NX² + N_BOUNDED·NX)` multiply-adds (`+ NP·NX` with
     /// preview), each step waiting for the one before it.
@@ -695,6 +785,7 @@ pub mod shared {
             }
         }
     }
+
     /// `a·x` as two running sums, of the even and of the odd terms, added at the end: half the
     /// chain of dependent additions of one running sum — the recursion's steps wait for each
     /// other, so its time is that chain. Both sums start from `−0`, which adds nothing to any
@@ -706,6 +797,7 @@ pub mod shared {
         }
         s[0] + s[1]
     }
+
     /// The free response from its tables: `v_cj = RESPONSE_X[c·NP + j]·x` (the rows
     /// `BOUND_C[c]·PRED_Aʲ⁺¹`) plus, with preview, `Σ_{i ≤ j} RESPONSE_W[c][j − i]·w_i` (the
     /// preview's Markov parameters `BOUND_C[c]·PRED_Aᵐ·PRED_F`) — `N_BOUNDED·NP·NX`
@@ -733,6 +825,7 @@ pub mod shared {
             }
         }
     }
+
     /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
     pub(super) fn finish(
         z: &[f32; N_VAR],
@@ -764,6 +857,7 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// The passive output `u = 0`.
     pub(super) fn passive(
         status: Status,
@@ -779,15 +873,18 @@ pub mod shared {
             weights: *weights,
         }
     }
+
     /// Relative KKT tolerance an answer of the input-bounds fallback QP must meet
     /// (`qp::box_stationary`); a worse one is polished by `qp::solve_box`.
     const BOX_KKT_TOL: f32 = 1e-3;
+
     /// The solver workspaces of one controller and the solve-then-fall-back logic.
     #[derive(Clone, Debug)]
     pub(super) struct Solver {
         ws: qp::Workspace<f32, N_VAR, N_CON>,
         fallback_ws: qp::Workspace<f32, N_VAR, N_FALLBACK>,
     }
+
     impl Solver {
         /// Cold workspaces.
         pub(super) const fn new() -> Self {
@@ -796,11 +893,13 @@ pub mod shared {
                 fallback_ws: qp::Workspace::new(),
             }
         }
+
         /// Forget the warm-start working sets.
         pub(super) fn reset(&mut self) {
             self.ws.clear();
             self.fallback_ws.clear();
         }
+
         /// [`Solver::solve_finite`] after checking `f` and `b`: NaN or an infinity in them (from
         /// an input so large that they overflow) gives `InvalidInput`, `u = 0`, and cold
         /// workspaces.
@@ -819,6 +918,7 @@ pub mod shared {
             }
             self.solve_finite(h, hf, constant_h, f, b, weights)
         }
+
         /// Solve the QP `(H, f, A, b)` of finite `f` and `b` (checked by [`Solver::solve`], or
         /// proven by the caller: an input within `INPUT_LIMIT`), `H` (its lower triangle) given
         /// with its factor `hf` and `A` the constant `A`, given to the solver normalized as `ROWS`
@@ -913,27 +1013,34 @@ pub mod shared {
             }
         }
     }
+
     impl super::runtime::Decision<f32> for Output {
         fn u(&self) -> &[f32] {
             core::slice::from_ref(&self.u)
         }
+
         fn status(&self) -> Status {
             self.status
         }
+
         fn iterations(&self) -> u32 {
             self.iterations
         }
+
         fn moves(&self) -> &[f32] {
             &self.moves
         }
+
         fn slack(&self) -> &[f32] {
             &self.slack
         }
+
         fn weights(&self) -> &[f32] {
             &self.weights
         }
     }
 }
+
 pub mod mpc {
     //! α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, fixed weights
     //!
@@ -946,14 +1053,17 @@ pub mod mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`: `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f32 = 4.237044e33f32;
+
     /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
     pub const H: [[f32; N_VAR]; N_VAR] = [
         [1.8491325f32, -0.54286605f32, -0.16059425f32, 0.0f32, 0.0f32],
@@ -962,6 +1072,7 @@ pub mod mpc {
         [0.0f32, 0.0f32, 0.0f32, 2000.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 2000.0f32],
     ];
+
     /// Unit lower triangle `L` of `H = L D Lᵀ` (computed at generation time).
     pub const H_L: [[f32; N_VAR]; N_VAR] = [
         [1.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -970,6 +1081,7 @@ pub mod mpc {
         [0.0f32, 0.0f32, 0.0f32, 1.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 1.0f32],
     ];
+
     /// `D⁻¹` of `H = L D Lᵀ`, entry by entry.
     pub const H_D_INV: [f32; N_VAR] = [
         0.54079413f32,
@@ -978,13 +1090,16 @@ pub mod mpc {
         0.0005f32,
         0.0005f32,
     ];
+
     /// `H = L D Lᵀ`, factored once, offline: the solver never factors `H` at run time.
     pub const H_FACTOR: qp::Factor<f32, N_VAR> = qp::Factor {
         l: H_L,
         d_inv: H_D_INV,
     };
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f32; N_VAR] = [0.0f32, 0.0f32, 0.0f32, 100.0f32, 100.0f32];
+
     /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
     pub const FX: [[f32; NX]; N_VAR] = [
         [-0.53143543f32, 0.49643978f32, -6.0817046f32, 10.423011f32],
@@ -993,10 +1108,13 @@ pub mod mpc {
         [0.0f32, 0.0f32, 0.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32],
     ];
+
     /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
     pub const FU: [f32; N_VAR] = [-6e-5f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32];
+
     /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
     const GRADIENT_SPAN: usize = 3;
+
     /// Preview-to-gradient map `Fw = Σ q_k Fw_k` at the nominal weights, stored by
     /// column: `FW_COLUMNS[c][i]` is `Fw[i][c]`, for the move rows `i < N_MOVES` (its
     /// slack rows are zero).
@@ -1012,10 +1130,12 @@ pub mod mpc {
         [-0.016613647f32, -0.013960601f32, 0.11874824f32],
         [0.0f32, 0.0f32, 0.0f32],
     ];
+
     /// `f += Fw·W`, over the move rows.
     fn add_preview_to_gradient(f: &mut [f32; N_VAR], input: &Input) {
         qp::add_columns_times(&FW_COLUMNS, &input.preview, f);
     }
+
     /// The QP of this step: `(H, f, A, b)` with
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, `b = B_CONST + BX·x (+ BW·W)`.
     pub fn qp_data(input: &Input) -> QpData {
@@ -1026,6 +1146,7 @@ pub mod mpc {
             b: bounds(input),
         }
     }
+
     /// `f = F_CONST + FX·x + FU·u(k−1) (+ FW·W)`, over the rows `0..GRADIENT_SPAN` (the others
     /// are `F_CONST` exactly).
     fn gradient(input: &Input) -> [f32; N_VAR] {
@@ -1037,25 +1158,30 @@ pub mod mpc {
         add_preview_to_gradient(&mut f, input);
         f
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant: solve the QP at the nominal weights (`H` factored at
         /// generation time), return the first move (see the module docs for the failure
         /// behaviour). An input within `INPUT_LIMIT` gives finite `f` and `b` (proved when this
@@ -1073,25 +1199,36 @@ pub mod mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f32;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::Mpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f32], u_prev: &[f32], preview: &[f32]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
 }
+
 pub mod tsfo_mpc {
     //! α1 = 0.8, α2 = 0.9, scheme window (X_i = ω_i), cost on y(k…k+Np−1), Np = 10, Nc = 2, road preview, T–S fuzzy scheduling of q1, q2
     //!
@@ -1104,14 +1241,17 @@ pub mod tsfo_mpc {
     use super::shared::{
         bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
     };
+
     pub use super::shared::{
         Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
         FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
         NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
         N_WEIGHTS, PRED_A, PRED_F, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
+
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
     pub const INPUT_LIMIT: f32 = 2.82238e33f32;
+
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f32; N_VAR]; N_VAR] = [
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -1120,6 +1260,7 @@ pub mod tsfo_mpc {
         [0.0f32, 0.0f32, 0.0f32, 2000.0f32, 0.0f32],
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 2000.0f32],
     ];
+
     /// Hessian bases `H_k` in weight order (q1, q2, q3, qu, qdu): `H(q) = H_CONST + Σ q_k H_k`.
     pub const H_BASIS: [[[f32; N_VAR]; N_VAR]; N_WEIGHTS] = [
         [
@@ -1158,6 +1299,7 @@ pub mod tsfo_mpc {
             [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
         ],
     ];
+
     /// The columns `lo..hi` of the lower triangle of each row of each `H_BASIS[k]`
     /// outside which it is zero.
     const H_SPANS: [[[usize; 2]; N_VAR]; N_WEIGHTS] = [
@@ -1167,11 +1309,14 @@ pub mod tsfo_mpc {
         [[0, 1], [1, 2], [2, 3], [0, 0], [0, 0]],
         [[0, 1], [0, 2], [1, 3], [0, 0], [0, 0]],
     ];
+
     /// One past the last row where a gradient basis of weight `k` (`FX_BASIS`,
     /// `FU_BASIS`, `FW_BASIS`) is nonzero: they are all zero below it.
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [3, 3, 3, 0, 1];
+
     /// Weight-independent gradient part (slack L1 penalties).
     pub const F_CONST: [f32; N_VAR] = [0.0f32, 0.0f32, 0.0f32, 100.0f32, 100.0f32];
+
     /// State-to-gradient bases `Fx_k`, in weight order.
     pub const FX_BASIS: [[[f32; NX]; N_VAR]; N_WEIGHTS] = [
         [
@@ -1210,6 +1355,7 @@ pub mod tsfo_mpc {
             [0.0f32, 0.0f32, 0.0f32, 0.0f32],
         ],
     ];
+
     /// Previous-input-to-gradient bases `Fu_k`, in weight order.
     pub const FU_BASIS: [[f32; N_VAR]; N_WEIGHTS] = [
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
@@ -1218,8 +1364,10 @@ pub mod tsfo_mpc {
         [0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
         [-81.30502f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32],
     ];
+
     /// Weights with a nonzero preview-to-gradient basis.
     pub const N_FW: usize = 3;
+
     /// Preview-to-gradient bases `Fw_k` of the weights whose basis is not zero (q1, q2, q3), in weight order (`FW_OF_WEIGHT`), each stored by column: `FW_BASIS_COLUMNS[j][c][i]` is `Fw_k[i][c]`, for the move rows `i < N_MOVES` (the slack rows are zero).
     pub const FW_BASIS_COLUMNS: [[[f32; N_MOVES]; NP]; N_FW] = [
         [
@@ -1259,6 +1407,7 @@ pub mod tsfo_mpc {
             [0.0f32, 0.0f32, 0.0f32],
         ],
     ];
+
     /// The `FW_BASIS_COLUMNS` entry of each weight (`None`: its basis is zero, not
     /// stored).
     pub const FW_OF_WEIGHT: [Option<usize>; N_WEIGHTS] = [
@@ -1268,6 +1417,7 @@ pub mod tsfo_mpc {
         None,
         None,
     ];
+
     /// `g += Fw_k·W` for weight `k`, over the move rows.
     fn add_preview_to_gradient(g: &mut [f32; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
@@ -1279,41 +1429,57 @@ pub mod tsfo_mpc {
             qp::add_columns_times(basis, &input.preview, g);
         }
     }
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f32; NX] = [0.0f32, 0.0f32, 1.0f32, 0.0f32];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const ROW_D: f32 = 0.0f32;
+
     /// Number of membership sets.
     pub const ROW_SETS: usize = 3;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const ROW_PEAKS: [f32; ROW_SETS] = [-0.06f32, 0.0f32, 0.06f32];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const ROW_WIDTH: f32 = 0.06f32;
+
     /// Output row `c` of the table-column signal `body_acc`: `e = c·x + d·u(k−1)`.
     pub const COL_C: [f32; NX] = [-4.8717947f32, 4.8717947f32, -50.0f32, 0.0f32];
+
     /// Feedthrough `d` of the signal (applied to the previous input).
     pub const COL_D: f32 = 0.0025641026f32;
+
     /// Number of membership sets.
     pub const COL_SETS: usize = 3;
+
     /// Triangle peaks, evenly spaced over the domain (ends included).
     pub const COL_PEAKS: [f32; COL_SETS] = [-1.5f32, 0.0f32, 1.5f32];
+
     /// Spacing of the peaks (half-width of each triangle).
     pub const COL_WIDTH: f32 = 1.5f32;
+
     /// Number of rule tables.
     pub const N_TABLES: usize = 2;
+
     /// The weight (index into `WEIGHT_NAMES`) each table schedules.
     pub const TABLE_WEIGHTS: [usize; N_TABLES] = [0, 1];
+
     /// Output gain of each table (weight = gain · weighted mean).
     pub const TABLE_GAINS: [f32; N_TABLES] = [1.0f32, 0.5f32];
+
     /// Consequents `P[row][column]` of the tables for q1, q2.
     pub const TABLES: [[[f32; COL_SETS]; ROW_SETS]; N_TABLES] = [
         [[0.6f32, 0.5f32, 0.6f32], [1.0f32, 0.8f32, 1.0f32], [0.6f32, 0.5f32, 0.6f32]],
         [[1.0f32, 1.0f32, 1.0f32], [0.6f32, 0.3f32, 0.6f32], [1.0f32, 1.0f32, 1.0f32]],
     ];
+
     /// `|x|` without `std`.
     fn abs(x: f32) -> f32 {
         if x < 0.0 { -x } else { x }
     }
+
     /// Triangular memberships `max(0, 1 − |e − p_a| / width)` of `e` clamped to `[lo, hi]`
     /// (§6): neighbours overlap at 0.5, they sum to 1.
     fn memberships<const N: usize>(
@@ -1332,6 +1498,7 @@ pub mod tsfo_mpc {
         }
         mu
     }
+
     /// The index range `lo..hi` holding every nonzero membership of `mu` (empty when all are
     /// zero): with triangular sets that overlap only their neighbours, at most two (three when
     /// `e` sits within rounding of a peak). The rules outside it fire with weight 0 exactly.
@@ -1346,6 +1513,7 @@ pub mod tsfo_mpc {
         }
         (lo.min(hi), hi)
     }
+
     /// A fuzzy input `e = c·x + d·u(k−1)`.
     fn signal(c: &[f32; NX], d: f32, input: &Input) -> f32 {
         let mut e = d * input.u_prev;
@@ -1354,6 +1522,7 @@ pub mod tsfo_mpc {
         }
         e
     }
+
     /// The T–S fuzzy layer alone (§6): for each table, `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c` with
     /// `μ` the memberships of the row and column signals; the other weights stay nominal.
     /// Non-finite input, or a non-finite result, keeps the nominal weight. Only the active rules
@@ -1366,6 +1535,7 @@ pub mod tsfo_mpc {
         }
         schedule_finite(input)
     }
+
     /// [`schedule`] of an input already checked finite.
     fn schedule_finite(input: &Input) -> [f32; N_WEIGHTS] {
         let mut weights = NOMINAL_WEIGHTS;
@@ -1418,6 +1588,7 @@ pub mod tsfo_mpc {
         }
         weights
     }
+
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
     /// `b = B_CONST + BX·x (+ BW·W)`.
@@ -1430,6 +1601,7 @@ pub mod tsfo_mpc {
             b: bounds(input),
         }
     }
+
     /// `(H, f)` of [`qp_data`].
     fn cost(
         input: &Input,
@@ -1451,6 +1623,7 @@ pub mod tsfo_mpc {
         }
         (h, f)
     }
+
     /// `g = FU_BASIS[k]·u(k−1) + FX_BASIS[k]·x (+ Fw_k·W)`, each entry summed in that order, over
     /// the rows `0..GRADIENT_SPANS[k]` (zero beyond).
     fn gradient_basis(k: usize, input: &Input) -> [f32; N_VAR] {
@@ -1468,6 +1641,7 @@ pub mod tsfo_mpc {
         }
         g
     }
+
     /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
@@ -1499,25 +1673,30 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     /// The controller: solver workspaces, warm-started step to step.
     #[derive(Clone, Debug)]
     pub struct Controller {
         solver: Solver,
     }
+
     impl Default for Controller {
         fn default() -> Self {
             Self::new()
         }
     }
+
     impl Controller {
         /// A controller with cold solver workspaces.
         pub const fn new() -> Self {
             Self { solver: Solver::new() }
         }
+
         /// Forget the warm-start working sets.
         pub fn reset(&mut self) {
             self.solver.reset();
         }
+
         /// One sampling instant with the weights of [`schedule`] (a non-finite input gives
         /// `InvalidInput`, `u = 0`, at the nominal weights; the input is checked once, the
         /// weights `schedule` gives are always finite). An input within `INPUT_LIMIT` gives
@@ -1531,6 +1710,7 @@ pub mod tsfo_mpc {
             let weights = schedule_finite(input);
             self.step_finite(input, &weights, within)
         }
+
         /// One sampling instant with the caller's weights (NaN or an infinity among them, or
         /// weights that make `H` indefinite, give `InvalidInput`, `u = 0`). `H(q)` is factored
         /// once for the step's solves; `f` and `b` are checked (`INPUT_LIMIT` holds only for the
@@ -1545,6 +1725,7 @@ pub mod tsfo_mpc {
             }
             self.step_finite(input, weights, false)
         }
+
         /// [`Controller::step_with_weights`] of a finite input and finite weights; `data_finite`:
         /// `f` and `b` are proven finite, not checked again.
         fn step_finite(
@@ -1569,29 +1750,42 @@ pub mod tsfo_mpc {
             }
         }
     }
+
     impl super::runtime::Controller for Controller {
         type Real = f32;
+
         type Input = Input;
+
         type Output = Output;
+
         const KIND: super::runtime::Kind = super::runtime::Kind::TsfoMpc;
+
         const NX: usize = NX;
+
         const N_PREVIEW: usize = N_PREVIEW;
+
         const WEIGHT_NAMES: &'static [&'static str] = &WEIGHT_NAMES;
+
         fn input(x: &[f32], u_prev: &[f32], preview: &[f32]) -> Option<Input> {
             input_from(x, u_prev, preview)
         }
+
         fn step(&mut self, input: &Input) -> Output {
             Controller::step(self, input)
         }
+
         fn reset(&mut self) {
             Controller::reset(self);
         }
     }
+
     impl super::runtime::Scheduled for Controller {
         type Weights = [f32; N_WEIGHTS];
+
         fn schedule(input: &Input) -> [f32; N_WEIGHTS] {
             schedule(input)
         }
+
         fn step_with_weights(
             &mut self,
             input: &Input,
