@@ -1,6 +1,7 @@
 //! The run time of the controllers `synth build` emits: everything that does not depend on a
 //! design — the dense dual active-set QP solver and its `LDLᵀ` factor, the box solver of the
-//! last resort, the step status, the controller interface and the float types — generic over
+//! last resort, the T–S fuzzy layer's evaluation, the step status, the controller interface
+//! and the float types — generic over
 //! the float type ([`Real`]: `f64` or `f32`) and over sizes through const generics. An
 //! emitted module holds its design's constant tables and thin typed wrappers that call this
 //! crate. `#![no_std]`, no dependencies, no allocation, no panic path (every run-time index is
@@ -12,6 +13,7 @@
 #![deny(missing_docs)]
 
 pub mod controller;
+pub mod fuzzy;
 pub mod qp;
 pub mod real;
 pub mod status;
@@ -24,9 +26,10 @@ pub use status::Status;
 /// This crate's source, file by file (`lib.rs` first), for a module emitted with
 /// `[codegen] runtime = "inline"`: the same code, carried inside the module.
 #[cfg(feature = "source")]
-pub const SOURCE: [(&str, &str); 6] = [
+pub const SOURCE: [(&str, &str); 7] = [
     ("lib", include_str!("lib.rs")),
     ("controller", include_str!("controller.rs")),
+    ("fuzzy", include_str!("fuzzy.rs")),
     ("qp", include_str!("qp.rs")),
     ("real", include_str!("real.rs")),
     ("status", include_str!("status.rs")),

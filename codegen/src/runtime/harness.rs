@@ -272,20 +272,6 @@ pub mod tsfo_mpc {
             }
         }
     }
-
-    #[cfg(test)]
-    mod membership_tests {
-        #[test]
-        fn memberships_are_a_partition_of_unity() {
-            for k in 0..=200 {
-                let e = -1.5 + 0.015 * k as f64;
-                let mu = super::memberships(e, &[-1.0, 0.0, 1.0], -1.0, 1.0, 1.0);
-                let sum: f64 = mu.iter().sum();
-                assert!((sum - 1.0).abs() <= 1e-15, "e = {e}: {mu:?}");
-                assert!(mu.iter().all(|m| (0.0..=1.0).contains(m)));
-            }
-        }
-    }
 }
 
 #[cfg(test)]
