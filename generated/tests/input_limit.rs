@@ -9,38 +9,26 @@
 //! limit, with the signs of the tightest entry, the data is finite and `step` is not
 //! passive; past the headroom the data overflows and `step` (which checks there) is.
 
+use std::any::type_name;
+
 use generated::vehicle_zoh_f32;
 use generated::{fixture_plain, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh};
-use synth_runtime::QpData;
+use synth_runtime::{Controller, Decision, QpData, Real, Scheduled, Status};
 
 /// `codegen::input_limit::HEADROOM` (this crate depends on nothing).
 const HEADROOM: f64 = 1024.0;
 
-/// A float type of the generated modules.
-trait Float: Copy {
+/// The largest finite value of a float type of the generated modules, as `f64`.
+trait Largest: Real {
     const MAX: f64;
-    fn to_f64(self) -> f64;
-    fn of(x: f64) -> Self;
 }
 
-impl Float for f64 {
+impl Largest for f64 {
     const MAX: f64 = f64::MAX;
-    fn to_f64(self) -> f64 {
-        self
-    }
-    fn of(x: f64) -> Self {
-        x
-    }
 }
 
-impl Float for f32 {
+impl Largest for f32 {
     const MAX: f64 = f32::MAX as f64;
-    fn to_f64(self) -> f64 {
-        f64::from(self)
-    }
-    fn of(x: f64) -> Self {
-        x as f32
-    }
 }
 
 /// `(|constant|, coefficients)` of each entry of `data` (the concatenated `f` and `b` at an
@@ -120,185 +108,297 @@ impl Found {
     }
 }
 
-/// One module: `(x, u(k−1)[, W])` packed as one vector, its fixed and scheduled controllers.
-macro_rules! input_of {
-    ($m:ident, $t:ty, preview) => {
-        |v: &[f64]| $m::Input {
-            x: core::array::from_fn(|k| <$t>::of(v[k])),
-            u_prev: <$t>::of(v[$m::NX]),
-            preview: core::array::from_fn(|k| <$t>::of(v[$m::NX + 1 + k])),
-        }
-    };
-    ($m:ident, $t:ty, none) => {
-        |v: &[f64]| $m::Input {
-            x: core::array::from_fn(|k| <$t>::of(v[k])),
-            u_prev: <$t>::of(v[$m::NX]),
-        }
-    };
+/// The numbers of a controller's input: the state, `u(k−1)` and the preview (if it takes one).
+fn n_input<C: Controller>() -> usize {
+    C::NX + 1 + C::N_PREVIEW
 }
 
-fn n_input(nx: usize, np: usize, preview: bool) -> usize {
-    nx + 1 + if preview { np } else { 0 }
+/// The input `(x, u(k−1)[, W])` packed as one vector of [`n_input`] numbers.
+fn input<C: Controller>(v: &[f64]) -> C::Input {
+    let v: Vec<C::Real> = v.iter().map(|&x| C::Real::from_f64(x)).collect();
+    let (x, rest) = v.split_at(C::NX);
+    let (u_prev, preview) = rest.split_at(1);
+    C::input(x, u_prev, preview).expect("an input of the module's sizes")
 }
 
-fn flat<T: Float, const NV: usize, const NC: usize>(f: &[T; NV], b: &[T; NC]) -> Vec<f64> {
-    f.iter().chain(b).map(|v| v.to_f64()).collect()
+/// `f` and `b` as one vector.
+fn flat<T: Real, const NV: usize, const NC: usize>(data: QpData<T, NV, NC>) -> Vec<f64> {
+    data.f.iter().chain(&data.b).map(|v| v.to_f64()).collect()
 }
 
 fn finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-macro_rules! fixed {
-    ($file:ident, $t:ty, $preview:ident) => {{
-        use $file::mpc as m;
-        let by_table = $file::shared::FREE_RESPONSE_BY_TABLE;
-        let input = input_of!(m, $t, $preview);
-        let n = n_input(m::NX, m::NP, stringify!($preview) == "preview");
-        let data = |v: &[f64]| {
-            let QpData { f, b, .. } = m::qp_data(&input(v));
-            flat(&f, &b)
-        };
-        let probed = probe(n, data);
-        let (l, tightest) = limit(&gains(&probed), <$t as Float>::MAX);
-        let emitted = m::INPUT_LIMIT.to_f64();
-        let found = Found {
-            label: concat!(stringify!($file), "::mpc"),
-            emitted,
-            probed: l,
-            tight: by_table,
-            tol: if <$t as Float>::MAX == f64::MAX {
-                1e-9
-            } else {
-                1e-5
-            },
-        };
-        found.check();
-        let at = aligned(&probed[tightest].1, emitted);
-        assert!(finite(&data(&at)), "{}: data at the limit", found.label);
-        let out = m::Controller::new().step(&input(&at));
-        assert_ne!(out.status, $file::Status::InvalidInput, "{}", found.label);
-        // Past the limit `step` checks: passive exactly when its data is not finite, which it
-        // is not past the headroom, where the limit is tight.
-        for scale in [2.0, HEADROOM * 1.2, HEADROOM * HEADROOM] {
-            let past: Vec<f64> = at.iter().map(|v| v * scale).collect();
-            let out = m::Controller::new().step(&input(&past));
-            let overflows = !finite(&data(&past));
-            assert_eq!(
-                out.status == $file::Status::InvalidInput,
-                overflows,
-                "{} at {scale}×",
-                found.label
-            );
-            if by_table && scale > HEADROOM {
-                assert!(overflows, "{}: data {scale} × past the limit", found.label);
-            }
-        }
-        found
-    }};
+/// `generated::vehicle::mpc::Controller` → `vehicle::mpc`.
+fn label<C>() -> &'static str {
+    let name = type_name::<C>();
+    let name = name.strip_prefix("generated::").unwrap_or(name);
+    name.strip_suffix("::Controller").unwrap_or(name)
 }
 
-macro_rules! scheduled {
-    ($file:ident, $t:ty, $preview:ident, fuzzy: $fuzzy:tt) => {{
-        use $file::tsfo_mpc as m;
-        let by_table = $file::shared::FREE_RESPONSE_BY_TABLE;
-        let input = input_of!(m, $t, $preview);
-        let n = n_input(m::NX, m::NP, stringify!($preview) == "preview");
-        // The largest weights `schedule` gives: the nominal ones, and for a scheduled weight
-        // |gain| times the largest entry of its table.
-        let q: [f64; m::N_WEIGHTS] = scheduled!(@weights m, $fuzzy);
-        let data = |v: &[f64], w: &[f64; m::N_WEIGHTS]| {
-            let w: [$t; m::N_WEIGHTS] = core::array::from_fn(|k| <$t>::of(w[k]));
-            let QpData { f, b, .. } = m::qp_data(&input(v), &w);
-            flat(&f, &b)
-        };
-        // b at no weight, then f weight by weight: Σ_k q_k |coefficients at weight e_k|.
-        let mut probed = probe(n, |v| data(v, &[0.0; m::N_WEIGHTS]));
-        for k in 0..m::N_WEIGHTS {
-            let mut unit = [0.0; m::N_WEIGHTS];
-            unit[k] = 1.0;
-            // f at weight e_k minus f at no weight: that weight's gradient `g_k` alone
-            let by_weight = probe(n, |v| {
-                let mut d = data(v, &unit);
-                for (x, y) in d.iter_mut().zip(data(v, &[0.0; m::N_WEIGHTS])) {
-                    *x -= y;
-                }
-                d
-            });
-            for ((c, co), (ck, cok)) in probed.iter_mut().zip(by_weight) {
-                *c += q[k] * ck;
-                for (a, b) in co.iter_mut().zip(cok) {
-                    // magnitudes add: the signs of different weights need not agree
-                    *a = a.abs() + q[k] * b.abs();
-                }
+fn tol<T: Largest>() -> f64 {
+    if T::MAX == f64::MAX { 1e-9 } else { 1e-5 }
+}
+
+/// A fixed-weight controller `C`: its module's `FREE_RESPONSE_BY_TABLE`, its `INPUT_LIMIT`
+/// and its `qp_data`.
+fn fixed<C, const NV: usize, const NC: usize>(
+    by_table: bool,
+    input_limit: C::Real,
+    qp_data: fn(&C::Input) -> QpData<C::Real, NV, NC>,
+) -> Found
+where
+    C: Controller + Default,
+    C::Real: Largest,
+{
+    let n = n_input::<C>();
+    let data = |v: &[f64]| flat(qp_data(&input::<C>(v)));
+    let probed = probe(n, data);
+    let (l, tightest) = limit(&gains(&probed), C::Real::MAX);
+    let emitted = input_limit.to_f64();
+    let found = Found {
+        label: label::<C>(),
+        emitted,
+        probed: l,
+        tight: by_table,
+        tol: tol::<C::Real>(),
+    };
+    found.check();
+    let at = aligned(&probed[tightest].1, emitted);
+    assert!(finite(&data(&at)), "{}: data at the limit", found.label);
+    let out = C::default().step(&input::<C>(&at));
+    assert_ne!(out.status(), Status::InvalidInput, "{}", found.label);
+    // Past the limit `step` checks: passive exactly when its data is not finite, which it
+    // is not past the headroom, where the limit is tight.
+    for scale in [2.0, HEADROOM * 1.2, HEADROOM * HEADROOM] {
+        let past: Vec<f64> = at.iter().map(|v| v * scale).collect();
+        let out = C::default().step(&input::<C>(&past));
+        let overflows = !finite(&data(&past));
+        assert_eq!(
+            out.status() == Status::InvalidInput,
+            overflows,
+            "{} at {scale}×",
+            found.label
+        );
+        if by_table && scale > HEADROOM {
+            assert!(overflows, "{}: data {scale} × past the limit", found.label);
+        }
+    }
+    found
+}
+
+/// The largest weights a T–S fuzzy `schedule` gives: the nominal ones, and for a weight a
+/// table schedules, |gain| times the largest entry of its table (its module's
+/// `NOMINAL_WEIGHTS`, `TABLES`, `TABLE_WEIGHTS`, `TABLE_GAINS`).
+fn largest_weights<T: Real, const NW: usize, const NT: usize, const R: usize, const S: usize>(
+    nominal: &[T; NW],
+    tables: &[[[T; S]; R]; NT],
+    table_weights: &[usize; NT],
+    table_gains: &[T; NT],
+) -> [f64; NW] {
+    let mut q = nominal.map(|w| w.to_f64().abs());
+    for t in 0..NT {
+        let largest = tables[t]
+            .as_flattened()
+            .iter()
+            .fold(0.0f64, |s, p| s.max(p.to_f64().abs()));
+        let k = table_weights[t];
+        q[k] = q[k].max(table_gains[t].to_f64().abs() * largest);
+    }
+    q
+}
+
+/// A scheduled controller `C`: its module's `FREE_RESPONSE_BY_TABLE`, its `INPUT_LIMIT`, its
+/// `qp_data`, and the largest weights its `schedule` gives (`q`).
+fn scheduled<C, const NV: usize, const NC: usize, const NW: usize>(
+    by_table: bool,
+    input_limit: C::Real,
+    qp_data: fn(&C::Input, &[C::Real; NW]) -> QpData<C::Real, NV, NC>,
+    q: [f64; NW],
+) -> Found
+where
+    C: Scheduled + Default,
+    C::Real: Largest,
+{
+    let n = n_input::<C>();
+    let data = |v: &[f64], w: &[f64; NW]| {
+        let w = w.map(C::Real::from_f64);
+        flat(qp_data(&input::<C>(v), &w))
+    };
+    // b at no weight, then f weight by weight: Σ_k q_k |coefficients at weight e_k|.
+    let mut probed = probe(n, |v| data(v, &[0.0; NW]));
+    for k in 0..NW {
+        let mut unit = [0.0; NW];
+        unit[k] = 1.0;
+        // f at weight e_k minus f at no weight: that weight's gradient `g_k` alone
+        let by_weight = probe(n, |v| {
+            let mut d = data(v, &unit);
+            for (x, y) in d.iter_mut().zip(data(v, &[0.0; NW])) {
+                *x -= y;
+            }
+            d
+        });
+        for ((c, co), (ck, cok)) in probed.iter_mut().zip(by_weight) {
+            *c += q[k] * ck;
+            for (a, b) in co.iter_mut().zip(cok) {
+                // magnitudes add: the signs of different weights need not agree
+                *a = a.abs() + q[k] * b.abs();
             }
         }
-        let (l, _) = limit(&gains(&probed), <$t as Float>::MAX);
-        let emitted = m::INPUT_LIMIT.to_f64();
-        let found = Found {
-            label: concat!(stringify!($file), "::tsfo_mpc"),
-            emitted,
-            probed: l,
-            tight: by_table,
-            tol: if <$t as Float>::MAX == f64::MAX { 1e-9 } else { 1e-5 },
-        };
-        found.check();
-        // At the limit, every sign pattern of the tightest entry's inputs and the largest
-        // weights give finite data; `step` (its own weights, within those) is not passive.
-        let at: Vec<f64> = vec![emitted; n];
-        for w_sign in [1.0, -1.0] {
-            let w: [f64; m::N_WEIGHTS] = core::array::from_fn(|k| w_sign * q[k]);
-            assert!(finite(&data(&at, &w)), "{}: data at the limit", found.label);
-        }
-        let out = m::Controller::new().step(&input(&at));
-        assert_ne!(out.status, $file::Status::InvalidInput, "{}", found.label);
-        // Past the limit `step` checks: passive exactly when its data is not finite.
-        for scale in [2.0, HEADROOM * 1.2, HEADROOM * HEADROOM] {
-            let past: Vec<f64> = at.iter().map(|v| v * scale).collect();
-            let out = m::Controller::new().step(&input(&past));
-            let w: [f64; m::N_WEIGHTS] = core::array::from_fn(|k| out.weights[k].to_f64());
-            assert_eq!(
-                out.status == $file::Status::InvalidInput,
-                !finite(&data(&past, &w)),
-                "{} at {scale} × the limit",
-                found.label
-            );
-        }
-        found
-    }};
-    (@weights $m:ident, yes) => {{
-        let mut q: [f64; $m::N_WEIGHTS] =
-            core::array::from_fn(|k| $m::NOMINAL_WEIGHTS[k].to_f64().abs());
-        for t in 0..$m::N_TABLES {
-            let largest = $m::TABLES[t]
-                .iter()
-                .flatten()
-                .fold(0.0f64, |s, p| s.max(p.to_f64().abs()));
-            let k = $m::TABLE_WEIGHTS[t];
-            q[k] = q[k].max($m::TABLE_GAINS[t].to_f64().abs() * largest);
-        }
-        q
-    }};
-    (@weights $m:ident, no) => {
-        core::array::from_fn(|k| $m::NOMINAL_WEIGHTS[k].to_f64().abs())
+    }
+    let (l, _) = limit(&gains(&probed), C::Real::MAX);
+    let emitted = input_limit.to_f64();
+    let found = Found {
+        label: label::<C>(),
+        emitted,
+        probed: l,
+        tight: by_table,
+        tol: tol::<C::Real>(),
     };
+    found.check();
+    // At the limit, every sign pattern of the tightest entry's inputs and the largest
+    // weights give finite data; `step` (its own weights, within those) is not passive.
+    let at: Vec<f64> = vec![emitted; n];
+    for w_sign in [1.0, -1.0] {
+        let w: [f64; NW] = q.map(|q| w_sign * q);
+        assert!(finite(&data(&at, &w)), "{}: data at the limit", found.label);
+    }
+    let out = C::default().step(&input::<C>(&at));
+    assert_ne!(out.status(), Status::InvalidInput, "{}", found.label);
+    // Past the limit `step` checks: passive exactly when its data is not finite.
+    for scale in [2.0, HEADROOM * 1.2, HEADROOM * HEADROOM] {
+        let past: Vec<f64> = at.iter().map(|v| v * scale).collect();
+        let out = C::default().step(&input::<C>(&past));
+        let w: [f64; NW] = core::array::from_fn(|k| out.weights()[k].to_f64());
+        assert_eq!(
+            out.status() == Status::InvalidInput,
+            !finite(&data(&past, &w)),
+            "{} at {scale} × the limit",
+            found.label
+        );
+    }
+    found
 }
 
 #[test]
 fn every_input_limit_is_sound_and_as_large_as_its_tables_allow() {
     let found = [
-        fixed!(vehicle, f64, none),
-        scheduled!(vehicle, f64, none, fuzzy: yes),
-        fixed!(vehicle_f32, f32, none),
-        scheduled!(vehicle_f32, f32, none, fuzzy: yes),
-        fixed!(vehicle_zoh, f64, preview),
-        scheduled!(vehicle_zoh, f64, preview, fuzzy: yes),
-        fixed!(vehicle_zoh_f32, f32, preview),
-        scheduled!(vehicle_zoh_f32, f32, preview, fuzzy: yes),
-        fixed!(vehicle_tuned, f64, preview),
-        scheduled!(vehicle_tuned, f64, preview, fuzzy: yes),
-        fixed!(mass_spring, f64, none),
-        scheduled!(fixture_plain, f64, preview, fuzzy: no),
+        fixed::<vehicle::mpc::Controller, _, _>(
+            vehicle::shared::FREE_RESPONSE_BY_TABLE,
+            vehicle::mpc::INPUT_LIMIT,
+            vehicle::mpc::qp_data,
+        ),
+        {
+            use vehicle::tsfo_mpc as m;
+            let q = largest_weights(
+                &m::NOMINAL_WEIGHTS,
+                &m::TABLES,
+                &m::TABLE_WEIGHTS,
+                &m::TABLE_GAINS,
+            );
+            scheduled::<m::Controller, _, _, _>(
+                vehicle::shared::FREE_RESPONSE_BY_TABLE,
+                m::INPUT_LIMIT,
+                m::qp_data,
+                q,
+            )
+        },
+        fixed::<vehicle_f32::mpc::Controller, _, _>(
+            vehicle_f32::shared::FREE_RESPONSE_BY_TABLE,
+            vehicle_f32::mpc::INPUT_LIMIT,
+            vehicle_f32::mpc::qp_data,
+        ),
+        {
+            use vehicle_f32::tsfo_mpc as m;
+            let q = largest_weights(
+                &m::NOMINAL_WEIGHTS,
+                &m::TABLES,
+                &m::TABLE_WEIGHTS,
+                &m::TABLE_GAINS,
+            );
+            scheduled::<m::Controller, _, _, _>(
+                vehicle_f32::shared::FREE_RESPONSE_BY_TABLE,
+                m::INPUT_LIMIT,
+                m::qp_data,
+                q,
+            )
+        },
+        fixed::<vehicle_zoh::mpc::Controller, _, _>(
+            vehicle_zoh::shared::FREE_RESPONSE_BY_TABLE,
+            vehicle_zoh::mpc::INPUT_LIMIT,
+            vehicle_zoh::mpc::qp_data,
+        ),
+        {
+            use vehicle_zoh::tsfo_mpc as m;
+            let q = largest_weights(
+                &m::NOMINAL_WEIGHTS,
+                &m::TABLES,
+                &m::TABLE_WEIGHTS,
+                &m::TABLE_GAINS,
+            );
+            scheduled::<m::Controller, _, _, _>(
+                vehicle_zoh::shared::FREE_RESPONSE_BY_TABLE,
+                m::INPUT_LIMIT,
+                m::qp_data,
+                q,
+            )
+        },
+        fixed::<vehicle_zoh_f32::mpc::Controller, _, _>(
+            vehicle_zoh_f32::shared::FREE_RESPONSE_BY_TABLE,
+            vehicle_zoh_f32::mpc::INPUT_LIMIT,
+            vehicle_zoh_f32::mpc::qp_data,
+        ),
+        {
+            use vehicle_zoh_f32::tsfo_mpc as m;
+            let q = largest_weights(
+                &m::NOMINAL_WEIGHTS,
+                &m::TABLES,
+                &m::TABLE_WEIGHTS,
+                &m::TABLE_GAINS,
+            );
+            scheduled::<m::Controller, _, _, _>(
+                vehicle_zoh_f32::shared::FREE_RESPONSE_BY_TABLE,
+                m::INPUT_LIMIT,
+                m::qp_data,
+                q,
+            )
+        },
+        fixed::<vehicle_tuned::mpc::Controller, _, _>(
+            vehicle_tuned::shared::FREE_RESPONSE_BY_TABLE,
+            vehicle_tuned::mpc::INPUT_LIMIT,
+            vehicle_tuned::mpc::qp_data,
+        ),
+        {
+            use vehicle_tuned::tsfo_mpc as m;
+            let q = largest_weights(
+                &m::NOMINAL_WEIGHTS,
+                &m::TABLES,
+                &m::TABLE_WEIGHTS,
+                &m::TABLE_GAINS,
+            );
+            scheduled::<m::Controller, _, _, _>(
+                vehicle_tuned::shared::FREE_RESPONSE_BY_TABLE,
+                m::INPUT_LIMIT,
+                m::qp_data,
+                q,
+            )
+        },
+        fixed::<mass_spring::mpc::Controller, _, _>(
+            mass_spring::shared::FREE_RESPONSE_BY_TABLE,
+            mass_spring::mpc::INPUT_LIMIT,
+            mass_spring::mpc::qp_data,
+        ),
+        {
+            use fixture_plain::tsfo_mpc as m;
+            let q = m::NOMINAL_WEIGHTS.map(f64::abs);
+            scheduled::<m::Controller, _, _, _>(
+                fixture_plain::shared::FREE_RESPONSE_BY_TABLE,
+                m::INPUT_LIMIT,
+                m::qp_data,
+                q,
+            )
+        },
     ];
     // The free response by its recursion (vehicle_tuned) is bounded on magnitudes: below the
     // tables' bound, but not by orders of magnitude for these well-damped models.

@@ -4,10 +4,12 @@
 //! and `1e30`, finite in `f32` too). The `f32` modules get the same draws rounded to `f32`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::any::type_name;
 use std::cell::Cell;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use synth_runtime::{Controller, Decision, Kind, Real};
 
 /// Forwards to the system allocator, counting allocations of the current thread (the test
 /// harness allocates on other threads).
@@ -54,63 +56,36 @@ fn entry(rng: &mut ChaCha8Rng, scale: f64) -> f64 {
     }
 }
 
-/// Run `step` of one controller on random inputs; returns the allocations counted around
-/// the calls and checks the bound on every returned force.
-macro_rules! exercise {
-    ($m:path, $build:expr) => {{
-        use $m as m;
-        let mut rng = ChaCha8Rng::seed_from_u64(42);
-        let mut controller = m::Controller::new();
-        let mut counted = 0u64;
-        for _ in 0..STEPS {
-            let input: m::Input = ($build)(&mut rng);
-            let before = allocations();
-            let out = controller.step(&input);
-            counted += allocations() - before;
-            assert!(
-                out.u.abs() <= m::U_MAX,
-                "{}: |u| = {} > U_MAX",
-                stringify!($m),
-                out.u
-            );
-        }
-        counted
-    }};
-}
-
-/// An MPC input without road preview.
-macro_rules! mpc_input {
-    ($m:path) => {
-        |rng: &mut ChaCha8Rng| {
-            use $m as m;
-            m::Input {
-                x: core::array::from_fn(|_| entry(rng, 0.05) as _),
-                u_prev: entry(rng, 3000.0) as _,
-            }
-        }
+/// Run `step` of `controller` on random inputs (the state, then for an MPC the previous
+/// input and the preview); returns the allocations counted around the calls and checks
+/// every returned input against the bound `u_max`.
+fn exercise<C: Controller>(mut controller: C, u_max: C::Real) -> u64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    let mut counted = 0u64;
+    let draw = |n: usize, scale: f64, rng: &mut ChaCha8Rng| -> Vec<C::Real> {
+        (0..n)
+            .map(|_| C::Real::from_f64(entry(rng, scale)))
+            .collect()
     };
-    ($m:path, preview) => {
-        |rng: &mut ChaCha8Rng| {
-            use $m as m;
-            m::Input {
-                x: core::array::from_fn(|_| entry(rng, 0.05) as _),
-                u_prev: entry(rng, 3000.0) as _,
-                preview: core::array::from_fn(|_| entry(rng, 0.5) as _),
-            }
-        }
-    };
-}
-
-/// An LQR input.
-macro_rules! lqr_input {
-    ($m:path) => {
-        |rng: &mut ChaCha8Rng| {
-            use $m as m;
-            m::Input {
-                x: core::array::from_fn(|_| entry(rng, 0.05) as _),
-            }
-        }
-    };
+    for _ in 0..STEPS {
+        let x = draw(C::NX, 0.05, &mut rng);
+        let (u_prev, preview) = if C::KIND == Kind::Lqr {
+            (Vec::new(), Vec::new())
+        } else {
+            (draw(1, 3000.0, &mut rng), draw(C::N_PREVIEW, 0.5, &mut rng))
+        };
+        let input = C::input(&x, &u_prev, &preview).expect("an input of the module's sizes");
+        let before = allocations();
+        let out = controller.step(&input);
+        counted += allocations() - before;
+        let u = out.u()[0];
+        assert!(
+            u.abs() <= u_max,
+            "{}: |u| = {u:?} > U_MAX",
+            type_name::<C>()
+        );
+    }
+    counted
 }
 
 #[test]
@@ -133,94 +108,109 @@ fn generated_controllers_do_not_allocate() {
     let counts = [
         (
             "vehicle::lqr",
-            exercise!(vehicle::lqr, lqr_input!(vehicle::lqr)),
+            exercise(vehicle::lqr::Controller::new(), vehicle::lqr::U_MAX),
         ),
         (
             "vehicle::mpc",
-            exercise!(vehicle::mpc, mpc_input!(vehicle::mpc)),
+            exercise(vehicle::mpc::Controller::new(), vehicle::mpc::U_MAX),
         ),
         (
             "vehicle::tsfo_mpc",
-            exercise!(vehicle::tsfo_mpc, mpc_input!(vehicle::tsfo_mpc)),
+            exercise(
+                vehicle::tsfo_mpc::Controller::new(),
+                vehicle::tsfo_mpc::U_MAX,
+            ),
         ),
         (
             "vehicle_zoh::lqr",
-            exercise!(vehicle_zoh::lqr, lqr_input!(vehicle_zoh::lqr)),
+            exercise(vehicle_zoh::lqr::Controller::new(), vehicle_zoh::lqr::U_MAX),
         ),
         (
             "vehicle_zoh::mpc",
-            exercise!(vehicle_zoh::mpc, mpc_input!(vehicle_zoh::mpc, preview)),
+            exercise(vehicle_zoh::mpc::Controller::new(), vehicle_zoh::mpc::U_MAX),
         ),
         (
             "vehicle_zoh::tsfo_mpc",
-            exercise!(
-                vehicle_zoh::tsfo_mpc,
-                mpc_input!(vehicle_zoh::tsfo_mpc, preview)
+            exercise(
+                vehicle_zoh::tsfo_mpc::Controller::new(),
+                vehicle_zoh::tsfo_mpc::U_MAX,
             ),
         ),
         (
             "vehicle_tuned::lqr",
-            exercise!(vehicle_tuned::lqr, lqr_input!(vehicle_tuned::lqr)),
+            exercise(
+                vehicle_tuned::lqr::Controller::new(),
+                vehicle_tuned::lqr::U_MAX,
+            ),
         ),
         (
             "vehicle_tuned::mpc",
-            exercise!(vehicle_tuned::mpc, mpc_input!(vehicle_tuned::mpc, preview)),
+            exercise(
+                vehicle_tuned::mpc::Controller::new(),
+                vehicle_tuned::mpc::U_MAX,
+            ),
         ),
         (
             "vehicle_tuned::tsfo_mpc",
-            exercise!(
-                vehicle_tuned::tsfo_mpc,
-                mpc_input!(vehicle_tuned::tsfo_mpc, preview)
+            exercise(
+                vehicle_tuned::tsfo_mpc::Controller::new(),
+                vehicle_tuned::tsfo_mpc::U_MAX,
             ),
         ),
         (
             "vehicle_f32::lqr",
-            exercise!(vehicle_f32::lqr, lqr_input!(vehicle_f32::lqr)),
+            exercise(vehicle_f32::lqr::Controller::new(), vehicle_f32::lqr::U_MAX),
         ),
         (
             "vehicle_f32::mpc",
-            exercise!(vehicle_f32::mpc, mpc_input!(vehicle_f32::mpc)),
+            exercise(vehicle_f32::mpc::Controller::new(), vehicle_f32::mpc::U_MAX),
         ),
         (
             "vehicle_f32::tsfo_mpc",
-            exercise!(vehicle_f32::tsfo_mpc, mpc_input!(vehicle_f32::tsfo_mpc)),
+            exercise(
+                vehicle_f32::tsfo_mpc::Controller::new(),
+                vehicle_f32::tsfo_mpc::U_MAX,
+            ),
         ),
         (
             "vehicle_zoh_f32::lqr",
-            exercise!(vehicle_zoh_f32::lqr, lqr_input!(vehicle_zoh_f32::lqr)),
+            exercise(
+                vehicle_zoh_f32::lqr::Controller::new(),
+                vehicle_zoh_f32::lqr::U_MAX,
+            ),
         ),
         (
             "vehicle_zoh_f32::mpc",
-            exercise!(
-                vehicle_zoh_f32::mpc,
-                mpc_input!(vehicle_zoh_f32::mpc, preview)
+            exercise(
+                vehicle_zoh_f32::mpc::Controller::new(),
+                vehicle_zoh_f32::mpc::U_MAX,
             ),
         ),
         (
             "vehicle_zoh_f32::tsfo_mpc",
-            exercise!(
-                vehicle_zoh_f32::tsfo_mpc,
-                mpc_input!(vehicle_zoh_f32::tsfo_mpc, preview)
+            exercise(
+                vehicle_zoh_f32::tsfo_mpc::Controller::new(),
+                vehicle_zoh_f32::tsfo_mpc::U_MAX,
             ),
         ),
         (
             "mass_spring::lqr",
-            exercise!(mass_spring::lqr, lqr_input!(mass_spring::lqr)),
+            exercise(mass_spring::lqr::Controller::new(), mass_spring::lqr::U_MAX),
         ),
         (
             "mass_spring::mpc",
-            exercise!(mass_spring::mpc, mpc_input!(mass_spring::mpc)),
+            exercise(mass_spring::mpc::Controller::new(), mass_spring::mpc::U_MAX),
         ),
         (
             "fixture_plain::tsfo_mpc",
-            exercise!(
-                fixture_plain::tsfo_mpc,
-                mpc_input!(fixture_plain::tsfo_mpc, preview)
+            exercise(
+                fixture_plain::tsfo_mpc::Controller::new(),
+                fixture_plain::tsfo_mpc::U_MAX,
             ),
         ),
         (
             "fixture_lqr::lqr",
-            exercise!(fixture_lqr::lqr, lqr_input!(fixture_lqr::lqr)),
+            exercise(fixture_lqr::lqr::Controller::new(), fixture_lqr::lqr::U_MAX),
         ),
     ];
     for (name, count) in counts {
