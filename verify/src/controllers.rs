@@ -1,9 +1,14 @@
 //! The controllers a closed-loop run can drive: passive, the reference MPC
-//! (clarabel), and the generated modules, adapted by [`adapt!`](crate::adapt)
-//! to one object-safe [`Controller`] trait and called exactly as an embedding
-//! crate calls them (`codegen/API.md`).
+//! (clarabel), and the generated modules — any controller of any module, through
+//! the interface every emitted controller implements (`synth_runtime::Controller`,
+//! `codegen/API.md`) — behind one object-safe [`Controller`] trait: [`generated`],
+//! and [`tsfo_fixed`] for the ablation of the fuzzy layer.
 
 use serde::Serialize;
+use synth_runtime::{Kind, Scheduled};
+
+/// The float type of a generated module.
+pub use synth_runtime::Real;
 
 pub use verify_reference::kind::{ControllerKind, Status};
 
@@ -78,31 +83,147 @@ impl Controller for Passive {
     }
 }
 
-/// The float type of a generated module (`[codegen] precision`): the simulator works in
-/// `f64` and rounds what it hands an `f32` controller to the nearest `f32`.
-pub trait Real: Copy {
-    /// `x` rounded to this type.
-    fn from_f64(x: f64) -> Self;
-    /// This value as `f64` (exact).
-    fn to_f64(self) -> f64;
-}
-
-impl Real for f64 {
-    fn from_f64(x: f64) -> Self {
-        x
-    }
-    fn to_f64(self) -> f64 {
-        self
+/// The report's [`Status`] of a generated controller's `synth_runtime::Status` (the same
+/// variants: the reference, which defines [`Status`], depends on nothing under test).
+pub fn status(s: synth_runtime::Status) -> Status {
+    match s {
+        synth_runtime::Status::Optimal => Status::Optimal,
+        synth_runtime::Status::SoftConstraintsActive => Status::SoftConstraintsActive,
+        synth_runtime::Status::Infeasible => Status::Infeasible,
+        synth_runtime::Status::IterationLimit => Status::IterationLimit,
+        synth_runtime::Status::InvalidInput => Status::InvalidInput,
     }
 }
 
-impl Real for f32 {
-    fn from_f64(x: f64) -> Self {
-        x as f32
+/// The [`ControllerKind`] of a generated controller's law.
+pub fn kind(k: Kind) -> ControllerKind {
+    match k {
+        Kind::Lqr => ControllerKind::Lqr,
+        Kind::Mpc => ControllerKind::Mpc,
+        Kind::TsfoMpc => ControllerKind::TsfoMpc,
     }
-    fn to_f64(self) -> f64 {
-        f64::from(self)
+}
+
+/// A generated controller `C` (any module's `lqr`, `mpc` or `tsfo_mpc`) as a [`Controller`],
+/// called as an embedding crate calls it: the measurement rounded to `C::Real`
+/// (`Real::from_f64`), the input from [`synth_runtime::Controller::input`] (the first
+/// `C::N_PREVIEW` samples of the preview), the answer read through
+/// [`synth_runtime::Decision`]. A measurement that does not fit the module (a state of
+/// another length, a preview too short) gives `u = 0`, [`Status::InvalidInput`].
+pub struct Generated<C: synth_runtime::Controller> {
+    controller: C,
+    /// The measurement in `C::Real` (reused from step to step).
+    x: Vec<C::Real>,
+    preview: Vec<C::Real>,
+}
+
+impl<C: synth_runtime::Controller> Generated<C> {
+    /// `controller` (e.g. `suv::mpc::Controller::new()`) as a [`Controller`].
+    pub fn new(controller: C) -> Self {
+        Generated {
+            controller,
+            x: Vec::new(),
+            preview: Vec::new(),
+        }
     }
+
+    /// The module's input of `m`, or `None` when `m` does not fit it.
+    fn input(&mut self, m: &Measurement<'_>) -> Option<C::Input> {
+        let from_f64 = |v: &f64| C::Real::from_f64(*v);
+        self.x.clear();
+        self.x.extend(m.x.iter().map(from_f64));
+        self.preview.clear();
+        self.preview
+            .extend(m.preview.iter().take(C::N_PREVIEW).map(from_f64));
+        C::input(&self.x, &[C::Real::from_f64(m.u_prev)], &self.preview)
+    }
+}
+
+/// What a generated controller answered, in the simulator's terms.
+fn decision<T: Real>(out: &impl synth_runtime::Decision<T>) -> Decision {
+    Decision {
+        u: out.u().first().map_or(0.0, |u| u.to_f64()),
+        status: status(out.status()),
+        iterations: out.iterations(),
+        weights: to_f64s(out.weights()),
+        moves: to_f64s(out.moves()),
+        slack: to_f64s(out.slack()),
+    }
+}
+
+/// A module's values as `f64`.
+pub fn to_f64s<T: Real>(v: &[T]) -> Vec<f64> {
+    v.iter().map(|x| x.to_f64()).collect()
+}
+
+fn weight_names<C: synth_runtime::Controller>() -> Vec<String> {
+    C::WEIGHT_NAMES.iter().map(|s| s.to_string()).collect()
+}
+
+impl<C: synth_runtime::Controller> Controller for Generated<C> {
+    fn kind(&self) -> ControllerKind {
+        kind(C::KIND)
+    }
+    fn weight_names(&self) -> Vec<String> {
+        weight_names::<C>()
+    }
+    fn reset(&mut self) {
+        self.controller.reset();
+    }
+    fn step(&mut self, m: &Measurement<'_>) -> Decision {
+        let Some(input) = self.input(m) else {
+            return Decision::force(0.0, Status::InvalidInput);
+        };
+        decision(&self.controller.step(&input))
+    }
+}
+
+/// `controller` (e.g. `suv::mpc::Controller::new()`) as a boxed [`Controller`]: one entry
+/// of the list `verify::embedded::Suite::new` and the simulator take.
+pub fn generated<C: synth_runtime::Controller + 'static>(controller: C) -> Box<dyn Controller> {
+    Box::new(Generated::new(controller))
+}
+
+/// The ablation of the fuzzy layer ([`ControllerKind::TsfoFixed`]): a scheduled controller
+/// `C` run by `step_with_weights` at the weights its `schedule` gives at rest (`x = 0`,
+/// `u_prev = 0`, a zero preview); otherwise as [`Generated`].
+pub struct TsfoFixed<C: Scheduled> {
+    inner: Generated<C>,
+    weights: C::Weights,
+}
+
+impl<C: Scheduled> Controller for TsfoFixed<C> {
+    fn kind(&self) -> ControllerKind {
+        ControllerKind::TsfoFixed
+    }
+    fn weight_names(&self) -> Vec<String> {
+        weight_names::<C>()
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+    fn step(&mut self, m: &Measurement<'_>) -> Decision {
+        let Some(input) = self.inner.input(m) else {
+            return Decision::force(0.0, Status::InvalidInput);
+        };
+        decision(
+            &self
+                .inner
+                .controller
+                .step_with_weights(&input, &self.weights),
+        )
+    }
+}
+
+/// `controller` as the ablation of its fuzzy layer ([`TsfoFixed`]), boxed; `None` when the
+/// module takes no input at rest (it always does).
+pub fn tsfo_fixed<C: Scheduled + 'static>(controller: C) -> Option<Box<dyn Controller>> {
+    let zero = C::Real::from_f64(0.0);
+    let rest = C::input(&vec![zero; C::NX], &[zero], &vec![zero; C::N_PREVIEW])?;
+    Some(Box::new(TsfoFixed {
+        weights: C::schedule(&rest),
+        inner: Generated::new(controller),
+    }))
 }
 
 /// Copy a slice into a fixed array of the module's float type when the length fits (the
@@ -119,11 +240,6 @@ pub fn to_array_like<T: Real, const N: usize, const M: usize>(
     v: &[f64],
 ) -> Option<[T; M]> {
     to_array(v)
-}
-
-/// A module's values as `f64`.
-pub fn to_f64s<T: Real>(v: &[T]) -> Vec<f64> {
-    v.iter().map(|x| x.to_f64()).collect()
 }
 
 /// Adapt one generated spec module to [`Controller`]s.
@@ -283,4 +399,77 @@ macro_rules! adapt {
                 as ::std::boxed::Box<dyn $crate::controllers::Controller>
         })
     }};
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use generated::{vehicle, vehicle_zoh_f32};
+
+    fn measure<'a>(x: &'a [f64], preview: &'a [f64]) -> Measurement<'a> {
+        Measurement {
+            x,
+            u_prev: 0.0,
+            preview,
+        }
+    }
+
+    /// Each controller says what it is, and a measurement that does not fit its module
+    /// gives `u = 0`, `InvalidInput` (no panic); one that fits is solved.
+    #[test]
+    fn a_measurement_that_does_not_fit_is_invalid_input() {
+        let mut list = vec![
+            generated(vehicle_zoh_f32::lqr::Controller::new()),
+            generated(vehicle_zoh_f32::mpc::Controller::new()),
+            generated(vehicle_zoh_f32::tsfo_mpc::Controller::new()),
+            tsfo_fixed(vehicle_zoh_f32::tsfo_mpc::Controller::new()).unwrap(),
+        ];
+        let kinds: Vec<ControllerKind> = list.iter().map(|c| c.kind()).collect();
+        use ControllerKind::*;
+        assert_eq!(kinds, [Lqr, Mpc, TsfoMpc, TsfoFixed]);
+        assert!(list[0].weight_names().is_empty());
+        assert_eq!(list[3].weight_names(), list[2].weight_names());
+        let names = &vehicle_zoh_f32::tsfo_mpc::WEIGHT_NAMES;
+        assert_eq!(list[2].weight_names(), names.map(String::from));
+        let x = [0.01, -0.02, 0.003, 0.001];
+        let preview = [0.1; 10];
+        for c in &mut list {
+            let ok = c.step(&measure(&x, &preview));
+            assert_ne!(ok.status, Status::InvalidInput, "{}", c.kind());
+            assert_eq!(ok.weights.len(), c.weight_names().len());
+            for (x, w) in [(&x[..3], &preview[..]), (&[0.0; 5][..], &preview[..])] {
+                let d = c.step(&measure(x, w));
+                assert_eq!(
+                    d,
+                    Decision::force(0.0, Status::InvalidInput),
+                    "{}",
+                    c.kind()
+                );
+            }
+            // the preview is read by the MPCs only
+            let short = c.step(&measure(&x, &preview[..9]));
+            let want = if c.kind() == Lqr {
+                ok.status
+            } else {
+                Status::InvalidInput
+            };
+            assert_eq!(short.status, want, "{}", c.kind());
+        }
+    }
+
+    /// The ablation runs at the weights `schedule` gives at rest, whatever the state.
+    #[test]
+    fn the_ablation_holds_the_weights_at_rest() {
+        use synth_runtime::Scheduled as _;
+        let rest = vehicle::tsfo_mpc::Controller::schedule(&vehicle::tsfo_mpc::Input {
+            x: [0.0; 4],
+            u_prev: 0.0,
+        });
+        let mut fixed = tsfo_fixed(vehicle::tsfo_mpc::Controller::new()).unwrap();
+        let mut scheduled = generated(vehicle::tsfo_mpc::Controller::new());
+        let x = [0.3, -0.2, 0.05, 0.01];
+        let d = fixed.step(&measure(&x, &[0.0; 10]));
+        assert_eq!(d.weights, rest);
+        assert_ne!(scheduled.step(&measure(&x, &[0.0; 10])).weights, rest);
+    }
 }

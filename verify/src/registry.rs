@@ -1,4 +1,4 @@
-//! Every module of the `generated` crate, adapted to [`Controller`]s: the
+//! Every module of the `generated` crate, its controllers as [`Controller`]s: the
 //! registry is written at build time from `generated/src/lib.rs` (build.rs), so
 //! a module that `synth build` adds is known to the next build of verify.
 

@@ -1,11 +1,13 @@
 //! What `build.rs` writes into `OUT_DIR/registry.rs`: for every module of the
 //! `generated` crate (the `pub mod` lines of `generated/src/lib.rs`), the
-//! controllers it has, read from its source, as `adapt!` match arms.
+//! controllers it has, read from its source, as match arms of
+//! [`controllers::generated`](crate::controllers::generated) calls.
 //!
 //! Used by the build script (`#[path]`-included) and unit-tested in the library;
 //! it reads the emitted module with `syn`, so it does not depend on the order or
 //! formatting of the emitted items, only on their names: `pub mod lqr`,
-//! `pub mod mpc`, `pub mod tsfo_mpc`, and a `preview` field of an MPC `Input`.
+//! `pub mod mpc` and `pub mod tsfo_mpc` (what each takes, the preview among it,
+//! is the interface's: `synth_runtime::Controller::input`).
 
 /// The controllers one generated module provides.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -14,10 +16,10 @@ pub struct ModuleInfo {
     pub name: String,
     /// It has `pub mod lqr`.
     pub lqr: bool,
-    /// `pub mod mpc`: `Some(takes_preview)`.
-    pub mpc: Option<bool>,
-    /// `pub mod tsfo_mpc`: `Some(takes_preview)`.
-    pub tsfo_mpc: Option<bool>,
+    /// It has `pub mod mpc`.
+    pub mpc: bool,
+    /// It has `pub mod tsfo_mpc`.
+    pub tsfo_mpc: bool,
 }
 
 /// The module names declared by `lib.rs` (`pub mod x;`, attributes allowed).
@@ -53,30 +55,11 @@ pub fn describe(name: &str, source: &str) -> Result<ModuleInfo, String> {
             _ => None,
         })
     };
-    // `Input` is defined in the controller's module, or in the `shared` one it re-exports
-    let shared = sub("shared");
-    let preview = |items: &[syn::Item]| {
-        input_has_preview(items)
-            .or_else(|| shared.and_then(input_has_preview))
-            .unwrap_or(false)
-    };
     Ok(ModuleInfo {
         name: name.to_string(),
         lqr: sub("lqr").is_some(),
-        mpc: sub("mpc").map(preview),
-        tsfo_mpc: sub("tsfo_mpc").map(preview),
-    })
-}
-
-/// Whether the items' `struct Input` has a field named `preview` (`None`: no `Input` there).
-fn input_has_preview(items: &[syn::Item]) -> Option<bool> {
-    items.iter().find_map(|item| match item {
-        syn::Item::Struct(s) if s.ident == "Input" => Some(
-            s.fields
-                .iter()
-                .any(|f| f.ident.as_ref().is_some_and(|i| i == "preview")),
-        ),
-        _ => None,
+        mpc: sub("mpc").is_some(),
+        tsfo_mpc: sub("tsfo_mpc").is_some(),
     })
 }
 
@@ -84,24 +67,25 @@ fn is_pub(vis: &syn::Visibility) -> bool {
     matches!(vis, syn::Visibility::Public(_))
 }
 
-/// The `adapt!` list of a module: `generated::name { lqr, mpc(preview), … }`.
-pub fn adapt_call(info: &ModuleInfo) -> String {
-    let mut parts = Vec::new();
-    if info.lqr {
-        parts.push("lqr".to_string());
-    }
-    for (sub, preview) in [("mpc", info.mpc), ("tsfo_mpc", info.tsfo_mpc)] {
-        match preview {
-            Some(true) => parts.push(format!("{sub}(preview)")),
-            Some(false) => parts.push(sub.to_string()),
-            None => {}
-        }
-    }
-    format!(
-        "crate::adapt!(generated::{} {{ {} }})",
-        info.name,
-        parts.join(", ")
-    )
+/// The controllers of a module as a list: `vec![crate::controllers::generated(
+/// generated::name::lqr::Controller::new()), …]`.
+pub fn controller_list(info: &ModuleInfo) -> String {
+    let subs = [
+        ("lqr", info.lqr),
+        ("mpc", info.mpc),
+        ("tsfo_mpc", info.tsfo_mpc),
+    ];
+    let items: Vec<String> = subs
+        .iter()
+        .filter(|(_, present)| *present)
+        .map(|(sub, _)| {
+            format!(
+                "crate::controllers::generated(generated::{}::{sub}::Controller::new())",
+                info.name
+            )
+        })
+        .collect();
+    format!("vec![{}]", items.join(", "))
 }
 
 /// The whole `registry.rs`: `controllers_for`, `module_source` and `MODULES`
@@ -124,7 +108,7 @@ pub fn registry_source(modules: &[(ModuleInfo, String)]) -> String {
         s.push_str(&format!(
             "        {:?} => {},\n",
             info.name,
-            adapt_call(info)
+            controller_list(info)
         ));
     }
     s.push_str("        _ => return None,\n    };\n    Some(list)\n}\n\n");
@@ -134,15 +118,11 @@ pub fn registry_source(modules: &[(ModuleInfo, String)]) -> String {
          pub fn ablation_for(spec_name: &str) -> Option<Box<dyn crate::controllers::Controller>> {\n    \
          match spec_name {\n",
     );
-    for (info, _) in modules {
-        if let Some(preview) = info.tsfo_mpc {
-            s.push_str(&format!(
-                "        {:?} => crate::adapt!(@tsfo_fixed [generated::{}]{}),\n",
-                info.name,
-                info.name,
-                if preview { " preview" } else { "" }
-            ));
-        }
+    for info in modules.iter().map(|(info, _)| info).filter(|i| i.tsfo_mpc) {
+        s.push_str(&format!(
+            "        {:?} => crate::controllers::tsfo_fixed(generated::{}::tsfo_mpc::Controller::new()),\n",
+            info.name, info.name
+        ));
     }
     s.push_str("        _ => None,\n    }\n}\n\n");
     s.push_str(
@@ -172,19 +152,29 @@ mod tests {
     }
 
     #[test]
-    fn adapt_call_lists_controllers_and_preview_flags() {
+    fn controller_list_names_each_controller() {
         let info = ModuleInfo {
             name: "suv".into(),
             lqr: true,
-            mpc: Some(false),
-            tsfo_mpc: Some(true),
+            mpc: false,
+            tsfo_mpc: true,
         };
         assert_eq!(
-            adapt_call(&info),
-            "crate::adapt!(generated::suv { lqr, mpc, tsfo_mpc(preview) })"
+            controller_list(&info),
+            "vec![crate::controllers::generated(generated::suv::lqr::Controller::new()), \
+             crate::controllers::generated(generated::suv::tsfo_mpc::Controller::new())]"
         );
         let src = registry_source(&[(info, "/x/suv.rs".into())]);
-        assert!(src.contains("\"suv\" => crate::adapt!"), "{src}");
+        assert!(
+            src.contains("\"suv\" => vec![crate::controllers::generated("),
+            "{src}"
+        );
+        assert!(
+            src.contains(
+                "\"suv\" => crate::controllers::tsfo_fixed(generated::suv::tsfo_mpc::Controller::new())"
+            ),
+            "{src}"
+        );
         assert!(
             src.contains("\"suv\" => include_str!(\"/x/suv.rs\")"),
             "{src}"
@@ -205,8 +195,8 @@ mod written_specs {
         (spec, source)
     }
 
-    /// Each module is described as its spec says: which controllers, and preview
-    /// exactly when `road_preview` is on; the include form reads the same.
+    /// Each module is described as its spec says (which controllers, whether or not it
+    /// takes the preview); the include form reads the same.
     #[test]
     fn modules_of_written_specs_are_described_from_their_source() {
         let (suv, source) = module(fixture::SUV, "suv.toml");
@@ -215,8 +205,8 @@ mod written_specs {
         let expected = ModuleInfo {
             name: "suv".into(),
             lqr: true,
-            mpc: Some(true),
-            tsfo_mpc: Some(true),
+            mpc: true,
+            tsfo_mpc: true,
         };
         assert_eq!(info, expected);
         let ir = synth::synthesize(&suv, "suv.toml").unwrap();
@@ -227,30 +217,27 @@ mod written_specs {
         assert!(!motor.mpc.road_preview && motor.controllers.tsfo_mpc.is_none());
         let info = describe("dc_motor", &source).unwrap();
         assert_eq!(
-            adapt_call(&info),
-            "crate::adapt!(generated::dc_motor { lqr, mpc })"
+            controller_list(&info),
+            "vec![crate::controllers::generated(generated::dc_motor::lqr::Controller::new()), \
+             crate::controllers::generated(generated::dc_motor::mpc::Controller::new())]"
         );
     }
 
-    /// The shipped modules, as build.rs sees them, match the adapters that were
-    /// hand-written before the registry was generated.
+    /// The shipped modules, as build.rs sees them: the controllers each has.
     #[test]
     fn shipped_modules_read_as_before() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/src");
         let read = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
         let names = module_names(&read("lib.rs")).unwrap();
         assert!(names.iter().any(|n| n == "vehicle_zoh"), "{names:?}");
-        let calls: Vec<String> = ["vehicle", "vehicle_zoh", "mass_spring"]
+        let has: Vec<(bool, bool, bool)> = ["vehicle", "vehicle_zoh", "mass_spring"]
             .iter()
-            .map(|n| adapt_call(&describe(n, &read(&format!("{n}.rs"))).unwrap()))
+            .map(|n| describe(n, &read(&format!("{n}.rs"))).unwrap())
+            .map(|i| (i.lqr, i.mpc, i.tsfo_mpc))
             .collect();
         assert_eq!(
-            calls,
-            [
-                "crate::adapt!(generated::vehicle { lqr, mpc, tsfo_mpc })",
-                "crate::adapt!(generated::vehicle_zoh { lqr, mpc(preview), tsfo_mpc(preview) })",
-                "crate::adapt!(generated::mass_spring { lqr, mpc })",
-            ]
+            has,
+            [(true, true, true), (true, true, true), (true, true, false)]
         );
     }
 }
