@@ -17,12 +17,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use verify::controllers::ControllerKind;
+use verify::controllers::{Controller, ControllerKind, generated};
 use verify::error::VerifyError;
-use verify_bench::record::Recorded;
 use verify_bench::stats::{Summary, Table, format_ns, timer_overhead};
 use verify_bench::suite::{self, Suite};
-use verify_bench::targets::StepTarget;
+use verify_bench::targets::step_target;
 
 // An unoptimized build (clippy, `cargo test --benches`) compiles Np = 10 only (`build.rs`).
 include!(concat!(env!("OUT_DIR"), "/vehicle_zoh_np10.rs"));
@@ -33,33 +32,28 @@ include!(concat!(env!("OUT_DIR"), "/vehicle_zoh_np40.rs"));
 #[cfg(scaling_all)]
 include!(concat!(env!("OUT_DIR"), "/vehicle_zoh_np80.rs"));
 
-/// One compiled horizon: its controllers' adapters and timing targets.
+/// One compiled horizon: its controllers and timing targets.
 struct Compiled {
     np: usize,
-    controllers: fn() -> Vec<Box<dyn verify::controllers::Controller>>,
+    controllers: fn() -> Vec<Box<dyn Controller>>,
     targets: suite::Targets,
 }
 
-macro_rules! compiled {
-    ($np:literal, $m:ident) => {{
-        fn controllers() -> Vec<Box<dyn verify::controllers::Controller>> {
-            verify::controllers!($m { mpc(preview), tsfo_mpc(preview) })
-        }
-        fn targets(kind: ControllerKind, steps: &[Recorded]) -> Option<Box<dyn StepTarget>> {
-            match kind {
-                ControllerKind::Mpc => verify_bench::bench_target!(mpc [$m] steps, preview),
-                ControllerKind::TsfoMpc => {
-                    verify_bench::bench_target!(tsfo_mpc [$m] steps, preview)
-                }
-                _ => None,
-            }
-        }
-        Compiled {
-            np: $np,
-            controllers,
-            targets,
-        }
-    }};
+/// The horizon `np` of the module whose `mpc` is `M` and whose `tsfo_mpc` is `T`.
+fn compiled<M, T>(np: usize) -> Compiled
+where
+    M: synth_runtime::Controller + Default + 'static,
+    T: synth_runtime::Controller + Default + 'static,
+{
+    Compiled {
+        np,
+        controllers: || vec![generated(M::default()), generated(T::default())],
+        targets: |kind, steps| match kind {
+            ControllerKind::Mpc => step_target(M::default(), steps),
+            ControllerKind::TsfoMpc => step_target(T::default(), steps),
+            _ => None,
+        },
+    }
 }
 
 struct Args {
@@ -163,13 +157,16 @@ fn run() -> Result<(), String> {
     std::fs::create_dir_all(&scratch).map_err(|e| e.to_string())?;
     #[cfg(scaling_all)]
     let compiled = [
-        compiled!(10, vehicle_zoh_np10),
-        compiled!(20, vehicle_zoh_np20),
-        compiled!(40, vehicle_zoh_np40),
-        compiled!(80, vehicle_zoh_np80),
+        compiled::<vehicle_zoh_np10::mpc::Controller, vehicle_zoh_np10::tsfo_mpc::Controller>(10),
+        compiled::<vehicle_zoh_np20::mpc::Controller, vehicle_zoh_np20::tsfo_mpc::Controller>(20),
+        compiled::<vehicle_zoh_np40::mpc::Controller, vehicle_zoh_np40::tsfo_mpc::Controller>(40),
+        compiled::<vehicle_zoh_np80::mpc::Controller, vehicle_zoh_np80::tsfo_mpc::Controller>(80),
     ];
     #[cfg(not(scaling_all))]
-    let compiled = [compiled!(10, vehicle_zoh_np10)];
+    let compiled = [compiled::<
+        vehicle_zoh_np10::mpc::Controller,
+        vehicle_zoh_np10::tsfo_mpc::Controller,
+    >(10)];
     let overhead = timer_overhead();
     let random = suite::paper_random_road().map_err(|e: VerifyError| e.to_string())?;
     let mut steps = Table::new(&[

@@ -6,16 +6,13 @@
 //! benchmark first runs the closed loop of each shipped spec on its roads
 //! ([`record`]), then replays the recorded inputs in order through one
 //! controller instance, so the QP solver's warm start and active sets are
-//! those of real use ([`targets`]). The same QPs, taken from the generated
-//! module's `qp_data`, go to clarabel, (feature `osqp`) OSQP and (feature
-//! `daqp`) DAQP ([`solvers`]);
-//! every answer is checked against the generated one before anything is
-//! timed. [`stats`] summarizes latencies and prints Markdown tables.
+//! those of real use ([`targets`], generic over `synth_runtime::Controller`).
+//! The same QPs, taken from the generated module's `qp_data`, go to clarabel,
+//! (feature `osqp`) OSQP and (feature `daqp`) DAQP ([`solvers`]); every answer
+//! is checked against the generated one before anything is timed. [`stats`]
+//! summarizes latencies and prints Markdown tables.
 
 #![deny(missing_docs)]
-
-/// The verification library the benchmarks drive (for the macros' paths).
-pub use verify;
 
 pub mod clarabel;
 #[cfg(feature = "daqp")]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use spec::{Road, Scenario, Spec};
 
 use super::record::{self, Trajectory};
-use super::targets::StepTarget;
+use super::targets::{StepTarget, mpc_target, step_target};
 use verify::controllers::{Controller, ControllerKind};
 use verify::error::{Result, VerifyError};
 use verify::registry;
@@ -60,21 +60,150 @@ fn vehicle_targets(
     kind: ControllerKind,
     steps: &[record::Recorded],
 ) -> Option<Box<dyn StepTarget>> {
+    use generated::vehicle;
     match kind {
         ControllerKind::Passive | ControllerKind::TsfoFixed => None,
-        ControllerKind::Lqr => crate::bench_target!(lqr [generated::vehicle] steps),
-        ControllerKind::Mpc => crate::bench_target!(mpc [generated::vehicle] steps),
-        ControllerKind::TsfoMpc => crate::bench_target!(tsfo_mpc [generated::vehicle] steps),
+        ControllerKind::Lqr => step_target(vehicle::lqr::Controller::new(), steps),
+        ControllerKind::Mpc => mpc_target(vehicle::mpc::Controller::new(), steps),
+        ControllerKind::TsfoMpc => mpc_target(vehicle::tsfo_mpc::Controller::new(), steps),
     }
 }
 
 fn zoh_targets(kind: ControllerKind, steps: &[record::Recorded]) -> Option<Box<dyn StepTarget>> {
+    use generated::vehicle_zoh;
     match kind {
         ControllerKind::Passive | ControllerKind::TsfoFixed => None,
-        ControllerKind::Lqr => crate::bench_target!(lqr [generated::vehicle_zoh] steps),
-        ControllerKind::Mpc => crate::bench_target!(mpc [generated::vehicle_zoh] steps, preview),
-        ControllerKind::TsfoMpc => {
-            crate::bench_target!(tsfo_mpc [generated::vehicle_zoh] steps, preview)
+        ControllerKind::Lqr => step_target(vehicle_zoh::lqr::Controller::new(), steps),
+        ControllerKind::Mpc => mpc_target(vehicle_zoh::mpc::Controller::new(), steps),
+        ControllerKind::TsfoMpc => mpc_target(vehicle_zoh::tsfo_mpc::Controller::new(), steps),
+    }
+}
+
+// What `mpc_target` reads of each MPC module it times: the module's own items.
+mod vehicle_mpc {
+    use generated::vehicle::{mpc as m, shared};
+
+    use crate::targets::Mpc;
+
+    impl
+        Mpc<
+            { m::N_VAR },
+            { m::N_CON },
+            { m::NX },
+            { m::NP },
+            { m::N_MOVES },
+            { m::N_SLACK },
+            { shared::N_PAIRS },
+            { m::N_WEIGHTS },
+        > for m::Controller
+    {
+        const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
+        const N_BOUNDED: usize = m::N_BOUNDED;
+        const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const PREVIEW_BASES: usize = 0;
+        fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
+            m::NOMINAL_WEIGHTS
+        }
+        fn qp_data(input: &m::Input, _: &[f64; m::N_WEIGHTS]) -> m::QpData {
+            m::qp_data(input)
+        }
+    }
+}
+
+mod vehicle_tsfo_mpc {
+    use generated::vehicle::{shared, tsfo_mpc as m};
+
+    use crate::targets::Mpc;
+
+    impl
+        Mpc<
+            { m::N_VAR },
+            { m::N_CON },
+            { m::NX },
+            { m::NP },
+            { m::N_MOVES },
+            { m::N_SLACK },
+            { shared::N_PAIRS },
+            { m::N_WEIGHTS },
+        > for m::Controller
+    {
+        const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
+        const N_BOUNDED: usize = m::N_BOUNDED;
+        const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const PREVIEW_BASES: usize = 0;
+        fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
+            m::schedule(input)
+        }
+        fn qp_data(input: &m::Input, weights: &[f64; m::N_WEIGHTS]) -> m::QpData {
+            m::qp_data(input, weights)
+        }
+    }
+}
+
+mod zoh_mpc {
+    use generated::vehicle_zoh::{mpc as m, shared};
+
+    use crate::targets::Mpc;
+
+    impl
+        Mpc<
+            { m::N_VAR },
+            { m::N_CON },
+            { m::NX },
+            { m::NP },
+            { m::N_MOVES },
+            { m::N_SLACK },
+            { shared::N_PAIRS },
+            { m::N_WEIGHTS },
+        > for m::Controller
+    {
+        const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
+        const N_BOUNDED: usize = m::N_BOUNDED;
+        const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const PREVIEW_BASES: usize = 1;
+        fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
+            m::NOMINAL_WEIGHTS
+        }
+        fn qp_data(input: &m::Input, _: &[f64; m::N_WEIGHTS]) -> m::QpData {
+            m::qp_data(input)
+        }
+    }
+}
+
+mod zoh_tsfo_mpc {
+    use generated::vehicle_zoh::{shared, tsfo_mpc as m};
+
+    use crate::targets::Mpc;
+
+    impl
+        Mpc<
+            { m::N_VAR },
+            { m::N_CON },
+            { m::NX },
+            { m::NP },
+            { m::N_MOVES },
+            { m::N_SLACK },
+            { shared::N_PAIRS },
+            { m::N_WEIGHTS },
+        > for m::Controller
+    {
+        const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
+        const N_BOUNDED: usize = m::N_BOUNDED;
+        const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const PREVIEW_BASES: usize = m::N_FW;
+        fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
+            m::schedule(input)
+        }
+        fn qp_data(input: &m::Input, weights: &[f64; m::N_WEIGHTS]) -> m::QpData {
+            m::qp_data(input, weights)
         }
     }
 }

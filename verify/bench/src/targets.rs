@@ -1,11 +1,18 @@
 //! A generated controller loaded with the inputs of one recorded run, ready
-//! to be timed: [`bench_target!`](crate::bench_target) builds one from a
-//! generated module, monomorphic, so that the timed loops call the module's
-//! `step`, `schedule`, `qp_data` and `qp::solve` directly.
+//! to be timed: [`step_target`] for any controller (through its
+//! `synth_runtime::Controller`), [`mpc_target`] for an MPC whose module's QP
+//! tables the benchmark also reads ([`Mpc`]). Both are generic, so the timed
+//! loops call the controller's `step`, the module's `schedule`, `qp_data` and
+//! `qp::solve` directly.
 
-use std::time::Duration;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
 
-use super::solvers::{Answer, DenseQp};
+use synth_runtime::{Controller, Kind, QpData, Real, qp};
+
+use super::floor::{self, Floor, Known, Shape};
+use super::record::Recorded;
+use super::solvers::{Answer, DenseQp, Outcome};
 
 /// One controller and the recorded inputs it replays, in order, with one
 /// controller instance (its warm start carried from step to step, and from the
@@ -46,290 +53,372 @@ pub trait QpTarget {
     fn stage_latencies(&mut self, out: &mut Vec<(&'static str, Vec<f64>)>);
 }
 
-/// `Box<dyn StepTarget>` for one controller of a generated module, loaded with
-/// recorded inputs (`&[Recorded]`), or `None` when a recorded input does not
-/// fit the module (wrong state or preview length).
-///
-/// `bench_target!(tsfo_mpc [generated::vehicle_zoh] steps, preview)`: the
-/// controller (`lqr`, `mpc`, `tsfo_mpc`), the module, the inputs, and
-/// `preview` when the module's MPC `Input` has the road preview.
-#[macro_export]
-macro_rules! bench_target {
-    (lqr [$($m:ident)::+] $steps:expr) => {{
-        use $($m)::+::lqr as module;
-        use ::std::hint::black_box;
-        use ::std::time::Instant;
-        struct Target {
-            inputs: ::std::vec::Vec<module::Input>,
-            ctrl: module::Controller,
-            next: usize,
-        }
-        impl $crate::targets::StepTarget for Target {
-            fn len(&self) -> usize {
-                self.inputs.len()
-            }
-            fn reset(&mut self) {
-                self.ctrl = module::Controller::new();
-                self.next = 0;
-            }
-            fn run(&mut self, iters: u64) -> ::std::time::Duration {
-                let n = self.inputs.len();
-                let start = Instant::now();
-                for _ in 0..iters {
-                    black_box(self.ctrl.step(black_box(&self.inputs[self.next])));
-                    self.next = if self.next + 1 == n { 0 } else { self.next + 1 };
-                }
-                start.elapsed()
-            }
-            fn latencies(&mut self, out: &mut ::std::vec::Vec<f64>) {
-                for input in &self.inputs {
-                    let start = Instant::now();
-                    black_box(self.ctrl.step(black_box(input)));
-                    out.push(start.elapsed().as_nanos() as f64);
-                }
-            }
-            fn qp(&mut self) -> ::std::option::Option<&mut dyn $crate::targets::QpTarget> {
-                None
-            }
-        }
-        let steps: &[$crate::record::Recorded] = $steps;
-        let inputs: ::std::option::Option<::std::vec::Vec<module::Input>> = steps
+/// A controller and the recorded inputs it replays: the step side of every target.
+struct Replay<C: Controller> {
+    inputs: Vec<C::Input>,
+    ctrl: C,
+    next: usize,
+}
+
+impl<C: Controller> Replay<C> {
+    /// `ctrl` with the module's input of each recorded step (the measurement rounded to
+    /// `C::Real`), or `None` when there is none or one does not fit the module (a state of
+    /// another length, a preview too short).
+    fn new(ctrl: C, steps: &[Recorded]) -> Option<Self> {
+        let real =
+            |v: &[f64]| -> Vec<C::Real> { v.iter().map(|&x| C::Real::from_f64(x)).collect() };
+        let inputs: Option<Vec<C::Input>> = steps
             .iter()
-            .map(|r| Some(module::Input { x: $crate::verify::controllers::to_array(&r.x)? }))
+            .map(|r| {
+                C::input(
+                    &real(&r.x),
+                    &[C::Real::from_f64(r.u_prev)],
+                    &real(&r.preview),
+                )
+            })
             .collect();
-        inputs.filter(|i| !i.is_empty()).map(|inputs| {
-            ::std::boxed::Box::new(Target { inputs, ctrl: module::Controller::new(), next: 0 })
-                as ::std::boxed::Box<dyn $crate::targets::StepTarget>
+        inputs.filter(|i| !i.is_empty()).map(|inputs| Replay {
+            inputs,
+            ctrl,
+            next: 0,
         })
-    }};
-    (@input [$($m:ident)::+] $sub:ident $r:ident) => {
-        $($m)::+::$sub::Input { x: $crate::verify::controllers::to_array(&$r.x)?, u_prev: $r.u_prev }
-    };
-    (@input [$($m:ident)::+] $sub:ident $r:ident preview) => {
-        $($m)::+::$sub::Input {
-            x: $crate::verify::controllers::to_array(&$r.x)?,
-            u_prev: $r.u_prev,
-            preview: $crate::verify::controllers::to_array($r.preview.get(..$($m)::+::$sub::NP)?)?,
+    }
+
+    fn reset(&mut self) {
+        self.ctrl.reset();
+        self.next = 0;
+    }
+
+    fn run(&mut self, iters: u64) -> Duration {
+        let n = self.inputs.len();
+        let start = Instant::now();
+        for _ in 0..iters {
+            black_box(self.ctrl.step(black_box(&self.inputs[self.next])));
+            self.next = if self.next + 1 == n { 0 } else { self.next + 1 };
         }
-    };
-    (@weights mpc $module:ident $input:expr) => {{ let _ = $input; $module::NOMINAL_WEIGHTS }};
-    (@weights tsfo_mpc $module:ident $input:expr) => { $module::schedule($input) };
-    (@data mpc $module:ident $input:expr, $w:expr) => {{ let _ = $w; $module::qp_data($input) }};
-    (@data tsfo_mpc $module:ident $input:expr, $w:expr) => { $module::qp_data($input, $w) };
-    (@fuzzy mpc) => { false };
-    (@fuzzy tsfo_mpc) => { true };
-    (@scheduled mpc $module:ident) => { 0 };
-    (@scheduled tsfo_mpc $module:ident) => { $module::N_WEIGHTS };
-    (@preview_bases mpc $module:ident preview) => { 1 };
-    (@preview_bases tsfo_mpc $module:ident preview) => { $module::N_FW };
-    (@preview_bases $sub:ident $module:ident) => { 0 };
-    (@has_preview preview) => { true };
-    (@has_preview) => { false };
-    (@preview $module:ident $input:ident preview) => { $input.preview };
-    (@preview $module:ident $input:ident) => { [0.0; $module::NP] };
-    ($sub:ident [$($m:ident)::+] $steps:expr $(, $flag:ident)?) => {{
-        use $($m)::+::$sub as module;
-        use ::synth_runtime::qp;
-        use ::std::hint::black_box;
-        use ::std::time::Instant;
-        type Ws = qp::Workspace<f64, { module::N_VAR }, { module::N_CON }>;
-        // `(H, f, b)` of one step (`A` is the module's constant).
-        type Prepared = ([[f64; module::N_VAR]; module::N_VAR], [f64; module::N_VAR], [f64; module::N_CON]);
-        type Floor = $crate::floor::Floor<
-            { module::N_VAR },
-            { module::N_CON },
-            { module::NX },
-            { module::NP },
-            { module::N_MOVES },
-            { module::N_SLACK },
-            { $($m)::+::shared::N_PAIRS },
-        >;
-        struct Target {
-            /// The floor of the step's arithmetic, and what it is told of each step's answer
-            /// (its active rows, the blocks its slack check screens).
-            floor: ::std::boxed::Box<Floor>,
-            active: ::std::vec::Vec<$crate::floor::Known>,
-            inputs: ::std::vec::Vec<module::Input>,
-            weights: ::std::vec::Vec<[f64; module::N_WEIGHTS]>,
-            prepared: ::std::vec::Vec<Prepared>,
-            ctrl: module::Controller,
-            ws: ::std::boxed::Box<Ws>,
-            next: usize,
-            next_qp: usize,
+        start.elapsed()
+    }
+
+    fn latencies(&mut self, out: &mut Vec<f64>) {
+        for input in &self.inputs {
+            let start = Instant::now();
+            black_box(self.ctrl.step(black_box(input)));
+            out.push(start.elapsed().as_nanos() as f64);
         }
-        impl $crate::targets::StepTarget for Target {
-            fn len(&self) -> usize {
-                self.inputs.len()
-            }
-            fn reset(&mut self) {
-                self.ctrl.reset();
-                self.ws.clear();
-                self.next = 0;
-                self.next_qp = 0;
-            }
-            fn run(&mut self, iters: u64) -> ::std::time::Duration {
-                let n = self.inputs.len();
-                let start = Instant::now();
-                for _ in 0..iters {
-                    black_box(self.ctrl.step(black_box(&self.inputs[self.next])));
-                    self.next = if self.next + 1 == n { 0 } else { self.next + 1 };
-                }
-                start.elapsed()
-            }
-            fn latencies(&mut self, out: &mut ::std::vec::Vec<f64>) {
-                for input in &self.inputs {
-                    let start = Instant::now();
-                    black_box(self.ctrl.step(black_box(input)));
-                    out.push(start.elapsed().as_nanos() as f64);
-                }
-            }
-            fn qp(&mut self) -> ::std::option::Option<&mut dyn $crate::targets::QpTarget> {
-                Some(self)
-            }
-        }
-        impl $crate::targets::QpTarget for Target {
-            fn problems(&self) -> ::std::vec::Vec<$crate::solvers::DenseQp> {
-                self.inputs
-                    .iter()
-                    .zip(&self.weights)
-                    .map(|(input, w)| {
-                        let ::synth_runtime::QpData { h, f, a, b } =
-                            $crate::bench_target!(@data $sub module input, w);
-                        $crate::solvers::DenseQp::from_arrays(&h, &f, &a, &b)
-                    })
-                    .collect()
-            }
-            fn solve_all(&mut self) -> ::std::vec::Vec<$crate::solvers::Answer> {
-                use $crate::solvers::{Answer, Outcome};
-                let mut ws: ::std::boxed::Box<Ws> = ::std::boxed::Box::new(qp::Workspace::new());
-                self.prepared
-                    .iter()
-                    .map(|(h, f, b)| {
-                        let r = qp::solve(h, f, &module::A, b, module::MAX_ITERATIONS, &mut ws);
-                        let outcome = match r.status {
-                            qp::QpStatus::Optimal => Outcome::Solved(r.z.to_vec()),
-                            qp::QpStatus::Infeasible => Outcome::Infeasible,
-                            other => Outcome::Failed(format!("{other:?}")),
-                        };
-                        Answer { outcome, iterations: r.iterations }
-                    })
-                    .collect()
-            }
-            fn run_qp(&mut self, iters: u64) -> ::std::time::Duration {
-                let n = self.prepared.len();
-                let start = Instant::now();
-                for _ in 0..iters {
-                    let (h, f, b) = &self.prepared[self.next_qp];
-                    black_box(qp::solve(
-                        black_box(h),
-                        black_box(f),
-                        &module::A,
-                        black_box(b),
-                        module::MAX_ITERATIONS,
-                        &mut self.ws,
-                    ));
-                    self.next_qp = if self.next_qp + 1 == n { 0 } else { self.next_qp + 1 };
-                }
-                start.elapsed()
-            }
-            fn stage_latencies(&mut self, out: &mut ::std::vec::Vec<(&'static str, ::std::vec::Vec<f64>)>) {
-                if $crate::bench_target!(@fuzzy $sub) {
-                    let mut t = ::std::vec::Vec::with_capacity(self.inputs.len());
-                    for input in &self.inputs {
-                        let start = Instant::now();
-                        black_box($crate::bench_target!(@weights $sub module black_box(input)));
-                        t.push(start.elapsed().as_nanos() as f64);
-                    }
-                    out.push(("fuzzy", t));
-                }
-                let mut t = ::std::vec::Vec::with_capacity(self.inputs.len());
-                for (input, w) in self.inputs.iter().zip(&self.weights) {
-                    let start = Instant::now();
-                    black_box($crate::bench_target!(@data $sub module black_box(input), black_box(w)));
-                    t.push(start.elapsed().as_nanos() as f64);
-                }
-                out.push(("assembly", t));
-                let mut t = ::std::vec::Vec::with_capacity(self.inputs.len());
-                for (h, f, b) in &self.prepared {
-                    let start = Instant::now();
-                    black_box(qp::solve(
-                        black_box(h),
-                        black_box(f),
-                        &module::A,
-                        black_box(b),
-                        module::MAX_ITERATIONS,
-                        &mut self.ws,
-                    ));
-                    t.push(start.elapsed().as_nanos() as f64);
-                }
-                out.push(("qp", t));
-                let mut t = ::std::vec::Vec::with_capacity(self.inputs.len());
-                for (input, known) in self.inputs.iter().zip(&self.active) {
-                    let start = Instant::now();
-                    let input = black_box(input);
-                    let w = $crate::bench_target!(@weights $sub module input);
-                    let preview = $crate::bench_target!(@preview module input $($flag)?);
-                    black_box(self.floor.step(&input.x, input.u_prev, &preview, &w, *known));
-                    t.push(start.elapsed().as_nanos() as f64);
-                }
-                out.push(("floor", t));
-            }
-        }
-        let steps: &[$crate::record::Recorded] = $steps;
-        let inputs: ::std::option::Option<::std::vec::Vec<module::Input>> = steps
+    }
+}
+
+impl<C: Controller> StepTarget for Replay<C> {
+    fn len(&self) -> usize {
+        self.inputs.len()
+    }
+    fn reset(&mut self) {
+        Replay::reset(self);
+    }
+    fn run(&mut self, iters: u64) -> Duration {
+        Replay::run(self, iters)
+    }
+    fn latencies(&mut self, out: &mut Vec<f64>) {
+        Replay::latencies(self, out);
+    }
+    fn qp(&mut self) -> Option<&mut dyn QpTarget> {
+        None
+    }
+}
+
+/// `ctrl` (any generated controller) loaded with the recorded inputs, its step timed; no
+/// QP side. `None` when there are no inputs or one does not fit the module (wrong state or
+/// preview length).
+pub fn step_target<C: Controller + 'static>(
+    ctrl: C,
+    steps: &[Recorded],
+) -> Option<Box<dyn StepTarget>> {
+    Some(Box::new(Replay::new(ctrl, steps)?))
+}
+
+/// What the QP side of the benchmarks reads of a generated MPC controller beyond its
+/// `synth_runtime::Controller`: its module's constraint tables, iteration bound and QP data,
+/// of `NV` variables (`NM` moves, `NS` slacks), `NC` rows (`ND` pairs), `NX` states, horizon
+/// `NP` and `NW` weights. Implemented for each controller a benchmark times this way
+/// (`suite.rs`), each item the module's own.
+pub trait Mpc<
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+    const NW: usize,
+>: Controller<Real = f64>
+{
+    /// `A`.
+    const A: &'static [[f64; NV]; NC];
+    /// `ROW_SCALE`.
+    const ROW_SCALE: &'static [f64; NC];
+    /// `MAX_ITERATIONS`.
+    const MAX_ITERATIONS: u32;
+    /// `N_BOUNDED`.
+    const N_BOUNDED: usize;
+    /// `shared::PAIR_BLOCK_NORMS`.
+    const PAIR_BLOCK_NORMS: &'static [[f64; 2]];
+    /// The preview's gradient bases ([`Shape::preview_bases`]): `N_FW` of a scheduled
+    /// module with preview, 1 for a fixed one with preview, 0 without.
+    const PREVIEW_BASES: usize;
+    /// The weights of a step: `schedule`'s (T–S fuzzy MPC), else `NOMINAL_WEIGHTS`.
+    fn weights(input: &Self::Input) -> [f64; NW];
+    /// `qp_data` at these weights (a fixed-weight MPC: its own).
+    fn qp_data(input: &Self::Input, weights: &[f64; NW]) -> QpData<f64, NV, NC>;
+}
+
+/// `(H, f, b)` of one step (`A` is the module's constant).
+type Prepared<const NV: usize, const NC: usize> = ([[f64; NV]; NV], [f64; NV], [f64; NC]);
+
+/// What the floor reads of a step's input.
+struct FloorInput<const NX: usize, const NP: usize> {
+    x: [f64; NX],
+    u_prev: f64,
+    /// The recorded preview, or zeros for a module without one.
+    preview: [f64; NP],
+}
+
+/// An MPC controller with its recorded inputs and the QP side of each step.
+struct MpcTarget<
+    C: Mpc<NV, NC, NX, NP, NM, NS, ND, NW>,
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+    const NW: usize,
+> {
+    replay: Replay<C>,
+    /// The floor of the step's arithmetic, what it reads of each input, and what it is
+    /// told of each step's answer (its active rows, the blocks its slack check screens).
+    floor: Box<Floor<NV, NC, NX, NP, NM, NS, ND>>,
+    floor_inputs: Vec<FloorInput<NX, NP>>,
+    active: Vec<Known>,
+    weights: Vec<[f64; NW]>,
+    prepared: Vec<Prepared<NV, NC>>,
+    ws: Box<qp::Workspace<f64, NV, NC>>,
+    next_qp: usize,
+}
+
+impl<
+    C: Mpc<NV, NC, NX, NP, NM, NS, ND, NW>,
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+    const NW: usize,
+> StepTarget for MpcTarget<C, NV, NC, NX, NP, NM, NS, ND, NW>
+{
+    fn len(&self) -> usize {
+        self.replay.inputs.len()
+    }
+    fn reset(&mut self) {
+        self.replay.reset();
+        self.ws.clear();
+        self.next_qp = 0;
+    }
+    fn run(&mut self, iters: u64) -> Duration {
+        self.replay.run(iters)
+    }
+    fn latencies(&mut self, out: &mut Vec<f64>) {
+        self.replay.latencies(out);
+    }
+    fn qp(&mut self) -> Option<&mut dyn QpTarget> {
+        Some(self)
+    }
+}
+
+impl<
+    C: Mpc<NV, NC, NX, NP, NM, NS, ND, NW>,
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+    const NW: usize,
+> QpTarget for MpcTarget<C, NV, NC, NX, NP, NM, NS, ND, NW>
+{
+    fn problems(&self) -> Vec<DenseQp> {
+        self.replay
+            .inputs
             .iter()
-            .map(|r| Some($crate::bench_target!(@input [$($m)::+] $sub r $($flag)?)))
-            .collect();
-        inputs.filter(|i| !i.is_empty()).map(|inputs| {
-            let weights: ::std::vec::Vec<[f64; module::N_WEIGHTS]> = inputs
-                .iter()
-                .map(|input| $crate::bench_target!(@weights $sub module input))
-                .collect();
-            let prepared: ::std::vec::Vec<Prepared> = inputs
-                .iter()
-                .zip(&weights)
-                .map(|(input, w)| {
-                    let ::synth_runtime::QpData { h, f, b, .. } =
-                        $crate::bench_target!(@data $sub module input, w);
-                    (h, f, b)
-                })
-                .collect();
-            let mut ws: ::std::boxed::Box<Ws> = ::std::boxed::Box::new(qp::Workspace::new());
-            let active = prepared
-                .iter()
-                .map(|(h, f, b)| {
-                    let r = qp::solve(h, f, &module::A, b, module::MAX_ITERATIONS, &mut ws);
-                    let b_hat: ::std::vec::Vec<f64> =
-                        b.iter().zip(&module::ROW_SCALE).map(|(b, s)| b * s).collect();
-                    $crate::floor::Known {
-                        n_active: ws.active().iter().filter(|&&a| a).count(),
-                        screened_blocks: $crate::floor::screened_blocks(
-                            &$($m)::+::shared::PAIR_BLOCK_NORMS,
-                            <f64 as ::synth_runtime::Real>::SCREEN_MARGIN,
-                            &b_hat,
-                            &r.z,
-                            module::N_MOVES,
-                        ),
-                    }
-                })
-                .collect::<::std::vec::Vec<$crate::floor::Known>>();
-            let floor = Floor::new($crate::floor::Shape {
-                n_bounded: module::N_BOUNDED,
-                scheduled_weights: $crate::bench_target!(@scheduled $sub module),
-                preview_bases: $crate::bench_target!(@preview_bases $sub module $($flag)?),
-                preview: $crate::bench_target!(@has_preview $($flag)?),
-            });
-            ::std::boxed::Box::new(Target {
-                floor,
-                active,
-                inputs,
-                weights,
-                prepared,
-                ctrl: module::Controller::new(),
-                ws: ::std::boxed::Box::new(qp::Workspace::new()),
-                next: 0,
-                next_qp: 0,
-            }) as ::std::boxed::Box<dyn $crate::targets::StepTarget>
+            .zip(&self.weights)
+            .map(|(input, w)| {
+                let QpData { h, f, a, b } = C::qp_data(input, w);
+                DenseQp::from_arrays(&h, &f, &a, &b)
+            })
+            .collect()
+    }
+    fn solve_all(&mut self) -> Vec<Answer> {
+        let mut ws: Box<qp::Workspace<f64, NV, NC>> = Box::new(qp::Workspace::new());
+        self.prepared
+            .iter()
+            .map(|(h, f, b)| {
+                let r = qp::solve(h, f, C::A, b, C::MAX_ITERATIONS, &mut ws);
+                let outcome = match r.status {
+                    qp::QpStatus::Optimal => Outcome::Solved(r.z.to_vec()),
+                    qp::QpStatus::Infeasible => Outcome::Infeasible,
+                    other => Outcome::Failed(format!("{other:?}")),
+                };
+                Answer {
+                    outcome,
+                    iterations: r.iterations,
+                }
+            })
+            .collect()
+    }
+    fn run_qp(&mut self, iters: u64) -> Duration {
+        let n = self.prepared.len();
+        let start = Instant::now();
+        for _ in 0..iters {
+            let (h, f, b) = &self.prepared[self.next_qp];
+            black_box(qp::solve(
+                black_box(h),
+                black_box(f),
+                C::A,
+                black_box(b),
+                C::MAX_ITERATIONS,
+                &mut self.ws,
+            ));
+            self.next_qp = if self.next_qp + 1 == n {
+                0
+            } else {
+                self.next_qp + 1
+            };
+        }
+        start.elapsed()
+    }
+    fn stage_latencies(&mut self, out: &mut Vec<(&'static str, Vec<f64>)>) {
+        let inputs = &self.replay.inputs;
+        if C::KIND == Kind::TsfoMpc {
+            let mut t = Vec::with_capacity(inputs.len());
+            for input in inputs {
+                let start = Instant::now();
+                black_box(C::weights(black_box(input)));
+                t.push(start.elapsed().as_nanos() as f64);
+            }
+            out.push(("fuzzy", t));
+        }
+        let mut t = Vec::with_capacity(inputs.len());
+        for (input, w) in inputs.iter().zip(&self.weights) {
+            let start = Instant::now();
+            black_box(C::qp_data(black_box(input), black_box(w)));
+            t.push(start.elapsed().as_nanos() as f64);
+        }
+        out.push(("assembly", t));
+        let mut t = Vec::with_capacity(inputs.len());
+        for (h, f, b) in &self.prepared {
+            let start = Instant::now();
+            black_box(qp::solve(
+                black_box(h),
+                black_box(f),
+                C::A,
+                black_box(b),
+                C::MAX_ITERATIONS,
+                &mut self.ws,
+            ));
+            t.push(start.elapsed().as_nanos() as f64);
+        }
+        out.push(("qp", t));
+        let mut t = Vec::with_capacity(inputs.len());
+        for ((input, f), known) in inputs.iter().zip(&self.floor_inputs).zip(&self.active) {
+            let start = Instant::now();
+            let (input, f) = black_box((input, f));
+            let w = C::weights(input);
+            let preview = f.preview;
+            black_box(self.floor.step(&f.x, f.u_prev, &preview, &w, *known));
+            t.push(start.elapsed().as_nanos() as f64);
+        }
+        out.push(("floor", t));
+    }
+}
+
+/// `ctrl` (an MPC of a module the benchmark reads, [`Mpc`]) loaded with the recorded
+/// inputs: its step timed, and the QP side of each step — the QP at the step's weights,
+/// solved once to learn the floor's [`Known`]. `None` as [`step_target`].
+pub fn mpc_target<
+    C: Mpc<NV, NC, NX, NP, NM, NS, ND, NW> + 'static,
+    const NV: usize,
+    const NC: usize,
+    const NX: usize,
+    const NP: usize,
+    const NM: usize,
+    const NS: usize,
+    const ND: usize,
+    const NW: usize,
+>(
+    ctrl: C,
+    steps: &[Recorded],
+) -> Option<Box<dyn StepTarget>> {
+    let replay = Replay::new(ctrl, steps)?;
+    let has_preview = C::N_PREVIEW > 0;
+    let floor_inputs = steps
+        .iter()
+        .map(|r| {
+            Some(FloorInput {
+                x: r.x.as_slice().try_into().ok()?,
+                u_prev: r.u_prev,
+                preview: if has_preview {
+                    r.preview.get(..NP)?.try_into().ok()?
+                } else {
+                    [0.0; NP]
+                },
+            })
         })
-    }};
+        .collect::<Option<Vec<_>>>()?;
+    let weights: Vec<[f64; NW]> = replay.inputs.iter().map(C::weights).collect();
+    let prepared: Vec<Prepared<NV, NC>> = replay
+        .inputs
+        .iter()
+        .zip(&weights)
+        .map(|(input, w)| {
+            let QpData { h, f, b, .. } = C::qp_data(input, w);
+            (h, f, b)
+        })
+        .collect();
+    let mut ws: Box<qp::Workspace<f64, NV, NC>> = Box::new(qp::Workspace::new());
+    let active = prepared
+        .iter()
+        .map(|(h, f, b)| {
+            let r = qp::solve(h, f, C::A, b, C::MAX_ITERATIONS, &mut ws);
+            let b_hat: Vec<f64> = b.iter().zip(C::ROW_SCALE).map(|(b, s)| b * s).collect();
+            Known {
+                n_active: ws.active().iter().filter(|&&a| a).count(),
+                screened_blocks: floor::screened_blocks(
+                    C::PAIR_BLOCK_NORMS,
+                    f64::SCREEN_MARGIN,
+                    &b_hat,
+                    &r.z,
+                    NM,
+                ),
+            }
+        })
+        .collect();
+    let floor = Floor::new(Shape {
+        n_bounded: C::N_BOUNDED,
+        scheduled_weights: if C::KIND == Kind::TsfoMpc { NW } else { 0 },
+        preview_bases: C::PREVIEW_BASES,
+        preview: has_preview,
+    });
+    Some(Box::new(MpcTarget {
+        replay,
+        floor,
+        floor_inputs,
+        active,
+        weights,
+        prepared,
+        ws: Box::new(qp::Workspace::new()),
+        next_qp: 0,
+    }))
 }
