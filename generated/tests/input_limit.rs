@@ -209,12 +209,19 @@ fn largest_weights<T: Real, const NW: usize, const NT: usize, const R: usize, co
     q
 }
 
+/// A scheduled controller's `qp_data`: the QP at the caller's weights.
+type ScheduledQp<C, const NW: usize, const NV: usize, const NC: usize> =
+    fn(
+        &<C as Controller>::Input,
+        &[<C as Controller>::Real; NW],
+    ) -> QpData<<C as Controller>::Real, NV, NC>;
+
 /// A scheduled controller `C`: its module's `FREE_RESPONSE_BY_TABLE`, its `INPUT_LIMIT`, its
 /// `qp_data`, and the largest weights its `schedule` gives (`q`).
 fn scheduled<C, const NV: usize, const NC: usize, const NW: usize>(
     by_table: bool,
     input_limit: C::Real,
-    qp_data: fn(&C::Input, &[C::Real; NW]) -> QpData<C::Real, NV, NC>,
+    qp_data: ScheduledQp<C, NW, NV, NC>,
     q: [f64; NW],
 ) -> Found
 where

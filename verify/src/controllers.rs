@@ -1,14 +1,11 @@
 //! The controllers a closed-loop run can drive: passive, the reference MPC
 //! (clarabel), and the generated modules — any controller of any module, through
 //! the interface every emitted controller implements (`synth_runtime::Controller`,
-//! `codegen/API.md`) — behind one object-safe [`Controller`] trait: [`generated`],
+//! `codegen/API.md`) — behind one object-safe [`Controller`] trait: [`generated()`],
 //! and [`tsfo_fixed`] for the ablation of the fuzzy layer.
 
 use serde::Serialize;
-use synth_runtime::{Kind, Scheduled};
-
-/// The float type of a generated module.
-pub use synth_runtime::Real;
+use synth_runtime::{Kind, Real, Scheduled};
 
 pub use verify_reference::kind::{ControllerKind, Status};
 
@@ -152,7 +149,7 @@ fn decision<T: Real>(out: &impl synth_runtime::Decision<T>) -> Decision {
 }
 
 /// A module's values as `f64`.
-pub fn to_f64s<T: Real>(v: &[T]) -> Vec<f64> {
+fn to_f64s<T: Real>(v: &[T]) -> Vec<f64> {
     v.iter().map(|x| x.to_f64()).collect()
 }
 
@@ -224,181 +221,6 @@ pub fn tsfo_fixed<C: Scheduled + 'static>(controller: C) -> Option<Box<dyn Contr
         weights: C::schedule(&rest),
         inner: Generated::new(controller),
     }))
-}
-
-/// Copy a slice into a fixed array of the module's float type when the length fits (the
-/// adapters never panic).
-pub fn to_array<T: Real, const N: usize>(v: &[f64]) -> Option<[T; N]> {
-    let v: &[f64; N] = v.try_into().ok()?;
-    Some(v.map(T::from_f64))
-}
-
-/// [`to_array`] into the float type of `_like` (for an array the module may not use, such as
-/// the preview of a module without road preview, whose type nothing else fixes).
-pub fn to_array_like<T: Real, const N: usize, const M: usize>(
-    _like: &Option<[T; N]>,
-    v: &[f64],
-) -> Option<[T; M]> {
-    to_array(v)
-}
-
-/// Adapt one generated spec module to [`Controller`]s.
-///
-/// `adapt!(generated::vehicle { lqr, mpc(preview), tsfo_mpc(preview) })` lists the
-/// controllers the module has; `(preview)` marks an MPC module whose `Input` has
-/// the road preview (a wrong flag does not compile). Evaluates to
-/// `Vec<Box<dyn Controller>>`.
-#[macro_export]
-macro_rules! adapt {
-    ($($m:ident)::+ { $($rest:tt)* }) => {
-        $crate::adapt!(@each [$($m)::+] $($rest)*)
-    };
-    (@each $path:tt $($sub:ident $(($flag:ident))?),* $(,)?) => {{
-        let mut list: ::std::vec::Vec<::std::boxed::Box<dyn $crate::controllers::Controller>> =
-            ::std::vec::Vec::new();
-        $( list.push($crate::adapt!(@$sub $path $($flag)?)); )*
-        list
-    }};
-    (@status [$($m:ident)::+] $s:expr) => {{
-        use $($m)::+::Status as S;
-        use $crate::controllers::Status as V;
-        match $s {
-            S::Optimal => V::Optimal,
-            S::SoftConstraintsActive => V::SoftConstraintsActive,
-            S::Infeasible => V::Infeasible,
-            S::IterationLimit => V::IterationLimit,
-            S::InvalidInput => V::InvalidInput,
-        }
-    }};
-    (@lqr [$($m:ident)::+]) => {{
-        struct Adapter($($m)::+::lqr::Controller);
-        impl $crate::controllers::Controller for Adapter {
-            fn kind(&self) -> $crate::controllers::ControllerKind {
-                $crate::controllers::ControllerKind::Lqr
-            }
-            fn weight_names(&self) -> ::std::vec::Vec<::std::string::String> {
-                ::std::vec::Vec::new()
-            }
-            fn reset(&mut self) {
-                self.0 = $($m)::+::lqr::Controller::new();
-            }
-            fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
-                use $crate::controllers::{to_array, Decision, Status};
-                let Some(x) = to_array::<_, { $($m)::+::lqr::NX }>(m.x) else {
-                    return Decision::force(0.0, Status::InvalidInput);
-                };
-                let out = self.0.step(&$($m)::+::lqr::Input { x });
-                Decision::force($crate::controllers::Real::to_f64(out.u), $crate::adapt!(@status [$($m)::+] out.status))
-            }
-        }
-        ::std::boxed::Box::new(Adapter($($m)::+::lqr::Controller::new()))
-            as ::std::boxed::Box<dyn $crate::controllers::Controller>
-    }};
-    (@mpc [$($m:ident)::+] $($flag:ident)?) => {
-        $crate::adapt!(@qp mpc Mpc [$($m)::+] $($flag)?)
-    };
-    (@tsfo_mpc [$($m:ident)::+] $($flag:ident)?) => {
-        $crate::adapt!(@qp tsfo_mpc TsfoMpc [$($m)::+] $($flag)?)
-    };
-    (@input $sub:ident [$($m:ident)::+] $x:ident $u:expr, $w:ident) => {
-        $($m)::+::$sub::Input { x: $x, u_prev: $u }
-    };
-    (@input $sub:ident [$($m:ident)::+] $x:ident $u:expr, $w:ident preview) => {
-        $($m)::+::$sub::Input { x: $x, u_prev: $u, preview: $w }
-    };
-    (@qp $sub:ident $kind:ident [$($m:ident)::+] $($flag:ident)?) => {{
-        struct Adapter($($m)::+::$sub::Controller);
-        impl $crate::controllers::Controller for Adapter {
-            fn kind(&self) -> $crate::controllers::ControllerKind {
-                $crate::controllers::ControllerKind::$kind
-            }
-            fn weight_names(&self) -> ::std::vec::Vec<::std::string::String> {
-                $($m)::+::$sub::WEIGHT_NAMES.iter().map(|s| s.to_string()).collect()
-            }
-            fn reset(&mut self) {
-                self.0.reset();
-            }
-            #[allow(unused_variables)]
-            fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
-                use $crate::controllers::{to_array, to_array_like, to_f64s, Decision, Real, Status};
-                use $($m)::+::$sub as module;
-                let x = to_array::<_, { module::NX }>(m.x);
-                let w = m.preview.get(..module::NP).and_then(|w| to_array_like::<_, _, { module::NP }>(&x, w));
-                let (Some(x), Some(w)) = (x, w) else {
-                    return Decision::force(0.0, Status::InvalidInput);
-                };
-                let input = $crate::adapt!(@input $sub [$($m)::+] x Real::from_f64(m.u_prev), w $($flag)?);
-                let out = self.0.step(&input);
-                Decision {
-                    u: out.u.to_f64(),
-                    status: $crate::adapt!(@status [$($m)::+] out.status),
-                    iterations: out.iterations,
-                    weights: to_f64s(&out.weights),
-                    moves: to_f64s(&out.moves),
-                    slack: to_f64s(&out.slack),
-                }
-            }
-        }
-        ::std::boxed::Box::new(Adapter($($m)::+::$sub::Controller::new()))
-            as ::std::boxed::Box<dyn $crate::controllers::Controller>
-    }};
-    // The ablation of the fuzzy layer: the module's `tsfo_mpc` through `step_with_weights`,
-    // the weights fixed at what `schedule` gives at rest (x = 0, u_prev = 0, no preview).
-    (@tsfo_fixed [$($m:ident)::+] $($flag:ident)?) => {{
-        use $($m)::+::tsfo_mpc as module;
-        struct Adapter(module::Controller, ::std::vec::Vec<f64>);
-        impl $crate::controllers::Controller for Adapter {
-            fn kind(&self) -> $crate::controllers::ControllerKind {
-                $crate::controllers::ControllerKind::TsfoFixed
-            }
-            fn weight_names(&self) -> ::std::vec::Vec<::std::string::String> {
-                module::WEIGHT_NAMES.iter().map(|s| s.to_string()).collect()
-            }
-            fn reset(&mut self) {
-                self.0.reset();
-            }
-            #[allow(unused_variables)]
-            fn step(&mut self, m: &$crate::controllers::Measurement<'_>) -> $crate::controllers::Decision {
-                use $crate::controllers::{to_array, to_array_like, to_f64s, Decision, Real, Status};
-                let x = to_array::<_, { module::NX }>(m.x);
-                let w = m.preview.get(..module::NP).and_then(|w| to_array_like::<_, _, { module::NP }>(&x, w));
-                let (Some(x), Some(w)) = (x, w) else {
-                    return Decision::force(0.0, Status::InvalidInput);
-                };
-                let Some(weights) = to_array::<_, { module::N_WEIGHTS }>(&self.1) else {
-                    return Decision::force(0.0, Status::InvalidInput);
-                };
-                let input = $crate::adapt!(@input tsfo_mpc [$($m)::+] x Real::from_f64(m.u_prev), w $($flag)?);
-                let out = self.0.step_with_weights(&input, &weights);
-                Decision {
-                    u: out.u.to_f64(),
-                    status: $crate::adapt!(@status [$($m)::+] out.status),
-                    iterations: out.iterations,
-                    weights: to_f64s(&out.weights),
-                    moves: to_f64s(&out.moves),
-                    slack: to_f64s(&out.slack),
-                }
-            }
-        }
-        let rest = {
-            use $crate::controllers::{to_array, to_array_like, to_f64s, Real};
-            let zeros = [0.0; module::NX + module::NP];
-            let x = to_array::<_, { module::NX }>(&zeros[..module::NX]);
-            let w = to_array_like::<_, _, { module::NP }>(&x, &zeros[module::NX..]);
-            match (x, w) {
-                #[allow(unused_variables)]
-                (Some(x), Some(w)) => {
-                    let input = $crate::adapt!(@input tsfo_mpc [$($m)::+] x Real::from_f64(0.0), w $($flag)?);
-                    Some(to_f64s(&module::schedule(&input)))
-                }
-                _ => None,
-            }
-        };
-        rest.map(|weights| {
-            ::std::boxed::Box::new(Adapter(module::Controller::new(), weights))
-                as ::std::boxed::Box<dyn $crate::controllers::Controller>
-        })
-    }};
 }
 
 #[cfg(test)]

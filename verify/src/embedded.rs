@@ -8,10 +8,15 @@
 //! // tests/verify.rs of a crate whose build.rs compiles spec/suv.toml
 //! include!(concat!(env!("OUT_DIR"), "/suv.rs"));
 //! const SOURCE: &str = include_str!(concat!(env!("OUT_DIR"), "/suv.rs"));
+//! use verify::controllers::generated;
 //!
 //! #[test]
 //! fn closed_loop() {
-//!     let controllers = verify::controllers!(suv { lqr, mpc, tsfo_mpc });
+//!     let controllers = vec![
+//!         generated(suv::lqr::Controller::new()),
+//!         generated(suv::mpc::Controller::new()),
+//!         generated(suv::tsfo_mpc::Controller::new()),
+//!     ];
 //!     let mut suite = verify::embedded::Suite::new("spec/suv.toml", SOURCE, controllers).unwrap();
 //!     let checks = suite.crosscheck(None).unwrap(); // Err at the first disagreeing step
 //!     insta::assert_snapshot!(verify::embedded::crosscheck_table(&checks));
@@ -35,16 +40,6 @@ use crate::error::{Result, VerifyError};
 use crate::registry;
 use crate::report::{self, Report};
 
-/// Adapt the controllers of a module in scope to [`Controller`]s, for
-/// [`Suite::new`]: `verify::controllers!(path::to::module { lqr, mpc, tsfo_mpc(preview) })`
-/// lists the controllers the module has; `(preview)` marks an MPC whose `Input`
-/// takes the disturbance preview (a wrong list does not compile). Same as
-/// [`adapt!`](crate::adapt).
-#[macro_export]
-macro_rules! controllers {
-    ($($t:tt)*) => { $crate::adapt!($($t)*) };
-}
-
 /// The spec's scenarios and cross-checks, against the caller's compiled module.
 pub struct Suite {
     spec: Spec,
@@ -65,7 +60,9 @@ pub struct CrossCheckRow {
 impl Suite {
     /// Load the spec at `spec_file`; `module_source` is the text of the module as
     /// compiled (`include_str!` of the same file the code `include!`s or declares
-    /// as a module) and `controllers` its adapters ([`controllers!`](crate::controllers!)).
+    /// as a module) and `controllers` its controllers, in the spec's order (`lqr`, `mpc`,
+    /// `tsfo_mpc`), each through [`generated`](crate::controllers::generated):
+    /// `vec![generated(suv::lqr::Controller::new()), generated(suv::mpc::Controller::new()), …]`.
     /// Refused when the source is not what the spec generates or the controllers
     /// are not the spec's.
     pub fn new(

@@ -2,7 +2,8 @@
 //!
 //! A plant simulator of the spec's continuous model ([`plant`]) driven by a
 //! road ([`road`]) runs every controller ([`mod@controllers`]: passive, and the
-//! generated `lqr`, `mpc`, `tsfo_mpc` modules through [`adapt!`]); at every step
+//! generated `lqr`, `mpc`, `tsfo_mpc` controllers of any module through the interface
+//! they implement, [`controllers::generated`]); at every step
 //! the MPC move is compared with an independent rebuild of the QP from the spec
 //! ([`qp`], [`reference`](mod@reference)) solved with clarabel ([`solve`]), and the fuzzy
 //! weights with an independent evaluation of the tables ([`fuzzy`]) —

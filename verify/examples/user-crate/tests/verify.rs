@@ -2,12 +2,21 @@
 //! run against this crate's compiled `suv` module, result tables snapshotted.
 
 use user_crate_example::{SUV_SOURCE, suv};
+use verify::controllers::{Controller, generated};
 use verify::embedded::{Suite, crosscheck_table};
 
+/// The module's controllers, in the spec's order.
+fn controllers() -> Vec<Box<dyn Controller>> {
+    vec![
+        generated(suv::lqr::Controller::new()),
+        generated(suv::mpc::Controller::new()),
+        generated(suv::tsfo_mpc::Controller::new()),
+    ]
+}
+
 fn suite() -> Suite {
-    let controllers = verify::controllers!(suv { lqr, mpc(preview), tsfo_mpc(preview) });
     let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/suv.toml");
-    Suite::new(spec, SUV_SOURCE, controllers).unwrap_or_else(|e| panic!("{e}"))
+    Suite::new(spec, SUV_SOURCE, controllers()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -26,10 +35,9 @@ fn closed_loop_tables() {
 
 #[test]
 fn the_module_is_checked_against_the_spec() {
-    let controllers = verify::controllers!(suv { lqr, mpc(preview), tsfo_mpc(preview) });
     let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/suv.toml");
     let edited = SUV_SOURCE.replacen("pub const", "pub  const", 1);
-    let err = Suite::new(spec, &edited, controllers)
+    let err = Suite::new(spec, &edited, controllers())
         .err()
         .expect("refused");
     assert!(err.to_string().contains("stale"), "{err}");
