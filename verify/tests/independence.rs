@@ -1,11 +1,12 @@
 //! The reference (crate `verify-reference`) is independent of the code under
-//! test by construction: no dependency of any kind on synth, codegen or the
-//! generated modules. The crate boundary makes the compiler enforce it; this
-//! test keeps anyone from adding the dependency.
+//! test by construction: no dependency of any kind on synth, codegen, the
+//! generated modules or their run time (synth-runtime, the solver under test).
+//! The crate boundary makes the compiler enforce it; this test keeps anyone
+//! from adding the dependency.
 
 use std::path::Path;
 
-const CODE_UNDER_TEST: [&str; 4] = ["synth", "codegen", "generated", "verify"];
+const CODE_UNDER_TEST: [&str; 5] = ["synth", "codegen", "generated", "synth_runtime", "verify"];
 
 /// Every dependency name of every dependency table of a manifest
 /// (`[dependencies]`, `[dev-dependencies]`, `[build-dependencies]`, and their
