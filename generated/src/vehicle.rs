@@ -1000,10 +1000,8 @@ pub mod mpc {
     };
 
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
-        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
-        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
-        N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
+        Input, Output, QpData, A, B_CONST, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS,
+        NP, NX, N_CON, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
 
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b`: `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
@@ -1168,10 +1166,8 @@ pub mod tsfo_mpc {
     };
 
     pub use super::shared::{
-        Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST,
-        FALLBACK_A_HAT, FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS,
-        NOMINAL_WEIGHTS, NP, NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR,
-        N_WEIGHTS, PRED_A, ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
+        Input, Output, QpData, A, B_CONST, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS,
+        NP, NX, N_CON, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, SLACK_TOL, U_MAX, WEIGHT_NAMES,
     };
 
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.

@@ -172,9 +172,9 @@ fn infeasible_hard_constraints_fall_back_to_the_input_bounds() {
     assert!(out.u.abs() <= mpc::U_MAX);
     // The fallback answer is optimal for the QP with the input rows only.
     let QpData { h, f, a, b } = mpc::qp_data(&input);
-    let mut fa = [[0.0; mpc::N_VAR]; mpc::N_FALLBACK];
-    let mut fb = [0.0; mpc::N_FALLBACK];
-    for (r, &i) in mpc::FALLBACK_ROWS.iter().enumerate() {
+    let mut fa = [[0.0; mpc::N_VAR]; vehicle::shared::N_FALLBACK];
+    let mut fb = [0.0; vehicle::shared::N_FALLBACK];
+    for (r, &i) in vehicle::shared::FALLBACK_ROWS.iter().enumerate() {
         fa[r] = a[i];
         fb[r] = b[i];
     }

@@ -6,7 +6,9 @@
 //! The fixed-weight module (`mpc`) prints the Hessian and gradient maps synth combined at
 //! the nominal weights. The scheduled module (`tsfo_mpc`) keeps the bases and assembles
 //! `H(q)`, `f(q, x, u(k−1), W)` at run time from the weights its fuzzy layer (or the caller,
-//! `step_with_weights`) chooses. Every number comes from the IR; nothing is computed here.
+//! `step_with_weights`) chooses. Every number comes from the IR or its lowered tables
+//! (`lower::ControllerTables`: spans, preview columns, the `INPUT_LIMIT` proof); nothing is
+//! computed here.
 
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -23,7 +25,7 @@ use crate::literal::{column, float, matrix, size, stacked};
 pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, CodegenError> {
     let name = ident(m.module_name())?;
     let docs = inner_doc_lines(&module_docs(m));
-    let reexports = shared::reexports(m);
+    let reexports = shared::reexports();
     let limit = input_limit(m, &tables.input_limit)?;
     let body = match (&m.weighting, &tables.cost) {
         (

@@ -13,19 +13,15 @@ use crate::error::CodegenError;
 use crate::ir::{DiscreteModel, Matrix, MpcIr};
 use crate::literal::{column, float, matrix, size, vector};
 
-/// The names every controller module re-exports from `shared`.
-pub fn reexports(layout: &MpcIr) -> TokenStream {
-    let pred_f = if layout.preview {
-        quote! { PRED_F, }
-    } else {
-        TokenStream::new()
-    };
+/// The names every controller module re-exports from `shared`: what a user of the controller
+/// reads — its input and output, the QP's sizes, bounds and weights, and the constraint data
+/// `qp_data` returns (`A`, `B_CONST`). The solver's own tables (`A_HAT`, `ROW_SCALE`, the
+/// fallback rows, the free-response map) stay in `shared`.
+pub fn reexports() -> TokenStream {
     quote! {
         pub use super::shared::{
-            Input, Output, QpData, A, A_HAT, BOUND_C, BOUND_FIRST_ROWS, B_CONST, FALLBACK_A_HAT,
-            FALLBACK_ROWS, FALLBACK_ROW_SCALE, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP,
-            NX, N_BOUNDED, N_CON, N_FALLBACK, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, PRED_A,
-            #pred_f ROW_SCALE, SLACK_TOL, U_MAX, WEIGHT_NAMES,
+            Input, Output, QpData, A, B_CONST, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP,
+            NX, N_CON, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, SLACK_TOL, U_MAX, WEIGHT_NAMES,
         };
     }
 }

@@ -98,9 +98,9 @@ mod vehicle_mpc {
         > for m::Controller
     {
         const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
-        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &shared::ROW_SCALE;
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
-        const N_BOUNDED: usize = m::N_BOUNDED;
+        const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
         const PREVIEW_BASES: usize = 0;
         fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
@@ -130,9 +130,9 @@ mod vehicle_tsfo_mpc {
         > for m::Controller
     {
         const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
-        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &shared::ROW_SCALE;
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
-        const N_BOUNDED: usize = m::N_BOUNDED;
+        const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
         const PREVIEW_BASES: usize = 0;
         fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
@@ -162,9 +162,9 @@ mod zoh_mpc {
         > for m::Controller
     {
         const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
-        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &shared::ROW_SCALE;
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
-        const N_BOUNDED: usize = m::N_BOUNDED;
+        const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
         const PREVIEW_BASES: usize = 1;
         fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
@@ -194,9 +194,9 @@ mod zoh_tsfo_mpc {
         > for m::Controller
     {
         const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
-        const ROW_SCALE: &'static [f64; m::N_CON] = &m::ROW_SCALE;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &shared::ROW_SCALE;
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
-        const N_BOUNDED: usize = m::N_BOUNDED;
+        const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
         const PREVIEW_BASES: usize = m::N_FW;
         fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
