@@ -30,6 +30,6 @@ macro_rules! close_factor {
 
 #[test]
 fn the_offline_factor_is_the_run_time_factor() {
-    same_factor!(vehicle, vehicle_zoh, mass_spring);
+    same_factor!(vehicle, vehicle_zoh, vehicle_tuned, mass_spring);
     close_factor!(vehicle_f32, vehicle_zoh_f32);
 }

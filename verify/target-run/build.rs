@@ -43,7 +43,7 @@ fn main() {
     let bytes = fs::read(&inputs)
         .unwrap_or_else(|e| fail(format!("cannot read {}: {e}", inputs.display())));
 
-    // Every (module, controller, kind, preview) the recording holds, sorted.
+    // Every (module, controller) the recording holds, sorted.
     let mut controllers = BTreeSet::new();
     let mut records = recording::Records::parse(&bytes)
         .unwrap_or_else(|e| fail(format!("{}: {e:?}", inputs.display())));
@@ -57,19 +57,14 @@ fn main() {
                 ));
             }
         }
-        controllers.insert((r.module, r.controller, r.qp, r.np > 0));
+        controllers.insert((r.module, r.controller));
     }
 
     let mut arms = String::new();
-    for (module, controller, qp, preview) in &controllers {
-        let shape = match (qp, preview) {
-            (false, _) => "lqr",
-            (true, false) => "qp",
-            (true, true) => "qp_preview",
-        };
+    for (module, controller) in &controllers {
         writeln!(
             arms,
-            "        ({module:?}, {controller:?}) => crate::replay!({shape} generated::{module}::{controller}, record, context),"
+            "        ({module:?}, {controller:?}) => crate::replay::replay(record, context, generated::{module}::{controller}::Controller::new()),"
         )
         .unwrap_or_default();
     }

@@ -437,20 +437,3 @@ fn stale_warm_start_is_validated() {
         }
     }
 }
-
-/// The constant factor synth emits for a fixed-weight controller (`synth::linalg::ldl`) is,
-/// bit for bit, the one the solver's own `Factor::of` computes from the emitted `H` (the
-/// `f64` modules; an `f32` module's factor is the rounded `f64` one).
-#[test]
-fn emitted_constant_factors_are_the_solvers_own() {
-    macro_rules! same {
-        ($($m:ident),*) => {$(
-            assert_eq!(
-                qp::Factor::of(&generated::$m::mpc::H),
-                Some(generated::$m::mpc::H_FACTOR),
-                stringify!($m)
-            );
-        )*};
-    }
-    same!(vehicle, vehicle_zoh, vehicle_tuned, mass_spring);
-}

@@ -1,11 +1,13 @@
 //! Replaying one record: a controller from `Controller::new()` steps through the
 //! recorded inputs; every output is printed (u as exact bits, status, iterations,
 //! instruction count where measured) and compared with what the host's closed loop
-//! answered. Only the controllers' public API is used (`Controller::new`, `step`,
-//! `Input`, `Output { u, status, iterations }`); the array lengths come from the
-//! `Input` fields' types.
+//! answered. Every controller is driven through the run time's interface alone
+//! (`synth_runtime::Controller`: its `input` from the recorded values, `step`, and the
+//! answer through `Decision`): one generic [`replay`] for all of them.
 
 use core::fmt::{self, Debug, Write as _};
+
+use synth_runtime::{Controller, Decision, Real};
 
 use crate::platform::{Cost, Platform};
 use crate::recording::{Record, Step};
@@ -49,24 +51,6 @@ pub enum Outcome {
     TooLong,
 }
 
-/// A recorded f64 as the controller's scalar type (f64, or f32 for an f32 module).
-pub trait FromRecorded {
-    /// Convert (f32: rounded to nearest).
-    fn from_recorded(v: f64) -> Self;
-}
-
-impl FromRecorded for f64 {
-    fn from_recorded(v: f64) -> Self {
-        v
-    }
-}
-
-impl FromRecorded for f32 {
-    fn from_recorded(v: f64) -> Self {
-        v as f32
-    }
-}
-
 /// A fixed-size line (no allocation on the target); longer text is cut.
 pub struct Line {
     bytes: [u8; 256],
@@ -104,35 +88,48 @@ impl fmt::Write for Line {
     }
 }
 
-/// Replay `record`: `controller` (fresh) steps through `input(step)` for every
-/// recorded step; only `step` is measured. `dims(input)` = the lengths of the
-/// input's `x` and `preview` (0 without preview), which must be the recording's.
-pub fn run<C, I, O, S: Debug>(
-    record: &Record<'_>,
-    context: &mut Context<'_>,
-    mut controller: C,
-    input: impl Fn(&Step<'_>) -> I,
-    dims: impl Fn(&I) -> (usize, usize),
-    step: impl Fn(&mut C, &I) -> O,
-    answer: impl Fn(&O) -> (f64, S, u32),
-) -> Outcome {
+/// The most states and preview samples a recorded input may hold (the buffers the slices
+/// handed to `Controller::input` are cut from).
+const MAX_VALUES: usize = 256;
+
+/// Replay `record` with `controller` (a fresh `Controller::new()`, named by the generated
+/// `dispatch`), through the run time's interface alone: each step's input from the recorded
+/// `x`, `u(k−1)` (QP controllers only) and preview by `Controller::input`, then `step` (the
+/// only call measured), the answer read through `Decision`. `Dimensions` when the record's
+/// `nx`, `np` are not the controller's `NX`, `N_PREVIEW`.
+pub fn replay<C: Controller>(record: &Record<'_>, context: &mut Context<'_>, mut controller: C) -> Outcome {
     if record.steps > MAX_STEPS || record.steps > context.costs.len() {
         return Outcome::TooLong;
     }
+    if record.nx != C::NX || record.np != C::N_PREVIEW || record.nx.max(record.np) > MAX_VALUES {
+        return Outcome::Dimensions;
+    }
+    let value = |v: f64| C::Real::from_f64(v);
+    let mut x = [C::Real::ZERO; MAX_VALUES];
+    let mut preview = [C::Real::ZERO; MAX_VALUES];
     let mut mismatches = 0;
     let mut overflow = false;
     for k in 0..record.steps {
         let Some(recorded) = record.step(k) else {
             return Outcome::TooLong;
         };
-        let input = input(&recorded);
-        if dims(&input) != (record.nx, record.np) {
-            return Outcome::Dimensions;
+        for (i, xi) in x.iter_mut().enumerate().take(record.nx) {
+            *xi = value(recorded.x(i));
         }
+        for (j, wj) in preview.iter_mut().enumerate().take(record.np) {
+            *wj = value(recorded.preview(j));
+        }
+        let u_prev = [value(if record.qp { recorded.u_prev() } else { 0.0 })];
+        let u_prev = if record.qp { &u_prev[..] } else { &[] };
+        let Some(input) = C::input(&x[..record.nx], u_prev, &preview[..record.np]) else {
+            return Outcome::Dimensions;
+        };
         let (out, cost) = context
             .platform
-            .measure(|| step(&mut controller, core::hint::black_box(&input)));
-        let (u, status, iterations) = answer(core::hint::black_box(&out));
+            .measure(|| controller.step(core::hint::black_box(&input)));
+        let out = core::hint::black_box(&out);
+        let u = out.u().first().map_or(f64::NAN, |u| u.to_f64());
+        let (status, iterations) = (out.status(), out.iterations());
         let u_bits = u.to_bits();
         let status = Line::new(format_args!("{status:?}"));
         let status = core::str::from_utf8(status.as_bytes())
@@ -232,57 +229,3 @@ impl fmt::Display for Shown {
     }
 }
 
-/// `replay!(SHAPE path::to::controller_module, record, context)`: run the record
-/// with that controller. SHAPE is `lqr` (`Input { x }`), `qp` (`Input { x, u_prev }`)
-/// or `qp_preview` (`Input { x, u_prev, preview }`). Used by the generated `dispatch`.
-#[macro_export]
-macro_rules! replay {
-    (lqr $($m:ident)::+, $record:ident, $context:ident) => {{
-        use $($m)::+ as module;
-        use $crate::replay::FromRecorded;
-        $crate::replay::run(
-            $record,
-            $context,
-            module::Controller::new(),
-            |s: &$crate::recording::Step<'_>| module::Input {
-                x: ::core::array::from_fn(|i| FromRecorded::from_recorded(s.x(i))),
-            },
-            |input: &module::Input| (input.x.len(), 0),
-            |c: &mut module::Controller, input: &module::Input| c.step(input),
-            |o: &module::Output| (o.u as f64, o.status, 0),
-        )
-    }};
-    (qp $($m:ident)::+, $record:ident, $context:ident) => {{
-        use $($m)::+ as module;
-        use $crate::replay::FromRecorded;
-        $crate::replay::run(
-            $record,
-            $context,
-            module::Controller::new(),
-            |s: &$crate::recording::Step<'_>| module::Input {
-                x: ::core::array::from_fn(|i| FromRecorded::from_recorded(s.x(i))),
-                u_prev: FromRecorded::from_recorded(s.u_prev()),
-            },
-            |input: &module::Input| (input.x.len(), 0),
-            |c: &mut module::Controller, input: &module::Input| c.step(input),
-            |o: &module::Output| (o.u as f64, o.status, o.iterations),
-        )
-    }};
-    (qp_preview $($m:ident)::+, $record:ident, $context:ident) => {{
-        use $($m)::+ as module;
-        use $crate::replay::FromRecorded;
-        $crate::replay::run(
-            $record,
-            $context,
-            module::Controller::new(),
-            |s: &$crate::recording::Step<'_>| module::Input {
-                x: ::core::array::from_fn(|i| FromRecorded::from_recorded(s.x(i))),
-                u_prev: FromRecorded::from_recorded(s.u_prev()),
-                preview: ::core::array::from_fn(|j| FromRecorded::from_recorded(s.preview(j))),
-            },
-            |input: &module::Input| (input.x.len(), input.preview.len()),
-            |c: &mut module::Controller, input: &module::Input| c.step(input),
-            |o: &module::Output| (o.u as f64, o.status, o.iterations),
-        )
-    }};
-}
