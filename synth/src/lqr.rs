@@ -1,7 +1,7 @@
-//! The LQR baseline on the discrete model (MATH.md "LQR").
+//! The LQR baseline on the discrete model (MATH.md "LQR"), for any number of inputs.
 //!
-//! `J = Σ_k yᵀ Q y + r u²`, `y = C x + D u` the cost outputs, so
-//! `Q̄ = CᵀQC`, `N = CᵀQD`, `R̄ = r + DᵀQD`, and
+//! `J = Σ_k yᵀ Q y + uᵀ R u`, `y = C x + D u` the cost outputs, `Q`, `R` diagonal, so
+//! `Q̄ = CᵀQC`, `N = CᵀQD`, `R̄ = R + DᵀQD`, and
 //! `P = ÃᵀPÃ − (ÃᵀPB̃ + N)(R̄ + B̃ᵀPB̃)⁻¹(B̃ᵀPÃ + Nᵀ) + Q̄`,
 //! `K = (R̄ + B̃ᵀPB̃)⁻¹(B̃ᵀPÃ + Nᵀ)`.
 
@@ -20,20 +20,20 @@ const TOLERANCE: f64 = 1e-14;
 pub struct LqrProblem {
     /// Ã (n × n).
     pub a: DMatrix<f64>,
-    /// B̃ (n × 1).
+    /// B̃ (n × m).
     pub b: DMatrix<f64>,
     /// Q̄ = CᵀQC (n × n).
     pub q: DMatrix<f64>,
-    /// N = CᵀQD (n × 1).
+    /// N = CᵀQD (n × m).
     pub n: DMatrix<f64>,
-    /// R̄ = r + DᵀQD (1 × 1).
+    /// R̄ = R + DᵀQD (m × m).
     pub r: DMatrix<f64>,
 }
 
 /// The solved baseline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LqrDesign {
-    /// Gain K (1 × n), `u = −K x`.
+    /// Gain K (m × n), `u = −K x`.
     pub k: DMatrix<f64>,
     /// Riccati solution P.
     pub p: DMatrix<f64>,
@@ -63,14 +63,47 @@ impl LqrProblem {
             c.row_mut(k).copy_from(&model.c.row(o));
             d[(k, 0)] = model.d[o];
         }
+        let b = DMatrix::from_column_slice(n, 1, model.b.as_slice());
+        Self::weighted(&model.a, &b, &c, &d, q, &[r])
+    }
+
+    /// The weights of `J = Σ yᵀ diag(q) y + uᵀ diag(r) u` for `y = c x + d u` (the cost
+    /// outputs' rows), any number of inputs (`b`: `n × m`, `d`: `p × m`, `r`: `m` weights).
+    pub fn weighted(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        c: &DMatrix<f64>,
+        d: &DMatrix<f64>,
+        q: &[f64],
+        r: &[f64],
+    ) -> Result<Self, SynthError> {
+        let (n, m) = (a.nrows(), b.ncols());
+        let sizes_agree = a.ncols() == n
+            && b.nrows() == n
+            && c.ncols() == n
+            && c.nrows() == q.len()
+            && d.nrows() == q.len()
+            && d.ncols() == m
+            && r.len() == m;
+        if !sizes_agree {
+            return Err(SynthError::Dimension {
+                what: "LQR weights".into(),
+                expected: format!(
+                    "{} output weights and {m} input weights for A {n} × {n}",
+                    c.nrows()
+                ),
+                found: format!("{} and {}", q.len(), r.len()),
+            });
+        }
         let qm = DMatrix::from_diagonal(&DVector::from_column_slice(q));
+        let rm = DMatrix::from_diagonal(&DVector::from_column_slice(r));
         let ct_q = c.transpose() * &qm;
         Ok(Self {
-            a: model.a.clone(),
-            b: DMatrix::from_column_slice(n, 1, model.b.as_slice()),
-            q: &ct_q * &c,
-            n: &ct_q * &d,
-            r: d.transpose() * &qm * &d + DMatrix::from_element(1, 1, r),
+            a: a.clone(),
+            b: b.clone(),
+            q: &ct_q * c,
+            n: &ct_q * d,
+            r: d.transpose() * &qm * d + rm,
         })
     }
 
@@ -140,8 +173,13 @@ pub fn lqr(
     q: &[f64],
     r: f64,
 ) -> Result<LqrDesign, SynthError> {
-    let pr = LqrProblem::new(model, outputs, q, r)?;
-    let (p, iterations) = dare(&pr)?;
+    solve(&LqrProblem::new(model, outputs, q, r)?)
+}
+
+/// P (the DARE by [`dare`]), K, the relative residual and the closed-loop check
+/// ρ(Ã − B̃K) < 1 of a weighted problem, any number of inputs.
+pub fn solve(pr: &LqrProblem) -> Result<LqrDesign, SynthError> {
+    let (p, iterations) = dare(pr)?;
     let singular = || SynthError::Singular {
         what: "R̄ + B̃ᵀPB̃".into(),
     };
