@@ -244,3 +244,126 @@ mod tests {
         assert_ne!(r.profile(3, 0.001, 100), r.profile(4, 0.001, 100));
     }
 }
+
+/// Which track of the road a wheel runs in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Track {
+    /// The left wheels' track.
+    Left,
+    /// The right wheels' track.
+    Right,
+}
+
+/// Where a wheel meets the road: its track, and how far behind the front axle it runs (m; 0
+/// for a front wheel, the wheelbase for a rear one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelPath {
+    /// The track.
+    pub track: Track,
+    /// Distance behind the front axle, m (≥ 0).
+    pub behind_front: f64,
+}
+
+/// The road height under each wheel at the plant steps `i·h`, `i = 0 … len − 1`: each track's
+/// profile (`left`, `right`: the height the front axle meets at `i·h`, equally long) delayed
+/// for a wheel `behind_front` metres back by `behind_front / speed` seconds — a rear wheel
+/// meets the front wheel's road a wheelbase later. Between plant steps the profile is
+/// interpolated linearly; before the road reaches a wheel it sees the profile's first height.
+/// Refused for a speed that is not finite and positive, a distance that is not finite and
+/// non-negative, or tracks of different lengths.
+pub fn wheel_profiles(
+    left: &[f64],
+    right: &[f64],
+    h: f64,
+    speed: f64,
+    wheels: &[WheelPath],
+) -> Result<Vec<Vec<f64>>> {
+    if !(speed.is_finite() && speed > 0.0 && h.is_finite() && h > 0.0) {
+        return Err(RoadError(format!(
+            "wheel profiles need a positive speed and step (speed {speed:?} m/s, step {h:?} s)"
+        )));
+    }
+    if left.len() != right.len() {
+        return Err(RoadError(format!(
+            "the two tracks have {} and {} samples",
+            left.len(),
+            right.len()
+        )));
+    }
+    wheels
+        .iter()
+        .map(|wheel| {
+            let d = wheel.behind_front;
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(RoadError(format!(
+                    "a wheel {d:?} m behind the front axle: expected a finite distance ≥ 0"
+                )));
+            }
+            let track = match wheel.track {
+                Track::Left => left,
+                Track::Right => right,
+            };
+            // the delay in plant steps: whole steps and the fraction
+            let delay = d / speed / h;
+            Ok((0..track.len())
+                .map(|i| delayed(track, i as f64 - delay))
+                .collect())
+        })
+        .collect()
+}
+
+/// `track` at the (fractional) step `s`: linear between the neighbouring samples, the first
+/// sample for `s ≤ 0`, the last past the end.
+fn delayed(track: &[f64], s: f64) -> f64 {
+    let (Some(&first), Some(&last)) = (track.first(), track.last()) else {
+        return 0.0;
+    };
+    if s <= 0.0 {
+        return first;
+    }
+    let i = s.floor() as usize;
+    if i + 1 >= track.len() {
+        return last;
+    }
+    let frac = s - i as f64;
+    if frac == 0.0 {
+        track[i]
+    } else {
+        track[i] + (track[i + 1] - track[i]) * frac
+    }
+}
+
+/// Two random tracks of one road: the left one `filter.profile(seed)`, the right one
+/// `ρ·left + √(1 − ρ²)·other` with `other` the same filter's profile from an independent seed.
+/// Both have the road's spectrum (the filter is linear and the mix keeps the variance), and
+/// their coherence is `ρ²` at every frequency: a constant-coherence model (measured roads'
+/// coherence falls with frequency; `ρ = 0` gives independent tracks, `ρ = 1` one track
+/// twice). Refused for `ρ` outside `[0, 1]`.
+pub fn two_tracks(
+    filter: &RandomRoad,
+    seed: u64,
+    h: f64,
+    steps: usize,
+    coherence: f64,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    if !(0.0..=1.0).contains(&coherence) {
+        return Err(RoadError(format!(
+            "track coherence {coherence:?}: expected a number in [0, 1]"
+        )));
+    }
+    let left = filter.profile(seed, h, steps);
+    let other = filter.profile(other_track_seed(seed), h, steps);
+    let (a, b) = (coherence, (1.0 - coherence * coherence).sqrt());
+    let right = left
+        .iter()
+        .zip(&other)
+        .map(|(l, o)| a * l + b * o)
+        .collect();
+    Ok((left, right))
+}
+
+/// The seed of the second track's independent profile (a fixed, documented map, so a seed
+/// always gives the same pair of tracks).
+pub fn other_track_seed(seed: u64) -> u64 {
+    seed ^ 0x5851_F42D_4C95_7F2D
+}
