@@ -10,7 +10,6 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use synth::ir::Severity;
 use synth::pipeline::{self, BuildOptions, BuildOutcome, PipelineError};
 
 #[derive(Parser)]
@@ -134,21 +133,7 @@ fn ir(spec_path: &Path, output: Option<&Path>) -> Result<(), PipelineError> {
 }
 
 fn print_diagnostics(design: &pipeline::Design) {
-    let ir = &design.ir;
-    for f in &design.footprints {
-        if let Some(message) = synth::footprint::warning(f) {
-            eprintln!("warning[memory]: {}: {message}", ir.name);
-        }
-    }
-    for d in &ir.diagnostics {
-        let label = match d.severity {
-            Severity::Info => "note",
-            Severity::Warning => "warning",
-            Severity::Error => "error",
-        };
-        eprintln!("{label}[{}]: {}", d.code, d.message);
-        if let Some(hint) = &d.hint {
-            eprintln!("  = hint: {hint}");
-        }
+    for (_, text) in pipeline::design_messages(design) {
+        eprintln!("{text}");
     }
 }

@@ -21,9 +21,9 @@
 //! ```no_run
 //! // build.rs
 //! fn main() {
-//!     if let Err(e) = synth::pipeline::compile_to_out_dir("controller.toml") {
-//!         panic!("{e}");
-//!     }
+//!     // the design's warnings appear as cargo warnings; a spec error is printed located,
+//!     // and fails the build (`.deny_warnings(true)` fails it on a warning too)
+//!     synth::pipeline::BuildScript::new("controller.toml").run_or_exit();
 //! }
 //! ```
 //! ```ignore
@@ -38,7 +38,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::footprint::{self, Footprint};
-use crate::ir::Ir;
+use crate::ir::{Ir, Severity};
 
 /// Everything known about one spec after synthesis.
 #[derive(Debug, Clone)]
@@ -113,6 +113,16 @@ pub enum PipelineError {
         .0.display()
     )]
     ForeignLibRs(PathBuf),
+    /// A build script that denies warnings met some ([`BuildScript::deny_warnings`]).
+    #[error(
+        "error: {spec}: {count} design warning(s), and this build denies warnings (each is shown above as a cargo warning)\n  = hint: fix the design, or drop `.deny_warnings(true)` from build.rs"
+    )]
+    Warnings {
+        /// The spec, as diagnostics name it.
+        spec: String,
+        /// How many warnings.
+        count: usize,
+    },
     /// `compile_to_out_dir` outside a build script.
     #[error("error: OUT_DIR is not set (compile_to_out_dir is meant for build.rs)")]
     NoOutDir,
@@ -457,25 +467,144 @@ pub fn ir_json(ir: &Ir) -> Result<String, PipelineError> {
 
 /// For `build.rs`: synthesize `spec` and write `$OUT_DIR/<name>.rs`, the
 /// module wrapped in `pub mod <name> { … }` for `include!`; tells cargo to
-/// rerun when the spec or a CSV road it reads changes.
+/// rerun when the spec or a CSV road it reads changes, and forwards the design's warnings as
+/// `cargo:warning=` lines ([`BuildScript`] with its defaults).
 pub fn compile_to_out_dir(spec: impl AsRef<Path>) -> Result<PathBuf, PipelineError> {
-    let spec = spec.as_ref();
-    println!("cargo:rerun-if-changed={}", spec.display());
-    let out_dir = std::env::var_os("OUT_DIR").ok_or(PipelineError::NoOutDir)?;
-    let design = synthesize_file(spec)?;
-    let base = spec.parent().unwrap_or(Path::new("."));
-    for scenario in &design.spec.simulation.scenarios {
-        if let spec::Road::Csv { path, .. } = &scenario.road {
-            println!("cargo:rerun-if-changed={}", base.join(path).display());
+    BuildScript::new(spec).run()
+}
+
+/// What `synth build` says about a design besides writing it: the memory warnings of its
+/// footprints and its diagnostics, each `(severity, text)` with the text as `synth build`
+/// prints it (`warning[code]: message`, `  = hint: …` on the next line).
+pub fn design_messages(design: &Design) -> Vec<(Severity, String)> {
+    let ir = &design.ir;
+    let mut out = Vec::new();
+    for f in &design.footprints {
+        if let Some(message) = footprint::warning(f) {
+            out.push((
+                Severity::Warning,
+                format!("warning[memory]: {}: {message}", ir.name),
+            ));
         }
     }
-    let path = Path::new(&out_dir).join(format!("{}.rs", design.ir.name));
-    let source = codegen::generate_for_include(&design.ir)?;
-    codegen::write_if_changed(&path, &source).map_err(|source| PipelineError::Io {
-        path: path.clone(),
-        source,
-    })?;
-    Ok(path)
+    for d in &ir.diagnostics {
+        let label = match d.severity {
+            Severity::Info => "note",
+            Severity::Warning => "warning",
+            Severity::Error => "error",
+        };
+        let mut text = format!("{label}[{}]: {}", d.code, d.message);
+        if let Some(hint) = &d.hint {
+            text.push_str(&format!("\n  = hint: {hint}"));
+        }
+        out.push((d.severity, text));
+    }
+    out
+}
+
+/// The `build.rs` route, configured: synthesize a spec, write its module into `OUT_DIR` for
+/// `include!`, and tell cargo what it needs to know — `cargo:rerun-if-changed=` for the spec
+/// and every CSV road it reads, and each design warning as `cargo:warning=` lines (cargo shows
+/// them in the build's output) — optionally failing the build on a warning.
+///
+/// ```no_run
+/// // build.rs
+/// fn main() {
+///     synth::pipeline::BuildScript::new("controller.toml")
+///         .deny_warnings(true)
+///         .run_or_exit();
+/// }
+/// ```
+#[derive(Debug, Clone)]
+pub struct BuildScript {
+    spec: PathBuf,
+    deny_warnings: bool,
+}
+
+impl BuildScript {
+    /// The build of `spec`, warnings shown but not fatal.
+    pub fn new(spec: impl AsRef<Path>) -> Self {
+        BuildScript {
+            spec: spec.as_ref().to_path_buf(),
+            deny_warnings: false,
+        }
+    }
+
+    /// Fail the build when the design has a warning (after showing every one).
+    pub fn deny_warnings(mut self, deny: bool) -> Self {
+        self.deny_warnings = deny;
+        self
+    }
+
+    /// Run it: the path of the written module, or why not. Cargo's directives go to standard
+    /// output, as a build script's must.
+    pub fn run(&self) -> Result<PathBuf, PipelineError> {
+        let out_dir = std::env::var_os("OUT_DIR").ok_or(PipelineError::NoOutDir)?;
+        self.run_into(Path::new(&out_dir), &mut std::io::stdout().lock())
+    }
+
+    /// [`BuildScript::run`], and on failure the located error on standard error and exit
+    /// status 1 (cargo shows it as the build script's output, without a panic's backtrace
+    /// note).
+    pub fn run_or_exit(&self) -> PathBuf {
+        match self.run() {
+            Ok(path) => path,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1)
+            }
+        }
+    }
+
+    /// [`BuildScript::run`] into `out_dir`, the directives written to `directives`.
+    pub fn run_into(
+        &self,
+        out_dir: &Path,
+        directives: &mut impl std::io::Write,
+    ) -> Result<PathBuf, PipelineError> {
+        let spec = &self.spec;
+        let mut say = |line: String| -> Result<(), PipelineError> {
+            writeln!(directives, "{line}").map_err(|source| PipelineError::Io {
+                path: PathBuf::from("<build script output>"),
+                source,
+            })
+        };
+        say(format!("cargo:rerun-if-changed={}", spec.display()))?;
+        let design = synthesize_file(spec)?;
+        let base = spec.parent().unwrap_or(Path::new("."));
+        for scenario in &design.spec.simulation.scenarios {
+            if let spec::Road::Csv { path, .. } = &scenario.road {
+                say(format!(
+                    "cargo:rerun-if-changed={}",
+                    base.join(path).display()
+                ))?;
+            }
+        }
+        let warnings: Vec<String> = design_messages(&design)
+            .into_iter()
+            .filter(|(severity, _)| *severity != Severity::Info)
+            .map(|(_, text)| text)
+            .collect();
+        for text in &warnings {
+            // one directive per line: cargo reads a directive up to the end of its line
+            for line in text.lines() {
+                say(format!("cargo:warning={line}"))?;
+            }
+        }
+        if self.deny_warnings && !warnings.is_empty() {
+            return Err(PipelineError::Warnings {
+                spec: display_path(spec),
+                count: warnings.len(),
+            });
+        }
+        let path = out_dir.join(format!("{}.rs", design.ir.name));
+        let source = codegen::generate_for_include(&design.ir)?;
+        codegen::write_if_changed(&path, &source).map_err(|source| PipelineError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        Ok(path)
+    }
 }
 
 /// The spec path as named in the `@generated` header and in diagnostics:

@@ -1,7 +1,6 @@
-//! Generates the controller of `spec/suv.toml` into OUT_DIR at build time.
+//! Generates the controller of `spec/suv.toml` into OUT_DIR at build time: the design's
+//! warnings appear as cargo warnings, a spec error fails the build with its location.
 
 fn main() {
-    if let Err(e) = synth::pipeline::compile_to_out_dir("spec/suv.toml") {
-        panic!("{e}");
-    }
+    synth::pipeline::BuildScript::new("spec/suv.toml").run_or_exit();
 }
