@@ -468,3 +468,14 @@ pub enum Severity {
     /// The design is refused.
     Error,
 }
+
+impl Severity {
+    /// How every command labels it: `note`, `warning`, `error`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Info => "note",
+            Self::Warning => "warning",
+            Self::Error => "error",
+        }
+    }
+}

@@ -488,12 +488,7 @@ pub fn design_messages(design: &Design) -> Vec<(Severity, String)> {
         }
     }
     for d in &ir.diagnostics {
-        let label = match d.severity {
-            Severity::Info => "note",
-            Severity::Warning => "warning",
-            Severity::Error => "error",
-        };
-        let mut text = format!("{label}[{}]: {}", d.code, d.message);
+        let mut text = format!("{}[{}]: {}", d.severity.label(), d.code, d.message);
         if let Some(hint) = &d.hint {
             text.push_str(&format!("\n  = hint: {hint}"));
         }

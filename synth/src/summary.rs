@@ -1,7 +1,7 @@
 //! The one-screen design summary shown by `synth check`.
 
 use crate::footprint::{self, Footprint, bytes};
-use crate::ir::{Ir, Severity, Signal};
+use crate::ir::{Ir, Signal};
 use spec::{PlantKind, Spec};
 use std::fmt::Write;
 
@@ -90,11 +90,7 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
         let _ = writeln!(s, "  none");
     }
     for d in &ir.diagnostics {
-        let level = match d.severity {
-            Severity::Info => "info",
-            Severity::Warning => "warning",
-            Severity::Error => "error",
-        };
+        let level = d.severity.label();
         let _ = writeln!(s, "  {level}[{}]: {}", d.code, d.message);
         if let Some(h) = &d.hint {
             let _ = writeln!(s, "    hint: {h}");
