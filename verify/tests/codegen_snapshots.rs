@@ -91,10 +91,19 @@ fn generated_code_is_current() {
 /// The one-screen design summary `synth check` prints, diagnostics included.
 #[test]
 fn check_summaries_are_snapshotted() {
+    // every spec's snapshot is compared (and, when it changed, written as `.snap.new`) before
+    // the test fails, so one run shows every change
+    let mut changed = Vec::new();
     for rel in shipped_specs() {
         let (spec, ir) = synthesize(&rel);
-        insta::assert_snapshot!(format!("check_{}", ir.name), synth::summary(&spec, &ir));
+        let summary = synth::summary(&spec, &ir);
+        let name = format!("check_{}", ir.name);
+        let compared = std::panic::catch_unwind(|| insta::assert_snapshot!(name.clone(), summary));
+        if compared.is_err() {
+            changed.push(name);
+        }
     }
+    assert!(changed.is_empty(), "changed snapshots: {changed:?}");
 }
 
 #[test]
