@@ -111,3 +111,75 @@ pub fn predict(model: &Discrete, h: Horizon, steps: &[usize]) -> Prediction {
     }
     out
 }
+
+/// The model of [`predict_inputs`]: `x⁺ = A x + B u + F w`, `y = C x + D u + E w` with `m`
+/// inputs and `d` disturbances (`B`: `n × m`, `F`: `n × d`, `D`: `p × m`, `E`: `p × d`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// `A` (n × n).
+    pub a: DMatrix<f64>,
+    /// `B` (n × m).
+    pub b: DMatrix<f64>,
+    /// `F` (n × d).
+    pub f: DMatrix<f64>,
+    /// `C` (p × n).
+    pub c: DMatrix<f64>,
+    /// `D` (p × m).
+    pub d: DMatrix<f64>,
+    /// `E` (p × d): the disturbance's direct effect on the outputs.
+    pub e: DMatrix<f64>,
+}
+
+/// [`predict`] for `m` inputs and `d` disturbances: `Ŷ = Â x + B̂ U + F̂ W` with the moves
+/// `U = [u_0 … u_Nc]` stacked move by move (`u_j` its `m` inputs, column `j·m + i`; each input
+/// held after Nc) and the preview `W = [w_0 … w_{Np−1}]` stacked step by step (column `j·d + r`;
+/// zero without preview). Row `k·p + l` is output `l` at `steps[k]`; `y_j` reads `w_j` through
+/// `E` (step `j = Np` has no preview sample and reads none). With one input, one disturbance and
+/// `E = 0` it is [`predict`] (`synth/tests/predict_inputs.rs`).
+pub fn predict_inputs(model: &Model, h: Horizon, steps: &[usize]) -> Prediction {
+    let (n, p) = (model.a.nrows(), model.c.nrows());
+    let (m, d) = (model.b.ncols(), model.f.ncols());
+    let (nu, nw) = (h.n_moves() * m, h.np * d);
+    let last = steps.iter().copied().max().unwrap_or(0).min(h.np);
+    let mut phi = DMatrix::<f64>::identity(n, n);
+    let mut g = DMatrix::<f64>::zeros(n, nu);
+    let mut e = DMatrix::<f64>::zeros(n, nw);
+    let mut out = Prediction {
+        steps: steps.to_vec(),
+        p,
+        x: DMatrix::zeros(steps.len() * p, n),
+        u: DMatrix::zeros(steps.len() * p, nu),
+        w: DMatrix::zeros(steps.len() * p, nw),
+    };
+    for j in 0..=last {
+        for (k, _) in steps.iter().enumerate().filter(|(_, s)| **s == j) {
+            let rows = k * p;
+            out.x
+                .view_mut((rows, 0), (p, n))
+                .copy_from(&(&model.c * &phi));
+            let mut yu = &model.c * &g;
+            let mut block = yu.columns_mut(h.move_at(j) * m, m);
+            block += &model.d;
+            out.u.view_mut((rows, 0), (p, nu)).copy_from(&yu);
+            let mut yw = &model.c * &e;
+            if h.preview && j < h.np {
+                let mut block = yw.columns_mut(j * d, d);
+                block += &model.e;
+            }
+            out.w.view_mut((rows, 0), (p, nw)).copy_from(&yw);
+        }
+        if j == last {
+            break;
+        }
+        phi = &model.a * &phi;
+        g = &model.a * &g;
+        let mut block = g.columns_mut(h.move_at(j) * m, m);
+        block += &model.b;
+        e = &model.a * &e;
+        if h.preview {
+            let mut block = e.columns_mut(j * d, d);
+            block += &model.f;
+        }
+    }
+    out
+}
