@@ -12,6 +12,8 @@
 use std::fmt;
 use std::ops::Range;
 
+use crate::text::escape;
+
 /// One spec error: where it is, which key, what is wrong, what was expected.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Diagnostic {
@@ -98,33 +100,53 @@ impl From<Diagnostic> for Diagnostics {
     }
 }
 
+/// Rendered like rustc's; every field is untrusted (a refused name, a key, a path, a line of
+/// the spec) and shown [`escape`]d, so no control or bidirectional character reaches the
+/// terminal; tabs in the snippet become 4 spaces, and the carets stay under the escaped text.
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let message = escape(&self.message);
         if self.key.is_empty() {
-            writeln!(f, "error: {}", self.message)?;
+            writeln!(f, "error: {message}")?;
         } else {
-            writeln!(f, "error[{}]: {}", self.key, self.message)?;
+            writeln!(f, "error[{}]: {message}", escape(&self.key))?;
         }
         let number = self.line.to_string();
         let pad = " ".repeat(number.len());
-        write!(f, "{pad}--> {}:{}:{}", self.file, self.line, self.column)?;
+        write!(
+            f,
+            "{pad}--> {}:{}:{}",
+            escape(&self.file),
+            self.line,
+            self.column
+        )?;
         if !self.snippet.is_empty() || self.caret_len > 0 {
-            let lead: String = self
-                .snippet
-                .chars()
-                .take(self.caret_offset)
-                .map(|c| if c == '\t' { '\t' } else { ' ' })
-                .collect();
-            write!(f, "\n{pad} |\n{number} | {}", self.snippet)?;
-            write!(f, "\n{pad} | {lead}{}", "^".repeat(self.caret_len.max(1)))?;
+            let shown: Vec<String> = self.snippet.chars().map(snippet_char).collect();
+            let width = |range: std::ops::Range<usize>| -> usize {
+                range
+                    .map(|i| shown.get(i).map_or(1, |s| s.chars().count()))
+                    .sum()
+            };
+            let lead = " ".repeat(width(0..self.caret_offset));
+            let carets = width(self.caret_offset..self.caret_offset + self.caret_len).max(1);
+            write!(f, "\n{pad} |\n{number} | {}", shown.concat())?;
+            write!(f, "\n{pad} | {lead}{}", "^".repeat(carets))?;
         }
         if let Some(expected) = &self.expected {
-            write!(f, "\n{pad} = expected: {expected}")?;
+            write!(f, "\n{pad} = expected: {}", escape(expected))?;
         }
         if let Some(hint) = &self.hint {
-            write!(f, "\n{pad} = hint: {hint}")?;
+            write!(f, "\n{pad} = hint: {}", escape(hint))?;
         }
         Ok(())
+    }
+}
+
+/// How one character of a snippet is shown: a tab as 4 spaces, an unsafe character escaped.
+fn snippet_char(c: char) -> String {
+    match c {
+        '\t' => "    ".to_string(),
+        c => escape(c.encode_utf8(&mut [0; 4])).into_owned(),
     }
 }
 
@@ -143,3 +165,38 @@ impl fmt::Display for Diagnostics {
 impl std::error::Error for Diagnostic {}
 
 impl std::error::Error for Diagnostics {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rendering_escapes_every_field_and_keeps_the_carets_under_the_text() {
+        let mut d = Diagnostic::at_file_start("f\u{202e}.toml", "k\u{1b}", "bad `\u{7}`")
+            .expected("x\u{0}")
+            .hint("y\u{2028}");
+        d.snippet = "\tname = \"a\u{1b}[2Jb\" # \u{1b}".to_string();
+        // the carets under `"a…b"`: 8 characters in, 8 long
+        (d.caret_offset, d.caret_len) = (8, 8);
+        let text = d.to_string();
+        assert!(
+            text.chars()
+                .all(|c| c == '\n' || !crate::text::is_unsafe(c)),
+            "{text:?}"
+        );
+        for shown in [
+            "error[k\\u{1b}]: bad `\\u{7}`",
+            "--> f\\u{202e}.toml:1:1",
+            "= expected: x\\u{0}",
+            "= hint: y\\u{2028}",
+        ] {
+            assert!(text.contains(shown), "`{shown}` not in\n{text}");
+        }
+        let lines: Vec<&str> = text.lines().collect();
+        let source = lines.iter().find(|l| l.starts_with("1 | ")).unwrap();
+        let carets = lines.iter().find(|l| l.contains('^')).unwrap();
+        assert_eq!(*source, "1 |     name = \"a\\u{1b}[2Jb\" # \\u{1b}");
+        let at = carets.find('^').unwrap();
+        assert_eq!(&source[at..at + carets.len() - at], "\"a\\u{1b}[2Jb\"");
+    }
+}

@@ -10,6 +10,7 @@ pub mod diag;
 pub mod model;
 mod parse;
 pub mod source;
+pub mod text;
 
 use std::path::Path;
 

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use spec::text::{escape, escape_path};
 use synth::ir::Severity;
 use synth::pipeline::{self, BuildOptions, BuildOutcome, PipelineError};
 
@@ -59,7 +60,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = Cli::try_parse().unwrap_or_else(|e| exit_on_arguments(e));
     let result = match cli.command {
         Command::Check { specs } => check(&specs),
         Command::Build {
@@ -104,15 +105,15 @@ fn build(specs: &[PathBuf], out_dir: &Path, options: BuildOptions) -> Result<(),
     let mut stale = Vec::new();
     for outcome in pipeline::emit_all(&designs, out_dir, options)? {
         match outcome {
-            BuildOutcome::Unchanged(path) => eprintln!("up to date: {}", path.display()),
-            BuildOutcome::Written(path) => eprintln!("wrote: {}", path.display()),
+            BuildOutcome::Unchanged(path) => eprintln!("up to date: {}", escape_path(&path)),
+            BuildOutcome::Written(path) => eprintln!("wrote: {}", escape_path(&path)),
             BuildOutcome::Stale(path) => stale.push(path),
         }
     }
     if stale.is_empty() {
         return Ok(());
     }
-    let list: Vec<String> = stale.iter().map(|p| p.display().to_string()).collect();
+    let list: Vec<String> = stale.iter().map(|p| escape_path(p)).collect();
     Err(PipelineError::Stale(list))
 }
 
@@ -137,7 +138,7 @@ fn print_diagnostics(design: &pipeline::Design) {
     let ir = &design.ir;
     for f in &design.footprints {
         if let Some(message) = synth::footprint::warning(f) {
-            eprintln!("warning[memory]: {}: {message}", ir.name);
+            eprintln!("warning[memory]: {}: {}", ir.name, escape(&message));
         }
     }
     for d in &ir.diagnostics {
@@ -146,9 +147,23 @@ fn print_diagnostics(design: &pipeline::Design) {
             Severity::Warning => "warning",
             Severity::Error => "error",
         };
-        eprintln!("{label}[{}]: {}", d.code, d.message);
+        eprintln!("{label}[{}]: {}", escape(&d.code), escape(&d.message));
         if let Some(hint) = &d.hint {
-            eprintln!("  = hint: {hint}");
+            eprintln!("  = hint: {}", escape(hint));
         }
     }
+}
+
+/// Help and version as clap prints them; an error about the arguments with each of its lines
+/// [`escape`]d (clap echoes an argument as typed, and a file name from a glob can hold a
+/// terminal escape), then clap's exit status.
+fn exit_on_arguments(e: clap::Error) -> ! {
+    if !e.use_stderr() {
+        let _ = e.print();
+    } else {
+        let text = e.to_string();
+        let lines: Vec<_> = text.lines().map(escape).collect();
+        eprintln!("{}", lines.join("\n"));
+    }
+    std::process::exit(e.exit_code())
 }

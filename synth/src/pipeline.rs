@@ -37,6 +37,8 @@
 
 use std::path::{Path, PathBuf};
 
+use spec::text::{escape, escape_display, escape_path};
+
 use crate::footprint::{self, Footprint};
 use crate::ir::Ir;
 
@@ -71,20 +73,22 @@ pub struct BuildOptions {
     pub force: bool,
 }
 
-/// Any failure of the pipeline, printable for a user.
+/// Any failure of the pipeline, printable for a user: every name, path and message of the
+/// spec or the file system in it is shown through [`spec::text::escape`], so no control or
+/// bidirectional character reaches the terminal.
 #[derive(Debug, thiserror::Error)]
 pub enum PipelineError {
     /// The spec did not parse or validate, or synthesis refused it (every error, located).
     #[error("{0}")]
     Spec(#[from] spec::Diagnostics),
     /// Synthesis refused the design.
-    #[error("error: synthesis failed: {0}")]
+    #[error("error: synthesis failed: {}", escape_display(.0))]
     Synth(#[from] crate::SynthError),
     /// Code generation failed (e.g. a non-finite matrix entry).
-    #[error("error: code generation failed: {0}")]
+    #[error("error: code generation failed: {}", escape_display(.0))]
     Codegen(#[from] codegen::CodegenError),
     /// A file could not be read or written.
-    #[error("error: {}: {source}", path.display())]
+    #[error("error: {}: {}", escape_path(path), escape_display(source))]
     Io {
         /// The file.
         path: PathBuf,
@@ -92,25 +96,25 @@ pub enum PipelineError {
         source: std::io::Error,
     },
     /// The IR could not be serialized.
-    #[error("error: IR serialization failed: {0}")]
+    #[error("error: IR serialization failed: {}", escape_display(.0))]
     Json(#[from] serde_json::Error),
     /// `build --check` found modules that differ from what their specs produce.
     #[error(
         "error: generated code is stale: {}\n  = hint: run `cargo run -p synth -- build <spec>` and commit the result",
-        .0.join(", ")
+        .0.iter().map(|p| escape(p)).collect::<Vec<_>>().join(", ")
     )]
     Stale(Vec<String>),
     /// The output directory is not a generated crate's `src`.
     #[error(
         "error: {}: no lib.rs here\n  = hint: run from the workspace root or pass --out-dir <crate>/src",
-        .0.display()
+        escape_path(.0)
     )]
     NoLibRs(PathBuf),
     /// The output directory's `lib.rs` was not written by `synth build` and holds more than
     /// comments.
     #[error(
         "error: {}: this lib.rs was not written by synth build, which writes it whole (one `pub mod` per generated module)\n  = hint: move its code to another file, or pass --force to replace it",
-        .0.display()
+        escape_path(.0)
     )]
     ForeignLibRs(PathBuf),
     /// `compile_to_out_dir` outside a build script.
@@ -118,7 +122,8 @@ pub enum PipelineError {
     NoOutDir,
     /// Two specs of one call have the same `name`.
     #[error(
-        "error: specs `{first}` and `{second}` are both named `{name}`: both would write {name}.rs\n  = hint: give one of them another `name`"
+        "error: specs `{}` and `{}` are both named `{name}`: both would write {name}.rs\n  = hint: give one of them another `name`",
+        escape(first), escape(second), name = escape(name)
     )]
     DuplicateName {
         /// The module name.
@@ -131,7 +136,7 @@ pub enum PipelineError {
     /// The module file exists and was generated from another spec (or by hand).
     #[error(
         "error: {}: spec `{spec}` would overwrite the module of {owner}\n  = hint: give `{spec}` another `name`, or pass --force to replace the module",
-        .module.display()
+        escape_path(.module), spec = escape(spec), owner = escape(owner)
     )]
     Collision {
         /// The module file.

@@ -2,6 +2,7 @@
 
 use crate::footprint::{self, Footprint, bytes};
 use crate::ir::{Ir, Severity, Signal};
+use spec::text::escape;
 use spec::{PlantKind, Spec};
 use std::fmt::Write;
 
@@ -17,7 +18,7 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
         ),
         PlantKind::StateSpace => "state-space model".to_string(),
     };
-    let _ = writeln!(s, "spec `{}` ({})", ir.name, ir.spec_path);
+    let _ = writeln!(s, "spec `{}` ({})", ir.name, escape(&ir.spec_path));
     if !ir.description.is_empty() {
         let _ = writeln!(s, "  {}", ir.description);
     }
@@ -95,9 +96,9 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
             Severity::Warning => "warning",
             Severity::Error => "error",
         };
-        let _ = writeln!(s, "  {level}[{}]: {}", d.code, d.message);
+        let _ = writeln!(s, "  {level}[{}]: {}", d.code, escape(&d.message));
         if let Some(h) = &d.hint {
-            let _ = writeln!(s, "    hint: {h}");
+            let _ = writeln!(s, "    hint: {}", escape(h));
         }
     }
     s

@@ -515,3 +515,145 @@ fn a_plant_the_input_cannot_move_is_diagnosed() {
     let o = synth(&dir, &["check", "fine.toml"]);
     assert!(!String::from_utf8_lossy(&o.stdout).contains("uncontrollable"));
 }
+
+/// A control, bidirectional or separator character that must never reach a terminal raw
+/// (newlines are the output's own line breaks).
+fn raw_hazard(text: &str) -> Option<char> {
+    text.chars()
+        .find(|&c| c != '\n' && spec::text::is_unsafe(c))
+}
+
+/// Names, keys, paths and lines of a spec that hold a terminal escape (OSC title, clear
+/// screen), a NUL, a bidi override or a newline are shown escaped by every message of
+/// `check` and `build` (spec diagnostics, synthesis and pipeline errors, the argument
+/// parser's), never raw.
+#[test]
+fn hostile_text_is_shown_escaped_in_every_message() {
+    const OSC: &str = "a\\u001b]0;PWNED\\u0007\\u001b[2J";
+    const OSC_SHOWN: &str = "a\\u{1b}]0;PWNED\\u{7}\\u{1b}[2J";
+    let states = "states = [\"stroke\", \"velocity\"]";
+    let outputs = "outputs = [\"stroke\", \"velocity\"]";
+    let period = "period = 0.005";
+    let bad_period = "period = -0.005";
+    let module = named("hostile");
+    // (case, spec file name, spec text, arguments before the file, text to find escaped)
+    let cases: Vec<(&str, String, String, Vec<&str>, String)> = vec![
+        (
+            "state name",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[(states, &format!("states = [\"{OSC}\", \"velocity\"]"))],
+            ),
+            vec!["check"],
+            OSC_SHOWN.into(),
+        ),
+        (
+            "output name",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[(outputs, "outputs = [\"stroke\", \"evil\\u202egnp.exe\"]")],
+            ),
+            vec!["check"],
+            "evil\\u{202e}gnp.exe".into(),
+        ),
+        (
+            "spec name",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[("name = \"hostile\"", "name = \"nul\\u0000name\"")],
+            ),
+            vec!["build", "--out-dir", "out"],
+            "nul\\u{0}name".into(),
+        ),
+        (
+            "unknown key",
+            "s.toml".into(),
+            edit(&module, &[(period, &format!("{period}\n\"k{OSC}\" = 1"))]),
+            vec!["check"],
+            format!("k{OSC_SHOWN}"),
+        ),
+        (
+            "raw escape in a comment (the snippet)",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[(period, &format!("{period} # \u{1b}]0;PWNED\u{7}"))],
+            ),
+            vec!["check"],
+            "# \\u{1b}]0;PWNED\\u{7}".into(),
+        ),
+        (
+            "file name",
+            "e\u{1b}]0;PWNED\u{7}\u{202e}.toml".into(),
+            edit(&module, &[(period, bad_period)]),
+            vec!["check"],
+            "e\\u{1b}]0;PWNED\\u{7}\\u{202e}.toml".into(),
+        ),
+        (
+            "file name with a newline, built",
+            "two\nlines.toml".into(),
+            edit(&module, &[(period, bad_period)]),
+            vec!["build", "--out-dir", "out"],
+            "two\\u{a}lines.toml".into(),
+        ),
+        (
+            "missing file",
+            "present.toml".into(),
+            module.clone(),
+            vec!["check", "missing\u{1b}[2J\u{202e}.toml"],
+            "missing\\u{1b}[2J\\u{202e}.toml".into(),
+        ),
+        (
+            "output directory",
+            "s.toml".into(),
+            module.clone(),
+            vec!["build", "--out-dir", "o\u{1b}]0;PWNED\u{7}"],
+            "o\\u{1b}]0;PWNED\\u{7}".into(),
+        ),
+        (
+            "argument",
+            "s.toml".into(),
+            module.clone(),
+            // (clap itself drops ANSI sequences from what it echoes, not a bidi override)
+            vec!["bogus\u{202e}txt\u{1b}]0;PWNED\u{7}"],
+            "bogus\\u{202e}txt".into(),
+        ),
+    ];
+    for (case, file, text, args, shown) in &cases {
+        let dir = scratch("escaped");
+        write(&dir, file, text);
+        let mut args = args.clone();
+        if !matches!(*case, "missing file" | "argument") {
+            args.push(file);
+        }
+        let o = synth(&dir, &args);
+        let (out, err) = (String::from_utf8_lossy(&o.stdout), stderr(&o));
+        assert!(!o.status.success(), "{case}: accepted\n{out}");
+        assert_eq!(raw_hazard(&err), None, "{case}: raw in {err:?}");
+        assert_eq!(raw_hazard(&out), None, "{case}: raw in {out:?}");
+        assert!(
+            err.contains(shown.as_str()),
+            "{case}: `{shown}` not in\n{err}"
+        );
+    }
+}
+
+/// The owner a module's `@generated` line names is read from a file: shown escaped too.
+#[test]
+fn a_hostile_owner_in_a_module_header_is_shown_escaped() {
+    let dir = scratch("escaped-owner");
+    write(&dir, "s.toml", &named("owned"));
+    write(
+        &dir,
+        "out/owned.rs",
+        "// @generated by synth from x\u{1b}]0;PWNED\u{7}.toml. Do not edit by hand.\n",
+    );
+    let o = build(&dir, &["s.toml"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert_eq!(raw_hazard(&err), None, "{err:?}");
+    assert!(err.contains("x\\u{1b}]0;PWNED\\u{7}.toml"), "{err}");
+}

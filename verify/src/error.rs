@@ -1,5 +1,6 @@
 //! The errors of the verification crate.
 
+use spec::text::{escape, escape_display};
 use thiserror::Error;
 
 impl From<verify_reference::Error> for VerifyError {
@@ -17,14 +18,21 @@ impl From<synth::road::RoadError> for VerifyError {
     }
 }
 
-/// Everything that can go wrong while simulating, rebuilding or reporting.
+/// Everything that can go wrong while simulating, rebuilding or reporting. Shown with every
+/// name, path and message of the spec or the file system in it [`escape`]d, so no control or
+/// bidirectional character reaches the terminal.
 #[derive(Debug, Error)]
 pub enum VerifyError {
     /// The spec's matrices or settings cannot be used as given.
-    #[error("invalid spec: {0}")]
+    #[error("invalid spec: {}", escape(.0))]
     Spec(String),
     /// A controller module does not match the spec it is run against.
-    #[error("controller `{controller}` does not fit spec `{spec}`: {reason}")]
+    #[error(
+        "controller `{}` does not fit spec `{}`: {}",
+        escape(controller),
+        escape(spec),
+        escape(reason)
+    )]
     Mismatch {
         /// Controller name.
         controller: String,
@@ -35,7 +43,7 @@ pub enum VerifyError {
     },
     /// The spec's generated module is missing from this build of verify, stale,
     /// or generated from another spec: nothing was run.
-    #[error("{problem}\n  fix: {}", fix(.spec_file.as_deref()))]
+    #[error("{}\n  fix: {}", escape(problem), fix(.spec_file.as_deref()))]
     Module {
         /// Spec name.
         spec: String,
@@ -45,13 +53,13 @@ pub enum VerifyError {
         spec_file: Option<String>,
     },
     /// The reference QP could not be solved (not infeasibility: a solver failure).
-    #[error("reference QP solver failed: {0}")]
+    #[error("reference QP solver failed: {}", escape(.0))]
     Solver(String),
     /// The generated controller and the independent reference disagree.
-    #[error("cross-check failed: {0}")]
+    #[error("cross-check failed: {}", escape_display(.0))]
     Disagreement(Box<crate::crosscheck::Disagreement>),
     /// Writing a report file failed.
-    #[error("i/o error on {path}: {source}")]
+    #[error("i/o error on {}: {}", escape(path), escape_display(source))]
     Io {
         /// The file.
         path: String,
@@ -59,7 +67,7 @@ pub enum VerifyError {
         source: std::io::Error,
     },
     /// Drawing a figure failed.
-    #[error("plotting {path}: {reason}")]
+    #[error("plotting {}: {}", escape(path), escape(reason))]
     Plot {
         /// The file.
         path: String,
@@ -70,7 +78,7 @@ pub enum VerifyError {
 
 /// The commands that bring a spec's module into verify.
 fn fix(spec_file: Option<&str>) -> String {
-    let file = spec_file.unwrap_or("SPEC");
+    let file = escape(spec_file.unwrap_or("SPEC"));
     format!(
         "run `cargo run --release -p synth -- build {file}`, then run verify through cargo \
          (`cargo run --release -p verify -- report {file}`), which rebuilds it with the \
@@ -85,7 +93,7 @@ impl VerifyError {
             VerifyError::Module { spec, problem, .. } => VerifyError::Module {
                 spec,
                 problem,
-                spec_file: Some(path.display().to_string()),
+                spec_file: Some(spec::text::escape_path(path)),
             },
             other => other,
         }

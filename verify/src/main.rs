@@ -15,6 +15,7 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use miette::{IntoDiagnostic, Result, miette};
+use spec::text::{escape, escape_display, escape_path};
 use verify::report::{self, Options, Source};
 
 #[derive(Parser)]
@@ -136,7 +137,10 @@ struct TuneArgs {
 }
 
 fn main() -> Result<()> {
-    match Cli::parse().command {
+    match Cli::try_parse()
+        .unwrap_or_else(|e| exit_on_arguments(e))
+        .command
+    {
         Command::Report {
             spec,
             out,
@@ -169,7 +173,7 @@ fn main() -> Result<()> {
             }
             if let Some(dir) = out {
                 verify::output::write_all(&dir, &spec, &report, &runs).into_diagnostic()?;
-                eprintln!("wrote {}", dir.display());
+                eprintln!("wrote {}", escape_path(&dir));
             }
             Ok(())
         }
@@ -204,12 +208,13 @@ fn main() -> Result<()> {
                 records.extend(verify::target_inputs::record(&spec, steps).into_diagnostic()?);
             }
             let bytes = verify::target_inputs::encode(&records);
-            std::fs::write(&out, &bytes)
-                .map_err(|e| miette!("cannot write {}: {e}", out.display()))?;
+            std::fs::write(&out, &bytes).map_err(|e| {
+                miette!("cannot write {}: {}", escape_path(&out), escape_display(e))
+            })?;
             let total: usize = records.iter().map(|r| r.steps.len()).sum();
             eprintln!(
                 "wrote {}: {} records, {total} steps, {} bytes",
-                out.display(),
+                escape_path(&out),
                 records.len(),
                 bytes.len()
             );
@@ -227,7 +232,13 @@ fn main() -> Result<()> {
 fn tune(args: TuneArgs) -> Result<()> {
     use verify::controllers::ControllerKind;
     use verify::tune::{self, Knob, Settings};
-    let source = std::fs::read_to_string(&args.spec).into_diagnostic()?;
+    let source = std::fs::read_to_string(&args.spec).map_err(|e| {
+        miette!(
+            "cannot read {}: {}",
+            escape_path(&args.spec),
+            escape_display(e)
+        )
+    })?;
     let spec = spec::load(&args.spec).map_err(|d| miette!("{d}"))?;
     if std::fs::canonicalize(&args.out).ok() == std::fs::canonicalize(&args.spec).ok() {
         return Err(miette!(
@@ -239,7 +250,8 @@ fn tune(args: TuneArgs) -> Result<()> {
         "tsfo_mpc" => ControllerKind::TsfoMpc,
         other => {
             return Err(miette!(
-                "--controller must be `mpc` or `tsfo_mpc`, not `{other}`"
+                "--controller must be `mpc` or `tsfo_mpc`, not `{}`",
+                escape(other)
             ));
         }
     };
@@ -260,7 +272,8 @@ fn tune(args: TuneArgs) -> Result<()> {
             "np" => knobs.push(Knob::Np),
             other => {
                 return Err(miette!(
-                    "--vary takes weights, gains, alpha, np; not `{other}`"
+                    "--vary takes weights, gains, alpha, np; not `{}`",
+                    escape(other)
                 ));
             }
         }
@@ -321,10 +334,10 @@ fn tune(args: TuneArgs) -> Result<()> {
         args.spec.display()
     );
     verify::output::write_file(&args.out, &text).into_diagnostic()?;
-    eprintln!("wrote {}", args.out.display());
+    eprintln!("wrote {}", escape_path(&args.out));
     if let Some(svg) = args.svg {
         tune::tradeoff_svg(&outcome, &svg).into_diagnostic()?;
-        eprintln!("wrote {}", svg.display());
+        eprintln!("wrote {}", escape_path(&svg));
     }
     Ok(())
 }
@@ -357,4 +370,18 @@ impl verify::tune::Progress for Bar {
             bar.finish_and_clear();
         }
     }
+}
+
+/// Help and version as clap prints them; an error about the arguments with each of its lines
+/// [`escape`]d (clap echoes an argument as typed, and a file name from a glob can hold a
+/// terminal escape), then clap's exit status.
+fn exit_on_arguments(e: clap::Error) -> ! {
+    if !e.use_stderr() {
+        let _ = e.print();
+    } else {
+        let text = e.to_string();
+        let lines: Vec<_> = text.lines().map(escape).collect();
+        eprintln!("{}", lines.join("\n"));
+    }
+    std::process::exit(e.exit_code())
 }

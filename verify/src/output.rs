@@ -11,7 +11,7 @@ use crate::sim::Run;
 /// Write `contents` to `path`, creating its directory.
 pub fn write_file(path: &Path, contents: &str) -> Result<()> {
     let io = |source| VerifyError::Io {
-        path: path.display().to_string(),
+        path: spec::text::escape_path(path),
         source,
     };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

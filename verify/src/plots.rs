@@ -29,12 +29,12 @@ pub struct Panel {
 /// Draw `panels` stacked vertically into an SVG at `path`.
 pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
     let err = |e: String| VerifyError::Plot {
-        path: path.display().to_string(),
+        path: spec::text::escape_path(path),
         reason: e,
     };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| VerifyError::Io {
-            path: dir.display().to_string(),
+            path: spec::text::escape_path(dir),
             source,
         })?;
     }

@@ -198,3 +198,73 @@ fn a_motor_report_is_labelled_with_its_signals() {
     let svg = std::fs::read_to_string(out.join("disturbance_load_step.svg")).unwrap();
     assert!(svg.contains("load torque (N·m)"), "no label in the figure");
 }
+
+/// A name or a path that holds a terminal escape or a bidi override is shown escaped in
+/// every error of `verify` (spec diagnostics, its own errors, the paths it echoes).
+#[test]
+fn hostile_text_is_shown_escaped_in_every_error() {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/examples/state_space.toml");
+    let text = std::fs::read_to_string(&example).unwrap();
+    let states = "states = [\"stroke\", \"velocity\"]";
+    assert!(text.contains(states));
+    let hostile = text.replacen(
+        states,
+        "states = [\"a\\u001b]0;PWNED\\u0007\", \"velocity\"]",
+        1,
+    );
+    let bad_name = write_spec("escaped", "state.toml", &hostile);
+    let vehicle = Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/vehicle.toml");
+    let missing = "missing\u{1b}]0;PWNED\u{7}\u{202e}.toml";
+    let no_dir = "no\u{1b}[2Jdir/inputs.bin";
+    let cases: [(&str, Vec<&std::ffi::OsStr>, &str); 4] = [
+        (
+            "missing spec",
+            vec!["report".as_ref(), missing.as_ref()],
+            "missing\\u{1b}]0;PWNED\\u{7}\\u{202e}.toml",
+        ),
+        (
+            "state name",
+            vec!["bound".as_ref(), bad_name.as_os_str()],
+            "a\\u{1b}]0;PWNED\\u{7}",
+        ),
+        (
+            "output path",
+            vec![
+                "record-inputs".as_ref(),
+                example.as_os_str(),
+                "--steps".as_ref(),
+                "1".as_ref(),
+                "--out".as_ref(),
+                no_dir.as_ref(),
+            ],
+            "no\\u{1b}[2Jdir/inputs.bin",
+        ),
+        (
+            "argument",
+            vec![
+                "tune".as_ref(),
+                vehicle.as_os_str(),
+                "--out".as_ref(),
+                "tuned.toml".as_ref(),
+                "--controller".as_ref(),
+                "x\u{202e}y".as_ref(),
+            ],
+            "x\\u{202e}y",
+        ),
+    ];
+    for (case, args, shown) in cases {
+        let out = Command::new(env!("CARGO_BIN_EXE_verify"))
+            .current_dir(env!("CARGO_TARGET_TMPDIR"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{case}: accepted");
+        let raw = err.chars().find(|&c| c != '\n' && spec::text::is_unsafe(c));
+        assert_eq!(raw, None, "{case}: raw in {err:?}");
+        assert!(
+            squeeze(&err).contains(shown),
+            "{case}: `{shown}` not in\n{err}"
+        );
+    }
+}

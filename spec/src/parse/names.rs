@@ -128,7 +128,7 @@ pub(crate) fn text_problem(text: &str, max_chars: usize) -> Option<String> {
         if c == '\n' || c == '\t' {
             continue;
         }
-        if c.is_control() || is_bidi_control(c) || c == '\u{2028}' || c == '\u{2029}' {
+        if crate::text::is_unsafe(c) {
             return Some(format!(
                 "the text contains the control character U+{:04X}",
                 c as u32
@@ -136,11 +136,6 @@ pub(crate) fn text_problem(text: &str, max_chars: usize) -> Option<String> {
         }
     }
     None
-}
-
-/// Unicode's bidirectional embedding, override and isolate controls.
-pub(crate) fn is_bidi_control(c: char) -> bool {
-    matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}')
 }
 
 /// Checks free text bound for the emitted docs (see [`text_problem`]).

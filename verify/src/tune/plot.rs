@@ -11,7 +11,7 @@ use crate::error::{Result, VerifyError};
 /// Write the SVG at `path`: one panel per held metric.
 pub fn tradeoff_svg(outcome: &Outcome, path: &Path) -> Result<()> {
     let err = |e: String| VerifyError::Plot {
-        path: path.display().to_string(),
+        path: spec::text::escape_path(path),
         reason: e,
     };
     let held = outcome.metrics.len().saturating_sub(1).max(1);
