@@ -37,6 +37,7 @@ pub use lower::ir;
 #[allow(dead_code, clippy::needless_range_loop, clippy::reversed_empty_ranges)]
 mod runtime_harness;
 
+pub use emit::header_spelling;
 pub use error::CodegenError;
 pub use module::{
     DirLock, LIB_RS_LINE, LOCK_FILE, generated_from, lib_rs, lib_rs_is_replaceable, lock_dir,

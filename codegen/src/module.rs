@@ -107,7 +107,8 @@ pub fn lock_dir(dir: &Path) -> io::Result<DirLock> {
 }
 
 /// The spec path recorded in the `@generated` first line of a generated module, if `source`
-/// is one.
+/// is one: as [`header_spelling`](crate::header_spelling) wrote it, so an owner check
+/// compares it with `header_spelling(spec_path)`.
 pub fn generated_from(source: &str) -> Option<&str> {
     source
         .lines()

@@ -77,6 +77,11 @@ fn kind_of(metadata: &std::fs::Metadata) -> &'static str {
 /// `/`-separated, no `.` or `..`. Symbolic links are resolved first, so every
 /// spelling of the same file (`./spec/../spec/vehicle.toml`, an absolute path,
 /// another working directory) gives the same name.
+///
+/// The name is safe to show and fits on one comment line, and distinct files get distinct
+/// names: a control, bidirectional or separator character is written as its `\u{..}` escape
+/// ([`crate::text::escape`]), a byte that is not UTF-8 as `\xNN`, and a backslash as `\\`
+/// (so that no file name can spell another's escape).
 pub fn source_name(path: &Path) -> String {
     let resolved = std::fs::canonicalize(path).unwrap_or_else(|_| lexical_absolute(path));
     let relative = resolved
@@ -88,14 +93,17 @@ pub fn source_name(path: &Path) -> String {
         Some(relative) => relative,
         None => resolved.file_name().map_or(path, Path::new),
     };
-    let parts: Vec<String> = named
-        .components()
-        .filter_map(|c| match c {
-            Component::Normal(part) => Some(part.to_string_lossy().into_owned()),
-            _ => None,
-        })
-        .collect();
-    parts.join("/")
+    let mut name = String::new();
+    for part in named.components().filter_map(|c| match c {
+        Component::Normal(part) => Some(part),
+        _ => None,
+    }) {
+        if !name.is_empty() {
+            name.push('/');
+        }
+        crate::text::push_os_str(&mut name, part, true);
+    }
+    name
 }
 
 /// `path` made absolute against the current directory, `.` and `..` resolved

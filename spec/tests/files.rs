@@ -35,6 +35,52 @@ fn with_csv_road(file: &str) -> String {
     )
 }
 
+/// Distinct files, distinct names, each safe to show: a newline, a bidi control, a tab, an
+/// escape, a backslash and bytes that are not UTF-8 are written escaped, and no file name can
+/// spell another's escape.
+#[test]
+fn source_names_are_escaped_and_distinct() {
+    let dir = scratch("names");
+    let mut files: Vec<std::ffi::OsString> = [
+        "a\nb.toml",
+        "a\\u{a}b.toml",
+        "a\u{202e}b.toml",
+        "a\\u{202e}b.toml",
+        "a\tb\u{1b}[2J.toml",
+        "a\\b.toml",
+        "a\\\\b.toml",
+        "a\u{fffd}.toml",
+        "a\\xff.toml",
+    ]
+    .iter()
+    .map(Into::into)
+    .collect();
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        files.push(std::ffi::OsStr::from_bytes(b"a\xff.toml").to_owned());
+        files.push(std::ffi::OsStr::from_bytes(b"a\xfe.toml").to_owned());
+    }
+    let mut names = Vec::new();
+    for file in &files {
+        let path = dir.join(file);
+        std::fs::write(&path, "").unwrap();
+        let name = spec::source_name(&path);
+        assert!(!name.chars().any(spec::text::is_unsafe), "{name:?}");
+        assert_eq!(spec::text::escape(&name), name);
+        let stem = name.rsplit('/').next().unwrap().to_string();
+        assert!(
+            !names.contains(&stem),
+            "{file:?} and another file are both `{stem}`"
+        );
+        names.push(stem);
+    }
+    assert!(names.contains(&"a\\u{a}b.toml".to_string()), "{names:?}");
+    assert!(names.contains(&"a\\\\b.toml".to_string()), "{names:?}");
+    #[cfg(unix)]
+    assert!(names.contains(&"a\\xff.toml".to_string()), "{names:?}");
+}
+
 #[test]
 fn missing_file_is_an_error_at_1_1() {
     let path = scratch("missing").join("nope.toml");

@@ -382,7 +382,10 @@ fn duplicate_names(designs: &[Design]) -> Vec<PipelineError> {
 }
 
 /// Whether the spec `spec_path` may write the module file `path`: it may when the file is
-/// absent or its `@generated` line names the same spec, or with `force`. A symbolic link or
+/// absent or its `@generated` line names the same spec (in the line's own spelling,
+/// [`codegen::header_spelling`], which is injective on [`spec::source_name`]s: a path with a
+/// newline, a bidi control or bytes that are not UTF-8 is its own owner, and only its own),
+/// or with `force`. A symbolic link or
 /// a non-regular file there is always refused.
 fn claim(path: &Path, spec_path: &str, force: bool) -> Result<(), PipelineError> {
     let io = |source| PipelineError::Io {
@@ -411,8 +414,10 @@ fn claim(path: &Path, spec_path: &str, force: bool) -> Result<(), PipelineError>
         return Ok(());
     }
     let existing = std::fs::read_to_string(path).map_err(io)?;
+    // The header's spelling on both sides: the path as the `@generated` line writes it.
+    let spelled = codegen::header_spelling(spec_path);
     let owner = match codegen::generated_from(&existing) {
-        Some(owner) if owner == spec_path => return Ok(()),
+        Some(owner) if owner == spelled => return Ok(()),
         Some(owner) => format!("spec `{owner}`"),
         None => "no spec (it has no `@generated` line: written by hand?)".to_string(),
     };

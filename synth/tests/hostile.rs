@@ -657,3 +657,109 @@ fn a_hostile_owner_in_a_module_header_is_shown_escaped() {
     assert_eq!(raw_hazard(&err), None, "{err:?}");
     assert!(err.contains("x\\u{1b}]0;PWNED\\u{7}.toml"), "{err}");
 }
+
+/// A spec whose path holds a newline, a bidi override, a tab, a backslash or bytes that are
+/// not UTF-8 builds, builds again (its module is its own) and is up to date for
+/// `build --check`; its header stays one comment line naming the path escaped.
+#[test]
+fn hostile_spec_paths_build_again_and_check_up_to_date() {
+    let mut cases: Vec<(&str, std::ffi::OsString, &str)> = vec![
+        ("newline", "two\nlines.toml".into(), "two\\u{a}lines.toml"),
+        (
+            "bidi override",
+            "evil\u{202e}lmot.toml".into(),
+            "evil\\u{202e}lmot.toml",
+        ),
+        (
+            "tab and escape",
+            "t\tab\u{1b}[2J.toml".into(),
+            "t\\u{9}ab\\u{1b}[2J.toml",
+        ),
+        ("backslash", "back\\slash.toml".into(), "back\\\\slash.toml"),
+    ];
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let bytes = std::ffi::OsStr::from_bytes(b"latin1-\xe9t\xe9.toml");
+        cases.push(("not UTF-8", bytes.to_owned(), "latin1-\\xe9t\\xe9.toml"));
+    }
+    for (case, file, spelled) in cases {
+        let dir = scratch("hostile-path");
+        std::fs::write(dir.join(&file), named("odd_path")).unwrap();
+        let run = |args: &[&str]| {
+            Command::new(env!("CARGO_BIN_EXE_synth"))
+                .args(args)
+                .arg(&file)
+                .current_dir(&dir)
+                .output()
+                .unwrap()
+        };
+        for round in ["first", "second"] {
+            let o = run(&["build", "--out-dir", "out"]);
+            assert!(o.status.success(), "{case}, {round} build: {}", stderr(&o));
+        }
+        let o = run(&["build", "--check", "--out-dir", "out"]);
+        assert!(o.status.success(), "{case}, --check: {}", stderr(&o));
+        let module = std::fs::read_to_string(dir.join("out/odd_path.rs")).unwrap();
+        let header = module.lines().next().unwrap();
+        let owner = codegen::generated_from(&module).unwrap();
+        assert!(names_file(owner, spelled), "{case}: {header}");
+        assert!(
+            !header.chars().any(spec::text::is_unsafe),
+            "{case}: {header:?}"
+        );
+        // A module of this name that another spec wrote is still refused.
+        write(&dir, "other.toml", &named("odd_path"));
+        let o = build(&dir, &["other.toml"]);
+        assert!(!o.status.success(), "{case}: the other spec overwrote it");
+        assert!(stderr(&o).contains(spelled), "{case}: {}", stderr(&o));
+    }
+}
+
+/// Whether the spec name `owner` (relative to the workspace, or the file name alone) names
+/// the file `file` of a scratch directory.
+fn names_file(owner: &str, file: &str) -> bool {
+    owner == file || owner.ends_with(&format!("/{file}"))
+}
+
+/// Two specs whose names differ only in bytes that are not UTF-8 are two owners: the second
+/// does not overwrite the first's module.
+#[cfg(unix)]
+#[test]
+fn two_non_utf8_paths_are_two_owners() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = scratch("non-utf8-owners");
+    let (first, second) = (
+        std::ffi::OsStr::from_bytes(b"spec-\xff.toml"),
+        std::ffi::OsStr::from_bytes(b"spec-\xfe.toml"),
+    );
+    std::fs::write(dir.join(first), named("twin_owner")).unwrap();
+    std::fs::write(dir.join(second), named("twin_owner")).unwrap();
+    let run = |spec: &std::ffi::OsStr| {
+        Command::new(env!("CARGO_BIN_EXE_synth"))
+            .args(["build", "--out-dir", "out"])
+            .arg(spec)
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    let o = run(first);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read_to_string(dir.join("out/twin_owner.rs")).unwrap();
+    assert!(names_file(
+        codegen::generated_from(&before).unwrap(),
+        "spec-\\xff.toml"
+    ));
+    let o = run(second);
+    assert!(
+        !o.status.success(),
+        "the second spec overwrote the first's module"
+    );
+    let err = stderr(&o);
+    assert!(
+        err.contains("spec-\\xff.toml`") && err.contains("spec-\\xfe.toml"),
+        "{err}"
+    );
+    let after = std::fs::read_to_string(dir.join("out/twin_owner.rs")).unwrap();
+    assert_eq!(after, before);
+}
