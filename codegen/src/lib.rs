@@ -40,8 +40,8 @@ mod runtime_harness;
 pub use emit::header_spelling;
 pub use error::CodegenError;
 pub use module::{
-    DirLock, LIB_RS_LINE, LOCK_FILE, generated_from, lib_rs, lib_rs_is_replaceable, lock_dir,
-    write_if_changed,
+    DirLock, LIB_RS_LINE, LOCK_FILE, generated_from, is_temporary_name, lib_rs,
+    lib_rs_is_replaceable, lock_dir, remove_stale_temporaries, write_if_changed,
 };
 
 /// The whole generated file for one spec: the `@generated` header line, then the

@@ -11,7 +11,8 @@ use std::path::Path;
 ///
 /// The write is atomic: the bytes go to a temporary file in the same directory, which then
 /// replaces `path` by a rename, so a reader never sees half a file and an interrupted run
-/// leaves the old file intact. An output is never a link: a symbolic link (or anything but
+/// leaves the old file intact (and, killed before the rename, a `.synth-XXXXXX.tmp` file,
+/// which [`remove_stale_temporaries`] removes). An output is never a link: a symbolic link (or anything but
 /// a regular file) at `path` is refused with an error naming it, and nothing is written.
 pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bool> {
     let path = path.as_ref();
@@ -31,8 +32,9 @@ pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bo
         _ => Path::new("."),
     };
     let mut temp = tempfile::Builder::new()
-        .prefix(".synth-")
-        .suffix(".tmp")
+        .prefix(TEMP_PREFIX)
+        .suffix(TEMP_SUFFIX)
+        .rand_bytes(TEMP_RANDOM_LEN)
         .tempfile_in(dir)?;
     temp.write_all(contents.as_bytes())?;
     let permissions = match &existing {
@@ -42,6 +44,45 @@ pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bo
     temp.as_file().set_permissions(permissions)?;
     temp.persist(path).map_err(|e| e.error)?;
     Ok(true)
+}
+
+/// The temporary files of [`write_if_changed`]: `.synth-` + 6 ASCII letters or digits + `.tmp`.
+const TEMP_PREFIX: &str = ".synth-";
+const TEMP_SUFFIX: &str = ".tmp";
+const TEMP_RANDOM_LEN: usize = 6;
+
+/// Whether `name` is exactly how [`write_if_changed`] names its temporary files
+/// (`.synth-XXXXXX.tmp`, six ASCII letters or digits): `.synth-notes.txt`, `keep.tmp` or
+/// `.synth-abc123.tmp.bak` are not.
+pub fn is_temporary_name(name: &str) -> bool {
+    name.strip_prefix(TEMP_PREFIX)
+        .and_then(|rest| rest.strip_suffix(TEMP_SUFFIX))
+        .is_some_and(|random| {
+            random.len() == TEMP_RANDOM_LEN && random.bytes().all(|b| b.is_ascii_alphanumeric())
+        })
+}
+
+/// Removes from `dir` the temporary files a killed [`write_if_changed`] left behind (killed
+/// between writing one and renaming it into place): every regular file — not a symbolic link,
+/// not a directory — whose name [`is_temporary_name`]; nothing else is touched. Returns the
+/// paths removed, sorted. Call it only while holding [`lock_dir`] of `dir`: every write of
+/// `synth build` happens under that lock, so no live build's temporary file is there then.
+pub fn remove_stale_temporaries(dir: &Path) -> io::Result<Vec<std::path::PathBuf>> {
+    let mut removed = Vec::new();
+    for entry in std::fs::read_dir(dir)? {
+        let entry = entry?;
+        let is_ours = entry.file_name().to_str().is_some_and(is_temporary_name);
+        // `file_type` of a directory entry does not follow a symbolic link
+        if is_ours && entry.file_type()?.is_file() {
+            match std::fs::remove_file(entry.path()) {
+                Ok(()) => removed.push(entry.path()),
+                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+                Err(e) => return Err(e),
+            }
+        }
+    }
+    removed.sort();
+    Ok(removed)
 }
 
 /// An error unless `metadata` (of `path`, not followed) is a regular file.
@@ -229,6 +270,45 @@ mod tests {
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
         assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn only_the_temporary_files_of_write_if_changed_are_stale() {
+        for name in [".synth-abc123.tmp", ".synth-ZZ9zz9.tmp"] {
+            assert!(is_temporary_name(name), "{name}");
+        }
+        for name in [
+            ".synth-notes.txt",
+            "keep.tmp",
+            ".synth-abc12.tmp",
+            ".synth-abc1234.tmp",
+            ".synth-abc-12.tmp",
+            ".synth-abc123.tmp.bak",
+            "x.synth-abc123.tmp",
+            ".synth.lock",
+            ".synth-é12345.tmp",
+        ] {
+            assert!(!is_temporary_name(name), "{name}");
+        }
+        // what write_if_changed creates is named so
+        let dir = std::env::temp_dir().join(format!("codegen-temp-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let temp = tempfile::Builder::new()
+            .prefix(TEMP_PREFIX)
+            .suffix(TEMP_SUFFIX)
+            .rand_bytes(TEMP_RANDOM_LEN)
+            .tempfile_in(&dir)
+            .unwrap();
+        let name = temp
+            .path()
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .to_string();
+        assert!(is_temporary_name(&name), "{name}");
+        drop(temp);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

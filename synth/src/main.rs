@@ -108,6 +108,10 @@ fn build(specs: &[PathBuf], out_dir: &Path, options: BuildOptions) -> Result<(),
             BuildOutcome::Unchanged(path) => eprintln!("up to date: {}", escape_path(&path)),
             BuildOutcome::Written(path) => eprintln!("wrote: {}", escape_path(&path)),
             BuildOutcome::Stale(path) => stale.push(path),
+            BuildOutcome::Removed(path) => eprintln!(
+                "removed: {} (a temporary file of a build that was killed)",
+                escape_path(&path)
+            ),
         }
     }
     if stale.is_empty() {

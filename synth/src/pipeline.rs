@@ -62,6 +62,9 @@ pub enum BuildOutcome {
     Written(PathBuf),
     /// `--check`: the file on disk differs from what the spec produces.
     Stale(PathBuf),
+    /// A temporary file that a killed build left in the output directory, removed
+    /// ([`codegen::remove_stale_temporaries`]).
+    Removed(PathBuf),
 }
 
 /// How [`build`] treats the files already in the output directory.
@@ -264,6 +267,18 @@ pub fn generate_source(design: &Design) -> Result<String, PipelineError> {
 /// atomically, never through a symbolic link, and under the lock of `out_dir` (two
 /// concurrent builds into one directory never lose a module from `lib.rs`). A `lib.rs` that
 /// `synth build` did not write and that holds more than comments is refused unless `force`.
+///
+/// # A build that was killed
+/// The modules are written one by one, `lib.rs` last, each by a rename, so a build killed
+/// partway (kill -9, a power cut) leaves every file with either its old or its new bytes —
+/// never a torn one — but may leave modules written that `lib.rs` does not list yet, specs
+/// of the call not written yet, and `.synth-XXXXXX.tmp` files (killed between writing a file
+/// and renaming it). The next build into the directory, whatever its specs, repairs the
+/// first and the last: under the lock it removes those temporary files (exactly that
+/// naming, regular files only, [`codegen::remove_stale_temporaries`]; reported as
+/// [`BuildOutcome::Removed`]) and writes `lib.rs` listing every generated module present.
+/// Rerunning the same command also writes the modules the killed build had not reached;
+/// until then `build --check` reports them stale.
 pub fn build(
     specs: &[PathBuf],
     out_dir: &Path,
@@ -324,10 +339,19 @@ pub fn emit_all(
     let mut modules = modules_present(out_dir)?;
     modules.extend(designs.iter().map(|d| d.ir.name.clone()));
     files.push((lib_path, codegen::lib_rs(&modules)));
-    files
-        .into_iter()
-        .map(|(path, contents)| emit_file(path, &contents, options.check_only))
-        .collect()
+    let mut outcomes = Vec::new();
+    if !options.check_only {
+        let removed =
+            codegen::remove_stale_temporaries(out_dir).map_err(|source| PipelineError::Io {
+                path: out_dir.to_path_buf(),
+                source,
+            })?;
+        outcomes.extend(removed.into_iter().map(BuildOutcome::Removed));
+    }
+    for (path, contents) in files {
+        outcomes.push(emit_file(path, &contents, options.check_only)?);
+    }
+    Ok(outcomes)
 }
 
 /// The generated modules in `dir`: the stem of every regular `<name>.rs` (not `lib.rs`) whose

@@ -763,3 +763,72 @@ fn two_non_utf8_paths_are_two_owners() {
     let after = std::fs::read_to_string(dir.join("out/twin_owner.rs")).unwrap();
     assert_eq!(after, before);
 }
+
+/// What a build killed partway leaves — a `.synth-XXXXXX.tmp` file (killed between writing
+/// and renaming) and a module written that `lib.rs` does not list yet — is repaired by the
+/// next build into the directory, whatever its spec; files of the user's that only look
+/// alike (another name, a link, a directory) are untouched.
+#[test]
+fn a_rerun_repairs_what_a_killed_build_left() {
+    let dir = scratch("killed");
+    write(&dir, "a.toml", &named("alpha"));
+    write(&dir, "b.toml", &named("bravo"));
+    // bravo's module as a killed two-spec build left it: written, not registered
+    std::fs::create_dir(dir.join("elsewhere")).unwrap();
+    write(&dir, "elsewhere/lib.rs", LIB_RS);
+    let o = synth(&dir, &["build", "--out-dir", "elsewhere", "b.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::rename(dir.join("elsewhere/bravo.rs"), dir.join("out/bravo.rs")).unwrap();
+    assert!(!lib_rs(&dir).contains("bravo"));
+    let stale = ["out/.synth-abc123.tmp", "out/.synth-Q9z8Y7.tmp"];
+    for file in stale {
+        write(&dir, file, "half a module");
+    }
+    let keep = [
+        "out/.synth-notes.txt",
+        "out/keep.tmp",
+        "out/.synth-abc123.tmp.bak",
+        "out/.synth-toolong.tmp",
+    ];
+    for file in keep {
+        write(&dir, file, "mine");
+    }
+    std::fs::create_dir(dir.join("out/.synth-dir123.tmp")).unwrap();
+    #[cfg(unix)]
+    {
+        let victim = write(&dir, "victim.txt", "precious");
+        std::os::unix::fs::symlink(victim, dir.join("out/.synth-link12.tmp")).unwrap();
+    }
+    // --check writes nothing, removes nothing
+    let o = synth(&dir, &["build", "--check", "--out-dir", "out", "a.toml"]);
+    assert!(!o.status.success());
+    assert!(dir.join(stale[0]).exists());
+    let o = build(&dir, &["a.toml"]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    for file in stale {
+        assert!(!dir.join(file).exists(), "{file} left");
+        let name = file.trim_start_matches("out/");
+        assert!(err.contains(&format!("removed: out/{name}")), "{err}");
+    }
+    for file in keep {
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        assert_eq!(text, "mine", "{file}");
+    }
+    assert!(dir.join("out/.synth-dir123.tmp").is_dir());
+    #[cfg(unix)]
+    {
+        let link = std::fs::symlink_metadata(dir.join("out/.synth-link12.tmp")).unwrap();
+        assert!(link.file_type().is_symlink());
+        assert_eq!(
+            std::fs::read_to_string(dir.join("victim.txt")).unwrap(),
+            "precious"
+        );
+    }
+    assert_eq!(lib_rs(&dir), codegen::lib_rs(&["alpha", "bravo"]));
+    let o = synth(
+        &dir,
+        &["build", "--check", "--out-dir", "out", "a.toml", "b.toml"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
