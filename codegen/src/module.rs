@@ -3,7 +3,7 @@
 
 use std::fs::File;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Write `contents` to `path` unless the file already holds exactly these bytes; returns
 /// whether it wrote (so unchanged generated files keep their timestamps and builds stay
@@ -12,8 +12,10 @@ use std::path::Path;
 /// The write is atomic: the bytes go to a temporary file in the same directory, which then
 /// replaces `path` by a rename, so a reader never sees half a file and an interrupted run
 /// leaves the old file intact (and, killed before the rename, a `.synth-XXXXXX.tmp` file,
-/// which [`remove_stale_temporaries`] removes). An output is never a link: a symbolic link (or anything but
-/// a regular file) at `path` is refused with an error naming it, and nothing is written.
+/// which [`remove_stale_temporaries`] removes). An output is never a link: a symbolic link
+/// (or anything but a regular file) at `path` is refused with an error naming it, and
+/// nothing is written. An error names no path but `path` as given (the caller adds it): a
+/// full disk is `No space left on device`, not the temporary file's absolute path.
 pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bool> {
     let path = path.as_ref();
     let existing = match std::fs::symlink_metadata(path) {
@@ -31,25 +33,66 @@ pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bo
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
-    let mut temp = tempfile::Builder::new()
-        .prefix(TEMP_PREFIX)
-        .suffix(TEMP_SUFFIX)
-        .rand_bytes(TEMP_RANDOM_LEN)
-        .tempfile_in(dir)?;
-    temp.write_all(contents.as_bytes())?;
-    let permissions = match &existing {
-        Some(metadata) => metadata.permissions(),
-        None => default_permissions(temp.as_file())?,
-    };
-    temp.as_file().set_permissions(permissions)?;
-    temp.persist(path).map_err(|e| e.error)?;
-    Ok(true)
+    let (temp, mut file) = create_temporary(dir)?;
+    let written = (|| {
+        file.write_all(contents.as_bytes())?;
+        let permissions = match &existing {
+            Some(metadata) => metadata.permissions(),
+            None => default_permissions(&file)?,
+        };
+        file.set_permissions(permissions)?;
+        drop(file);
+        std::fs::rename(&temp, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    written.map(|()| true)
 }
 
 /// The temporary files of [`write_if_changed`]: `.synth-` + 6 ASCII letters or digits + `.tmp`.
 const TEMP_PREFIX: &str = ".synth-";
 const TEMP_SUFFIX: &str = ".tmp";
 const TEMP_RANDOM_LEN: usize = 6;
+
+/// A new file `dir/.synth-XXXXXX.tmp`, owner-only, that did not exist before (`create_new`,
+/// so never another file or a link planted there); another name is drawn while one exists.
+fn create_temporary(dir: &Path) -> io::Result<(PathBuf, File)> {
+    use std::hash::{BuildHasher, Hasher};
+    use std::sync::atomic::{AtomicU64, Ordering};
+    const ALPHABET: &[u8] = b"0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ";
+    static DRAWN: AtomicU64 = AtomicU64::new(0);
+    let mut last = None;
+    for _ in 0..64 {
+        // a randomly keyed hash (std's RandomState) of what differs between draws
+        let mut hasher = std::collections::hash_map::RandomState::new().build_hasher();
+        hasher.write_u32(std::process::id());
+        hasher.write_u64(DRAWN.fetch_add(1, Ordering::Relaxed));
+        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
+        hasher.write_u128(now.map_or(0, |d| d.as_nanos()));
+        let mut bits = hasher.finish();
+        let mut name = String::from(TEMP_PREFIX);
+        for _ in 0..TEMP_RANDOM_LEN {
+            name.push(char::from(ALPHABET[(bits % 62) as usize]));
+            bits /= 62;
+        }
+        name.push_str(TEMP_SUFFIX);
+        let temp = dir.join(name);
+        let mut options = std::fs::OpenOptions::new();
+        options.write(true).create_new(true);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::OpenOptionsExt;
+            options.mode(0o600);
+        }
+        match options.open(&temp) {
+            Ok(file) => return Ok((temp, file)),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| io::Error::from(io::ErrorKind::AlreadyExists)))
+}
 
 /// Whether `name` is exactly how [`write_if_changed`] names its temporary files
 /// (`.synth-XXXXXX.tmp`, six ASCII letters or digits): `.synth-notes.txt`, `keep.tmp` or
@@ -67,7 +110,7 @@ pub fn is_temporary_name(name: &str) -> bool {
 /// not a directory — whose name [`is_temporary_name`]; nothing else is touched. Returns the
 /// paths removed, sorted. Call it only while holding [`lock_dir`] of `dir`: every write of
 /// `synth build` happens under that lock, so no live build's temporary file is there then.
-pub fn remove_stale_temporaries(dir: &Path) -> io::Result<Vec<std::path::PathBuf>> {
+pub fn remove_stale_temporaries(dir: &Path) -> io::Result<Vec<PathBuf>> {
     let mut removed = Vec::new();
     for entry in std::fs::read_dir(dir)? {
         let entry = entry?;
@@ -291,24 +334,17 @@ mod tests {
         ] {
             assert!(!is_temporary_name(name), "{name}");
         }
-        // what write_if_changed creates is named so
+        // what write_if_changed creates is named so, and each draw is new
         let dir = std::env::temp_dir().join(format!("codegen-temp-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let temp = tempfile::Builder::new()
-            .prefix(TEMP_PREFIX)
-            .suffix(TEMP_SUFFIX)
-            .rand_bytes(TEMP_RANDOM_LEN)
-            .tempfile_in(&dir)
-            .unwrap();
-        let name = temp
-            .path()
-            .file_name()
-            .unwrap()
-            .to_str()
-            .unwrap()
-            .to_string();
-        assert!(is_temporary_name(&name), "{name}");
-        drop(temp);
+        let mut names = std::collections::BTreeSet::new();
+        for _ in 0..200 {
+            let (temp, _file) = create_temporary(&dir).unwrap();
+            let name = temp.file_name().unwrap().to_str().unwrap().to_string();
+            assert!(is_temporary_name(&name), "{name}");
+            assert!(names.insert(name), "drawn twice");
+        }
+        assert_eq!(remove_stale_temporaries(&dir).unwrap().len(), 200);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -337,6 +373,19 @@ mod tests {
         threads.into_iter().for_each(|t| t.join().unwrap());
         assert_eq!(counter.lock().unwrap().1, 1, "two holders at once");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// An error names the path as given, never the temporary file's absolute path.
+    #[test]
+    fn errors_name_no_absolute_path() {
+        let cwd = std::env::current_dir().unwrap();
+        let e = write_if_changed("no-such-directory/out.rs", "x").unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::NotFound);
+        let message = e.to_string();
+        assert!(
+            !message.contains(cwd.to_str().unwrap()) && !message.contains(".synth-"),
+            "{message}"
+        );
     }
 
     #[test]

@@ -832,3 +832,20 @@ fn a_rerun_repairs_what_a_killed_build_left() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// A write that fails names the file as it was given, never the absolute path of the
+/// temporary file the write went through (the same code path as a full disk).
+#[test]
+fn write_errors_name_the_path_as_given() {
+    let dir = scratch("as-given");
+    write(&dir, "s.toml", &named("given"));
+    let o = synth(&dir, &["ir", "s.toml", "-o", "missing/ir.json"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("error: missing/ir.json: "), "{err}");
+    let absolute = std::fs::canonicalize(&dir).unwrap();
+    assert!(
+        !err.contains(absolute.to_str().unwrap()) && !err.contains(".synth-"),
+        "{err}"
+    );
+}

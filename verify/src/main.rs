@@ -315,24 +315,10 @@ fn tune(args: TuneArgs) -> Result<()> {
         }
     }
     let text = tune::tuned_spec(&source, controller, &knobs, &values, &name).into_diagnostic()?;
-    // the tuned copy says how it was made: the command, from the spec it started at
-    let command: Vec<String> = std::env::args()
-        .skip(1)
-        .map(|a| {
-            if a.chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_./,=:".contains(c))
-            {
-                a
-            } else {
-                format!("'{}'", a.replace('\'', "'\\''"))
-            }
-        })
-        .collect();
-    let text = format!(
-        "# Written by `verify {}`: a copy of {} with only the tuned values and the name changed.\n{text}",
-        command.join(" "),
-        args.spec.display()
-    );
+    // the tuned copy says how it was made: the command, from the spec it started at, every
+    // path in it relative to the workspace
+    let command: Vec<std::ffi::OsString> = std::env::args_os().skip(1).collect();
+    let text = format!("{}\n{text}", tune::provenance_line(&command, &args.spec));
     verify::output::write_file(&args.out, &text).into_diagnostic()?;
     eprintln!("wrote {}", escape_path(&args.out));
     if let Some(svg) = args.svg {

@@ -268,3 +268,50 @@ fn hostile_text_is_shown_escaped_in_every_error() {
         );
     }
 }
+
+/// `verify tune` given absolute paths writes a tuned spec whose first line names them
+/// relative to the workspace (the file name alone outside it): the bytes do not depend on
+/// the machine.
+#[test]
+fn a_tuned_spec_names_no_absolute_path() {
+    let vehicle = Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/vehicle.toml");
+    let text = std::fs::read_to_string(vehicle)
+        .unwrap()
+        .replace("duration = 3.0", "duration = 0.5")
+        .replace("duration = 10.0", "duration = 0.5")
+        .replace("name = \"vehicle\"", "name = \"tune_paths_car\"");
+    let spec = std::fs::canonicalize(write_spec("tune-paths", "car.toml", &text)).unwrap();
+    let dir = spec.parent().unwrap().to_path_buf();
+    let out = dir.join("tuned.toml");
+    let svg = format!("--svg={}", dir.join("tradeoff.svg").display());
+    let result = Command::new(env!("CARGO_BIN_EXE_verify"))
+        .arg("tune")
+        .arg(&spec)
+        .arg("--out")
+        .arg(&out)
+        .args([
+            svg.as_str(),
+            "--evaluations",
+            "2",
+            "--seeds",
+            "1",
+            "--vary",
+            "weights",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "{err}");
+    let tuned = std::fs::read_to_string(&out).unwrap();
+    let first = tuned.lines().next().unwrap();
+    assert!(first.starts_with("# Written by `verify tune "), "{first}");
+    assert!(!first.contains(dir.to_str().unwrap()), "{first}");
+    assert!(!first.contains(" /") && !first.contains("=/"), "{first}");
+    for name in [
+        "car.toml --out ",
+        "tuned.toml --svg=",
+        "tradeoff.svg --evaluations 2",
+    ] {
+        assert!(first.contains(name), "`{name}` not in {first}");
+    }
+}

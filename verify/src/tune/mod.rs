@@ -30,7 +30,7 @@ mod plot;
 mod write;
 
 pub use plot::tradeoff_svg;
-pub use write::tuned_spec;
+pub use write::{provenance_line, tuned_spec};
 
 /// Penalty per unit of excess ratio of a held metric.
 const PENALTY: f64 = 10.0;

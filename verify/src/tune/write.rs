@@ -63,6 +63,73 @@ pub fn tuned_spec(
     Ok(doc.to_string())
 }
 
+/// The flags of `verify tune` whose value is a path.
+const PATH_FLAGS: &[&str] = &["--out", "--svg"];
+
+/// The flags of `verify tune` that take no value.
+const SWITCHES: &[&str] = &["--nominal-at-rest"];
+
+/// The first line of a tuned spec, how it was made: ``# Written by `verify <args>`: a copy of
+/// <spec> with only the tuned values and the name changed.``, `args` being the command's
+/// arguments after the program (from `tune` on). Every path in it — the spec, `--out`,
+/// `--svg`, in either `--out PATH` or `--out=PATH` form — is named as [`spec::source_name`]
+/// names a spec (relative to the workspace root, the file name alone outside a workspace),
+/// as the `@generated` line of a module does, so the written bytes do not depend on the
+/// machine or the directory the command ran in; every argument is escaped
+/// ([`spec::text::escape`]) and shell-quoted when it needs it, so the line stays one comment.
+pub fn provenance_line(args: &[std::ffi::OsString], spec_path: &std::path::Path) -> String {
+    let named = |path: &std::ffi::OsStr| spec::source_name(std::path::Path::new(path));
+    let mut words = Vec::new();
+    let mut rest = args.iter();
+    if let Some(command) = rest.next() {
+        words.push(command.to_string_lossy().into_owned());
+    }
+    while let Some(arg) = rest.next() {
+        let text = arg.to_string_lossy();
+        let inline = text
+            .split_once('=')
+            .filter(|(flag, _)| flag.starts_with("--"));
+        if let Some((flag, value)) = inline {
+            if PATH_FLAGS.contains(&flag) {
+                words.push(format!("{flag}={}", named(value.as_ref())));
+            } else {
+                words.push(text.into_owned());
+            }
+        } else if PATH_FLAGS.contains(&text.as_ref()) {
+            words.push(text.into_owned());
+            words.extend(rest.next().map(|path| named(path)));
+        } else if text.starts_with("--") {
+            let takes_value = !SWITCHES.contains(&text.as_ref());
+            words.push(text.into_owned());
+            if takes_value {
+                words.extend(rest.next().map(|v| v.to_string_lossy().into_owned()));
+            }
+        } else {
+            // the one positional argument: the spec
+            words.push(named(arg));
+        }
+    }
+    let command: Vec<String> = words.iter().map(|w| shell_word(w)).collect();
+    format!(
+        "# Written by `verify {}`: a copy of {} with only the tuned values and the name changed.",
+        command.join(" "),
+        spec::text::escape(&named(spec_path.as_os_str()))
+    )
+}
+
+/// `word` escaped, and in single quotes unless it is only letters, digits and `-_./,=:`.
+fn shell_word(word: &str) -> String {
+    let word = spec::text::escape(word);
+    if word
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "-_./,=:".contains(c))
+    {
+        word.into_owned()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
 /// Replace the value at `path` (element `index` of an array there), keeping its comments.
 fn set(doc: &mut DocumentMut, path: &[&str], index: Option<usize>, new: Value) -> Result<()> {
     let missing = || VerifyError::Spec(format!("the spec has no `{}` to write", path.join(".")));
@@ -154,6 +221,55 @@ mod tests {
             .count();
         assert_eq!((replaced, new), (6, 7), "{out}");
         assert_eq!(out.lines().count(), SPEC.lines().count() + 1, "{out}");
+    }
+
+    /// Absolute paths, in either flag form, are written relative to the workspace (the file
+    /// name alone outside it), so the line is the same on every machine and in every
+    /// directory; other arguments as given, escaped, quoted when needed.
+    #[test]
+    fn the_provenance_line_names_no_absolute_path() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let root = std::fs::canonicalize(root).unwrap();
+        let spec = root.join("spec/vehicle.toml");
+        let outside = std::env::temp_dir().join("tuned-elsewhere");
+        let args: Vec<std::ffi::OsString> = vec![
+            "tune".into(),
+            spec.clone().into(),
+            "--out".into(),
+            outside.join("tuned.toml").into(),
+            format!("--svg={}", root.join("out/trade off.svg").display()).into(),
+            "--seeds".into(),
+            "5".into(),
+            "--nominal-at-rest".into(),
+            "--name".into(),
+            "car\nx".into(),
+            "--hold".into(),
+            "tire_load,susp_defl".into(),
+        ];
+        let line = provenance_line(&args, &spec);
+        assert_eq!(
+            line,
+            "# Written by `verify tune spec/vehicle.toml --out tuned.toml '--svg=out/trade off.svg' \
+             --seeds 5 --nominal-at-rest --name 'car\\u{a}x' --hold tire_load,susp_defl`: a copy \
+             of spec/vehicle.toml with only the tuned values and the name changed."
+        );
+        for absolute in [root.to_str().unwrap(), outside.to_str().unwrap()] {
+            assert!(!line.contains(absolute), "{line}");
+        }
+        // the same from a relative spelling of the same files
+        let relative: Vec<std::ffi::OsString> = vec![
+            "tune".into(),
+            "../spec/./vehicle.toml".into(),
+            "--out".into(),
+            outside.join("tuned.toml").into(),
+        ];
+        let here = provenance_line(&relative, std::path::Path::new("../spec/./vehicle.toml"));
+        assert!(
+            here.starts_with(
+                "# Written by `verify tune spec/vehicle.toml --out tuned.toml`: a copy of spec/vehicle.toml"
+            ),
+            "{here}"
+        );
     }
 
     #[test]
