@@ -110,6 +110,9 @@ pub fn is_temporary_name(name: &str) -> bool {
 /// not a directory — whose name [`is_temporary_name`]; nothing else is touched. Returns the
 /// paths removed, sorted. Call it only while holding [`lock_dir`] of `dir`: every write of
 /// `synth build` happens under that lock, so no live build's temporary file is there then.
+/// (A writer that does not take the lock — `synth ir -o` into the same directory at that
+/// moment — can lose its temporary file: its rename then fails with an error, and no file is
+/// torn.)
 pub fn remove_stale_temporaries(dir: &Path) -> io::Result<Vec<PathBuf>> {
     let mut removed = Vec::new();
     for entry in std::fs::read_dir(dir)? {

@@ -37,7 +37,8 @@ fn with_csv_road(file: &str) -> String {
 
 /// Distinct files, distinct names, each safe to show: a newline, a bidi control, a tab, an
 /// escape, a backslash and bytes that are not UTF-8 are written escaped, and no file name can
-/// spell another's escape.
+/// spell another's escape. (Unix: no Windows file system takes such names.)
+#[cfg(unix)]
 #[test]
 fn source_names_are_escaped_and_distinct() {
     let dir = scratch("names");

@@ -534,10 +534,9 @@ fn hostile_text_is_shown_escaped_in_every_message() {
     let states = "states = [\"stroke\", \"velocity\"]";
     let outputs = "outputs = [\"stroke\", \"velocity\"]";
     let period = "period = 0.005";
-    let bad_period = "period = -0.005";
     let module = named("hostile");
     // (case, spec file name, spec text, arguments before the file, text to find escaped)
-    let cases: Vec<(&str, String, String, Vec<&str>, String)> = vec![
+    let mut cases: Vec<(&str, String, String, Vec<&str>, String)> = vec![
         (
             "state name",
             "s.toml".into(),
@@ -586,20 +585,6 @@ fn hostile_text_is_shown_escaped_in_every_message() {
             "# \\u{1b}]0;PWNED\\u{7}".into(),
         ),
         (
-            "file name",
-            "e\u{1b}]0;PWNED\u{7}\u{202e}.toml".into(),
-            edit(&module, &[(period, bad_period)]),
-            vec!["check"],
-            "e\\u{1b}]0;PWNED\\u{7}\\u{202e}.toml".into(),
-        ),
-        (
-            "file name with a newline, built",
-            "two\nlines.toml".into(),
-            edit(&module, &[(period, bad_period)]),
-            vec!["build", "--out-dir", "out"],
-            "two\\u{a}lines.toml".into(),
-        ),
-        (
             "missing file",
             "present.toml".into(),
             module.clone(),
@@ -622,6 +607,24 @@ fn hostile_text_is_shown_escaped_in_every_message() {
             "bogus\\u{202e}txt".into(),
         ),
     ];
+    // (file names no Windows file system takes)
+    #[cfg(unix)]
+    cases.extend([
+        (
+            "file name",
+            "e\u{1b}]0;PWNED\u{7}\u{202e}.toml".into(),
+            edit(&module, &[(period, "period = -0.005")]),
+            vec!["check"],
+            "e\\u{1b}]0;PWNED\\u{7}\\u{202e}.toml".into(),
+        ),
+        (
+            "file name with a newline, built",
+            "two\nlines.toml".into(),
+            edit(&module, &[(period, "period = -0.005")]),
+            vec!["build", "--out-dir", "out"],
+            "two\\u{a}lines.toml".into(),
+        ),
+    ]);
     for (case, file, text, args, shown) in &cases {
         let dir = scratch("escaped");
         write(&dir, file, text);
@@ -660,7 +663,9 @@ fn a_hostile_owner_in_a_module_header_is_shown_escaped() {
 
 /// A spec whose path holds a newline, a bidi override, a tab, a backslash or bytes that are
 /// not UTF-8 builds, builds again (its module is its own) and is up to date for
-/// `build --check`; its header stays one comment line naming the path escaped.
+/// `build --check`; its header stays one comment line naming the path escaped. (Unix: no
+/// Windows file system takes such names.)
+#[cfg(unix)]
 #[test]
 fn hostile_spec_paths_build_again_and_check_up_to_date() {
     let mut cases: Vec<(&str, std::ffi::OsString, &str)> = vec![
