@@ -25,8 +25,12 @@ for arg in "$@"; do
   esac
 done
 here="$(cd "$(dirname "$0")" && pwd)"
+# shellcheck source=cargo_paths.sh
+source "$here/cargo_paths.sh"
 probe="$here/size-probe"
 target=thumbv7em-none-eabihf
+# size-probe is outside the workspace: its own target directory (or CARGO_TARGET_DIR's)
+probe_target="$(cargo_target_dir "$probe/Cargo.toml")"
 # Every controller of every shipped module (f64 and f32).
 controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc vehicle_f32_lqr vehicle_f32_mpc vehicle_f32_tsfo_mpc vehicle_zoh_f32_lqr vehicle_zoh_f32_mpc vehicle_zoh_f32_tsfo_mpc mass_spring_lqr mass_spring_mpc)
 
@@ -43,7 +47,7 @@ for c in "${controllers[@]}"; do
   cargo build -q --release --target "$target" --features "$c" --manifest-path "$probe/Cargo.toml"
   elf="$work/$c.elf"
   arm-none-eabi-ld --gc-sections -e "probe_$c" -u "probe_$c" -o "$elf" \
-    "$probe/target/$target/release/libsize_probe.a"
+    "$probe_target/$target/release/libsize_probe.a"
   read -r text rodata < <(arm-none-eabi-size -A -d "$elf" |
     awk '$1 == ".text" { t = $2 } $1 == ".rodata" { r = $2 } END { print t + 0, r + 0 }')
   # nm: address size type name (sizes in decimal); runtime = compiler_builtins and __aeabi_* / __*.

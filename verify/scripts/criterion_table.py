@@ -1,15 +1,31 @@
 #!/usr/bin/env python3
 """Markdown table of the criterion results of `cargo bench -p verify-bench --bench steps`.
 
-Reads target/criterion/<group>/<bench>/new/{benchmark,estimates}.json and prints, per
+Reads <criterion>/<group>/<bench>/new/{benchmark,estimates}.json and prints, per
 benchmark: the median of the per-sample means with its 95 % confidence interval, the median
-absolute deviation, and the mean.
+absolute deviation, and the mean. <criterion> is where criterion writes: $CRITERION_HOME, else
+the workspace's target directory (as `cargo metadata` gives it, so CARGO_TARGET_DIR and a cargo
+config are honoured) followed by /criterion.
 """
 import json
+import os
 import pathlib
+import subprocess
 import sys
 
-root = pathlib.Path(__file__).resolve().parents[2] / "target" / "criterion"
+
+def criterion_dir() -> pathlib.Path:
+    if os.environ.get("CRITERION_HOME"):
+        return pathlib.Path(os.environ["CRITERION_HOME"])
+    workspace = pathlib.Path(__file__).resolve().parents[2]
+    metadata = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+        cwd=workspace, check=True, capture_output=True, text=True,
+    ).stdout
+    return pathlib.Path(json.loads(metadata)["target_directory"]) / "criterion"
+
+
+root = criterion_dir()
 groups = sys.argv[1:] or ["step", "qp_solve"]
 
 

@@ -11,11 +11,12 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
+# shellcheck source=cargo_paths.sh
+source verify/scripts/cargo_paths.sh
 steps="${1:-20000}"
 command -v valgrind >/dev/null ||
   { echo "host_instructions.sh: valgrind not found (apt-get install -y valgrind)" >&2; exit 1; }
-cargo build -q --release -p verify-bench --example profile_step
-bin=target/release/examples/profile_step
+bin="$(cargo_executable profile_step -q --release -p verify-bench --example profile_step)"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 echo "| case | instructions per step |"

@@ -23,6 +23,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
+# shellcheck source=cargo_paths.sh
+source verify/scripts/cargo_paths.sh
 target=thumbv7em-none-eabihf
 host="$(rustc -vV | sed -n 's/^host: //p')"
 firmware_dir=verify/target-run
@@ -47,23 +49,24 @@ else
 fi
 
 echo "recording closed-loop inputs (${steps} steps per controller and scenario)"
-cargo build -q --profile test -p verify
-./target/debug/verify record-inputs "${specs[@]}" --steps "$steps" --out "$work/inputs.bin"
+verify_bin="$(cargo_executable verify -q --profile test -p verify)"
+"$verify_bin" record-inputs "${specs[@]}" --steps "$steps" --out "$work/inputs.bin"
 
 export TARGET_RUN_INPUTS="$work/inputs.bin"
 manifest="$firmware_dir/Cargo.toml"
 echo "building the replay for $target and for $host"
-cargo build -q --release --manifest-path "$manifest" --target "$target"
-cargo build -q --release --manifest-path "$manifest" --target "$host"
+# (outside the workspace: in its own target directory, or CARGO_TARGET_DIR's)
+firmware="$(cargo_executable target-run -q --release --manifest-path "$manifest" --target "$target")"
+host_replay="$(cargo_executable target-run -q --release --manifest-path "$manifest" --target "$host")"
 
 echo "running on qemu-system-arm (mps2-an386, cortex-m4, -icount shift=0)"
 target_status=0
 host_status=0
 timeout 600 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -icount shift=0 \
   -semihosting-config enable=on,target=native \
-  -kernel "$firmware_dir/target/$target/release/target-run" > "$work/target.txt" ||
+  -kernel "$firmware" > "$work/target.txt" ||
   target_status=$?
-"$firmware_dir/target/$host/release/target-run" > "$work/host.txt" || host_status=$?
+"$host_replay" > "$work/host.txt" || host_status=$?
 
 grep '^calibration' "$work/target.txt" || true
 failed=0

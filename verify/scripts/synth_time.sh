@@ -8,9 +8,10 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
+# shellcheck source=cargo_paths.sh
+source verify/scripts/cargo_paths.sh
 spec="${SPEC:-spec/vehicle.toml}"
-cargo build -q --release -p synth
-synth="$root/target/release/synth"
+synth="$(cargo_executable synth -q --release -p synth)"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 cp generated/src/lib.rs "$out/"
