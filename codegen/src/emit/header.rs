@@ -16,7 +16,7 @@ pub fn generated_line(ir: &Ir) -> String {
 }
 
 /// How the `@generated` line spells the spec path `spec_path`: unchanged, except that every
-/// character of [`is_unsafe`] (control characters, the tab included, line and paragraph
+/// character of `is_unsafe` (control characters, the tab included, line and paragraph
 /// separators, bidirectional controls) is written as its `\u{..}` escape, so the line is one
 /// comment that reads as it is, whatever the path holds. A name made by `spec::source_name`
 /// (which escapes these itself, and `\` too, so distinct files have distinct names) is
