@@ -491,18 +491,20 @@ pub fn ir_json(ir: &Ir) -> Result<String, PipelineError> {
 
 /// For `build.rs`: synthesize `spec` and write `$OUT_DIR/<name>.rs`, the
 /// module wrapped in `pub mod <name> { … }` for `include!`; tells cargo to
-/// rerun when the spec or a CSV road it reads changes.
+/// rerun when the spec or a CSV road it reads changes. A path with a line break (the spec's,
+/// or a CSV road's, which the spec names) is refused: cargo reads one directive per line, so
+/// the rest of the line would be a directive of the spec's choosing.
 pub fn compile_to_out_dir(spec: impl AsRef<Path>) -> Result<PathBuf, PipelineError> {
     let spec = spec.as_ref();
-    println!("cargo:rerun-if-changed={}", spec.display());
-    let out_dir = std::env::var_os("OUT_DIR").ok_or(PipelineError::NoOutDir)?;
+    rerun_if_changed(spec)?;
     let design = synthesize_file(spec)?;
     let base = spec.parent().unwrap_or(Path::new("."));
     for scenario in &design.spec.simulation.scenarios {
         if let spec::Road::Csv { path, .. } = &scenario.road {
-            println!("cargo:rerun-if-changed={}", base.join(path).display());
+            rerun_if_changed(&base.join(path))?;
         }
     }
+    let out_dir = std::env::var_os("OUT_DIR").ok_or(PipelineError::NoOutDir)?;
     let path = Path::new(&out_dir).join(format!("{}.rs", design.ir.name));
     let source = codegen::generate_for_include(&design.ir)?;
     codegen::write_if_changed(&path, &source).map_err(|source| PipelineError::Io {
@@ -510,6 +512,22 @@ pub fn compile_to_out_dir(spec: impl AsRef<Path>) -> Result<PathBuf, PipelineErr
         source,
     })?;
     Ok(path)
+}
+
+/// `cargo:rerun-if-changed=<path>`, or an error for a path cargo would read as two lines.
+fn rerun_if_changed(path: &Path) -> Result<(), PipelineError> {
+    let shown = path.display().to_string();
+    if shown.contains(['\n', '\r']) {
+        return Err(PipelineError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "a path with a line break cannot be named to cargo (cargo:rerun-if-changed); rename it",
+            ),
+        });
+    }
+    println!("cargo:rerun-if-changed={shown}");
+    Ok(())
 }
 
 /// The spec path as named in the `@generated` header and in diagnostics:

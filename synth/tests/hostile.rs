@@ -854,3 +854,40 @@ fn write_errors_name_the_path_as_given() {
         "{err}"
     );
 }
+
+/// `compile_to_out_dir` names every file it reads to cargo, one `cargo:` directive a line: a
+/// path with a line break — the spec's, or a CSV road's, which the spec chooses — is refused,
+/// never printed as a second directive of the spec's choosing.
+#[cfg(unix)]
+#[test]
+fn a_line_break_in_a_path_never_reaches_cargo() {
+    let dir = scratch("cargo-lines");
+    let road = "road = \"bump\"\nheight = 0.03                  # m\nlength = 0.5                   # m\nspeed_kmh = 3.6                # 1 m/s\n";
+    let evil = "road\ncargo:rustc-link-arg=-evil.csv";
+    write(&dir, evil, "0.0, 0.0\n1.0, 0.0\n");
+    let csv_road = |file: &str| {
+        edit(
+            &named("csv_lines"),
+            &[(road, &format!("road = \"csv\"\nfile = \"{file}\"\n"))],
+        )
+    };
+    let by_csv = write(
+        &dir,
+        "csv.toml",
+        &csv_road("road\\ncargo:rustc-link-arg=-evil.csv"),
+    );
+    let by_name = write(
+        &dir,
+        "spec\ncargo:rustc-link-arg=-evil.toml",
+        &named("csv_lines"),
+    );
+    for spec in [&by_csv, &by_name] {
+        let e = synth::pipeline::compile_to_out_dir(spec).unwrap_err();
+        assert!(e.to_string().contains("line break"), "{e}");
+    }
+    // the same spec with a plain road path gets as far as asking for OUT_DIR
+    std::fs::rename(dir.join(evil), dir.join("road.csv")).unwrap();
+    let plain = write(&dir, "plain.toml", &csv_road("road.csv"));
+    let e = synth::pipeline::compile_to_out_dir(&plain).unwrap_err();
+    assert!(matches!(e, synth::pipeline::PipelineError::NoOutDir), "{e}");
+}
