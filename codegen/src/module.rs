@@ -3,7 +3,7 @@
 
 use std::fs::File;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Write `contents` to `path` unless the file already holds exactly these bytes; returns
 /// whether it wrote (so unchanged generated files keep their timestamps and builds stay
@@ -11,8 +11,11 @@ use std::path::Path;
 ///
 /// The write is atomic: the bytes go to a temporary file in the same directory, which then
 /// replaces `path` by a rename, so a reader never sees half a file and an interrupted run
-/// leaves the old file intact. An output is never a link: a symbolic link (or anything but
-/// a regular file) at `path` is refused with an error naming it, and nothing is written.
+/// leaves the old file intact (and, killed before the rename, a `.synth-XXXXXX.tmp` file,
+/// which [`remove_stale_temporaries`] removes). An output is never a link: a symbolic link
+/// (or anything but a regular file) at `path` is refused with an error naming it, and
+/// nothing is written. An error names no path but `path` as given (the caller adds it): a
+/// full disk is `No space left on device`, not the temporary file's absolute path.
 pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bool> {
     let path = path.as_ref();
     let existing = match std::fs::symlink_metadata(path) {
@@ -30,18 +33,102 @@ pub fn write_if_changed(path: impl AsRef<Path>, contents: &str) -> io::Result<bo
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
-    let mut temp = tempfile::Builder::new()
-        .prefix(".synth-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    temp.write_all(contents.as_bytes())?;
-    let permissions = match &existing {
-        Some(metadata) => metadata.permissions(),
-        None => default_permissions(temp.as_file())?,
-    };
-    temp.as_file().set_permissions(permissions)?;
-    temp.persist(path).map_err(|e| e.error)?;
-    Ok(true)
+    let (temp, mut file) = create_temporary(dir)?;
+    let written = (|| {
+        file.write_all(contents.as_bytes())?;
+        let permissions = match &existing {
+            Some(metadata) => metadata.permissions(),
+            None => default_permissions(&file)?,
+        };
+        file.set_permissions(permissions)?;
+        drop(file);
+        std::fs::rename(&temp, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    written.map(|()| true)
+}
+
+/// The temporary files of [`write_if_changed`]: `.synth-` + 6 ASCII letters or digits + `.tmp`.
+const TEMP_PREFIX: &str = ".synth-";
+const TEMP_SUFFIX: &str = ".tmp";
+const TEMP_RANDOM_LEN: usize = 6;
+
+/// A new file `dir/.synth-XXXXXX.tmp`, owner-only, that did not exist before (`create_new`,
+/// so never another file or a link planted there); another name is drawn while one exists.
+fn create_temporary(dir: &Path) -> io::Result<(PathBuf, File)> {
+    use std::hash::{BuildHasher, Hasher};
+    use std::sync::atomic::{AtomicU64, Ordering};
+    const ALPHABET: &[u8] = b"0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ";
+    static DRAWN: AtomicU64 = AtomicU64::new(0);
+    let mut last = None;
+    for _ in 0..64 {
+        // a randomly keyed hash (std's RandomState) of what differs between draws
+        let mut hasher = std::collections::hash_map::RandomState::new().build_hasher();
+        hasher.write_u32(std::process::id());
+        hasher.write_u64(DRAWN.fetch_add(1, Ordering::Relaxed));
+        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
+        hasher.write_u128(now.map_or(0, |d| d.as_nanos()));
+        let mut bits = hasher.finish();
+        let mut name = String::from(TEMP_PREFIX);
+        for _ in 0..TEMP_RANDOM_LEN {
+            name.push(char::from(ALPHABET[(bits % 62) as usize]));
+            bits /= 62;
+        }
+        name.push_str(TEMP_SUFFIX);
+        let temp = dir.join(name);
+        let mut options = std::fs::OpenOptions::new();
+        options.write(true).create_new(true);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::OpenOptionsExt;
+            options.mode(0o600);
+        }
+        match options.open(&temp) {
+            Ok(file) => return Ok((temp, file)),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| io::Error::from(io::ErrorKind::AlreadyExists)))
+}
+
+/// Whether `name` is exactly how [`write_if_changed`] names its temporary files
+/// (`.synth-XXXXXX.tmp`, six ASCII letters or digits): `.synth-notes.txt`, `keep.tmp` or
+/// `.synth-abc123.tmp.bak` are not.
+pub fn is_temporary_name(name: &str) -> bool {
+    name.strip_prefix(TEMP_PREFIX)
+        .and_then(|rest| rest.strip_suffix(TEMP_SUFFIX))
+        .is_some_and(|random| {
+            random.len() == TEMP_RANDOM_LEN && random.bytes().all(|b| b.is_ascii_alphanumeric())
+        })
+}
+
+/// Removes from `dir` the temporary files a killed [`write_if_changed`] left behind (killed
+/// between writing one and renaming it into place): every regular file — not a symbolic link,
+/// not a directory — whose name [`is_temporary_name`]; nothing else is touched. Returns the
+/// paths removed, sorted. Call it only while holding [`lock_dir`] of `dir`: every write of
+/// `synth build` happens under that lock, so no live build's temporary file is there then.
+/// (A writer that does not take the lock — `synth ir -o` into the same directory at that
+/// moment — can lose its temporary file: its rename then fails with an error, and no file is
+/// torn.)
+pub fn remove_stale_temporaries(dir: &Path) -> io::Result<Vec<PathBuf>> {
+    let mut removed = Vec::new();
+    for entry in std::fs::read_dir(dir)? {
+        let entry = entry?;
+        let is_ours = entry.file_name().to_str().is_some_and(is_temporary_name);
+        // `file_type` of a directory entry does not follow a symbolic link
+        if is_ours && entry.file_type()?.is_file() {
+            match std::fs::remove_file(entry.path()) {
+                Ok(()) => removed.push(entry.path()),
+                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+                Err(e) => return Err(e),
+            }
+        }
+    }
+    removed.sort();
+    Ok(removed)
 }
 
 /// An error unless `metadata` (of `path`, not followed) is a regular file.
@@ -107,7 +194,8 @@ pub fn lock_dir(dir: &Path) -> io::Result<DirLock> {
 }
 
 /// The spec path recorded in the `@generated` first line of a generated module, if `source`
-/// is one.
+/// is one: as [`header_spelling`](crate::header_spelling) wrote it, so an owner check
+/// compares it with `header_spelling(spec_path)`.
 pub fn generated_from(source: &str) -> Option<&str> {
     source
         .lines()
@@ -232,6 +320,38 @@ mod tests {
     }
 
     #[test]
+    fn only_the_temporary_files_of_write_if_changed_are_stale() {
+        for name in [".synth-abc123.tmp", ".synth-ZZ9zz9.tmp"] {
+            assert!(is_temporary_name(name), "{name}");
+        }
+        for name in [
+            ".synth-notes.txt",
+            "keep.tmp",
+            ".synth-abc12.tmp",
+            ".synth-abc1234.tmp",
+            ".synth-abc-12.tmp",
+            ".synth-abc123.tmp.bak",
+            "x.synth-abc123.tmp",
+            ".synth.lock",
+            ".synth-é12345.tmp",
+        ] {
+            assert!(!is_temporary_name(name), "{name}");
+        }
+        // what write_if_changed creates is named so, and each draw is new
+        let dir = std::env::temp_dir().join(format!("codegen-temp-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut names = std::collections::BTreeSet::new();
+        for _ in 0..200 {
+            let (temp, _file) = create_temporary(&dir).unwrap();
+            let name = temp.file_name().unwrap().to_str().unwrap().to_string();
+            assert!(is_temporary_name(&name), "{name}");
+            assert!(names.insert(name), "drawn twice");
+        }
+        assert_eq!(remove_stale_temporaries(&dir).unwrap().len(), 200);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn the_directory_lock_is_exclusive() {
         let dir = std::env::temp_dir().join(format!("codegen-lock-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -256,6 +376,19 @@ mod tests {
         threads.into_iter().for_each(|t| t.join().unwrap());
         assert_eq!(counter.lock().unwrap().1, 1, "two holders at once");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// An error names the path as given, never the temporary file's absolute path.
+    #[test]
+    fn errors_name_no_absolute_path() {
+        let cwd = std::env::current_dir().unwrap();
+        let e = write_if_changed("no-such-directory/out.rs", "x").unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::NotFound);
+        let message = e.to_string();
+        assert!(
+            !message.contains(cwd.to_str().unwrap()) && !message.contains(".synth-"),
+            "{message}"
+        );
     }
 
     #[test]

@@ -37,6 +37,8 @@
 
 use std::path::{Path, PathBuf};
 
+use spec::text::{escape, escape_display, escape_path};
+
 use crate::footprint::{self, Footprint};
 use crate::ir::{Ir, Severity};
 
@@ -60,6 +62,9 @@ pub enum BuildOutcome {
     Written(PathBuf),
     /// `--check`: the file on disk differs from what the spec produces.
     Stale(PathBuf),
+    /// A temporary file that a killed build left in the output directory, removed
+    /// ([`codegen::remove_stale_temporaries`]).
+    Removed(PathBuf),
 }
 
 /// How [`build`] treats the files already in the output directory.
@@ -71,20 +76,22 @@ pub struct BuildOptions {
     pub force: bool,
 }
 
-/// Any failure of the pipeline, printable for a user.
+/// Any failure of the pipeline, printable for a user: every name, path and message of the
+/// spec or the file system in it is shown through [`spec::text::escape`], so no control or
+/// bidirectional character reaches the terminal.
 #[derive(Debug, thiserror::Error)]
 pub enum PipelineError {
     /// The spec did not parse or validate, or synthesis refused it (every error, located).
     #[error("{0}")]
     Spec(#[from] spec::Diagnostics),
     /// Synthesis refused the design.
-    #[error("error: synthesis failed: {0}")]
+    #[error("error: synthesis failed: {}", escape_display(.0))]
     Synth(#[from] crate::SynthError),
     /// Code generation failed (e.g. a non-finite matrix entry).
-    #[error("error: code generation failed: {0}")]
+    #[error("error: code generation failed: {}", escape_display(.0))]
     Codegen(#[from] codegen::CodegenError),
     /// A file could not be read or written.
-    #[error("error: {}: {source}", path.display())]
+    #[error("error: {}: {}", escape_path(path), escape_display(source))]
     Io {
         /// The file.
         path: PathBuf,
@@ -92,25 +99,25 @@ pub enum PipelineError {
         source: std::io::Error,
     },
     /// The IR could not be serialized.
-    #[error("error: IR serialization failed: {0}")]
+    #[error("error: IR serialization failed: {}", escape_display(.0))]
     Json(#[from] serde_json::Error),
     /// `build --check` found modules that differ from what their specs produce.
     #[error(
         "error: generated code is stale: {}\n  = hint: run `cargo run -p synth -- build <spec>` and commit the result",
-        .0.join(", ")
+        .0.iter().map(|p| escape(p)).collect::<Vec<_>>().join(", ")
     )]
     Stale(Vec<String>),
     /// The output directory is not a generated crate's `src`.
     #[error(
         "error: {}: no lib.rs here\n  = hint: run from the workspace root or pass --out-dir <crate>/src",
-        .0.display()
+        escape_path(.0)
     )]
     NoLibRs(PathBuf),
     /// The output directory's `lib.rs` was not written by `synth build` and holds more than
     /// comments.
     #[error(
         "error: {}: this lib.rs was not written by synth build, which writes it whole (one `pub mod` per generated module)\n  = hint: move its code to another file, or pass --force to replace it",
-        .0.display()
+        escape_path(.0)
     )]
     ForeignLibRs(PathBuf),
     /// A build script that denies warnings met some ([`BuildScript::deny_warnings`]).
@@ -128,7 +135,8 @@ pub enum PipelineError {
     NoOutDir,
     /// Two specs of one call have the same `name`.
     #[error(
-        "error: specs `{first}` and `{second}` are both named `{name}`: both would write {name}.rs\n  = hint: give one of them another `name`"
+        "error: specs `{}` and `{}` are both named `{name}`: both would write {name}.rs\n  = hint: give one of them another `name`",
+        escape(first), escape(second), name = escape(name)
     )]
     DuplicateName {
         /// The module name.
@@ -141,7 +149,7 @@ pub enum PipelineError {
     /// The module file exists and was generated from another spec (or by hand).
     #[error(
         "error: {}: spec `{spec}` would overwrite the module of {owner}\n  = hint: give `{spec}` another `name`, or pass --force to replace the module",
-        .module.display()
+        escape_path(.module), spec = escape(spec), owner = escape(owner)
     )]
     Collision {
         /// The module file.
@@ -269,6 +277,18 @@ pub fn generate_source(design: &Design) -> Result<String, PipelineError> {
 /// atomically, never through a symbolic link, and under the lock of `out_dir` (two
 /// concurrent builds into one directory never lose a module from `lib.rs`). A `lib.rs` that
 /// `synth build` did not write and that holds more than comments is refused unless `force`.
+///
+/// # A build that was killed
+/// The modules are written one by one, `lib.rs` last, each by a rename, so a build killed
+/// partway (kill -9, a power cut) leaves every file with either its old or its new bytes —
+/// never a torn one — but may leave modules written that `lib.rs` does not list yet, specs
+/// of the call not written yet, and `.synth-XXXXXX.tmp` files (killed between writing a file
+/// and renaming it). The next build into the directory, whatever its specs, repairs the
+/// first and the last: under the lock it removes those temporary files (exactly that
+/// naming, regular files only, [`codegen::remove_stale_temporaries`]; reported as
+/// [`BuildOutcome::Removed`]) and writes `lib.rs` listing every generated module present.
+/// Rerunning the same command also writes the modules the killed build had not reached;
+/// until then `build --check` reports them stale.
 pub fn build(
     specs: &[PathBuf],
     out_dir: &Path,
@@ -329,10 +349,19 @@ pub fn emit_all(
     let mut modules = modules_present(out_dir)?;
     modules.extend(designs.iter().map(|d| d.ir.name.clone()));
     files.push((lib_path, codegen::lib_rs(&modules)));
-    files
-        .into_iter()
-        .map(|(path, contents)| emit_file(path, &contents, options.check_only))
-        .collect()
+    let mut outcomes = Vec::new();
+    if !options.check_only {
+        let removed =
+            codegen::remove_stale_temporaries(out_dir).map_err(|source| PipelineError::Io {
+                path: out_dir.to_path_buf(),
+                source,
+            })?;
+        outcomes.extend(removed.into_iter().map(BuildOutcome::Removed));
+    }
+    for (path, contents) in files {
+        outcomes.push(emit_file(path, &contents, options.check_only)?);
+    }
+    Ok(outcomes)
 }
 
 /// The generated modules in `dir`: the stem of every regular `<name>.rs` (not `lib.rs`) whose
@@ -387,7 +416,10 @@ fn duplicate_names(designs: &[Design]) -> Vec<PipelineError> {
 }
 
 /// Whether the spec `spec_path` may write the module file `path`: it may when the file is
-/// absent or its `@generated` line names the same spec, or with `force`. A symbolic link or
+/// absent or its `@generated` line names the same spec (in the line's own spelling,
+/// [`codegen::header_spelling`], which is injective on [`spec::source_name`]s: a path with a
+/// newline, a bidi control or bytes that are not UTF-8 is its own owner, and only its own),
+/// or with `force`. A symbolic link or
 /// a non-regular file there is always refused.
 fn claim(path: &Path, spec_path: &str, force: bool) -> Result<(), PipelineError> {
     let io = |source| PipelineError::Io {
@@ -416,8 +448,10 @@ fn claim(path: &Path, spec_path: &str, force: bool) -> Result<(), PipelineError>
         return Ok(());
     }
     let existing = std::fs::read_to_string(path).map_err(io)?;
+    // The header's spelling on both sides: the path as the `@generated` line writes it.
+    let spelled = codegen::header_spelling(spec_path);
     let owner = match codegen::generated_from(&existing) {
-        Some(owner) if owner == spec_path => return Ok(()),
+        Some(owner) if owner == spelled => return Ok(()),
         Some(owner) => format!("spec `{owner}`"),
         None => "no spec (it has no `@generated` line: written by hand?)".to_string(),
     };
@@ -475,7 +509,8 @@ pub fn compile_to_out_dir(spec: impl AsRef<Path>) -> Result<PathBuf, PipelineErr
 
 /// What `synth build` says about a design besides writing it: the memory warnings of its
 /// footprints and its diagnostics, each `(severity, text)` with the text as `synth build`
-/// prints it (`warning[code]: message`, `  = hint: …` on the next line).
+/// prints it (`warning[code]: message`, `  = hint: …` on the next line; the spec's own text
+/// escaped, so a text line is never more than one line, nor a terminal control).
 pub fn design_messages(design: &Design) -> Vec<(Severity, String)> {
     let ir = &design.ir;
     let mut out = Vec::new();
@@ -483,14 +518,15 @@ pub fn design_messages(design: &Design) -> Vec<(Severity, String)> {
         if let Some(message) = footprint::warning(f) {
             out.push((
                 Severity::Warning,
-                format!("warning[memory]: {}: {message}", ir.name),
+                format!("warning[memory]: {}: {}", ir.name, escape(&message)),
             ));
         }
     }
     for d in &ir.diagnostics {
-        let mut text = format!("{}[{}]: {}", d.severity.label(), d.code, d.message);
+        let (code, message) = (escape(&d.code), escape(&d.message));
+        let mut text = format!("{}[{code}]: {message}", d.severity.label());
         if let Some(hint) = &d.hint {
-            text.push_str(&format!("\n  = hint: {hint}"));
+            text.push_str(&format!("\n  = hint: {}", escape(hint)));
         }
         out.push((d.severity, text));
     }
@@ -534,8 +570,8 @@ impl BuildScript {
     /// Run it: the path of the written module, or why not. Cargo's directives go to standard
     /// output, as a build script's must.
     pub fn run(&self) -> Result<PathBuf, PipelineError> {
-        let out_dir = std::env::var_os("OUT_DIR").ok_or(PipelineError::NoOutDir)?;
-        self.run_into(Path::new(&out_dir), &mut std::io::stdout().lock())
+        let out_dir = std::env::var_os("OUT_DIR").map(PathBuf::from);
+        self.write(out_dir.as_deref(), &mut std::io::stdout().lock())
     }
 
     /// [`BuildScript::run`], and on failure the located error on standard error and exit
@@ -557,6 +593,16 @@ impl BuildScript {
         out_dir: &Path,
         directives: &mut impl std::io::Write,
     ) -> Result<PathBuf, PipelineError> {
+        self.write(Some(out_dir), directives)
+    }
+
+    /// Everything but the module when `out_dir` is `None` (no `OUT_DIR`: not a build script),
+    /// then [`PipelineError::NoOutDir`].
+    fn write(
+        &self,
+        out_dir: Option<&Path>,
+        directives: &mut impl std::io::Write,
+    ) -> Result<PathBuf, PipelineError> {
         let spec = &self.spec;
         let mut say = |line: String| -> Result<(), PipelineError> {
             writeln!(directives, "{line}").map_err(|source| PipelineError::Io {
@@ -564,15 +610,12 @@ impl BuildScript {
                 source,
             })
         };
-        say(format!("cargo:rerun-if-changed={}", spec.display()))?;
+        say(rerun_if_changed(spec)?)?;
         let design = synthesize_file(spec)?;
         let base = spec.parent().unwrap_or(Path::new("."));
         for scenario in &design.spec.simulation.scenarios {
             if let spec::Road::Csv { path, .. } = &scenario.road {
-                say(format!(
-                    "cargo:rerun-if-changed={}",
-                    base.join(path).display()
-                ))?;
+                say(rerun_if_changed(&base.join(path))?)?;
             }
         }
         let warnings: Vec<String> = design_messages(&design)
@@ -592,6 +635,7 @@ impl BuildScript {
                 count: warnings.len(),
             });
         }
+        let out_dir = out_dir.ok_or(PipelineError::NoOutDir)?;
         let path = out_dir.join(format!("{}.rs", design.ir.name));
         let source = codegen::generate_for_include(&design.ir)?;
         codegen::write_if_changed(&path, &source).map_err(|source| PipelineError::Io {
@@ -600,6 +644,24 @@ impl BuildScript {
         })?;
         Ok(path)
     }
+}
+
+/// `cargo:rerun-if-changed=<path>`, or an error for a path cargo would read as two lines.
+/// The `cargo:rerun-if-changed=` directive for `path`; a path with a line break (the spec's, or
+/// a CSV road's, which the spec names) is refused: cargo reads one directive per line, so the
+/// rest of the line would be a directive of the spec's choosing.
+fn rerun_if_changed(path: &Path) -> Result<String, PipelineError> {
+    let shown = path.display().to_string();
+    if shown.contains(['\n', '\r']) {
+        return Err(PipelineError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "a path with a line break cannot be named to cargo (cargo:rerun-if-changed); rename it",
+            ),
+        });
+    }
+    Ok(format!("cargo:rerun-if-changed={shown}"))
 }
 
 /// The spec path as named in the `@generated` header and in diagnostics:

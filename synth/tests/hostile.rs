@@ -515,3 +515,379 @@ fn a_plant_the_input_cannot_move_is_diagnosed() {
     let o = synth(&dir, &["check", "fine.toml"]);
     assert!(!String::from_utf8_lossy(&o.stdout).contains("uncontrollable"));
 }
+
+/// A control, bidirectional or separator character that must never reach a terminal raw
+/// (newlines are the output's own line breaks).
+fn raw_hazard(text: &str) -> Option<char> {
+    text.chars()
+        .find(|&c| c != '\n' && spec::text::is_unsafe(c))
+}
+
+/// Names, keys, paths and lines of a spec that hold a terminal escape (OSC title, clear
+/// screen), a NUL, a bidi override or a newline are shown escaped by every message of
+/// `check` and `build` (spec diagnostics, synthesis and pipeline errors, the argument
+/// parser's), never raw.
+#[test]
+fn hostile_text_is_shown_escaped_in_every_message() {
+    const OSC: &str = "a\\u001b]0;PWNED\\u0007\\u001b[2J";
+    const OSC_SHOWN: &str = "a\\u{1b}]0;PWNED\\u{7}\\u{1b}[2J";
+    let states = "states = [\"stroke\", \"velocity\"]";
+    let outputs = "outputs = [\"stroke\", \"velocity\"]";
+    let period = "period = 0.005";
+    let module = named("hostile");
+    // (case, spec file name, spec text, arguments before the file, text to find escaped)
+    let mut cases: Vec<(&str, String, String, Vec<&str>, String)> = vec![
+        (
+            "state name",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[(states, &format!("states = [\"{OSC}\", \"velocity\"]"))],
+            ),
+            vec!["check"],
+            OSC_SHOWN.into(),
+        ),
+        (
+            "output name",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[(outputs, "outputs = [\"stroke\", \"evil\\u202egnp.exe\"]")],
+            ),
+            vec!["check"],
+            "evil\\u{202e}gnp.exe".into(),
+        ),
+        (
+            "spec name",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[("name = \"hostile\"", "name = \"nul\\u0000name\"")],
+            ),
+            vec!["build", "--out-dir", "out"],
+            "nul\\u{0}name".into(),
+        ),
+        (
+            "unknown key",
+            "s.toml".into(),
+            edit(&module, &[(period, &format!("{period}\n\"k{OSC}\" = 1"))]),
+            vec!["check"],
+            format!("k{OSC_SHOWN}"),
+        ),
+        (
+            "raw escape in a comment (the snippet)",
+            "s.toml".into(),
+            edit(
+                &module,
+                &[(period, &format!("{period} # \u{1b}]0;PWNED\u{7}"))],
+            ),
+            vec!["check"],
+            "# \\u{1b}]0;PWNED\\u{7}".into(),
+        ),
+        (
+            "missing file",
+            "present.toml".into(),
+            module.clone(),
+            vec!["check", "missing\u{1b}[2J\u{202e}.toml"],
+            "missing\\u{1b}[2J\\u{202e}.toml".into(),
+        ),
+        (
+            "output directory",
+            "s.toml".into(),
+            module.clone(),
+            vec!["build", "--out-dir", "o\u{1b}]0;PWNED\u{7}"],
+            "o\\u{1b}]0;PWNED\\u{7}".into(),
+        ),
+        (
+            "argument",
+            "s.toml".into(),
+            module.clone(),
+            // (clap itself drops ANSI sequences from what it echoes, not a bidi override)
+            vec!["bogus\u{202e}txt\u{1b}]0;PWNED\u{7}"],
+            "bogus\\u{202e}txt".into(),
+        ),
+    ];
+    // (file names no Windows file system takes)
+    #[cfg(unix)]
+    cases.extend([
+        (
+            "file name",
+            "e\u{1b}]0;PWNED\u{7}\u{202e}.toml".into(),
+            edit(&module, &[(period, "period = -0.005")]),
+            vec!["check"],
+            "e\\u{1b}]0;PWNED\\u{7}\\u{202e}.toml".into(),
+        ),
+        (
+            "file name with a newline, built",
+            "two\nlines.toml".into(),
+            edit(&module, &[(period, "period = -0.005")]),
+            vec!["build", "--out-dir", "out"],
+            "two\\u{a}lines.toml".into(),
+        ),
+    ]);
+    for (case, file, text, args, shown) in &cases {
+        let dir = scratch("escaped");
+        write(&dir, file, text);
+        let mut args = args.clone();
+        if !matches!(*case, "missing file" | "argument") {
+            args.push(file);
+        }
+        let o = synth(&dir, &args);
+        let (out, err) = (String::from_utf8_lossy(&o.stdout), stderr(&o));
+        assert!(!o.status.success(), "{case}: accepted\n{out}");
+        assert_eq!(raw_hazard(&err), None, "{case}: raw in {err:?}");
+        assert_eq!(raw_hazard(&out), None, "{case}: raw in {out:?}");
+        assert!(
+            err.contains(shown.as_str()),
+            "{case}: `{shown}` not in\n{err}"
+        );
+    }
+}
+
+/// The owner a module's `@generated` line names is read from a file: shown escaped too.
+#[test]
+fn a_hostile_owner_in_a_module_header_is_shown_escaped() {
+    let dir = scratch("escaped-owner");
+    write(&dir, "s.toml", &named("owned"));
+    write(
+        &dir,
+        "out/owned.rs",
+        "// @generated by synth from x\u{1b}]0;PWNED\u{7}.toml. Do not edit by hand.\n",
+    );
+    let o = build(&dir, &["s.toml"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert_eq!(raw_hazard(&err), None, "{err:?}");
+    assert!(err.contains("x\\u{1b}]0;PWNED\\u{7}.toml"), "{err}");
+}
+
+/// A spec whose path holds a newline, a bidi override, a tab, a backslash or bytes that are
+/// not UTF-8 builds, builds again (its module is its own) and is up to date for
+/// `build --check`; its header stays one comment line naming the path escaped. (Unix: no
+/// Windows file system takes such names.)
+#[cfg(unix)]
+#[test]
+fn hostile_spec_paths_build_again_and_check_up_to_date() {
+    let mut cases: Vec<(&str, std::ffi::OsString, &str)> = vec![
+        ("newline", "two\nlines.toml".into(), "two\\u{a}lines.toml"),
+        (
+            "bidi override",
+            "evil\u{202e}lmot.toml".into(),
+            "evil\\u{202e}lmot.toml",
+        ),
+        (
+            "tab and escape",
+            "t\tab\u{1b}[2J.toml".into(),
+            "t\\u{9}ab\\u{1b}[2J.toml",
+        ),
+        ("backslash", "back\\slash.toml".into(), "back\\\\slash.toml"),
+    ];
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let bytes = std::ffi::OsStr::from_bytes(b"latin1-\xe9t\xe9.toml");
+        cases.push(("not UTF-8", bytes.to_owned(), "latin1-\\xe9t\\xe9.toml"));
+    }
+    for (case, file, spelled) in cases {
+        let dir = scratch("hostile-path");
+        std::fs::write(dir.join(&file), named("odd_path")).unwrap();
+        let run = |args: &[&str]| {
+            Command::new(env!("CARGO_BIN_EXE_synth"))
+                .args(args)
+                .arg(&file)
+                .current_dir(&dir)
+                .output()
+                .unwrap()
+        };
+        for round in ["first", "second"] {
+            let o = run(&["build", "--out-dir", "out"]);
+            assert!(o.status.success(), "{case}, {round} build: {}", stderr(&o));
+        }
+        let o = run(&["build", "--check", "--out-dir", "out"]);
+        assert!(o.status.success(), "{case}, --check: {}", stderr(&o));
+        let module = std::fs::read_to_string(dir.join("out/odd_path.rs")).unwrap();
+        let header = module.lines().next().unwrap();
+        let owner = codegen::generated_from(&module).unwrap();
+        assert!(names_file(owner, spelled), "{case}: {header}");
+        assert!(
+            !header.chars().any(spec::text::is_unsafe),
+            "{case}: {header:?}"
+        );
+        // A module of this name that another spec wrote is still refused.
+        write(&dir, "other.toml", &named("odd_path"));
+        let o = build(&dir, &["other.toml"]);
+        assert!(!o.status.success(), "{case}: the other spec overwrote it");
+        assert!(stderr(&o).contains(spelled), "{case}: {}", stderr(&o));
+    }
+}
+
+/// Whether the spec name `owner` (relative to the workspace, or the file name alone) names
+/// the file `file` of a scratch directory.
+fn names_file(owner: &str, file: &str) -> bool {
+    owner == file || owner.ends_with(&format!("/{file}"))
+}
+
+/// Two specs whose names differ only in bytes that are not UTF-8 are two owners: the second
+/// does not overwrite the first's module.
+#[cfg(unix)]
+#[test]
+fn two_non_utf8_paths_are_two_owners() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = scratch("non-utf8-owners");
+    let (first, second) = (
+        std::ffi::OsStr::from_bytes(b"spec-\xff.toml"),
+        std::ffi::OsStr::from_bytes(b"spec-\xfe.toml"),
+    );
+    std::fs::write(dir.join(first), named("twin_owner")).unwrap();
+    std::fs::write(dir.join(second), named("twin_owner")).unwrap();
+    let run = |spec: &std::ffi::OsStr| {
+        Command::new(env!("CARGO_BIN_EXE_synth"))
+            .args(["build", "--out-dir", "out"])
+            .arg(spec)
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    let o = run(first);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read_to_string(dir.join("out/twin_owner.rs")).unwrap();
+    assert!(names_file(
+        codegen::generated_from(&before).unwrap(),
+        "spec-\\xff.toml"
+    ));
+    let o = run(second);
+    assert!(
+        !o.status.success(),
+        "the second spec overwrote the first's module"
+    );
+    let err = stderr(&o);
+    assert!(
+        err.contains("spec-\\xff.toml`") && err.contains("spec-\\xfe.toml"),
+        "{err}"
+    );
+    let after = std::fs::read_to_string(dir.join("out/twin_owner.rs")).unwrap();
+    assert_eq!(after, before);
+}
+
+/// What a build killed partway leaves — a `.synth-XXXXXX.tmp` file (killed between writing
+/// and renaming) and a module written that `lib.rs` does not list yet — is repaired by the
+/// next build into the directory, whatever its spec; files of the user's that only look
+/// alike (another name, a link, a directory) are untouched.
+#[test]
+fn a_rerun_repairs_what_a_killed_build_left() {
+    let dir = scratch("killed");
+    write(&dir, "a.toml", &named("alpha"));
+    write(&dir, "b.toml", &named("bravo"));
+    // bravo's module as a killed two-spec build left it: written, not registered
+    std::fs::create_dir(dir.join("elsewhere")).unwrap();
+    write(&dir, "elsewhere/lib.rs", LIB_RS);
+    let o = synth(&dir, &["build", "--out-dir", "elsewhere", "b.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::rename(dir.join("elsewhere/bravo.rs"), dir.join("out/bravo.rs")).unwrap();
+    assert!(!lib_rs(&dir).contains("bravo"));
+    let stale = ["out/.synth-abc123.tmp", "out/.synth-Q9z8Y7.tmp"];
+    for file in stale {
+        write(&dir, file, "half a module");
+    }
+    let keep = [
+        "out/.synth-notes.txt",
+        "out/keep.tmp",
+        "out/.synth-abc123.tmp.bak",
+        "out/.synth-toolong.tmp",
+    ];
+    for file in keep {
+        write(&dir, file, "mine");
+    }
+    std::fs::create_dir(dir.join("out/.synth-dir123.tmp")).unwrap();
+    #[cfg(unix)]
+    {
+        let victim = write(&dir, "victim.txt", "precious");
+        std::os::unix::fs::symlink(victim, dir.join("out/.synth-link12.tmp")).unwrap();
+    }
+    // --check writes nothing, removes nothing
+    let o = synth(&dir, &["build", "--check", "--out-dir", "out", "a.toml"]);
+    assert!(!o.status.success());
+    assert!(dir.join(stale[0]).exists());
+    let o = build(&dir, &["a.toml"]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    for file in stale {
+        assert!(!dir.join(file).exists(), "{file} left");
+        let name = file.trim_start_matches("out/");
+        assert!(err.contains(&format!("removed: out/{name}")), "{err}");
+    }
+    for file in keep {
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        assert_eq!(text, "mine", "{file}");
+    }
+    assert!(dir.join("out/.synth-dir123.tmp").is_dir());
+    #[cfg(unix)]
+    {
+        let link = std::fs::symlink_metadata(dir.join("out/.synth-link12.tmp")).unwrap();
+        assert!(link.file_type().is_symlink());
+        assert_eq!(
+            std::fs::read_to_string(dir.join("victim.txt")).unwrap(),
+            "precious"
+        );
+    }
+    assert_eq!(lib_rs(&dir), codegen::lib_rs(&["alpha", "bravo"]));
+    let o = synth(
+        &dir,
+        &["build", "--check", "--out-dir", "out", "a.toml", "b.toml"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// A write that fails names the file as it was given, never the absolute path of the
+/// temporary file the write went through (the same code path as a full disk).
+#[test]
+fn write_errors_name_the_path_as_given() {
+    let dir = scratch("as-given");
+    write(&dir, "s.toml", &named("given"));
+    let o = synth(&dir, &["ir", "s.toml", "-o", "missing/ir.json"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("error: missing/ir.json: "), "{err}");
+    let absolute = std::fs::canonicalize(&dir).unwrap();
+    assert!(
+        !err.contains(absolute.to_str().unwrap()) && !err.contains(".synth-"),
+        "{err}"
+    );
+}
+
+/// `compile_to_out_dir` names every file it reads to cargo, one `cargo:` directive a line: a
+/// path with a line break — the spec's, or a CSV road's, which the spec chooses — is refused,
+/// never printed as a second directive of the spec's choosing.
+#[cfg(unix)]
+#[test]
+fn a_line_break_in_a_path_never_reaches_cargo() {
+    let dir = scratch("cargo-lines");
+    let road = "road = \"bump\"\nheight = 0.03                  # m\nlength = 0.5                   # m\nspeed_kmh = 3.6                # 1 m/s\n";
+    let evil = "road\ncargo:rustc-link-arg=-evil.csv";
+    write(&dir, evil, "0.0, 0.0\n1.0, 0.0\n");
+    let csv_road = |file: &str| {
+        edit(
+            &named("csv_lines"),
+            &[(road, &format!("road = \"csv\"\nfile = \"{file}\"\n"))],
+        )
+    };
+    let by_csv = write(
+        &dir,
+        "csv.toml",
+        &csv_road("road\\ncargo:rustc-link-arg=-evil.csv"),
+    );
+    let by_name = write(
+        &dir,
+        "spec\ncargo:rustc-link-arg=-evil.toml",
+        &named("csv_lines"),
+    );
+    for spec in [&by_csv, &by_name] {
+        let e = synth::pipeline::compile_to_out_dir(spec).unwrap_err();
+        assert!(e.to_string().contains("line break"), "{e}");
+    }
+    // the same spec with a plain road path gets as far as asking for OUT_DIR
+    std::fs::rename(dir.join(evil), dir.join("road.csv")).unwrap();
+    let plain = write(&dir, "plain.toml", &csv_road("road.csv"));
+    let e = synth::pipeline::compile_to_out_dir(&plain).unwrap_err();
+    assert!(matches!(e, synth::pipeline::PipelineError::NoOutDir), "{e}");
+}
