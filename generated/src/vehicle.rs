@@ -771,7 +771,9 @@ pub mod shared {
         }
     }
 
-    /// The output for a solved QP: moves clamped, slacks read, soft violations flagged.
+    /// The output for a solved QP (its answer `z` finite): moves clamped, slacks read and
+    /// clamped at 0 (a violation; the solver's rounding can leave one a few ε below, −4e-9 in
+    /// `f32`), soft violations flagged.
     pub(super) fn finish(
         z: &[f64; N_VAR],
         status: Status,
@@ -785,7 +787,7 @@ pub mod shared {
         let mut slack = [0.0; N_SLACK];
         let mut softened = false;
         for c in 0..N_SLACK {
-            slack[c] = z[N_MOVES + c];
+            slack[c] = z[N_MOVES + c].max(0.0);
             softened |= slack[c] > SLACK_TOL;
         }
         let status = if status == Status::Optimal && softened {
@@ -898,10 +900,10 @@ pub mod shared {
                 constant_h,
             );
             let flag = match main.status {
-                qp::QpStatus::Optimal => {
+                qp::QpStatus::Optimal if super::all_finite(&main.z) => {
                     return finish(&main.z, Status::Optimal, main.iterations, weights);
                 }
-                qp::QpStatus::Infeasible => Status::Infeasible,
+                qp::QpStatus::Optimal | qp::QpStatus::Infeasible => Status::Infeasible,
                 qp::QpStatus::IterationLimit => Status::IterationLimit,
                 qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
                     self.reset();
@@ -926,28 +928,24 @@ pub mod shared {
                 constant_h,
             );
             let iterations = main.iterations.saturating_add(backup.iterations);
+            let solved = backup.status == qp::QpStatus::Optimal
+                && super::all_finite(&backup.z);
             let Some((lo, hi)) = qp::box_of_rows(
                 &FALLBACK_A_HAT,
                 &FALLBACK_ROW_SCALE,
                 &fb,
             ) else {
-                if backup.status == qp::QpStatus::Optimal {
+                if solved {
                     return finish(&backup.z, flag, iterations, weights);
                 }
                 self.fallback_ws.clear();
                 return passive(flag, iterations, weights);
             };
-            if backup.status == qp::QpStatus::Optimal
-                && qp::box_stationary(h, f, &lo, &hi, &backup.z, BOX_KKT_TOL)
-            {
+            if solved && qp::box_stationary(h, f, &lo, &hi, &backup.z, BOX_KKT_TOL) {
                 return finish(&backup.z, flag, iterations, weights);
             }
             self.fallback_ws.clear();
-            let start = if backup.status == qp::QpStatus::Optimal {
-                backup.z
-            } else {
-                [0.0; N_VAR]
-            };
+            let start = if solved { backup.z } else { [0.0; N_VAR] };
             let last = qp::solve_box(h, f, &lo, &hi, &start, MAX_ITERATIONS);
             let iterations = iterations.saturating_add(last.iterations);
             match last.status {

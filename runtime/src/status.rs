@@ -8,8 +8,9 @@ pub enum Status {
     Optimal,
     /// The QP was solved with a soft output constraint violated (a slack above `SLACK_TOL`).
     SoftConstraintsActive,
-    /// The hard constraints cannot hold: the returned move is the optimum under the input
-    /// bounds alone.
+    /// The hard constraints cannot hold (or, for data so large that the solver's rounding
+    /// or products break down, the full QP could not be solved): the returned move is the
+    /// optimum under the input bounds alone.
     Infeasible,
     /// The solver hit its iteration bound: the returned move is the optimum under the input
     /// bounds alone.
