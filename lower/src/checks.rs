@@ -333,9 +333,20 @@ pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError>
     Ok(())
 }
 
-/// One fuzzy input: at least two sets, an output row of `NX` entries, peaks increasing and
-/// evenly spaced.
-pub fn fuzzy_input(input: &FuzzyInputIr, nx: usize, what: &str) -> Result<(), LowerError> {
+/// One fuzzy input: at least two sets, an output row of `NX` entries, and sets the emitted
+/// precision can represent: the peaks and the width (rounded to it, as the module holds
+/// them) finite, the width's reciprocal finite (the run time multiplies by it), the peaks
+/// increasing and evenly spaced — to the rounding of `lo + a·width` and of the rounding to
+/// the precision, which is relative to the peaks' magnitude, not the width's (a narrow
+/// domain away from zero, `[10, 10.000000001]`, rounds each peak by ~1e-15 for a width of
+/// 2.5e-10). The spec parser refuses the same domains first, located (`spec/src/parse/fuzzy.rs`,
+/// `peaks_representable`: the same test).
+pub fn fuzzy_input(
+    input: &FuzzyInputIr,
+    nx: usize,
+    what: &str,
+    precision: Precision,
+) -> Result<(), LowerError> {
     if input.peaks.len() < 2 {
         return invalid(format!("{what}: fewer than two fuzzy sets"));
     }
@@ -345,12 +356,34 @@ pub fn fuzzy_input(input: &FuzzyInputIr, nx: usize, what: &str) -> Result<(), Lo
             input.c.len()
         ));
     }
-    let width = input.width;
-    for (a, pair) in input.peaks.windows(2).enumerate() {
+    let (emitted, eps): (fn(f64) -> f64, f64) = match precision {
+        Precision::F64 => (|x| x, f64::EPSILON),
+        Precision::F32 => (|x| f64::from(x as f32), f64::from(f32::EPSILON)),
+    };
+    let width = emitted(input.width);
+    let per_width = match precision {
+        Precision::F64 => 1.0 / width,
+        Precision::F32 => f64::from(1.0 / (width as f32)),
+    };
+    if !(width.is_finite() && width > 0.0 && per_width.is_finite()) {
+        return invalid(format!(
+            "{what}: the sets' width {:?} is not a positive number with a finite reciprocal \
+             in the module's precision",
+            input.width
+        ));
+    }
+    let peaks: Vec<f64> = input.peaks.iter().map(|&p| emitted(p)).collect();
+    for (a, pair) in peaks.windows(2).enumerate() {
         let gap = pair[1] - pair[0];
-        if gap.is_nan() || gap <= 0.0 || (gap - width).abs() > 1e-9 * width.abs() {
+        let tol = spacing_tolerance(width, pair[0], pair[1], eps);
+        if !(pair[0].is_finite() && pair[1].is_finite())
+            || gap.is_nan()
+            || gap <= 0.0
+            || (gap - width).abs() > tol
+        {
             return invalid(format!(
-                "{what}: peaks {a} and {} are not evenly spaced (gap {gap:?}, expected {width:?})",
+                "{what}: peaks {a} and {} are not evenly spaced (gap {gap:?}, expected \
+                 {width:?} to {tol:e})",
                 a + 1
             ));
         }
@@ -358,15 +391,24 @@ pub fn fuzzy_input(input: &FuzzyInputIr, nx: usize, what: &str) -> Result<(), Lo
     Ok(())
 }
 
+/// How far a gap of two peaks `p`, `q` may differ from the width `w` in a precision of
+/// machine epsilon `eps`: `1e-9·w` plus `8·eps·max(|p|, |q|)`. Each peak `lo + a·w` carries
+/// the rounding of its product and sum and, in `f32`, of the conversion — at most about
+/// `3.5·eps` of the larger peak over a gap, the last peak (`hi` itself) included — so a
+/// domain's own peaks always pass, at any magnitude.
+pub fn spacing_tolerance(w: f64, p: f64, q: f64, eps: f64) -> f64 {
+    1e-9 * w.abs() + 8.0 * eps * p.abs().max(q.abs())
+}
+
 /// The fuzzy layer of `m`: every table schedules a weight of its own, and both inputs are
-/// well formed.
-pub fn fuzzy(m: &MpcIr) -> Result<(), LowerError> {
+/// well formed in the emitted `precision`.
+pub fn fuzzy(m: &MpcIr, precision: Precision) -> Result<(), LowerError> {
     let Some(fz) = m.fuzzy() else {
         return Ok(());
     };
     let module = m.module_name();
-    fuzzy_input(&fz.rows, m.nx, &format!("{module}::ROW"))?;
-    fuzzy_input(&fz.columns, m.nx, &format!("{module}::COL"))?;
+    fuzzy_input(&fz.rows, m.nx, &format!("{module}::ROW"), precision)?;
+    fuzzy_input(&fz.columns, m.nx, &format!("{module}::COL"), precision)?;
     let mut targets = Vec::new();
     for (t, table) in fz.tables.iter().enumerate() {
         if table.weight >= m.weight_names.len() {

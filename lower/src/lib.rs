@@ -235,7 +235,7 @@ fn controller(
                 fw_columns,
             }
         }
-        Weighting::Scheduled { .. } => scheduled(m)?,
+        Weighting::Scheduled { .. } => scheduled(m, precision)?,
     };
     Ok(ControllerTables {
         kind: m.kind,
@@ -245,7 +245,7 @@ fn controller(
 }
 
 /// The spans and preview columns of a scheduled controller's cost bases.
-fn scheduled(m: &MpcIr) -> Result<CostTables, LowerError> {
+fn scheduled(m: &MpcIr, precision: ir::Precision) -> Result<CostTables, LowerError> {
     let mut fw_basis_columns = Vec::new();
     let mut fw_of_weight = Vec::new();
     for (k, name) in m.weight_names.iter().enumerate() {
@@ -268,7 +268,7 @@ fn scheduled(m: &MpcIr) -> Result<CostTables, LowerError> {
             }
         }
     }
-    checks::fuzzy(m)?;
+    checks::fuzzy(m, precision)?;
     let h_spans = m
         .h_basis
         .iter()

@@ -94,7 +94,9 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
     let outputs = outputs.as_deref();
     let sampling = sampling::parse(cx, root);
     let (mpc, n_cost) = mpc::parse(cx, root, outputs);
-    let fuzzy = fuzzy::parse(cx, root, outputs, n_cost);
+    let codegen = codegen::parse(cx, root);
+    let precision = codegen.as_ref().map(|c| c.precision);
+    let fuzzy = fuzzy::parse(cx, root, outputs, n_cost, precision);
     let controllers_ctx = controllers::Context {
         n_cost,
         has_fuzzy: root.get("fuzzy").is_some(),
@@ -120,7 +122,6 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             .map(|p| matches!(p.kind, crate::model::PlantKind::QuarterCar(_))),
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
-    let codegen = codegen::parse(cx, root);
     let target = target::parse(cx, root, sampling.map(|s| s.t));
     Some(Spec {
         name: name?,

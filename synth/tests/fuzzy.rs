@@ -119,3 +119,53 @@ fn weight_box_spans_gain_times_the_table_range() {
         );
     }
 }
+
+/// Every fuzzy domain the spec accepts lowers — the parser's representability test
+/// (`spec/src/parse/fuzzy.rs`) is the lowering's spacing test (issue #28: `[10, 10.000000001]`
+/// passed the parser and failed the emitter, whose test did not scale with the peaks'
+/// magnitude) — in `f64` and `f32`, at magnitudes from 1e-300 to 1e300 (f32: 1e-30 to 1e30),
+/// relative widths from 1e-17 to 1, both signs; and both answers occur.
+#[test]
+fn every_domain_the_spec_accepts_lowers() {
+    use rand::Rng;
+    const ROWS: &str = "min = -0.085, max = 0.085";
+    let bases = [
+        include_str!("../../spec/vehicle.toml"),
+        include_str!("../../spec/vehicle_f32.toml"),
+    ];
+    let mut rng = rng(28);
+    let (mut accepted, mut refused) = (0, 0);
+    for k in 0..160 {
+        let f32 = k % 2 == 1;
+        let decades = if f32 { 30.0 } else { 300.0 };
+        let magnitude = 10f64.powf(rng.random_range(-decades..decades));
+        let relative = 10f64.powf(rng.random_range(-17.0..0.0));
+        let lo = if rng.random_bool(0.5) {
+            magnitude
+        } else {
+            -magnitude
+        };
+        let hi = lo + magnitude * relative;
+        if hi <= lo || !hi.is_finite() {
+            continue;
+        }
+        let text =
+            bases[usize::from(f32)].replacen(ROWS, &format!("min = {lo:e}, max = {hi:e}"), 1);
+        let Ok(spec) = spec::parse_str(&text, "domain.toml", None) else {
+            refused += 1;
+            continue;
+        };
+        accepted += 1;
+        let ir = synth::synthesize(&spec, "domain.toml")
+            .unwrap_or_else(|e| panic!("[{lo:e}, {hi:e}] (f32: {f32}): synthesis: {e}"));
+        if let Err(e) = lower::lower(&ir) {
+            panic!(
+                "[{lo:e}, {hi:e}] (f32: {f32}): accepted by the spec, refused by the lowering: {e}"
+            );
+        }
+    }
+    assert!(
+        accepted > 20 && refused > 20,
+        "{accepted} accepted, {refused} refused"
+    );
+}

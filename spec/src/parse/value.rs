@@ -468,3 +468,13 @@ fn article(type_name: &str) -> String {
         _ => format!("a {type_name}"),
     }
 }
+
+/// A number of the spec for a message, exactly as it parses back: plain between 1e-4 and
+/// 1e15, scientific (`1e308`, `5e-324`) outside.
+pub(crate) fn num(x: f64) -> String {
+    if x == 0.0 || (x.abs() >= 1e-4 && x.abs() < 1e15) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
