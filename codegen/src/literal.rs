@@ -296,7 +296,7 @@ fn push_row(out: &mut String, indent: &str, items: &[String], tail: &str) {
 /// `text` (prettyplease output) with every matrix row laid out by its length: a line holding
 /// only `[`, followed by lines holding one float literal each (`-0.5f64,` or `-0.5f32,`) and a
 /// closing `]` / `],`, is joined into `[a, b, …],` at the same indentation when that fits in
-/// [`LINE_WIDTH`] columns, else written [`ENTRIES_PER_LINE`] entries per line. Nothing else
+/// `LINE_WIDTH` (100) columns, else written [`ENTRIES_PER_LINE`] entries per line. Nothing else
 /// changes.
 pub fn rows_on_one_line(text: &str) -> String {
     let lines: Vec<&str> = text.split_inclusive('\n').collect();

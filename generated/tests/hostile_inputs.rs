@@ -361,7 +361,7 @@ fn huge_finite_states_of_the_issue_saturate_and_are_flagged() {
     // SoftConstraintsActive and Optimal before) is refused, the input-bounds optimum
     // returned.
     use mass_spring::mpc;
-    assert!(1e303 <= mpc::INPUT_LIMIT);
+    const { assert!(1e303 <= mpc::INPUT_LIMIT) };
     for (x, u) in [([1e303, 0.0], mpc::U_MAX), ([0.0, 1e304], -mpc::U_MAX)] {
         let data = mpc::qp_data(&mpc::Input { x, u_prev: 0.0 });
         assert!(synth_runtime::qp::data_finite(&data.f, &data.b));

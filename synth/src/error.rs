@@ -77,6 +77,41 @@ pub enum SynthError {
         /// Which modes, and why.
         reason: String,
     },
+    /// An output constraint's bound `max` outside the range in which its constraint rows
+    /// (`gain / max` times the predicted output, eq. 19–21) and their row scales are
+    /// representable in the emitted precision.
+    #[error(
+        "output constraint `{name}`: max = {max:e} puts its constraint rows (gain/max × the \
+         predicted output) or their row scales past the range of {precision}; usable: \
+         {low:.3e} ≤ max ≤ {high:.3e}"
+    )]
+    OutputBound {
+        /// Index of the constraint in `[[mpc.constraints.output]]`.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// Its bound.
+        max: f64,
+        /// The smallest usable bound.
+        low: f64,
+        /// The largest usable bound (`inf` for a soft constraint).
+        high: f64,
+        /// `f64` or `f32`.
+        precision: String,
+    },
+    /// A scenario drives the passive plant past the range verify's statistics can hold
+    /// (sums of squares over the run): a disturbance, road or initial state far too large.
+    #[error("scenario `{scenario}`: {detail}")]
+    ScenarioRange {
+        /// Index of the scenario in `[[simulation.scenario]]`.
+        index: usize,
+        /// Its name.
+        scenario: String,
+        /// The key of the scenario that sets the response's size (`amplitude`, `gq`, …).
+        key: String,
+        /// Which signal peaks where, the limit, and the usable range of `key`.
+        detail: String,
+    },
     /// A matrix that must be inverted is singular.
     #[error("{what} is singular")]
     Singular {

@@ -103,6 +103,26 @@ fn locate(spec: &Spec, controller: Option<&str>, error: SynthError) -> Refusal {
              that does not decay"
                 .to_string(),
         ),
+        SynthError::OutputBound { index, high, .. } => (
+            format!("mpc.constraints.output[{index}].max"),
+            if high.is_finite() {
+                "the constraint's rows are gain/max times the predicted output: a bound this \
+                 small overflows them, and a hard bound this large makes their row scales \
+                 overflow"
+                    .to_string()
+            } else {
+                "the constraint's rows are gain/max times the predicted output: a bound this \
+                 small overflows them"
+                    .to_string()
+            },
+        ),
+        SynthError::ScenarioRange { index, key, .. } => (
+            format!("simulation.scenario[{index}].{key}"),
+            "the passive response is linear in the scenario's size (its disturbance, road and \
+             initial state): scale it down to the usable value, or shorten `duration` if the \
+             passive plant is unstable"
+                .to_string(),
+        ),
         SynthError::Dimension { what, .. }
         | SynthError::NotFinite { what }
         | SynthError::Singular { what } => {

@@ -7,10 +7,10 @@ use crate::discretize::{Continuous, discretize};
 use crate::error::SynthError;
 use crate::ir::{self, ControllerKind, Diagnostic, Severity};
 use crate::linalg::to_ir;
-use crate::predict::cost_steps;
-use crate::qp::{MpcDesign, build_mpc};
+use crate::predict::{Horizon, constraint_steps, cost_steps, predict};
+use crate::qp::{MpcDesign, build_mpc, constraints};
 use crate::{fuzzy, lqr};
-use spec::{MpcController, Spec, SweptController};
+use spec::{MpcController, Road, Signal, Spec, SweptController};
 
 /// Computes everything the emitted controllers need (MATH.md, eq. 4–26).
 ///
@@ -35,6 +35,7 @@ pub fn synthesize(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
 fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError> {
     let cont = Continuous::from_plant(&spec.plant)?;
     let disc = discretize(&cont, spec.sampling.t, spec.sampling.discretization)?;
+    scenario_ranges(spec, &cont)?;
     let mut diags = stability::stability(&cont, &disc);
     if spec.controllers.lqr.is_some()
         || spec.controllers.mpc.is_some()
@@ -46,6 +47,9 @@ fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError
         Some(l) => Some(lqr_ir(spec, &disc, l, &mut diags)?),
         None => None,
     };
+    if spec.controllers.mpc.is_some() || spec.controllers.tsfo_mpc.is_some() {
+        output_bounds(spec, &disc)?;
+    }
     let mut mpc = Vec::new();
     let controllers = [
         (ControllerKind::Mpc, spec.controllers.mpc),
@@ -87,6 +91,161 @@ fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError
             spec::RuntimeForm::Inline => ir::RuntimeForm::Inline,
         },
     })
+}
+
+/// Refuse an output constraint whose bound puts its rows past the emitted precision
+/// ([`constraints::bound_ranges`]): `5e-324` made `gain/max` infinite, the rows NaN, and
+/// the two MPC modules' constraint maps unequal.
+fn output_bounds(spec: &Spec, disc: &crate::discretize::Discrete) -> Result<(), SynthError> {
+    let outputs = &spec.mpc.constraints.outputs;
+    if outputs.is_empty() {
+        return Ok(());
+    }
+    let h = Horizon {
+        np: spec.mpc.np,
+        nc: spec.mpc.nc,
+        preview: spec.mpc.road_preview,
+    };
+    let pred = predict(disc, h, &constraint_steps(h.np));
+    let (largest, smallest, precision) = match crate::budget::precision_of(spec) {
+        ir::Precision::F64 => (f64::MAX, f64::MIN_POSITIVE, "f64"),
+        ir::Precision::F32 => (f64::from(f32::MAX), f64::from(f32::MIN_POSITIVE), "f32"),
+    };
+    let ranges = constraints::bound_ranges(
+        &pred,
+        &disc.c,
+        spec.mpc.cost.input_scale,
+        outputs,
+        largest,
+        smallest,
+    );
+    for (index, (c, (low, high))) in outputs.iter().zip(ranges).enumerate() {
+        if !(c.max >= low && c.max <= high) {
+            return Err(SynthError::OutputBound {
+                index,
+                name: c.name.clone(),
+                max: c.max,
+                low,
+                high,
+                precision: precision.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The same road (and initial state) with its size scaled by `s`: the passive response,
+/// linear in both, scales by `s` (a random road's `gq` by `s²`, its response growing with
+/// `√gq`).
+fn scaled(road: &Road, x0: &[f64], s: f64) -> (Road, Vec<f64>) {
+    let mut road = road.clone();
+    match &mut road {
+        Road::Bump { height, .. } => *height *= s,
+        // (gq·s)·s: s² alone underflows for the tiny s of an overflowing run
+        Road::Random { gq, .. } => *gq = *gq * s * s,
+        Road::Csv { samples, .. } | Road::Signal(Signal::Csv { samples, .. }) => {
+            for p in samples.iter_mut() {
+                p.1 *= s;
+            }
+        }
+        Road::Signal(Signal::Step { amplitude, .. } | Signal::Pulse { amplitude, .. }) => {
+            *amplitude *= s;
+        }
+        Road::Signal(Signal::None) => {}
+    }
+    (road, x0.iter().map(|v| v * s).collect())
+}
+
+/// Refuse a scenario whose passive response leaves `±SIGNAL_LIMIT`
+/// ([`feasibility::passive_extreme`]): verify could not sum its squares (a step of
+/// `1e308`, a road of `gq = 1e308`). Located at the key that sets the response's size,
+/// with the largest usable value: the response is linear in it, so the factor that brings
+/// the peak to the limit (found from a run at `2⁻⁶⁰⁰` times the size when the first
+/// overflows) scales it.
+fn scenario_ranges(spec: &Spec, cont: &Continuous) -> Result<(), SynthError> {
+    const TINY: f64 = 2.409919865102884e-181; // 2⁻⁶⁰⁰
+    let limit = feasibility::SIGNAL_LIMIT;
+    let names: Vec<String> = spec
+        .plant
+        .states
+        .iter()
+        .chain(&spec.plant.outputs)
+        .cloned()
+        .collect();
+    let h = spec.simulation.plant_step;
+    for (index, sc) in spec.simulation.scenarios.iter().enumerate() {
+        let x0 = &sc.options.x0;
+        let run = |s: f64| {
+            let (road, x0) = scaled(&sc.road, x0, s);
+            feasibility::passive_extreme(cont, h, sc.duration, &road, &x0, &names)
+        };
+        let Some(e) = run(1.0) else { continue };
+        if e.peak <= limit {
+            continue;
+        }
+        let factor = if e.peak.is_finite() {
+            limit / e.peak
+        } else {
+            match run(TINY) {
+                Some(f) if f.peak.is_finite() && f.peak > 0.0 => limit / f.peak * TINY,
+                _ => 0.0,
+            }
+        };
+        // a hair below, so that the value shown (3 digits) is usable itself
+        let factor = factor * 0.999;
+        let with_x0 =
+            if x0.iter().any(|v| *v != 0.0) && !matches!(sc.road, Road::Signal(Signal::None)) {
+                " (x0 scaled alike)"
+            } else {
+                ""
+            };
+        let (key, usable) = match &sc.road {
+            Road::Bump { height, .. } => (
+                "height",
+                format!("usable: height ≤ {:.3e} m{with_x0}", height * factor),
+            ),
+            Road::Random { gq, .. } => (
+                "gq",
+                format!(
+                    "usable: gq ≤ {:.3e} m³ (the response grows with √gq){with_x0}",
+                    *gq * factor * factor
+                ),
+            ),
+            Road::Csv { .. } | Road::Signal(Signal::Csv { .. }) => (
+                "file",
+                format!("usable: the file's values scaled by at most {factor:.3e}{with_x0}"),
+            ),
+            Road::Signal(Signal::Step { amplitude, .. } | Signal::Pulse { amplitude, .. }) => (
+                "amplitude",
+                format!(
+                    "usable: |amplitude| ≤ {:.3e}{with_x0}",
+                    amplitude.abs() * factor
+                ),
+            ),
+            Road::Signal(Signal::None) => {
+                ("x0", format!("usable: x0 scaled by at most {factor:.3e}"))
+            }
+        };
+        let usable = if factor > 0.0 && factor.is_finite() {
+            usable
+        } else {
+            "the response is not finite even at 2⁻⁶⁰⁰ times this size (an unstable passive \
+             plant grows without bound: shorten `duration`)"
+                .to_string()
+        };
+        return Err(SynthError::ScenarioRange {
+            index,
+            scenario: sc.name.clone(),
+            key: key.to_string(),
+            detail: format!(
+                "the passive response reaches |{}| = {:.3e} at t = {:.3} s, past the ±{limit:.0e} \
+                 within which verify's statistics (sums of squares over the run) stay finite; \
+                 {usable}",
+                e.signal, e.peak, e.time
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn lqr_ir(

@@ -6,7 +6,7 @@ use super::cx::Cx;
 use super::names::check_identifier;
 use super::road_csv;
 use super::sweep;
-use super::value::{Item, Table};
+use super::value::{Item, Table, num};
 use crate::model::{PaperTable, Road, Scenario, ScenarioOptions, Signal, Simulation};
 
 pub(crate) use super::sweep::Declared;
@@ -259,7 +259,7 @@ fn scenario(
     let (kind, _) = kind?;
     let road = match kind {
         Kind::Bump => bump(cx, table),
-        Kind::Random => random(cx, table),
+        Kind::Random => random(cx, table, duration),
         Kind::RoadCsv => road_csv::parse(cx, table, ctx.base_dir),
         Kind::NoSignal => Some(Road::Signal(Signal::None)),
         Kind::Step => step(cx, table),
@@ -483,8 +483,11 @@ fn bump(cx: &mut Cx, table: &Table) -> Option<Road> {
     })
 }
 
-/// The filtered-white-noise random road of §7.
-fn random(cx: &mut Cx, table: &Table) -> Option<Road> {
+/// The filtered-white-noise random road of §7. Its white noise is drawn once per
+/// `noise_step`, so a run of `duration` draws `duration / noise_step` samples: at most
+/// [`MAX_PLANT_STEPS`], as for the plant steps; and the samples' standard deviation
+/// `√(noise_power / noise_step)` must be finite.
+fn random(cx: &mut Cx, table: &Table, duration: Option<f64>) -> Option<Road> {
     let gq = positive(cx, table, "gq", "the roughness coefficient Gq(n0) in m³");
     let n0 = positive(cx, table, "n0", "the reference spatial frequency in 1/m");
     let n00 = positive(
@@ -496,6 +499,41 @@ fn random(cx: &mut Cx, table: &Table) -> Option<Road> {
     let speed = speed(cx, table);
     let noise_step = positive(cx, table, "noise_step", "the white-noise sample time in s");
     let noise_power = positive(cx, table, "noise_power", "the white-noise power");
+    if let (Some(d), Some(step), Some(item)) = (duration, noise_step, table.get("noise_step"))
+        && d / step > MAX_PLANT_STEPS
+    {
+        let e = cx
+            .at(
+                item.span(),
+                &item.key,
+                format!(
+                    "noise_step = {} s draws more than {MAX_PLANT_STEPS:e} noise samples over the {} s scenario",
+                    num(step),
+                    num(d)
+                ),
+            )
+            .expected(format!("noise_step ≥ duration / {MAX_PLANT_STEPS:e} = {:e} s", d / MAX_PLANT_STEPS));
+        cx.emit(e);
+        return None;
+    }
+    if let (Some(step), Some(power), Some(item)) =
+        (noise_step, noise_power, table.get("noise_power"))
+        && !(power / step).is_finite()
+    {
+        let e = cx
+            .at(
+                item.span(),
+                &item.key,
+                format!(
+                    "noise_power = {} over noise_step = {} s: the noise variance noise_power / noise_step overflows",
+                    num(power),
+                    num(step)
+                ),
+            )
+            .expected(format!("noise_power ≤ {:e} (noise_step · the largest f64)", step * f64::MAX));
+        cx.emit(e);
+        return None;
+    }
     let seed = table
         .get("seed")
         .map_or(Some(0), |i| i.integer(cx, 0, u64::MAX));

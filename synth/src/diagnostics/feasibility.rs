@@ -128,3 +128,84 @@ pub fn feasibility(
     }
     out
 }
+
+/// The largest magnitude a simulated signal may reach: verify's statistics sum squares over
+/// a run of up to `1e8` plant steps (`spec`'s limit on a scenario), so every signal must
+/// stay within `√(f64::MAX / 1e8) ≈ 1.3e150`; this is that, rounded down.
+pub const SIGNAL_LIMIT: f64 = 1e150;
+
+/// The largest magnitude of one signal over a passive run, and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Extreme {
+    /// `zr` (the road, or the disturbance's integral), `w`, a state or an output: its name.
+    pub signal: String,
+    /// Its largest magnitude (`inf` when the run overflows, NaN never: a NaN counts as
+    /// `inf`).
+    pub peak: f64,
+    /// When, s.
+    pub time: f64,
+}
+
+/// The passive plant (`u = 0`) on `road` from `x0` (zero when empty), integrated as
+/// [`passive_peaks`] does, for at most `MAX_STEPS` plant steps: the largest magnitude of
+/// the road `zr`, its mean velocity `w`, every state and every output (`names`: the
+/// states', then the outputs'). `None` when the road cannot be built.
+pub fn passive_extreme(
+    plant: &Continuous,
+    step: f64,
+    duration: f64,
+    road: &spec::Road,
+    x0: &[f64],
+    names: &[String],
+) -> Option<Extreme> {
+    let steps = (duration / step).ceil();
+    if !(steps.is_finite() && steps >= 1.0 && step > 0.0) {
+        return None;
+    }
+    let steps = (steps as usize).min(MAX_STEPS);
+    let zr = road::profile(road, step, steps).ok()?;
+    let w = road::mean_velocities(&zr, step);
+    let n = plant.n();
+    let deriv = |w: f64, x: &DVector<f64>| &plant.a * x + &plant.f * w;
+    let mut s = DVector::<f64>::from_fn(n, |i, _| x0.get(i).copied().unwrap_or(0.0));
+    let mut best = Extreme {
+        signal: String::new(),
+        peak: -1.0,
+        time: 0.0,
+    };
+    let see = |best: &mut Extreme, name: &str, v: f64, t: f64| {
+        let m = if v.is_nan() { f64::INFINITY } else { v.abs() };
+        if m > best.peak {
+            *best = Extreme {
+                signal: name.to_string(),
+                peak: m,
+                time: t,
+            };
+        }
+    };
+    let name = |i: usize| names.get(i).map_or("?", String::as_str);
+    for (i, v) in s.iter().enumerate() {
+        see(&mut best, name(i), *v, 0.0);
+    }
+    for (k, &wk) in w.iter().enumerate() {
+        let t = (k + 1) as f64 * step;
+        let k1 = deriv(wk, &s);
+        let k2 = deriv(wk, &(&s + &k1 * (step / 2.0)));
+        let k3 = deriv(wk, &(&s + &k2 * (step / 2.0)));
+        let k4 = deriv(wk, &(&s + &k3 * step));
+        s += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (step / 6.0);
+        see(&mut best, "zr", zr[k + 1], t);
+        see(&mut best, "w", wk, t);
+        for (i, v) in s.iter().enumerate() {
+            see(&mut best, name(i), *v, t);
+        }
+        let y = &plant.c * &s;
+        for (l, v) in y.iter().enumerate() {
+            see(&mut best, name(n + l), *v, t);
+        }
+        if best.peak.is_infinite() {
+            break;
+        }
+    }
+    Some(best)
+}

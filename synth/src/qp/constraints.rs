@@ -135,6 +135,52 @@ pub fn constraints(
     set
 }
 
+/// The usable range `[low, high]` of each output constraint's bound `max`, in spec order,
+/// for the emitted precision of largest value `largest` and smallest normal `smallest`.
+/// Every entry of the constraint's rows (its moves' coefficients `g·B̂_y·σ_u`, its state and
+/// preview maps `g·Â_y`, `g·F̂_y`, its bounded output `g·C_l`) is `g = gain/max` times the
+/// same entry at `g = 1`, `K` the largest of those: they are finite while `|g|·K ≤ LIMIT`,
+/// `LIMIT = min(largest, 1/smallest)/2` (half the range, and the reciprocal of a row's
+/// largest entry, its row scale, stays normal). A hard row's scale is `1/(|g|·k)`, `k` the
+/// row's largest move coefficient at `g = 1`, finite while `|g|·k ≥ 1/LIMIT` (a soft row
+/// holds its slack's `−1`, so its scale is at most 1). Hence
+/// `|gain|·K/LIMIT ≤ max ≤ |gain|·LIMIT·k_min` (`high = inf` when soft or no row has moves).
+pub fn bound_ranges(
+    pred: &Prediction,
+    c_out: &DMatrix<f64>,
+    input_scale: f64,
+    outputs: &[OutputConstraint],
+    largest: f64,
+    smallest: f64,
+) -> Vec<(f64, f64)> {
+    let limit = 0.5 * largest.min(1.0 / smallest);
+    let largest_of = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0f64, |m, x| m.max(x.abs()));
+    outputs
+        .iter()
+        .map(|c| {
+            let mut k_all = largest_of(&mut c_out.row(c.output).iter().copied());
+            let mut k_min = f64::INFINITY;
+            for k in 0..pred.steps.len() {
+                let y = pred.row(k, c.output);
+                let moves = largest_of(&mut pred.u.row(y).iter().map(|v| v * input_scale));
+                let maps =
+                    largest_of(&mut pred.x.row(y).iter().chain(pred.w.row(y).iter()).copied());
+                k_all = k_all.max(moves).max(maps);
+                if moves > 0.0 {
+                    k_min = k_min.min(moves);
+                }
+            }
+            let gain = c.gain.abs();
+            let low = gain * (k_all / limit);
+            let high = match c.softness {
+                Softness::Soft { .. } => f64::INFINITY,
+                Softness::Hard => gain * limit * k_min,
+            };
+            (low, high)
+        })
+        .collect()
+}
+
 /// `+1` for an upper bound, `−1` for a lower one.
 fn sign(bound: Bound) -> f64 {
     match bound {
