@@ -32,6 +32,16 @@
 //! can only be worse — up to the scatter of a finite simulation.
 //!
 //! Every metric is scaled by its passive variance, so the weights and multipliers are O(1).
+//!
+//! # The noise intensity
+//! The variances are linear in the noise intensity and the optimal gains do not depend on
+//! it — except through the force's small regularization (`FORCE_WEIGHT`, 1e-9 N⁻²), which
+//! made the LQ problems of a smooth road (`gq = 1e-8`) ill posed and those of an absurd one
+//! overflow. So the model is solved with its noise column scaled to the intensity of the
+//! paper's road (`gq = 6.4e-5 m³`, `n0 = 0.1/m`, 72 km/h, `noise_power = 1`: scale 1 there,
+//! whose numbers do not change), and every RMS scaled back ([`RoadNoiseModel::noise_scale`]):
+//! the bound of a road is its intensity's square root times the bound of the same road at the
+//! paper's intensity, for every `gq` the spec accepts.
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -61,6 +71,17 @@ pub struct RoadNoiseModel {
     pub c: DMatrix<f64>,
     /// `D_m` of each metric.
     pub d: DVector<f64>,
+    /// How much larger every RMS of the road's model is than that of this one, whose noise
+    /// column `g` is scaled to the paper road's intensity (see the module docs; 1 for that
+    /// road). [`RoadNoiseModel::variances`] includes it (its square).
+    pub noise_scale: f64,
+}
+
+/// `2π n0 √(Gq v) · √P` of the paper's road (§4.1: `Gq = 6.4e-5 m³`, `n0 = 0.1/m`, at the
+/// 72 km/h of `spec/vehicle.toml`, `P = 1`), computed as [`RoadNoiseModel::new`] computes a
+/// road's, so that the scale of that road is exactly 1.
+fn paper_noise_gain() -> f64 {
+    std::f64::consts::TAU * 0.1 * (6.4e-5f64 * (72.0 / 3.6)).sqrt() * 1.0f64.sqrt()
 }
 
 impl RoadNoiseModel {
@@ -102,6 +123,15 @@ impl RoadNoiseModel {
         g.rows_mut(0, n).copy_from(&(&lti.f * road_b));
         g[n] = road_b;
         g *= noise_power.sqrt();
+        let gain = road_b * noise_power.sqrt();
+        let to_paper = paper_noise_gain() / gain;
+        if !(to_paper.is_finite() && to_paper > 0.0) {
+            return Err(VerifyError::Spec(format!(
+                "the random road's noise gain 2π n0 √(Gq v) √P = {gain:e} is not a positive \
+                 finite number: no bound"
+            )));
+        }
+        g *= to_paper;
         let mut c = DMatrix::zeros(metrics.len(), n + 1);
         let mut d = DVector::zeros(metrics.len());
         for (row, name) in metrics.iter().enumerate() {
@@ -113,7 +143,14 @@ impl RoadNoiseModel {
             c.view_mut((row, 0), (1, n)).copy_from(&lti.c.row(k));
             d[row] = lti.d[k];
         }
-        Ok(RoadNoiseModel { a, b, g, c, d })
+        Ok(RoadNoiseModel {
+            a,
+            b,
+            g,
+            c,
+            d,
+            noise_scale: 1.0 / to_paper,
+        })
     }
 
     /// Number of augmented states.
@@ -124,6 +161,13 @@ impl RoadNoiseModel {
     /// The stationary variance of every metric under `u = −K ξ`, or `None` when the
     /// closed loop is not stable.
     pub fn variances(&self, k: &DVector<f64>) -> Option<DVector<f64>> {
+        let s2 = self.noise_scale * self.noise_scale;
+        self.scaled_variances(k).map(|v| v * s2)
+    }
+
+    /// [`RoadNoiseModel::variances`] at the paper road's intensity (the model's `g`): what
+    /// the frontier is computed on.
+    fn scaled_variances(&self, k: &DVector<f64>) -> Option<DVector<f64>> {
         let acl = &self.a - &self.b * k.transpose();
         if !is_hurwitz(&acl) {
             return None;
@@ -204,7 +248,7 @@ pub fn best(model: &RoadNoiseModel, i: usize) -> Result<FrontierPoint> {
     let m = model.c.nrows();
     let zero = DVector::zeros(model.n());
     let passive = model
-        .variances(&zero)
+        .scaled_variances(&zero)
         .ok_or_else(|| VerifyError::Spec("the passive plant is not stable: no bound".into()))?;
     if passive.iter().any(|v| v.is_nan() || *v <= 0.0) {
         return Err(VerifyError::Spec(
@@ -221,12 +265,17 @@ pub fn best(model: &RoadNoiseModel, i: usize) -> Result<FrontierPoint> {
     let lambda = dual.maximize()?;
     let solution = dual.solve(&lambda)?;
     let rms_force = force_rms(model, &solution.gain)?;
+    let scale = model.noise_scale;
     Ok(FrontierPoint {
         metric: METRICS.get(i).unwrap_or(&"?").to_string(),
-        rms: solution.variances.iter().map(|v| v.sqrt()).collect(),
-        passive_rms: passive.iter().map(|v| v.sqrt()).collect(),
+        rms: solution
+            .variances
+            .iter()
+            .map(|v| v.sqrt() * scale)
+            .collect(),
+        passive_rms: passive.iter().map(|v| v.sqrt() * scale).collect(),
         multipliers: lambda,
-        rms_force,
+        rms_force: rms_force * scale,
         gain: solution.gain.iter().copied().collect(),
     })
 }
@@ -293,7 +342,7 @@ pub fn report(spec: &spec::Spec) -> Result<String> {
     Ok(s)
 }
 
-/// RMS of `u = −K ξ` in closed loop.
+/// RMS of `u = −K ξ` in closed loop, at the paper road's intensity (the model's `g`).
 fn force_rms(model: &RoadNoiseModel, k: &DVector<f64>) -> Result<f64> {
     let acl = &model.a - &model.b * k.transpose();
     let sigma = lyapunov(&acl, &(&model.g * model.g.transpose()))
@@ -330,7 +379,7 @@ impl Dual<'_> {
             .model
             .lq_gain(&rho, FORCE_WEIGHT, &zero)
             .ok_or_else(fail)?;
-        let variances = self.model.variances(&gain).ok_or_else(fail)?;
+        let variances = self.model.scaled_variances(&gain).ok_or_else(fail)?;
         Ok(Solution { gain, variances })
     }
 

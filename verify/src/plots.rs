@@ -82,6 +82,7 @@ fn draw_panel<DB: DrawingBackend>(
     } else {
         (0.0, 1.0, 0.0, 1.0)
     };
+    let ((x0, x1), (y0, y1)) = (plottable(x0, x1), plottable(y0, y1));
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 18))
         .margin(10)
@@ -95,10 +96,23 @@ fn draw_panel<DB: DrawingBackend>(
         .y_desc(panel.y_label.as_str())
         .draw()
         .map_err(|e| e.to_string())?;
+    // A finite point far outside a repaired range would map past i32's pixels (plotters
+    // adds them unchecked): held one axis width beyond the panel (inside a sane range
+    // every point is already, so nothing moves).
+    let hold = |v: f64, lo: f64, hi: f64| {
+        if v.is_finite() {
+            v.clamp(lo - (hi - lo), hi + (hi - lo))
+        } else {
+            v
+        }
+    };
     for (i, (name, data)) in panel.curves.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
+        let points = data
+            .iter()
+            .map(|&(x, y)| (hold(x, x0, x1), hold(y, y0, y1)));
         chart
-            .draw_series(LineSeries::new(data.iter().copied(), color.stroke_width(2)))
+            .draw_series(LineSeries::new(points, color.stroke_width(2)))
             .map_err(|e| e.to_string())?
             .label(name.as_str())
             .legend(move |(x, y)| {
@@ -111,6 +125,46 @@ fn draw_panel<DB: DrawingBackend>(
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())
+}
+
+/// Largest magnitude of an axis end: the tick computation of plotters works on the range's
+/// width and its powers of ten, which overflow near `f64::MAX`.
+const AXIS_LIMIT: f64 = 1e300;
+
+/// Narrowest axis relative to its magnitude: plotters refines its tick spacing by tenths
+/// until the ticks are dense enough, which never happens (the spacing underflows to zero,
+/// then NaN, and the loop runs forever) when the width is lost in the ends' rounding.
+const AXIS_RELATIVE_WIDTH: f64 = 1e-9;
+
+/// An axis range `lo..hi` plotters can label in finitely many steps: the same range when it
+/// is finite, within `±AXIS_LIMIT` and at least `AXIS_RELATIVE_WIDTH` of its magnitude wide
+/// (every range of a sane run: the figures do not change); otherwise clamped to
+/// `±AXIS_LIMIT` and widened about its middle. Points outside are drawn off the panel.
+pub fn plottable(lo: f64, hi: f64) -> (f64, f64) {
+    let magnitude = lo.abs().max(hi.abs());
+    if lo.is_finite()
+        && hi.is_finite()
+        && magnitude <= AXIS_LIMIT
+        && hi - lo >= AXIS_RELATIVE_WIDTH * magnitude
+        && hi > lo
+    {
+        return (lo, hi);
+    }
+    let clamp = |v: f64| {
+        if v.is_nan() {
+            0.0
+        } else {
+            v.clamp(-AXIS_LIMIT, AXIS_LIMIT)
+        }
+    };
+    let (lo, hi) = (clamp(lo.min(hi)), clamp(hi.max(lo)));
+    let magnitude = lo.abs().max(hi.abs());
+    let least = (AXIS_RELATIVE_WIDTH * magnitude).max(f64::MIN_POSITIVE);
+    if hi - lo >= least {
+        return (lo, hi);
+    }
+    let middle = 0.5 * lo + 0.5 * hi;
+    (middle - least, middle + least)
 }
 
 /// Every `stride`-th point so that a curve has at most about 2000 points.
@@ -243,4 +297,72 @@ pub fn sweep(path: &Path, result: &SweepResult, column: &Column) -> Result<()> {
             curves,
         }],
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    #[test]
+    fn plottable_keeps_sane_ranges_and_repairs_the_rest() {
+        for (lo, hi) in [(0.0, 1.0), (-0.07, 0.07), (1e-300, 2e-300), (-1e299, 1e300)] {
+            assert_eq!(plottable(lo, hi), (lo, hi));
+        }
+        for (lo, hi) in [
+            (-1e308, 1e308),
+            (f64::NEG_INFINITY, f64::INFINITY),
+            (1e10, 1e10 + 1e-5),
+            (5.0, 5.0),
+            (f64::NAN, 1.0),
+            (3.0, 2.0),
+        ] {
+            let (a, b) = plottable(lo, hi);
+            let m = a.abs().max(b.abs());
+            assert!(
+                a.is_finite() && b.is_finite() && b > a,
+                "{lo}..{hi}: {a}..{b}"
+            );
+            assert!(
+                m <= 1.001 * AXIS_LIMIT && b - a >= AXIS_RELATIVE_WIDTH * m,
+                "{lo}..{hi}"
+            );
+        }
+    }
+
+    /// Figures of hostile curves finish (plotters loops forever on a range whose width is
+    /// lost in its ends' rounding, or that overflows).
+    #[test]
+    fn hostile_curves_are_drawn_in_finite_time() {
+        let dir = std::env::temp_dir().join(format!("verify-plots-{}", std::process::id()));
+        let curves: Vec<Vec<(f64, f64)>> = vec![
+            vec![(0.0, 1e308), (1.0, -1e308)],
+            vec![(0.0, f64::MAX), (0.5, f64::MAX), (1.0, f64::MAX)],
+            vec![(0.0, 1e10), (1.0, 1e10 + 1e-5)],
+            vec![(0.0, 8.6e306), (0.001, 1.744e308), (0.002, f64::INFINITY)],
+            vec![(0.0, f64::NAN), (1.0, f64::INFINITY)],
+            vec![(1e300, 1.0), (1e300 + 1e290, 2.0)],
+            vec![(0.0, 1e-310), (1.0, 2e-310)],
+            vec![],
+        ];
+        for (k, data) in curves.into_iter().enumerate() {
+            let path = dir.join(format!("hostile_{k}.svg"));
+            let (tx, rx) = mpsc::channel();
+            let panel = Panel {
+                title: format!("case {k}"),
+                x_label: "t".into(),
+                y_label: "y".into(),
+                curves: vec![("y".into(), data.clone())],
+            };
+            std::thread::spawn(move || {
+                let _ = tx.send(draw(&path, &[panel]).map_err(|e| e.to_string()));
+            });
+            match rx.recv_timeout(Duration::from_secs(20)) {
+                Ok(r) => assert!(r.is_ok(), "case {k} ({data:?}): {r:?}"),
+                Err(_) => panic!("case {k} ({data:?}): plotting does not finish"),
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

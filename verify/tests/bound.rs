@@ -185,3 +185,44 @@ fn the_bound_refuses_a_road_that_is_not_random() {
     let err = RoadNoiseModel::new(&spec.plant, &bump.road, &METRICS).unwrap_err();
     assert!(err.to_string().contains("random road"), "{err}");
 }
+
+/// The bound does not depend on the road's intensity: at `gq` from 1e-300 (a smooth road
+/// failed from 1e-8 down, the force's regularization being absolute) to 1e280 every point's
+/// change vs passive is the paper road's, and every RMS is the paper road's times
+/// `√(gq / 6.4e-5)`.
+#[test]
+fn the_bound_scales_with_the_road_intensity() {
+    let spec = load("spec/vehicle.toml");
+    let road = random_road(&spec);
+    let paper =
+        bound::frontier(&RoadNoiseModel::new(&spec.plant, &road, &METRICS).unwrap()).unwrap();
+    for gq in [1e-300, 1e-8, 1e-2, 1e100, 1e280] {
+        let mut other = road.clone();
+        let Road::Random { gq: g, .. } = &mut other else {
+            unreachable!()
+        };
+        let ratio = (gq / *g).sqrt();
+        *g = gq;
+        let model = RoadNoiseModel::new(&spec.plant, &other, &METRICS).unwrap();
+        let points = bound::frontier(&model).unwrap_or_else(|e| panic!("gq = {gq:e}: {e}"));
+        for (p, q) in points.iter().zip(&paper) {
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+            assert!(
+                close(p.percent_vs_passive(), q.percent_vs_passive()),
+                "gq = {gq:e}: {p:?}"
+            );
+            for (a, b) in p
+                .rms
+                .iter()
+                .zip(&q.rms)
+                .chain(p.passive_rms.iter().zip(&q.passive_rms))
+            {
+                assert!(
+                    close(*a, b * ratio),
+                    "gq = {gq:e}: {a:e} vs {:e}",
+                    b * ratio
+                );
+            }
+        }
+    }
+}
