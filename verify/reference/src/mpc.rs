@@ -90,7 +90,9 @@ impl Reference {
         Ok(RefDecision {
             u: moves[0].clamp(-s.input_max, s.input_max),
             moves,
-            slack: z.rows(nm, ns).iter().copied().collect(),
+            // a violation, ≥ 0 as the generated controllers report it (the solver's rounding
+            // can leave a slack a hair below 0)
+            slack: z.rows(nm, ns).iter().map(|v| v.max(0.0)).collect(),
             status,
             qp: Some(qp),
             iterations,
