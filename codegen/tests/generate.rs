@@ -417,3 +417,17 @@ fn fixture_modules_are_current() {
         );
     }
 }
+
+/// A NaN in the constraint map of both MPC controllers (an output bound of 5e-324 once made
+/// one) is named as such, not as a difference between the two (NaN ≠ NaN).
+#[test]
+fn a_nan_constraint_map_is_named() {
+    let mut ir = common::full();
+    for m in &mut ir.mpc {
+        m.constraints.bx.data[0] = f64::NAN;
+    }
+    match generate(&ir) {
+        Err(CodegenError::Invalid(why)) => assert!(why.contains("NaN"), "{why}"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -58,6 +58,23 @@ pub fn same_layout(controllers: &[MpcIr]) -> Result<(), LowerError> {
             && m.nominal_weights == first.nominal_weights
             && m.constraints == first.constraints;
         if !same {
+            // NaN compares unequal to itself: name it rather than a difference
+            let c = &first.constraints;
+            let tables = [
+                &c.a,
+                &c.a_hat,
+                &c.row_scale,
+                &c.b_const,
+                &c.bx,
+                &c.bw,
+                &c.bounded_outputs,
+            ];
+            if tables.iter().any(|t| t.data.iter().any(|v| v.is_nan())) {
+                return invalid(format!(
+                    "`{}`: the constraint map holds NaN (a constraint row that overflowed)",
+                    first.module_name()
+                ));
+            }
             return invalid(format!(
                 "`{}` and `{}` differ in sizes, bounds, weights or constraints: the MPC \
                  controllers of one file share them",
