@@ -17,7 +17,9 @@ use std::path::Path;
 
 pub use diag::{Diagnostic, Diagnostics};
 pub use model::*;
-pub use parse::{MAX_CSV_BYTES, MAX_DESCRIPTION, MAX_MODULE_NAME, MAX_SPEC_BYTES};
+pub use parse::{
+    MAX_CSV_BYTES, MAX_DESCRIPTION, MAX_MODULE_NAME, MAX_OUTPUTS, MAX_SPEC_BYTES, MAX_STATES,
+};
 pub use source::source_name;
 
 /// Parses and validates spec text.

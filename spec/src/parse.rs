@@ -29,6 +29,7 @@ use names::{check_module_name, check_text};
 use value::Table;
 
 pub use names::{MAX_DESCRIPTION, MAX_MODULE_NAME};
+pub use plant::{MAX_OUTPUTS, MAX_STATES};
 pub use road_csv::MAX_CSV_BYTES;
 
 /// Largest spec accepted, in bytes (1 MiB).

@@ -635,3 +635,50 @@ fn rendering_looks_like_rustc() {
     );
     assert_eq!(text, expected);
 }
+
+/// A state-space plant of more than `MAX_STATES` states or `MAX_OUTPUTS` outputs is refused
+/// at its list, with the limit; one at the limit is not refused for its size.
+#[test]
+fn plant_sizes_are_limited_at_their_key() {
+    let names = |prefix: &str, n: usize| {
+        let list: Vec<String> = (0..n).map(|i| format!("\"{prefix}{i}\"")).collect();
+        format!("[{}]", list.join(", "))
+    };
+    let too_many = edit(
+        STATE_SPACE,
+        &[(
+            "states = [\"stroke\", \"velocity\"]",
+            &format!("states = {}", names("s", spec::MAX_STATES + 1)),
+        )],
+    );
+    let diags = errors(&too_many);
+    let d = assert_error_at(&diags, "plant.states", &too_many, "states = ⟪[\"s0\"");
+    assert!(
+        d.message
+            .contains(&format!("has {} names", spec::MAX_STATES + 1)),
+        "{d}"
+    );
+    assert_eq!(
+        d.expected.as_deref(),
+        Some(format!("at most {} states", spec::MAX_STATES).as_str())
+    );
+    let outputs = edit(
+        STATE_SPACE,
+        &[(
+            "outputs = [\"stroke\", \"velocity\"]",
+            &format!("outputs = {}", names("y", spec::MAX_OUTPUTS + 1)),
+        )],
+    );
+    let diags = errors(&outputs);
+    let d = assert_error_at(&diags, "plant.outputs", &outputs, "outputs = ⟪[\"y0\"");
+    assert!(d.expected.as_deref().unwrap().contains("outputs"), "{d}");
+    // at the limit the list itself is fine (the matrices are what is then wrong)
+    let at_limit = edit(
+        STATE_SPACE,
+        &[(
+            "states = [\"stroke\", \"velocity\"]",
+            &format!("states = {}", names("s", spec::MAX_STATES)),
+        )],
+    );
+    assert!(errors(&at_limit).iter().all(|d| d.key != "plant.states"));
+}

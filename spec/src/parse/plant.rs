@@ -111,15 +111,54 @@ fn quarter_car(cx: &mut Cx, table: &Table) -> Option<QuarterCar> {
     })
 }
 
+/// The most states a state-space plant may have: synthesis and `synth check`'s design checks
+/// (eigenvalues, controllability, the DARE, the horizon's prediction and cost) take `O(n³)` and
+/// more; at this size `synth check` takes about a second, at 500 states minutes.
+pub const MAX_STATES: usize = 100;
+
+/// The most outputs a state-space plant may have (each is a row of the prediction at every
+/// step of the horizon).
+pub const MAX_OUTPUTS: usize = 100;
+
+/// `list` of the array `item`, refused when it has more than `max` names.
+fn at_most(
+    cx: &mut Cx,
+    item: &Item,
+    list: Option<Vec<String>>,
+    max: usize,
+    what: &str,
+) -> Option<Vec<String>> {
+    let list = list?;
+    if list.len() <= max {
+        return Some(list);
+    }
+    let d = cx
+        .at(
+            item.span(),
+            &item.key,
+            format!("`{}` has {} names", item.short_key(), list.len()),
+        )
+        .expected(format!("at most {max} {what}"))
+        .hint("synthesis and its checks grow as the cube of the size: reduce the model (a balanced truncation keeps what the outputs see)");
+    cx.emit(d);
+    None
+}
+
 /// `ẋ = A x + B u + F w`, `y = C x + D u` with consistent dimensions,
 /// and the output names when they are valid.
 fn state_space(cx: &mut Cx, table: &Table) -> (Option<Plant>, Option<Vec<String>>) {
     let states = table
         .require(cx, "states", "an array of state names")
-        .and_then(|item| identifier_list(cx, &item));
+        .and_then(|item| {
+            let list = identifier_list(cx, &item);
+            at_most(cx, &item, list, MAX_STATES, "states")
+        });
     let outputs = table
         .require(cx, "outputs", "an array of output names")
-        .and_then(|item| identifier_list(cx, &item));
+        .and_then(|item| {
+            let list = identifier_list(cx, &item);
+            at_most(cx, &item, list, MAX_OUTPUTS, "outputs")
+        });
     let input = signal_name(cx, table, "input", "u");
     let disturbance = signal_name(cx, table, "disturbance", "w");
     let n = states.as_ref().map(Vec::len);
