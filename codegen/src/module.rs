@@ -165,7 +165,8 @@ fn default_permissions(file: &File) -> io::Result<std::fs::Permissions> {
     Ok(permissions)
 }
 
-/// The name of the lock file [`lock_dir`] holds in an output directory.
+/// The name of the lock file [`lock_dir`] holds in an output directory where the directory
+/// itself cannot be locked (not on Unix).
 pub const LOCK_FILE: &str = ".synth.lock";
 
 /// An exclusive lock on an output directory, held until dropped.
@@ -174,11 +175,34 @@ pub struct DirLock {
     _file: File,
 }
 
-/// Blocks until this process holds the exclusive lock of `dir` (an OS file lock on
-/// `dir/.synth.lock`, created if missing and never removed, so two processes always lock
-/// the same file). Everything that lists `dir`'s modules, then rewrites its shared `lib.rs`
-/// does so under this lock; the OS drops the lock if the process dies.
+/// Blocks until this process holds the exclusive lock of `dir`. Everything that lists `dir`'s
+/// modules, then rewrites its shared `lib.rs` does so under this lock; the OS drops the lock
+/// if the process dies. On Unix the lock is an OS lock (`flock`) on the directory itself, so
+/// nothing is left in the user's folder; elsewhere (a directory cannot be opened as a file) it
+/// is on `dir/.synth.lock` ([`LOCK_FILE`]), created if missing and never removed, so two
+/// processes always lock the same file.
 pub fn lock_dir(dir: &Path) -> io::Result<DirLock> {
+    #[cfg(unix)]
+    {
+        let file = File::open(dir)?;
+        if !file.metadata()?.is_dir() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{} is not a directory", dir.display()),
+            ));
+        }
+        file.lock()?;
+        Ok(DirLock { _file: file })
+    }
+    #[cfg(not(unix))]
+    {
+        lock_file(dir)
+    }
+}
+
+/// [`lock_dir`] through `dir/.synth.lock` (where a directory cannot be locked itself).
+#[cfg_attr(unix, allow(dead_code))]
+fn lock_file(dir: &Path) -> io::Result<DirLock> {
     let path = dir.join(LOCK_FILE);
     if let Ok(metadata) = std::fs::symlink_metadata(&path) {
         refuse_non_regular(&path, &metadata)?;
@@ -375,6 +399,12 @@ mod tests {
             .collect();
         threads.into_iter().for_each(|t| t.join().unwrap());
         assert_eq!(counter.lock().unwrap().1, 1, "two holders at once");
+        #[cfg(unix)]
+        assert!(
+            !dir.join(LOCK_FILE).exists(),
+            "the lock leaves nothing in the directory"
+        );
+        assert!(lock_dir(&dir.join("missing")).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -323,7 +323,7 @@ pub fn emit_all(
     } else {
         Some(
             codegen::lock_dir(out_dir).map_err(|source| PipelineError::Io {
-                path: out_dir.join(codegen::LOCK_FILE),
+                path: out_dir.to_path_buf(),
                 source,
             })?,
         )
