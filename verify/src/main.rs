@@ -308,7 +308,7 @@ fn tune(args: TuneArgs) -> Result<()> {
         for (knob, value) in tune::nominal_at_rest(&spec, controller, &knobs, &values) {
             println!(
                 "nominal {} = {value} (the fuzzy layer at rest)",
-                knob.label()
+                knob.name(&spec)
             );
             knobs.push(knob);
             values.push(value);

@@ -50,6 +50,17 @@ fn search_improves_is_deterministic_and_writes_the_tuned_spec() {
     );
     assert!(!a.history.is_empty() && a.history.len() <= s.evaluations);
     assert_eq!(a.refused, 0);
+    // the fourth table's gain is named after the weight it schedules, in the summary too
+    let scheduled = spec.fuzzy.as_ref().unwrap().tables[3].weight.name();
+    assert_eq!(
+        a.knob_names,
+        ["qu".to_string(), format!("gain({scheduled})")]
+    );
+    assert!(
+        tune::summary(&a).contains(&format!("| gain({scheduled}) |")),
+        "{}",
+        tune::summary(&a)
+    );
     let b = tune::tune(&spec, &s).unwrap();
     assert_eq!(
         a.best, b.best,

@@ -55,7 +55,20 @@ pub enum Knob {
 }
 
 impl Knob {
-    /// The knob's name as the spec spells it.
+    /// The knob's name with the spec: a fuzzy table's gain is named after the weight it
+    /// schedules (`gain(q1)`), every other knob as [`Knob::label`] spells it.
+    pub fn name(self, spec: &Spec) -> String {
+        match self {
+            Knob::Gain(k) => match spec.fuzzy.as_ref().and_then(|f| f.tables.get(k)) {
+                Some(table) => format!("gain({})", table.weight.name()),
+                None => self.label(),
+            },
+            _ => self.label(),
+        }
+    }
+
+    /// The knob's name as the spec spells it (`gain[k]`: the gain of `[[fuzzy.table]]` number
+    /// `k`).
     pub fn label(self) -> String {
         match self {
             Knob::Q(k) => format!("q{}", k + 1),
@@ -262,6 +275,8 @@ pub struct Outcome {
     pub refused: usize,
     /// Whether the search was stopped by Ctrl-C.
     pub interrupted: bool,
+    /// The knobs' names in the settings' order ([`Knob::name`]).
+    pub knob_names: Vec<String>,
 }
 
 impl Outcome {
@@ -503,7 +518,7 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
         .iter()
         .map(|&k| {
             get(spec, settings.controller, k).ok_or_else(|| {
-                VerifyError::Spec(format!("the spec has no `{}` to tune", k.label()))
+                VerifyError::Spec(format!("the spec has no `{}` to tune", k.name(spec)))
             })
         })
         .collect::<Result<_>>()?;
@@ -516,7 +531,7 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
         return Err(VerifyError::Spec(format!(
             "`{}` is 0 in the spec: a weight is searched in decades around its value, so \
              start it at a positive value",
-            k.label()
+            k.name(spec)
         )));
     }
     let metric_rows = metric_rows(spec, settings)?;
@@ -608,6 +623,7 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
         history,
         refused,
         interrupted,
+        knob_names: settings.knobs.iter().map(|k| k.name(spec)).collect(),
     })
 }
 
@@ -653,14 +669,8 @@ pub fn summary(o: &Outcome) -> String {
         }
     );
     let _ = writeln!(s, "\n| knob | spec | tuned |\n| --- | ---: | ---: |");
-    for ((k, a), b) in o
-        .settings
-        .knobs
-        .iter()
-        .zip(&o.start.values)
-        .zip(&o.best.values)
-    {
-        let _ = writeln!(s, "| {} | {a} | {b} |", k.label());
+    for ((k, a), b) in o.knob_names.iter().zip(&o.start.values).zip(&o.best.values) {
+        let _ = writeln!(s, "| {k} | {a} | {b} |");
     }
     let _ = write!(s, "\n| scenario | design |");
     for m in &o.metrics {
