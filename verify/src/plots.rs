@@ -76,7 +76,9 @@ fn draw_panel<DB: DrawingBackend>(
     } else {
         0.5 * y0.abs().max(1e-9)
     };
-    let (y0, y1) = (y0 - pad, y1 + pad);
+    // room above the curves for the legend (upper right, one row per curve)
+    let legend = LEGEND_ROW * panel.curves.len() as f64 * (y1 - y0 + 2.0 * pad);
+    let (y0, y1) = (y0 - pad, y1 + pad + legend);
     let (x0, x1, y0, y1) = if x0.is_finite() && y0.is_finite() {
         (x0, x1, y0, y1)
     } else {
@@ -126,6 +128,10 @@ fn draw_panel<DB: DrawingBackend>(
         .draw()
         .map_err(|e| e.to_string())
 }
+
+/// The share of a panel's height one legend row takes (the legend sits above the curves, in
+/// room added to the top of the y range).
+const LEGEND_ROW: f64 = 0.08;
 
 /// Largest magnitude of an axis end: the tick computation of plotters works on the range's
 /// width and its powers of ten, which overflow near `f64::MAX`.
@@ -180,7 +186,7 @@ pub fn road(path: &Path, run: &Run) -> Result<()> {
     draw(
         path,
         &[Panel {
-            title: format!("Road `{}`", run.scenario),
+            title: format!("Road \u{201c}{}\u{201d}", run.scenario),
             x_label: "t (s)".into(),
             y_label: "zr (m)".into(),
             curves: vec![("zr".into(), data)],
@@ -196,7 +202,7 @@ pub fn disturbance(path: &Path, run: &Run, label: &str) -> Result<()> {
     draw(
         path,
         &[Panel {
-            title: format!("Disturbance `{}`", run.scenario),
+            title: format!("Disturbance \u{201c}{}\u{201d}", run.scenario),
             x_label: "t (s)".into(),
             y_label: label.to_string(),
             curves: vec![(label.to_string(), data)],
@@ -219,7 +225,7 @@ pub fn responses(path: &Path, runs: &[&Run], columns: &[Column], outputs: &[Stri
                 .collect();
             Some(Panel {
                 title: format!(
-                    "{} — scenario `{}`",
+                    "{} — scenario \u{201c}{}\u{201d}",
                     c.label,
                     runs.first().map_or("", |r| r.scenario.as_str())
                 ),
@@ -247,7 +253,10 @@ pub fn weights(path: &Path, run: &Run) -> Result<()> {
                 .collect();
             let varies = pts.iter().any(|p| p.1 != pts[0].1);
             varies.then(|| Panel {
-                title: format!("{name} ({}, road `{}`)", run.controller, run.scenario),
+                title: format!(
+                    "{name} ({}, road \u{201c}{}\u{201d})",
+                    run.controller, run.scenario
+                ),
                 x_label: "t (s)".into(),
                 y_label: name.clone(),
                 curves: vec![(name.clone(), thin(&pts).collect())],
@@ -289,7 +298,7 @@ pub fn sweep(path: &Path, result: &SweepResult, column: &Column) -> Result<()> {
         path,
         &[Panel {
             title: format!(
-                "RMS {} against each weight — road `{}`",
+                "RMS {} against each weight — road \u{201c}{}\u{201d}",
                 column.label, result.scenario
             ),
             x_label: "weight, scaled over its sweep range".into(),
@@ -304,6 +313,41 @@ mod tests {
     use super::*;
     use std::sync::mpsc;
     use std::time::Duration;
+
+    /// The y-axis tick labels of an SVG panel, as numbers.
+    fn y_ticks(svg: &str) -> Vec<f64> {
+        svg.split("<text")
+            .filter(|t| t.contains("text-anchor=\"end\""))
+            .filter_map(|t| t.split('>').nth(1)?.split('<').next()?.trim().parse().ok())
+            .collect()
+    }
+
+    #[test]
+    fn titles_are_plain_text_and_the_legend_has_room_above_the_curves() {
+        let dir = std::env::temp_dir().join(format!("plots-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("p.svg");
+        let curve = |k: f64| -> Vec<(f64, f64)> {
+            (0..100)
+                .map(|i| (i as f64 * 0.01, k * (i as f64 * 0.1).sin()))
+                .collect()
+        };
+        let panel = Panel {
+            title: "Road \u{201c}bump\u{201d}".into(),
+            x_label: "t (s)".into(),
+            y_label: "y".into(),
+            curves: (1..=4)
+                .map(|k| (format!("c{k}"), curve(k as f64)))
+                .collect(),
+        };
+        draw(&path, &[panel]).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(!svg.contains('`') && svg.contains("bump"), "{svg}");
+        // the axis reaches well above the highest curve (4.0): room for four legend rows
+        let top = y_ticks(&svg).into_iter().fold(f64::MIN, f64::max);
+        assert!(top >= 5.5, "highest tick {top}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn plottable_keeps_sane_ranges_and_repairs_the_rest() {
