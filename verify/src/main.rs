@@ -137,6 +137,11 @@ struct TuneArgs {
 }
 
 fn main() -> Result<()> {
+    // Errors name the commands that fix them: never wrapped, so that a command copies whole
+    // (a terminal wraps a long line where it must, without breaking the text).
+    let _ = miette::set_hook(Box::new(|_| {
+        Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())
+    }));
     match Cli::try_parse()
         .unwrap_or_else(|e| exit_on_arguments(e))
         .command

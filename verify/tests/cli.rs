@@ -149,11 +149,22 @@ fn a_spec_without_a_module_names_the_commands() {
         "{stderr}"
     );
     let path = suv.display();
+    // the raw message holds each command on one line, whole, as it is copied
+    let raw = Command::new(env!("CARGO_BIN_EXE_verify"))
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
+        .args(["report".as_ref(), suv.as_os_str()])
+        .output()
+        .unwrap();
+    let raw = String::from_utf8_lossy(&raw.stderr);
     for fix in [
         format!("cargo run --release -p synth -- build {path}"),
         format!("cargo run --release -p verify -- report {path}"),
     ] {
         assert!(stderr.contains(&squeeze(&fix)), "{stderr}");
+        assert!(
+            raw.lines().any(|l| l.contains(&fix)),
+            "not on one line: {raw}"
+        );
     }
     assert!(
         !Path::new(env!("CARGO_MANIFEST_DIR"))
