@@ -72,6 +72,10 @@ fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError
             spec.simulation.plant_step,
             &spec.simulation.scenarios,
             &spec.mpc.constraints.outputs,
+            match spec.plant.kind {
+                spec::PlantKind::QuarterCar(_) => feasibility::Excitation::Road,
+                spec::PlantKind::StateSpace => feasibility::Excitation::Disturbance,
+            },
         ));
     }
     Ok(ir::Ir {

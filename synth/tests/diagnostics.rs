@@ -94,6 +94,34 @@ fn passive_bump_exceeds_the_hard_tire_load_bound() {
         w.iter()
             .all(|d| d.severity == Severity::Warning && d.hint.is_some())
     );
+    assert!(w.iter().all(|d| d.message.contains("the road alone")));
+}
+
+/// A plant that is not a car is not said to be on a road: its disturbance drives it.
+#[test]
+fn a_plant_that_is_not_a_car_hears_of_its_disturbance_not_a_road() {
+    let text = include_str!("../../spec/examples/state_space.toml")
+        .replace("max = 0.02                     # m", "max = 0.001")
+        .replace(
+            "soft = { quadratic = 1e4 }     # linear defaults to 0\n",
+            "",
+        );
+    let s = spec::parse_str(&text, "ss.toml", None).unwrap();
+    let ir = synth::synthesize(&s, "ss.toml").unwrap();
+    let w: Vec<_> = ir
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == "passive-exceeds-hard-bound")
+        .collect();
+    assert!(!w.is_empty(), "{:#?}", ir.diagnostics);
+    for d in w {
+        assert!(
+            d.message.contains("the disturbance (u = 0) alone"),
+            "{}",
+            d.message
+        );
+        assert!(!d.message.contains("road"), "{}", d.message);
+    }
 }
 
 #[test]

@@ -69,6 +69,26 @@ pub fn passive_peaks(
     s.iter().all(|v| v.is_finite()).then_some(peaks)
 }
 
+/// What drives the passive plant, for the messages: a car's road, or another plant's
+/// disturbance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Excitation {
+    /// A vehicle on its road.
+    Road,
+    /// Any other plant's disturbance input.
+    Disturbance,
+}
+
+impl Excitation {
+    /// The excitation with the input held at zero, as a message says it.
+    pub fn alone(self) -> &'static str {
+        match self {
+            Excitation::Road => "the road",
+            Excitation::Disturbance => "the disturbance (u = 0)",
+        }
+    }
+}
+
 /// Warns when the passive response already exceeds a hard output bound (the
 /// hard-constrained QP is then likely infeasible at some steps); notes it for
 /// soft bounds.
@@ -77,6 +97,7 @@ pub fn feasibility(
     step: f64,
     scenarios: &[Scenario],
     constraints: &[OutputConstraint],
+    excitation: Excitation,
 ) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     if constraints.iter().any(|c| c.output >= plant.c.nrows()) {
@@ -108,9 +129,10 @@ pub fn feasibility(
                     Severity::Warning,
                     "passive-exceeds-hard-bound",
                     format!(
-                        "{msg}: the road alone exceeds the bound, so the hard-constrained QP can \
+                        "{msg}: {} alone exceeds the bound, so the hard-constrained QP can \
                          become infeasible (the controller then falls back to the \
-                         input-constrained optimum, flagged Infeasible)"
+                         input-constrained optimum, flagged Infeasible)",
+                        excitation.alone()
                     ),
                     Some(format!(
                         "soften constraint {} (`soft = {{ linear = …, quadratic = … }}`) or raise its bound",
