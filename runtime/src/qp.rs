@@ -19,6 +19,14 @@
 //! active-set solver for embedded quadratic programming using recursive LDLᵀ updates",
 //! IEEE TAC 2022).
 //!
+//! The dual iterations end when no row off the working set is violated. The working rows'
+//! slacks, zero in exact arithmetic, are read in that same check of the rows; when one is off
+//! by more than `PRIMAL_TOL` (multipliers so large, on badly scaled rows, that the rounding of
+//! `z = −H⁻¹(f + Âᵀλ)` exceeds it) the working-set solve is refined — at most two steps,
+//! each correcting `λ` and `z` by the solution of `M_WW δ = −μ_W` — and every row checked
+//! again; a row still violated makes the answer `IterationLimit`, never `Optimal`. On a
+//! well-scaled QP nothing is refined and no bit changes.
+//!
 //! The working set of one solve warm-starts the next; it is validated on entry (dependent
 //! constraints are skipped, constraints whose multipliers come out negative are dropped by
 //! zero-length dual steps). No allocation, no recursion, every loop bounded by `NV`, `NC` or
@@ -50,11 +58,15 @@ use super::real::Real;
 /// Outcome of a QP solve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum QpStatus {
-    /// Optimal to the tolerances: primal feasible, multipliers non-negative.
+    /// Optimal to the tolerances: multipliers non-negative and every row, the working rows
+    /// included, within `PRIMAL_TOL` at the returned `z` (normalized rows).
     Optimal,
     /// The constraints cannot all hold (the dual is unbounded).
     Infeasible,
-    /// The iteration limit was reached before optimality.
+    /// The iteration limit was reached before optimality — or the dual iterations ended at a
+    /// working set whose own rows, after two steps of iterative refinement of its solve,
+    /// still miss `PRIMAL_TOL` at the returned `z` (rounding of huge multipliers on badly
+    /// scaled rows): not optimal to the tolerances, which callers treat alike.
     IterationLimit,
     /// A pivot of `H = L D Lᵀ` is not positive: `H` is not positive definite.
     NotConvex,
@@ -219,6 +231,10 @@ pub struct Workspace<T: Real, const NV: usize, const NC: usize> {
     /// `y = −z` at the multipliers of the last check of the rows
     /// ([`Workspace::most_violated`]): the answer when that check finds no row violated.
     y: [T; NV],
+    /// The largest finite `|μᵢ|` of the working rows at that check (0 for none): above
+    /// `PRIMAL_TOL`, the working-set solve is refined before the answer is reported
+    /// ([`Workspace::refine`]).
+    working_residual: T,
     /// Working-set constraint indices, in factor order.
     set: [usize; NV],
     /// Number of working constraints.
@@ -256,6 +272,7 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
             vf: [T::ZERO; NV],
             w: [T::ZERO; NV],
             y: [T::ZERO; NV],
+            working_residual: T::ZERO,
             set: [0; NV],
             n_set: 0,
             ml: [[T::ZERO; NV]; NV],
@@ -474,17 +491,81 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
         rows.slacks(&self.b_hat, &y, &mut self.mu);
         self.y = y;
         let mu = &mut self.mu;
+        // the working rows' slacks (zero in exact arithmetic) are read once as they are
+        // blanked: their largest finite magnitude decides whether the answer is refined
+        let mut residual = T::ZERO;
         for k in 0..n {
             if let Some(m) = mu.get_mut(self.set[k]) {
+                let size = abs(*m);
+                if size > residual && size < T::INFINITY {
+                    residual = size;
+                }
                 *m = T::INFINITY;
             }
         }
+        self.working_residual = residual;
         let worst = smallest(mu);
         if worst >= -T::PRIMAL_TOL {
             return None;
         }
         // the first row at the smallest slack: the one a strict `<` scan would keep
         mu.iter().position(|&m| m == worst)
+    }
+
+    /// Iterative refinement of the working-set solve at the answer of the last check of the
+    /// rows, when that check found a working row's slack (zero in exact arithmetic) off by
+    /// more than `PRIMAL_TOL`: with multipliers of 1e8 and more, `y = H⁻¹(f + Âᵀλ)` is a
+    /// difference of numbers that large and carries their rounding, ~1e-8, whatever `λ` is.
+    /// Each step solves `M_WW δ = −μ_W` for the working rows' slacks `μ_W = b̂_W + Â_W y`
+    /// and moves `λ += δ` and `y += H⁻¹ Â_Wᵀ δ` — the correction formed from `δ` alone,
+    /// small numbers with no cancellation, which zeroes `μ_W` to first order and keeps the
+    /// stationarity `y = H⁻¹(f + Âᵀλ)`. At most two steps; then every row's slack is checked
+    /// at the new `y` (one `NC × NV` product). Returns whether every row holds to
+    /// `PRIMAL_TOL`: `true` at once, with nothing changed, when the check's working rows
+    /// were within it.
+    fn refine<R: Rows<T, NV, NC>>(&mut self, hf: &Factor<T, NV>, rows: &R) -> bool {
+        if self.working_residual <= T::PRIMAL_TOL {
+            return true;
+        }
+        let n = self.len();
+        for _ in 0..2 {
+            let mut rhs = [T::ZERO; NV];
+            let mut worst = T::ZERO;
+            for k in 0..n {
+                let i = self.set[k];
+                let row = rows.row(i);
+                let mut s = match self.b_hat.get(i) {
+                    Some(b) => *b,
+                    None => T::ZERO,
+                };
+                for c in 0..NV {
+                    s += row[c] * self.y[c];
+                }
+                rhs[k] = -s;
+                worst = worst.max(abs(s));
+            }
+            if worst <= T::PRIMAL_TOL {
+                break;
+            }
+            let delta = self.solve_m(&rhs);
+            let mut u = [T::ZERO; NV];
+            for k in 0..n {
+                self.lam[k] += delta[k];
+                for c in 0..NV {
+                    u[c] += delta[k] * self.wv[k][c];
+                }
+            }
+            for c in 0..NV {
+                u[c] *= hf.d_inv[c];
+            }
+            backward_in_place(&hf.l, &mut u);
+            for c in 0..NV {
+                self.y[c] += u[c];
+            }
+        }
+        rows.slacks(&self.b_hat, &self.y, &mut self.mu);
+        // a screened (`+∞`) or NaN slack is never below the tolerance
+        smallest(&self.mu) >= -T::PRIMAL_TOL
     }
 
     /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
@@ -1134,7 +1215,16 @@ fn solve_with_factor<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, N
             Step::Continue => continue,
             // the check that found no row violated was made at the final multipliers: its
             // point is the answer
-            Step::Optimal => (QpStatus::Optimal, ws.primal_at_check(inv_norm)),
+            // — refined first where its working rows' slacks demand it; when a row still
+            // fails, it is not reported optimal
+            Step::Optimal => {
+                let status = if ws.refine(hf, rows) {
+                    QpStatus::Optimal
+                } else {
+                    QpStatus::IterationLimit
+                };
+                (status, ws.primal_at_check(inv_norm))
+            }
             Step::Infeasible => (QpStatus::Infeasible, ws.primal(hf, inv_norm)),
         };
         return QpResult {

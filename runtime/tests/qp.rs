@@ -899,3 +899,96 @@ fn columns_times_is_the_row_sum_in_column_order_over_the_leading_rows() {
     add_columns_times(&[[1.0; 3]; 2], &[1.0; 2], &mut out);
     assert_eq!(out, [1.0; 2]);
 }
+
+/// A strictly convex QP with a known optimum, badly scaled in the manner of the
+/// Maros–Mészáros QPCBOEI2 (issue #28 item 11): rows whose scales span 1e-4..1e4, variables
+/// whose scales span two decades, and `NA` active rows with multipliers (of the normalized
+/// rows) up to 1e8. Built from the KKT conditions: `z*`, the active rows and `λ* > 0` are
+/// drawn, then `f = −Hz* − Aᵀλ*`, `b = A z*` on the active rows and `A z* + slack` off them.
+/// `(H, f, A, b, z*)` of a badly scaled QP.
+type ScaledQp<const N: usize, const M: usize> =
+    ([[f64; N]; N], [f64; N], [[f64; N]; M], [f64; M], [f64; N]);
+
+fn badly_scaled<const N: usize, const M: usize>(
+    rng: &mut ChaCha8Rng,
+    active: usize,
+) -> ScaledQp<N, M> {
+    let col: [f64; N] = core::array::from_fn(|_| 10f64.powf(rng.random_range(-1.0..1.0)));
+    let mut r = [[0.0; N]; N];
+    for row in r.iter_mut() {
+        for e in row.iter_mut() {
+            *e = rng.random_range(-1.0..1.0);
+        }
+    }
+    let mut h = [[0.0; N]; N];
+    for i in 0..N {
+        for j in 0..N {
+            let s: f64 = (0..N).map(|k| r[i][k] * r[j][k]).sum();
+            h[i][j] = col[i] * col[j] * (s + if i == j { 0.5 } else { 0.0 });
+        }
+    }
+    let mut a = [[0.0; N]; M];
+    let mut scale = [0.0; M];
+    for i in 0..M {
+        scale[i] = 10f64.powf(rng.random_range(-4.0..4.0));
+        for k in 0..N {
+            a[i][k] = scale[i] * rng.random_range(-1.0..1.0) / col[k];
+        }
+    }
+    let z: [f64; N] = core::array::from_fn(|k| rng.random_range(-1.0..1.0) / col[k]);
+    let mut b = [0.0; M];
+    let mut f = [0.0; N];
+    for i in 0..N {
+        f[i] = -(0..N).map(|j| h[i][j] * z[j]).sum::<f64>();
+    }
+    for i in 0..M {
+        let norm = a[i].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let az: f64 = (0..N).map(|k| a[i][k] * z[k]).sum();
+        if i < active {
+            // multiplier of the normalized row, 1..1e8; of the row itself, that over its norm
+            let lam = 10f64.powf(rng.random_range(0.0..8.0)) / norm;
+            for k in 0..N {
+                f[k] -= a[i][k] * lam;
+            }
+            b[i] = az;
+        } else {
+            b[i] = az + norm * rng.random_range(0.01..1.0);
+        }
+    }
+    (h, f, a, b, z)
+}
+
+#[test]
+fn badly_scaled_problems_are_optimal_only_when_every_row_holds() {
+    const N: usize = 30;
+    const M: usize = 80;
+    let mut rng = ChaCha8Rng::seed_from_u64(28);
+    let mut ws = Workspace::<f64, N, M>::new();
+    let (mut optimal, mut worst_row, mut worst_z) = (0, 0.0f64, 0.0f64);
+    for trial in 0..200 {
+        let (h, f, a, b, z_star) = badly_scaled::<N, M>(&mut rng, 24);
+        ws.clear();
+        let res = solve(&h, &f, &a, &b, 500, &mut ws);
+        if res.status != QpStatus::Optimal {
+            continue;
+        }
+        optimal += 1;
+        for i in 0..M {
+            let norm = a[i].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let viol = ((0..N).map(|k| a[i][k] * res.z[k]).sum::<f64>() - b[i]) / norm;
+            worst_row = worst_row.max(viol);
+            assert!(
+                viol <= PRIMAL_TOL,
+                "trial {trial}: Optimal but row {i} (active {}) violated by {viol:e}",
+                ws.active()[i]
+            );
+        }
+        for k in 0..N {
+            let e = (res.z[k] - z_star[k]).abs() / (1.0 + z_star[k].abs());
+            worst_z = worst_z.max(e);
+        }
+    }
+    eprintln!("{optimal} optimal, worst row {worst_row:e}, worst z {worst_z:e}");
+    assert!(worst_z < 1e-6, "z off by {worst_z:e}");
+    assert!(optimal >= 150, "{optimal} of 200 optimal");
+}
