@@ -94,6 +94,73 @@ pub struct Disagreement {
     pub generated: Decision,
     /// The reference's answer: u, status, moves, slacks.
     pub reference: Option<(f64, Status, Vec<f64>, Vec<f64>)>,
+    /// KKT residuals of the generated and the reference answer against the QP rebuilt from
+    /// the spec, when it was built: which side is off.
+    pub kkt: Option<(Kkt, Kkt)>,
+}
+
+/// How far an answer `z` (moves over `input_scale`, then slacks) is from the KKT conditions
+/// of `min ½zᵀHz + fᵀz s.t. Az ≤ b`, on the rows scaled to a largest entry of 1: the
+/// multipliers are the least-squares fit of the stationarity on the rows within 1e-7 of
+/// their bound.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Kkt {
+    /// `‖Hz + f + Aₛᵀλ‖∞ / (1 + ‖Hz + f‖∞)`.
+    pub stationarity: f64,
+    /// The largest row violation (scaled rows).
+    pub violation: f64,
+    /// The smallest fitted multiplier (negative: not optimal; +∞ with no active row).
+    pub min_multiplier: f64,
+    /// The cost `J(z) = ½zᵀHz + fᵀz + J(0)`.
+    pub objective: f64,
+}
+
+impl fmt::Display for Kkt {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "stationarity {:.2e}, violation {:.2e}, min multiplier {:.3e}, objective {:.15e}",
+            self.stationarity, self.violation, self.min_multiplier, self.objective
+        )
+    }
+}
+
+/// The KKT residuals of `z` for `qp` ([`Kkt`]).
+pub fn kkt_residuals(qp: &crate::qp::Qp, z: &[f64]) -> Kkt {
+    use nalgebra::{DMatrix, DVector};
+    let z = DVector::from_column_slice(z);
+    let g = &qp.h * &z + &qp.f;
+    let slack = &qp.b - &qp.a * &z;
+    let norm: Vec<f64> = (0..qp.a.nrows())
+        .map(|i| qp.a.row(i).amax().max(f64::MIN_POSITIVE))
+        .collect();
+    let violation = (0..slack.len())
+        .map(|i| (-slack[i] / norm[i]).max(0.0))
+        .fold(0.0, f64::max);
+    let active: Vec<usize> = (0..slack.len())
+        .filter(|&i| (slack[i] / norm[i]).abs() <= 1e-7)
+        .collect();
+    let mut at = DMatrix::zeros(z.len(), active.len());
+    for (c, &i) in active.iter().enumerate() {
+        for k in 0..z.len() {
+            at[(k, c)] = qp.a[(i, k)];
+        }
+    }
+    let lambda = if active.is_empty() {
+        DVector::zeros(0)
+    } else {
+        at.clone()
+            .svd(true, true)
+            .solve(&(-&g), 1e-14)
+            .unwrap_or_else(|_| DVector::zeros(active.len()))
+    };
+    let r = &g + &at * &lambda;
+    Kkt {
+        stationarity: r.amax() / (1.0 + g.amax()),
+        violation,
+        min_multiplier: lambda.iter().fold(f64::INFINITY, |m, v| m.min(*v)),
+        objective: qp.objective(&z),
+    }
 }
 
 impl fmt::Display for Disagreement {
@@ -118,10 +185,17 @@ impl fmt::Display for Disagreement {
         )?;
         match &self.reference {
             Some((u, s, m, sl)) => {
-                write!(f, "  reference: u = {u}, {s:?}, moves {m:?}, slack {sl:?}")
+                write!(f, "  reference: u = {u}, {s:?}, moves {m:?}, slack {sl:?}")?
             }
-            None => write!(f, "  reference: not computed"),
+            None => write!(f, "  reference: not computed")?,
         }
+        if let Some((g, r)) = &self.kkt {
+            write!(
+                f,
+                "\n  KKT of the rebuilt QP: generated {g}\n                        reference {r}"
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -201,6 +275,21 @@ impl CrossCheck {
                 expected_weights: expected.clone(),
                 generated: d.clone(),
                 reference: reference.map(|r| (r.u, r.status, r.moves.clone(), r.slack.clone())),
+                kkt: reference.and_then(|r| {
+                    let qp = r.qp.as_ref()?;
+                    // the move applied first (`u`), then the rest of the sequence
+                    let z = |u: f64, moves: &[f64], slack: &[f64]| -> Vec<f64> {
+                        let scale = self.reference.setup.input_scale;
+                        (moves.first().map(|_| u / scale).into_iter())
+                            .chain(moves.iter().skip(1).map(|m| m / scale))
+                            .chain(slack.iter().copied())
+                            .collect()
+                    };
+                    let zg = z(d.u, &d.moves, &d.slack);
+                    let zr = z(r.moves.first().copied().unwrap_or(r.u), &r.moves, &r.slack);
+                    (zg.len() == qp.h.nrows() && zr.len() == qp.h.nrows())
+                        .then(|| (kkt_residuals(qp, &zg), kkt_residuals(qp, &zr)))
+                }),
             }))
         };
         let finite_input =
@@ -377,6 +466,13 @@ mod tests {
                 Err(VerifyError::Disagreement(d)) => {
                     assert_eq!(d.step, 60, "{d}");
                     assert!(d.to_string().contains("step 60"));
+                    // a move disagreement shows both answers' KKT residuals: the tampered
+                    // side is the one off stationarity
+                    if bias != 0.0 {
+                        let (g, r) = d.kkt.expect("KKT residuals of a move disagreement");
+                        assert!(g.stationarity > 1e3 * r.stationarity, "{d}");
+                        assert!(d.to_string().contains("KKT of the rebuilt QP"), "{d}");
+                    }
                 }
                 other => panic!("not caught: {:?}", other.map(|r| r.1)),
             }

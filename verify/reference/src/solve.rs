@@ -96,7 +96,11 @@ pub fn solve(h: &DMatrix<f64>, f: &DVector<f64>, a: &DMatrix<f64>, b: &DVector<f
 /// (rows whose multiplier exceeds their slack): `[H A_Sᵀ; A_S 0][z; λ] = [−f; b_S]`.
 /// The polished point is returned only when it is feasible and its multipliers
 /// are non-negative: then it satisfies the KKT conditions, a certificate of
-/// global optimality for a convex QP. `None` keeps the interior-point answer.
+/// global optimality for a convex QP. When the first guess of the active set is off (a
+/// row whose interior-point multiplier and slack are both small, e.g. 3e-5 against 9e-7,
+/// guessed active but with a negative multiplier once polished), the guess is corrected a
+/// row at a time — the most negative multiplier dropped, else the most violated row added —
+/// for at most `2·rows + 1` solves. `None` keeps the interior-point answer.
 pub fn polish(
     h: &DMatrix<f64>,
     f: &DVector<f64>,
@@ -107,29 +111,46 @@ pub fn polish(
 ) -> Option<DVector<f64>> {
     let n = h.nrows();
     let slack = b - a * z;
-    let active: Vec<usize> = (0..a.nrows()).filter(|&i| duals[i] > slack[i]).collect();
-    let k = active.len();
-    let mut kkt = DMatrix::zeros(n + k, n + k);
-    let mut rhs = DVector::zeros(n + k);
-    kkt.view_mut((0, 0), (n, n)).copy_from(h);
-    rhs.rows_mut(0, n).copy_from(&(-f));
-    for (r, &i) in active.iter().enumerate() {
-        for c in 0..n {
-            kkt[(n + r, c)] = a[(i, c)];
-            kkt[(c, n + r)] = a[(i, c)];
-        }
-        rhs[n + r] = b[i];
-    }
-    let sol = kkt.lu().solve(&rhs)?;
-    if sol.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let zp = sol.rows(0, n).into_owned();
-    let lambda = sol.rows(n, k);
+    let mut active: Vec<usize> = (0..a.nrows()).filter(|&i| duals[i] > slack[i]).collect();
     let scale = 1.0 + b.amax();
-    let feasible = (a * &zp - b).iter().all(|v| *v <= 1e-9 * scale);
-    let dual_ok = lambda.iter().all(|l| *l >= -1e-9 * (1.0 + lambda.amax()));
-    (feasible && dual_ok).then_some(zp)
+    for _ in 0..=2 * a.nrows() {
+        let k = active.len();
+        let mut kkt = DMatrix::zeros(n + k, n + k);
+        let mut rhs = DVector::zeros(n + k);
+        kkt.view_mut((0, 0), (n, n)).copy_from(h);
+        rhs.rows_mut(0, n).copy_from(&(-f));
+        for (r, &i) in active.iter().enumerate() {
+            for c in 0..n {
+                kkt[(n + r, c)] = a[(i, c)];
+                kkt[(c, n + r)] = a[(i, c)];
+            }
+            rhs[n + r] = b[i];
+        }
+        let sol = kkt.lu().solve(&rhs)?;
+        if sol.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let zp = sol.rows(0, n).into_owned();
+        let lambda = sol.rows(n, k);
+        let dual_tol = 1e-9 * (1.0 + lambda.amax());
+        let most_negative = (0..k)
+            .filter(|&r| lambda[r] < -dual_tol)
+            .min_by(|&p, &q| lambda[p].total_cmp(&lambda[q]));
+        if let Some(r) = most_negative {
+            active.remove(r);
+            continue;
+        }
+        let residual = a * &zp - b;
+        let most_violated = (0..a.nrows())
+            .filter(|&i| residual[i] > 1e-9 * scale && !active.contains(&i))
+            .max_by(|&p, &q| residual[p].total_cmp(&residual[q]));
+        match most_violated {
+            Some(i) => active.push(i),
+            None if residual.iter().all(|v| *v <= 1e-9 * scale) => return Some(zp),
+            None => return None,
+        }
+    }
+    None
 }
 
 #[cfg(test)]
