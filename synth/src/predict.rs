@@ -68,48 +68,19 @@ impl Prediction {
 }
 
 /// Builds the prediction at `steps` (each ≤ Np) by propagating the state maps
-/// `x_j = Φ_j x + G_j U + E_j W` (eq. 6–10).
+/// `x_j = Φ_j x + G_j U + E_j W` (eq. 6–10): [`predict_inputs`] with one input, one
+/// disturbance and no feedthrough of it.
 pub fn predict(model: &Discrete, h: Horizon, steps: &[usize]) -> Prediction {
-    let (n, p, m) = (model.n(), model.p(), h.n_moves());
-    let last = steps.iter().copied().max().unwrap_or(0).min(h.np);
-    let mut phi = DMatrix::<f64>::identity(n, n);
-    let mut g = DMatrix::<f64>::zeros(n, m);
-    let mut e = DMatrix::<f64>::zeros(n, h.np);
-    let mut out = Prediction {
-        steps: steps.to_vec(),
-        p,
-        x: DMatrix::zeros(steps.len() * p, n),
-        u: DMatrix::zeros(steps.len() * p, m),
-        w: DMatrix::zeros(steps.len() * p, h.np),
+    let (n, p) = (model.n(), model.p());
+    let one = Model {
+        a: model.a.clone(),
+        b: DMatrix::from_column_slice(n, 1, model.b.as_slice()),
+        f: DMatrix::from_column_slice(n, 1, model.f.as_slice()),
+        c: model.c.clone(),
+        d: DMatrix::from_column_slice(p, 1, model.d.as_slice()),
+        e: DMatrix::zeros(p, 1),
     };
-    for j in 0..=last {
-        for (k, _) in steps.iter().enumerate().filter(|(_, s)| **s == j) {
-            let rows = k * p;
-            out.x
-                .view_mut((rows, 0), (p, n))
-                .copy_from(&(&model.c * &phi));
-            let mut yu = &model.c * &g;
-            let mut col = yu.column_mut(h.move_at(j));
-            col += &model.d;
-            out.u.view_mut((rows, 0), (p, m)).copy_from(&yu);
-            out.w
-                .view_mut((rows, 0), (p, h.np))
-                .copy_from(&(&model.c * &e));
-        }
-        if j == last {
-            break;
-        }
-        phi = &model.a * &phi;
-        g = &model.a * &g;
-        let mut gc = g.column_mut(h.move_at(j));
-        gc += &model.b;
-        e = &model.a * &e;
-        if h.preview {
-            let mut ec = e.column_mut(j);
-            ec += &model.f;
-        }
-    }
-    out
+    predict_inputs(&one, h, steps)
 }
 
 /// The model of [`predict_inputs`]: `x⁺ = A x + B u + F w`, `y = C x + D u + E w` with `m`
@@ -134,8 +105,8 @@ pub struct Model {
 /// `U = [u_0 … u_Nc]` stacked move by move (`u_j` its `m` inputs, column `j·m + i`; each input
 /// held after Nc) and the preview `W = [w_0 … w_{Np−1}]` stacked step by step (column `j·d + r`;
 /// zero without preview). Row `k·p + l` is output `l` at `steps[k]`; `y_j` reads `w_j` through
-/// `E` (step `j = Np` has no preview sample and reads none). With one input, one disturbance and
-/// `E = 0` it is [`predict`] (`synth/tests/predict_inputs.rs`).
+/// `E` (step `j = Np` has no preview sample and reads none). [`predict`] is it with one input,
+/// one disturbance and `E = 0`.
 pub fn predict_inputs(model: &Model, h: Horizon, steps: &[usize]) -> Prediction {
     let (n, p) = (model.a.nrows(), model.c.nrows());
     let (m, d) = (model.b.ncols(), model.f.ncols());

@@ -1,7 +1,7 @@
 //! The prediction for several inputs and disturbances (`synth::predict::predict_inputs`)
 //! against a brute-force rollout of the model (two inputs, three disturbances, an output
-//! feedthrough of the disturbance, held moves past Nc, with and without preview), and, with
-//! one input and one disturbance, against the one-input `predict` the controllers use.
+//! feedthrough of the disturbance, held moves past Nc, with and without preview), and the
+//! one-input `predict` the controllers use against the quarter car's rollout.
 
 mod common;
 
@@ -12,6 +12,41 @@ use synth::predict::{Horizon, Model, predict, predict_inputs};
 
 fn random(rng: &mut rand_chacha::ChaCha8Rng, r: usize, c: usize, scale: f64) -> DMatrix<f64> {
     DMatrix::from_vec(r, c, rand_vec(rng, r * c, scale))
+}
+
+/// `pred` (of `model` at steps `0 … Np`) against the model rolled out from random `x`, `U`, `W`.
+fn assert_is_the_rollout(model: &Model, h: Horizon, pred: &synth::predict::Prediction, seed: u64) {
+    let mut rng = rng(seed);
+    let (n, p) = (model.a.nrows(), model.c.nrows());
+    let (m, d) = (model.b.ncols(), model.f.ncols());
+    let x0 = rand_vec(&mut rng, n, 1.0);
+    let u = rand_vec(&mut rng, h.n_moves() * m, 1.0);
+    let w = rand_vec(&mut rng, h.np * d, 1.0);
+    let mut x = nalgebra::DVector::from_vec(x0.clone());
+    let stacked = &pred.x * nalgebra::DVector::from_vec(x0)
+        + &pred.u * nalgebra::DVector::from_vec(u.clone())
+        + &pred.w * nalgebra::DVector::from_vec(w.clone());
+    for (k, &j) in pred.steps.iter().enumerate() {
+        let uj = nalgebra::DVector::from_fn(m, |i, _| u[h.move_at(j) * m + i]);
+        let wj = nalgebra::DVector::from_fn(d, |r, _| {
+            if h.preview && j < h.np {
+                w[j * d + r]
+            } else {
+                0.0
+            }
+        });
+        let y = &model.c * &x + &model.d * &uj + &model.e * &wj;
+        for l in 0..p {
+            let got = stacked[pred.row(k, l)];
+            assert!(
+                (got - y[l]).abs() <= 1e-12 * (1.0 + y[l].abs()),
+                "preview {}, step {j}, output {l}: {got} vs {}",
+                h.preview,
+                y[l]
+            );
+        }
+        x = &model.a * &x + &model.b * &uj + &model.f * &wj;
+    }
 }
 
 #[test]
@@ -26,46 +61,21 @@ fn the_prediction_is_the_rollout_for_two_inputs_and_three_disturbances() {
         d: random(&mut rng, p, m, 1.0),
         e: random(&mut rng, p, d, 1.0),
     };
-    for preview in [true, false] {
+    for (seed, preview) in [(1, true), (2, false)] {
         let h = Horizon {
             np: 6,
             nc: 2,
             preview,
         };
         let steps: Vec<usize> = (0..=h.np).collect();
-        let pred = predict_inputs(&model, h, &steps);
-        let x0 = rand_vec(&mut rng, n, 1.0);
-        let u = rand_vec(&mut rng, h.n_moves() * m, 1.0);
-        let w = rand_vec(&mut rng, h.np * d, 1.0);
-        let mut x = nalgebra::DVector::from_vec(x0.clone());
-        let stacked = &pred.x * nalgebra::DVector::from_vec(x0)
-            + &pred.u * nalgebra::DVector::from_vec(u.clone())
-            + &pred.w * nalgebra::DVector::from_vec(w.clone());
-        for (k, &j) in steps.iter().enumerate() {
-            let uj = nalgebra::DVector::from_fn(m, |i, _| u[h.move_at(j) * m + i]);
-            let wj = nalgebra::DVector::from_fn(d, |r, _| {
-                if preview && j < h.np {
-                    w[j * d + r]
-                } else {
-                    0.0
-                }
-            });
-            let y = &model.c * &x + &model.d * &uj + &model.e * &wj;
-            for l in 0..p {
-                let got = stacked[pred.row(k, l)];
-                assert!(
-                    (got - y[l]).abs() <= 1e-12 * (1.0 + y[l].abs()),
-                    "preview {preview}, step {j}, output {l}: {got} vs {}",
-                    y[l]
-                );
-            }
-            x = &model.a * &x + &model.b * &uj + &model.f * &wj;
-        }
+        assert_is_the_rollout(&model, h, &predict_inputs(&model, h, &steps), seed);
     }
 }
 
+/// The one-input `predict` the controllers use (built on `predict_inputs`) is the quarter
+/// car's rollout.
 #[test]
-fn one_input_is_the_controllers_prediction() {
+fn one_input_is_the_rollout_of_the_controllers_model() {
     let spec = paper_spec();
     let cont = Continuous::from_plant(&spec.plant).unwrap();
     let disc = discretize(&cont, spec.sampling.t, spec.sampling.discretization).unwrap();
@@ -78,21 +88,13 @@ fn one_input_is_the_controllers_prediction() {
         d: DMatrix::from_column_slice(p, 1, disc.d.as_slice()),
         e: DMatrix::zeros(p, 1),
     };
-    for preview in [true, false] {
+    for (seed, preview) in [(3, true), (4, false)] {
         let h = Horizon {
             np: 10,
             nc: 2,
             preview,
         };
-        let steps: Vec<usize> = (1..=10).collect();
-        let (one, many) = (predict(&disc, h, &steps), predict_inputs(&model, h, &steps));
-        for (a, b) in [(&one.x, &many.x), (&one.u, &many.u), (&one.w, &many.w)] {
-            assert_eq!(a.shape(), b.shape());
-            // the same sums in the same order: equal numbers (a zero's sign aside)
-            assert!(
-                a.iter().zip(b.iter()).all(|(x, y)| x == y),
-                "preview {preview}"
-            );
-        }
+        let steps: Vec<usize> = (0..=10).collect();
+        assert_is_the_rollout(&model, h, &predict(&disc, h, &steps), seed);
     }
 }
