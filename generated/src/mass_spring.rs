@@ -3,7 +3,7 @@
 //!
 //! Base-excited mass–spring–damper, general state-space plant
 //!
-//! Prediction model: `zoh` discretization at T = 0.005 s; input `force`; states [stroke, velocity]; outputs [stroke, velocity].
+//! Prediction model: `zoh` discretization at T = 0.005 s; input `force`, N; states [stroke, velocity]; outputs [stroke, velocity].
 //!
 //! - [`lqr`]: LQR baseline, `u = clamp(−K x, ±50.0)`.
 //! - [`mpc`]: α1 = 1, α2 = 1, scheme window (X_i = ω_i), cost on y(k+1…k+Np), Np = 20, Nc = 4, no road preview, fixed weights (6 QP variables, 51 constraints).
@@ -57,7 +57,7 @@ pub mod lqr {
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Input to apply now (`force`), `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`, N), `|u| ≤ U_MAX`.
         pub u: f64,
         /// `Optimal`, or `InvalidInput` (then `u = 0`).
         pub status: Status,
@@ -203,16 +203,16 @@ pub mod shared {
     pub struct Input {
         /// Measured state: `stroke`, `velocity`.
         pub x: [f64; NX],
-        /// Input applied over the last sample, `u(k−1)` (`force`).
+        /// Input applied over the last sample, `u(k−1)` (`force`, N).
         pub u_prev: f64,
     }
 
     /// What one step returns.
     #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Output {
-        /// Input to apply now (`force`); always `|u| ≤ U_MAX`.
+        /// Input to apply now (`force`, N); always `|u| ≤ U_MAX`.
         pub u: f64,
-        /// The whole move sequence `u(k) … u(k+Nc)` (clamped like `u`).
+        /// The whole move sequence `u(k) … u(k+Nc)`, N (clamped like `u`).
         pub moves: [f64; N_MOVES],
         /// Soft-constraint violations, relative to their bounds.
         pub slack: [f64; N_SLACK],

@@ -28,13 +28,21 @@ fn invalid<T>(why: String) -> Result<T, LowerError> {
     Err(LowerError::Invalid(why))
 }
 
-/// The LQR: `K` is `1 × NX` and the input bound positive.
+/// The LQR: `K` is `NU × NX` and every input bound positive.
 pub fn lqr(lqr: &LqrIr, model: &DiscreteModel) -> Result<(), LowerError> {
-    shape(&lqr.k, 1, model.a.rows, "lqr::K")?;
-    if lqr.u_max.is_nan() || lqr.u_max <= 0.0 {
-        return invalid(format!("lqr input bound {:?} is not positive", lqr.u_max));
+    shape(&lqr.k, model.m(), model.a.rows, "lqr::K")?;
+    if lqr.u_max.len() != model.m() || lqr.u_max.iter().any(|u| u.is_nan() || *u <= 0.0) {
+        return invalid(format!(
+            "lqr input bounds {:?} are not one positive bound per input",
+            lqr.u_max
+        ));
     }
     Ok(())
+}
+
+/// The bits of every entry (NaN equal to itself).
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
 }
 
 /// Refuse controllers that do not share one QP layout (synth builds them from one
@@ -51,8 +59,9 @@ pub fn same_layout(controllers: &[MpcIr]) -> Result<(), LowerError> {
             && m.n_var == first.n_var
             && m.n_con == first.n_con
             && m.preview == first.preview
-            && m.input_scale.to_bits() == first.input_scale.to_bits()
-            && m.input_max.to_bits() == first.input_max.to_bits()
+            && m.n_inputs == first.n_inputs
+            && bits(&m.input_scale) == bits(&first.input_scale)
+            && bits(&m.input_max) == bits(&first.input_max)
             && m.max_iterations == first.max_iterations
             && m.weight_names == first.weight_names
             && m.nominal_weights == first.nominal_weights
@@ -141,8 +150,11 @@ pub fn rows(m: &MpcIr, precision: Precision) -> Result<(), LowerError> {
 /// Refuse an IR whose declared sizes disagree with each other.
 pub fn sizes(m: &MpcIr) -> Result<(), LowerError> {
     let bad = |msg: String| invalid(format!("{}: {msg}", m.module_name()));
-    if m.n_moves == 0 {
-        return bad("no moves to optimize".into());
+    if m.n_moves == 0 || m.n_inputs == 0 || !m.n_moves.is_multiple_of(m.n_inputs) {
+        return bad(format!(
+            "{} move variables for {} inputs",
+            m.n_moves, m.n_inputs
+        ));
     }
     if m.n_var != m.n_moves + m.n_slack {
         return bad(format!(
@@ -174,12 +186,15 @@ pub fn sizes(m: &MpcIr) -> Result<(), LowerError> {
             m.n_con
         ));
     }
-    if [m.input_max, m.input_scale]
-        .iter()
-        .any(|v| v.is_nan() || *v <= 0.0)
+    let per_input = m.input_max.len() == m.n_inputs && m.input_scale.len() == m.n_inputs;
+    if !per_input
+        || m.input_max
+            .iter()
+            .chain(&m.input_scale)
+            .any(|v| v.is_nan() || *v <= 0.0)
     {
         return bad(format!(
-            "input bound {:?} and input scale {:?} must be positive",
+            "input bounds {:?} and input scales {:?} must be positive, one per input",
             m.input_max, m.input_scale
         ));
     }
@@ -260,7 +275,13 @@ pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError>
     let (nx, np, n_con) = (m.nx, m.np, m.n_con);
     let n_out = c.bound_first_rows.len();
     shape(&model.a, nx, nx, "shared::PRED_A")?;
-    shape(&model.f, nx, 1, "shared::PRED_F")?;
+    shape(&model.f, nx, model.disturbances.len(), "shared::PRED_F")?;
+    if m.preview && model.f.cols != 1 {
+        return invalid(format!(
+            "shared: a preview of {} disturbances (the free response previews one)",
+            model.f.cols
+        ));
+    }
     shape(&c.bounded_outputs, n_out, nx, "shared::BOUND_C")?;
     shape(&c.bx, n_con, nx, "shared::BX")?;
     shape(&c.bw, n_con, np, "shared::BW")?;

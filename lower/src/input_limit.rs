@@ -212,7 +212,7 @@ pub fn bounds(m: &MpcIr, model: &DiscreteModel) -> Vec<Affine> {
                             let by_a: f64 =
                                 (0..nx).map(|q| entry(&model.a, r, q).abs() * e[q]).sum();
                             let by_f = if m.preview {
-                                entry(&model.f, r, 0).abs()
+                                abs_row_sum(&model.f, r)
                             } else {
                                 0.0
                             };
@@ -264,10 +264,10 @@ pub fn scheduled_gradient(m: &MpcIr, weights: &[f64]) -> Vec<Affine> {
         .collect()
 }
 
-/// `Σ|fx[i]| + |fu[i]| (+ Σ|fw[i]|)`.
+/// `Σ|fx[i]| + Σ|fu[i]| (+ Σ|fw[i]|)`.
 fn gradient_gain(m: &MpcIr, fx: &Matrix, fu: &Matrix, fw: &Matrix, i: usize) -> f64 {
     let by_w = if m.preview { abs_row_sum(fw, i) } else { 0.0 };
-    abs_row_sum(fx, i) + entry(fu, i, 0).abs() + by_w
+    abs_row_sum(fx, i) + abs_row_sum(fu, i) + by_w
 }
 
 /// Entry `(i, j)`, NaN outside the matrix (a malformed IR gives the limit 0, never a panic).

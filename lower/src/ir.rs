@@ -145,6 +145,12 @@ impl Signal {
         }
     }
 
+    /// [`Signal::describe`] of each of `signals`, separated by `; `.
+    pub fn describe_all(signals: &[Signal]) -> String {
+        let parts: Vec<String> = signals.iter().map(Signal::describe).collect();
+        parts.join("; ")
+    }
+
     /// The names of `signals`, comma-separated.
     pub fn names(signals: &[Signal]) -> String {
         let names: Vec<&str> = signals.iter().map(|s| s.name.as_str()).collect();
@@ -167,35 +173,44 @@ pub struct DiscreteModel {
     pub t: f64,
     /// How the model was discretized.
     pub discretization: Discretization,
-    /// The control input `u`.
-    pub input: Signal,
-    /// The disturbance `w` (the road velocity for the quarter car).
-    pub disturbance: Signal,
+    /// The control inputs `u`, in order (`m`).
+    pub inputs: Vec<Signal>,
+    /// The disturbances `w`, in order (`d`; the road velocity for the quarter car).
+    pub disturbances: Vec<Signal>,
     /// The states, in order.
     pub states: Vec<Signal>,
     /// The outputs, in order.
     pub outputs: Vec<Signal>,
     /// Ã (n × n).
     pub a: Matrix,
-    /// B̃ (n × 1).
+    /// B̃ (n × m).
     pub b: Matrix,
-    /// F̃ (n × 1).
+    /// F̃ (n × d).
     pub f: Matrix,
     /// C̃ (p × n).
     pub c: Matrix,
-    /// D̃ (p × 1).
+    /// D̃ (p × m).
     pub d: Matrix,
+    /// E (p × d): the disturbances' feedthrough to the outputs.
+    pub e: Matrix,
+}
+
+impl DiscreteModel {
+    /// Number of inputs `m`.
+    pub fn m(&self) -> usize {
+        self.inputs.len()
+    }
 }
 
 /// LQR baseline: `u = clamp(−K x, ±u_max)`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LqrIr {
-    /// Gain K (1 × n), from the discrete algebraic Riccati equation.
+    /// Gain K (m × n), from the discrete algebraic Riccati equation.
     pub k: Matrix,
     /// Riccati solution P (n × n), for inspection.
     pub p: Matrix,
-    /// Input bound (in the unit of `DiscreteModel::input`).
-    pub u_max: f64,
+    /// Input bounds, one per input (in the units of `DiscreteModel::inputs`).
+    pub u_max: Vec<f64>,
 }
 
 /// Which MPC module a controller is; decides how its weights are chosen.
@@ -270,7 +285,10 @@ pub struct MpcIr {
     pub nx: usize,
     /// Prediction horizon Np (length of the preview vector W).
     pub np: usize,
-    /// Nc + 1 moves.
+    /// Number of plant inputs `m`.
+    pub n_inputs: usize,
+    /// Move variables: `(Nc + 1)·m`, move by move (variable `i·m + r` is input `r` of move
+    /// `i`).
     pub n_moves: usize,
     /// Number of slack variables (soft constraint groups).
     pub n_slack: usize,
@@ -280,13 +298,13 @@ pub struct MpcIr {
     pub n_con: usize,
     /// Whether `step` takes the road preview W.
     pub preview: bool,
-    /// `u = input_scale · z[0]`.
-    pub input_scale: f64,
-    /// The actuator bound (the returned input always satisfies it).
-    pub input_max: f64,
+    /// `u_r = input_scale[r] · z[r]`, one per input.
+    pub input_scale: Vec<f64>,
+    /// The actuator bounds, one per input (the returned input always satisfies them).
+    pub input_max: Vec<f64>,
     /// Dual active-set iteration bound.
     pub max_iterations: usize,
-    /// Weight names in basis order: `q1 … qN, qu, qdu`.
+    /// Weight names in basis order: `q1 … qN`, then `qu`, `qdu` of each input.
     pub weight_names: Vec<String>,
     /// Weights used when nothing schedules them.
     pub nominal_weights: Vec<f64>,
@@ -298,7 +316,7 @@ pub struct MpcIr {
     pub f_const: Matrix,
     /// One `n_var × nx` state-to-gradient map per weight.
     pub fx_basis: Vec<Matrix>,
-    /// One `n_var × 1` previous-input-to-gradient map per weight.
+    /// One `n_var × m` previous-input-to-gradient map per weight.
     pub fu_basis: Vec<Matrix>,
     /// One `n_var × np` preview-to-gradient map per weight (zero without preview).
     pub fw_basis: Vec<Matrix>,
@@ -372,12 +390,14 @@ pub enum Bound {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ConstraintRow {
-    /// The input bound on move `step` (0 … Nc).
+    /// The bound of input `input` on move `step` (0 … Nc).
     Input {
         /// Upper or lower.
         bound: Bound,
         /// Move index.
         step: usize,
+        /// Which plant input (0 … m−1).
+        input: usize,
     },
     /// A bound on a predicted output.
     Output {
@@ -425,8 +445,8 @@ pub struct FuzzyInputIr {
     pub signal: String,
     /// Output row of C (nx entries).
     pub c: Vec<f64>,
-    /// Output feedthrough D (applied to the previous input).
-    pub d: f64,
+    /// Output feedthrough D (applied to the previous input), one entry per input.
+    pub d: Vec<f64>,
     /// Triangle peaks, increasing and evenly spaced; neighbours overlap at 0.5.
     pub peaks: Vec<f64>,
     /// Spacing of the peaks, `(peaks[last] − peaks[0]) / (sets − 1)`: each triangle's

@@ -317,7 +317,7 @@ fn gradient_span(m: &MpcIr, fx: &Matrix, fu: &Matrix, fw: &Matrix) -> usize {
     (0..rows)
         .rposition(|i| {
             nonzero(fx.row(i))
-                || fu.get(i, 0) != 0.0
+                || nonzero(fu.row(i))
                 || (m.preview && i < fw.rows && nonzero(fw.row(i)))
         })
         .map_or(0, |i| i + 1)

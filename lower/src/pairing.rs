@@ -20,12 +20,14 @@ fn pair(upper: &ConstraintRow, lower: &ConstraintRow) -> bool {
             ConstraintRow::Input {
                 bound: Bound::Upper,
                 step: a,
+                input: i,
             },
             ConstraintRow::Input {
                 bound: Bound::Lower,
                 step: b,
+                input: j,
             },
-        ) => a == b,
+        ) => a == b && i == j,
         (
             ConstraintRow::Output {
                 signal: s,

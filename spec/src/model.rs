@@ -127,77 +127,71 @@ pub enum Precision {
     F32,
 }
 
-/// The continuous-time LTI plant `ẋ = A x + B u + F w`, `y = C x + D u`,
-/// single control input `u` and single disturbance `w` (road velocity).
+/// The continuous-time LTI plant `ẋ = A x + B u + F w`, `y = C x + D u + E w` with `m`
+/// control inputs `u` and `d` disturbances `w` (the quarter car: one force, one road velocity).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plant {
     /// How the plant was written in the spec.
     pub kind: PlantKind,
     /// State names, in order (`n` entries).
     pub states: Vec<String>,
-    /// Name of the control input.
-    pub input: String,
-    /// Name of the disturbance input.
-    pub disturbance: String,
+    /// The control inputs, in order (`m ≥ 1` entries): the columns of `B` and `D`.
+    pub inputs: Vec<Channel>,
+    /// The disturbance inputs, in order (`d ≥ 1` entries): the columns of `F` and `E`.
+    pub disturbances: Vec<Channel>,
     /// Output names, in order (`p` entries); constraints, costs and the fuzzy
     /// layer refer to outputs by these names.
     pub outputs: Vec<String>,
+    /// Unit of each output (`p` entries, empty when not given).
+    pub output_units: Vec<String>,
     /// `n × n`, row-major rows.
     pub a: Vec<Vec<f64>>,
-    /// `n` entries (the input column).
-    pub b: Vec<f64>,
-    /// `n` entries (the disturbance column).
-    pub f: Vec<f64>,
+    /// `n × m`: the inputs' columns.
+    pub b: Vec<Vec<f64>>,
+    /// `n × d`: the disturbances' columns.
+    pub f: Vec<Vec<f64>>,
     /// `p × n`.
     pub c: Vec<Vec<f64>>,
-    /// `p` entries (input feedthrough).
-    pub d: Vec<f64>,
-    /// What the input and the disturbance are called in tables and plots, with units.
-    pub signals: Signals,
+    /// `p × m`: the inputs' feedthrough.
+    pub d: Vec<Vec<f64>>,
+    /// `p × d`: the disturbances' feedthrough.
+    pub e: Vec<Vec<f64>>,
 }
 
-/// Labels and units of the plant's input and disturbance (tables, plots).
-/// Quarter car: force u in N, road velocity żr in m/s.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Signals {
-    /// What the input is, e.g. `force`, `voltage`.
-    pub input_label: String,
-    /// Unit of the input, e.g. `N`, `V` (empty when not given).
-    pub input_unit: String,
-    /// What the disturbance is, e.g. `road velocity`, `load torque`.
-    pub disturbance_label: String,
-    /// Unit of the disturbance, e.g. `m/s`, `N·m` (empty when not given).
-    pub disturbance_unit: String,
+/// One control input or disturbance of the plant: its name (an identifier the spec and the
+/// emitted code use), what it is and its unit (tables, plots).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Channel {
+    /// Identifier, e.g. `u`, `front_force`.
+    pub name: String,
+    /// What it is, e.g. `force`, `road velocity` (the name when not given).
+    pub label: String,
+    /// Unit, e.g. `N`, `m/s` (empty when not given).
+    pub unit: String,
 }
 
-impl Signals {
-    /// The quarter car's: force in N, road velocity in m/s.
-    pub fn quarter_car() -> Self {
-        Signals {
-            input_label: "force".into(),
-            input_unit: "N".into(),
-            disturbance_label: "road velocity".into(),
-            disturbance_unit: "m/s".into(),
+impl Channel {
+    /// A channel called `name`, labelled `label`, in `unit`.
+    pub fn new(name: &str, label: &str, unit: &str) -> Self {
+        Channel {
+            name: name.into(),
+            label: label.into(),
+            unit: unit.into(),
         }
     }
 
-    /// `label (unit)`, or the label alone without a unit.
-    pub fn with_unit(label: &str, unit: &str) -> String {
-        if unit.is_empty() {
-            label.to_string()
-        } else {
-            format!("{label} ({unit})")
-        }
+    /// The label with its unit, e.g. `force (N)`.
+    pub fn described(&self) -> String {
+        with_unit(&self.label, &self.unit)
     }
+}
 
-    /// The input's label with its unit, e.g. `force (N)`.
-    pub fn input(&self) -> String {
-        Self::with_unit(&self.input_label, &self.input_unit)
-    }
-
-    /// The disturbance's label with its unit, e.g. `road velocity (m/s)`.
-    pub fn disturbance(&self) -> String {
-        Self::with_unit(&self.disturbance_label, &self.disturbance_unit)
+/// `label (unit)`, or the label alone without a unit.
+pub fn with_unit(label: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        label.to_string()
+    } else {
+        format!("{label} ({unit})")
     }
 }
 
@@ -285,23 +279,23 @@ pub struct Cost {
     pub outputs: Vec<usize>,
     /// Nominal output weights `q1 … qN` (≥ 0).
     pub q: Vec<f64>,
-    /// Input weight `qu` (≥ 0).
-    pub qu: f64,
-    /// Input-rate weight `qΔu` (≥ 0).
-    pub qdu: f64,
+    /// Input weights `qu`, one per plant input (≥ 0).
+    pub qu: Vec<f64>,
+    /// Input-rate weights `qΔu`, one per plant input (≥ 0).
+    pub qdu: Vec<f64>,
     /// Per-output scale: the error is divided by it, so the effective weight
     /// is `q / scale²` (normalization; all 1 when not given).
     pub output_scale: Vec<f64>,
-    /// Scale of the input inside the QP (the decision variable is
-    /// `u / input_scale`); defaults to the input bound.
-    pub input_scale: f64,
+    /// Scale of each input inside the QP (the decision variable is
+    /// `u_i / input_scale_i`); defaults to the input's bound.
+    pub input_scale: Vec<f64>,
 }
 
 /// Constraints (eq. 19–21, Table 7).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Constraints {
-    /// `|u(k+i)| ≤ input_max`, always hard (the actuator limit).
-    pub input_max: f64,
+    /// `|u_i(k+j)| ≤ input_max_i` for every input `i`, always hard (the actuator limits).
+    pub input_max: Vec<f64>,
     /// Output constraints `|gain · y_signal| ≤ max` over the prediction steps.
     pub outputs: Vec<OutputConstraint>,
 }
@@ -348,13 +342,13 @@ pub struct Controllers {
     pub tsfo_mpc: Option<MpcController>,
 }
 
-/// LQR baseline: `J = Σ yᵀ Q y + r u²` on the discrete model, `y = C x + D u`.
+/// LQR baseline: `J = Σ yᵀ Q y + Σ_i r_i u_i²` on the discrete model, `y = C x + D u`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Lqr {
     /// Output weights, one per `Cost::outputs` entry.
     pub q: Vec<f64>,
-    /// Input weight (> 0).
-    pub r: f64,
+    /// Input weights, one per plant input (> 0).
+    pub r: Vec<f64>,
 }
 
 /// One MPC controller: fractional orders, weighting scheme and scheduling.
@@ -417,10 +411,10 @@ pub enum Membership {
 pub enum Weight {
     /// Output weight `q{k+1}` (index into `Cost::q`).
     Q(usize),
-    /// Input weight `qu`.
-    Qu,
-    /// Input-rate weight `qΔu`.
-    Qdu,
+    /// Input weight `qu` of plant input `i` (index into `Plant::inputs`).
+    Qu(usize),
+    /// Input-rate weight `qΔu` of plant input `i`.
+    Qdu(usize),
 }
 
 /// One rule table: `weight = gain · Σ wᵢ pᵢ / Σ wᵢ`.
@@ -669,12 +663,38 @@ pub struct SweepRange {
 }
 
 impl Weight {
-    /// The name used in specs and generated code: `q1`…, `qu`, `qdu`.
-    pub fn name(self) -> String {
+    /// The name used in specs and generated code for a plant with inputs `inputs`:
+    /// `q1`…; `qu`, `qdu` with one input, `qu_<input>`, `qdu_<input>` with several.
+    pub fn name(self, inputs: &[String]) -> String {
+        let input = |i: usize| match inputs {
+            [_] => String::new(),
+            _ => inputs
+                .get(i)
+                .map_or_else(|| format!("_{i}"), |name| format!("_{name}")),
+        };
         match self {
             Weight::Q(k) => format!("q{}", k + 1),
-            Weight::Qu => "qu".to_string(),
-            Weight::Qdu => "qdu".to_string(),
+            Weight::Qu(i) => format!("qu{}", input(i)),
+            Weight::Qdu(i) => format!("qdu{}", input(i)),
+        }
+    }
+
+    /// Every weight of a cost with `n_outputs` outputs and `m` inputs, in basis order
+    /// `q1 … qN, qu of each input, qΔu of each input`.
+    pub fn all(n_outputs: usize, m: usize) -> Vec<Weight> {
+        (0..n_outputs)
+            .map(Weight::Q)
+            .chain((0..m).map(Weight::Qu))
+            .chain((0..m).map(Weight::Qdu))
+            .collect()
+    }
+
+    /// Position in basis order (see [`Weight::all`]).
+    pub fn index(self, n_outputs: usize, m: usize) -> usize {
+        match self {
+            Weight::Q(k) => k,
+            Weight::Qu(i) => n_outputs + i,
+            Weight::Qdu(i) => n_outputs + m + i,
         }
     }
 }
@@ -690,12 +710,23 @@ impl SweepRange {
 }
 
 impl Cost {
-    /// The nominal weight vector in basis order `[q1 … qN, qu, qdu]`.
+    /// The nominal weight vector in basis order `[q1 … qN, qu…, qdu…]` ([`Weight::all`]).
     pub fn weight_vector(&self) -> Vec<f64> {
         let mut w = self.q.clone();
-        w.push(self.qu);
-        w.push(self.qdu);
+        w.extend_from_slice(&self.qu);
+        w.extend_from_slice(&self.qdu);
         w
+    }
+
+    /// The nominal value of `weight`.
+    pub fn weight(&self, weight: Weight) -> f64 {
+        match weight {
+            Weight::Q(k) => self.q.get(k),
+            Weight::Qu(i) => self.qu.get(i),
+            Weight::Qdu(i) => self.qdu.get(i),
+        }
+        .copied()
+        .unwrap_or(f64::NAN)
     }
 }
 
@@ -703,6 +734,41 @@ impl Plant {
     /// Number of states.
     pub fn n(&self) -> usize {
         self.states.len()
+    }
+
+    /// Number of control inputs `m`.
+    pub fn m(&self) -> usize {
+        self.inputs.len()
+    }
+
+    /// Number of disturbances `d`.
+    pub fn n_disturbances(&self) -> usize {
+        self.disturbances.len()
+    }
+
+    /// The input names, in order.
+    pub fn input_names(&self) -> Vec<String> {
+        self.inputs.iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// The name of `weight` in this plant's cost ([`Weight::name`]).
+    pub fn weight_name(&self, weight: Weight) -> String {
+        weight.name(&self.input_names())
+    }
+
+    /// Column `j` of `B` (the state derivative per unit of input `j`).
+    pub fn b_column(&self, j: usize) -> Vec<f64> {
+        self.b.iter().map(|row| row[j]).collect()
+    }
+
+    /// Column `j` of `F`.
+    pub fn f_column(&self, j: usize) -> Vec<f64> {
+        self.f.iter().map(|row| row[j]).collect()
+    }
+
+    /// Column `j` of `D`.
+    pub fn d_column(&self, j: usize) -> Vec<f64> {
+        self.d.iter().map(|row| row[j]).collect()
     }
 
     /// Index of the output called `name`.
@@ -740,15 +806,21 @@ impl QuarterCar {
             states: ["body_vel", "wheel_vel", "susp_defl", "tire_defl"]
                 .map(String::from)
                 .to_vec(),
-            input: "u".into(),
-            disturbance: "road_vel".into(),
+            inputs: vec![Channel::new("u", "force", "N")],
+            disturbances: vec![Channel::new("road_vel", "road velocity", "m/s")],
             outputs: Self::OUTPUT_NAMES.map(String::from).to_vec(),
+            output_units: ["m/s²", "m", "m", "N"].map(String::from).to_vec(),
             a,
-            b: vec![1.0 / mb, -1.0 / mw, 0.0, 0.0],
-            f: vec![0.0, 0.0, 0.0, -1.0],
+            b: column(&[1.0 / mb, -1.0 / mw, 0.0, 0.0]),
+            f: column(&[0.0, 0.0, 0.0, -1.0]),
             c,
-            d: vec![1.0 / mb, 0.0, 0.0, 0.0],
-            signals: Signals::quarter_car(),
+            d: column(&[1.0 / mb, 0.0, 0.0, 0.0]),
+            e: column(&[0.0; 4]),
         }
     }
+}
+
+/// A one-column matrix (rows of one entry) from its entries.
+pub fn column(entries: &[f64]) -> Vec<Vec<f64>> {
+    entries.iter().map(|&v| vec![v]).collect()
 }

@@ -91,16 +91,20 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             check_text(cx, s, item.span(), &item.key, MAX_DESCRIPTION).then(|| s.to_string())
         }),
     };
-    let (plant, outputs) = plant::parse(cx, root);
-    let outputs = outputs.as_deref();
+    let (plant, outputs, inputs) = plant::parse(cx, root);
+    let (outputs, inputs) = (outputs.as_deref(), inputs.as_deref());
     let sampling = sampling::parse(cx, root);
-    let (mpc, n_cost) = mpc::parse(cx, root, outputs);
+    let (mpc, n_cost) = mpc::parse(cx, root, outputs, inputs);
+    let weights = n_cost
+        .zip(inputs)
+        .map(|(n, inputs)| names::WeightSet { n, inputs });
     let codegen = codegen::parse(cx, root);
     let precision = codegen.as_ref().map(|c| c.precision);
-    let fuzzy = fuzzy::parse(cx, root, outputs, n_cost, precision);
+    let fuzzy = fuzzy::parse(cx, root, outputs, weights, precision);
     let controllers_ctx = controllers::Context {
         n_cost,
         has_fuzzy: root.get("fuzzy").is_some(),
+        inputs,
     };
     let controllers = controllers::parse(cx, root, &controllers_ctx);
     let declared = |key: &str| {
@@ -111,7 +115,7 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
     };
     let simulation_ctx = simulation::Context {
         period: sampling.map(|s| s.t),
-        n_cost,
+        weights,
         declared: simulation::Declared {
             mpc: declared("mpc"),
             tsfo_mpc: declared("tsfo_mpc"),

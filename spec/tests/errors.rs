@@ -122,8 +122,8 @@ fn integers_are_accepted_where_floats_are_expected() {
         ],
     );
     let spec = parses(&src);
-    assert_eq!(spec.plant.b[0], 1.0 / 390.0);
-    assert_eq!(spec.mpc.constraints.input_max, 3000.0);
+    assert_eq!(spec.plant.b[0], [1.0 / 390.0]);
+    assert_eq!(spec.mpc.constraints.input_max, [3000.0]);
 }
 
 #[test]

@@ -32,7 +32,7 @@ fn vehicle_matches_tables_6_and_7() {
     );
     // A[1][3] = −kt/mw, B[0] = 1/mb, D[0] = 1/mb: checked against Table 6 directly.
     assert!(close(s.plant.a[1][3], -185000.0 / 40.0));
-    assert!(close(s.plant.b[0], 1.0 / 390.0));
+    assert!(close(s.plant.b[0][0], 1.0 / 390.0));
     assert_eq!(s.plant.c[0], s.plant.a[0]);
     assert_eq!(s.sampling.t, 0.01);
     assert_eq!(s.sampling.discretization, Discretization::Euler);
@@ -50,11 +50,12 @@ fn vehicle_matches_tables_6_and_7() {
     assert_eq!(s.mpc.cost.weight_vector(), [50.0, 50.0, 60.0, 0.01, 1.5]);
     assert_eq!(s.mpc.cost.output_scale, [1.0, 1.0, 1.0]);
     assert_eq!(
-        s.mpc.cost.input_scale, 3000.0,
+        s.mpc.cost.input_scale,
+        [3000.0],
         "defaults to the input bound"
     );
     let c = &s.mpc.constraints;
-    assert_eq!(c.input_max, 3000.0);
+    assert_eq!(c.input_max, [3000.0]);
     assert_eq!(c.outputs.len(), 2);
     assert_eq!(
         (c.outputs[0].name.as_str(), c.outputs[0].max),
@@ -86,7 +87,7 @@ fn vehicle_controllers_fuzzy_and_roads() {
     let weights: Vec<Weight> = f.tables.iter().map(|t| t.weight).collect();
     assert_eq!(
         weights,
-        [Weight::Q(0), Weight::Q(1), Weight::Q(2), Weight::Qdu]
+        [Weight::Q(0), Weight::Q(1), Weight::Q(2), Weight::Qdu(0)]
     );
     let gains: Vec<f64> = f.tables.iter().map(|t| t.gain).collect();
     assert_eq!(gains, [50.0, 50.0, 60.0, 1.5]);
@@ -145,7 +146,7 @@ fn vehicle_controllers_fuzzy_and_roads() {
             (Weight::Q(0), 10),
             (Weight::Q(1), 10),
             (Weight::Q(2), 10),
-            (Weight::Qdu, 10)
+            (Weight::Qdu(0), 10)
         ]
     );
 }
@@ -185,8 +186,8 @@ fn state_space_example() {
     let s = example("examples/state_space.toml");
     assert_eq!(s.plant.kind, PlantKind::StateSpace);
     assert_eq!(s.plant.n(), 2);
-    assert_eq!(s.plant.input, "force");
-    assert_eq!(s.plant.d, [0.0, 0.0], "d defaults to zeros");
+    assert_eq!(s.plant.inputs[0].name, "force");
+    assert_eq!(s.plant.d, [[0.0], [0.0]], "d defaults to zeros");
     assert_eq!(s.mpc.cost.outputs, [1, 0]);
     assert!(s.controllers.passive, "passive defaults to true");
     assert!(s.controllers.tsfo_mpc.is_none() && s.fuzzy.is_none());

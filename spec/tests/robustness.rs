@@ -31,7 +31,16 @@ fn check_invariants(s: &Spec) {
             .iter()
             .all(|w| w.is_finite() && *w >= 0.0)
     );
-    assert!(cost.input_scale > 0.0 && s.mpc.constraints.input_max > 0.0);
+    let m = s.plant.m();
+    assert!(m >= 1 && cost.qu.len() == m && cost.qdu.len() == m);
+    assert!(cost.input_scale.len() == m && s.mpc.constraints.input_max.len() == m);
+    assert!(
+        cost.input_scale
+            .iter()
+            .chain(&s.mpc.constraints.input_max)
+            .all(|&v| v > 0.0)
+    );
+    assert!(s.plant.b.iter().all(|r| r.len() == m) && s.plant.d.iter().all(|r| r.len() == m));
     for c in &s.mpc.constraints.outputs {
         assert!(c.output < p && c.max > 0.0 && c.gain != 0.0);
         if let Softness::Soft { linear, quadratic } = c.softness {
@@ -46,7 +55,7 @@ fn check_invariants(s: &Spec) {
         assert!(!m.fuzzy || s.fuzzy.is_some());
     }
     if let Some(lqr) = &s.controllers.lqr {
-        assert!(lqr.q.len() == k && lqr.r > 0.0);
+        assert!(lqr.q.len() == k && lqr.r.len() == m && lqr.r.iter().all(|&r| r > 0.0));
     }
     if let Some(f) = &s.fuzzy {
         assert!(f.rows.min < f.rows.max && f.columns.min < f.columns.max);

@@ -49,9 +49,9 @@ duration = 1.0
 #[test]
 fn disturbance_signals_initial_states_and_labels_parse() {
     let spec = parses(&motor(SIGNALS));
-    let s = &spec.plant.signals;
+    let p = &spec.plant;
     assert_eq!(
-        (s.input(), s.disturbance()),
+        (p.inputs[0].described(), p.disturbances[0].described()),
         ("voltage (V)".to_string(), "load torque (N·m)".to_string())
     );
     let sc = &spec.simulation.scenarios;
@@ -78,11 +78,14 @@ fn disturbance_signals_initial_states_and_labels_parse() {
 #[test]
 fn quarter_car_labels_default_to_force_and_road_velocity() {
     let spec = parses(VEHICLE);
-    assert_eq!(spec.plant.signals.input(), "force (N)");
-    assert_eq!(spec.plant.signals.disturbance(), "road velocity (m/s)");
+    assert_eq!(spec.plant.inputs[0].described(), "force (N)");
+    assert_eq!(
+        spec.plant.disturbances[0].described(),
+        "road velocity (m/s)"
+    );
     // the state-space default: the names, no unit
     let spec = parses(STATE_SPACE);
-    assert_eq!(spec.plant.signals.input_label, "force");
+    assert_eq!(spec.plant.inputs[0].label, "force");
 }
 
 #[test]

@@ -2,26 +2,29 @@
 
 use crate::error::SynthError;
 use crate::ir;
-use crate::linalg::{column, ensure_finite, from_rows, to_ir};
-use nalgebra::{DMatrix, DVector};
+use crate::linalg::{ensure_finite, from_rows, to_ir};
+use nalgebra::DMatrix;
 use spec::{Discretization, Plant};
 
-/// `ẋ = A x + B u + F w`, `y = C x + D u` (§1, eq. 1–3).
+/// `ẋ = A x + B u + F w`, `y = C x + D u + E w` with `m` inputs and `d` disturbances
+/// (§1, eq. 1–3).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Continuous {
     /// A (n × n).
     pub a: DMatrix<f64>,
-    /// B (n).
-    pub b: DVector<f64>,
-    /// F (n).
-    pub f: DVector<f64>,
+    /// B (n × m).
+    pub b: DMatrix<f64>,
+    /// F (n × d).
+    pub f: DMatrix<f64>,
     /// C (p × n).
     pub c: DMatrix<f64>,
-    /// D (p).
-    pub d: DVector<f64>,
+    /// D (p × m).
+    pub d: DMatrix<f64>,
+    /// E (p × d).
+    pub e: DMatrix<f64>,
 }
 
-/// `x⁺ = Ã x + B̃ u + F̃ w`, `y = C x + D u` at sample time `t` (eq. 4–5).
+/// `x⁺ = Ã x + B̃ u + F̃ w`, `y = C x + D u + E w` at sample time `t` (eq. 4–5).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Discrete {
     /// Sample time T, s.
@@ -30,14 +33,16 @@ pub struct Discrete {
     pub method: Discretization,
     /// Ã (n × n).
     pub a: DMatrix<f64>,
-    /// B̃ (n).
-    pub b: DVector<f64>,
-    /// F̃ (n).
-    pub f: DVector<f64>,
+    /// B̃ (n × m).
+    pub b: DMatrix<f64>,
+    /// F̃ (n × d).
+    pub f: DMatrix<f64>,
     /// C (p × n), unchanged by discretization.
     pub c: DMatrix<f64>,
-    /// D (p), unchanged by discretization.
-    pub d: DVector<f64>,
+    /// D (p × m), unchanged by discretization.
+    pub d: DMatrix<f64>,
+    /// E (p × d), unchanged by discretization.
+    pub e: DMatrix<f64>,
 }
 
 impl Continuous {
@@ -59,18 +64,36 @@ impl Continuous {
                 found: format!("{}", plant.c.len()),
             });
         }
+        let (m, nd) = (plant.m(), plant.n_disturbances());
+        let sized = |what: &str, rows: &[Vec<f64>], count: usize, cols: usize| {
+            if rows.len() == count {
+                from_rows(what, rows, cols)
+            } else {
+                Err(SynthError::Dimension {
+                    what: what.into(),
+                    expected: format!("{count} rows"),
+                    found: format!("{}", rows.len()),
+                })
+            }
+        };
         Ok(Self {
             a: from_rows("plant A", &plant.a, n)?,
-            b: column("plant B", &plant.b, n)?,
-            f: column("plant F", &plant.f, n)?,
+            b: sized("plant B", &plant.b, n, m)?,
+            f: sized("plant F", &plant.f, n, nd)?,
             c: from_rows("plant C", &plant.c, n)?,
-            d: column("plant D", &plant.d, p)?,
+            d: sized("plant D", &plant.d, p, m)?,
+            e: sized("plant E", &plant.e, p, nd)?,
         })
     }
 
     /// Number of states.
     pub fn n(&self) -> usize {
         self.a.nrows()
+    }
+
+    /// Number of inputs.
+    pub fn m(&self) -> usize {
+        self.b.ncols()
     }
 }
 
@@ -109,25 +132,27 @@ pub fn euler(plant: &Continuous, t: f64) -> Discrete {
         f: &plant.f * t,
         c: plant.c.clone(),
         d: plant.d.clone(),
+        e: plant.e.clone(),
     }
 }
 
 /// Exact zero-order hold: `exp([[A, B, F], [0, 0, 0]]·T) = [[Ã, B̃, F̃], [0, I, 0]]`.
 pub fn zoh(plant: &Continuous, t: f64) -> Discrete {
-    let n = plant.n();
-    let mut m = DMatrix::zeros(n + 2, n + 2);
-    m.view_mut((0, 0), (n, n)).copy_from(&plant.a);
-    m.view_mut((0, n), (n, 1)).copy_from(&plant.b);
-    m.view_mut((0, n + 1), (n, 1)).copy_from(&plant.f);
-    let e = (m * t).exp(); // finite input (checked by the caller)
+    let (n, m, nd) = (plant.n(), plant.b.ncols(), plant.f.ncols());
+    let mut big = DMatrix::zeros(n + m + nd, n + m + nd);
+    big.view_mut((0, 0), (n, n)).copy_from(&plant.a);
+    big.view_mut((0, n), (n, m)).copy_from(&plant.b);
+    big.view_mut((0, n + m), (n, nd)).copy_from(&plant.f);
+    let e = (big * t).exp(); // finite input (checked by the caller)
     Discrete {
         t,
         method: Discretization::Zoh,
         a: e.view((0, 0), (n, n)).into_owned(),
-        b: e.view((0, n), (n, 1)).column(0).into_owned(),
-        f: e.view((0, n + 1), (n, 1)).column(0).into_owned(),
+        b: e.view((0, n), (n, m)).into_owned(),
+        f: e.view((0, n + m), (n, nd)).into_owned(),
         c: plant.c.clone(),
         d: plant.d.clone(),
+        e: plant.e.clone(),
     }
 }
 
@@ -140,6 +165,28 @@ impl Discrete {
     /// Number of outputs.
     pub fn p(&self) -> usize {
         self.c.nrows()
+    }
+
+    /// Number of inputs.
+    pub fn m(&self) -> usize {
+        self.b.ncols()
+    }
+
+    /// Number of disturbances.
+    pub fn n_disturbances(&self) -> usize {
+        self.f.ncols()
+    }
+
+    /// The model as [`crate::predict::Model`] predicts it.
+    pub fn model(&self) -> crate::predict::Model {
+        crate::predict::Model {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            f: self.f.clone(),
+            c: self.c.clone(),
+            d: self.d.clone(),
+            e: self.e.clone(),
+        }
     }
 
     /// The IR form, with the plant's state and output names.
@@ -155,8 +202,8 @@ impl Discrete {
                 Discretization::Euler => ir::Discretization::Euler,
                 Discretization::Zoh => ir::Discretization::Zoh,
             },
-            input: signals.input,
-            disturbance: signals.disturbance,
+            inputs: signals.inputs,
+            disturbances: signals.disturbances,
             states: signals.states,
             outputs: signals.outputs,
             a: to_ir("A", &format!("Ã, state transition, {how} (§2)."), &self.a),
@@ -168,6 +215,7 @@ impl Discrete {
             ),
             c: to_ir("C", "C̃ = C, output map (eq. 3).", &self.c),
             d: to_ir("D", "D̃ = D, input feedthrough (eq. 3).", &self.d),
+            e: to_ir("E", "E, disturbance feedthrough.", &self.e),
         }
     }
 }

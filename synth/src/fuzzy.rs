@@ -6,25 +6,31 @@ use crate::ir;
 use crate::linalg::{from_rows, to_ir};
 use spec::{Fuzzy, FuzzyInput, Weight};
 
-/// Index of `w` in the basis order `q1 … qN, qu, qdu`.
-pub fn weight_index(w: Weight, n_outputs: usize) -> Result<usize, SynthError> {
-    match w {
-        Weight::Q(k) if k < n_outputs => Ok(k),
-        Weight::Q(k) => Err(SynthError::Dimension {
+/// Index of `w` in the basis order `q1 … qN, qu…, qdu…` of a cost with `n_outputs` outputs
+/// and `m` inputs.
+pub fn weight_index(w: Weight, n_outputs: usize, m: usize) -> Result<usize, SynthError> {
+    let (index, count, what) = match w {
+        Weight::Q(k) => (k, n_outputs, "output"),
+        Weight::Qu(i) | Weight::Qdu(i) => (i, m, "input"),
+    };
+    if index < count {
+        Ok(w.index(n_outputs, m))
+    } else {
+        Err(SynthError::Dimension {
             what: "fuzzy table weight".into(),
-            expected: format!("q1 … q{n_outputs}"),
-            found: format!("q{}", k + 1),
-        }),
-        Weight::Qu => Ok(n_outputs),
-        Weight::Qdu => Ok(n_outputs + 1),
+            expected: format!("an {what} index < {count}"),
+            found: index.to_string(),
+        })
     }
 }
 
-/// Compiles the spec's fuzzy layer against the model's output rows.
+/// Compiles the spec's fuzzy layer against the model's output rows; the weights are named
+/// after the plant's `inputs`.
 pub fn compile(
     fuzzy: &Fuzzy,
     model: &Discrete,
     outputs: &[String],
+    inputs: &[String],
     n_cost: usize,
 ) -> Result<ir::FuzzyIr, SynthError> {
     let rows = input(&fuzzy.rows, model, outputs)?;
@@ -33,7 +39,7 @@ pub fn compile(
         .tables
         .iter()
         .map(|t| {
-            let name = t.weight.name();
+            let name = t.weight.name(inputs);
             let values = from_rows(
                 &format!("fuzzy table {name}"),
                 &t.values,
@@ -56,7 +62,7 @@ pub fn compile(
                 rows.signal, columns.signal
             );
             Ok(ir::FuzzyTableIr {
-                weight: weight_index(t.weight, n_cost)?,
+                weight: weight_index(t.weight, n_cost, model.m())?,
                 gain: t.gain,
                 values: to_ir(&format!("FUZZY_{}", name.to_uppercase()), &doc, &values),
             })
@@ -92,7 +98,7 @@ fn input(
     Ok(ir::FuzzyInputIr {
         signal: outputs[i.output].clone(),
         c: model.c.row(i.output).iter().copied().collect(),
-        d: model.d[i.output],
+        d: model.d.row(i.output).iter().copied().collect(),
         peaks,
         width: step,
     })
@@ -115,11 +121,16 @@ pub fn memberships(peaks: &[f64], e: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The weights the scheduler picks for state `x` and previous input `u_prev`
+/// The weights the scheduler picks for state `x` and previous inputs `u_prev`
 /// (§6); weights without a table keep their `nominal` value.
-pub fn schedule(f: &ir::FuzzyIr, nominal: &[f64], x: &[f64], u_prev: f64) -> Vec<f64> {
-    let signal =
-        |i: &ir::FuzzyInputIr| i.c.iter().zip(x).map(|(c, x)| c * x).sum::<f64>() + i.d * u_prev;
+pub fn schedule(f: &ir::FuzzyIr, nominal: &[f64], x: &[f64], u_prev: &[f64]) -> Vec<f64> {
+    let signal = |i: &ir::FuzzyInputIr| {
+        let mut e = i.c.iter().zip(x).map(|(c, x)| c * x).sum::<f64>();
+        for (d, u) in i.d.iter().zip(u_prev) {
+            e += d * u;
+        }
+        e
+    };
     let mr = memberships(&f.rows.peaks, signal(&f.rows));
     let mc = memberships(&f.columns.peaks, signal(&f.columns));
     let mut w = nominal.to_vec();

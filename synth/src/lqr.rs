@@ -47,8 +47,13 @@ pub struct LqrDesign {
 
 impl LqrProblem {
     /// Forms the weights for cost outputs `outputs` (plant output indices)
-    /// with weights `q` and input weight `r`.
-    pub fn new(model: &Discrete, outputs: &[usize], q: &[f64], r: f64) -> Result<Self, SynthError> {
+    /// with weights `q` and input weights `r` (one per input).
+    pub fn new(
+        model: &Discrete,
+        outputs: &[usize],
+        q: &[f64],
+        r: &[f64],
+    ) -> Result<Self, SynthError> {
         if outputs.len() != q.len() || outputs.iter().any(|&o| o >= model.p()) {
             return Err(SynthError::Dimension {
                 what: "LQR output weights".into(),
@@ -56,15 +61,14 @@ impl LqrProblem {
                 found: format!("{} weights", q.len()),
             });
         }
-        let n = model.n();
+        let (n, m) = (model.n(), model.m());
         let mut c = DMatrix::zeros(outputs.len(), n);
-        let mut d = DMatrix::zeros(outputs.len(), 1);
+        let mut d = DMatrix::zeros(outputs.len(), m);
         for (k, &o) in outputs.iter().enumerate() {
             c.row_mut(k).copy_from(&model.c.row(o));
-            d[(k, 0)] = model.d[o];
+            d.row_mut(k).copy_from(&model.d.row(o));
         }
-        let b = DMatrix::from_column_slice(n, 1, model.b.as_slice());
-        Self::weighted(&model.a, &b, &c, &d, q, &[r])
+        Self::weighted(&model.a, &model.b, &c, &d, q, r)
     }
 
     /// The weights of `J = Σ yᵀ diag(q) y + uᵀ diag(r) u` for `y = c x + d u` (the cost
@@ -171,7 +175,7 @@ pub fn lqr(
     model: &Discrete,
     outputs: &[usize],
     q: &[f64],
-    r: f64,
+    r: &[f64],
 ) -> Result<LqrDesign, SynthError> {
     solve(&LqrProblem::new(model, outputs, q, r)?)
 }

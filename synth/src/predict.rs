@@ -67,20 +67,10 @@ impl Prediction {
     }
 }
 
-/// Builds the prediction at `steps` (each ≤ Np) by propagating the state maps
-/// `x_j = Φ_j x + G_j U + E_j W` (eq. 6–10): [`predict_inputs`] with one input, one
-/// disturbance and no feedthrough of it.
+/// Builds the prediction at `steps` (each ≤ Np) of the discrete model by propagating the
+/// state maps `x_j = Φ_j x + G_j U + E_j W` (eq. 6–10): [`predict_inputs`] of its matrices.
 pub fn predict(model: &Discrete, h: Horizon, steps: &[usize]) -> Prediction {
-    let (n, p) = (model.n(), model.p());
-    let one = Model {
-        a: model.a.clone(),
-        b: DMatrix::from_column_slice(n, 1, model.b.as_slice()),
-        f: DMatrix::from_column_slice(n, 1, model.f.as_slice()),
-        c: model.c.clone(),
-        d: DMatrix::from_column_slice(p, 1, model.d.as_slice()),
-        e: DMatrix::zeros(p, 1),
-    };
-    predict_inputs(&one, h, steps)
+    predict_inputs(&model.model(), h, steps)
 }
 
 /// The model of [`predict_inputs`]: `x⁺ = A x + B u + F w`, `y = C x + D u + E w` with `m`
@@ -106,7 +96,7 @@ pub struct Model {
 /// held after Nc) and the preview `W = [w_0 … w_{Np−1}]` stacked step by step (column `j·d + r`;
 /// zero without preview). Row `k·p + l` is output `l` at `steps[k]`; `y_j` reads `w_j` through
 /// `E` (step `j = Np` has no preview sample and reads none). [`predict`] is it with one input,
-/// one disturbance and `E = 0`.
+/// one disturbance and `E = 0` (the quarter car).
 pub fn predict_inputs(model: &Model, h: Horizon, steps: &[usize]) -> Prediction {
     let (n, p) = (model.a.nrows(), model.c.nrows());
     let (m, d) = (model.b.ncols(), model.f.ncols());

@@ -8,7 +8,7 @@ use crate::error::SynthError;
 use crate::fractional::{move_weights, output_weights};
 use crate::ir;
 use crate::linalg::to_ir;
-use crate::predict::{Horizon, constraint_steps, cost_steps, predict};
+use crate::predict::{Horizon, constraint_steps, cost_steps, predict_inputs};
 use constraints::{ConstraintSet, fallback_rows, normalized_rows, slack_indices};
 use cost::{CostBases, CostSetup, cost_bases};
 use spec::{FractionalScheme, MpcController, MpcSetup, OutputIndexing, Softness};
@@ -26,16 +26,17 @@ pub struct MpcDesign {
     pub gamma2: Vec<f64>,
 }
 
-/// Builds controller `kind` on the discrete model; `fuzzy` is the scheduler of a
-/// `tsfo_mpc` (ignored for the fixed-weight `mpc`).
+/// Builds controller `kind` on the discrete model with inputs named `inputs`; `fuzzy` is the
+/// scheduler of a `tsfo_mpc` (ignored for the fixed-weight `mpc`).
 pub fn build_mpc(
     kind: ir::ControllerKind,
     setup: &MpcSetup,
     model: &Discrete,
+    inputs: &[String],
     ctrl: &MpcController,
     fuzzy: Option<ir::FuzzyIr>,
 ) -> Result<MpcDesign, SynthError> {
-    check_setup(setup, ctrl, model.p())?;
+    check_setup(setup, ctrl, model.p(), model.m())?;
     let h = Horizon {
         np: setup.np,
         nc: setup.nc,
@@ -44,8 +45,9 @@ pub fn build_mpc(
     let t = model.t;
     let gamma1 = output_weights(t, ctrl.alpha1, h.np, setup.output_indexing, ctrl.scheme);
     let gamma2 = move_weights(t, ctrl.alpha2, h.nc, ctrl.scheme);
-    let cost_pred = predict(model, h, &cost_steps(setup.output_indexing, h.np));
-    let con_pred = predict(model, h, &constraint_steps(h.np));
+    let linear = model.model();
+    let cost_pred = predict_inputs(&linear, h, &cost_steps(setup.output_indexing, h.np));
+    let con_pred = predict_inputs(&linear, h, &constraint_steps(h.np));
     let outputs = &setup.constraints.outputs;
     let slack_penalties = outputs
         .iter()
@@ -57,7 +59,7 @@ pub fn build_mpc(
     let cost_setup = CostSetup {
         outputs: setup.cost.outputs.clone(),
         output_scale: setup.cost.output_scale.clone(),
-        input_scale: setup.cost.input_scale,
+        input_scale: setup.cost.input_scale.clone(),
         gamma1: gamma1.clone(),
         gamma2: gamma2.clone(),
         slack_penalties,
@@ -66,11 +68,11 @@ pub fn build_mpc(
     let cons = constraints::constraints(
         &con_pred,
         &model.c,
-        setup.constraints.input_max,
-        setup.cost.input_scale,
+        &setup.constraints.input_max,
+        &setup.cost.input_scale,
         outputs,
     );
-    let names = weight_names(setup.cost.q.len());
+    let names = weight_names(setup.cost.q.len(), inputs);
     let n_slack = slack_indices(outputs).iter().flatten().count();
     let nominal_weights = setup.cost.weight_vector();
     let weighting = match kind {
@@ -78,7 +80,8 @@ pub fn build_mpc(
             &cost,
             &nominal_weights,
             model.n(),
-            h.np,
+            model.m(),
+            h.np * model.n_disturbances(),
         ))),
         ir::ControllerKind::TsfoMpc => ir::Weighting::Scheduled { fuzzy },
     };
@@ -91,13 +94,14 @@ pub fn build_mpc(
         summary: summary_line(setup, ctrl, fuzzy, &names),
         nx: model.n(),
         np: h.np,
-        n_moves: h.n_moves(),
+        n_inputs: model.m(),
+        n_moves: h.n_moves() * model.m(),
         n_slack,
-        n_var: h.n_moves() + n_slack,
+        n_var: h.n_moves() * model.m() + n_slack,
         n_con: cons.rows.len(),
         preview: h.preview,
-        input_scale: setup.cost.input_scale,
-        input_max: setup.constraints.input_max,
+        input_scale: setup.cost.input_scale.clone(),
+        input_max: setup.constraints.input_max.clone(),
         max_iterations: setup.max_iterations,
         nominal_weights,
         h_const: to_ir(
@@ -141,12 +145,13 @@ pub fn build_mpc(
     })
 }
 
-/// Weight names in basis order: `q1 … qN, qu, qdu`.
-pub fn weight_names(n_outputs: usize) -> Vec<String> {
-    let mut names: Vec<String> = (1..=n_outputs).map(|k| format!("q{k}")).collect();
-    names.push("qu".into());
-    names.push("qdu".into());
-    names
+/// Weight names in basis order: `q1 … qN`, then `qu`, `qdu` of each of `inputs`
+/// ([`spec::Weight::name`]).
+pub fn weight_names(n_outputs: usize, inputs: &[String]) -> Vec<String> {
+    spec::Weight::all(n_outputs, inputs.len())
+        .into_iter()
+        .map(|w| w.name(inputs))
+        .collect()
 }
 
 fn basis(
@@ -168,7 +173,7 @@ fn basis(
 /// The cost at the nominal weights `q`: `H = H_const + Σ q_k H_k`, `Fx = Σ q_k Fx_k`, … in
 /// weight order (eq. 18–26), with the `L D Lᵀ` factor of the constant `H` (none when `H` is
 /// not positive definite: `synthesize` then refuses the design).
-fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, np: usize) -> ir::FixedCost {
+fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, m: usize, nw: usize) -> ir::FixedCost {
     let combine = |start: nalgebra::DMatrix<f64>, bases: &[nalgebra::DMatrix<f64>]| {
         let mut sum = start;
         for (basis, &qk) in bases.iter().zip(q) {
@@ -206,12 +211,12 @@ fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, np: usize) -> ir::FixedCos
         fu: to_ir(
             "FU",
             "Previous-input-to-gradient map Σ q_k Fu_k at the nominal weights.",
-            &combine(zeros(1), &cost.fu),
+            &combine(zeros(m), &cost.fu),
         ),
         fw: to_ir(
             "FW",
             "Preview-to-gradient map Σ q_k Fw_k at the nominal weights.",
-            &combine(zeros(np), &cost.fw),
+            &combine(zeros(nw), &cost.fw),
         ),
     }
 }
@@ -310,7 +315,12 @@ fn summary_line(
 
 /// Sizes and values the QP construction relies on (the spec validator
 /// checks these too; here they turn into errors instead of panics).
-fn check_setup(setup: &MpcSetup, ctrl: &MpcController, p: usize) -> Result<(), SynthError> {
+fn check_setup(
+    setup: &MpcSetup,
+    ctrl: &MpcController,
+    p: usize,
+    m: usize,
+) -> Result<(), SynthError> {
     let dim = |what: &str, expected: String, found: String| {
         Err(SynthError::Dimension {
             what: what.into(),
@@ -334,6 +344,19 @@ fn check_setup(setup: &MpcSetup, ctrl: &MpcController, p: usize) -> Result<(), S
             format!("{} / {}", cost.q.len(), cost.output_scale.len()),
         );
     }
+    let per_input = [
+        ("qu", cost.qu.len()),
+        ("qdu", cost.qdu.len()),
+        ("input_scale", cost.input_scale.len()),
+        ("input_max", setup.constraints.input_max.len()),
+    ];
+    if let Some((what, len)) = per_input.into_iter().find(|&(_, len)| len != m) {
+        return dim(
+            what,
+            format!("{m} entries (one per input)"),
+            len.to_string(),
+        );
+    }
     if let Some(&o) = cost.outputs.iter().find(|&&o| o >= p) {
         return dim("cost output index", format!("< {p}"), o.to_string());
     }
@@ -353,8 +376,10 @@ fn check_setup(setup: &MpcSetup, ctrl: &MpcController, p: usize) -> Result<(), S
             })
         }
     };
-    positive("input_scale", cost.input_scale)?;
-    positive("input_max", setup.constraints.input_max)?;
+    for (&scale, &max) in cost.input_scale.iter().zip(&setup.constraints.input_max) {
+        positive("input_scale", scale)?;
+        positive("input_max", max)?;
+    }
     for &s in &cost.output_scale {
         positive("output_scale", s)?;
     }

@@ -47,7 +47,13 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
     }
     if let Some(l) = &ir.lqr {
         let k: Vec<String> = l.k.data.iter().map(|v| format!("{v:.4e}")).collect();
-        let _ = writeln!(s, "  lqr      K = [{}], |u| ≤ {}", k.join(", "), l.u_max);
+        let bounds: Vec<String> = l.u_max.iter().map(f64::to_string).collect();
+        let _ = writeln!(
+            s,
+            "  lqr      K = [{}], |u| ≤ {}",
+            k.join(", "),
+            bounds.join(", ")
+        );
     }
     for m in &ir.mpc {
         let _ = writeln!(

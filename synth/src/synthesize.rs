@@ -118,7 +118,7 @@ fn output_bounds(spec: &Spec, disc: &crate::discretize::Discrete) -> Result<(), 
     let ranges = constraints::bound_ranges(
         &pred,
         &disc.c,
-        spec.mpc.cost.input_scale,
+        &spec.mpc.cost.input_scale,
         outputs,
         largest,
         smallest,
@@ -258,7 +258,7 @@ fn lqr_ir(
     l: &spec::Lqr,
     diags: &mut Vec<Diagnostic>,
 ) -> Result<ir::LqrIr, SynthError> {
-    let d = lqr::lqr(disc, &spec.mpc.cost.outputs, &l.q, l.r)?;
+    let d = lqr::lqr(disc, &spec.mpc.cost.outputs, &l.q, &l.r)?;
     diags.push(diagnostic(
         Severity::Info,
         "lqr",
@@ -279,7 +279,7 @@ fn lqr_ir(
             "Stabilizing solution P of the discrete algebraic Riccati equation.",
             &d.p,
         ),
-        u_max: spec.mpc.constraints.input_max,
+        u_max: spec.mpc.constraints.input_max.clone(),
     })
 }
 
@@ -316,12 +316,14 @@ fn mpc_design(
             f,
             disc,
             &spec.plant.outputs,
+            &spec.plant.input_names(),
             spec.mpc.cost.q.len(),
         )?)
     } else {
         None
     };
-    let design = build_mpc(kind, &spec.mpc, disc, ctrl, fuzzy_ir)?;
+    let inputs = spec.plant.input_names();
+    let design = build_mpc(kind, &spec.mpc, disc, &inputs, ctrl, fuzzy_ir)?;
     let steps = cost_steps(spec.mpc.output_indexing, spec.mpc.np);
     diags.extend(weights::step_weights(
         name,
@@ -365,10 +367,11 @@ fn sweep_check(
     };
     let Some(ctrl) = ctrl else { return Ok(()) };
     let name = kind.module_name();
-    let design = build_mpc(kind, &spec.mpc, disc, &ctrl, None)?;
+    let inputs = spec.plant.input_names();
+    let design = build_mpc(kind, &spec.mpc, disc, &inputs, &ctrl, None)?;
     let nominal = &design.ir.nominal_weights;
     for range in &sweep.ranges {
-        let k = fuzzy::weight_index(range.weight, spec.mpc.cost.q.len())?;
+        let k = fuzzy::weight_index(range.weight, spec.mpc.cost.q.len(), spec.plant.m())?;
         // The range ends of MATLAB `start:step:end` (no need to list the points).
         let count = ((range.end - range.start) / range.step + 1e-9).floor();
         let (lo, hi) = (range.start, range.start + count.max(0.0) * range.step);
@@ -381,7 +384,10 @@ fn sweep_check(
             diags.push(diagnostic(
                 Severity::Warning,
                 "sweep-hessian-indefinite",
-                format!("sweep of {} over [{lo}, {hi}]: {e}", range.weight.name()),
+                format!(
+                    "sweep of {} over [{lo}, {hi}]: {e}",
+                    spec.plant.weight_name(range.weight)
+                ),
                 Some("narrow the sweep range".into()),
             ));
         }

@@ -16,10 +16,11 @@ fn discrete(a: DMatrix<f64>, b: DVector<f64>) -> Discrete {
         t: 0.01,
         method: Discretization::Zoh,
         a,
-        b,
-        f: DVector::zeros(n),
+        b: DMatrix::from_column_slice(n, 1, b.as_slice()),
+        f: DMatrix::zeros(n, 1),
         c: DMatrix::identity(n, n),
-        d: DVector::zeros(n),
+        d: DMatrix::zeros(n, 1),
+        e: DMatrix::zeros(n, 1),
     }
 }
 

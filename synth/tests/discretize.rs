@@ -66,17 +66,19 @@ fn euler_is_its_definition() {
     let (u, w) = (123.0, -0.4);
     for i in 0..4 {
         // x⁺_i = x_i + T (Σ_k A_ik x_k + B_i u + F_i w), written out.
-        let dx: f64 =
-            (0..4).map(|k| plant.a[i][k] * x[k]).sum::<f64>() + plant.b[i] * u + plant.f[i] * w;
+        let dx: f64 = (0..4).map(|k| plant.a[i][k] * x[k]).sum::<f64>()
+            + plant.b[i][0] * u
+            + plant.f[i][0] * w;
         let expected = x[i] + t * dx;
-        let got: f64 = (0..4).map(|k| d.a[(i, k)] * x[k]).sum::<f64>() + d.b[i] * u + d.f[i] * w;
+        let got: f64 =
+            (0..4).map(|k| d.a[(i, k)] * x[k]).sum::<f64>() + d.b[(i, 0)] * u + d.f[(i, 0)] * w;
         assert!(
             close(got, expected, 1e-13),
             "state {i}: {got} vs {expected}"
         );
     }
     assert_eq!(d.c.nrows(), plant.outputs.len());
-    assert_eq!(d.d.as_slice(), plant.d.as_slice());
+    assert_eq!(d.d.as_slice(), plant.d_column(0).as_slice());
 }
 
 #[test]
@@ -108,7 +110,7 @@ fn bad_plant_is_an_error_not_a_panic() {
     plant.a[2].pop();
     assert!(Continuous::from_plant(&plant).is_err());
     let mut plant = paper_car().plant();
-    plant.b[0] = f64::NAN;
+    plant.b[0] = vec![f64::NAN];
     assert!(Continuous::from_plant(&plant).is_err());
     let cont = Continuous::from_plant(&paper_car().plant()).unwrap();
     assert!(discretize(&cont, 0.0, Discretization::Zoh).is_err());

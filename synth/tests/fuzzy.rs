@@ -20,7 +20,10 @@ fn compiled() -> (synth::ir::FuzzyIr, spec::Fuzzy) {
     let cont = Continuous::from_plant(&s.plant).unwrap();
     let d = discretize(&cont, 0.01, Discretization::Euler).unwrap();
     let f = s.fuzzy.unwrap();
-    (compile(&f, &d, &s.plant.outputs, 3).unwrap(), f)
+    (
+        compile(&f, &d, &s.plant.outputs, &s.plant.input_names(), 3).unwrap(),
+        f,
+    )
 }
 
 #[test]
@@ -29,9 +32,9 @@ fn compiled_inputs_are_the_output_rows() {
     let car = paper_car();
     assert_eq!(ir.rows.signal, "susp_defl");
     assert_eq!(ir.rows.c, vec![0.0, 0.0, 1.0, 0.0]);
-    assert_eq!(ir.rows.d, 0.0);
+    assert_eq!(ir.rows.d, [0.0]);
     assert_eq!(ir.columns.signal, "body_acc");
-    assert!(close(ir.columns.d, 1.0 / car.mb, 1e-15));
+    assert!(close(ir.columns.d[0], 1.0 / car.mb, 1e-15));
     let expected = [-0.085, -0.0425, 0.0, 0.0425, 0.085];
     for (p, e) in ir.rows.peaks.iter().zip(expected) {
         assert!((p - e).abs() < 1e-15);
@@ -48,12 +51,12 @@ fn at_the_peaks_the_weight_is_gain_times_the_table_entry() {
     let nominal = [50.0, 50.0, 60.0, 0.01, 1.5];
     for (r, &er) in ir.rows.peaks.iter().enumerate() {
         for (c, &ec) in ir.columns.peaks.iter().enumerate() {
-            let w = schedule(&ir, &nominal, &state_for(er, ec), 0.0);
+            let w = schedule(&ir, &nominal, &state_for(er, ec), &[0.0]);
             for t in &f.tables {
                 let k = match t.weight {
                     Weight::Q(k) => k,
-                    Weight::Qu => 3,
-                    Weight::Qdu => 4,
+                    Weight::Qu(_) => 3,
+                    Weight::Qdu(_) => 4,
                 };
                 assert!(
                     (w[k] - t.gain * t.values[r][c]).abs() < 1e-9,
@@ -73,20 +76,20 @@ fn between_peaks_it_interpolates_bilinearly_and_clamps_outside() {
     // Midway between rows 1, 2 and columns 3, 4: each corner weighs 1/4.
     let er = 0.5 * (ir.rows.peaks[1] + ir.rows.peaks[2]);
     let ec = 0.5 * (ir.columns.peaks[3] + ir.columns.peaks[4]);
-    let w = schedule(&ir, &nominal, &state_for(er, ec), 0.0);
+    let w = schedule(&ir, &nominal, &state_for(er, ec), &[0.0]);
     let expected = 50.0 * 0.25 * (q1[1][3] + q1[1][4] + q1[2][3] + q1[2][4]);
     assert!((w[0] - expected).abs() < 1e-9);
     // A quarter of the way: memberships 0.75 / 0.25 on the rows.
     let er = ir.rows.peaks[1] + 0.25 * (ir.rows.peaks[2] - ir.rows.peaks[1]);
-    let w = schedule(&ir, &nominal, &state_for(er, ir.columns.peaks[0]), 0.0);
+    let w = schedule(&ir, &nominal, &state_for(er, ir.columns.peaks[0]), &[0.0]);
     assert!((w[0] - 50.0 * (0.75 * q1[1][0] + 0.25 * q1[2][0])).abs() < 1e-9);
     // Outside the domain: clamped to the end sets.
-    let w_far = schedule(&ir, &nominal, &state_for(1.0, -50.0), 0.0);
+    let w_far = schedule(&ir, &nominal, &state_for(1.0, -50.0), &[0.0]);
     assert!((w_far[0] - 50.0 * q1[4][0]).abs() < 1e-9);
     // The previous input enters the body acceleration through D = 1/mb.
     let car = paper_car();
-    let w_u = schedule(&ir, &nominal, &state_for(0.0, 0.0), 0.6 * car.mb);
-    let w_e = schedule(&ir, &nominal, &state_for(0.0, 0.6), 0.0);
+    let w_u = schedule(&ir, &nominal, &state_for(0.0, 0.0), &[0.6 * car.mb]);
+    let w_e = schedule(&ir, &nominal, &state_for(0.0, 0.6), &[0.0]);
     assert!((w_u[0] - w_e[0]).abs() < 1e-9);
 }
 

@@ -52,7 +52,7 @@ fn paper_scheme_with_small_alpha_is_refused() {
 #[test]
 fn negative_weight_is_refused() {
     let mut s = paper_spec();
-    s.mpc.cost.qu = -1.0;
+    s.mpc.cost.qu = vec![-1.0];
     assert!(matches!(
         synth::synthesize(&s, "p"),
         Err(SynthError::IndefiniteHessian { .. })
@@ -116,7 +116,7 @@ fn literal_scheme_with_the_paper_weights_is_refused_for_any_alpha_below_one() {
 #[test]
 fn negative_step_weights_warn_when_h_stays_definite() {
     let mut s = paper_spec();
-    s.mpc.cost.qu = 1.0;
+    s.mpc.cost.qu = vec![1.0];
     s.controllers.tsfo_mpc = Some(MpcController {
         alpha1: 0.95,
         alpha2: 1.0,
@@ -149,8 +149,15 @@ fn vertex_scan_bounds_every_interior_point() {
         scheme: FractionalScheme::Paper,
         fuzzy: false,
     };
-    let design =
-        synth::qp::build_mpc(synth::ir::ControllerKind::TsfoMpc, &s.mpc, &d, &ctrl, None).unwrap();
+    let design = synth::qp::build_mpc(
+        synth::ir::ControllerKind::TsfoMpc,
+        &s.mpc,
+        &d,
+        &["u".to_string()],
+        &ctrl,
+        None,
+    )
+    .unwrap();
     let bounds = vec![
         (0.0, 100.0),
         (5.0, 50.0),

@@ -61,7 +61,7 @@ fn gain_is_the_limit_of_the_finite_horizon_recursion() {
     for method in [Discretization::Euler, Discretization::Zoh] {
         for (q, r) in [([50.0, 50.0, 60.0], 0.01), ([1.0, 1e4, 1e5], 1e-6)] {
             let m = model(method);
-            let d = lqr(&m, &outs, &q, r).unwrap();
+            let d = lqr(&m, &outs, &q, &[r]).unwrap();
             let (qbar, n, rbar) = weights(&m, &outs, &q, r);
             let p_lim = riccati_limit(&m, &qbar, &n, rbar, 20_000);
             let rel = (&d.p - &p_lim).norm() / p_lim.norm();
@@ -88,8 +88,8 @@ fn gain_is_the_limit_of_the_finite_horizon_recursion() {
 #[test]
 fn dare_residual_vanishes_and_closed_loop_is_stable() {
     let m = model(Discretization::Euler);
-    let pr = LqrProblem::new(&m, &[0, 1, 2], &[50.0, 50.0, 60.0], 0.01).unwrap();
-    let d = lqr(&m, &[0, 1, 2], &[50.0, 50.0, 60.0], 0.01).unwrap();
+    let pr = LqrProblem::new(&m, &[0, 1, 2], &[50.0, 50.0, 60.0], &[0.01]).unwrap();
+    let d = lqr(&m, &[0, 1, 2], &[50.0, 50.0, 60.0], &[0.01]).unwrap();
     let res = pr.residual(&d.p).unwrap();
     assert!(res.norm() <= 1e-10 * d.p.norm());
     // Closed-loop stability by simulation: the state decays.
@@ -111,7 +111,7 @@ fn p_is_the_closed_loop_cost_to_go() {
     // Σ_k yᵀQy + r u² along u = −Kx equals x0ᵀ P x0.
     let m = model(Discretization::Zoh);
     let (outs, q, r) = ([0usize, 1, 2], [50.0, 50.0, 60.0], 0.01);
-    let d = lqr(&m, &outs, &q, r).unwrap();
+    let d = lqr(&m, &outs, &q, &[r]).unwrap();
     let mut x = DVector::from_vec(vec![0.1, 0.4, -0.03, 0.01]);
     let expected = (x.transpose() * &d.p * &x)[(0, 0)];
     let mut total = 0.0;
@@ -130,8 +130,8 @@ fn p_is_the_closed_loop_cost_to_go() {
 #[test]
 fn bad_weights_are_errors() {
     let m = model(Discretization::Zoh);
-    assert!(lqr(&m, &[0, 1], &[1.0], 1.0).is_err());
-    assert!(lqr(&m, &[7], &[1.0], 1.0).is_err());
+    assert!(lqr(&m, &[0, 1], &[1.0], &[1.0]).is_err());
+    assert!(lqr(&m, &[7], &[1.0], &[1.0]).is_err());
     // No weight at all: R̄ = 0 is singular.
-    assert!(lqr(&m, &[1], &[1.0], 0.0).is_err());
+    assert!(lqr(&m, &[1], &[1.0], &[0.0]).is_err());
 }

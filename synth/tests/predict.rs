@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use spec::{Discretization, OutputIndexing};
 use synth::discretize::{Continuous, discretize};
 use synth::predict::{Horizon, constraint_steps, cost_steps, predict};
@@ -78,10 +78,10 @@ fn input_map_has_the_block_structure_of_section_3() {
                 } else if i == j {
                     m.d.clone()
                 } else {
-                    DVector::zeros(4)
+                    DMatrix::zeros(4, 1)
                 }
             } else if j < nc {
-                DVector::zeros(4)
+                DMatrix::zeros(4, 1)
             } else {
                 (1..=j - nc).fold(m.d.clone(), |acc, s| acc + markov(s - 1))
             };

@@ -27,14 +27,14 @@ fn random_setup(r: &mut ChaCha8Rng, indexing: OutputIndexing, preview: bool) -> 
         .iter()
         .map(|v| 10.0 + 50.0 * v.abs())
         .collect();
-    s.cost.qu = 0.01 + r.random_range(0.0..1.0);
-    s.cost.qdu = 0.1 + r.random_range(0.0..2.0);
+    s.cost.qu = vec![0.01 + r.random_range(0.0..1.0)];
+    s.cost.qdu = vec![0.1 + r.random_range(0.0..2.0)];
     s.cost.output_scale = vec![
         r.random_range(0.5..2.0),
         r.random_range(0.01..0.1),
         r.random_range(0.01..0.1),
     ];
-    s.cost.input_scale = r.random_range(1000.0..4000.0);
+    s.cost.input_scale = vec![r.random_range(1000.0..4000.0)];
     s.constraints.outputs[0].softness = Softness::Soft {
         linear: 7.0,
         quadratic: 300.0,
@@ -74,7 +74,7 @@ fn direct_cost(
     z: &[f64],
 ) -> f64 {
     let (np, nc) = (setup.np, setup.nc);
-    let su = setup.cost.input_scale;
+    let su = setup.cost.input_scale[0];
     let u: Vec<f64> = z[..=nc].iter().map(|v| v * su).collect();
     let w_used = if setup.road_preview {
         w.to_vec()
@@ -149,9 +149,16 @@ fn hessian_and_gradient_reproduce_the_cost_exactly() {
                         scheme,
                         fuzzy: false,
                     };
-                    let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
-                        .unwrap()
-                        .ir;
+                    let ir = build_mpc(
+                        ControllerKind::Mpc,
+                        &setup,
+                        &d,
+                        &["u".to_string()],
+                        &ctrl,
+                        None,
+                    )
+                    .unwrap()
+                    .ir;
                     assert_eq!(ir.n_slack, 2);
                     assert_eq!(ir.weight_names, ["q1", "q2", "q3", "qu", "qdu"]);
                     for _ in 0..4 {
@@ -210,9 +217,16 @@ fn constraints_are_the_normalized_rolled_out_bounds() {
                 scheme: FractionalScheme::Window,
                 fuzzy: false,
             };
-            let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
-                .unwrap()
-                .ir;
+            let ir = build_mpc(
+                ControllerKind::Mpc,
+                &setup,
+                &d,
+                &["u".to_string()],
+                &ctrl,
+                None,
+            )
+            .unwrap()
+            .ir;
             let c = &ir.constraints;
             let (np, nm) = (setup.np, setup.nc + 1);
             let n_out = setup.constraints.outputs.len();
@@ -222,13 +236,13 @@ fn constraints_are_the_normalized_rolled_out_bounds() {
                 let x = rand_vec(&mut r, 4, 0.2);
                 let w = rand_vec(&mut r, np, 0.5);
                 let z = rand_vec(&mut r, ir.n_var, 1.2);
-                let su = setup.cost.input_scale;
+                let su = setup.cost.input_scale[0];
                 let u: Vec<f64> = z[..nm].iter().map(|v| v * su).collect();
                 let w_used = if preview { w.clone() } else { vec![0.0; np] };
                 let ys = rollout(&m, &x, &u, &w_used, np);
                 // Expected row values g(z) − 1 (so that A z ≤ b ⇔ g ≤ 1), in MATH.md order.
                 let mut expected = Vec::new();
-                let umax = setup.constraints.input_max;
+                let umax = setup.constraints.input_max[0];
                 for ui in &u {
                     expected.push(ui / umax - 1.0);
                     expected.push(-ui / umax - 1.0);
@@ -272,14 +286,16 @@ fn constraints_are_the_normalized_rolled_out_bounds() {
                 c.rows[0],
                 ConstraintRow::Input {
                     bound: Bound::Upper,
-                    step: 0
+                    step: 0,
+                    input: 0
                 }
             );
             assert_eq!(
                 c.rows[1],
                 ConstraintRow::Input {
                     bound: Bound::Lower,
-                    step: 0
+                    step: 0,
+                    input: 0
                 }
             );
             assert_eq!(
@@ -339,14 +355,15 @@ fn ordinary_qp(
     for i in 1..nm {
         diff[(i, i - 1)] = -1.0;
     }
-    let su = setup.cost.input_scale;
+    let su = setup.cost.input_scale[0];
     let h = (bhat.transpose() * &qbar * &bhat
-        + DMatrix::identity(nm, nm) * setup.cost.qu
-        + diff.transpose() * &diff * setup.cost.qdu)
+        + DMatrix::identity(nm, nm) * setup.cost.qu[0]
+        + diff.transpose() * &diff * setup.cost.qdu[0])
         * (2.0 * su * su);
     let mut e0 = DVector::zeros(nm);
     e0[0] = 1.0;
-    let f = (bhat.transpose() * &qbar * free - diff.transpose() * e0 * (setup.cost.qdu * u_prev))
+    let f = (bhat.transpose() * &qbar * free
+        - diff.transpose() * e0 * (setup.cost.qdu[0] * u_prev))
         * (2.0 * su);
     (h, f)
 }
@@ -364,9 +381,16 @@ fn alpha_one_window_is_ordinary_mpc_scaled_by_t() {
             scheme: FractionalScheme::Window,
             fuzzy: false,
         };
-        let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
-            .unwrap()
-            .ir;
+        let ir = build_mpc(
+            ControllerKind::Mpc,
+            &setup,
+            &d,
+            &["u".to_string()],
+            &ctrl,
+            None,
+        )
+        .unwrap()
+        .ir;
         let nominal = setup.cost.weight_vector();
         for _ in 0..3 {
             let x = rand_vec(&mut r, 4, 0.2);
@@ -388,9 +412,16 @@ fn alpha_one_window_is_ordinary_mpc_scaled_by_t() {
             alpha1: 0.7,
             ..ctrl
         };
-        let ir_f = build_mpc(ControllerKind::TsfoMpc, &setup, &d, &fractional, None)
-            .unwrap()
-            .ir;
+        let ir_f = build_mpc(
+            ControllerKind::TsfoMpc,
+            &setup,
+            &d,
+            &["u".to_string()],
+            &fractional,
+            None,
+        )
+        .unwrap()
+        .ir;
         assert_eq!(ir.constraints, ir_f.constraints);
         assert_ne!(ir.h_basis, ir_f.h_basis);
     }
@@ -406,17 +437,31 @@ fn no_preview_means_zero_preview_maps() {
         scheme: FractionalScheme::Window,
         fuzzy: false,
     };
-    let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
-        .unwrap()
-        .ir;
+    let ir = build_mpc(
+        ControllerKind::Mpc,
+        &setup,
+        &d,
+        &["u".to_string()],
+        &ctrl,
+        None,
+    )
+    .unwrap()
+    .ir;
     assert!(!ir.preview);
     assert!(ir.fw_basis.iter().all(|m| m.data.iter().all(|&v| v == 0.0)));
     assert!(ir.constraints.bw.data.iter().all(|&v| v == 0.0));
     let mut with = setup.clone();
     with.road_preview = true;
-    let ir = build_mpc(ControllerKind::Mpc, &with, &d, &ctrl, None)
-        .unwrap()
-        .ir;
+    let ir = build_mpc(
+        ControllerKind::Mpc,
+        &with,
+        &d,
+        &["u".to_string()],
+        &ctrl,
+        None,
+    )
+    .unwrap()
+    .ir;
     assert!(ir.fw_basis[0].data.iter().any(|&v| v != 0.0));
     assert!(ir.constraints.bw.data.iter().any(|&v| v != 0.0));
 }
@@ -432,16 +477,16 @@ fn bad_setup_is_an_error_not_a_panic() {
     };
     let mut s = paper_spec().mpc;
     s.nc = s.np;
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.outputs[0] = 9;
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.q.pop();
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
-    s.cost.input_scale = 0.0;
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
+    s.cost.input_scale = vec![0.0];
+    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
 }
 
 #[test]
@@ -455,9 +500,16 @@ fn fixed_weights_carry_the_cost_combined_at_the_nominal_weights() {
         scheme: FractionalScheme::Window,
         fuzzy: false,
     };
-    let ir = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
-        .unwrap()
-        .ir;
+    let ir = build_mpc(
+        ControllerKind::Mpc,
+        &setup,
+        &d,
+        &["u".to_string()],
+        &ctrl,
+        None,
+    )
+    .unwrap()
+    .ir;
     let synth::ir::Weighting::Fixed(cost) = &ir.weighting else {
         panic!("mpc must have fixed weights");
     };
@@ -487,9 +539,16 @@ fn fixed_weights_carry_the_cost_combined_at_the_nominal_weights() {
         &sum(DMatrix::zeros(nv, ir.np), &ir.fw_basis),
     );
     // The scheduled controller keeps the bases only.
-    let scheduled = build_mpc(ControllerKind::TsfoMpc, &setup, &d, &ctrl, None)
-        .unwrap()
-        .ir;
+    let scheduled = build_mpc(
+        ControllerKind::TsfoMpc,
+        &setup,
+        &d,
+        &["u".to_string()],
+        &ctrl,
+        None,
+    )
+    .unwrap()
+    .ir;
     assert_eq!(
         scheduled.weighting,
         synth::ir::Weighting::Scheduled { fuzzy: None }
@@ -507,10 +566,17 @@ fn normalized_rows_have_unit_max_entry_and_rebuild_a() {
         scheme: FractionalScheme::Window,
         fuzzy: false,
     };
-    let c = build_mpc(ControllerKind::Mpc, &setup, &d, &ctrl, None)
-        .unwrap()
-        .ir
-        .constraints;
+    let c = build_mpc(
+        ControllerKind::Mpc,
+        &setup,
+        &d,
+        &["u".to_string()],
+        &ctrl,
+        None,
+    )
+    .unwrap()
+    .ir
+    .constraints;
     let (a, a_hat, scale) = (from_ir(&c.a), from_ir(&c.a_hat), from_ir(&c.row_scale));
     for i in 0..a.nrows() {
         if a.row(i).amax() == 0.0 {

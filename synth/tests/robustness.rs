@@ -33,19 +33,19 @@ proptest! {
         s.simulation.scenarios[0].duration = 0.2;
         match field {
             0 => s.plant.a[k % 4][(k / 4) % 4] = v,
-            1 => s.plant.b[k % 4] = v,
-            2 => s.plant.d[k % 4] = v,
+            1 => s.plant.b[k % 4][0] = v,
+            2 => s.plant.d[k % 4][0] = v,
             3 => s.sampling.t = v,
             4 => s.mpc.np = k,
             5 => s.mpc.nc = k,
             6 => s.mpc.cost.q[k % 3] = v,
-            7 => s.mpc.cost.qu = v,
+            7 => s.mpc.cost.qu = vec![v],
             8 => s.mpc.cost.output_scale[k % 3] = v,
-            9 => s.mpc.cost.input_scale = v,
+            9 => s.mpc.cost.input_scale = vec![v],
             10 => s.mpc.constraints.outputs[k % 2].max = v,
             11 => s.mpc.constraints.outputs[k % 2].softness = Softness::Soft { linear: v, quadratic: v },
             12 => s.controllers.tsfo_mpc = Some(MpcController { alpha1: v, alpha2: 0.5, scheme, fuzzy: true }),
-            13 => s.controllers.lqr = Some(Lqr { q: vec![v; 1 + k % 4], r: v }),
+            13 => s.controllers.lqr = Some(Lqr { q: vec![v; 1 + k % 4], r: vec![v] }),
             14 => s.fuzzy.as_mut().unwrap().tables[k % 4].values[k % 5].truncate(k % 5),
             _ => s.simulation.plant_step = v,
         }
@@ -64,15 +64,16 @@ proptest! {
         let plant = Plant {
             kind: PlantKind::StateSpace,
             states: (0..n).map(|i| format!("x{i}")).collect(),
-            input: "u".into(),
-            disturbance: "w".into(),
+            inputs: vec![spec::Channel::new("u", "u", "")],
+            disturbances: vec![spec::Channel::new("w", "w", "")],
             outputs: (0..p).map(|i| format!("y{i}")).collect(),
+            output_units: vec![String::new(); p],
             a: (0..n).map(|_| (0..n).map(|_| next()).collect()).collect(),
-            b: (0..n).map(|_| next()).collect(),
-            f: (0..n).map(|_| next()).collect(),
+            b: (0..n).map(|_| vec![next()]).collect(),
+            f: (0..n).map(|_| vec![next()]).collect(),
             c: (0..p).map(|_| (0..n).map(|_| next()).collect()).collect(),
-            d: (0..p).map(|_| next()).collect(),
-            signals: spec::Signals::quarter_car(),
+            d: (0..p).map(|_| vec![next()]).collect(),
+            e: vec![vec![0.0]; p],
         };
         let mut s = paper_spec();
         s.plant = plant;
@@ -82,7 +83,7 @@ proptest! {
         s.mpc.cost.output_scale = vec![1.0];
         s.mpc.constraints.outputs.truncate(1);
         s.mpc.constraints.outputs[0].output = p - 1;
-        s.controllers.lqr = Some(Lqr { q: vec![1.0], r: 1.0 });
+        s.controllers.lqr = Some(Lqr { q: vec![1.0], r: vec![1.0] });
         s.fuzzy = None;
         s.controllers.tsfo_mpc = None;
         s.simulation.scenarios[0].duration = 0.2;
@@ -105,7 +106,7 @@ fn extreme_plants_end_in_bounded_time() {
                 let _ = synth::synthesize(&s, "p");
                 let mut s = paper_spec();
                 s.simulation.scenarios[0].duration = 0.2;
-                s.plant.b[k % 4] = v;
+                s.plant.b[k % 4][0] = v;
                 let _ = synth::synthesize(&s, "p");
             }
             let mut s = paper_spec();

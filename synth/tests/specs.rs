@@ -104,24 +104,31 @@ fn vehicle_toml_is_the_paper_fixture() {
 fn signals_carry_names_and_units() {
     use synth::ir::Signal;
     let car = synth::synthesize(&load("spec/vehicle.toml"), "spec/vehicle.toml").unwrap();
-    assert_eq!(car.model.input, Signal::new("force", Some("N")));
-    assert_eq!(car.model.disturbance.unit.as_deref(), Some("m/s"));
+    assert_eq!(car.model.inputs, [Signal::new("force", Some("N"))]);
+    assert_eq!(car.model.disturbances[0].unit.as_deref(), Some("m/s"));
     let units: Vec<Option<&str>> = car.model.states.iter().map(|s| s.unit.as_deref()).collect();
     assert_eq!(units, [Some("m/s"), Some("m/s"), Some("m"), Some("m")]);
     assert_eq!(car.model.outputs[3], Signal::new("tire_load", Some("N")));
-    // A state-space plant has its spec's names and no units.
+    // A state-space plant has its spec's names and the units it declares (here the input's,
+    // `input_unit = "N"`; its states and outputs declare none).
     let rel = "spec/examples/state_space.toml";
     let ss = synth::synthesize(&load(rel), rel).unwrap();
-    assert_eq!(ss.model.input, Signal::new("force", None));
+    assert_eq!(ss.model.inputs, [Signal::new("force", Some("N"))]);
     assert_eq!(ss.model.states[0], Signal::new("stroke", None));
     assert!(ss.model.outputs.iter().all(|s| s.unit.is_none()));
     let code = codegen::generate(&ss).unwrap();
     assert!(
-        code.contains("Input to apply now (`force`); always"),
-        "docs lost the signal"
+        code.contains("Input to apply now (`force`, N); always"),
+        "docs lost the signal or its unit"
     );
+    // without `input_unit` the docs name the input alone
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel))
+        .unwrap()
+        .replace("input_unit = \"N\"", "");
+    let bare = spec::parse_str(&text, rel, None).unwrap();
+    let code = codegen::generate(&synth::synthesize(&bare, rel).unwrap()).unwrap();
     assert!(
-        !code.contains("`force`, N"),
-        "a state-space plant has no known unit"
+        code.contains("Input to apply now (`force`); always") && !code.contains("`force`, N"),
+        "a unit the spec does not state"
     );
 }

@@ -26,7 +26,7 @@ pub fn write_file(path: &Path, contents: &str) -> Result<()> {
 pub fn run_csv(spec: &Spec, run: &Run) -> String {
     let signal = is_signal(spec, run);
     let mut s = if signal {
-        format!("t,{}", spec.plant.disturbance)
+        format!("t,{}", disturbance_name(spec))
     } else {
         String::from("t,zr")
     };
@@ -92,7 +92,7 @@ pub fn write_all(
             continue;
         };
         if matches!(sc.road, spec::Road::Signal(_)) {
-            let label = spec.plant.signals.disturbance();
+            let label = disturbance_label(spec);
             plots::disturbance(
                 &dir.join(format!("disturbance_{}.svg", sc.name)),
                 first,
@@ -151,4 +151,20 @@ mod tests {
         assert!(lines[1..].iter().all(|l| l.split(',').count() == 11));
         assert_eq!(run_stem(&run), "bump_passive");
     }
+}
+
+/// The name of the disturbance a scenario drives (the plant's first).
+fn disturbance_name(spec: &Spec) -> &str {
+    spec.plant
+        .disturbances
+        .first()
+        .map_or("w", |c| c.name.as_str())
+}
+
+/// What the disturbance a scenario drives is, with its unit.
+pub fn disturbance_label(spec: &Spec) -> String {
+    spec.plant
+        .disturbances
+        .first()
+        .map_or_else(|| "w".to_string(), spec::Channel::described)
 }

@@ -7,7 +7,7 @@ use nalgebra::DVector;
 use spec::Spec;
 
 use crate::controllers::{Controller, ControllerKind, Decision, Measurement, Status};
-use crate::error::Result;
+use crate::error::{Result, VerifyError};
 use crate::fuzzy::Scheduler;
 use crate::qp::Params;
 use crate::reference::Reference;
@@ -118,7 +118,14 @@ impl ReferenceLqr {
     pub fn new(spec: &Spec) -> Result<Self> {
         Ok(ReferenceLqr {
             k: crate::lqr::gain(spec)?,
-            u_max: spec.mpc.constraints.input_max,
+            u_max: match spec.mpc.constraints.input_max.as_slice() {
+                [u_max] => *u_max,
+                _ => {
+                    return Err(VerifyError::Spec(
+                        "the reference LQR drives plants of one input".into(),
+                    ));
+                }
+            },
         })
     }
 }

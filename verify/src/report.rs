@@ -86,7 +86,7 @@ impl ScenarioResult {
 
 /// What drives `scenario`, in words, with the spec's labels and units.
 pub fn describe(spec: &Spec, scenario: &Scenario) -> String {
-    let signals = &spec.plant.signals;
+    let disturbance = crate::output::disturbance_label(spec);
     let drive = match &scenario.road {
         Road::Bump { .. } => "bump road".to_string(),
         Road::Random { seed, .. } => match scenario.options.seeds.len() {
@@ -96,8 +96,7 @@ pub fn describe(spec: &Spec, scenario: &Scenario) -> String {
         Road::Csv { path, .. } => format!("road profile `{path}`"),
         Road::Signal(Signal::None) => "no disturbance".to_string(),
         Road::Signal(Signal::Step { amplitude, start }) => format!(
-            "{} step to {} from t = {start} s",
-            signals.disturbance(),
+            "{disturbance} step to {} from t = {start} s",
             sig4(*amplitude)
         ),
         Road::Signal(Signal::Pulse {
@@ -105,13 +104,12 @@ pub fn describe(spec: &Spec, scenario: &Scenario) -> String {
             start,
             width,
         }) => format!(
-            "{} pulse of {} over {start}–{} s",
-            signals.disturbance(),
+            "{disturbance} pulse of {} over {start}–{} s",
             sig4(*amplitude),
             start + width
         ),
         Road::Signal(Signal::Csv { path, .. }) => {
-            format!("{} from `{path}`", signals.disturbance())
+            format!("{disturbance} from `{path}`")
         }
     };
     if scenario.options.x0.is_empty() {
@@ -435,7 +433,11 @@ impl Report {
             let _ = write!(head, " peak {} |", c.label);
             rule.push_str("---:|");
         }
-        let input = spec.plant.signals.input();
+        let input = spec
+            .plant
+            .inputs
+            .first()
+            .map_or_else(|| "u".to_string(), spec::Channel::described);
         let _ = write!(head, " RMS {input} | peak {input} |");
         rule.push_str("---:|---:|");
         for c in &spec.mpc.constraints.outputs {

@@ -10,7 +10,7 @@
 //! reference and the generated modules agree to 1e-6 at every step.
 
 use serde::Serialize;
-use spec::{Spec, SweptController, Weight};
+use spec::{Spec, SweptController};
 
 use crate::controllers::ControllerKind;
 use crate::error::{Result, VerifyError};
@@ -74,12 +74,8 @@ pub fn run(
     let mut done = 0;
     let mut series = Vec::new();
     for range in &sweep.ranges {
-        let index = match range.weight {
-            Weight::Q(k) => k,
-            Weight::Qu => n_q,
-            Weight::Qdu => n_q + 1,
-        };
-        let name = range.weight.name();
+        let index = range.weight.index(n_q, spec.plant.m());
+        let name = spec.plant.weight_name(range.weight);
         let mut points = Vec::new();
         for value in range.points() {
             let mut weights = nominal.clone();

@@ -238,7 +238,7 @@ fn generated_lqr_matches_independent_riccati() {
         let n = spec.plant.n();
         for i in 0..n {
             // small enough that the force stays inside the bound
-            let scale = 0.1 * spec.mpc.constraints.input_max / k.amax();
+            let scale = 0.1 * spec.mpc.constraints.input_max[0] / k.amax();
             let mut x = vec![0.0; n];
             x[i] = scale;
             let d = lqr.step(&Measurement {

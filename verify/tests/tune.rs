@@ -51,7 +51,8 @@ fn search_improves_is_deterministic_and_writes_the_tuned_spec() {
     assert!(!a.history.is_empty() && a.history.len() <= s.evaluations);
     assert_eq!(a.refused, 0);
     // the fourth table's gain is named after the weight it schedules, in the summary too
-    let scheduled = spec.fuzzy.as_ref().unwrap().tables[3].weight.name();
+    let scheduled = spec.fuzzy.as_ref().unwrap().tables[3].weight;
+    let scheduled = spec.plant.weight_name(scheduled);
     assert_eq!(
         a.knob_names,
         ["qu".to_string(), format!("gain({scheduled})")]
@@ -71,7 +72,7 @@ fn search_improves_is_deterministic_and_writes_the_tuned_spec() {
         tune::tuned_spec(&text, s.controller, &s.knobs, &a.best.values, "tuned_car").unwrap();
     let parsed = spec::parse_str(&tuned, "tuned.toml", None).unwrap();
     assert_eq!(parsed.name, "tuned_car");
-    assert_eq!(parsed.mpc.cost.qu, a.best.values[0]);
+    assert_eq!(parsed.mpc.cost.qu, [a.best.values[0]]);
     assert_eq!(
         parsed.fuzzy.as_ref().unwrap().tables[3].gain,
         a.best.values[1]

@@ -54,7 +54,7 @@ pub fn layer(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let targets = targets.into_iter().map(size);
     let gains = vector(&gains, &what("TABLE_GAINS"))?;
     let tables_doc = format!(" Consequents `P[row][column]` of the tables for {scheduled}.");
-    let logic = template::items(template::FUZZY)?;
+    let logic = template::for_inputs(template::FUZZY, template::FUZZY_INPUTS, m.n_inputs)?;
     Ok(quote! {
         #row
         #col
@@ -87,7 +87,10 @@ fn input_consts(
     let peaks_name = quote::format_ident!("{prefix}_PEAKS");
     let width_name = quote::format_ident!("{prefix}_WIDTH");
     let c = vector(&input.c, &format!("{what}_C"))?;
-    let d = float(input.d, &format!("{what}_D"))?;
+    let (d, d_type) = match input.d.as_slice() {
+        [one] => (float(*one, &format!("{what}_D"))?, quote! { f64 }),
+        all => (vector(all, &format!("{what}_D"))?, quote! { [f64; NU] }),
+    };
     let peaks = vector(&input.peaks, &format!("{what}_PEAKS"))?;
     let width = float(width, &format!("{what}_WIDTH"))?;
     let n = size(n);
@@ -99,7 +102,7 @@ fn input_consts(
         #[doc = #c_doc]
         pub const #c_name: [f64; NX] = #c;
         /// Feedthrough `d` of the signal (applied to the previous input).
-        pub const #d_name: f64 = #d;
+        pub const #d_name: #d_type = #d;
         /// Number of membership sets.
         pub const #sets: usize = #n;
         /// Triangle peaks, evenly spaced over the domain (ends included).

@@ -53,10 +53,13 @@ pub fn file_docs(ir: &Ir) -> TokenStream {
     let _ = writeln!(text);
     let _ = writeln!(
         text,
-        "Prediction model: `{}` discretization at T = {:?} s; input {}; states [{}]; outputs [{}].",
+        "Prediction model: `{}` discretization at T = {:?} s; {}; states [{}]; outputs [{}].",
         m.discretization,
         m.t,
-        m.input.describe(),
+        match m.inputs.as_slice() {
+            [one] => format!("input {}", one.describe()),
+            all => format!("inputs [{}]", Signal::describe_all(all)),
+        },
         Signal::names(&m.states),
         Signal::names(&m.outputs)
     );
@@ -64,8 +67,11 @@ pub fn file_docs(ir: &Ir) -> TokenStream {
     if let Some(lqr) = &ir.lqr {
         let _ = writeln!(
             text,
-            "- [`lqr`]: LQR baseline, `u = clamp(−K x, ±{:?})`.",
-            lqr.u_max
+            "- [`lqr`]: LQR baseline, `u = clamp(−K x, ±{})`.",
+            match lqr.u_max.as_slice() {
+                [one] => format!("{one:?}"),
+                all => format!("U_MAX` = `{all:?}"),
+            }
         );
     }
     for c in &ir.mpc {

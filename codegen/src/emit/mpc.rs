@@ -25,7 +25,7 @@ use crate::literal::{column, float, matrix, size, stacked};
 pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, CodegenError> {
     let name = ident(m.module_name())?;
     let docs = inner_doc_lines(&module_docs(m));
-    let reexports = shared::reexports();
+    let reexports = shared::reexports(m.n_inputs);
     let limit = input_limit(m, &tables.input_limit)?;
     let body = match (&m.weighting, &tables.cost) {
         (
@@ -137,7 +137,14 @@ fn fixed_qp(
     let h_l = matrix(&factor.l, nv, nv, &what("H_L"))?;
     let h_d_inv = column(&factor.d_inv, nv, &what("H_D_INV"))?;
     let fx = matrix(&cost.fx, nv, m.nx, &what("FX"))?;
-    let fu = column(&cost.fu, nv, &what("FU"))?;
+    let (fu, fu_type) = if m.n_inputs == 1 {
+        (column(&cost.fu, nv, &what("FU"))?, quote! { [f64; N_VAR] })
+    } else {
+        (
+            matrix(&cost.fu, nv, m.n_inputs, &what("FU"))?,
+            quote! { [[f64; NU]; N_VAR] },
+        )
+    };
     let f_const = column(&m.f_const, nv, &what("F_CONST"))?;
     let gradient_span = size(gradient_span);
     let preview = if let Some(fw) = fw_columns {
@@ -159,7 +166,7 @@ fn fixed_qp(
             fn add_preview_to_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
         }
     };
-    let logic = template::items(template::FIXED)?;
+    let logic = template::for_inputs(template::FIXED, template::FIXED_INPUTS, m.n_inputs)?;
     Ok(quote! {
         /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
         pub const H: [[f64; N_VAR]; N_VAR] = #h;
@@ -174,7 +181,7 @@ fn fixed_qp(
         /// State-to-gradient map `Σ q_k Fx_k` at the nominal weights.
         pub const FX: [[f64; NX]; N_VAR] = #fx;
         /// Previous-input-to-gradient map `Σ q_k Fu_k` at the nominal weights.
-        pub const FU: [f64; N_VAR] = #fu;
+        pub const FU: #fu_type = #fu;
         /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
         const GRADIENT_SPAN: usize = #gradient_span;
         #preview
@@ -205,6 +212,7 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
     let mut h = Vec::new();
     let mut fx = Vec::new();
     let mut fu = Vec::new();
+    let mut fu_stack = Vec::new();
     for (k, name) in m.weight_names.iter().enumerate() {
         let (Some(hk), Some(fxk), Some(fuk)) =
             (m.h_basis.get(k), m.fx_basis.get(k), m.fu_basis.get(k))
@@ -216,9 +224,24 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
         };
         h.push((hk, what(&format!("H_BASIS[{name}]"))));
         fx.push((fxk, what(&format!("FX_BASIS[{name}]"))));
-        fu.push(column(fuk, nv, &what(&format!("FU_BASIS[{name}]")))?);
+        if m.n_inputs == 1 {
+            fu.push(column(fuk, nv, &what(&format!("FU_BASIS[{name}]")))?);
+        }
+        fu_stack.push((fuk, what(&format!("FU_BASIS[{name}]"))));
     }
     let h = stacked(&h, nv, nv)?;
+    let fu_basis = if m.n_inputs == 1 {
+        quote! {
+            /// Previous-input-to-gradient bases `Fu_k`, in weight order.
+            pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [#(#fu),*];
+        }
+    } else {
+        let fu = stacked(&fu_stack, nv, m.n_inputs)?;
+        quote! {
+            /// Previous-input-to-gradient bases `Fu_k` (N_VAR × NU each), in weight order.
+            pub const FU_BASIS: [[[f64; NU]; N_VAR]; N_WEIGHTS] = #fu;
+        }
+    };
     let fx = stacked(&fx, nv, m.nx)?;
     let n_fw_weights = fw_basis_columns.len();
     let fw_labels: Vec<(&Matrix, String)> = fw_of_weight
@@ -287,7 +310,7 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
     let h_spans = h_spans.iter().map(|spans| sparsity::spans_literal(spans));
     let gradient_spans = gradient_spans.iter().copied().map(size);
     let schedule = fuzzy::layer(m)?;
-    let logic = template::items(template::SCHEDULED)?;
+    let logic = template::for_inputs(template::SCHEDULED, template::SCHEDULED_INPUTS, m.n_inputs)?;
     Ok(quote! {
         /// Weight-independent Hessian part (slack quadratic penalties).
         pub const H_CONST: [[f64; N_VAR]; N_VAR] = #h_const;
@@ -303,8 +326,7 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
         pub const F_CONST: [f64; N_VAR] = #f_const;
         /// State-to-gradient bases `Fx_k`, in weight order.
         pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = #fx;
-        /// Previous-input-to-gradient bases `Fu_k`, in weight order.
-        pub const FU_BASIS: [[f64; N_VAR]; N_WEIGHTS] = [#(#fu),*];
+        #fu_basis
         #preview
 
         #schedule

@@ -10,14 +10,24 @@ use lower::{FreeResponseTables, SharedTables};
 
 use super::{doc_lines, signal_list, template};
 use crate::error::CodegenError;
-use crate::ir::{DiscreteModel, Matrix, MpcIr};
+use crate::ir::{DiscreteModel, Matrix, MpcIr, Signal};
 use crate::literal::{column, float, matrix, size, vector};
 
 /// The names every controller module re-exports from `shared`: what a user of the controller
 /// reads — its input and output, the QP's sizes, bounds and weights, and the constraint data
 /// `qp_data` returns (`A`, `B_CONST`). The solver's own tables (`A_HAT`, `ROW_SCALE`, the
 /// fallback rows, the free-response map) stay in `shared`.
-pub fn reexports() -> TokenStream {
+/// With several inputs, their number `NU` too.
+pub fn reexports(inputs: usize) -> TokenStream {
+    if inputs != 1 {
+        return quote! {
+            pub use super::shared::{
+                Input, Output, QpData, A, B_CONST, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS,
+                NP, NU, NX, N_CON, N_MOVES, N_SLACK, N_VAR, N_WEIGHTS, SLACK_TOL, U_MAX,
+                WEIGHT_NAMES,
+            };
+        };
+    }
     quote! {
         pub use super::shared::{
             Input, Output, QpData, A, B_CONST, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP,
@@ -36,7 +46,7 @@ pub fn module(
     let consts = size_consts(layout)?;
     let constraints = constraint_consts(layout, model, tables)?;
     let io = io_types(layout, model);
-    let logic = template::items(template::SHARED)?;
+    let logic = template::for_inputs(template::SHARED, template::SHARED_INPUTS, model.m())?;
     Ok(quote! {
         pub mod shared {
             //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
@@ -63,19 +73,24 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
     let n_con = size(m.n_con);
     let n_weights = size(m.weight_names.len());
     let max_iter = proc_macro2::Literal::u32_unsuffixed(m.max_iterations as u32);
-    let u_max = float(m.input_max, "shared::U_MAX")?;
-    let input_scale = float(m.input_scale, "shared::INPUT_SCALE")?;
+    let inputs = input_consts(m)?;
     let names = &m.weight_names;
     let nominal = vector(&m.nominal_weights, "shared::NOMINAL_WEIGHTS")?;
     let fallback = &m.constraints.fallback_rows;
     let n_fallback = size(fallback.len());
     let fallback = fallback.iter().copied().map(size);
+    let moves_doc = if m.n_inputs == 1 {
+        " Optimized moves, Nc + 1."
+    } else {
+        " Optimized move variables, (Nc + 1)·NU, move by move: `z[i]` is input `i % NU` of \
+         move `i / NU`."
+    };
     Ok(quote! {
         /// Number of states.
         pub const NX: usize = #nx;
         /// Prediction horizon Np (length of the preview).
         pub const NP: usize = #np;
-        /// Optimized moves, Nc + 1.
+        #[doc = #moves_doc]
         pub const N_MOVES: usize = #n_moves;
         /// Slack variables (soft output constraints).
         pub const N_SLACK: usize = #n_slack;
@@ -87,10 +102,7 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         pub const N_WEIGHTS: usize = #n_weights;
         /// Dual active-set iteration bound (per solve).
         pub const MAX_ITERATIONS: u32 = #max_iter;
-        /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
-        pub const U_MAX: f64 = #u_max;
-        /// `u = INPUT_SCALE · z[0]`.
-        pub const INPUT_SCALE: f64 = #input_scale;
+        #inputs
         /// A slack above this marks `SoftConstraintsActive`.
         pub const SLACK_TOL: f64 = 1e-9f64;
         /// Weight names, in basis order (`q1 … qN, qu, qdu`).
@@ -101,6 +113,41 @@ fn size_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
         pub const N_FALLBACK: usize = #n_fallback;
         /// Indices of the fallback rows in `A`.
         pub const FALLBACK_ROWS: [usize; N_FALLBACK] = [#(#fallback),*];
+    })
+}
+
+/// `U_MAX` and `INPUT_SCALE`: numbers for one input, arrays after `NU` for several.
+fn input_consts(m: &MpcIr) -> Result<TokenStream, CodegenError> {
+    let (Some(&u_max), Some(&input_scale), 1) =
+        (m.input_max.first(), m.input_scale.first(), m.n_inputs)
+    else {
+        if m.input_max.len() != m.n_inputs || m.input_scale.len() != m.n_inputs {
+            return Err(CodegenError::Invalid(format!(
+                "shared: {} bounds and {} scales for {} inputs",
+                m.input_max.len(),
+                m.input_scale.len(),
+                m.n_inputs
+            )));
+        }
+        let nu = size(m.n_inputs);
+        let u_max = vector(&m.input_max, "shared::U_MAX")?;
+        let input_scale = vector(&m.input_scale, "shared::INPUT_SCALE")?;
+        return Ok(quote! {
+            /// Number of inputs.
+            pub const NU: usize = #nu;
+            /// Actuator bounds: every returned input satisfies `|u[r]| ≤ U_MAX[r]`.
+            pub const U_MAX: [f64; NU] = #u_max;
+            /// `u[r] = INPUT_SCALE[r] · z[r]` (and `z[i·NU + r]` for move `i`).
+            pub const INPUT_SCALE: [f64; NU] = #input_scale;
+        });
+    };
+    let u_max = float(u_max, "shared::U_MAX")?;
+    let input_scale = float(input_scale, "shared::INPUT_SCALE")?;
+    Ok(quote! {
+        /// Actuator bound: every returned input satisfies `|u| ≤ U_MAX`.
+        pub const U_MAX: f64 = #u_max;
+        /// `u = INPUT_SCALE · z[0]`.
+        pub const INPUT_SCALE: f64 = #input_scale;
     })
 }
 
@@ -255,16 +302,29 @@ fn or_default(m: &Matrix, fallback: &str) -> String {
 
 /// `Input`, `Output`, `input_finite` and `input_within`, documented with the plant's signal names and units.
 fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
-    let u = model.input.describe();
-    let unit = model.input.unit_suffix();
+    let u = Signal::describe_all(&model.inputs);
+    let unit = match model.inputs.as_slice() {
+        [one] => one.unit_suffix(),
+        _ => String::new(),
+    };
     let x_doc = format!(" Measured state: {}.", signal_list(&model.states));
-    let u_prev_doc = format!(" Input applied over the last sample, `u(k−1)` ({u}).");
-    let u_doc = format!(" Input to apply now ({u}); always `|u| ≤ U_MAX`.");
+    let several = model.m() != 1;
+    let (u_prev_doc, u_doc) = if several {
+        (
+            format!(" Inputs applied over the last sample, `u(k−1)` ({u})."),
+            format!(" Inputs to apply now ({u}); always `|u[r]| ≤ U_MAX[r]`."),
+        )
+    } else {
+        (
+            format!(" Input applied over the last sample, `u(k−1)` ({u})."),
+            format!(" Input to apply now ({u}); always `|u| ≤ U_MAX`."),
+        )
+    };
     let moves_doc = format!(" The whole move sequence `u(k) … u(k+Nc)`{unit} (clamped like `u`).");
     let (preview, preview_check, preview_within, preview_from) = if m.preview {
         let doc = format!(
             " Disturbance preview `w(k) … w(k+Np−1)` ({}).",
-            model.disturbance.describe()
+            Signal::describe_all(&model.disturbances)
         );
         (
             quote! {
@@ -294,6 +354,58 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
     } else {
         quote! { 0 }
     };
+    if several {
+        return quote! {
+            /// What the controller measures at a sampling instant.
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Input {
+                #[doc = #x_doc]
+                pub x: [f64; NX],
+                #[doc = #u_prev_doc]
+                pub u_prev: [f64; NU],
+                #preview
+            }
+
+            /// What one step returns.
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Output {
+                #[doc = #u_doc]
+                pub u: [f64; NU],
+                #[doc = #moves_doc]
+                pub moves: [f64; N_MOVES],
+                /// Soft-constraint violations, relative to their bounds.
+                pub slack: [f64; N_SLACK],
+                /// Why the step returned this.
+                pub status: Status,
+                /// Dual active-set iterations (every solve of the step, fallbacks included).
+                pub iterations: u32,
+                /// The weights the step used.
+                pub weights: [f64; N_WEIGHTS],
+            }
+
+            /// Whether every number of the input is finite.
+            pub(super) fn input_finite(input: &Input) -> bool {
+                super::all_finite(&input.x) && super::all_finite(&input.u_prev) #preview_check
+            }
+
+            /// Whether every number of the input is at most `limit` in magnitude (false for
+            /// NaN): with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
+            pub(super) fn input_within(input: &Input, limit: f64) -> bool {
+                all_within(&input.x, limit) && all_within(&input.u_prev, limit) #preview_within
+            }
+
+            /// Samples of preview in `Input` (0: none).
+            pub(super) const N_PREVIEW: usize = #n_preview;
+
+            /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
+            /// `u_prev` of `NU`, the first `N_PREVIEW` of `preview`.
+            pub(super) fn input_from(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
+                let x: [f64; NX] = x.try_into().ok()?;
+                let u_prev: [f64; NU] = u_prev.try_into().ok()?;
+                #preview_from
+            }
+        };
+    }
     quote! {
         /// What the controller measures at a sampling instant.
         #[derive(Clone, Copy, Debug, PartialEq)]

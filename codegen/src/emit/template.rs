@@ -19,6 +19,81 @@ pub const SCHEDULED: &str = include_str!("../runtime/scheduled.rs");
 /// The T–S fuzzy layer: `schedule`.
 pub const FUZZY: &str = include_str!("../runtime/fuzzy.rs");
 
+/// Overlays of `SHARED`, `FIXED`, `SCHEDULED`, `FUZZY` for a plant with several inputs
+/// (`src/runtime/inputs/`): each of their items replaces the template's item of the same name
+/// ([`items_with`]).
+pub const SHARED_INPUTS: &str = include_str!("../runtime/inputs/shared.rs");
+/// See [`SHARED_INPUTS`].
+pub const FIXED_INPUTS: &str = include_str!("../runtime/inputs/fixed.rs");
+/// See [`SHARED_INPUTS`].
+pub const SCHEDULED_INPUTS: &str = include_str!("../runtime/inputs/scheduled.rs");
+/// See [`SHARED_INPUTS`].
+pub const FUZZY_INPUTS: &str = include_str!("../runtime/inputs/fuzzy.rs");
+
+/// The template `source` for a plant with `inputs` inputs: its items as they are for one
+/// input, else with each item of `overlay` in place of the item of the same name.
+pub fn for_inputs(source: &str, overlay: &str, inputs: usize) -> Result<TokenStream, CodegenError> {
+    if inputs == 1 {
+        items(source)
+    } else {
+        items_with(source, overlay)
+    }
+}
+
+/// The items of `source` with every item of `overlay` in place of the item of the same name
+/// (a function by its name, an `impl` by its trait and type); an overlay item that replaces
+/// nothing is refused (the overlay has fallen out of step with its template).
+pub fn items_with(source: &str, overlay: &str) -> Result<TokenStream, CodegenError> {
+    let parse = |text: &str| syn::parse_file(text).map_err(|e| CodegenError::Syntax(e.to_string()));
+    let (file, extra) = (parse(source)?, parse(overlay)?);
+    let mut used = vec![false; extra.items.len()];
+    let items: Vec<&syn::Item> = file
+        .items
+        .iter()
+        .map(|item| {
+            let name = item_name(item);
+            match extra
+                .items
+                .iter()
+                .position(|o| name.is_some() && item_name(o) == name)
+            {
+                Some(k) => {
+                    used[k] = true;
+                    &extra.items[k]
+                }
+                None => item,
+            }
+        })
+        .collect();
+    if let Some(k) = used.iter().position(|u| !u) {
+        return Err(CodegenError::Invalid(format!(
+            "template overlay item {:?} replaces no template item",
+            item_name(&extra.items[k])
+        )));
+    }
+    let attrs = &file.attrs;
+    Ok(quote! {
+        #(#attrs)*
+        #(#items)*
+    })
+}
+
+/// What an overlay item is matched by: a function's name, an `impl`'s trait and type.
+fn item_name(item: &syn::Item) -> Option<String> {
+    match item {
+        syn::Item::Fn(f) => Some(f.sig.ident.to_string()),
+        syn::Item::Impl(i) => {
+            let self_ty = &i.self_ty;
+            let name = match &i.trait_ {
+                Some((path, _)) => quote! { impl #path for #self_ty },
+                None => quote! { impl #self_ty },
+            };
+            Some(name.to_string())
+        }
+        _ => None,
+    }
+}
+
 /// The items of a template (inner attributes and docs included), as tokens.
 pub fn items(source: &str) -> Result<TokenStream, CodegenError> {
     let file = syn::parse_file(source).map_err(|e| CodegenError::Syntax(e.to_string()))?;

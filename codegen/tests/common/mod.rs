@@ -221,7 +221,11 @@ fn mpc_ir(
             b_const.push(1.0);
             bx.extend(vec![0.0; s.nx]);
             bw.extend(vec![0.0; s.np]);
-            rows.push(ConstraintRow::Input { bound, step: i });
+            rows.push(ConstraintRow::Input {
+                bound,
+                step: i,
+                input: 0,
+            });
         }
     }
     for g in 0..groups {
@@ -281,14 +285,14 @@ fn mpc_ir(
         rows: FuzzyInputIr {
             signal: "y0".into(),
             c: (0..s.nx).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect(),
-            d: 0.0,
+            d: vec![0.0],
             peaks: peaks(-0.1, 0.1, 3),
             width: 0.1,
         },
         columns: FuzzyInputIr {
             signal: "y1".into(),
             c: random(rng, 1, s.nx, 1.0),
-            d: 1e-3,
+            d: vec![1e-3],
             peaks: peaks(-1.0, 1.0, 4),
             width: 2.0 / 3.0,
         },
@@ -352,13 +356,14 @@ fn mpc_ir(
         summary: format!("fixture controller `{name}`"),
         nx: s.nx,
         np: s.np,
+        n_inputs: 1,
         n_moves: s.n_moves,
         n_slack,
         n_var,
         n_con,
         preview: s.preview,
-        input_scale: 1000.0,
-        input_max: 1000.0,
+        input_scale: vec![1000.0],
+        input_max: vec![1000.0],
         max_iterations: 40,
         weight_names,
         nominal_weights,
@@ -401,8 +406,8 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
     let model = DiscreteModel {
         t: 0.01,
         discretization: Discretization::Euler,
-        input: Signal::new("u", Some("V")),
-        disturbance: Signal::new("w", None),
+        inputs: vec![Signal::new("u", Some("V"))],
+        disturbances: vec![Signal::new("w", None)],
         states: (0..nx)
             .map(|i| Signal::new(&format!("x{i}"), None))
             .collect(),
@@ -412,6 +417,7 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
         f: matrix("F", nx, 1, random(&mut rng, nx, 1, 0.01)),
         c: matrix("C", 2, nx, random(&mut rng, 2, nx, 1.0)),
         d: matrix("D", 2, 1, vec![0.0, 1e-3]),
+        e: matrix("E", 2, 1, vec![0.0, 0.0]),
     };
     let lqr = s.lqr.then(|| LqrIr {
         k: matrix("K", 1, nx, random(&mut rng, 1, nx, 500.0)),
@@ -423,7 +429,7 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
                 .map(|i| if i % (nx + 1) == 0 { 1.0 } else { 0.0 })
                 .collect(),
         ),
-        u_max: 1000.0,
+        u_max: vec![1000.0],
     });
     let mut mpc = Vec::new();
     if s.mpc {

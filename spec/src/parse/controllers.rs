@@ -5,11 +5,13 @@ use super::value::{Item, Rule, Table};
 use crate::model::{Controllers, FractionalScheme, Lqr, MpcController};
 
 /// What the controllers section needs to know about the rest of the spec.
-pub(crate) struct Context {
+pub(crate) struct Context<'a> {
     /// Number of cost outputs N, when the cost is valid.
     pub n_cost: Option<usize>,
     /// Whether the spec has a `[fuzzy]` section.
     pub has_fuzzy: bool,
+    /// The plant's input names, when the plant is valid.
+    pub inputs: Option<&'a [String]>,
 }
 
 /// Reads `[controllers]`.
@@ -17,7 +19,9 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Controll
     let table = root.require_sub(cx, "controllers")?;
     table.check_keys(cx, &["passive", "lqr", "mpc", "tsfo_mpc"]);
     let passive = table.get("passive").map_or(Some(true), |i| i.bool(cx));
-    let lqr = optional(cx, &table, "lqr", |cx, t| lqr(cx, t, ctx.n_cost));
+    let lqr = optional(cx, &table, "lqr", |cx, t| {
+        lqr(cx, t, ctx.n_cost, ctx.inputs)
+    });
     let mpc = optional(cx, &table, "mpc", plain_mpc);
     let tsfo_mpc = optional(cx, &table, "tsfo_mpc", |cx, t| {
         tsfo_mpc(cx, t, ctx.has_fuzzy)
@@ -57,8 +61,13 @@ fn optional<T>(
     }
 }
 
-/// `[controllers.lqr]`: `q` (one per cost output, ≥ 0) and `r > 0`.
-fn lqr(cx: &mut Cx, table: &Table, n_cost: Option<usize>) -> Option<Lqr> {
+/// `[controllers.lqr]`: `q` (one per cost output, ≥ 0) and `r > 0` (per input).
+fn lqr(
+    cx: &mut Cx,
+    table: &Table,
+    n_cost: Option<usize>,
+    inputs: Option<&[String]>,
+) -> Option<Lqr> {
     table.check_keys(cx, &["q", "r"]);
     let q = table
         .require(
@@ -68,8 +77,12 @@ fn lqr(cx: &mut Cx, table: &Table, n_cost: Option<usize>) -> Option<Lqr> {
         )
         .and_then(|item| item.f64_vec(cx, Rule::NonNegative, n_cost, "one per [mpc.cost] output"));
     let r = table
-        .require(cx, "r", "the input weight (> 0)")
-        .and_then(|item| item.positive(cx));
+        .require(
+            cx,
+            "r",
+            &format!("the input weight (> 0): {}", super::mpc::PER_INPUT),
+        )
+        .and_then(|item| item.per_input(cx, Rule::Positive, inputs));
     Some(Lqr { q: q?, r: r? })
 }
 

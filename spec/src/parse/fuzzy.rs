@@ -1,7 +1,7 @@
 //! `[fuzzy]`: the T–S weight scheduler (§6, Tables 2–5).
 
 use super::cx::Cx;
-use super::names::{reference, weight};
+use super::names::{WeightSet, reference};
 use super::value::{Item, Rule, Table, num};
 use crate::model::{Fuzzy, FuzzyInput, FuzzyTable, Membership, Precision};
 
@@ -9,14 +9,14 @@ use crate::model::{Fuzzy, FuzzyInput, FuzzyTable, Membership, Precision};
 pub(crate) const MAX_SETS: u64 = 32;
 
 /// Reads `[fuzzy]` if present: `Some(None)` when absent, `None` when invalid.
-/// `outputs` are the plant outputs, `n_cost` the number of cost outputs, `precision` the
+/// `outputs` are the plant outputs, `weights` the cost's weights, `precision` the
 /// emitted code's (`[codegen] precision`, when valid), in which the sets must be
 /// representable.
 pub(crate) fn parse(
     cx: &mut Cx,
     root: &Table,
     outputs: Option<&[String]>,
-    n_cost: Option<usize>,
+    weights: Option<WeightSet>,
     precision: Option<Precision>,
 ) -> Option<Option<Fuzzy>> {
     let Some(table) = root.sub(cx, "fuzzy") else {
@@ -38,7 +38,7 @@ pub(crate) fn parse(
     );
     let tables = table
         .require(cx, "table", "one or more `[[fuzzy.table]]` entries")
-        .and_then(|item| tables(cx, &item, shape, n_cost));
+        .and_then(|item| tables(cx, &item, shape, weights));
     Some(Some(Fuzzy {
         rows: rows?,
         columns: columns?,
@@ -206,7 +206,7 @@ fn tables(
     cx: &mut Cx,
     item: &Item,
     shape: (Option<usize>, Option<usize>),
-    n_cost: Option<usize>,
+    weights: Option<WeightSet>,
 ) -> Option<Vec<FuzzyTable>> {
     let elements = item.array(cx)?;
     if elements.is_empty() {
@@ -226,8 +226,8 @@ fn tables(
         };
         table.check_keys(cx, &["weight", "gain", "values"]);
         let weight_item = table.require(cx, "weight", "a weight name (`q1`…, `qu`, `qdu`)");
-        let weight = match (&weight_item, n_cost) {
-            (Some(w), Some(n)) => weight(cx, w, n),
+        let weight = match (&weight_item, weights) {
+            (Some(w), Some(set)) => set.resolve(cx, w),
             _ => None,
         };
         let duplicate = matches!(weight, Some(w) if out.iter().any(|t| t.weight == w));
@@ -236,7 +236,10 @@ fn tables(
                 .at(
                     it.span(),
                     &it.key,
-                    format!("weight `{}` already has a table", w.name()),
+                    format!(
+                        "weight `{}` already has a table",
+                        w.name(weights.map_or(&[], |s| s.inputs))
+                    ),
                 )
                 .hint("each weight is scheduled by at most one table");
             cx.emit(d);

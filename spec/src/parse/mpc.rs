@@ -10,13 +10,15 @@ pub(crate) const MAX_HORIZON: u64 = 1000;
 /// Default bound on the dual active-set iterations.
 pub(crate) const DEFAULT_MAX_ITERATIONS: u64 = 50;
 
-/// Reads `[mpc]`; `outputs` (the plant's output names) resolve signal names.
+/// Reads `[mpc]`; `outputs` (the plant's output names) resolve signal names, `inputs` (its
+/// input names) key the per-input values.
 /// Also returns the number of cost outputs N (it names the weights `q1 … qN`)
 /// whenever the cost's output list is valid, even if the rest is not.
 pub(crate) fn parse(
     cx: &mut Cx,
     root: &Table,
     outputs: Option<&[String]>,
+    inputs: Option<&[String]>,
 ) -> (Option<MpcSetup>, Option<usize>) {
     let Some(table) = root.require_sub(cx, "mpc") else {
         return (None, None);
@@ -58,15 +60,15 @@ pub(crate) fn parse(
         });
     let constraints = table
         .require_sub(cx, "constraints")
-        .and_then(|t| constraints(cx, &t, outputs));
+        .and_then(|t| constraints(cx, &t, outputs, inputs));
     let cost_table = table.require_sub(cx, "cost");
     let cost_outputs = cost_table.as_ref().and_then(|t| {
         t.require(cx, "outputs", "an array of plant output names")
             .and_then(|item| cost_outputs(cx, &item, outputs))
     });
     let n_cost = cost_outputs.as_ref().map(Vec::len);
-    let input_max = constraints.as_ref().map(|c| c.input_max);
-    let cost = cost_table.and_then(|t| cost(cx, &t, cost_outputs, input_max));
+    let input_max = constraints.as_ref().map(|c| c.input_max.clone());
+    let cost = cost_table.and_then(|t| cost(cx, &t, cost_outputs, input_max, inputs));
     let setup = (|| {
         Some(MpcSetup {
             np: np? as usize,
@@ -103,12 +105,17 @@ fn control_horizon(cx: &mut Cx, table: &Table, np: Option<u64>) -> Option<u64> {
     }
 }
 
+/// What a per-input value may be written as.
+pub(crate) const PER_INPUT: &str =
+    "a number (every input), an array with one per input, or a table by input name";
+
 /// `[mpc.cost]` given its (already read) outputs; `input_max` is the default input scale.
 fn cost(
     cx: &mut Cx,
     table: &Table,
     outputs: Option<Vec<usize>>,
-    input_max: Option<f64>,
+    input_max: Option<Vec<f64>>,
+    inputs: Option<&[String]>,
 ) -> Option<Cost> {
     table.check_keys(
         cx,
@@ -119,18 +126,22 @@ fn cost(
         .require(cx, "q", "an array of weights ≥ 0, one per cost output")
         .and_then(|item| item.f64_vec(cx, Rule::NonNegative, n, "one per cost output"));
     let qu = table
-        .require(cx, "qu", "the input weight (≥ 0)")
-        .and_then(|item| item.non_negative(cx));
+        .require(cx, "qu", &format!("the input weight (≥ 0): {PER_INPUT}"))
+        .and_then(|item| item.per_input(cx, Rule::NonNegative, inputs));
     let qdu = table
-        .require(cx, "qdu", "the input-rate weight (≥ 0)")
-        .and_then(|item| item.non_negative(cx));
+        .require(
+            cx,
+            "qdu",
+            &format!("the input-rate weight (≥ 0): {PER_INPUT}"),
+        )
+        .and_then(|item| item.per_input(cx, Rule::NonNegative, inputs));
     let output_scale = match table.get("output_scale") {
         None => n.map(|n| vec![1.0; n]),
         Some(item) => item.f64_vec(cx, Rule::Positive, n, "one per cost output"),
     };
     let input_scale = match table.get("input_scale") {
         None => input_max,
-        Some(item) => item.positive(cx),
+        Some(item) => item.per_input(cx, Rule::Positive, inputs),
     };
     Some(Cost {
         outputs: outputs?,
@@ -177,11 +188,20 @@ fn cost_outputs(cx: &mut Cx, item: &Item, outputs: Option<&[String]>) -> Option<
 }
 
 /// `[mpc.constraints]`.
-fn constraints(cx: &mut Cx, table: &Table, outputs: Option<&[String]>) -> Option<Constraints> {
+fn constraints(
+    cx: &mut Cx,
+    table: &Table,
+    outputs: Option<&[String]>,
+    inputs: Option<&[String]>,
+) -> Option<Constraints> {
     table.check_keys(cx, &["input_max", "output"]);
     let input_max = table
-        .require(cx, "input_max", "the actuator limit in N (> 0)")
-        .and_then(|item| item.positive(cx));
+        .require(
+            cx,
+            "input_max",
+            &format!("the actuator limit (> 0, in the input's unit): {PER_INPUT}"),
+        )
+        .and_then(|item| item.per_input(cx, Rule::Positive, inputs));
     let outputs = match table.get("output") {
         None => Some(Vec::new()),
         Some(item) => output_constraints(cx, &item, outputs),

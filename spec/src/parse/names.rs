@@ -250,45 +250,55 @@ pub(crate) fn reference(
     None
 }
 
-/// The weight names of a cost with `n` outputs: `q1 … qN, qu, qdu` (basis order).
-pub(crate) fn weight_names(n: usize) -> Vec<String> {
-    (0..n)
-        .map(Weight::Q)
-        .chain([Weight::Qu, Weight::Qdu])
-        .map(Weight::name)
-        .collect()
+/// The weights of a cost: its number of outputs and the plant's input names.
+#[derive(Clone, Copy)]
+pub(crate) struct WeightSet<'a> {
+    /// Number of cost outputs N (weights `q1 … qN`).
+    pub n: usize,
+    /// The plant's input names (a `qu`, `qdu` each).
+    pub inputs: &'a [String],
 }
 
-/// The weight called `name` in a cost with `n` outputs.
-pub(crate) fn weight_from_name(name: &str, n: usize) -> Option<Weight> {
-    match name {
-        "qu" => Some(Weight::Qu),
-        "qdu" => Some(Weight::Qdu),
-        _ => (0..n).map(Weight::Q).find(|w| w.name() == name),
+impl WeightSet<'_> {
+    /// Every weight name, in basis order (`q1 … qN`, then `qu`, `qdu` of each input).
+    pub fn names(self) -> Vec<String> {
+        Weight::all(self.n, self.inputs.len())
+            .into_iter()
+            .map(|w| w.name(self.inputs))
+            .collect()
     }
-}
 
-/// Resolves a weight name (`q1 … qN`, `qu`, `qdu`), listing them on error.
-pub(crate) fn weight(cx: &mut Cx, item: &Item, n: usize) -> Option<Weight> {
-    let name = item.str(cx)?;
-    if let Some(w) = weight_from_name(name, n) {
-        return Some(w);
+    /// The weight called `name`.
+    pub fn from_name(self, name: &str) -> Option<Weight> {
+        Weight::all(self.n, self.inputs.len())
+            .into_iter()
+            .find(|w| w.name(self.inputs) == name)
     }
-    let names = weight_names(n);
-    let names: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut d = cx
-        .at(item.span(), &item.key, format!("unknown weight `{name}`"))
-        .expected(one_of(&names));
-    let listing = format!(
-        "the cost has {n} outputs, so its weights are {}",
-        names.join(", ")
-    );
-    d = match did_you_mean(name, &names) {
-        Some(hint) => d.hint(format!("{hint} ({listing})")),
-        None => d.hint(listing),
-    };
-    cx.emit(d);
-    None
+
+    /// Resolves a weight name, listing them on error.
+    pub fn resolve(self, cx: &mut Cx, item: &Item) -> Option<Weight> {
+        let name = item.str(cx)?;
+        if let Some(w) = self.from_name(name) {
+            return Some(w);
+        }
+        let names = self.names();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        let mut d = cx
+            .at(item.span(), &item.key, format!("unknown weight `{name}`"))
+            .expected(one_of(&names));
+        let listing = format!(
+            "the cost has {} outputs and {} inputs, so its weights are {}",
+            self.n,
+            self.inputs.len(),
+            names.join(", ")
+        );
+        d = match did_you_mean(name, &names) {
+            Some(hint) => d.hint(format!("{hint} ({listing})")),
+            None => d.hint(listing),
+        };
+        cx.emit(d);
+        None
+    }
 }
 
 #[cfg(test)]
@@ -297,16 +307,30 @@ mod tests {
 
     #[test]
     fn weights_round_trip() {
-        let names = weight_names(3);
-        assert_eq!(names, ["q1", "q2", "q3", "qu", "qdu"]);
-        for (i, name) in names.iter().enumerate() {
-            let w = weight_from_name(name, 3).unwrap();
-            assert_eq!(&w.name(), name);
-            assert_eq!(weight_names(3).iter().position(|n| *n == w.name()), Some(i));
+        let one = ["u".to_string()];
+        let two = ["front".to_string(), "rear".to_string()];
+        let cases: [(WeightSet, &[&str]); 2] = [
+            (
+                WeightSet { n: 3, inputs: &one },
+                &["q1", "q2", "q3", "qu", "qdu"],
+            ),
+            (
+                WeightSet { n: 1, inputs: &two },
+                &["q1", "qu_front", "qu_rear", "qdu_front", "qdu_rear"],
+            ),
+        ];
+        for (set, expected) in cases {
+            let names = set.names();
+            assert_eq!(names, expected);
+            for (i, name) in names.iter().enumerate() {
+                let w = set.from_name(name).unwrap();
+                assert_eq!(&w.name(set.inputs), name);
+                assert_eq!(w.index(set.n, set.inputs.len()), i);
+            }
+            for bad in ["q4", "q0", "q01", "qu_u", "qu_middle"] {
+                assert_eq!(set.from_name(bad), None, "{bad}");
+            }
         }
-        assert_eq!(weight_from_name("q4", 3), None);
-        assert_eq!(weight_from_name("q0", 3), None);
-        assert_eq!(weight_from_name("q01", 3), None);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use super::cx::Cx;
 use super::names::{check_identifier, identifier_list};
 use super::value::{Item, Rule, Table};
-use crate::model::{Plant, PlantKind, QuarterCar, Signals};
+use crate::model::{Channel, Plant, PlantKind, QuarterCar};
 
 /// The ways a plant can be written.
 #[derive(Clone, Copy, PartialEq)]
@@ -46,14 +46,19 @@ const STATE_SPACE_KEYS: &[&str] = &[
     "f",
     "c",
     "d",
+    "e",
+    "output_units",
 ];
 
-/// Reads `[plant]`: the plant when valid, and its output names whenever
-/// they are known (so references to outputs are checked even when, say, a
-/// mass is negative).
-pub(crate) fn parse(cx: &mut Cx, root: &Table) -> (Option<Plant>, Option<Vec<String>>) {
+/// What `[plant]` gives the rest of the spec: the plant when valid, and its output and input
+/// names whenever they are known (so references to them are checked even when, say, a mass
+/// is negative).
+type Parsed = (Option<Plant>, Option<Vec<String>>, Option<Vec<String>>);
+
+/// Reads `[plant]` (see [`Parsed`]).
+pub(crate) fn parse(cx: &mut Cx, root: &Table) -> Parsed {
     let Some(table) = root.require_sub(cx, "plant") else {
-        return (None, None);
+        return (None, None, None);
     };
     let kind = table
         .require(cx, "kind", "`\"quarter_car\"` or `\"state_space\"`")
@@ -70,12 +75,23 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> (Option<Plant>, Option<Vec<Str
         Some(Kind::QuarterCar) => {
             table.check_keys(cx, QUARTER_CAR_KEYS);
             let outputs = QuarterCar::OUTPUT_NAMES.map(String::from).to_vec();
-            let signals = signals(cx, &table, Signals::quarter_car());
             let plant = quarter_car(cx, &table).map(|q| q.plant());
-            let plant = plant
-                .zip(signals)
-                .map(|(plant, signals)| Plant { signals, ..plant });
-            (plant, Some(outputs))
+            let plant = plant.and_then(|plant| {
+                let inputs = described(cx, &table, plant.inputs.clone(), INPUT_LABEL_KEYS, "input");
+                let disturbances = described(
+                    cx,
+                    &table,
+                    plant.disturbances.clone(),
+                    DISTURBANCE_LABEL_KEYS,
+                    "disturbance",
+                );
+                Some(Plant {
+                    inputs: inputs?,
+                    disturbances: disturbances?,
+                    ..plant
+                })
+            });
+            (plant, Some(outputs), Some(vec!["u".to_string()]))
         }
         Some(Kind::StateSpace) => {
             table.check_keys(cx, STATE_SPACE_KEYS);
@@ -85,7 +101,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> (Option<Plant>, Option<Vec<Str
             let mut all = STATE_SPACE_KEYS.to_vec();
             all.extend_from_slice(&QUARTER_CAR_KEYS[1..6]);
             table.check_keys(cx, &all);
-            (None, None)
+            (None, None, None)
         }
     }
 }
@@ -144,9 +160,9 @@ fn at_most(
     None
 }
 
-/// `ẋ = A x + B u + F w`, `y = C x + D u` with consistent dimensions,
+/// `ẋ = A x + B u + F w`, `y = C x + D u + E w` with consistent dimensions,
 /// and the output names when they are valid.
-fn state_space(cx: &mut Cx, table: &Table) -> (Option<Plant>, Option<Vec<String>>) {
+fn state_space(cx: &mut Cx, table: &Table) -> Parsed {
     let states = table
         .require(cx, "states", "an array of state names")
         .and_then(|item| {
@@ -159,78 +175,221 @@ fn state_space(cx: &mut Cx, table: &Table) -> (Option<Plant>, Option<Vec<String>
             let list = identifier_list(cx, &item);
             at_most(cx, &item, list, MAX_OUTPUTS, "outputs")
         });
-    let input = signal_name(cx, table, "input", "u");
-    let disturbance = signal_name(cx, table, "disturbance", "w");
+    let inputs = channel_names(cx, table, "input", "u", MAX_INPUTS, "inputs");
+    let disturbances = channel_names(
+        cx,
+        table,
+        "disturbance",
+        "w",
+        MAX_DISTURBANCES,
+        "disturbances",
+    );
     let n = states.as_ref().map(Vec::len);
     let p = outputs.as_ref().map(Vec::len);
+    let m = inputs.as_ref().map(Vec::len);
+    let nd = disturbances.as_ref().map(Vec::len);
     let a = table
         .require(cx, "a", "an n×n matrix (array of rows)")
         .and_then(|item| item.matrix(cx, n, n, "n × n, n = number of states"));
-    let b = table.require(cx, "b", "an array, one entry per state");
-    let b = column(cx, b, n, "states");
+    let b = table
+        .require(
+            cx,
+            "b",
+            "one entry per state (one input), or an n × m matrix",
+        )
+        .and_then(|item| {
+            columns(
+                cx,
+                &item,
+                n,
+                m,
+                "n × m: a row per state, a column per input",
+            )
+        });
     let c = table
         .require(cx, "c", "a p×n matrix (array of rows)")
         .and_then(|item| item.matrix(cx, p, n, "p × n, p = number of outputs"));
-    let f = optional_column(cx, table.get("f"), n, "states");
-    let d = optional_column(cx, table.get("d"), p, "outputs");
-    let names = outputs.clone();
-    let defaults = Signals {
-        input_label: input.clone().unwrap_or_default(),
-        input_unit: String::new(),
-        disturbance_label: disturbance.clone().unwrap_or_default(),
-        disturbance_unit: String::new(),
+    let mut optional =
+        |key: &str, rows: Option<usize>, cols: Option<usize>, what: &str| match table.get(key) {
+            None => Some(None),
+            Some(item) => columns(cx, &item, rows, cols, what).map(Some),
+        };
+    let f = optional(
+        "f",
+        n,
+        nd,
+        "n × d: a row per state, a column per disturbance",
+    );
+    let d = optional("d", p, m, "p × m: a row per output, a column per input");
+    let e = optional(
+        "e",
+        p,
+        nd,
+        "p × d: a row per output, a column per disturbance",
+    );
+    let output_units = match table.get("output_units") {
+        None => p.map(|p| vec![String::new(); p]),
+        Some(item) => labels(cx, &item, p, "one unit per output"),
     };
-    let signals = signals(cx, table, defaults);
+    let names = outputs.clone();
+    let input_names = inputs.clone();
+    let inputs = inputs
+        .and_then(|names| described(cx, table, unlabelled(&names), INPUT_LABEL_KEYS, "input"));
+    let disturbances = disturbances.and_then(|names| {
+        described(
+            cx,
+            table,
+            unlabelled(&names),
+            DISTURBANCE_LABEL_KEYS,
+            "disturbance",
+        )
+    });
     let plant = (|| {
-        let (states, outputs) = (states?, outputs?);
-        let zeros = |len: usize| vec![0.0; len];
+        let (states, outputs, inputs, disturbances) = (states?, outputs?, inputs?, disturbances?);
+        let zeros = |rows: usize, cols: usize| vec![vec![0.0; cols]; rows];
+        let (n, p, m, nd) = (
+            states.len(),
+            outputs.len(),
+            inputs.len(),
+            disturbances.len(),
+        );
         Some(Plant {
             kind: PlantKind::StateSpace,
-            f: f?.unwrap_or_else(|| zeros(states.len())),
-            d: d?.unwrap_or_else(|| zeros(outputs.len())),
+            f: f?.unwrap_or_else(|| zeros(n, nd)),
+            d: d?.unwrap_or_else(|| zeros(p, m)),
+            e: e?.unwrap_or_else(|| zeros(p, nd)),
             states,
-            input: input?,
-            disturbance: disturbance?,
+            inputs,
+            disturbances,
             outputs,
+            output_units: output_units?,
             a: a?,
             b: b?,
             c: c?,
-            signals: signals?,
         })
     })();
-    (plant, names)
+    (plant, names, input_names)
 }
 
-/// The name of the input or the disturbance (default `default`).
-fn signal_name(cx: &mut Cx, table: &Table, key: &str, default: &str) -> Option<String> {
+/// The most control inputs a plant may have.
+pub const MAX_INPUTS: usize = 16;
+
+/// The most disturbances a plant may have.
+pub const MAX_DISTURBANCES: usize = 16;
+
+/// `input_label`, `input_unit`: what the inputs are and their units.
+const INPUT_LABEL_KEYS: [&str; 2] = ["input_label", "input_unit"];
+/// `disturbance_label`, `disturbance_unit`.
+const DISTURBANCE_LABEL_KEYS: [&str; 2] = ["disturbance_label", "disturbance_unit"];
+
+/// The names of the inputs or the disturbances: one name (a string) or an array of them
+/// (default: one channel called `default`).
+fn channel_names(
+    cx: &mut Cx,
+    table: &Table,
+    key: &str,
+    default: &str,
+    max: usize,
+    what: &str,
+) -> Option<Vec<String>> {
     let Some(item) = table.get(key) else {
-        return Some(default.to_string());
+        return Some(vec![default.to_string()]);
     };
+    if item.value().as_array().is_some() {
+        let list = identifier_list(cx, &item);
+        return at_most(cx, &item, list, max, what);
+    }
     let name = item.str(cx)?;
-    check_identifier(cx, name, item.span(), &item.key).then(|| name.to_string())
+    check_identifier(cx, name, item.span(), &item.key).then(|| vec![name.to_string()])
+}
+
+/// The channels `defaults` with their labels and units from the keys `keys` (`*_label`,
+/// `*_unit`: a string for every channel, or an array with one per channel; default: those of
+/// `defaults`).
+fn described(
+    cx: &mut Cx,
+    table: &Table,
+    defaults: Vec<Channel>,
+    keys: [&str; 2],
+    what: &str,
+) -> Option<Vec<Channel>> {
+    let count = defaults.len();
+    let mut read = |key: &str, defaults: Vec<String>| match table.get(key) {
+        None => Some(defaults),
+        Some(item) if item.value().as_array().is_some() => {
+            labels(cx, &item, Some(count), &format!("one per {what}"))
+        }
+        Some(item) => label(cx, &item).map(|l| vec![l; count]),
+    };
+    let label_list = read(keys[0], defaults.iter().map(|c| c.label.clone()).collect());
+    let unit_list = read(keys[1], defaults.iter().map(|c| c.unit.clone()).collect());
+    let (label_list, unit_list) = (label_list?, unit_list?);
+    Some(
+        defaults
+            .into_iter()
+            .zip(label_list)
+            .zip(unit_list)
+            .map(|((channel, label), unit)| Channel {
+                label,
+                unit,
+                ..channel
+            })
+            .collect(),
+    )
+}
+
+/// Channels called `names`, each labelled with its name and without a unit.
+fn unlabelled(names: &[String]) -> Vec<Channel> {
+    names.iter().map(|n| Channel::new(n, n, "")).collect()
+}
+
+/// An array of `count` labels.
+fn labels(cx: &mut Cx, item: &Item, count: Option<usize>, what: &str) -> Option<Vec<String>> {
+    let elements = item.array(cx)?;
+    if let Some(count) = count
+        && elements.len() != count
+    {
+        let d = cx
+            .at(
+                item.span(),
+                &item.key,
+                format!(
+                    "`{}` has {} entries, expected {count}",
+                    item.short_key(),
+                    elements.len()
+                ),
+            )
+            .expected(format!("{count} strings ({what})"));
+        cx.emit(d);
+        return None;
+    }
+    let list: Vec<Option<String>> = elements.iter().map(|e| label(cx, e)).collect();
+    list.into_iter().collect()
+}
+
+/// A `rows × cols` matrix written as an array of rows; when it has one column, also as a
+/// plain array of `rows` entries.
+fn columns(
+    cx: &mut Cx,
+    item: &Item,
+    rows: Option<usize>,
+    cols: Option<usize>,
+    what: &str,
+) -> Option<Vec<Vec<f64>>> {
+    let nested = item
+        .value()
+        .as_array()
+        .and_then(|a| a.iter().next())
+        .is_some_and(|first| first.get_ref().as_array().is_some());
+    if nested || cols.is_some_and(|c| c != 1) {
+        return item.matrix(cx, rows, cols, what);
+    }
+    let entries = item.f64_vec(cx, Rule::Any, rows, what)?;
+    Some(entries.into_iter().map(|v| vec![v]).collect())
 }
 
 /// Longest accepted label or unit, in characters.
 const MAX_LABEL_CHARS: usize = 40;
-
-/// `[plant]` `input_label`, `input_unit`, `disturbance_label`, `disturbance_unit`,
-/// each defaulting to the matching entry of `defaults`.
-fn signals(cx: &mut Cx, table: &Table, defaults: Signals) -> Option<Signals> {
-    let mut text = |key: &str, default: String| match table.get(key) {
-        None => Some(default),
-        Some(item) => label(cx, &item),
-    };
-    let input_label = text(SIGNAL_KEYS[0], defaults.input_label);
-    let input_unit = text(SIGNAL_KEYS[1], defaults.input_unit);
-    let disturbance_label = text(SIGNAL_KEYS[2], defaults.disturbance_label);
-    let disturbance_unit = text(SIGNAL_KEYS[3], defaults.disturbance_unit);
-    Some(Signals {
-        input_label: input_label?,
-        input_unit: input_unit?,
-        disturbance_label: disturbance_label?,
-        disturbance_unit: disturbance_unit?,
-    })
-}
 
 /// A short printable label for tables and plots: no control characters and none
 /// of the characters that would break a Markdown table or an SVG text (`|<>&` and
@@ -258,25 +417,5 @@ fn label(cx: &mut Cx, item: &Item) -> Option<String> {
             cx.emit(d);
             None
         }
-    }
-}
-
-/// A required vector of `len` entries.
-fn column(cx: &mut Cx, item: Option<Item>, len: Option<usize>, what: &str) -> Option<Vec<f64>> {
-    item?.f64_vec(cx, Rule::Any, len, &format!("one per {what}"))
-}
-
-/// An optional vector: `Some(None)` when absent, `None` when invalid.
-fn optional_column(
-    cx: &mut Cx,
-    item: Option<Item>,
-    len: Option<usize>,
-    what: &str,
-) -> Option<Option<Vec<f64>>> {
-    match item {
-        None => Some(None),
-        Some(item) => item
-            .f64_vec(cx, Rule::Any, len, &format!("one per {what}"))
-            .map(Some),
     }
 }

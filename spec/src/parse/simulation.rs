@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::cx::Cx;
-use super::names::check_identifier;
+use super::names::{WeightSet, check_identifier};
 use super::road_csv;
 use super::sweep;
 use super::value::{Item, Table, num};
@@ -22,8 +22,8 @@ const MAX_SEEDS: u64 = 1000;
 pub(crate) struct Context<'a> {
     /// Controller sampling period T, when valid.
     pub period: Option<f64>,
-    /// Number of cost outputs N, when the cost is valid.
-    pub n_cost: Option<usize>,
+    /// The cost's weights, when the cost and the plant are valid.
+    pub weights: Option<WeightSet<'a>>,
     /// Which MPC controllers the spec declares (`[controllers.mpc]`, `[controllers.tsfo_mpc]`).
     pub declared: Declared,
     /// Directory relative CSV road paths are resolved against.
@@ -52,7 +52,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Simulati
         )
         .and_then(|item| scenarios(cx, &item, plant_step, ctx));
     let sweep = match table.sub(cx, "sweep") {
-        Some(t) => sweep::parse(cx, &t, &names, ctx.declared, ctx.n_cost).map(Some),
+        Some(t) => sweep::parse(cx, &t, &names, ctx.declared, ctx.weights).map(Some),
         None if table.get("sweep").is_some() => None,
         None => Some(None),
     };

@@ -1,7 +1,7 @@
 //! `[simulation.sweep]`: Table 1's one-at-a-time weight sweep.
 
 use super::cx::Cx;
-use super::names::{weight_from_name, weight_names};
+use super::names::WeightSet;
 use super::suggest::{did_you_mean, one_of};
 use super::value::{Item, Rule, Table};
 use crate::model::{Sweep, SweepRange, SweptController};
@@ -24,7 +24,7 @@ pub(crate) fn parse(
     table: &Table,
     scenarios: &[String],
     declared: Declared,
-    n_cost: Option<usize>,
+    weights: Option<WeightSet>,
 ) -> Option<Sweep> {
     let scenario = table
         .require(cx, "scenario", "the name of a `[[simulation.scenario]]`")
@@ -32,7 +32,7 @@ pub(crate) fn parse(
     let controller = table
         .require(cx, "controller", "`\"mpc\"` or `\"tsfo_mpc\"`")
         .and_then(|item| controller(cx, &item, declared));
-    let ranges = n_cost.and_then(|n| ranges(cx, table, n));
+    let ranges = weights.and_then(|w| ranges(cx, table, w));
     Some(Sweep {
         scenario: scenario?,
         controller: controller?,
@@ -89,8 +89,8 @@ fn controller(cx: &mut Cx, item: &Item, declared: Declared) -> Option<SweptContr
 }
 
 /// Every other key names a weight: `q1 = [start, step, end]`.
-fn ranges(cx: &mut Cx, table: &Table, n: usize) -> Option<Vec<SweepRange>> {
-    let names = weight_names(n);
+fn ranges(cx: &mut Cx, table: &Table, weights: WeightSet) -> Option<Vec<SweepRange>> {
+    let names = weights.names();
     let mut allowed: Vec<&str> = vec!["scenario", "controller"];
     allowed.extend(names.iter().map(String::as_str));
     table.check_keys(cx, &allowed);
@@ -100,7 +100,7 @@ fn ranges(cx: &mut Cx, table: &Table, n: usize) -> Option<Vec<SweepRange>> {
         let Some(item) = table.get(name) else {
             continue;
         };
-        let Some(weight) = weight_from_name(name, n) else {
+        let Some(weight) = weights.from_name(name) else {
             continue;
         };
         match range(cx, &item) {

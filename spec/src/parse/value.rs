@@ -398,6 +398,46 @@ impl<'a, 'i> Item<'a, 'i> {
         ok.then_some(out)
     }
 
+    /// One number per plant input, each checked by `rule`: a number (the same for every
+    /// input), an array with one entry per input, or a table keyed by the input names
+    /// (`inputs`; `None` when the plant is invalid: the value is still checked).
+    pub fn per_input(
+        &self,
+        cx: &mut Cx,
+        rule: Rule,
+        inputs: Option<&[String]>,
+    ) -> Option<Vec<f64>> {
+        match self.value() {
+            DeValue::Array(_) => {
+                self.f64_vec(cx, rule, inputs.map(<[_]>::len), "one per plant input")
+            }
+            DeValue::Table(_) => {
+                let table = self.table(cx)?;
+                let Some(names) = inputs else {
+                    for (k, _) in table.map.iter() {
+                        table.get(k.get_ref())?.f64_where(cx, rule);
+                    }
+                    return None;
+                };
+                let allowed: Vec<&str> = names.iter().map(String::as_str).collect();
+                table.check_keys(cx, &allowed);
+                let values: Vec<Option<f64>> = names
+                    .iter()
+                    .map(|name| {
+                        table
+                            .require(cx, name, &format!("the value for input `{name}`"))
+                            .and_then(|item| item.f64_where(cx, rule))
+                    })
+                    .collect();
+                values.into_iter().collect()
+            }
+            _ => {
+                let v = self.f64_where(cx, rule)?;
+                inputs.map(|names| vec![v; names.len()])
+            }
+        }
+    }
+
     /// An array of strings.
     pub fn str_array(&self, cx: &mut Cx) -> Option<Vec<(&'a str, Range<usize>)>> {
         let items = self.array(cx)?;

@@ -21,17 +21,17 @@ pub const NEGLIGIBLE_FRACTION: f64 = 0.01;
 /// At most this many controller samples are evaluated per scenario.
 const MAX_SAMPLES: usize = 1_000_000;
 
-/// The unconstrained first-move map of one MPC at its nominal weights:
-/// `u = kx · x + kw · W`.
+/// The unconstrained first-move map of one MPC at its nominal weights, one per input `r`:
+/// `u_r = kx[r] · x + kw[r] · W`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FirstMove {
-    /// State gain (`nx` entries).
-    pub kx: DVector<f64>,
-    /// Preview gain (`np` entries; zero without preview).
-    pub kw: DVector<f64>,
+    /// State gain of each input (`nx` entries each).
+    pub kx: Vec<DVector<f64>>,
+    /// Preview gain of each input (`np` entries each; zero without preview).
+    pub kw: Vec<DVector<f64>>,
 }
 
-/// `u₀ = −input_scale · e₀ᵀ H_mm⁻¹ (FX_m x + FW_m W)` at the nominal weights,
+/// `u₀,r = −input_scale_r · e_rᵀ H_mm⁻¹ (FX_m x + FW_m W)` at the nominal weights,
 /// `H_mm`, `FX_m`, `FW_m` the moves block (the slacks do not couple to the moves
 /// in the cost). `None` when the block is not positive definite or sizes disagree.
 pub fn first_move(mpc: &MpcIr) -> Option<FirstMove> {
@@ -56,9 +56,19 @@ pub fn first_move(mpc: &MpcIr) -> Option<FirstMove> {
     let chol = h.view((0, 0), (m, m)).into_owned().cholesky()?;
     let gx = chol.solve(&fx.rows(0, m).into_owned());
     let gw = chol.solve(&fw.rows(0, m).into_owned());
+    if mpc.input_scale.len() > m {
+        return None;
+    }
+    let scaled = |g: &DMatrix<f64>| {
+        mpc.input_scale
+            .iter()
+            .enumerate()
+            .map(|(r, &scale)| g.row(r).transpose() * -scale)
+            .collect()
+    };
     Some(FirstMove {
-        kx: gx.row(0).transpose() * -mpc.input_scale,
-        kw: gw.row(0).transpose() * -mpc.input_scale,
+        kx: scaled(&gx),
+        kw: scaled(&gw),
     })
 }
 
@@ -73,26 +83,35 @@ pub fn controller_action(spec: &Spec, mpc: &[MpcIr], lqr: Option<&LqrIr>) -> Vec
         return Vec::new();
     };
     let lqr_gain = lqr.map(|l| from_ir(&l.k));
-    let unit = &spec.plant.signals.input_unit;
+    let several = spec.plant.m() > 1;
     let mut out = Vec::new();
     for controller in mpc {
         let Some(first) = first_move(controller) else {
             continue;
         };
         for scenario in &spec.simulation.scenarios {
-            let peaks = passive_peaks(spec, &exact, scenario, &first, lqr_gain.as_ref());
-            let bound = controller.input_max;
-            if !(peaks.mpc.is_finite() && peaks.mpc < NEGLIGIBLE_FRACTION * bound) {
-                continue;
-            }
-            let lqr_text = peaks.lqr.map_or(String::new(), |u| {
-                format!(" (the LQR's: {} {unit})", short(u))
-            });
-            out.push(diagnostic(
+            for (r, channel) in spec.plant.inputs.iter().enumerate() {
+                let unit = &channel.unit;
+                let peaks = passive_peaks(spec, &exact, scenario, &first, r, lqr_gain.as_ref());
+                let Some(&bound) = controller.input_max.get(r) else {
+                    continue;
+                };
+                if !(peaks.mpc.is_finite() && peaks.mpc < NEGLIGIBLE_FRACTION * bound) {
+                    continue;
+                }
+                let which = if several {
+                    format!(" of input `{}`", channel.name)
+                } else {
+                    String::new()
+                };
+                let lqr_text = peaks.lqr.map_or(String::new(), |u| {
+                    format!(" (the LQR's: {} {unit})", short(u))
+                });
+                out.push(diagnostic(
                 Severity::Warning,
                 "barely-acting",
                 format!(
-                    "{}: on scenario {} its unconstrained first move along the passive response peaks at {} {unit} = {} % of input_max {}{lqr_text}: the controller will barely act",
+                    "{}: on scenario {} its unconstrained first move{which} along the passive response peaks at {} {unit} = {} % of input_max {}{lqr_text}: the controller will barely act",
                     controller.kind.module_name(),
                     scenario.name,
                     short(peaks.mpc),
@@ -105,6 +124,7 @@ pub fn controller_action(spec: &Spec, mpc: &[MpcIr], lqr: Option<&LqrIr>) -> Vec
                         .into(),
                 ),
             ));
+            }
         }
     }
     out
@@ -127,12 +147,14 @@ struct Peaks {
 
 /// The passive response of the exact plant sampled at T from the scenario's
 /// `x0`, driven by its disturbance (the road velocity or `w`, held over each
-/// sample), and the peak of the force each map would ask for along it.
+/// sample, into the first disturbance), and the peak of input `r` each map would ask for
+/// along it.
 fn passive_peaks(
     spec: &Spec,
     exact: &crate::discretize::Discrete,
     scenario: &spec::Scenario,
     first: &FirstMove,
+    r: usize,
     lqr: Option<&DMatrix<f64>>,
 ) -> Peaks {
     let t = spec.sampling.t;
@@ -143,7 +165,13 @@ fn passive_peaks(
     } else {
         0
     };
-    let np = first.kw.len();
+    let (Some(kx), Some(kw)) = (first.kx.get(r), first.kw.get(r)) else {
+        return Peaks {
+            mpc: f64::NAN,
+            lqr: None,
+        };
+    };
+    let np = kw.len();
     // the road's mean velocity over each sample, as verify's simulator drives the plant
     let w = match road::profile(&scenario.road, t, samples + np) {
         Ok(zr) => road::mean_velocities(&zr, t),
@@ -153,16 +181,17 @@ fn passive_peaks(
         x0 if x0.len() == n => DVector::from_column_slice(x0),
         _ => DVector::zeros(n),
     };
-    let lqr = lqr.filter(|gain| gain.ncols() == n && gain.nrows() == 1);
+    let lqr = lqr.filter(|gain| gain.ncols() == n && gain.nrows() > r);
+    let f = exact.f.column(0);
     let (mut peak_mpc, mut peak_lqr) = (0.0f64, 0.0f64);
     for k in 0..samples {
         let preview = DVector::from_column_slice(&w[k..k + np]);
-        let u = first.kx.dot(&x) + first.kw.dot(&preview);
+        let u = kx.dot(&x) + kw.dot(&preview);
         peak_mpc = peak_mpc.max(u.abs());
         if let Some(gain) = lqr {
-            peak_lqr = peak_lqr.max((gain * &x)[0].abs());
+            peak_lqr = peak_lqr.max((gain * &x)[r].abs());
         }
-        x = &exact.a * &x + &exact.f * w[k];
+        x = &exact.a * &x + f * w[k];
     }
     Peaks {
         mpc: peak_mpc,
@@ -223,12 +252,12 @@ duration = 2.0
         let (a, b) = ((-0.1f64).exp(), 1.0 - (-0.1f64).exp());
         let expected = -2.0 * b * a / (2.0 * b * b + 0.25 + 0.5);
         assert!(
-            (first.kx[0] - expected).abs() < 1e-12 * expected.abs(),
+            (first.kx[0][0] - expected).abs() < 1e-12 * expected.abs(),
             "{} vs {expected}",
-            first.kx[0]
+            first.kx[0][0]
         );
-        assert_eq!(first.kw.len(), 1);
-        assert_eq!(first.kw[0], 0.0, "no preview");
+        assert_eq!(first.kw[0].len(), 1);
+        assert_eq!(first.kw[0][0], 0.0, "no preview");
     }
 
     /// The passive response of the load step drives x to 1: the first move peaks

@@ -1,7 +1,7 @@
 //! The constraint map `A z ≤ b_const + bx x + bw W` (§5, eq. 19–21, Table 7).
 //!
 //! Rows, each divided by its bound (MATH.md "The QP"):
-//! 1. inputs, i = 0…Nc: `±(σ_u/u_max) z_i ≤ 1`;
+//! 1. inputs, move i = 0…Nc, input r: `±(σ_r/u_max,r) z_{i·m+r} ≤ 1`;
 //! 2. each output constraint in spec order, j = 1…Np:
 //!    `±(g/M) y_{j,l} − s_c ≤ 1` (no slack when hard);
 //! 3. each slack: `−s_c ≤ 0`.
@@ -56,22 +56,25 @@ pub fn slack_indices(outputs: &[OutputConstraint]) -> Vec<Option<usize>> {
         .collect()
 }
 
-/// Number of rows for `n_moves` moves, the output constraints and Np steps.
+/// Number of rows for `n_moves` move variables, the output constraints and Np steps.
 pub fn row_count(n_moves: usize, outputs: &[OutputConstraint], np: usize) -> usize {
     let n_slack = slack_indices(outputs).iter().flatten().count();
     2 * n_moves + 2 * np * outputs.len() + n_slack
 }
 
 /// Builds the constraints from the constraint-step prediction `pred`
-/// (steps 1…Np) of the model with output matrix `c_out`.
+/// (steps 1…Np) of the model with output matrix `c_out`; `input_max`, `input_scale` have
+/// one entry per input.
 pub fn constraints(
     pred: &Prediction,
     c_out: &DMatrix<f64>,
-    input_max: f64,
-    input_scale: f64,
+    input_max: &[f64],
+    input_scale: &[f64],
     outputs: &[OutputConstraint],
 ) -> ConstraintSet {
     let (n, m, np) = (pred.x.ncols(), pred.u.ncols(), pred.w.ncols());
+    let inputs = input_scale.len().max(1);
+    let sigma = |c: usize| input_scale[c % inputs];
     let slacks = slack_indices(outputs);
     let n_slack = slacks.iter().flatten().count();
     let n_var = m + n_slack;
@@ -88,11 +91,12 @@ pub fn constraints(
         rows: Vec::with_capacity(n_con),
     };
     let mut r = 0;
-    for i in 0..m {
+    for v in 0..m {
+        let (step, input) = (v / inputs, v % inputs);
         for bound in [Bound::Upper, Bound::Lower] {
-            set.a[(r, i)] = sign(bound) * input_scale / input_max;
+            set.a[(r, v)] = sign(bound) * input_scale[input] / input_max[input];
             set.b_const[r] = 1.0;
-            set.rows.push(ConstraintRow::Input { bound, step: i });
+            set.rows.push(ConstraintRow::Input { bound, step, input });
             r += 1;
         }
     }
@@ -108,9 +112,9 @@ pub fn constraints(
             for bound in [Bound::Upper, Bound::Lower] {
                 let s = sign(bound) * g;
                 let mut a_row = set.a.row_mut(r);
-                a_row
-                    .columns_mut(0, m)
-                    .copy_from(&(pred.u.row(y) * (s * input_scale)));
+                for v in 0..m {
+                    a_row[v] = pred.u[(y, v)] * (s * sigma(v));
+                }
                 if let Some(sc) = slack {
                     a_row[m + sc] = -1.0;
                 }
@@ -148,7 +152,7 @@ pub fn constraints(
 pub fn bound_ranges(
     pred: &Prediction,
     c_out: &DMatrix<f64>,
-    input_scale: f64,
+    input_scale: &[f64],
     outputs: &[OutputConstraint],
     largest: f64,
     smallest: f64,
@@ -162,7 +166,15 @@ pub fn bound_ranges(
             let mut k_min = f64::INFINITY;
             for k in 0..pred.steps.len() {
                 let y = pred.row(k, c.output);
-                let moves = largest_of(&mut pred.u.row(y).iter().map(|v| v * input_scale));
+                let inputs = input_scale.len().max(1);
+                let moves = largest_of(
+                    &mut pred
+                        .u
+                        .row(y)
+                        .iter()
+                        .enumerate()
+                        .map(|(c, v)| v * input_scale[c % inputs]),
+                );
                 let maps =
                     largest_of(&mut pred.x.row(y).iter().chain(pred.w.row(y).iter()).copied());
                 k_all = k_all.max(moves).max(maps);

@@ -1,8 +1,8 @@
 //! Hessian and gradient bases of the fractional-order cost (§4–5, eq. 11–18).
 //!
-//! `J = Σ_j γ1_j Σ_l q_l (y_{j,l}/σ_l)² + Σ_i γ2_i (qu u_i² + qΔu (u_i − u_{i−1})²)
-//!      + Σ_c (ρ1_c s_c + ρ2_c s_c²)`, `u = σ_u z_u`, so that
-//! `J(z) = ½ zᵀ H z + fᵀ z + const` with `H = h_const + Σ q_k H_k` and
+//! `J = Σ_j γ1_j Σ_l q_l (y_{j,l}/σ_l)² + Σ_i γ2_i Σ_r (qu_r u_{i,r}² + qΔu_r (u_{i,r} − u_{i−1,r})²)
+//!      + Σ_c (ρ1_c s_c + ρ2_c s_c²)` over moves `i`, inputs `r`, `u_{i,r} = σ_r z_{i·m+r}`, so
+//! that `J(z) = ½ zᵀ H z + fᵀ z + const` with `H = h_const + Σ q_k H_k` and
 //! `f = f_const + Σ q_k (Fx_k x + Fu_k u(k−1) + Fw_k W)`.
 
 use crate::predict::Prediction;
@@ -15,8 +15,8 @@ pub struct CostSetup {
     pub outputs: Vec<usize>,
     /// Scale σ_l of each cost output.
     pub output_scale: Vec<f64>,
-    /// Input scale σ_u (`u = σ_u z`).
-    pub input_scale: f64,
+    /// Input scale σ_r of each input (`u_r = σ_r z`).
+    pub input_scale: Vec<f64>,
     /// γ1 per cost step, in the prediction's step order.
     pub gamma1: Vec<f64>,
     /// γ2 per move, i = 0…Nc.
@@ -25,7 +25,7 @@ pub struct CostSetup {
     pub slack_penalties: Vec<(f64, f64)>,
 }
 
-/// The cost bases, one per weight in order `q1 … qN, qu, qdu`.
+/// The cost bases, one per weight in order `q1 … qN, qu of each input, qdu of each input`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostBases {
     /// Weight-independent Hessian: `2ρ2` on the slack diagonal.
@@ -36,19 +36,21 @@ pub struct CostBases {
     pub h: Vec<DMatrix<f64>>,
     /// `Fx_k` (n_var × n).
     pub fx: Vec<DMatrix<f64>>,
-    /// `Fu_k` (n_var × 1).
+    /// `Fu_k` (n_var × m).
     pub fu: Vec<DMatrix<f64>>,
-    /// `Fw_k` (n_var × Np).
+    /// `Fw_k` (n_var × Np·d).
     pub fw: Vec<DMatrix<f64>>,
 }
 
 /// Builds every basis from the cost-step prediction `pred`.
 pub fn cost_bases(pred: &Prediction, setup: &CostSetup) -> CostBases {
-    let m = pred.u.ncols();
-    let (n, np) = (pred.x.ncols(), pred.w.ncols());
+    let nu = pred.u.ncols();
+    let m = setup.input_scale.len();
+    let (n, nw) = (pred.x.ncols(), pred.w.ncols());
     let n_slack = setup.slack_penalties.len();
-    let n_var = m + n_slack;
-    let su = setup.input_scale;
+    let n_var = nu + n_slack;
+    // σ of every move variable: variable `i·m + r` is input `r` of move `i`.
+    let sigma = DVector::from_fn(nu, |c, _| setup.input_scale[c % m]);
     let mut bases = CostBases {
         h_const: DMatrix::zeros(n_var, n_var),
         f_const: DVector::zeros(n_var),
@@ -58,58 +60,79 @@ pub fn cost_bases(pred: &Prediction, setup: &CostSetup) -> CostBases {
         fw: Vec::new(),
     };
     for (c, &(rho1, rho2)) in setup.slack_penalties.iter().enumerate() {
-        bases.h_const[(m + c, m + c)] = 2.0 * rho2;
-        bases.f_const[m + c] = rho1;
+        bases.h_const[(nu + c, nu + c)] = 2.0 * rho2;
+        bases.f_const[nu + c] = rho1;
     }
-    // Output weights: J_l = Σ_j γ1_j (y_{j,l}/σ_l)², y = Â x + σ_u B̂ z + F̂ W.
+    // With one scale for every input (always so with one input), σ multiplies the weight:
+    // the same floating-point operations as a scalar σ, so a one-input design keeps its bits.
+    let common = setup
+        .input_scale
+        .iter()
+        .all(|&s| s.to_bits() == setup.input_scale[0].to_bits());
+    // Output weights: J_l = Σ_j γ1_j (y_{j,l}/σ_l)², y = Â x + B̂ diag(σ) z + F̂ W.
     for (&l, &scale) in setup.outputs.iter().zip(&setup.output_scale) {
         let mut h = DMatrix::zeros(n_var, n_var);
         let mut fx = DMatrix::zeros(n_var, n);
-        let mut fw = DMatrix::zeros(n_var, np);
+        let mut fw = DMatrix::zeros(n_var, nw);
         for (k, &g) in setup.gamma1.iter().enumerate() {
             let r = pred.row(k, l);
             let weight = 2.0 * g / (scale * scale);
-            let bu = pred.u.row(r).transpose();
-            h.view_mut((0, 0), (m, m))
+            let (bu, su) = if common {
+                (pred.u.row(r).transpose(), setup.input_scale[0])
+            } else {
+                (pred.u.row(r).transpose().component_mul(&sigma), 1.0)
+            };
+            h.view_mut((0, 0), (nu, nu))
                 .gemm(weight * su * su, &bu, &bu.transpose(), 1.0);
-            fx.view_mut((0, 0), (m, n))
+            fx.view_mut((0, 0), (nu, n))
                 .gemm(weight * su, &bu, &pred.x.row(r), 1.0);
-            fw.view_mut((0, 0), (m, np))
+            fw.view_mut((0, 0), (nu, nw))
                 .gemm(weight * su, &bu, &pred.w.row(r), 1.0);
         }
         bases.h.push(h);
         bases.fx.push(fx);
-        bases.fu.push(DMatrix::zeros(n_var, 1));
+        bases.fu.push(DMatrix::zeros(n_var, m));
         bases.fw.push(fw);
     }
-    // qu: Σ_i γ2_i u_i² = σ_u² Σ_i γ2_i z_i².
-    let mut h_qu = DMatrix::zeros(n_var, n_var);
-    for (i, &g) in setup.gamma2.iter().enumerate() {
-        h_qu[(i, i)] = 2.0 * su * su * g;
+    let moves = nu / m.max(1);
+    // qu_r: Σ_i γ2_i u_{i,r}² = σ_r² Σ_i γ2_i z_{i·m+r}².
+    for r in 0..m {
+        let mut h_qu = DMatrix::zeros(n_var, n_var);
+        for (i, &g) in setup.gamma2.iter().enumerate().take(moves) {
+            let v = i * m + r;
+            h_qu[(v, v)] = 2.0 * sigma[v] * sigma[v] * g;
+        }
+        bases.h.push(h_qu);
+        bases.fx.push(DMatrix::zeros(n_var, n));
+        bases.fu.push(DMatrix::zeros(n_var, m));
+        bases.fw.push(DMatrix::zeros(n_var, nw));
     }
-    bases.h.push(h_qu);
-    bases.fx.push(DMatrix::zeros(n_var, n));
-    bases.fu.push(DMatrix::zeros(n_var, 1));
-    bases.fw.push(DMatrix::zeros(n_var, np));
-    // qdu: Δu = σ_u M z − e_0 u(k−1), M the first-difference matrix.
-    let mut diff = DMatrix::<f64>::zeros(m, m);
-    for i in 0..m {
+    // qdu_r: Δu_{·,r} = σ_r M z_{·,r} − e_0 u_r(k−1), M the first-difference matrix over the
+    // moves of input r.
+    let mut diff = DMatrix::<f64>::zeros(moves, moves);
+    for i in 0..moves {
         diff[(i, i)] = 1.0;
         if i > 0 {
             diff[(i, i - 1)] = -1.0;
         }
     }
-    let gamma2 = DMatrix::from_diagonal(&DVector::from_column_slice(&setup.gamma2));
-    let mut h_qdu = DMatrix::zeros(n_var, n_var);
-    h_qdu
-        .view_mut((0, 0), (m, m))
-        .copy_from(&(diff.transpose() * gamma2 * &diff * (2.0 * su * su)));
-    let mut fu_qdu = DMatrix::zeros(n_var, 1);
-    fu_qdu[(0, 0)] = -2.0 * su * setup.gamma2[0];
-    bases.h.push(h_qdu);
-    bases.fx.push(DMatrix::zeros(n_var, n));
-    bases.fu.push(fu_qdu);
-    bases.fw.push(DMatrix::zeros(n_var, np));
+    let gamma2 = DMatrix::from_diagonal(&DVector::from_column_slice(&setup.gamma2[..moves]));
+    for r in 0..m {
+        let su = setup.input_scale[r];
+        let block = diff.transpose() * &gamma2 * &diff * (2.0 * su * su);
+        let mut h_qdu = DMatrix::zeros(n_var, n_var);
+        for i in 0..moves {
+            for j in 0..moves {
+                h_qdu[(i * m + r, j * m + r)] = block[(i, j)];
+            }
+        }
+        let mut fu_qdu = DMatrix::zeros(n_var, m);
+        fu_qdu[(r, r)] = -2.0 * su * setup.gamma2[0];
+        bases.h.push(h_qdu);
+        bases.fx.push(DMatrix::zeros(n_var, n));
+        bases.fu.push(fu_qdu);
+        bases.fw.push(DMatrix::zeros(n_var, nw));
+    }
     bases
 }
 

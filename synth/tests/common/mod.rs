@@ -79,7 +79,7 @@ pub fn paper_fuzzy() -> Fuzzy {
                 ]),
             },
             FuzzyTable {
-                weight: Weight::Qdu,
+                weight: Weight::Qdu(0),
                 gain: 1.5,
                 values: table([
                     [0.58, 0.58, 0.4, 0.58, 0.58],
@@ -112,13 +112,13 @@ pub fn paper_spec() -> Spec {
             cost: Cost {
                 outputs: vec![0, 1, 2],
                 q: vec![50.0, 50.0, 60.0],
-                qu: 0.01,
-                qdu: 1.5,
+                qu: vec![0.01],
+                qdu: vec![1.5],
                 output_scale: vec![1.0, 1.0, 1.0],
-                input_scale: 3000.0,
+                input_scale: vec![3000.0],
             },
             constraints: Constraints {
-                input_max: 3000.0,
+                input_max: vec![3000.0],
                 outputs: vec![
                     OutputConstraint {
                         name: "susp_defl".into(),
@@ -143,7 +143,7 @@ pub fn paper_spec() -> Spec {
             passive: true,
             lqr: Some(Lqr {
                 q: vec![50.0, 50.0, 60.0],
-                r: 0.01,
+                r: vec![0.01],
             }),
             mpc: Some(MpcController {
                 alpha1: 1.0,
@@ -195,10 +195,10 @@ pub fn continuous(p: &Plant) -> StateSpace {
     let c = DMatrix::from_fn(p.outputs.len(), n, |i, j| p.c[i][j]);
     (
         a,
-        DVector::from_vec(p.b.clone()),
-        DVector::from_vec(p.f.clone()),
+        DVector::from_vec(p.b_column(0)),
+        DVector::from_vec(p.f_column(0)),
         c,
-        DVector::from_vec(p.d.clone()),
+        DVector::from_vec(p.d_column(0)),
     )
 }
 

@@ -54,7 +54,8 @@ impl Region {
                     .iter()
                     .map(|v| oc.gain * v)
                     .collect(),
-                d: oc.gain * spec.plant.d[oc.output],
+                // the benchmarks' controllers have one input
+                d: oc.gain * spec.plant.d[oc.output].first().copied().unwrap_or(0.0),
                 max: oc.max,
             })
             .collect();
@@ -79,7 +80,13 @@ impl Region {
             .collect();
         Region {
             half_width,
-            u_max: spec.mpc.constraints.input_max,
+            u_max: spec
+                .mpc
+                .constraints
+                .input_max
+                .first()
+                .copied()
+                .unwrap_or(0.0),
             preview_max,
             np: spec.mpc.np,
             bounds,

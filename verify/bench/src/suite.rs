@@ -316,7 +316,7 @@ mod tests {
         for suite in &suites {
             let mut scenario = suite.scenarios[0].clone();
             scenario.duration = scenario.duration.min(1.2);
-            let scale = suite.spec.mpc.cost.input_scale;
+            let scale = suite.spec.mpc.cost.input_scale[0];
             for mut controller in suite.controllers().unwrap() {
                 let t = record::record(&suite.spec, &scenario, controller.as_mut()).unwrap();
                 let mut target = (suite.targets)(t.controller, &t.steps).unwrap();

@@ -33,23 +33,44 @@ impl Lti {
         if n == 0 || plant.a.iter().any(|r| r.len() != n) {
             return bad("A");
         }
-        if plant.b.len() != n || plant.f.len() != n {
-            return bad("B or F");
+        if plant.inputs.len() != 1 || plant.disturbances.len() != 1 {
+            return Err(Error::Spec(format!(
+                "the reference rebuilds plants of one input and one disturbance, not {} and {}",
+                plant.inputs.len(),
+                plant.disturbances.len()
+            )));
         }
-        if p == 0 || plant.c.iter().any(|r| r.len() != n) || plant.d.len() != p {
-            return bad("C or D");
+        // one column each: `b`, `f` have a row per state, `d`, `e` a row per output
+        let column = |m: &[Vec<f64>], rows: usize| {
+            (m.len() == rows && m.iter().all(|r| r.len() == 1))
+                .then(|| DVector::from_iterator(rows, m.iter().map(|r| r[0])))
+        };
+        let (Some(b), Some(f)) = (column(&plant.b, n), column(&plant.f, n)) else {
+            return bad("B or F");
+        };
+        let (Some(d), Some(e)) = (column(&plant.d, p), column(&plant.e, p)) else {
+            return bad("D or E");
+        };
+        if p == 0 || plant.c.iter().any(|r| r.len() != n) {
+            return bad("C");
+        }
+        if e.iter().any(|&v| v != 0.0) {
+            return Err(Error::Spec(
+                "the reference rebuilds plants whose disturbance does not reach the outputs (E = 0)"
+                    .into(),
+            ));
         }
         let all = plant.a.iter().chain(plant.c.iter()).flatten();
-        let columns = plant.b.iter().chain(&plant.f).chain(&plant.d);
+        let columns = b.iter().chain(&f).chain(&d);
         if all.chain(columns).any(|v| !v.is_finite()) {
             return Err(Error::Spec("plant matrices must be finite".into()));
         }
         Ok(Lti {
             a: DMatrix::from_fn(n, n, |i, j| plant.a[i][j]),
-            b: DVector::from_column_slice(&plant.b),
-            f: DVector::from_column_slice(&plant.f),
+            b,
+            f,
             c: DMatrix::from_fn(p, n, |i, j| plant.c[i][j]),
-            d: DVector::from_column_slice(&plant.d),
+            d,
         })
     }
 
@@ -173,7 +194,7 @@ mod tests {
         .plant();
         p.b.pop();
         assert!(Lti::continuous(&p).is_err());
-        p.b.push(f64::NAN);
+        p.b.push(vec![f64::NAN]);
         assert!(Lti::continuous(&p).is_err());
     }
 }

@@ -60,13 +60,13 @@ pub fn paper_vehicle() -> Spec {
             cost: Cost {
                 outputs: vec![0, 1, 2],
                 q: vec![50.0, 50.0, 60.0],
-                qu: 0.01,
-                qdu: 1.5,
+                qu: vec![0.01],
+                qdu: vec![1.5],
                 output_scale: vec![1.0, 0.01, 0.001],
-                input_scale: 3000.0,
+                input_scale: vec![3000.0],
             },
             constraints: Constraints {
-                input_max: 3000.0,
+                input_max: vec![3000.0],
                 outputs: vec![
                     OutputConstraint {
                         name: "susp_defl".into(),
@@ -91,7 +91,7 @@ pub fn paper_vehicle() -> Spec {
             passive: true,
             lqr: Some(Lqr {
                 q: vec![50.0, 5e5, 6e7],
-                r: 1e-4,
+                r: vec![1e-4],
             }),
             mpc: Some(MpcController {
                 alpha1: 1.0,
@@ -113,7 +113,7 @@ pub fn paper_vehicle() -> Spec {
                 table(Weight::Q(0), 50.0, 0),
                 table(Weight::Q(1), 50.0, 1),
                 table(Weight::Q(2), 60.0, 2),
-                table(Weight::Qdu, 1.5, 3),
+                table(Weight::Qdu(0), 1.5, 3),
             ],
         }),
         simulation: Simulation {
@@ -171,7 +171,7 @@ pub fn paper_vehicle() -> Spec {
                         end: 235.0,
                     },
                     SweepRange {
-                        weight: Weight::Qdu,
+                        weight: Weight::Qdu(0),
                         start: 0.3,
                         step: 0.3,
                         end: 3.0,

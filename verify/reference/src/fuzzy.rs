@@ -15,12 +15,16 @@ pub struct Scheduler {
 }
 
 impl Scheduler {
-    /// The scheduler of `spec`, `None` when it has no fuzzy layer or a signal index is out of range.
+    /// The scheduler of `spec`, `None` when it has no fuzzy layer, a signal index is out of
+    /// range or the plant has several inputs.
     pub fn new(spec: &Spec) -> Option<Self> {
         let fuzzy = spec.fuzzy.clone()?;
         let signal = |input: &FuzzyInput| {
             let c = spec.plant.c.get(input.output)?.clone();
-            let d = *spec.plant.d.get(input.output)?;
+            let d = match spec.plant.d.get(input.output)?.as_slice() {
+                [d] => *d,
+                _ => return None,
+            };
             Some((c, d))
         };
         Some(Scheduler {
@@ -57,8 +61,8 @@ impl Scheduler {
             }
             let index = match table.weight {
                 Weight::Q(k) => k,
-                Weight::Qu => self.n_q,
-                Weight::Qdu => self.n_q + 1,
+                Weight::Qu(_) => self.n_q,
+                Weight::Qdu(_) => self.n_q + 1,
             };
             if let Some(slot) = w.get_mut(index) {
                 *slot = if den > 0.0 {

@@ -30,7 +30,7 @@ pub fn gain(spec: &Spec) -> Result<DVector<f64>> {
         &model.b,
         &(c.transpose() * &q * &c),
         &(c.transpose() * &q * &d),
-        lqr.r + d.dot(&(&q * &d)),
+        lqr.r.first().copied().unwrap_or(f64::NAN) + d.dot(&(&q * &d)),
     )
 }
 

@@ -126,8 +126,8 @@ impl QpSetup {
             move_steps: fractional::move_weights(t, controller.alpha2, controller.scheme, mpc.nc),
             cost_outputs: cost.outputs.clone(),
             output_scale: cost.output_scale.clone(),
-            input_scale: cost.input_scale,
-            input_max: mpc.constraints.input_max,
+            input_scale: one(&cost.input_scale, "input_scale")?,
+            input_max: one(&mpc.constraints.input_max, "input_max")?,
             constraints,
             n_slack,
             preview: mpc.road_preview,
@@ -327,5 +327,16 @@ impl Qp {
     /// `½ zᵀ H z + fᵀ z + J(0)`.
     pub fn objective(&self, z: &DVector<f64>) -> f64 {
         0.5 * z.dot(&(&self.h * z)) + self.f.dot(z) + self.constant
+    }
+}
+
+/// The one entry of a per-input value (the reference rebuilds one-input plants).
+fn one(values: &[f64], what: &str) -> Result<f64> {
+    match values {
+        [v] => Ok(*v),
+        _ => Err(Error::Spec(format!(
+            "{what} has {} entries; the reference rebuilds one-input plants",
+            values.len()
+        ))),
     }
 }

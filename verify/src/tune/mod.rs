@@ -60,7 +60,7 @@ impl Knob {
     pub fn name(self, spec: &Spec) -> String {
         match self {
             Knob::Gain(k) => match spec.fuzzy.as_ref().and_then(|f| f.tables.get(k)) {
-                Some(table) => format!("gain({})", table.weight.name()),
+                Some(table) => format!("gain({})", spec.plant.weight_name(table.weight)),
                 None => self.label(),
             },
             _ => self.label(),
@@ -122,7 +122,10 @@ impl Settings {
         };
         let weights = (0..spec.mpc.cost.q.len())
             .map(|k| (Knob::Q(k), spec::Weight::Q(k)))
-            .chain([(Knob::Qu, spec::Weight::Qu), (Knob::Qdu, spec::Weight::Qdu)]);
+            .chain([
+                (Knob::Qu, spec::Weight::Qu(0)),
+                (Knob::Qdu, spec::Weight::Qdu(0)),
+            ]);
         let mut knobs: Vec<Knob> = weights
             .filter(|(_, w)| !scheduled.contains(w))
             .map(|(k, _)| k)
@@ -142,8 +145,8 @@ pub fn get(spec: &Spec, controller: ControllerKind, knob: Knob) -> Option<f64> {
     let c = controller_of(spec, controller);
     match knob {
         Knob::Q(k) => spec.mpc.cost.q.get(k).copied(),
-        Knob::Qu => Some(spec.mpc.cost.qu),
-        Knob::Qdu => Some(spec.mpc.cost.qdu),
+        Knob::Qu => spec.mpc.cost.qu.first().copied(),
+        Knob::Qdu => spec.mpc.cost.qdu.first().copied(),
         Knob::Gain(k) => spec.fuzzy.as_ref()?.tables.get(k).map(|t| t.gain),
         Knob::Alpha1 => c.map(|c| c.alpha1),
         Knob::Alpha2 => c.map(|c| c.alpha2),
@@ -173,8 +176,8 @@ pub fn set(spec: &mut Spec, controller: ControllerKind, knob: Knob, value: f64) 
                 *q = value;
             }
         }
-        Knob::Qu => spec.mpc.cost.qu = value,
-        Knob::Qdu => spec.mpc.cost.qdu = value,
+        Knob::Qu => spec.mpc.cost.qu.iter_mut().for_each(|q| *q = value),
+        Knob::Qdu => spec.mpc.cost.qdu.iter_mut().for_each(|q| *q = value),
         Knob::Gain(k) => {
             if let Some(t) = spec.fuzzy.as_mut().and_then(|f| f.tables.get_mut(k)) {
                 t.gain = value;
@@ -226,8 +229,8 @@ pub fn nominal_at_rest(
         .iter()
         .map(|t| match t.weight {
             spec::Weight::Q(k) => (Knob::Q(k), round4(rest[k])),
-            spec::Weight::Qu => (Knob::Qu, round4(rest[nq])),
-            spec::Weight::Qdu => (Knob::Qdu, round4(rest[nq + 1])),
+            spec::Weight::Qu(_) => (Knob::Qu, round4(rest[nq])),
+            spec::Weight::Qdu(_) => (Knob::Qdu, round4(rest[nq + 1])),
         })
         .collect()
 }
@@ -512,6 +515,12 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
     }
     if settings.knobs.is_empty() {
         return Err(VerifyError::Spec("nothing to tune: no knobs".into()));
+    }
+    if spec.plant.m() != 1 {
+        return Err(VerifyError::Spec(format!(
+            "the plant has {} inputs; `verify tune` searches the weights of one-input plants",
+            spec.plant.m()
+        )));
     }
     let start: Vec<f64> = settings
         .knobs
