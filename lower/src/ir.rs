@@ -234,6 +234,8 @@ impl ControllerKind {
 }
 
 /// How a controller's weights are chosen, with the data that needs.
+// One IR per spec, built once: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Weighting {

@@ -128,6 +128,22 @@ pub fn to_json(report: &crate::report::Report) -> String {
     serde_json::to_string_pretty(report).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
+/// The name of the disturbance a scenario drives (the plant's first).
+fn disturbance_name(spec: &Spec) -> &str {
+    spec.plant
+        .disturbances
+        .first()
+        .map_or("w", |c| c.name.as_str())
+}
+
+/// What the disturbance a scenario drives is, with its unit.
+pub fn disturbance_label(spec: &Spec) -> String {
+    spec.plant
+        .disturbances
+        .first()
+        .map_or_else(|| "w".to_string(), spec::Channel::described)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,20 +167,4 @@ mod tests {
         assert!(lines[1..].iter().all(|l| l.split(',').count() == 11));
         assert_eq!(run_stem(&run), "bump_passive");
     }
-}
-
-/// The name of the disturbance a scenario drives (the plant's first).
-fn disturbance_name(spec: &Spec) -> &str {
-    spec.plant
-        .disturbances
-        .first()
-        .map_or("w", |c| c.name.as_str())
-}
-
-/// What the disturbance a scenario drives is, with its unit.
-pub fn disturbance_label(spec: &Spec) -> String {
-    spec.plant
-        .disturbances
-        .first()
-        .map_or_else(|| "w".to_string(), spec::Channel::described)
 }

@@ -269,7 +269,7 @@ impl WeightSet<'_> {
     }
 
     /// The weight called `name`.
-    pub fn from_name(self, name: &str) -> Option<Weight> {
+    pub fn named(self, name: &str) -> Option<Weight> {
         Weight::all(self.n, self.inputs.len())
             .into_iter()
             .find(|w| w.name(self.inputs) == name)
@@ -278,7 +278,7 @@ impl WeightSet<'_> {
     /// Resolves a weight name, listing them on error.
     pub fn resolve(self, cx: &mut Cx, item: &Item) -> Option<Weight> {
         let name = item.str(cx)?;
-        if let Some(w) = self.from_name(name) {
+        if let Some(w) = self.named(name) {
             return Some(w);
         }
         let names = self.names();
@@ -323,12 +323,12 @@ mod tests {
             let names = set.names();
             assert_eq!(names, expected);
             for (i, name) in names.iter().enumerate() {
-                let w = set.from_name(name).unwrap();
+                let w = set.named(name).unwrap();
                 assert_eq!(&w.name(set.inputs), name);
                 assert_eq!(w.index(set.n, set.inputs.len()), i);
             }
             for bad in ["q4", "q0", "q01", "qu_u", "qu_middle"] {
-                assert_eq!(set.from_name(bad), None, "{bad}");
+                assert_eq!(set.named(bad), None, "{bad}");
             }
         }
     }

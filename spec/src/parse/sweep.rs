@@ -100,7 +100,7 @@ fn ranges(cx: &mut Cx, table: &Table, weights: WeightSet) -> Option<Vec<SweepRan
         let Some(item) = table.get(name) else {
             continue;
         };
-        let Some(weight) = weights.from_name(name) else {
+        let Some(weight) = weights.named(name) else {
             continue;
         };
         match range(cx, &item) {

@@ -1,0 +1,316 @@
+//! A controller of several inputs, generated from a spec this test writes and compiled in a
+//! crate outside the workspace, against two controllers of one input: the plant is two
+//! mass–spring–dampers side by side, each with its own actuator, bounds, weights and soft
+//! stroke bound, so the two-input QP is the two one-input QPs side by side and its optimum is
+//! theirs. Every step of closed loops that saturate the actuators and soften the bounds must
+//! give the same inputs and status (to the solvers' rounding), every returned input must
+//! satisfy its own bound, and NaN must give the flagged passive answer; the LQR of the pair
+//! must be the two LQRs. The one-input controllers are cross-checked against the independent
+//! reference elsewhere (`closed_loop_crosscheck`), so this checks the several-input path
+//! against an independent answer.
+//!
+//! The scratch crate depends on `synth-runtime` alone; it builds in `target/inputs-module`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One mass–spring–damper `m ẍ = −k x − c ẋ + u + c w` as TOML lines for states `s`, `v`.
+struct Mass {
+    m: f64,
+    k: f64,
+    c: f64,
+    u_max: f64,
+    qu: f64,
+    qdu: f64,
+    stroke_max: f64,
+}
+
+const LEFT: Mass = Mass {
+    m: 10.0,
+    k: 1000.0,
+    c: 20.0,
+    u_max: 50.0,
+    qu: 1e-4,
+    qdu: 1e-3,
+    stroke_max: 0.02,
+};
+const RIGHT: Mass = Mass {
+    m: 25.0,
+    k: 1600.0,
+    c: 60.0,
+    u_max: 80.0,
+    qu: 3e-4,
+    qdu: 2e-3,
+    stroke_max: 0.03,
+};
+
+/// The common part of every spec: sampling, horizons, controllers, a scenario.
+fn tail(
+    outputs: &str,
+    q: &str,
+    qu: &str,
+    qdu: &str,
+    u_max: &str,
+    constraints: &str,
+    r: &str,
+) -> String {
+    format!(
+        r#"
+[sampling]
+period = 0.005
+discretization = "zoh"
+
+[mpc]
+prediction_horizon = 15
+control_horizon = 3
+
+[mpc.cost]
+outputs = {outputs}
+q = {q}
+qu = {qu}
+qdu = {qdu}
+
+[mpc.constraints]
+input_max = {u_max}
+{constraints}
+[controllers]
+[controllers.lqr]
+q = {q}
+r = {r}
+[controllers.mpc]
+
+[simulation]
+plant_step = 0.001
+[[simulation.scenario]]
+name = "push"
+disturbance = "step"
+amplitude = 0.1
+duration = 0.5
+"#
+    )
+}
+
+fn constraint(signal: &str, max: f64) -> String {
+    format!(
+        "[[mpc.constraints.output]]\nsignal = \"{signal}\"\nmax = {max}\nsoft = {{ linear = 10.0, quadratic = 1e4 }}\n"
+    )
+}
+
+/// One mass alone: states `s`, `v`, input `u`.
+fn single(name: &str, mass: &Mass) -> String {
+    let Mass { m, k, c, .. } = mass;
+    format!(
+        r#"name = "{name}"
+[plant]
+kind = "state_space"
+states = ["s", "v"]
+outputs = ["s", "v"]
+a = [[0.0, 1.0], [{a1}, {a2}]]
+b = [0.0, {b}]
+f = [0.0, {f}]
+c = [[1.0, 0.0], [0.0, 1.0]]
+{tail}"#,
+        a1 = -k / m,
+        a2 = -c / m,
+        b = 1.0 / m,
+        f = c / m,
+        tail = tail(
+            "[\"v\", \"s\"]",
+            "[1.0, 10.0]",
+            &mass.qu.to_string(),
+            &mass.qdu.to_string(),
+            &mass.u_max.to_string(),
+            &constraint("s", mass.stroke_max),
+            "1e-4",
+        )
+    )
+}
+
+/// Both masses: states `s1, v1, s2, v2`, inputs `left`, `right` (B block diagonal).
+fn pair() -> String {
+    let (l, r) = (&LEFT, &RIGHT);
+    format!(
+        r#"name = "pair"
+[plant]
+kind = "state_space"
+states = ["s1", "v1", "s2", "v2"]
+input = ["left", "right"]
+input_unit = "N"
+outputs = ["s1", "v1", "s2", "v2"]
+a = [
+    [0.0, 1.0, 0.0, 0.0],
+    [{la1}, {la2}, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+    [0.0, 0.0, {ra1}, {ra2}],
+]
+b = [[0.0, 0.0], [{lb}, 0.0], [0.0, 0.0], [0.0, {rb}]]
+f = [0.0, {lf}, 0.0, {rf}]
+c = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+{tail}"#,
+        la1 = -l.k / l.m,
+        la2 = -l.c / l.m,
+        ra1 = -r.k / r.m,
+        ra2 = -r.c / r.m,
+        lb = 1.0 / l.m,
+        rb = 1.0 / r.m,
+        lf = l.c / l.m,
+        rf = r.c / r.m,
+        tail = tail(
+            "[\"v1\", \"s1\", \"v2\", \"s2\"]",
+            "[1.0, 10.0, 1.0, 10.0]",
+            &format!("{{ left = {}, right = {} }}", l.qu, r.qu),
+            &format!("[{}, {}]", l.qdu, r.qdu),
+            &format!("[{}, {}]", l.u_max, r.u_max),
+            &format!(
+                "{}{}",
+                constraint("s1", l.stroke_max),
+                constraint("s2", r.stroke_max)
+            ),
+            "1e-4",
+        )
+    )
+}
+
+/// The generated module of `text`.
+fn module(text: &str, name: &str) -> String {
+    let spec = spec::parse_str(text, name, None).unwrap_or_else(|d| panic!("{name}: {d}"));
+    let ir = synth::synthesize(&spec, name).unwrap_or_else(|e| panic!("{name}: {e}"));
+    codegen::generate(&ir).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+const MAIN: &str = r#"
+mod left;
+mod pair;
+mod right;
+
+use synth_runtime::Status;
+
+/// A deterministic pseudo-random number in [−1, 1).
+fn next(state: &mut u64) -> f64 {
+    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-7 * (1.0 + a.abs().max(b.abs()))
+}
+
+fn main() {
+    // The LQR of the pair is the two LQRs.
+    for i in 0..2 {
+        assert!(close(pair::lqr::K[0][i], left::lqr::K[i]), "K left {i}");
+        assert!(close(pair::lqr::K[1][i + 2], right::lqr::K[i]), "K right {i}");
+        assert_eq!(pair::lqr::K[0][i + 2], 0.0);
+    }
+    assert_eq!(pair::mpc::U_MAX, [left::mpc::U_MAX, right::mpc::U_MAX]);
+    let mut state = 7u64;
+    let (mut steps, mut saturated, mut softened) = (0, 0, 0);
+    for _run in 0..6 {
+        let (mut both, mut l, mut r) = (
+            pair::mpc::Controller::new(),
+            left::mpc::Controller::new(),
+            right::mpc::Controller::new(),
+        );
+        // strokes up to 3× their bounds, velocities up to 1 m/s
+        let mut x = [0.06 * next(&mut state), next(&mut state), 0.09 * next(&mut state), next(&mut state)];
+        let mut u_prev = [0.0, 0.0];
+        for _k in 0..200 {
+            let out = both.step(&pair::mpc::Input { x, u_prev });
+            let a = l.step(&left::mpc::Input { x: [x[0], x[1]], u_prev: u_prev[0] });
+            let b = r.step(&right::mpc::Input { x: [x[2], x[3]], u_prev: u_prev[1] });
+            assert!(close(out.u[0], a.u) && close(out.u[1], b.u), "u {:?} vs {} {} at {x:?}", out.u, a.u, b.u);
+            for i in 0..pair::mpc::N_MOVES {
+                let single = if i % 2 == 0 { a.moves[i / 2] } else { b.moves[i / 2] };
+                assert!(close(out.moves[i], single), "move {i}");
+            }
+            let expected = match (a.status, b.status) {
+                (Status::SoftConstraintsActive, _) | (_, Status::SoftConstraintsActive) => Status::SoftConstraintsActive,
+                _ => Status::Optimal,
+            };
+            assert_eq!(out.status, expected, "status at {x:?}");
+            for r in 0..2 {
+                assert!(out.u[r].abs() <= pair::mpc::U_MAX[r], "bound {r}");
+                saturated += (out.u[r].abs() >= pair::mpc::U_MAX[r] * (1.0 - 1e-9)) as usize;
+            }
+            softened += (out.status == Status::SoftConstraintsActive) as usize;
+            steps += 1;
+            // the plant: the prediction model itself, kicked now and then
+            let mut next_x = [0.0; 4];
+            for i in 0..4 {
+                next_x[i] = (0..4).map(|j| pair::shared::PRED_A[i][j] * x[j]).sum::<f64>();
+            }
+            next_x[1] += out.u[0] * 0.005 / 10.0 + 0.05 * next(&mut state);
+            next_x[3] += out.u[1] * 0.005 / 25.0 + 0.05 * next(&mut state);
+            x = next_x;
+            u_prev = out.u;
+        }
+    }
+    // NaN: flagged, passive, every input zero
+    let mut c = pair::mpc::Controller::new();
+    let out = c.step(&pair::mpc::Input { x: [f64::NAN, 0.0, 0.0, 0.0], u_prev: [0.0, 0.0] });
+    assert_eq!((out.status, out.u), (Status::InvalidInput, [0.0, 0.0]));
+    let out = pair::lqr::Controller::new().step(&pair::lqr::Input { x: [0.0, f64::INFINITY, 0.0, 0.0] });
+    assert_eq!((out.status, out.u), (Status::InvalidInput, [0.0, 0.0]));
+    // a huge state: inside the bounds, never a panic
+    let out = c.step(&pair::mpc::Input { x: [1e300, -1e300, 1e200, 0.0], u_prev: [1e300, 0.0] });
+    assert!(out.u[0].abs() <= 50.0 && out.u[1].abs() <= 80.0);
+    println!("{steps} steps, {saturated} saturated inputs, {softened} softened");
+}
+"#;
+
+#[test]
+fn a_two_input_module_is_the_two_one_input_modules() {
+    let root = std::path::absolute(Path::new(env!("CARGO_MANIFEST_DIR")).join("..")).unwrap();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("inputs-module");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("src")).unwrap();
+    let pair_code = module(&pair(), "pair.toml");
+    assert!(pair_code.contains("pub const NU: usize = 2;"), "NU");
+    assert!(pair_code.contains("pub u: [f64; NU],"), "u of NU inputs");
+    assert!(
+        pair_code.contains("\"qu_left\""),
+        "weights named after the inputs"
+    );
+    std::fs::write(dir.join("src/pair.rs"), pair_code).unwrap();
+    std::fs::write(
+        dir.join("src/left.rs"),
+        module(&single("left", &LEFT), "left.toml"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("src/right.rs"),
+        module(&single("right", &RIGHT), "right.toml"),
+    )
+    .unwrap();
+    std::fs::write(dir.join("src/main.rs"), MAIN).unwrap();
+    std::fs::write(
+        dir.join("Cargo.toml"),
+        format!(
+            "[package]\nname = \"inputs-module\"\nversion = \"0.0.0\"\nedition = \"2024\"\n\n[dependencies]\nsynth-runtime = {{ path = \"{}\" }}\n\n[workspace]\n",
+            root.join("runtime").display()
+        ),
+    )
+    .unwrap();
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let target: PathBuf = root.join("target/inputs-module");
+    let out = Command::new(cargo)
+        .current_dir(&dir)
+        .args(["run", "--offline", "--quiet"])
+        .env("CARGO_TARGET_DIR", &target)
+        .env_remove("RUSTFLAGS")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    // the loops must have exercised the bounds: saturated inputs and softened strokes
+    let counts: Vec<usize> = stdout
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert_eq!(counts.len(), 3, "{stdout}");
+    assert!(
+        counts[0] == 1200 && counts[1] > 0 && counts[2] > 0,
+        "{stdout}"
+    );
+}
