@@ -128,6 +128,9 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     let target = target::parse(cx, root, sampling.map(|s| s.t));
+    if let (Some(plant), Some(mpc)) = (&plant, &mpc) {
+        preview_of_one_disturbance(cx, root, plant, mpc);
+    }
     Some(Spec {
         name: name?,
         description: description?,
@@ -140,6 +143,34 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
         codegen: codegen?,
         target: target?,
     })
+}
+
+/// Road preview reaches the controller through one disturbance that the outputs do not read
+/// directly (`E = 0`): the free response of the emitted bounds previews one channel through
+/// the state. Refused at `mpc.road_preview` otherwise.
+fn preview_of_one_disturbance(
+    cx: &mut Cx,
+    root: &Table,
+    plant: &crate::model::Plant,
+    mpc: &crate::model::MpcSetup,
+) {
+    let direct = plant.e.iter().flatten().any(|&v| v != 0.0);
+    if !mpc.road_preview || (plant.n_disturbances() == 1 && !direct) {
+        return;
+    }
+    let Some(item) = root.sub(cx, "mpc").and_then(|t| t.get("road_preview")) else {
+        return;
+    };
+    let why = if direct {
+        "the plant's disturbance reaches its outputs directly (`e` ≠ 0)".to_string()
+    } else {
+        format!("the plant has {} disturbances", plant.n_disturbances())
+    };
+    let d = cx
+        .at(item.span(), &item.key, format!("road preview needs one disturbance that reaches the outputs through the state only, but {why}"))
+        .expected("`road_preview = false`, or a plant of one disturbance with `e` zero")
+        .hint("preview of several disturbances (a vehicle's wheels) is not available yet");
+    cx.emit(d);
 }
 
 /// The spec when nothing was reported, else every diagnostic sorted by position.
