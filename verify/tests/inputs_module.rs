@@ -30,7 +30,7 @@ const LEFT: Mass = Mass {
     k: 1000.0,
     c: 20.0,
     u_max: 50.0,
-    qu: 1e-4,
+    qu: 1e-3,
     qdu: 1e-3,
     stroke_max: 0.02,
 };
@@ -39,21 +39,34 @@ const RIGHT: Mass = Mass {
     k: 1600.0,
     c: 60.0,
     u_max: 80.0,
-    qu: 3e-4,
+    qu: 3e-3,
     qdu: 2e-3,
     stroke_max: 0.03,
 };
 
-/// The common part of every spec: sampling, horizons, controllers, a scenario.
-fn tail(
-    outputs: &str,
-    q: &str,
-    qu: &str,
-    qdu: &str,
-    u_max: &str,
-    constraints: &str,
-    r: &str,
-) -> String {
+/// What differs between the specs' common parts: the cost outputs and weights, the bounds,
+/// the output constraints, and `[controllers.tsfo_mpc]` with its T–S layer.
+struct Tail<'a> {
+    outputs: &'a str,
+    q: &'a str,
+    qu: &'a str,
+    qdu: &'a str,
+    u_max: &'a str,
+    constraints: &'a str,
+    tsfo: &'a str,
+}
+
+/// The common part of every spec: sampling, horizons, controllers, a scenario, precision.
+fn tail(t: &Tail, precision: &str) -> String {
+    let Tail {
+        outputs,
+        q,
+        qu,
+        qdu,
+        u_max,
+        constraints,
+        tsfo,
+    } = t;
     format!(
         r#"
 [sampling]
@@ -76,8 +89,11 @@ input_max = {u_max}
 [controllers]
 [controllers.lqr]
 q = {q}
-r = {r}
+r = 1e-4
 [controllers.mpc]
+{tsfo}
+[codegen]
+precision = "{precision}"
 
 [simulation]
 plant_step = 0.001
@@ -92,13 +108,43 @@ duration = 0.5
 
 fn constraint(signal: &str, max: f64) -> String {
     format!(
-        "[[mpc.constraints.output]]\nsignal = \"{signal}\"\nmax = {max}\nsoft = {{ linear = 10.0, quadratic = 1e4 }}\n"
+        "[[mpc.constraints.output]]\nsignal = \"{signal}\"\nmax = {max}\nsoft = {{ linear = 10.0, quadratic = 100.0 }}\n"
     )
 }
 
-/// One mass alone: states `s`, `v`, input `u`.
-fn single(name: &str, mass: &Mass) -> String {
+/// `[controllers.tsfo_mpc]` and the T–S layer of one mass (rows: its stroke, columns: its
+/// velocity), scheduling its velocity weight `q1` and its input weight `qu_name`.
+fn fuzzy(stroke: &str, velocity: &str, qu_name: &str) -> String {
+    format!(
+        r#"[controllers.tsfo_mpc]
+alpha1 = 0.9
+alpha2 = 0.8
+[fuzzy]
+rows = {{ signal = "{stroke}", min = -0.02, max = 0.02, sets = 3 }}
+columns = {{ signal = "{velocity}", min = -1.0, max = 1.0, sets = 3 }}
+[[fuzzy.table]]
+weight = "q1"
+gain = 2.0
+values = [[1.0, 0.5, 1.0], [0.5, 0.25, 0.5], [1.0, 0.5, 1.0]]
+[[fuzzy.table]]
+weight = "{qu_name}"
+gain = 4e-3
+values = [[0.2, 0.5, 0.2], [0.5, 1.0, 0.5], [0.2, 0.5, 0.2]]
+"#
+    )
+}
+
+/// The same fractional orders with the weights fixed.
+const FIXED_TSFO: &str = "[controllers.tsfo_mpc]\nalpha1 = 0.9\nalpha2 = 0.8\nfuzzy = false\n";
+
+/// One mass alone called `name`: states `s`, `v`, input `u`; T–S scheduled when `scheduled`.
+fn single(name: &str, mass: &Mass, scheduled: bool, precision: &str) -> String {
     let Mass { m, k, c, .. } = mass;
+    let tsfo = if scheduled {
+        fuzzy("s", "v", "qu")
+    } else {
+        FIXED_TSFO.to_string()
+    };
     format!(
         r#"name = "{name}"
 [plant]
@@ -115,22 +161,26 @@ c = [[1.0, 0.0], [0.0, 1.0]]
         b = 1.0 / m,
         f = c / m,
         tail = tail(
-            "[\"v\", \"s\"]",
-            "[1.0, 10.0]",
-            &mass.qu.to_string(),
-            &mass.qdu.to_string(),
-            &mass.u_max.to_string(),
-            &constraint("s", mass.stroke_max),
-            "1e-4",
+            &Tail {
+                outputs: "[\"v\", \"s\"]",
+                q: "[1.0, 10.0]",
+                qu: &mass.qu.to_string(),
+                qdu: &mass.qdu.to_string(),
+                u_max: &mass.u_max.to_string(),
+                constraints: &constraint("s", mass.stroke_max),
+                tsfo: &tsfo,
+            },
+            precision
         )
     )
 }
 
-/// Both masses: states `s1, v1, s2, v2`, inputs `left`, `right` (B block diagonal).
-fn pair() -> String {
+/// Both masses called `name`: states `s1, v1, s2, v2`, inputs `left`, `right` (B block
+/// diagonal); the T–S layer schedules the left mass's weights as `left`'s own does.
+fn pair(name: &str, precision: &str) -> String {
     let (l, r) = (&LEFT, &RIGHT);
     format!(
-        r#"name = "pair"
+        r#"name = "{name}"
 [plant]
 kind = "state_space"
 states = ["s1", "v1", "s2", "v2"]
@@ -156,17 +206,20 @@ c = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0
         lf = l.c / l.m,
         rf = r.c / r.m,
         tail = tail(
-            "[\"v1\", \"s1\", \"v2\", \"s2\"]",
-            "[1.0, 10.0, 1.0, 10.0]",
-            &format!("{{ left = {}, right = {} }}", l.qu, r.qu),
-            &format!("[{}, {}]", l.qdu, r.qdu),
-            &format!("[{}, {}]", l.u_max, r.u_max),
-            &format!(
-                "{}{}",
-                constraint("s1", l.stroke_max),
-                constraint("s2", r.stroke_max)
-            ),
-            "1e-4",
+            &Tail {
+                outputs: "[\"v1\", \"s1\", \"v2\", \"s2\"]",
+                q: "[1.0, 10.0, 1.0, 10.0]",
+                qu: &format!("{{ left = {}, right = {} }}", l.qu, r.qu),
+                qdu: &format!("[{}, {}]", l.qdu, r.qdu),
+                u_max: &format!("[{}, {}]", l.u_max, r.u_max),
+                constraints: &format!(
+                    "{}{}",
+                    constraint("s1", l.stroke_max),
+                    constraint("s2", r.stroke_max)
+                ),
+                tsfo: &fuzzy("s1", "v1", "qu_left"),
+            },
+            precision
         )
     )
 }
@@ -180,8 +233,11 @@ fn module(text: &str, name: &str) -> String {
 
 const MAIN: &str = r#"
 mod left;
+mod left32;
 mod pair;
+mod pair32;
 mod right;
+mod right32;
 
 use synth_runtime::Status;
 
@@ -191,70 +247,104 @@ fn next(state: &mut u64) -> f64 {
     ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-7 * (1.0 + a.abs().max(b.abs()))
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+/// Closed loops of the pair's controller `$c` against the left and right ones, in float `$t`
+/// to tolerance `$tol`: (steps, saturated inputs, softened steps).
+macro_rules! compare {
+    ($pair:ident, $left:ident, $right:ident, $c:ident, $t:ty, $tol:expr) => {{
+        let mut state = 7u64;
+        let (mut steps, mut saturated, mut softened) = (0usize, 0usize, 0usize);
+        for _run in 0..6 {
+            let (mut both, mut l, mut r) = (
+                $pair::$c::Controller::new(),
+                $left::$c::Controller::new(),
+                $right::$c::Controller::new(),
+            );
+            // strokes up to 3× their bounds, velocities up to 1 m/s
+            let mut x: [$t; 4] = [
+                (0.06 * next(&mut state)) as $t,
+                next(&mut state) as $t,
+                (0.09 * next(&mut state)) as $t,
+                next(&mut state) as $t,
+            ];
+            let mut u_prev: [$t; 2] = [0.0, 0.0];
+            for _k in 0..200 {
+                let out = both.step(&$pair::$c::Input { x, u_prev });
+                let a = l.step(&$left::$c::Input { x: [x[0], x[1]], u_prev: u_prev[0] });
+                let b = r.step(&$right::$c::Input { x: [x[2], x[3]], u_prev: u_prev[1] });
+                let ok = close(out.u[0] as f64, a.u as f64, $tol)
+                    && close(out.u[1] as f64, b.u as f64, $tol);
+                assert!(ok, "{}: u {:?} vs {} {} at {x:?}", stringify!($pair::$c), out.u, a.u, b.u);
+                for i in 0..$pair::$c::N_MOVES {
+                    let single = if i % 2 == 0 { a.moves[i / 2] } else { b.moves[i / 2] };
+                    assert!(close(out.moves[i] as f64, single as f64, $tol), "move {i}");
+                }
+                // the pair's q1, q2, qu_left, qdu_left are the left's q1, q2, qu, qdu
+                for (i, j) in [(0, 0), (1, 1), (4, 2), (6, 3)] {
+                    let (p, s) = (out.weights[i] as f64, a.weights[j] as f64);
+                    assert!(close(p, s, $tol), "weight {i}: {p} vs {s}");
+                }
+                let expected = match (a.status, b.status) {
+                    (Status::SoftConstraintsActive, _) | (_, Status::SoftConstraintsActive) => {
+                        Status::SoftConstraintsActive
+                    }
+                    _ => Status::Optimal,
+                };
+                assert_eq!(out.status, expected, "status at {x:?}");
+                for r in 0..2 {
+                    assert!(out.u[r].abs() <= $pair::$c::U_MAX[r], "bound {r}");
+                    saturated += (out.u[r].abs() >= $pair::$c::U_MAX[r] * (1.0 - 1e-6)) as usize;
+                }
+                softened += (out.status == Status::SoftConstraintsActive) as usize;
+                steps += 1;
+                // the plant: the prediction model itself, kicked now and then
+                let mut next_x: [$t; 4] = [0.0; 4];
+                for i in 0..4 {
+                    next_x[i] = (0..4).map(|j| $pair::shared::PRED_A[i][j] * x[j]).sum::<$t>();
+                }
+                next_x[1] += out.u[0] * (0.005 / 10.0) + (0.05 * next(&mut state)) as $t;
+                next_x[3] += out.u[1] * (0.005 / 25.0) + (0.05 * next(&mut state)) as $t;
+                x = next_x;
+                u_prev = out.u;
+            }
+        }
+        (steps, saturated, softened)
+    }};
 }
 
 fn main() {
     // The LQR of the pair is the two LQRs.
     for i in 0..2 {
-        assert!(close(pair::lqr::K[0][i], left::lqr::K[i]), "K left {i}");
-        assert!(close(pair::lqr::K[1][i + 2], right::lqr::K[i]), "K right {i}");
+        assert!(close(pair::lqr::K[0][i], left::lqr::K[i], 1e-7), "K left {i}");
+        assert!(close(pair::lqr::K[1][i + 2], right::lqr::K[i], 1e-7), "K right {i}");
         assert_eq!(pair::lqr::K[0][i + 2], 0.0);
     }
     assert_eq!(pair::mpc::U_MAX, [left::mpc::U_MAX, right::mpc::U_MAX]);
-    let mut state = 7u64;
-    let (mut steps, mut saturated, mut softened) = (0, 0, 0);
-    for _run in 0..6 {
-        let (mut both, mut l, mut r) = (
-            pair::mpc::Controller::new(),
-            left::mpc::Controller::new(),
-            right::mpc::Controller::new(),
-        );
-        // strokes up to 3× their bounds, velocities up to 1 m/s
-        let mut x = [0.06 * next(&mut state), next(&mut state), 0.09 * next(&mut state), next(&mut state)];
-        let mut u_prev = [0.0, 0.0];
-        for _k in 0..200 {
-            let out = both.step(&pair::mpc::Input { x, u_prev });
-            let a = l.step(&left::mpc::Input { x: [x[0], x[1]], u_prev: u_prev[0] });
-            let b = r.step(&right::mpc::Input { x: [x[2], x[3]], u_prev: u_prev[1] });
-            assert!(close(out.u[0], a.u) && close(out.u[1], b.u), "u {:?} vs {} {} at {x:?}", out.u, a.u, b.u);
-            for i in 0..pair::mpc::N_MOVES {
-                let single = if i % 2 == 0 { a.moves[i / 2] } else { b.moves[i / 2] };
-                assert!(close(out.moves[i], single), "move {i}");
-            }
-            let expected = match (a.status, b.status) {
-                (Status::SoftConstraintsActive, _) | (_, Status::SoftConstraintsActive) => Status::SoftConstraintsActive,
-                _ => Status::Optimal,
-            };
-            assert_eq!(out.status, expected, "status at {x:?}");
-            for r in 0..2 {
-                assert!(out.u[r].abs() <= pair::mpc::U_MAX[r], "bound {r}");
-                saturated += (out.u[r].abs() >= pair::mpc::U_MAX[r] * (1.0 - 1e-9)) as usize;
-            }
-            softened += (out.status == Status::SoftConstraintsActive) as usize;
-            steps += 1;
-            // the plant: the prediction model itself, kicked now and then
-            let mut next_x = [0.0; 4];
-            for i in 0..4 {
-                next_x[i] = (0..4).map(|j| pair::shared::PRED_A[i][j] * x[j]).sum::<f64>();
-            }
-            next_x[1] += out.u[0] * 0.005 / 10.0 + 0.05 * next(&mut state);
-            next_x[3] += out.u[1] * 0.005 / 25.0 + 0.05 * next(&mut state);
-            x = next_x;
-            u_prev = out.u;
-        }
-    }
+    let runs = [
+        compare!(pair, left, right, mpc, f64, 1e-7),
+        compare!(pair, left, right, tsfo_mpc, f64, 1e-7),
+        compare!(pair32, left32, right32, mpc, f32, 2e-3),
+        compare!(pair32, left32, right32, tsfo_mpc, f32, 2e-3),
+    ];
     // NaN: flagged, passive, every input zero
     let mut c = pair::mpc::Controller::new();
     let out = c.step(&pair::mpc::Input { x: [f64::NAN, 0.0, 0.0, 0.0], u_prev: [0.0, 0.0] });
     assert_eq!((out.status, out.u), (Status::InvalidInput, [0.0, 0.0]));
+    let mut c = pair32::tsfo_mpc::Controller::new();
+    let out = c.step(&pair32::tsfo_mpc::Input { x: [0.0; 4], u_prev: [f32::NAN, 0.0] });
+    assert_eq!((out.status, out.u), (Status::InvalidInput, [0.0, 0.0]));
     let out = pair::lqr::Controller::new().step(&pair::lqr::Input { x: [0.0, f64::INFINITY, 0.0, 0.0] });
     assert_eq!((out.status, out.u), (Status::InvalidInput, [0.0, 0.0]));
     // a huge state: inside the bounds, never a panic
-    let out = c.step(&pair::mpc::Input { x: [1e300, -1e300, 1e200, 0.0], u_prev: [1e300, 0.0] });
+    let mut c = pair::tsfo_mpc::Controller::new();
+    let out = c.step(&pair::tsfo_mpc::Input { x: [1e300, -1e300, 1e200, 0.0], u_prev: [1e300, 0.0] });
     assert!(out.u[0].abs() <= 50.0 && out.u[1].abs() <= 80.0);
-    println!("{steps} steps, {saturated} saturated inputs, {softened} softened");
+    for (steps, saturated, softened) in runs {
+        println!("{steps} {saturated} {softened}");
+    }
 }
 "#;
 
@@ -264,24 +354,35 @@ fn a_two_input_module_is_the_two_one_input_modules() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("inputs-module");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("src")).unwrap();
-    let pair_code = module(&pair(), "pair.toml");
-    assert!(pair_code.contains("pub const NU: usize = 2;"), "NU");
-    assert!(pair_code.contains("pub u: [f64; NU],"), "u of NU inputs");
-    assert!(
-        pair_code.contains("\"qu_left\""),
-        "weights named after the inputs"
-    );
-    std::fs::write(dir.join("src/pair.rs"), pair_code).unwrap();
-    std::fs::write(
-        dir.join("src/left.rs"),
-        module(&single("left", &LEFT), "left.toml"),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("src/right.rs"),
-        module(&single("right", &RIGHT), "right.toml"),
-    )
-    .unwrap();
+    for (suffix, precision) in [("", "f64"), ("32", "f32")] {
+        let modules = [
+            ("pair", pair(&format!("pair{suffix}"), precision)),
+            (
+                "left",
+                single(&format!("left{suffix}"), &LEFT, true, precision),
+            ),
+            (
+                "right",
+                single(&format!("right{suffix}"), &RIGHT, false, precision),
+            ),
+        ];
+        for (name, text) in modules {
+            let code = module(&text, &format!("{name}{suffix}.toml"));
+            if name == "pair" {
+                let float = format!("f{}", &precision[1..]);
+                assert!(code.contains("pub const NU: usize = 2;"), "NU");
+                assert!(
+                    code.contains(&format!("pub u: [{float}; NU],")),
+                    "u of NU inputs"
+                );
+                assert!(
+                    code.contains("\"qu_left\""),
+                    "weights named after the inputs"
+                );
+            }
+            std::fs::write(dir.join(format!("src/{name}{suffix}.rs")), code).unwrap();
+        }
+    }
     std::fs::write(dir.join("src/main.rs"), MAIN).unwrap();
     std::fs::write(
         dir.join("Cargo.toml"),
@@ -303,14 +404,20 @@ fn a_two_input_module_is_the_two_one_input_modules() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
-    // the loops must have exercised the bounds: saturated inputs and softened strokes
-    let counts: Vec<usize> = stdout
-        .split_whitespace()
-        .filter_map(|w| w.parse().ok())
+    // every loop must have exercised the bounds: saturated inputs and softened strokes
+    let lines: Vec<Vec<usize>> = stdout
+        .lines()
+        .map(|l| {
+            l.split_whitespace()
+                .filter_map(|w| w.parse().ok())
+                .collect()
+        })
         .collect();
-    assert_eq!(counts.len(), 3, "{stdout}");
-    assert!(
-        counts[0] == 1200 && counts[1] > 0 && counts[2] > 0,
-        "{stdout}"
-    );
+    assert_eq!(lines.len(), 4, "{stdout}");
+    for counts in lines {
+        assert!(
+            counts.len() == 3 && counts[0] == 1200 && counts[1] > 0 && counts[2] > 0,
+            "{stdout}"
+        );
+    }
 }
