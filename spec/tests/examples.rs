@@ -205,7 +205,11 @@ fn parse_str_and_load_agree() {
 #[test]
 fn the_readme_example_parses_and_matches_vehicle_toml() {
     let readme = include_str!("../README.md");
-    let start = readme.find("```toml\n").expect("a toml block") + "```toml\n".len();
+    let paper = readme
+        .find("## The paper spec")
+        .expect("the paper spec section");
+    let start =
+        paper + readme[paper..].find("```toml\n").expect("a toml block") + "```toml\n".len();
     let end = start + readme[start..].find("```").unwrap();
     let from_readme =
         spec::parse_str(&readme[start..end], "README.md", None).unwrap_or_else(|d| panic!("{d}"));

@@ -14,8 +14,8 @@ pub use verify_reference::kind::{ControllerKind, Status};
 pub struct Measurement<'a> {
     /// Measured state x(k).
     pub x: &'a [f64],
-    /// Force applied over the last sample, u(k−1), N.
-    pub u_prev: f64,
+    /// Inputs applied over the last sample, u(k−1), one per plant input.
+    pub u_prev: &'a [f64],
     /// Road velocity preview `w(k … k+Np−1)` (always filled; used when the spec has preview).
     pub preview: &'a [f64],
 }
@@ -23,23 +23,23 @@ pub struct Measurement<'a> {
 /// What a controller answered.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Decision {
-    /// Force to apply now, N.
-    pub u: f64,
+    /// Inputs to apply now, one per plant input.
+    pub u: Vec<f64>,
     /// Why.
     pub status: Status,
     /// QP iterations (0 for passive and LQR).
     pub iterations: u32,
-    /// Weights used, `[q1 … qN, qu, qdu]` (empty for passive and LQR).
+    /// Weights used, `[q1 … qN, qu…, qdu…]` (empty for passive and LQR).
     pub weights: Vec<f64>,
-    /// Whole move sequence, N (empty for passive and LQR).
+    /// Whole move sequence, move by move (empty for passive and LQR).
     pub moves: Vec<f64>,
     /// Slacks (empty for passive and LQR).
     pub slack: Vec<f64>,
 }
 
 impl Decision {
-    /// A plain force with no QP behind it.
-    pub fn force(u: f64, status: Status) -> Self {
+    /// Plain inputs with no QP behind them.
+    pub fn force(u: Vec<f64>, status: Status) -> Self {
         Decision {
             u,
             status,
@@ -63,9 +63,18 @@ pub trait Controller {
     fn step(&mut self, m: &Measurement<'_>) -> Decision;
 }
 
-/// The passive suspension: u = 0.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Passive;
+/// The passive suspension: u = 0, every one of its `m` inputs.
+#[derive(Debug, Clone, Copy)]
+pub struct Passive {
+    /// Number of plant inputs.
+    pub m: usize,
+}
+
+impl Default for Passive {
+    fn default() -> Self {
+        Passive { m: 1 }
+    }
+}
 
 impl Controller for Passive {
     fn kind(&self) -> ControllerKind {
@@ -76,7 +85,7 @@ impl Controller for Passive {
     }
     fn reset(&mut self) {}
     fn step(&mut self, _: &Measurement<'_>) -> Decision {
-        Decision::force(0.0, Status::Optimal)
+        Decision::force(vec![0.0; self.m], Status::Optimal)
     }
 }
 
@@ -111,6 +120,7 @@ pub struct Generated<C: synth_runtime::Controller> {
     controller: C,
     /// The measurement in `C::Real` (reused from step to step).
     x: Vec<C::Real>,
+    u_prev: Vec<C::Real>,
     preview: Vec<C::Real>,
 }
 
@@ -120,6 +130,7 @@ impl<C: synth_runtime::Controller> Generated<C> {
         Generated {
             controller,
             x: Vec::new(),
+            u_prev: Vec::new(),
             preview: Vec::new(),
         }
     }
@@ -129,17 +140,19 @@ impl<C: synth_runtime::Controller> Generated<C> {
         let from_f64 = |v: &f64| C::Real::from_f64(*v);
         self.x.clear();
         self.x.extend(m.x.iter().map(from_f64));
+        self.u_prev.clear();
+        self.u_prev.extend(m.u_prev.iter().map(from_f64));
         self.preview.clear();
         self.preview
             .extend(m.preview.iter().take(C::N_PREVIEW).map(from_f64));
-        C::input(&self.x, &[C::Real::from_f64(m.u_prev)], &self.preview)
+        C::input(&self.x, &self.u_prev, &self.preview)
     }
 }
 
 /// What a generated controller answered, in the simulator's terms.
 fn decision<T: Real>(out: &impl synth_runtime::Decision<T>) -> Decision {
     Decision {
-        u: out.u().first().map_or(0.0, |u| u.to_f64()),
+        u: to_f64s(out.u()),
         status: status(out.status()),
         iterations: out.iterations(),
         weights: to_f64s(out.weights()),
@@ -169,7 +182,7 @@ impl<C: synth_runtime::Controller> Controller for Generated<C> {
     }
     fn step(&mut self, m: &Measurement<'_>) -> Decision {
         let Some(input) = self.input(m) else {
-            return Decision::force(0.0, Status::InvalidInput);
+            return Decision::force(vec![0.0; m.u_prev.len()], Status::InvalidInput);
         };
         decision(&self.controller.step(&input))
     }
@@ -201,7 +214,7 @@ impl<C: Scheduled> Controller for TsfoFixed<C> {
     }
     fn step(&mut self, m: &Measurement<'_>) -> Decision {
         let Some(input) = self.inner.input(m) else {
-            return Decision::force(0.0, Status::InvalidInput);
+            return Decision::force(vec![0.0; m.u_prev.len()], Status::InvalidInput);
         };
         decision(
             &self
@@ -212,15 +225,27 @@ impl<C: Scheduled> Controller for TsfoFixed<C> {
     }
 }
 
-/// `controller` as the ablation of its fuzzy layer ([`TsfoFixed`]), boxed; `None` when the
-/// module takes no input at rest (it always does).
-pub fn tsfo_fixed<C: Scheduled + 'static>(controller: C) -> Option<Box<dyn Controller>> {
+/// `controller` of `m` inputs as the ablation of its fuzzy layer ([`TsfoFixed`]), boxed;
+/// `None` when the module takes no input of `m` inputs at rest.
+pub fn tsfo_fixed_of<C: Scheduled + 'static>(
+    controller: C,
+    m: usize,
+) -> Option<Box<dyn Controller>> {
     let zero = C::Real::from_f64(0.0);
-    let rest = C::input(&vec![zero; C::NX], &[zero], &vec![zero; C::N_PREVIEW])?;
+    let rest = C::input(
+        &vec![zero; C::NX],
+        &vec![zero; m],
+        &vec![zero; C::N_PREVIEW],
+    )?;
     Some(Box::new(TsfoFixed {
         weights: C::schedule(&rest),
         inner: Generated::new(controller),
     }))
+}
+
+/// [`tsfo_fixed_of`] a one-input controller.
+pub fn tsfo_fixed<C: Scheduled + 'static>(controller: C) -> Option<Box<dyn Controller>> {
+    tsfo_fixed_of(controller, 1)
 }
 
 #[cfg(test)]
@@ -231,7 +256,7 @@ mod tests {
     fn measure<'a>(x: &'a [f64], preview: &'a [f64]) -> Measurement<'a> {
         Measurement {
             x,
-            u_prev: 0.0,
+            u_prev: &[0.0],
             preview,
         }
     }
@@ -263,7 +288,7 @@ mod tests {
                 let d = c.step(&measure(x, w));
                 assert_eq!(
                     d,
-                    Decision::force(0.0, Status::InvalidInput),
+                    Decision::force(vec![0.0], Status::InvalidInput),
                     "{}",
                     c.kind()
                 );

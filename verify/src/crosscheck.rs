@@ -85,7 +85,7 @@ pub struct Disagreement {
     /// Measured state.
     pub x: Vec<f64>,
     /// u(k−1).
-    pub u_prev: f64,
+    pub u_prev: Vec<f64>,
     /// Preview given to the controller.
     pub preview: Vec<f64>,
     /// Weights the reference expected (fuzzy tables or nominal).
@@ -93,7 +93,7 @@ pub struct Disagreement {
     /// The generated controller's answer.
     pub generated: Decision,
     /// The reference's answer: u, status, moves, slacks.
-    pub reference: Option<(f64, Status, Vec<f64>, Vec<f64>)>,
+    pub reference: Option<ReferenceAnswer>,
     /// KKT residuals of the generated and the reference answer against the QP rebuilt from
     /// the spec, when it was built: which side is off.
     pub kkt: Option<(Kkt, Kkt)>,
@@ -170,7 +170,10 @@ impl fmt::Display for Disagreement {
             "{} / {} / {} at step {}: {}",
             self.spec, self.scenario, self.controller, self.step, self.what
         )?;
-        writeln!(f, "  x = {:?}, u(k-1) = {}", self.x, self.u_prev)?;
+        match self.u_prev.as_slice() {
+            [u] => writeln!(f, "  x = {:?}, u(k-1) = {u}", self.x)?,
+            all => writeln!(f, "  x = {:?}, u(k-1) = {all:?}", self.x)?,
+        }
         writeln!(f, "  preview = {:?}", self.preview)?;
         writeln!(
             f,
@@ -181,12 +184,20 @@ impl fmt::Display for Disagreement {
         writeln!(
             f,
             "  generated: u = {}, {:?}, moves {:?}, slack {:?}",
-            g.u, g.status, g.moves, g.slack
+            inputs(&g.u),
+            g.status,
+            g.moves,
+            g.slack
         )?;
         match &self.reference {
-            Some((u, s, m, sl)) => {
-                write!(f, "  reference: u = {u}, {s:?}, moves {m:?}, slack {sl:?}")?
-            }
+            Some(r) => write!(
+                f,
+                "  reference: u = {}, {:?}, moves {:?}, slack {:?}",
+                inputs(&r.u),
+                r.status,
+                r.moves,
+                r.slack
+            )?,
             None => write!(f, "  reference: not computed")?,
         }
         if let Some((g, r)) = &self.kkt {
@@ -196,6 +207,27 @@ impl fmt::Display for Disagreement {
             )?;
         }
         Ok(())
+    }
+}
+
+/// What the reference answered at a disagreement.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReferenceAnswer {
+    /// The inputs to apply.
+    pub u: Vec<f64>,
+    /// Why.
+    pub status: Status,
+    /// The optimal moves, move by move.
+    pub moves: Vec<f64>,
+    /// The slacks.
+    pub slack: Vec<f64>,
+}
+
+/// Inputs for a message: the number alone for one input.
+fn inputs(u: &[f64]) -> String {
+    match u {
+        [one] => one.to_string(),
+        all => format!("{all:?}"),
     }
 }
 
@@ -270,30 +302,40 @@ impl CrossCheck {
                 step: k,
                 what,
                 x: m.x.to_vec(),
-                u_prev: m.u_prev,
+                u_prev: m.u_prev.to_vec(),
                 preview: m.preview.to_vec(),
                 expected_weights: expected.clone(),
                 generated: d.clone(),
-                reference: reference.map(|r| (r.u, r.status, r.moves.clone(), r.slack.clone())),
+                reference: reference.map(|r| ReferenceAnswer {
+                    u: r.u.clone(),
+                    status: r.status,
+                    moves: r.moves.clone(),
+                    slack: r.slack.clone(),
+                }),
                 kkt: reference.and_then(|r| {
                     let qp = r.qp.as_ref()?;
-                    // the move applied first (`u`), then the rest of the sequence
-                    let z = |u: f64, moves: &[f64], slack: &[f64]| -> Vec<f64> {
-                        let scale = self.reference.setup.input_scale;
-                        (moves.first().map(|_| u / scale).into_iter())
-                            .chain(moves.iter().skip(1).map(|m| m / scale))
+                    // the moves applied first (`u`), then the rest of the sequence
+                    let scale = &self.reference.setup.input_scale;
+                    let z = |u: &[f64], moves: &[f64], slack: &[f64]| -> Vec<f64> {
+                        let first = u.len().min(moves.len());
+                        (u[..first].iter().chain(&moves[first..]))
+                            .enumerate()
+                            .map(|(v, m)| m / scale[v % scale.len().max(1)])
                             .chain(slack.iter().copied())
                             .collect()
                     };
-                    let zg = z(d.u, &d.moves, &d.slack);
-                    let zr = z(r.moves.first().copied().unwrap_or(r.u), &r.moves, &r.slack);
+                    let zg = z(&d.u, &d.moves, &d.slack);
+                    let zr = z(&r.moves, &r.moves, &r.slack);
                     (zg.len() == qp.h.nrows() && zr.len() == qp.h.nrows())
                         .then(|| (kkt_residuals(qp, &zg), kkt_residuals(qp, &zr)))
                 }),
             }))
         };
         let finite_input =
-            m.x.iter().chain(m.preview).all(|v| v.is_finite()) && m.u_prev.is_finite();
+            m.x.iter()
+                .chain(m.preview)
+                .chain(m.u_prev)
+                .all(|v| v.is_finite());
         if finite_input {
             if d.weights.len() != expected.len() {
                 return Err(fail(
@@ -318,12 +360,25 @@ impl CrossCheck {
             }
             self.summary.worst_weight_error = self.summary.worst_weight_error.max(worst);
         }
-        let u_max = self.reference.setup.input_max;
-        if d.u.is_nan() || d.u.abs() > u_max {
+        let u_max = self.reference.setup.input_max.clone();
+        if d.u.len() != u_max.len() {
             return Err(fail(
-                format!("|u| = {} exceeds the bound {u_max}", d.u.abs()),
+                format!("{} inputs answered for {}", d.u.len(), u_max.len()),
                 None,
             ));
+        }
+        for (r, (u, max)) in d.u.iter().zip(&u_max).enumerate() {
+            if u.is_nan() || u.abs() > *max {
+                let which = if u_max.len() == 1 {
+                    String::new()
+                } else {
+                    format!(" of input {r}")
+                };
+                return Err(fail(
+                    format!("|u| = {}{which} exceeds the bound {max}", u.abs()),
+                    None,
+                ));
+            }
         }
         let weights = if finite_input {
             d.weights.as_slice()
@@ -337,12 +392,20 @@ impl CrossCheck {
             weights,
         };
         let r = self.reference.step(&p)?;
-        let scale = if self.tolerances.u_relative_to_bound {
-            u_max
-        } else {
-            r.u.abs().max(1.0)
-        };
-        let err = (d.u - r.u).abs() / scale;
+        let err =
+            d.u.iter()
+                .zip(&r.u)
+                .zip(&u_max)
+                .map(|((g, e), max)| {
+                    let scale = if self.tolerances.u_relative_to_bound {
+                        *max
+                    } else {
+                        e.abs().max(1.0)
+                    };
+                    let err = (g - e).abs() / scale;
+                    if err.is_nan() { f64::INFINITY } else { err }
+                })
+                .fold(0.0f64, f64::max);
         if err.is_nan() || err > self.tolerances.u {
             return Err(fail(
                 format!("moves differ (relative error {err:.3e})"),
@@ -422,7 +485,7 @@ mod tests {
         fn step(&mut self, m: &Measurement<'_>) -> Decision {
             let mut d = self.inner.step(m);
             if self.k >= self.from_step {
-                d.u += self.bias;
+                d.u[0] += self.bias;
                 d.weights[0] += self.weight_bias;
             }
             self.k += 1;

@@ -99,7 +99,7 @@ impl Suite {
         }
         let mut list: Vec<Box<dyn Controller>> = Vec::new();
         if spec.controllers.passive {
-            list.push(Box::new(Passive));
+            list.push(Box::new(Passive { m: spec.plant.m() }));
         }
         list.extend(controllers);
         Ok(Suite {

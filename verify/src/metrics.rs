@@ -82,8 +82,8 @@ pub struct RunMetrics {
     pub controller: ControllerKind,
     /// One per plant output.
     pub outputs: Vec<SignalStats>,
-    /// The force u.
-    pub force: SignalStats,
+    /// Each plant input (named `u` when it is the only one, else by its name).
+    pub inputs: Vec<SignalStats>,
     /// One per spec output constraint.
     pub constraints: Vec<ConstraintStats>,
     /// MPC controllers only.
@@ -129,7 +129,24 @@ impl RunMetrics {
             scenario: run.scenario.clone(),
             controller: run.controller,
             outputs,
-            force: SignalStats::of("u", run.samples.iter().map(|s| s.u)),
+            inputs: spec
+                .plant
+                .inputs
+                .iter()
+                .enumerate()
+                .map(|(r, channel)| {
+                    let name = if spec.plant.m() == 1 {
+                        "u"
+                    } else {
+                        &channel.name
+                    };
+                    let values = run
+                        .samples
+                        .iter()
+                        .map(|s| s.u.get(r).copied().unwrap_or(f64::NAN));
+                    SignalStats::of(name, values)
+                })
+                .collect(),
             constraints,
             qp: is_mpc.then(|| qp_stats(run)),
             weights: if is_mpc {

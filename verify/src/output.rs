@@ -33,7 +33,14 @@ pub fn run_csv(spec: &Spec, run: &Run) -> String {
     for name in spec.plant.states.iter().chain(&spec.plant.outputs) {
         let _ = write!(s, ",{name}");
     }
-    s.push_str(",u");
+    match spec.plant.inputs.as_slice() {
+        [_] => s.push_str(",u"),
+        all => {
+            for c in all {
+                let _ = write!(s, ",{}", c.name);
+            }
+        }
+    }
     for name in &run.weight_names {
         let _ = write!(s, ",{name}");
     }
@@ -45,7 +52,9 @@ pub fn run_csv(spec: &Spec, run: &Run) -> String {
         for v in sample.x.iter().chain(&sample.y) {
             let _ = write!(s, ",{v}");
         }
-        let _ = write!(s, ",{}", sample.u);
+        for u in &sample.u {
+            let _ = write!(s, ",{u}");
+        }
         if let Some(d) = run.decisions.get(i / per_period) {
             for k in 0..run.weight_names.len() {
                 let _ = write!(s, ",{}", d.weights.get(k).copied().unwrap_or(f64::NAN));
@@ -156,7 +165,7 @@ mod tests {
         let run = crate::sim::simulate(
             &spec,
             &spec.simulation.scenarios[0],
-            &mut Passive,
+            &mut Passive::default(),
             Some(0.05),
         )
         .unwrap();

@@ -3,7 +3,7 @@
 //! reference LQR ([`crate::lqr`]). The sweep runs these; `verify report
 //! --reference` runs a spec that has no generated module.
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use spec::Spec;
 
 use crate::controllers::{Controller, ControllerKind, Decision, Measurement, Status};
@@ -53,20 +53,23 @@ impl ReferenceMpc {
         let Some(scheduler) = Scheduler::new(spec).filter(|_| fuzzy) else {
             return Ok(None);
         };
-        let rest = scheduler.weights(&vec![0.0; spec.plant.states.len()], 0.0);
+        let rest = scheduler.weights(
+            &vec![0.0; spec.plant.states.len()],
+            &vec![0.0; spec.plant.m()],
+        );
         let mut c = Self::fixed(spec, ControllerKind::TsfoMpc, rest)?;
         c.kind = ControllerKind::TsfoFixed;
         Ok(Some(c))
     }
 }
 
-/// `q1 … qN, qu, qdu`.
+/// `q1 … qN`, then `qu`, `qdu` of each input (`qu_<input>` with several), as the spec names
+/// them.
 pub fn weight_names(spec: &Spec) -> Vec<String> {
-    let mut names: Vec<String> = (1..=spec.mpc.cost.q.len())
-        .map(|k| format!("q{k}"))
-        .collect();
-    names.extend(["qu".to_string(), "qdu".to_string()]);
-    names
+    spec::Weight::all(spec.mpc.cost.q.len(), spec.plant.m())
+        .into_iter()
+        .map(|w| spec.plant.weight_name(w))
+        .collect()
 }
 
 impl Controller for ReferenceMpc {
@@ -100,33 +103,33 @@ impl Controller for ReferenceMpc {
             },
             Err(_) => Decision {
                 weights,
-                ..Decision::force(0.0, Status::IterationLimit)
+                ..Decision::force(vec![0.0; m.u_prev.len()], Status::IterationLimit)
             },
         }
     }
 }
 
-/// Reference LQR: `u = clamp(−K x, ±u_max)` with K from [`crate::lqr::gain`].
+/// Reference LQR: `u = clamp(−K x, ±u_max)` with K from [`crate::lqr::gain`], every input
+/// clamped to its own bound.
 #[derive(Debug, Clone)]
 pub struct ReferenceLqr {
-    k: DVector<f64>,
-    u_max: f64,
+    k: DMatrix<f64>,
+    u_max: Vec<f64>,
 }
 
 impl ReferenceLqr {
     /// The spec's LQR.
     pub fn new(spec: &Spec) -> Result<Self> {
-        Ok(ReferenceLqr {
-            k: crate::lqr::gain(spec)?,
-            u_max: match spec.mpc.constraints.input_max.as_slice() {
-                [u_max] => *u_max,
-                _ => {
-                    return Err(VerifyError::Spec(
-                        "the reference LQR drives plants of one input".into(),
-                    ));
-                }
-            },
-        })
+        let k = crate::lqr::gain(spec)?;
+        let u_max = spec.mpc.constraints.input_max.clone();
+        if u_max.len() != k.nrows() {
+            return Err(VerifyError::Spec(format!(
+                "{} input bounds for an LQR of {} inputs",
+                u_max.len(),
+                k.nrows()
+            )));
+        }
+        Ok(ReferenceLqr { k, u_max })
     }
 }
 
@@ -139,11 +142,17 @@ impl Controller for ReferenceLqr {
     }
     fn reset(&mut self) {}
     fn step(&mut self, m: &Measurement<'_>) -> Decision {
-        if m.x.len() != self.k.len() || m.x.iter().any(|v| !v.is_finite()) {
-            return Decision::force(0.0, Status::InvalidInput);
+        let inputs = self.u_max.len();
+        if m.x.len() != self.k.ncols() || m.x.iter().any(|v| !v.is_finite()) {
+            return Decision::force(vec![0.0; inputs], Status::InvalidInput);
         }
-        let u = -self.k.iter().zip(m.x).map(|(k, x)| k * x).sum::<f64>();
-        Decision::force(u.clamp(-self.u_max, self.u_max), Status::Optimal)
+        let u = -(&self.k * DVector::from_column_slice(m.x));
+        let u = u
+            .iter()
+            .zip(&self.u_max)
+            .map(|(u, max)| u.clamp(-max, *max))
+            .collect();
+        Decision::force(u, Status::Optimal)
     }
 }
 

@@ -122,7 +122,7 @@ pub fn generated_controllers(spec: &Spec) -> Result<Vec<Box<dyn Controller>>> {
     }
     let mut list: Vec<Box<dyn Controller>> = Vec::new();
     if spec.controllers.passive {
-        list.push(Box::new(Passive));
+        list.push(Box::new(Passive { m: spec.plant.m() }));
     }
     list.extend(generated);
     Ok(list)

@@ -53,8 +53,8 @@ pub struct ControllerStatistics {
     pub controller: ControllerKind,
     /// One per plant output: RMS, and its percent change vs passive per seed.
     pub outputs: Vec<OutputStatistics>,
-    /// RMS of the input.
-    pub input_rms: Interval,
+    /// RMS of each input.
+    pub input_rms: Vec<Interval>,
 }
 
 /// One output's RMS over the seeds.
@@ -232,14 +232,23 @@ pub fn statistics(spec: &Spec, per_seed: &[Vec<RunMetrics>]) -> Vec<ControllerSt
                     }
                 })
                 .collect();
-            let forces: Vec<f64> = per_seed
-                .iter()
-                .map(|s| s.get(c).map_or(f64::NAN, |r| r.force.rms))
+            let input_rms = (0..first[c].inputs.len())
+                .map(|r| {
+                    let rms: Vec<f64> = per_seed
+                        .iter()
+                        .map(|s| {
+                            s.get(c)
+                                .and_then(|run| run.inputs.get(r))
+                                .map_or(f64::NAN, |i| i.rms)
+                        })
+                        .collect();
+                    mean_ci95(&rms)
+                })
                 .collect();
             ControllerStatistics {
                 controller: first[c].controller,
                 outputs,
-                input_rms: mean_ci95(&forces),
+                input_rms,
             }
         })
         .collect()
@@ -433,13 +442,11 @@ impl Report {
             let _ = write!(head, " peak {} |", c.label);
             rule.push_str("---:|");
         }
-        let input = spec
-            .plant
-            .inputs
-            .first()
-            .map_or_else(|| "u".to_string(), spec::Channel::described);
-        let _ = write!(head, " RMS {input} | peak {input} |");
-        rule.push_str("---:|---:|");
+        for channel in &spec.plant.inputs {
+            let input = channel.described();
+            let _ = write!(head, " RMS {input} | peak {input} |");
+            rule.push_str("---:|---:|");
+        }
         for c in &spec.mpc.constraints.outputs {
             let _ = write!(head, " {} > {} |", c.name, sig4(c.max));
             rule.push_str("---:|");
@@ -456,12 +463,9 @@ impl Report {
                     sig4(run.output(&c.output).map_or(f64::NAN, |o| o.peak))
                 );
             }
-            let _ = write!(
-                line,
-                " {} | {} |",
-                sig4(run.force.rms),
-                sig4(run.force.peak)
-            );
+            for input in &run.inputs {
+                let _ = write!(line, " {} | {} |", sig4(input.rms), sig4(input.peak));
+            }
             for c in &run.constraints {
                 let _ = write!(line, " {} ({}) |", c.violations, sig4(c.worst));
             }
@@ -571,7 +575,7 @@ pub fn build(
         Source::Reference => {
             let mut list: Vec<Box<dyn Controller>> = Vec::new();
             if spec.controllers.passive {
-                list.push(Box::new(crate::controllers::Passive));
+                list.push(Box::new(crate::controllers::Passive { m: spec.plant.m() }));
             }
             list.extend(crate::reference_controllers::reference_controllers(spec)?);
             list

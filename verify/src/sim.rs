@@ -28,8 +28,8 @@ pub struct Sample {
     pub x: Vec<f64>,
     /// True outputs `C x + D u` of the continuous model.
     pub y: Vec<f64>,
-    /// Force applied from this step on, N.
-    pub u: f64,
+    /// Inputs applied from this step on, one per plant input.
+    pub u: Vec<f64>,
 }
 
 /// A whole closed-loop run.
@@ -127,7 +127,7 @@ pub fn simulate_with(
     controller.reset();
 
     let mut x = initial_state(spec, scenario)?;
-    let mut u_prev = 0.0;
+    let mut u_prev = vec![0.0; spec.plant.m()];
     let mut samples = Vec::with_capacity(periods * m);
     let mut decisions = Vec::with_capacity(periods);
     let mut preview = vec![0.0; np];
@@ -137,12 +137,20 @@ pub fn simulate_with(
         }
         let measurement = Measurement {
             x: x.as_slice(),
-            u_prev,
+            u_prev: &u_prev,
             preview: &preview,
         };
         let decision = controller.step(&measurement);
         hook(k, &measurement, &decision)?;
-        let u = decision.u;
+        let u = &decision.u;
+        if u.len() != u_prev.len() {
+            return Err(VerifyError::Spec(format!(
+                "{} answered {} inputs for a plant of {}",
+                controller.kind(),
+                u.len(),
+                u_prev.len()
+            )));
+        }
         for i in k * m..(k + 1) * m {
             samples.push(Sample {
                 t: i as f64 * h,
@@ -150,11 +158,11 @@ pub fn simulate_with(
                 w: (zr[i + 1] - zr[i]) / h,
                 x: x.iter().copied().collect(),
                 y: plant.outputs(&x, u).iter().copied().collect(),
-                u,
+                u: u.clone(),
             });
             x = plant.advance(&x, u, zr[i], zr[i + 1]);
         }
-        u_prev = u;
+        u_prev.clone_from(u);
         decisions.push(decision);
     }
     Ok(Run {
@@ -212,7 +220,7 @@ mod tests {
         let spec = paper_vehicle();
         let sc = &spec.simulation.scenarios[0];
         let mut seen = Vec::new();
-        let run = simulate_with(&spec, sc, &mut Passive, Some(1.0), |k, m, _| {
+        let run = simulate_with(&spec, sc, &mut Passive::default(), Some(1.0), |k, m, _| {
             seen.push((k, m.preview.to_vec()));
             Ok(())
         })
@@ -244,11 +252,17 @@ mod tests {
     #[test]
     fn passive_bump_run_is_consistent() {
         let spec = paper_vehicle();
-        let run = simulate(&spec, &spec.simulation.scenarios[0], &mut Passive, None).unwrap();
+        let run = simulate(
+            &spec,
+            &spec.simulation.scenarios[0],
+            &mut Passive::default(),
+            None,
+        )
+        .unwrap();
         assert!(
             run.decisions
                 .iter()
-                .all(|d| d.u == 0.0 && d.status == Status::Optimal)
+                .all(|d| d.u == [0.0] && d.status == Status::Optimal)
         );
         let peak_load = run.samples.iter().map(|s| s.y[3].abs()).fold(0.0, f64::max);
         // §5: a passive suspension exceeds 4300 N of tire load on the bump (≈ 5000 N)

@@ -68,6 +68,13 @@ pub struct Record {
 /// Record every generated controller of `spec` (checked to be the module the spec
 /// generates) on every scenario, at most `steps` controller steps each.
 pub fn record(spec: &Spec, steps: usize) -> Result<Vec<Record>> {
+    if spec.plant.m() != 1 {
+        return Err(VerifyError::Spec(format!(
+            "`{}` has {} inputs; the on-target records hold controllers of one input",
+            spec.name,
+            spec.plant.m()
+        )));
+    }
     let mut records = Vec::new();
     for scenario in &spec.simulation.scenarios {
         let cap = steps as f64 * spec.sampling.t;
@@ -86,9 +93,9 @@ pub fn record(spec: &Spec, steps: usize) -> Result<Vec<Record>> {
             sim::simulate_with(spec, scenario, controller.as_mut(), Some(cap), |_, m, d| {
                 recorded.push(Step {
                     x: m.x.to_vec(),
-                    u_prev: m.u_prev,
+                    u_prev: m.u_prev.first().copied().unwrap_or(f64::NAN),
                     preview: m.preview[..np].to_vec(),
-                    u: d.u,
+                    u: d.u.first().copied().unwrap_or(f64::NAN),
                     status: d.status,
                     iterations: d.iterations,
                 });
@@ -286,10 +293,15 @@ mod tests {
                 preview.resize(spec.mpc.np, 0.0);
                 let d = controller.step(&Measurement {
                     x: &s.x,
-                    u_prev: s.u_prev,
+                    u_prev: &[s.u_prev],
                     preview: &preview,
                 });
-                assert_eq!(d.u.to_bits(), s.u.to_bits(), "{:?} step {k}", r.controller);
+                assert_eq!(
+                    d.u[0].to_bits(),
+                    s.u.to_bits(),
+                    "{:?} step {k}",
+                    r.controller
+                );
                 assert_eq!((d.status, d.iterations), (s.status, s.iterations));
                 replayed += 1;
             }

@@ -59,12 +59,12 @@ fn simulated_rms(spec: &Spec, road: &Road, gain: &[f64], seconds: f64, seed: u64
         let xi = x.iter().copied().chain([zr[i]]);
         let u = -gain.iter().zip(xi).map(|(k, v)| k * v).sum::<f64>();
         if i >= skip {
-            let y = sim.outputs(&x, u);
+            let y = sim.outputs(&x, &[u]);
             for (s, &r) in sums.iter_mut().zip(&rows) {
                 *s += y[r] * y[r];
             }
         }
-        x = sim.advance(&x, u, zr[i], zr[i + 1]);
+        x = sim.advance(&x, &[u], zr[i], zr[i + 1]);
     }
     let count = (steps - skip) as f64;
     sums.iter().map(|s| (s / count).sqrt()).collect()

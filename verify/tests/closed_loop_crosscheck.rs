@@ -139,13 +139,13 @@ fn invalid_input_agrees() {
             x[0] = f64::NAN;
             let m = Measurement {
                 x: &x,
-                u_prev: 0.0,
+                u_prev: &[0.0],
                 preview: &preview,
             };
             let d = c.step(&m);
             assert_eq!(
-                (d.u, d.status),
-                (0.0, Status::InvalidInput),
+                (d.u.clone(), d.status),
+                (vec![0.0], Status::InvalidInput),
                 "{rel} {}",
                 c.kind()
             );
@@ -155,7 +155,7 @@ fn invalid_input_agrees() {
             x[0] = 0.01;
             let m = Measurement {
                 x: &x,
-                u_prev: 0.0,
+                u_prev: &[0.0],
                 preview: &preview,
             };
             let d = c.step(&m);
@@ -243,14 +243,14 @@ fn generated_lqr_matches_independent_riccati() {
             x[i] = scale;
             let d = lqr.step(&Measurement {
                 x: &x,
-                u_prev: 0.0,
+                u_prev: &[0.0],
                 preview: &[],
             });
-            let expected = -k[i] * scale;
+            let expected = -k[(0, i)] * scale;
             assert!(
-                (d.u - expected).abs() <= 1e-6 * expected.abs() + 1e-9 * k.amax() * scale,
+                (d.u[0] - expected).abs() <= 1e-6 * expected.abs() + 1e-9 * k.amax() * scale,
                 "{rel}: state {i}: generated {} vs reference {expected}",
-                d.u
+                d.u[0]
             );
         }
     }
@@ -283,12 +283,12 @@ fn adapters_reject_wrong_sizes() {
             let short = vec![0.0; spec.plant.n() - 1];
             let d = c.step(&Measurement {
                 x: &short,
-                u_prev: 0.0,
+                u_prev: &[0.0],
                 preview: &[],
             });
             assert_eq!(
-                (d.u, d.status),
-                (0.0, Status::InvalidInput),
+                (d.u.clone(), d.status),
+                (vec![0.0], Status::InvalidInput),
                 "{rel} {}",
                 c.kind()
             );

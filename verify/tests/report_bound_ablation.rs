@@ -213,7 +213,7 @@ fn generated_ablation_agrees_with_the_reference_one() {
     }
     // fixed weights: min = max, equal to the fuzzy layer at rest
     let scheduler = verify::fuzzy::Scheduler::new(&spec).unwrap();
-    let rest = scheduler.weights(&[0.0; 4], 0.0);
+    let rest = scheduler.weights(&[0.0; 4], &[0.0]);
     assert_eq!(g.weights.len(), rest.len());
     for (w, expected) in g.weights.iter().zip(&rest) {
         assert_eq!(w.min, w.max, "{}", w.name);

@@ -15,7 +15,7 @@ const C: f64 = 1000.0; // 1/J
 fn initial_state_response() {
     let spec = fixture::parse(fixture::DC_MOTOR, "dc_motor.toml");
     let release = &spec.simulation.scenarios[0];
-    let run = sim::simulate(&spec, release, &mut Passive, None).unwrap();
+    let run = sim::simulate(&spec, release, &mut Passive::default(), None).unwrap();
     assert_eq!(run.samples[0].x, [0.5, 0.0]);
     let last = run.samples.last().unwrap();
     assert!((last.x[0] - 0.5).abs() < 1e-12 && last.x[1].abs() < 1e-12);
@@ -37,7 +37,7 @@ fn initial_state_response() {
 fn load_step_matches_the_closed_form() {
     let spec = fixture::parse(fixture::DC_MOTOR, "dc_motor.toml");
     let step = &spec.simulation.scenarios[1];
-    let run = sim::simulate(&spec, step, &mut Passive, None).unwrap();
+    let run = sim::simulate(&spec, step, &mut Passive::default(), None).unwrap();
     let (tau, t0) = (0.01, 0.2);
     for s in run.samples.iter().step_by(50) {
         let dt = (s.t - t0).max(0.0);
@@ -65,7 +65,7 @@ fn load_step_matches_the_closed_form() {
 fn load_pulse_matches_the_closed_form() {
     let spec = fixture::parse(fixture::DC_MOTOR, "dc_motor.toml");
     let pulse = &spec.simulation.scenarios[2];
-    let run = sim::simulate(&spec, pulse, &mut Passive, None).unwrap();
+    let run = sim::simulate(&spec, pulse, &mut Passive::default(), None).unwrap();
     let (tau, t0, width) = (0.02, 0.1, 0.05);
     let at_end = -C * tau / A * (1.0 - (-A * width).exp());
     for s in run.samples.iter().step_by(25) {

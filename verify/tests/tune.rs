@@ -186,7 +186,7 @@ fn nominal_weights_at_rest_are_the_fuzzy_layer_at_rest() {
     let parsed = spec::parse_str(&written, "tied.toml", None).unwrap();
     let rest = verify::fuzzy::Scheduler::new(&parsed)
         .unwrap()
-        .weights(&[0.0; 4], 0.0);
+        .weights(&[0.0; 4], &[0.0]);
     let nominal = parsed.mpc.cost.weight_vector();
     for (a, b) in rest.iter().zip(&nominal) {
         assert!(

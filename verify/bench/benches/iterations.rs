@@ -75,7 +75,7 @@ fn random_decisions(
             }
             controller.step(&Measurement {
                 x: &r.x,
-                u_prev: r.u_prev,
+                u_prev: std::slice::from_ref(&r.u_prev),
                 preview: &r.preview,
             })
         })

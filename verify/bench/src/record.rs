@@ -42,7 +42,8 @@ pub fn record(
     let run = sim::simulate_with(spec, scenario, controller, None, |_, m, _| {
         steps.push(Recorded {
             x: m.x.to_vec(),
-            u_prev: m.u_prev,
+            // the benchmarks run controllers of one input
+            u_prev: m.u_prev.first().copied().unwrap_or(0.0),
             preview: m.preview.to_vec(),
         });
         Ok(())
@@ -69,7 +70,7 @@ mod tests {
         let spec = paper_vehicle();
         let mut scenario = spec.simulation.scenarios[0].clone();
         scenario.duration = 1.0;
-        let t = record(&spec, &scenario, &mut Passive).unwrap();
+        let t = record(&spec, &scenario, &mut Passive::default()).unwrap();
         assert_eq!(t.steps.len(), 100);
         assert_eq!(t.decisions.len(), 100);
         assert!(t.steps[0].x.iter().all(|v| *v == 0.0));
@@ -77,7 +78,7 @@ mod tests {
         assert!(t.steps[70].x.iter().any(|v| v.abs() > 1e-4));
         assert!(t.steps.iter().all(|s| s.preview.len() == spec.mpc.np));
         for (k, s) in t.steps.iter().enumerate().skip(1) {
-            assert_eq!(s.u_prev, t.decisions[k - 1].u);
+            assert_eq!(s.u_prev, t.decisions[k - 1].u[0]);
         }
     }
 }

@@ -340,9 +340,9 @@ mod tests {
                     solved += 1;
                     let u = (scale * z[0]).clamp(-3000.0, 3000.0);
                     assert!(
-                        (u - d.u).abs() <= 1e-9 * (1.0 + d.u.abs()),
+                        (u - d.u[0]).abs() <= 1e-9 * (1.0 + d.u[0].abs()),
                         "step {k}: {u} vs {}",
-                        d.u
+                        d.u[0]
                     );
                 }
                 assert!(

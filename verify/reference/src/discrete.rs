@@ -9,19 +9,20 @@ use spec::{Discretization, Plant};
 
 use crate::error::{Error, Result};
 
-/// `ẋ = A x + B u + F w` (or `x⁺ = …` once discretized), `y = C x + D u`.
+/// `ẋ = A x + B u + F w` (or `x⁺ = …` once discretized), `y = C x + D u`, `m` inputs `u`,
+/// one disturbance `w`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lti {
     /// State matrix (n × n).
     pub a: DMatrix<f64>,
-    /// Input column (n).
-    pub b: DVector<f64>,
+    /// Input matrix (n × m).
+    pub b: DMatrix<f64>,
     /// Disturbance column (n).
     pub f: DVector<f64>,
     /// Output matrix (p × n).
     pub c: DMatrix<f64>,
-    /// Input feedthrough (p).
-    pub d: DVector<f64>,
+    /// Input feedthrough (p × m).
+    pub d: DMatrix<f64>,
 }
 
 impl Lti {
@@ -29,48 +30,46 @@ impl Lti {
     pub fn continuous(plant: &Plant) -> Result<Self> {
         let n = plant.a.len();
         let p = plant.c.len();
+        let m = plant.inputs.len();
         let bad = |what: &str| Err(Error::Spec(format!("plant {what} has the wrong size")));
         if n == 0 || plant.a.iter().any(|r| r.len() != n) {
             return bad("A");
         }
-        if plant.inputs.len() != 1 || plant.disturbances.len() != 1 {
+        if plant.disturbances.len() != 1 {
             return Err(Error::Spec(format!(
-                "the reference rebuilds plants of one input and one disturbance, not {} and {}",
-                plant.inputs.len(),
+                "the reference rebuilds plants of one disturbance, not {}",
                 plant.disturbances.len()
             )));
         }
-        // one column each: `b`, `f` have a row per state, `d`, `e` a row per output
-        let column = |m: &[Vec<f64>], rows: usize| {
-            (m.len() == rows && m.iter().all(|r| r.len() == 1))
-                .then(|| DVector::from_iterator(rows, m.iter().map(|r| r[0])))
+        let sized = |rows: &[Vec<f64>], count: usize, cols: usize| {
+            rows.len() == count && rows.iter().all(|r| r.len() == cols)
         };
-        let (Some(b), Some(f)) = (column(&plant.b, n), column(&plant.f, n)) else {
+        if m == 0 || !sized(&plant.b, n, m) || !sized(&plant.f, n, 1) {
             return bad("B or F");
-        };
-        let (Some(d), Some(e)) = (column(&plant.d, p), column(&plant.e, p)) else {
-            return bad("D or E");
-        };
-        if p == 0 || plant.c.iter().any(|r| r.len() != n) {
-            return bad("C");
         }
-        if e.iter().any(|&v| v != 0.0) {
+        if p == 0 || !sized(&plant.c, p, n) || !sized(&plant.d, p, m) || !sized(&plant.e, p, 1) {
+            return bad("C, D or E");
+        }
+        if plant.e.iter().flatten().any(|&v| v != 0.0) {
             return Err(Error::Spec(
                 "the reference rebuilds plants whose disturbance does not reach the outputs (E = 0)"
                     .into(),
             ));
         }
-        let all = plant.a.iter().chain(plant.c.iter()).flatten();
-        let columns = b.iter().chain(&f).chain(&d);
-        if all.chain(columns).any(|v| !v.is_finite()) {
+        let all = [&plant.a, &plant.b, &plant.f, &plant.c, &plant.d];
+        if all
+            .iter()
+            .flat_map(|m| m.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
             return Err(Error::Spec("plant matrices must be finite".into()));
         }
         Ok(Lti {
             a: DMatrix::from_fn(n, n, |i, j| plant.a[i][j]),
-            b,
-            f,
+            b: DMatrix::from_fn(n, m, |i, j| plant.b[i][j]),
+            f: DVector::from_fn(n, |i, _| plant.f[i][0]),
             c: DMatrix::from_fn(p, n, |i, j| plant.c[i][j]),
-            d,
+            d: DMatrix::from_fn(p, m, |i, j| plant.d[i][j]),
         })
     }
 
@@ -82,6 +81,11 @@ impl Lti {
     /// Number of outputs.
     pub fn p(&self) -> usize {
         self.c.nrows()
+    }
+
+    /// Number of inputs.
+    pub fn m(&self) -> usize {
+        self.b.ncols()
     }
 
     /// Forward Euler (eq. 4–5): `Ã = I + T A`, `B̃ = T B`, `F̃ = T F`; C, D unchanged.
@@ -98,16 +102,16 @@ impl Lti {
     /// Exact zero-order hold of `u` and `w` over `t`:
     /// `exp([[A, B, F], [0, 0, 0]]·t) = [[Ã, B̃, F̃], [0, I, 0]]`.
     pub fn zoh(&self, t: f64) -> Lti {
-        let n = self.n();
-        let mut m = DMatrix::zeros(n + 2, n + 2);
-        m.view_mut((0, 0), (n, n)).copy_from(&self.a);
-        m.view_mut((0, n), (n, 1)).copy_from(&self.b);
-        m.view_mut((0, n + 1), (n, 1)).copy_from(&self.f);
-        let e = (m * t).exp();
+        let (n, m) = (self.n(), self.m());
+        let mut big = DMatrix::zeros(n + m + 1, n + m + 1);
+        big.view_mut((0, 0), (n, n)).copy_from(&self.a);
+        big.view_mut((0, n), (n, m)).copy_from(&self.b);
+        big.view_mut((0, n + m), (n, 1)).copy_from(&self.f);
+        let e = (big * t).exp();
         Lti {
             a: e.view((0, 0), (n, n)).into_owned(),
-            b: e.view((0, n), (n, 1)).column(0).into_owned(),
-            f: e.view((0, n + 1), (n, 1)).column(0).into_owned(),
+            b: e.view((0, n), (n, m)).into_owned(),
+            f: e.view((0, n + m), (n, 1)).column(0).into_owned(),
             c: self.c.clone(),
             d: self.d.clone(),
         }
@@ -121,14 +125,14 @@ impl Lti {
         }
     }
 
-    /// One step of the discrete model: `Ã x + B̃ u + F̃ w`.
-    pub fn next(&self, x: &DVector<f64>, u: f64, w: f64) -> DVector<f64> {
-        &self.a * x + &self.b * u + &self.f * w
+    /// One step of the discrete model: `Ã x + B̃ u + F̃ w` (`u`: one entry per input).
+    pub fn next(&self, x: &DVector<f64>, u: &[f64], w: f64) -> DVector<f64> {
+        &self.a * x + &self.b * DVector::from_column_slice(u) + &self.f * w
     }
 
     /// The outputs `C x + D u`.
-    pub fn output(&self, x: &DVector<f64>, u: f64) -> DVector<f64> {
-        &self.c * x + &self.d * u
+    pub fn output(&self, x: &DVector<f64>, u: &[f64]) -> DVector<f64> {
+        &self.c * x + &self.d * DVector::from_column_slice(u)
     }
 }
 
@@ -161,12 +165,12 @@ mod tests {
         let x0 = x.clone();
         for _ in 0..fine {
             // Heun (2nd order) with u, w held.
-            let k1 = &lti.a * &x + &lti.b * u + &lti.f * w;
+            let k1 = &lti.a * &x + lti.b.column(0) * u + &lti.f * w;
             let xp = &x + &k1 * h;
-            let k2 = &lti.a * &xp + &lti.b * u + &lti.f * w;
+            let k2 = &lti.a * &xp + lti.b.column(0) * u + &lti.f * w;
             x += (k1 + k2) * (h / 2.0);
         }
-        let predicted = exact.next(&x0, u, w);
+        let predicted = exact.next(&x0, &[u], w);
         assert!((predicted - &x).amax() < 1e-8 * x.amax().max(1.0));
     }
 

@@ -8,23 +8,22 @@ use spec::{Fuzzy, FuzzyInput, Spec, Weight};
 pub struct Scheduler {
     fuzzy: Fuzzy,
     /// Output rows of C and D for the row and column inputs.
-    row_signal: (Vec<f64>, f64),
-    col_signal: (Vec<f64>, f64),
+    row_signal: (Vec<f64>, Vec<f64>),
+    col_signal: (Vec<f64>, Vec<f64>),
     nominal: Vec<f64>,
     n_q: usize,
+    /// Number of plant inputs.
+    m: usize,
 }
 
 impl Scheduler {
-    /// The scheduler of `spec`, `None` when it has no fuzzy layer, a signal index is out of
-    /// range or the plant has several inputs.
+    /// The scheduler of `spec`, `None` when it has no fuzzy layer or a signal index is out
+    /// of range.
     pub fn new(spec: &Spec) -> Option<Self> {
         let fuzzy = spec.fuzzy.clone()?;
         let signal = |input: &FuzzyInput| {
             let c = spec.plant.c.get(input.output)?.clone();
-            let d = match spec.plant.d.get(input.output)?.as_slice() {
-                [d] => *d,
-                _ => return None,
-            };
+            let d = spec.plant.d.get(input.output)?.clone();
             Some((c, d))
         };
         Some(Scheduler {
@@ -33,14 +32,17 @@ impl Scheduler {
             fuzzy,
             nominal: spec.mpc.cost.weight_vector(),
             n_q: spec.mpc.cost.q.len(),
+            m: spec.plant.inputs.len(),
         })
     }
 
-    /// The weights `[q1 … qN, qu, qdu]` for measured state `x` and previous input `u_prev`:
-    /// each table gives `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c`; untabled weights stay nominal.
-    pub fn weights(&self, x: &[f64], u_prev: f64) -> Vec<f64> {
-        let measure = |(c, d): &(Vec<f64>, f64)| {
-            c.iter().zip(x).map(|(ci, xi)| ci * xi).sum::<f64>() + d * u_prev
+    /// The weights `[q1 … qN, qu…, qdu…]` for measured state `x` and previous inputs
+    /// `u_prev`: each table gives `gain · Σ μ_r μ_c P_rc / Σ μ_r μ_c`; untabled weights stay
+    /// nominal.
+    pub fn weights(&self, x: &[f64], u_prev: &[f64]) -> Vec<f64> {
+        let measure = |(c, d): &(Vec<f64>, Vec<f64>)| {
+            let by_x = c.iter().zip(x).map(|(ci, xi)| ci * xi).sum::<f64>();
+            by_x + d.iter().zip(u_prev).map(|(di, ui)| di * ui).sum::<f64>()
         };
         let mu_r = memberships(&self.fuzzy.rows, measure(&self.row_signal));
         let mu_c = memberships(&self.fuzzy.columns, measure(&self.col_signal));
@@ -61,8 +63,8 @@ impl Scheduler {
             }
             let index = match table.weight {
                 Weight::Q(k) => k,
-                Weight::Qu(_) => self.n_q,
-                Weight::Qdu(_) => self.n_q + 1,
+                Weight::Qu(r) => self.n_q + r,
+                Weight::Qdu(r) => self.n_q + self.m + r,
             };
             if let Some(slot) = w.get_mut(index) {
                 *slot = if den > 0.0 {
@@ -128,7 +130,7 @@ mod tests {
             for c in 0..5 {
                 let defl = -0.085 + r as f64 * 0.0425;
                 let acc = -1.2 + c as f64 * 0.6;
-                let w = s.weights(&state(defl), force(acc, defl));
+                let w = s.weights(&state(defl), &[force(acc, defl)]);
                 for t in 0..4 {
                     let exact = gains[t] * crate::fixture::PAPER_TABLES[t][r][c];
                     assert!(
@@ -140,10 +142,10 @@ mod tests {
                 assert_eq!(w[3], 0.01, "qu is not scheduled");
             }
         }
-        let w = s.weights(&state(0.0), force(-0.9, 0.0)); // between VL and L columns, row M
+        let w = s.weights(&state(0.0), &[force(-0.9, 0.0)]); // between VL and L columns, row M
         let mean = 0.5 * 50.0 * (0.98 + 0.66);
         assert!((w[0] - mean).abs() < 1e-12);
-        let far = s.weights(&state(0.5), force(10.0, 0.5)); // clamped to (VH, VH)
+        let far = s.weights(&state(0.5), &[force(10.0, 0.5)]); // clamped to (VH, VH)
         assert!((far[1] - 50.0 * 0.75).abs() < 1e-12);
     }
 

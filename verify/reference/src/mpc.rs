@@ -23,9 +23,9 @@ pub struct Reference {
 /// The reference's answer for one step.
 #[derive(Debug, Clone)]
 pub struct RefDecision {
-    /// The force to apply, N.
-    pub u: f64,
-    /// The optimal moves u(k … k+Nc), N.
+    /// The inputs to apply, one per plant input.
+    pub u: Vec<f64>,
+    /// The optimal moves u(k … k+Nc), move by move (every input of a move, then the next).
     pub moves: Vec<f64>,
     /// The slacks (zero when the fallback ran).
     pub slack: Vec<f64>,
@@ -49,14 +49,15 @@ impl Reference {
     /// One step at `p` (the weights are whatever the caller passes).
     pub fn step(&self, p: &Params) -> Result<RefDecision> {
         let s = &self.setup;
-        let (nm, ns) = (s.n_moves, s.n_slack);
+        let (m, nm, ns) = (s.m(), s.n_move_vars(), s.n_slack);
         let preview_bad = s.preview
             && (p.preview.len() < s.np || p.preview[..s.np].iter().any(|v| !v.is_finite()));
-        let x_bad =
-            p.x.len() != s.model.n() || p.x.iter().any(|v| !v.is_finite()) || !p.u_prev.is_finite();
+        let x_bad = p.x.len() != s.model.n()
+            || p.u_prev.len() != m
+            || p.x.iter().chain(p.u_prev).any(|v| !v.is_finite());
         if x_bad || preview_bad {
             return Ok(RefDecision {
-                u: 0.0,
+                u: vec![0.0; m],
                 moves: vec![0.0; nm],
                 slack: vec![0.0; ns],
                 status: Status::InvalidInput,
@@ -86,9 +87,11 @@ impl Reference {
             }
             Outcome::Failed(why) => return Err(Error::Solver(why)),
         };
-        let moves: Vec<f64> = z.rows(0, nm).iter().map(|v| v * s.input_scale).collect();
+        let moves = s.moves(z.as_slice());
         Ok(RefDecision {
-            u: moves[0].clamp(-s.input_max, s.input_max),
+            u: (0..m)
+                .map(|r| moves[r].clamp(-s.input_max[r], s.input_max[r]))
+                .collect(),
             moves,
             // a violation, ≥ 0 as the generated controllers report it (the solver's rounding
             // can leave a slack a hair below 0)
@@ -156,7 +159,7 @@ mod tests {
         out
     }
 
-    fn random_params(rng: &mut ChaCha8Rng, n_w: usize) -> (Vec<f64>, f64, Vec<f64>, Vec<f64>) {
+    fn random_params(rng: &mut ChaCha8Rng, n_w: usize) -> (Vec<f64>, [f64; 1], Vec<f64>, Vec<f64>) {
         let x = vec![
             rng.random_range(-0.5..0.5),
             rng.random_range(-0.5..0.5),
@@ -165,7 +168,7 @@ mod tests {
         ];
         let w: Vec<f64> = (0..10).map(|_| rng.random_range(-1.0..1.0)).collect();
         let q: Vec<f64> = (0..n_w).map(|_| rng.random_range(0.01..80.0)).collect();
-        (x, rng.random_range(-3000.0..3000.0), w, q)
+        (x, [rng.random_range(-3000.0..3000.0)], w, q)
     }
 
     /// Brute force: J by direct rollout at random z equals ½zᵀHz + fᵀz + J(0),
@@ -179,7 +182,7 @@ mod tests {
                 let (x, u_prev, w, q) = random_params(&mut rng, r.setup.n_weights());
                 let p = Params {
                     x: &x,
-                    u_prev,
+                    u_prev: &u_prev,
                     preview: &w,
                     weights: &q,
                 };
@@ -213,12 +216,12 @@ mod tests {
             let (x, u_prev, w, q) = random_params(&mut rng, r.setup.n_weights());
             let p = Params {
                 x: &x,
-                u_prev,
+                u_prev: &u_prev,
                 preview: &w,
                 weights: &q,
             };
             let d = r.step(&p).unwrap();
-            let mut z: Vec<f64> = d.moves.iter().map(|u| u / r.setup.input_scale).collect();
+            let mut z: Vec<f64> = d.moves.iter().map(|u| u / r.setup.input_scale[0]).collect();
             z.extend(&d.slack);
             let j0 = r.setup.cost(&p, &z);
             assert!(
@@ -258,7 +261,7 @@ mod tests {
         let q = spec.mpc.cost.weight_vector();
         let p = Params {
             x: &x,
-            u_prev: 0.0,
+            u_prev: &[0.0],
             preview: &[],
             weights: &q,
         };
@@ -271,8 +274,8 @@ mod tests {
         let df = rf.step(&p).unwrap();
         assert_eq!(df.status, Status::Optimal);
         assert!(
-            (d.u - df.u).abs() < 1e-6 * df.u.abs().max(1.0),
-            "{} vs {}",
+            (d.u[0] - df.u[0]).abs() < 1e-6 * df.u[0].abs().max(1.0),
+            "{:?} vs {:?}",
             d.u,
             df.u
         );
@@ -287,11 +290,11 @@ mod tests {
         let d = r
             .step(&Params {
                 x: &x,
-                u_prev: 0.0,
+                u_prev: &[0.0],
                 preview: &[],
                 weights: &q,
             })
             .unwrap();
-        assert_eq!((d.u, d.status), (0.0, Status::InvalidInput));
+        assert_eq!((d.u, d.status), (vec![0.0], Status::InvalidInput));
     }
 }

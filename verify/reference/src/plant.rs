@@ -54,14 +54,19 @@ impl PlantSim {
         self.continuous.p()
     }
 
-    /// The state one plant step later, force `u` held, road going from `zr0` to `zr1`.
-    pub fn advance(&self, x: &DVector<f64>, u: f64, zr0: f64, zr1: f64) -> DVector<f64> {
+    /// The state one plant step later, inputs `u` held, road going from `zr0` to `zr1`.
+    pub fn advance(&self, x: &DVector<f64>, u: &[f64], zr0: f64, zr1: f64) -> DVector<f64> {
         let w = (zr1 - zr0) / self.h;
         self.step.next(x, u, w)
     }
 
+    /// Number of inputs.
+    pub fn m(&self) -> usize {
+        self.continuous.m()
+    }
+
     /// The true outputs `C x + D u` of the continuous model (e.g. body acceleration).
-    pub fn outputs(&self, x: &DVector<f64>, u: f64) -> DVector<f64> {
+    pub fn outputs(&self, x: &DVector<f64>, u: &[f64]) -> DVector<f64> {
         self.continuous.output(x, u)
     }
 }
@@ -85,11 +90,11 @@ mod tests {
     fn settles_after_a_step_in_the_road() {
         let sim = PlantSim::new(&CAR.plant(), 1e-3).unwrap();
         let mut x = DVector::zeros(4);
-        x = sim.advance(&x, 0.0, 0.0, 0.05);
+        x = sim.advance(&x, &[0.0], 0.0, 0.05);
         // tire deflection jumped by minus the road rise (the wheel had no time to move much)
         assert!((x[3] + 0.05).abs() < 1e-3);
         for _ in 0..20_000 {
-            x = sim.advance(&x, 0.0, 0.05, 0.05);
+            x = sim.advance(&x, &[0.0], 0.05, 0.05);
         }
         assert!(x.amax() < 1e-9, "{x}");
     }
@@ -101,11 +106,11 @@ mod tests {
         let sim = PlantSim::new(&CAR.plant(), 1e-3).unwrap();
         let mut x = DVector::zeros(4);
         for _ in 0..20_000 {
-            x = sim.advance(&x, 1000.0, 0.0, 0.0);
+            x = sim.advance(&x, &[1000.0], 0.0, 0.0);
         }
         assert!((x[2] - 1000.0 / CAR.ks).abs() < 1e-9);
         assert!(x[3].abs() < 1e-9);
-        let y = sim.outputs(&x, 1000.0);
+        let y = sim.outputs(&x, &[1000.0]);
         assert!(y[0].abs() < 1e-7, "body at rest: {}", y[0]);
     }
 

@@ -3,11 +3,13 @@
 //! The predicted outputs are built as affine functions of the decision vector
 //! by rolling the discrete model forward — once for the free response and once
 //! per unit move — and the cost's Hessian and gradient are formed from those
-//! rollouts, exactly per `synth/MATH.md`:
+//! rollouts, exactly per `synth/MATH.md`, for `m` inputs (move variable `i·m + r` is input
+//! `r` of move `i`, `u_{i,r} = σ_r z_{i·m+r}`):
 //!
 //! ```text
-//! z = [u_0/σ_u … u_Nc/σ_u, s_1 … s_m]
-//! J = Σ_j γ1_j Σ_l q_l (y_{j,l}/σ_l)² + Σ_i γ2_i (qu u_i² + qΔu (u_i − u_{i−1})²) + Σ_c (ρ1 s_c + ρ2 s_c²)
+//! z = [u_{0,1}/σ_1 … u_{0,m}/σ_m, …, u_{Nc,m}/σ_m, s_1 … s_ns]
+//! J = Σ_j γ1_j Σ_l q_l (y_{j,l}/σ_l)² + Σ_i γ2_i Σ_r (qu_r u_{i,r}² + qΔu_r (u_{i,r} − u_{i−1,r})²)
+//!     + Σ_c (ρ1 s_c + ρ2 s_c²)
 //!   = ½ zᵀ H z + fᵀ z + constant
 //! ```
 //! [`QpSetup::cost`] evaluates the same `J` by direct rollout, so tests can compare.
@@ -26,7 +28,7 @@ pub struct QpSetup {
     pub model: Lti,
     /// Prediction horizon Np.
     pub np: usize,
-    /// Number of moves Nc + 1.
+    /// Number of moves Nc + 1 (each of `m` inputs).
     pub n_moves: usize,
     /// Cost steps `(j, γ1_j)`.
     pub output_steps: Vec<(usize, f64)>,
@@ -36,10 +38,10 @@ pub struct QpSetup {
     pub cost_outputs: Vec<usize>,
     /// Output scales `σ_l`.
     pub output_scale: Vec<f64>,
-    /// `u = σ_u · z_i`.
-    pub input_scale: f64,
-    /// Actuator bound, N.
-    pub input_max: f64,
+    /// `u_r = σ_r · z`, one per input.
+    pub input_scale: Vec<f64>,
+    /// Actuator bounds, one per input.
+    pub input_max: Vec<f64>,
     /// Output constraints in spec order with their slack index (soft ones).
     pub constraints: Vec<(OutputConstraint, Option<usize>)>,
     /// Number of slack variables.
@@ -53,11 +55,11 @@ pub struct QpSetup {
 pub struct Params<'a> {
     /// Measured state x(k).
     pub x: &'a [f64],
-    /// Previously applied input u(k−1), N.
-    pub u_prev: f64,
+    /// Previously applied inputs u(k−1), one per input.
+    pub u_prev: &'a [f64],
     /// Road velocity preview `w(k … k+Np−1)` (ignored without preview).
     pub preview: &'a [f64],
-    /// Weights `[q1 … qN, qu, qdu]`.
+    /// Weights `[q1 … qN, qu of each input, qdu of each input]`.
     pub weights: &'a [f64],
 }
 
@@ -74,7 +76,7 @@ pub struct Qp {
     pub b: DVector<f64>,
     /// `J(0)`.
     pub constant: f64,
-    /// Number of moves (the first variables).
+    /// Number of move variables (the first variables).
     pub n_moves: usize,
     /// Number of input rows (the first `2·n_moves` rows).
     pub n_input_rows: usize,
@@ -86,7 +88,7 @@ impl QpSetup {
         let mpc = &spec.mpc;
         let t = spec.sampling.t;
         let model = Lti::continuous(&spec.plant)?.discretize(t, spec.sampling.discretization);
-        let p = model.p();
+        let (p, m) = (model.p(), model.m());
         let cost = &mpc.cost;
         if cost.outputs.len() != cost.q.len()
             || cost.output_scale.len() != cost.q.len()
@@ -98,6 +100,17 @@ impl QpSetup {
             return Err(Error::Spec(
                 "cost, constraints or horizons inconsistent".into(),
             ));
+        }
+        let per_input = [
+            &cost.qu,
+            &cost.qdu,
+            &cost.input_scale,
+            &mpc.constraints.input_max,
+        ];
+        if per_input.iter().any(|v| v.len() != m) {
+            return Err(Error::Spec(format!(
+                "the per-input values do not have one entry per input ({m})"
+            )));
         }
         let mut n_slack = 0;
         let constraints = mpc
@@ -126,31 +139,54 @@ impl QpSetup {
             move_steps: fractional::move_weights(t, controller.alpha2, controller.scheme, mpc.nc),
             cost_outputs: cost.outputs.clone(),
             output_scale: cost.output_scale.clone(),
-            input_scale: one(&cost.input_scale, "input_scale")?,
-            input_max: one(&mpc.constraints.input_max, "input_max")?,
+            input_scale: cost.input_scale.clone(),
+            input_max: mpc.constraints.input_max.clone(),
             constraints,
             n_slack,
             preview: mpc.road_preview,
         })
     }
 
-    /// Number of decision variables.
-    pub fn n_var(&self) -> usize {
-        self.n_moves + self.n_slack
+    /// Number of inputs `m`.
+    pub fn m(&self) -> usize {
+        self.input_scale.len()
     }
 
-    /// Number of weights `[q1 … qN, qu, qdu]`.
+    /// Number of move variables, `(Nc + 1)·m`.
+    pub fn n_move_vars(&self) -> usize {
+        self.n_moves * self.m()
+    }
+
+    /// Number of decision variables.
+    pub fn n_var(&self) -> usize {
+        self.n_move_vars() + self.n_slack
+    }
+
+    /// Number of weights `[q1 … qN, qu…, qdu…]`.
     pub fn n_weights(&self) -> usize {
-        self.cost_outputs.len() + 2
+        self.cost_outputs.len() + 2 * self.m()
+    }
+
+    /// The moves `u_{i,r} = σ_r z_{i·m+r}` of the decision vector `z`, move by move.
+    pub fn moves(&self, z: &[f64]) -> Vec<f64> {
+        let m = self.m();
+        z[..self.n_move_vars()]
+            .iter()
+            .enumerate()
+            .map(|(v, z)| z * self.input_scale[v % m])
+            .collect()
     }
 
     /// `y_0 … y_Np` of the rollout `x_{j+1} = Ã x_j + B̃ u_j + F̃ w_j`, `y_j = C x_j + D u_j`,
-    /// `u_j = moves[min(j, Nc)]`, `w_j = preview[j]` (0 without preview).
+    /// `u_j` the inputs of move `min(j, Nc)` (`moves`: move by move), `w_j = preview[j]` (0
+    /// without preview).
     pub fn rollout(&self, x0: &[f64], moves: &[f64], preview: &[f64]) -> Vec<DVector<f64>> {
+        let m = self.m();
         let mut x = DVector::from_column_slice(x0);
         let mut ys = Vec::with_capacity(self.np + 1);
         for j in 0..=self.np {
-            let u = moves[j.min(self.n_moves - 1)];
+            let i = j.min(self.n_moves - 1);
+            let u = &moves[i * m..(i + 1) * m];
             ys.push(self.model.output(&x, u));
             let w = if self.preview {
                 preview.get(j).copied().unwrap_or(0.0)
@@ -164,10 +200,8 @@ impl QpSetup {
 
     /// `J(z)` evaluated by direct rollout (the brute-force definition).
     pub fn cost(&self, p: &Params, z: &[f64]) -> f64 {
-        let moves: Vec<f64> = z[..self.n_moves]
-            .iter()
-            .map(|v| v * self.input_scale)
-            .collect();
+        let m = self.m();
+        let moves = self.moves(z);
         let ys = self.rollout(p.x, &moves, p.preview);
         let mut j = 0.0;
         for &(step, gamma) in &self.output_steps {
@@ -175,14 +209,22 @@ impl QpSetup {
                 j += gamma * p.weights[k] * (ys[step][l] / self.output_scale[k]).powi(2);
             }
         }
-        let (qu, qdu) = self.input_weights(p.weights);
         for (i, gamma) in self.move_steps.iter().enumerate() {
-            let prev = if i == 0 { p.u_prev } else { moves[i - 1] };
-            j += gamma * (qu * moves[i].powi(2) + qdu * (moves[i] - prev).powi(2));
+            for r in 0..m {
+                let (qu, qdu) = self.input_weights(p.weights, r);
+                let u = moves[i * m + r];
+                let prev = if i == 0 {
+                    p.u_prev[r]
+                } else {
+                    moves[(i - 1) * m + r]
+                };
+                j += gamma * (qu * u.powi(2) + qdu * (u - prev).powi(2));
+            }
         }
+        let nv = self.n_move_vars();
         for (c, slack) in &self.constraints {
             if let (Softness::Soft { linear, quadratic }, Some(s)) = (c.softness, slack) {
-                let s = z[self.n_moves + s];
+                let s = z[nv + s];
                 j += linear * s + quadratic * s * s;
             }
         }
@@ -191,45 +233,44 @@ impl QpSetup {
 
     /// `A z − b` evaluated by direct rollout, row for row (feasible when all ≤ 0).
     pub fn constraint_residuals(&self, p: &Params, z: &[f64]) -> Vec<f64> {
-        let moves: Vec<f64> = z[..self.n_moves]
-            .iter()
-            .map(|v| v * self.input_scale)
-            .collect();
+        let (m, nv) = (self.m(), self.n_move_vars());
+        let moves = self.moves(z);
         let ys = self.rollout(p.x, &moves, p.preview);
         let mut r = Vec::new();
-        for u in &moves {
-            r.push(u / self.input_max - 1.0);
-            r.push(-u / self.input_max - 1.0);
+        for (v, u) in moves.iter().enumerate() {
+            let max = self.input_max[v % m];
+            r.push(u / max - 1.0);
+            r.push(-u / max - 1.0);
         }
         for (c, slack) in &self.constraints {
-            let s = slack.map_or(0.0, |s| z[self.n_moves + s]);
+            let s = slack.map_or(0.0, |s| z[nv + s]);
             for y in &ys[1..] {
                 let v = c.gain * y[c.output] / c.max;
                 r.push(v - s - 1.0);
                 r.push(-v - s - 1.0);
             }
         }
-        r.extend(z[self.n_moves..].iter().map(|s| -s));
+        r.extend(z[nv..].iter().map(|s| -s));
         r
     }
 
-    /// `(qu, qdu)` from the weight vector.
-    fn input_weights(&self, weights: &[f64]) -> (f64, f64) {
-        let n = self.cost_outputs.len();
-        (weights[n], weights[n + 1])
+    /// `(qu_r, qdu_r)` of input `r` from the weight vector.
+    fn input_weights(&self, weights: &[f64], r: usize) -> (f64, f64) {
+        let (n, m) = (self.cost_outputs.len(), self.m());
+        (weights[n + r], weights[n + m + r])
     }
 
-    /// The QP at `p`; `p.x` must have `n` entries and `p.weights` `N + 2`.
+    /// The QP at `p`; `p.x` must have `n` entries, `p.u_prev` `m` and `p.weights`
+    /// `N + 2m`.
     pub fn build(&self, p: &Params) -> Qp {
-        let (nm, nv) = (self.n_moves, self.n_var());
-        let sigma = self.input_scale;
-        // y_j(z) = free_j + Σ_i z_i · phi[i]_j
+        let (m, nm, nv) = (self.m(), self.n_move_vars(), self.n_var());
+        // y_j(z) = free_j + Σ_v z_v · phi[v]_j
         let free = self.rollout(p.x, &vec![0.0; nm], p.preview);
         let zero_x = vec![0.0; self.model.n()];
         let phi: Vec<Vec<DVector<f64>>> = (0..nm)
-            .map(|i| {
+            .map(|v| {
                 let mut unit = vec![0.0; nm];
-                unit[i] = sigma;
+                unit[v] = self.input_scale[v % m];
                 self.rollout(&zero_x, &unit, &[])
             })
             .collect();
@@ -249,19 +290,23 @@ impl QpSetup {
                 constant += c * r * r;
             }
         }
-        let (qu, qdu) = self.input_weights(p.weights);
         for (i, &gamma) in self.move_steps.iter().enumerate() {
-            h[(i, i)] += 2.0 * gamma * qu * sigma * sigma;
-            // Δu_i = σ z_i − σ z_{i−1}, or σ z_0 − u(k−1)
-            let mut d = DVector::zeros(nv);
-            d[i] = sigma;
-            let offset = if i == 0 { -p.u_prev } else { 0.0 };
-            if i > 0 {
-                d[i - 1] = -sigma;
+            for r in 0..m {
+                let (qu, qdu) = self.input_weights(p.weights, r);
+                let sigma = self.input_scale[r];
+                let v = i * m + r;
+                h[(v, v)] += 2.0 * gamma * qu * sigma * sigma;
+                // Δu_{i,r} = σ_r z_{i,r} − σ_r z_{i−1,r}, or σ_r z_{0,r} − u_r(k−1)
+                let mut d = DVector::zeros(nv);
+                d[v] = sigma;
+                let offset = if i == 0 { -p.u_prev[r] } else { 0.0 };
+                if i > 0 {
+                    d[v - m] = -sigma;
+                }
+                h += &d * d.transpose() * (2.0 * gamma * qdu);
+                f += &d * (2.0 * gamma * qdu * offset);
+                constant += gamma * qdu * offset * offset;
             }
-            h += &d * d.transpose() * (2.0 * gamma * qdu);
-            f += &d * (2.0 * gamma * qdu * offset);
-            constant += gamma * qdu * offset * offset;
         }
         for (c, slack) in &self.constraints {
             if let (Softness::Soft { linear, quadratic }, Some(s)) = (c.softness, slack) {
@@ -287,13 +332,13 @@ impl QpSetup {
         free: &[DVector<f64>],
         phi: &[Vec<DVector<f64>>],
     ) -> (DMatrix<f64>, DVector<f64>) {
-        let (nm, nv) = (self.n_moves, self.n_var());
+        let (m, nm, nv) = (self.m(), self.n_move_vars(), self.n_var());
         let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
-        let scale = self.input_scale / self.input_max;
-        for i in 0..nm {
+        for v in 0..nm {
+            let scale = self.input_scale[v % m] / self.input_max[v % m];
             for sign in [1.0, -1.0] {
                 let mut a = vec![0.0; nv];
-                a[i] = sign * scale;
+                a[v] = sign * scale;
                 rows.push((a, 1.0));
             }
         }
@@ -327,16 +372,5 @@ impl Qp {
     /// `½ zᵀ H z + fᵀ z + J(0)`.
     pub fn objective(&self, z: &DVector<f64>) -> f64 {
         0.5 * z.dot(&(&self.h * z)) + self.f.dot(z) + self.constant
-    }
-}
-
-/// The one entry of a per-input value (the reference rebuilds one-input plants).
-fn one(values: &[f64], what: &str) -> Result<f64> {
-    match values {
-        [v] => Ok(*v),
-        _ => Err(Error::Spec(format!(
-            "{what} has {} entries; the reference rebuilds one-input plants",
-            values.len()
-        ))),
     }
 }

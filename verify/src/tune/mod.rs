@@ -222,7 +222,10 @@ pub fn nominal_at_rest(
     let Some(scheduler) = crate::fuzzy::Scheduler::new(&spec) else {
         return Vec::new();
     };
-    let rest = scheduler.weights(&vec![0.0; spec.plant.states.len()], 0.0);
+    let rest = scheduler.weights(
+        &vec![0.0; spec.plant.states.len()],
+        &vec![0.0; spec.plant.m()],
+    );
     let nq = spec.mpc.cost.q.len();
     fuzzy
         .tables
@@ -551,7 +554,7 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
             let run = sim::simulate(
                 spec,
                 &case.scenario,
-                &mut Passive as &mut dyn Controller,
+                &mut Passive { m: spec.plant.m() } as &mut dyn Controller,
                 None,
             )?;
             let m = RunMetrics::of(spec, &run);
