@@ -284,7 +284,9 @@ pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError>
     }
     shape(&c.bounded_outputs, n_out, nx, "shared::BOUND_C")?;
     shape(&c.bx, n_con, nx, "shared::BX")?;
-    shape(&c.bw, n_con, np, "shared::BW")?;
+    // the preview's columns: one per step and disturbance (zero without preview)
+    let nw = np * model.disturbances.len();
+    shape(&c.bw, n_con, nw, "shared::BW")?;
     shape(&c.b_const, n_con, 1, "shared::B_CONST")?;
     let bad = |why: String| invalid(format!("shared: {why}"));
     if c.rows.len() != n_con {
@@ -315,11 +317,11 @@ pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError>
     }
     // bx, bw rebuilt by propagation: ξ_j = Ã ξ_{j−1} + F̃ w_{j−1} (as maps of x and W).
     let mut bx = vec![0.0; n_con * nx];
-    let mut bw = vec![0.0; n_con * np];
+    let mut bw = vec![0.0; n_con * nw];
     let mut phi: Vec<f64> = (0..nx * nx)
         .map(|i| if i % (nx + 1) == 0 { 1.0 } else { 0.0 })
         .collect();
-    let mut e = vec![0.0; nx * np];
+    let mut e = vec![0.0; nx * nw];
     for j in 1..=np {
         let times_a = |m: &[f64], cols: usize| {
             let mut out = vec![0.0; nx * cols];
@@ -334,10 +336,10 @@ pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError>
             out
         };
         phi = times_a(&phi, nx);
-        e = times_a(&e, np);
+        e = times_a(&e, nw);
         if m.preview {
             for r in 0..nx {
-                e[r * np + j - 1] += model.f.get(r, 0);
+                e[r * nw + j - 1] += model.f.get(r, 0);
             }
         }
         for (k, &first) in c.bound_first_rows.iter().enumerate() {
@@ -348,14 +350,14 @@ pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError>
                     for q in 0..nx {
                         bx[row * nx + q] += g * phi[r * nx + q];
                     }
-                    for q in 0..np {
-                        bw[row * np + q] += g * e[r * np + q];
+                    for q in 0..nw {
+                        bw[row * nw + q] += g * e[r * nw + q];
                     }
                 }
             }
         }
     }
-    for (name, ours, theirs, cols) in [("BX", &bx, &c.bx, nx), ("BW", &bw, &c.bw, np)] {
+    for (name, ours, theirs, cols) in [("BX", &bx, &c.bx, nx), ("BW", &bw, &c.bw, nw)] {
         let scale = theirs.data.iter().fold(1.0f64, |s, v| s.max(v.abs()));
         for (i, (a, b)) in ours.iter().zip(&theirs.data).enumerate() {
             let close = (a - b).abs() <= 1e-9 * scale;

@@ -202,6 +202,12 @@ pub enum PlantKind {
     /// States `[żb, żw, zb−zw, zw−zr]`; outputs `body_acc` (z̈b),
     /// `susp_defl` (zb−zw), `tire_defl` (zw−zr), `tire_load` (kt·(zw−zr)).
     QuarterCar(QuarterCar),
+    /// The half car of `crate::vehicle::HalfCar` from its parameters (heave and pitch, a
+    /// wheel per axle; inputs `force_front`, `force_rear`; disturbances the road height under
+    /// each wheel).
+    HalfCar,
+    /// The full car of `crate::vehicle::FullCar` (heave, pitch and roll, a wheel per corner).
+    FullCar,
     /// A general state-space model given as matrices.
     StateSpace,
 }

@@ -125,6 +125,12 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
         quarter_car: plant
             .as_ref()
             .map(|p| matches!(p.kind, crate::model::PlantKind::QuarterCar(_))),
+        vehicle: plant.as_ref().map(|p| {
+            matches!(
+                p.kind,
+                crate::model::PlantKind::HalfCar | crate::model::PlantKind::FullCar
+            )
+        }),
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     let target = target::parse(cx, root, sampling.map(|s| s.t));

@@ -74,7 +74,9 @@ fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError
             &spec.mpc.constraints.outputs,
             match spec.plant.kind {
                 spec::PlantKind::QuarterCar(_) => feasibility::Excitation::Road,
-                spec::PlantKind::StateSpace => feasibility::Excitation::Disturbance,
+                spec::PlantKind::HalfCar
+                | spec::PlantKind::FullCar
+                | spec::PlantKind::StateSpace => feasibility::Excitation::Disturbance,
             },
         ));
     }

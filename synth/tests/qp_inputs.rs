@@ -312,3 +312,28 @@ fn cost_and_constraints_of_three_inputs_are_the_rolled_out_ones() {
         assert!(rho < 1.0, "ρ(Ã − B̃K) = {rho}");
     }
 }
+
+/// Two disturbances (and a direct feedthrough of the second): the scenario drives the first;
+/// the design, its diagnostics (the passive response along the scenario) and the emitted
+/// module are built without a panic, the maps of the preview (zero: no preview) sized for both.
+#[test]
+fn a_plant_of_two_disturbances_is_designed_and_emitted() {
+    let mut r = ChaCha8Rng::seed_from_u64(7);
+    let (text, ..) = spec_text(&mut r);
+    let text = text
+        .replace(
+            "f = [0.1, 0.0, -0.2, 0.3]",
+            "disturbance = [\"road\", \"gust\"]\nf = [[0.1, 0.0], [0.0, 1.0], [-0.2, 0.0], [0.3, -0.5]]\ne = [[0.0, 0.2], [0.0, 0.0], [0.0, 0.0]]",
+        );
+    let spec = spec::parse_str(&text, "two.toml", None).unwrap_or_else(|d| panic!("{d}"));
+    assert_eq!(spec.plant.n_disturbances(), 2);
+    let ir = synth::synthesize(&spec, "two.toml").unwrap();
+    let m = &ir.mpc[0];
+    assert_eq!(m.constraints.bw.cols, m.np * 2);
+    assert!(
+        m.constraints.bw.data.iter().all(|&v| v == 0.0),
+        "no preview"
+    );
+    let code = codegen::generate(&ir).unwrap();
+    assert!(code.contains("pub const NU: usize = 3;"));
+}

@@ -148,7 +148,9 @@ pub fn columns(spec: &Spec) -> Vec<Column> {
             col("susp_defl", "zb−zw (m)"),
             col("tire_load", "kt(zw−zr) (N)"),
         ],
-        PlantKind::StateSpace => spec.plant.outputs.iter().map(|o| col(o, o)).collect(),
+        PlantKind::HalfCar | PlantKind::FullCar | PlantKind::StateSpace => {
+            spec.plant.outputs.iter().map(|o| col(o, o)).collect()
+        }
     }
 }
 

@@ -9,8 +9,42 @@ use crate::model::{Channel, Plant, PlantKind, QuarterCar};
 #[derive(Clone, Copy, PartialEq)]
 enum Kind {
     QuarterCar,
+    HalfCar,
+    FullCar,
     StateSpace,
 }
+
+/// The body keys of `kind = "half_car"`.
+const HALF_CAR_KEYS: &[&str] = &[
+    "kind",
+    "sprung_mass",
+    "pitch_inertia",
+    "cg_to_front",
+    "cg_to_rear",
+    "front",
+    "rear",
+];
+/// The body keys of `kind = "full_car"`.
+const FULL_CAR_KEYS: &[&str] = &[
+    "kind",
+    "sprung_mass",
+    "pitch_inertia",
+    "roll_inertia",
+    "cg_to_front",
+    "cg_to_rear",
+    "front_track",
+    "rear_track",
+    "front",
+    "rear",
+];
+/// The keys of `[plant.front]`, `[plant.rear]` (`anti_roll`: the full car only).
+const AXLE_KEYS: &[&str] = &[
+    "spring",
+    "damper",
+    "unsprung_mass",
+    "tire_stiffness",
+    "anti_roll",
+];
 
 /// Labels and units of the input and the disturbance, allowed for every plant.
 const SIGNAL_KEYS: [&str; 4] = [
@@ -61,12 +95,18 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> Parsed {
         return (None, None, None);
     };
     let kind = table
-        .require(cx, "kind", "`\"quarter_car\"` or `\"state_space\"`")
+        .require(
+            cx,
+            "kind",
+            "`\"quarter_car\"`, `\"half_car\"`, `\"full_car\"` or `\"state_space\"`",
+        )
         .and_then(|item| {
             item.choice(
                 cx,
                 &[
                     ("quarter_car", Kind::QuarterCar),
+                    ("half_car", Kind::HalfCar),
+                    ("full_car", Kind::FullCar),
                     ("state_space", Kind::StateSpace),
                 ],
             )
@@ -97,12 +137,174 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table) -> Parsed {
             table.check_keys(cx, STATE_SPACE_KEYS);
             state_space(cx, &table)
         }
+        Some(kind @ (Kind::HalfCar | Kind::FullCar)) => vehicle(cx, &table, kind == Kind::FullCar),
         None => {
             let mut all = STATE_SPACE_KEYS.to_vec();
             all.extend_from_slice(&QUARTER_CAR_KEYS[1..6]);
+            all.extend_from_slice(&FULL_CAR_KEYS[1..]);
             table.check_keys(cx, &all);
             (None, None, None)
         }
+    }
+}
+
+/// `kind = "half_car"` or `"full_car"`: the body, `[plant.front]` and `[plant.rear]`, each
+/// parameter finite and positive at its key (the dampers and anti-roll bars may be 0), the
+/// model built by `crate::vehicle` (synth/MATH.md, "Vehicle plants").
+fn vehicle(cx: &mut Cx, table: &Table, full: bool) -> Parsed {
+    use crate::vehicle::{Axle, FullCar, HalfCar};
+    table.check_keys(cx, if full { FULL_CAR_KEYS } else { HALF_CAR_KEYS });
+    let sprung_mass = param(cx, table, "sprung_mass", "kg, > 0", true);
+    let pitch_inertia = param(
+        cx,
+        table,
+        "pitch_inertia",
+        "about the centre of gravity, kg·m², > 0",
+        true,
+    );
+    let roll_inertia = full.then(|| {
+        param(
+            cx,
+            table,
+            "roll_inertia",
+            "about the centre of gravity, kg·m², > 0",
+            true,
+        )
+    });
+    let cg_to_front = param(
+        cx,
+        table,
+        "cg_to_front",
+        "m from the centre of gravity, > 0: it lies between the axles",
+        true,
+    );
+    let cg_to_rear = param(
+        cx,
+        table,
+        "cg_to_rear",
+        "m from the centre of gravity, > 0: it lies between the axles",
+        true,
+    );
+    let tracks = full.then(|| {
+        (
+            param(
+                cx,
+                table,
+                "front_track",
+                "m between the front wheels, > 0",
+                true,
+            ),
+            param(
+                cx,
+                table,
+                "rear_track",
+                "m between the rear wheels, > 0",
+                true,
+            ),
+        )
+    });
+    let axle = |cx: &mut Cx, key: &str| -> Option<(Axle, f64)> {
+        let t = table.require_sub(cx, key)?;
+        let allowed = if full { AXLE_KEYS } else { &AXLE_KEYS[..4] };
+        t.check_keys(cx, allowed);
+        let spring = param(cx, &t, "spring", "suspension stiffness, N/m, > 0", true);
+        let damper = param(cx, &t, "damper", "suspension damping, N·s/m, ≥ 0", false);
+        let unsprung_mass = param(cx, &t, "unsprung_mass", "each wheel's, kg, > 0", true);
+        let tire_stiffness = param(cx, &t, "tire_stiffness", "N/m, > 0", true);
+        let anti_roll = match t.get("anti_roll") {
+            Some(item) if full => item.non_negative(cx),
+            _ => Some(0.0),
+        };
+        Some((
+            Axle {
+                spring: spring?,
+                damper: damper?,
+                unsprung_mass: unsprung_mass?,
+                tire_stiffness: tire_stiffness?,
+            },
+            anti_roll?,
+        ))
+    };
+    let (front, rear) = (axle(cx, "front"), axle(cx, "rear"));
+    let model = (|| {
+        let ((front, front_anti_roll), (rear, rear_anti_roll)) = (front?, rear?);
+        let (sprung_mass, pitch_inertia) = (sprung_mass?, pitch_inertia?);
+        let (cg_to_front, cg_to_rear) = (cg_to_front?, cg_to_rear?);
+        Some(match (roll_inertia, tracks) {
+            (Some(roll_inertia), Some((front_track, rear_track))) => FullCar {
+                sprung_mass,
+                pitch_inertia,
+                roll_inertia: roll_inertia?,
+                cg_to_front,
+                cg_to_rear,
+                front_track: front_track?,
+                rear_track: rear_track?,
+                front,
+                rear,
+                front_anti_roll,
+                rear_anti_roll,
+            }
+            .model(),
+            _ => HalfCar {
+                sprung_mass,
+                pitch_inertia,
+                cg_to_front,
+                cg_to_rear,
+                front,
+                rear,
+            }
+            .model(),
+        })
+    })();
+    let linear = match model {
+        Some(Ok(linear)) => linear,
+        Some(Err(e)) => {
+            // every parameter was checked above; the model's own check is the last line
+            cx.error(
+                table.span.clone(),
+                &format!("plant.{}", e.key),
+                e.to_string(),
+            );
+            return (None, None, None);
+        }
+        None => return (None, None, None),
+    };
+    let names = |list: &[crate::vehicle::Named]| list.iter().map(|n| n.name.clone()).collect();
+    let channels = |list: &[crate::vehicle::Named]| {
+        list.iter()
+            .map(|n| Channel::new(&n.name, &n.name, &n.unit))
+            .collect()
+    };
+    let outputs: Vec<String> = names(&linear.outputs);
+    let inputs: Vec<String> = names(&linear.inputs);
+    let plant = Plant {
+        kind: if full {
+            PlantKind::FullCar
+        } else {
+            PlantKind::HalfCar
+        },
+        states: names(&linear.states),
+        inputs: channels(&linear.inputs),
+        disturbances: channels(&linear.disturbances),
+        outputs: outputs.clone(),
+        output_units: linear.outputs.iter().map(|n| n.unit.clone()).collect(),
+        a: linear.a,
+        b: linear.b,
+        f: linear.f,
+        c: linear.c,
+        d: linear.d,
+        e: linear.e,
+    };
+    (Some(plant), Some(outputs), Some(inputs))
+}
+
+/// A required number at `key` of `t`: `> 0` when `positive`, else `≥ 0`.
+fn param(cx: &mut Cx, t: &Table, key: &str, what: &str, positive: bool) -> Option<f64> {
+    let item = t.require(cx, key, &format!("a number ({what})"))?;
+    if positive {
+        item.positive(cx)
+    } else {
+        item.non_negative(cx)
     }
 }
 

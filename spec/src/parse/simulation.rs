@@ -32,6 +32,9 @@ pub(crate) struct Context<'a> {
     pub n_states: Option<usize>,
     /// Whether the plant is a quarter car, when its kind is valid (for `compare`).
     pub quarter_car: Option<bool>,
+    /// Whether the plant is a half or full car, when its kind is valid: its disturbances are
+    /// the road under each wheel, which no scenario drives yet.
+    pub vehicle: Option<bool>,
 }
 
 /// Reads `[simulation]`.
@@ -256,7 +259,20 @@ fn scenario(
         table.check_keys(cx, &allowed);
     }
     let x0 = x0(cx, table, ctx.n_states, kind.map(|k| k.0));
-    let (kind, _) = kind?;
+    let (kind, driver) = kind?;
+    if ctx.vehicle == Some(true) && kind != Kind::NoSignal {
+        let item = table.get(driver)?;
+        let d = cx
+            .at(
+                item.span(),
+                &item.key,
+                "a half or full car is driven by the road under each of its wheels: roads per track (the rear wheels a wheelbase behind the front ones) are not available yet",
+            )
+            .expected("`disturbance = \"none\"` with `x0`: an initial-state response")
+            .hint("the controllers of the car are built and emitted as for any plant; `verify` simulates them once its roads per wheel exist");
+        cx.emit(d);
+        return None;
+    }
     let road = match kind {
         Kind::Bump => bump(cx, table),
         Kind::Random => random(cx, table, duration),

@@ -38,8 +38,10 @@ pub fn passive_peaks(
     let zr = road::profile(&scenario.road, step, steps).ok()?;
     let w = road::mean_velocities(&zr, step);
     let n = plant.n();
-    // ẋ = A x + F w (u = 0), w held over the step
-    let deriv = |w: f64, x: &DVector<f64>| &plant.a * x + &plant.f * w;
+    // ẋ = A x + F w (u = 0), w held over the step, into the first disturbance (the one a
+    // scenario drives)
+    let (f, e) = (plant.f.column(0), plant.e.column(0));
+    let deriv = |w: f64, x: &DVector<f64>| &plant.a * x + f * w;
     let mut s = DVector::<f64>::zeros(n);
     let mut peaks = vec![
         Peak {
@@ -55,7 +57,7 @@ pub fn passive_peaks(
         let k3 = deriv(wk, &(&s + &k2 * (step / 2.0)));
         let k4 = deriv(wk, &(&s + &k3 * step));
         s += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (step / 6.0);
-        let y = &plant.c * &s;
+        let y = &plant.c * &s + e * wk;
         for (c, p) in constraints.iter().zip(peaks.iter_mut()) {
             let v = (c.gain * y[c.output]).abs();
             if v > p.value {
@@ -188,7 +190,9 @@ pub fn passive_extreme(
     let zr = road::profile(road, step, steps).ok()?;
     let w = road::mean_velocities(&zr, step);
     let n = plant.n();
-    let deriv = |w: f64, x: &DVector<f64>| &plant.a * x + &plant.f * w;
+    // into the first disturbance, the one a scenario drives
+    let (f, e) = (plant.f.column(0), plant.e.column(0));
+    let deriv = |w: f64, x: &DVector<f64>| &plant.a * x + f * w;
     let mut s = DVector::<f64>::from_fn(n, |i, _| x0.get(i).copied().unwrap_or(0.0));
     let mut best = Extreme {
         signal: String::new(),
@@ -221,7 +225,7 @@ pub fn passive_extreme(
         for (i, v) in s.iter().enumerate() {
             see(&mut best, name(i), *v, t);
         }
-        let y = &plant.c * &s;
+        let y = &plant.c * &s + e * wk;
         for (l, v) in y.iter().enumerate() {
             see(&mut best, name(n + l), *v, t);
         }
