@@ -7,7 +7,7 @@
 //! verify record-inputs SPEC... --out FILE [--steps N]
 //! verify tune SPEC --out TUNED.toml [--controller tsfo_mpc] [--minimize body_acc]
 //!             [--hold susp_defl,tire_load] [--seeds 10] [--evaluations 150] [--vary …]
-//! verify bound SPEC
+//! verify bound SPEC [--frontiers-only] [--reference]
 //! ```
 
 use std::path::PathBuf;
@@ -74,11 +74,20 @@ enum Command {
     },
     /// Search the spec's weights by closed-loop simulation; write a tuned copy of the spec.
     Tune(TuneArgs),
-    /// The best RMS any full-state linear controller reaches on the spec's random road, each
-    /// metric with the other two held to passive (H2 / LQ frontier).
+    /// The best RMS any controller of a given information reaches on the spec's random road,
+    /// each metric with the other two held to passive (H2 / LQ frontiers: continuous white
+    /// noise; the road as simulated, sampled at T, without and with the spec's preview), then
+    /// every controller beside the best its information allows at its own values of the other
+    /// two metrics.
     Bound {
         /// Spec file (a quarter car with a random-road scenario).
         spec: PathBuf,
+        /// Print the frontiers only: run no controller (no generated module needed).
+        #[arg(long)]
+        frontiers_only: bool,
+        /// Run the reference controllers (built from the spec) instead of the generated ones.
+        #[arg(long)]
+        reference: bool,
     },
 }
 
@@ -226,9 +235,35 @@ fn main() -> Result<()> {
             Ok(())
         }
         Command::Tune(args) => tune(args),
-        Command::Bound { spec } => {
-            let spec = spec::load(&spec).map_err(|d| miette!("{d}"))?;
-            print!("{}", verify::bound::report(&spec).into_diagnostic()?);
+        Command::Bound {
+            spec,
+            frontiers_only,
+            reference,
+        } => {
+            let spec_file = spec;
+            let spec = spec::load(&spec_file).map_err(|d| miette!("{d}"))?;
+            let results = if frontiers_only {
+                Vec::new()
+            } else {
+                let options = Options {
+                    source: if reference {
+                        Source::Reference
+                    } else {
+                        Source::Generated
+                    },
+                    cap: None,
+                    sweep: false,
+                };
+                report::build(&spec, options, |_, _, _, _| {})
+                    .map_err(|e| e.with_spec_file(&spec_file))
+                    .into_diagnostic()?
+                    .0
+                    .scenarios
+            };
+            print!(
+                "{}",
+                verify::distance::bound_report(&spec, &results).into_diagnostic()?
+            );
             Ok(())
         }
     }

@@ -1,9 +1,10 @@
 //! Two rows of `verify report`: each controller's distance to the achievable bound on a
 //! random road, and the ablation of the fuzzy layer (`tsfo_fixed`).
 //!
-//! - No linear controller without preview (LQR designs of a car the test writes) is
-//!   below the bound on a metric whose other two metrics are at most passive, beyond the
-//!   scatter of the seeds; at least one design is such a case, so the test has teeth.
+//! - No linear controller without preview (LQR designs of a car the test writes) is below
+//!   the as-simulated bound without preview at its own values of the other two metrics,
+//!   beyond the scatter of the seeds; some design comes within a few points of it, so a
+//!   bound that is too loose fails too.
 //! - The ablation row of the generated module (`step_with_weights` at the weights the
 //!   generated `schedule` gives at rest) agrees with the reference ablation (clarabel on the
 //!   QP rebuilt from the spec, weights from the independent fuzzy evaluation at rest) on
@@ -103,7 +104,7 @@ fn no_linear_controller_without_preview_is_below_the_bound() {
         ([1.0, 5e4, 5e5], 1e-6),
         ([1.0, 0.0, 0.0], 1e-5),
     ];
-    let mut applied = 0;
+    let (mut compared, mut closest) = (0, f64::INFINITY);
     for (q, r) in designs {
         let spec = spec::parse_str(&lqr_car(q, r, 6), "lqr_car.toml", None).unwrap();
         let report = reference(&spec);
@@ -114,38 +115,56 @@ fn no_linear_controller_without_preview_is_below_the_bound() {
             .as_ref()
             .expect("a quarter car's random road has a bound");
         assert_eq!(d.metrics, ["body_acc", "susp_defl", "tire_load"]);
-        // the bound improves on passive in every metric (each alone)
-        assert!(d.bound_percent.iter().all(|p| *p < -5.0), "{d:?}");
+        // no preview in this spec: the continuous and the as-simulated frontier
+        let labels: Vec<&str> = d.frontiers.iter().map(|f| f.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            [
+                "continuous white noise, no preview",
+                "as simulated, no preview"
+            ]
+        );
+        // each improves on passive in every metric (each alone)
+        for f in &d.frontiers {
+            let points = f.points.as_ref().unwrap();
+            assert!(
+                points.iter().all(|p| p.percent_vs_passive() < -3.0),
+                "{}: {points:?}",
+                f.label
+            );
+        }
         let row = d
             .rows
             .iter()
             .find(|r| r.controller == ControllerKind::Lqr)
             .expect("an LQR row");
+        assert_eq!(row.bound, "as simulated, no preview");
         for i in 0..3 {
-            assert!((row.distance[i] - (row.percent[i] - d.bound_percent[i])).abs() < 1e-12);
-            let others_held = (0..3).filter(|&j| j != i).all(|j| row.percent[j] <= 0.0);
-            assert_eq!(row.applies[i], others_held, "{row:?}");
-            if row.applies[i] {
-                applied += 1;
-                // 6 seeds of 20 s: the mean ratio scatters by about a percent
-                assert!(
-                    row.distance[i] > -1.5,
-                    "LQR {q:?}, r = {r}: {} at {:+.1}% is below the bound {:+.1}%",
-                    d.metrics[i],
-                    row.percent[i],
-                    d.bound_percent[i]
-                );
-            }
+            // the best at the LQR's own other two values exists: the LQR itself holds them
+            let best = row.best[i].unwrap_or_else(|| panic!("{row:?}"));
+            let gap = row.gap[i].unwrap();
+            assert!((gap - (row.percent[i] - best)).abs() < 1e-12);
+            compared += 1;
+            closest = closest.min(gap);
+            // 6 seeds of 20 s: the mean ratio scatters by about a percent
+            assert!(
+                gap > -1.5,
+                "LQR {q:?}, r = {r}: {} at {:+.1}% is below the best {best:+.1}% at its \
+                 own other two values",
+                d.metrics[i],
+                row.percent[i],
+            );
         }
         let text = report.tables(&spec);
-        assert!(
-            text.contains("Distance to the achievable bound on `random`"),
-            "{text}"
-        );
+        assert!(text.contains("Achievable bounds on `random`"), "{text}");
+        assert!(text.contains("Each controller beside the best"), "{text}");
     }
+    assert_eq!(compared, 15);
+    // a bound far below every design would pass the above whatever it is: some LQR design
+    // comes within a few points of the best at its own values
     assert!(
-        applied >= 2,
-        "the bound applied to only {applied} (design, metric) pairs: the test is too weak"
+        closest < 3.0,
+        "the closest LQR design is {closest:+.1} pp from the bound"
     );
 }
 
