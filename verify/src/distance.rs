@@ -79,6 +79,9 @@ pub struct DistanceRow {
     pub best: Vec<Option<f64>>,
     /// `percent − best`, percentage points of the passive RMS.
     pub gap: Vec<Option<f64>>,
+    /// Why the frontier of the controller's information could not be computed (then every
+    /// `best` is `None`).
+    pub not_computed: Option<String>,
 }
 
 /// A spec input as its author wrote it: six significant decimals, trailing zeros dropped
@@ -195,8 +198,9 @@ pub fn of(spec: &Spec, result: &ScenarioResult) -> Result<Option<BoundDistance>>
     let frontiers = frontiers(spec, scenario)?;
     let np = spec_preview(spec);
     // the as-simulated models, built once: no preview, and the MPCs' preview
-    let model = |l: usize| SampledModel::new(spec, &scenario.road, l, &METRICS).ok();
-    let models = [model(0), if np > 0 { model(np) } else { None }];
+    let model =
+        |l: usize| SampledModel::new(spec, &scenario.road, l, &METRICS).map_err(|e| e.to_string());
+    let models = [model(0), model(np)];
     let mut rows = Vec::new();
     for run in result
         .runs
@@ -228,13 +232,14 @@ pub fn of(spec: &Spec, result: &ScenarioResult) -> Result<Option<BoundDistance>>
         let mut best = Vec::new();
         for i in 0..METRICS.len() {
             let point = match model {
-                Some(model) if ratio.iter().all(|r| r.is_finite() && *r > 0.0) => {
+                Ok(model) if ratio.iter().all(|r| r.is_finite() && *r > 0.0) => {
                     bound::best_holding(model, i, &ratio)?
                 }
                 _ => None,
             };
             best.push(point.map(|p| p.percent_vs_passive()));
         }
+        let not_computed = model.as_ref().err().cloned();
         let gap = percent
             .iter()
             .zip(&best)
@@ -246,6 +251,7 @@ pub fn of(spec: &Spec, result: &ScenarioResult) -> Result<Option<BoundDistance>>
             percent,
             best,
             gap,
+            not_computed,
         });
     }
     Ok(Some(BoundDistance {
@@ -312,8 +318,11 @@ pub fn controller_table(d: &BoundDistance, s: &mut String) {
     let _ = writeln!(s, "|---|---|{}", "---:|".repeat(d.metrics.len()));
     for row in &d.rows {
         let cells: Vec<String> = (0..d.metrics.len())
-            .map(|i| match (row.best[i], row.gap[i]) {
-                (Some(b), Some(g)) => format!("{:+.1}% / {b:+.1}% ({g:+.1} pp)", row.percent[i]),
+            .map(|i| match (row.best[i], row.gap[i], &row.not_computed) {
+                (_, _, Some(_)) => format!("{:+.1}% / not computed", row.percent[i]),
+                (Some(b), Some(g), None) => {
+                    format!("{:+.1}% / {b:+.1}% ({g:+.1} pp)", row.percent[i])
+                }
                 _ => format!("{:+.1}% / infeasible", row.percent[i]),
             })
             .collect();

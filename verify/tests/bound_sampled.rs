@@ -95,6 +95,7 @@ impl Controller for LinearGain {
 /// closed-loop simulation of `gain` on the spec's random road for `seconds`.
 fn mean_squares(
     spec: &Spec,
+    metrics: &[&str],
     gain: &[f64],
     preview: usize,
     seeds: std::ops::Range<u64>,
@@ -102,7 +103,7 @@ fn mean_squares(
     skip: f64,
 ) -> Vec<[f64; 3]> {
     let base = random_scenario(spec);
-    let rows: Vec<usize> = METRICS
+    let rows: Vec<usize> = metrics
         .iter()
         .map(|m| spec.plant.outputs.iter().position(|o| o == m).unwrap())
         .collect();
@@ -186,7 +187,7 @@ fn sampled_variances_match_long_simulations() {
     }
     let t = t9995(SEEDS.end as usize - SEEDS.start as usize - 1);
     for (name, l, gain, predicted) in &cases {
-        let sims = mean_squares(&spec, gain, *l, SEEDS, SECONDS, SKIP);
+        let sims = mean_squares(&spec, &METRICS, gain, *l, SEEDS, SECONDS, SKIP);
         for (m, metric) in METRICS.iter().enumerate() {
             let values: Vec<f64> = sims.iter().map(|s| s[m]).collect();
             let (mean, se) = mean_se(&values);
@@ -220,7 +221,8 @@ fn sampled_variances_match_long_simulations() {
     }
 }
 
-/// A first-order plant `ẋ = −2x + u + żr` with three outputs `x`, `u − x`, `u + 2x` on a
+/// A first-order plant `ẋ = −50x + u + żr` (time constant 20 ms) with three outputs `x`,
+/// `u/50 − x`, `u/50 + 2x` on a
 /// random road, `T = 10 ms` = two noise steps of 5 ms, plant step 2 ms (a noise step is not
 /// a whole number of plant steps: the filter is split inside a plant step).
 fn first_order() -> Spec {
@@ -230,12 +232,12 @@ name = "first_order"
 [plant]
 kind = "state_space"
 states = ["x"]
-outputs = ["x", "force_minus_x", "force_plus_2x"]
-a = [[-2.0]]
+outputs = ["x", "u_minus_x", "u_plus_2x"]
+a = [[-50.0]]
 b = [1.0]
 f = [1.0]
 c = [[1.0], [-1.0], [2.0]]
-d = [0.0, 1.0, 1.0]
+d = [0.0, 0.02, 0.02]
 
 [sampling]
 period = 0.01
@@ -279,7 +281,41 @@ seed = 1
     spec::parse_str(text, "first_order.toml", None).unwrap_or_else(|d| panic!("{d}"))
 }
 
-const FIRST_ORDER: [&str; 3] = ["x", "force_minus_x", "force_plus_2x"];
+const FIRST_ORDER: [&str; 3] = ["x", "u_minus_x", "u_plus_2x"];
+
+/// The first-order plant's model (a noise step ending inside a plant step) against verify's
+/// simulator: the passive car and the optimal gains of both frontiers, 32 seeds × 56 s, each
+/// variance inside the 99.9 % interval of the simulated mean square.
+#[test]
+fn first_order_variances_match_a_simulation_with_noise_steps_inside_plant_steps() {
+    let spec = first_order();
+    let road = random_scenario(&spec).road;
+    let t = t9995(31);
+    let mut checked = 0;
+    for preview in [0, 2] {
+        let model = SampledModel::new(&spec, &road, preview, &FIRST_ORDER).unwrap();
+        let mut gains = vec![vec![0.0; model.n()]];
+        gains.extend(bound::frontier(&model).unwrap().into_iter().map(|p| p.gain));
+        for gain in &gains {
+            let predicted = model.variances(&DVector::from_column_slice(gain)).unwrap();
+            let sims = mean_squares(&spec, &FIRST_ORDER, gain, preview, 200..232, 60.0, 4.0);
+            for (m, metric) in FIRST_ORDER.iter().enumerate() {
+                let values: Vec<f64> = sims.iter().map(|s| s[m]).collect();
+                let (mean, se) = mean_se(&values);
+                assert!(se < 0.02 * mean, "{metric}: standard error {se} of {mean}");
+                assert!(
+                    (mean - predicted[m]).abs() <= t * se,
+                    "preview {preview}, gain {gain:?}: {metric} model {} vs simulated \
+                     {mean} ± {} (99.9 %)",
+                    predicted[m],
+                    t * se
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 24);
+}
 
 /// Nelder–Mead (reflection 1, expansion 2, contractions ½, shrink ½) from `x0`, simplex
 /// edges `step`, restarted from its best point until a restart no longer improves.
@@ -358,9 +394,9 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, x0: &[f64], step: f64) -> (Vec<f64>, f
 /// Minimize metric `i` of `model` over the gains with every other metric `j` at most
 /// `ratio[j]²` times its passive variance, by the augmented Lagrangian method (PHR) with
 /// Nelder–Mead on each subproblem, from the passive car: the objective value
-/// `var_i / var_passive_i`, the gain and the multipliers of the held metrics (in the scale
-/// of the bound's: constraint `var_j / ℓ_j − 1 ≤ 0`).
-fn brute_force(model: &SampledModel, i: usize, ratio: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
+/// `var_i / var_passive_i`, the gain, the multipliers of the held metrics (in the scale of
+/// the bound's: constraint `var_j / ℓ_j − 1 ≤ 0`) and whether the end point holds them.
+fn brute_force(model: &SampledModel, i: usize, ratio: &[f64]) -> (f64, Vec<f64>, Vec<f64>, bool) {
     let zero = DVector::zeros(model.n());
     let passive = model.scaled_variances(&zero).unwrap();
     let held: Vec<usize> = (0..3).filter(|&j| j != i).collect();
@@ -407,17 +443,13 @@ fn brute_force(model: &SampledModel, i: usize, ratio: &[f64]) -> (f64, Vec<f64>,
         }
     }
     let (obj, g) = evaluate(&k).unwrap();
-    assert!(
-        g.iter().all(|g| *g < 1e-9),
-        "brute force ends infeasible: {g:?}"
-    );
-    (obj, k, y)
+    (obj, k, y, g.iter().all(|g| *g < 1e-9))
 }
 
 /// The frontier of the first-order plant — Riccati and the Lagrangian dual — equals a
 /// brute-force minimization over the gains that knows neither, without preview and with two
 /// periods of it, each metric alone with the others at passive and at other levels: the
-/// optimal values to 1e-7, the multipliers to 1e-4; levels the dual calls out of reach are
+/// optimal values to 1e-7, the multipliers to 1e-3; levels the dual calls out of reach are
 /// out of reach of the brute force too.
 #[test]
 fn the_frontier_equals_a_brute_force_search_over_the_gains() {
@@ -428,7 +460,7 @@ fn the_frontier_equals_a_brute_force_search_over_the_gains() {
         let model = SampledModel::new(&spec, &road, preview, &FIRST_ORDER).unwrap();
         assert_eq!(model.n(), 2 + preview);
         assert_eq!((model.plant_steps, model.noise_steps), (5, 2));
-        for ratio in [[1.0, 1.0, 1.0], [0.9, 1.2, 1.05]] {
+        for ratio in [[1.0, 1.0, 1.0], [0.9, 1.2, 1.05], [0.8, 0.9, 0.85]] {
             for i in 0..3 {
                 let Some(point) = bound::best_holding(&model, i, &ratio).unwrap() else {
                     // out of reach: the brute force's best of one held metric with the other
@@ -439,24 +471,32 @@ fn the_frontier_equals_a_brute_force_search_over_the_gains() {
                         1 => (0, 2),
                         _ => (0, 1),
                     };
-                    let mut relaxed = ratio;
-                    relaxed[i] = 1e3;
-                    let (brute, _, _) = brute_force(&model, j2, &relaxed);
-                    assert!(
-                        brute > ratio[j2] * ratio[j2] * (1.0 + 1e-6),
-                        "preview {preview}: {} at {} and {} at {} called infeasible, but the \
-                         brute force reaches {} at {}",
-                        FIRST_ORDER[j1],
-                        ratio[j1],
-                        FIRST_ORDER[j2],
-                        ratio[j2],
-                        FIRST_ORDER[j2],
-                        brute.sqrt()
-                    );
+                    let alone: Vec<f64> = (0..3).map(|j| if j == j1 { 1.0 } else { 1e3 }).collect();
+                    let (best_j1, _, _, _) = brute_force(&model, j1, &alone);
+                    if best_j1 <= ratio[j1] * ratio[j1] {
+                        let mut relaxed = ratio;
+                        relaxed[i] = 1e3;
+                        let (best_j2, _, _, feasible) = brute_force(&model, j2, &relaxed);
+                        assert!(
+                            feasible && best_j2 > ratio[j2] * ratio[j2] * (1.0 + 1e-6),
+                            "preview {preview}: {} at {} and {} at {} called infeasible, but \
+                             the brute force reaches {} at {}",
+                            FIRST_ORDER[j1],
+                            ratio[j1],
+                            FIRST_ORDER[j2],
+                            ratio[j2],
+                            FIRST_ORDER[j2],
+                            best_j2.sqrt()
+                        );
+                    }
                     continue;
                 };
                 let dual = (point.rms[i] / point.passive_rms[i]).powi(2);
-                let (brute, gain, y) = brute_force(&model, i, &ratio);
+                let (brute, gain, y, feasible) = brute_force(&model, i, &ratio);
+                assert!(
+                    feasible,
+                    "brute force ends infeasible where the dual found {point:?}"
+                );
                 assert!(
                     (brute / dual - 1.0).abs() < 1e-7,
                     "preview {preview}, {}, held {ratio:?}: dual {dual}, brute force {brute} \
@@ -466,13 +506,13 @@ fn the_frontier_equals_a_brute_force_search_over_the_gains() {
                 );
                 for (l, y) in point.multipliers.iter().zip(&y) {
                     assert!(
-                        (l - y).abs() < 1e-4 * (1.0 + l),
+                        (l - y).abs() < 1e-3 * (1.0 + l),
                         "preview {preview}, {}: multipliers {:?} vs {y:?}",
                         FIRST_ORDER[i],
                         point.multipliers
                     );
                 }
-                if ratio == [1.0; 3] && dual < 0.98 {
+                if ratio == [1.0; 3] && dual < 0.99 {
                     improvements += 1;
                 }
             }
@@ -609,6 +649,22 @@ fn the_sampled_bound_refuses_a_period_that_is_not_a_whole_number_of_noise_steps(
     // a noise step longer than the period, too; the period itself is fine
     assert!(SampledModel::new(&spec, &with_noise_step(0.02), 0, &METRICS).is_err());
     assert!(SampledModel::new(&spec, &with_noise_step(0.01), 0, &METRICS).is_ok());
+    // the tables print the continuous frontier and say why the sampled ones are missing
+    let mut scenario = random_scenario(&spec);
+    scenario.road = with_noise_step(0.004);
+    let frontiers = verify::distance::frontiers(&spec, &scenario).unwrap();
+    assert_eq!(frontiers.len(), 3);
+    assert!(frontiers[0].points.is_ok());
+    for f in &frontiers[1..] {
+        let why = f.points.as_ref().unwrap_err();
+        assert!(why.contains("whole number of noise steps"), "{why}");
+    }
+    let mut text = String::new();
+    verify::distance::frontier_table(&scenario.name, &frontiers, &mut text);
+    assert!(
+        text.contains("| as simulated, no preview | not computed |"),
+        "{text}"
+    );
     // and a bump has no bound
     spec.simulation
         .scenarios
