@@ -1,5 +1,6 @@
 //! The `verify` binary end to end on the small state-space example: tables on
-//! stdout, JSON, CSV time series and SVG figures in the output directory.
+//! stdout, JSON, CSV time series and SVG figures in the output directory; `verify bound` on
+//! the tuned quarter car.
 
 use std::path::Path;
 use std::process::Command;
@@ -51,6 +52,47 @@ fn report_writes_tables_json_csv_and_figures() {
     // 2 s at 1 ms plant steps: one header and 2000 rows
     let csv = std::fs::read_to_string(out.join("bump_mpc.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2001);
+}
+
+/// `verify bound` on the tuned spec: the three frontiers, each labelled with its road,
+/// sampling and information, then every controller beside the frontier of its information;
+/// `--frontiers-only` runs no controller.
+#[test]
+fn bound_prints_labelled_frontiers_and_every_controller() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let run = |extra: &[&str]| {
+        let result = Command::new(env!("CARGO_BIN_EXE_verify"))
+            .current_dir(&root)
+            .args(["bound", "spec/vehicle_tuned.toml"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            result.status.success(),
+            "{}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        String::from_utf8_lossy(&result.stdout).into_owned()
+    };
+    let full = run(&[]);
+    for label in [
+        "| continuous white noise, no preview | -17.3% ",
+        "| as simulated, no preview | -14.0% ",
+        "| as simulated, preview 20 × T | ",
+        "- as simulated, preview 20 × T: road: noise of variance P/Δ held over each noise step Δ = 0.005 s",
+        "control: the force chosen every T = 0.01 s and held",
+        "information: x(kT), zr(kT) and the road ahead zr((k+1)T) … zr((k+20)T), 0.2 s",
+        "| lqr | as simulated, no preview | ",
+        "| tsfo_mpc | as simulated, preview 20 × T | ",
+    ] {
+        assert!(full.contains(label), "no `{label}` in\n{full}");
+    }
+    let frontiers = run(&["--frontiers-only"]);
+    assert!(
+        frontiers.contains("| as simulated, preview 20 × T | "),
+        "{frontiers}"
+    );
+    assert!(!frontiers.contains("Each controller"), "{frontiers}");
 }
 
 #[test]
