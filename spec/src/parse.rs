@@ -91,16 +91,20 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             check_text(cx, s, item.span(), &item.key, MAX_DESCRIPTION).then(|| s.to_string())
         }),
     };
-    let (plant, outputs) = plant::parse(cx, root);
-    let outputs = outputs.as_deref();
+    let (plant, outputs, inputs) = plant::parse(cx, root);
+    let (outputs, inputs) = (outputs.as_deref(), inputs.as_deref());
     let sampling = sampling::parse(cx, root);
-    let (mpc, n_cost) = mpc::parse(cx, root, outputs);
+    let (mpc, n_cost) = mpc::parse(cx, root, outputs, inputs);
+    let weights = n_cost
+        .zip(inputs)
+        .map(|(n, inputs)| names::WeightSet { n, inputs });
     let codegen = codegen::parse(cx, root);
     let precision = codegen.as_ref().map(|c| c.precision);
-    let fuzzy = fuzzy::parse(cx, root, outputs, n_cost, precision);
+    let fuzzy = fuzzy::parse(cx, root, outputs, weights, precision);
     let controllers_ctx = controllers::Context {
         n_cost,
         has_fuzzy: root.get("fuzzy").is_some(),
+        inputs,
     };
     let controllers = controllers::parse(cx, root, &controllers_ctx);
     let declared = |key: &str| {
@@ -111,7 +115,7 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
     };
     let simulation_ctx = simulation::Context {
         period: sampling.map(|s| s.t),
-        n_cost,
+        weights,
         declared: simulation::Declared {
             mpc: declared("mpc"),
             tsfo_mpc: declared("tsfo_mpc"),
@@ -124,6 +128,9 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     let target = target::parse(cx, root, sampling.map(|s| s.t));
+    if let (Some(plant), Some(mpc)) = (&plant, &mpc) {
+        preview_of_one_disturbance(cx, root, plant, mpc);
+    }
     Some(Spec {
         name: name?,
         description: description?,
@@ -136,6 +143,34 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
         codegen: codegen?,
         target: target?,
     })
+}
+
+/// Road preview reaches the controller through one disturbance that the outputs do not read
+/// directly (`E = 0`): the free response of the emitted bounds previews one channel through
+/// the state. Refused at `mpc.road_preview` otherwise.
+fn preview_of_one_disturbance(
+    cx: &mut Cx,
+    root: &Table,
+    plant: &crate::model::Plant,
+    mpc: &crate::model::MpcSetup,
+) {
+    let direct = plant.e.iter().flatten().any(|&v| v != 0.0);
+    if !mpc.road_preview || (plant.n_disturbances() == 1 && !direct) {
+        return;
+    }
+    let Some(item) = root.sub(cx, "mpc").and_then(|t| t.get("road_preview")) else {
+        return;
+    };
+    let why = if direct {
+        "the plant's disturbance reaches its outputs directly (`e` ≠ 0)".to_string()
+    } else {
+        format!("the plant has {} disturbances", plant.n_disturbances())
+    };
+    let d = cx
+        .at(item.span(), &item.key, format!("road preview needs one disturbance that reaches the outputs through the state only, but {why}"))
+        .expected("`road_preview = false`, or a plant of one disturbance with `e` zero")
+        .hint("preview of several disturbances (a vehicle's wheels) is not available yet");
+    cx.emit(d);
 }
 
 /// The spec when nothing was reported, else every diagnostic sorted by position.

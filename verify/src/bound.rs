@@ -157,7 +157,20 @@ impl RoadFilter {
     }
 }
 
-/// The rows `C_m` and feedthroughs `D_m` of the named outputs of `lti`.
+/// The continuous model of a plant of one input (the bounds are computed for one force;
+/// the reference `Lti` holds `B` and `D` as matrices of one column then).
+fn one_input(plant: &Plant) -> Result<Lti> {
+    let lti = Lti::continuous(plant)?;
+    if lti.m() != 1 {
+        return Err(VerifyError::Spec(format!(
+            "the achievable bound is computed for plants of one input; this one has {}",
+            lti.m()
+        )));
+    }
+    Ok(lti)
+}
+
+/// The rows `C_m` and feedthroughs `D_m` of the named outputs of `lti` (one input).
 fn metric_rows(plant: &Plant, lti: &Lti, metrics: &[&str]) -> Result<(DMatrix<f64>, DVector<f64>)> {
     let n = lti.n();
     let mut c = DMatrix::zeros(metrics.len(), n);
@@ -169,7 +182,7 @@ fn metric_rows(plant: &Plant, lti: &Lti, metrics: &[&str]) -> Result<(DMatrix<f6
             )));
         };
         c.row_mut(row).copy_from(&lti.c.row(k));
-        d[row] = lti.d[k];
+        d[row] = lti.d[(k, 0)];
     }
     Ok((c, d))
 }
@@ -209,7 +222,7 @@ impl RoadNoiseModel {
         let road_a = filter.a;
         // the noise gain at the paper road's intensity
         let road_b = filter.gain * filter.to_paper;
-        let lti = Lti::continuous(plant)?;
+        let lti = one_input(plant)?;
         let n = lti.n();
         let mut a = DMatrix::zeros(n + 1, n + 1);
         a.view_mut((0, 0), (n, n)).copy_from(&lti.a);
@@ -218,7 +231,7 @@ impl RoadNoiseModel {
         }
         a[(n, n)] = -road_a;
         let mut b = DVector::zeros(n + 1);
-        b.rows_mut(0, n).copy_from(&lti.b);
+        b.rows_mut(0, n).copy_from(&lti.b.column(0));
         let mut g = DVector::zeros(n + 1);
         g.rows_mut(0, n).copy_from(&(&lti.f * road_b));
         g[n] = road_b;

@@ -26,14 +26,21 @@ pub fn write_file(path: &Path, contents: &str) -> Result<()> {
 pub fn run_csv(spec: &Spec, run: &Run) -> String {
     let signal = is_signal(spec, run);
     let mut s = if signal {
-        format!("t,{}", spec.plant.disturbance)
+        format!("t,{}", disturbance_name(spec))
     } else {
         String::from("t,zr")
     };
     for name in spec.plant.states.iter().chain(&spec.plant.outputs) {
         let _ = write!(s, ",{name}");
     }
-    s.push_str(",u");
+    match spec.plant.inputs.as_slice() {
+        [_] => s.push_str(",u"),
+        all => {
+            for c in all {
+                let _ = write!(s, ",{}", c.name);
+            }
+        }
+    }
     for name in &run.weight_names {
         let _ = write!(s, ",{name}");
     }
@@ -45,7 +52,9 @@ pub fn run_csv(spec: &Spec, run: &Run) -> String {
         for v in sample.x.iter().chain(&sample.y) {
             let _ = write!(s, ",{v}");
         }
-        let _ = write!(s, ",{}", sample.u);
+        for u in &sample.u {
+            let _ = write!(s, ",{u}");
+        }
         if let Some(d) = run.decisions.get(i / per_period) {
             for k in 0..run.weight_names.len() {
                 let _ = write!(s, ",{}", d.weights.get(k).copied().unwrap_or(f64::NAN));
@@ -92,7 +101,7 @@ pub fn write_all(
             continue;
         };
         if matches!(sc.road, spec::Road::Signal(_)) {
-            let label = spec.plant.signals.disturbance();
+            let label = disturbance_label(spec);
             plots::disturbance(
                 &dir.join(format!("disturbance_{}.svg", sc.name)),
                 first,
@@ -128,6 +137,22 @@ pub fn to_json(report: &crate::report::Report) -> String {
     serde_json::to_string_pretty(report).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
+/// The name of the disturbance a scenario drives (the plant's first).
+fn disturbance_name(spec: &Spec) -> &str {
+    spec.plant
+        .disturbances
+        .first()
+        .map_or("w", |c| c.name.as_str())
+}
+
+/// What the disturbance a scenario drives is, with its unit.
+pub fn disturbance_label(spec: &Spec) -> String {
+    spec.plant
+        .disturbances
+        .first()
+        .map_or_else(|| "w".to_string(), spec::Channel::described)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -140,7 +165,7 @@ mod tests {
         let run = crate::sim::simulate(
             &spec,
             &spec.simulation.scenarios[0],
-            &mut Passive,
+            &mut Passive::default(),
             Some(0.05),
         )
         .unwrap();

@@ -53,8 +53,8 @@ pub struct ControllerStatistics {
     pub controller: ControllerKind,
     /// One per plant output: RMS, and its percent change vs passive per seed.
     pub outputs: Vec<OutputStatistics>,
-    /// RMS of the input.
-    pub input_rms: Interval,
+    /// RMS of each input.
+    pub input_rms: Vec<Interval>,
 }
 
 /// One output's RMS over the seeds.
@@ -86,7 +86,7 @@ impl ScenarioResult {
 
 /// What drives `scenario`, in words, with the spec's labels and units.
 pub fn describe(spec: &Spec, scenario: &Scenario) -> String {
-    let signals = &spec.plant.signals;
+    let disturbance = crate::output::disturbance_label(spec);
     let drive = match &scenario.road {
         Road::Bump { .. } => "bump road".to_string(),
         Road::Random { seed, .. } => match scenario.options.seeds.len() {
@@ -96,8 +96,7 @@ pub fn describe(spec: &Spec, scenario: &Scenario) -> String {
         Road::Csv { path, .. } => format!("road profile `{path}`"),
         Road::Signal(Signal::None) => "no disturbance".to_string(),
         Road::Signal(Signal::Step { amplitude, start }) => format!(
-            "{} step to {} from t = {start} s",
-            signals.disturbance(),
+            "{disturbance} step to {} from t = {start} s",
             sig4(*amplitude)
         ),
         Road::Signal(Signal::Pulse {
@@ -105,13 +104,12 @@ pub fn describe(spec: &Spec, scenario: &Scenario) -> String {
             start,
             width,
         }) => format!(
-            "{} pulse of {} over {start}–{} s",
-            signals.disturbance(),
+            "{disturbance} pulse of {} over {start}–{} s",
             sig4(*amplitude),
             start + width
         ),
         Road::Signal(Signal::Csv { path, .. }) => {
-            format!("{} from `{path}`", signals.disturbance())
+            format!("{disturbance} from `{path}`")
         }
     };
     if scenario.options.x0.is_empty() {
@@ -234,14 +232,23 @@ pub fn statistics(spec: &Spec, per_seed: &[Vec<RunMetrics>]) -> Vec<ControllerSt
                     }
                 })
                 .collect();
-            let forces: Vec<f64> = per_seed
-                .iter()
-                .map(|s| s.get(c).map_or(f64::NAN, |r| r.force.rms))
+            let input_rms = (0..first[c].inputs.len())
+                .map(|r| {
+                    let rms: Vec<f64> = per_seed
+                        .iter()
+                        .map(|s| {
+                            s.get(c)
+                                .and_then(|run| run.inputs.get(r))
+                                .map_or(f64::NAN, |i| i.rms)
+                        })
+                        .collect();
+                    mean_ci95(&rms)
+                })
                 .collect();
             ControllerStatistics {
                 controller: first[c].controller,
                 outputs,
-                input_rms: mean_ci95(&forces),
+                input_rms,
             }
         })
         .collect()
@@ -435,9 +442,11 @@ impl Report {
             let _ = write!(head, " peak {} |", c.label);
             rule.push_str("---:|");
         }
-        let input = spec.plant.signals.input();
-        let _ = write!(head, " RMS {input} | peak {input} |");
-        rule.push_str("---:|---:|");
+        for channel in &spec.plant.inputs {
+            let input = channel.described();
+            let _ = write!(head, " RMS {input} | peak {input} |");
+            rule.push_str("---:|---:|");
+        }
         for c in &spec.mpc.constraints.outputs {
             let _ = write!(head, " {} > {} |", c.name, sig4(c.max));
             rule.push_str("---:|");
@@ -454,12 +463,9 @@ impl Report {
                     sig4(run.output(&c.output).map_or(f64::NAN, |o| o.peak))
                 );
             }
-            let _ = write!(
-                line,
-                " {} | {} |",
-                sig4(run.force.rms),
-                sig4(run.force.peak)
-            );
+            for input in &run.inputs {
+                let _ = write!(line, " {} | {} |", sig4(input.rms), sig4(input.peak));
+            }
             for c in &run.constraints {
                 let _ = write!(line, " {} ({}) |", c.violations, sig4(c.worst));
             }
@@ -569,7 +575,7 @@ pub fn build(
         Source::Reference => {
             let mut list: Vec<Box<dyn Controller>> = Vec::new();
             if spec.controllers.passive {
-                list.push(Box::new(crate::controllers::Passive));
+                list.push(Box::new(crate::controllers::Passive { m: spec.plant.m() }));
             }
             list.extend(crate::reference_controllers::reference_controllers(spec)?);
             list

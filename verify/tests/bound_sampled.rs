@@ -87,7 +87,7 @@ impl Controller for LinearGain {
         assert_eq!(z.len(), self.k.len());
         let u = -self.k.iter().zip(&z).map(|(k, v)| k * v).sum::<f64>();
         self.zr += self.period * m.preview[0];
-        Decision::force(u, Status::Optimal)
+        Decision::force(vec![u], Status::Optimal)
     }
 }
 

@@ -316,7 +316,7 @@ mod tests {
         for suite in &suites {
             let mut scenario = suite.scenarios[0].clone();
             scenario.duration = scenario.duration.min(1.2);
-            let scale = suite.spec.mpc.cost.input_scale;
+            let scale = suite.spec.mpc.cost.input_scale[0];
             for mut controller in suite.controllers().unwrap() {
                 let t = record::record(&suite.spec, &scenario, controller.as_mut()).unwrap();
                 let mut target = (suite.targets)(t.controller, &t.steps).unwrap();
@@ -340,9 +340,9 @@ mod tests {
                     solved += 1;
                     let u = (scale * z[0]).clamp(-3000.0, 3000.0);
                     assert!(
-                        (u - d.u).abs() <= 1e-9 * (1.0 + d.u.abs()),
+                        (u - d.u[0]).abs() <= 1e-9 * (1.0 + d.u[0].abs()),
                         "step {k}: {u} vs {}",
-                        d.u
+                        d.u[0]
                     );
                 }
                 assert!(

@@ -28,8 +28,7 @@
 use nalgebra::{DMatrix, DVector};
 use spec::{Road, Spec};
 
-use super::{Model, RoadFilter, metric_rows, stein};
-use crate::discrete::Lti;
+use super::{Model, RoadFilter, metric_rows, one_input, stein};
 use crate::error::{Result, VerifyError};
 use crate::sim::Timing;
 
@@ -91,7 +90,7 @@ impl SampledModel {
             )));
         }
         let q = q as usize;
-        let lti = Lti::continuous(&spec.plant)?;
+        let lti = one_input(&spec.plant)?;
         let (c, d) = metric_rows(&spec.plant, &lti, metrics)?;
         let step = lti.zoh(h);
         let n = lti.n();
@@ -123,7 +122,7 @@ impl SampledModel {
             let (alpha_next, beta_next) = road_at((i + 1) as f64 * h);
             x_map = &step.a * &x_map;
             z_map = &step.a * &z_map + &step.f * ((alpha_next - alpha) / h);
-            u_map = &step.a * &u_map + &step.b;
+            u_map = &step.a * &u_map + step.b.column(0);
             w_map = &step.a * &w_map + &step.f * ((&beta_next - &beta).transpose() / h);
             (alpha, beta) = (alpha_next, beta_next);
         }
