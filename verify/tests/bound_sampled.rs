@@ -226,7 +226,10 @@ fn sampled_variances_match_long_simulations() {
 /// random road, `T = 10 ms` = two noise steps of 5 ms, plant step 2 ms (a noise step is not
 /// a whole number of plant steps: the filter is split inside a plant step).
 fn first_order() -> Spec {
-    let text = r#"
+    spec::parse_str(FIRST_ORDER_SPEC, "first_order.toml", None).unwrap_or_else(|d| panic!("{d}"))
+}
+
+const FIRST_ORDER_SPEC: &str = r#"
 name = "first_order"
 
 [plant]
@@ -278,8 +281,6 @@ noise_power = 1.0
 duration = 10.0
 seed = 1
 "#;
-    spec::parse_str(text, "first_order.toml", None).unwrap_or_else(|d| panic!("{d}"))
-}
 
 const FIRST_ORDER: [&str; 3] = ["x", "u_minus_x", "u_plus_2x"];
 
@@ -665,6 +666,24 @@ fn the_sampled_bound_refuses_a_period_that_is_not_a_whole_number_of_noise_steps(
         text.contains("| as simulated, no preview | not computed |"),
         "{text}"
     );
+    // a plant of two inputs: refused, not misread
+    let two = FIRST_ORDER_SPEC
+        .replace("b = [1.0]", "input = [\"u1\", \"u2\"]\nb = [[1.0, 0.5]]")
+        .replace(
+            "d = [0.0, 0.02, 0.02]",
+            "d = [[0.0, 0.0], [0.02, 0.0], [0.02, 0.0]]",
+        );
+    let two = spec::parse_str(&two, "two_inputs.toml", None).unwrap_or_else(|d| panic!("{d}"));
+    let road = random_scenario(&two).road;
+    for preview in [0, 2] {
+        let err = SampledModel::new(&two, &road, preview, &FIRST_ORDER).unwrap_err();
+        assert!(
+            err.to_string().contains("one input; this one has 2"),
+            "{err}"
+        );
+    }
+    let err = RoadNoiseModel::new(&two.plant, &road, &FIRST_ORDER).unwrap_err();
+    assert!(err.to_string().contains("one input"), "{err}");
     // and a bump has no bound
     spec.simulation
         .scenarios
