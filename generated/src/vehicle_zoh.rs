@@ -28,8 +28,8 @@
 use synth_runtime as runtime;
 
 const _: () = assert!(
-    runtime::INTERFACE == 1u32,
-    "this module was generated for revision 1 of synth-runtime's interface: regenerate it (synth build) or depend on the matching synth-runtime"
+    runtime::INTERFACE == 2u32,
+    "this module was generated for revision 2 of synth-runtime's interface: regenerate it (synth build) or depend on the matching synth-runtime"
 );
 
 use runtime::qp;
@@ -1052,12 +1052,12 @@ pub mod shared {
                 constant_h,
             );
             let flag = match main.status {
-                qp::QpStatus::Optimal if super::all_finite(&main.z) => {
+                qp::QpStatus::Optimal => {
                     return finish(&main.z, Status::Optimal, main.iterations, weights);
                 }
-                qp::QpStatus::Optimal | qp::QpStatus::Infeasible => Status::Infeasible,
+                qp::QpStatus::Infeasible | qp::QpStatus::NonFinite => Status::Infeasible,
                 qp::QpStatus::IterationLimit => Status::IterationLimit,
-                qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
+                qp::QpStatus::NotConvex => {
                     self.reset();
                     return passive(Status::InvalidInput, main.iterations, weights);
                 }
@@ -1080,8 +1080,7 @@ pub mod shared {
                 constant_h,
             );
             let iterations = main.iterations.saturating_add(backup.iterations);
-            let solved = backup.status == qp::QpStatus::Optimal
-                && super::all_finite(&backup.z);
+            let solved = backup.status == qp::QpStatus::Optimal;
             let Some((lo, hi)) = qp::box_of_rows(
                 &FALLBACK_A_HAT,
                 &FALLBACK_ROW_SCALE,

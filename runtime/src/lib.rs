@@ -39,4 +39,4 @@ pub const SOURCE: [(&str, &str); 7] = [
 /// The revision of the interface between this crate and the modules emitted for it: an
 /// emitted module states the revision it was generated for and does not compile against
 /// another.
-pub const INTERFACE: u32 = 1;
+pub const INTERFACE: u32 = 2;

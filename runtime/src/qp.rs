@@ -20,12 +20,15 @@
 //! IEEE TAC 2022).
 //!
 //! The dual iterations end when no row off the working set is violated. The working rows'
-//! slacks, zero in exact arithmetic, are read in that same check of the rows; when one is off
-//! by more than `PRIMAL_TOL` (multipliers so large, on badly scaled rows, that the rounding of
-//! `z = −H⁻¹(f + Âᵀλ)` exceeds it) the working-set solve is refined — at most two steps,
-//! each correcting `λ` and `z` by the solution of `M_WW δ = −μ_W` — and every row checked
-//! again; a row still violated makes the answer `IterationLimit`, never `Optimal`. On a
-//! well-scaled QP nothing is refined and no bit changes.
+//! slacks, zero in exact arithmetic, are read in that same check of the rows (each enters
+//! its scan for the smallest slack as `−|μᵢ|`, so one comparison finds a violated row or a
+//! working row that is off); when one is off by more than `PRIMAL_TOL` (multipliers so
+//! large, on badly scaled rows, that the rounding of `z = −H⁻¹(f + Âᵀλ)` exceeds it) the
+//! working-set solve is refined — at most two steps, each correcting `λ` and `z` by the
+//! solution of `M_WW δ = −μ_W` — and every row checked again; a row still violated makes
+//! the answer `IterationLimit`, never `Optimal`. On a well-scaled QP nothing is refined and
+//! no bit changes. Nor is an answer that is not finite (finite data near the float range
+//! whose products overflow) ever `Optimal`: it is `NonFinite`.
 //!
 //! The working set of one solve warm-starts the next; it is validated on entry (dependent
 //! constraints are skipped, constraints whose multipliers come out negative are dropped by
@@ -54,6 +57,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::real::Real;
+use super::support::all_finite;
 
 /// Outcome of a QP solve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,7 +75,10 @@ pub enum QpStatus {
     /// A pivot of `H = L D Lᵀ` is not positive: `H` is not positive definite.
     NotConvex,
     /// `H`, `f`, `A` or `b` contains NaN or an infinity (or a row scale of
-    /// [`solve_normalized`] is negative).
+    /// [`solve_normalized`] is negative) — or the data are finite but the answer is not: the
+    /// iterations ended with no row violated at a `z` holding NaN or an infinity (data near
+    /// the float type's range, whose products overflow). A solved status always carries a
+    /// finite `z`.
     NonFinite,
 }
 
@@ -79,7 +86,7 @@ pub enum QpStatus {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QpResult<T: Real, const NV: usize> {
     /// The minimizer (the last iterate unless `status` is `Optimal`; zero on `NotConvex`
-    /// and `NonFinite`).
+    /// and `NonFinite`). Finite whenever `status` is `Optimal`.
     pub z: [T; NV],
     /// How the solve ended.
     pub status: QpStatus,
@@ -231,10 +238,6 @@ pub struct Workspace<T: Real, const NV: usize, const NC: usize> {
     /// `y = −z` at the multipliers of the last check of the rows
     /// ([`Workspace::most_violated`]): the answer when that check finds no row violated.
     y: [T; NV],
-    /// The largest finite `|μᵢ|` of the working rows at that check (0 for none): above
-    /// `PRIMAL_TOL`, the working-set solve is refined before the answer is reported
-    /// ([`Workspace::refine`]).
-    working_residual: T,
     /// Working-set constraint indices, in factor order.
     set: [usize; NV],
     /// Number of working constraints.
@@ -272,7 +275,6 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
             vf: [T::ZERO; NV],
             w: [T::ZERO; NV],
             y: [T::ZERO; NV],
-            working_residual: T::ZERO,
             set: [0; NV],
             n_set: 0,
             ml: [[T::ZERO; NV]; NV],
@@ -475,11 +477,20 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
 
     /// The most violated constraint off the working set, if any violates `PRIMAL_TOL`: the
     /// slacks `μ = b̂ + Â y` at `y = −z = L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ v_wₖ)` (with no working
-    /// constraint `y = H⁻¹ f` and `μ = d`). The working rows are set to `+∞` before the scan,
-    /// and a zero row's slack is 0, never below `−PRIMAL_TOL`, so the scan is one branch-free
-    /// pass for the smallest slack ([`smallest`]) and, only when it violates, a second for
-    /// its first row — the row a strict `<` scan would keep.
-    fn most_violated<R: Rows<T, NV, NC>>(&mut self, hf: &Factor<T, NV>, rows: &R) -> Option<usize> {
+    /// constraint `y = H⁻¹ f` and `μ = d`); else whether a working row's slack, zero in exact
+    /// arithmetic, is off by more than `PRIMAL_TOL` (then the answer is refined,
+    /// [`Workspace::refine`]).
+    ///
+    /// Each working row's slack is replaced by `−|μᵢ|` (NaN stays NaN): within the tolerance
+    /// it is no violation, so the scan passes over it, and a zero row's slack is 0, never
+    /// below `−PRIMAL_TOL`; the scan is one branch-free pass for the smallest slack
+    /// ([`smallest`]) and, only when it violates, a second for its first row — the row a
+    /// strict `<` scan would keep. One comparison decides both questions: when nothing is
+    /// below `−PRIMAL_TOL`, no row off the working set is violated and no working row is
+    /// off. When the first row at the smallest slack is a working row (one off by more than
+    /// every violation), [`Workspace::past_working_rows`] scans again without the working
+    /// rows.
+    fn most_violated<R: Rows<T, NV, NC>>(&mut self, hf: &Factor<T, NV>, rows: &R) -> Check {
         let n = self.len();
         let y = if n > 0 {
             let mut y = self.weighted_v(hf, true);
@@ -491,25 +502,46 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
         rows.slacks(&self.b_hat, &y, &mut self.mu);
         self.y = y;
         let mu = &mut self.mu;
-        // the working rows' slacks (zero in exact arithmetic) are read once as they are
-        // blanked: their largest finite magnitude decides whether the answer is refined
-        let mut residual = T::ZERO;
         for k in 0..n {
             if let Some(m) = mu.get_mut(self.set[k]) {
-                let size = abs(*m);
-                if size > residual && size < T::INFINITY {
-                    residual = size;
-                }
+                *m = -m.abs();
+            }
+        }
+        let worst = smallest(mu);
+        if worst >= -T::PRIMAL_TOL {
+            return Check::Holds { working_off: false };
+        }
+        // the first row at the smallest slack: the one a strict `<` scan would keep
+        match mu.iter().position(|&m| m == worst) {
+            Some(r) if self.active.get(r) == Some(&false) => Check::Violated(r),
+            _ => self.past_working_rows(),
+        }
+    }
+
+    /// [`Workspace::most_violated`] when the smallest slack is a working row's, off by more
+    /// than `PRIMAL_TOL`: the working rows set to `+∞`, the most violated row off the working
+    /// set if any (the first at the smallest slack below `−PRIMAL_TOL`, NaN passed over),
+    /// else no row violated and a working row off: a scan with the strict `<` of
+    /// [`Workspace::most_violated`]'s two, written out so that [`smallest`] keeps its one
+    /// call site (well-scaled problems never come here).
+    fn past_working_rows(&mut self) -> Check {
+        for k in 0..self.len() {
+            if let Some(m) = self.mu.get_mut(self.set[k]) {
                 *m = T::INFINITY;
             }
         }
-        self.working_residual = residual;
-        let worst = smallest(mu);
-        if worst >= -T::PRIMAL_TOL {
-            return None;
+        let mut worst = -T::PRIMAL_TOL;
+        let mut row = None;
+        for i in 0..NC {
+            if self.mu[i] < worst {
+                worst = self.mu[i];
+                row = Some(i);
+            }
         }
-        // the first row at the smallest slack: the one a strict `<` scan would keep
-        mu.iter().position(|&m| m == worst)
+        match row {
+            Some(r) => Check::Violated(r),
+            None => Check::Holds { working_off: true },
+        }
     }
 
     /// Iterative refinement of the working-set solve at the answer of the last check of the
@@ -522,50 +554,94 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
     /// stationarity `y = H⁻¹(f + Âᵀλ)`. At most two steps; then every row's slack is checked
     /// at the new `y` (one `NC × NV` product). Returns whether every row holds to
     /// `PRIMAL_TOL`: `true` at once, with nothing changed, when the check's working rows
-    /// were within it.
-    fn refine<R: Rows<T, NV, NC>>(&mut self, hf: &Factor<T, NV>, rows: &R) -> bool {
-        if self.working_residual <= T::PRIMAL_TOL {
-            return true;
-        }
+    /// were within it (`working_off` false).
+    #[inline(always)]
+    fn refine<R: Rows<T, NV, NC>>(
+        &mut self,
+        hf: &Factor<T, NV>,
+        rows: &R,
+        working_off: bool,
+    ) -> bool {
+        !working_off || self.refine_and_check(hf, rows)
+    }
+
+    /// The body of [`Workspace::refine`] when the working rows are off: out of line and
+    /// cold, and reading the rows one at a time ([`Workspace::row_slack`]) rather than
+    /// through [`Rows::slacks`] and [`smallest`], so that the check of the rows in every
+    /// iteration ([`Workspace::most_violated`]) stays their one call site and the optimizer
+    /// keeps them inlined there (a second call site here left both out-of-line calls in every
+    /// iteration, verify/TARGET.md).
+    #[cold]
+    #[inline(never)]
+    fn refine_and_check<R: Rows<T, NV, NC>>(&mut self, hf: &Factor<T, NV>, rows: &R) -> bool {
         let n = self.len();
-        for _ in 0..2 {
+        for pass in 0..2 {
             let mut rhs = [T::ZERO; NV];
             let mut worst = T::ZERO;
             for k in 0..n {
-                let i = self.set[k];
-                let row = rows.row(i);
-                let mut s = match self.b_hat.get(i) {
-                    Some(b) => *b,
-                    None => T::ZERO,
-                };
-                for c in 0..NV {
-                    s += row[c] * self.y[c];
-                }
+                let s = self.row_slack(rows, self.set[k]);
                 rhs[k] = -s;
-                worst = worst.max(abs(s));
+                let size = abs(s);
+                if size > worst {
+                    worst = size;
+                }
             }
             if worst <= T::PRIMAL_TOL {
+                if pass == 0 {
+                    return true;
+                }
                 break;
             }
-            let delta = self.solve_m(&rhs);
-            let mut u = [T::ZERO; NV];
-            for k in 0..n {
-                self.lam[k] += delta[k];
-                for c in 0..NV {
-                    u[c] += delta[k] * self.wv[k][c];
-                }
-            }
+            self.correct(hf, &rhs);
+        }
+        // every row's slack at the refined `y`, computed in full (no screen); a NaN slack is
+        // never below the tolerance, as in `smallest`
+        let mut feasible = true;
+        for i in 0..NC {
+            let s = self.row_slack(rows, i);
+            feasible &= s >= -T::PRIMAL_TOL || s.is_nan();
+        }
+        feasible
+    }
+
+    /// One step of [`Workspace::refine`]: `δ = M_WW⁻¹ rhs` (`rhs = −μ_W`), `λ += δ`,
+    /// `y += H⁻¹ Â_Wᵀ δ` (out of line: its two calls share one copy).
+    #[inline(never)]
+    fn correct(&mut self, hf: &Factor<T, NV>, rhs: &[T; NV]) {
+        let n = self.len();
+        let delta = self.solve_m(rhs);
+        let mut u = [T::ZERO; NV];
+        for k in 0..n {
+            self.lam[k] += delta[k];
             for c in 0..NV {
-                u[c] *= hf.d_inv[c];
-            }
-            backward_in_place(&hf.l, &mut u);
-            for c in 0..NV {
-                self.y[c] += u[c];
+                u[c] += delta[k] * self.wv[k][c];
             }
         }
-        rows.slacks(&self.b_hat, &self.y, &mut self.mu);
-        // a screened (`+∞`) or NaN slack is never below the tolerance
-        smallest(&self.mu) >= -T::PRIMAL_TOL
+        for c in 0..NV {
+            u[c] *= hf.d_inv[c];
+        }
+        backward_in_place(&hf.l, &mut u);
+        for c in 0..NV {
+            self.y[c] += u[c];
+        }
+    }
+
+    /// The slack `b̂ᵢ + âᵢ·y` of row `i` at the answer `y` (0 past the last row), summed in
+    /// column order from `b̂ᵢ`. Out of line: [`Workspace::refine_and_check`] calls it for
+    /// every row, a short loop of calls where the product inlined would be unrolled into
+    /// `NC × NV` multiply-adds (kilobytes of soft-float calls in `f64`) of code that well
+    /// scaled problems never run.
+    #[inline(never)]
+    fn row_slack<R: Rows<T, NV, NC>>(&self, rows: &R, i: usize) -> T {
+        let row = rows.row(i);
+        let mut s = match self.b_hat.get(i) {
+            Some(b) => *b,
+            None => T::ZERO,
+        };
+        for c in 0..NV {
+            s += row[c] * self.y[c];
+        }
+        s
     }
 
     /// `z = −L⁻ᵀ D⁻¹ (L⁻¹f + Σ λₖ vₖ)`; also records the multipliers per constraint.
@@ -584,6 +660,7 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
     }
 
     /// `z = −y`; records the multipliers per constraint.
+    #[inline(always)]
     fn primal_of(&mut self, y: &[T; NV], inv_norm: &[T; NC]) -> [T; NV] {
         let mut z = [T::ZERO; NV];
         for c in 0..NV {
@@ -1217,13 +1294,21 @@ fn solve_with_factor<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, N
             // point is the answer
             // — refined first where its working rows' slacks demand it; when a row still
             // fails, it is not reported optimal
-            Step::Optimal => {
-                let status = if ws.refine(hf, rows) {
-                    QpStatus::Optimal
+            // — and a solved status needs a finite answer: one that is not (finite data so
+            // large that the products overflow) is `NonFinite`, with a cold workspace and
+            // `z = 0`, as for data that is not finite
+            Step::Optimal { working_off } => {
+                let refined = ws.refine(hf, rows, working_off);
+                let z = ws.primal_at_check(inv_norm);
+                if !refined {
+                    (QpStatus::IterationLimit, z)
+                } else if all_finite(&z) {
+                    (QpStatus::Optimal, z)
                 } else {
-                    QpStatus::IterationLimit
-                };
-                (status, ws.primal_at_check(inv_norm))
+                    let mut failed = fail(ws, QpStatus::NonFinite);
+                    failed.iterations = iterations;
+                    return failed;
+                }
             }
             Step::Infeasible => (QpStatus::Infeasible, ws.primal(hf, inv_norm)),
         };
@@ -1240,12 +1325,28 @@ fn solve_with_factor<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, N
     }
 }
 
+/// What a check of the rows found ([`Workspace::most_violated`]).
+enum Check {
+    /// The most violated row off the working set.
+    Violated(usize),
+    /// No row off the working set violated; `working_off`: a working row's slack is off by
+    /// more than `PRIMAL_TOL`.
+    Holds {
+        /// A working row's slack is off.
+        working_off: bool,
+    },
+}
+
 /// What one dual iteration concluded.
 enum Step {
     /// The working set changed; iterate again.
     Continue,
-    /// KKT conditions hold.
-    Optimal,
+    /// KKT conditions hold (to the tolerances, unless `working_off`: a working row's slack
+    /// is off by more than `PRIMAL_TOL`, [`Workspace::most_violated`]).
+    Optimal {
+        /// A working row's slack is off: refine the answer.
+        working_off: bool,
+    },
     /// The dual is unbounded.
     Infeasible,
 }
@@ -1283,8 +1384,8 @@ fn dual_iteration<T: Real, const NV: usize, const NC: usize, R: Rows<T, NV, NC>>
     }
     ws.lam = target;
     match ws.most_violated(hf, rows) {
-        None => Step::Optimal,
-        Some(r) => add_constraint(ws, hf, rows, r),
+        Check::Holds { working_off } => Step::Optimal { working_off },
+        Check::Violated(r) => add_constraint(ws, hf, rows, r),
     }
 }
 

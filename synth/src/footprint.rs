@@ -23,7 +23,7 @@
 //!   layer's own small tables and the few indices of `ZERO_ROWS`; the lowered count has them.
 //! - controller state (the `Controller` value, `size_of`): two solver workspaces, over the
 //!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds two `NV × NV`
-//!   factors, `7·NV + 2·R + 1` floats (the last: the working rows' largest residual), `NV + 1` indices and `R + 1` flags, padded to its alignment;
+//!   factors, `7·NV + 2·R` floats, `NV + 1` indices and `R + 1` flags, padded to its alignment;
 //! - stack per `step` (an estimate for a release build, the `Controller` itself not
 //!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
 //!   temporaries (`6·NV + 2·NC` floats) and the free response of the bounds (`3·NX` by its
@@ -131,7 +131,7 @@ impl Dimensions {
     /// `size_of` a solver workspace over `rows` rows (`qp::Workspace<NV, rows>`).
     fn workspace(&self, rows: u64, float: u64) -> u64 {
         let nv = self.n_var;
-        let raw = float * (2 * nv * nv + 7 * nv + 2 * rows + 1) + USIZE * (nv + 1) + rows + 1;
+        let raw = float * (2 * nv * nv + 7 * nv + 2 * rows) + USIZE * (nv + 1) + rows + 1;
         let align = float.max(USIZE);
         raw.div_ceil(align) * align
     }

@@ -240,16 +240,16 @@ impl Solver {
             constant_h,
         );
         let flag = match main.status {
-            qp::QpStatus::Optimal if super::all_finite(&main.z) => {
+            qp::QpStatus::Optimal => {
                 return finish(&main.z, Status::Optimal, main.iterations, weights);
             }
-            // An "optimum" that is not finite: data so large (an input near `INPUT_LIMIT`)
-            // that the solver's products overflow. Like the dual's rounding failures at
-            // smaller huge data (reported infeasible), it gets the input-bounds optimum,
-            // flagged.
-            qp::QpStatus::Optimal | qp::QpStatus::Infeasible => Status::Infeasible,
+            // `NonFinite` of finite `f` and `b`: an answer that is not finite, from data so
+            // large (an input near `INPUT_LIMIT`) that the solver's products overflow. Like
+            // the dual's rounding failures at smaller huge data (reported infeasible), it
+            // gets the input-bounds optimum, flagged.
+            qp::QpStatus::Infeasible | qp::QpStatus::NonFinite => Status::Infeasible,
             qp::QpStatus::IterationLimit => Status::IterationLimit,
-            qp::QpStatus::NotConvex | qp::QpStatus::NonFinite => {
+            qp::QpStatus::NotConvex => {
                 self.reset();
                 return passive(Status::InvalidInput, main.iterations, weights);
             }
@@ -272,7 +272,7 @@ impl Solver {
             constant_h,
         );
         let iterations = main.iterations.saturating_add(backup.iterations);
-        let solved = backup.status == qp::QpStatus::Optimal && super::all_finite(&backup.z);
+        let solved = backup.status == qp::QpStatus::Optimal;
         let Some((lo, hi)) = qp::box_of_rows(&FALLBACK_A_HAT, &FALLBACK_ROW_SCALE, &fb) else {
             if solved {
                 return finish(&backup.z, flag, iterations, weights);
