@@ -913,6 +913,17 @@ fn badly_scaled<const N: usize, const M: usize>(
     rng: &mut ChaCha8Rng,
     active: usize,
 ) -> ScaledQp<N, M> {
+    scaled::<N, M>(rng, active, 4.0, 8.0)
+}
+
+/// [`badly_scaled`] with row scales over `±row_decades` decades and multipliers of the
+/// normalized rows over `0..lam_decades` decades.
+fn scaled<const N: usize, const M: usize>(
+    rng: &mut ChaCha8Rng,
+    active: usize,
+    row_decades: f64,
+    lam_decades: f64,
+) -> ScaledQp<N, M> {
     let col: [f64; N] = core::array::from_fn(|_| 10f64.powf(rng.random_range(-1.0..1.0)));
     let mut r = [[0.0; N]; N];
     for row in r.iter_mut() {
@@ -930,7 +941,7 @@ fn badly_scaled<const N: usize, const M: usize>(
     let mut a = [[0.0; N]; M];
     let mut scale = [0.0; M];
     for i in 0..M {
-        scale[i] = 10f64.powf(rng.random_range(-4.0..4.0));
+        scale[i] = 10f64.powf(rng.random_range(-row_decades..row_decades));
         for k in 0..N {
             a[i][k] = scale[i] * rng.random_range(-1.0..1.0) / col[k];
         }
@@ -946,7 +957,7 @@ fn badly_scaled<const N: usize, const M: usize>(
         let az: f64 = (0..N).map(|k| a[i][k] * z[k]).sum();
         if i < active {
             // multiplier of the normalized row, 1..1e8; of the row itself, that over its norm
-            let lam = 10f64.powf(rng.random_range(0.0..8.0)) / norm;
+            let lam = 10f64.powf(rng.random_range(0.0..lam_decades)) / norm;
             for k in 0..N {
                 f[k] -= a[i][k] * lam;
             }
@@ -991,4 +1002,125 @@ fn badly_scaled_problems_are_optimal_only_when_every_row_holds() {
     eprintln!("{optimal} optimal, worst row {worst_row:e}, worst z {worst_z:e}");
     assert!(worst_z < 1e-6, "z off by {worst_z:e}");
     assert!(optimal >= 150, "{optimal} of 200 optimal");
+}
+
+/// The largest violation of a normalized row `âᵢ·z − b̂ᵢ` at `z`, computed in `f64` from the
+/// data the solver was given (of type `T`), and the same less what the solver's own
+/// evaluation of the slack in `T` may round away (`N + 1` roundings of `ε_T` of the
+/// largest term, `|b̂ᵢ|` or `|âᵢⱼ zⱼ|`, each).
+fn worst_row<T: Real, const N: usize, const M: usize>(
+    a: &[[T; N]; M],
+    b: &[T; M],
+    z: &[T; N],
+    eps: f64,
+) -> (f64, f64) {
+    let (mut worst, mut beyond_rounding) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for i in 0..M {
+        let norm = a[i].iter().fold(0.0f64, |m, x| m.max(x.to_f64().abs()));
+        let terms: Vec<f64> = (0..N)
+            .map(|k| a[i][k].to_f64() * z[k].to_f64() / norm)
+            .collect();
+        let bi = b[i].to_f64() / norm;
+        let viol = terms.iter().sum::<f64>() - bi;
+        let size = terms.iter().fold(bi.abs(), |m, t| m.max(t.abs()));
+        worst = worst.max(viol);
+        beyond_rounding = beyond_rounding.max(viol - (N + 1) as f64 * eps * size);
+    }
+    (worst, beyond_rounding)
+}
+
+/// What cold solves in `T` of `trials` QPs of [`scaled`] gave.
+struct Outcomes {
+    /// `Optimal` answers.
+    optimal: usize,
+    /// `IterationLimit` before the iteration bound: the iterations ended, but the refinement
+    /// of the working-set solve left a row violated.
+    refinement_failed: usize,
+    /// The largest row violation of an `Optimal` answer beyond the solver's own rounding.
+    worst_optimal: f64,
+    /// The smallest worst-row violation of a refinement failure.
+    least_failed: f64,
+}
+
+fn refinement_outcomes<T: Real, const N: usize, const M: usize>(
+    trials: usize,
+    active: usize,
+    row_decades: f64,
+    lam_decades: f64,
+    eps: f64,
+) -> Outcomes {
+    const MAX_ITER: u32 = 500;
+    let mut rng = ChaCha8Rng::seed_from_u64(28);
+    let mut ws = Workspace::<T, N, M>::new();
+    let mut out = Outcomes {
+        optimal: 0,
+        refinement_failed: 0,
+        worst_optimal: f64::NEG_INFINITY,
+        least_failed: f64::INFINITY,
+    };
+    for _ in 0..trials {
+        let (h, f, a, b, _) = scaled::<N, M>(&mut rng, active, row_decades, lam_decades);
+        let h = h.map(|r| r.map(T::from_f64));
+        let f = f.map(T::from_f64);
+        let a = a.map(|r| r.map(T::from_f64));
+        let b = b.map(T::from_f64);
+        ws.clear();
+        let res = solve(&h, &f, &a, &b, MAX_ITER, &mut ws);
+        let (worst, beyond_rounding) = worst_row(&a, &b, &res.z, eps);
+        match res.status {
+            QpStatus::Optimal => {
+                out.optimal += 1;
+                out.worst_optimal = out.worst_optimal.max(beyond_rounding);
+            }
+            QpStatus::IterationLimit if res.iterations < MAX_ITER => {
+                out.refinement_failed += 1;
+                out.least_failed = out.least_failed.min(worst);
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Multipliers so large that two steps of refinement cannot bring the working rows within
+/// `PRIMAL_TOL` (12 decades in `f64`, 4 in `f32`): such a solve ends `IterationLimit` before
+/// the iteration bound — never `Optimal` — and its answer does violate a row, by more than
+/// `PRIMAL_TOL`, recomputed here in `f64`; every `Optimal` answer holds every row. Fails if
+/// a refinement that leaves a row violated is reported `Optimal` (each of the 108 `f64` and
+/// 68 `f32` failures here would be, and would break the row check).
+#[test]
+fn failed_refinement_is_never_optimal() {
+    fn check<T: Real, const N: usize, const M: usize>(
+        what: &str,
+        active: usize,
+        lam_decades: f64,
+        row_decades: f64,
+        eps: f64,
+    ) {
+        let tol = T::PRIMAL_TOL.to_f64();
+        let o = refinement_outcomes::<T, N, M>(200, active, row_decades, lam_decades, eps);
+        eprintln!(
+            "{what}: {} Optimal (worst row beyond rounding {:e}), {} refinement failures \
+             (least worst row {:e})",
+            o.optimal, o.worst_optimal, o.refinement_failed, o.least_failed
+        );
+        assert!(
+            o.refinement_failed >= 20,
+            "{what}: {} refinement failures",
+            o.refinement_failed
+        );
+        assert!(o.optimal >= 50, "{what}: {} Optimal", o.optimal);
+        assert!(
+            o.worst_optimal <= tol,
+            "{what}: an Optimal answer violates a row by {:e}",
+            o.worst_optimal
+        );
+        assert!(
+            o.least_failed > tol,
+            "{what}: a refinement failure whose rows all hold to {:e}",
+            o.least_failed
+        );
+    }
+    check::<f64, 30, 80>("f64", 24, 12.0, 4.0, f64::EPSILON);
+    check::<f32, 8, 20>("f32", 6, 4.0, 1.0, f64::from(f32::EPSILON));
 }
