@@ -233,6 +233,35 @@ fn bad_data_is_reported() {
     ));
 }
 
+/// Finite data whose answer is not: `H = diag(1e-300, 1)`, `f = (1e300, 1)` overflow
+/// `z₀ = −f₀/H₀₀` to `−∞` (the loose bound `z₀ ≤ 1` never binds). A solved status needs a
+/// finite answer, so this is `NonFinite` (`z = 0`, cold workspace), never `Optimal` — in `f64`
+/// and, with `1e-30` and `1e30`, in `f32`. Fails if the solver reports the infinite `z`
+/// optimal.
+#[test]
+fn an_answer_that_is_not_finite_is_never_optimal() {
+    fn check<T: Real>(tiny: f64, huge: f64) {
+        let h = [[T::from_f64(tiny), T::ZERO], [T::ZERO, T::ONE]];
+        let f = [T::from_f64(huge), T::ONE];
+        let a = [[T::ONE, T::ZERO], [T::ZERO, T::ONE]];
+        let b = [T::ONE, T::from_f64(10.0)];
+        assert!(f.iter().chain(&b).all(|x| x.is_finite()));
+        let mut ws = Workspace::<T, 2, 2>::new();
+        let res = solve(&h, &f, &a, &b, 50, &mut ws);
+        assert_eq!(res.status, QpStatus::NonFinite, "{res:?}");
+        assert_eq!(res.z, [T::ZERO; 2]);
+        assert!(res.iterations >= 1);
+        assert_eq!(ws.active(), &[false; 2]);
+        // the same problem scaled to finite numbers is solved: z = (−1, −1)
+        let h = [[T::ONE, T::ZERO], [T::ZERO, T::ONE]];
+        let res = solve(&h, &[T::ONE; 2], &a, &b, 50, &mut ws);
+        assert_eq!(res.status, QpStatus::Optimal);
+        assert_eq!(res.z, [-T::ONE; 2]);
+    }
+    check::<f64>(1e-300, 1e300);
+    check::<f32>(1e-30, 1e30);
+}
+
 /// `A` with rows scaled by random factors over six decades, then split by hand into
 /// `Â = diag(1/‖aᵢ‖∞) A` and the reciprocal norms (row 3 zeroed, with `bᵢ ≥ 0`).
 fn normalized(p: &mut Problem, rng: &mut ChaCha8Rng) -> ([[f64; NV]; NC], [f64; NC]) {
