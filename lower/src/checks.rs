@@ -356,8 +356,9 @@ pub fn free_response(m: &MpcIr, model: &DiscreteModel) -> Result<(), LowerError>
 /// increasing and evenly spaced — to the rounding of `lo + a·width` and of the rounding to
 /// the precision, which is relative to the peaks' magnitude, not the width's (a narrow
 /// domain away from zero, `[10, 10.000000001]`, rounds each peak by ~1e-15 for a width of
-/// 2.5e-10). The spec parser refuses the same domains first, located (`spec/src/parse/fuzzy.rs`,
-/// `peaks_representable`: the same test).
+/// 2.5e-10): [`spec::fuzzy_spacing_tolerance`]. The spec parser refuses the same domains
+/// first, located (`spec/src/parse/fuzzy.rs`, `peaks_representable`: the same test, the same
+/// function).
 pub fn fuzzy_input(
     input: &FuzzyInputIr,
     nx: usize,
@@ -392,7 +393,7 @@ pub fn fuzzy_input(
     let peaks: Vec<f64> = input.peaks.iter().map(|&p| emitted(p)).collect();
     for (a, pair) in peaks.windows(2).enumerate() {
         let gap = pair[1] - pair[0];
-        let tol = spacing_tolerance(width, pair[0], pair[1], eps);
+        let tol = spec::fuzzy_spacing_tolerance(width, pair[0], pair[1], eps);
         if !(pair[0].is_finite() && pair[1].is_finite())
             || gap.is_nan()
             || gap <= 0.0
@@ -406,15 +407,6 @@ pub fn fuzzy_input(
         }
     }
     Ok(())
-}
-
-/// How far a gap of two peaks `p`, `q` may differ from the width `w` in a precision of
-/// machine epsilon `eps`: `1e-9·w` plus `8·eps·max(|p|, |q|)`. Each peak `lo + a·w` carries
-/// the rounding of its product and sum and, in `f32`, of the conversion — at most about
-/// `3.5·eps` of the larger peak over a gap, the last peak (`hi` itself) included — so a
-/// domain's own peaks always pass, at any magnitude.
-pub fn spacing_tolerance(w: f64, p: f64, q: f64, eps: f64) -> f64 {
-    1e-9 * w.abs() + 8.0 * eps * p.abs().max(q.abs())
 }
 
 /// The fuzzy layer of `m`: every table schedules a weight of its own, and both inputs are

@@ -405,6 +405,17 @@ pub struct FuzzyInput {
     pub membership: Membership,
 }
 
+/// How far the gap of two adjacent peaks `p`, `q` of a fuzzy input may differ from the sets'
+/// width `w` in a precision of machine epsilon `eps`: `1e-9·|w|` plus `8·eps·max(|p|, |q|)`.
+/// Each peak `lo + a·w` carries the rounding of its product and sum and, in `f32`, of the
+/// conversion — at most about `3.5·eps` of the larger peak over a gap, the last peak (`hi`
+/// itself) included — so a domain's own peaks always pass, at any magnitude. The one test of
+/// even spacing: the spec refuses a domain whose peaks fail it (`fuzzy.rows`/`columns`, at
+/// `max`), and the lowering (`lower`) refuses a fuzzy layer that does.
+pub fn fuzzy_spacing_tolerance(w: f64, p: f64, q: f64, eps: f64) -> f64 {
+    1e-9 * w.abs() + 8.0 * eps * p.abs().max(q.abs())
+}
+
 /// Membership function shape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Membership {

@@ -107,8 +107,8 @@ fn input(
 /// in `precision`, as the emitted module holds and evaluates them: the peaks
 /// `lo + a·(hi − lo)/(sets − 1)` (the last `hi` itself) and the width, rounded to the
 /// precision, finite; the width's reciprocal finite (the run time multiplies by it); the
-/// peaks increasing and evenly spaced to their rounding, `1e-9·width + 8·ε·max(|p|, |q|)` —
-/// the test the lowering applies (`lower/src/checks.rs`, `fuzzy_input`), so that a domain
+/// peaks increasing and evenly spaced to their rounding ([`crate::fuzzy_spacing_tolerance`])
+/// — the test the lowering applies (`lower/src/checks.rs`, `fuzzy_input`), so that a domain
 /// accepted here builds. On refusal: the message and the expected range, a sufficient one
 /// (`max − min ≥ (sets − 1)·max(16·ε·max(|min|, |max|), the smallest normal number)`).
 pub(crate) fn peaks_representable(
@@ -180,7 +180,7 @@ pub(crate) fn peaks_representable(
     }
     for pair in peaks.windows(2) {
         let (p, q) = (emitted(pair[0]), emitted(pair[1]));
-        let tol = 1e-9 * w + 8.0 * eps * p.abs().max(q.abs());
+        let tol = crate::fuzzy_spacing_tolerance(w, p, q, eps);
         if !(q - p > 0.0 && (q - p - w).abs() <= tol) {
             return Err((
                 format!(
