@@ -93,11 +93,14 @@ impl Controller for RuntimeMpc {
             "soft output constraints keep every QP feasible"
         );
         let s = &self.reference.setup;
-        let moves: Vec<f64> = r.z[..s.n_moves].iter().map(|z| z * s.input_scale).collect();
-        let slack: Vec<f64> = r.z[s.n_moves..nv].iter().map(|v| v.max(0.0)).collect();
+        let moves = s.moves(&r.z);
+        let slack: Vec<f64> = r.z[s.n_move_vars()..nv]
+            .iter()
+            .map(|v| v.max(0.0))
+            .collect();
         let soft = slack.iter().any(|v| *v > verify::reference::SLACK_ACTIVE);
         Decision {
-            u: moves[0].clamp(-s.input_max, s.input_max),
+            u: vec![moves[0].clamp(-s.input_max[0], s.input_max[0])],
             status: if soft {
                 Status::SoftConstraintsActive
             } else {
