@@ -478,6 +478,9 @@ pub struct Diagnostic {
     pub message: String,
     /// What to do about it, if anything.
     pub hint: Option<String>,
+    /// The spec key it is about (dotted, e.g. `plant.input[1]`), when it is about one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub key: Option<String>,
 }
 
 /// Diagnostic severity.

@@ -24,6 +24,7 @@ pub fn diagnostic(
         code: code.to_string(),
         message,
         hint,
+        key: None,
     }
 }
 

@@ -45,6 +45,8 @@ use crate::ir::{Ir, Severity};
 /// Everything known about one spec after synthesis.
 #[derive(Debug, Clone)]
 pub struct Design {
+    /// The spec's text, its name and directory (to locate the diagnostics about a key).
+    pub source: spec::SourceFile,
     /// The validated spec.
     pub spec: spec::Spec,
     /// The synthesized IR.
@@ -216,6 +218,7 @@ pub fn synthesize_file(path: &Path) -> Result<Design, PipelineError> {
     };
     let footprints = footprints(&ir);
     Ok(Design {
+        source: source.clone(),
         spec,
         ir,
         footprints,
@@ -525,6 +528,16 @@ pub fn design_messages(design: &Design) -> Vec<(Severity, String)> {
     for d in &ir.diagnostics {
         let (code, message) = (escape(&d.code), escape(&d.message));
         let mut text = format!("{}[{code}]: {message}", d.severity.label());
+        if let Some(key) = &d.key {
+            let at = design.source.locate(key, "");
+            text.push_str(&format!(
+                "\n  --> {}:{}:{} (`{}`)",
+                escape(&at.file),
+                at.line,
+                at.column,
+                escape(key)
+            ));
+        }
         if let Some(hint) = &d.hint {
             text.push_str(&format!("\n  = hint: {}", escape(hint)));
         }

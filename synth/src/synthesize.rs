@@ -348,7 +348,54 @@ fn mpc_design(
         let condition = hessian::scan(&design.cost, &bounds).map_or(f64::INFINITY, |r| r.condition);
         diags.extend(precision::check_f32(name, condition, &design.ir)?);
     }
+    for d in idle_inputs(spec, &design) {
+        if !diags.iter().any(|o| o.code == d.code && o.key == d.key) {
+            diags.push(d);
+        }
+    }
     Ok(design)
+}
+
+/// A located warning for every input that moves none of the cost's outputs over the horizon
+/// (its columns of the prediction `B̂` at the cost steps are zero, so every output basis `H_l`
+/// is zero on its moves): the controller can only keep it at zero or move it for its own
+/// weights — a wrong `b` column, or an output the cost leaves out.
+fn idle_inputs(spec: &Spec, design: &MpcDesign) -> Vec<Diagnostic> {
+    let m = spec.plant.m();
+    let n_outputs = spec.mpc.cost.q.len();
+    let n_moves = design.ir.n_moves;
+    let reach = |r: usize| -> f64 {
+        design.cost.h[..n_outputs.min(design.cost.h.len())]
+            .iter()
+            .flat_map(|h| (r..n_moves).step_by(m.max(1)).map(move |v| h[(v, v)].abs()))
+            .fold(0.0, f64::max)
+    };
+    let all: Vec<f64> = (0..m).map(reach).collect();
+    let largest = all.iter().copied().fold(0.0, f64::max);
+    let names = |l: &usize| spec.plant.outputs[*l].as_str();
+    let costed: Vec<&str> = spec.mpc.cost.outputs.iter().map(names).collect();
+    all.iter()
+        .enumerate()
+        .filter(|&(_, &v)| v <= 1e-12 * largest || v.is_nan())
+        .map(|(r, _)| {
+            let input = &spec.plant.inputs[r].name;
+            let mut d = diagnostic(
+                Severity::Warning,
+                "idle-input",
+                format!(
+                    "input `{input}` moves none of the cost's outputs ({}) over the horizon: the controllers will not use it to improve them",
+                    costed.join(", ")
+                ),
+                Some("check its column of `b` (and `d`), or cost an output it moves".into()),
+            );
+            d.key = Some(if m == 1 {
+                "plant.input".to_string()
+            } else {
+                format!("plant.input[{r}]")
+            });
+            d
+        })
+        .collect()
 }
 
 /// The Table 1 sweep runs the chosen controller with one weight at a time

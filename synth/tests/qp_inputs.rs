@@ -337,3 +337,72 @@ fn a_plant_of_two_disturbances_is_designed_and_emitted() {
     let code = codegen::generate(&ir).unwrap();
     assert!(code.contains("pub const NU: usize = 3;"));
 }
+
+/// An input that moves none of the costed outputs is a warning located at its name in the
+/// spec (`synth check` and `build` print the file, line and column); with its column of `b`
+/// back, no warning.
+#[test]
+fn an_input_with_no_authority_is_a_located_warning() {
+    let mut r = ChaCha8Rng::seed_from_u64(3);
+    let (text, _, b, _) = spec_text(&mut r);
+    // the third input (`pitch`) reaches no state and no output
+    let row = |r: &Vec<f64>| format!("[{:e}, {:e}, {:e}]", r[0], r[1], r[2]);
+    let idle = |r: &Vec<f64>| format!("[{:e}, {:e}, 0.0]", r[0], r[1]);
+    let (with, without): (Vec<String>, Vec<String>) = b.iter().map(|r| (row(r), idle(r))).unzip();
+    let mut idle_text = text.replace(
+        &format!("b = [{}]", with.join(", ")),
+        &format!("b = [{}]", without.join(", ")),
+    );
+    idle_text = idle_text.replace(
+        "d = [[",
+        "d = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n# d = [[",
+    );
+    assert_ne!(idle_text, text, "the spec was edited");
+    let dir = std::env::temp_dir().join(format!("idle-input-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("three.toml");
+    for (spec_text, idle) in [(&idle_text, true), (&text, false)] {
+        std::fs::write(&path, spec_text).unwrap();
+        let design = synth::pipeline::synthesize_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        let warned: Vec<_> = design
+            .ir
+            .diagnostics
+            .iter()
+            .filter(|d| d.code == "idle-input")
+            .collect();
+        if !idle {
+            assert!(warned.is_empty(), "{warned:?}");
+            continue;
+        }
+        assert_eq!(warned.len(), 1, "{:?}", design.ir.diagnostics);
+        assert_eq!(warned[0].key.as_deref(), Some("plant.input[2]"));
+        assert!(
+            warned[0].message.contains("`pitch`"),
+            "{}",
+            warned[0].message
+        );
+        let line = spec_text
+            .lines()
+            .position(|l| l.starts_with("input = "))
+            .unwrap()
+            + 1;
+        let column = spec_text
+            .lines()
+            .nth(line - 1)
+            .unwrap()
+            .find("\"pitch\"")
+            .unwrap()
+            + 1;
+        let messages = synth::pipeline::design_messages(&design);
+        let text = messages
+            .iter()
+            .map(|(_, t)| t.as_str())
+            .find(|t| t.contains("idle-input"))
+            .unwrap();
+        assert!(
+            text.contains(&format!("three.toml:{line}:{column} (`plant.input[2]`)")),
+            "{text}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

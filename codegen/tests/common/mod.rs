@@ -457,6 +457,7 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
             code: "fixture".into(),
             message: "values are random, not a design".into(),
             hint: None,
+            key: None,
         }],
     }
 }
