@@ -338,8 +338,12 @@ pub enum Softness {
 /// Which controllers to emit (each `None` when the spec leaves it out).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Controllers {
-    /// Whether the passive baseline (u = 0) is simulated.
+    /// Whether the passive baseline (u = 0) is simulated (`passive`, default `true`; when the
+    /// spec does not write it, verify leaves the baseline out of a plant whose open loop is
+    /// unstable: `synth::baseline`).
     pub passive: bool,
+    /// Whether the spec writes `passive`.
+    pub passive_stated: bool,
     /// LQR baseline.
     pub lqr: Option<Lqr>,
     /// Plain MPC: fixed weights from `[mpc.cost]`.

@@ -5,6 +5,7 @@
 //! diagnostics. The conventions are those of `synth/MATH.md`; section
 //! numbers (§) refer to `synth/MATH.md`.
 
+pub mod baseline;
 pub mod budget;
 pub mod diagnostics;
 pub mod discretize;

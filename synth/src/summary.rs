@@ -44,8 +44,17 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
         if spec.mpc.road_preview { "on" } else { "off" }
     );
     let _ = writeln!(s, "controllers:");
-    if spec.controllers.passive {
-        let _ = writeln!(s, "  passive  u = 0 (baseline, simulated only)");
+    match crate::baseline::passive(spec) {
+        crate::baseline::Baseline::Simulated => {
+            let _ = writeln!(s, "  passive  u = 0 (baseline, simulated only)");
+        }
+        crate::baseline::Baseline::Unstable { growth } => {
+            let _ = writeln!(
+                s,
+                "  passive  left out: the open loop is unstable (growth {growth:.4}/s; `passive = true` simulates it)"
+            );
+        }
+        crate::baseline::Baseline::Off => {}
     }
     if let Some(l) = &ir.lqr {
         let k: Vec<String> = l.k.data.iter().map(|v| format!("{v:.4e}")).collect();

@@ -98,7 +98,7 @@ impl Suite {
             });
         }
         let mut list: Vec<Box<dyn Controller>> = Vec::new();
-        if spec.controllers.passive {
+        if synth::baseline::passive(&spec).simulated() {
             list.push(Box::new(Passive { m: spec.plant.m() }));
         }
         list.extend(controllers);
@@ -142,6 +142,10 @@ impl Suite {
             columns: report::columns(&self.spec),
             scenarios,
             sweep: None,
+            notes: synth::baseline::passive(&self.spec)
+                .note()
+                .into_iter()
+                .collect(),
         })
     }
 

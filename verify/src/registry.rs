@@ -121,7 +121,7 @@ pub fn generated_controllers(spec: &Spec) -> Result<Vec<Box<dyn Controller>>> {
         });
     }
     let mut list: Vec<Box<dyn Controller>> = Vec::new();
-    if spec.controllers.passive {
+    if synth::baseline::passive(spec).simulated() {
         list.push(Box::new(Passive { m: spec.plant.m() }));
     }
     list.extend(generated);

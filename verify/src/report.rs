@@ -133,10 +133,13 @@ pub struct Report {
     pub scenarios: Vec<ScenarioResult>,
     /// The Table 1 sweep, when requested and run.
     pub sweep: Option<SweepResult>,
+    /// What the tables leave out and why (the passive baseline of an unstable plant).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// The table columns: for the quarter car z̈b, zb − zw, kt(zw − zr) (Tables 8/9);
-/// for a general plant every output.
+/// for a general plant every output, with its unit.
 pub fn columns(spec: &Spec) -> Vec<Column> {
     let col = |output: &str, label: &str| Column {
         output: output.into(),
@@ -148,9 +151,13 @@ pub fn columns(spec: &Spec) -> Vec<Column> {
             col("susp_defl", "zb−zw (m)"),
             col("tire_load", "kt(zw−zr) (N)"),
         ],
-        PlantKind::HalfCar | PlantKind::FullCar | PlantKind::StateSpace => {
-            spec.plant.outputs.iter().map(|o| col(o, o)).collect()
-        }
+        PlantKind::HalfCar | PlantKind::FullCar | PlantKind::StateSpace => spec
+            .plant
+            .outputs
+            .iter()
+            .zip(&spec.plant.output_units)
+            .map(|(o, unit)| col(o, &spec::with_unit(o, unit)))
+            .collect(),
     }
 }
 
@@ -300,6 +307,9 @@ impl Report {
             "# {} — closed-loop results ({} controllers)\n",
             self.spec, self.source
         );
+        for note in &self.notes {
+            let _ = writeln!(s, "{note}\n");
+        }
         for sc in &self.scenarios {
             self.rms_table(spec, sc, &mut s);
             if let Some(d) = &sc.bound {
@@ -576,7 +586,7 @@ pub fn build(
         Source::Generated => crate::registry::generated_controllers(spec)?,
         Source::Reference => {
             let mut list: Vec<Box<dyn Controller>> = Vec::new();
-            if spec.controllers.passive {
+            if synth::baseline::passive(spec).simulated() {
                 list.push(Box::new(crate::controllers::Passive { m: spec.plant.m() }));
             }
             list.extend(crate::reference_controllers::reference_controllers(spec)?);
@@ -611,6 +621,7 @@ pub fn build(
         columns: columns(spec),
         scenarios,
         sweep,
+        notes: synth::baseline::passive(spec).note().into_iter().collect(),
     };
     Ok((report, runs))
 }

@@ -19,6 +19,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Controll
     let table = root.require_sub(cx, "controllers")?;
     table.check_keys(cx, &["passive", "lqr", "mpc", "tsfo_mpc"]);
     let passive = table.get("passive").map_or(Some(true), |i| i.bool(cx));
+    let passive_stated = table.get("passive").is_some();
     let lqr = optional(cx, &table, "lqr", |cx, t| {
         lqr(cx, t, ctx.n_cost, ctx.inputs)
     });
@@ -42,6 +43,7 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Controll
     }
     Some(Controllers {
         passive: passive?,
+        passive_stated,
         lqr,
         mpc,
         tsfo_mpc,

@@ -141,6 +141,7 @@ pub fn paper_spec() -> Spec {
         },
         controllers: Controllers {
             passive: true,
+            passive_stated: false,
             lqr: Some(Lqr {
                 q: vec![50.0, 50.0, 60.0],
                 r: vec![0.01],

@@ -89,6 +89,7 @@ pub fn paper_vehicle() -> Spec {
         },
         controllers: Controllers {
             passive: true,
+            passive_stated: false,
             lqr: Some(Lqr {
                 q: vec![50.0, 5e5, 6e7],
                 r: vec![1e-4],
