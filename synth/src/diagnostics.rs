@@ -28,6 +28,12 @@ pub fn diagnostic(
     }
 }
 
+/// `d` about the spec key `key` (dotted, e.g. `mpc.cost.qu`).
+pub fn at(key: impl Into<String>, mut d: Diagnostic) -> Diagnostic {
+    d.key = Some(key.into());
+    d
+}
+
 /// A number for a message: short decimals, scientific when tiny or huge.
 pub fn num(v: f64) -> String {
     if v != 0.0 && v.is_finite() && (v.abs() < 1e-3 || v.abs() >= 1e7) {

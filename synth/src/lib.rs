@@ -26,5 +26,5 @@ mod synthesize;
 
 pub use error::SynthError;
 pub use lower::ir;
-pub use summary::summary;
+pub use summary::{summary, summary_of};
 pub use synthesize::synthesize;

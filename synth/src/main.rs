@@ -91,7 +91,7 @@ fn check(specs: &[PathBuf]) -> Result<(), PipelineError> {
     let designs = pipeline::synthesize_all(specs)?;
     for design in &designs {
         // The summary lists the diagnostics and the memory of every controller too.
-        println!("{}", synth::summary(&design.spec, &design.ir));
+        println!("{}", synth::summary_of(design));
     }
     Ok(())
 }

@@ -7,8 +7,27 @@ use spec::{PlantKind, Spec};
 use std::fmt::Write;
 
 /// Plant, dimensions, horizons, sampling, the controllers to emit with their
-/// QP sizes, what each needs in memory, and every diagnostic.
+/// QP sizes, what each needs in memory, and every diagnostic (one about a spec key names it).
 pub fn summary(spec: &Spec, ir: &Ir) -> String {
+    render(spec, ir, &|key| format!("`{}`", escape(key)))
+}
+
+/// [`summary`] of a design, a diagnostic about a spec key located in the spec's text
+/// (`file:line:column`), as `synth check` prints it.
+pub fn summary_of(design: &crate::pipeline::Design) -> String {
+    render(&design.spec, &design.ir, &|key| {
+        let at = design.source.locate(key, "");
+        format!(
+            "{}:{}:{} (`{}`)",
+            escape(&at.file),
+            at.line,
+            at.column,
+            escape(key)
+        )
+    })
+}
+
+fn render(spec: &Spec, ir: &Ir, place: &dyn Fn(&str) -> String) -> String {
     let footprints: Vec<Footprint> = crate::pipeline::footprints(ir);
     let mut s = String::new();
     let plant = match &spec.plant.kind {
@@ -110,6 +129,9 @@ pub fn summary(spec: &Spec, ir: &Ir) -> String {
     for d in &ir.diagnostics {
         let level = d.severity.label();
         let _ = writeln!(s, "  {level}[{}]: {}", d.code, escape(&d.message));
+        if let Some(key) = &d.key {
+            let _ = writeln!(s, "    --> {}", place(key));
+        }
         if let Some(h) = &d.hint {
             let _ = writeln!(s, "    hint: {}", escape(h));
         }

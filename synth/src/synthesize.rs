@@ -298,13 +298,16 @@ fn mpc_design(
         ControllerKind::TsfoMpc => ctrl.fuzzy,
     };
     if ctrl.fuzzy && !scheduled {
-        diags.push(diagnostic(
-            Severity::Warning,
-            "fuzzy-ignored",
-            format!(
-                "controller `{name}` uses its fixed nominal weights; `fuzzy = true` is ignored"
+        diags.push(crate::diagnostics::at(
+            format!("controllers.{name}.fuzzy"),
+            diagnostic(
+                Severity::Warning,
+                "fuzzy-ignored",
+                format!(
+                    "controller `{name}` uses its fixed nominal weights; `fuzzy = true` is ignored"
+                ),
+                Some("fuzzy scheduling belongs to [controllers.tsfo_mpc]".into()),
             ),
-            Some("fuzzy scheduling belongs to [controllers.tsfo_mpc]".into()),
         ));
     }
     let fuzzy_ir = if scheduled {

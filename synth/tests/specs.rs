@@ -132,3 +132,43 @@ fn signals_carry_names_and_units() {
         "a unit the spec does not state"
     );
 }
+
+/// `synth check` locates a design warning about a spec key at its value: the Euler warning at
+/// `sampling.discretization`, the barely-acting one at `mpc.cost.qu` (positions counted here
+/// from the file's text).
+#[test]
+fn design_warnings_are_located_at_their_keys() {
+    let rel = "spec/vehicle.toml";
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let design = synth::pipeline::synthesize_file(&path).unwrap();
+    let summary = synth::summary_of(&design);
+    let at = |prefix: &str, value: &str| {
+        let (i, line) = text
+            .lines()
+            .enumerate()
+            .find(|(_, l)| l.starts_with(prefix))
+            .unwrap();
+        (i + 1, line.find(value).unwrap() + 1)
+    };
+    for (code, key, prefix, value) in [
+        (
+            "euler-unstable",
+            "sampling.discretization",
+            "discretization =",
+            "\"euler\"",
+        ),
+        ("barely-acting", "mpc.cost.qu", "qu =", "0.01"),
+    ] {
+        let (line, column) = at(prefix, value);
+        let block = summary
+            .split(&format!("[{code}]"))
+            .nth(1)
+            .unwrap_or_else(|| panic!("{code}: {summary}"));
+        let located = format!("--> {}:{line}:{column} (`{key}`)", design.source.name);
+        assert!(
+            block.lines().nth(1).is_some_and(|l| l.trim() == located),
+            "{code}: expected {located} in {summary}"
+        );
+    }
+}

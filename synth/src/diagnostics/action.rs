@@ -107,7 +107,7 @@ pub fn controller_action(spec: &Spec, mpc: &[MpcIr], lqr: Option<&LqrIr>) -> Vec
                 let lqr_text = peaks.lqr.map_or(String::new(), |u| {
                     format!(" (the LQR's: {} {unit})", short(u))
                 });
-                out.push(diagnostic(
+                let mut d = diagnostic(
                 Severity::Warning,
                 "barely-acting",
                 format!(
@@ -123,7 +123,9 @@ pub fn controller_action(spec: &Spec, mpc: &[MpcIr], lqr: Option<&LqrIr>) -> Vec
                      normalize with `output_scale` / `input_scale` or raise q relative to qu (spec/README.md, \"Weights and their units\")"
                         .into(),
                 ),
-            ));
+            );
+                d.key = Some("mpc.cost.qu".into());
+                out.push(d);
             }
         }
     }

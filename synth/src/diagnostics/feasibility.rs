@@ -118,15 +118,16 @@ pub fn feasibility(
             ));
             continue;
         };
-        for (c, p) in constraints.iter().zip(peaks) {
+        for (index, (c, p)) in constraints.iter().zip(peaks).enumerate() {
             if p.value <= c.max {
                 continue;
             }
+            let key = format!("mpc.constraints.output[{index}].max");
             let msg = format!(
                 "passive {} peaks at {:.4} (t = {:.3} s) on scenario {} > bound {}",
                 c.name, p.value, p.time, sc.name, c.max
             );
-            out.push(match c.softness {
+            out.push(super::at(key, match c.softness {
                 Softness::Hard => diagnostic(
                     Severity::Warning,
                     "passive-exceeds-hard-bound",
@@ -147,7 +148,7 @@ pub fn feasibility(
                     format!("{msg}: the soft constraint will be active"),
                     None,
                 ),
-            });
+            }));
         }
     }
     out

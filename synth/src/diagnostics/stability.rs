@@ -57,14 +57,17 @@ pub fn stability(cont: &Continuous, disc: &Discrete) -> Vec<Diagnostic> {
             Discretization::Euler => "euler-unstable",
             Discretization::Zoh => "discrete-model-unstable",
         };
-        out.push(diagnostic(
-            Severity::Warning,
-            code,
-            format!(
-                "the continuous plant is stable (max Re λ = {max_re:.3}) but the {:?} model at T = {} s is not: ρ(Ã) = {rho:.4} > 1",
-                disc.method, disc.t
+        out.push(super::at(
+            "sampling.discretization",
+            diagnostic(
+                Severity::Warning,
+                code,
+                format!(
+                    "the continuous plant is stable (max Re λ = {max_re:.3}) but the {:?} model at T = {} s is not: ρ(Ã) = {rho:.4} > 1",
+                    disc.method, disc.t
+                ),
+                Some(hint.to_string()),
             ),
-            Some(hint.to_string()),
         ));
     }
     out
