@@ -152,12 +152,13 @@ pub fn simulate_with(
             )));
         }
         for i in k * m..(k + 1) * m {
+            let w = (zr[i + 1] - zr[i]) / h;
             samples.push(Sample {
                 t: i as f64 * h,
                 zr: zr[i],
-                w: (zr[i + 1] - zr[i]) / h,
+                w,
                 x: x.iter().copied().collect(),
-                y: plant.outputs(&x, u).iter().copied().collect(),
+                y: plant.outputs(&x, u, w).iter().copied().collect(),
                 u: u.clone(),
             });
             x = plant.advance(&x, u, zr[i], zr[i + 1]);

@@ -136,3 +136,43 @@ fn the_report_of_a_two_input_plant_has_a_column_per_input() {
         "{csv}"
     );
 }
+
+/// A plant of two disturbances, the first reaching an output directly (`E`): verify drives
+/// the first (the scenario's signal), leaves the second at zero, and its outputs are
+/// `C x + D u + E w` at every plant step; the report runs.
+#[test]
+fn the_first_of_several_disturbances_is_driven_and_reaches_the_outputs() {
+    let mut spec = specs()[0].clone();
+    let p = &mut spec.plant;
+    p.disturbances
+        .push(spec::Channel::new("gust", "gust", "m/s"));
+    for (i, row) in p.f.iter_mut().enumerate() {
+        row.push(if i == 1 { 5.0 } else { 0.0 });
+    }
+    // the first disturbance reaches the second output directly
+    for (l, row) in p.e.iter_mut().enumerate() {
+        row[0] = if l == 1 { 0.5 } else { 0.0 };
+        row.push(0.0);
+    }
+    let plant = spec.plant.clone();
+    let mut lqr = ReferenceLqr::new(&spec).unwrap();
+    let run =
+        verify::sim::simulate(&spec, &spec.simulation.scenarios[0], &mut lqr, Some(0.2)).unwrap();
+    let mut driven = 0;
+    for s in &run.samples {
+        for l in 0..plant.outputs.len() {
+            let cx: f64 = plant.c[l].iter().zip(&s.x).map(|(c, x)| c * x).sum();
+            let du: f64 = plant.d[l].iter().zip(&s.u).map(|(d, u)| d * u).sum();
+            let y = cx + du + plant.e[l][0] * s.w;
+            assert!((s.y[l] - y).abs() <= 1e-12 * (1.0 + y.abs()), "t = {}", s.t);
+        }
+        driven += (s.w != 0.0) as usize;
+    }
+    assert!(driven > 0, "the step drives the first disturbance");
+    let options = Options {
+        source: Source::Reference,
+        cap: Some(0.2),
+        sweep: false,
+    };
+    verify::report::build(&spec, options, |_, _, _, _| {}).unwrap();
+}

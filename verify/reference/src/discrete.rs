@@ -9,20 +9,23 @@ use spec::{Discretization, Plant};
 
 use crate::error::{Error, Result};
 
-/// `ẋ = A x + B u + F w` (or `x⁺ = …` once discretized), `y = C x + D u`, `m` inputs `u`,
-/// one disturbance `w`.
+/// `ẋ = A x + B u + F w` (or `x⁺ = …` once discretized), `y = C x + D u + E w`, `m` inputs
+/// `u` and the disturbance `w` a scenario drives (the plant's first; the others stay zero in
+/// every run verify makes, so they are left out).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lti {
     /// State matrix (n × n).
     pub a: DMatrix<f64>,
     /// Input matrix (n × m).
     pub b: DMatrix<f64>,
-    /// Disturbance column (n).
+    /// Disturbance column (n): the first disturbance's column of `F`.
     pub f: DVector<f64>,
     /// Output matrix (p × n).
     pub c: DMatrix<f64>,
     /// Input feedthrough (p × m).
     pub d: DMatrix<f64>,
+    /// Disturbance feedthrough (p): the first disturbance's column of `E`.
+    pub e: DVector<f64>,
 }
 
 impl Lti {
@@ -35,28 +38,17 @@ impl Lti {
         if n == 0 || plant.a.iter().any(|r| r.len() != n) {
             return bad("A");
         }
-        if plant.disturbances.len() != 1 {
-            return Err(Error::Spec(format!(
-                "the reference rebuilds plants of one disturbance, not {}",
-                plant.disturbances.len()
-            )));
-        }
+        let nd = plant.disturbances.len();
         let sized = |rows: &[Vec<f64>], count: usize, cols: usize| {
             rows.len() == count && rows.iter().all(|r| r.len() == cols)
         };
-        if m == 0 || !sized(&plant.b, n, m) || !sized(&plant.f, n, 1) {
+        if m == 0 || nd == 0 || !sized(&plant.b, n, m) || !sized(&plant.f, n, nd) {
             return bad("B or F");
         }
-        if p == 0 || !sized(&plant.c, p, n) || !sized(&plant.d, p, m) || !sized(&plant.e, p, 1) {
+        if p == 0 || !sized(&plant.c, p, n) || !sized(&plant.d, p, m) || !sized(&plant.e, p, nd) {
             return bad("C, D or E");
         }
-        if plant.e.iter().flatten().any(|&v| v != 0.0) {
-            return Err(Error::Spec(
-                "the reference rebuilds plants whose disturbance does not reach the outputs (E = 0)"
-                    .into(),
-            ));
-        }
-        let all = [&plant.a, &plant.b, &plant.f, &plant.c, &plant.d];
+        let all = [&plant.a, &plant.b, &plant.f, &plant.c, &plant.d, &plant.e];
         if all
             .iter()
             .flat_map(|m| m.iter().flatten())
@@ -70,6 +62,7 @@ impl Lti {
             f: DVector::from_fn(n, |i, _| plant.f[i][0]),
             c: DMatrix::from_fn(p, n, |i, j| plant.c[i][j]),
             d: DMatrix::from_fn(p, m, |i, j| plant.d[i][j]),
+            e: DVector::from_fn(p, |i, _| plant.e[i][0]),
         })
     }
 
@@ -96,6 +89,7 @@ impl Lti {
             f: &self.f * t,
             c: self.c.clone(),
             d: self.d.clone(),
+            e: self.e.clone(),
         }
     }
 
@@ -114,6 +108,7 @@ impl Lti {
             f: e.view((0, n + m), (n, 1)).column(0).into_owned(),
             c: self.c.clone(),
             d: self.d.clone(),
+            e: self.e.clone(),
         }
     }
 
@@ -130,9 +125,15 @@ impl Lti {
         &self.a * x + &self.b * DVector::from_column_slice(u) + &self.f * w
     }
 
-    /// The outputs `C x + D u`.
+    /// The outputs `C x + D u` (without the disturbance's feedthrough: the prediction's
+    /// outputs, whose preview the spec allows only when `E = 0`).
     pub fn output(&self, x: &DVector<f64>, u: &[f64]) -> DVector<f64> {
         &self.c * x + &self.d * DVector::from_column_slice(u)
+    }
+
+    /// The outputs `C x + D u + E w`.
+    pub fn output_with(&self, x: &DVector<f64>, u: &[f64], w: f64) -> DVector<f64> {
+        self.output(x, u) + &self.e * w
     }
 }
 

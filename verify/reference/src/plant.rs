@@ -65,9 +65,10 @@ impl PlantSim {
         self.continuous.m()
     }
 
-    /// The true outputs `C x + D u` of the continuous model (e.g. body acceleration).
-    pub fn outputs(&self, x: &DVector<f64>, u: &[f64]) -> DVector<f64> {
-        self.continuous.output(x, u)
+    /// The true outputs `C x + D u + E w` of the continuous model (e.g. body acceleration),
+    /// `w` the disturbance over the step.
+    pub fn outputs(&self, x: &DVector<f64>, u: &[f64], w: f64) -> DVector<f64> {
+        self.continuous.output_with(x, u, w)
     }
 }
 
@@ -110,7 +111,7 @@ mod tests {
         }
         assert!((x[2] - 1000.0 / CAR.ks).abs() < 1e-9);
         assert!(x[3].abs() < 1e-9);
-        let y = sim.outputs(&x, &[1000.0]);
+        let y = sim.outputs(&x, &[1000.0], 0.0);
         assert!(y[0].abs() < 1e-7, "body at rest: {}", y[0]);
     }
 
