@@ -433,14 +433,17 @@ fn sweep_check(
         let mut bounds: Vec<(f64, f64)> = nominal.iter().map(|&w| (w, w)).collect();
         bounds[k] = (lo.min(hi), lo.max(hi));
         if let Err(e) = hessian::check(name, &design.ir.weight_names, &design.cost, &bounds) {
-            diags.push(diagnostic(
-                Severity::Warning,
-                "sweep-hessian-indefinite",
-                format!(
-                    "sweep of {} over [{lo}, {hi}]: {e}",
-                    spec.plant.weight_name(range.weight)
+            diags.push(crate::diagnostics::at(
+                format!("simulation.sweep.{}", spec.plant.weight_name(range.weight)),
+                diagnostic(
+                    Severity::Warning,
+                    "sweep-hessian-indefinite",
+                    format!(
+                        "sweep of {} over [{lo}, {hi}]: {e}",
+                        spec.plant.weight_name(range.weight)
+                    ),
+                    Some("narrow the sweep range".into()),
                 ),
-                Some("narrow the sweep range".into()),
             ));
         }
     }

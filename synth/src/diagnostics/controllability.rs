@@ -112,7 +112,7 @@ pub fn warning(modes: &[UncontrollableMode]) -> Option<Diagnostic> {
         .map(|m| describe(m.eigenvalue))
         .collect();
     (!stable.is_empty()).then(|| {
-        diagnostic(
+        crate::diagnostics::at("plant.b", diagnostic(
             Severity::Warning,
             "uncontrollable",
             format!(
@@ -121,7 +121,7 @@ pub fn warning(modes: &[UncontrollableMode]) -> Option<Diagnostic> {
                 stable.join(", ")
             ),
             Some("check the input column of the plant (`b`): an all-zero or misplaced entry leaves the controller without authority".into()),
-        )
+        ))
     })
 }
 

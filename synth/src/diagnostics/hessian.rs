@@ -125,12 +125,12 @@ pub fn check(
         None,
     )];
     if r.condition > COND_WARN {
-        out.push(diagnostic(
+        out.push(crate::diagnostics::at("mpc.cost", diagnostic(
             Severity::Warning,
             "hessian-ill-conditioned",
             format!("{controller}: condition number of H(q) up to {:.3e} (> {COND_WARN:.0e})", r.condition),
             Some("rescale the outputs (`output_scale`), the input (`input_scale`) or the slack penalties".into()),
-        ));
+        )));
     }
     let scheduled = bounds.iter().filter(|b| b.0 != b.1).count();
     if scheduled > MAX_SCHEDULED {

@@ -73,7 +73,7 @@ pub fn check_f32(
         None,
     )];
     if conditioning > 0.1 * CONDITION_LIMIT || scaling > 0.1 * SCALING_LIMIT {
-        out.push(diagnostic(
+        out.push(crate::diagnostics::at("codegen.precision", diagnostic(
             Severity::Warning,
             "f32-marginal",
             format!(
@@ -85,7 +85,7 @@ pub fn check_f32(
                 "rescale the outputs (`output_scale`) or the input (`input_scale`), or keep f64"
                     .into(),
             ),
-        ));
+        )));
     }
     Ok(out)
 }

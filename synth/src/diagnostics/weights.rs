@@ -33,7 +33,7 @@ pub fn step_weights(
     let mut out = Vec::new();
     let negative = matching(|g| g < 0.0);
     if !negative.is_empty() {
-        out.push(diagnostic(
+        out.push(crate::diagnostics::at(format!("controllers.{controller}.scheme"), diagnostic(
             Severity::Warning,
             "negative-step-weights",
             format!("{controller}: negative fractional step weights ({})", negative.join(", ")),
@@ -41,7 +41,7 @@ pub fn step_weights(
                 "the paper's literal eq. 14 rewards error at these steps; scheme = \"window\" keeps every weight positive"
                     .into(),
             ),
-        ));
+        )));
     }
     let zero = matching(|g| g == 0.0);
     if !zero.is_empty() {
