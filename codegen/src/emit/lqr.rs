@@ -27,6 +27,7 @@ pub fn module(lqr: &LqrIr, model: &DiscreteModel) -> Result<TokenStream, Codegen
         return Err(CodegenError::Invalid("lqr: no input bound".into()));
     };
     let u_max = float(u_max, "lqr::U_MAX")?;
+    let interface = interface(quote! { core::slice::from_ref(&self.u) });
     Ok(quote! {
         pub mod lqr {
             //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
@@ -83,51 +84,7 @@ pub fn module(lqr: &LqrIr, model: &DiscreteModel) -> Result<TokenStream, Codegen
                 }
             }
 
-            impl super::runtime::Controller for Controller {
-                type Real = f64;
-                type Input = Input;
-                type Output = Output;
-                const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
-                const NX: usize = NX;
-                const N_PREVIEW: usize = 0;
-                const WEIGHT_NAMES: &'static [&'static str] = &[];
-
-                fn input(x: &[f64], _u_prev: &[f64], _preview: &[f64]) -> Option<Input> {
-                    Some(Input { x: x.try_into().ok()? })
-                }
-
-                fn step(&mut self, input: &Input) -> Output {
-                    Controller::step(self, input)
-                }
-
-                fn reset(&mut self) {}
-            }
-
-            impl super::runtime::Decision<f64> for Output {
-                fn u(&self) -> &[f64] {
-                    core::slice::from_ref(&self.u)
-                }
-
-                fn status(&self) -> Status {
-                    self.status
-                }
-
-                fn iterations(&self) -> u32 {
-                    0
-                }
-
-                fn moves(&self) -> &[f64] {
-                    &[]
-                }
-
-                fn slack(&self) -> &[f64] {
-                    &[]
-                }
-
-                fn weights(&self) -> &[f64] {
-                    &[]
-                }
-            }
+            #interface
         }
     })
 }
@@ -150,6 +107,7 @@ fn several_inputs(lqr: &LqrIr, model: &DiscreteModel) -> Result<TokenStream, Cod
         )));
     }
     let (nx_lit, nu_lit) = (size(nx), size(nu));
+    let interface = interface(quote! { &self.u });
     Ok(quote! {
         pub mod lqr {
             //! LQR baseline on the discrete prediction model: `u = clamp(−K x, ±U_MAX)`, `K`
@@ -210,51 +168,59 @@ fn several_inputs(lqr: &LqrIr, model: &DiscreteModel) -> Result<TokenStream, Cod
                 }
             }
 
-            impl super::runtime::Controller for Controller {
-                type Real = f64;
-                type Input = Input;
-                type Output = Output;
-                const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
-                const NX: usize = NX;
-                const N_PREVIEW: usize = 0;
-                const WEIGHT_NAMES: &'static [&'static str] = &[];
-
-                fn input(x: &[f64], _u_prev: &[f64], _preview: &[f64]) -> Option<Input> {
-                    Some(Input { x: x.try_into().ok()? })
-                }
-
-                fn step(&mut self, input: &Input) -> Output {
-                    Controller::step(self, input)
-                }
-
-                fn reset(&mut self) {}
-            }
-
-            impl super::runtime::Decision<f64> for Output {
-                fn u(&self) -> &[f64] {
-                    &self.u
-                }
-
-                fn status(&self) -> Status {
-                    self.status
-                }
-
-                fn iterations(&self) -> u32 {
-                    0
-                }
-
-                fn moves(&self) -> &[f64] {
-                    &[]
-                }
-
-                fn slack(&self) -> &[f64] {
-                    &[]
-                }
-
-                fn weights(&self) -> &[f64] {
-                    &[]
-                }
-            }
+            #interface
         }
     })
+}
+
+/// The `synth_runtime` interface of the `lqr` module, its answer's inputs read by `inputs`
+/// (one input: a slice of the number; several: the array).
+fn interface(inputs: TokenStream) -> TokenStream {
+    quote! {
+        impl super::runtime::Controller for Controller {
+            type Real = f64;
+            type Input = Input;
+            type Output = Output;
+            const KIND: super::runtime::Kind = super::runtime::Kind::Lqr;
+            const NX: usize = NX;
+            const N_PREVIEW: usize = 0;
+            const WEIGHT_NAMES: &'static [&'static str] = &[];
+
+            fn input(x: &[f64], _u_prev: &[f64], _preview: &[f64]) -> Option<Input> {
+                Some(Input { x: x.try_into().ok()? })
+            }
+
+            fn step(&mut self, input: &Input) -> Output {
+                Controller::step(self, input)
+            }
+
+            fn reset(&mut self) {}
+        }
+
+        impl super::runtime::Decision<f64> for Output {
+            fn u(&self) -> &[f64] {
+                #inputs
+            }
+
+            fn status(&self) -> Status {
+                self.status
+            }
+
+            fn iterations(&self) -> u32 {
+                0
+            }
+
+            fn moves(&self) -> &[f64] {
+                &[]
+            }
+
+            fn slack(&self) -> &[f64] {
+                &[]
+            }
+
+            fn weights(&self) -> &[f64] {
+                &[]
+            }
+        }
+    }
 }

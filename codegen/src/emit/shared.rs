@@ -354,58 +354,28 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
     } else {
         quote! { 0 }
     };
-    if several {
-        return quote! {
-            /// What the controller measures at a sampling instant.
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            pub struct Input {
-                #[doc = #x_doc]
-                pub x: [f64; NX],
-                #[doc = #u_prev_doc]
-                pub u_prev: [f64; NU],
-                #preview
-            }
-
-            /// What one step returns.
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            pub struct Output {
-                #[doc = #u_doc]
-                pub u: [f64; NU],
-                #[doc = #moves_doc]
-                pub moves: [f64; N_MOVES],
-                /// Soft-constraint violations, relative to their bounds.
-                pub slack: [f64; N_SLACK],
-                /// Why the step returned this.
-                pub status: Status,
-                /// Dual active-set iterations (every solve of the step, fallbacks included).
-                pub iterations: u32,
-                /// The weights the step used.
-                pub weights: [f64; N_WEIGHTS],
-            }
-
-            /// Whether every number of the input is finite.
-            pub(super) fn input_finite(input: &Input) -> bool {
-                super::all_finite(&input.x) && super::all_finite(&input.u_prev) #preview_check
-            }
-
-            /// Whether every number of the input is at most `limit` in magnitude (false for
-            /// NaN): with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
-            pub(super) fn input_within(input: &Input, limit: f64) -> bool {
-                all_within(&input.x, limit) && all_within(&input.u_prev, limit) #preview_within
-            }
-
-            /// Samples of preview in `Input` (0: none).
-            pub(super) const N_PREVIEW: usize = #n_preview;
-
-            /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
-            /// `u_prev` of `NU`, the first `N_PREVIEW` of `preview`.
-            pub(super) fn input_from(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
-                let x: [f64; NX] = x.try_into().ok()?;
-                let u_prev: [f64; NU] = u_prev.try_into().ok()?;
-                #preview_from
-            }
-        };
-    }
+    // one input is a number, several an array
+    let (u_type, u_prev_finite, u_prev_within, u_prev_from, from_doc) = if several {
+        (
+            quote! { [f64; NU] },
+            quote! { super::all_finite(&input.u_prev) },
+            quote! { all_within(&input.u_prev, limit) },
+            quote! { let u_prev: [f64; NU] = u_prev.try_into().ok()?; },
+            " `u_prev` of `NU`, the first `N_PREVIEW` of `preview`.",
+        )
+    } else {
+        (
+            quote! { f64 },
+            quote! { input.u_prev.is_finite() },
+            quote! { input.u_prev.abs() <= limit },
+            quote! {
+                let &[u_prev] = u_prev else {
+                    return None;
+                };
+            },
+            " `u_prev` of one, the first `N_PREVIEW` of `preview`.",
+        )
+    };
     quote! {
         /// What the controller measures at a sampling instant.
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -413,7 +383,7 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
             #[doc = #x_doc]
             pub x: [f64; NX],
             #[doc = #u_prev_doc]
-            pub u_prev: f64,
+            pub u_prev: #u_type,
             #preview
         }
 
@@ -421,7 +391,7 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Output {
             #[doc = #u_doc]
-            pub u: f64,
+            pub u: #u_type,
             #[doc = #moves_doc]
             pub moves: [f64; N_MOVES],
             /// Soft-constraint violations, relative to their bounds.
@@ -436,25 +406,23 @@ fn io_types(m: &MpcIr, model: &DiscreteModel) -> TokenStream {
 
         /// Whether every number of the input is finite.
         pub(super) fn input_finite(input: &Input) -> bool {
-            super::all_finite(&input.x) && input.u_prev.is_finite() #preview_check
+            super::all_finite(&input.x) && #u_prev_finite #preview_check
         }
 
         /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
         /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
         pub(super) fn input_within(input: &Input, limit: f64) -> bool {
-            all_within(&input.x, limit) && input.u_prev.abs() <= limit #preview_within
+            all_within(&input.x, limit) && #u_prev_within #preview_within
         }
 
         /// Samples of preview in `Input` (0: none).
         pub(super) const N_PREVIEW: usize = #n_preview;
 
         /// The input from slices (`runtime::Controller::input`): `x` of `NX` entries,
-        /// `u_prev` of one, the first `N_PREVIEW` of `preview`.
+        #[doc = #from_doc]
         pub(super) fn input_from(x: &[f64], u_prev: &[f64], preview: &[f64]) -> Option<Input> {
             let x: [f64; NX] = x.try_into().ok()?;
-            let &[u_prev] = u_prev else {
-                return None;
-            };
+            #u_prev_from
             #preview_from
         }
     }
