@@ -16,7 +16,18 @@ use synth::discretize::{Continuous, discretize};
 use synth::ir::{Bound, ConstraintRow, ControllerKind};
 use synth::ir::{DiscreteModel, MpcIr};
 use synth::linalg::from_ir;
-use synth::qp::build_mpc;
+use synth::qp::{MpcDesign, build_mpc};
+
+/// [`build_mpc`] of the paper car's one input, `u`.
+fn build(
+    kind: ControllerKind,
+    setup: &MpcSetup,
+    d: &synth::discretize::Discrete,
+    ctrl: &MpcController,
+    fuzzy: Option<synth::ir::FuzzyIr>,
+) -> Result<MpcDesign, synth::error::SynthError> {
+    build_mpc(kind, setup, d, &["u".to_string()], ctrl, fuzzy)
+}
 
 /// A randomized setup: indexing, preview, scales, soft/hard constraints.
 fn random_setup(r: &mut ChaCha8Rng, indexing: OutputIndexing, preview: bool) -> MpcSetup {
@@ -149,16 +160,9 @@ fn hessian_and_gradient_reproduce_the_cost_exactly() {
                         scheme,
                         fuzzy: false,
                     };
-                    let ir = build_mpc(
-                        ControllerKind::Mpc,
-                        &setup,
-                        &d,
-                        &["u".to_string()],
-                        &ctrl,
-                        None,
-                    )
-                    .unwrap()
-                    .ir;
+                    let ir = build(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+                        .unwrap()
+                        .ir;
                     assert_eq!(ir.n_slack, 2);
                     assert_eq!(ir.weight_names, ["q1", "q2", "q3", "qu", "qdu"]);
                     for _ in 0..4 {
@@ -217,16 +221,9 @@ fn constraints_are_the_normalized_rolled_out_bounds() {
                 scheme: FractionalScheme::Window,
                 fuzzy: false,
             };
-            let ir = build_mpc(
-                ControllerKind::Mpc,
-                &setup,
-                &d,
-                &["u".to_string()],
-                &ctrl,
-                None,
-            )
-            .unwrap()
-            .ir;
+            let ir = build(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+                .unwrap()
+                .ir;
             let c = &ir.constraints;
             let (np, nm) = (setup.np, setup.nc + 1);
             let n_out = setup.constraints.outputs.len();
@@ -381,16 +378,9 @@ fn alpha_one_window_is_ordinary_mpc_scaled_by_t() {
             scheme: FractionalScheme::Window,
             fuzzy: false,
         };
-        let ir = build_mpc(
-            ControllerKind::Mpc,
-            &setup,
-            &d,
-            &["u".to_string()],
-            &ctrl,
-            None,
-        )
-        .unwrap()
-        .ir;
+        let ir = build(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+            .unwrap()
+            .ir;
         let nominal = setup.cost.weight_vector();
         for _ in 0..3 {
             let x = rand_vec(&mut r, 4, 0.2);
@@ -412,16 +402,9 @@ fn alpha_one_window_is_ordinary_mpc_scaled_by_t() {
             alpha1: 0.7,
             ..ctrl
         };
-        let ir_f = build_mpc(
-            ControllerKind::TsfoMpc,
-            &setup,
-            &d,
-            &["u".to_string()],
-            &fractional,
-            None,
-        )
-        .unwrap()
-        .ir;
+        let ir_f = build(ControllerKind::TsfoMpc, &setup, &d, &fractional, None)
+            .unwrap()
+            .ir;
         assert_eq!(ir.constraints, ir_f.constraints);
         assert_ne!(ir.h_basis, ir_f.h_basis);
     }
@@ -437,31 +420,17 @@ fn no_preview_means_zero_preview_maps() {
         scheme: FractionalScheme::Window,
         fuzzy: false,
     };
-    let ir = build_mpc(
-        ControllerKind::Mpc,
-        &setup,
-        &d,
-        &["u".to_string()],
-        &ctrl,
-        None,
-    )
-    .unwrap()
-    .ir;
+    let ir = build(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir;
     assert!(!ir.preview);
     assert!(ir.fw_basis.iter().all(|m| m.data.iter().all(|&v| v == 0.0)));
     assert!(ir.constraints.bw.data.iter().all(|&v| v == 0.0));
     let mut with = setup.clone();
     with.road_preview = true;
-    let ir = build_mpc(
-        ControllerKind::Mpc,
-        &with,
-        &d,
-        &["u".to_string()],
-        &ctrl,
-        None,
-    )
-    .unwrap()
-    .ir;
+    let ir = build(ControllerKind::Mpc, &with, &d, &ctrl, None)
+        .unwrap()
+        .ir;
     assert!(ir.fw_basis[0].data.iter().any(|&v| v != 0.0));
     assert!(ir.constraints.bw.data.iter().any(|&v| v != 0.0));
 }
@@ -477,16 +446,16 @@ fn bad_setup_is_an_error_not_a_panic() {
     };
     let mut s = paper_spec().mpc;
     s.nc = s.np;
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
+    assert!(build(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.outputs[0] = 9;
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
+    assert!(build(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.q.pop();
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
+    assert!(build(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
     let mut s = paper_spec().mpc;
     s.cost.input_scale = vec![0.0];
-    assert!(build_mpc(ControllerKind::Mpc, &s, &d, &["u".to_string()], &ctrl, None).is_err());
+    assert!(build(ControllerKind::Mpc, &s, &d, &ctrl, None).is_err());
 }
 
 #[test]
@@ -500,16 +469,9 @@ fn fixed_weights_carry_the_cost_combined_at_the_nominal_weights() {
         scheme: FractionalScheme::Window,
         fuzzy: false,
     };
-    let ir = build_mpc(
-        ControllerKind::Mpc,
-        &setup,
-        &d,
-        &["u".to_string()],
-        &ctrl,
-        None,
-    )
-    .unwrap()
-    .ir;
+    let ir = build(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir;
     let synth::ir::Weighting::Fixed(cost) = &ir.weighting else {
         panic!("mpc must have fixed weights");
     };
@@ -539,16 +501,9 @@ fn fixed_weights_carry_the_cost_combined_at_the_nominal_weights() {
         &sum(DMatrix::zeros(nv, ir.np), &ir.fw_basis),
     );
     // The scheduled controller keeps the bases only.
-    let scheduled = build_mpc(
-        ControllerKind::TsfoMpc,
-        &setup,
-        &d,
-        &["u".to_string()],
-        &ctrl,
-        None,
-    )
-    .unwrap()
-    .ir;
+    let scheduled = build(ControllerKind::TsfoMpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir;
     assert_eq!(
         scheduled.weighting,
         synth::ir::Weighting::Scheduled { fuzzy: None }
@@ -566,17 +521,10 @@ fn normalized_rows_have_unit_max_entry_and_rebuild_a() {
         scheme: FractionalScheme::Window,
         fuzzy: false,
     };
-    let c = build_mpc(
-        ControllerKind::Mpc,
-        &setup,
-        &d,
-        &["u".to_string()],
-        &ctrl,
-        None,
-    )
-    .unwrap()
-    .ir
-    .constraints;
+    let c = build(ControllerKind::Mpc, &setup, &d, &ctrl, None)
+        .unwrap()
+        .ir
+        .constraints;
     let (a, a_hat, scale) = (from_ir(&c.a), from_ir(&c.a_hat), from_ir(&c.row_scale));
     for i in 0..a.nrows() {
         if a.row(i).amax() == 0.0 {
