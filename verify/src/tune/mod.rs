@@ -436,24 +436,29 @@ fn metric_rows(spec: &Spec, settings: &Settings) -> Result<Vec<usize>> {
         .collect()
 }
 
-/// The cases: every spec scenario, random roads once per seed.
+/// The cases: every spec scenario, random roads (a car's too: a road with a random track)
+/// once per seed.
 fn cases(spec: &Spec, settings: &Settings) -> Vec<Case> {
     let mut out = Vec::new();
     for (group, sc) in spec.simulation.scenarios.iter().enumerate() {
-        match &sc.road {
-            Road::Random { .. } => {
-                for s in 0..settings.seeds.max(1) as u64 {
-                    let mut scenario = sc.clone();
-                    if let Road::Random { seed, .. } = &mut scenario.road {
-                        *seed = settings.seed + s;
-                    }
-                    out.push(Case { group, scenario });
-                }
+        let random = match &sc.road {
+            Road::Random { .. } => true,
+            Road::Car(car) => car.is_random(),
+            _ => false,
+        };
+        if random {
+            for s in 0..settings.seeds.max(1) as u64 {
+                let scenario = Scenario {
+                    road: sc.road.with_seed(settings.seed + s),
+                    ..sc.clone()
+                };
+                out.push(Case { group, scenario });
             }
-            _ => out.push(Case {
+        } else {
+            out.push(Case {
                 group,
                 scenario: sc.clone(),
-            }),
+            });
         }
     }
     out
@@ -680,4 +685,61 @@ pub fn summary(o: &Outcome) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(seeds: usize, seed: u64) -> Settings {
+        Settings {
+            controller: ControllerKind::TsfoMpc,
+            minimize: "heave_acc".into(),
+            hold: vec!["pitch_acc".into()],
+            hold_ratio: 1.0,
+            seeds,
+            seed,
+            evaluations: 1,
+            knobs: Vec::new(),
+            alpha_range: (0.5, 1.0),
+            np_range: (5, 20),
+            decades: 1.0,
+        }
+    }
+
+    /// A car's random road is searched over the seeds asked for, as a quarter car's is: one
+    /// case per seed, each the scenario's road drawn from that seed (the bump once).
+    #[test]
+    fn a_car_s_random_road_runs_once_per_seed() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/half_car.toml");
+        let spec = spec::load(&path).unwrap_or_else(|d| panic!("{d}"));
+        let random = spec
+            .simulation
+            .scenarios
+            .iter()
+            .position(|s| matches!(&s.road, Road::Car(c) if c.is_random()))
+            .expect("a random road");
+        let all = cases(&spec, &settings(4, 7));
+        let seeds: Vec<u64> = all
+            .iter()
+            .filter(|c| c.group == random)
+            .map(|c| match &c.scenario.road {
+                Road::Car(car) => car.seed,
+                other => panic!("a car's road, not {other:?}"),
+            })
+            .collect();
+        assert_eq!(seeds, vec![7, 8, 9, 10]);
+        assert_eq!(all.len(), 4 + spec.simulation.scenarios.len() - 1);
+        // the other tracks' keys are the scenario's
+        for c in all.iter().filter(|c| c.group == random) {
+            let Road::Car(car) = &c.scenario.road else {
+                unreachable!()
+            };
+            let Road::Car(original) = &spec.simulation.scenarios[random].road else {
+                unreachable!()
+            };
+            assert_eq!(car.tracks, original.tracks);
+            assert_eq!(car.speed, original.speed);
+        }
+    }
 }
