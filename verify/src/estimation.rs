@@ -24,6 +24,9 @@ pub struct EstimateStep {
     pub x: Vec<f64>,
     /// Whether the measurement was used (else rejected as a fault).
     pub used: bool,
+    /// Whether the estimate had stopped being finite and the filter restarted from zero
+    /// (the generated estimator's `Measurement::Restarted`; never for the reference).
+    pub restarted: bool,
 }
 
 /// A state estimator driven by the closed loop.
@@ -52,6 +55,7 @@ impl<T: Real, const NX: usize, const NU: usize, const NY: usize, const NB: usize
         EstimateStep {
             x: e.x.iter().map(|v| v.to_f64()).collect(),
             used: e.measurement == synth_runtime::estimator::Measurement::Used,
+            restarted: e.measurement == synth_runtime::estimator::Measurement::Restarted,
         }
     }
 
@@ -85,6 +89,7 @@ impl StateEstimator for Reference {
         EstimateStep {
             x: e.x,
             used: e.used,
+            restarted: false,
         }
     }
 

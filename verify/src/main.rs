@@ -225,7 +225,7 @@ fn main() -> Result<()> {
             std::fs::write(&out, &bytes).map_err(|e| {
                 miette!("cannot write {}: {}", escape_path(&out), escape_display(e))
             })?;
-            let total: usize = records.iter().map(|r| r.steps.len()).sum();
+            let total: usize = records.iter().map(|r| r.len()).sum();
             eprintln!(
                 "wrote {}: {} records, {total} steps, {} bytes",
                 escape_path(&out),

@@ -2,15 +2,17 @@
 //!
 //! Built for `thumbv7em-none-eabihf` it runs on QEMU's mps2-an386 (Cortex-M4F) and
 //! prints over semihosting; built for the host it prints the same lines on stdout.
-//! For every record of the embedded recording (one controller on one scenario,
-//! recorded in closed loop on the host by `verify record-inputs`) a fresh controller
-//! steps through the recorded inputs; each step's output is printed and compared
-//! with the host's. Lines:
+//! For every record of the embedded recording (one controller, or a module's estimator, on
+//! one scenario, recorded in closed loop on the host by `verify record-inputs`) a fresh
+//! controller (estimator) steps through the recorded inputs; each step's output is printed
+//! and compared with the host's. Lines:
 //!
 //! ```text
 //! calibration …                                   target only: SysTick check
-//! record I MODULE::CONTROLLER SCENARIO STEPS
-//! step I K U_BITS STATUS ITERATIONS ok|MISMATCH(host:…) TICKS|-
+//! record I MODULE::CONTROLLER SCENARIO STEPS      CONTROLLER: lqr, mpc, tsfo_mpc, estimator
+//! step I K BITS STATUS ITERATIONS ok|MISMATCH(host:…) TICKS|-
+//!                                                 BITS: every input's u (the estimator: x̂),
+//!                                                 hex, comma-separated
 //! timing MODULE::CONTROLLER SCENARIO STEPS MEDIAN MAX   target only: instructions per step
 //! result I MODULE::CONTROLLER SCENARIO mismatches N | error …
 //! done records N mismatches M errors E

@@ -1,14 +1,14 @@
-//! Reader of the recording written by `verify record-inputs` (format, version 1,
+//! Reader of the recording written by `verify record-inputs` (format, version 2,
 //! documented in `verify/src/target_inputs.rs`): `core` only, no allocation, every
 //! read bounds-checked. Shared by the firmware and by `build.rs`, which lists the
-//! recorded controllers.
+//! recorded controllers and estimators.
 
 /// The file's first four bytes.
 const MAGIC: &[u8; 4] = b"TRUN";
 /// The one format version understood here.
-const VERSION: u32 = 1;
-/// Bytes after the f64 values of a step: `u` bits (8), status (1), iterations (4).
-const STEP_TAIL: usize = 8 + 1 + 4;
+const VERSION: u32 = 2;
+/// Bytes after a step's answer bits: status (1), iterations (4).
+const STEP_TAIL: usize = 1 + 4;
 
 /// Why a recording cannot be read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,6 +23,19 @@ pub enum Error {
     Name,
     /// Bytes after the last record.
     Trailing,
+    /// A record kind other than 0 (LQR), 1 (QP controller), 2 (estimator).
+    Kind(u8),
+}
+
+/// What a record replays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Kind {
+    /// The LQR (its `Input` ignores `u_prev` unless its inputs are rate-bounded).
+    Lqr,
+    /// A QP controller (`Input { x, u_prev [, preview] }`).
+    Qp,
+    /// The module's estimator (`update(&y, &u_prev)`).
+    Estimator,
 }
 
 /// The records of a recording, in file order.
@@ -36,32 +49,40 @@ pub struct Records<'a> {
 pub struct Record<'a> {
     /// Generated module, e.g. `vehicle_zoh`.
     pub module: &'a str,
-    /// Controller module inside it: `lqr`, `mpc`, `tsfo_mpc`.
+    /// Module inside it: `lqr`, `mpc`, `tsfo_mpc` or `estimator`.
     pub controller: &'a str,
     /// Scenario name.
     pub scenario: &'a str,
-    /// Whether it is a QP controller (`Input { x, u_prev [, preview] }`) rather than LQR.
-    pub qp: bool,
+    /// What it replays.
+    pub kind: Kind,
     /// State length.
     pub nx: usize,
-    /// Preview length its `Input` takes (0: none).
-    pub np: usize,
+    /// Plant inputs.
+    pub nu: usize,
+    /// A controller: the preview length its `Input` takes (0: none); the estimator: the
+    /// measured outputs.
+    pub nw: usize,
     /// Number of steps.
     pub steps: usize,
     body: &'a [u8],
 }
 
-/// One recorded step: the input, and the output the host's closed loop got.
+/// One recorded step: the input, and the answer the host's closed loop got. A controller
+/// step's values are `x[nx] u_prev[nu] preview[nw]` and its answer `u[nu]`; an estimator
+/// step's values `y[nw] u_prev[nu]` and its answer `x̂[nx]`.
 #[derive(Clone, Copy)]
 pub struct Step<'a> {
     values: &'a [u8],
-    nx: usize,
-    /// Bits of the host's `u`.
-    pub u_bits: u64,
-    /// Index of the host's status in (Optimal, SoftConstraintsActive, Infeasible,
-    /// IterationLimit, InvalidInput).
+    answer: &'a [u8],
+    /// Where `u_prev` starts among the values.
+    u_prev_at: usize,
+    /// Where the preview starts among the values (a controller's).
+    preview_at: usize,
+    /// A controller: index of the host's status in (Optimal, SoftConstraintsActive,
+    /// Infeasible, IterationLimit, InvalidInput); the estimator: of its measurement status
+    /// in (Used, Rejected, Restarted).
     pub status: u8,
-    /// The host's QP iterations.
+    /// The host's QP iterations (0 for the estimator).
     pub iterations: u32,
 }
 
@@ -134,43 +155,69 @@ impl<'a> Records<'a> {
         let module = read_str(rest)?;
         let controller = read_str(rest)?;
         let scenario = read_str(rest)?;
-        let qp = take(rest, 1)?[0] != 0;
-        let (nx, np, steps) = (read_usize(rest)?, read_usize(rest)?, read_usize(rest)?);
-        let stride = stride(nx, np).ok_or(Error::Truncated)?;
-        let body = take(rest, stride.checked_mul(steps).ok_or(Error::Truncated)?)?;
-        Ok(Record {
+        let kind = match take(rest, 1)?[0] {
+            0 => Kind::Lqr,
+            1 => Kind::Qp,
+            2 => Kind::Estimator,
+            other => return Err(Error::Kind(other)),
+        };
+        let (nx, nu, nw) = (read_usize(rest)?, read_usize(rest)?, read_usize(rest)?);
+        let steps = read_usize(rest)?;
+        let record = Record {
             module,
             controller,
             scenario,
-            qp,
+            kind,
             nx,
-            np,
+            nu,
+            nw,
             steps,
-            body,
-        })
+            body: &[],
+        };
+        let stride = record.stride().ok_or(Error::Truncated)?;
+        let body = take(rest, stride.checked_mul(steps).ok_or(Error::Truncated)?)?;
+        Ok(Record { body, ..record })
     }
 }
 
-/// Bytes per step: `nx + 1 + np` f64 values and the output tail.
-fn stride(nx: usize, np: usize) -> Option<usize> {
-    nx.checked_add(1)?
-        .checked_add(np)?
-        .checked_mul(8)?
-        .checked_add(STEP_TAIL)
-}
-
 impl<'a> Record<'a> {
+    /// The f64 values of a step, and its answer's count of u64 bit patterns.
+    fn sizes(&self) -> Option<(usize, usize)> {
+        match self.kind {
+            Kind::Lqr | Kind::Qp => {
+                Some((self.nx.checked_add(self.nu)?.checked_add(self.nw)?, self.nu))
+            }
+            Kind::Estimator => Some((self.nw.checked_add(self.nu)?, self.nx)),
+        }
+    }
+
+    /// Bytes per step: the values, the answer's bits and the tail.
+    fn stride(&self) -> Option<usize> {
+        let (values, answer) = self.sizes()?;
+        values
+            .checked_add(answer)?
+            .checked_mul(8)?
+            .checked_add(STEP_TAIL)
+    }
+
     /// Step `k` (`None` past the end).
     pub fn step(&self, k: usize) -> Option<Step<'a>> {
-        let stride = stride(self.nx, self.np)?;
+        let stride = self.stride()?;
+        let (values, _) = self.sizes()?;
         let bytes = self.body.get(k.checked_mul(stride)?..)?.get(..stride)?;
-        let (values, tail) = bytes.split_at(stride - STEP_TAIL);
+        let (values, rest) = bytes.split_at(values * 8);
+        let (answer, tail) = rest.split_at(rest.len() - STEP_TAIL);
+        let (u_prev_at, preview_at) = match self.kind {
+            Kind::Lqr | Kind::Qp => (self.nx, self.nx + self.nu),
+            Kind::Estimator => (self.nw, self.nw + self.nu),
+        };
         Some(Step {
             values,
-            nx: self.nx,
-            u_bits: le_u64(tail),
-            status: tail[8],
-            iterations: le_u32(&tail[9..]),
+            answer,
+            u_prev_at,
+            preview_at,
+            status: tail[0],
+            iterations: le_u32(&tail[1..]),
         })
     }
 }
@@ -182,16 +229,23 @@ impl Step<'_> {
             .and_then(|v| v.get(..8))
             .map_or(f64::NAN, |v| f64::from_bits(le_u64(v)))
     }
-    /// `x[i]`.
+    /// A controller's `x[i]`; the estimator's `y[i]`.
     pub fn x(&self, i: usize) -> f64 {
         self.value(i)
     }
-    /// `u(k−1)`.
-    pub fn u_prev(&self) -> f64 {
-        self.value(self.nx)
+    /// `u(k−1)` of input `r`.
+    pub fn u_prev(&self, r: usize) -> f64 {
+        self.value(self.u_prev_at + r)
     }
-    /// `preview[j]`.
+    /// A controller's `preview[j]`.
     pub fn preview(&self, j: usize) -> f64 {
-        self.value(self.nx + 1 + j)
+        self.value(self.preview_at + j)
+    }
+    /// Bits of the host's answer `i`: a controller's `u[i]`, the estimator's `x̂[i]`.
+    pub fn answer_bits(&self, i: usize) -> u64 {
+        self.answer
+            .get(i * 8..)
+            .and_then(|v| v.get(..8))
+            .map_or(u64::MAX, le_u64)
     }
 }
