@@ -706,8 +706,10 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
         let n_previous = if self.n_set <= NV { self.n_set } else { 0 };
         // the flags are set exactly at the working set's rows (`try_append`, `remove`, `clear`)
         if self.n_set <= NV {
-            for k in 0..n_previous {
-                if let Some(a) = self.active.get_mut(previous[k]) {
+            // by iterator, not `previous[k]`: a bounds check the optimizer at `opt-level = "s"`
+            // did not remove (n_previous ≤ NV) linked a panic call site
+            for &i in previous.iter().take(n_previous) {
+                if let Some(a) = self.active.get_mut(i) {
                     *a = false;
                 }
             }
@@ -715,8 +717,7 @@ impl<T: Real, const NV: usize, const NC: usize> Workspace<T, NV, NC> {
             self.active = [false; NC];
         }
         self.n_set = 0;
-        for k in 0..n_previous {
-            let i = previous[k];
+        for &i in previous.iter().take(n_previous) {
             if i < NC && inv_norm[i] > T::ZERO && !self.active[i] {
                 let row = rows.row(i);
                 let vi = hf.forward(&row);
