@@ -13,15 +13,18 @@
 #
 # With --check-no-panics (used by .ci/run) the script exits 1, after the table, when any
 # controller's image still holds a panic call site: the generated `step` must be panic-free.
+# Controller names (e.g. full_car_f32_tsfo_mpc) restrict the table to them.
 #
 # Needs the target (rustup target add thumbv7em-none-eabihf) and GNU binutils for ARM
 # (apt-get install -y binutils-arm-none-eabi).
 set -euo pipefail
 check_no_panics=0
+only=()
 for arg in "$@"; do
   case "$arg" in
     --check-no-panics) check_no_panics=1 ;;
-    *) echo "usage: code_size.sh [--check-no-panics]" >&2; exit 2 ;;
+    -*) echo "usage: code_size.sh [--check-no-panics] [CONTROLLER...]" >&2; exit 2 ;;
+    *) only+=("$arg") ;;
   esac
 done
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -32,7 +35,14 @@ target=thumbv7em-none-eabihf
 # size-probe is outside the workspace: its own target directory (or CARGO_TARGET_DIR's)
 probe_target="$(cargo_target_dir "$probe/Cargo.toml")"
 # Every controller of every shipped module (f64 and f32).
-controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc vehicle_f32_lqr vehicle_f32_mpc vehicle_f32_tsfo_mpc vehicle_zoh_f32_lqr vehicle_zoh_f32_mpc vehicle_zoh_f32_tsfo_mpc mass_spring_lqr mass_spring_mpc)
+controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc vehicle_f32_lqr vehicle_f32_mpc vehicle_f32_tsfo_mpc vehicle_zoh_f32_lqr vehicle_zoh_f32_mpc vehicle_zoh_f32_tsfo_mpc mass_spring_lqr mass_spring_mpc half_car_lqr half_car_mpc half_car_tsfo_mpc full_car_lqr full_car_mpc full_car_tsfo_mpc full_car_f32_lqr full_car_f32_mpc full_car_f32_tsfo_mpc)
+if [ "${#only[@]}" -gt 0 ]; then
+  for c in "${only[@]}"; do
+    [[ " ${controllers[*]} " == *" $c "* ]] ||
+      { echo "code_size.sh: no controller $c (one of: ${controllers[*]})" >&2; exit 2; }
+  done
+  controllers=("${only[@]}")
+fi
 
 for tool in arm-none-eabi-ld arm-none-eabi-size arm-none-eabi-nm arm-none-eabi-objdump; do
   command -v "$tool" >/dev/null || { echo "code_size.sh: $tool not found (apt-get install -y binutils-arm-none-eabi)" >&2; exit 1; }

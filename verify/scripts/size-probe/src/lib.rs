@@ -40,3 +40,12 @@ probe!("vehicle_zoh_f32_mpc", probe_vehicle_zoh_f32_mpc, generated::vehicle_zoh_
 probe!("vehicle_zoh_f32_tsfo_mpc", probe_vehicle_zoh_f32_tsfo_mpc, generated::vehicle_zoh_f32::tsfo_mpc);
 probe!("mass_spring_lqr", probe_mass_spring_lqr, generated::mass_spring::lqr);
 probe!("mass_spring_mpc", probe_mass_spring_mpc, generated::mass_spring::mpc);
+probe!("half_car_lqr", probe_half_car_lqr, generated::half_car::lqr);
+probe!("half_car_mpc", probe_half_car_mpc, generated::half_car::mpc);
+probe!("half_car_tsfo_mpc", probe_half_car_tsfo_mpc, generated::half_car::tsfo_mpc);
+probe!("full_car_lqr", probe_full_car_lqr, generated::full_car::lqr);
+probe!("full_car_mpc", probe_full_car_mpc, generated::full_car::mpc);
+probe!("full_car_tsfo_mpc", probe_full_car_tsfo_mpc, generated::full_car::tsfo_mpc);
+probe!("full_car_f32_lqr", probe_full_car_f32_lqr, generated::full_car_f32::lqr);
+probe!("full_car_f32_mpc", probe_full_car_f32_mpc, generated::full_car_f32::mpc);
+probe!("full_car_f32_tsfo_mpc", probe_full_car_f32_tsfo_mpc, generated::full_car_f32::tsfo_mpc);
