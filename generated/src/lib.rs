@@ -6,6 +6,9 @@
 #![no_std]
 #![deny(missing_docs, warnings)]
 
+#[rustfmt::skip] pub mod full_car;
+#[rustfmt::skip] pub mod full_car_f32;
+#[rustfmt::skip] pub mod half_car;
 #[rustfmt::skip] pub mod mass_spring;
 #[rustfmt::skip] pub mod vehicle;
 #[rustfmt::skip] pub mod vehicle_f32;

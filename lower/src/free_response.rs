@@ -48,6 +48,13 @@ pub struct Sizes {
 }
 
 impl Sizes {
+    /// Whether the emitted module stores and reads `BOUND_E`: with a preview of several
+    /// disturbances, or of one that a bounded output reads directly (the preview overlay;
+    /// its rows are zeros when no bounded output reads the disturbance).
+    pub fn reads_bound_e(&self) -> bool {
+        self.preview && (self.nd > 1 || self.feedthrough)
+    }
+
     /// The sizes of controller `m`'s free response on `model` (the file's discrete model).
     pub fn of(m: &crate::ir::MpcIr, model: &crate::ir::DiscreteModel) -> Sizes {
         let c = &m.constraints;
@@ -128,9 +135,10 @@ impl FreeResponse {
             n_bounded: nb,
             preview,
             nd,
-            feedthrough,
+            feedthrough: _,
         } = s;
-        let direct = if preview && feedthrough { nb * nd } else { 0 };
+        // `BOUND_E` is stored wherever the module reads it (the preview overlay), zeros too
+        let direct = if s.reads_bound_e() { nb * nd } else { 0 };
         direct
             + match self {
                 Self::Recursion => nx * nx + nb * nx + if preview { nx * nd } else { 0 },

@@ -398,7 +398,7 @@ pub fn step_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<Vec<Table
                 add("shared::PRED_F", count(&ir.model.f), 0);
             }
             add("shared::BOUND_C", count(&c.bounded_outputs), 0);
-            if Sizes::of(m, &ir.model).feedthrough {
+            if Sizes::of(m, &ir.model).reads_bound_e() {
                 add("shared::BOUND_E", count(&c.bounded_feedthrough), 0);
             }
         }
@@ -413,12 +413,17 @@ pub fn step_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<Vec<Table
                 count(&shared.free_response.response_w),
                 0,
             );
-            if Sizes::of(m, &ir.model).feedthrough {
+            if Sizes::of(m, &ir.model).reads_bound_e() {
                 add("shared::BOUND_E", count(&c.bounded_feedthrough), 0);
             }
         }
     }
     add("shared::BOUND_FIRST_ROWS", 0, c.bound_first_rows.len());
+    if m.n_inputs > 1 {
+        // arrays with several inputs (numbers, folded into the code, with one)
+        add("shared::U_MAX", m.n_inputs, 0);
+        add("shared::INPUT_SCALE", m.n_inputs, 0);
+    }
     add("shared::NOMINAL_WEIGHTS", m.nominal_weights.len(), 0);
     let module = m.module_name();
     let item = |name: &str| format!("{module}::{name}");
@@ -463,6 +468,10 @@ pub fn step_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<Vec<Table
                 for (prefix, input) in [("ROW", &fz.rows), ("COL", &fz.columns)] {
                     add(&item(&format!("{prefix}_C")), input.c.len(), 0);
                     add(&item(&format!("{prefix}_PEAKS")), input.peaks.len(), 0);
+                    if input.d.len() > 1 {
+                        // an array with several inputs (a number, folded into the code, with one)
+                        add(&item(&format!("{prefix}_D")), input.d.len(), 0);
+                    }
                 }
                 add(&item("TABLE_WEIGHTS"), 0, fz.tables.len());
                 add(&item("TABLE_GAINS"), fz.tables.len(), 0);

@@ -16,10 +16,12 @@
 //!   from the tables `RESPONSE_X`, `NB·NP·NX`, and `RESPONSE_W`, `NB·NP`, with preview), `NB`
 //!   indices (`BOUND_FIRST_ROWS`), the fallback rows (`NF·(NV+1)` floats and `NF` indices), the
 //!   weights (`NW`), and the cost: `H`, its factor `H_L`, `H_D_INV`, `F_CONST`, `FX`, `FU`,
-//!   `FW` — one set for a fixed-weight controller; for a fuzzy-scheduled one `H_CONST`,
+//!   `FW` (`FU` has a column per input) — one set for a fixed-weight controller; for a
+//!   fuzzy-scheduled one `H_CONST`,
 //!   `F_CONST`, one basis of `H`, `FX`, `FU` per weight, one of `FW` per weight whose preview
 //!   basis is not zero (with its index per weight) and the spans of the bases (`2·NV + 1`
-//!   indices per weight). The estimate leaves out what the dimensions do not give: the fuzzy
+//!   indices per weight); with several inputs `U_MAX` and `INPUT_SCALE` (`NU` each). The
+//!   estimate leaves out what the dimensions do not give: the fuzzy
 //!   layer's own small tables and the few indices of `ZERO_ROWS`; the lowered count has them.
 //! - controller state (the `Controller` value, `size_of`): two solver workspaces, over the
 //!   `NC` rows and over the `NF` fallback rows; one over `R` rows holds two `NV × NV`
@@ -28,6 +30,13 @@
 //!   counted): the assembled `H` and a working copy (`2·NV²`), `f`, `b` and the solver's
 //!   temporaries (`6·NV + 2·NC` floats) and the free response of the bounds (`3·NX` by its
 //!   recursion, `NB·NP` from tables).
+//!
+//! For the estimator of `NX` states, `NU` inputs, `NY` measured outputs and a delay of `d`
+//! periods (`NB = d + 1`): its `TABLES` (`Ã`, `B̃`, `C_m`, `D_m`, `M`, `G`, the ranges:
+//! `NX² + NX·NU + NY·NX + NY·NU + 2·NX·NY + NY` floats), its `Estimator` value (the last
+//! estimate and correction, the inputs of the delay, `2·NX + NB·NU` floats, the tables'
+//! address and a flag) and the stack of one `update` (the inputs, the prior, the innovation,
+//! the carried estimate and the result: `4·NX + NY + NU` floats).
 //!
 //! Floats are 8 bytes (`f64`) or 4 (`f32`, `[codegen] precision`); indices are counted as
 //! 8-byte `usize`s (a 64-bit host; a 32-bit target needs 4 bytes less per index), flags
@@ -65,7 +74,7 @@ pub struct Dimensions {
     pub nx: u64,
     /// Prediction horizon `NP`.
     pub np: u64,
-    /// Moves `N_MOVES = Nc + 1`.
+    /// Move variables `N_MOVES = (Nc + 1)·NU`.
     pub n_moves: u64,
     /// Slack variables `N_SLACK`.
     pub n_slack: u64,
@@ -75,7 +84,7 @@ pub struct Dimensions {
     pub n_con: u64,
     /// Output constraints `NB` (each bounds one output at every step 1 … NP).
     pub n_bounded: u64,
-    /// Weights `NW` (cost outputs + `qu`, `qdu`).
+    /// Weights `NW` (cost outputs + each input's `qu` and `qdu`).
     pub n_weights: u64,
     /// Weights whose preview-to-gradient basis is not zero (the only ones a scheduled
     /// controller stores); from a spec alone, its cost outputs.
@@ -88,6 +97,8 @@ pub struct Dimensions {
     pub feedthrough: bool,
     /// Whether the weights are scheduled at run time (cost bases emitted).
     pub scheduled: bool,
+    /// Plant inputs `NU` (with several, `U_MAX` and `INPUT_SCALE` are tables).
+    pub n_inputs: u64,
 }
 
 /// Memory of one controller, in bytes.
@@ -101,8 +112,68 @@ pub struct Footprint {
     pub state: u64,
     /// Estimated stack need of one `step`.
     pub stack: u64,
-    /// The dimensions it was computed from (`None` for the LQR).
+    /// The dimensions it was computed from (`None` for the LQR and the estimator).
     pub dimensions: Option<Dimensions>,
+    /// The estimator's dimensions, when this is the estimator.
+    pub estimator: Option<EstimatorDimensions>,
+}
+
+/// The sizes that decide an emitted estimator's memory and step cost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EstimatorDimensions {
+    /// States `NX`.
+    pub nx: u64,
+    /// Inputs `NU`.
+    pub nu: u64,
+    /// Measured outputs `NY`.
+    pub ny: u64,
+    /// Measurement delay `d`, periods.
+    pub delay: u64,
+}
+
+impl EstimatorDimensions {
+    /// The estimator of `ir`, if it has one.
+    pub fn of_ir(ir: &Ir) -> Option<EstimatorDimensions> {
+        let e = ir.estimator.as_ref()?;
+        Some(EstimatorDimensions {
+            nx: ir.model.a.rows as u64,
+            nu: ir.model.b.cols as u64,
+            ny: e.measured.len() as u64,
+            delay: e.delay as u64,
+        })
+    }
+
+    /// Multiply–adds of one `update` that uses its measurement (the costlier path): the
+    /// time update `Ã x̂ + B̃ u + G e` (`NX·(NX + NU)`), the innovation `y − C_m x̂⁻ − D_m u`
+    /// (`NY·(NX + NU)`), the corrections `M e` and `G e` (`2·NX·NY`), and the estimate carried
+    /// over the delay (`d·NX·(NX + NU)`).
+    pub fn work(&self) -> f64 {
+        let (nx, nu, ny, d) = (
+            self.nx as f64,
+            self.nu as f64,
+            self.ny as f64,
+            self.delay as f64,
+        );
+        (1.0 + d) * nx * (nx + nu) + ny * (nx + nu) + 2.0 * nx * ny
+    }
+
+    /// The footprint of the estimator emitted in `precision` (module docs).
+    pub fn footprint(&self, precision: Precision) -> Footprint {
+        let float = float_bytes(precision);
+        let (nx, nu, ny) = (self.nx, self.nu, self.ny);
+        let nb = self.delay + 1;
+        let tables = float * (nx * nx + nx * nu + ny * nx + ny * nu + 2 * nx * ny + ny);
+        let raw = float * (2 * nx + nb * nu) + USIZE + 1;
+        let align = float.max(USIZE);
+        Footprint {
+            controller: "estimator".into(),
+            tables,
+            state: raw.div_ceil(align) * align,
+            stack: float * (4 * nx + ny + nu),
+            dimensions: None,
+            estimator: Some(*self),
+        }
+    }
 }
 
 impl Dimensions {
@@ -134,6 +205,7 @@ impl Dimensions {
                     .iter()
                     .any(|&v| v != 0.0),
             scheduled: m.fuzzy().is_some(),
+            n_inputs: m.n_inputs as u64,
         }
     }
 
@@ -190,7 +262,8 @@ impl Dimensions {
         // H_CONST and one H, FX, FU basis per weight, one FW basis per weight with a nonzero
         // one (its move rows: FW_BASIS_COLUMNS), one F_CONST.
         let (cost, indices) = if self.scheduled {
-            let bases = self.n_weights * (nv * nv + nv * nx + nv);
+            let nu = self.n_inputs.max(1);
+            let bases = self.n_weights * (nv * nv + nv * nx + nv * nu);
             // FW_BASIS_COLUMNS: the move rows of each stored basis, by column
             let fw = self.n_preview_weights * self.n_moves * npw;
             let fw_of_weight = if self.preview {
@@ -202,14 +275,21 @@ impl Dimensions {
             let spans = USIZE * self.n_weights * (2 * nv + 1);
             (nv * nv + nv + bases + fw, indices + fw_of_weight + spans)
         } else {
-            let (h_and_factor, h_d_inv, f_const, fu) = (2 * nv * nv, nv, nv, nv);
+            let (h_and_factor, h_d_inv, f_const) = (2 * nv * nv, nv, nv);
+            let fu = nv * self.n_inputs.max(1);
             (
                 // FW_COLUMNS: the move rows of FW, by column
                 h_and_factor + h_d_inv + f_const + nv * nx + fu + self.n_moves * npw,
                 indices,
             )
         };
-        let tables = float * (constraints + cost + self.n_weights) + indices;
+        // U_MAX and INPUT_SCALE: arrays with several inputs, numbers folded into the code with one
+        let per_input = if self.n_inputs > 1 {
+            2 * self.n_inputs
+        } else {
+            0
+        };
+        let tables = float * (constraints + cost + self.n_weights + per_input) + indices;
         let state = self.workspace(nc, float) + self.workspace(self.n_fallback(), float);
         let free_stack = match free_response.form() {
             FreeResponse::Recursion => 3 * nx,
@@ -222,6 +302,7 @@ impl Dimensions {
             state,
             stack,
             dimensions: Some(*self),
+            estimator: None,
         }
     }
 }
@@ -229,13 +310,15 @@ impl Dimensions {
 /// The dimensions of every MPC controller the spec asks for, from the spec alone.
 pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
     let outputs = &spec.mpc.constraints.outputs;
-    let n_moves = spec.mpc.nc as u64 + 1;
+    // every input has its Nc + 1 moves, and its own qu and qdu
+    let inputs = spec.plant.m();
+    let n_moves = ((spec.mpc.nc + 1) * inputs) as u64;
     let n_slack = crate::qp::constraints::slack_indices(outputs)
         .iter()
         .flatten()
         .count() as u64;
     let n_con = crate::qp::constraints::row_count(
-        spec.mpc.nc + 1,
+        (spec.mpc.nc + 1) * inputs,
         spec.mpc.constraints.input_rate_max.is_some(),
         outputs,
         spec.mpc.np,
@@ -248,7 +331,7 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
         n_var: n_moves + n_slack,
         n_con,
         n_bounded: outputs.len() as u64,
-        n_weights: spec.mpc.cost.q.len() as u64 + 2,
+        n_weights: (spec.mpc.cost.q.len() + 2 * inputs) as u64,
         n_preview_weights: if spec.mpc.road_preview {
             spec.mpc.cost.q.len() as u64
         } else {
@@ -264,6 +347,7 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
                     .is_some_and(|row| row.iter().any(|&v| v != 0.0))
             }),
         scheduled: false,
+        n_inputs: inputs as u64,
     };
     let mut out = Vec::new();
     if spec.controllers.mpc.is_some() {
@@ -299,6 +383,7 @@ pub fn lqr_footprint(nx: u64, precision: Precision) -> Footprint {
         state: 0,
         stack: float * 2 * nx,
         dimensions: None,
+        estimator: None,
     }
 }
 

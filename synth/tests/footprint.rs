@@ -94,6 +94,9 @@ fn predicted_tables_match_the_emitted_constants() {
         "spec/examples/state_space.toml",
         "spec/vehicle_f32.toml",
         "spec/vehicle_zoh_f32.toml",
+        "spec/half_car.toml",
+        "spec/full_car.toml",
+        "spec/full_car_f32.toml",
     ] {
         let spec = spec::load(&root.join(label)).unwrap_or_else(|d| panic!("{d}"));
         let ir = synth::synthesize(&spec, label).unwrap();
@@ -117,13 +120,14 @@ fn predicted_tables_match_the_emitted_constants() {
                 counted, emitted,
                 "{label} {name}: lowered vs emitted tables"
             );
-            // The fuzzy layer's own small tables (output rows, peaks, rule tables, their
-            // weights) and `ZERO_ROWS` are not in the estimate; everything else is.
+            // The fuzzy layer's own small tables (output rows, their feedthrough with several
+            // inputs, peaks, rule tables, their weights) and `ZERO_ROWS` are not in the
+            // estimate; everything else is.
             let fuzzy = m.fuzzy().map_or(0, |f| {
                 let inputs = [&f.rows, &f.columns];
                 let floats: usize = inputs
                     .iter()
-                    .map(|i| i.c.len() + i.peaks.len())
+                    .map(|i| i.c.len() + i.peaks.len() + if i.d.len() > 1 { i.d.len() } else { 0 })
                     .sum::<usize>()
                     + f.tables
                         .iter()
@@ -142,4 +146,53 @@ fn predicted_tables_match_the_emitted_constants() {
             );
         }
     }
+}
+
+/// The estimator's constant tables, as `synth check` counts them, are exactly the float
+/// literals of the emitted `estimator::TABLES` (the filter `update` reads), for every shipped
+/// spec that measures outputs.
+#[test]
+fn predicted_estimator_tables_match_the_emitted_filter() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut checked = 0;
+    for label in [
+        "spec/vehicle_zoh.toml",
+        "spec/half_car.toml",
+        "spec/full_car.toml",
+        "spec/full_car_f32.toml",
+    ] {
+        let spec = spec::load(&root.join(label)).unwrap_or_else(|d| panic!("{d}"));
+        let ir = synth::synthesize(&spec, label).unwrap();
+        let dims = footprint::EstimatorDimensions::of_ir(&ir).expect("an estimator");
+        let file = syn::parse_file(&codegen::generate(&ir).unwrap()).unwrap();
+        let module = file
+            .items
+            .iter()
+            .find_map(|item| match item {
+                syn::Item::Mod(m) if m.ident == "estimator" => Some(m),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("{label}: no estimator module"));
+        let tables = module
+            .content
+            .as_ref()
+            .unwrap()
+            .1
+            .iter()
+            .find_map(|item| match item {
+                syn::Item::Static(s) if s.ident == "TABLES" => Some(s),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("{label}: no estimator::TABLES"));
+        let float = footprint::float_bytes(ir.precision);
+        let emitted = float * numbers(tables.expr.to_token_stream());
+        let footprint = dims.footprint(ir.precision);
+        assert_eq!(footprint.tables, emitted, "{label}: estimator tables");
+        // and `synth check` lists it after the controllers
+        let all = synth::pipeline::footprints(&ir);
+        assert_eq!(all.last(), Some(&footprint), "{label}");
+        assert_eq!(footprint.controller, "estimator");
+        checked += 1;
+    }
+    assert_eq!(checked, 4);
 }
