@@ -13,14 +13,17 @@
 //! iterations,steps,max_instructions`). Per precision, `instructions ≈ fixed + setup_per_op ·
 //! setup_work + iteration_per_op · iteration_work · iterations` is fitted to those maxima by
 //! least squares (coefficients kept ≥ 0), then scaled up until it covers every one of them;
-//! the LQR's `lqr_per_state` is the largest `instructions / NX`. The constants are
-//! printed as the Rust of `synth::budget::CALIBRATED_F64` / `CALIBRATED_F32`.
+//! the LQR's `lqr_per_state` is the largest `instructions / NX`. The estimators' steps
+//! (`MODULE::estimator` records) give `estimator_fixed + estimator_per_op · work` the same
+//! way, over the largest step of each estimator (with a single estimator of a precision,
+//! `estimator_fixed` is 0 and `estimator_per_op` its ratio). The constants are printed as the
+//! Rust of `synth::budget::CALIBRATED_F64` / `CALIBRATED_F32`.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use synth::budget::{CostModel, Work};
-use synth::footprint::Dimensions;
+use synth::footprint::{Dimensions, EstimatorDimensions};
 use synth::ir::Precision;
 
 /// Instructions per SysTick tick under `-icount shift=0` (verify/TARGET.md).
@@ -36,7 +39,7 @@ fn main() -> Result<(), String> {
     };
     let text = std::fs::read_to_string(target_txt).map_err(|e| format!("{target_txt}: {e}"))?;
     let measured = parse(&text)?;
-    // module name → (precision, controller → work; nx)
+    // module name → (precision, controller → work; nx; the estimator's dimensions)
     let mut designs = BTreeMap::new();
     for path in specs {
         let design =
@@ -47,14 +50,15 @@ fn main() -> Result<(), String> {
             .iter()
             .map(|m| (m.module_name().to_string(), Work::of(&Dimensions::of_ir(m))))
             .collect();
+        let estimator = EstimatorDimensions::of_ir(&ir);
         designs.insert(
             ir.name.clone(),
-            (ir.precision, works, ir.model.a.rows as f64),
+            (ir.precision, works, ir.model.a.rows as f64, estimator),
         );
     }
     let mut csv = String::from("module,controller,precision,iterations,steps,max_instructions\n");
     for ((module, controller), steps) in &measured {
-        let Some((precision, _, _)) = designs.get(module) else {
+        let Some((precision, _, _, _)) = designs.get(module) else {
             return Err(format!("no spec given for module {module}"));
         };
         for (k, (n, max)) in steps {
@@ -65,24 +69,32 @@ fn main() -> Result<(), String> {
     for precision in [Precision::F64, Precision::F32] {
         let mut points = Vec::new();
         let mut lqr = Vec::new();
+        let mut estimators = Vec::new();
         for ((module, controller), steps) in &measured {
-            let Some((p, works, nx)) = designs.get(module) else {
+            let Some((p, works, nx, estimator)) = designs.get(module) else {
                 continue;
             };
             if *p != precision {
                 continue;
             }
             for (k, (_, max)) in steps {
-                match works.get(controller) {
-                    Some(w) => points.push((*w, f64::from(*k), *max as f64)),
-                    None => lqr.push((*nx, *max as f64)),
+                match (works.get(controller), controller.as_str(), estimator) {
+                    (Some(w), _, _) => points.push((*w, f64::from(*k), *max as f64)),
+                    (None, "estimator", Some(e)) => estimators.push((e.work(), *max as f64)),
+                    (None, "estimator", None) => {
+                        return Err(format!(
+                            "{module}::estimator measured, but its spec has none"
+                        ));
+                    }
+                    _ => lqr.push((*nx, *max as f64)),
                 }
             }
         }
         if points.is_empty() {
             continue;
         }
-        let model = fit(&points, &lqr);
+        let mut model = fit(&points, &lqr);
+        (model.estimator_fixed, model.estimator_per_op) = fit_estimator(&estimators);
         println!(
             "{}: {model:?} from {} (controller, iterations) maxima",
             name(precision),
@@ -175,6 +187,8 @@ fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
         setup_per_op: c[1] * scale,
         iteration_per_op: c[2] * scale,
         lqr_per_state,
+        estimator_fixed: 0.0,
+        estimator_per_op: 0.0,
     };
     let ratios: Vec<f64> = points
         .iter()
@@ -186,4 +200,47 @@ fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
         ratios.iter().copied().fold(0.0, f64::max)
     );
     fitted
+}
+
+/// `(estimator_fixed, estimator_per_op)` from `(work, largest instructions)` of every
+/// estimator: least squares on `fixed + per_op · work` (both ≥ 0) when the works differ, else
+/// `per_op` alone; scaled to cover every point.
+fn fit_estimator(points: &[(f64, f64)]) -> (f64, f64) {
+    if points.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = points.len() as f64;
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
+    let (mx, my) = (sx / n, sy / n);
+    let sxx: f64 = points.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let (mut fixed, mut per_op) = if sxx > 0.0 {
+        let slope = sxy / sxx;
+        (my - slope * mx, slope)
+    } else {
+        (0.0, my / mx.max(f64::MIN_POSITIVE))
+    };
+    if fixed < 0.0 || per_op < 0.0 {
+        // one of them at its bound: per_op alone through the origin
+        let sxy0: f64 = points.iter().map(|(x, y)| x * y).sum();
+        let sxx0: f64 = points.iter().map(|(x, _)| x * x).sum();
+        (fixed, per_op) = (0.0, (sxy0 / sxx0.max(f64::MIN_POSITIVE)).max(0.0));
+    }
+    let scale = points
+        .iter()
+        .map(|(x, y)| y / (fixed + per_op * x))
+        .fold(1.0f64, f64::max);
+    let ratios: Vec<f64> = points
+        .iter()
+        .map(|(x, y)| scale * (fixed + per_op * x) / y)
+        .collect();
+    println!(
+        "  estimators: {} measured, scaled by {scale:.4}; model / measured from {:.3} to {:.3}",
+        points.len(),
+        ratios.iter().copied().fold(f64::INFINITY, f64::min),
+        ratios.iter().copied().fold(0.0, f64::max)
+    );
+    (fixed * scale, per_op * scale)
 }

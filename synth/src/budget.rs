@@ -39,9 +39,20 @@
 //! `fixed + setup_per_op·(setup_work + solver setup over NF) + iteration_per_op·I·(
 //! iteration_work(NC) + iteration_work(NF) + NV²)`. Instructions become time through the
 //! target's clock and its `cycles_per_instruction`.
+//!
+//! # The estimator
+//!
+//! An emitted estimator's `update` is modelled as `estimator_fixed + estimator_per_op ·
+//! work`, `work` its multiply–adds with the measurement used (the costlier path; a rejected
+//! one skips the correction): [`crate::footprint::EstimatorDimensions::work`]. It has no
+//! iterations, so its worst case is that step. Its constants are fitted, as the
+//! controllers', to the estimator steps measured on the emulated Cortex-M4F (the estimator
+//! records of `verify/scripts/on_target.sh`), scaled to cover every one of them. The
+//! output-feedback loop of a period runs the estimator and then a controller: `synth check`
+//! reports the estimator on a line of its own.
 
 use crate::diagnostics::{diagnostic, num};
-use crate::footprint::{self, Dimensions, Footprint, bytes};
+use crate::footprint::{self, Dimensions, EstimatorDimensions, Footprint, bytes};
 use crate::ir::{Diagnostic, Precision, Severity};
 use spec::{Located, Spec, Target};
 
@@ -57,6 +68,10 @@ pub struct CostModel {
     /// Instructions of an LQR step per state (`u = −K·x`, the clamp and the call, shared
     /// out over the states).
     pub lqr_per_state: f64,
+    /// Instructions of every estimator `update` whatever its dimensions (call, checks).
+    pub estimator_fixed: f64,
+    /// Instructions per multiply–add of an estimator `update`.
+    pub estimator_per_op: f64,
 }
 
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
@@ -76,6 +91,8 @@ pub const CALIBRATED_F64: CostModel = CostModel {
     setup_per_op: 141.4,
     iteration_per_op: 91.7,
     lqr_per_state: 240.0,
+    estimator_fixed: ESTIMATOR_F64.0,
+    estimator_per_op: ESTIMATOR_F64.1,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
@@ -85,7 +102,16 @@ pub const CALIBRATED_F32: CostModel = CostModel {
     setup_per_op: 5.17,
     iteration_per_op: 3.84,
     lqr_per_state: 20.0,
+    estimator_fixed: ESTIMATOR_F32.0,
+    estimator_per_op: ESTIMATOR_F32.1,
 };
+
+/// The estimator's `(estimator_fixed, estimator_per_op)` in `f64`: fitted to the estimator
+/// steps measured on the emulated Cortex-M4F (to be calibrated).
+const ESTIMATOR_F64: (f64, f64) = (0.0, 200.0);
+
+/// The estimator's constants in `f32` (to be calibrated).
+const ESTIMATOR_F32: (f64, f64) = (0.0, 20.0);
 
 impl CostModel {
     /// The calibrated model of `precision`.
@@ -96,18 +122,23 @@ impl CostModel {
         }
     }
 
-    /// The model for `target`: its `[target.cost]` when given (the LQR's per-state cost then
-    /// scaled by the same ratio as the setup's), else the calibrated one.
+    /// The model for `target`: its `[target.cost]` when given (the LQR's per-state cost and
+    /// the estimator's constants then scaled by the same ratio as the setup's), else the
+    /// calibrated one.
     pub fn for_target(target: &Target, precision: Precision) -> CostModel {
         let calibrated = Self::calibrated(precision);
         match target.cost {
-            Some(c) => CostModel {
-                fixed: c.fixed,
-                setup_per_op: c.setup_per_op,
-                iteration_per_op: c.iteration_per_op,
-                lqr_per_state: calibrated.lqr_per_state * c.setup_per_op
-                    / calibrated.setup_per_op.max(f64::MIN_POSITIVE),
-            },
+            Some(c) => {
+                let ratio = c.setup_per_op / calibrated.setup_per_op.max(f64::MIN_POSITIVE);
+                CostModel {
+                    fixed: c.fixed,
+                    setup_per_op: c.setup_per_op,
+                    iteration_per_op: c.iteration_per_op,
+                    lqr_per_state: calibrated.lqr_per_state * ratio,
+                    estimator_fixed: calibrated.estimator_fixed * ratio,
+                    estimator_per_op: calibrated.estimator_per_op * ratio,
+                }
+            }
             None => calibrated,
         }
     }
@@ -181,6 +212,12 @@ impl CostModel {
     /// An LQR step with `nx` states (`lqr_per_state · NX`: the LQR has no solver setup).
     pub fn lqr(&self, nx: u64) -> f64 {
         self.lqr_per_state * nx as f64
+    }
+
+    /// An estimator `update` of dimensions `e` (module docs): its worst case, it has no
+    /// iterations.
+    pub fn estimator(&self, e: &EstimatorDimensions) -> f64 {
+        self.estimator_fixed + self.estimator_per_op * e.work()
     }
 
     /// The largest iteration bound whose worst case stays within `instructions` (0 if even
@@ -301,7 +338,7 @@ pub struct Report {
     pub max_iterations: usize,
     /// How it was decided.
     pub choice: IterationChoice,
-    /// LQR first, then the MPC controllers.
+    /// LQR first, then the MPC controllers, then the estimator when there is one.
     pub controllers: Vec<ControllerBudget>,
 }
 
@@ -316,9 +353,10 @@ pub fn report(spec: &Spec, footprints: &[Footprint], max_iterations: usize) -> O
     let controllers = footprints
         .iter()
         .map(|f| {
-            let worst = match &f.dimensions {
-                Some(d) => model.worst_case(&Work::of(d), max_iterations),
-                None => model.lqr(spec.plant.states.len() as u64),
+            let worst = match (&f.dimensions, &f.estimator) {
+                (Some(d), _) => model.worst_case(&Work::of(d), max_iterations),
+                (None, Some(e)) => model.estimator(e),
+                (None, None) => model.lqr(spec.plant.states.len() as u64),
             };
             let worst_seconds = seconds(&target, worst);
             ControllerBudget {

@@ -225,10 +225,10 @@ pub fn synthesize_file(path: &Path) -> Result<Design, PipelineError> {
     })
 }
 
-/// The footprint of every emitted controller, LQR first: state and stack from the
-/// controller's dimensions, the constant tables counted from the lowered module
-/// ([`footprint::lowered_tables`]; from the dimensions, an estimate, for an IR that does not
-/// lower, which code generation refuses).
+/// The footprint of every emitted controller, LQR first, then the estimator when the design
+/// has one: state and stack from the controller's dimensions, the constant tables counted
+/// from the lowered module ([`footprint::lowered_tables`]; from the dimensions, an estimate,
+/// for an IR that does not lower, which code generation refuses).
 pub fn footprints(ir: &Ir) -> Vec<Footprint> {
     let lowered = lower::lower(ir).ok();
     let lqr = ir
@@ -245,7 +245,8 @@ pub fn footprints(ir: &Ir) -> Vec<Footprint> {
         }
         f
     });
-    lqr.into_iter().chain(mpc).collect()
+    let estimator = footprint::EstimatorDimensions::of_ir(ir).map(|e| e.footprint(ir.precision));
+    lqr.into_iter().chain(mpc).chain(estimator).collect()
 }
 
 /// [`synthesize_file`] for every spec: all of them are checked and every error of every

@@ -120,9 +120,14 @@ fn render(spec: &Spec, ir: &Ir, place: &dyn Fn(&str) -> String) -> String {
         );
     }
     for f in &footprints {
+        let value = if f.estimator.is_some() {
+            "Estimator"
+        } else {
+            "Controller"
+        };
         let _ = writeln!(
             s,
-            "  {:<8} constant tables {}, Controller value {}, stack ≈ {}",
+            "  {:<8} constant tables {}, {value} value {}, stack ≈ {}",
             f.controller,
             bytes(f.tables),
             bytes(f.state),

@@ -12,13 +12,16 @@ use verify::controllers::{ControllerKind, Measurement, Status};
 use verify::{crosscheck, registry};
 
 /// The shipped specs (relative to the workspace root).
-const SHIPPED: [&str; 6] = [
+const SHIPPED: [&str; 9] = [
     "spec/vehicle.toml",
     "spec/vehicle_zoh.toml",
     "spec/examples/state_space.toml",
     "spec/vehicle_f32.toml",
     "spec/vehicle_zoh_f32.toml",
     "spec/vehicle_tuned.toml",
+    "spec/half_car.toml",
+    "spec/full_car.toml",
+    "spec/full_car_f32.toml",
 ];
 
 /// Runs are capped at this many seconds (the scenarios are 2–10 s; the full
@@ -65,7 +68,12 @@ fn stress_scenarios(spec: &Spec) -> Vec<Scenario> {
                 noise_power: *noise_power,
                 seed: seed + 1,
             },
-            Road::Csv { .. } | Road::Signal(_) | Road::Car(_) => continue,
+            Road::Car(car) => Road::Car(spec::CarRoad {
+                tracks: car.tracks.iter().map(stress_track).collect(),
+                seed: car.seed + 1,
+                ..car.clone()
+            }),
+            Road::Csv { .. } | Road::Signal(_) => continue,
         };
         out.push(Scenario {
             name: format!("{}_stress", sc.name),
@@ -75,6 +83,35 @@ fn stress_scenarios(spec: &Spec) -> Vec<Scenario> {
         });
     }
     out
+}
+
+/// A car's track made harsher as [`stress_scenarios`] makes a quarter car's road.
+fn stress_track(track: &spec::TrackRoad) -> spec::TrackRoad {
+    match track {
+        spec::TrackRoad::Bump {
+            height,
+            length,
+            start,
+        } => spec::TrackRoad::Bump {
+            height: 2.0 * height,
+            length: *length,
+            start: *start,
+        },
+        spec::TrackRoad::Random {
+            gq,
+            n0,
+            n00,
+            noise_step,
+            noise_power,
+        } => spec::TrackRoad::Random {
+            gq: 16.0 * gq,
+            n0: *n0,
+            n00: *n00,
+            noise_step: *noise_step,
+            noise_power: *noise_power,
+        },
+        other => other.clone(),
+    }
 }
 
 /// Cross-checks every step of every run; returns the agreed steps per status.
@@ -134,19 +171,21 @@ fn invalid_input_agrees() {
         for c in controllers.iter_mut().filter(|c| c.kind().is_mpc()) {
             let mut check = crosscheck::CrossCheck::new(&spec, c.kind()).unwrap();
             let n = spec.plant.n();
-            let preview = vec![0.0; spec.mpc.np];
+            let nu = spec.plant.m();
+            let preview = vec![0.0; spec.mpc.np * spec.plant.n_disturbances()];
+            let u_prev = vec![0.0; nu];
             let mut x = vec![0.01; n];
             x[0] = f64::NAN;
             let m = Measurement {
                 x: &x,
-                u_prev: &[0.0],
+                u_prev: &u_prev,
                 preview: &preview,
                 outputs: &[],
             };
             let d = c.step(&m);
             assert_eq!(
                 (d.u.clone(), d.status),
-                (vec![0.0], Status::InvalidInput),
+                (vec![0.0; nu], Status::InvalidInput),
                 "{rel} {}",
                 c.kind()
             );
@@ -156,7 +195,7 @@ fn invalid_input_agrees() {
             x[0] = 0.01;
             let m = Measurement {
                 x: &x,
-                u_prev: &[0.0],
+                u_prev: &u_prev,
                 preview: &preview,
                 outputs: &[],
             };
@@ -216,6 +255,32 @@ fn vehicle_tuned() {
     assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
 }
 
+/// The half car: two actuators, the wheelbase preview of both wheels' roads, soft stroke
+/// bounds that the stress bump reaches.
+#[test]
+fn half_car() {
+    let statuses = crosscheck_spec(SHIPPED[6]);
+    assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
+    assert!(
+        statuses[at(Status::SoftConstraintsActive)] > 0,
+        "{statuses:?}"
+    );
+}
+
+/// The full car: four actuators, four roads previewed from the front wheels' past.
+#[test]
+fn full_car() {
+    let statuses = crosscheck_spec(SHIPPED[7]);
+    assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
+}
+
+/// The full car in `f32`: every step within `1e-4·U_MAX` of the `f64` reference.
+#[test]
+fn full_car_f32() {
+    let statuses = crosscheck_spec(SHIPPED[8]);
+    assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
+}
+
 #[test]
 fn state_space_example() {
     let statuses = crosscheck_spec(SHIPPED[2]);
@@ -238,23 +303,33 @@ fn generated_lqr_matches_independent_riccati() {
             .find(|c| c.kind() == ControllerKind::Lqr)
             .expect("lqr adapter");
         let n = spec.plant.n();
+        let u_prev = vec![0.0; spec.plant.m()];
+        let smallest_bound = spec
+            .mpc
+            .constraints
+            .input_max
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         for i in 0..n {
-            // small enough that the force stays inside the bound
-            let scale = 0.1 * spec.mpc.constraints.input_max[0] / k.amax();
+            // small enough that every force stays inside its bound
+            let scale = 0.1 * smallest_bound / k.amax();
             let mut x = vec![0.0; n];
             x[i] = scale;
             let d = lqr.step(&Measurement {
                 x: &x,
-                u_prev: &[0.0],
+                u_prev: &u_prev,
                 preview: &[],
                 outputs: &[],
             });
-            let expected = -k[(0, i)] * scale;
-            assert!(
-                (d.u[0] - expected).abs() <= 1e-6 * expected.abs() + 1e-9 * k.amax() * scale,
-                "{rel}: state {i}: generated {} vs reference {expected}",
-                d.u[0]
-            );
+            assert_eq!(d.u.len(), k.nrows(), "{rel}: one force per input");
+            for (r, &u) in d.u.iter().enumerate() {
+                let expected = -k[(r, i)] * scale;
+                assert!(
+                    (u - expected).abs() <= 1e-6 * expected.abs() + 1e-9 * k.amax() * scale,
+                    "{rel}: input {r}, state {i}: generated {u} vs reference {expected}"
+                );
+            }
         }
     }
 }
@@ -284,15 +359,16 @@ fn adapters_reject_wrong_sizes() {
                 continue;
             }
             let short = vec![0.0; spec.plant.n() - 1];
+            let u_prev = vec![0.0; spec.plant.m()];
             let d = c.step(&Measurement {
                 x: &short,
-                u_prev: &[0.0],
+                u_prev: &u_prev,
                 preview: &[],
                 outputs: &[],
             });
             assert_eq!(
                 (d.u.clone(), d.status),
-                (vec![0.0], Status::InvalidInput),
+                (vec![0.0; spec.plant.m()], Status::InvalidInput),
                 "{rel} {}",
                 c.kind()
             );
