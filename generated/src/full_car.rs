@@ -213,7 +213,7 @@ pub mod shared {
     pub const N_WEIGHTS: usize = 19;
 
     /// Dual active-set iteration bound (per solve).
-    pub const MAX_ITERATIONS: u32 = 100;
+    pub const MAX_ITERATIONS: u32 = 40;
 
     /// Number of inputs.
     pub const NU: usize = 4;

@@ -19,8 +19,6 @@
 //! - info `f32-precision`: mpc: f32 run time: κ(H)·ε₃₂ = 4.5013e-6 (limit 0.01), ε₃₂·max |b̂| = 1.1921e-7 (limit 1.0000e-5)
 //! - info `hessian-definite`: tsfo_mpc: H(q) positive definite over 4 weight vertices; min eigenvalue 2.4101e-1 at [q1 = 4.224, q2 = 0.8098, q3 = 0.07782, q4 = 1.028, q5 = 1.575, q6 = 0.1183, q7 = 0.173, q8 = 10.86, q9 = 8.972, q10 = 4.344, q11 = 4.05, qu_force_front_left = 2.3110e-6, qu_force_front_right = 1.3940e-7, qu_force_rear_left = 5.6400e-7, qu_force_rear_right = 2.7630e-7, qdu_force_front_left = 6.5630e-7, qdu_force_front_right = 1.4060e-6, qdu_force_rear_left = 4.3770e-7, qdu_force_rear_right = 1.2610e-6], max eigenvalue 1.1450e1, condition number ≤ 4.751e1
 //! - info `f32-precision`: tsfo_mpc: f32 run time: κ(H)·ε₃₂ = 5.6634e-6 (limit 0.01), ε₃₂·max |b̂| = 1.1921e-7 (limit 1.0000e-5)
-//! - warning `budget-time`: mpc: worst-case step 514,078 instructions = 3.06 ms = 30.6 % of the 10 ms period, over the step budget `target.step_share` = 20 % (spec/full_car_f32.toml:38:14)
-//! - warning `budget-time`: tsfo_mpc: worst-case step 551,715 instructions = 3.284 ms = 32.8 % of the 10 ms period, over the step budget `target.step_share` = 20 % (spec/full_car_f32.toml:38:14)
 //!
 //! Run time in `f32`: `PRIMAL_TOL` = 1e-5, `PIVOT_TOL` = 1e-5, `SLACK_TOL` = 1e-5, `BOX_KKT_TOL` = 1e-3, `BOX_TOL` = 1e-6.
 #![allow(
@@ -219,7 +217,7 @@ pub mod shared {
     pub const N_WEIGHTS: usize = 19;
 
     /// Dual active-set iteration bound (per solve).
-    pub const MAX_ITERATIONS: u32 = 100;
+    pub const MAX_ITERATIONS: u32 = 40;
 
     /// Number of inputs.
     pub const NU: usize = 4;

@@ -13,7 +13,8 @@
 //! iterations,steps,max_instructions`). Per precision, `instructions ≈ fixed + setup_per_op ·
 //! setup_work + iteration_per_op · iteration_work · iterations` is fitted to those maxima by
 //! least squares (coefficients kept ≥ 0), then scaled up until it covers every one of them;
-//! the LQR's `lqr_per_state` is the largest `instructions / NX`. The estimators' steps
+//! the LQRs' `lqr_fixed + lqr_per_state · NX·NU` is fitted to their largest steps as the
+//! estimators' below (`NX·NU` the gain's entries). The estimators' steps
 //! (`MODULE::estimator` records) give `estimator_fixed + estimator_per_op · work` the same
 //! way, over the largest step of each estimator (with a single estimator of a precision,
 //! `estimator_fixed` is 0 and `estimator_per_op` its ratio). The constants are printed as the
@@ -53,7 +54,13 @@ fn main() -> Result<(), String> {
         let estimator = EstimatorDimensions::of_ir(&ir);
         designs.insert(
             ir.name.clone(),
-            (ir.precision, works, ir.model.a.rows as f64, estimator),
+            // the LQR's gain entries, NX·NU
+            (
+                ir.precision,
+                works,
+                (ir.model.a.rows * ir.model.b.cols) as f64,
+                estimator,
+            ),
         );
     }
     let mut csv = String::from("module,controller,precision,iterations,steps,max_instructions\n");
@@ -94,7 +101,7 @@ fn main() -> Result<(), String> {
             continue;
         }
         let mut model = fit(&points, &lqr);
-        (model.estimator_fixed, model.estimator_per_op) = fit_estimator(&estimators);
+        (model.estimator_fixed, model.estimator_per_op) = fit_line(&estimators, "estimators");
         println!(
             "{}: {model:?} from {} (controller, iterations) maxima",
             name(precision),
@@ -147,8 +154,10 @@ fn parse(text: &str) -> Result<BTreeMap<(String, String), Steps>, String> {
     Ok(out)
 }
 
-/// Least squares on `(work, iterations, instructions)`, coefficients ≥ 0, scaled to cover
-/// every point; `lqr` are `(NX, instructions)`.
+/// Least squares on `(work, iterations, instructions)` in relative terms (each point's
+/// equation divided by its instructions, so that the 1.9 M-instruction steps of a full car in
+/// `f64` do not outweigh the few-thousand ones of a quarter car), coefficients ≥ 0, scaled to
+/// cover every point; `lqr` are `(NX·NU, instructions)`.
 fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
     let row = |w: &Work, k: f64| [1.0, w.setup, w.iteration * k];
     let mut active = [true; 3];
@@ -156,9 +165,9 @@ fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
     for _ in 0..3 {
         let cols: Vec<usize> = (0..3).filter(|&j| active[j]).collect();
         let x = nalgebra::DMatrix::from_fn(points.len(), cols.len(), |i, j| {
-            row(&points[i].0, points[i].1)[cols[j]]
+            row(&points[i].0, points[i].1)[cols[j]] / points[i].2
         });
-        let y = nalgebra::DVector::from_iterator(points.len(), points.iter().map(|p| p.2));
+        let y = nalgebra::DVector::from_element(points.len(), 1.0);
         let sol = x
             .svd(true, true)
             .solve(&y, 1e-12)
@@ -181,11 +190,12 @@ fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
         .iter()
         .map(|(w, k, y)| y / model(w, *k))
         .fold(1.0f64, f64::max);
-    let lqr_per_state = lqr.iter().map(|(nx, y)| y / nx).fold(0.0f64, f64::max);
+    let (lqr_fixed, lqr_per_state) = fit_line(lqr, "LQRs");
     let fitted = CostModel {
         fixed: c[0] * scale,
         setup_per_op: c[1] * scale,
         iteration_per_op: c[2] * scale,
+        lqr_fixed,
         lqr_per_state,
         estimator_fixed: 0.0,
         estimator_per_op: 0.0,
@@ -202,10 +212,10 @@ fn fit(points: &[(Work, f64, f64)], lqr: &[(f64, f64)]) -> CostModel {
     fitted
 }
 
-/// `(estimator_fixed, estimator_per_op)` from `(work, largest instructions)` of every
-/// estimator: least squares on `fixed + per_op · work` (both ≥ 0) when the works differ, else
-/// `per_op` alone; scaled to cover every point.
-fn fit_estimator(points: &[(f64, f64)]) -> (f64, f64) {
+/// `(fixed, per_op)` from `(work, largest instructions)` of every LQR (work: its gain's
+/// entries) or estimator (its multiply–adds): least squares on `fixed + per_op · work` (both
+/// ≥ 0) when the works differ, else `per_op` alone; scaled to cover every point.
+fn fit_line(points: &[(f64, f64)], what: &str) -> (f64, f64) {
     if points.is_empty() {
         return (0.0, 0.0);
     }
@@ -237,7 +247,7 @@ fn fit_estimator(points: &[(f64, f64)]) -> (f64, f64) {
         .map(|(x, y)| scale * (fixed + per_op * x) / y)
         .collect();
     println!(
-        "  estimators: {} measured, scaled by {scale:.4}; model / measured from {:.3} to {:.3}",
+        "  {what}: {} measured, scaled by {scale:.4}; model / measured from {:.3} to {:.3}",
         points.len(),
         ratios.iter().copied().fold(f64::INFINITY, f64::min),
         ratios.iter().copied().fold(0.0, f64::max)

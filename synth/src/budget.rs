@@ -12,8 +12,9 @@
 //! constraint rows, `NX` states, `NPW` preview samples, `NW` scheduled weights):
 //!
 //! - `setup_work`: the cost (fixed weights: `f = F_CONST + FX·x + FU·u_prev + FW·W` over the
-//!   `NM = N_MOVES` move rows, `NM·(NX + 1 + NPW)`; scheduled: `H(q)` from `NW` bases and
-//!   `f(q)`, `NW·(NV² + NM·(NX + 1 + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along
+//!   `NM = N_MOVES` move rows, `NM·(NX + NU + NPW)`, `NPW = NP·ND` preview samples of `ND`
+//!   disturbances, `NU` inputs; scheduled: `H(q)` from `NW` bases and
+//!   `f(q)`, `NW·(NV² + NM·(NX + NU + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along
 //!   the free response (in the emitted form, [`lower::free_response`]: `NP·(NX² + NB·NX)`
 //!   by the recursion, `NB·NP·NX` from tables, plus the preview's part; `NB` output
 //!   constraints) and the solver's setup
@@ -65,8 +66,10 @@ pub struct CostModel {
     pub setup_per_op: f64,
     /// Instructions per multiply–add of iteration work.
     pub iteration_per_op: f64,
-    /// Instructions of an LQR step per state (`u = −K·x`, the clamp and the call, shared
-    /// out over the states).
+    /// Instructions of every LQR step whatever its size (the call, the clamp's setup).
+    pub lqr_fixed: f64,
+    /// Instructions of an LQR step per entry of its gain `K` (`NU × NX`: `u = −K·x` and the
+    /// clamp; the name is from when every plant had one input).
     pub lqr_per_state: f64,
     /// Instructions of every estimator `update` whatever its dimensions (call, checks).
     pub estimator_fixed: f64,
@@ -77,41 +80,39 @@ pub struct CostModel {
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
 /// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-22, the generated
-/// modules of commit `346a2f9`: 6400 steps of every shipped controller, QEMU `-icount`, one SysTick
-/// tick = 40 instructions, `verify/TARGET.md`) and fitted by
+/// modules of branch `h24-cars`: 11 600 steps of every shipped controller and estimator, QEMU
+/// `-icount`, one SysTick tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
-/// synth/data/m4f_steps.csv spec/vehicle.toml spec/vehicle_zoh.toml spec/vehicle_f32.toml
-/// spec/vehicle_zoh_f32.toml spec/vehicle_tuned.toml spec/examples/state_space.toml`: least
-/// squares on the largest step of every (controller, iteration count), scaled by 1.45 to cover
-/// all of them (the model is 1.00–2.26 × the measured maxima), rounded up.
-/// `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks the model
-/// against every one.
+/// synth/data/m4f_steps.csv spec/*.toml spec/examples/*.toml`: least squares, relative to
+/// each point, on the largest step of every (controller, iteration count), scaled by 1.546 to
+/// cover all of them (the model is 1.00–2.44 × the measured maxima), rounded up; the LQR's
+/// `lqr_fixed + lqr_per_state · NX·NU` fitted to the six LQRs' largest steps (1.00–1.05 ×)
+/// and the estimator's to the three `f64` estimators (1.00–1.04 ×), each a line scaled to
+/// cover them. `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks
+/// the model against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 68_880.0,
-    setup_per_op: 141.4,
-    iteration_per_op: 91.7,
-    lqr_per_state: 240.0,
-    estimator_fixed: ESTIMATOR_F64.0,
-    estimator_per_op: ESTIMATOR_F64.1,
+    fixed: 53_430.0,
+    setup_per_op: 134.6,
+    iteration_per_op: 103.3,
+    lqr_fixed: 71.0,
+    lqr_per_state: 212.4,
+    estimator_fixed: 496.0,
+    estimator_per_op: 183.2,
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`] (scaled by 1.39; 1.00–1.99 × the measured maxima).
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.393; 1.00–1.82 × the measured maxima; the LQR's
+/// line through its three). The one `f32` estimator measured (the full car's) gives
+/// `estimator_per_op` alone (its ratio, `estimator_fixed` 0).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 1_685.0,
-    setup_per_op: 5.17,
-    iteration_per_op: 3.84,
-    lqr_per_state: 20.0,
-    estimator_fixed: ESTIMATOR_F32.0,
-    estimator_per_op: ESTIMATOR_F32.1,
+    fixed: 1_574.0,
+    setup_per_op: 2.43,
+    iteration_per_op: 4.67,
+    lqr_fixed: 62.0,
+    lqr_per_state: 4.62,
+    estimator_fixed: 0.0,
+    estimator_per_op: 3.84,
 };
-
-/// The estimator's `(estimator_fixed, estimator_per_op)` in `f64`: fitted to the estimator
-/// steps measured on the emulated Cortex-M4F (to be calibrated).
-const ESTIMATOR_F64: (f64, f64) = (0.0, 200.0);
-
-/// The estimator's constants in `f32` (to be calibrated).
-const ESTIMATOR_F32: (f64, f64) = (0.0, 20.0);
 
 impl CostModel {
     /// The calibrated model of `precision`.
@@ -122,9 +123,8 @@ impl CostModel {
         }
     }
 
-    /// The model for `target`: its `[target.cost]` when given (the LQR's per-state cost and
-    /// the estimator's constants then scaled by the same ratio as the setup's), else the
-    /// calibrated one.
+    /// The model for `target`: its `[target.cost]` when given (the LQR's and the estimator's
+    /// constants then scaled by the same ratio as the setup's), else the calibrated one.
     pub fn for_target(target: &Target, precision: Precision) -> CostModel {
         let calibrated = Self::calibrated(precision);
         match target.cost {
@@ -134,6 +134,7 @@ impl CostModel {
                     fixed: c.fixed,
                     setup_per_op: c.setup_per_op,
                     iteration_per_op: c.iteration_per_op,
+                    lqr_fixed: calibrated.lqr_fixed * ratio,
                     lqr_per_state: calibrated.lqr_per_state * ratio,
                     estimator_fixed: calibrated.estimator_fixed * ratio,
                     estimator_per_op: calibrated.estimator_per_op * ratio,
@@ -167,8 +168,10 @@ impl Work {
         let (nm, ns) = (f(d.n_moves), f(d.n_slack));
         let bounds = f(d.free_response_sizes().multiply_adds());
         let nf = f(2 * d.n_moves + d.n_slack);
-        let npw = if d.preview { f(d.np) } else { 0.0 };
-        let gradient = nm * (nx + 1.0 + npw);
+        // the preview's NP·ND samples, and each input's u_prev
+        let npw = if d.preview { f(d.np * d.nd) } else { 0.0 };
+        let nu = f(d.n_inputs.max(1));
+        let gradient = nm * (nx + nu + npw);
         let cost = if d.scheduled {
             f(d.n_weights) * (nv * nv + gradient)
         } else {
@@ -209,9 +212,10 @@ impl CostModel {
                 * (work.iteration + work.fallback_iteration + work.box_sweep)
     }
 
-    /// An LQR step with `nx` states (`lqr_per_state · NX`: the LQR has no solver setup).
-    pub fn lqr(&self, nx: u64) -> f64 {
-        self.lqr_per_state * nx as f64
+    /// An LQR step with `nx` states and `nu` inputs (`lqr_fixed + lqr_per_state · NX · NU`:
+    /// the LQR has no solver setup).
+    pub fn lqr(&self, nx: u64, nu: u64) -> f64 {
+        self.lqr_fixed + self.lqr_per_state * (nx * nu.max(1)) as f64
     }
 
     /// An estimator `update` of dimensions `e` (module docs): its worst case, it has no
@@ -356,7 +360,7 @@ pub fn report(spec: &Spec, footprints: &[Footprint], max_iterations: usize) -> O
             let worst = match (&f.dimensions, &f.estimator) {
                 (Some(d), _) => model.worst_case(&Work::of(d), max_iterations),
                 (None, Some(e)) => model.estimator(e),
-                (None, None) => model.lqr(spec.plant.states.len() as u64),
+                (None, None) => model.lqr(spec.plant.states.len() as u64, spec.plant.m() as u64),
             };
             let worst_seconds = seconds(&target, worst);
             ControllerBudget {

@@ -209,6 +209,9 @@ fn spec_of(module: &str) -> &'static str {
         "vehicle_zoh_f32" => "spec/vehicle_zoh_f32.toml",
         "vehicle_tuned" => "spec/vehicle_tuned.toml",
         "mass_spring" => "spec/examples/state_space.toml",
+        "half_car" => "spec/half_car.toml",
+        "full_car" => "spec/full_car.toml",
+        "full_car_f32" => "spec/full_car_f32.toml",
         other => panic!("no shipped spec for module {other}"),
     }
 }
@@ -232,7 +235,10 @@ fn the_calibrated_model_covers_every_measured_step() {
         let model = CostModel::calibrated(ir.precision);
         let predicted = match ir.mpc.iter().find(|m| m.module_name() == controller) {
             Some(m) => model.step(&Work::of(&Dimensions::of_ir(m)), iterations),
-            None => model.lqr(ir.model.a.rows as u64),
+            None if controller == "estimator" => model.estimator(
+                &synth::footprint::EstimatorDimensions::of_ir(&ir).expect("an estimator"),
+            ),
+            None => model.lqr(ir.model.a.rows as u64, ir.model.b.cols as u64),
         };
         assert!(
             predicted >= max,
@@ -270,7 +276,10 @@ fn the_worst_case_bounds_the_published_maxima() {
         let model = CostModel::calibrated(ir.precision);
         let worst = match ir.mpc.iter().find(|m| m.module_name() == controller) {
             Some(m) => model.worst_case(&Work::of(&Dimensions::of_ir(m)), m.max_iterations),
-            None => model.lqr(ir.model.a.rows as u64),
+            None if controller == "estimator" => model.estimator(
+                &synth::footprint::EstimatorDimensions::of_ir(&ir).expect("an estimator"),
+            ),
+            None => model.lqr(ir.model.a.rows as u64, ir.model.b.cols as u64),
         };
         assert!(worst >= max, "{name}: worst case {worst} < measured {max}");
         checked += 1;
@@ -278,11 +287,12 @@ fn the_worst_case_bounds_the_published_maxima() {
     assert!(checked >= 26, "{checked} rows of verify/TARGET.md checked");
 }
 
-/// The target: every shipped f32 controller's worst case within 20 % of the 10 ms
-/// period at 168 MHz, one instruction per cycle, as the f32 specs state.
+/// The target: every shipped f32 controller's worst case (and the full car's
+/// estimator's) within 20 % of the 10 ms period at 168 MHz, one instruction per cycle, as the
+/// f32 specs state.
 #[test]
 fn shipped_f32_controllers_fit_a_fifth_of_the_period() {
-    for module in ["vehicle_f32", "vehicle_zoh_f32"] {
+    for module in ["vehicle_f32", "vehicle_zoh_f32", "full_car_f32"] {
         let rel = spec_of(module);
         let spec = spec::load(&root().join(rel)).unwrap();
         let ir = synth::synthesize(&spec, rel).unwrap();

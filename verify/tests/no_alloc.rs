@@ -88,6 +88,104 @@ fn exercise<C: Controller>(mut controller: C, u_max: C::Real) -> u64 {
     counted
 }
 
+/// [`exercise`] for a controller of `NU` inputs, each returned input checked against its own
+/// bound.
+fn exercise_inputs<C: Controller, const NU: usize>(mut controller: C, u_max: [C::Real; NU]) -> u64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(43);
+    let mut counted = 0u64;
+    let draw = |n: usize, scale: f64, rng: &mut ChaCha8Rng| -> Vec<C::Real> {
+        (0..n)
+            .map(|_| C::Real::from_f64(entry(rng, scale)))
+            .collect()
+    };
+    for _ in 0..STEPS {
+        let x = draw(C::NX, 0.05, &mut rng);
+        let (u_prev, preview) = if C::KIND == Kind::Lqr {
+            (Vec::new(), Vec::new())
+        } else {
+            (
+                draw(NU, 2000.0, &mut rng),
+                draw(C::N_PREVIEW, 0.05, &mut rng),
+            )
+        };
+        let input = C::input(&x, &u_prev, &preview).expect("an input of the module's sizes");
+        let before = allocations();
+        let out = controller.step(&input);
+        counted += allocations() - before;
+        assert_eq!(out.u().len(), NU);
+        for (r, (u, max)) in out.u().iter().zip(&u_max).enumerate() {
+            assert!(
+                u.abs() <= *max,
+                "{}: |u[{r}]| = {u:?} > U_MAX",
+                type_name::<C>()
+            );
+        }
+    }
+    counted
+}
+
+/// The cars: two and four inputs, f64 and f32.
+#[test]
+fn the_cars_controllers_do_not_allocate() {
+    use generated::{full_car, full_car_f32, half_car};
+    let counts = [
+        (
+            "half_car::lqr",
+            exercise_inputs(half_car::lqr::Controller::new(), half_car::lqr::U_MAX),
+        ),
+        (
+            "half_car::mpc",
+            exercise_inputs(half_car::mpc::Controller::new(), half_car::mpc::U_MAX),
+        ),
+        (
+            "half_car::tsfo_mpc",
+            exercise_inputs(
+                half_car::tsfo_mpc::Controller::new(),
+                half_car::tsfo_mpc::U_MAX,
+            ),
+        ),
+        (
+            "full_car::lqr",
+            exercise_inputs(full_car::lqr::Controller::new(), full_car::lqr::U_MAX),
+        ),
+        (
+            "full_car::mpc",
+            exercise_inputs(full_car::mpc::Controller::new(), full_car::mpc::U_MAX),
+        ),
+        (
+            "full_car::tsfo_mpc",
+            exercise_inputs(
+                full_car::tsfo_mpc::Controller::new(),
+                full_car::tsfo_mpc::U_MAX,
+            ),
+        ),
+        (
+            "full_car_f32::lqr",
+            exercise_inputs(
+                full_car_f32::lqr::Controller::new(),
+                full_car_f32::lqr::U_MAX,
+            ),
+        ),
+        (
+            "full_car_f32::mpc",
+            exercise_inputs(
+                full_car_f32::mpc::Controller::new(),
+                full_car_f32::mpc::U_MAX,
+            ),
+        ),
+        (
+            "full_car_f32::tsfo_mpc",
+            exercise_inputs(
+                full_car_f32::tsfo_mpc::Controller::new(),
+                full_car_f32::tsfo_mpc::U_MAX,
+            ),
+        ),
+    ];
+    for (name, count) in counts {
+        assert_eq!(count, 0, "{name} allocated {count} times in {STEPS} steps");
+    }
+}
+
 #[test]
 fn counter_sees_heap_allocations() {
     let before = allocations();

@@ -75,7 +75,7 @@ fn random_decisions(
             }
             controller.step(&Measurement {
                 x: &r.x,
-                u_prev: std::slice::from_ref(&r.u_prev),
+                u_prev: &r.u_prev,
                 preview: &r.preview,
                 outputs: &[],
             })
@@ -164,6 +164,15 @@ fn main() -> ExitCode {
             all.len(),
             &all,
         ));
+        if suite.spec.plant.m() > 1 {
+            // the sampled region (`verify_bench::region`) is a box of one input's states,
+            // force and preview
+            eprintln!(
+                "  {}: several inputs, no random-input rows",
+                suite.spec.name
+            );
+            continue;
+        }
         if let Err(e) = random_rows(suite, &cases, samples, &mut random, &mut timing) {
             eprintln!("iterations benchmark: {e}");
             return ExitCode::FAILURE;

@@ -11,8 +11,8 @@ use verify::sim;
 pub struct Recorded {
     /// Measured state x(k).
     pub x: Vec<f64>,
-    /// Force applied over the last sample, u(k−1), N.
-    pub u_prev: f64,
+    /// Inputs applied over the last sample, u(k−1), one per plant input.
+    pub u_prev: Vec<f64>,
     /// Road velocity preview w(k … k+Np−1), m/s.
     pub preview: Vec<f64>,
 }
@@ -42,8 +42,7 @@ pub fn record(
     let run = sim::simulate_with(spec, scenario, controller, None, |_, m, _| {
         steps.push(Recorded {
             x: m.x.to_vec(),
-            // the benchmarks run controllers of one input
-            u_prev: m.u_prev.first().copied().unwrap_or(0.0),
+            u_prev: m.u_prev.to_vec(),
             preview: m.preview.to_vec(),
         });
         Ok(())
@@ -78,7 +77,7 @@ mod tests {
         assert!(t.steps[70].x.iter().any(|v| v.abs() > 1e-4));
         assert!(t.steps.iter().all(|s| s.preview.len() == spec.mpc.np));
         for (k, s) in t.steps.iter().enumerate().skip(1) {
-            assert_eq!(s.u_prev, t.decisions[k - 1].u[0]);
+            assert_eq!(s.u_prev, t.decisions[k - 1].u);
         }
     }
 }

@@ -116,7 +116,11 @@ impl Region {
             let u_prev = symmetric(self.u_max);
             if self.contains(&x, u_prev) {
                 let preview = (0..self.np).map(|_| symmetric(self.preview_max)).collect();
-                return Some(Recorded { x, u_prev, preview });
+                return Some(Recorded {
+                    x,
+                    u_prev: vec![u_prev],
+                    preview,
+                });
             }
         }
         None
@@ -138,7 +142,7 @@ mod tests {
             controller: ControllerKind::Passive,
             steps: vec![Recorded {
                 x,
-                u_prev: 0.0,
+                u_prev: vec![0.0],
                 preview: vec![0.5; 10],
             }],
             decisions: Vec::new(),
@@ -173,8 +177,8 @@ mod tests {
         let mut extreme = vec![0.0_f64; 4];
         for _ in 0..2000 {
             let s = r.sample(&mut rng).unwrap();
-            assert!(r.contains(&s.x, s.u_prev));
-            assert!(s.u_prev.abs() <= 3000.0);
+            assert!(r.contains(&s.x, s.u_prev[0]));
+            assert!(s.u_prev[0].abs() <= 3000.0);
             assert!(s.preview.iter().all(|w| w.abs() <= 0.5));
             for ((e, x), h) in extreme.iter_mut().zip(&s.x).zip(&r.half_width) {
                 assert!(x.abs() <= *h);

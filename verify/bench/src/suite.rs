@@ -79,6 +79,19 @@ fn zoh_targets(kind: ControllerKind, steps: &[record::Recorded]) -> Option<Box<d
     }
 }
 
+fn full_car_targets(
+    kind: ControllerKind,
+    steps: &[record::Recorded],
+) -> Option<Box<dyn StepTarget>> {
+    use generated::full_car;
+    match kind {
+        ControllerKind::Passive | ControllerKind::TsfoFixed => None,
+        ControllerKind::Lqr => step_target(full_car::lqr::Controller::new(), steps),
+        ControllerKind::Mpc => mpc_target(full_car::mpc::Controller::new(), steps),
+        ControllerKind::TsfoMpc => mpc_target(full_car::tsfo_mpc::Controller::new(), steps),
+    }
+}
+
 // What `mpc_target` reads of each MPC module it times: the module's own items.
 mod vehicle_mpc {
     use generated::vehicle::{mpc as m, shared};
@@ -208,6 +221,70 @@ mod zoh_tsfo_mpc {
     }
 }
 
+mod full_car_mpc {
+    use generated::full_car::{mpc as m, shared};
+
+    use crate::targets::Mpc;
+
+    impl
+        Mpc<
+            { m::N_VAR },
+            { m::N_CON },
+            { m::NX },
+            { m::NP },
+            { m::N_MOVES },
+            { m::N_SLACK },
+            { shared::N_PAIRS },
+            { m::N_WEIGHTS },
+        > for m::Controller
+    {
+        const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &shared::ROW_SCALE;
+        const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
+        const N_BOUNDED: usize = shared::N_BOUNDED;
+        const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const PREVIEW_BASES: usize = 1;
+        fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
+            m::NOMINAL_WEIGHTS
+        }
+        fn qp_data(input: &m::Input, _: &[f64; m::N_WEIGHTS]) -> m::QpData {
+            m::qp_data(input)
+        }
+    }
+}
+
+mod full_car_tsfo_mpc {
+    use generated::full_car::{shared, tsfo_mpc as m};
+
+    use crate::targets::Mpc;
+
+    impl
+        Mpc<
+            { m::N_VAR },
+            { m::N_CON },
+            { m::NX },
+            { m::NP },
+            { m::N_MOVES },
+            { m::N_SLACK },
+            { shared::N_PAIRS },
+            { m::N_WEIGHTS },
+        > for m::Controller
+    {
+        const A: &'static [[f64; m::N_VAR]; m::N_CON] = &m::A;
+        const ROW_SCALE: &'static [f64; m::N_CON] = &shared::ROW_SCALE;
+        const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
+        const N_BOUNDED: usize = shared::N_BOUNDED;
+        const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const PREVIEW_BASES: usize = m::N_FW;
+        fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
+            m::schedule(input)
+        }
+        fn qp_data(input: &m::Input, weights: &[f64; m::N_WEIGHTS]) -> m::QpData {
+            m::qp_data(input, weights)
+        }
+    }
+}
+
 /// The random road of `spec/vehicle.toml`, for a spec without one.
 pub fn paper_random_road() -> Result<Vec<Scenario>> {
     Ok(load_spec("vehicle")?
@@ -222,11 +299,13 @@ fn is_random(s: &Scenario) -> bool {
     matches!(s.road, Road::Random { .. })
 }
 
-/// `spec/vehicle.toml` and `spec/vehicle_zoh.toml` with their modules; the
-/// ZOH spec also runs the paper spec's random road.
+/// `spec/vehicle.toml`, `spec/vehicle_zoh.toml` and `spec/full_car.toml` with their
+/// modules; the ZOH spec also runs the paper spec's random road (the full car, its own: the
+/// first seed of its two tracks).
 pub fn suites() -> Result<Vec<Suite>> {
     let vehicle = load_spec("vehicle")?;
     let zoh = load_spec("vehicle_zoh")?;
+    let full_car = load_spec("full_car")?;
     let random: Vec<Scenario> = vehicle
         .simulation
         .scenarios
@@ -251,6 +330,11 @@ pub fn suites() -> Result<Vec<Suite>> {
             scenarios: with_random(&zoh),
             spec: zoh,
             targets: zoh_targets,
+        },
+        Suite {
+            scenarios: full_car.simulation.scenarios.clone(),
+            spec: full_car,
+            targets: full_car_targets,
         },
     ])
 }
@@ -316,7 +400,8 @@ mod tests {
         for suite in &suites {
             let mut scenario = suite.scenarios[0].clone();
             scenario.duration = scenario.duration.min(1.2);
-            let scale = suite.spec.mpc.cost.input_scale[0];
+            let scale = &suite.spec.mpc.cost.input_scale;
+            let u_max = &suite.spec.mpc.constraints.input_max;
             for mut controller in suite.controllers().unwrap() {
                 let t = record::record(&suite.spec, &scenario, controller.as_mut()).unwrap();
                 let mut target = (suite.targets)(t.controller, &t.steps).unwrap();
@@ -338,12 +423,14 @@ mod tests {
                         continue;
                     };
                     solved += 1;
-                    let u = (scale * z[0]).clamp(-3000.0, 3000.0);
-                    assert!(
-                        (u - d.u[0]).abs() <= 1e-9 * (1.0 + d.u[0].abs()),
-                        "step {k}: {u} vs {}",
-                        d.u[0]
-                    );
+                    // the first move of every input, z[r] (moves are input by input)
+                    for (r, applied) in d.u.iter().enumerate() {
+                        let u = (scale[r] * z[r]).clamp(-u_max[r], u_max[r]);
+                        assert!(
+                            (u - applied).abs() <= 1e-9 * (1.0 + applied.abs()),
+                            "step {k}, input {r}: {u} vs {applied}"
+                        );
+                    }
                 }
                 assert!(
                     2 * solved > answers.len(),
@@ -358,10 +445,12 @@ mod tests {
                 let mut stages = Vec::new();
                 qp.stage_latencies(&mut stages);
                 let names: Vec<&str> = stages.iter().map(|(n, _)| *n).collect();
-                let expect: &[&str] = if t.controller == ControllerKind::TsfoMpc {
-                    &["fuzzy", "assembly", "qp", "floor"]
-                } else {
-                    &["assembly", "qp", "floor"]
+                // (the floor models the loops of one input)
+                let expect: &[&str] = match (t.controller, suite.spec.plant.m()) {
+                    (ControllerKind::TsfoMpc, 1) => &["fuzzy", "assembly", "qp", "floor"],
+                    (ControllerKind::TsfoMpc, _) => &["fuzzy", "assembly", "qp"],
+                    (_, 1) => &["assembly", "qp", "floor"],
+                    _ => &["assembly", "qp"],
                 };
                 assert_eq!(names, expect);
                 assert!(stages.iter().all(|(_, v)| v.len() == problems.len()));
@@ -374,7 +463,7 @@ mod tests {
     fn misfit_inputs_give_no_target() {
         let fits = |x: usize, w: usize| record::Recorded {
             x: vec![0.0; x],
-            u_prev: 0.0,
+            u_prev: vec![0.0],
             preview: vec![0.0; w],
         };
         for kind in [

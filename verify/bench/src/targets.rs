@@ -69,13 +69,7 @@ impl<C: Controller> Replay<C> {
             |v: &[f64]| -> Vec<C::Real> { v.iter().map(|&x| C::Real::from_f64(x)).collect() };
         let inputs: Option<Vec<C::Input>> = steps
             .iter()
-            .map(|r| {
-                C::input(
-                    &real(&r.x),
-                    &[C::Real::from_f64(r.u_prev)],
-                    &real(&r.preview),
-                )
-            })
+            .map(|r| C::input(&real(&r.x), &real(&r.u_prev), &real(&r.preview)))
             .collect();
         inputs.filter(|i| !i.is_empty()).map(|inputs| Replay {
             inputs,
@@ -196,8 +190,9 @@ struct MpcTarget<
 > {
     replay: Replay<C>,
     /// The floor of the step's arithmetic, what it reads of each input, and what it is
-    /// told of each step's answer (its active rows, the blocks its slack check screens).
-    floor: Box<Floor<NV, NC, NX, NP, NM, NS, ND>>,
+    /// told of each step's answer (its active rows, the blocks its slack check screens);
+    /// `None` for a plant of several inputs, which the floor's loops do not model.
+    floor: Option<Box<Floor<NV, NC, NX, NP, NM, NS, ND>>>,
     floor_inputs: Vec<FloorInput<NX, NP>>,
     active: Vec<Known>,
     weights: Vec<[f64; NW]>,
@@ -331,13 +326,16 @@ impl<
             t.push(start.elapsed().as_nanos() as f64);
         }
         out.push(("qp", t));
+        let Some(floor) = self.floor.as_mut() else {
+            return;
+        };
         let mut t = Vec::with_capacity(inputs.len());
         for ((input, f), known) in inputs.iter().zip(&self.floor_inputs).zip(&self.active) {
             let start = Instant::now();
             let (input, f) = black_box((input, f));
             let w = C::weights(input);
             let preview = f.preview;
-            black_box(self.floor.step(&f.x, f.u_prev, &preview, &w, *known));
+            black_box(floor.step(&f.x, f.u_prev, &preview, &w, *known));
             t.push(start.elapsed().as_nanos() as f64);
         }
         out.push(("floor", t));
@@ -363,12 +361,15 @@ pub fn mpc_target<
 ) -> Option<Box<dyn StepTarget>> {
     let replay = Replay::new(ctrl, steps)?;
     let has_preview = C::N_PREVIEW > 0;
+    // the floor models the loops of a module of one input
+    let one_input = steps.iter().all(|r| r.u_prev.len() == 1);
     let floor_inputs = steps
         .iter()
+        .filter(|_| one_input)
         .map(|r| {
             Some(FloorInput {
                 x: r.x.as_slice().try_into().ok()?,
-                u_prev: r.u_prev,
+                u_prev: r.u_prev[0],
                 preview: if has_preview {
                     r.preview.get(..NP)?.try_into().ok()?
                 } else {
@@ -405,11 +406,13 @@ pub fn mpc_target<
             }
         })
         .collect();
-    let floor = Floor::new(Shape {
-        n_bounded: C::N_BOUNDED,
-        scheduled_weights: if C::KIND == Kind::TsfoMpc { NW } else { 0 },
-        preview_bases: C::PREVIEW_BASES,
-        preview: has_preview,
+    let floor = one_input.then(|| {
+        Floor::new(Shape {
+            n_bounded: C::N_BOUNDED,
+            scheduled_weights: if C::KIND == Kind::TsfoMpc { NW } else { 0 },
+            preview_bases: C::PREVIEW_BASES,
+            preview: has_preview,
+        })
     });
     Some(Box::new(MpcTarget {
         replay,

@@ -19,7 +19,7 @@ impl Lcg {
 }
 
 /// The `k`-th input of the run: entries of magnitude 1e-3 … 1e3 (scaled by `u_max` for the
-/// previous input), every 97th entry NaN and every 89th 1e300.
+/// previous inputs, one per plant input), every 97th entry NaN and every 89th 1e300.
 fn numbers(rng: &mut Lcg, k: usize, n: usize) -> Vec<f64> {
     let scale = [1e-3, 1e-2, 0.1, 1.0, 1e3][k % 5];
     (0..n)
@@ -50,11 +50,25 @@ macro_rules! compare {
             nx,
             <inline::Controller as inline_form::$spec::runtime::Controller>::NX
         );
+        // the plant's inputs: the one length of `u_prev` the module's `input` takes
+        let nu = (1..=16)
+            .find(|&n| {
+                <crate_form::Controller as synth_runtime::Controller>::input(
+                    &vec![synth_runtime::Real::from_f64(0.0); nx],
+                    &vec![synth_runtime::Real::from_f64(0.0); n],
+                    &vec![synth_runtime::Real::from_f64(0.0); np],
+                )
+                .is_some()
+            })
+            .expect(label);
         let mut rng = Lcg(17);
         let mut solved = 0;
         for k in 0..600 {
             let x = numbers(&mut rng, k, nx);
-            let u = numbers(&mut rng, k + 1, 1)[0] * 1e3;
+            let u: Vec<f64> = numbers(&mut rng, k + 1, nu)
+                .iter()
+                .map(|v| v * 1e3)
+                .collect();
             let w = numbers(&mut rng, k + 2, np);
             let conv_a = |v: &[f64]| {
                 v.iter()
@@ -68,13 +82,13 @@ macro_rules! compare {
             };
             let ia = <crate_form::Controller as synth_runtime::Controller>::input(
                 &conv_a(&x),
-                &conv_a(&[u]),
+                &conv_a(&u),
                 &conv_a(&w),
             )
             .expect(label);
             let ib = <inline::Controller as inline_form::$spec::runtime::Controller>::input(
                 &conv_b(&x),
-                &conv_b(&[u]),
+                &conv_b(&u),
                 &conv_b(&w),
             )
             .expect(label);
