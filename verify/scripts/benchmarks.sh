@@ -79,8 +79,9 @@ the same QPs) are what to compare.
 ## What is measured
 
 Every benchmark first runs the closed loop of \`spec/vehicle.toml\` (the paper's settings: Euler,
-hard constraints) and \`spec/vehicle_zoh.toml\` (ZOH, soft constraints, road preview) on their roads
-and records every controller input. It then replays each recorded run in order through one
+hard constraints), \`spec/vehicle_zoh.toml\` (ZOH, soft constraints, road preview) and
+\`spec/full_car.toml\` (four actuators, the wheelbase preview of four roads: its bump and the
+first seed of its random road) on their roads and records every controller input. It then replays each recorded run in order through one
 controller instance, so the warm start and the active sets are those of real use. The QPs handed
 to the other solvers are the generated module's own \`qp_data\` at each recorded step (T–SFO MPC: at
 the weights its \`schedule\` chose). Every other solver's answer is checked against the generated
@@ -108,7 +109,8 @@ constraint violation within the solver's tolerance, same status (solved or infea
   row's slack at the answer (the paired product) and their minimum — where the module screens
   its slack checks, screened the same way, with the products of the blocks its screen does not
   pass (their number, like the active set, taken from the module's own answer). "step ÷ floor"
-  is how far the generated step is above it.
+  is how far the generated step is above it. Its loops are those of a plant of one input: the
+  full car has no floor (–), and no rows of random inputs in the iteration counts.
 - The **stage rows** (\`generated … alone\`) time the public pieces one at a time: \`schedule\`,
   \`qp_data\` (the whole \`H\` and a copy of \`A\`, which \`step\` does not form) and \`qp::solve\` (the
   generic entry, which checks and normalizes its rows), so they add up to more than a step.
