@@ -861,8 +861,8 @@ pub mod shared {
             moves[i] = super::clamp_input(INPUT_SCALE[r] * z[i], U_MAX[r]);
         }
         let mut u = [0.0; NU];
-        for r in 0..NU.min(N_MOVES) {
-            u[r] = moves[r];
+        for (slot, first) in u.iter_mut().zip(&moves) {
+            *slot = *first;
         }
         let mut slack = [0.0; N_SLACK];
         let mut softened = false;

@@ -373,8 +373,8 @@ fn rate_consts(m: &MpcIr, tables: &SharedTables) -> Result<TokenStream, CodegenE
             quote! { U_MAX },
             quote! { input.u_prev },
             quote! {
-                for r in 0..NU.min(N_MOVES) {
-                    out.u[r] = out.moves[r];
+                for (slot, first) in out.u.iter_mut().zip(&out.moves) {
+                    *slot = *first;
                 }
             },
         )
