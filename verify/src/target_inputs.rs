@@ -685,10 +685,18 @@ mod tests {
     fn a_car_of_two_inputs_records_every_input_and_replays() {
         let spec = load("spec/half_car.toml");
         let records = record(&spec, 30).unwrap();
-        assert_eq!(records.len(), 3 * spec.simulation.scenarios.len());
-        let decoded = decode(&encode(&records)).unwrap();
-        assert_eq!(decoded, records);
-        assert_eq!(replay_controllers(&spec, &decoded), records.len() * 30);
+        // lqr, mpc, tsfo_mpc and the estimator (two inputs, four sensors) per scenario
+        let scenarios = spec.simulation.scenarios.len();
+        assert_eq!(records.len(), 4 * scenarios);
+        let bytes = encode(&records);
+        let decoded = decode(&bytes).unwrap();
+        assert!(encode(&decoded) == bytes, "the recording round-trips");
+        assert_eq!(replay_controllers(&spec, &decoded), 3 * scenarios * 30);
+        for r in &decoded {
+            if let Steps::Estimator(steps) = &r.steps {
+                assert!(steps.iter().all(|s| s.u_prev.len() == 2 && s.y.len() == 4));
+            }
+        }
         // both actuators act on the bump
         let acts = |input: usize| {
             records.iter().any(|r| match &r.steps {

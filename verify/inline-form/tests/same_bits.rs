@@ -19,15 +19,17 @@ impl Lcg {
 }
 
 /// The `k`-th input of the run: entries of magnitude 1e-3 … 1e3 (scaled by `u_max` for the
-/// previous inputs, one per plant input), every 97th entry NaN and every 89th 1e300.
-fn numbers(rng: &mut Lcg, k: usize, n: usize) -> Vec<f64> {
+/// previous inputs, one per plant input), every `97·rarity`-th entry NaN and every
+/// `89·rarity`-th 1e300 (`rarity` 1 for the quarter cars; more for an input of many numbers,
+/// the cars' previews, so that most steps still solve a QP).
+fn numbers(rng: &mut Lcg, k: usize, n: usize, rarity: usize) -> Vec<f64> {
     let scale = [1e-3, 1e-2, 0.1, 1.0, 1e3][k % 5];
     (0..n)
         .map(|i| {
             let j = k * 7 + i;
-            if j.is_multiple_of(97) {
+            if j.is_multiple_of(97 * rarity) {
                 f64::NAN
-            } else if j.is_multiple_of(89) {
+            } else if j.is_multiple_of(89 * rarity) {
                 1e300
             } else {
                 scale * rng.next()
@@ -61,15 +63,16 @@ macro_rules! compare {
                 .is_some()
             })
             .expect(label);
+        let rarity = ((nx + nu + np) / 16).max(1);
         let mut rng = Lcg(17);
         let mut solved = 0;
         for k in 0..600 {
-            let x = numbers(&mut rng, k, nx);
-            let u: Vec<f64> = numbers(&mut rng, k + 1, nu)
+            let x = numbers(&mut rng, k, nx, rarity);
+            let u: Vec<f64> = numbers(&mut rng, k + 1, nu, rarity)
                 .iter()
                 .map(|v| v * 1e3)
                 .collect();
-            let w = numbers(&mut rng, k + 2, np);
+            let w = numbers(&mut rng, k + 2, np, rarity);
             let conv_a = |v: &[f64]| {
                 v.iter()
                     .map(|&x| synth_runtime::Real::from_f64(x))
