@@ -53,6 +53,9 @@ fn deferred_tables_print_as_the_syntax_tree_does() {
         "spec/vehicle_zoh_f32.toml",
         "spec/vehicle_tuned.toml",
         "spec/examples/state_space.toml",
+        "spec/half_car.toml",
+        "spec/full_car.toml",
+        "spec/full_car_f32.toml",
     ] {
         let spec = spec::load(&root().join(label)).unwrap_or_else(|d| panic!("{d}"));
         let ir = synth::synthesize(&spec, label).unwrap();

@@ -7,7 +7,8 @@
 # clarabel, and DAQP / OSQP when they can be built, on the same recorded QPs, passes interleaved),
 # the iteration counts (verify/bench/benches/iterations.rs), the scaling with the horizon
 # (verify/bench/benches/scaling.rs: step time, tables and synthesis time for Np = 10 … 80, synthesis
-# also at SYNTH_NP, default 300) and, when the ARM tools are installed, the Cortex-M4F code sizes
+# also at SYNTH_NP, default 300), the wall time of `synth build` of the cars
+# (verify/scripts/synth_time.sh) and, when the ARM tools are installed, the Cortex-M4F code sizes
 # (verify/scripts/code_size.sh). The file is written only at the end, from
 # what this run printed, with the machine, its load and the commit beside the numbers.
 #
@@ -54,6 +55,12 @@ if [[ "${SKIP_CODE_SIZE:-0}" != 1 ]] && command -v arm-none-eabi-nm >/dev/null; 
   verify/scripts/code_size.sh >"$tmp/code_size.md"
   code_size="$(cat "$tmp/code_size.md")"
 fi
+# synth build of the cars (the issue's target for the full car: at most 1 s)
+synth_times=""
+for car in spec/half_car.toml spec/full_car.toml spec/full_car_f32.toml; do
+  echo "benchmarks.sh: SPEC=$car verify/scripts/synth_time.sh" >&2
+  synth_times+="$(SPEC="$car" verify/scripts/synth_time.sh 2>/dev/null)"$'\n\n'
+done
 load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
 ticks_after="$(cpu_ticks)"
 steal="not measured (no /proc/stat)"
@@ -135,6 +142,12 @@ HEADER
   echo
   cat "$tmp/scaling.md"
   echo
+  echo "# synth build of the cars"
+  echo
+  echo "Command: \`SPEC=spec/full_car.toml verify/scripts/synth_time.sh\` (and the other two cars): the wall time of"
+  echo "\`synth build SPEC\` (parse, validate, synthesize, emit, format, write), release build."
+  echo
+  echo "$synth_times"
   echo "# Code size on a Cortex-M4F"
   echo
   echo "Command: \`verify/scripts/code_size.sh\` (bytes, \`thumbv7em-none-eabihf\`, release, fat LTO)."

@@ -186,6 +186,9 @@ mod tests {
             "spec/vehicle_zoh_f32.toml",
             "spec/vehicle_tuned.toml",
             "spec/examples/state_space.toml",
+            "spec/half_car.toml",
+            "spec/full_car.toml",
+            "spec/full_car_f32.toml",
         ] {
             let spec = load(rel);
             check_module_matches(&spec).unwrap_or_else(|e| panic!("{rel}: {e}"));
