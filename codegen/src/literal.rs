@@ -71,6 +71,21 @@ pub fn matrix(
     Ok(t.tokens.pop().unwrap_or_default())
 }
 
+/// [`matrix`], never deferred: for a table that is not a constant of its own (a field of a
+/// struct literal, as the estimator's `TABLES`), which [`insert_deferred`] cannot place
+/// (deferred, the whole module fell back to the slow path).
+pub fn matrix_in_place(
+    m: &Matrix,
+    rows: usize,
+    cols: usize,
+    what: &str,
+) -> Result<TokenStream, CodegenError> {
+    let held = DEFERRED.with(|d| d.borrow_mut().take());
+    let out = matrix(m, rows, cols, what);
+    DEFERRED.with(|d| *d.borrow_mut() = held);
+    out
+}
+
 /// `[[[…], …], …]` from matrices of one shape (a basis per weight), each `rows × cols` and
 /// named for errors: tokens, or inside [`deferring`] a placeholder when every one of them is
 /// too long for one line.

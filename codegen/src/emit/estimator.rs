@@ -8,7 +8,7 @@ use quote::quote;
 use super::signal_list;
 use crate::error::CodegenError;
 use crate::ir::{DiscreteModel, EstimatorIr};
-use crate::literal::{float, matrix, size, vector};
+use crate::literal::{float, matrix_in_place as matrix, size, vector};
 
 /// `pub mod estimator { … }` for `model`.
 pub fn module(est: &EstimatorIr, model: &DiscreteModel) -> Result<TokenStream, CodegenError> {
