@@ -7,7 +7,8 @@
 # clarabel, and DAQP / OSQP when they can be built, on the same recorded QPs, passes interleaved),
 # the iteration counts (verify/bench/benches/iterations.rs), the scaling with the horizon
 # (verify/bench/benches/scaling.rs: step time, tables and synthesis time for Np = 10 … 80, synthesis
-# also at SYNTH_NP, default 300) and, when the ARM tools are installed, the Cortex-M4F code sizes
+# also at SYNTH_NP, default 300), the wall time of `synth build` of the cars
+# (verify/scripts/synth_time.sh) and, when the ARM tools are installed, the Cortex-M4F code sizes
 # (verify/scripts/code_size.sh). The file is written only at the end, from
 # what this run printed, with the machine, its load and the commit beside the numbers.
 #
@@ -54,6 +55,12 @@ if [[ "${SKIP_CODE_SIZE:-0}" != 1 ]] && command -v arm-none-eabi-nm >/dev/null; 
   verify/scripts/code_size.sh >"$tmp/code_size.md"
   code_size="$(cat "$tmp/code_size.md")"
 fi
+# synth build of the cars (the issue's target for the full car: at most 1 s)
+synth_times=""
+for car in spec/half_car.toml spec/full_car.toml spec/full_car_f32.toml; do
+  echo "benchmarks.sh: SPEC=$car verify/scripts/synth_time.sh" >&2
+  synth_times+="$(SPEC="$car" verify/scripts/synth_time.sh 2>/dev/null)"$'\n\n'
+done
 load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
 ticks_after="$(cpu_ticks)"
 steal="not measured (no /proc/stat)"
@@ -79,8 +86,9 @@ the same QPs) are what to compare.
 ## What is measured
 
 Every benchmark first runs the closed loop of \`spec/vehicle.toml\` (the paper's settings: Euler,
-hard constraints) and \`spec/vehicle_zoh.toml\` (ZOH, soft constraints, road preview) on their roads
-and records every controller input. It then replays each recorded run in order through one
+hard constraints), \`spec/vehicle_zoh.toml\` (ZOH, soft constraints, road preview) and
+\`spec/full_car.toml\` (four actuators, the wheelbase preview of four roads: its bump and the
+first seed of its random road) on their roads and records every controller input. It then replays each recorded run in order through one
 controller instance, so the warm start and the active sets are those of real use. The QPs handed
 to the other solvers are the generated module's own \`qp_data\` at each recorded step (T–SFO MPC: at
 the weights its \`schedule\` chose). Every other solver's answer is checked against the generated
@@ -108,7 +116,8 @@ constraint violation within the solver's tolerance, same status (solved or infea
   row's slack at the answer (the paired product) and their minimum — where the module screens
   its slack checks, screened the same way, with the products of the blocks its screen does not
   pass (their number, like the active set, taken from the module's own answer). "step ÷ floor"
-  is how far the generated step is above it.
+  is how far the generated step is above it. Its loops are those of a plant of one input: the
+  full car has no floor (–), and no rows of random inputs in the iteration counts.
 - The **stage rows** (\`generated … alone\`) time the public pieces one at a time: \`schedule\`,
   \`qp_data\` (the whole \`H\` and a copy of \`A\`, which \`step\` does not form) and \`qp::solve\` (the
   generic entry, which checks and normalizes its rows), so they add up to more than a step.
@@ -133,6 +142,12 @@ HEADER
   echo
   cat "$tmp/scaling.md"
   echo
+  echo "# synth build of the cars"
+  echo
+  echo "Command: \`SPEC=spec/full_car.toml verify/scripts/synth_time.sh\` (and the other two cars): the wall time of"
+  echo "\`synth build SPEC\` (parse, validate, synthesize, emit, format, write), release build."
+  echo
+  echo "$synth_times"
   echo "# Code size on a Cortex-M4F"
   echo
   echo "Command: \`verify/scripts/code_size.sh\` (bytes, \`thumbv7em-none-eabihf\`, release, fat LTO)."
