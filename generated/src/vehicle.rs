@@ -1291,6 +1291,16 @@ pub mod tsfo_mpc {
     /// No road preview: the gradient has no preview term.
     fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
 
+    /// The step's sums start from zero weights: `H_CONST`, `F_CONST`, and every
+    /// weight's bases added.
+    const WEIGHT_START: [f64; N_WEIGHTS] = [0.0; N_WEIGHTS];
+
+    /// See [`WEIGHT_START`].
+    const H_START: [[f64; N_VAR]; N_VAR] = H_CONST;
+
+    /// No nominal start: the gradient's sum starts at `F_CONST`.
+    fn add_start_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
 
@@ -1432,7 +1442,9 @@ pub mod tsfo_mpc {
 
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`; summed from the start weights `s = WEIGHT_START`, as
+    /// `H = H_START + Σ (q_k − s_k) H_BASIS[k]` and `f = F_CONST + add_start_gradient +
+    /// Σ (q_k − s_k) (…)`, skipping every weight equal to its start.
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
         QpData {
@@ -1448,10 +1460,14 @@ pub mod tsfo_mpc {
         input: &Input,
         weights: &[f64; N_WEIGHTS],
     ) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
-        let mut h = H_CONST;
+        let mut h = H_START;
         let mut f = F_CONST;
+        add_start_gradient(&mut f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
@@ -1483,11 +1499,12 @@ pub mod tsfo_mpc {
         g
     }
 
-    /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
+    /// `(H, f)` for the solver, added to `h` (`H_START`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
-    /// the rows `0..GRADIENT_SPANS[k]`. The skipped terms are exact zeros, so the lower triangle
-    /// and `f` equal those of [`qp_data`] bit for bit.
+    /// the rows `0..GRADIENT_SPANS[k]`, each weight equal to its start skipped as in
+    /// [`qp_data`]. The skipped terms are exact zeros, so the lower triangle and `f` equal those
+    /// of [`qp_data`] bit for bit.
     fn add_solver_cost(
         input: &Input,
         weights: &[f64; N_WEIGHTS],
@@ -1495,7 +1512,10 @@ pub mod tsfo_mpc {
         f: &mut [f64; N_VAR],
     ) {
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 let [lo, hi] = H_SPANS[k][i];
                 for j in lo..hi.min(N_VAR) {
@@ -1503,10 +1523,11 @@ pub mod tsfo_mpc {
                 }
             }
         }
+        add_start_gradient(f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
             let span = GRADIENT_SPANS[k];
-            if span > 0 {
+            if span > 0 && q != 0.0 {
                 let g = gradient_basis(k, input);
                 for i in 0..span.min(N_VAR) {
                     f[i] += q * g[i];
@@ -1575,7 +1596,7 @@ pub mod tsfo_mpc {
             weights: &[f64; N_WEIGHTS],
             data_finite: bool,
         ) -> Output {
-            let mut h = H_CONST;
+            let mut h = H_START;
             let mut f = F_CONST;
             add_solver_cost(input, weights, &mut h, &mut f);
             let mut hf = qp::Factor::UNFACTORED;

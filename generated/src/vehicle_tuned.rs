@@ -2083,7 +2083,7 @@ pub mod tsfo_mpc {
     };
 
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
-    pub const INPUT_LIMIT: f64 = 3.8449296304120097e301f64;
+    pub const INPUT_LIMIT: f64 = 1.6150408341035678e301f64;
 
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
@@ -2553,6 +2553,153 @@ pub mod tsfo_mpc {
         }
     }
 
+    /// The step's sums start from the nominal weights: `H = H_NOMINAL + Σ (q_k − q̄_k) H_k` and the gradient likewise, each weight equal to its nominal value skipped — those `schedule` never moves (q3, qu, qdu) always are.
+    const WEIGHT_START: [f64; N_WEIGHTS] = NOMINAL_WEIGHTS;
+
+    /// Hessian at `NOMINAL_WEIGHTS`: `H_CONST + Σ q̄_k H_BASIS[k]`, summed offline.
+    pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = [
+        [
+            59.43625566412653f64, -12.31467518867184f64, -5.901492950829974f64,
+            -9.706951715105467f64, 0.0f64, 0.0f64,
+        ],
+        [
+            -12.31467518867184f64, 59.29253887969327f64, -12.462501463522417f64,
+            -15.422997515463821f64, 0.0f64, 0.0f64,
+        ],
+        [
+            -5.901492950829974f64, -12.462501463522417f64, 59.145307721168486f64,
+            -27.68518796811946f64, 0.0f64, 0.0f64,
+        ],
+        [
+            -9.706951715105467f64, -15.422997515463821f64, -27.68518796811946f64,
+            289.6446018332924f64, 0.0f64, 0.0f64,
+        ],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 200.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 200.0f64],
+    ];
+
+    /// See [`WEIGHT_START`].
+    const H_START: [[f64; N_VAR]; N_VAR] = H_NOMINAL;
+
+    /// State-to-gradient map `Σ q̄_k Fx_k` at `NOMINAL_WEIGHTS`.
+    pub const FX_NOMINAL: [[f64; NX]; N_VAR] = [
+        [
+            -0.5821695284394186f64, 19.068839162602675f64, -162.61632025068252f64,
+            400.43722596471565f64,
+        ],
+        [
+            4.061037785191065f64, 12.665499393479454f64, -86.13157313526852f64,
+            -346.45458330503584f64,
+        ],
+        [5.304782546525836f64, 3.928536459010524f64, -50.108791132092804f64, -723.5201320076521f64],
+        [
+            -286.85995389463784f64, -17.352430624747246f64, -1285.0782076365294f64,
+            -700.743756648518f64,
+        ],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    ];
+
+    /// Previous-input-to-gradient map `Σ q̄_k Fu_k` at `NOMINAL_WEIGHTS`.
+    pub const FU_NOMINAL: [f64; N_VAR] = [
+        -6.1274120687457e-5f64,
+        0.0f64,
+        0.0f64,
+        0.0f64,
+        0.0f64,
+        0.0f64,
+    ];
+
+    /// Preview-to-gradient map `Σ q̄_k Fw_k` at `NOMINAL_WEIGHTS`, stored by
+    /// column like `FW_BASIS_COLUMNS`.
+    pub const FW_NOMINAL_COLUMNS: [[f64; N_MOVES]; NP] = [
+        [
+            -1.0299588918815248f64, -0.05007632549331719f64, 5.658089142079786f64,
+            10.881433130454516f64,
+        ],
+        [
+            3.840631409699585f64, -1.0921533931446896f64, -0.1137712260377988f64,
+            16.769819099229775f64,
+        ],
+        [4.820601183102546f64, 3.7769587096255135f64, -1.1574516739657392f64, 16.91478960307992f64],
+        [2.9823087445598793f64, 4.759372679197545f64, 3.7140420565207237f64, 16.035062065574184f64],
+        [0.05451229860146907f64, 2.9324105818368413f64, 4.707904717292515f64, 20.01888671309384f64],
+        [
+            -2.473652139492476f64, 0.02779462186871371f64, 2.9045099202138904f64,
+            24.949122592825763f64,
+        ],
+        [
+            -3.8187392699565086f64, -2.467420420588163f64, 0.033483256699619074f64,
+            27.9919261239657f64,
+        ],
+        [
+            -3.9306507482056356f64, -3.7787915170606223f64, -2.4272955814470856f64,
+            28.069336633051243f64,
+        ],
+        [
+            -3.2391816602491974f64, -3.8709867051962976f64, -3.7184730636326178f64,
+            25.629389652382812f64,
+        ],
+        [
+            -2.319282161423157f64, -3.188962958131333f64, -3.8202498289364675f64,
+            21.933805705686755f64,
+        ],
+        [
+            -1.6263557060634846f64, -2.31429195659357f64, -3.1844274613752206f64,
+            18.295538585152148f64,
+        ],
+        [
+            -1.367906323416671f64, -1.6911628560539191f64, -2.381212076470842f64,
+            15.551001669824737f64,
+        ],
+        [
+            -1.503636728078682f64, -1.4937894277671673f64, -1.8208367172978888f64,
+            13.865653763272299f64,
+        ],
+        [
+            -1.826904509700752f64, -1.6330300465003396f64, -1.6275753134251982f64,
+            12.831929112131423f64,
+        ],
+        [
+            -2.076240953344496f64, -1.8578459026257053f64, -1.666762928900724f64,
+            11.753415095868279f64,
+        ],
+        [
+            -2.0410775181354963f64, -1.8965296723446423f64, -1.6766281032601935f64,
+            10.000725245401126f64,
+        ],
+        [
+            -1.6426020187641175f64, -1.5898499940208946f64, -1.4376319182200619f64,
+            7.336682590260487f64,
+        ],
+        [
+            -0.9776210727254844f64, -0.9789828268994276f64, -0.9130056510398439f64,
+            4.115893470403048f64,
+        ],
+        [
+            -0.31091356868901354f64, -0.31919976877902595f64, -0.3060265543331886f64,
+            1.2679736677267894f64,
+        ],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    ];
+
+    /// Rows `0..NOMINAL_GRADIENT_SPAN` hold every nonzero entry of the nominal maps.
+    const NOMINAL_GRADIENT_SPAN: usize = 4;
+
+    /// `f += FU_NOMINAL·u(k−1) + FX_NOMINAL·x (+ FW_NOMINAL·W)`, each entry summed in that
+    /// order, over the rows `0..NOMINAL_GRADIENT_SPAN`.
+    fn add_start_gradient(f: &mut [f64; N_VAR], input: &Input) {
+        let mut g = [0.0; N_VAR];
+        for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+            g[i] = FU_NOMINAL[i] * input.u_prev;
+        }
+        qp::add_leading_rows_times(&FX_NOMINAL, &input.x, &mut g, NOMINAL_GRADIENT_SPAN);
+        qp::add_columns_times(&FW_NOMINAL_COLUMNS, &input.preview, &mut g);
+        for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+            f[i] += g[i];
+        }
+    }
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
 
@@ -2656,7 +2803,9 @@ pub mod tsfo_mpc {
 
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`; summed from the start weights `s = WEIGHT_START`, as
+    /// `H = H_START + Σ (q_k − s_k) H_BASIS[k]` and `f = F_CONST + add_start_gradient +
+    /// Σ (q_k − s_k) (…)`, skipping every weight equal to its start.
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
         QpData {
@@ -2672,10 +2821,14 @@ pub mod tsfo_mpc {
         input: &Input,
         weights: &[f64; N_WEIGHTS],
     ) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
-        let mut h = H_CONST;
+        let mut h = H_START;
         let mut f = F_CONST;
+        add_start_gradient(&mut f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
@@ -2707,11 +2860,12 @@ pub mod tsfo_mpc {
         g
     }
 
-    /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
+    /// `(H, f)` for the solver, added to `h` (`H_START`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
-    /// the rows `0..GRADIENT_SPANS[k]`. The skipped terms are exact zeros, so the lower triangle
-    /// and `f` equal those of [`qp_data`] bit for bit.
+    /// the rows `0..GRADIENT_SPANS[k]`, each weight equal to its start skipped as in
+    /// [`qp_data`]. The skipped terms are exact zeros, so the lower triangle and `f` equal those
+    /// of [`qp_data`] bit for bit.
     fn add_solver_cost(
         input: &Input,
         weights: &[f64; N_WEIGHTS],
@@ -2719,7 +2873,10 @@ pub mod tsfo_mpc {
         f: &mut [f64; N_VAR],
     ) {
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 let [lo, hi] = H_SPANS[k][i];
                 for j in lo..hi.min(N_VAR) {
@@ -2727,10 +2884,11 @@ pub mod tsfo_mpc {
                 }
             }
         }
+        add_start_gradient(f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
             let span = GRADIENT_SPANS[k];
-            if span > 0 {
+            if span > 0 && q != 0.0 {
                 let g = gradient_basis(k, input);
                 for i in 0..span.min(N_VAR) {
                     f[i] += q * g[i];
@@ -2799,7 +2957,7 @@ pub mod tsfo_mpc {
             weights: &[f64; N_WEIGHTS],
             data_finite: bool,
         ) -> Output {
-            let mut h = H_CONST;
+            let mut h = H_START;
             let mut f = F_CONST;
             add_solver_cost(input, weights, &mut h, &mut f);
             let mut hf = qp::Factor::UNFACTORED;

@@ -1355,7 +1355,7 @@ pub mod tsfo_mpc {
     };
 
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
-    pub const INPUT_LIMIT: f64 = 1.491048025985359e303f64;
+    pub const INPUT_LIMIT: f64 = 4.985661258641371e302f64;
 
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [
@@ -1580,6 +1580,80 @@ pub mod tsfo_mpc {
         }
     }
 
+    /// The step's sums start from the nominal weights: `H = H_NOMINAL + Σ (q_k − q̄_k) H_k` and the gradient likewise, each weight equal to its nominal value skipped — those `schedule` never moves (q3, qu, qdu) always are.
+    const WEIGHT_START: [f64; N_WEIGHTS] = NOMINAL_WEIGHTS;
+
+    /// Hessian at `NOMINAL_WEIGHTS`: `H_CONST + Σ q̄_k H_BASIS[k]`, summed offline.
+    pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = [
+        [2.5414621746041632f64, -0.7403731641825194f64, -0.31200530065374305f64, 0.0f64, 0.0f64],
+        [-0.7403731641825194f64, 2.5986125294059383f64, -0.9167077489336102f64, 0.0f64, 0.0f64],
+        [-0.31200530065374305f64, -0.9167077489336104f64, 8.656978257418292f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 2000.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64, 2000.0f64],
+    ];
+
+    /// See [`WEIGHT_START`].
+    const H_START: [[f64; N_VAR]; N_VAR] = H_NOMINAL;
+
+    /// State-to-gradient map `Σ q̄_k Fx_k` at `NOMINAL_WEIGHTS`.
+    pub const FX_NOMINAL: [[f64; NX]; N_VAR] = [
+        [
+            -0.6337767280095409f64, 0.6434079911053325f64, -7.816377685512158f64,
+            13.746464285084217f64,
+        ],
+        [
+            -0.6157997293630478f64, 0.4409465217220334f64, -5.846085196755676f64,
+            -11.976856268682134f64,
+        ],
+        [
+            -7.456115850748347f64, -0.4711167635017208f64, -47.50939701134112f64,
+            -51.907708693166555f64,
+        ],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+        [0.0f64, 0.0f64, 0.0f64, 0.0f64],
+    ];
+
+    /// Previous-input-to-gradient map `Σ q̄_k Fu_k` at `NOMINAL_WEIGHTS`.
+    pub const FU_NOMINAL: [f64; N_VAR] = [
+        -8.13050207732551e-5f64,
+        0.0f64,
+        0.0f64,
+        0.0f64,
+        0.0f64,
+    ];
+
+    /// Preview-to-gradient map `Σ q̄_k Fw_k` at `NOMINAL_WEIGHTS`, stored by
+    /// column like `FW_BASIS_COLUMNS`.
+    pub const FW_NOMINAL_COLUMNS: [[f64; N_MOVES]; NP] = [
+        [-0.030024527696333632f64, -0.0031638009940498655f64, 0.6085173183065707f64],
+        [0.1442782605669414f64, -0.0378442834827483f64, 0.668168220400312f64],
+        [0.17403086146473942f64, 0.13411883136471428f64, 0.750031450342209f64],
+        [0.09609790856523065f64, 0.16334918870764134f64, 1.034660569906252f64],
+        [-0.020361499959835862f64, 0.09215886669017515f64, 1.312514844052816f64],
+        [-0.10950381233354355f64, -0.006598277573285563f64, 1.394403097199831f64],
+        [-0.13421090506358346f64, -0.06933776680840238f64, 1.185764751609008f64],
+        [-0.09655227366490353f64, -0.06977559534543325f64, 0.7345466866550879f64],
+        [-0.033385274974502784f64, -0.02805395491759693f64, 0.2386256757779772f64],
+        [0.0f64, 0.0f64, 0.0f64],
+    ];
+
+    /// Rows `0..NOMINAL_GRADIENT_SPAN` hold every nonzero entry of the nominal maps.
+    const NOMINAL_GRADIENT_SPAN: usize = 3;
+
+    /// `f += FU_NOMINAL·u(k−1) + FX_NOMINAL·x (+ FW_NOMINAL·W)`, each entry summed in that
+    /// order, over the rows `0..NOMINAL_GRADIENT_SPAN`.
+    fn add_start_gradient(f: &mut [f64; N_VAR], input: &Input) {
+        let mut g = [0.0; N_VAR];
+        for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+            g[i] = FU_NOMINAL[i] * input.u_prev;
+        }
+        qp::add_leading_rows_times(&FX_NOMINAL, &input.x, &mut g, NOMINAL_GRADIENT_SPAN);
+        qp::add_columns_times(&FW_NOMINAL_COLUMNS, &input.preview, &mut g);
+        for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+            f[i] += g[i];
+        }
+    }
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f64; NX] = [0.0f64, 0.0f64, 1.0f64, 0.0f64];
 
@@ -1683,7 +1757,9 @@ pub mod tsfo_mpc {
 
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`; summed from the start weights `s = WEIGHT_START`, as
+    /// `H = H_START + Σ (q_k − s_k) H_BASIS[k]` and `f = F_CONST + add_start_gradient +
+    /// Σ (q_k − s_k) (…)`, skipping every weight equal to its start.
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
         QpData {
@@ -1699,10 +1775,14 @@ pub mod tsfo_mpc {
         input: &Input,
         weights: &[f64; N_WEIGHTS],
     ) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
-        let mut h = H_CONST;
+        let mut h = H_START;
         let mut f = F_CONST;
+        add_start_gradient(&mut f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
@@ -1734,11 +1814,12 @@ pub mod tsfo_mpc {
         g
     }
 
-    /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
+    /// `(H, f)` for the solver, added to `h` (`H_START`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
-    /// the rows `0..GRADIENT_SPANS[k]`. The skipped terms are exact zeros, so the lower triangle
-    /// and `f` equal those of [`qp_data`] bit for bit.
+    /// the rows `0..GRADIENT_SPANS[k]`, each weight equal to its start skipped as in
+    /// [`qp_data`]. The skipped terms are exact zeros, so the lower triangle and `f` equal those
+    /// of [`qp_data`] bit for bit.
     fn add_solver_cost(
         input: &Input,
         weights: &[f64; N_WEIGHTS],
@@ -1746,7 +1827,10 @@ pub mod tsfo_mpc {
         f: &mut [f64; N_VAR],
     ) {
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 let [lo, hi] = H_SPANS[k][i];
                 for j in lo..hi.min(N_VAR) {
@@ -1754,10 +1838,11 @@ pub mod tsfo_mpc {
                 }
             }
         }
+        add_start_gradient(f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
             let span = GRADIENT_SPANS[k];
-            if span > 0 {
+            if span > 0 && q != 0.0 {
                 let g = gradient_basis(k, input);
                 for i in 0..span.min(N_VAR) {
                     f[i] += q * g[i];
@@ -1826,7 +1911,7 @@ pub mod tsfo_mpc {
             weights: &[f64; N_WEIGHTS],
             data_finite: bool,
         ) -> Output {
-            let mut h = H_CONST;
+            let mut h = H_START;
             let mut f = F_CONST;
             add_solver_cost(input, weights, &mut h, &mut f);
             let mut hf = qp::Factor::UNFACTORED;

@@ -1243,7 +1243,7 @@ pub mod tsfo_mpc {
     };
 
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
-    pub const INPUT_LIMIT: f32 = 2.82238e33f32;
+    pub const INPUT_LIMIT: f32 = 9.437276e32f32;
 
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f32; N_VAR]; N_VAR] = [
@@ -1423,6 +1423,71 @@ pub mod tsfo_mpc {
         }
     }
 
+    /// The step's sums start from the nominal weights: `H = H_NOMINAL + Σ (q_k − q̄_k) H_k` and the gradient likewise, each weight equal to its nominal value skipped — those `schedule` never moves (q3, qu, qdu) always are.
+    const WEIGHT_START: [f32; N_WEIGHTS] = NOMINAL_WEIGHTS;
+
+    /// Hessian at `NOMINAL_WEIGHTS`: `H_CONST + Σ q̄_k H_BASIS[k]`, summed offline.
+    pub const H_NOMINAL: [[f32; N_VAR]; N_VAR] = [
+        [2.5414622f32, -0.74037313f32, -0.3120053f32, 0.0f32, 0.0f32],
+        [-0.74037313f32, 2.5986125f32, -0.91670775f32, 0.0f32, 0.0f32],
+        [-0.3120053f32, -0.91670775f32, 8.656979f32, 0.0f32, 0.0f32],
+        [0.0f32, 0.0f32, 0.0f32, 2000.0f32, 0.0f32],
+        [0.0f32, 0.0f32, 0.0f32, 0.0f32, 2000.0f32],
+    ];
+
+    /// See [`WEIGHT_START`].
+    const H_START: [[f32; N_VAR]; N_VAR] = H_NOMINAL;
+
+    /// State-to-gradient map `Σ q̄_k Fx_k` at `NOMINAL_WEIGHTS`.
+    pub const FX_NOMINAL: [[f32; NX]; N_VAR] = [
+        [-0.6337767f32, 0.643408f32, -7.8163776f32, 13.746465f32],
+        [-0.6157997f32, 0.44094652f32, -5.846085f32, -11.976856f32],
+        [-7.4561157f32, -0.47111675f32, -47.509396f32, -51.907707f32],
+        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
+        [0.0f32, 0.0f32, 0.0f32, 0.0f32],
+    ];
+
+    /// Previous-input-to-gradient map `Σ q̄_k Fu_k` at `NOMINAL_WEIGHTS`.
+    pub const FU_NOMINAL: [f32; N_VAR] = [
+        -8.130502e-5f32,
+        0.0f32,
+        0.0f32,
+        0.0f32,
+        0.0f32,
+    ];
+
+    /// Preview-to-gradient map `Σ q̄_k Fw_k` at `NOMINAL_WEIGHTS`, stored by
+    /// column like `FW_BASIS_COLUMNS`.
+    pub const FW_NOMINAL_COLUMNS: [[f32; N_MOVES]; NP] = [
+        [-0.030024529f32, -0.003163801f32, 0.6085173f32],
+        [0.14427826f32, -0.03784428f32, 0.66816825f32],
+        [0.17403086f32, 0.13411883f32, 0.7500315f32],
+        [0.09609791f32, 0.16334918f32, 1.0346606f32],
+        [-0.0203615f32, 0.09215887f32, 1.3125149f32],
+        [-0.10950381f32, -0.0065982775f32, 1.3944031f32],
+        [-0.1342109f32, -0.06933777f32, 1.1857648f32],
+        [-0.096552275f32, -0.069775596f32, 0.73454666f32],
+        [-0.033385277f32, -0.028053954f32, 0.23862568f32],
+        [0.0f32, 0.0f32, 0.0f32],
+    ];
+
+    /// Rows `0..NOMINAL_GRADIENT_SPAN` hold every nonzero entry of the nominal maps.
+    const NOMINAL_GRADIENT_SPAN: usize = 3;
+
+    /// `f += FU_NOMINAL·u(k−1) + FX_NOMINAL·x (+ FW_NOMINAL·W)`, each entry summed in that
+    /// order, over the rows `0..NOMINAL_GRADIENT_SPAN`.
+    fn add_start_gradient(f: &mut [f32; N_VAR], input: &Input) {
+        let mut g = [0.0; N_VAR];
+        for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+            g[i] = FU_NOMINAL[i] * input.u_prev;
+        }
+        qp::add_leading_rows_times(&FX_NOMINAL, &input.x, &mut g, NOMINAL_GRADIENT_SPAN);
+        qp::add_columns_times(&FW_NOMINAL_COLUMNS, &input.preview, &mut g);
+        for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+            f[i] += g[i];
+        }
+    }
+
     /// Output row `c` of the table-row signal `susp_defl`: `e = c·x + d·u(k−1)`.
     pub const ROW_C: [f32; NX] = [0.0f32, 0.0f32, 1.0f32, 0.0f32];
 
@@ -1521,7 +1586,9 @@ pub mod tsfo_mpc {
 
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
-    /// `b = B_CONST + BX·x (+ BW·W)`.
+    /// `b = B_CONST + BX·x (+ BW·W)`; summed from the start weights `s = WEIGHT_START`, as
+    /// `H = H_START + Σ (q_k − s_k) H_BASIS[k]` and `f = F_CONST + add_start_gradient +
+    /// Σ (q_k − s_k) (…)`, skipping every weight equal to its start.
     pub fn qp_data(input: &Input, weights: &[f32; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
         QpData {
@@ -1537,10 +1604,14 @@ pub mod tsfo_mpc {
         input: &Input,
         weights: &[f32; N_WEIGHTS],
     ) -> ([[f32; N_VAR]; N_VAR], [f32; N_VAR]) {
-        let mut h = H_CONST;
+        let mut h = H_START;
         let mut f = F_CONST;
+        add_start_gradient(&mut f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
@@ -1572,11 +1643,12 @@ pub mod tsfo_mpc {
         g
     }
 
-    /// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
+    /// `(H, f)` for the solver, added to `h` (`H_START`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
-    /// the rows `0..GRADIENT_SPANS[k]`. The skipped terms are exact zeros, so the lower triangle
-    /// and `f` equal those of [`qp_data`] bit for bit.
+    /// the rows `0..GRADIENT_SPANS[k]`, each weight equal to its start skipped as in
+    /// [`qp_data`]. The skipped terms are exact zeros, so the lower triangle and `f` equal those
+    /// of [`qp_data`] bit for bit.
     fn add_solver_cost(
         input: &Input,
         weights: &[f32; N_WEIGHTS],
@@ -1584,7 +1656,10 @@ pub mod tsfo_mpc {
         f: &mut [f32; N_VAR],
     ) {
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
+            if q == 0.0 {
+                continue;
+            }
             for i in 0..N_VAR {
                 let [lo, hi] = H_SPANS[k][i];
                 for j in lo..hi.min(N_VAR) {
@@ -1592,10 +1667,11 @@ pub mod tsfo_mpc {
                 }
             }
         }
+        add_start_gradient(f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k];
+            let q = weights[k] - WEIGHT_START[k];
             let span = GRADIENT_SPANS[k];
-            if span > 0 {
+            if span > 0 && q != 0.0 {
                 let g = gradient_basis(k, input);
                 for i in 0..span.min(N_VAR) {
                     f[i] += q * g[i];
@@ -1664,7 +1740,7 @@ pub mod tsfo_mpc {
             weights: &[f32; N_WEIGHTS],
             data_finite: bool,
         ) -> Output {
-            let mut h = H_CONST;
+            let mut h = H_START;
             let mut f = F_CONST;
             add_solver_cost(input, weights, &mut h, &mut f);
             let mut hf = qp::Factor::UNFACTORED;

@@ -175,7 +175,9 @@ pub fn operations(m: &MpcIr) -> u64 {
         .fw_basis
         .first()
         .map_or(1, |fw| (fw.cols as u64 / (np.max(1))).max(1));
-    2 * (np + 2) * (nx + 1 + nd) * (nw + 1)
+    // the nominal start's sum counts as one weight more (its tables summed offline, rounded)
+    let start = u64::from(crate::nominal::starts_from_nominal(m));
+    2 * (np + 2) * (nx + 1 + nd) * (nw + 1 + start)
 }
 
 /// Bounds of the entries of `b = B_CONST + BX·x (+ BW·W) (+ BU·u(k−1))` as the module
@@ -263,17 +265,26 @@ pub fn fixed_gradient(m: &MpcIr, cost: &FixedCost) -> Vec<Affine> {
         .collect()
 }
 
-/// Bounds of the entries of a scheduled controller's `f = F_CONST + Σ q_k (FX_k·x +
-/// FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`.
+/// Bounds of the entries of a scheduled controller's `f = F_CONST (+ G̅·v) + Σ (q_k − s_k)
+/// (FX_k·x + FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`, as the module sums
+/// it: from the start weights `s` ([`crate::nominal::start_weights`]; zero, or the nominal
+/// ones with their map `G̅ = Σ s_k G_k` bounded by `Σ |s_k| |G_k|`), each weight adding
+/// `|q_k − s_k| ≤ weights[k] + |s_k|` times its basis — none for a weight `schedule` leaves
+/// at its start (its difference is an exact zero, skipped).
 pub fn scheduled_gradient(m: &MpcIr, weights: &[f64]) -> Vec<Affine> {
+    let start = crate::nominal::start_weights(m);
+    let scheduled = crate::nominal::scheduled_weights(m);
+    let moves = |k: usize| !crate::nominal::starts_from_nominal(m) || scheduled.contains(&k);
     (0..m.n_var)
         .map(|i| Affine {
             constant: entry(&m.f_const, i, 0).abs(),
             gain: (0..m.weight_names.len())
                 .map(|k| {
                     let q = weights.get(k).copied().unwrap_or(f64::NAN);
+                    let s = start.get(k).copied().unwrap_or(f64::NAN).abs();
+                    let factor = if moves(k) { q + s + s } else { s };
                     match (m.fx_basis.get(k), m.fu_basis.get(k), m.fw_basis.get(k)) {
-                        (Some(fx), Some(fu), Some(fw)) => q * gradient_gain(m, fx, fu, fw, i),
+                        (Some(fx), Some(fu), Some(fw)) => factor * gradient_gain(m, fx, fu, fw, i),
                         _ => f64::NAN,
                     }
                 })

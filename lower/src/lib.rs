@@ -18,6 +18,7 @@ mod error;
 pub mod free_response;
 pub mod input_limit;
 pub mod ir;
+pub mod nominal;
 pub mod pairing;
 pub mod slack_screen;
 pub mod sparsity;
@@ -148,17 +149,20 @@ fn difference(a: &Lowered, b: &Lowered) -> Option<String> {
                     gradient_spans: s,
                     fw_basis_columns: w,
                     fw_of_weight: o,
+                    nominal: n,
                 },
                 CostTables::Scheduled {
                     h_spans: i,
                     gradient_spans: t,
                     fw_basis_columns: v,
                     fw_of_weight: p,
+                    nominal: r,
                 },
             ) => named(&item("H_SPANS"), h == i)
                 .or_else(|| named(&item("GRADIENT_SPANS"), s == t))
                 .or_else(|| named(&item("FW_BASIS_COLUMNS"), w == v))
-                .or_else(|| named(&item("FW_OF_WEIGHT"), o == p)),
+                .or_else(|| named(&item("FW_OF_WEIGHT"), o == p))
+                .or_else(|| named(&item("H_NOMINAL"), n == r)),
             _ => Some(item("cost")),
         };
         if cost.is_some() {
@@ -286,11 +290,33 @@ fn scheduled(
     let gradient_spans = (0..m.weight_names.len())
         .map(|k| gradient_span(m, &m.fx_basis[k], &m.fu_basis[k], &m.fw_basis[k]))
         .collect();
+    let nominal = if nominal::starts_from_nominal(m) {
+        let label = format!("{}::FW_NOMINAL_COLUMNS", m.module_name());
+        let mut columns_error = None;
+        let cost = nominal::nominal_cost(m, preview_width(m, model), |fw| {
+            by_column(m, model, fw, &label)
+                .map_err(|e| columns_error = Some(e))
+                .ok()
+        });
+        if let Some(e) = columns_error {
+            return Err(e);
+        }
+        let Some(cost) = cost else {
+            return Err(LowerError::Invalid(format!(
+                "{}: the cost bases do not have the sizes of the layout",
+                m.module_name()
+            )));
+        };
+        Some(Box::new(cost))
+    } else {
+        None
+    };
     Ok(CostTables::Scheduled {
         h_spans,
         gradient_spans,
         fw_basis_columns,
         fw_of_weight,
+        nominal,
     })
 }
 
@@ -445,9 +471,23 @@ pub fn step_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<Vec<Table
                 gradient_spans,
                 fw_basis_columns,
                 fw_of_weight,
+                nominal,
             },
         ) => {
-            add(&item("H_CONST"), count(&m.h_const), 0);
+            match nominal {
+                // the step starts from H_NOMINAL (H_CONST is not read) and the nominal maps
+                Some(n) => {
+                    add(&item("H_NOMINAL"), count(&n.h), 0);
+                    add(&item("FX_NOMINAL"), count(&n.fx), 0);
+                    add(&item("FU_NOMINAL"), count(&n.fu), 0);
+                    add(
+                        &item("FW_NOMINAL_COLUMNS"),
+                        n.fw_columns.as_ref().map_or(0, count),
+                        0,
+                    );
+                }
+                None => add(&item("H_CONST"), count(&m.h_const), 0),
+            }
             add(&item("H_BASIS"), m.h_basis.iter().map(count).sum(), 0);
             add(
                 &item("H_SPANS"),

@@ -8,6 +8,7 @@ use serde::Serialize;
 use crate::free_response::FreeResponse;
 use crate::input_limit::Proof;
 use crate::ir::{ControllerKind, Matrix};
+use crate::nominal::NominalCost;
 
 /// What one emitted file holds beyond its IR.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -107,6 +108,11 @@ pub enum CostTables {
         /// `FW_OF_WEIGHT` (with road preview, else empty): the `fw_basis_columns` entry of
         /// each weight, `None` where its basis is zero.
         fw_of_weight: Vec<Option<usize>>,
+        /// The cost at the nominal weights each step starts from (`H_NOMINAL`,
+        /// `FX_NOMINAL`, …; [`crate::nominal`]), when at least two weights stay nominal
+        /// under `schedule`; `None`: the step starts from `H_CONST`.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        nominal: Option<Box<NominalCost>>,
     },
 }
 

@@ -97,6 +97,9 @@ pub struct Dimensions {
     pub feedthrough: bool,
     /// Whether the weights are scheduled at run time (cost bases emitted).
     pub scheduled: bool,
+    /// Weights the fuzzy layer moves (each once): with two or more others, a scheduled
+    /// controller also holds the cost at the nominal weights (`lower::nominal`).
+    pub n_scheduled_weights: u64,
     /// Plant inputs `NU` (with several, `U_MAX` and `INPUT_SCALE` are tables).
     pub n_inputs: u64,
 }
@@ -205,6 +208,7 @@ impl Dimensions {
                     .iter()
                     .any(|&v| v != 0.0),
             scheduled: m.fuzzy().is_some(),
+            n_scheduled_weights: lower::nominal::scheduled_weights(m).len() as u64,
             n_inputs: m.n_inputs as u64,
         }
     }
@@ -273,7 +277,17 @@ impl Dimensions {
             };
             // H_SPANS (two per row of each basis) and GRADIENT_SPANS (one per weight)
             let spans = USIZE * self.n_weights * (2 * nv + 1);
-            (nv * nv + nv + bases + fw, indices + fw_of_weight + spans)
+            // started from the nominal weights: H_NOMINAL (in H_CONST's place), FX_NOMINAL,
+            // FU_NOMINAL, FW_NOMINAL_COLUMNS
+            let nominal = if self.n_weights >= self.n_scheduled_weights + 2 {
+                nv * nx + nv * nu + self.n_moves * npw
+            } else {
+                0
+            };
+            (
+                nv * nv + nv + bases + fw + nominal,
+                indices + fw_of_weight + spans,
+            )
         } else {
             let (h_and_factor, h_d_inv, f_const) = (2 * nv * nv, nv, nv);
             let fu = nv * self.n_inputs.max(1);
@@ -347,6 +361,7 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
                     .is_some_and(|row| row.iter().any(|&v| v != 0.0))
             }),
         scheduled: false,
+        n_scheduled_weights: 0,
         n_inputs: inputs as u64,
     };
     let mut out = Vec::new();
@@ -355,7 +370,22 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
     }
     if let Some(t) = &spec.controllers.tsfo_mpc {
         let scheduled = t.fuzzy && spec.fuzzy.is_some();
-        out.push(("tsfo_mpc", Dimensions { scheduled, ..base }));
+        let mut moved: Vec<spec::Weight> = spec
+            .fuzzy
+            .iter()
+            .flat_map(|f| f.tables.iter().map(|t| t.weight))
+            .collect();
+        moved.sort_unstable();
+        moved.dedup();
+        let n_scheduled_weights = if scheduled { moved.len() as u64 } else { 0 };
+        out.push((
+            "tsfo_mpc",
+            Dimensions {
+                scheduled,
+                n_scheduled_weights,
+                ..base
+            },
+        ));
     }
     out
 }

@@ -53,8 +53,14 @@ fn table_bytes(file: &syn::File, name: &str, float: u64) -> u64 {
             && c.expr.to_token_stream().to_string() == "true")
     });
     let recursion = ["PRED_A", "PRED_F", "BOUND_C"];
+    // a step started from the nominal weights reads `H_NOMINAL`, not `H_CONST` (`qp_data`'s
+    // docs name it)
+    let from_nominal = items
+        .iter()
+        .any(|item| matches!(item, syn::Item::Const(c) if c.ident == "H_NOMINAL"));
     while let Some(item) = items.pop() {
         match item {
+            syn::Item::Const(c) if from_nominal && c.ident == "H_CONST" => {}
             // `A` itself is read by `qp_data` only, and `A_HAT` by nothing (`step` reads it in
             // its paired form, `PAIR_MOVES` and `SLACK_PART`), so they are not in the
             // footprint of a controller that steps

@@ -15,7 +15,9 @@ use spec::*;
 use synth::ir::{Ir, Weighting};
 
 /// Designs with and without preview and soft constraints, at horizons whose bounds move by
-/// tables (10) and by the recursion (30, with preview).
+/// tables (10) and by the recursion (30, with preview), the fuzzy layer scheduling four of
+/// the five weights or (its first two tables only) two, whose T–S controller then starts
+/// from the nominal weights.
 fn designs() -> Vec<(String, Ir)> {
     let mut out = Vec::new();
     for preview in [false, true] {
@@ -24,6 +26,12 @@ fn designs() -> Vec<(String, Ir)> {
                 let mut s = paper_spec();
                 s.mpc.road_preview = preview;
                 s.mpc.np = np;
+                let two_tables = np == 30;
+                if two_tables {
+                    if let Some(f) = &mut s.fuzzy {
+                        f.tables.truncate(2);
+                    }
+                }
                 if soft {
                     for c in &mut s.mpc.constraints.outputs {
                         c.softness = Softness::Soft {
@@ -32,7 +40,8 @@ fn designs() -> Vec<(String, Ir)> {
                         };
                     }
                 }
-                let label = format!("preview {preview} soft {soft} Np {np}");
+                let label =
+                    format!("preview {preview} soft {soft} Np {np} two tables {two_tables}");
                 out.push((label, synth::synthesize(&s, "test.toml").unwrap()));
             }
         }
@@ -155,8 +164,18 @@ fn the_module_prints_the_lowered_tables() {
                     h_spans,
                     gradient_spans,
                     fw_basis_columns,
+                    nominal,
                     ..
                 } => {
+                    if let Some(n) = nominal {
+                        assert_eq!(constant(&file, name, "H_NOMINAL"), n.h.data, "{label}");
+                        assert_eq!(constant(&file, name, "FX_NOMINAL"), n.fx.data, "{label}");
+                        assert_eq!(constant(&file, name, "FU_NOMINAL"), n.fu.data, "{label}");
+                        if let Some(fw) = &n.fw_columns {
+                            let emitted = constant(&file, name, "FW_NOMINAL_COLUMNS");
+                            assert_eq!(emitted, fw.data, "{label}");
+                        }
+                    }
                     assert_eq!(constant(&file, name, "H_SPANS"), spans_flat(h_spans));
                     let spans: Vec<f64> = gradient_spans.iter().map(|&s| s as f64).collect();
                     assert_eq!(constant(&file, name, "GRADIENT_SPANS"), spans, "{label}");
@@ -244,8 +263,10 @@ fn the_lowered_tables_mean_what_they_say() {
                         gradient_spans,
                         fw_basis_columns,
                         fw_of_weight,
+                        nominal,
                     },
                 ) => {
+                    check_nominal(m, nominal.as_deref(), &label);
                     for (k, spans) in h_spans.iter().enumerate() {
                         for (i, [lo, hi]) in spans.iter().enumerate() {
                             let row = &m.h_basis[k].row(i)[..=i];
@@ -281,6 +302,62 @@ fn the_lowered_tables_mean_what_they_say() {
                 _ => panic!("{label}: the cost tables are not the controller's"),
             }
         }
+    }
+}
+
+/// The nominal start: present exactly when two or more weights stay nominal under the fuzzy
+/// layer, its tables the cost at the nominal weights (each entry against the bases summed
+/// here, 1e-12), its span covering every nonzero row.
+fn check_nominal(m: &synth::ir::MpcIr, nominal: Option<&lower::nominal::NominalCost>, label: &str) {
+    let mut scheduled: Vec<usize> = m
+        .fuzzy()
+        .map(|f| f.tables.iter().map(|t| t.weight).collect())
+        .unwrap_or_default();
+    scheduled.sort_unstable();
+    scheduled.dedup();
+    let folds = m.weight_names.len() >= scheduled.len() + 2;
+    assert_eq!(nominal.is_some(), folds, "{label}: nominal start");
+    let Some(n) = nominal else { return };
+    let sum = |start: Option<&synth::ir::Matrix>, bases: &[synth::ir::Matrix], i: usize| -> f64 {
+        let mut v = start.map_or(0.0, |s| s.data[i]);
+        for (b, q) in bases.iter().zip(&m.nominal_weights) {
+            v += q * b.data[i];
+        }
+        v
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+    for i in 0..n.h.data.len() {
+        assert!(
+            close(n.h.data[i], sum(Some(&m.h_const), &m.h_basis, i)),
+            "{label} H {i}"
+        );
+    }
+    for i in 0..n.fx.data.len() {
+        assert!(
+            close(n.fx.data[i], sum(None, &m.fx_basis, i)),
+            "{label} FX {i}"
+        );
+    }
+    for i in 0..n.fu.data.len() {
+        assert!(
+            close(n.fu.data[i], sum(None, &m.fu_basis, i)),
+            "{label} FU {i}"
+        );
+    }
+    if m.preview {
+        let fw = n.fw_columns.as_ref().expect("preview columns");
+        for col in 0..fw.rows {
+            for i in 0..m.n_moves {
+                let full = sum(None, &m.fw_basis, i * m.fw_basis[0].cols + col);
+                assert!(close(fw.get(col, i), full), "{label} FW {col} {i}");
+            }
+        }
+    }
+    for i in n.gradient_span..m.n_var {
+        assert!(
+            n.fx.row(i).iter().chain(n.fu.row(i)).all(|&v| v == 0.0),
+            "{label} span"
+        );
     }
 }
 

@@ -14,6 +14,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 use lower::input_limit::Proof;
+use lower::nominal::NominalCost;
 use lower::{ControllerTables, CostTables};
 
 use super::{doc_lines, fuzzy, ident, inner_doc_lines, shared, sparsity, template};
@@ -221,6 +222,7 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
         gradient_spans,
         fw_basis_columns,
         fw_of_weight,
+        nominal,
     } = cost
     else {
         return Err(CodegenError::Invalid(format!(
@@ -332,6 +334,7 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
             fn add_preview_to_gradient(_g: &mut [f64; N_VAR], _k: usize, _input: &Input) {}
         }
     };
+    let start = start(m, nominal.as_deref())?;
     let h_spans = h_spans.iter().map(|spans| sparsity::spans_literal(spans));
     let gradient_spans = gradient_spans.iter().copied().map(size);
     let schedule = fuzzy::layer(m)?;
@@ -360,8 +363,114 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
         pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = #fx;
         #fu_basis
         #preview
+        #start
 
         #schedule
         #logic
+    })
+}
+
+/// Where the step's sums start (`lower::nominal`): `WEIGHT_START`, `H_START` and
+/// `add_start_gradient` — the nominal weights and their cost, or zero and `H_CONST`.
+fn start(m: &MpcIr, nominal: Option<&NominalCost>) -> Result<TokenStream, CodegenError> {
+    let Some(n) = nominal else {
+        return Ok(quote! {
+            /// The step's sums start from zero weights: `H_CONST`, `F_CONST`, and every
+            /// weight's bases added.
+            const WEIGHT_START: [f64; N_WEIGHTS] = [0.0; N_WEIGHTS];
+            /// See [`WEIGHT_START`].
+            const H_START: [[f64; N_VAR]; N_VAR] = H_CONST;
+            /// No nominal start: the gradient's sum starts at `F_CONST`.
+            fn add_start_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
+        });
+    };
+    let nv = m.n_var;
+    let what = |s: &str| format!("{}::{s}", m.module_name());
+    let h = matrix(&n.h, nv, nv, &what("H_NOMINAL"))?;
+    let fx = matrix(&n.fx, nv, m.nx, &what("FX_NOMINAL"))?;
+    let (fu, fu_type, fu_product) = if m.n_inputs == 1 {
+        (
+            column(&n.fu, nv, &what("FU_NOMINAL"))?,
+            quote! { [f64; N_VAR] },
+            quote! {
+                for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+                    g[i] = FU_NOMINAL[i] * input.u_prev;
+                }
+            },
+        )
+    } else {
+        (
+            matrix(&n.fu, nv, m.n_inputs, &what("FU_NOMINAL"))?,
+            quote! { [[f64; NU]; N_VAR] },
+            quote! {
+                qp::add_leading_rows_times(&FU_NOMINAL, &input.u_prev, &mut g, NOMINAL_GRADIENT_SPAN);
+            },
+        )
+    };
+    let (fw_item, fw_product) = match &n.fw_columns {
+        Some(columns) => {
+            let layout = shared::PreviewLayout::of_controller(m);
+            let len = layout.len_tokens();
+            let fw = matrix(
+                columns,
+                m.np * layout.nd,
+                m.n_moves,
+                &what("FW_NOMINAL_COLUMNS"),
+            )?;
+            (
+                quote! {
+                    /// Preview-to-gradient map `Σ q̄_k Fw_k` at `NOMINAL_WEIGHTS`, stored by
+                    /// column like `FW_BASIS_COLUMNS`.
+                    pub const FW_NOMINAL_COLUMNS: [[f64; N_MOVES]; #len] = #fw;
+                },
+                quote! {
+                    qp::add_columns_times(&FW_NOMINAL_COLUMNS, &input.preview, &mut g);
+                },
+            )
+        }
+        None => (TokenStream::new(), TokenStream::new()),
+    };
+    let span = size(n.gradient_span);
+    let unscheduled: Vec<&str> = {
+        let scheduled = lower::nominal::scheduled_weights(m);
+        m.weight_names
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !scheduled.contains(k))
+            .map(|(_, name)| name.as_str())
+            .collect()
+    };
+    let doc = doc_lines(&format!(
+        "The step's sums start from the nominal weights: `H = H_NOMINAL + Σ (q_k − q̄_k) H_k` \
+         and the gradient likewise, each weight equal to its nominal value skipped — those \
+         `schedule` never moves ({}) always are.",
+        unscheduled.join(", ")
+    ));
+    Ok(quote! {
+        #doc
+        const WEIGHT_START: [f64; N_WEIGHTS] = NOMINAL_WEIGHTS;
+        /// Hessian at `NOMINAL_WEIGHTS`: `H_CONST + Σ q̄_k H_BASIS[k]`, summed offline.
+        pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = #h;
+        /// See [`WEIGHT_START`].
+        const H_START: [[f64; N_VAR]; N_VAR] = H_NOMINAL;
+        /// State-to-gradient map `Σ q̄_k Fx_k` at `NOMINAL_WEIGHTS`.
+        pub const FX_NOMINAL: [[f64; NX]; N_VAR] = #fx;
+        /// Previous-input-to-gradient map `Σ q̄_k Fu_k` at `NOMINAL_WEIGHTS`.
+        pub const FU_NOMINAL: #fu_type = #fu;
+        #fw_item
+        /// Rows `0..NOMINAL_GRADIENT_SPAN` hold every nonzero entry of the nominal maps.
+        const NOMINAL_GRADIENT_SPAN: usize = #span;
+
+        /// `f += FU_NOMINAL·u(k−1) + FX_NOMINAL·x (+ FW_NOMINAL·W)`, each entry summed in that
+        /// order, over the rows `0..NOMINAL_GRADIENT_SPAN`.
+        fn add_start_gradient(f: &mut [f64; N_VAR], input: &Input) {
+            let mut g = [0.0; N_VAR];
+            #fu_product
+            qp::add_leading_rows_times(&FX_NOMINAL, &input.x, &mut g, NOMINAL_GRADIENT_SPAN);
+            #fw_product
+            for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+                f[i] += g[i];
+            }
+        }
     })
 }

@@ -196,6 +196,8 @@ pub mod tsfo_mpc {
         N_PREVIEW, Solver, bounds, input_finite, input_from, input_within, passive,
     };
     use super::{Status, qp};
+    // what the template reaches through `super::` from `nominal` below
+    use super::{all_finite, runtime};
 
     // At the nominal weights [1, 1] these sum to `mpc`'s H, FX, FU, FW.
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [[0.0, 0.0], [0.0, 0.0]];
@@ -215,6 +217,12 @@ pub mod tsfo_mpc {
     pub const INPUT_LIMIT: f64 = f64::MAX / 1024.0 / 6.6;
 
     const GRADIENT_SPANS: [usize; N_WEIGHTS] = [N_VAR; N_WEIGHTS];
+
+    // The sums start from zero weights (`lower::nominal`: two weights, one of them scheduled);
+    // `nominal` below runs the same template started from the nominal weights.
+    const WEIGHT_START: [f64; N_WEIGHTS] = [0.0; N_WEIGHTS];
+    const H_START: [[f64; N_VAR]; N_VAR] = H_CONST;
+    fn add_start_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
 
     fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
@@ -261,7 +269,7 @@ pub mod tsfo_mpc {
                 };
                 let weights = [0.2 + 0.1 * t, 3.0 - 0.05 * t];
                 let QpData { h, f, .. } = qp_data(&input, &weights);
-                let (mut h_lower, mut f_solver) = (H_CONST, F_CONST);
+                let (mut h_lower, mut f_solver) = (H_START, F_CONST);
                 add_solver_cost(&input, &weights, &mut h_lower, &mut f_solver);
                 for i in 0..N_VAR {
                     assert_eq!(f_solver[i].to_bits(), f[i].to_bits());
@@ -269,6 +277,101 @@ pub mod tsfo_mpc {
                         assert_eq!(h_lower[i][j].to_bits(), h[i][j].to_bits(), "{i},{j}");
                     }
                 }
+            }
+        }
+    }
+
+    /// The same design started from the nominal weights `[1, 1]` (`lower::nominal`): its
+    /// sums `H_NOMINAL = H_CONST + H_0 + H_1` and the nominal maps, by hand.
+    pub mod nominal {
+        use super::*;
+
+        const WEIGHT_START: [f64; N_WEIGHTS] = NOMINAL_WEIGHTS;
+        pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = [[2.0, 0.5], [0.5, 1.0]];
+        const H_START: [[f64; N_VAR]; N_VAR] = H_NOMINAL;
+        pub const FX_NOMINAL: [[f64; NX]; N_VAR] = [[4.0], [1.0]];
+        pub const FU_NOMINAL: [f64; N_VAR] = [0.3, 0.1];
+        pub const FW_NOMINAL_COLUMNS: [[f64; N_MOVES]; NP] = [[0.1, 0.0], [0.0, 0.1]];
+        const NOMINAL_GRADIENT_SPAN: usize = N_VAR;
+
+        fn add_start_gradient(f: &mut [f64; N_VAR], input: &Input) {
+            let mut g = [0.0; N_VAR];
+            for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+                g[i] = FU_NOMINAL[i] * input.u_prev;
+            }
+            qp::add_leading_rows_times(&FX_NOMINAL, &input.x, &mut g, NOMINAL_GRADIENT_SPAN);
+            qp::add_columns_times(&FW_NOMINAL_COLUMNS, &input.preview, &mut g);
+            for i in 0..NOMINAL_GRADIENT_SPAN.min(N_VAR) {
+                f[i] += g[i];
+            }
+        }
+
+        include!("fuzzy.rs");
+        include!("scheduled.rs");
+
+        #[cfg(test)]
+        mod tests {
+            use super::*;
+
+            fn input(t: f64) -> Input {
+                Input {
+                    x: [0.3 * (t * 0.7).sin()],
+                    u_prev: (t * 1.3).cos(),
+                    preview: [0.1 * t, -0.05 * t],
+                }
+            }
+
+            #[test]
+            fn the_nominal_start_gives_the_qp_of_the_zero_start() {
+                for k in 0..60 {
+                    let t = k as f64;
+                    let inp = input(t);
+                    // every third step keeps a weight nominal, which the sums skip
+                    let weights = match k % 3 {
+                        0 => [0.2 + 0.1 * t, 1.0],
+                        1 => [1.0, 3.0 - 0.05 * t],
+                        _ => [0.2 + 0.1 * t, 3.0 - 0.05 * t],
+                    };
+                    let a = qp_data(&inp, &weights);
+                    let b = super::super::qp_data(&inp, &weights);
+                    for i in 0..N_VAR {
+                        let scale = 1.0 + b.f[i].abs();
+                        assert!((a.f[i] - b.f[i]).abs() <= 1e-14 * scale, "f[{i}] at {k}");
+                        for j in 0..N_VAR {
+                            let scale = 1.0 + b.h[i][j].abs();
+                            let d = (a.h[i][j] - b.h[i][j]).abs();
+                            assert!(d <= 1e-14 * scale, "h[{i}][{j}] at {k}");
+                        }
+                    }
+                    let (mut h_lower, mut f_solver) = (H_START, F_CONST);
+                    add_solver_cost(&inp, &weights, &mut h_lower, &mut f_solver);
+                    for i in 0..N_VAR {
+                        assert_eq!(f_solver[i].to_bits(), a.f[i].to_bits());
+                        for j in 0..=i {
+                            assert_eq!(h_lower[i][j].to_bits(), a.h[i][j].to_bits());
+                        }
+                    }
+                    let u = Controller::new().step_with_weights(&inp, &weights).u;
+                    let v = super::super::Controller::new()
+                        .step_with_weights(&inp, &weights)
+                        .u;
+                    assert!((u - v).abs() <= 1e-12, "u at {k}: {u} vs {v}");
+                }
+            }
+
+            #[test]
+            fn at_the_nominal_weights_the_start_is_the_whole_sum() {
+                // every weight skipped: H is H_NOMINAL, f the nominal maps' product alone
+                let inp = input(2.0);
+                let d = qp_data(&inp, &NOMINAL_WEIGHTS);
+                assert_eq!(d.h, H_NOMINAL);
+                let mut f = F_CONST;
+                add_start_gradient(&mut f, &inp);
+                assert_eq!(d.f, f);
+                let step = Controller::new().step(&input(0.5));
+                let reference = super::super::Controller::new().step(&input(0.5));
+                assert_eq!(step.weights, reference.weights);
+                assert!((step.u - reference.u).abs() <= 1e-12);
             }
         }
     }

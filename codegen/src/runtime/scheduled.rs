@@ -8,11 +8,16 @@
 // (`H_SPANS`: the nonzero columns of each basis row's lower triangle; `GRADIENT_SPANS`: one
 // past the last row where some gradient basis of a weight is nonzero), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
-// `runtime/fuzzy.rs`, or the nominal weights).
+// `runtime/fuzzy.rs`, or the nominal weights); and where the sums start (`lower::nominal`):
+// `WEIGHT_START`, `H_START` and `add_start_gradient` — zero, `H_CONST` and nothing, or the
+// nominal weights, `H_NOMINAL` and the nominal maps `FX_NOMINAL`, `FU_NOMINAL`
+// (`FW_NOMINAL_COLUMNS`).
 
 /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
 /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
-/// `b = B_CONST + BX·x (+ BW·W)`.
+/// `b = B_CONST + BX·x (+ BW·W)`; summed from the start weights `s = WEIGHT_START`, as
+/// `H = H_START + Σ (q_k − s_k) H_BASIS[k]` and `f = F_CONST + add_start_gradient +
+/// Σ (q_k − s_k) (…)`, skipping every weight equal to its start.
 pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
     let (h, f) = cost(input, weights);
     QpData {
@@ -25,10 +30,14 @@ pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
 
 /// `(H, f)` of [`qp_data`].
 fn cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f64; N_VAR]) {
-    let mut h = H_CONST;
+    let mut h = H_START;
     let mut f = F_CONST;
+    add_start_gradient(&mut f, input);
     for k in 0..N_WEIGHTS {
-        let q = weights[k];
+        let q = weights[k] - WEIGHT_START[k];
+        if q == 0.0 {
+            continue;
+        }
         for i in 0..N_VAR {
             for j in 0..N_VAR {
                 h[i][j] += q * H_BASIS[k][i][j];
@@ -56,11 +65,12 @@ fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
     g
 }
 
-/// `(H, f)` for the solver, added to `h` (`H_CONST`) and `f` (`F_CONST`): only the lower
+/// `(H, f)` for the solver, added to `h` (`H_START`) and `f` (`F_CONST`): only the lower
 /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
 /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
-/// the rows `0..GRADIENT_SPANS[k]`. The skipped terms are exact zeros, so the lower triangle
-/// and `f` equal those of [`qp_data`] bit for bit.
+/// the rows `0..GRADIENT_SPANS[k]`, each weight equal to its start skipped as in
+/// [`qp_data`]. The skipped terms are exact zeros, so the lower triangle and `f` equal those
+/// of [`qp_data`] bit for bit.
 fn add_solver_cost(
     input: &Input,
     weights: &[f64; N_WEIGHTS],
@@ -68,7 +78,10 @@ fn add_solver_cost(
     f: &mut [f64; N_VAR],
 ) {
     for k in 0..N_WEIGHTS {
-        let q = weights[k];
+        let q = weights[k] - WEIGHT_START[k];
+        if q == 0.0 {
+            continue;
+        }
         for i in 0..N_VAR {
             let [lo, hi] = H_SPANS[k][i];
             for j in lo..hi.min(N_VAR) {
@@ -76,10 +89,11 @@ fn add_solver_cost(
             }
         }
     }
+    add_start_gradient(f, input);
     for k in 0..N_WEIGHTS {
-        let q = weights[k];
+        let q = weights[k] - WEIGHT_START[k];
         let span = GRADIENT_SPANS[k];
-        if span > 0 {
+        if span > 0 && q != 0.0 {
             let g = gradient_basis(k, input);
             for i in 0..span.min(N_VAR) {
                 f[i] += q * g[i];
@@ -141,7 +155,7 @@ impl Controller {
     /// [`Controller::step_with_weights`] of a finite input and finite weights; `data_finite`:
     /// `f` and `b` are proven finite, not checked again.
     fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS], data_finite: bool) -> Output {
-        let mut h = H_CONST;
+        let mut h = H_START;
         let mut f = F_CONST;
         add_solver_cost(input, weights, &mut h, &mut f);
         let mut hf = qp::Factor::UNFACTORED;

@@ -48,7 +48,7 @@ impl Controller {
     /// [`Controller::step_with_weights`] of a finite input and finite weights, before the
     /// rate limit; `data_finite`: `f` and `b` are proven finite, not checked again.
     fn step_finite(&mut self, input: &Input, weights: &[f64; N_WEIGHTS], data_finite: bool) -> Output {
-        let mut h = H_CONST;
+        let mut h = H_START;
         let mut f = F_CONST;
         add_solver_cost(input, weights, &mut h, &mut f);
         let mut hf = qp::Factor::UNFACTORED;
