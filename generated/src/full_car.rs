@@ -8036,7 +8036,10 @@ pub mod tsfo_mpc {
     }
 
     /// The step's sums start from the nominal weights: `H = H_NOMINAL + Σ (q_k − q̄_k) H_k` and the gradient likewise, each weight equal to its nominal value skipped — those `schedule` never moves (q2, q4, q5, q6, q7, q8, q9, q10, q11, qu_force_front_left, qu_force_front_right, qu_force_rear_left, qu_force_rear_right, qdu_force_front_left, qdu_force_front_right, qdu_force_rear_left, qdu_force_rear_right) always are.
-    const WEIGHT_START: [f64; N_WEIGHTS] = NOMINAL_WEIGHTS;
+    fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
+        let q = weights[k] - NOMINAL_WEIGHTS[k];
+        if q == 0.0 { None } else { Some(q) }
+    }
 
     /// Hessian at `NOMINAL_WEIGHTS`: `H_CONST + Σ q̄_k H_BASIS[k]`, summed offline.
     pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = [
@@ -8082,7 +8085,7 @@ pub mod tsfo_mpc {
         ],
     ];
 
-    /// See [`WEIGHT_START`].
+    /// Where the Hessian's sum starts ([`weight_step`]).
     const H_START: [[f64; N_VAR]; N_VAR] = H_NOMINAL;
 
     /// State-to-gradient map `Σ q̄_k Fx_k` at `NOMINAL_WEIGHTS`.
@@ -8723,9 +8726,10 @@ pub mod tsfo_mpc {
 
     /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
     /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
-    /// `b = B_CONST + BX·x (+ BW·W)`; summed from the start weights `s = WEIGHT_START`, as
+    /// `b = B_CONST + BX·x (+ BW·W)`; summed from a start `s` (zero, or the nominal weights), as
     /// `H = H_START + Σ (q_k − s_k) H_BASIS[k]` and `f = F_CONST + add_start_gradient +
-    /// Σ (q_k − s_k) (…)`, skipping every weight equal to its start.
+    /// Σ (q_k − s_k) (…)`, `weight_step` giving each `q_k − s_k` (`None`, skipped, where it is
+    /// an exact zero from the nominal start).
     pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
         let (h, f) = cost(input, weights);
         QpData {
@@ -8745,10 +8749,9 @@ pub mod tsfo_mpc {
         let mut f = F_CONST;
         add_start_gradient(&mut f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k] - WEIGHT_START[k];
-            if q == 0.0 {
+            let Some(q) = weight_step(weights, k) else {
                 continue;
-            }
+            };
             for i in 0..N_VAR {
                 for j in 0..N_VAR {
                     h[i][j] += q * H_BASIS[k][i][j];
@@ -8781,7 +8784,7 @@ pub mod tsfo_mpc {
     /// `(H, f)` for the solver, added to `h` (`H_START`) and `f` (`F_CONST`): only the lower
     /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
     /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
-    /// the rows `0..GRADIENT_SPANS[k]`, each weight equal to its start skipped as in
+    /// the rows `0..GRADIENT_SPANS[k]`, each weight `weight_step` skips skipped as in
     /// [`qp_data`]. The skipped terms are exact zeros, so the lower triangle and `f` equal those
     /// of [`qp_data`] bit for bit.
     fn add_solver_cost(
@@ -8791,10 +8794,9 @@ pub mod tsfo_mpc {
         f: &mut [f64; N_VAR],
     ) {
         for k in 0..N_WEIGHTS {
-            let q = weights[k] - WEIGHT_START[k];
-            if q == 0.0 {
+            let Some(q) = weight_step(weights, k) else {
                 continue;
-            }
+            };
             for i in 0..N_VAR {
                 let [lo, hi] = H_SPANS[k][i];
                 for j in lo..hi.min(N_VAR) {
@@ -8804,9 +8806,8 @@ pub mod tsfo_mpc {
         }
         add_start_gradient(f, input);
         for k in 0..N_WEIGHTS {
-            let q = weights[k] - WEIGHT_START[k];
             let span = GRADIENT_SPANS[k];
-            if span > 0 && q != 0.0 {
+            if let (true, Some(q)) = (span > 0, weight_step(weights, k)) {
                 let g = gradient_basis(k, input);
                 for i in 0..span.min(N_VAR) {
                     f[i] += q * g[i];

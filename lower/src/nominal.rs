@@ -54,7 +54,7 @@ pub fn starts_from_nominal(m: &MpcIr) -> bool {
         && m.weight_names.len() >= scheduled_weights(m).len() + 2
 }
 
-/// `WEIGHT_START`: the weights the step's start holds — the nominal ones when it starts from
+/// The weights the step's sums start from — the nominal ones when it starts from
 /// them, else zero (`H_CONST`, no gradient).
 pub fn start_weights(m: &MpcIr) -> Vec<f64> {
     if starts_from_nominal(m) {

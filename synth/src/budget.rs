@@ -14,7 +14,8 @@
 //! - `setup_work`: the cost (fixed weights: `f = F_CONST + FX·x + FU·u_prev + FW·W` over the
 //!   `NM = N_MOVES` move rows, `NM·(NX + NU + NPW)`, `NPW = NP·ND` preview samples of `ND`
 //!   disturbances, `NU` inputs; scheduled: `H(q)` from `NW` bases and
-//!   `f(q)`, `NW·(NV² + NM·(NX + NU + NPW))`), the bounds `b = B_CONST + BX·x (+ BW·W)` along
+//!   `f(q)`, `NW·(NV² + NM·(NX + NU + NPW))` — started from the nominal weights
+//!   ([`lower::nominal`]), `NW` is the scheduled weights plus one, the nominal cost), the bounds `b = B_CONST + BX·x (+ BW·W)` along
 //!   the free response (in the emitted form, [`lower::free_response`]: `NP·(NX² + NB·NX)`
 //!   by the recursion, `NB·NP·NX` from tables, plus the preview's part; `NB` output
 //!   constraints) and the solver's setup
@@ -173,7 +174,7 @@ impl Work {
         let nu = f(d.n_inputs.max(1));
         let gradient = nm * (nx + nu + npw);
         let cost = if d.scheduled {
-            f(d.n_weights) * (nv * nv + gradient)
+            f(d.bases_per_step()) * (nv * nv + gradient)
         } else {
             gradient
         };

@@ -213,6 +213,22 @@ impl Dimensions {
         }
     }
 
+    /// Whether a scheduled controller starts its sums from the nominal weights
+    /// (`lower::nominal::starts_from_nominal`: two or more weights the fuzzy layer leaves).
+    pub fn starts_from_nominal(&self) -> bool {
+        self.scheduled && self.n_weights >= self.n_scheduled_weights + 2
+    }
+
+    /// The cost bases a scheduled step adds in the worst case: every weight's, or from the
+    /// nominal start, the scheduled weights' and the nominal cost.
+    pub fn bases_per_step(&self) -> u64 {
+        if self.starts_from_nominal() {
+            self.n_scheduled_weights + 1
+        } else {
+            self.n_weights
+        }
+    }
+
     /// Fallback rows kept for the input-box QP.
     fn n_fallback(&self) -> u64 {
         2 * self.n_moves + self.n_slack
@@ -279,7 +295,7 @@ impl Dimensions {
             let spans = USIZE * self.n_weights * (2 * nv + 1);
             // started from the nominal weights: H_NOMINAL (in H_CONST's place), FX_NOMINAL,
             // FU_NOMINAL, FW_NOMINAL_COLUMNS
-            let nominal = if self.n_weights >= self.n_scheduled_weights + 2 {
+            let nominal = if self.starts_from_nominal() {
                 nv * nx + nv * nu + self.n_moves * npw
             } else {
                 0

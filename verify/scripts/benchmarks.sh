@@ -14,7 +14,8 @@
 #
 # Settings (environment): PASSES (generated code, default 10), SOLVER_PASSES (other solvers,
 # default 3), SAMPLES (random inputs of the iteration benchmark, default 20000),
-# SKIP_CODE_SIZE=1, NO_DAQP=1, NO_OSQP=1. DAQP needs python3 with pip (PyPI reachable), tar and a
+# SKIP_CODE_SIZE=1, NO_DAQP=1, NO_OSQP=1; BENCH_SPECS=full_car,vehicle limits the solver comparison
+# to those specs (a partial run: the file then lacks the others' rows). DAQP needs python3 with pip (PyPI reachable), tar and a
 # C compiler (DAQP_SDIST_DIR: a download cache); OSQP needs cmake.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"

@@ -370,16 +370,19 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
     })
 }
 
-/// Where the step's sums start (`lower::nominal`): `WEIGHT_START`, `H_START` and
-/// `add_start_gradient` — the nominal weights and their cost, or zero and `H_CONST`.
+/// Where the step's sums start (`lower::nominal`): `H_START`, `add_start_gradient` and
+/// `weight_step` — the nominal weights' cost and each weight's difference from them, or
+/// `H_CONST` and every weight as it is.
 fn start(m: &MpcIr, nominal: Option<&NominalCost>) -> Result<TokenStream, CodegenError> {
     let Some(n) = nominal else {
         return Ok(quote! {
             /// The step's sums start from zero weights: `H_CONST`, `F_CONST`, and every
-            /// weight's bases added.
-            const WEIGHT_START: [f64; N_WEIGHTS] = [0.0; N_WEIGHTS];
-            /// See [`WEIGHT_START`].
+            /// weight's bases added ([`weight_step`]).
             const H_START: [[f64; N_VAR]; N_VAR] = H_CONST;
+            /// Weight `k` as it is: from the zero start every weight's bases are added.
+            fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
+                Some(weights[k])
+            }
             /// No nominal start: the gradient's sum starts at `F_CONST`.
             fn add_start_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
         });
@@ -448,10 +451,13 @@ fn start(m: &MpcIr, nominal: Option<&NominalCost>) -> Result<TokenStream, Codege
     ));
     Ok(quote! {
         #doc
-        const WEIGHT_START: [f64; N_WEIGHTS] = NOMINAL_WEIGHTS;
+        fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
+            let q = weights[k] - NOMINAL_WEIGHTS[k];
+            if q == 0.0 { None } else { Some(q) }
+        }
         /// Hessian at `NOMINAL_WEIGHTS`: `H_CONST + Σ q̄_k H_BASIS[k]`, summed offline.
         pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = #h;
-        /// See [`WEIGHT_START`].
+        /// Where the Hessian's sum starts ([`weight_step`]).
         const H_START: [[f64; N_VAR]; N_VAR] = H_NOMINAL;
         /// State-to-gradient map `Σ q̄_k Fx_k` at `NOMINAL_WEIGHTS`.
         pub const FX_NOMINAL: [[f64; NX]; N_VAR] = #fx;

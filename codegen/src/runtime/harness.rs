@@ -220,9 +220,11 @@ pub mod tsfo_mpc {
 
     // The sums start from zero weights (`lower::nominal`: two weights, one of them scheduled);
     // `nominal` below runs the same template started from the nominal weights.
-    const WEIGHT_START: [f64; N_WEIGHTS] = [0.0; N_WEIGHTS];
     const H_START: [[f64; N_VAR]; N_VAR] = H_CONST;
     fn add_start_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
+    fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
+        Some(weights[k])
+    }
 
     fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
         if let Some(basis) = FW_OF_WEIGHT
@@ -286,7 +288,10 @@ pub mod tsfo_mpc {
     pub mod nominal {
         use super::*;
 
-        const WEIGHT_START: [f64; N_WEIGHTS] = NOMINAL_WEIGHTS;
+        fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
+            let q = weights[k] - NOMINAL_WEIGHTS[k];
+            if q == 0.0 { None } else { Some(q) }
+        }
         pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = [[2.0, 0.5], [0.5, 1.0]];
         const H_START: [[f64; N_VAR]; N_VAR] = H_NOMINAL;
         pub const FX_NOMINAL: [[f64; NX]; N_VAR] = [[4.0], [1.0]];

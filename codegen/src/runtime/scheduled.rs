@@ -9,15 +9,16 @@
 // past the last row where some gradient basis of a weight is nonzero), the thin
 // `add_preview_to_gradient` (empty without road preview) and `schedule` (the fuzzy layer of
 // `runtime/fuzzy.rs`, or the nominal weights); and where the sums start (`lower::nominal`):
-// `WEIGHT_START`, `H_START` and `add_start_gradient` — zero, `H_CONST` and nothing, or the
-// nominal weights, `H_NOMINAL` and the nominal maps `FX_NOMINAL`, `FU_NOMINAL`
-// (`FW_NOMINAL_COLUMNS`).
+// `H_START`, `add_start_gradient` and `weight_step` — `H_CONST`, nothing and every weight as
+// it is, or `H_NOMINAL`, the nominal maps `FX_NOMINAL`, `FU_NOMINAL` (`FW_NOMINAL_COLUMNS`)
+// and each weight's difference from `NOMINAL_WEIGHTS`, `None` where it is zero.
 
 /// The QP of this step at weights `q`: `H = H_CONST + Σ q_k H_BASIS[k]`,
 /// `f = F_CONST + Σ q_k (FX_BASIS[k]·x + FU_BASIS[k]·u(k−1) (+ Fw_k·W))`,
-/// `b = B_CONST + BX·x (+ BW·W)`; summed from the start weights `s = WEIGHT_START`, as
+/// `b = B_CONST + BX·x (+ BW·W)`; summed from a start `s` (zero, or the nominal weights), as
 /// `H = H_START + Σ (q_k − s_k) H_BASIS[k]` and `f = F_CONST + add_start_gradient +
-/// Σ (q_k − s_k) (…)`, skipping every weight equal to its start.
+/// Σ (q_k − s_k) (…)`, `weight_step` giving each `q_k − s_k` (`None`, skipped, where it is
+/// an exact zero from the nominal start).
 pub fn qp_data(input: &Input, weights: &[f64; N_WEIGHTS]) -> QpData {
     let (h, f) = cost(input, weights);
     QpData {
@@ -34,10 +35,9 @@ fn cost(input: &Input, weights: &[f64; N_WEIGHTS]) -> ([[f64; N_VAR]; N_VAR], [f
     let mut f = F_CONST;
     add_start_gradient(&mut f, input);
     for k in 0..N_WEIGHTS {
-        let q = weights[k] - WEIGHT_START[k];
-        if q == 0.0 {
+        let Some(q) = weight_step(weights, k) else {
             continue;
-        }
+        };
         for i in 0..N_VAR {
             for j in 0..N_VAR {
                 h[i][j] += q * H_BASIS[k][i][j];
@@ -68,7 +68,7 @@ fn gradient_basis(k: usize, input: &Input) -> [f64; N_VAR] {
 /// `(H, f)` for the solver, added to `h` (`H_START`) and `f` (`F_CONST`): only the lower
 /// triangle of `H` (all the solver reads), each basis row summed over its nonzero span
 /// `H_SPANS[k][i]` only, and the gradient only of the weights with a nonzero row, added at
-/// the rows `0..GRADIENT_SPANS[k]`, each weight equal to its start skipped as in
+/// the rows `0..GRADIENT_SPANS[k]`, each weight `weight_step` skips skipped as in
 /// [`qp_data`]. The skipped terms are exact zeros, so the lower triangle and `f` equal those
 /// of [`qp_data`] bit for bit.
 fn add_solver_cost(
@@ -78,10 +78,9 @@ fn add_solver_cost(
     f: &mut [f64; N_VAR],
 ) {
     for k in 0..N_WEIGHTS {
-        let q = weights[k] - WEIGHT_START[k];
-        if q == 0.0 {
+        let Some(q) = weight_step(weights, k) else {
             continue;
-        }
+        };
         for i in 0..N_VAR {
             let [lo, hi] = H_SPANS[k][i];
             for j in lo..hi.min(N_VAR) {
@@ -91,9 +90,8 @@ fn add_solver_cost(
     }
     add_start_gradient(f, input);
     for k in 0..N_WEIGHTS {
-        let q = weights[k] - WEIGHT_START[k];
         let span = GRADIENT_SPANS[k];
-        if span > 0 && q != 0.0 {
+        if let (true, Some(q)) = (span > 0, weight_step(weights, k)) {
             let g = gradient_basis(k, input);
             for i in 0..span.min(N_VAR) {
                 f[i] += q * g[i];

@@ -379,7 +379,16 @@ impl Suite {
 /// Every case of every suite.
 pub fn all_cases() -> Result<Vec<Case>> {
     let mut cases = Vec::new();
+    // `BENCH_SPECS=full_car,vehicle`: only those specs' suites (all by default)
+    let only: Option<Vec<String>> = std::env::var("BENCH_SPECS")
+        .ok()
+        .map(|v| v.split(',').map(|s| s.trim().to_string()).collect());
     for suite in suites()? {
+        if let Some(names) = &only {
+            if !names.contains(&suite.spec.name) {
+                continue;
+            }
+        }
         cases.extend(suite.cases()?);
     }
     Ok(cases)
