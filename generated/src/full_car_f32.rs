@@ -7959,7 +7959,7 @@ pub mod tsfo_mpc {
 
     /// The step's sums start from the nominal weights: `H = H_NOMINAL + Σ (q_k − q̄_k) H_k` and the gradient likewise, each weight equal to its nominal value skipped — those `schedule` never moves (q2, q4, q5, q6, q7, q8, q9, q10, q11, qu_force_front_left, qu_force_front_right, qu_force_rear_left, qu_force_rear_right, qdu_force_front_left, qdu_force_front_right, qdu_force_rear_left, qdu_force_rear_right) always are.
     fn weight_step(weights: &[f32; N_WEIGHTS], k: usize) -> Option<f32> {
-        let q = weights[k] - NOMINAL_WEIGHTS[k];
+        let q = weights.get(k)? - NOMINAL_WEIGHTS.get(k)?;
         if q == 0.0 { None } else { Some(q) }
     }
 

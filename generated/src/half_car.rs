@@ -3988,7 +3988,7 @@ pub mod tsfo_mpc {
 
     /// The step's sums start from the nominal weights: `H = H_NOMINAL + Σ (q_k − q̄_k) H_k` and the gradient likewise, each weight equal to its nominal value skipped — those `schedule` never moves (q2, q4, qu_force_front, qu_force_rear, qdu_force_front, qdu_force_rear) always are.
     fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
-        let q = weights[k] - NOMINAL_WEIGHTS[k];
+        let q = weights.get(k)? - NOMINAL_WEIGHTS.get(k)?;
         if q == 0.0 { None } else { Some(q) }
     }
 

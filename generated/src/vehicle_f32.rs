@@ -1221,7 +1221,7 @@ pub mod tsfo_mpc {
 
     /// Weight `k` as it is: from the zero start every weight's bases are added.
     fn weight_step(weights: &[f32; N_WEIGHTS], k: usize) -> Option<f32> {
-        Some(weights[k])
+        weights.get(k).copied()
     }
 
     /// No nominal start: the gradient's sum starts at `F_CONST`.

@@ -81,20 +81,20 @@ pub struct CostModel {
 /// The model fitted to the `f64` controllers (software floating point on the M4F).
 ///
 /// Measured by `OUT=out/target verify/scripts/on_target.sh` (2026-12-22, the generated
-/// modules of branch `h24-cars`: 11 600 steps of every shipped controller and estimator, QEMU
+/// modules of branch `h24-fold`, the T–S controllers started from the nominal weights: 11 600 steps of every shipped controller and estimator, QEMU
 /// `-icount`, one SysTick tick = 40 instructions, `verify/TARGET.md`) and fitted by
 /// `cargo run -p synth --example fit_cost_model -- out/target/target.txt
 /// synth/data/m4f_steps.csv spec/*.toml spec/examples/*.toml`: least squares, relative to
-/// each point, on the largest step of every (controller, iteration count), scaled by 1.546 to
+/// each point, on the largest step of every (controller, iteration count), scaled by 1.554 to
 /// cover all of them (the model is 1.00–2.44 × the measured maxima), rounded up; the LQR's
 /// `lqr_fixed + lqr_per_state · NX·NU` fitted to the six LQRs' largest steps (1.00–1.05 ×)
 /// and the estimator's to the three `f64` estimators (1.00–1.04 ×), each a line scaled to
 /// cover them. `synth/data/m4f_steps.csv` holds those maxima; `synth/tests/budget.rs` checks
 /// the model against every one.
 pub const CALIBRATED_F64: CostModel = CostModel {
-    fixed: 53_430.0,
-    setup_per_op: 134.6,
-    iteration_per_op: 103.3,
+    fixed: 46_288.0,
+    setup_per_op: 173.1,
+    iteration_per_op: 99.0,
     lqr_fixed: 71.0,
     lqr_per_state: 212.4,
     estimator_fixed: 496.0,
@@ -102,13 +102,13 @@ pub const CALIBRATED_F64: CostModel = CostModel {
 };
 
 /// The model fitted to the `f32` controllers (the M4F's single-precision FPU); measured and
-/// fitted as [`CALIBRATED_F64`] (scaled by 1.393; 1.00–1.82 × the measured maxima; the LQR's
+/// fitted as [`CALIBRATED_F64`] (scaled by 1.387; 1.00–1.93 × the measured maxima; the LQR's
 /// line through its three). The one `f32` estimator measured (the full car's) gives
 /// `estimator_per_op` alone (its ratio, `estimator_fixed` 0).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 1_574.0,
-    setup_per_op: 2.43,
-    iteration_per_op: 4.67,
+    fixed: 1_333.0,
+    setup_per_op: 3.29,
+    iteration_per_op: 4.63,
     lqr_fixed: 62.0,
     lqr_per_state: 4.62,
     estimator_fixed: 0.0,

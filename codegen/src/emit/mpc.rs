@@ -381,7 +381,7 @@ fn start(m: &MpcIr, nominal: Option<&NominalCost>) -> Result<TokenStream, Codege
             const H_START: [[f64; N_VAR]; N_VAR] = H_CONST;
             /// Weight `k` as it is: from the zero start every weight's bases are added.
             fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
-                Some(weights[k])
+                weights.get(k).copied()
             }
             /// No nominal start: the gradient's sum starts at `F_CONST`.
             fn add_start_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
@@ -452,7 +452,7 @@ fn start(m: &MpcIr, nominal: Option<&NominalCost>) -> Result<TokenStream, Codege
     Ok(quote! {
         #doc
         fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
-            let q = weights[k] - NOMINAL_WEIGHTS[k];
+            let q = weights.get(k)? - NOMINAL_WEIGHTS.get(k)?;
             if q == 0.0 { None } else { Some(q) }
         }
         /// Hessian at `NOMINAL_WEIGHTS`: `H_CONST + Σ q̄_k H_BASIS[k]`, summed offline.

@@ -223,7 +223,7 @@ pub mod tsfo_mpc {
     const H_START: [[f64; N_VAR]; N_VAR] = H_CONST;
     fn add_start_gradient(_f: &mut [f64; N_VAR], _input: &Input) {}
     fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
-        Some(weights[k])
+        weights.get(k).copied()
     }
 
     fn add_preview_to_gradient(g: &mut [f64; N_VAR], k: usize, input: &Input) {
@@ -289,7 +289,7 @@ pub mod tsfo_mpc {
         use super::*;
 
         fn weight_step(weights: &[f64; N_WEIGHTS], k: usize) -> Option<f64> {
-            let q = weights[k] - NOMINAL_WEIGHTS[k];
+            let q = weights.get(k)? - NOMINAL_WEIGHTS.get(k)?;
             if q == 0.0 { None } else { Some(q) }
         }
         pub const H_NOMINAL: [[f64; N_VAR]; N_VAR] = [[2.0, 0.5], [0.5, 1.0]];
