@@ -106,8 +106,8 @@ pub const CALIBRATED_F64: CostModel = CostModel {
 /// line through its three). The one `f32` estimator measured (the full car's) gives
 /// `estimator_per_op` alone (its ratio, `estimator_fixed` 0).
 pub const CALIBRATED_F32: CostModel = CostModel {
-    fixed: 1_333.0,
-    setup_per_op: 3.29,
+    fixed: 1_330.0,
+    setup_per_op: 3.30,
     iteration_per_op: 4.63,
     lqr_fixed: 62.0,
     lqr_per_state: 4.62,
