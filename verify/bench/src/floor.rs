@@ -91,7 +91,8 @@ pub fn screened_blocks(
 pub struct Shape {
     /// Output constraints (`N_BOUNDED`).
     pub n_bounded: usize,
-    /// Scheduled weights (`N_WEIGHTS`), or 0 for a fixed-weight controller.
+    /// The cost bases a scheduled step adds (`N_WEIGHTS`, or from the nominal start the
+    /// scheduled weights and the nominal cost), or 0 for a fixed-weight controller.
     pub scheduled_weights: usize,
     /// Preview gradient bases: `N_FW` of a scheduled module, 1 for a fixed one with preview.
     pub preview_bases: usize,

@@ -115,6 +115,7 @@ mod vehicle_mpc {
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
         const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const COST_BASES: usize = 0;
         const PREVIEW_BASES: usize = 0;
         fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::NOMINAL_WEIGHTS
@@ -147,6 +148,8 @@ mod vehicle_tsfo_mpc {
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
         const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        // four of five weights scheduled: the sums start from zero, every basis added
+        const COST_BASES: usize = m::N_WEIGHTS;
         const PREVIEW_BASES: usize = 0;
         fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::schedule(input)
@@ -179,6 +182,7 @@ mod zoh_mpc {
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
         const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const COST_BASES: usize = 0;
         const PREVIEW_BASES: usize = 1;
         fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::NOMINAL_WEIGHTS
@@ -211,7 +215,23 @@ mod zoh_tsfo_mpc {
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
         const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
-        const PREVIEW_BASES: usize = m::N_FW;
+        // started from the nominal weights (a module without `H_NOMINAL` does not compile
+        // here): the scheduled weights' bases and the nominal cost
+        const COST_BASES: usize = {
+            let _from_nominal: [[f64; m::N_VAR]; m::N_VAR] = m::H_NOMINAL;
+            m::N_TABLES + 1
+        };
+        const PREVIEW_BASES: usize = {
+            let mut n = 1;
+            let mut t = 0;
+            while t < m::N_TABLES {
+                if m::FW_OF_WEIGHT[m::TABLE_WEIGHTS[t]].is_some() {
+                    n += 1;
+                }
+                t += 1;
+            }
+            n
+        };
         fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::schedule(input)
         }
@@ -243,6 +263,7 @@ mod full_car_mpc {
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
         const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
+        const COST_BASES: usize = 0;
         const PREVIEW_BASES: usize = 1;
         fn weights(_: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::NOMINAL_WEIGHTS
@@ -275,7 +296,23 @@ mod full_car_tsfo_mpc {
         const MAX_ITERATIONS: u32 = m::MAX_ITERATIONS;
         const N_BOUNDED: usize = shared::N_BOUNDED;
         const PAIR_BLOCK_NORMS: &'static [[f64; 2]] = &shared::PAIR_BLOCK_NORMS;
-        const PREVIEW_BASES: usize = m::N_FW;
+        // started from the nominal weights (a module without `H_NOMINAL` does not compile
+        // here): the scheduled weights' bases and the nominal cost
+        const COST_BASES: usize = {
+            let _from_nominal: [[f64; m::N_VAR]; m::N_VAR] = m::H_NOMINAL;
+            m::N_TABLES + 1
+        };
+        const PREVIEW_BASES: usize = {
+            let mut n = 1;
+            let mut t = 0;
+            while t < m::N_TABLES {
+                if m::FW_OF_WEIGHT[m::TABLE_WEIGHTS[t]].is_some() {
+                    n += 1;
+                }
+                t += 1;
+            }
+            n
+        };
         fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::schedule(input)
         }

@@ -159,6 +159,10 @@ pub trait Mpc<
     /// The preview's gradient bases ([`Shape::preview_bases`]): `N_FW` of a scheduled
     /// module with preview, 1 for a fixed one with preview, 0 without.
     const PREVIEW_BASES: usize;
+    /// The Hessian and gradient bases a scheduled step adds ([`Shape::scheduled_weights`]):
+    /// `N_WEIGHTS`, or, started from the nominal weights (`H_NOMINAL`), the scheduled
+    /// weights' and the nominal cost; 0 for fixed weights.
+    const COST_BASES: usize;
     /// The weights of a step: `schedule`'s (T–S fuzzy MPC), else `NOMINAL_WEIGHTS`.
     fn weights(input: &Self::Input) -> [f64; NW];
     /// `qp_data` at these weights (a fixed-weight MPC: its own).
@@ -409,7 +413,11 @@ pub fn mpc_target<
     let floor = one_input.then(|| {
         Floor::new(Shape {
             n_bounded: C::N_BOUNDED,
-            scheduled_weights: if C::KIND == Kind::TsfoMpc { NW } else { 0 },
+            scheduled_weights: if C::KIND == Kind::TsfoMpc {
+                C::COST_BASES
+            } else {
+                0
+            },
             preview_bases: C::PREVIEW_BASES,
             preview: has_preview,
         })
