@@ -1355,7 +1355,7 @@ pub mod tsfo_mpc {
     };
 
     /// An input whose every number is within `±INPUT_LIMIT` gives a finite `f` and `b` at every weight `schedule` can give (`step_with_weights` always checks): `step` then hands them to the solver unchecked, and checks a larger input's. Proved when this module was generated: each entry of `f` and `b` is a sum of products of these tables' constants and the input, at most `c + g·INPUT_LIMIT` in magnitude (`c` its constant term, `g` the sum of its coefficients' magnitudes along the computation this module runs), which the limit keeps 1024 times below the largest finite value, room for every rounding of those sums. 0 would mean every step checks.
-    pub const INPUT_LIMIT: f64 = 4.985661258641371e302f64;
+    pub const INPUT_LIMIT: f64 = 1.491048025985359e303f64;
 
     /// Weight-independent Hessian part (slack quadratic penalties).
     pub const H_CONST: [[f64; N_VAR]; N_VAR] = [

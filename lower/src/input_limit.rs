@@ -30,8 +30,9 @@ use crate::free_response::{FreeResponse, Sizes};
 use crate::ir::{DiscreteModel, FixedCost, Matrix, MpcIr, Precision, Weighting};
 
 /// How far below the largest finite value the bound of every entry must stay: room for the
-/// rounding of the sums that form it (a factor below 3) and for the constants' rounding to
-/// `f32`, many times over.
+/// rounding of the sums that form it (a factor below 3), for the partial sums of a step
+/// started from the nominal weights (a factor 3, [`scheduled_gradient`]) and for the
+/// constants' rounding to `f32`, many times over.
 pub const HEADROOM: f64 = 1024.0;
 
 /// One computed entry: at most `constant + gain·L` in magnitude for every input within `L`.
@@ -265,26 +266,24 @@ pub fn fixed_gradient(m: &MpcIr, cost: &FixedCost) -> Vec<Affine> {
         .collect()
 }
 
-/// Bounds of the entries of a scheduled controller's `f = F_CONST (+ G̅·v) + Σ (q_k − s_k)
-/// (FX_k·x + FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`, as the module sums
-/// it: from the start weights `s` ([`crate::nominal::start_weights`]; zero, or the nominal
-/// ones with their map `G̅ = Σ s_k G_k` bounded by `Σ |s_k| |G_k|`), each weight adding
-/// `|q_k − s_k| ≤ weights[k] + |s_k|` times its basis — none for a weight `schedule` leaves
-/// at its start (its difference is an exact zero, skipped).
+/// Bounds of the entries of a scheduled controller's `f = F_CONST + Σ q_k (FX_k·x +
+/// FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`: `gain = Σ_k weights[k]·|G_k|`
+/// (`|G_k|` the row's coefficient magnitudes).
+///
+/// A module started from the nominal weights `q̄` ([`crate::nominal`]) sums the same value as
+/// `G̅·v + Σ (q_k − q̄_k) G_k·v` with `G̅ = Σ q̄_k G_k`: its partial sums are at most
+/// `(|G̅| + Σ |q_k − q̄_k| |G_k|)·L ≤ (Σ |q̄_k||G_k| + Σ (|q_k| + |q̄_k|)|G_k|)·L ≤ 3·gain·L`
+/// (`|q̄_k| ≤ weights[k]`), three times this bound, which the headroom covers (with the
+/// rounding's factor below 3, at most 9 times `max / HEADROOM`): the limit is the same.
 pub fn scheduled_gradient(m: &MpcIr, weights: &[f64]) -> Vec<Affine> {
-    let start = crate::nominal::start_weights(m);
-    let scheduled = crate::nominal::scheduled_weights(m);
-    let moves = |k: usize| !crate::nominal::starts_from_nominal(m) || scheduled.contains(&k);
     (0..m.n_var)
         .map(|i| Affine {
             constant: entry(&m.f_const, i, 0).abs(),
             gain: (0..m.weight_names.len())
                 .map(|k| {
                     let q = weights.get(k).copied().unwrap_or(f64::NAN);
-                    let s = start.get(k).copied().unwrap_or(f64::NAN).abs();
-                    let factor = if moves(k) { q + s + s } else { s };
                     match (m.fx_basis.get(k), m.fu_basis.get(k), m.fw_basis.get(k)) {
-                        (Some(fx), Some(fu), Some(fw)) => factor * gradient_gain(m, fx, fu, fw, i),
+                        (Some(fx), Some(fu), Some(fw)) => q * gradient_gain(m, fx, fu, fw, i),
                         _ => f64::NAN,
                     }
                 })

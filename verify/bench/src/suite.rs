@@ -421,10 +421,10 @@ pub fn all_cases() -> Result<Vec<Case>> {
         .ok()
         .map(|v| v.split(',').map(|s| s.trim().to_string()).collect());
     for suite in suites()? {
-        if let Some(names) = &only {
-            if !names.contains(&suite.spec.name) {
-                continue;
-            }
+        if let Some(names) = &only
+            && !names.contains(&suite.spec.name)
+        {
+            continue;
         }
         cases.extend(suite.cases()?);
     }
