@@ -27,10 +27,8 @@ fn designs() -> Vec<(String, Ir)> {
                 s.mpc.road_preview = preview;
                 s.mpc.np = np;
                 let two_tables = np == 30;
-                if two_tables {
-                    if let Some(f) = &mut s.fuzzy {
-                        f.tables.truncate(2);
-                    }
+                if two_tables && let Some(f) = &mut s.fuzzy {
+                    f.tables.truncate(2);
                 }
                 if soft {
                     for c in &mut s.mpc.constraints.outputs {
