@@ -30,8 +30,9 @@ use crate::free_response::{FreeResponse, Sizes};
 use crate::ir::{DiscreteModel, FixedCost, Matrix, MpcIr, Precision, Weighting};
 
 /// How far below the largest finite value the bound of every entry must stay: room for the
-/// rounding of the sums that form it (a factor below 3) and for the constants' rounding to
-/// `f32`, many times over.
+/// rounding of the sums that form it (a factor below 3), for the partial sums of a step
+/// started from the nominal weights (a factor 3, [`scheduled_gradient`]) and for the
+/// constants' rounding to `f32`, many times over.
 pub const HEADROOM: f64 = 1024.0;
 
 /// One computed entry: at most `constant + gain·L` in magnitude for every input within `L`.
@@ -175,7 +176,9 @@ pub fn operations(m: &MpcIr) -> u64 {
         .fw_basis
         .first()
         .map_or(1, |fw| (fw.cols as u64 / (np.max(1))).max(1));
-    2 * (np + 2) * (nx + 1 + nd) * (nw + 1)
+    // the nominal start's sum counts as one weight more (its tables summed offline, rounded)
+    let start = u64::from(crate::nominal::starts_from_nominal(m));
+    2 * (np + 2) * (nx + 1 + nd) * (nw + 1 + start)
 }
 
 /// Bounds of the entries of `b = B_CONST + BX·x (+ BW·W) (+ BU·u(k−1))` as the module
@@ -264,7 +267,14 @@ pub fn fixed_gradient(m: &MpcIr, cost: &FixedCost) -> Vec<Affine> {
 }
 
 /// Bounds of the entries of a scheduled controller's `f = F_CONST + Σ q_k (FX_k·x +
-/// FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`.
+/// FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`: `gain = Σ_k weights[k]·|G_k|`
+/// (`|G_k|` the row's coefficient magnitudes).
+///
+/// A module started from the nominal weights `q̄` ([`crate::nominal`]) sums the same value as
+/// `G̅·v + Σ (q_k − q̄_k) G_k·v` with `G̅ = Σ q̄_k G_k`: its partial sums are at most
+/// `(|G̅| + Σ |q_k − q̄_k| |G_k|)·L ≤ (Σ |q̄_k||G_k| + Σ (|q_k| + |q̄_k|)|G_k|)·L ≤ 3·gain·L`
+/// (`|q̄_k| ≤ weights[k]`), three times this bound, which the headroom covers (with the
+/// rounding's factor below 3, at most 9 times `max / HEADROOM`): the limit is the same.
 pub fn scheduled_gradient(m: &MpcIr, weights: &[f64]) -> Vec<Affine> {
     (0..m.n_var)
         .map(|i| Affine {
