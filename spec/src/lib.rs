@@ -8,6 +8,7 @@
 
 pub mod diag;
 pub mod model;
+pub mod parameters;
 mod parse;
 pub mod source;
 pub mod text;

@@ -528,6 +528,134 @@ pub struct Simulation {
     pub scenarios: Vec<Scenario>,
     /// The Table 1 one-at-a-time weight sweep, if requested.
     pub sweep: Option<Sweep>,
+    /// Simulated plants that differ from the model the controllers are designed on
+    /// (`[[simulation.variation]]`; none by default).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub variations: Vec<Variation>,
+}
+
+/// The most plants one `[[simulation.variation]]` may stand for (its grid's points or its
+/// Monte-Carlo samples): each runs every controller on every scenario it names.
+pub const MAX_VARIATION_PLANTS: usize = 100;
+
+/// The longest actuator delay a variation may state, in controller periods.
+pub const MAX_ACTUATOR_DELAY: usize = 100;
+
+/// `[[simulation.variation]]`: the controllers, designed on `[plant]`, run against simulated
+/// plants that differ from it — parameters overridden, an actuator lag or delay, another
+/// speed — one plant, a grid over ranges or a seeded Monte-Carlo draw. The spec only describes
+/// the variation; verify builds and runs its plants (`verify::variation`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Variation {
+    /// Name (snake_case, unique among the variations), for tables and files.
+    pub name: String,
+    /// Its dotted key, e.g. `simulation.variation[1]`: where an error found later (a varied
+    /// plant unstable on its own) points.
+    pub key: String,
+    /// The scenarios it runs on, indices into [`Simulation::scenarios`] (every one by default).
+    pub scenarios: Vec<usize>,
+    /// What differs from the spec's model, in the order plant parameters, speed, actuator lag,
+    /// actuator delay (parameters in the order the TOML library iterates them).
+    pub quantities: Vec<Varied>,
+    /// How the ranged quantities are sampled.
+    pub sampling: VariationSampling,
+}
+
+/// One quantity a variation changes, and to what.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Varied {
+    /// What changes.
+    pub quantity: Quantity,
+    /// Its value or range.
+    pub amount: Amount,
+    /// Its dotted key, e.g. `simulation.variation[0].plant.mb`.
+    pub key: String,
+}
+
+/// What a variation changes.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub enum Quantity {
+    /// A plant parameter by its spec key ([`Plant::parameter`]: `mb`, `front.spring`,
+    /// `a[0][1]`).
+    Parameter(String),
+    /// The scenario's speed, m/s (the spec writes `speed_kmh`).
+    Speed,
+    /// The time constant τ of a first-order lag between the controller's force and the
+    /// plant's, s (`τ u̇_plant = u − u_plant`; 0: none).
+    ActuatorLag,
+    /// A pure delay of the controller's force, whole controller periods.
+    ActuatorDelay,
+}
+
+/// A varied quantity's value: stated, or the spec's value times a factor; or a range of either.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Amount {
+    /// This value.
+    Value(f64),
+    /// The spec's value times this factor.
+    Factor(f64),
+    /// Any value in `[min, max]`.
+    Range {
+        /// Lower end.
+        min: f64,
+        /// Upper end (≥ min).
+        max: f64,
+    },
+    /// The spec's value times any factor in `[min, max]`.
+    FactorRange {
+        /// Lower end.
+        min: f64,
+        /// Upper end (≥ min).
+        max: f64,
+    },
+}
+
+impl Amount {
+    /// Whether it is a range (sampled by the variation's grid or draw).
+    pub fn is_range(&self) -> bool {
+        matches!(self, Amount::Range { .. } | Amount::FactorRange { .. })
+    }
+
+    /// The value at `t ∈ [0, 1]` of the range (`min + t (max − min)`, the ends exactly), or
+    /// the stated value, for a quantity whose spec value is `nominal`.
+    pub fn at(&self, nominal: f64, t: f64) -> f64 {
+        let along = |min: f64, max: f64| {
+            if t <= 0.0 {
+                min
+            } else if t >= 1.0 {
+                max
+            } else {
+                min + t * (max - min)
+            }
+        };
+        match *self {
+            Amount::Value(v) => v,
+            Amount::Factor(f) => nominal * f,
+            Amount::Range { min, max } => along(min, max),
+            Amount::FactorRange { min, max } => nominal * along(min, max),
+        }
+    }
+}
+
+/// How a variation samples its ranges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum VariationSampling {
+    /// No range: one plant.
+    Single,
+    /// Every combination of `points` values evenly spaced over each range, its ends included
+    /// (a delay range: every whole number of periods in it).
+    Grid {
+        /// Values per range (≥ 2).
+        points: usize,
+    },
+    /// `samples` plants, each range drawn uniformly (a delay range: a whole number of periods),
+    /// from a ChaCha8 generator seeded with `seed`.
+    MonteCarlo {
+        /// Plants drawn.
+        samples: usize,
+        /// The draw's seed.
+        seed: u64,
+    },
 }
 
 /// One verification run.
@@ -776,6 +904,27 @@ impl CarRoad {
 }
 
 impl Road {
+    /// The vehicle's speed over the road, m/s (`None` for a profile of time: a CSV road, a
+    /// disturbance signal).
+    pub fn speed(&self) -> Option<f64> {
+        match self {
+            Road::Bump { speed, .. } | Road::Random { speed, .. } => Some(*speed),
+            Road::Car(car) => Some(car.speed),
+            Road::Csv { .. } | Road::Signal(_) => None,
+        }
+    }
+
+    /// The same road driven at `speed` m/s (a road without a speed is returned unchanged).
+    pub fn with_speed(&self, speed: f64) -> Road {
+        let mut road = self.clone();
+        match &mut road {
+            Road::Bump { speed: v, .. } | Road::Random { speed: v, .. } => *v = speed,
+            Road::Car(car) => car.speed = speed,
+            Road::Csv { .. } | Road::Signal(_) => {}
+        }
+        road
+    }
+
     /// The same road with another random seed (other kinds are returned unchanged).
     pub fn with_seed(&self, seed: u64) -> Road {
         let mut road = self.clone();

@@ -18,6 +18,7 @@ mod suggest;
 mod sweep;
 mod target;
 mod value;
+mod variation;
 
 use std::path::Path;
 
@@ -133,6 +134,7 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             crate::model::PlantKind::FullCar(_) => simulation::Vehicle::FullCar,
             _ => simulation::Vehicle::None,
         }),
+        plant: plant.as_ref(),
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     let estimator = estimator::parse(cx, root, outputs, plant.as_ref());

@@ -279,28 +279,8 @@ fn vehicle(cx: &mut Cx, table: &Table, full: bool) -> Parsed {
         }
         None => return (None, None, None),
     };
-    let names = |list: &[crate::vehicle::Named]| list.iter().map(|n| n.name.clone()).collect();
-    let channels = |list: &[crate::vehicle::Named]| {
-        list.iter()
-            .map(|n| Channel::new(&n.name, &n.name, &n.unit))
-            .collect()
-    };
-    let outputs: Vec<String> = names(&linear.outputs);
-    let inputs: Vec<String> = names(&linear.inputs);
-    let plant = Plant {
-        kind,
-        states: names(&linear.states),
-        inputs: channels(&linear.inputs),
-        disturbances: channels(&linear.disturbances),
-        outputs: outputs.clone(),
-        output_units: linear.outputs.iter().map(|n| n.unit.clone()).collect(),
-        a: linear.a,
-        b: linear.b,
-        f: linear.f,
-        c: linear.c,
-        d: linear.d,
-        e: linear.e,
-    };
+    let plant = crate::parameters::car_plant(kind, linear);
+    let (outputs, inputs) = (plant.outputs.clone(), plant.input_names());
     (Some(plant), Some(outputs), Some(inputs))
 }
 

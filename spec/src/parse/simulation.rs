@@ -35,6 +35,8 @@ pub(crate) struct Context<'a> {
     /// Whether the plant is a half or full car, when its kind is valid: its disturbances are
     /// the road under each wheel, driven by a road per track.
     pub vehicle: Option<Vehicle>,
+    /// The plant, when valid (for the parameters a variation overrides).
+    pub plant: Option<&'a crate::model::Plant>,
 }
 
 /// Which car, if any, the scenarios drive.
@@ -66,7 +68,7 @@ impl Vehicle {
 /// Reads `[simulation]`.
 pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Simulation> {
     let table = root.require_sub(cx, "simulation")?;
-    table.check_keys(cx, &["plant_step", "scenario", "sweep"]);
+    table.check_keys(cx, &["plant_step", "scenario", "sweep", "variation"]);
     let plant_step = table
         .require(cx, "plant_step", "the plant integration step in s (> 0)")
         .and_then(|item| plant_step(cx, &item, ctx.period));
@@ -85,10 +87,21 @@ pub(crate) fn parse(cx: &mut Cx, root: &Table, ctx: &Context) -> Option<Simulati
         None if table.get("sweep").is_some() => None,
         None => Some(None),
     };
+    let variations = match table.get("variation") {
+        None => Some(Vec::new()),
+        Some(item) => {
+            let vctx = super::variation::Context {
+                plant: ctx.plant,
+                scenarios: scenarios.as_deref(),
+            };
+            super::variation::parse(cx, &item, &vctx)
+        }
+    };
     Some(Simulation {
         plant_step: plant_step?,
         scenarios: scenarios?,
         sweep: sweep?,
+        variations: variations?,
     })
 }
 

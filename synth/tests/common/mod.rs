@@ -178,6 +178,7 @@ pub fn paper_spec() -> Spec {
                 options: Default::default(),
             }],
             sweep: None,
+            variations: Vec::new(),
         },
         codegen: Default::default(),
         target: None,

@@ -183,6 +183,7 @@ pub fn paper_vehicle() -> Spec {
                     },
                 ],
             }),
+            variations: Vec::new(),
         },
         codegen: Default::default(),
         target: None,
