@@ -554,8 +554,8 @@ pub struct Variation {
     pub key: String,
     /// The scenarios it runs on, indices into [`Simulation::scenarios`] (every one by default).
     pub scenarios: Vec<usize>,
-    /// What differs from the spec's model, in the order plant parameters, speed, actuator lag,
-    /// actuator delay (parameters in the order the TOML library iterates them).
+    /// What differs from the spec's model, in the order plant parameters (as written), speed,
+    /// actuator lag, actuator delay.
     pub quantities: Vec<Varied>,
     /// How the ranged quantities are sampled.
     pub sampling: VariationSampling,

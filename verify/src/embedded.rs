@@ -142,6 +142,7 @@ impl Suite {
             columns: report::columns(&self.spec),
             scenarios,
             sweep: None,
+            variations: Vec::new(),
             notes: synth::baseline::passive(&self.spec)
                 .note()
                 .into_iter()

@@ -66,6 +66,18 @@ pub enum VerifyError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A problem of the spec found after parsing (a varied plant unstable on its own), at
+    /// the dotted `key` of the spec text ([`VerifyError::located`] turns it into a located
+    /// diagnostic).
+    #[error("{}: {}", escape(key), escape(message))]
+    Located {
+        /// The dotted key, e.g. `simulation.variation[0].plant.ks`.
+        key: String,
+        /// What is wrong.
+        message: String,
+        /// How to fix it.
+        hint: Option<String>,
+    },
     /// Drawing a figure failed.
     #[error("plotting {}: {}", escape(path), escape(reason))]
     Plot {
@@ -87,6 +99,21 @@ fn fix(spec_file: Option<&str>) -> String {
 }
 
 impl VerifyError {
+    /// A [`VerifyError::Located`] as a diagnostic located in the spec's text (file:line:column
+    /// of its key; `None` for any other error).
+    pub fn located(&self, source: &spec::SourceFile) -> Option<spec::Diagnostic> {
+        match self {
+            VerifyError::Located { key, message, hint } => {
+                let d = source.locate(key, message.clone());
+                Some(match hint {
+                    Some(h) => d.hint(h.clone()),
+                    None => d,
+                })
+            }
+            _ => None,
+        }
+    }
+
     /// Name the spec file in the fix of a [`VerifyError::Module`] error.
     pub fn with_spec_file(self, path: &std::path::Path) -> Self {
         match self {

@@ -35,6 +35,7 @@ pub mod statistics;
 pub mod sweep;
 pub mod target_inputs;
 pub mod tune;
+pub mod variation;
 
 pub use error::{Result, VerifyError};
 // The independent reference, a crate of its own that cannot depend on synth or codegen.

@@ -2,7 +2,8 @@
 //! simulator, cross-checked step by step against an independent QP rebuild.
 //!
 //! ```text
-//! verify report SPEC [--out DIR] [--json FILE] [--reference] [--no-sweep] [--cap SECONDS]
+//! verify report SPEC [--out DIR] [--json FILE] [--reference] [--no-sweep] [--no-variations]
+//!               [--cap SECONDS]
 //! verify crosscheck SPEC [--cap SECONDS]
 //! verify record-inputs SPEC... --out FILE [--steps N]
 //! verify tune SPEC --out TUNED.toml [--controller tsfo_mpc] [--minimize body_acc]
@@ -47,6 +48,9 @@ enum Command {
         /// Skip the Table 1 weight sweep.
         #[arg(long)]
         no_sweep: bool,
+        /// Skip the runs on the plants of `[[simulation.variation]]`.
+        #[arg(long)]
+        no_variations: bool,
         /// Cap every run at this many seconds.
         #[arg(long)]
         cap: Option<f64>,
@@ -161,10 +165,15 @@ fn main() -> Result<()> {
             json,
             reference,
             no_sweep,
+            no_variations,
             cap,
         } => {
             let spec_file = spec;
-            let spec = spec::load(&spec_file).map_err(|d| miette!("{d}"))?;
+            let (spec, text) = load(&spec_file)?;
+            if !no_variations {
+                // every varied plant checked before the long runs
+                verify::variation::check(&spec).map_err(|e| located(e, &text))?;
+            }
             let source = if reference {
                 Source::Reference
             } else {
@@ -180,6 +189,18 @@ fn main() -> Result<()> {
             })
             .map_err(|e| e.with_spec_file(&spec_file))
             .into_diagnostic()?;
+            let mut report = report;
+            if !no_variations && !spec.simulation.variations.is_empty() {
+                let mut controllers = report::main_controllers(&spec, source)
+                    .map_err(|e| e.with_spec_file(&spec_file))
+                    .into_diagnostic()?;
+                eprintln!(
+                    "variations: {} on plants that are not the model",
+                    spec.simulation.variations.len()
+                );
+                report.variations = verify::variation::run(&spec, &mut controllers, cap)
+                    .map_err(|e| located(e, &text))?;
+            }
             println!("{}", report.tables(&spec));
             if let Some(path) = json {
                 verify::output::write_file(&path, &verify::output::to_json(&report))
@@ -266,6 +287,21 @@ fn main() -> Result<()> {
             );
             Ok(())
         }
+    }
+}
+
+/// The spec at `path`, parsed, and its text (to locate errors found later).
+fn load(path: &std::path::Path) -> Result<(spec::Spec, spec::SourceFile)> {
+    let text = spec::SourceFile::read(path).map_err(|d| miette!("{d}"))?;
+    let spec = text.parse().map_err(|d| miette!("{d}"))?;
+    Ok((spec, text))
+}
+
+/// An error of verify, located in the spec's text when it is about a key of it.
+fn located(e: verify::VerifyError, text: &spec::SourceFile) -> miette::Report {
+    match e.located(text) {
+        Some(d) => miette!("{}", spec::Diagnostics::from(d)),
+        None => miette!("{}", escape_display(e)),
     }
 }
 

@@ -148,7 +148,8 @@ pub fn response_groups(
 }
 
 /// Write everything into `dir`: `tables.md`, `report.json`, one CSV per run and
-/// the figures (`road_*.svg`, `response_*.svg`, `weights_*.svg`, `sweep_*.svg`).
+/// the figures (`road_*.svg`, `response_*.svg`, `weights_*.svg`, `sweep_*.svg`,
+/// `variation_*.svg`).
 pub fn write_all(
     dir: &Path,
     spec: &Spec,
@@ -200,6 +201,7 @@ pub fn write_all(
             plots::weights(&dir.join(format!("weights_{}.svg", run_stem(run))), run)?;
         }
     }
+    crate::variation::figures(dir, &report.columns, &report.variations)?;
     if let Some(sweep) = &report.sweep {
         for column in &report.columns {
             plots::sweep(

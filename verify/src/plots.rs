@@ -28,6 +28,12 @@ pub struct Panel {
 
 /// Draw `panels` stacked vertically into an SVG at `path`.
 pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
+    draw_points(path, panels, false)
+}
+
+/// [`draw`], each curve's points marked (`markers`: points alone, no line between them — a
+/// scatter of plants drawn at random) or joined by lines.
+pub fn draw_points(path: &Path, panels: &[Panel], markers: bool) -> Result<()> {
     let err = |e: String| VerifyError::Plot {
         path: spec::text::escape_path(path),
         reason: e,
@@ -43,7 +49,7 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let areas = root.split_evenly((panels.len().max(1), 1));
     for (panel, area) in panels.iter().zip(&areas) {
-        draw_panel(area, panel).map_err(err)?;
+        draw_panel(area, panel, markers).map_err(err)?;
     }
     root.present().map_err(|e| err(e.to_string()))
 }
@@ -51,6 +57,7 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     panel: &Panel,
+    markers: bool,
 ) -> std::result::Result<(), String> {
     let off_scale = off_scale(&panel.curves);
     let points = || {
@@ -121,13 +128,27 @@ fn draw_panel<DB: DrawingBackend>(
         let points = data
             .iter()
             .map(|&(x, y)| (hold(x, x0, x1), hold(y, y0, y1)));
-        chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
-            .label(name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+        if markers {
+            let finite: Vec<(f64, f64)> =
+                points.filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+            chart
+                .draw_series(
+                    finite
+                        .into_iter()
+                        .map(|p| Circle::new(p, 3, color.filled())),
+                )
+                .map_err(|e| e.to_string())?
+                .label(name)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+        } else {
+            chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
     }
     chart
         .configure_series_labels()

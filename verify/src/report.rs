@@ -187,6 +187,10 @@ pub struct Report {
     /// What the tables leave out and why (the passive baseline of an unstable plant).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// The runs on plants that are not the model (`[[simulation.variation]]`): filled by
+    /// [`crate::variation::run`] (`verify report` does; [`build`] leaves it empty).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub variations: Vec<crate::variation::VariationResult>,
 }
 
 /// The table columns: for the quarter car z̈b, zb − zw, kt(zw − zr) (Tables 8/9);
@@ -370,6 +374,7 @@ impl Report {
             self.detail_table(spec, sc, &mut s);
             self.weight_table(sc, &mut s);
         }
+        crate::variation::tables(&self.columns, &self.variations, &mut s);
         if let Some(sw) = &self.sweep {
             self.sweep_tables(sw, &mut s);
         }
@@ -776,17 +781,11 @@ pub fn measured_variants(spec: &Spec, source: Source) -> Result<Vec<Box<dyn Cont
     Ok(out)
 }
 
-/// The seed of the sensors' noise in the report's output-feedback rows.
-pub const SENSOR_SEED: u64 = 1;
-
-/// Run every scenario × controller (and the sweep), returning the report and the runs;
-/// `progress(done, total, weight, value)` is told about each sweep point.
-pub fn build(
-    spec: &Spec,
-    options: Options,
-    progress: impl FnMut(usize, usize, &str, f64),
-) -> Result<(Report, Vec<Run>)> {
-    let mut controllers = match options.source {
+/// The spec's controllers a report runs first (before its comparison rows): passive when it
+/// is simulated, the generated ones (or the reference ones), and the ablation of the fuzzy
+/// layer before `tsfo_mpc`.
+pub fn main_controllers(spec: &Spec, source: Source) -> Result<Vec<Box<dyn Controller>>> {
+    let mut controllers = match source {
         Source::Generated => crate::registry::generated_controllers(spec)?,
         Source::Reference => {
             let mut list: Vec<Box<dyn Controller>> = Vec::new();
@@ -797,7 +796,7 @@ pub fn build(
             list
         }
     };
-    let ablation = match options.source {
+    let ablation = match source {
         Source::Generated => crate::registry::generated_ablation(spec)?,
         Source::Reference => crate::reference_controllers::ReferenceMpc::unscheduled(spec)?
             .map(|c| Box::new(c) as Box<dyn Controller>),
@@ -809,6 +808,20 @@ pub fn build(
             .unwrap_or(controllers.len());
         controllers.insert(at, ablation);
     }
+    Ok(controllers)
+}
+
+/// The seed of the sensors' noise in the report's output-feedback rows.
+pub const SENSOR_SEED: u64 = 1;
+
+/// Run every scenario × controller (and the sweep), returning the report and the runs;
+/// `progress(done, total, weight, value)` is told about each sweep point.
+pub fn build(
+    spec: &Spec,
+    options: Options,
+    progress: impl FnMut(usize, usize, &str, f64),
+) -> Result<(Report, Vec<Run>)> {
+    let mut controllers = main_controllers(spec, options.source)?;
     controllers.extend(preview_variants(spec, options.source)?);
     controllers.extend(measured_variants(spec, options.source)?);
     let (scenarios, runs) = run_scenarios(spec, &mut controllers, options.cap)?;
@@ -828,6 +841,7 @@ pub fn build(
         scenarios,
         sweep,
         notes: synth::baseline::passive(spec).note().into_iter().collect(),
+        variations: Vec::new(),
     };
     Ok((report, runs))
 }

@@ -109,6 +109,26 @@ impl Timing {
     }
 }
 
+/// The actuator between the controller's force and the plant's: ideal (the spec's model) by
+/// default; a plant variation's ([`crate::variation`]) may lag or delay the force.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Actuator {
+    /// Time constant τ of a first-order lag, s (0: none): the plant feels `u_a`,
+    /// `τ u̇_a = u − u_a`, `u_a(0) = 0`, integrated exactly with the plant (its state
+    /// augmented by `u_a`).
+    pub lag: f64,
+    /// A pure delay, whole controller periods: the force decided at period `k` reaches the
+    /// plant (or the lag) at period `k + delay`; zero before.
+    pub delay: usize,
+}
+
+impl Actuator {
+    /// Whether the force reaches the plant as decided.
+    pub fn is_ideal(&self) -> bool {
+        self.lag == 0.0 && self.delay == 0
+    }
+}
+
 /// Run `controller` on `scenario` (at most `cap` seconds when given).
 pub fn simulate(
     spec: &Spec,
@@ -119,6 +139,28 @@ pub fn simulate(
     simulate_with(spec, scenario, controller, cap, |_, _, _| Ok(()))
 }
 
+/// [`simulate`] against a simulated plant that is not the spec's model: `plant` (the same
+/// states, inputs, disturbances and outputs; its road and preview from its own wheels) behind
+/// `actuator`. The controller is whatever it is (designed on the spec's model).
+pub fn simulate_on(
+    spec: &Spec,
+    plant: &spec::Plant,
+    actuator: Actuator,
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    cap: Option<f64>,
+) -> Result<Run> {
+    run_loop(
+        spec,
+        plant,
+        actuator,
+        scenario,
+        controller,
+        cap,
+        |_, _, _| Ok(()),
+    )
+}
+
 /// [`simulate`], calling `hook(k, measurement, decision)` at every controller step;
 /// an error from the hook stops the run.
 pub fn simulate_with(
@@ -126,8 +168,93 @@ pub fn simulate_with(
     scenario: &Scenario,
     controller: &mut dyn Controller,
     cap: Option<f64>,
+    hook: impl FnMut(usize, &Measurement<'_>, &Decision) -> Result<()>,
+) -> Result<Run> {
+    run_loop(
+        spec,
+        &spec.plant,
+        Actuator::default(),
+        scenario,
+        controller,
+        cap,
+        hook,
+    )
+}
+
+/// `plant` with its inputs through a first-order lag of time constant `tau` (> 0): the state
+/// `[x; u_a]`, `ẋ = A x + B u_a + F w`, `u̇_a = (u − u_a)/τ`, outputs `C x + D u_a + E w`
+/// (the lag's states named `actuator_<input>`; the kind kept, so a car's road is still held
+/// to first order).
+pub fn with_lag(plant: &spec::Plant, tau: f64) -> spec::Plant {
+    let (n, m) = (plant.n(), plant.m());
+    let mut a = vec![vec![0.0; n + m]; n + m];
+    let mut b = vec![vec![0.0; m]; n + m];
+    let mut f = vec![vec![0.0; plant.n_disturbances()]; n + m];
+    for i in 0..n {
+        a[i][..n].copy_from_slice(&plant.a[i]);
+        a[i][n..].copy_from_slice(&plant.b[i]);
+        f[i].copy_from_slice(&plant.f[i]);
+    }
+    for j in 0..m {
+        a[n + j][n + j] = -1.0 / tau;
+        b[n + j][j] = 1.0 / tau;
+    }
+    let c = plant
+        .c
+        .iter()
+        .zip(&plant.d)
+        .map(|(c, d)| c.iter().chain(d).copied().collect())
+        .collect();
+    let mut states = plant.states.clone();
+    states.extend(plant.inputs.iter().map(|i| format!("actuator_{}", i.name)));
+    spec::Plant {
+        states,
+        a,
+        b,
+        f,
+        c,
+        d: vec![vec![0.0; m]; plant.c.len()],
+        ..plant.clone()
+    }
+}
+
+/// The loop of [`simulate_on`] and [`simulate_with`].
+fn run_loop(
+    spec: &Spec,
+    plant: &spec::Plant,
+    actuator: Actuator,
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    cap: Option<f64>,
     mut hook: impl FnMut(usize, &Measurement<'_>, &Decision) -> Result<()>,
 ) -> Result<Run> {
+    if !(actuator.lag.is_finite() && actuator.lag >= 0.0) {
+        return Err(VerifyError::Spec(format!(
+            "the actuator's lag must be a finite time constant ≥ 0 s, got {}",
+            actuator.lag
+        )));
+    }
+    let same = plant.n() == spec.plant.n()
+        && plant.m() == spec.plant.m()
+        && plant.n_disturbances() == spec.plant.n_disturbances()
+        && plant.outputs == spec.plant.outputs;
+    if !same {
+        return Err(VerifyError::Spec(
+            "the simulated plant must have the model's states, inputs, disturbances and outputs"
+                .into(),
+        ));
+    }
+    // the road and the preview follow the simulated plant's wheels
+    let varied;
+    let spec = if std::ptr::eq(plant, &spec.plant) {
+        spec
+    } else {
+        varied = Spec {
+            plant: plant.clone(),
+            ..spec.clone()
+        };
+        &varied
+    };
     let duration = cap.map_or(scenario.duration, |c| c.min(scenario.duration));
     let timing = Timing::new(spec, duration)?;
     let Timing {
@@ -136,7 +263,13 @@ pub fn simulate_with(
         per_period: m,
         periods,
     } = timing;
-    let plant = PlantSim::new(&spec.plant, h)?;
+    let lagged = actuator.lag > 0.0;
+    let n = spec.plant.n();
+    let plant = if lagged {
+        PlantSim::new(&with_lag(&spec.plant, actuator.lag), h)?
+    } else {
+        PlantSim::new(&spec.plant, h)?
+    };
     let np = spec.mpc.np;
     let drive = road::drive(&spec.plant, &scenario.road, h, (periods + np + 1) * m)?;
     let source = controller.preview_source().unwrap_or(spec.mpc.preview);
@@ -145,7 +278,15 @@ pub fn simulate_with(
 
     let d = spec.plant.n_disturbances();
     let mut x = initial_state(spec, scenario)?;
+    if lagged {
+        // the actuator starts at rest, as u_prev does
+        x = x.resize_vertically(n + spec.plant.m(), 0.0);
+    }
     let mut u_prev = vec![0.0; spec.plant.m()];
+    // the forces on their way to the plant (a delay), oldest first, and the last one applied
+    let mut queue: std::collections::VecDeque<Vec<f64>> =
+        std::iter::repeat_n(vec![0.0; spec.plant.m()], actuator.delay).collect();
+    let mut applied_prev = u_prev.clone();
     let mut samples = Vec::with_capacity(periods * m);
     let mut decisions = Vec::with_capacity(periods);
     let mut preview = vec![0.0; window.len()];
@@ -163,24 +304,43 @@ pub fn simulate_with(
             }
             Form::Level => (0..d).map(|r| drive.at(r, i)).collect(),
         };
-        let outputs: Vec<f64> = plant.outputs(&x, &u_prev, &w_now).iter().copied().collect();
+        let outputs: Vec<f64> = plant
+            .outputs(&x, &applied_prev, &w_now)
+            .iter()
+            .copied()
+            .collect();
         let measurement = Measurement {
-            x: x.as_slice(),
+            x: &x.as_slice()[..n],
             u_prev: &u_prev,
             preview: &preview,
             outputs: &outputs,
         };
         let decision = controller.step(&measurement);
         hook(k, &measurement, &decision)?;
-        let u = &decision.u;
-        if u.len() != u_prev.len() {
+        if decision.u.len() != u_prev.len() {
             return Err(VerifyError::Spec(format!(
                 "{} answered {} inputs for a plant of {}",
                 controller.kind(),
-                u.len(),
+                decision.u.len(),
                 u_prev.len()
             )));
         }
+        let delayed;
+        let u = if actuator.delay == 0 {
+            &decision.u
+        } else {
+            queue.push_back(decision.u.clone());
+            delayed = queue.pop_front().unwrap_or_else(|| decision.u.clone());
+            &delayed
+        };
+        // what the plant feels at the start of a plant step: the force, or the lag's state
+        let felt = |x: &DVector<f64>| -> Vec<f64> {
+            if lagged {
+                x.as_slice()[n..].to_vec()
+            } else {
+                u.clone()
+            }
+        };
         for i in k * m..(k + 1) * m {
             let t = i as f64 * h;
             match drive.form {
@@ -196,9 +356,9 @@ pub fn simulate_with(
                         zr: zr[i],
                         w,
                         roads: Vec::new(),
-                        x: x.iter().copied().collect(),
+                        x: x.iter().take(n).copied().collect(),
                         y: plant.outputs(&x, u, &ws).iter().copied().collect(),
-                        u: u.clone(),
+                        u: felt(&x),
                     });
                     x = plant.advance(&x, u, zr[i], zr[i + 1]);
                 }
@@ -210,16 +370,17 @@ pub fn simulate_with(
                         t,
                         zr: first,
                         w: first,
-                        x: x.iter().copied().collect(),
+                        x: x.iter().take(n).copied().collect(),
                         y: plant.outputs(&x, u, &w0).iter().copied().collect(),
                         roads: w0.clone(),
-                        u: u.clone(),
+                        u: felt(&x),
                     });
                     x = plant.advance_levels(&x, u, &w0, &w1);
                 }
             }
         }
-        u_prev.clone_from(u);
+        applied_prev = if lagged { felt(&x) } else { u.clone() };
+        u_prev.clone_from(&decision.u);
         decisions.push(decision);
     }
     Ok(Run {

@@ -246,7 +246,10 @@ fn parameters(
         cx.emit(d);
         return false;
     }
-    for (k, _) in table.map.iter() {
+    // in the order written (the TOML tree's own order is its keys')
+    let mut keys: Vec<_> = table.map.iter().map(|(k, _)| k).collect();
+    keys.sort_by_key(|k| k.span().start);
+    for k in keys {
         let name: &str = k.get_ref();
         let Some(item) = table.get(name) else {
             continue;
