@@ -409,6 +409,8 @@ pub struct VariationResult {
     pub variation: String,
     /// What it varies, in words.
     pub description: String,
+    /// How its ranges are sampled.
+    pub sampling: VariationSampling,
     /// Its quantities.
     pub quantities: Vec<QuantityInfo>,
     /// One per scenario it runs on.
@@ -553,6 +555,7 @@ pub fn run(
         out.push(VariationResult {
             variation: variation.name.clone(),
             description: describe(spec, variation),
+            sampling: variation.sampling,
             quantities: variation
                 .quantities
                 .iter()
@@ -680,11 +683,15 @@ pub fn tables(columns: &[crate::report::Column], results: &[VariationResult], s:
                     let _ = writeln!(s, "| {plant} | {} | {} |", row.name(), cells.join(" | "));
                 }
             }
+            if sc.points.len() < 2 {
+                // one plant: its rows are the worst case
+                s.push('\n');
+                continue;
+            }
             let _ = writeln!(
                 s,
-                "\nWorst over the {} plant{} (the largest change vs passive, and where):\n",
-                sc.points.len(),
-                if sc.points.len() == 1 { "" } else { "s" }
+                "\nWorst over the {} plants (the largest change vs passive, and where):\n",
+                sc.points.len()
             );
             let _ = writeln!(s, "| controller | {} |", labels.join(" | "));
             let _ = writeln!(s, "|---|{}", "---:|".repeat(labels.len()));
@@ -693,7 +700,6 @@ pub fn tables(columns: &[crate::report::Column], results: &[VariationResult], s:
                     .iter()
                     .map(|c| match row.output(&c.output) {
                         None => "—".into(),
-                        Some(o) if sc.points.len() == 1 => marked(o.vs_passive, o.worse),
                         Some(o) => format!("{} ({})", marked(o.vs_passive, o.worse), o.at),
                     })
                     .collect();
@@ -719,7 +725,7 @@ pub fn figures(
             .filter(|&i| v.quantities[i].ranged)
             .collect();
         // one range over a grid: its plants are ordered along it, and lines join them
-        let lines = ranged.len() == 1 && v.description.contains("a grid");
+        let lines = ranged.len() == 1 && matches!(v.sampling, VariationSampling::Grid { .. });
         for sc in &v.scenarios {
             let Some(first) = sc.points.first() else {
                 continue;

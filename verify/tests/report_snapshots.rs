@@ -37,3 +37,18 @@ fn vehicle_zoh() {
 fn state_space_example() {
     insta::assert_snapshot!("mass_spring", tables("spec/examples/state_space.toml"));
 }
+
+/// The tuned design on plants that are not its model (`[[simulation.variation]]` of
+/// `spec/vehicle_tuned.toml`: sprung mass ±20 %, the bump at 40 km/h, a 5 ms actuator lag):
+/// the generated controllers, the variations' tables as `verify report` prints them.
+#[test]
+fn vehicle_tuned_variations() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/vehicle_tuned.toml");
+    let spec = spec::load(&path).unwrap_or_else(|d| panic!("{d}"));
+    assert_eq!(spec.simulation.variations.len(), 3);
+    let mut controllers = report::main_controllers(&spec, Source::Generated).unwrap();
+    let results = verify::variation::run(&spec, &mut controllers, None).unwrap();
+    let mut text = String::new();
+    verify::variation::tables(&report::columns(&spec), &results, &mut text);
+    insta::assert_snapshot!("vehicle_tuned_variations", text);
+}
