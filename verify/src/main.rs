@@ -8,6 +8,7 @@
 //! verify record-inputs SPEC... --out FILE [--steps N]
 //! verify tune SPEC --out TUNED.toml [--controller tsfo_mpc] [--minimize body_acc]
 //!             [--hold susp_defl,tire_load] [--seeds 10] [--evaluations 150] [--vary …]
+//!             [--robust worst|mean] [--variations NAME,…] [--zero-floor VALUE]
 //! verify bound SPEC [--frontiers-only] [--reference]
 //! ```
 
@@ -139,6 +140,17 @@ struct TuneArgs {
     /// Decades each weight may move from its value in the spec.
     #[arg(long, default_value_t = 3.0)]
     decades: f64,
+    /// Also run the spec's plant variations (`[[simulation.variation]]`) and judge each
+    /// scenario by the worst or the mean over the model and the varied plants.
+    #[arg(long, value_parser = ["worst", "mean"])]
+    robust: Option<String>,
+    /// The variations to tune over with --robust, by name (comma-separated; default: all).
+    #[arg(long, value_delimiter = ',')]
+    variations: Vec<String>,
+    /// A weight that is 0 in the spec is searched in decades around this value, the bottom
+    /// of its range being 0 itself (default: the smallest positive weight of the spec's cost).
+    #[arg(long)]
+    zero_floor: Option<f64>,
     /// Also draw the explored trade-off (SVG).
     #[arg(long)]
     svg: Option<PathBuf>,
@@ -315,7 +327,7 @@ fn tune(args: TuneArgs) -> Result<()> {
             escape_display(e)
         )
     })?;
-    let spec = spec::load(&args.spec).map_err(|d| miette!("{d}"))?;
+    let (spec, text) = load(&args.spec)?;
     if std::fs::canonicalize(&args.out).ok() == std::fs::canonicalize(&args.spec).ok() {
         return Err(miette!(
             "--out must not be the spec itself: tune writes a copy"
@@ -375,8 +387,21 @@ fn tune(args: TuneArgs) -> Result<()> {
         alpha_range,
         np_range,
         decades: args.decades,
+        robust: match args.robust.as_deref() {
+            Some("worst") => Some(tune::Robust::Worst),
+            Some("mean") => Some(tune::Robust::Mean),
+            _ => None,
+        },
+        variations: args.variations,
+        zero_floor: args.zero_floor,
     };
-    let outcome = tune::tune_with(&spec, &settings, &Bar::default()).into_diagnostic()?;
+    if settings.robust.is_none() && !settings.variations.is_empty() {
+        return Err(miette!(
+            "--variations names the plants --robust tunes over: give --robust worst or mean"
+        ));
+    }
+    let outcome =
+        tune::tune_with(&spec, &settings, &Bar::default()).map_err(|e| located(e, &text))?;
     print!("{}", tune::summary(&outcome));
     let name = args.name.unwrap_or_else(|| format!("{}_tuned", spec.name));
     let (mut knobs, mut values) = (settings.knobs.clone(), outcome.best.values.clone());

@@ -129,8 +129,9 @@ fn draw_panel<DB: DrawingBackend>(
             .iter()
             .map(|&(x, y)| (hold(x, x0, x1), hold(y, y0, y1)));
         if markers {
-            let finite: Vec<(f64, f64)> =
-                points.filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+            let finite: Vec<(f64, f64)> = points
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
             chart
                 .draw_series(
                     finite

@@ -192,7 +192,10 @@ fn plant_of(spec: &Spec, variation: &Variation, values: Vec<f64>) -> Result<Vari
                 let factor = match q.amount {
                     Amount::Factor(_) | Amount::FactorRange { .. } => {
                         let n = nominal(spec, &q.quantity);
-                        format!(" (×{})", sig4(v / n).trim_end_matches('0').trim_end_matches('.'))
+                        format!(
+                            " (×{})",
+                            sig4(v / n).trim_end_matches('0').trim_end_matches('.')
+                        )
                     }
                     _ => String::new(),
                 };
@@ -484,11 +487,7 @@ pub fn describe(spec: &Spec, variation: &Variation) -> String {
                 Amount::Range { min, max } => format!("{name} {}…{}{unit}", v(min), v(max)),
                 Amount::FactorRange { min, max } => {
                     let n = nominal(spec, &q.quantity);
-                    format!(
-                        "{name} ×{min}…×{max} ({}…{}{unit})",
-                        v(min * n),
-                        v(max * n)
-                    )
+                    format!("{name} ×{min}…×{max} ({}…{}{unit})", v(min * n), v(max * n))
                 }
             }
         })

@@ -283,9 +283,15 @@ fn the_actuator_lag_and_delay_follow_the_closed_form() {
     let scenario = &spec.simulation.scenarios[0];
     for (lag, delay) in [(0.005, 0), (0.0, 3), (0.02, 2), (0.0, 0)] {
         let actuator = Actuator { lag, delay };
-        let run =
-            sim::simulate_on(&spec, &spec.plant, actuator, scenario, &mut Constant(1.0), None)
-                .unwrap();
+        let run = sim::simulate_on(
+            &spec,
+            &spec.plant,
+            actuator,
+            scenario,
+            &mut Constant(1.0),
+            None,
+        )
+        .unwrap();
         assert_eq!(run.samples.len(), 300);
         let t0 = delay as f64 * 0.01;
         let mut worst = 0.0f64;
@@ -341,7 +347,11 @@ fn the_worst_case_is_the_max_over_the_variation_s_rows() {
     let mut labels: Vec<&str> = sc.points.iter().map(|p| p.label.as_str()).collect();
     labels.dedup();
     assert_eq!(labels.len(), 4);
-    assert_eq!(sc.worst.len(), sc.points[0].rows.len() - 1, "all but passive");
+    assert_eq!(
+        sc.worst.len(),
+        sc.points[0].rows.len() - 1,
+        "all but passive"
+    );
     let mut some_worse = false;
     for worst in &sc.worst {
         let c = sc.points[0]
@@ -353,8 +363,16 @@ fn the_worst_case_is_the_max_over_the_variation_s_rows() {
             let (at, max) = sc
                 .points
                 .iter()
-                .map(|p| (p.label.as_str(), p.rows[c].output(&out.output).unwrap().vs_passive.mean))
-                .fold(("", f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+                .map(|p| {
+                    (
+                        p.label.as_str(),
+                        p.rows[c].output(&out.output).unwrap().vs_passive.mean,
+                    )
+                })
+                .fold(
+                    ("", f64::NEG_INFINITY),
+                    |a, b| if b.1 > a.1 { b } else { a },
+                );
             assert_eq!(out.vs_passive, max, "{} {}", worst.name(), out.output);
             assert_eq!(out.at, at);
             assert_eq!(out.worse, max > 0.0);
@@ -386,7 +404,11 @@ fn the_worst_case_is_the_max_over_the_variation_s_rows() {
         }
     }
     // (and the legend's `**Bold**`)
-    assert_eq!(report_text.matches("**").count(), 2 * worse + 2, "{report_text}");
+    assert_eq!(
+        report_text.matches("**").count(),
+        2 * worse + 2,
+        "{report_text}"
+    );
     assert!(report_text.contains("Worst over the 4 plants"));
 }
 
@@ -408,7 +430,11 @@ fn an_unstable_varied_plant_is_a_located_error() {
     let d = e.located(&source).expect("a located error");
     assert!(d.message.contains("unstable on its own"), "{d}");
     // at the variation's `plant` table (a quoted key holds brackets the locator does not split)
-    let line = text.lines().position(|l| l.starts_with("plant = {")).unwrap() + 1;
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("plant = {"))
+        .unwrap()
+        + 1;
     assert_eq!(d.line, line, "{d}");
     assert_eq!(d.column, "plant = ".len() + 1, "{d}");
     assert_eq!(d.file, "test.toml");

@@ -9,6 +9,18 @@
 //! (rayon). The score of a design is the mean ratio to passive of the minimized metric
 //! plus a penalty on every held metric whose ratio exceeds 1 in any scenario. Deterministic
 //! for a given spec and settings; Ctrl-C ends the search with the best design so far.
+//!
+//! **Robust tuning** ([`Settings::robust`]): the scenarios are also run on the plants of the
+//! spec's `[[simulation.variation]]`s the settings list ([`crate::variation`]: the candidate
+//! controller, designed on the model, against each varied plant, passive on the same plant as
+//! its baseline); each scenario's ratio is then the worst (largest) or the mean over the model
+//! and the varied plants that scenario runs on, metric by metric, and the score is formed from
+//! those ratios as above.
+//!
+//! **Zero weights** ([`weight_at`]): a weight that is 0 in the spec is searched like one whose
+//! value were [`Settings::zero_floor`] (default: the smallest positive weight of the spec's
+//! cost), and the bottom of its range is 0 itself, so the search can start from `qu = 0` and
+//! keep it.
 //! [`tune_with`] tells a [`Progress`] of every design evaluated (the `verify` command draws its
 //! progress bar with it).
 
@@ -96,6 +108,61 @@ pub struct Settings {
     pub np_range: (usize, usize),
     /// Decades each weight may move from its value in the spec.
     pub decades: f64,
+    /// Optimize over the plant variations too: the worst or the mean over the model and the
+    /// varied plants (`None`: the model alone).
+    pub robust: Option<Robust>,
+    /// The spec's variations to tune over, by name (empty: all of them), when `robust`.
+    pub variations: Vec<String>,
+    /// The value a weight that is 0 in the spec is searched around ([`weight_at`]; `None`: the
+    /// smallest positive weight of the spec's cost).
+    pub zero_floor: Option<f64>,
+}
+
+/// How the ratios over the model and its varied plants make one per scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Robust {
+    /// The largest ratio over the plants (a design judged by its worst plant).
+    Worst,
+    /// The mean ratio over the plants.
+    Mean,
+}
+
+impl Robust {
+    /// Its spelling on the command line: `worst`, `mean`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Robust::Worst => "worst",
+            Robust::Mean => "mean",
+        }
+    }
+}
+
+/// The value of a searched weight at the search coordinate `theta` (decades): `start ·
+/// 10^θ`, θ held within `±decades`, rounded as the tuned spec holds it ([`round4`]). A weight
+/// that is 0 in the spec (`start = 0`) is searched around `floor` instead, `floor · 10^θ`, and
+/// θ at the bottom of its range, `−decades`, is 0 itself: the search starts from θ = 0 (the
+/// weight at `floor`) and can come back to 0.
+pub fn weight_at(theta: f64, start: f64, floor: f64, decades: f64) -> f64 {
+    let t = theta.clamp(-decades, decades);
+    if start == 0.0 {
+        if theta <= -decades {
+            return 0.0;
+        }
+        return round4(floor * 10f64.powf(t));
+    }
+    round4(start * 10f64.powf(t))
+}
+
+/// The smallest positive weight of the spec's cost (q, every input's qu and qdu), the default
+/// [`Settings::zero_floor`].
+pub fn default_zero_floor(spec: &Spec) -> Option<f64> {
+    let c = &spec.mpc.cost;
+    c.q.iter()
+        .chain(&c.qu)
+        .chain(&c.qdu)
+        .copied()
+        .filter(|v| *v > 0.0 && v.is_finite())
+        .min_by(f64::total_cmp)
 }
 
 impl Settings {
@@ -213,11 +280,16 @@ pub fn nominal_at_rest(
         .collect()
 }
 
-/// One scenario run of the search: a spec scenario, random roads once per seed.
+/// One scenario run of the search: a spec scenario, random roads once per seed, on the model
+/// or a varied plant.
 #[derive(Debug, Clone)]
 struct Case {
     /// The spec scenario it comes from (its group).
     group: usize,
+    /// The plant among its group's ([`Problem::slots`]): 0 the model.
+    slot: usize,
+    /// The varied plant it runs on (an index into [`Problem::plants`]; `None`: the model).
+    plant: Option<usize>,
     scenario: Scenario,
 }
 
@@ -227,8 +299,12 @@ pub struct Evaluation {
     /// Knob values, in [`Settings::knobs`] order.
     pub values: Vec<f64>,
     /// Per scenario group: RMS ratio to passive of every metric (minimized first, then the
-    /// held ones), mean over seeds.
+    /// held ones), mean over seeds; when robust, the worst or the mean of `plants`.
     pub ratios: Vec<Vec<f64>>,
+    /// When robust, per scenario group and plant (the model first, then the varied plants the
+    /// group runs on, [`Outcome::plants`]): the ratios of every metric, mean over seeds.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub plants: Vec<Vec<Vec<f64>>>,
     /// Mean over groups of the minimized metric's ratio.
     pub objective: f64,
     /// The objective plus the penalties.
@@ -258,6 +334,10 @@ pub struct Outcome {
     pub interrupted: bool,
     /// The knobs' names in the settings' order ([`Knob::name`]).
     pub knob_names: Vec<String>,
+    /// When robust, per scenario group: the plants its ratios are taken over (`model`, then
+    /// each varied plant as `<variation>: <values>`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub plants: Vec<Vec<String>>,
 }
 
 impl Outcome {
@@ -291,6 +371,12 @@ struct Problem<'a> {
     /// Output index of each metric.
     metric_rows: Vec<usize>,
     groups: usize,
+    /// The varied plants the cases run on.
+    plants: Vec<crate::variation::VariedPlant>,
+    /// Plants per group (the model and the varied plants its scenario runs on).
+    slots: Vec<usize>,
+    /// The value a weight that is 0 in the spec is searched around.
+    floor: f64,
     history: Mutex<Vec<Evaluation>>,
     refused: Mutex<usize>,
     progress: &'a dyn Progress,
@@ -298,7 +384,8 @@ struct Problem<'a> {
 
 impl Problem<'_> {
     /// Knob values from the search parameters: weights as `value₀ · 10^θ` within
-    /// ±decades, α and Np clamped to their ranges.
+    /// ±decades ([`weight_at`]: a zero weight around the floor), α and Np clamped to their
+    /// ranges.
     fn values(&self, theta: &[f64], start: &[f64]) -> Vec<f64> {
         let s = self.settings;
         self.settings
@@ -308,7 +395,7 @@ impl Problem<'_> {
             .map(|(knob, (&t, &v0))| match knob {
                 Knob::Alpha1 | Knob::Alpha2 => t.clamp(s.alpha_range.0, s.alpha_range.1),
                 Knob::Np => t.round().clamp(s.np_range.0 as f64, s.np_range.1 as f64),
-                _ => round4(v0 * 10f64.powf(t.clamp(-s.decades, s.decades))),
+                _ => weight_at(t, v0, self.floor, s.decades),
             })
             .collect()
     }
@@ -329,7 +416,7 @@ impl Problem<'_> {
             .par_iter()
             .map(|case| {
                 let mut c = ReferenceMpc::new(&spec, kind)?;
-                let run = sim::simulate(&spec, &case.scenario, &mut c, None)?;
+                let run = run_case(&spec, &self.plants, case, &mut c)?;
                 let m = RunMetrics::of(&spec, &run);
                 Ok(self.metric_rows.iter().map(|&r| m.outputs[r].rms).collect())
             })
@@ -340,18 +427,39 @@ impl Problem<'_> {
     /// Ratios, objective and penalties from the RMS values of every case.
     fn score(&self, values: &[f64], rms: &[Vec<f64>]) -> Evaluation {
         let nm = self.metric_rows.len();
-        let mut sums = vec![vec![0.0; nm]; self.groups];
-        let mut counts = vec![0usize; self.groups];
+        let mut sums: Vec<Vec<Vec<f64>>> =
+            self.slots.iter().map(|&n| vec![vec![0.0; nm]; n]).collect();
+        let mut counts: Vec<Vec<usize>> = self.slots.iter().map(|&n| vec![0; n]).collect();
         for ((case, r), p) in self.cases.iter().zip(rms).zip(&self.passive) {
-            counts[case.group] += 1;
+            counts[case.group][case.slot] += 1;
             for m in 0..nm {
-                sums[case.group][m] += if p[m] > 0.0 { r[m] / p[m] } else { 1.0 };
+                sums[case.group][case.slot][m] += if p[m] > 0.0 { r[m] / p[m] } else { 1.0 };
             }
         }
-        let ratios: Vec<Vec<f64>> = sums
+        // per group and plant: the mean over seeds
+        let per_plant: Vec<Vec<Vec<f64>>> = sums
             .iter()
             .zip(&counts)
-            .map(|(s, &c)| s.iter().map(|v| v / c.max(1) as f64).collect())
+            .map(|(slots, counts)| {
+                slots
+                    .iter()
+                    .zip(counts)
+                    .map(|(s, &c)| s.iter().map(|v| v / c.max(1) as f64).collect())
+                    .collect()
+            })
+            .collect();
+        let ratios: Vec<Vec<f64>> = per_plant
+            .iter()
+            .map(|plants| match (plants.as_slice(), self.settings.robust) {
+                ([one], _) | ([one, ..], None) => one.clone(),
+                (all, Some(Robust::Worst)) => (0..nm)
+                    .map(|m| all.iter().map(|p| p[m]).fold(f64::NEG_INFINITY, f64::max))
+                    .collect(),
+                (all, Some(Robust::Mean)) => (0..nm)
+                    .map(|m| all.iter().map(|p| p[m]).sum::<f64>() / all.len() as f64)
+                    .collect(),
+                ([], _) => vec![f64::NAN; nm],
+            })
             .collect();
         let objective = ratios.iter().map(|r| r[0]).sum::<f64>() / self.groups as f64;
         let excess: f64 = ratios
@@ -367,6 +475,11 @@ impl Problem<'_> {
         Evaluation {
             values: values.to_vec(),
             ratios,
+            plants: if self.settings.robust.is_some() {
+                per_plant
+            } else {
+                Vec::new()
+            },
             objective,
             score,
             feasible: excess == 0.0,
@@ -436,32 +549,115 @@ fn metric_rows(spec: &Spec, settings: &Settings) -> Result<Vec<usize>> {
         .collect()
 }
 
-/// The cases: every spec scenario, random roads (a car's too: a road with a random track)
-/// once per seed.
-fn cases(spec: &Spec, settings: &Settings) -> Vec<Case> {
+/// Run `controller` on `case`: on the model, or on its varied plant (whose scenario the case
+/// already holds at the plant's speed).
+fn run_case(
+    spec: &Spec,
+    plants: &[crate::variation::VariedPlant],
+    case: &Case,
+    controller: &mut dyn Controller,
+) -> Result<sim::Run> {
+    match case.plant.and_then(|p| plants.get(p)) {
+        None => sim::simulate(spec, &case.scenario, controller, None),
+        Some(p) => sim::simulate_on(spec, &p.plant, p.actuator, &case.scenario, controller, None),
+    }
+}
+
+/// The varied plants of the variations `settings` names (all the spec's when it names none),
+/// each with its variation's index: none unless robust.
+fn varied_plants(
+    spec: &Spec,
+    settings: &Settings,
+) -> Result<Vec<(usize, crate::variation::VariedPlant)>> {
+    if settings.robust.is_none() {
+        return Ok(Vec::new());
+    }
+    let all = &spec.simulation.variations;
+    if all.is_empty() {
+        return Err(VerifyError::Spec(
+            "robust tuning runs the plant variations of the spec, and it has none: add \
+             `[[simulation.variation]]` tables (spec/README.md, \"Plant variations\")"
+                .into(),
+        ));
+    }
+    let chosen: Vec<usize> = if settings.variations.is_empty() {
+        (0..all.len()).collect()
+    } else {
+        settings
+            .variations
+            .iter()
+            .map(|name| {
+                all.iter().position(|v| &v.name == name).ok_or_else(|| {
+                    let names: Vec<&str> = all.iter().map(|v| v.name.as_str()).collect();
+                    VerifyError::Spec(format!(
+                        "no plant variation `{name}` in the spec (it has: {})",
+                        names.join(", ")
+                    ))
+                })
+            })
+            .collect::<Result<_>>()?
+    };
     let mut out = Vec::new();
+    for v in chosen {
+        for p in crate::variation::plants(spec, &all[v])? {
+            out.push((v, p));
+        }
+    }
+    Ok(out)
+}
+
+/// The cases: every spec scenario, random roads (a car's too: a road with a random track)
+/// once per seed; on the model, then on every varied plant whose variation runs that scenario.
+/// Also the plants of each group, in slot order (`model` first).
+fn cases(
+    spec: &Spec,
+    settings: &Settings,
+    plants: &[(usize, crate::variation::VariedPlant)],
+) -> (Vec<Case>, Vec<Vec<String>>) {
+    let mut out = Vec::new();
+    let mut labels = Vec::new();
     for (group, sc) in spec.simulation.scenarios.iter().enumerate() {
         let random = match &sc.road {
             Road::Random { .. } => true,
             Road::Car(car) => car.is_random(),
             _ => false,
         };
-        if random {
-            for s in 0..settings.seeds.max(1) as u64 {
-                let scenario = Scenario {
-                    road: sc.road.with_seed(settings.seed + s),
-                    ..sc.clone()
-                };
-                out.push(Case { group, scenario });
+        let mut on = vec![(None, "model".to_string(), sc.clone())];
+        for (p, (v, plant)) in plants.iter().enumerate() {
+            let variation = &spec.simulation.variations[*v];
+            if variation.scenarios.contains(&group) {
+                let label = format!("{}: {}", variation.name, plant.label);
+                on.push((Some(p), label, plant.scenario(sc)));
             }
-        } else {
-            out.push(Case {
-                group,
-                scenario: sc.clone(),
-            });
         }
+        let mut group_labels = Vec::new();
+        for (slot, (plant, label, sc)) in on.into_iter().enumerate() {
+            group_labels.push(label);
+            if random {
+                for s in 0..settings.seeds.max(1) as u64 {
+                    let scenario = Scenario {
+                        road: sc.road.with_seed(settings.seed + s),
+                        ..sc.clone()
+                    };
+                    out.push(Case {
+                        group,
+                        slot,
+                        plant,
+                        scenario,
+                    });
+                }
+            } else {
+                out.push(Case {
+                    group,
+                    slot,
+                    plant,
+                    scenario: sc,
+                });
+            }
+        }
+        labels.push(group_labels);
     }
-    out
+    (out, labels)
 }
 
 /// What a search tells while it runs, for a progress display (the `verify` command's bar);
@@ -508,28 +704,52 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
             })
         })
         .collect::<Result<_>>()?;
-    if let Some((k, _)) = settings
+    let weight = |k: &Knob| !matches!(k, Knob::Alpha1 | Knob::Alpha2 | Knob::Np);
+    if let Some((k, v)) = settings
         .knobs
         .iter()
         .zip(&start)
-        .find(|(k, v)| !matches!(k, Knob::Alpha1 | Knob::Alpha2 | Knob::Np) && **v <= 0.0)
+        .find(|(k, v)| weight(k) && !(**v >= 0.0 && v.is_finite()))
     {
         return Err(VerifyError::Spec(format!(
-            "`{}` is 0 in the spec: a weight is searched in decades around its value, so \
-             start it at a positive value",
+            "`{}` is {v} in the spec: a weight is ≥ 0",
             k.name(spec)
         )));
     }
+    let zero = settings
+        .knobs
+        .iter()
+        .zip(&start)
+        .any(|(k, v)| weight(k) && *v == 0.0);
+    let floor = match settings.zero_floor.or_else(|| default_zero_floor(spec)) {
+        Some(f) if f > 0.0 && f.is_finite() => f,
+        Some(f) if zero => {
+            return Err(VerifyError::Spec(format!(
+                "the zero floor must be a positive number, got {f}"
+            )));
+        }
+        None if zero => {
+            return Err(VerifyError::Spec(
+                "a weight is 0 in the spec and no weight of its cost is positive: give the \
+                 value to search a zero weight around (`--zero-floor`)"
+                    .into(),
+            ));
+        }
+        _ => 1.0,
+    };
     let metric_rows = metric_rows(spec, settings)?;
-    let cases = cases(spec, settings);
+    let indexed = varied_plants(spec, settings)?;
+    let (cases, plant_labels) = cases(spec, settings, &indexed);
+    let plants: Vec<crate::variation::VariedPlant> = indexed.into_iter().map(|(_, p)| p).collect();
+    let slots: Vec<usize> = plant_labels.iter().map(Vec::len).collect();
     let passive: Vec<Vec<f64>> = cases
         .par_iter()
         .map(|case| {
-            let run = sim::simulate(
+            let run = run_case(
                 spec,
-                &case.scenario,
+                &plants,
+                case,
                 &mut Passive { m: spec.plant.m() } as &mut dyn Controller,
-                None,
             )?;
             let m = RunMetrics::of(spec, &run);
             Ok(metric_rows.iter().map(|&r| m.outputs[r].rms).collect())
@@ -543,6 +763,9 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
         passive,
         metric_rows,
         groups: spec.simulation.scenarios.len(),
+        plants,
+        slots,
+        floor,
         history: Mutex::new(Vec::new()),
         refused: Mutex::new(0),
         progress,
@@ -610,6 +833,11 @@ pub fn tune_with(spec: &Spec, settings: &Settings, progress: &dyn Progress) -> R
         refused,
         interrupted,
         knob_names: settings.knobs.iter().map(|k| k.name(spec)).collect(),
+        plants: if settings.robust.is_some() {
+            plant_labels
+        } else {
+            Vec::new()
+        },
     })
 }
 
@@ -672,6 +900,34 @@ pub fn summary(o: &Outcome) -> String {
             let _ = writeln!(s);
         }
     }
+    if let Some(robust) = o.settings.robust {
+        let _ = writeln!(
+            s,
+            "\nrobust ({}): each scenario's ratio is the {} over its plants; the tuned design on each:",
+            robust.key(),
+            match robust {
+                Robust::Worst => "largest",
+                Robust::Mean => "mean",
+            }
+        );
+        let _ = write!(s, "\n| scenario | plant |");
+        for m in &o.metrics {
+            let _ = write!(s, " RMS {m} vs passive |");
+        }
+        let _ = writeln!(s, "\n| --- | --- |{}", " ---: |".repeat(o.metrics.len()));
+        for (g, name) in o.groups.iter().enumerate() {
+            let (Some(labels), Some(ratios)) = (o.plants.get(g), o.best.plants.get(g)) else {
+                continue;
+            };
+            for (label, r) in labels.iter().zip(ratios) {
+                let _ = write!(s, "| {name} | {label} |");
+                for v in r {
+                    let _ = write!(s, " {:+.1}% |", 100.0 * (v - 1.0));
+                }
+                let _ = writeln!(s);
+            }
+        }
+    }
     let unmet = o.unmet();
     if unmet.is_empty() {
         let _ = writeln!(
@@ -704,6 +960,9 @@ mod tests {
             alpha_range: (0.5, 1.0),
             np_range: (5, 20),
             decades: 1.0,
+            robust: None,
+            variations: Vec::new(),
+            zero_floor: None,
         }
     }
 
@@ -719,7 +978,7 @@ mod tests {
             .iter()
             .position(|s| matches!(&s.road, Road::Car(c) if c.is_random()))
             .expect("a random road");
-        let all = cases(&spec, &settings(4, 7));
+        let (all, _) = cases(&spec, &settings(4, 7), &[]);
         let seeds: Vec<u64> = all
             .iter()
             .filter(|c| c.group == random)
