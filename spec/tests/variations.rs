@@ -318,3 +318,26 @@ fn a_state_space_entry_is_a_quoted_key() {
         "{d:#?}"
     );
 }
+
+/// The example of spec/README.md, "Plant variations", parses as it reads.
+#[test]
+fn the_readme_example_parses() {
+    let readme = include_str!("../README.md");
+    let start = readme
+        .find("```toml\n[[simulation.variation]]")
+        .expect("the README's example")
+        + "```toml\n".len();
+    let end = start + readme[start..].find("```").unwrap();
+    let spec = parses(&with(&readme[start..end]));
+    let v = &spec.simulation.variations;
+    assert_eq!(v.len(), 3);
+    assert_eq!(v[0].sampling, VariationSampling::Grid { points: 5 });
+    assert_eq!(v[1].scenarios, [0]);
+    assert_eq!(
+        v[2].sampling,
+        VariationSampling::MonteCarlo {
+            samples: 30,
+            seed: 1
+        }
+    );
+}

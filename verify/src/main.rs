@@ -78,7 +78,7 @@ enum Command {
         steps: usize,
     },
     /// Search the spec's weights by closed-loop simulation; write a tuned copy of the spec.
-    Tune(TuneArgs),
+    Tune(Box<TuneArgs>),
     /// The best RMS any controller of a given information reaches on the spec's random road,
     /// each metric with the other two held to passive (H2 / LQ frontiers: continuous white
     /// noise; the road as simulated, sampled at T, without and with the spec's preview), then
@@ -267,7 +267,7 @@ fn main() -> Result<()> {
             );
             Ok(())
         }
-        Command::Tune(args) => tune(args),
+        Command::Tune(args) => tune(*args),
         Command::Bound {
             spec,
             frontiers_only,

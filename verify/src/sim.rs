@@ -7,7 +7,9 @@
 //! (linear between the plant steps, the plant advanced by its exact first-order hold). The
 //! preview `W` every controller receives is built from the simulated road for the
 //! controller's preview source ([`crate::preview`]); only the controllers whose QP has a
-//! preview read it.
+//! preview read it. [`simulate_on`] runs the same loop against a plant that is not the spec's
+//! model (a plant variation's, [`crate::variation`]), its force through an [`Actuator`] that may
+//! lag or delay it.
 
 use nalgebra::DVector;
 use serde::Serialize;

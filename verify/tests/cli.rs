@@ -368,3 +368,57 @@ fn a_tuned_spec_names_no_absolute_path() {
         assert!(first.contains(name), "`{name}` not in {first}");
     }
 }
+
+/// A plant variation that is unstable on its own stops `verify report` (and `verify tune
+/// --robust`) before anything runs, with the file, line and column of the varied parameter;
+/// `--no-variations` runs the report without it.
+#[test]
+fn an_unstable_variation_is_reported_at_its_line() {
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/examples/state_space.toml"),
+    )
+    .unwrap();
+    let text = format!(
+        "{base}\n[[simulation.variation]]\nname = \"soft\"\nplant = {{ \"a[1][0]\" = {{ factor = -0.5 }} }}\n"
+    );
+    let line = text.lines().count();
+    let path = write_spec("cli_variation", "unstable.toml", &text);
+    let (ok, _, stderr) = verify(&["report".as_ref(), path.as_os_str(), "--reference".as_ref()]);
+    assert!(!ok);
+    assert!(stderr.contains("unstableonitsown"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("unstable.toml:{line}:9")),
+        "{stderr}"
+    );
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_variation/tuned.toml");
+    let (ok, _, stderr) = verify(&[
+        "tune".as_ref(),
+        path.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--controller".as_ref(),
+        "mpc".as_ref(),
+        "--minimize".as_ref(),
+        "stroke".as_ref(),
+        "--hold".as_ref(),
+        "velocity".as_ref(),
+        "--robust".as_ref(),
+        "worst".as_ref(),
+        "--evaluations".as_ref(),
+        "1".as_ref(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(&format!("unstable.toml:{line}:9")),
+        "{stderr}"
+    );
+    let (ok, stdout, stderr) = verify(&[
+        "report".as_ref(),
+        path.as_os_str(),
+        "--reference".as_ref(),
+        "--no-variations".as_ref(),
+        "--no-sweep".as_ref(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(!stdout.contains("not the model"), "{stdout}");
+}
