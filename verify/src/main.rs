@@ -2,11 +2,13 @@
 //! simulator, cross-checked step by step against an independent QP rebuild.
 //!
 //! ```text
-//! verify report SPEC [--out DIR] [--json FILE] [--reference] [--no-sweep] [--cap SECONDS]
+//! verify report SPEC [--out DIR] [--json FILE] [--reference] [--no-sweep] [--no-variations]
+//!               [--cap SECONDS]
 //! verify crosscheck SPEC [--cap SECONDS]
 //! verify record-inputs SPEC... --out FILE [--steps N]
 //! verify tune SPEC --out TUNED.toml [--controller tsfo_mpc] [--minimize body_acc]
 //!             [--hold susp_defl,tire_load] [--seeds 10] [--evaluations 150] [--vary …]
+//!             [--robust worst|mean] [--variations NAME,…] [--zero-floor VALUE]
 //! verify bound SPEC [--frontiers-only] [--reference]
 //! ```
 
@@ -47,6 +49,9 @@ enum Command {
         /// Skip the Table 1 weight sweep.
         #[arg(long)]
         no_sweep: bool,
+        /// Skip the runs on the plants of `[[simulation.variation]]`.
+        #[arg(long)]
+        no_variations: bool,
         /// Cap every run at this many seconds.
         #[arg(long)]
         cap: Option<f64>,
@@ -73,7 +78,7 @@ enum Command {
         steps: usize,
     },
     /// Search the spec's weights by closed-loop simulation; write a tuned copy of the spec.
-    Tune(TuneArgs),
+    Tune(Box<TuneArgs>),
     /// The best RMS any controller of a given information reaches on the spec's random road,
     /// each metric with the other two held to passive (H2 / LQ frontiers: continuous white
     /// noise; the road as simulated, sampled at T, without and with the spec's preview), then
@@ -135,6 +140,17 @@ struct TuneArgs {
     /// Decades each weight may move from its value in the spec.
     #[arg(long, default_value_t = 3.0)]
     decades: f64,
+    /// Also run the spec's plant variations (`[[simulation.variation]]`) and judge each
+    /// scenario by the worst or the mean over the model and the varied plants.
+    #[arg(long, value_parser = ["worst", "mean"])]
+    robust: Option<String>,
+    /// The variations to tune over with --robust, by name (comma-separated; default: all).
+    #[arg(long, value_delimiter = ',')]
+    variations: Vec<String>,
+    /// A weight that is 0 in the spec is searched in decades around this value, the bottom
+    /// of its range being 0 itself (default: the smallest positive weight of the spec's cost).
+    #[arg(long)]
+    zero_floor: Option<f64>,
     /// Also draw the explored trade-off (SVG).
     #[arg(long)]
     svg: Option<PathBuf>,
@@ -161,10 +177,15 @@ fn main() -> Result<()> {
             json,
             reference,
             no_sweep,
+            no_variations,
             cap,
         } => {
             let spec_file = spec;
-            let spec = spec::load(&spec_file).map_err(|d| miette!("{d}"))?;
+            let (spec, text) = load(&spec_file)?;
+            if !no_variations {
+                // every varied plant checked before the long runs
+                verify::variation::check(&spec).map_err(|e| located(e, &text))?;
+            }
             let source = if reference {
                 Source::Reference
             } else {
@@ -180,6 +201,18 @@ fn main() -> Result<()> {
             })
             .map_err(|e| e.with_spec_file(&spec_file))
             .into_diagnostic()?;
+            let mut report = report;
+            if !no_variations && !spec.simulation.variations.is_empty() {
+                let mut controllers = report::main_controllers(&spec, source)
+                    .map_err(|e| e.with_spec_file(&spec_file))
+                    .into_diagnostic()?;
+                eprintln!(
+                    "variations: {} on plants that are not the model",
+                    spec.simulation.variations.len()
+                );
+                report.variations = verify::variation::run(&spec, &mut controllers, cap)
+                    .map_err(|e| located(e, &text))?;
+            }
             println!("{}", report.tables(&spec));
             if let Some(path) = json {
                 verify::output::write_file(&path, &verify::output::to_json(&report))
@@ -234,7 +267,7 @@ fn main() -> Result<()> {
             );
             Ok(())
         }
-        Command::Tune(args) => tune(args),
+        Command::Tune(args) => tune(*args),
         Command::Bound {
             spec,
             frontiers_only,
@@ -269,6 +302,21 @@ fn main() -> Result<()> {
     }
 }
 
+/// The spec at `path`, parsed, and its text (to locate errors found later).
+fn load(path: &std::path::Path) -> Result<(spec::Spec, spec::SourceFile)> {
+    let text = spec::SourceFile::read(path).map_err(|d| miette!("{d}"))?;
+    let spec = text.parse().map_err(|d| miette!("{d}"))?;
+    Ok((spec, text))
+}
+
+/// An error of verify, located in the spec's text when it is about a key of it.
+fn located(e: verify::VerifyError, text: &spec::SourceFile) -> miette::Report {
+    match e.located(text) {
+        Some(d) => miette!("{}", spec::Diagnostics::from(d)),
+        None => miette!("{}", escape_display(e)),
+    }
+}
+
 fn tune(args: TuneArgs) -> Result<()> {
     use verify::controllers::ControllerKind;
     use verify::tune::{self, Knob, Settings};
@@ -279,7 +327,7 @@ fn tune(args: TuneArgs) -> Result<()> {
             escape_display(e)
         )
     })?;
-    let spec = spec::load(&args.spec).map_err(|d| miette!("{d}"))?;
+    let (spec, text) = load(&args.spec)?;
     if std::fs::canonicalize(&args.out).ok() == std::fs::canonicalize(&args.spec).ok() {
         return Err(miette!(
             "--out must not be the spec itself: tune writes a copy"
@@ -339,8 +387,21 @@ fn tune(args: TuneArgs) -> Result<()> {
         alpha_range,
         np_range,
         decades: args.decades,
+        robust: match args.robust.as_deref() {
+            Some("worst") => Some(tune::Robust::Worst),
+            Some("mean") => Some(tune::Robust::Mean),
+            _ => None,
+        },
+        variations: args.variations,
+        zero_floor: args.zero_floor,
     };
-    let outcome = tune::tune_with(&spec, &settings, &Bar::default()).into_diagnostic()?;
+    if settings.robust.is_none() && !settings.variations.is_empty() {
+        return Err(miette!(
+            "--variations names the plants --robust tunes over: give --robust worst or mean"
+        ));
+    }
+    let outcome =
+        tune::tune_with(&spec, &settings, &Bar::default()).map_err(|e| located(e, &text))?;
     print!("{}", tune::summary(&outcome));
     let name = args.name.unwrap_or_else(|| format!("{}_tuned", spec.name));
     let (mut knobs, mut values) = (settings.knobs.clone(), outcome.best.values.clone());
