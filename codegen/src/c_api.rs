@@ -30,6 +30,13 @@ pub struct CController {
     pub u_prev: bool,
     /// Preview samples of its input (0: none).
     pub n_preview: usize,
+    /// Numbers of reference of its input (0: it regulates; `NR`, or `NP·NR` with a
+    /// reference preview), and the referenced outputs.
+    pub n_reference: usize,
+    /// The referenced outputs (empty: it regulates).
+    pub references: Vec<Signal>,
+    /// Whether the reference is previewed (`NP·NR` numbers, step by step).
+    pub reference_preview: bool,
     /// Prediction horizon (MPC).
     pub np: usize,
     /// Moves of the output (MPC).
@@ -142,6 +149,12 @@ impl CApi {
                 scheduled: false,
                 u_prev: lqr.rate_max.is_some(),
                 n_preview: 0,
+                n_reference: lqr.reference.as_ref().map_or(0, |r| r.signals.len()),
+                references: lqr
+                    .reference
+                    .as_ref()
+                    .map_or_else(Vec::new, |r| r.signals.clone()),
+                reference_preview: false,
                 np: 0,
                 n_moves: 0,
                 n_slack: 0,
@@ -159,6 +172,12 @@ impl CApi {
                 scheduled: m.kind == ControllerKind::TsfoMpc,
                 u_prev: true,
                 n_preview: if m.preview { m.np * layout } else { 0 },
+                n_reference: m.reference.as_ref().map_or(0, |r| r.samples(m.np)),
+                references: m
+                    .reference
+                    .as_ref()
+                    .map_or_else(Vec::new, |r| r.signals.clone()),
+                reference_preview: m.reference.as_ref().is_some_and(|r| r.preview),
                 np: m.np,
                 n_moves: m.n_moves,
                 n_slack: m.n_slack,
@@ -391,6 +410,18 @@ pub fn header(api: &CApi) -> String {
     h
 }
 
+/// What a controller's `reference` holds, for the header.
+fn reference_text(c: &CController) -> String {
+    let names = signals(&c.references);
+    if c.reference_preview {
+        format!(
+            "the reference r(k ... k+Np-1) of {names}: output i at step k + j at j*NR + i (0: regulation)"
+        )
+    } else {
+        format!("the reference of {names}, held over the horizon (0: regulation)")
+    }
+}
+
 /// A controller's macros, structs and functions.
 fn controller_items(line: &mut impl FnMut(&str), api: &CApi, c: &CController) {
     let (p, up, real) = (&api.prefix, api.upper(), api.real);
@@ -426,6 +457,18 @@ fn controller_items(line: &mut impl FnMut(&str), api: &CApi, c: &CController) {
             c.max_iterations
         ));
     }
+    if c.n_reference > 0 {
+        line(&format!(
+            "#define {pre}_N_REFERENCE {} /* the reference of the input: {}{} */",
+            c.n_reference,
+            signals(&c.references),
+            if c.reference_preview {
+                ", at every prediction step, step by step"
+            } else {
+                ""
+            }
+        ));
+    }
     line(&format!(
         "#define {pre}_STORAGE_WORDS {} /* 8-byte words of {p}_{n}_t */",
         c.words + 1
@@ -447,6 +490,12 @@ fn controller_items(line: &mut impl FnMut(&str), api: &CApi, c: &CController) {
     if c.u_prev {
         line(&format!(
             "    {real} u_prev[{up}_NU]; /* the inputs applied over the last period, u(k-1) */"
+        ));
+    }
+    if c.n_reference > 0 {
+        line(&format!(
+            "    {real} reference[{pre}_N_REFERENCE]; /* {} */",
+            reference_text(c)
         ));
     }
     if c.n_preview > 0 {
@@ -476,6 +525,11 @@ fn controller_items(line: &mut impl FnMut(&str), api: &CApi, c: &CController) {
         line("    uint32_t iterations; /* solver iterations of the step, fallbacks included */");
     }
     line(&format!("    int32_t status; /* a {p}_status_t */"));
+    if c.n_reference > 0 {
+        line(
+            "    int32_t reachable; /* 1: the steady state of the reference is within the input bounds; 0: no bounded input holds it (u is still bounded) */",
+        );
+    }
     line(&format!("}} {p}_{n}_output_t;"));
     line("");
     line("/* Write a new controller (a cold solver; the LQR holds nothing) into *controller. */");
@@ -592,6 +646,11 @@ fn feedback_items(line: &mut impl FnMut(&str), api: &CApi, c: &CController) {
     line(&format!(
         "    {real} y[{up}_NY]; /* the measurements that arrive now */"
     ));
+    if c.n_reference > 0 {
+        line(&format!(
+            "    {real} reference[{pre}_N_REFERENCE]; /* as in {p}_{n}_input_t */"
+        ));
+    }
     if c.n_preview > 0 {
         line(&format!(
             "    {real} preview[{pre}_N_PREVIEW]; /* as in {p}_{n}_input_t */"

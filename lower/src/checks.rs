@@ -44,6 +44,86 @@ pub fn lqr(lqr: &LqrIr, model: &DiscreteModel) -> Result<(), LowerError> {
             "lqr rate bounds {delta:?} are not one positive bound per input"
         ));
     }
+    if let Some(r) = &lqr.reference {
+        let nr = r.signals.len();
+        if nr == 0 {
+            return invalid("lqr: a reference of no output".into());
+        }
+        shape(&r.x, model.a.rows, nr, "lqr::TARGET_X")?;
+        shape(&r.u, model.m(), nr, "lqr::TARGET_U")?;
+        finite(&r.x, "lqr::TARGET_X")?;
+        finite(&r.u, "lqr::TARGET_U")?;
+    }
+    Ok(())
+}
+
+/// Refuse a table with a NaN or an infinity.
+fn finite(x: &Matrix, what: &str) -> Result<(), LowerError> {
+    match x.data.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(LowerError::NonFinite {
+            what: what.to_string(),
+            value: format!("{v:e}"),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The reference of controller `m` (`None`: it regulates): the steady-state maps `X`
+/// (`NX × NR`), `U` (`NU × NR`), one gradient basis per weight of `NR` columns (`NP·NR` with
+/// the preview) whose slack rows are zero (the slacks do not see the reference), and for a
+/// fixed-weight controller the combined `FR`; every entry finite.
+pub fn reference(m: &MpcIr) -> Result<(), LowerError> {
+    let name = m.module_name();
+    let fixed = match &m.weighting {
+        crate::ir::Weighting::Fixed(cost) => cost.fr.as_ref(),
+        crate::ir::Weighting::Scheduled { .. } => None,
+    };
+    let Some(r) = &m.reference else {
+        if fixed.is_some() {
+            return invalid(format!("{name}: FR without a reference"));
+        }
+        return Ok(());
+    };
+    let nr = r.nr();
+    if nr == 0 || r.signals.len() != nr || nr > m.n_inputs {
+        return invalid(format!(
+            "{name}: {nr} referenced outputs, {} named, for {} inputs",
+            r.signals.len(),
+            m.n_inputs
+        ));
+    }
+    shape(&r.x, m.nx, nr, "shared::TARGET_X")?;
+    shape(&r.u, m.n_inputs, nr, "shared::TARGET_U")?;
+    finite(&r.x, "shared::TARGET_X")?;
+    finite(&r.u, "shared::TARGET_U")?;
+    if r.fr_basis.len() != m.weight_names.len() {
+        return invalid(format!(
+            "{name}: {} reference bases for {} weights",
+            r.fr_basis.len(),
+            m.weight_names.len()
+        ));
+    }
+    let cols = r.samples(m.np);
+    let mut all: Vec<(&Matrix, String)> = r
+        .fr_basis
+        .iter()
+        .zip(&m.weight_names)
+        .map(|(b, w)| (b, format!("{name}::FR_BASIS[{w}]")))
+        .collect();
+    match (&m.weighting, fixed) {
+        (crate::ir::Weighting::Fixed(_), Some(fr)) => all.push((fr, format!("{name}::FR"))),
+        (crate::ir::Weighting::Fixed(_), None) => {
+            return invalid(format!("{name}: a reference without FR"));
+        }
+        _ => {}
+    }
+    for (b, what) in all {
+        shape(b, m.n_var, cols, &what)?;
+        finite(b, &what)?;
+        if let Some(i) = (m.n_moves..m.n_var).find(|&i| b.row(i).iter().any(|&v| v != 0.0)) {
+            return invalid(format!("{what}: slack row {i} is not zero"));
+        }
+    }
     Ok(())
 }
 
@@ -73,7 +153,14 @@ pub fn same_layout(controllers: &[MpcIr]) -> Result<(), LowerError> {
             && m.max_iterations == first.max_iterations
             && m.weight_names == first.weight_names
             && m.nominal_weights == first.nominal_weights
-            && m.constraints == first.constraints;
+            && m.constraints == first.constraints
+            && m.reference
+                .as_ref()
+                .map(|r| (&r.outputs, &r.signals, r.preview, &r.x, &r.u))
+                == first
+                    .reference
+                    .as_ref()
+                    .map(|r| (&r.outputs, &r.signals, r.preview, &r.x, &r.u));
         if !same {
             // NaN compares unequal to itself: name it rather than a difference
             let c = &first.constraints;

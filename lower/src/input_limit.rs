@@ -175,7 +175,9 @@ pub fn operations(m: &MpcIr) -> u64 {
         .fw_basis
         .first()
         .map_or(1, |fw| (fw.cols as u64 / (np.max(1))).max(1));
-    2 * (np + 2) * (nx + 1 + nd) * (nw + 1)
+    // a reference adds a multiply-add per number of it to each weight's gradient entry
+    let nr = m.reference.as_ref().map_or(0, |r| r.samples(m.np) as u64);
+    2 * (np + 2) * (nx + 1 + nd) * (nw + 1) + 2 * nr * (nw + 1)
 }
 
 /// Bounds of the entries of `b = B_CONST + BX·x (+ BW·W) (+ BU·u(k−1))` as the module
@@ -253,18 +255,29 @@ pub fn bounds(m: &MpcIr, model: &DiscreteModel) -> Vec<Affine> {
 }
 
 /// Bounds of the entries of a fixed-weight controller's `f = F_CONST + FX·x + FU·u(k−1)
-/// (+ FW·W)`.
+/// (+ FW·W) (+ FR·r)`, the reference `r` an input like the others.
 pub fn fixed_gradient(m: &MpcIr, cost: &FixedCost) -> Vec<Affine> {
     (0..m.n_var)
         .map(|i| Affine {
             constant: entry(&m.f_const, i, 0).abs(),
-            gain: gradient_gain(m, &cost.fx, &cost.fu, &cost.fw, i),
+            gain: gradient_gain(m, &cost.fx, &cost.fu, &cost.fw, i)
+                + reference_gain(m, cost.fr.as_ref(), i),
         })
         .collect()
 }
 
+/// `Σ|fr[i]|` of a reference's gradient map (0 without a reference; NaN for a referenced
+/// controller whose map is missing).
+fn reference_gain(m: &MpcIr, fr: Option<&Matrix>, i: usize) -> f64 {
+    match (&m.reference, fr) {
+        (None, _) => 0.0,
+        (Some(_), Some(fr)) => abs_row_sum(fr, i),
+        (Some(_), None) => f64::NAN,
+    }
+}
+
 /// Bounds of the entries of a scheduled controller's `f = F_CONST + Σ q_k (FX_k·x +
-/// FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`.
+/// FU_k·u(k−1) (+ FW_k·W) (+ FR_k·r))` for weights `|q_k| ≤ weights[k]`.
 pub fn scheduled_gradient(m: &MpcIr, weights: &[f64]) -> Vec<Affine> {
     (0..m.n_var)
         .map(|i| Affine {
@@ -272,8 +285,11 @@ pub fn scheduled_gradient(m: &MpcIr, weights: &[f64]) -> Vec<Affine> {
             gain: (0..m.weight_names.len())
                 .map(|k| {
                     let q = weights.get(k).copied().unwrap_or(f64::NAN);
+                    let fr = m.reference.as_ref().and_then(|r| r.fr_basis.get(k));
                     match (m.fx_basis.get(k), m.fu_basis.get(k), m.fw_basis.get(k)) {
-                        (Some(fx), Some(fu), Some(fw)) => q * gradient_gain(m, fx, fu, fw, i),
+                        (Some(fx), Some(fu), Some(fw)) => {
+                            q * (gradient_gain(m, fx, fu, fw, i) + reference_gain(m, fr, i))
+                        }
                         _ => f64::NAN,
                     }
                 })

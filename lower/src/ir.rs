@@ -244,6 +244,10 @@ pub struct LqrIr {
     /// clamp then also keeps `|u − u_prev| ≤ Δ` (an actuator property); `None`: no rate bound.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rate_max: Option<Vec<f64>>,
+    /// With references (`[mpc.cost] reference`): the steady state to regulate to; `None`:
+    /// regulation to zero.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<LqrReference>,
 }
 
 /// The steady-state Kalman filter (synth/MATH.md, "The estimator"). Each period, from the
@@ -287,12 +291,48 @@ pub struct EstimatorIr {
 pub struct ReferenceIr {
     /// Position in the cost outputs of each referenced output, in the order of `r`.
     pub outputs: Vec<usize>,
+    /// The referenced outputs, in the order of `r`.
+    pub signals: Vec<Signal>,
+    /// Whether the controller takes the reference over the horizon (`reference_preview`):
+    /// `r(k) … r(k+Np−1)`, `NP·NR` numbers step by step (entry `j·nr + i` is output `i` at
+    /// step `k + j`); otherwise `nr`, held over the horizon.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub preview: bool,
     /// `X` (n × nr).
     pub x: Matrix,
     /// `U` (m × nr).
     pub u: Matrix,
-    /// `Fr_k` (n_var × nr) per weight, in weight order.
+    /// `Fr_k` per weight, in weight order: n_var × nr, or with the preview n_var × np·nr
+    /// (the columns of step `j` at `j·nr …`).
     pub fr_basis: Vec<Matrix>,
+}
+
+impl ReferenceIr {
+    /// Referenced outputs `nr`.
+    pub fn nr(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// The numbers of the reference the controller takes: `nr`, or `np·nr` with the preview.
+    pub fn samples(&self, np: usize) -> usize {
+        if self.preview {
+            np * self.nr()
+        } else {
+            self.nr()
+        }
+    }
+}
+
+/// The steady state the LQR of a spec with references regulates to:
+/// `u = ū − K (x − x̄)`, `x̄ = X r`, `ū = U r` (synth/MATH.md, "References").
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LqrReference {
+    /// The referenced outputs, in the order of `r`.
+    pub signals: Vec<Signal>,
+    /// `X` (n × nr).
+    pub x: Matrix,
+    /// `U` (m × nr).
+    pub u: Matrix,
 }
 
 /// Which MPC module a controller is; decides how its weights are chosen.
@@ -347,6 +387,9 @@ pub struct FixedCost {
     pub fu: Matrix,
     /// `Σ q_k fw_basis[k]` (n_var × np).
     pub fw: Matrix,
+    /// `Σ q_k fr_basis[k]` (n_var × the reference's numbers), with references.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fr: Option<Matrix>,
 }
 
 /// `H = L D Lᵀ` without square roots.

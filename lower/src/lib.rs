@@ -221,6 +221,7 @@ fn controller(
     precision: ir::Precision,
 ) -> Result<ControllerTables, LowerError> {
     checks::sizes(m)?;
+    checks::reference(m)?;
     let input_limit = Proof::of(m, model, precision);
     let cost = match &m.weighting {
         Weighting::Fixed(cost) => {
@@ -236,7 +237,7 @@ fn controller(
                 None
             };
             CostTables::Fixed {
-                gradient_span: gradient_span(m, &cost.fx, &cost.fu, &cost.fw),
+                gradient_span: gradient_span(m, &cost.fx, &cost.fu, &cost.fw, cost.fr.as_ref()),
                 fw_columns,
             }
         }
@@ -283,8 +284,9 @@ fn scheduled(
         .iter()
         .map(|basis| sparsity::row_spans(basis, true))
         .collect();
+    let fr = |k: usize| m.reference.as_ref().and_then(|r| r.fr_basis.get(k));
     let gradient_spans = (0..m.weight_names.len())
-        .map(|k| gradient_span(m, &m.fx_basis[k], &m.fu_basis[k], &m.fw_basis[k]))
+        .map(|k| gradient_span(m, &m.fx_basis[k], &m.fu_basis[k], &m.fw_basis[k], fr(k)))
         .collect();
     Ok(CostTables::Scheduled {
         h_spans,
@@ -329,9 +331,10 @@ fn by_column(
     })
 }
 
-/// One past the last row where the gradient maps `fx`, `fu` (and `fw`, with preview) have a
-/// nonzero entry (0 when they are all zero): the slack rows below it are skipped at run time.
-fn gradient_span(m: &MpcIr, fx: &Matrix, fu: &Matrix, fw: &Matrix) -> usize {
+/// One past the last row where the gradient maps `fx`, `fu` (and `fw`, with preview; `fr`,
+/// with a reference) have a nonzero entry (0 when they are all zero): the slack rows below it
+/// are skipped at run time.
+fn gradient_span(m: &MpcIr, fx: &Matrix, fu: &Matrix, fw: &Matrix, fr: Option<&Matrix>) -> usize {
     let nonzero = |row: &[f64]| row.iter().any(|&x| x != 0.0);
     let rows = fx.rows.min(fu.rows).min(m.n_var);
     (0..rows)
@@ -339,6 +342,7 @@ fn gradient_span(m: &MpcIr, fx: &Matrix, fu: &Matrix, fw: &Matrix) -> usize {
             nonzero(fx.row(i))
                 || nonzero(fu.row(i))
                 || (m.preview && i < fw.rows && nonzero(fw.row(i)))
+                || fr.is_some_and(|fr| i < fr.rows && nonzero(fr.row(i)))
         })
         .map_or(0, |i| i + 1)
 }
@@ -425,6 +429,10 @@ pub fn step_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<Vec<Table
         add("shared::INPUT_SCALE", m.n_inputs, 0);
     }
     add("shared::NOMINAL_WEIGHTS", m.nominal_weights.len(), 0);
+    if let Some(r) = &m.reference {
+        // the reachability check reads `U`
+        add("shared::TARGET_U", count(&r.u), 0);
+    }
     let module = m.module_name();
     let item = |name: &str| format!("{module}::{name}");
     match (&m.weighting, &tables.cost) {
@@ -437,6 +445,9 @@ pub fn step_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<Vec<Table
             add(&item("FX"), count(&cost.fx), 0);
             add(&item("FU"), count(&cost.fu), 0);
             add(&item("FW_COLUMNS"), fw_columns.as_ref().map_or(0, count), 0);
+            if let Some(fr) = &cost.fr {
+                add(&item("FR"), count(fr), 0);
+            }
         }
         (
             Weighting::Scheduled { fuzzy },
@@ -464,6 +475,9 @@ pub fn step_tables(ir: &Ir, lowered: &Lowered, index: usize) -> Option<Vec<Table
                 0,
             );
             add(&item("FW_OF_WEIGHT"), 0, fw_of_weight.len());
+            if let Some(r) = &m.reference {
+                add(&item("FR_BASIS"), r.fr_basis.iter().map(count).sum(), 0);
+            }
             if let Some(fz) = fuzzy {
                 for (prefix, input) in [("ROW", &fz.rows), ("COL", &fz.columns)] {
                     add(&item(&format!("{prefix}_C")), input.c.len(), 0);

@@ -45,6 +45,14 @@ pub trait Decision<T: Real> {
     /// The cost weights the step used, in the order of [`Controller::WEIGHT_NAMES`] (empty
     /// without a QP).
     fn weights(&self) -> &[T];
+    /// Whether the steady state of the step's reference is within the input bounds (every
+    /// `|ū_r| ≤ U_MAX_r`, `ū = U r`; with a reference preview, at every step): false when no
+    /// bounded input can hold the outputs at their reference — the returned input is still
+    /// within its bounds, the outputs then settle short of the reference. Always true for a
+    /// controller without references.
+    fn reachable(&self) -> bool {
+        true
+    }
 }
 
 /// One emitted controller: `Controller::new()` (a `const fn` of each module) and then
@@ -64,6 +72,10 @@ pub trait Controller {
     const N_PREVIEW: usize;
     /// The names of the weights [`Decision::weights`] reports (empty without a QP).
     const WEIGHT_NAMES: &'static [&'static str];
+    /// Numbers of reference in `Input::reference` (0: the controller regulates its outputs to
+    /// zero): one per referenced output (`NR`), or with a reference preview `NP·NR`, step by
+    /// step (entry `j·NR + i`: output `i` at step `k + j`).
+    const N_REFERENCE: usize = 0;
 
     /// The input from slices: the state `x` (`NX` entries), the previous input `u_prev`
     /// (one entry per plant input; not read by the LQR) and the preview (`N_PREVIEW`
@@ -74,6 +86,20 @@ pub trait Controller {
         u_prev: &[Self::Real],
         preview: &[Self::Real],
     ) -> Option<Self::Input>;
+
+    /// The input from slices with a reference: as [`Controller::input`], and `reference` the
+    /// `N_REFERENCE` numbers of `Input::reference` (or more: the first are taken). `None` when
+    /// a slice is too short. [`Controller::input`] gives a controller that follows references
+    /// the reference 0 (regulation); one without references ignores `reference`.
+    fn tracking_input(
+        x: &[Self::Real],
+        u_prev: &[Self::Real],
+        reference: &[Self::Real],
+        preview: &[Self::Real],
+    ) -> Option<Self::Input> {
+        let _ = reference;
+        Self::input(x, u_prev, preview)
+    }
 
     /// One sampling instant. Never panics; NaN or infinite input gives a flagged, passive
     /// answer ([`Status::InvalidInput`]).

@@ -221,8 +221,8 @@ pub struct Feedback<C, T: Real, const NX: usize, const NU: usize, const NY: usiz
 pub struct FeedbackOutput<O, T, const NX: usize, const NU: usize> {
     /// The inputs to apply now (0 when the controller could not run).
     pub u: [T; NU],
-    /// The controller's answer (`None` when the preview given was shorter than the
-    /// controller's: then `u = 0` and `status` is `InvalidInput`).
+    /// The controller's answer (`None` when the preview or the reference given was shorter
+    /// than the controller's: then `u = 0` and `status` is `InvalidInput`).
     pub controller: Option<O>,
     /// The controller's status.
     pub status: Status,
@@ -255,10 +255,36 @@ where
     }
 
     /// One period: the measurements `y` in, the inputs to apply out; `preview` is the
-    /// controller's disturbance preview (ignored by a controller without one). Never panics.
+    /// controller's disturbance preview (ignored by a controller without one). A controller
+    /// that follows references gets the reference 0 ([`Feedback::step_tracking`] gives it
+    /// one). Never panics.
     pub fn step(&mut self, y: &[T; NY], preview: &[T]) -> FeedbackOutput<C::Output, T, NX, NU> {
+        self.period(y, |x, u_prev| C::input(x, u_prev, preview))
+    }
+
+    /// [`Feedback::step`] with the controller's reference (`Controller::N_REFERENCE` numbers,
+    /// [`Controller::tracking_input`]; ignored by a controller without references): too short
+    /// a reference gives `u = 0` and `InvalidInput`, as too short a preview does.
+    pub fn step_tracking(
+        &mut self,
+        y: &[T; NY],
+        reference: &[T],
+        preview: &[T],
+    ) -> FeedbackOutput<C::Output, T, NX, NU> {
+        self.period(y, |x, u_prev| {
+            C::tracking_input(x, u_prev, reference, preview)
+        })
+    }
+
+    /// One period with the controller's input built by `input` from the estimate and the
+    /// last inputs.
+    fn period(
+        &mut self,
+        y: &[T; NY],
+        input: impl FnOnce(&[T; NX], &[T; NU]) -> Option<C::Input>,
+    ) -> FeedbackOutput<C::Output, T, NX, NU> {
         let estimate = self.estimator.update(y, &self.u_prev);
-        let Some(input) = C::input(&estimate.x, &self.u_prev, preview) else {
+        let Some(input) = input(&estimate.x, &self.u_prev) else {
             self.u_prev = [T::ZERO; NU];
             return FeedbackOutput {
                 u: [T::ZERO; NU],

@@ -360,6 +360,16 @@ pub struct Cost {
     /// in [`Cost::outputs`], in the order of the controller's reference vector (empty:
     /// regulation; MATH.md "References").
     pub reference: Vec<usize>,
+    /// Whether the controllers know the reference over the horizon (`reference_preview`):
+    /// their input then carries one reference per prediction step, `r(k) … r(k+Np−1)`;
+    /// otherwise one, held over the horizon.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub reference_preview: bool,
+    /// The range `[min, max]` each referenced output's reference takes (`reference_range`, in
+    /// the order of [`Cost::reference`]; empty: not stated). synth refuses a range whose
+    /// steady state needs an input beyond its bound.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub reference_range: Vec<[f64; 2]>,
 }
 
 /// Constraints (eq. 19–21, Table 7).
@@ -554,6 +564,123 @@ pub struct ScenarioOptions {
     pub seeds: Vec<u64>,
     /// Published results to print beside the quarter car's (`compare = …`).
     pub compare: Option<PaperTable>,
+    /// The reference of each referenced output over the run (`setpoint = […]`, in the order of
+    /// [`Cost::reference`]); empty: every reference is 0.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub setpoints: Vec<Setpoint>,
+}
+
+/// A reference signal `r(t)` of one referenced output (`setpoint` of a scenario), in the
+/// output's unit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Setpoint {
+    /// `r = value` throughout.
+    Constant(f64),
+    /// `r = initial` before `time`, `value` from `time` on.
+    Step {
+        /// Step time, s.
+        time: f64,
+        /// Value after the step.
+        value: f64,
+        /// Value before the step.
+        initial: f64,
+    },
+    /// `r = initial` before `start`, linear to `value` at `end`, held after.
+    Ramp {
+        /// Start of the ramp, s.
+        start: f64,
+        /// End of the ramp, s (> `start`).
+        end: f64,
+        /// Value at the end and after.
+        value: f64,
+        /// Value before the start.
+        initial: f64,
+    },
+    /// A recorded reference: CSV with columns `time, r`, linearly interpolated, held at the
+    /// ends.
+    Csv {
+        /// Path as written in the spec (relative to the spec file).
+        path: String,
+        /// Samples read from the file, sorted by time.
+        samples: Vec<(f64, f64)>,
+    },
+}
+
+impl Setpoint {
+    /// `r(t)`.
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            Setpoint::Constant(v) => *v,
+            Setpoint::Step {
+                time,
+                value,
+                initial,
+            } => {
+                if t >= *time {
+                    *value
+                } else {
+                    *initial
+                }
+            }
+            Setpoint::Ramp {
+                start,
+                end,
+                value,
+                initial,
+            } => {
+                if t <= *start {
+                    *initial
+                } else if t >= *end {
+                    *value
+                } else {
+                    initial + (value - initial) * (t - start) / (end - start)
+                }
+            }
+            Setpoint::Csv { samples, .. } => interpolate(samples, t),
+        }
+    }
+
+    /// The smallest and largest value `r(t)` takes (its extremes: the pieces are constant
+    /// or linear).
+    pub fn extremes(&self) -> (f64, f64) {
+        let values: Vec<f64> = match self {
+            Setpoint::Constant(v) => vec![*v],
+            Setpoint::Step { value, initial, .. } | Setpoint::Ramp { value, initial, .. } => {
+                vec![*value, *initial]
+            }
+            Setpoint::Csv { samples, .. } => samples.iter().map(|s| s.1).collect(),
+        };
+        values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
+    /// The last value: what `r(t)` settles at.
+    pub fn last(&self) -> f64 {
+        match self {
+            Setpoint::Constant(v) => *v,
+            Setpoint::Step { value, .. } | Setpoint::Ramp { value, .. } => *value,
+            Setpoint::Csv { samples, .. } => samples.last().map_or(0.0, |s| s.1),
+        }
+    }
+}
+
+/// The linear interpolation of `samples` at `t`, held at the ends (0 when empty).
+fn interpolate(samples: &[(f64, f64)], t: f64) -> f64 {
+    let (Some(&(t_first, first)), Some(&(t_last, last))) = (samples.first(), samples.last()) else {
+        return 0.0;
+    };
+    if t <= t_first {
+        return first;
+    }
+    if t >= t_last {
+        return last;
+    }
+    let i = samples.partition_point(|s| s.0 <= t);
+    let ((t0, v0), (t1, v1)) = (samples[i - 1], samples[i]);
+    v0 + (v1 - v0) * (t - t0) / (t1 - t0)
 }
 
 /// Published results a report can show beside its own.

@@ -133,6 +133,13 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             crate::model::PlantKind::FullCar(_) => simulation::Vehicle::FullCar,
             _ => simulation::Vehicle::None,
         }),
+        references: mpc.as_ref().zip(outputs).map(|(m, names)| {
+            m.cost
+                .reference
+                .iter()
+                .map(|&k| names[m.cost.outputs[k]].clone())
+                .collect()
+        }),
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     let estimator = estimator::parse(cx, root, outputs, plant.as_ref());

@@ -36,6 +36,20 @@ pub fn build_mpc(
     ctrl: &MpcController,
     fuzzy: Option<ir::FuzzyIr>,
 ) -> Result<MpcDesign, SynthError> {
+    build_mpc_tracking(kind, setup, model, inputs, &[], ctrl, fuzzy)
+}
+
+/// [`build_mpc`] with the names of the referenced outputs (`signals`, in the order of
+/// `setup.cost.reference`; ignored without references).
+pub fn build_mpc_tracking(
+    kind: ir::ControllerKind,
+    setup: &MpcSetup,
+    model: &Discrete,
+    inputs: &[String],
+    signals: &[ir::Signal],
+    ctrl: &MpcController,
+    fuzzy: Option<ir::FuzzyIr>,
+) -> Result<MpcDesign, SynthError> {
     check_setup(setup, ctrl, model.p(), model.m(), model.t)?;
     let h = Horizon {
         np: setup.np,
@@ -93,6 +107,11 @@ pub fn build_mpc(
         slack_penalties,
         target_y,
         target_u,
+        reference_samples: if setup.cost.reference_preview && steady.is_some() {
+            h.np
+        } else {
+            0
+        },
     };
     let cost = cost_bases(&cost_pred, &cost_setup);
     let rate_max = rate_per_step(setup, t);
@@ -115,6 +134,7 @@ pub fn build_mpc(
             model.n(),
             model.m(),
             h.np * model.n_disturbances(),
+            steady.is_some(),
         ))),
         ir::ControllerKind::TsfoMpc => ir::Weighting::Scheduled { fuzzy },
     };
@@ -170,6 +190,8 @@ pub fn build_mpc(
         constraints: constraint_ir(&cons),
         reference: steady.map(|ss| ir::ReferenceIr {
             outputs: setup.cost.reference.clone(),
+            signals: signals.to_vec(),
+            preview: cost_setup.reference_samples > 0,
             x: to_ir(
                 "TARGET_X",
                 "x_ss = X r: the steady state of the reference",
@@ -229,7 +251,14 @@ fn basis(
 /// The cost at the nominal weights `q`: `H = H_const + Σ q_k H_k`, `Fx = Σ q_k Fx_k`, … in
 /// weight order (eq. 18–26), with the `L D Lᵀ` factor of the constant `H` (none when `H` is
 /// not positive definite: `synthesize` then refuses the design).
-fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, m: usize, nw: usize) -> ir::FixedCost {
+fn fixed_cost(
+    cost: &CostBases,
+    q: &[f64],
+    nx: usize,
+    m: usize,
+    nw: usize,
+    reference: bool,
+) -> ir::FixedCost {
     let combine = |start: nalgebra::DMatrix<f64>, bases: &[nalgebra::DMatrix<f64>]| {
         let mut sum = start;
         for (basis, &qk) in bases.iter().zip(q) {
@@ -274,6 +303,14 @@ fn fixed_cost(cost: &CostBases, q: &[f64], nx: usize, m: usize, nw: usize) -> ir
             "Preview-to-gradient map Σ q_k Fw_k at the nominal weights.",
             &combine(zeros(nw), &cost.fw),
         ),
+        fr: reference.then(|| {
+            let n_ref = cost.fr.first().map_or(0, |f| f.ncols());
+            to_ir(
+                "FR",
+                "Reference-to-gradient map Σ q_k Fr_k at the nominal weights.",
+                &combine(zeros(n_ref), &cost.fr),
+            )
+        }),
     }
 }
 

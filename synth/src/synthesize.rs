@@ -408,7 +408,41 @@ fn lqr_ir(
         ),
         u_max: spec.mpc.constraints.input_max.clone(),
         rate_max: crate::qp::rate_per_step(&spec.mpc, disc.t),
+        reference: lqr_reference(spec, disc)?,
     })
+}
+
+/// The referenced outputs' signals, in the order of `[mpc.cost] reference`.
+fn reference_signals(spec: &Spec) -> Vec<ir::Signal> {
+    let outputs = crate::signals::plant_signals(&spec.plant).outputs;
+    let cost = &spec.mpc.cost;
+    cost.reference
+        .iter()
+        .filter_map(|&k| outputs.get(*cost.outputs.get(k)?).cloned())
+        .collect()
+}
+
+/// The steady state the LQR of a spec with references regulates to (the MPC's: synth/MATH.md,
+/// "References"); `None` without references.
+fn lqr_reference(
+    spec: &Spec,
+    disc: &crate::discretize::Discrete,
+) -> Result<Option<ir::LqrReference>, SynthError> {
+    let cost = &spec.mpc.cost;
+    if cost.reference.is_empty() {
+        return Ok(None);
+    }
+    let referenced: Vec<usize> = cost.reference.iter().map(|&k| cost.outputs[k]).collect();
+    let ss = crate::target::steady_state(disc, &referenced, &cost.input_scale)?;
+    Ok(Some(ir::LqrReference {
+        signals: reference_signals(spec),
+        x: to_ir(
+            "TARGET_X",
+            "x̄ = X r: the steady state of the reference",
+            &ss.x,
+        ),
+        u: to_ir("TARGET_U", "ū = U r: the inputs that hold it", &ss.u),
+    }))
 }
 
 fn mpc_design(
@@ -454,7 +488,9 @@ fn mpc_design(
         None
     };
     let inputs = spec.plant.input_names();
-    let design = build_mpc(kind, &spec.mpc, disc, &inputs, ctrl, fuzzy_ir)?;
+    let signals = reference_signals(spec);
+    let design =
+        crate::qp::build_mpc_tracking(kind, &spec.mpc, disc, &inputs, &signals, ctrl, fuzzy_ir)?;
     let steps = cost_steps(spec.mpc.output_indexing, spec.mpc.np);
     diags.extend(weights::step_weights(
         name,

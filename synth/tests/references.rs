@@ -144,6 +144,101 @@ fn the_reference_terms_are_the_cost_around_the_steady_state() {
     }
 }
 
+/// With `reference_preview = true` the reference is `r(k) … r(k+Np−1)`: the output at step
+/// `s` (here `s = 1 … Np`, `next` indexing) is weighed from the steady state of sample
+/// `min(s, Np − 1)`, move `i` from that of sample `i`. The quadratic model must differ from
+/// that cost, rolled out, by a constant; a constant preview must give the held reference's
+/// gradient.
+#[test]
+fn a_previewed_reference_is_the_cost_around_each_step_s_steady_state() {
+    let text = STATE_SPACE.replace(
+        "qdu = 1e-3\n",
+        "qdu = 1e-3\nreference = [\"stroke\"]\nreference_preview = true\n",
+    );
+    let spec = spec::parse_str(&text, "preview.toml", None).unwrap_or_else(|d| panic!("{d}"));
+    assert!(spec.mpc.cost.reference_preview);
+    let ir = synth::synthesize(&spec, "preview.toml").unwrap();
+    let held = synth::synthesize(&spring("[\"stroke\"]"), "references.toml").unwrap();
+    let cont = Continuous::from_plant(&spec.plant).unwrap();
+    let disc = discretize(&cont, spec.sampling.t, spec.sampling.discretization).unwrap();
+    let (np, nc) = (spec.mpc.np, spec.mpc.nc);
+    let cost = &spec.mpc.cost;
+    let sigma = cost.input_scale[0];
+    let m = &ir.mpc[0];
+    let reference = m.reference.as_ref().unwrap();
+    assert!(reference.preview && reference.fr_basis[0].cols == np);
+    let ctrl = spec.controllers.mpc.unwrap();
+    let g1 = synth::fractional::output_weights(
+        spec.sampling.t,
+        ctrl.alpha1,
+        np,
+        spec.mpc.output_indexing,
+        ctrl.scheme,
+    );
+    let g2 = synth::fractional::move_weights(spec.sampling.t, ctrl.alpha2, nc, ctrl.scheme);
+    let q = &m.nominal_weights;
+    let n_cost = cost.outputs.len();
+    let brute = |x0: &DVector<f64>, u_prev: f64, r: &[f64], z: &DVector<f64>| {
+        let y_ss = |s: usize| &disc.c * DVector::from_row_slice(&[r[s.min(np - 1)], 0.0]);
+        let u = |i: usize| sigma * z[i.min(nc)];
+        let mut j = 0.0;
+        let mut x = x0.clone();
+        for step in 0..np {
+            x = &disc.a * &x + &disc.b * u(step);
+            let (y, target) = (&disc.c * &x, y_ss(step + 1));
+            for (k, &l) in cost.outputs.iter().enumerate() {
+                let e = (y[l] - target[l]) / cost.output_scale[k];
+                j += g1[step] * q[k] * e * e;
+            }
+        }
+        for i in 0..=nc {
+            let before = if i == 0 { u_prev } else { u(i - 1) };
+            j += g2[i]
+                * (q[n_cost] * (u(i) - 1000.0 * r[i]).powi(2)
+                    + q[n_cost + 1] * (u(i) - before).powi(2));
+        }
+        j
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for _ in 0..20 {
+        let x = DVector::from_fn(2, |_, _| rng.random_range(-0.03..0.03));
+        let u_prev = rng.random_range(-40.0..40.0);
+        let r: Vec<f64> = (0..np).map(|_| rng.random_range(-0.02..0.02)).collect();
+        let (h, f) = quadratic(
+            m,
+            &x,
+            &DVector::from_element(1, u_prev),
+            &DVector::from_column_slice(&r),
+        );
+        let quad = |z: &DVector<f64>| 0.5 * (z.transpose() * &h * z)[(0, 0)] + f.dot(z);
+        let mut z1 = DVector::from_fn(m.n_var, |_, _| rng.random_range(-1.0..1.0));
+        let mut z2 = DVector::from_fn(m.n_var, |_, _| rng.random_range(-1.0..1.0));
+        for i in m.n_moves..m.n_var {
+            z1[i] = 0.0;
+            z2[i] = 0.0;
+        }
+        let (b, qd) = (
+            brute(&x, u_prev, &r, &z1) - brute(&x, u_prev, &r, &z2),
+            quad(&z1) - quad(&z2),
+        );
+        assert!(
+            (b - qd).abs() <= 1e-9 * b.abs().max(1e-6),
+            "brute {b} vs quadratic {qd}"
+        );
+    }
+    // a constant preview is the held reference
+    let (x, u_prev) = (
+        DVector::from_element(2, 0.01),
+        DVector::from_element(1, 3.0),
+    );
+    let (_, f_preview) = quadratic(m, &x, &u_prev, &DVector::from_element(np, 0.015));
+    let (_, f_held) = quadratic(&held.mpc[0], &x, &u_prev, &DVector::from_element(1, 0.015));
+    assert!(
+        (&f_preview - &f_held).norm() <= 1e-12 * f_held.norm(),
+        "{f_preview} vs {f_held}"
+    );
+}
+
 /// The unconstrained optimum, applied every period to the model itself, holds a constant
 /// reference without offset (the cost's minimum is the steady state of the reference); the
 /// same design without references regulates the stroke to zero.
@@ -211,7 +306,7 @@ fn two_inputs_hold_two_references() {
 }
 
 /// A velocity cannot be held at a reference (the spring brings it back to zero); synth
-/// refuses at the key, and the emitter says references are not emitted yet.
+/// refuses at the key. A stroke can, and its design is emitted.
 #[test]
 fn an_output_that_settles_at_zero_cannot_follow_a_reference() {
     let spec = spring("[\"velocity\"]");
@@ -228,9 +323,9 @@ fn an_output_that_settles_at_zero_cannot_follow_a_reference() {
         "{refusals:?}"
     );
     let ir = synth::synthesize(&spring("[\"stroke\"]"), "references.toml").unwrap();
-    let err = codegen::generate(&ir).unwrap_err().to_string();
+    let code = codegen::generate(&ir).unwrap();
     assert!(
-        err.contains("[mpc.cost] reference") && err.contains("not take yet"),
-        "{err}"
+        code.contains("pub reference: [f64; NR],") && code.contains("pub const FR:"),
+        "the module takes the reference"
     );
 }

@@ -163,6 +163,19 @@ fn names(c: &CController) -> Names {
 /// `out`, and the fields of the zero value.
 fn output_fields(c: &CController) -> (TokenStream, TokenStream, TokenStream) {
     let m = ident(c.name);
+    let (reachable, fill_reachable, zero_reachable) = if c.n_reference > 0 {
+        (
+            quote! {
+                /// 1: the steady state of the reference is within the input bounds; 0: no
+                /// bounded input holds it.
+                pub reachable: i32,
+            },
+            quote! { out.reachable = i32::from(d.reachable()); },
+            quote! { reachable: 0, },
+        )
+    } else {
+        (TokenStream::new(), TokenStream::new(), TokenStream::new())
+    };
     if c.lqr {
         return (
             quote! {
@@ -170,9 +183,13 @@ fn output_fields(c: &CController) -> (TokenStream, TokenStream, TokenStream) {
                 pub u: [f64; NU],
                 /// A `<module>_status_t`.
                 pub status: i32,
+                #reachable
             },
-            quote! { copy(&mut out.u, d.u()); },
-            quote! { u: [0.0; NU], status: 0 },
+            quote! {
+                copy(&mut out.u, d.u());
+                #fill_reachable
+            },
+            quote! { u: [0.0; NU], status: 0, #zero_reachable },
         );
     }
     let slack = if c.n_slack > 0 {
@@ -204,6 +221,7 @@ fn output_fields(c: &CController) -> (TokenStream, TokenStream, TokenStream) {
             pub iterations: u32,
             /// A `<module>_status_t`.
             pub status: i32,
+            #reachable
         },
         quote! {
             copy(&mut out.u, d.u());
@@ -211,6 +229,7 @@ fn output_fields(c: &CController) -> (TokenStream, TokenStream, TokenStream) {
             #fill_slack
             copy(&mut out.weights, d.weights());
             out.iterations = d.iterations();
+            #fill_reachable
         },
         quote! {
             u: [0.0; NU],
@@ -219,6 +238,7 @@ fn output_fields(c: &CController) -> (TokenStream, TokenStream, TokenStream) {
             weights: [0.0; super::#m::N_WEIGHTS],
             iterations: 0,
             status: 0,
+            #zero_reachable
         },
     )
 }
@@ -242,6 +262,15 @@ fn input_fields(c: &CController) -> (TokenStream, TokenStream) {
     } else {
         TokenStream::new()
     };
+    let reference = if c.n_reference > 0 {
+        quote! {
+            /// The reference (`runtime::Controller::N_REFERENCE` numbers; with a reference
+            /// preview, step by step).
+            pub reference: [f64; <super::#m::Controller as super::runtime::Controller>::N_REFERENCE],
+        }
+    } else {
+        TokenStream::new()
+    };
     let u_arg = if c.u_prev {
         quote! { &i.u_prev }
     } else {
@@ -252,14 +281,20 @@ fn input_fields(c: &CController) -> (TokenStream, TokenStream) {
     } else {
         quote! { &[] }
     };
+    let make = if c.n_reference > 0 {
+        quote! { <super::#m::Controller as super::runtime::Controller>::tracking_input(&i.x, #u_arg, &i.reference, #w_arg) }
+    } else {
+        quote! { <super::#m::Controller as super::runtime::Controller>::input(&i.x, #u_arg, #w_arg) }
+    };
     (
         quote! {
             /// The state.
             pub x: [f64; super::#m::NX],
             #u_prev
+            #reference
             #preview
         },
-        quote! { <super::#m::Controller as super::runtime::Controller>::input(&i.x, #u_arg, #w_arg) },
+        make,
     )
 }
 
@@ -294,6 +329,17 @@ fn controller(api: &CApi, c: &CController) -> TokenStream {
             };
         }
     };
+    let n_reference_check = if c.n_reference > 0 {
+        let n = size(c.n_reference);
+        quote! {
+            const _: () = if <super::#m::Controller as super::runtime::Controller>::N_REFERENCE != #n {
+                panic!("the reference's length is not the header's");
+            };
+        }
+    } else {
+        TokenStream::new()
+    };
+    let n_preview_check = quote! { #n_preview_check #n_reference_check };
     let doc_state = format!(
         " `{p}_{}_t`: one `{}::Controller` in caller memory.",
         c.name, c.name
@@ -547,6 +593,17 @@ fn feedback(api: &CApi, c: &CController) -> TokenStream {
     } else {
         (TokenStream::new(), quote! { &[] })
     };
+    let (reference, step_call) = if c.n_reference > 0 {
+        (
+            quote! {
+                /// The reference, as in the controller's input.
+                pub reference: [f64; <super::#m::Controller as super::runtime::Controller>::N_REFERENCE],
+            },
+            quote! { f.step_tracking(&i.y, &i.reference, #w_arg) },
+        )
+    } else {
+        (TokenStream::new(), quote! { f.step(&i.y, #w_arg) })
+    };
     let doc_state = format!(
         " `{p}_{}_feedback_t`: `estimator::Feedback<{}::Controller>` in caller memory.",
         c.name, c.name
@@ -565,6 +622,7 @@ fn feedback(api: &CApi, c: &CController) -> TokenStream {
         pub struct #input {
             /// The measurements that arrive now.
             pub y: [f64; super::estimator::NY],
+            #reference
             #preview
         }
 
@@ -621,7 +679,7 @@ fn feedback(api: &CApi, c: &CController) -> TokenStream {
                 }
                 return status_code(Status::InvalidInput);
             };
-            let answer = f.step(&i.y, #w_arg);
+            let answer = #step_call;
             if let Some(out) = output {
                 let mut controller = #output::zeroed();
                 #output::write(answer.controller.as_ref(), Some(&mut controller));

@@ -11,6 +11,7 @@ mod runtime;
 mod shared;
 mod sparsity;
 mod template;
+mod tracking;
 mod wheelbase;
 
 pub use header::{generated_line, header_spelling};
@@ -29,14 +30,6 @@ use lower::Lowered;
 /// from `lowered` (its tables, checked when they were lowered); nothing is computed here.
 pub fn file(ir: &Ir, lowered: &Lowered) -> Result<TokenStream, CodegenError> {
     ident(&ir.name)?;
-    if let Some(m) = ir.mpc.iter().find(|m| m.reference.is_some()) {
-        return Err(CodegenError::Invalid(format!(
-            "`{}` follows references (`[mpc.cost] reference`), which the emitted controllers \
-             do not take yet: `synth ir` shows the design (its steady-state maps and the \
-             reference's part of the gradient)",
-            m.module_name()
-        )));
-    }
     let docs = header::file_docs(ir);
     let imports = runtime::imports(ir);
     let lqr = match &ir.lqr {

@@ -26,7 +26,12 @@ pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, Codeg
     let name = ident(m.module_name())?;
     let docs = inner_doc_lines(&module_docs(m));
     let layout = shared::PreviewLayout::of_controller(m);
-    let reexports = shared::reexports(m.n_inputs, layout, m.rate_max.is_some());
+    let reexports = shared::reexports(
+        m.n_inputs,
+        layout,
+        m.rate_max.is_some(),
+        m.reference.is_some(),
+    );
     let limit = input_limit(m, &tables.input_limit)?;
     let body = match (&m.weighting, &tables.cost) {
         (
@@ -51,6 +56,11 @@ pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, Codeg
     } else {
         TokenStream::new()
     };
+    let reference_items = if m.reference.is_some() {
+        quote! { use super::shared::{reachable, reference_numbers, tracking_input_from}; }
+    } else {
+        TokenStream::new()
+    };
     Ok(quote! {
         pub mod #name {
             #docs
@@ -59,6 +69,7 @@ pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, Codeg
                 bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
             };
             #rate_items
+            #reference_items
             #reexports
 
             #limit
@@ -190,6 +201,18 @@ fn fixed_qp(
         m.n_inputs,
         m.rate_max.is_some().then_some((template::FIXED_RATE, None)),
     )?;
+    let (logic, reference) = if m.reference.is_some() {
+        (
+            super::tracking::controller_logic(
+                logic,
+                "gradient",
+                quote! { add_reference_to_gradient(&mut f, input); },
+            )?,
+            super::tracking::fixed_items(m, cost)?,
+        )
+    } else {
+        (logic, TokenStream::new())
+    };
     Ok(quote! {
         /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
         pub const H: [[f64; N_VAR]; N_VAR] = #h;
@@ -208,6 +231,7 @@ fn fixed_qp(
         /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
         const GRADIENT_SPAN: usize = #gradient_span;
         #preview
+        #reference
 
         #logic
     })
@@ -343,6 +367,18 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
             .is_some()
             .then_some((template::SCHEDULED_RATE, None)),
     )?;
+    let (logic, reference) = if m.reference.is_some() {
+        (
+            super::tracking::controller_logic(
+                logic,
+                "gradient_basis",
+                quote! { add_reference_to_gradient(&mut g, k, input); },
+            )?,
+            super::tracking::scheduled_items(m)?,
+        )
+    } else {
+        (logic, TokenStream::new())
+    };
     Ok(quote! {
         /// Weight-independent Hessian part (slack quadratic penalties).
         pub const H_CONST: [[f64; N_VAR]; N_VAR] = #h_const;
@@ -360,6 +396,7 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
         pub const FX_BASIS: [[[f64; NX]; N_VAR]; N_WEIGHTS] = #fx;
         #fu_basis
         #preview
+        #reference
 
         #schedule
         #logic

@@ -19,7 +19,7 @@ use crate::literal::{column, float, matrix, size, vector};
 /// fallback rows, the free-response map) stay in `shared`.
 /// With several inputs, their number `NU` too; with rate bounds, `RATE_MAX`; with a preview of
 /// several disturbances per step, `ND`.
-pub fn reexports(inputs: usize, layout: PreviewLayout, rate: bool) -> TokenStream {
+pub fn reexports(inputs: usize, layout: PreviewLayout, rate: bool, reference: bool) -> TokenStream {
     let nu = if inputs != 1 {
         quote! { NU, }
     } else {
@@ -35,6 +35,11 @@ pub fn reexports(inputs: usize, layout: PreviewLayout, rate: bool) -> TokenStrea
     } else {
         TokenStream::new()
     };
+    let reference = if reference {
+        quote! { pub use super::shared::{NR, N_REFERENCE, REFERENCE_NAMES, TARGET_U, TARGET_X}; }
+    } else {
+        TokenStream::new()
+    };
     quote! {
         pub use super::shared::{
             Input, Output, QpData, A, B_CONST, INPUT_SCALE, MAX_ITERATIONS, NOMINAL_WEIGHTS, NP,
@@ -42,6 +47,7 @@ pub fn reexports(inputs: usize, layout: PreviewLayout, rate: bool) -> TokenStrea
             WEIGHT_NAMES,
         };
         #nd
+        #reference
     }
 }
 
@@ -120,7 +126,7 @@ pub fn module(
     let preview = PreviewLayout::of(layout, model);
     let consts = size_consts(layout)?;
     let constraints = constraint_consts(layout, model, tables, preview)?;
-    let io = io_types(layout, model, preview);
+    let io = io_types(layout, model, preview)?;
     let rate = rate_consts(layout, tables)?;
     let logic = template::for_design(
         template::SHARED,
@@ -136,6 +142,14 @@ pub fn module(
     } else {
         logic
     };
+    let (logic, reference) = if layout.reference.is_some() {
+        (
+            super::tracking::flag_outputs(logic)?,
+            super::tracking::shared_items(layout, model)?,
+        )
+    } else {
+        (logic, TokenStream::new())
+    };
     Ok(quote! {
         pub mod shared {
             //! What this file's MPC controllers share: sizes, bounds, weights, the constraint
@@ -146,6 +160,7 @@ pub fn module(
 
             #consts
             #io
+            #reference
             #constraints
             #rate
             #logic
@@ -561,7 +576,11 @@ fn or_default(m: &Matrix, fallback: &str) -> String {
 }
 
 /// `Input`, `Output`, `input_finite` and `input_within`, documented with the plant's signal names and units.
-fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStream {
+fn io_types(
+    m: &MpcIr,
+    model: &DiscreteModel,
+    layout: PreviewLayout,
+) -> Result<TokenStream, CodegenError> {
     let u = Signal::describe_all(&model.inputs);
     let unit = match model.inputs.as_slice() {
         [one] => one.unit_suffix(),
@@ -598,6 +617,30 @@ fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStr
     };
     let moves_doc = format!(" The whole move sequence `u(k) … u(k+Nc)`{unit} (clamped like `u`).");
     let len = layout.len_tokens();
+    let tracking = m.reference.is_some();
+    let (reference_field, (reference_finite, reference_within), zero_reference, reachable_field) =
+        if tracking {
+            (
+                super::tracking::input_field(m)?,
+                super::tracking::input_checks(m)?,
+                super::tracking::zero(m)?,
+                quote! {
+                    /// Whether the steady state of the reference is within the input bounds
+                    /// (`|TARGET_U·r| ≤ U_MAX` for every input; at every step of a reference
+                    /// preview): false when no bounded input can hold the outputs there — `u`
+                    /// is still within its bounds, the outputs then settle short of the
+                    /// reference.
+                    pub reachable: bool,
+                },
+            )
+        } else {
+            (
+                TokenStream::new(),
+                (TokenStream::new(), TokenStream::new()),
+                TokenStream::new(),
+                TokenStream::new(),
+            )
+        };
     let (preview, preview_check, preview_within, preview_from) = if m.preview {
         let doc = if layout.nd > 1 {
             format!(
@@ -620,7 +663,7 @@ fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStr
             quote! { && all_within(&input.preview, limit) },
             quote! {
                 let preview: [f64; #len] = preview.get(..#len)?.try_into().ok()?;
-                Some(Input { x, u_prev, preview })
+                Some(Input { x, u_prev, #zero_reference preview })
             },
         )
     } else {
@@ -628,9 +671,16 @@ fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStr
             TokenStream::new(),
             TokenStream::new(),
             TokenStream::new(),
-            quote! {
-                let _ = preview;
-                Some(Input { x, u_prev })
+            if tracking {
+                quote! {
+                    let _ = preview;
+                    Some(Input { x, u_prev, #zero_reference })
+                }
+            } else {
+                quote! {
+                    let _ = preview;
+                    Some(Input { x, u_prev })
+                }
             },
         )
     };
@@ -661,7 +711,7 @@ fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStr
             " `u_prev` of one, the first `N_PREVIEW` of `preview`.",
         )
     };
-    quote! {
+    Ok(quote! {
         /// What the controller measures at a sampling instant.
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Input {
@@ -669,6 +719,7 @@ fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStr
             pub x: [f64; NX],
             #[doc = #u_prev_doc]
             pub u_prev: #u_type,
+            #reference_field
             #preview
         }
 
@@ -687,17 +738,18 @@ fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStr
             pub iterations: u32,
             /// The weights the step used.
             pub weights: [f64; N_WEIGHTS],
+            #reachable_field
         }
 
         /// Whether every number of the input is finite.
         pub(super) fn input_finite(input: &Input) -> bool {
-            super::all_finite(&input.x) && #u_prev_finite #preview_check
+            super::all_finite(&input.x) && #u_prev_finite #reference_finite #preview_check
         }
 
         /// Whether every number of the input is at most `limit` in magnitude (false for NaN):
         /// with a controller's `INPUT_LIMIT`, its `f` and `b` are then finite.
         pub(super) fn input_within(input: &Input, limit: f64) -> bool {
-            all_within(&input.x, limit) && #u_prev_within #preview_within
+            all_within(&input.x, limit) && #u_prev_within #reference_within #preview_within
         }
 
         /// Samples of preview in `Input` (0: none).
@@ -710,5 +762,5 @@ fn io_types(m: &MpcIr, model: &DiscreteModel, layout: PreviewLayout) -> TokenStr
             #u_prev_from
             #preview_from
         }
-    }
+    })
 }

@@ -342,6 +342,7 @@ fn mpc_ir(
                     &nominal_weights,
                     &fw_basis,
                 ),
+                fr: None,
             }
         })),
         ControllerKind::TsfoMpc => Weighting::Scheduled { fuzzy },
@@ -435,6 +436,7 @@ pub fn ir(name: &str, seed: u64, s: Shape) -> Ir {
         ),
         u_max: vec![1000.0],
         rate_max: None,
+        reference: None,
     });
     let mut mpc = Vec::new();
     if s.mpc {

@@ -209,6 +209,7 @@ pub(crate) fn per_track(
         Some(Vec::new())
     };
     let compare = compare(cx, table, Kind::Bump, ctx.quarter_car);
+    let setpoints = super::simulation::setpoints(cx, table, ctx);
     let seeds = seeds?;
     let road = Road::Car(CarRoad {
         speed: speed?,
@@ -224,6 +225,7 @@ pub(crate) fn per_track(
             x0: x0?,
             seeds,
             compare: compare?,
+            setpoints: setpoints?,
         },
     })
 }

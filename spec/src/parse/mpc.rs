@@ -83,6 +83,9 @@ pub(crate) fn parse(
             max_iterations_stated,
         })
     })();
+    if let (Some(setup), Some(names)) = (&setup, outputs) {
+        ranges_within_bounds(cx, &table, setup, names);
+    }
     (setup, n_cost)
 }
 
@@ -166,6 +169,8 @@ fn cost(
             "output_scale",
             "input_scale",
             "reference",
+            "reference_preview",
+            "reference_range",
         ],
     );
     let n = outputs.as_ref().map(Vec::len);
@@ -194,7 +199,20 @@ fn cost(
         None => Some(Vec::new()),
         Some(item) => tracked(cx, &item, outputs.as_deref(), plant_outputs, inputs),
     };
+    let n_referenced = reference.as_ref().map(Vec::len);
+    let reference_preview = match table.get("reference_preview") {
+        None => Some(false),
+        Some(item) => item
+            .bool(cx)
+            .and_then(|on| needs_references(cx, &item, n_referenced, on).then_some(on)),
+    };
+    let reference_range = match table.get("reference_range") {
+        None => Some(Vec::new()),
+        Some(item) => ranges(cx, &item, n_referenced),
+    };
     Some(Cost {
+        reference_preview: reference_preview?,
+        reference_range: reference_range?,
         reference: reference?,
         outputs: outputs?,
         q: q?,
@@ -203,6 +221,118 @@ fn cost(
         output_scale: output_scale?,
         input_scale: input_scale?,
     })
+}
+
+/// Whether a key that is about references (`reference_preview = true`) can hold: refused, at
+/// the key, when no output follows a reference (`n_referenced = Some(0)`).
+fn needs_references(cx: &mut Cx, item: &Item, n_referenced: Option<usize>, on: bool) -> bool {
+    if !on || n_referenced != Some(0) {
+        return true;
+    }
+    let d = cx
+        .at(
+            item.span(),
+            &item.key,
+            format!("`{}` is about references, but no output follows one", item.short_key()),
+        )
+        .expected("`reference = [...]` in the same table, naming the cost outputs that follow a reference")
+        .hint("without `reference` the controllers regulate their outputs to zero: drop the key, or add `reference`");
+    cx.emit(d);
+    false
+}
+
+/// `reference_range = [[min, max], …]`: one finite pair `min ≤ max` per referenced output, in
+/// the order of `reference`.
+fn ranges(cx: &mut Cx, item: &Item, n_referenced: Option<usize>) -> Option<Vec<[f64; 2]>> {
+    let elements = item.array(cx)?;
+    if !needs_references(cx, item, n_referenced, true) {
+        return None;
+    }
+    let mut out = Vec::new();
+    let mut ok = true;
+    for element in &elements {
+        let Some(pair) = element.f64_vec(cx, Rule::Any, Some(2), "min and max") else {
+            ok = false;
+            continue;
+        };
+        if pair[0] > pair[1] {
+            let d = cx
+                .at(
+                    element.span(),
+                    &element.key,
+                    format!("the range's min {} is above its max {}", pair[0], pair[1]),
+                )
+                .expected("[min, max] with min ≤ max");
+            cx.emit(d);
+            ok = false;
+            continue;
+        }
+        out.push([pair[0], pair[1]]);
+    }
+    if let Some(n) = n_referenced
+        && ok
+        && out.len() != n
+    {
+        let d = cx
+            .at(
+                item.span(),
+                &item.key,
+                format!(
+                    "`reference_range` has {} range{}, expected {n}",
+                    out.len(),
+                    if out.len() == 1 { "" } else { "s" }
+                ),
+            )
+            .expected(format!(
+                "{n} [min, max] pairs, one per referenced output, in the order of `reference`"
+            ));
+        cx.emit(d);
+        return None;
+    }
+    ok.then_some(out)
+}
+
+/// A reference range beyond the bound of an output constraint on the same output would ask
+/// the controller to hold the output where the constraint forbids it: refused at the range,
+/// naming the constraint.
+fn ranges_within_bounds(cx: &mut Cx, table: &Table, setup: &MpcSetup, names: &[String]) {
+    // the cost parsed, so `cost` is a table and `reference_range` an array
+    let Some(cost_table) = table.get("cost").and_then(|c| c.table(cx)) else {
+        return;
+    };
+    let Some(elements) = cost_table
+        .get("reference_range")
+        .and_then(|item| item.array(cx))
+    else {
+        return;
+    };
+    let cost = &setup.cost;
+    for (k, range) in cost.reference_range.iter().enumerate() {
+        let Some(&output) = cost.reference.get(k).and_then(|&c| cost.outputs.get(c)) else {
+            continue;
+        };
+        let far = range[0].abs().max(range[1].abs());
+        for (i, c) in setup.constraints.outputs.iter().enumerate() {
+            if c.output != output || c.gain.abs() * far <= c.max {
+                continue;
+            }
+            let (Some(element), Some(name)) = (elements.get(k), names.get(output)) else {
+                continue;
+            };
+            let d = cx
+                .at(
+                    element.span(),
+                    &element.key,
+                    format!(
+                        "the reference of `{name}` reaches {far}, beyond the bound |{}·{name}| ≤ {} of `mpc.constraints.output[{i}]` (`{}`)",
+                        c.gain, c.max, c.name
+                    ),
+                )
+                .expected(format!("a range within ±{}", c.max / c.gain.abs()))
+                .hint("the controller would be asked to hold the output where its bound forbids it: narrow the range or widen the bound");
+            cx.emit(d);
+        }
+    }
 }
 
 /// `reference = [...]`: cost outputs (each once) that follow a reference, no more than the

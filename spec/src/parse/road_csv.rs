@@ -36,6 +36,12 @@ pub(crate) const SIGNAL: CsvKind = CsvKind {
     columns: "time, w (s, the disturbance's unit)",
 };
 
+/// A reference signal: `time, r`.
+pub(crate) const SETPOINT: CsvKind = CsvKind {
+    what: "set-point CSV",
+    columns: "time, r (s, the output's unit)",
+};
+
 /// Reads `file = "…"` and the road profile it names.
 pub(crate) fn parse(cx: &mut Cx, table: &Table, base_dir: Option<&Path>) -> Option<Road> {
     let (path, samples) = parse_samples(cx, table, base_dir, &ROAD)?;
@@ -58,7 +64,7 @@ pub(crate) fn parse_samples(
     if !super::names::check_text(cx, written, item.span(), &item.key, 1024) {
         return None;
     }
-    let path = resolve(cx, &item, written, base_dir)?;
+    let path = resolve(cx, &item, written, base_dir, kind.what)?;
     let text = match read(&path) {
         Ok(text) => text,
         Err(problem) => {
@@ -83,7 +89,13 @@ pub(crate) fn parse_samples(
 }
 
 /// The file's location: absolute, or under `base_dir`.
-fn resolve(cx: &mut Cx, item: &Item, written: &str, base_dir: Option<&Path>) -> Option<PathBuf> {
+fn resolve(
+    cx: &mut Cx,
+    item: &Item,
+    written: &str,
+    base_dir: Option<&Path>,
+    what: &str,
+) -> Option<PathBuf> {
     let path = Path::new(written);
     if path.is_absolute() {
         return Some(path.to_path_buf());
@@ -92,7 +104,7 @@ fn resolve(cx: &mut Cx, item: &Item, written: &str, base_dir: Option<&Path>) -> 
         Some(dir) => Some(dir.join(path)),
         None => {
             let d = cx
-                .at(item.span(), &item.key, format!("relative road CSV path `{written}` but no base directory"))
+                .at(item.span(), &item.key, format!("relative {what} path `{written}` but no base directory"))
                 .hint("load the spec from a file (`spec::load`), pass a base directory, or use an absolute path");
             cx.emit(d);
             None

@@ -6,8 +6,8 @@ use super::cx::Cx;
 use super::names::{WeightSet, check_identifier};
 use super::road_csv;
 use super::sweep;
-use super::value::{Item, Table, num};
-use crate::model::{PaperTable, Road, Scenario, ScenarioOptions, Signal, Simulation};
+use super::value::{Item, Rule, Table, num};
+use crate::model::{PaperTable, Road, Scenario, ScenarioOptions, Setpoint, Signal, Simulation};
 
 pub(crate) use super::sweep::Declared;
 
@@ -35,6 +35,9 @@ pub(crate) struct Context<'a> {
     /// Whether the plant is a half or full car, when its kind is valid: its disturbances are
     /// the road under each wheel, driven by a road per track.
     pub vehicle: Option<Vehicle>,
+    /// The outputs that follow a reference (`[mpc.cost] reference`), by name, when the cost
+    /// is valid: a scenario's `setpoint` gives one signal per entry.
+    pub references: Option<Vec<String>>,
 }
 
 /// Which car, if any, the scenarios drive.
@@ -188,7 +191,7 @@ const NONE_KEYS: &[&str] = &[];
 const STEP_KEYS: &[&str] = &["amplitude", "start"];
 const PULSE_KEYS: &[&str] = &["amplitude", "start", "width"];
 /// Keys of every scenario (plus `road` or `disturbance`).
-pub(crate) const COMMON_KEYS: &[&str] = &["name", "duration", "x0", "compare"];
+pub(crate) const COMMON_KEYS: &[&str] = &["name", "duration", "x0", "compare", "setpoint"];
 
 /// What drives a scenario: `road = …` or `disturbance = …`.
 #[derive(Clone, Copy, PartialEq)]
@@ -337,6 +340,7 @@ fn scenario(
         *road = road.with_seed(*first);
     }
     let compare = compare(cx, table, kind, ctx.quarter_car);
+    let setpoints = setpoints(cx, table, ctx);
     Some(Scenario {
         name: name?,
         duration: duration?,
@@ -345,8 +349,138 @@ fn scenario(
             x0: x0?,
             seeds: seeds?,
             compare: compare?,
+            setpoints: setpoints?,
         },
     })
+}
+
+/// Set-point kinds and their keys.
+const SETPOINT_STEP_KEYS: &[&str] = &["kind", "time", "value", "initial"];
+const SETPOINT_RAMP_KEYS: &[&str] = &["kind", "start", "end", "value", "initial"];
+const SETPOINT_CSV_KEYS: &[&str] = &["kind", "file"];
+
+/// `setpoint = [...]`: one reference signal per referenced output (`[mpc.cost] reference`),
+/// in its order — a number (constant), `{ kind = "step", time, value, initial = 0 }`,
+/// `{ kind = "ramp", start, end, value, initial = 0 }` or `{ kind = "csv", file }` (columns
+/// `time, r`). Refused where no output follows a reference. Default: every reference 0.
+pub(crate) fn setpoints(cx: &mut Cx, table: &Table, ctx: &Context) -> Option<Vec<Setpoint>> {
+    let Some(item) = table.get("setpoint") else {
+        return Some(Vec::new());
+    };
+    let elements = item.array(cx)?;
+    let mut out = Vec::new();
+    let mut ok = true;
+    for element in &elements {
+        match setpoint(cx, element, ctx.base_dir) {
+            Some(s) => out.push(s),
+            None => ok = false,
+        }
+    }
+    let Some(references) = &ctx.references else {
+        return None;
+    };
+    if ok && out.len() != references.len() {
+        let (message, hint) = if references.is_empty() {
+            (
+                "a set-point, but no output follows a reference".to_string(),
+                "name the outputs that follow a reference in `[mpc.cost] reference = [...]`, or drop `setpoint`".to_string(),
+            )
+        } else {
+            (
+                format!(
+                    "{} set-point{} for {} referenced output{} ({})",
+                    out.len(),
+                    if out.len() == 1 { "" } else { "s" },
+                    references.len(),
+                    if references.len() == 1 { "" } else { "s" },
+                    references.join(", ")
+                ),
+                "one signal per entry of `[mpc.cost] reference`, in its order".to_string(),
+            )
+        };
+        let d = cx
+            .at(item.span(), &item.key, message)
+            .expected(format!(
+                "{} entries: a number, or a table with `kind = \"step\" | \"ramp\" | \"csv\"`",
+                references.len()
+            ))
+            .hint(hint);
+        cx.emit(d);
+        return None;
+    }
+    ok.then_some(out)
+}
+
+/// One set-point signal.
+fn setpoint(cx: &mut Cx, item: &Item, base_dir: Option<&Path>) -> Option<Setpoint> {
+    if item.value().as_table().is_none() {
+        return item.f64(cx).map(Setpoint::Constant);
+    }
+    let table = item.table(cx)?;
+    let kind = table
+        .require(cx, "kind", "`\"step\"`, `\"ramp\"` or `\"csv\"`")
+        .and_then(|k| k.choice(cx, &[("step", 0u8), ("ramp", 1), ("csv", 2)]))?;
+    table.check_keys(
+        cx,
+        match kind {
+            0 => SETPOINT_STEP_KEYS,
+            1 => SETPOINT_RAMP_KEYS,
+            _ => SETPOINT_CSV_KEYS,
+        },
+    );
+    let number = |cx: &mut Cx, key: &str, what: &str| {
+        table
+            .require(cx, key, what)
+            .and_then(|i| i.f64_where(cx, Rule::Any))
+    };
+    let initial = match table.get("initial") {
+        None => Some(0.0),
+        Some(i) => i.f64(cx),
+    };
+    match kind {
+        0 => {
+            let time = table
+                .require(cx, "time", "the step time in s (≥ 0)")
+                .and_then(|i| i.f64_where(cx, Rule::NonNegative));
+            let value = number(cx, "value", "the value after the step");
+            Some(Setpoint::Step {
+                time: time?,
+                value: value?,
+                initial: initial?,
+            })
+        }
+        1 => {
+            let start = table
+                .require(cx, "start", "the start of the ramp in s (≥ 0)")
+                .and_then(|i| i.f64_where(cx, Rule::NonNegative));
+            let end = table
+                .require(cx, "end", "the end of the ramp in s (after `start`)")
+                .and_then(|i| i.f64_where(cx, Rule::NonNegative));
+            let value = number(cx, "value", "the value at the end of the ramp");
+            if let (Some(s), Some(e)) = (start, end)
+                && e <= s
+            {
+                let at = table.get("end")?;
+                let d = cx
+                    .at(
+                        at.span(),
+                        &at.key,
+                        format!("the ramp ends at {e} s, not after its start {s} s"),
+                    )
+                    .expected(format!("a time after {s} s"));
+                cx.emit(d);
+                return None;
+            }
+            Some(Setpoint::Ramp {
+                start: start?,
+                end: end?,
+                value: value?,
+                initial: initial?,
+            })
+        }
+        _ => road_csv::parse_samples(cx, &table, base_dir, &road_csv::SETPOINT)
+            .map(|(path, samples)| Setpoint::Csv { path, samples }),
+    }
 }
 
 /// `x0`: the initial state, one finite number per state (default zero); required

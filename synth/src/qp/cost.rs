@@ -29,6 +29,10 @@ pub struct CostSetup {
     pub target_y: DMatrix<f64>,
     /// `U` (m × nr): the inputs at that steady state.
     pub target_u: DMatrix<f64>,
+    /// With a reference preview, its samples `Np` (`r(k) … r(k+Np−1)`: the output of cost
+    /// step `s` is weighed from the steady state of sample `min(s, Np − 1)`, move `i` from
+    /// that of sample `i`); 0: one reference, held over the horizon.
+    pub reference_samples: usize,
 }
 
 /// The cost bases, one per weight in order `q1 … qN, qu of each input, qdu of each input`.
@@ -46,7 +50,8 @@ pub struct CostBases {
     pub fu: Vec<DMatrix<f64>>,
     /// `Fw_k` (n_var × Np·d).
     pub fw: Vec<DMatrix<f64>>,
-    /// `Fr_k` (n_var × nr): the reference's part of the gradient.
+    /// `Fr_k` (n_var × nr, or n_var × Np·nr with a reference preview, the columns of sample
+    /// `j` at `j·nr …`): the reference's part of the gradient.
     pub fr: Vec<DMatrix<f64>>,
 }
 
@@ -69,6 +74,16 @@ pub fn cost_bases(pred: &Prediction, setup: &CostSetup) -> CostBases {
         fr: Vec::new(),
     };
     let nr = setup.target_u.ncols();
+    let samples = setup.reference_samples;
+    // the reference's columns: `(first column, sample)` of the reference at time offset `s`
+    let column = |s: usize| {
+        if samples == 0 {
+            0
+        } else {
+            s.min(samples - 1) * nr
+        }
+    };
+    let n_ref = if samples == 0 { nr } else { samples * nr };
     for (c, &(rho1, rho2)) in setup.slack_penalties.iter().enumerate() {
         bases.h_const[(nu + c, nu + c)] = 2.0 * rho2;
         bases.f_const[nu + c] = rho1;
@@ -85,7 +100,7 @@ pub fn cost_bases(pred: &Prediction, setup: &CostSetup) -> CostBases {
         let mut h = DMatrix::zeros(n_var, n_var);
         let mut fx = DMatrix::zeros(n_var, n);
         let mut fw = DMatrix::zeros(n_var, nw);
-        let mut fr = DMatrix::zeros(n_var, nr);
+        let mut fr = DMatrix::zeros(n_var, n_ref);
         let target = setup.target_y.row(c);
         for (k, &g) in setup.gamma1.iter().enumerate() {
             let r = pred.row(k, l);
@@ -102,7 +117,8 @@ pub fn cost_bases(pred: &Prediction, setup: &CostSetup) -> CostBases {
             fw.view_mut((0, 0), (nu, nw))
                 .gemm(weight * su, &bu, &pred.w.row(r), 1.0);
             if nr > 0 {
-                fr.view_mut((0, 0), (nu, nr))
+                let step = pred.steps.get(k).copied().unwrap_or(0);
+                fr.view_mut((0, column(step)), (nu, nr))
                     .gemm(-weight * su, &bu, &target, 1.0);
             }
         }
@@ -117,12 +133,12 @@ pub fn cost_bases(pred: &Prediction, setup: &CostSetup) -> CostBases {
     // With a reference, u − ū: the gradient gains −2γ2_i σ_r ū_r at move i, ū_r = U_r r.
     for r in 0..m {
         let mut h_qu = DMatrix::zeros(n_var, n_var);
-        let mut fr = DMatrix::zeros(n_var, nr);
+        let mut fr = DMatrix::zeros(n_var, n_ref);
         for (i, &g) in setup.gamma2.iter().enumerate().take(moves) {
             let v = i * m + r;
             h_qu[(v, v)] = 2.0 * sigma[v] * sigma[v] * g;
             for k in 0..nr {
-                fr[(v, k)] = -2.0 * sigma[v] * g * setup.target_u[(r, k)];
+                fr[(v, column(i) + k)] = -2.0 * sigma[v] * g * setup.target_u[(r, k)];
             }
         }
         bases.h.push(h_qu);
@@ -156,7 +172,7 @@ pub fn cost_bases(pred: &Prediction, setup: &CostSetup) -> CostBases {
         bases.fx.push(DMatrix::zeros(n_var, n));
         bases.fu.push(fu_qdu);
         bases.fw.push(DMatrix::zeros(n_var, nw));
-        bases.fr.push(DMatrix::zeros(n_var, nr));
+        bases.fr.push(DMatrix::zeros(n_var, n_ref));
     }
     bases
 }

@@ -118,6 +118,8 @@ pub fn paper_spec() -> Spec {
                 output_scale: vec![1.0, 1.0, 1.0],
                 input_scale: vec![3000.0],
                 reference: Vec::new(),
+                reference_preview: false,
+                reference_range: Vec::new(),
             },
             constraints: Constraints {
                 input_max: vec![3000.0],

@@ -66,6 +66,8 @@ pub fn paper_vehicle() -> Spec {
                 output_scale: vec![1.0, 0.01, 0.001],
                 input_scale: vec![3000.0],
                 reference: Vec::new(),
+                reference_preview: false,
+                reference_range: Vec::new(),
             },
             constraints: Constraints {
                 input_max: vec![3000.0],

@@ -272,6 +272,8 @@ mod tests {
             output_scale: vec![1.0; 3],
             input_scale: vec![1.0; qu.len()],
             reference: Vec::new(),
+            reference_preview: false,
+            reference_range: Vec::new(),
         }
     }
 
