@@ -133,6 +133,15 @@ pub enum SynthError {
         /// Why.
         reason: String,
     },
+    /// The steady state of a reference within the stated `reference_range` needs an input
+    /// beyond its bound (MATH.md "References").
+    #[error("references: {reason}")]
+    ReferenceRange {
+        /// The referenced output whose range decides it, when one does (a single reference).
+        index: Option<usize>,
+        /// Which input, how far, and its bound.
+        reason: String,
+    },
     /// A matrix that must be inverted is singular.
     #[error("{what} is singular")]
     Singular {

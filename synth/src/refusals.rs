@@ -115,6 +115,15 @@ fn locate(spec: &Spec, controller: Option<&str>, error: SynthError) -> Refusal {
              deflection, not a velocity of a plant with a spring)"
                 .to_string(),
         ),
+        SynthError::ReferenceRange { index, .. } => (
+            match index {
+                Some(k) => format!("mpc.cost.reference_range[{k}]"),
+                None => "mpc.cost.reference_range".to_string(),
+            },
+            "narrow the range to references whose steady state the inputs can hold, or raise \
+             `mpc.constraints.input_max`"
+                .to_string(),
+        ),
         SynthError::Estimator { .. } => (
             "estimator".to_string(),
             "give process noise (`disturbance_std`, `state_noise_std`) on every mode that does \

@@ -86,6 +86,9 @@ fn synthesize_bounded(spec: &Spec, spec_path: &str) -> Result<ir::Ir, SynthError
         Some(est) => Some(estimator_ir(spec, est, &disc, &mut diags)?),
         None => None,
     };
+    if !spec.mpc.cost.reference.is_empty() && (lqr.is_some() || !mpc.is_empty()) {
+        diags.extend(crate::target::ranges(spec, &disc)?);
+    }
     sweep_check(spec, &disc, &mut diags)?;
     diags.extend(crate::diagnostics::action::controller_action(
         spec,

@@ -5,6 +5,7 @@
 
 use crate::discretize::Discrete;
 use crate::error::SynthError;
+use crate::ir::{Diagnostic, Severity};
 use nalgebra::DMatrix;
 
 /// Relative residual above which the steady-state equations count as unsolved.
@@ -91,4 +92,94 @@ pub fn steady_state(
     }
     let y = &disc.c * &x + &disc.d * &u;
     Ok(SteadyState { x, u, y })
+}
+
+/// The largest and smallest steady-state input `ū_r = Σ_k U_rk r_k` over the box of
+/// references `lo ≤ r ≤ hi` (linear in `r`: each term at the end of its range that makes it
+/// largest or smallest), per input.
+pub fn input_extremes(u: &DMatrix<f64>, lo: &[f64], hi: &[f64]) -> Vec<(f64, f64)> {
+    (0..u.nrows())
+        .map(|r| {
+            let (mut min, mut max) = (0.0, 0.0);
+            for k in 0..u.ncols().min(lo.len()).min(hi.len()) {
+                let (a, b) = (u[(r, k)] * lo[k], u[(r, k)] * hi[k]);
+                min += a.min(b);
+                max += a.max(b);
+            }
+            (min, max)
+        })
+        .collect()
+}
+
+/// The references the spec states against the input bounds (MATH.md "References"): a
+/// `reference_range` whose steady state needs an input beyond its bound is refused (a
+/// [`SynthError::ReferenceRange`] at the range); a scenario's set-points that do are a warning
+/// at its `setpoint` (the controllers then flag `reachable = false` and the outputs settle
+/// short of the reference).
+pub fn ranges(spec: &spec::Spec, disc: &Discrete) -> Result<Vec<Diagnostic>, SynthError> {
+    let cost = &spec.mpc.cost;
+    let referenced: Vec<usize> = cost.reference.iter().map(|&k| cost.outputs[k]).collect();
+    let ss = steady_state(disc, &referenced, &cost.input_scale)?;
+    let inputs = &spec.plant.inputs;
+    let u_max = &spec.mpc.constraints.input_max;
+    let beyond = |extremes: &[(f64, f64)]| {
+        extremes.iter().enumerate().find_map(|(r, &(min, max))| {
+            let bound = *u_max.get(r)?;
+            let far = if max.abs() >= min.abs() { max } else { min };
+            (far.abs() > bound).then(|| {
+                let input = inputs.get(r).map_or("u", |i| i.name.as_str());
+                let unit = inputs
+                    .get(r)
+                    .filter(|i| !i.unit.is_empty())
+                    .map_or(String::new(), |i| format!(" {}", i.unit));
+                format!(
+                    "its steady state needs {input} = {}{unit}, beyond its bound \
+                     `mpc.constraints.input_max` = {}{unit}",
+                    crate::diagnostics::num(far),
+                    crate::diagnostics::num(bound)
+                )
+            })
+        })
+    };
+    if !cost.reference_range.is_empty() {
+        let lo: Vec<f64> = cost.reference_range.iter().map(|r| r[0]).collect();
+        let hi: Vec<f64> = cost.reference_range.iter().map(|r| r[1]).collect();
+        if let Some(why) = beyond(&input_extremes(&ss.u, &lo, &hi)) {
+            return Err(SynthError::ReferenceRange {
+                index: (lo.len() == 1).then_some(0),
+                reason: format!("a reference within `reference_range`: {why}"),
+            });
+        }
+    }
+    let mut out = Vec::new();
+    for (i, sc) in spec.simulation.scenarios.iter().enumerate() {
+        if sc.options.setpoints.is_empty() {
+            continue;
+        }
+        let (lo, hi): (Vec<f64>, Vec<f64>) = sc
+            .options
+            .setpoints
+            .iter()
+            .map(spec::Setpoint::extremes)
+            .unzip();
+        if let Some(why) = beyond(&input_extremes(&ss.u, &lo, &hi)) {
+            out.push(crate::diagnostics::at(
+                format!("simulation.scenario[{i}].setpoint"),
+                crate::diagnostics::diagnostic(
+                    Severity::Warning,
+                    "setpoint-unreachable",
+                    format!(
+                        "scenario `{}`: a set-point no bounded input holds: {why}",
+                        sc.name
+                    ),
+                    Some(
+                        "the controllers flag `reachable = false` and return bounded inputs; \
+                         the outputs settle short of the set-point"
+                            .into(),
+                    ),
+                ),
+            ));
+        }
+    }
+    Ok(out)
 }

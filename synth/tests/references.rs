@@ -329,3 +329,66 @@ fn an_output_that_settles_at_zero_cannot_follow_a_reference() {
         "the module takes the reference"
     );
 }
+
+/// The spring holds a stroke `r` with `u = 1000 r`, and its input is bounded by 50 N: a
+/// `reference_range` reaching past 0.05 m is refused at the range, naming the bound; within it
+/// the design is built. A scenario's set-point past it is a warning at its `setpoint`.
+#[test]
+fn references_the_inputs_cannot_hold_are_refused_or_flagged() {
+    let ranged = |range: &str| {
+        let text = STATE_SPACE.replace(
+            "qdu = 1e-3\n",
+            &format!("qdu = 1e-3\nreference = [\"stroke\"]\nreference_range = {range}\n"),
+        );
+        // the stroke's soft bound (0.02) would refuse the range first
+        let text = text.replace("max = 0.02                     # m", "max = 0.2");
+        spec::parse_str(&text, "ranges.toml", None).unwrap_or_else(|d| panic!("{d}"))
+    };
+    let spec = ranged("[[-0.02, 0.06]]");
+    let err = synth::synthesize(&spec, "ranges.toml").unwrap_err();
+    match &err {
+        SynthError::ReferenceRange { index, reason } => {
+            assert_eq!(*index, Some(0));
+            assert!(
+                reason.contains("force = 60 N") && reason.contains("input_max` = 50 N"),
+                "{reason}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    let refusals = synth::refusals::refusals(&spec, err);
+    assert!(
+        refusals
+            .iter()
+            .any(|r| r.key == "mpc.cost.reference_range[0]"),
+        "{refusals:?}"
+    );
+    // the lower end decides too
+    assert!(synth::synthesize(&ranged("[[-0.051, 0.0]]"), "ranges.toml").is_err());
+    let ir = synth::synthesize(&ranged("[[-0.05, 0.05]]"), "ranges.toml").unwrap();
+    assert!(ir.mpc[0].reference.is_some());
+    // a scenario's set-point the input cannot hold: a warning, located
+    let text = STATE_SPACE
+        .replace("qdu = 1e-3\n", "qdu = 1e-3\nreference = [\"stroke\"]\n")
+        .replace(
+            "duration = 2.0                 # s\n",
+            "duration = 2.0\nsetpoint = [{ kind = \"step\", time = 0.5, value = 0.07 }]\n",
+        );
+    let spec = spec::parse_str(&text, "setpoint.toml", None).unwrap_or_else(|d| panic!("{d}"));
+    let ir = synth::synthesize(&spec, "setpoint.toml").unwrap();
+    let d = ir
+        .diagnostics
+        .iter()
+        .find(|d| d.code == "setpoint-unreachable")
+        .expect("a warning");
+    assert_eq!(d.key.as_deref(), Some("simulation.scenario[0].setpoint"));
+    assert!(d.message.contains("force = 70 N"), "{}", d.message);
+    let fine = text.replace("value = 0.07", "value = 0.01");
+    let spec = spec::parse_str(&fine, "setpoint.toml", None).unwrap();
+    let ir = synth::synthesize(&spec, "setpoint.toml").unwrap();
+    assert!(
+        ir.diagnostics
+            .iter()
+            .all(|d| d.code != "setpoint-unreachable")
+    );
+}
