@@ -6,6 +6,7 @@
 #![no_std]
 #![deny(missing_docs, warnings)]
 
+#[rustfmt::skip] pub mod dc_motor_servo;
 #[rustfmt::skip] pub mod full_car;
 #[rustfmt::skip] pub mod full_car_f32;
 #[rustfmt::skip] pub mod half_car;

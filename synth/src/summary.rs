@@ -27,6 +27,60 @@ pub fn summary_of(design: &crate::pipeline::Design) -> String {
     })
 }
 
+/// `references: …`: the outputs that follow a reference, whether it is previewed, and the
+/// steady state's inputs per unit reference (`None` without references).
+fn references(spec: &Spec, ir: &Ir) -> Option<String> {
+    let (signals, u, preview) = match (ir.mpc.first(), &ir.lqr) {
+        (Some(m), _) => {
+            let r = m.reference.as_ref()?;
+            (&r.signals, &r.u, r.preview)
+        }
+        (None, Some(l)) => {
+            let r = l.reference.as_ref()?;
+            (&r.signals, &r.u, false)
+        }
+        (None, None) => return None,
+    };
+    let inputs = &ir.model.inputs;
+    let per_unit: Vec<String> = signals
+        .iter()
+        .enumerate()
+        .map(|(k, o)| {
+            let held: Vec<String> = inputs
+                .iter()
+                .enumerate()
+                .map(|(r, i)| format!("{} = {:.4e}", i.name, u.get(r, k)))
+                .collect();
+            format!("{}: {}", o.name, held.join(", "))
+        })
+        .collect();
+    let range = if spec.mpc.cost.reference_range.is_empty() {
+        String::new()
+    } else {
+        let ranges: Vec<String> = spec
+            .mpc
+            .cost
+            .reference_range
+            .iter()
+            .map(|[lo, hi]| format!("[{lo}, {hi}]"))
+            .collect();
+        format!(
+            ", range {} (its steady state within the input bounds)",
+            ranges.join(", ")
+        )
+    };
+    Some(format!(
+        "references: {} ({}); steady-state input per unit reference {}{range}",
+        Signal::names(signals),
+        if preview {
+            "previewed over the horizon"
+        } else {
+            "held over the horizon"
+        },
+        per_unit.join("; ")
+    ))
+}
+
 fn render(spec: &Spec, ir: &Ir, place: &dyn Fn(&str) -> String) -> String {
     let footprints: Vec<Footprint> = crate::pipeline::footprints(ir);
     let mut s = String::new();
@@ -100,6 +154,9 @@ fn render(spec: &Spec, ir: &Ir, place: &dyn Fn(&str) -> String) -> String {
             m.n_slack,
             m.summary
         );
+    }
+    if let Some(line) = references(spec, ir) {
+        let _ = writeln!(s, "{line}");
     }
     if let Some(e) = &ir.estimator {
         let _ = writeln!(

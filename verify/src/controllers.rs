@@ -24,6 +24,11 @@ pub struct Measurement<'a> {
     /// its sensors read before the new input is applied (`estimation::Sensors` adds their
     /// noise; empty where a caller does not simulate a plant).
     pub outputs: &'a [f64],
+    /// The reference of each referenced output (`[mpc.cost] reference`) now, or with a
+    /// reference preview `r(k) … r(k+Np−1)` step by step (`reference[j·nr + i]`: output `i`
+    /// at step `k + j`); empty for a spec without references (a controller without them
+    /// ignores it; the LQR reads the first `nr`).
+    pub reference: &'a [f64],
 }
 
 /// What a controller answered.
@@ -45,6 +50,14 @@ pub struct Decision {
     /// estimator (`crate::estimation::OutputFeedback`; empty when it measures the state).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub estimate: Vec<f64>,
+    /// Whether the steady state of the reference is within the input bounds (always true
+    /// without references).
+    #[serde(skip_serializing_if = "is_true")]
+    pub reachable: bool,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Decision {
@@ -58,6 +71,7 @@ impl Decision {
             moves: Vec::new(),
             slack: Vec::new(),
             estimate: Vec::new(),
+            reachable: true,
         }
     }
 }
@@ -182,8 +196,8 @@ pub fn kind(k: Kind) -> ControllerKind {
 
 /// A generated controller `C` (any module's `lqr`, `mpc` or `tsfo_mpc`) as a [`Controller`],
 /// called as an embedding crate calls it: the measurement rounded to `C::Real`
-/// (`Real::from_f64`), the input from [`synth_runtime::Controller::input`] (the first
-/// `C::N_PREVIEW` samples of the preview), the answer read through
+/// (`Real::from_f64`), the input from [`synth_runtime::Controller::tracking_input`] (the first
+/// `C::N_PREVIEW` samples of the preview, the first `C::N_REFERENCE` of the reference), the answer read through
 /// [`synth_runtime::Decision`]. A measurement that does not fit the module (a state of
 /// another length, a preview too short) gives `u = 0`, [`Status::InvalidInput`].
 pub struct Generated<C: synth_runtime::Controller> {
@@ -192,6 +206,7 @@ pub struct Generated<C: synth_runtime::Controller> {
     x: Vec<C::Real>,
     u_prev: Vec<C::Real>,
     preview: Vec<C::Real>,
+    reference: Vec<C::Real>,
 }
 
 impl<C: synth_runtime::Controller> Generated<C> {
@@ -202,6 +217,7 @@ impl<C: synth_runtime::Controller> Generated<C> {
             x: Vec::new(),
             u_prev: Vec::new(),
             preview: Vec::new(),
+            reference: Vec::new(),
         }
     }
 
@@ -215,7 +231,10 @@ impl<C: synth_runtime::Controller> Generated<C> {
         self.preview.clear();
         self.preview
             .extend(m.preview.iter().take(C::N_PREVIEW).map(from_f64));
-        C::input(&self.x, &self.u_prev, &self.preview)
+        self.reference.clear();
+        self.reference
+            .extend(m.reference.iter().take(C::N_REFERENCE).map(from_f64));
+        C::tracking_input(&self.x, &self.u_prev, &self.reference, &self.preview)
     }
 }
 
@@ -229,6 +248,7 @@ fn decision<T: Real>(out: &impl synth_runtime::Decision<T>) -> Decision {
         moves: to_f64s(out.moves()),
         slack: to_f64s(out.slack()),
         estimate: Vec::new(),
+        reachable: out.reachable(),
     }
 }
 
@@ -330,6 +350,7 @@ mod tests {
             u_prev: &[0.0],
             preview,
             outputs: &[],
+            reference: &[],
         }
     }
 

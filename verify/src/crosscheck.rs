@@ -94,6 +94,9 @@ pub struct Disagreement {
     pub u_prev: Vec<f64>,
     /// Preview given to the controller.
     pub preview: Vec<f64>,
+    /// The set-points given to the controller (its reference; empty without references).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub setpoints: Vec<f64>,
     /// Weights the reference expected (fuzzy tables or nominal).
     pub expected_weights: Vec<f64>,
     /// The generated controller's answer.
@@ -181,6 +184,9 @@ impl fmt::Display for Disagreement {
             all => writeln!(f, "  x = {:?}, u(k-1) = {all:?}", self.x)?,
         }
         writeln!(f, "  preview = {:?}", self.preview)?;
+        if !self.setpoints.is_empty() {
+            writeln!(f, "  set-points = {:?}", self.setpoints)?;
+        }
         writeln!(
             f,
             "  weights: generated {:?}, expected {:?}",
@@ -310,6 +316,7 @@ impl CrossCheck {
                 x: m.x.to_vec(),
                 u_prev: m.u_prev.to_vec(),
                 preview: m.preview.to_vec(),
+                setpoints: m.reference.to_vec(),
                 expected_weights: expected.clone(),
                 generated: d.clone(),
                 reference: reference.map(|r| ReferenceAnswer {
@@ -341,6 +348,7 @@ impl CrossCheck {
             m.x.iter()
                 .chain(m.preview)
                 .chain(m.u_prev)
+                .chain(m.reference)
                 .all(|v| v.is_finite());
         if finite_input {
             if d.weights.len() != expected.len() {
@@ -415,6 +423,7 @@ impl CrossCheck {
             u_prev: m.u_prev,
             preview: m.preview,
             weights,
+            reference: m.reference,
         };
         let r = self.reference.step(&p)?;
         let err =
@@ -436,6 +445,22 @@ impl CrossCheck {
                 format!("moves differ (relative error {err:.3e})"),
                 Some(&r),
             ));
+        }
+        // the reachability flag, where the steady state is not on a bound to the rounding of
+        // the module's `|U r| ≤ U_MAX`
+        if let Some(t) = &self.reference.setup.target {
+            let n = self.reference.setup.reference_len().min(m.reference.len());
+            let margin = t.margin(&m.reference[..n], &u_max);
+            let clear = margin.is_nan() || margin.abs() > self.tolerances.weight;
+            if clear && d.reachable != r.reachable {
+                return Err(fail(
+                    format!(
+                        "reachable {} vs reference {} (margin {margin:.3e})",
+                        d.reachable, r.reachable
+                    ),
+                    Some(&r),
+                ));
+            }
         }
         if d.status != r.status {
             if !borderline(d, &r, self.tolerances.slack_active) {

@@ -73,6 +73,73 @@ pub struct WeightStats {
     pub max: f64,
 }
 
+/// How one referenced output followed its reference over a run (at the plant steps; MATH.md
+/// "References"): with `e = y − r`, its RMS; and about the last change of the reference —
+/// from `r_before` to the final `r_final`, starting at `t_c` (a step, or the start of a
+/// ramp) — the overshoot `max_{t ≥ t_c} (y − r_final)/(r_final − r_before)` in percent (0
+/// when the output never passes the reference), the settling time (2 %) from `t_c` after
+/// which `|y − r_final| ≤ 0.02 |r_final − r_before|` holds to the end of the run, and the
+/// steady-state error `y − r` at the end of the run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrackingStats {
+    /// The referenced output.
+    pub output: String,
+    /// RMS of `y − r` over the run.
+    pub rms_error: f64,
+    /// Overshoot past the last change of the reference, percent of its size (`None`: the
+    /// reference never changes).
+    pub overshoot: Option<f64>,
+    /// Time from the last change to settling within 2 % of its size, s (`None`: no change,
+    /// or the output has not settled by the end of the run).
+    pub settling_time: Option<f64>,
+    /// `y − r` at the end of the run.
+    pub steady_state_error: f64,
+}
+
+impl TrackingStats {
+    /// The figures of output `name` over the samples `(t, y, r)`.
+    pub fn of(name: &str, samples: &[(f64, f64, f64)]) -> Self {
+        let e = SignalStats::of(name, samples.iter().map(|&(_, y, r)| y - r));
+        let steady_state_error = samples.last().map_or(f64::NAN, |&(_, y, r)| y - r);
+        // the last change of the reference: the last sample where it moves, back to the
+        // start of the movement it belongs to
+        let changed = |i: usize| samples[i].2 != samples[i - 1].2;
+        let last = (1..samples.len()).rev().find(|&i| changed(i));
+        let (overshoot, settling_time) = match last {
+            None => (None, None),
+            Some(mut i) => {
+                while i > 1 && changed(i - 1) {
+                    i -= 1;
+                }
+                let (t_c, before) = (samples[i].0, samples[i - 1].2);
+                let last_r = samples.last().map_or(f64::NAN, |s| s.2);
+                let size = last_r - before;
+                let over = samples[i..]
+                    .iter()
+                    .map(|&(_, y, _)| (y - last_r) / size)
+                    .fold(0.0f64, f64::max);
+                let band = 0.02 * size.abs();
+                let outside = samples[i..]
+                    .iter()
+                    .rposition(|&(_, y, _)| (y - last_r).abs() > band);
+                let settled = match outside {
+                    None => Some(0.0),
+                    Some(j) if i + j + 1 < samples.len() => Some(samples[i + j + 1].0 - t_c),
+                    Some(_) => None,
+                };
+                (Some(100.0 * over), settled)
+            }
+        };
+        TrackingStats {
+            output: name.to_string(),
+            rms_error: e.rms,
+            overshoot,
+            settling_time,
+            steady_state_error,
+        }
+    }
+}
+
 /// Everything measured on one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunMetrics {
@@ -99,6 +166,16 @@ pub struct RunMetrics {
     pub weights: Vec<WeightStats>,
     /// The trajectories of the weights that vary (tsfo_mpc), one value per controller step.
     pub weight_trajectories: Vec<(String, Vec<f64>)>,
+    /// How each referenced output followed its reference (empty without references).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub tracking: Vec<TrackingStats>,
+    /// Controller steps whose reference no bounded input holds (`reachable = false`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub unreachable_steps: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl RunMetrics {
@@ -164,6 +241,8 @@ impl RunMetrics {
                 Vec::new()
             },
             weight_trajectories: weight_trajectories(run),
+            tracking: tracking(spec, run),
+            unreachable_steps: run.decisions.iter().filter(|d| !d.reachable).count(),
         }
     }
 
@@ -178,6 +257,27 @@ impl RunMetrics {
     pub fn output(&self, name: &str) -> Option<&SignalStats> {
         self.outputs.iter().find(|s| s.name == name)
     }
+}
+
+/// The tracking figures of every referenced output of `spec` over `run`.
+fn tracking(spec: &Spec, run: &Run) -> Vec<TrackingStats> {
+    let cost = &spec.mpc.cost;
+    cost.reference
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &c)| {
+            let o = *cost.outputs.get(c)?;
+            let samples: Vec<(f64, f64, f64)> = run
+                .samples
+                .iter()
+                .map(|s| {
+                    let y = s.y.get(o).copied().unwrap_or(f64::NAN);
+                    (s.t, y, s.reference.get(k).copied().unwrap_or(0.0))
+                })
+                .collect();
+            Some(TrackingStats::of(spec.plant.outputs.get(o)?, &samples))
+        })
+        .collect()
 }
 
 /// `max_k |u_r(k) − u_r(k−1)|/T` over the decisions of `run`, `u_r(−1) = 0`.
@@ -295,6 +395,55 @@ mod tests {
         assert!((peak_rate(&run, 0) - 3000.0).abs() < 1e-9);
         assert!((peak_rate(&run, 1) - 3000.0).abs() < 1e-9);
         assert!(peak_rate(&run, 2).is_nan() || peak_rate(&run, 2) == 0.0);
+    }
+
+    /// A first-order-like response to a step from 0 to 1 at t = 1: overshoot, settling into
+    /// the 2 % band, the error at the end; a constant reference has neither.
+    #[test]
+    fn tracking_figures_of_a_known_response() {
+        let h = 0.001;
+        let response = |t: f64| {
+            if t < 1.0 {
+                0.0
+            } else {
+                // overshoots to 1.1 at t = 1.1, then back to 1 with a small offset
+                let s = t - 1.0;
+                1.0 - 0.001 + 0.1 * (-(s - 0.1).powi(2) / 0.002).exp()
+                    - (1.0 - 0.001) * (-s / 0.02).exp()
+            }
+        };
+        let samples: Vec<(f64, f64, f64)> = (0..3000)
+            .map(|i| {
+                let t = i as f64 * h;
+                (t, response(t), if t >= 1.0 { 1.0 } else { 0.0 })
+            })
+            .collect();
+        let st = TrackingStats::of("y", &samples);
+        let peak = samples[1000..].iter().map(|s| s.1).fold(0.0f64, f64::max);
+        assert!(
+            (st.overshoot.unwrap() - 100.0 * (peak - 1.0)).abs() < 1e-9,
+            "{st:?}"
+        );
+        // the last sample outside |y − 1| ≤ 0.02, found by brute force
+        let last_out = samples
+            .iter()
+            .rposition(|s| s.0 >= 1.0 && (s.1 - 1.0).abs() > 0.02)
+            .unwrap();
+        let settle = samples[last_out + 1].0 - 1.0;
+        assert!((st.settling_time.unwrap() - settle).abs() < 1e-12, "{st:?}");
+        assert!((st.steady_state_error - (response(2.999) - 1.0)).abs() < 1e-12);
+        let rms = (samples.iter().map(|s| (s.1 - s.2).powi(2)).sum::<f64>() / 3000.0).sqrt();
+        assert!((st.rms_error - rms).abs() < 1e-12);
+        // a constant reference: no change to overshoot or settle after
+        let flat: Vec<(f64, f64, f64)> = samples.iter().map(|s| (s.0, s.1, 0.5)).collect();
+        let st = TrackingStats::of("y", &flat);
+        assert_eq!((st.overshoot, st.settling_time), (None, None));
+        // never settling: None
+        let wild: Vec<(f64, f64, f64)> = samples
+            .iter()
+            .map(|s| (s.0, if s.0 > 2.9 { 5.0 } else { s.1 }, s.2))
+            .collect();
+        assert_eq!(TrackingStats::of("y", &wild).settling_time, None);
     }
 
     #[test]

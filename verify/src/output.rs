@@ -20,7 +20,8 @@ pub fn write_file(path: &Path, contents: &str) -> Result<()> {
     std::fs::write(path, contents).map_err(io)
 }
 
-/// The time series of a run as CSV: `t, zr, <states>, <outputs>, u, <weights>`
+/// The time series of a run as CSV: `t, zr, <states>, <outputs>, u, <weights>` (and
+/// `r_<output>` of each referenced output)
 /// (for a disturbance signal, `t, <disturbance>` with its mean over the step; for a car, the
 /// road under every wheel, `t, road_<corner>…`),
 /// one row per plant step (the weights of the controller step in force).
@@ -54,6 +55,15 @@ pub fn run_csv(spec: &Spec, run: &Run) -> String {
     for name in &run.weight_names {
         let _ = write!(s, ",{name}");
     }
+    let cost = &spec.mpc.cost;
+    for &k in &cost.reference {
+        let name = cost
+            .outputs
+            .get(k)
+            .and_then(|&o| spec.plant.outputs.get(o))
+            .map_or("?", String::as_str);
+        let _ = write!(s, ",r_{name}");
+    }
     s.push('\n');
     let per_period = (run.period / run.plant_step).round().max(1.0) as usize;
     for (i, sample) in run.samples.iter().enumerate() {
@@ -76,6 +86,9 @@ pub fn run_csv(spec: &Spec, run: &Run) -> String {
             for k in 0..run.weight_names.len() {
                 let _ = write!(s, ",{}", d.weights.get(k).copied().unwrap_or(f64::NAN));
             }
+        }
+        for k in 0..cost.reference.len() {
+            let _ = write!(s, ",{}", sample.reference.get(k).copied().unwrap_or(0.0));
         }
         s.push('\n');
     }

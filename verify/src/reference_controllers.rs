@@ -91,6 +91,7 @@ impl Controller for ReferenceMpc {
             u_prev: m.u_prev,
             preview: m.preview,
             weights: &weights,
+            reference: m.reference,
         };
         match self.reference.step(&p) {
             Ok(d) => Decision {
@@ -101,6 +102,7 @@ impl Controller for ReferenceMpc {
                 moves: d.moves,
                 slack: d.slack,
                 estimate: Vec::new(),
+                reachable: d.reachable,
             },
             Err(_) => Decision {
                 weights,
@@ -113,11 +115,14 @@ impl Controller for ReferenceMpc {
 /// Reference LQR: `u = clamp(−K x, ±u_max)` with K from [`crate::lqr::gain`], every input
 /// clamped to its own bound — and, with `input_rate_max`, to within `Δ = input_rate_max · T`
 /// of `u_prev` (a `u_prev` outside its bound: `InvalidInput`, the reachable input nearest 0).
+/// With references, `u = ū − K (x − x̄)` at the steady state of the measurement's first `nr`
+/// reference numbers ([`verify_reference::target`]).
 #[derive(Debug, Clone)]
 pub struct ReferenceLqr {
     k: DMatrix<f64>,
     u_max: Vec<f64>,
     rate_max: Option<Vec<f64>>,
+    target: Option<verify_reference::target::Target>,
 }
 
 impl ReferenceLqr {
@@ -138,7 +143,15 @@ impl ReferenceLqr {
             .input_rate_max
             .as_ref()
             .map(|r| r.iter().map(|v| v * spec.sampling.t).collect());
-        Ok(ReferenceLqr { k, u_max, rate_max })
+        let model = verify_reference::discrete::Lti::continuous(&spec.plant)?
+            .discretize(spec.sampling.t, spec.sampling.discretization);
+        let target = verify_reference::target::Target::new(spec, &model)?;
+        Ok(ReferenceLqr {
+            k,
+            u_max,
+            rate_max,
+            target,
+        })
     }
 }
 
@@ -158,13 +171,36 @@ impl Controller for ReferenceLqr {
                     .iter()
                     .zip(&self.u_max)
                     .any(|(u, max)| u.is_nan() || u.abs() > *max));
-        let bad = m.x.len() != self.k.ncols() || m.x.iter().any(|v| !v.is_finite()) || prev_bad;
-        let u: Vec<f64> = if bad {
-            vec![0.0; inputs]
-        } else {
-            let u = -(&self.k * DVector::from_column_slice(m.x));
-            u.iter().copied().collect()
+        // the first `nr` numbers of the reference (0 without references)
+        let nr = self.target.as_ref().map_or(0, |t| t.nr());
+        let reference = m.reference.get(..nr);
+        let reference_bad = reference.is_none_or(|r| r.iter().any(|v| !v.is_finite()));
+        let bad = m.x.len() != self.k.ncols()
+            || m.x.iter().any(|v| !v.is_finite())
+            || prev_bad
+            || reference_bad;
+        // as the module: from the reference alone, whatever the state
+        let reachable = match (&self.target, reference) {
+            (None, _) => true,
+            (Some(t), Some(r)) => !reference_bad && t.reachable(r, &self.u_max),
+            (Some(_), None) => false,
         };
+        let u: Vec<f64> = match (&self.target, reference) {
+            _ if bad => vec![0.0; inputs],
+            (Some(t), Some(r)) => {
+                let r = DVector::from_column_slice(r);
+                let (x_ss, u_ss) = (&t.x * &r, &t.u * &r);
+                let u = &u_ss - &self.k * (DVector::from_column_slice(m.x) - x_ss);
+                u.iter().copied().collect()
+            }
+            _ => {
+                let u = -(&self.k * DVector::from_column_slice(m.x));
+                u.iter().copied().collect()
+            }
+        };
+        // an overflow (a reference too large for the gain) is invalid, as in the module
+        let bad = bad || u.iter().any(|v| !v.is_finite());
+        let u = if bad { vec![0.0; inputs] } else { u };
         let u = (0..inputs)
             .map(|r| {
                 let max = self.u_max[r];
@@ -183,7 +219,10 @@ impl Controller for ReferenceLqr {
         } else {
             Status::Optimal
         };
-        Decision::force(u, status)
+        Decision {
+            reachable,
+            ..Decision::force(u, status)
+        }
     }
 }
 

@@ -186,6 +186,7 @@ mod tests {
             "spec/vehicle_zoh_f32.toml",
             "spec/vehicle_tuned.toml",
             "spec/examples/state_space.toml",
+            "spec/examples/dc_motor_servo.toml",
             "spec/half_car.toml",
             "spec/full_car.toml",
             "spec/full_car_f32.toml",

@@ -342,6 +342,16 @@ fn interval(iv: Interval, f: impl Fn(f64) -> String) -> String {
 }
 
 /// A percentage with one decimal and a sign, `—` when undefined.
+/// [`sig4`], or `< 1e-12` for a magnitude below it (rounding noise, whose digits differ from
+/// machine to machine).
+fn tiny_or_sig4(v: f64) -> String {
+    if v.abs() < 1e-12 {
+        "< 1e-12".to_string()
+    } else {
+        sig4(v)
+    }
+}
+
 fn pct(v: f64) -> String {
     if v.is_finite() {
         format!("{v:+.1}%")
@@ -367,6 +377,7 @@ impl Report {
             if let Some(d) = &sc.bound {
                 crate::distance::table(d, &mut s);
             }
+            self.tracking_table(sc, &mut s);
             self.detail_table(spec, sc, &mut s);
             self.weight_table(sc, &mut s);
         }
@@ -607,6 +618,47 @@ impl Report {
                 }
                 None => line.push_str(" — | — |"),
             }
+            let _ = writeln!(s, "{line}");
+        }
+        s.push('\n');
+    }
+
+    /// How every referenced output followed its reference (spec with references only).
+    fn tracking_table(&self, sc: &ScenarioResult, s: &mut String) {
+        let Some(first) = sc.runs.iter().find(|r| !r.tracking.is_empty()) else {
+            return;
+        };
+        let _ = writeln!(
+            s,
+            "Tracking (e = y − r at the plant steps; about the last change of the reference: overshoot in % of its size, settling time to within 2 % of it; e at the end of the run):\n"
+        );
+        let mut head = String::from("| controller |");
+        let mut rule = String::from("|---|");
+        for t in &first.tracking {
+            let o = &t.output;
+            let _ = write!(
+                head,
+                " RMS e {o} | overshoot {o} | settling {o} (s) | steady-state e {o} |"
+            );
+            rule.push_str("---:|---:|---:|---:|");
+        }
+        head.push_str(" steps unreachable |");
+        rule.push_str("---:|");
+        let _ = writeln!(s, "{head}\n{rule}");
+        let or_dash = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map_or("—".to_string(), f);
+        for run in sc.runs.iter().filter(|r| !r.tracking.is_empty()) {
+            let mut line = format!("| {} |", run.name());
+            for t in &run.tracking {
+                let _ = write!(
+                    line,
+                    " {} | {} | {} | {} |",
+                    sig4(t.rms_error),
+                    or_dash(t.overshoot, &|v| format!("{v:.1} %")),
+                    or_dash(t.settling_time, &sig4),
+                    tiny_or_sig4(t.steady_state_error)
+                );
+            }
+            let _ = write!(line, " {} |", run.unreachable_steps);
             let _ = writeln!(s, "{line}");
         }
         s.push('\n');

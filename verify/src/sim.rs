@@ -39,6 +39,10 @@ pub struct Sample {
     pub y: Vec<f64>,
     /// Inputs applied from this step on, one per plant input.
     pub u: Vec<f64>,
+    /// The reference of each referenced output at `t` (`[mpc.cost] reference`; empty for a
+    /// spec without references).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub reference: Vec<f64>,
 }
 
 /// A whole closed-loop run.
@@ -149,8 +153,11 @@ pub fn simulate_with(
     let mut samples = Vec::with_capacity(periods * m);
     let mut decisions = Vec::with_capacity(periods);
     let mut preview = vec![0.0; window.len()];
+    let references = References::new(spec, scenario);
+    let mut reference = Vec::new();
     for k in 0..periods {
         window.fill(&drive, k, &mut preview);
+        references.fill(k, period, &mut reference);
         let i = k * m;
         let w_now: Vec<f64> = match drive.form {
             Form::Rate => {
@@ -169,6 +176,7 @@ pub fn simulate_with(
             u_prev: &u_prev,
             preview: &preview,
             outputs: &outputs,
+            reference: &reference,
         };
         let decision = controller.step(&measurement);
         hook(k, &measurement, &decision)?;
@@ -199,6 +207,7 @@ pub fn simulate_with(
                         x: x.iter().copied().collect(),
                         y: plant.outputs(&x, u, &ws).iter().copied().collect(),
                         u: u.clone(),
+                        reference: references.at(t),
                     });
                     x = plant.advance(&x, u, zr[i], zr[i + 1]);
                 }
@@ -214,6 +223,7 @@ pub fn simulate_with(
                         y: plant.outputs(&x, u, &w0).iter().copied().collect(),
                         roads: w0.clone(),
                         u: u.clone(),
+                        reference: references.at(t),
                     });
                     x = plant.advance_levels(&x, u, &w0, &w1);
                 }
@@ -241,6 +251,64 @@ impl Run {
         self.label
             .clone()
             .unwrap_or_else(|| self.controller.to_string())
+    }
+}
+
+/// The references a run gives its controllers: the scenario's set-points (0 where it gives
+/// none) of each referenced output, sampled at the controller's instants — now, or with a
+/// reference preview over the horizon.
+#[derive(Debug, Clone)]
+pub struct References<'a> {
+    /// One signal per referenced output (`None`: 0).
+    signals: Vec<Option<&'a spec::Setpoint>>,
+    /// Samples per step: `Np` with a reference preview, else 1.
+    steps: usize,
+}
+
+/// The numbers of reference `spec`'s controllers take at a step (`Measurement::reference`):
+/// `nr`, or `Np·nr` with a reference preview; 0 without references.
+pub fn reference_len(spec: &Spec) -> usize {
+    let nr = spec.mpc.cost.reference.len();
+    if spec.mpc.cost.reference_preview {
+        nr * spec.mpc.np
+    } else {
+        nr
+    }
+}
+
+impl<'a> References<'a> {
+    /// The references of `scenario` for `spec`'s controllers.
+    pub fn new(spec: &Spec, scenario: &'a Scenario) -> Self {
+        let nr = spec.mpc.cost.reference.len();
+        let given = &scenario.options.setpoints;
+        References {
+            signals: (0..nr).map(|i| given.get(i)).collect(),
+            steps: if spec.mpc.cost.reference_preview {
+                spec.mpc.np
+            } else {
+                1
+            },
+        }
+    }
+
+    /// Every referenced output's reference at `t`.
+    pub fn at(&self, t: f64) -> Vec<f64> {
+        self.signals
+            .iter()
+            .map(|s| s.map_or(0.0, |s| s.at(t)))
+            .collect()
+    }
+
+    /// The controller's reference at step `k` of period `period`: `r(t_{k+j})` for each
+    /// sample `j`, step by step (empty without references).
+    pub fn fill(&self, k: usize, period: f64, out: &mut Vec<f64>) {
+        out.clear();
+        if self.signals.is_empty() {
+            return;
+        }
+        for j in 0..self.steps {
+            out.extend(self.at((k + j) as f64 * period));
+        }
     }
 }
 

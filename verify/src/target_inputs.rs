@@ -615,6 +615,7 @@ mod tests {
                     u_prev: &s.u_prev,
                     preview: &preview,
                     outputs: &[],
+                    reference: &[],
                 });
                 let bits = |u: &[f64]| u.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&answer.u), bits(&s.u), "{kind:?} step {k}");

@@ -401,6 +401,7 @@ impl Controller for Piped {
             slack: numbers(parts[3]),
             weights: numbers(parts[4]),
             estimate: Vec::new(),
+            reachable: true,
         }
     }
 }

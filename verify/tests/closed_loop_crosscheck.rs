@@ -12,7 +12,7 @@ use verify::controllers::{ControllerKind, Measurement, Status};
 use verify::{crosscheck, registry};
 
 /// The shipped specs (relative to the workspace root).
-const SHIPPED: [&str; 9] = [
+const SHIPPED: [&str; 10] = [
     "spec/vehicle.toml",
     "spec/vehicle_zoh.toml",
     "spec/examples/state_space.toml",
@@ -22,6 +22,7 @@ const SHIPPED: [&str; 9] = [
     "spec/half_car.toml",
     "spec/full_car.toml",
     "spec/full_car_f32.toml",
+    "spec/examples/dc_motor_servo.toml",
 ];
 
 /// Runs are capped at this many seconds (the scenarios are 2–10 s; the full
@@ -174,6 +175,7 @@ fn invalid_input_agrees() {
             let nu = spec.plant.m();
             let preview = vec![0.0; spec.mpc.np * spec.plant.n_disturbances()];
             let u_prev = vec![0.0; nu];
+            let reference = vec![0.0; verify::sim::reference_len(&spec)];
             let mut x = vec![0.01; n];
             x[0] = f64::NAN;
             let m = Measurement {
@@ -181,6 +183,7 @@ fn invalid_input_agrees() {
                 u_prev: &u_prev,
                 preview: &preview,
                 outputs: &[],
+                reference: &reference,
             };
             let d = c.step(&m);
             assert_eq!(
@@ -198,6 +201,7 @@ fn invalid_input_agrees() {
                 u_prev: &u_prev,
                 preview: &preview,
                 outputs: &[],
+                reference: &reference,
             };
             let d = c.step(&m);
             check
@@ -287,8 +291,16 @@ fn state_space_example() {
     assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
 }
 
-/// `u = −K x` of the generated LQR, probed at unit states, against a Riccati
-/// solution computed here by fixed-point iteration.
+/// The servo: its MPC follows the set-points of its scenarios (the reference in both sides'
+/// QP, and the reachability flag compared).
+#[test]
+fn dc_motor_servo() {
+    let statuses = crosscheck_spec(SHIPPED[9]);
+    assert!(statuses[at(Status::Optimal)] > 0, "{statuses:?}");
+}
+
+/// `u = −K x` of the generated LQR, probed at unit states (the reference 0 where it follows
+/// one), against a Riccati solution computed here by fixed-point iteration.
 #[test]
 fn generated_lqr_matches_independent_riccati() {
     for rel in SHIPPED {
@@ -304,6 +316,7 @@ fn generated_lqr_matches_independent_riccati() {
             .expect("lqr adapter");
         let n = spec.plant.n();
         let u_prev = vec![0.0; spec.plant.m()];
+        let reference = vec![0.0; verify::sim::reference_len(&spec)];
         let smallest_bound = spec
             .mpc
             .constraints
@@ -321,6 +334,7 @@ fn generated_lqr_matches_independent_riccati() {
                 u_prev: &u_prev,
                 preview: &[],
                 outputs: &[],
+                reference: &reference,
             });
             assert_eq!(d.u.len(), k.nrows(), "{rel}: one force per input");
             for (r, &u) in d.u.iter().enumerate() {
@@ -365,6 +379,7 @@ fn adapters_reject_wrong_sizes() {
                 u_prev: &u_prev,
                 preview: &[],
                 outputs: &[],
+                reference: &[],
             });
             assert_eq!(
                 (d.u.clone(), d.status),

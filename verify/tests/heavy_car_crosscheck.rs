@@ -43,6 +43,7 @@ impl Controller for RuntimeMpc {
             u_prev: m.u_prev,
             preview: m.preview,
             weights: &weights,
+            reference: &[],
         };
         let q = self.reference.setup.build(&p);
         assert_eq!((q.h.nrows(), q.a.nrows()), (NV, NC));
@@ -72,6 +73,7 @@ impl Controller for RuntimeMpc {
             moves,
             slack,
             estimate: Vec::new(),
+            reachable: true,
         }
     }
 }

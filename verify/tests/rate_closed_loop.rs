@@ -61,6 +61,7 @@ impl Controller for Served<'_> {
             moves: r.moves,
             slack: r.slack,
             estimate: Vec::new(),
+            reachable: true,
         }
     }
 }

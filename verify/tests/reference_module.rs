@@ -11,8 +11,9 @@
 //! LQR must answer `clamp(U r − K (x − X r))`; `reachable` must be `|U r| ≤ U_MAX` for every
 //! input (at every step of a preview) computed from the IR; a reference that is not finite
 //! must give `InvalidInput`. On the prediction model, every controller must hold a constant
-//! reference without offset (to 1e-9 where no bound acts), and with the preview the MPC must
-//! move before a step of the reference it sees coming.
+//! reference without offset (to 1e-9 where no bound acts), one no bounded input holds must be
+//! flagged and fall short, and with the preview the MPC must move before a step of the
+//! reference it sees coming.
 
 #[allow(dead_code)] // the one-mass specs are `inputs_module`'s
 mod pair;
@@ -425,6 +426,19 @@ fn emitted_references_are_the_ir_s_qp_and_track_without_offset() {
                 );
             }
         }
+    }
+    // a set-point no bounded input holds (the spring holds 0.07 m with 70 N, beyond 50 N):
+    // flagged at every step, the input within its bound, the stroke short of the set-point
+    let spring_ir = &built[0].2;
+    for kind in &kinds {
+        let id = format!("ref_spring/{kind}");
+        let (x, u, _) = closed_loop(&mut server, spring_ir, &id, 2000, |_| vec![0.07]);
+        let reply = server.step(&id, x.as_slice(), &u, &[0.07], &[]);
+        assert!(
+            !reply.reachable && reply.u[0].abs() <= 50.0,
+            "{id}: {reply:?}"
+        );
+        assert!(x[0] < 0.06, "{id}: stroke {}", x[0]);
     }
     // the preview sees a step of the reference coming: its MPC moves before the step, the
     // MPC without it does not

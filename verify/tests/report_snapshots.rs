@@ -37,3 +37,11 @@ fn vehicle_zoh() {
 fn state_space_example() {
     insta::assert_snapshot!("mass_spring", tables("spec/examples/state_space.toml"));
 }
+
+#[test]
+fn dc_motor_servo() {
+    insta::assert_snapshot!(
+        "dc_motor_servo",
+        tables("spec/examples/dc_motor_servo.toml")
+    );
+}

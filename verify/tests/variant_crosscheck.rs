@@ -71,6 +71,7 @@ impl Controller for RuntimeMpc {
             u_prev: m.u_prev,
             preview: m.preview,
             weights: &weights,
+            reference: &[],
         };
         let q = self.reference.setup.build(&p);
         let (nv, nc) = (q.h.nrows(), q.a.nrows());
@@ -111,6 +112,7 @@ impl Controller for RuntimeMpc {
             moves,
             slack,
             estimate: Vec::new(),
+            reachable: true,
         }
     }
 }

@@ -242,6 +242,7 @@ fn a_full_car_module_keeps_its_bounds_and_brings_the_car_to_rest() {
             u_prev: &[0.0; 4],
             preview: &[],
             weights: &weights,
+            reference: &[],
         })
         .unwrap();
     let k = verify::lqr::gain(&spec).unwrap();

@@ -2,10 +2,11 @@
 //! outputs and the input in their own units (`qu = 0.1` on a force in N makes a
 //! 1 kN move cost 10⁵), so a design can be valid and still apply a negligible
 //! force. For every MPC controller and every scenario, the unconstrained first
-//! move at the nominal weights, `u = −input_scale · e₀ᵀ H⁻¹ (FX x + FW W)`
+//! move at the nominal weights, `u = −input_scale · e₀ᵀ H⁻¹ (FX x + FW W + FR r)`
 //! (MATH.md: the gradient bases at the nominal weights, moves block only), is
-//! evaluated along the *passive* response of the exact plant; when its peak is
-//! a small fraction of `input_max` the controller will barely act.
+//! evaluated along the *passive* response of the exact plant (and the scenario's set-points,
+//! with references); when its peak is a small fraction of `input_max` the controller will
+//! barely act.
 
 use nalgebra::{DMatrix, DVector};
 use spec::{Discretization, Spec};
@@ -29,6 +30,9 @@ pub struct FirstMove {
     pub kx: Vec<DVector<f64>>,
     /// Preview gain of each input (`np` entries each; zero without preview).
     pub kw: Vec<DVector<f64>>,
+    /// Reference gain of each input (its `nr`, or `np·nr` with a reference preview, entries
+    /// each; empty without references).
+    pub kr: Vec<DVector<f64>>,
 }
 
 /// `u₀,r = −input_scale_r · e_rᵀ H_mm⁻¹ (FX_m x + FW_m W)` at the nominal weights,
@@ -54,9 +58,18 @@ pub fn first_move(mpc: &MpcIr) -> Option<FirstMove> {
     if h.nrows() < m || h.ncols() < m || fx.nrows() < m || fw.nrows() < m || m == 0 {
         return None;
     }
+    let n_ref = mpc
+        .reference
+        .as_ref()
+        .map_or(0, |r| r.fr_basis.first().map_or(0, |b| b.cols));
+    let fr = match &mpc.reference {
+        Some(r) => combine(DMatrix::zeros(mpc.n_var, n_ref), &r.fr_basis)?,
+        None => DMatrix::zeros(mpc.n_var, 0),
+    };
     let chol = h.view((0, 0), (m, m)).into_owned().cholesky()?;
     let gx = chol.solve(&fx.rows(0, m).into_owned());
     let gw = chol.solve(&fw.rows(0, m).into_owned());
+    let gr = chol.solve(&fr.rows(0, m).into_owned());
     if mpc.input_scale.len() > m {
         return None;
     }
@@ -70,6 +83,11 @@ pub fn first_move(mpc: &MpcIr) -> Option<FirstMove> {
     Some(FirstMove {
         kx: scaled(&gx),
         kw: scaled(&gw),
+        kr: if mpc.reference.is_some() {
+            scaled(&gr)
+        } else {
+            Vec::new()
+        },
     })
 }
 
@@ -83,7 +101,13 @@ pub fn controller_action(spec: &Spec, mpc: &[MpcIr], lqr: Option<&LqrIr>) -> Vec
     let Ok(exact) = discretize(&cont, spec.sampling.t, Discretization::Zoh) else {
         return Vec::new();
     };
-    let lqr_gain = lqr.map(|l| from_ir(&l.k));
+    let lqr_gain = lqr.map(|l| LqrLaw {
+        k: from_ir(&l.k),
+        reference: l
+            .reference
+            .as_ref()
+            .map(|r| from_ir(&r.u) + from_ir(&l.k) * from_ir(&r.x)),
+    });
     let several = spec.plant.m() > 1;
     let mut out = Vec::new();
     for controller in mpc {
@@ -142,6 +166,41 @@ fn short(v: f64) -> String {
     }
 }
 
+/// The LQR's law `u = −K x + G r`, `G = U + K X` with references (`None`: regulation).
+struct LqrLaw {
+    k: DMatrix<f64>,
+    reference: Option<DMatrix<f64>>,
+}
+
+impl LqrLaw {
+    /// `|u_r|` at the state `x` and the reference `r` (its first entries).
+    fn input(&self, x: &DVector<f64>, r: &DVector<f64>, input: usize) -> f64 {
+        let mut u = -(&self.k * x)[input];
+        if let Some(g) = &self.reference
+            && r.len() >= g.ncols()
+        {
+            u += (0..g.ncols()).map(|k| g[(input, k)] * r[k]).sum::<f64>();
+        }
+        u.abs()
+    }
+}
+
+/// The reference of the scenario's set-points at controller step `k` as the map `kr` reads
+/// it: `len` numbers, the `nr` references at `t_{k+j}` for each sample `j` (0 where the
+/// scenario gives none).
+fn reference_at(spec: &Spec, scenario: &spec::Scenario, k: usize, len: usize) -> DVector<f64> {
+    let nr = spec.mpc.cost.reference.len().max(1);
+    let t = spec.sampling.t;
+    DVector::from_fn(len, |i, _| {
+        let (j, output) = (i / nr, i % nr);
+        scenario
+            .options
+            .setpoints
+            .get(output)
+            .map_or(0.0, |s| s.at((k + j) as f64 * t))
+    })
+}
+
 /// Peak |u| of the first-move map (and of the LQR) along the passive response.
 struct Peaks {
     mpc: f64,
@@ -158,7 +217,7 @@ fn passive_peaks(
     scenario: &spec::Scenario,
     first: &FirstMove,
     r: usize,
-    lqr: Option<&DMatrix<f64>>,
+    lqr: Option<&LqrLaw>,
 ) -> Peaks {
     let t = spec.sampling.t;
     let n = exact.a.nrows();
@@ -183,7 +242,7 @@ fn passive_peaks(
         },
     ) = &drive
     {
-        return level_peaks(exact, scenario, samples, drive, (kx, kw), r, lqr);
+        return level_peaks(spec, exact, scenario, samples, drive, first, r, lqr);
     }
     // the road's mean velocity over each sample, as verify's simulator drives the plant
     let w = match drive {
@@ -194,15 +253,18 @@ fn passive_peaks(
         x0 if x0.len() == n => DVector::from_column_slice(x0),
         _ => DVector::zeros(n),
     };
-    let lqr = lqr.filter(|gain| gain.ncols() == n && gain.nrows() > r);
+    let lqr = lqr.filter(|law| law.k.ncols() == n && law.k.nrows() > r);
+    let kr = first.kr.get(r);
     let f = exact.f.column(0);
     let (mut peak_mpc, mut peak_lqr) = (0.0f64, 0.0f64);
     for k in 0..samples {
         let preview = DVector::from_column_slice(&w[k..k + np]);
-        let u = kx.dot(&x) + kw.dot(&preview);
+        let reference = reference_at(spec, scenario, k, kr.map_or(0, |kr| kr.len()));
+        let u = kx.dot(&x) + kw.dot(&preview) + kr.map_or(0.0, |kr| kr.dot(&reference));
         peak_mpc = peak_mpc.max(u.abs());
-        if let Some(gain) = lqr {
-            peak_lqr = peak_lqr.max((gain * &x)[r].abs());
+        if let Some(law) = lqr {
+            let now = reference_at(spec, scenario, k, spec.mpc.cost.reference.len());
+            peak_lqr = peak_lqr.max(law.input(&x, &now, r));
         }
         x = &exact.a * &x + f * w[k];
     }
@@ -215,29 +277,40 @@ fn passive_peaks(
 /// [`passive_peaks`] of a car driven by its road heights: the preview `W` the road at the
 /// next `Np` sampling instants under every wheel (column `j·d + r`), the plant held at the
 /// mean height of each sample.
+#[allow(clippy::too_many_arguments)]
 fn level_peaks(
+    spec: &Spec,
     exact: &crate::discretize::Discrete,
     scenario: &spec::Scenario,
     samples: usize,
     drive: &road::Drive,
-    (kx, kw): (&DVector<f64>, &DVector<f64>),
+    first: &FirstMove,
     r: usize,
-    lqr: Option<&DMatrix<f64>>,
+    lqr: Option<&LqrLaw>,
 ) -> Peaks {
+    let (Some(kx), Some(kw)) = (first.kx.get(r), first.kw.get(r)) else {
+        return Peaks {
+            mpc: f64::NAN,
+            lqr: None,
+        };
+    };
+    let kr = first.kr.get(r);
     let n = exact.a.nrows();
     let d = drive.profiles.len();
     let mut x = match scenario.options.x0.as_slice() {
         x0 if x0.len() == n => DVector::from_column_slice(x0),
         _ => DVector::zeros(n),
     };
-    let lqr = lqr.filter(|gain| gain.ncols() == n && gain.nrows() > r);
+    let lqr = lqr.filter(|law| law.k.ncols() == n && law.k.nrows() > r);
     let (mut peak_mpc, mut peak_lqr) = (0.0f64, 0.0f64);
     for k in 0..samples {
         let preview = DVector::from_fn(kw.len(), |i, _| drive.at(i % d, k + i / d));
-        let u = kx.dot(&x) + kw.dot(&preview);
+        let reference = reference_at(spec, scenario, k, kr.map_or(0, |kr| kr.len()));
+        let u = kx.dot(&x) + kw.dot(&preview) + kr.map_or(0.0, |kr| kr.dot(&reference));
         peak_mpc = peak_mpc.max(u.abs());
-        if let Some(gain) = lqr {
-            peak_lqr = peak_lqr.max((gain * &x)[r].abs());
+        if let Some(law) = lqr {
+            let now = reference_at(spec, scenario, k, spec.mpc.cost.reference.len());
+            peak_lqr = peak_lqr.max(law.input(&x, &now, r));
         }
         let w = DVector::from_fn(d, |q, _| 0.5 * (drive.at(q, k) + drive.at(q, k + 1)));
         x = &exact.a * &x + &exact.f * w;

@@ -78,6 +78,7 @@ fn random_decisions(
                 u_prev: &r.u_prev,
                 preview: &r.preview,
                 outputs: &[],
+                reference: &[],
             })
         })
         .collect()

@@ -7,7 +7,8 @@
 //! discretization ([`discrete`]), plant simulator ([`plant`]), fractional weights
 //! ([`fractional`]), QP rebuilt by rolling the model out ([`qp`]) and solved with
 //! clarabel ([`solve`]), the reference MPC step ([`mpc`]), fuzzy layer ([`fuzzy`]),
-//! LQR gain ([`lqr`]), steady-state Kalman filter ([`kalman`]), and the paper's spec transcribed by hand ([`fixture`]).
+//! LQR gain ([`lqr`]), steady-state Kalman filter ([`kalman`]), the steady state of a
+//! reference ([`target`]), and the paper's spec transcribed by hand ([`fixture`]).
 //! Section numbers (§) refer to `synth/MATH.md`.
 #![deny(missing_docs)]
 
@@ -23,6 +24,7 @@ pub mod mpc;
 pub mod plant;
 pub mod qp;
 pub mod solve;
+pub mod target;
 
 pub use error::{Error, Result};
 pub use kind::{ControllerKind, Status};

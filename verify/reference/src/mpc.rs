@@ -35,6 +35,9 @@ pub struct RefDecision {
     pub qp: Option<Qp>,
     /// Clarabel iterations (both solves when the fallback ran).
     pub iterations: u32,
+    /// Whether the steady state of the reference is within the input bounds (true without
+    /// references; false for a reference that is not finite).
+    pub reachable: bool,
 }
 
 impl Reference {
@@ -53,11 +56,18 @@ impl Reference {
         let len = s.preview_len();
         let preview_bad =
             s.preview && (p.preview.len() < len || p.preview[..len].iter().any(|v| !v.is_finite()));
+        let n_ref = s.reference_len();
+        let reference_bad =
+            p.reference.len() < n_ref || p.reference[..n_ref].iter().any(|v| !v.is_finite());
+        let reachable = match &s.target {
+            None => true,
+            Some(t) => !reference_bad && t.reachable(&p.reference[..n_ref], &s.input_max),
+        };
         let x_bad = p.x.len() != s.model.n()
             || p.u_prev.len() != m
             || p.x.iter().any(|v| !v.is_finite())
             || !s.u_prev_valid(p.u_prev);
-        if x_bad || preview_bad {
+        if x_bad || preview_bad || reference_bad {
             // passive: the reachable input nearest 0 (0 without rate bounds)
             let moves = if p.u_prev.len() == m {
                 s.limited(&vec![0.0; nm], p.u_prev)
@@ -71,6 +81,7 @@ impl Reference {
                 status: Status::InvalidInput,
                 qp: None,
                 iterations: 0,
+                reachable,
             });
         }
         if p.weights.len() != s.n_weights() || p.weights.iter().any(|v| !v.is_finite()) {
@@ -105,6 +116,7 @@ impl Reference {
             status,
             qp: Some(qp),
             iterations,
+            reachable,
         })
     }
 }
@@ -192,6 +204,7 @@ mod tests {
                     u_prev: &u_prev,
                     preview: &w,
                     weights: &q,
+                    reference: &[],
                 };
                 let qp = r.setup.build(&p);
                 let z = DVector::from_fn(r.setup.n_var(), |_, _| rng.random_range(-1.0..1.0));
@@ -211,6 +224,85 @@ mod tests {
         }
     }
 
+    /// The mass–spring example following its stroke (`extra`: more `[mpc.cost]` keys).
+    fn spring(extra: &str) -> Spec {
+        let text = include_str!("../../../spec/examples/state_space.toml").replace(
+            "qdu = 1e-3\n",
+            &format!("qdu = 1e-3\nreference = [\"stroke\"]\n{extra}"),
+        );
+        spec::parse_str(&text, "spring.toml", None).unwrap_or_else(|d| panic!("{d}"))
+    }
+
+    /// With a reference, held or previewed: the steady state is the spring's closed form
+    /// (`x̄ = (r, 0)`, `ū = k r = 1000 r`); J by rollout around it equals the quadratic form;
+    /// a constant preview gives the held reference's QP; a reference the 50 N input cannot
+    /// hold is unreachable, a NaN one invalid.
+    #[test]
+    fn the_cost_follows_the_reference() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let held = Reference::new(&spring(""), ControllerKind::Mpc).unwrap();
+        let t = held.setup.target.as_ref().unwrap();
+        assert!(
+            (t.x[(0, 0)] - 1.0).abs() < 1e-9 && t.x[(1, 0)].abs() < 1e-9,
+            "{}",
+            t.x
+        );
+        assert!((t.u[(0, 0)] - 1000.0).abs() < 1e-6, "{}", t.u);
+        let previewed =
+            Reference::new(&spring("reference_preview = true\n"), ControllerKind::Mpc).unwrap();
+        let np = previewed.setup.np;
+        assert_eq!(previewed.setup.reference_len(), np);
+        for r in [&held, &previewed] {
+            for _ in 0..20 {
+                let x = [rng.random_range(-0.03..0.03), rng.random_range(-0.3..0.3)];
+                let u_prev = [rng.random_range(-50.0..50.0)];
+                let q = [1.0, 10.0, 1e-4, 1e-3];
+                let reference: Vec<f64> = (0..r.setup.reference_len())
+                    .map(|_| rng.random_range(-0.02..0.02))
+                    .collect();
+                let p = Params {
+                    x: &x,
+                    u_prev: &u_prev,
+                    preview: &[],
+                    weights: &q,
+                    reference: &reference,
+                };
+                let qp = r.setup.build(&p);
+                let z = DVector::from_fn(r.setup.n_var(), |_, _| rng.random_range(-1.0..1.0));
+                let (direct, quad) = (r.setup.cost(&p, z.as_slice()), qp.objective(&z));
+                assert!(
+                    (direct - quad).abs() <= 1e-9 * direct.abs().max(1.0),
+                    "{direct} vs {quad}"
+                );
+            }
+        }
+        fn params(reference: &[f64]) -> Params<'_> {
+            Params {
+                x: &[0.01, 0.0],
+                u_prev: &[2.0],
+                preview: &[],
+                weights: &[1.0, 10.0, 1e-4, 1e-3],
+                reference,
+            }
+        }
+        let constant = vec![0.015; np];
+        let (a, b) = (
+            previewed.setup.build(&params(&constant)),
+            held.setup.build(&params(&[0.015])),
+        );
+        assert!(
+            (&a.f - &b.f).norm() <= 1e-12 * b.f.norm(),
+            "{} vs {}",
+            a.f,
+            b.f
+        );
+        assert!(held.step(&params(&[0.04])).unwrap().reachable);
+        let far = held.step(&params(&[0.06])).unwrap();
+        assert!(!far.reachable && far.u[0].abs() <= 50.0, "{far:?}");
+        let bad = held.step(&params(&[f64::NAN])).unwrap();
+        assert_eq!((bad.status, bad.reachable), (Status::InvalidInput, false));
+    }
+
     /// The reference minimizer satisfies the KKT conditions of the rollout cost:
     /// no feasible direction along the inactive set decreases J (checked by
     /// probing J and the constraints by rollout around the answer).
@@ -226,6 +318,7 @@ mod tests {
                 u_prev: &u_prev,
                 preview: &w,
                 weights: &q,
+                reference: &[],
             };
             let d = r.step(&p).unwrap();
             let mut z: Vec<f64> = d.moves.iter().map(|u| u / r.setup.input_scale[0]).collect();
@@ -271,6 +364,7 @@ mod tests {
             u_prev: &[0.0],
             preview: &[],
             weights: &q,
+            reference: &[],
         };
         let d = r.step(&p).unwrap();
         assert_eq!(d.status, Status::Infeasible);
@@ -307,6 +401,7 @@ mod tests {
                     u_prev: &u_prev,
                     preview: &w,
                     weights: &q,
+                    reference: &[],
                 };
                 let qp = r.setup.build(&p);
                 assert_eq!(qp.n_input_rows, 4 * r.setup.n_move_vars());
@@ -328,6 +423,7 @@ mod tests {
                     u_prev: &[3500.0],
                     preview: &[0.0; 10],
                     weights: &q,
+                    reference: &[],
                 })
                 .unwrap();
             assert_eq!(d.status, Status::InvalidInput);
@@ -347,6 +443,7 @@ mod tests {
                 u_prev: &[0.0],
                 preview: &[],
                 weights: &q,
+                reference: &[],
             })
             .unwrap();
         assert_eq!((d.u, d.status), (vec![0.0], Status::InvalidInput));

@@ -14,6 +14,12 @@
 //! ```
 //! [`QpSetup::cost`] evaluates the same `J` by direct rollout, so tests can compare.
 //!
+//! With references (`[mpc.cost] reference`, MATH.md "References") the cost is on the
+//! distance from the steady state of the reference ([`crate::target`]): `y_{j,l} − ȳ_l` and
+//! `u_{i,r} − ū_r`, `ȳ = C x̄ + D ū` of the reference held over the horizon, or with
+//! `reference_preview` of sample `min(j, Np − 1)` for the output at step `j` and sample `i`
+//! for move `i` (the samples `r(k) … r(k+Np−1)`).
+//!
 //! With `input_rate_max` (per second), `Δ_r = input_rate_max_r · T` bounds every change of
 //! input `r`: `|u_{i,r} − u_{i−1,r}| ≤ Δ_r` for `i = 0 … Nc`, `u_{−1,r} = p_r` the previous
 //! input clamped to its bound (MATH.md "Rate bounds") — rows after the input rows, move by
@@ -56,6 +62,8 @@ pub struct QpSetup {
     pub n_slack: usize,
     /// Whether the road preview W enters the prediction.
     pub preview: bool,
+    /// The steady state of the references, when the cost follows some.
+    pub target: Option<crate::target::Target>,
 }
 
 /// The run-time data of one QP: measured state, last input, preview, weights.
@@ -70,6 +78,10 @@ pub struct Params<'a> {
     pub preview: &'a [f64],
     /// Weights `[q1 … qN, qu of each input, qdu of each input]`.
     pub weights: &'a [f64],
+    /// The reference of each referenced output (`nr` numbers), or with a reference preview
+    /// `r(k) … r(k+Np−1)` step by step (`np·nr`); empty or missing entries are 0 (ignored
+    /// without references).
+    pub reference: &'a [f64],
 }
 
 /// `min ½ zᵀ H z + fᵀ z  s.t.  A z ≤ b`, and `J(z) − (½zᵀHz + fᵀz)`.
@@ -141,7 +153,9 @@ impl QpSetup {
                 (c.clone(), slack)
             })
             .collect();
+        let target = crate::target::Target::new(spec, &model)?;
         Ok(QpSetup {
+            target,
             model,
             np: mpc.np,
             n_moves: mpc.nc + 1,
@@ -226,6 +240,29 @@ impl QpSetup {
         self.np * self.model.nd()
     }
 
+    /// The numbers of reference the controller takes (0 without references).
+    pub fn reference_len(&self) -> usize {
+        self.target.as_ref().map_or(0, |t| t.len(self.np))
+    }
+
+    /// The steady state `(ȳ, ū)` the output at step `step` and the move `step` are weighed
+    /// from: of the reference's sample `min(step, Np − 1)` with a preview, else of the one
+    /// reference (zero without references).
+    pub fn steady(&self, p: &Params, step: usize) -> (nalgebra::DVector<f64>, Vec<f64>) {
+        let m = self.m();
+        let Some(t) = &self.target else {
+            return (DVector::zeros(self.model.p()), vec![0.0; m]);
+        };
+        let nr = t.nr();
+        let sample = if t.preview { step.min(self.np - 1) } else { 0 };
+        let r = DVector::from_fn(nr, |k, _| {
+            p.reference.get(sample * nr + k).copied().unwrap_or(0.0)
+        });
+        let (x, u) = (&t.x * &r, &t.u * &r);
+        let y = self.model.output(&x, u.as_slice());
+        (y, u.iter().copied().collect())
+    }
+
     /// `J(z)` evaluated by direct rollout (the brute-force definition).
     pub fn cost(&self, p: &Params, z: &[f64]) -> f64 {
         let m = self.m();
@@ -233,11 +270,14 @@ impl QpSetup {
         let ys = self.rollout(p.x, &moves, p.preview);
         let mut j = 0.0;
         for &(step, gamma) in &self.output_steps {
+            let (y_ss, _) = self.steady(p, step);
             for (k, &l) in self.cost_outputs.iter().enumerate() {
-                j += gamma * p.weights[k] * (ys[step][l] / self.output_scale[k]).powi(2);
+                j +=
+                    gamma * p.weights[k] * ((ys[step][l] - y_ss[l]) / self.output_scale[k]).powi(2);
             }
         }
         for (i, gamma) in self.move_steps.iter().enumerate() {
+            let (_, u_ss) = self.steady(p, i);
             for r in 0..m {
                 let (qu, qdu) = self.input_weights(p.weights, r);
                 let u = moves[i * m + r];
@@ -246,7 +286,7 @@ impl QpSetup {
                 } else {
                     moves[(i - 1) * m + r]
                 };
-                j += gamma * (qu * u.powi(2) + qdu * (u - prev).powi(2));
+                j += gamma * (qu * (u - u_ss[r]).powi(2) + qdu * (u - prev).powi(2));
             }
         }
         let nv = self.n_move_vars();
@@ -368,20 +408,27 @@ impl QpSetup {
         let mut f = DVector::zeros(nv);
         let mut constant = 0.0;
         for &(j, gamma) in &self.output_steps {
+            let (y_ss, _) = self.steady(p, j);
             for (k, &l) in self.cost_outputs.iter().enumerate() {
                 let c = gamma * p.weights[k] / self.output_scale[k].powi(2);
-                let (g, r) = (row(j, l), free[j][l]);
+                // the free response's distance from the steady state
+                let (g, r) = (row(j, l), free[j][l] - y_ss[l]);
                 h += &g * g.transpose() * (2.0 * c);
                 f += &g * (2.0 * c * r);
                 constant += c * r * r;
             }
         }
         for (i, &gamma) in self.move_steps.iter().enumerate() {
+            let (_, u_ss) = self.steady(p, i);
+            #[allow(clippy::needless_range_loop)] // `r` indexes the inputs' weights and scales
             for r in 0..m {
                 let (qu, qdu) = self.input_weights(p.weights, r);
                 let sigma = self.input_scale[r];
                 let v = i * m + r;
+                // qu (σ z − ū)²
                 h[(v, v)] += 2.0 * gamma * qu * sigma * sigma;
+                f[v] -= 2.0 * gamma * qu * sigma * u_ss[r];
+                constant += gamma * qu * u_ss[r] * u_ss[r];
                 // Δu_{i,r} = σ_r z_{i,r} − σ_r z_{i−1,r}, or σ_r z_{0,r} − u_r(k−1)
                 let mut d = DVector::zeros(nv);
                 d[v] = sigma;
