@@ -3,8 +3,11 @@
 //! example closed loops of `examples/c/closed_loop.c`, compiled with the system C compiler
 //! against the static library `c/` builds, print exactly what the same loops print in Rust
 //! through the Rust API (every input, status, estimate and plant state, bit for bit), invalid
-//! input included; and a module of two inputs, generated here in the inline run-time form (one
-//! file, no dependency), steps through its C API from C exactly as through its Rust API.
+//! input included; a module of two inputs, generated here in the inline run-time form (one
+//! file, no dependency), steps through its C API from C exactly as through its Rust API; and so
+//! does a module that follows a reference (the mass–spring's stroke, with a sensor): its
+//! `reference` input, `reachable` output and the estimator's `feedback_step` with a reference,
+//! a set-point beyond what its bound holds and a NaN one included.
 //!
 //! `verify/scripts/c_example.sh` runs the same example on an emulated Cortex-M4F and hands
 //! its output to `c_loop_equals_the_rust_loop` (`C_EXAMPLE_OUTPUT=<file>`), which then holds
@@ -991,4 +994,215 @@ fn main() {{
         assert!(c[0] == 6 && c[2] > 0, "{stdout}");
         assert!(i == 0 || c[1] > 0, "{stdout}");
     }
+}
+
+// ---- a module that follows references ----
+
+/// The C side of `a_tracking_module_steps_through_its_c_api_as_through_its_rust_api`: one
+/// step of controller `which` (0 lqr, 1 mpc, 2 the mpc fed by the estimator, measuring `y`)
+/// at the reference `r`; the inputs, the reachability flag and the status out.
+const SPRING_DRIVER: &str = r#"
+#include <string.h>
+#include "spring.h"
+
+static spring_lqr_t lqr;
+static spring_mpc_t mpc;
+static spring_mpc_feedback_t feedback;
+
+void c_init(void) {
+    spring_lqr_init(&lqr);
+    spring_mpc_init(&mpc);
+    spring_mpc_feedback_init(&feedback);
+}
+
+int c_layout_ok(void) { return spring_layout_ok(); }
+
+int32_t c_step(int32_t which, const double x[SPRING_NX], const double u_prev[SPRING_NU],
+               const double r[SPRING_MPC_N_REFERENCE], double y, double u[SPRING_NU],
+               int32_t *reachable) {
+    int32_t status;
+    if (which == 0) {
+        spring_lqr_input_t in;
+        spring_lqr_output_t out;
+        memcpy(in.x, x, sizeof in.x);
+        memcpy(in.reference, r, sizeof in.reference);
+        status = spring_lqr_step(&lqr, &in, &out);
+        memcpy(u, out.u, sizeof out.u);
+        *reachable = out.reachable;
+        if (out.status != status) return -100;
+    } else if (which == 1) {
+        spring_mpc_input_t in;
+        spring_mpc_output_t out;
+        memcpy(in.x, x, sizeof in.x);
+        memcpy(in.u_prev, u_prev, sizeof in.u_prev);
+        memcpy(in.reference, r, sizeof in.reference);
+        status = spring_mpc_step(&mpc, &in, &out);
+        memcpy(u, out.u, sizeof out.u);
+        *reachable = out.reachable;
+        if (out.status != status) return -100;
+    } else {
+        spring_mpc_feedback_input_t in;
+        spring_mpc_feedback_output_t out;
+        in.y[0] = y;
+        memcpy(in.reference, r, sizeof in.reference);
+        status = spring_mpc_feedback_step(&feedback, &in, &out);
+        memcpy(u, out.u, sizeof out.u);
+        *reachable = out.controller.reachable;
+        if (out.status != status) return -100;
+    }
+    return status;
+}
+"#;
+
+const SPRING_MAIN: &str = r#"
+mod spring;
+
+use spring::runtime::{Controller, Decision};
+
+unsafe extern "C" {
+    fn c_init();
+    fn c_layout_ok() -> i32;
+    fn c_step(which: i32, x: *const f64, u_prev: *const f64, r: *const f64, y: f64, u: *mut f64, reachable: *mut i32) -> i32;
+}
+
+fn code(s: spring::Status) -> i32 {
+    match s {
+        spring::Status::Optimal => 0,
+        spring::Status::SoftConstraintsActive => 1,
+        spring::Status::Infeasible => 2,
+        spring::Status::IterationLimit => 3,
+        spring::Status::InvalidInput => 4,
+    }
+}
+
+fn main() {
+    use spring::shared::NX;
+    assert_eq!(unsafe { c_layout_ok() }, 1, "the header's layout is the library's");
+    unsafe { c_init() };
+    let mut lqr = spring::lqr::Controller::new();
+    let mut mpc = spring::mpc::Controller::new();
+    let mut feedback = spring::estimator::feedback(spring::mpc::Controller::new());
+    // a closed loop of the MPC on the model, its set-point stepping (once beyond what 50 N
+    // holds, once NaN); the LQR and the estimator-fed MPC asked at the same states
+    let a = spring::shared::PRED_A;
+    let b = spring::estimator::TABLES.b;
+    let mut x = [0.0; NX];
+    let mut u_prev = [0.0];
+    let (mut unreachable, mut flagged) = (0, 0);
+    for k in 0..1000 {
+        let set = if k < 100 { 0.0 } else if k < 250 { 0.01 } else if k < 300 { 0.07 } else { -0.005 };
+        let r = [if k == 333 { f64::NAN } else { set }];
+        for which in 0..3 {
+            let (mut u, mut reachable) = ([0.0], 0i32);
+            let status = unsafe { c_step(which, x.as_ptr(), u_prev.as_ptr(), r.as_ptr(), x[0], u.as_mut_ptr(), &mut reachable) };
+            let (rust_u, rust_status, rust_reachable) = match which {
+                0 => {
+                    let o = lqr.step(&spring::lqr::Controller::tracking_input(&x, &u_prev, &r, &[]).unwrap());
+                    (o.u, o.status, o.reachable)
+                }
+                1 => {
+                    let o = mpc.step(&spring::mpc::Controller::tracking_input(&x, &u_prev, &r, &[]).unwrap());
+                    (o.u, o.status, o.reachable)
+                }
+                _ => {
+                    let o = feedback.step_tracking(&[x[0]], &r, &[]);
+                    let c = o.controller.unwrap();
+                    (o.u[0], o.status, c.reachable())
+                }
+            };
+            assert_eq!(status, code(rust_status), "controller {which} step {k}");
+            assert_eq!(u[0].to_bits(), rust_u.to_bits(), "controller {which} step {k}");
+            assert_eq!(reachable, i32::from(rust_reachable), "controller {which} step {k}");
+            if which == 1 {
+                unreachable += usize::from(reachable == 0);
+                flagged += usize::from(status == 4);
+                u_prev = u;
+            }
+        }
+        // the model, x⁺ = Ã x + B̃ u
+        let mut next = [0.0; NX];
+        for i in 0..NX {
+            for j in 0..NX {
+                next[i] += a[i][j] * x[j];
+            }
+            next[i] += b[i][0] * u_prev[0];
+        }
+        x = next;
+    }
+    println!("{unreachable} {flagged} {}", x[0]);
+}
+"#;
+
+#[test]
+fn a_tracking_module_steps_through_its_c_api_as_through_its_rust_api() {
+    let dir = scratch("c-api-spring");
+    std::fs::create_dir_all(dir.join("src")).unwrap();
+    // the mass–spring following its stroke (50 N holds at most 0.05 m), in the inline form
+    // with its C API, the stroke measured by a sensor
+    let text = include_str!("../../spec/examples/state_space.toml")
+        .replace("name = \"mass_spring\"", "name = \"spring\"")
+        .replace("qdu = 1e-3\n", "qdu = 1e-3\nreference = [\"stroke\"]\n")
+        .replace("c_api = true", "c_api = true\nruntime = \"inline\"")
+        .replace(
+            "[simulation]",
+            "[estimator]\nmeasured = [\"stroke\"]\nnoise_std = 1e-4\nstate_noise_std = [1e-4, 1e-3]\n\n[simulation]",
+        );
+    let spec = spec::parse_str(&text, "spring.toml", None).unwrap_or_else(|d| panic!("{d}"));
+    let ir = synth::synthesize(&spec, "spring.toml").unwrap();
+    let module = codegen::generate(&ir).unwrap();
+    let header = codegen::generate_c_header(&ir).unwrap();
+    assert!(
+        header.contains("#define SPRING_MPC_N_REFERENCE 1 ")
+            && header.contains("double reference[SPRING_MPC_N_REFERENCE];")
+            && header.contains("int32_t reachable;"),
+        "{header}"
+    );
+    std::fs::write(dir.join("src/spring.rs"), module).unwrap();
+    std::fs::write(dir.join("spring.h"), header).unwrap();
+    std::fs::write(dir.join("driver.c"), SPRING_DRIVER).unwrap();
+    std::fs::write(dir.join("src/main.rs"), SPRING_MAIN).unwrap();
+    let build = format!(
+        r#"use std::process::Command;
+fn main() {{
+    let out = std::env::var("OUT_DIR").unwrap();
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    let ok = Command::new(&cc)
+        .args(["-std=c99", "-O2", {flags}, "-c", "driver.c", "-I", "."])
+        .arg("-o").arg(format!("{{out}}/driver.o"))
+        .status().unwrap().success();
+    assert!(ok, "driver.c does not compile");
+    let ok = Command::new("ar").arg("crs").arg(format!("{{out}}/libdriver.a")).arg(format!("{{out}}/driver.o"))
+        .status().unwrap().success();
+    assert!(ok, "ar");
+    println!("cargo:rustc-link-search=native={{out}}");
+    println!("cargo:rustc-link-lib=static=driver");
+    println!("cargo:rerun-if-changed=driver.c");
+    println!("cargo:rerun-if-changed=spring.h");
+}}
+"#,
+        flags = STRICT.map(|f| format!("{f:?}")).join(", ")
+    );
+    std::fs::write(dir.join("build.rs"), build).unwrap();
+    std::fs::write(
+        dir.join("Cargo.toml"),
+        "[package]\nname = \"c-api-spring\"\nversion = \"0.0.0\"\nedition = \"2024\"\n\n[workspace]\n",
+    )
+    .unwrap();
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let stdout = run(Command::new(cargo)
+        .current_dir(&dir)
+        .args(["run", "--offline", "--quiet"])
+        .env("CARGO_TARGET_DIR", dir.join("target"))
+        .env_remove("RUSTFLAGS"));
+    // the far set-point unreachable for its 50 steps, and the NaN; the NaN flagged; the
+    // stroke near the last set-point at the end
+    let words: Vec<&str> = stdout.split_whitespace().collect();
+    assert_eq!(words.len(), 3, "{stdout}");
+    let (unreachable, flagged, stroke): (usize, usize, f64) = (
+        words[0].parse().unwrap(),
+        words[1].parse().unwrap(),
+        words[2].parse().unwrap(),
+    );
+    assert_eq!((unreachable, flagged), (51, 1), "{stdout}");
+    assert!((stroke + 0.005).abs() < 1e-6, "{stdout}");
 }
