@@ -2,7 +2,7 @@
 //! QP data for NaN and infinities — proved when the module is generated, from the tables it
 //! emits, and read by the tests that hold the emitted modules to it.
 //!
-//! A step computes `f` and `b` from its input `v = (x, u(k−1), W)` as sums of products of
+//! A step computes `f` and `b` from its input `v = (x, u(k−1), W, r)` as sums of products of
 //! constants, input entries and (T–S fuzzy MPC) weights. With every `|v_i| ≤ L`, each entry
 //! is at most `constant + gain·L` in magnitude, exactly: `constant` its constant term and
 //! `gain` the sum of the magnitudes of its coefficients along the computation the module
