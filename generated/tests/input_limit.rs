@@ -13,7 +13,7 @@ use std::any::type_name;
 
 use codegen_fixtures::fixture_plain;
 use generated::vehicle_zoh_f32;
-use generated::{mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh};
+use generated::{dc_motor_servo, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh};
 use synth_runtime::{Controller, Decision, QpData, Real, Scheduled, Status};
 
 /// `lower::input_limit::HEADROOM` (this crate depends on nothing).
@@ -109,17 +109,19 @@ impl Found {
     }
 }
 
-/// The numbers of a controller's input: the state, `u(k−1)` and the preview (if it takes one).
+/// The numbers of a controller's input: the state, `u(k−1)`, the reference and the preview (if
+/// it takes them).
 fn n_input<C: Controller>() -> usize {
-    C::NX + 1 + C::N_PREVIEW
+    C::NX + 1 + C::N_REFERENCE + C::N_PREVIEW
 }
 
-/// The input `(x, u(k−1)[, W])` packed as one vector of [`n_input`] numbers.
+/// The input `(x, u(k−1)[, r][, W])` packed as one vector of [`n_input`] numbers.
 fn input<C: Controller>(v: &[f64]) -> C::Input {
     let v: Vec<C::Real> = v.iter().map(|&x| C::Real::from_f64(x)).collect();
     let (x, rest) = v.split_at(C::NX);
-    let (u_prev, preview) = rest.split_at(1);
-    C::input(x, u_prev, preview).expect("an input of the module's sizes")
+    let (u_prev, rest) = rest.split_at(1);
+    let (reference, preview) = rest.split_at(C::N_REFERENCE);
+    C::tracking_input(x, u_prev, reference, preview).expect("an input of the module's sizes")
 }
 
 /// `f` and `b` as one vector.
@@ -396,6 +398,12 @@ fn every_input_limit_is_sound_and_as_large_as_its_tables_allow() {
             mass_spring::shared::FREE_RESPONSE_BY_TABLE,
             mass_spring::mpc::INPUT_LIMIT,
             mass_spring::mpc::qp_data,
+        ),
+        // a reference in the input: its gradient terms in the proof
+        fixed::<dc_motor_servo::mpc::Controller, _, _>(
+            dc_motor_servo::shared::FREE_RESPONSE_BY_TABLE,
+            dc_motor_servo::mpc::INPUT_LIMIT,
+            dc_motor_servo::mpc::qp_data,
         ),
         {
             use fixture_plain::tsfo_mpc as m;
