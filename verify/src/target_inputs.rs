@@ -181,6 +181,14 @@ impl Record {
 /// generates) on every scenario, at most `steps` controller steps each, and the module's
 /// estimator when it has one.
 pub fn record(spec: &Spec, steps: usize) -> Result<Vec<Record>> {
+    if !spec.mpc.cost.reference.is_empty() {
+        // the format has no field for it, and the replay would give the controllers 0
+        return Err(VerifyError::Spec(format!(
+            "`{}` follows references (`[mpc.cost] reference`): the on-target records do not \
+             carry a reference yet",
+            spec.name
+        )));
+    }
     let nu = spec.plant.m();
     let preview = spec.mpc.np * spec.plant.n_disturbances();
     let mut records = Vec::new();

@@ -1,8 +1,9 @@
 //! References (`[mpc.cost] reference`, synth/MATH.md "References") in the emitted modules,
 //! probed through a process that serves them (`tracking/mod.rs`): specs this test writes —
 //! the mass–spring of `spec/examples/state_space.toml` following its stroke (its `lqr`, `mpc`
-//! and `tsfo_mpc`), the same with a reference preview (`reference_preview = true`), and the
-//! two-mass pair of `pair/mod.rs` following both strokes with rate bounds, in `f64` and `f32`.
+//! and `tsfo_mpc`), the same with a reference preview (`reference_preview = true`) and with a
+//! disturbance preview (`preview = "look_ahead"`), and the two-mass pair of `pair/mod.rs`
+//! following both strokes with rate bounds, in `f64` and `f32`.
 //!
 //! Over random states, previous inputs and references (within and beyond what the inputs can
 //! hold, NaN, infinite, absurdly large): the first move must equal clarabel's solution of the
@@ -78,18 +79,30 @@ fn reachable(ir: &Ir, reference: &[f64]) -> bool {
     })
 }
 
+/// The length of `ir`'s disturbance preview (0 without one).
+fn preview_len(ir: &Ir) -> usize {
+    let m = &ir.mpc[0];
+    if m.preview { m.fw_basis[0].cols } else { 0 }
+}
+
 /// `(H, f, A, b)` of `m`'s QP at `x`, previous input `p` (clamped to its bound), reference
-/// `r` and weights `q`, from the IR.
+/// `r`, preview `w` (empty without one) and weights `q`, from the IR.
 fn qp(
     m: &MpcIr,
     x: &[f64],
     p: &[f64],
     r: &[f64],
+    w: &[f64],
     q: &[f64],
 ) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
     let x = DVector::from_column_slice(x);
     let p = DVector::from_column_slice(p);
     let r = DVector::from_column_slice(r);
+    let w = if m.preview {
+        DVector::from_column_slice(w)
+    } else {
+        DVector::zeros(m.fw_basis[0].cols)
+    };
     let reference = m.reference.as_ref().unwrap();
     let (h, f) = match &m.weighting {
         Weighting::Fixed(cost) => (
@@ -97,6 +110,7 @@ fn qp(
             from_ir(&m.f_const).column(0)
                 + from_ir(&cost.fx) * &x
                 + from_ir(&cost.fu) * &p
+                + from_ir(&cost.fw) * &w
                 + from_ir(cost.fr.as_ref().unwrap()) * &r,
         ),
         Weighting::Scheduled { .. } => {
@@ -106,6 +120,7 @@ fn qp(
                 h += from_ir(&m.h_basis[k]) * *qk;
                 f += (from_ir(&m.fx_basis[k]) * &x
                     + from_ir(&m.fu_basis[k]) * &p
+                    + from_ir(&m.fw_basis[k]) * &w
                     + from_ir(&reference.fr_basis[k]) * &r)
                     * *qk;
             }
@@ -113,7 +128,10 @@ fn qp(
         }
     };
     let c = &m.constraints;
-    let b = from_ir(&c.b_const).column(0) + from_ir(&c.bx) * &x + from_ir(&c.bu) * &p;
+    let b = from_ir(&c.b_const).column(0)
+        + from_ir(&c.bx) * &x
+        + from_ir(&c.bu) * &p
+        + from_ir(&c.bw) * &w;
     (h, f, from_ir(&c.a), b)
 }
 
@@ -140,6 +158,7 @@ fn check(
     x: &[f64],
     u_prev: &[f64],
     reference: &[f64],
+    preview: &[f64],
     r: &tracking::Reply,
     tol: f64,
     counts: &mut Counts,
@@ -206,7 +225,7 @@ fn check(
     if !moderate {
         return;
     }
-    let (h, f, a, b) = qp(m, x, &p, reference, &r.weights);
+    let (h, f, a, b) = qp(m, x, &p, reference, preview, &r.weights);
     let z = match solve(&h, &f, &a, &b) {
         Outcome::Solved { z, .. } => z,
         other => panic!("clarabel: {other:?}: {what}"),
@@ -285,26 +304,51 @@ fn probe(
             .collect();
         let reach = if i % 4 == 0 { 2.0 } else { 0.8 };
         let reference = references(&mut rng, reach);
+        let preview: Vec<f64> = (0..preview_len(ir))
+            .map(|_| 0.1 * rng.random_range(-1.0..1.0))
+            .collect();
         let (x, u_prev, reference) = (seen(&x), seen(&u_prev), seen(&reference));
-        let reply = server.step(&id, &x, &u_prev, &reference, &[]);
-        check(ir, kind, &x, &u_prev, &reference, &reply, tol, &mut counts);
+        let preview = seen(&preview);
+        let reply = server.step(&id, &x, &u_prev, &reference, &preview);
+        check(
+            ir,
+            kind,
+            &x,
+            &u_prev,
+            &reference,
+            &preview,
+            &reply,
+            tol,
+            &mut counts,
+        );
     }
     // references that are not finite, and absurd ones (beyond `INPUT_LIMIT`): defined,
     // flagged, within every bound
     let x = vec![0.0; nx];
     let u_prev = vec![0.0; nu];
+    let preview = vec![0.0; preview_len(ir)];
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e30] {
         let mut reference = references(&mut rng, 0.5);
         reference[samples - 1] = bad;
         reference[0] = bad;
         let reference = seen(&reference);
-        let reply = server.step(&id, &x, &u_prev, &reference, &[]);
-        check(ir, kind, &x, &u_prev, &reference, &reply, tol, &mut counts);
+        let reply = server.step(&id, &x, &u_prev, &reference, &preview);
+        check(
+            ir,
+            kind,
+            &x,
+            &u_prev,
+            &reference,
+            &preview,
+            &reply,
+            tol,
+            &mut counts,
+        );
     }
     // too short a reference: no input
     assert!(
         server
-            .try_step(&id, &x, &u_prev, &vec![0.0; nr - 1], &[])
+            .try_step(&id, &x, &u_prev, &vec![0.0; nr - 1], &preview)
             .is_none(),
         "{id}"
     );
@@ -329,7 +373,7 @@ fn closed_loop(
     server.reset(id);
     for k in 0..steps {
         let r: Vec<f64> = (0..samples / nr).flat_map(|j| reference(k + j)).collect();
-        let reply = server.step(id, x.as_slice(), &u, &r, &[]);
+        let reply = server.step(id, x.as_slice(), &u, &r, &vec![0.0; preview_len(ir)]);
         assert!(
             matches!(reply.status.as_str(), "Optimal" | "SoftConstraintsActive"),
             "{id} at {k}: {reply:?}"
@@ -353,6 +397,14 @@ fn emitted_references_are_the_ir_s_qp_and_track_without_offset() {
         (
             "ref_spring_preview",
             spring("ref_spring_preview", "reference_preview = true\n"),
+            false,
+        ),
+        (
+            "ref_spring_road",
+            spring("ref_spring_road", "").replace(
+                "control_horizon = 4\n",
+                "control_horizon = 4\npreview = \"look_ahead\"\n",
+            ),
             false,
         ),
         ("ref_pair", pair_spec("ref_pair", "f64"), false),
@@ -456,5 +508,9 @@ fn emitted_references_are_the_ir_s_qp_and_track_without_offset() {
         "before the step: {} with the preview, {} without",
         with[95][0],
         without[95][0]
+    );
+    assert!(
+        built[2].2.mpc[0].preview && built[2].2.mpc[0].reference.is_some(),
+        "ref_spring_road previews its disturbance and follows a reference"
     );
 }
