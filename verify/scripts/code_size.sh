@@ -35,7 +35,7 @@ target=thumbv7em-none-eabihf
 # size-probe is outside the workspace: its own target directory (or CARGO_TARGET_DIR's)
 probe_target="$(cargo_target_dir "$probe/Cargo.toml")"
 # Every controller of every shipped module (f64 and f32).
-controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc vehicle_f32_lqr vehicle_f32_mpc vehicle_f32_tsfo_mpc vehicle_zoh_f32_lqr vehicle_zoh_f32_mpc vehicle_zoh_f32_tsfo_mpc mass_spring_lqr mass_spring_mpc half_car_lqr half_car_mpc half_car_tsfo_mpc full_car_lqr full_car_mpc full_car_tsfo_mpc full_car_f32_lqr full_car_f32_mpc full_car_f32_tsfo_mpc)
+controllers=(vehicle_lqr vehicle_mpc vehicle_tsfo_mpc vehicle_zoh_lqr vehicle_zoh_mpc vehicle_zoh_tsfo_mpc vehicle_f32_lqr vehicle_f32_mpc vehicle_f32_tsfo_mpc vehicle_zoh_f32_lqr vehicle_zoh_f32_mpc vehicle_zoh_f32_tsfo_mpc mass_spring_lqr mass_spring_mpc dc_motor_servo_lqr dc_motor_servo_mpc half_car_lqr half_car_mpc half_car_tsfo_mpc full_car_lqr full_car_mpc full_car_tsfo_mpc full_car_f32_lqr full_car_f32_mpc full_car_f32_tsfo_mpc)
 if [ "${#only[@]}" -gt 0 ]; then
   for c in "${only[@]}"; do
     [[ " ${controllers[*]} " == *" $c "* ]] ||

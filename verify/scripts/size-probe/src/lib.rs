@@ -40,6 +40,8 @@ probe!("vehicle_zoh_f32_mpc", probe_vehicle_zoh_f32_mpc, generated::vehicle_zoh_
 probe!("vehicle_zoh_f32_tsfo_mpc", probe_vehicle_zoh_f32_tsfo_mpc, generated::vehicle_zoh_f32::tsfo_mpc);
 probe!("mass_spring_lqr", probe_mass_spring_lqr, generated::mass_spring::lqr);
 probe!("mass_spring_mpc", probe_mass_spring_mpc, generated::mass_spring::mpc);
+probe!("dc_motor_servo_lqr", probe_dc_motor_servo_lqr, generated::dc_motor_servo::lqr);
+probe!("dc_motor_servo_mpc", probe_dc_motor_servo_mpc, generated::dc_motor_servo::mpc);
 probe!("half_car_lqr", probe_half_car_lqr, generated::half_car::lqr);
 probe!("half_car_mpc", probe_half_car_mpc, generated::half_car::mpc);
 probe!("half_car_tsfo_mpc", probe_half_car_tsfo_mpc, generated::half_car::tsfo_mpc);
