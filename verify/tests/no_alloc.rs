@@ -74,7 +74,10 @@ fn exercise<C: Controller>(mut controller: C, u_max: C::Real) -> u64 {
         } else {
             (draw(1, 3000.0, &mut rng), draw(C::N_PREVIEW, 0.5, &mut rng))
         };
-        let input = C::input(&x, &u_prev, &preview).expect("an input of the module's sizes");
+        // a reference, for a controller that follows one (none otherwise)
+        let reference = draw(C::N_REFERENCE, 2.0, &mut rng);
+        let input = C::tracking_input(&x, &u_prev, &reference, &preview)
+            .expect("an input of the module's sizes");
         let before = allocations();
         let out = controller.step(&input);
         counted += allocations() - before;
@@ -201,7 +204,8 @@ fn counter_sees_heap_allocations() {
 fn generated_controllers_do_not_allocate() {
     use codegen_fixtures::{fixture_lqr, fixture_plain};
     use generated::{
-        mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh, vehicle_zoh_f32,
+        dc_motor_servo, mass_spring, vehicle, vehicle_f32, vehicle_tuned, vehicle_zoh,
+        vehicle_zoh_f32,
     };
     let counts = [
         (
@@ -294,6 +298,20 @@ fn generated_controllers_do_not_allocate() {
         (
             "mass_spring::lqr",
             exercise(mass_spring::lqr::Controller::new(), mass_spring::lqr::U_MAX),
+        ),
+        (
+            "dc_motor_servo::lqr",
+            exercise(
+                dc_motor_servo::lqr::Controller::new(),
+                dc_motor_servo::lqr::U_MAX,
+            ),
+        ),
+        (
+            "dc_motor_servo::mpc",
+            exercise(
+                dc_motor_servo::mpc::Controller::new(),
+                dc_motor_servo::mpc::U_MAX,
+            ),
         ),
         (
             "mass_spring::mpc",
