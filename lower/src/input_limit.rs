@@ -2,7 +2,7 @@
 //! QP data for NaN and infinities — proved when the module is generated, from the tables it
 //! emits, and read by the tests that hold the emitted modules to it.
 //!
-//! A step computes `f` and `b` from its input `v = (x, u(k−1), W)` as sums of products of
+//! A step computes `f` and `b` from its input `v = (x, u(k−1), W, r)` as sums of products of
 //! constants, input entries and (T–S fuzzy MPC) weights. With every `|v_i| ≤ L`, each entry
 //! is at most `constant + gain·L` in magnitude, exactly: `constant` its constant term and
 //! `gain` the sum of the magnitudes of its coefficients along the computation the module
@@ -176,9 +176,11 @@ pub fn operations(m: &MpcIr) -> u64 {
         .fw_basis
         .first()
         .map_or(1, |fw| (fw.cols as u64 / (np.max(1))).max(1));
-    // the nominal start's sum counts as one weight more (its tables summed offline, rounded)
+    // the nominal start's sum counts as one weight more (its tables summed offline, rounded);
+    // a reference adds a multiply-add per number of it to each weight's gradient entry
     let start = u64::from(crate::nominal::starts_from_nominal(m));
-    2 * (np + 2) * (nx + 1 + nd) * (nw + 1 + start)
+    let nr = m.reference.as_ref().map_or(0, |r| r.samples(m.np) as u64);
+    2 * (np + 2) * (nx + 1 + nd) * (nw + 1 + start) + 2 * nr * (nw + 1)
 }
 
 /// Bounds of the entries of `b = B_CONST + BX·x (+ BW·W) (+ BU·u(k−1))` as the module
@@ -256,18 +258,29 @@ pub fn bounds(m: &MpcIr, model: &DiscreteModel) -> Vec<Affine> {
 }
 
 /// Bounds of the entries of a fixed-weight controller's `f = F_CONST + FX·x + FU·u(k−1)
-/// (+ FW·W)`.
+/// (+ FW·W) (+ FR·r)`, the reference `r` an input like the others.
 pub fn fixed_gradient(m: &MpcIr, cost: &FixedCost) -> Vec<Affine> {
     (0..m.n_var)
         .map(|i| Affine {
             constant: entry(&m.f_const, i, 0).abs(),
-            gain: gradient_gain(m, &cost.fx, &cost.fu, &cost.fw, i),
+            gain: gradient_gain(m, &cost.fx, &cost.fu, &cost.fw, i)
+                + reference_gain(m, cost.fr.as_ref(), i),
         })
         .collect()
 }
 
+/// `Σ|fr[i]|` of a reference's gradient map (0 without a reference; NaN for a referenced
+/// controller whose map is missing).
+fn reference_gain(m: &MpcIr, fr: Option<&Matrix>, i: usize) -> f64 {
+    match (&m.reference, fr) {
+        (None, _) => 0.0,
+        (Some(_), Some(fr)) => abs_row_sum(fr, i),
+        (Some(_), None) => f64::NAN,
+    }
+}
+
 /// Bounds of the entries of a scheduled controller's `f = F_CONST + Σ q_k (FX_k·x +
-/// FU_k·u(k−1) (+ FW_k·W))` for weights `|q_k| ≤ weights[k]`: `gain = Σ_k weights[k]·|G_k|`
+/// FU_k·u(k−1) (+ FW_k·W) (+ FR_k·r))` for weights `|q_k| ≤ weights[k]`: `gain = Σ_k weights[k]·|G_k|`
 /// (`|G_k|` the row's coefficient magnitudes).
 ///
 /// A module started from the nominal weights `q̄` ([`crate::nominal`]) sums the same value as
@@ -282,8 +295,11 @@ pub fn scheduled_gradient(m: &MpcIr, weights: &[f64]) -> Vec<Affine> {
             gain: (0..m.weight_names.len())
                 .map(|k| {
                     let q = weights.get(k).copied().unwrap_or(f64::NAN);
+                    let fr = m.reference.as_ref().and_then(|r| r.fr_basis.get(k));
                     match (m.fx_basis.get(k), m.fu_basis.get(k), m.fw_basis.get(k)) {
-                        (Some(fx), Some(fu), Some(fw)) => q * gradient_gain(m, fx, fu, fw, i),
+                        (Some(fx), Some(fu), Some(fw)) => {
+                            q * (gradient_gain(m, fx, fu, fw, i) + reference_gain(m, fr, i))
+                        }
                         _ => f64::NAN,
                     }
                 })

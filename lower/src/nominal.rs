@@ -48,9 +48,11 @@ pub fn scheduled_weights(m: &MpcIr) -> Vec<usize> {
 
 /// Whether a scheduled controller starts its cost from the nominal weights: at least two of
 /// its weights stay nominal under `schedule` (one basis more of memory, at least two fewer
-/// per step).
+/// per step), and it follows no reference (its reference map `FR_BASIS` has no nominal sum
+/// yet: such a controller starts from zero).
 pub fn starts_from_nominal(m: &MpcIr) -> bool {
     matches!(m.weighting, Weighting::Scheduled { .. })
+        && m.reference.is_none()
         && m.weight_names.len() >= scheduled_weights(m).len() + 2
 }
 

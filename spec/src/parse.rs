@@ -135,6 +135,13 @@ fn validate(cx: &mut Cx, root: &Table, base_dir: Option<&Path>) -> Option<Spec> 
             _ => simulation::Vehicle::None,
         }),
         plant: plant.as_ref(),
+        references: mpc.as_ref().zip(outputs).map(|(m, names)| {
+            m.cost
+                .reference
+                .iter()
+                .map(|&k| names[m.cost.outputs[k]].clone())
+                .collect()
+        }),
     };
     let simulation = simulation::parse(cx, root, &simulation_ctx);
     let estimator = estimator::parse(cx, root, outputs, plant.as_ref());

@@ -100,6 +100,8 @@ pub struct Dimensions {
     /// Weights the fuzzy layer moves (each once): with two or more others, a scheduled
     /// controller also holds the cost at the nominal weights (`lower::nominal`).
     pub n_scheduled_weights: u64,
+    /// Whether the controller follows references (it then starts from zero weights).
+    pub follows_reference: bool,
     /// Plant inputs `NU` (with several, `U_MAX` and `INPUT_SCALE` are tables).
     pub n_inputs: u64,
 }
@@ -209,14 +211,16 @@ impl Dimensions {
                     .any(|&v| v != 0.0),
             scheduled: m.fuzzy().is_some(),
             n_scheduled_weights: lower::nominal::scheduled_weights(m).len() as u64,
+            follows_reference: m.reference.is_some(),
             n_inputs: m.n_inputs as u64,
         }
     }
 
     /// Whether a scheduled controller starts its sums from the nominal weights
-    /// (`lower::nominal::starts_from_nominal`: two or more weights the fuzzy layer leaves).
+    /// (`lower::nominal::starts_from_nominal`: two or more weights the fuzzy layer leaves, no
+    /// reference).
     pub fn starts_from_nominal(&self) -> bool {
-        self.scheduled && self.n_weights >= self.n_scheduled_weights + 2
+        self.scheduled && !self.follows_reference && self.n_weights >= self.n_scheduled_weights + 2
     }
 
     /// The cost bases a scheduled step adds in the worst case: every weight's, or from the
@@ -378,6 +382,7 @@ pub fn planned(spec: &Spec) -> Vec<(&'static str, Dimensions)> {
             }),
         scheduled: false,
         n_scheduled_weights: 0,
+        follows_reference: !spec.mpc.cost.reference.is_empty(),
         n_inputs: inputs as u64,
     };
     let mut out = Vec::new();

@@ -52,3 +52,11 @@ fn vehicle_tuned_variations() {
     verify::variation::tables(&report::columns(&spec), &results, &mut text);
     insta::assert_snapshot!("vehicle_tuned_variations", text);
 }
+
+#[test]
+fn dc_motor_servo() {
+    insta::assert_snapshot!(
+        "dc_motor_servo",
+        tables("spec/examples/dc_motor_servo.toml")
+    );
+}

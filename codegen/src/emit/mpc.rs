@@ -27,7 +27,12 @@ pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, Codeg
     let name = ident(m.module_name())?;
     let docs = inner_doc_lines(&module_docs(m));
     let layout = shared::PreviewLayout::of_controller(m);
-    let reexports = shared::reexports(m.n_inputs, layout, m.rate_max.is_some());
+    let reexports = shared::reexports(
+        m.n_inputs,
+        layout,
+        m.rate_max.is_some(),
+        m.reference.is_some(),
+    );
     let limit = input_limit(m, &tables.input_limit)?;
     let body = match (&m.weighting, &tables.cost) {
         (
@@ -52,6 +57,11 @@ pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, Codeg
     } else {
         TokenStream::new()
     };
+    let reference_items = if m.reference.is_some() {
+        quote! { use super::shared::{reachable, reference_numbers, tracking_input_from}; }
+    } else {
+        TokenStream::new()
+    };
     Ok(quote! {
         pub mod #name {
             #docs
@@ -60,6 +70,7 @@ pub fn module(m: &MpcIr, tables: &ControllerTables) -> Result<TokenStream, Codeg
                 bounds, input_finite, input_from, input_within, passive, Solver, N_PREVIEW,
             };
             #rate_items
+            #reference_items
             #reexports
 
             #limit
@@ -191,6 +202,18 @@ fn fixed_qp(
         m.n_inputs,
         m.rate_max.is_some().then_some((template::FIXED_RATE, None)),
     )?;
+    let (logic, reference) = if m.reference.is_some() {
+        (
+            super::tracking::controller_logic(
+                logic,
+                "gradient",
+                quote! { add_reference_to_gradient(&mut f, input); },
+            )?,
+            super::tracking::fixed_items(m, cost)?,
+        )
+    } else {
+        (logic, TokenStream::new())
+    };
     Ok(quote! {
         /// Hessian `H = h_const + Σ q_k H_k` at the nominal weights (eq. 18–26).
         pub const H: [[f64; N_VAR]; N_VAR] = #h;
@@ -209,6 +232,7 @@ fn fixed_qp(
         /// Rows `0..GRADIENT_SPAN` hold every nonzero entry of `FX`, `FU` (and `FW`).
         const GRADIENT_SPAN: usize = #gradient_span;
         #preview
+        #reference
 
         #logic
     })
@@ -346,6 +370,18 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
             .is_some()
             .then_some((template::SCHEDULED_RATE, None)),
     )?;
+    let (logic, reference) = if m.reference.is_some() {
+        (
+            super::tracking::controller_logic(
+                logic,
+                "gradient_basis",
+                quote! { add_reference_to_gradient(&mut g, k, input); },
+            )?,
+            super::tracking::scheduled_items(m)?,
+        )
+    } else {
+        (logic, TokenStream::new())
+    };
     Ok(quote! {
         /// Weight-independent Hessian part (slack quadratic penalties).
         pub const H_CONST: [[f64; N_VAR]; N_VAR] = #h_const;
@@ -364,6 +400,7 @@ fn scheduled_qp(m: &MpcIr, cost: &CostTables) -> Result<TokenStream, CodegenErro
         #fu_basis
         #preview
         #start
+        #reference
 
         #schedule
         #logic
