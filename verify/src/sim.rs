@@ -39,7 +39,9 @@ pub struct Sample {
     pub x: Vec<f64>,
     /// True outputs `C x + D u` of the continuous model.
     pub y: Vec<f64>,
-    /// Inputs applied from this step on, one per plant input.
+    /// The inputs the plant feels from this step on, one per plant input: the controller's
+    /// decision, or what reaches the plant through a variation's [`Actuator`] (delayed, or the
+    /// lag's state).
     pub u: Vec<f64>,
 }
 
