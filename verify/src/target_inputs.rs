@@ -14,17 +14,19 @@
 //! (`x̂` as exact bits, what it did with the measurement). The firmware replays the
 //! inputs on the emulated Cortex-M4F and must reproduce the answers bit for bit.
 //!
-//! Format, version 2 (all integers little-endian; strings are a `u32` byte
+//! Format, version 3 (all integers little-endian; strings are a `u32` byte
 //! length followed by UTF-8):
 //!
 //! ```text
 //! file   := "TRUN" u32:version u32:n_records record*
-//! record := str:module str:name str:scenario u8:kind u32:nx u32:nu u32:nw u32:steps step*
+//! record := str:module str:name str:scenario u8:kind u32:nx u32:nu u32:nw u32:nr u32:steps step*
 //!           kind 0 = lqr, 1 = QP controller (name: its module, `mpc`, `tsfo_mpc`),
 //!           2 = estimator (name `estimator`); nx states, nu inputs; nw: the preview's
-//!           length a controller's Input takes (0: none), an estimator's measured outputs
+//!           length a controller's Input takes (0: none), an estimator's measured outputs;
+//!           nr: the numbers of reference a controller's Input takes (0: none; an estimator: 0)
 //! step   := controller (kind 0, 1):
-//!             f64:x[nx] f64:u_prev[nu] f64:preview[nw] u64:u_bits[nu] u8:status u32:iterations
+//!             f64:x[nx] f64:u_prev[nu] f64:reference[nr] f64:preview[nw] u64:u_bits[nu]
+//!             u8:status u32:iterations
 //!             status: index in Status::ALL (Optimal, SoftConstraintsActive, Infeasible,
 //!             IterationLimit, InvalidInput)
 //!           estimator (kind 2):
@@ -32,7 +34,8 @@
 //!             measurement: 0 = Used, 1 = Rejected, 2 = Restarted
 //! ```
 //!
-//! Version 1 held one input (`u_prev`, `u` one number each) and no estimator records.
+//! Version 1 held one input (`u_prev`, `u` one number each) and no estimator records;
+//! version 2 no reference.
 //! The values are the `f64` the host's loop handed the controller; a module in `f32`
 //! rounds them to its type as the host's adapter did, and its answers are recorded as
 //! the `f64` of its `f32` (exact).
@@ -48,7 +51,7 @@ use crate::sim;
 /// The file's first four bytes.
 pub const MAGIC: &[u8; 4] = b"TRUN";
 /// The format version written and read here.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 
 /// The sensor faults injected into an estimator record: at step `k`, measurement `i` (taken
 /// modulo the number of measured outputs) becomes the value: NaN, infinities and a reading
@@ -82,6 +85,8 @@ pub struct Step {
     pub u_prev: Vec<f64>,
     /// The disturbance preview, only when the controller takes one (`Np·d` numbers).
     pub preview: Vec<f64>,
+    /// The reference, only when the controller follows one (its `N_REFERENCE` numbers).
+    pub reference: Vec<f64>,
     /// The inputs it returned.
     pub u: Vec<f64>,
     /// Its status.
@@ -134,6 +139,8 @@ pub enum Steps {
         controller: ControllerKind,
         /// Length of the preview its `Input` takes (0: none).
         np: usize,
+        /// Numbers of reference its `Input` takes (0: none).
+        nr: usize,
         /// The steps, in order.
         steps: Vec<Step>,
     },
@@ -181,14 +188,6 @@ impl Record {
 /// generates) on every scenario, at most `steps` controller steps each, and the module's
 /// estimator when it has one.
 pub fn record(spec: &Spec, steps: usize) -> Result<Vec<Record>> {
-    if !spec.mpc.cost.reference.is_empty() {
-        // the format has no field for it, and the replay would give the controllers 0
-        return Err(VerifyError::Spec(format!(
-            "`{}` follows references (`[mpc.cost] reference`): the on-target records do not \
-             carry a reference yet",
-            spec.name
-        )));
-    }
     let nu = spec.plant.m();
     let preview = spec.mpc.np * spec.plant.n_disturbances();
     let mut records = Vec::new();
@@ -205,12 +204,19 @@ pub fn record(spec: &Spec, steps: usize) -> Result<Vec<Record>> {
             } else {
                 0
             };
+            // the LQR takes the reference now, an MPC its whole (previewed) reference
+            let nr = if kind.is_mpc() {
+                sim::reference_len(spec)
+            } else {
+                spec.mpc.cost.reference.len()
+            };
             let mut recorded = Vec::new();
             sim::simulate_with(spec, scenario, controller.as_mut(), Some(cap), |_, m, d| {
                 recorded.push(Step {
                     x: m.x.to_vec(),
                     u_prev: m.u_prev.to_vec(),
                     preview: m.preview[..np.min(m.preview.len())].to_vec(),
+                    reference: m.reference[..nr.min(m.reference.len())].to_vec(),
                     u: d.u.clone(),
                     status: d.status,
                     iterations: d.iterations,
@@ -225,6 +231,7 @@ pub fn record(spec: &Spec, steps: usize) -> Result<Vec<Record>> {
                 steps: Steps::Controller {
                     controller: kind,
                     np,
+                    nr,
                     steps: recorded,
                 },
             });
@@ -365,16 +372,18 @@ pub fn encode(records: &[Record]) -> Vec<u8> {
             Steps::Controller {
                 controller,
                 np,
+                nr,
                 steps,
             } => {
                 out.push(u8::from(*controller != ControllerKind::Lqr));
                 let nx = steps.first().map_or(0, |s| s.x.len());
-                for n in [nx, r.nu, *np, steps.len()] {
+                for n in [nx, r.nu, *np, *nr, steps.len()] {
                     put_u32(&mut out, n as u32);
                 }
                 for s in steps {
                     put_f64s(&mut out, &s.x);
                     put_f64s(&mut out, &s.u_prev);
+                    put_f64s(&mut out, &s.reference);
                     put_f64s(&mut out, &s.preview);
                     for u in &s.u {
                         out.extend_from_slice(&u.to_bits().to_le_bytes());
@@ -387,7 +396,7 @@ pub fn encode(records: &[Record]) -> Vec<u8> {
                 out.push(2);
                 let nx = steps.first().map_or(0, |s| s.x.len());
                 let ny = steps.first().map_or(0, |s| s.y.len());
-                for n in [nx, r.nu, ny, steps.len()] {
+                for n in [nx, r.nu, ny, 0, steps.len()] {
                     put_u32(&mut out, n as u32);
                 }
                 for s in steps {
@@ -424,7 +433,7 @@ pub fn decode(bytes: &[u8]) -> Result<Vec<Record>> {
         let name = r.string()?;
         let scenario = r.string()?;
         let kind = r.take(1)?[0];
-        let (nx, nu, nw, count) = (r.len()?, r.len()?, r.len()?, r.u32()?);
+        let (nx, nu, nw, nr, count) = (r.len()?, r.len()?, r.len()?, r.len()?, r.u32()?);
         let controller = match (kind, name.as_str()) {
             (0, "lqr") => Some(ControllerKind::Lqr),
             (1, "mpc") => Some(ControllerKind::Mpc),
@@ -442,6 +451,7 @@ pub fn decode(bytes: &[u8]) -> Result<Vec<Record>> {
                 for _ in 0..count {
                     let x = r.f64s(nx)?;
                     let u_prev = r.f64s(nu)?;
+                    let reference = r.f64s(nr)?;
                     let preview = r.f64s(nw)?;
                     let u = (0..nu)
                         .map(|_| r.u64().map(f64::from_bits))
@@ -454,6 +464,7 @@ pub fn decode(bytes: &[u8]) -> Result<Vec<Record>> {
                         x,
                         u_prev,
                         preview,
+                        reference,
                         u,
                         status,
                         iterations,
@@ -462,10 +473,14 @@ pub fn decode(bytes: &[u8]) -> Result<Vec<Record>> {
                 Steps::Controller {
                     controller,
                     np: nw,
+                    nr,
                     steps: list,
                 }
             }
             None => {
+                if nr != 0 {
+                    return Err(format_error("an estimator record with a reference"));
+                }
                 let mut list = Vec::new();
                 for _ in 0..count {
                     let y = r.f64s(nw)?;
@@ -588,6 +603,7 @@ mod tests {
             let Steps::Controller {
                 controller: kind,
                 np,
+                nr,
                 steps,
             } = &r.steps
             else {
@@ -608,6 +624,12 @@ mod tests {
                 *np, expected_np,
                 "{kind:?}: the preview of every disturbance"
             );
+            let expected_nr = if kind.is_mpc() {
+                sim::reference_len(spec)
+            } else {
+                spec.mpc.cost.reference.len()
+            };
+            assert_eq!(*nr, expected_nr, "{kind:?}: the reference it takes");
             for (k, s) in steps.iter().enumerate() {
                 assert_eq!(s.u_prev.len(), spec.plant.m());
                 assert_eq!(s.u.len(), spec.plant.m());
@@ -623,7 +645,7 @@ mod tests {
                     u_prev: &s.u_prev,
                     preview: &preview,
                     outputs: &[],
-                    reference: &[],
+                    reference: &s.reference,
                 });
                 let bits = |u: &[f64]| u.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&answer.u), bits(&s.u), "{kind:?} step {k}");
@@ -632,6 +654,25 @@ mod tests {
             }
         }
         replayed
+    }
+
+    /// A spec that follows references: each controller's record carries the reference it
+    /// took (the LQR the set-point now, the MPC its own), and replaying them gives back every
+    /// answer; a zero reference would not (the servo's set-point moves it).
+    #[test]
+    fn recorded_references_reproduce_the_recorded_outputs() {
+        let spec = load("spec/examples/dc_motor_servo.toml");
+        let records = decode(&encode(&record(&spec, 100).unwrap())).unwrap();
+        assert_eq!(records.len(), 2 * spec.simulation.scenarios.len());
+        assert_eq!(
+            replay_controllers(&spec, &records),
+            2 * spec.simulation.scenarios.len() * 100
+        );
+        assert!(records.iter().all(|r| match &r.steps {
+            Steps::Controller { nr, steps, .. } =>
+                *nr == 1 && steps.iter().any(|s| s.reference[0] != 0.0),
+            Steps::Estimator(_) => false,
+        }));
     }
 
     /// The recording survives encode/decode, and replaying its inputs through fresh
@@ -716,7 +757,7 @@ mod tests {
         assert!(acts(0) && acts(1));
     }
 
-    fn step(k: usize, nx: usize, nu: usize, np: usize) -> Step {
+    fn step(k: usize, nx: usize, nu: usize, np: usize, nr: usize) -> Step {
         let v = |n: usize, at: usize| {
             (0..n)
                 .map(|i| (k * 31 + at * 7 + i) as f64 * 0.25 - 3.0)
@@ -726,14 +767,15 @@ mod tests {
             x: v(nx, 1),
             u_prev: v(nu, 2),
             preview: v(np, 3),
+            reference: v(nr, 5),
             u: v(nu, 4),
             status: Status::ALL[k % Status::ALL.len()],
             iterations: k as u32 * 3,
         }
     }
 
-    /// Records written by hand — three inputs, a preview of several disturbances, an
-    /// estimator of two measurements, a NaN and an infinity among the values — come back
+    /// Records written by hand — three inputs, a preview of several disturbances, a
+    /// reference of four numbers, an estimator of two measurements, a NaN and an infinity among the values — come back
     /// exactly (the answers as bits), whatever their sizes.
     #[test]
     fn records_of_several_inputs_and_estimator_records_round_trip() {
@@ -745,7 +787,8 @@ mod tests {
                 steps: Steps::Controller {
                     controller: ControllerKind::TsfoMpc,
                     np: 8,
-                    steps: (0..5).map(|k| step(k, 6, 3, 8)).collect(),
+                    nr: 4,
+                    steps: (0..5).map(|k| step(k, 6, 3, 8, 4)).collect(),
                 },
             },
             Record {
@@ -755,7 +798,8 @@ mod tests {
                 steps: Steps::Controller {
                     controller: ControllerKind::Lqr,
                     np: 0,
-                    steps: (0..2).map(|k| step(k, 6, 3, 0)).collect(),
+                    nr: 0,
+                    steps: (0..2).map(|k| step(k, 6, 3, 0, 0)).collect(),
                 },
             },
             Record {
@@ -792,12 +836,12 @@ mod tests {
         assert_eq!(clean_decoded, clean);
         assert_eq!(decoded[2].name(), "estimator");
         assert_eq!(decoded[0].len(), 5);
-        // the sizes are the header's: 6 + 3 + 8 values in, 3 answers per controller step
+        // the sizes are the header's: 6 + 3 + 4 + 8 values in, 3 answers per controller step
         let header =
-            |r: &Record| 4 + r.module.len() + 4 + r.name().len() + 4 + r.scenario.len() + 1 + 16;
+            |r: &Record| 4 + r.module.len() + 4 + r.name().len() + 4 + r.scenario.len() + 1 + 20;
         let expected = 12
             + header(&records[0])
-            + 5 * ((6 + 3 + 8) * 8 + 3 * 8 + 5)
+            + 5 * ((6 + 3 + 4 + 8) * 8 + 3 * 8 + 5)
             + header(&records[1])
             + 2 * ((6 + 3) * 8 + 3 * 8 + 5)
             + header(&records[2])

@@ -1,4 +1,4 @@
-//! Reader of the recording written by `verify record-inputs` (format, version 2,
+//! Reader of the recording written by `verify record-inputs` (format, version 3,
 //! documented in `verify/src/target_inputs.rs`): `core` only, no allocation, every
 //! read bounds-checked. Shared by the firmware and by `build.rs`, which lists the
 //! recorded controllers and estimators.
@@ -6,7 +6,7 @@
 /// The file's first four bytes.
 const MAGIC: &[u8; 4] = b"TRUN";
 /// The one format version understood here.
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
 /// Bytes after a step's answer bits: status (1), iterations (4).
 const STEP_TAIL: usize = 1 + 4;
 
@@ -62,20 +62,24 @@ pub struct Record<'a> {
     /// A controller: the preview length its `Input` takes (0: none); the estimator: the
     /// measured outputs.
     pub nw: usize,
+    /// A controller: the numbers of reference its `Input` takes (0: none); the estimator: 0.
+    pub nr: usize,
     /// Number of steps.
     pub steps: usize,
     body: &'a [u8],
 }
 
 /// One recorded step: the input, and the answer the host's closed loop got. A controller
-/// step's values are `x[nx] u_prev[nu] preview[nw]` and its answer `u[nu]`; an estimator
-/// step's values `y[nw] u_prev[nu]` and its answer `x̂[nx]`.
+/// step's values are `x[nx] u_prev[nu] reference[nr] preview[nw]` and its answer `u[nu]`; an
+/// estimator step's values `y[nw] u_prev[nu]` and its answer `x̂[nx]`.
 #[derive(Clone, Copy)]
 pub struct Step<'a> {
     values: &'a [u8],
     answer: &'a [u8],
     /// Where `u_prev` starts among the values.
     u_prev_at: usize,
+    /// Where the reference starts among the values (a controller's).
+    reference_at: usize,
     /// Where the preview starts among the values (a controller's).
     preview_at: usize,
     /// A controller: index of the host's status in (Optimal, SoftConstraintsActive,
@@ -162,6 +166,7 @@ impl<'a> Records<'a> {
             other => return Err(Error::Kind(other)),
         };
         let (nx, nu, nw) = (read_usize(rest)?, read_usize(rest)?, read_usize(rest)?);
+        let nr = read_usize(rest)?;
         let steps = read_usize(rest)?;
         let record = Record {
             module,
@@ -171,6 +176,7 @@ impl<'a> Records<'a> {
             nx,
             nu,
             nw,
+            nr,
             steps,
             body: &[],
         };
@@ -184,9 +190,13 @@ impl<'a> Record<'a> {
     /// The f64 values of a step, and its answer's count of u64 bit patterns.
     fn sizes(&self) -> Option<(usize, usize)> {
         match self.kind {
-            Kind::Lqr | Kind::Qp => {
-                Some((self.nx.checked_add(self.nu)?.checked_add(self.nw)?, self.nu))
-            }
+            Kind::Lqr | Kind::Qp => Some((
+                self.nx
+                    .checked_add(self.nu)?
+                    .checked_add(self.nr)?
+                    .checked_add(self.nw)?,
+                self.nu,
+            )),
             Kind::Estimator => Some((self.nw.checked_add(self.nu)?, self.nx)),
         }
     }
@@ -207,14 +217,19 @@ impl<'a> Record<'a> {
         let bytes = self.body.get(k.checked_mul(stride)?..)?.get(..stride)?;
         let (values, rest) = bytes.split_at(values * 8);
         let (answer, tail) = rest.split_at(rest.len() - STEP_TAIL);
-        let (u_prev_at, preview_at) = match self.kind {
-            Kind::Lqr | Kind::Qp => (self.nx, self.nx + self.nu),
-            Kind::Estimator => (self.nw, self.nw + self.nu),
+        let (u_prev_at, reference_at, preview_at) = match self.kind {
+            Kind::Lqr | Kind::Qp => (
+                self.nx,
+                self.nx + self.nu,
+                self.nx + self.nu + self.nr,
+            ),
+            Kind::Estimator => (self.nw, self.nw + self.nu, self.nw + self.nu),
         };
         Some(Step {
             values,
             answer,
             u_prev_at,
+            reference_at,
             preview_at,
             status: tail[0],
             iterations: le_u32(&tail[1..]),
@@ -240,6 +255,10 @@ impl Step<'_> {
     /// A controller's `preview[j]`.
     pub fn preview(&self, j: usize) -> f64 {
         self.value(self.preview_at + j)
+    }
+    /// A controller's `reference[j]`.
+    pub fn reference(&self, j: usize) -> f64 {
+        self.value(self.reference_at + j)
     }
     /// Bits of the host's answer `i`: a controller's `u[i]`, the estimator's `x̂[i]`.
     pub fn answer_bits(&self, i: usize) -> u64 {

@@ -101,9 +101,10 @@ const MAX_INPUTS: usize = 16;
 /// Replay `record` with `controller` (a fresh `Controller::new()`, named by the generated
 /// `dispatch`), through the run time's interface alone: each step's input from the recorded
 /// `x`, `u(k−1)` (every input; the LQR's `Input` ignores it unless its inputs are
-/// rate-bounded) and preview by `Controller::input`, then `step` (the only call measured),
-/// the answer read through `Decision`. `Dimensions` when the record's `nx`, `nu`, `nw` are
-/// not the controller's `NX`, its number of inputs, `N_PREVIEW`.
+/// rate-bounded), reference and preview by `Controller::tracking_input`, then `step` (the only
+/// call measured), the answer read through `Decision`. `Dimensions` when the record's `nx`,
+/// `nu`, `nw`, `nr` are not the controller's `NX`, its number of inputs, `N_PREVIEW`,
+/// `N_REFERENCE`.
 pub fn replay<C: Controller>(
     record: &Record<'_>,
     context: &mut Context<'_>,
@@ -114,7 +115,8 @@ pub fn replay<C: Controller>(
     }
     if record.nx != C::NX
         || record.nw != C::N_PREVIEW
-        || record.nx.max(record.nw) > MAX_VALUES
+        || record.nr != C::N_REFERENCE
+        || record.nx.max(record.nw).max(record.nr) > MAX_VALUES
         || record.nu > MAX_INPUTS
     {
         return Outcome::Dimensions;
@@ -122,6 +124,7 @@ pub fn replay<C: Controller>(
     let value = |v: f64| C::Real::from_f64(v);
     let mut x = [C::Real::ZERO; MAX_VALUES];
     let mut preview = [C::Real::ZERO; MAX_VALUES];
+    let mut reference = [C::Real::ZERO; MAX_VALUES];
     let mut u_prev = [C::Real::ZERO; MAX_INPUTS];
     let mut tally = Tally::default();
     for k in 0..record.steps {
@@ -137,8 +140,15 @@ pub fn replay<C: Controller>(
         for (j, wj) in preview.iter_mut().enumerate().take(record.nw) {
             *wj = value(recorded.preview(j));
         }
-        let Some(input) = C::input(&x[..record.nx], &u_prev[..record.nu], &preview[..record.nw])
-        else {
+        for (j, rj) in reference.iter_mut().enumerate().take(record.nr) {
+            *rj = value(recorded.reference(j));
+        }
+        let Some(input) = C::tracking_input(
+            &x[..record.nx],
+            &u_prev[..record.nu],
+            &reference[..record.nr],
+            &preview[..record.nw],
+        ) else {
             return Outcome::Dimensions;
         };
         let (out, cost) = context
