@@ -218,11 +218,7 @@ impl<'a> Record<'a> {
         let (values, rest) = bytes.split_at(values * 8);
         let (answer, tail) = rest.split_at(rest.len() - STEP_TAIL);
         let (u_prev_at, reference_at, preview_at) = match self.kind {
-            Kind::Lqr | Kind::Qp => (
-                self.nx,
-                self.nx + self.nu,
-                self.nx + self.nu + self.nr,
-            ),
+            Kind::Lqr | Kind::Qp => (self.nx, self.nx + self.nu, self.nx + self.nu + self.nr),
             Kind::Estimator => (self.nw, self.nw + self.nu, self.nw + self.nu),
         };
         Some(Step {
