@@ -213,10 +213,17 @@ impl CostModel {
                 * (work.iteration + work.fallback_iteration + work.box_sweep)
     }
 
-    /// An LQR step with `nx` states and `nu` inputs (`lqr_fixed + lqr_per_state · NX · NU`:
-    /// the LQR has no solver setup).
-    pub fn lqr(&self, nx: u64, nu: u64) -> f64 {
-        self.lqr_fixed + self.lqr_per_state * (nx * nu.max(1)) as f64
+    /// An LQR step with `nx` states, `nu` inputs and `nr` references (`lqr_fixed +
+    /// lqr_per_state · entries`, the LQR has no solver setup): the gain's `NX·NU` entries, and
+    /// with references the steady state `x̄ = X r`, `ū = U r` (`NR·(NX + NU)`) and `x − x̄`
+    /// (`NX`), each counted as one entry.
+    pub fn lqr(&self, nx: u64, nu: u64, nr: u64) -> f64 {
+        let tracking = if nr > 0 {
+            nr * (nx + nu.max(1)) + nx
+        } else {
+            0
+        };
+        self.lqr_fixed + self.lqr_per_state * (nx * nu.max(1) + tracking) as f64
     }
 
     /// An estimator `update` of dimensions `e` (module docs): its worst case, it has no
@@ -361,7 +368,11 @@ pub fn report(spec: &Spec, footprints: &[Footprint], max_iterations: usize) -> O
             let worst = match (&f.dimensions, &f.estimator) {
                 (Some(d), _) => model.worst_case(&Work::of(d), max_iterations),
                 (None, Some(e)) => model.estimator(e),
-                (None, None) => model.lqr(spec.plant.states.len() as u64, spec.plant.m() as u64),
+                (None, None) => model.lqr(
+                    spec.plant.states.len() as u64,
+                    spec.plant.m() as u64,
+                    spec.mpc.cost.reference.len() as u64,
+                ),
             };
             let worst_seconds = seconds(&target, worst);
             ControllerBudget {

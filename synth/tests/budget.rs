@@ -212,8 +212,17 @@ fn spec_of(module: &str) -> &'static str {
         "half_car" => "spec/half_car.toml",
         "full_car" => "spec/full_car.toml",
         "full_car_f32" => "spec/full_car_f32.toml",
+        "dc_motor_servo" => "spec/examples/dc_motor_servo.toml",
         other => panic!("no shipped spec for module {other}"),
     }
+}
+
+/// The references the LQR of `ir` follows (those of its MPC cost).
+fn references(ir: &Ir) -> u64 {
+    ir.mpc
+        .first()
+        .and_then(|m| m.reference.as_ref())
+        .map_or(0, |r| r.outputs.len() as u64)
 }
 
 fn shipped(module: &str) -> Ir {
@@ -238,7 +247,11 @@ fn the_calibrated_model_covers_every_measured_step() {
             None if controller == "estimator" => model.estimator(
                 &synth::footprint::EstimatorDimensions::of_ir(&ir).expect("an estimator"),
             ),
-            None => model.lqr(ir.model.a.rows as u64, ir.model.b.cols as u64),
+            None => model.lqr(
+                ir.model.a.rows as u64,
+                ir.model.b.cols as u64,
+                references(&ir),
+            ),
         };
         assert!(
             predicted >= max,
@@ -279,7 +292,11 @@ fn the_worst_case_bounds_the_published_maxima() {
             None if controller == "estimator" => model.estimator(
                 &synth::footprint::EstimatorDimensions::of_ir(&ir).expect("an estimator"),
             ),
-            None => model.lqr(ir.model.a.rows as u64, ir.model.b.cols as u64),
+            None => model.lqr(
+                ir.model.a.rows as u64,
+                ir.model.b.cols as u64,
+                references(&ir),
+            ),
         };
         assert!(worst >= max, "{name}: worst case {worst} < measured {max}");
         checked += 1;
