@@ -34,6 +34,7 @@ pub use tables::{
 use free_response::{FreeResponse, Sizes};
 use input_limit::Proof;
 use ir::{ControllerKind, DiscreteModel, Ir, Matrix, MpcIr, Weighting};
+use nominal::NominalCost;
 
 /// Every table of the module `ir` describes, after checking the IR (the first problem is
 /// the error, its item named). The same IR always gives the same tables.
@@ -293,23 +294,7 @@ fn scheduled(
         .map(|k| gradient_span(m, &m.fx_basis[k], &m.fu_basis[k], &m.fw_basis[k], fr(k)))
         .collect();
     let nominal = if nominal::starts_from_nominal(m) {
-        let label = format!("{}::FW_NOMINAL_COLUMNS", m.module_name());
-        let mut columns_error = None;
-        let cost = nominal::nominal_cost(m, preview_width(m, model), |fw| {
-            by_column(m, model, fw, &label)
-                .map_err(|e| columns_error = Some(e))
-                .ok()
-        });
-        if let Some(e) = columns_error {
-            return Err(e);
-        }
-        let Some(cost) = cost else {
-            return Err(LowerError::Invalid(format!(
-                "{}: the cost bases do not have the sizes of the layout",
-                m.module_name()
-            )));
-        };
-        Some(Box::new(cost))
+        Some(Box::new(nominal_cost(m, model)?))
     } else {
         None
     };
@@ -319,6 +304,41 @@ fn scheduled(
         fw_basis_columns,
         fw_of_weight,
         nominal,
+    })
+}
+
+/// The cost of a scheduled controller at its nominal weights ([`nominal`]), each map summed
+/// over the bases in weight order.
+fn nominal_cost(m: &MpcIr, model: &DiscreteModel) -> Result<NominalCost, LowerError> {
+    let (nv, q) = (m.n_var, &m.nominal_weights);
+    let sizes = || {
+        LowerError::Invalid(format!(
+            "{}: the cost bases do not have the sizes of the layout",
+            m.module_name()
+        ))
+    };
+    let sum = |start, bases: &[Matrix], name, cols| {
+        nominal::weighted_sum(start, bases, q, name, nv, cols).ok_or_else(sizes)
+    };
+    let h = sum(Some(&m.h_const), &m.h_basis, "H_NOMINAL", nv)?;
+    let fx = sum(None, &m.fx_basis, "FX_NOMINAL", m.nx)?;
+    let fu = sum(None, &m.fu_basis, "FU_NOMINAL", m.n_inputs)?;
+    let (fw, fw_columns) = if m.preview {
+        let fw = sum(None, &m.fw_basis, "FW_NOMINAL", preview_width(m, model))?;
+        let label = format!("{}::FW_NOMINAL_COLUMNS", m.module_name());
+        let columns = by_column(m, model, &fw, &label)?;
+        (fw, Some(columns))
+    } else {
+        (named("FW_NOMINAL", nv, 0, Vec::new()), None)
+    };
+    Ok(NominalCost {
+        // a controller that follows references never starts from the nominal weights
+        gradient_span: gradient_span(m, &fx, &fu, &fw, None),
+        h,
+        fx,
+        fu,
+        fw,
+        fw_columns,
     })
 }
 

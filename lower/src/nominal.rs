@@ -56,19 +56,9 @@ pub fn starts_from_nominal(m: &MpcIr) -> bool {
         && m.weight_names.len() >= scheduled_weights(m).len() + 2
 }
 
-/// The weights the step's sums start from — the nominal ones when it starts from
-/// them, else zero (`H_CONST`, no gradient).
-pub fn start_weights(m: &MpcIr) -> Vec<f64> {
-    if starts_from_nominal(m) {
-        m.nominal_weights.clone()
-    } else {
-        vec![0.0; m.weight_names.len()]
-    }
-}
-
-/// `start + Σ q̄_k basis[k]`, summed in weight order; `None` when a basis is not
-/// `rows × cols`.
-fn weighted_sum(
+/// `start + Σ q̄_k basis[k]` (`q̄` the nominal weights), summed in weight order; `None` when
+/// a basis is not `rows × cols`.
+pub(crate) fn weighted_sum(
     start: Option<&Matrix>,
     bases: &[Matrix],
     weights: &[f64],
@@ -93,40 +83,4 @@ fn weighted_sum(
         }
     }
     Some(named(name, rows, cols, data))
-}
-
-/// The nominal cost of `m` (`None` when its bases do not have the sizes of its layout).
-/// `fw_columns` turns the preview map into its stored columns.
-pub fn nominal_cost(
-    m: &MpcIr,
-    preview_width: usize,
-    fw_columns: impl FnOnce(&Matrix) -> Option<Matrix>,
-) -> Option<NominalCost> {
-    let (nv, q) = (m.n_var, &m.nominal_weights);
-    let h = weighted_sum(Some(&m.h_const), &m.h_basis, q, "H_NOMINAL", nv, nv)?;
-    let fx = weighted_sum(None, &m.fx_basis, q, "FX_NOMINAL", nv, m.nx)?;
-    let fu = weighted_sum(None, &m.fu_basis, q, "FU_NOMINAL", nv, m.n_inputs)?;
-    let width = if m.preview { preview_width } else { 0 };
-    let fw = if m.preview {
-        weighted_sum(None, &m.fw_basis, q, "FW_NOMINAL", nv, width)?
-    } else {
-        named("FW_NOMINAL", nv, 0, Vec::new())
-    };
-    let fw_columns = if m.preview {
-        Some(fw_columns(&fw)?)
-    } else {
-        None
-    };
-    let nonzero = |x: &Matrix, i: usize| x.cols > 0 && x.row(i).iter().any(|&v| v != 0.0);
-    let gradient_span = (0..nv)
-        .rposition(|i| nonzero(&fx, i) || nonzero(&fu, i) || nonzero(&fw, i))
-        .map_or(0, |i| i + 1);
-    Some(NominalCost {
-        h,
-        fx,
-        fu,
-        fw,
-        fw_columns,
-        gradient_span,
-    })
 }
