@@ -221,17 +221,8 @@ mod zoh_tsfo_mpc {
             let _from_nominal: [[f64; m::N_VAR]; m::N_VAR] = m::H_NOMINAL;
             m::N_TABLES + 1
         };
-        const PREVIEW_BASES: usize = {
-            let mut n = 1;
-            let mut t = 0;
-            while t < m::N_TABLES {
-                if m::FW_OF_WEIGHT[m::TABLE_WEIGHTS[t]].is_some() {
-                    n += 1;
-                }
-                t += 1;
-            }
-            n
-        };
+        const PREVIEW_BASES: usize =
+            crate::targets::nominal_preview_bases(&m::TABLE_WEIGHTS, &m::FW_OF_WEIGHT);
         fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::schedule(input)
         }
@@ -302,17 +293,8 @@ mod full_car_tsfo_mpc {
             let _from_nominal: [[f64; m::N_VAR]; m::N_VAR] = m::H_NOMINAL;
             m::N_TABLES + 1
         };
-        const PREVIEW_BASES: usize = {
-            let mut n = 1;
-            let mut t = 0;
-            while t < m::N_TABLES {
-                if m::FW_OF_WEIGHT[m::TABLE_WEIGHTS[t]].is_some() {
-                    n += 1;
-                }
-                t += 1;
-            }
-            n
-        };
+        const PREVIEW_BASES: usize =
+            crate::targets::nominal_preview_bases(&m::TABLE_WEIGHTS, &m::FW_OF_WEIGHT);
         fn weights(input: &m::Input) -> [f64; m::N_WEIGHTS] {
             m::schedule(input)
         }

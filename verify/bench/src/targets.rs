@@ -130,6 +130,24 @@ pub fn step_target<C: Controller + 'static>(
     Some(Box::new(Replay::new(ctrl, steps)?))
 }
 
+/// The preview bases a step started from the nominal weights adds: the nominal cost's and
+/// those of the scheduled weights (`table_weights`) whose preview basis is stored
+/// (`fw_of_weight`).
+pub const fn nominal_preview_bases<const NT: usize, const NW: usize>(
+    table_weights: &[usize; NT],
+    fw_of_weight: &[Option<usize>; NW],
+) -> usize {
+    let mut n = 1;
+    let mut t = 0;
+    while t < NT {
+        if fw_of_weight[table_weights[t]].is_some() {
+            n += 1;
+        }
+        t += 1;
+    }
+    n
+}
+
 /// What the QP side of the benchmarks reads of a generated MPC controller beyond its
 /// `synth_runtime::Controller`: its module's constraint tables, iteration bound and QP data,
 /// of `NV` variables (`NM` moves, `NS` slacks), `NC` rows (`ND` pairs), `NX` states, horizon
